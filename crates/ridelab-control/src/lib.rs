@@ -1,1 +1,311 @@
+//! Sliding mode controllers for a quarter-car active suspension, `no_std` and
+//! allocation-free, so the same code runs in a simulator and on a microcontroller.
+//!
+//! # The control problem (paper eqs. 1–2, 10–11, 31–32)
+//!
+//! The sprung-mass channel of the quarter car is a perturbed double integrator
+//!
+//! ```text
+//! ẋ1 = x2
+//! ẋ2 = f(x) + g·ū + d̄,     f = −[bs(x2 − x4) + ks(x1 − x3)] / ms,   g = 1/ms
+//! ```
+//!
+//! with `x = [ys, ẏs, yus, ẏus]` (m, m/s, m, m/s), the actuator command `ū` (N) and a
+//! bounded disturbance `d̄ = d/ms` (m/s²) from a disturbance force `d` (N).
+//!
+//! Sliding variable (eq. 12), with the reference `x1r` (m) and its derivatives:
+//!
+//! ```text
+//! σ = α(x1r − x1) + (ẋ1r − x2)                                   [m/s]
+//! φ = α(ẋ1r − x2) + ẍ1r − f                                       [m/s²]   (eq. 14)
+//! ```
+//!
+//! so that `σ̇ = φ − g·ū − d̄` (eq. 13). Every controller here cancels `φ` with the
+//! *equivalent control* `ū_eq = ms·φ` (eqs. 7, 18, 35) and adds a switching part:
+//!
+//! | controller | command `ū` (N) | paper |
+//! |---|---|---|
+//! | [`Passive`] | `0` | — |
+//! | [`Smc`] | `ms·φ + ms·k·s(σ)` | eqs. 7–8 |
+//! | [`SuperTwisting`] | `ms·φ + ms·k1·\|σ\|^½·sign σ − ms·v`, `v̇ = −k2·sign σ` | eqs. 19–21, 35–37 |
+//!
+//! where `s` is `sign` or one of the boundary-layer approximations of [`Switching`].
+//! The closed loop on the sliding variable is then `σ̇ = −k·s(σ) − d̄` (SMC) and the
+//! super-twisting algorithm `σ̇ = −k1|σ|^½ sign σ + v − d̄`, `v̇ = −k2 sign σ` (HOSMC).
+//!
+//! # Digital implementation
+//!
+//! Controllers are sampled: [`Controller::step`] is called at `t_k = k·Ts` with the
+//! measured state and returns the command held on `[t_k, t_{k+1})`. The super-twisting
+//! integral state is advanced by forward Euler, `v_{k+1} = v_k − k2·sign(σ_k)·Ts`, so the
+//! command at `t_k` uses `v_k` (SPEC §4). `sign(0) = 0`.
+//!
+//! # Stability conditions
+//!
+//! With `Δ = D/ms` (m/s²) for a disturbance force bound `D` (N): SMC reaches the sliding
+//! surface if `k > Δ` (after eq. 9); the super-twisting controller if `k1 > 2Δ` and
+//! `k2 > k1·Δ²/(8(k1 − 2Δ))` (after eq. 29). See [`stability`].
+//!
+//! All quantities are SI: m, s, kg, N, N/m, N·s/m.
 #![no_std]
+#![warn(missing_docs)]
+
+pub mod stability;
+
+mod hosmc;
+mod smc;
+
+pub use hosmc::SuperTwisting;
+pub use smc::{Smc, Switching};
+pub use stability::Stability;
+
+/// The sprung-mass reference trajectory at a sample instant.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Reference {
+    /// Reference sprung displacement `x1r` (m).
+    pub position: f64,
+    /// Its rate `ẋ1r` (m/s).
+    pub velocity: f64,
+    /// Its second derivative `ẍ1r` (m/s²).
+    pub acceleration: f64,
+}
+
+/// What the controller reads at a sample instant: the plant state and the reference.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Measurement {
+    /// Quarter-car state `[ys, ẏs, yus, ẏus]` (m, m/s, m, m/s).
+    pub state: [f64; 4],
+    /// Reference for the sprung mass.
+    pub reference: Reference,
+}
+
+impl Measurement {
+    /// A measurement of `state` with the zero reference `x1r = ẋ1r = ẍ1r = 0`.
+    pub const fn regulate(state: [f64; 4]) -> Self {
+        Self {
+            state,
+            reference: Reference {
+                position: 0.0,
+                velocity: 0.0,
+                acceleration: 0.0,
+            },
+        }
+    }
+}
+
+/// The controller's nominal model of the sprung-mass channel, used by the equivalent
+/// control `ū_eq = ms·φ`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct NominalModel {
+    /// Sprung mass `ms` (kg), > 0.
+    pub sprung_mass: f64,
+    /// Suspension stiffness `ks` (N/m).
+    pub suspension_stiffness: f64,
+    /// Suspension damping `bs` (N·s/m).
+    pub suspension_damping: f64,
+}
+
+impl NominalModel {
+    /// The paper's (Quanser rig) values: `ms = 2.45 kg`, `ks = 900 N/m`, `bs = 7.5 N·s/m`.
+    pub const PAPER: Self = Self {
+        sprung_mass: 2.45,
+        suspension_stiffness: 900.0,
+        suspension_damping: 7.5,
+    };
+
+    /// The drift `f = −[bs(x2 − x4) + ks(x1 − x3)]/ms` (m/s²) of eq. 32.
+    #[inline]
+    pub fn drift(&self, x: &[f64; 4]) -> f64 {
+        -(self.suspension_damping * (x[1] - x[3]) + self.suspension_stiffness * (x[0] - x[2]))
+            / self.sprung_mass
+    }
+}
+
+/// Sliding variable `σ` (m/s, eq. 12) and `φ` (m/s², eq. 14) for slope `alpha` (1/s).
+#[inline]
+pub fn sliding_terms(model: &NominalModel, alpha: f64, m: &Measurement) -> (f64, f64) {
+    let x = &m.state;
+    let r = &m.reference;
+    let sigma = alpha * (r.position - x[0]) + (r.velocity - x[1]);
+    let phi = alpha * (r.velocity - x[1]) + r.acceleration - model.drift(x);
+    (sigma, phi)
+}
+
+/// `sign(x)` with `sign(0) = 0` (and `sign(NaN) = 0`).
+#[inline]
+pub fn sign(x: f64) -> f64 {
+    if x > 0.0 {
+        1.0
+    } else if x < 0.0 {
+        -1.0
+    } else {
+        0.0
+    }
+}
+
+/// Internal signals of the last [`Controller::step`], for plots and diagnostics.
+///
+/// `command = equivalent + switching`.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Signals {
+    /// Sliding variable `σ` (m/s).
+    pub sigma: f64,
+    /// Super-twisting integral state `v` used in this step (m/s²); 0 for other controllers.
+    pub integral: f64,
+    /// Equivalent control `ms·φ` (N).
+    pub equivalent: f64,
+    /// Switching (discontinuous) part of the command (N).
+    pub switching: f64,
+    /// Total command `ū` (N).
+    pub command: f64,
+}
+
+/// A digital controller: called once per sample, returns the command to hold.
+pub trait Controller {
+    /// Compute the command `ū_k` (N) from the measurement at `t_k`; `dt` (s) is the
+    /// sample period `Ts` over which the command will be held. Never fails.
+    fn step(&mut self, measurement: &Measurement, dt: f64) -> f64;
+    /// Return to the initial state (integral states zero).
+    fn reset(&mut self);
+    /// Internal signals of the last step (all zero before the first step).
+    fn signals(&self) -> Signals;
+}
+
+/// The passive suspension: `ū = 0`.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Passive;
+
+impl Controller for Passive {
+    #[inline]
+    fn step(&mut self, _: &Measurement, _: f64) -> f64 {
+        0.0
+    }
+    fn reset(&mut self) {}
+    fn signals(&self) -> Signals {
+        Signals::default()
+    }
+}
+
+/// Any of the crate's controllers, dispatched by `match` (no allocation, no vtable).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum AnyController {
+    /// See [`Passive`].
+    Passive(Passive),
+    /// See [`Smc`].
+    Smc(Smc),
+    /// See [`SuperTwisting`].
+    SuperTwisting(SuperTwisting),
+}
+
+impl Controller for AnyController {
+    #[inline]
+    fn step(&mut self, m: &Measurement, dt: f64) -> f64 {
+        match self {
+            Self::Passive(c) => c.step(m, dt),
+            Self::Smc(c) => c.step(m, dt),
+            Self::SuperTwisting(c) => c.step(m, dt),
+        }
+    }
+    fn reset(&mut self) {
+        match self {
+            Self::Passive(c) => c.reset(),
+            Self::Smc(c) => c.reset(),
+            Self::SuperTwisting(c) => c.reset(),
+        }
+    }
+    fn signals(&self) -> Signals {
+        match self {
+            Self::Passive(c) => c.signals(),
+            Self::Smc(c) => c.signals(),
+            Self::SuperTwisting(c) => c.signals(),
+        }
+    }
+}
+
+/// Why a controller's parameters were rejected by its constructor.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ParamError {
+    /// A parameter is NaN or infinite.
+    NotFinite(&'static str),
+    /// A parameter that must be `> 0` is not.
+    NotPositive(&'static str),
+    /// A parameter that must be `>= 0` is negative.
+    Negative(&'static str),
+}
+
+impl core::fmt::Display for ParamError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Self::NotFinite(p) => write!(f, "`{p}` must be a finite number"),
+            Self::NotPositive(p) => write!(f, "`{p}` must be > 0"),
+            Self::Negative(p) => write!(f, "`{p}` must be >= 0"),
+        }
+    }
+}
+
+#[cfg(feature = "std")]
+extern crate std;
+#[cfg(feature = "std")]
+impl std::error::Error for ParamError {}
+
+pub(crate) fn check_positive(name: &'static str, v: f64) -> Result<(), ParamError> {
+    if !v.is_finite() {
+        Err(ParamError::NotFinite(name))
+    } else if v <= 0.0 {
+        Err(ParamError::NotPositive(name))
+    } else {
+        Ok(())
+    }
+}
+
+pub(crate) fn check_non_negative(name: &'static str, v: f64) -> Result<(), ParamError> {
+    if !v.is_finite() {
+        Err(ParamError::NotFinite(name))
+    } else if v < 0.0 {
+        Err(ParamError::Negative(name))
+    } else {
+        Ok(())
+    }
+}
+
+pub(crate) fn check_model(m: &NominalModel) -> Result<(), ParamError> {
+    check_positive("sprung_mass", m.sprung_mass)?;
+    check_non_negative("suspension_stiffness", m.suspension_stiffness)?;
+    check_non_negative("suspension_damping", m.suspension_damping)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sign_is_zero_at_zero() {
+        assert_eq!(sign(0.0), 0.0);
+        assert_eq!(sign(-0.0), 0.0);
+        assert_eq!(sign(1e-300), 1.0);
+        assert_eq!(sign(-1e-300), -1.0);
+        assert_eq!(sign(f64::NAN), 0.0);
+    }
+
+    #[test]
+    fn sliding_terms_match_hand_computation() {
+        // x = [0.01, -0.2, 0.003, 0.1], alpha = 10, zero reference, paper model:
+        // sigma = 10(0 - 0.01) + (0 + 0.2) = 0.1
+        // f = -[7.5(-0.3) + 900(0.007)]/2.45 = -(−2.25 + 6.3)/2.45 = -4.05/2.45
+        // phi = 10(0 + 0.2) - f = 2 + 4.05/2.45
+        let m = Measurement::regulate([0.01, -0.2, 0.003, 0.1]);
+        let (s, p) = sliding_terms(&NominalModel::PAPER, 10.0, &m);
+        assert!((s - 0.1).abs() < 1e-15);
+        assert!((p - (2.0 + 4.05 / 2.45)).abs() < 1e-13);
+    }
+
+    #[test]
+    fn passive_is_zero() {
+        let mut c = Passive;
+        assert_eq!(
+            c.step(&Measurement::regulate([1.0, 2.0, 3.0, 4.0]), 1e-3),
+            0.0
+        );
+        assert_eq!(c.signals(), Signals::default());
+    }
+}

@@ -1,1 +1,71 @@
+//! The physical world of ridelab: the quarter-car plant, road profiles and disturbance
+//! forces. `no_std` (with `alloc` for tabulated roads), SI units throughout.
+//!
+//! - [`quarter_car`]: the plant of the paper's eqs. 30–34 as a linear state-space model.
+//! - [`signal`]: the [`Signal`] trait shared by roads and disturbances — a scalar function
+//!   of time that also tells its breakpoints and its closed form between them, so that a
+//!   simulator can integrate the plant exactly.
+//! - [`road`]: `flat`, `bump`, `sine`, `step`, tabulated (`csv`) and ISO 8608 random roads.
+//! - [`disturbance`]: the sinusoidal disturbance force of the paper's §IV.
 #![no_std]
+#![warn(missing_docs)]
+
+extern crate alloc;
+
+pub mod disturbance;
+pub mod quarter_car;
+pub mod road;
+pub mod signal;
+
+pub use disturbance::Disturbance;
+pub use quarter_car::{LinearModel, QuarterCar, QuarterCarParams};
+pub use road::Road;
+pub use signal::{Harmonic, Piece, Signal};
+
+/// Standard gravity `g` (m/s²), used for static loads.
+pub const GRAVITY: f64 = 9.806_65;
+
+/// Why a model parameter was rejected.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum ModelError {
+    /// A parameter is NaN or infinite.
+    #[error("`{0}` must be a finite number")]
+    NotFinite(&'static str),
+    /// A parameter that must be `> 0` is not.
+    #[error("`{0}` must be > 0")]
+    NotPositive(&'static str),
+    /// A parameter that must be `>= 0` is negative.
+    #[error("`{0}` must be >= 0")]
+    Negative(&'static str),
+    /// A tabulated road is malformed.
+    #[error("{0}")]
+    Table(alloc::string::String),
+}
+
+pub(crate) fn positive(name: &'static str, v: f64) -> Result<f64, ModelError> {
+    if !v.is_finite() {
+        Err(ModelError::NotFinite(name))
+    } else if v <= 0.0 {
+        Err(ModelError::NotPositive(name))
+    } else {
+        Ok(v)
+    }
+}
+
+pub(crate) fn non_negative(name: &'static str, v: f64) -> Result<f64, ModelError> {
+    if !v.is_finite() {
+        Err(ModelError::NotFinite(name))
+    } else if v < 0.0 {
+        Err(ModelError::Negative(name))
+    } else {
+        Ok(v)
+    }
+}
+
+pub(crate) fn finite(name: &'static str, v: f64) -> Result<f64, ModelError> {
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(ModelError::NotFinite(name))
+    }
+}

@@ -1,0 +1,123 @@
+//! Super-twisting (second-order) sliding mode control with equivalent control
+//! (paper eqs. 18–21 and 35–37).
+//!
+//! ```text
+//! ū   = ms·φ + ms·k1·|σ|^½·sign(σ) − ms·v                         [N]
+//! v̇   = −k2·sign(σ)                                               [m/s³]
+//! ```
+//!
+//! | symbol | meaning | unit |
+//! |---|---|---|
+//! | `k1` | proportional super-twisting gain | m^½/s^(3/2) |
+//! | `k2` | integral super-twisting gain | m/s³ |
+//! | `v` | integral state | m/s² |
+//! | `α` | sliding-surface slope | 1/s |
+//!
+//! Digital form (SPEC §4): at `t_k` the command uses `v_k`, then
+//! `v_{k+1} = v_k − k2·sign(σ_k)·Ts` (forward Euler), `v_0 = 0`. The closed loop on the
+//! sliding variable is the super-twisting algorithm of Levant (1993, 2003); sampled, its
+//! steady accuracy is `|σ| = O(Ts²)` against `O(Ts)` for first-order SMC.
+
+use crate::{
+    check_model, check_non_negative, check_positive, sign, sliding_terms, Controller, Measurement,
+    NominalModel, ParamError, Signals,
+};
+
+/// Super-twisting sliding mode controller with equivalent control (the paper's HOSMC).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SuperTwisting {
+    model: NominalModel,
+    alpha: f64,
+    k1: f64,
+    k2: f64,
+    v: f64,
+    last: Signals,
+}
+
+impl SuperTwisting {
+    /// A controller with slope `alpha` (1/s, > 0) and gains `k1`, `k2` (≥ 0); checked
+    /// here so that `step` never fails.
+    pub fn new(model: NominalModel, alpha: f64, k1: f64, k2: f64) -> Result<Self, ParamError> {
+        check_model(&model)?;
+        check_positive("alpha", alpha)?;
+        check_non_negative("k1", k1)?;
+        check_non_negative("k2", k2)?;
+        Ok(Self {
+            model,
+            alpha,
+            k1,
+            k2,
+            v: 0.0,
+            last: Signals::default(),
+        })
+    }
+
+    /// The gains `(k1, k2)`.
+    pub fn gains(&self) -> (f64, f64) {
+        (self.k1, self.k2)
+    }
+
+    /// The integral state `v` (m/s²) that the next step will use.
+    pub fn integral(&self) -> f64 {
+        self.v
+    }
+}
+
+impl Controller for SuperTwisting {
+    #[inline]
+    fn step(&mut self, m: &Measurement, dt: f64) -> f64 {
+        let (sigma, phi) = sliding_terms(&self.model, self.alpha, m);
+        let ms = self.model.sprung_mass;
+        let s = sign(sigma);
+        let equivalent = ms * phi;
+        let switching = ms * (self.k1 * libm::sqrt(sigma.abs()) * s - self.v);
+        let command = equivalent + switching;
+        self.last = Signals {
+            sigma,
+            integral: self.v,
+            equivalent,
+            switching,
+            command,
+        };
+        self.v -= self.k2 * s * dt;
+        command
+    }
+
+    fn reset(&mut self) {
+        self.v = 0.0;
+        self.last = Signals::default();
+    }
+
+    fn signals(&self) -> Signals {
+        self.last
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn integral_state_is_forward_euler_and_used_before_update() {
+        let mut c = SuperTwisting::new(NominalModel::PAPER, 10.0, 1.43, 9.69).unwrap();
+        // x1 = -0.01 (below reference), at rest: sigma = 10 * 0.01 = 0.1 > 0.
+        let m = Measurement::regulate([-0.01, 0.0, -0.01, 0.0]);
+        let u0 = c.step(&m, 1e-3);
+        // f = 0 (no relative motion): phi = 0; v_0 = 0.
+        assert!((u0 - 2.45 * 1.43 * 0.1f64.sqrt()).abs() < 1e-14);
+        assert_eq!(c.signals().integral, 0.0);
+        assert!((c.integral() + 9.69e-3).abs() < 1e-17);
+        let u1 = c.step(&m, 1e-3);
+        assert!((u1 - (u0 + 2.45 * 9.69e-3)).abs() < 1e-14);
+        c.reset();
+        assert_eq!(c.integral(), 0.0);
+    }
+
+    #[test]
+    fn sigma_zero_holds_integral() {
+        let mut c = SuperTwisting::new(NominalModel::PAPER, 10.0, 1.0, 5.0).unwrap();
+        let u = c.step(&Measurement::regulate([0.0; 4]), 1e-3);
+        assert_eq!(u, 0.0);
+        assert_eq!(c.integral(), 0.0);
+    }
+}

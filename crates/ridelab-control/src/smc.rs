@@ -1,0 +1,181 @@
+//! First-order sliding mode control (paper eqs. 7–8).
+//!
+//! ```text
+//! ū = ms·φ + ms·k·s(σ)                                            [N]
+//! ```
+//!
+//! | symbol | meaning | unit |
+//! |---|---|---|
+//! | `k` | switching gain (reaching rate) | m/s² |
+//! | `α` | sliding-surface slope | 1/s |
+//! | `ε` | boundary layer of `sat`/`sigmoid` | m/s |
+//!
+//! The switching function `s` is `sign` (the paper's), or one of the continuous
+//! approximations the paper's §I cites as chattering remedies: `sat(σ/ε)` (boundary
+//! layer) or the sigmoid-like `σ/(|σ| + ε)`.
+
+use crate::{
+    check_model, check_non_negative, check_positive, sign, sliding_terms, Controller, Measurement,
+    NominalModel, ParamError, Signals,
+};
+
+/// The switching function `s(σ)` of the first-order SMC.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Switching {
+    /// `sign(σ)`, with `sign(0) = 0`.
+    Sign,
+    /// `clamp(σ/ε, −1, 1)` with boundary layer `ε` (m/s) > 0.
+    Saturation {
+        /// Boundary layer `ε` (m/s).
+        boundary_layer: f64,
+    },
+    /// `σ/(|σ| + ε)` with `ε` (m/s) > 0.
+    Sigmoid {
+        /// Boundary layer `ε` (m/s).
+        boundary_layer: f64,
+    },
+}
+
+impl Switching {
+    /// Evaluate `s(σ)` (dimensionless, in `[−1, 1]`).
+    #[inline]
+    pub fn eval(&self, sigma: f64) -> f64 {
+        match *self {
+            Self::Sign => sign(sigma),
+            Self::Saturation { boundary_layer } => (sigma / boundary_layer).clamp(-1.0, 1.0),
+            Self::Sigmoid { boundary_layer } => sigma / (sigma.abs() + boundary_layer),
+        }
+    }
+}
+
+/// First-order sliding mode controller with equivalent control.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Smc {
+    model: NominalModel,
+    alpha: f64,
+    k: f64,
+    switching: Switching,
+    last: Signals,
+}
+
+impl Smc {
+    /// A controller with slope `alpha` (1/s, > 0), gain `k` (m/s², ≥ 0) and switching
+    /// function `switching`; parameters are checked here so that `step` never fails.
+    pub fn new(
+        model: NominalModel,
+        alpha: f64,
+        k: f64,
+        switching: Switching,
+    ) -> Result<Self, ParamError> {
+        check_model(&model)?;
+        check_positive("alpha", alpha)?;
+        check_non_negative("k", k)?;
+        match switching {
+            Switching::Sign => {}
+            Switching::Saturation { boundary_layer } | Switching::Sigmoid { boundary_layer } => {
+                check_positive("boundary_layer", boundary_layer)?
+            }
+        }
+        Ok(Self {
+            model,
+            alpha,
+            k,
+            switching,
+            last: Signals::default(),
+        })
+    }
+
+    /// The switching gain `k` (m/s²).
+    pub fn gain(&self) -> f64 {
+        self.k
+    }
+}
+
+impl Controller for Smc {
+    #[inline]
+    fn step(&mut self, m: &Measurement, _dt: f64) -> f64 {
+        let (sigma, phi) = sliding_terms(&self.model, self.alpha, m);
+        let ms = self.model.sprung_mass;
+        let equivalent = ms * phi;
+        let switching = ms * self.k * self.switching.eval(sigma);
+        let command = equivalent + switching;
+        self.last = Signals {
+            sigma,
+            integral: 0.0,
+            equivalent,
+            switching,
+            command,
+        };
+        command
+    }
+
+    fn reset(&mut self) {
+        self.last = Signals::default();
+    }
+
+    fn signals(&self) -> Signals {
+        self.last
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn switching_functions() {
+        let sat = Switching::Saturation {
+            boundary_layer: 0.1,
+        };
+        assert_eq!(sat.eval(0.05), 0.5);
+        assert_eq!(sat.eval(0.5), 1.0);
+        assert_eq!(sat.eval(-0.5), -1.0);
+        let sig = Switching::Sigmoid {
+            boundary_layer: 0.1,
+        };
+        assert!((sig.eval(0.1) - 0.5).abs() < 1e-15);
+        assert!((sig.eval(-0.3) + 0.75).abs() < 1e-15);
+        assert_eq!(Switching::Sign.eval(0.0), 0.0);
+    }
+
+    #[test]
+    fn command_is_equivalent_plus_switching() {
+        let mut c = Smc::new(NominalModel::PAPER, 10.0, 0.55, Switching::Sign).unwrap();
+        let m = Measurement::regulate([0.01, -0.2, 0.003, 0.1]);
+        let u = c.step(&m, 1e-3);
+        // sigma = 0.1 > 0, phi = 2 + 4.05/2.45 (see lib tests)
+        let expect = 2.45 * (2.0 + 4.05 / 2.45) + 2.45 * 0.55;
+        assert!((u - expect).abs() < 1e-12);
+        let s = c.signals();
+        assert_eq!(s.command, u);
+        assert!((s.equivalent + s.switching - u).abs() < 1e-15);
+    }
+
+    #[test]
+    fn rejects_bad_parameters() {
+        let m = NominalModel::PAPER;
+        assert_eq!(
+            Smc::new(m, 0.0, 1.0, Switching::Sign),
+            Err(ParamError::NotPositive("alpha"))
+        );
+        assert_eq!(
+            Smc::new(m, 1.0, -1.0, Switching::Sign),
+            Err(ParamError::Negative("k"))
+        );
+        assert_eq!(
+            Smc::new(m, 1.0, f64::NAN, Switching::Sign),
+            Err(ParamError::NotFinite("k"))
+        );
+        assert_eq!(
+            Smc::new(
+                m,
+                1.0,
+                1.0,
+                Switching::Sigmoid {
+                    boundary_layer: 0.0
+                }
+            ),
+            Err(ParamError::NotPositive("boundary_layer"))
+        );
+    }
+}

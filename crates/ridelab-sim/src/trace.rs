@@ -1,0 +1,104 @@
+//! The recorded signals of a run, one entry per sample `t_k = k·Ts`.
+
+use crate::{Recorder, Sample};
+
+/// Columns of a recorded run (SI units; see each field).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Trace {
+    /// Time `t_k = k·Ts` (s).
+    pub t: Vec<f64>,
+    /// Sprung displacement `ys` (m).
+    pub ys: Vec<f64>,
+    /// Sprung velocity `ẏs` (m/s).
+    pub ys_dot: Vec<f64>,
+    /// Unsprung displacement `yus` (m).
+    pub yus: Vec<f64>,
+    /// Unsprung velocity `ẏus` (m/s).
+    pub yus_dot: Vec<f64>,
+    /// Road height `y0` (m).
+    pub y0: Vec<f64>,
+    /// Command `ū` (N).
+    pub u: Vec<f64>,
+    /// Disturbance force `d` (N).
+    pub d: Vec<f64>,
+    /// Sprung acceleration `ÿs` (m/s²).
+    pub ys_ddot: Vec<f64>,
+    /// Control rate `u̇` (N/s).
+    pub u_dot: Vec<f64>,
+    /// Sliding variable `σ` (m/s).
+    pub sigma: Vec<f64>,
+    /// Super-twisting integral state `v` (m/s²).
+    pub integral: Vec<f64>,
+    /// Equivalent control `ms·φ` (N).
+    pub u_equivalent: Vec<f64>,
+    /// Switching part of the command (N).
+    pub u_switching: Vec<f64>,
+}
+
+impl Trace {
+    /// Number of samples.
+    pub fn len(&self) -> usize {
+        self.t.len()
+    }
+
+    /// Whether nothing was recorded.
+    pub fn is_empty(&self) -> bool {
+        self.t.is_empty()
+    }
+
+    /// Suspension travel `ys − yus` (m).
+    pub fn suspension_travel(&self) -> Vec<f64> {
+        self.ys.iter().zip(&self.yus).map(|(a, b)| a - b).collect()
+    }
+
+    /// Tire deflection `yus − y0` (m).
+    pub fn tire_deflection(&self) -> Vec<f64> {
+        self.yus.iter().zip(&self.y0).map(|(a, b)| a - b).collect()
+    }
+
+    fn columns_mut(&mut self) -> [&mut Vec<f64>; 14] {
+        [
+            &mut self.t,
+            &mut self.ys,
+            &mut self.ys_dot,
+            &mut self.yus,
+            &mut self.yus_dot,
+            &mut self.y0,
+            &mut self.u,
+            &mut self.d,
+            &mut self.ys_ddot,
+            &mut self.u_dot,
+            &mut self.sigma,
+            &mut self.integral,
+            &mut self.u_equivalent,
+            &mut self.u_switching,
+        ]
+    }
+}
+
+impl Recorder for Trace {
+    fn start(&mut self, n: usize) {
+        for c in self.columns_mut() {
+            c.clear();
+            c.reserve(n);
+        }
+    }
+
+    #[inline]
+    fn record(&mut self, s: &Sample) {
+        self.t.push(s.t);
+        self.ys.push(s.x[0]);
+        self.ys_dot.push(s.x[1]);
+        self.yus.push(s.x[2]);
+        self.yus_dot.push(s.x[3]);
+        self.y0.push(s.y0);
+        self.u.push(s.u);
+        self.d.push(s.d);
+        self.ys_ddot.push(s.ys_ddot);
+        self.u_dot.push(s.u_dot);
+        self.sigma.push(s.signals.sigma);
+        self.integral.push(s.signals.integral);
+        self.u_equivalent.push(s.signals.equivalent);
+        self.u_switching.push(s.signals.switching);
+    }
+}
