@@ -1,0 +1,11 @@
+//! ridelab: design and tune active suspension controllers.
+//!
+//! The glue between the crates: scenario files ([`scenario`]), output files
+//! ([`output`]) and the commands of the `ridelab` binary ([`simulate`]).
+#![warn(missing_docs)]
+
+pub mod output;
+pub mod scenario;
+pub mod simulate;
+
+pub use scenario::{InputError, Scenario};
