@@ -1,0 +1,221 @@
+//! Checkpoints: the complete state of a run after a generation, serialisable with serde
+//! and written atomically, so an interrupted run can resume and end bit-identical to the
+//! uninterrupted one.
+//!
+//! A [`Checkpoint`] holds the configuration (algorithm, seed, hypervolume setting, the
+//! problem's dimensions and bounds) and the state: generation and evaluation counts, the
+//! population with its evaluations, ranks and crowding, the ChaCha8 generator's state
+//! (seed, stream, word position), NSGA-III's normalisation memory, the frozen hypervolume
+//! normalisation, the history and the elapsed time. Every `f64` is stored bit-exactly
+//! (non-finite values as strings; see `exact.rs`).
+//!
+//! [`Checkpoint::save`] writes JSON to a temporary file in the target's directory, flushes
+//! it to disk and renames it over the target, so a reader sees the old or the new
+//! checkpoint, never a torn one. [`CheckpointWriter`] is an [`Observer`] that does this
+//! every `k` generations.
+
+use crate::algorithm::{Algorithm, Individual};
+use crate::executor::{Flow, Observer};
+use crate::executor::{GenerationRecord, GenerationView, HvNormalization, HypervolumeSetting};
+use crate::nsga3::HyperplaneNormalization;
+use crate::problem::Problem;
+use crate::rng::Rng;
+use crate::MogaError;
+use serde::{Deserialize, Serialize};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// Checkpoint format version written by this crate.
+pub const FORMAT: u32 = 1;
+
+/// Dimensions and bounds of the problem a checkpoint belongs to.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct ProblemSignature {
+    /// Number of variables.
+    pub n_var: usize,
+    /// Number of objectives.
+    pub n_obj: usize,
+    /// Number of constraints.
+    pub n_constr: usize,
+    /// Bounds `[lower, upper]` per variable.
+    #[serde(with = "bounds_serde")]
+    pub bounds: Vec<(f64, f64)>,
+}
+
+impl PartialEq for ProblemSignature {
+    fn eq(&self, o: &Self) -> bool {
+        self.n_var == o.n_var
+            && self.n_obj == o.n_obj
+            && self.n_constr == o.n_constr
+            && self.bounds.len() == o.bounds.len()
+            && self
+                .bounds
+                .iter()
+                .zip(&o.bounds)
+                .all(|(a, b)| a.0.to_bits() == b.0.to_bits() && a.1.to_bits() == b.1.to_bits())
+    }
+}
+
+impl ProblemSignature {
+    /// The signature of `problem`.
+    pub fn of(problem: &dyn Problem) -> Self {
+        ProblemSignature {
+            n_var: problem.n_var(),
+            n_obj: problem.n_obj(),
+            n_constr: problem.n_constr(),
+            bounds: problem.bounds().to_vec(),
+        }
+    }
+}
+
+mod bounds_serde {
+    use crate::exact::Exact;
+    use serde::{Deserialize, Deserializer, Serializer};
+    pub fn serialize<S: Serializer>(v: &[(f64, f64)], s: S) -> Result<S::Ok, S::Error> {
+        s.collect_seq(v.iter().map(|&(a, b)| (Exact(a), Exact(b))))
+    }
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<(f64, f64)>, D::Error> {
+        Ok(Vec::<(Exact, Exact)>::deserialize(d)?
+            .into_iter()
+            .map(|(a, b)| (a.0, b.0))
+            .collect())
+    }
+}
+
+/// The complete state of a run after a generation (module docs). Read its fields freely;
+/// change them only if you know the run can still continue.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Checkpoint {
+    /// Format version ([`FORMAT`]).
+    pub format: u32,
+    /// The algorithm configuration.
+    pub algorithm: Algorithm,
+    /// The seed the run started from.
+    pub seed: u64,
+    /// The per-generation hypervolume setting.
+    pub hypervolume: HypervolumeSetting,
+    /// The problem's dimensions and bounds.
+    pub problem: ProblemSignature,
+    /// Generations completed (1 = the initial population).
+    pub generation: u64,
+    /// Candidates evaluated so far.
+    pub evaluations: u64,
+    /// The population after the last survival.
+    pub population: Vec<Individual>,
+    /// The generator, positioned after the last draw.
+    pub rng: Rng,
+    /// NSGA-III's normalisation memory (`None` for NSGA-II).
+    pub nsga3_normalization: Option<HyperplaneNormalization>,
+    /// The frozen hypervolume normalisation, once set.
+    pub hv_normalization: Option<HvNormalization>,
+    /// One row per generation so far.
+    pub history: Vec<GenerationRecord>,
+    /// Wall time of the run so far, s.
+    #[serde(with = "crate::exact::scalar")]
+    pub elapsed_s: f64,
+}
+
+impl Checkpoint {
+    /// Serialise to JSON.
+    pub fn to_json(&self) -> Result<String, serde_json::Error> {
+        serde_json::to_string(self)
+    }
+
+    /// Parse from JSON.
+    pub fn from_json(s: &str) -> Result<Self, serde_json::Error> {
+        serde_json::from_str(s)
+    }
+
+    /// Write atomically to `path`: a temporary file in the same directory, `fsync`, then
+    /// `rename` over `path`.
+    pub fn save(&self, path: impl AsRef<Path>) -> Result<(), MogaError> {
+        let path = path.as_ref();
+        let json = self.to_json().map_err(|e| MogaError::Format {
+            path: path.to_path_buf(),
+            source: e,
+        })?;
+        write_atomic(path, json.as_bytes())
+    }
+
+    /// Read a checkpoint written by [`Self::save`].
+    pub fn load(path: impl AsRef<Path>) -> Result<Self, MogaError> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|e| MogaError::Io {
+            path: path.to_path_buf(),
+            source: e,
+        })?;
+        Self::from_json(&text).map_err(|e| MogaError::Format {
+            path: path.to_path_buf(),
+            source: e,
+        })
+    }
+}
+
+/// Write `bytes` to `path` atomically (temporary file in the same directory, flush to disk,
+/// rename; then a best-effort sync of the directory).
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), MogaError> {
+    let io = |e| MogaError::Io {
+        path: path.to_path_buf(),
+        source: e,
+    };
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "checkpoint".into());
+    let tmp = dir.join(format!(".{name}.tmp{}", std::process::id()));
+    let result = (|| {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+        drop(f);
+        std::fs::rename(&tmp, path)
+    })();
+    if let Err(e) = result {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(io(e));
+    }
+    if let Ok(d) = std::fs::File::open(&dir) {
+        let _ = d.sync_all();
+    }
+    Ok(())
+}
+
+/// An [`Observer`] that saves a checkpoint to `path` every `every` generations
+/// (`every = 1`: after each). The first error stops the run and is kept in
+/// [`Self::error`].
+#[derive(Debug)]
+pub struct CheckpointWriter {
+    /// Where to write.
+    pub path: PathBuf,
+    /// Save when `generation % every == 0` (values below 1 mean 1).
+    pub every: u64,
+    /// The first error met, if any.
+    pub error: Option<MogaError>,
+}
+
+impl CheckpointWriter {
+    /// Save to `path` after every generation.
+    pub fn new(path: impl Into<PathBuf>) -> Self {
+        CheckpointWriter {
+            path: path.into(),
+            every: 1,
+            error: None,
+        }
+    }
+}
+
+impl Observer for CheckpointWriter {
+    fn on_generation(&mut self, view: &GenerationView<'_>) -> Flow {
+        if view.generation().is_multiple_of(self.every.max(1)) {
+            if let Err(e) = view.state().save(&self.path) {
+                self.error = Some(e);
+                return Flow::Stop;
+            }
+        }
+        Flow::Continue
+    }
+}

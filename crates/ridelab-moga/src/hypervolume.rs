@@ -1,0 +1,356 @@
+//! Exact hypervolume in any number of objectives.
+//!
+//! For a set `A ⊂ ℝᵐ` of minimised objective vectors and a reference point `r`,
+//!
+//! ```text
+//! HV(A; r) = λ( ⋃_{a ∈ A, a < r} [a₁, r₁] × … × [aₘ, rₘ] )
+//! ```
+//!
+//! the Lebesgue measure of the region dominated by `A` and bounded by `r`. Points with any
+//! `aᵢ ≥ rᵢ` enclose nothing and are ignored; dominated and duplicate points are removed
+//! first.
+//!
+//! # Algorithm
+//!
+//! The WFG algorithm (While, Bradstreet & Barone 2012, "A fast way of calculating exact
+//! hypervolumes", IEEE TEVC 16(1)): `HV(A) = Σₖ exclhv(aₖ, {aₖ₊₁, …})`, with the exclusive
+//! hypervolume `exclhv(p, S) = inclhv(p) − HV(nondom(limitset(S, p)))` and
+//! `limitset(S, p) = { max(p, s) : s ∈ S }` (component-wise). Points are sorted by the last
+//! objective, worst first, so every limit-set point shares `p`'s last coordinate and the
+//! recursion drops one dimension (their §III-B):
+//! `exclhv(p, S) = (rₘ − pₘ) · [inclhv₍ₘ₋₁₎(p) − HV₍ₘ₋₁₎(nondom(limitset(S, p)))]`.
+//!
+//! Base cases: `m = 2` by a sweep (`O(n log n)`), `m = 3` by a sweep over the third
+//! objective maintaining the 2-D staircase (`O(n²)`, exact).
+//!
+//! Cost, measured in release mode on this project's 2-core machine: see the crate README
+//! (a 5-objective front of 200 points takes well under a millisecond).
+
+use std::cmp::Ordering;
+
+/// Exact hypervolume of `points` with respect to `reference` (see the module docs).
+/// Every point must have `reference.len()` coordinates; non-finite points are ignored.
+pub fn hypervolume(points: &[Vec<f64>], reference: &[f64]) -> f64 {
+    let d = reference.len();
+    if d == 0 {
+        return 0.0;
+    }
+    let mut flat = Vec::with_capacity(points.len() * d);
+    for p in points {
+        assert_eq!(p.len(), d, "point and reference point differ in dimension");
+        if p.iter().zip(reference).all(|(a, r)| a.is_finite() && a < r) {
+            flat.extend_from_slice(p);
+        }
+    }
+    let n = nondominated_in_place(&mut flat, d);
+    flat.truncate(n * d);
+    hv_rec(&mut flat, n, d, reference)
+}
+
+fn hv_rec(pts: &mut [f64], n: usize, d: usize, r: &[f64]) -> f64 {
+    match (n, d) {
+        (0, _) => 0.0,
+        (1, _) => inclhv(&pts[..d], r),
+        (_, 1) => r[0] - pts.iter().copied().fold(f64::INFINITY, f64::min),
+        (_, 2) => hv2(pts, n, r),
+        (_, 3) => hv3(pts, n, r),
+        _ => {
+            sort_rows(pts, d, |a, b| b[d - 1].total_cmp(&a[d - 1]));
+            let dm = d - 1;
+            let rm = &r[..dm];
+            let mut total = 0.0;
+            let mut ls: Vec<f64> = Vec::with_capacity(n * dm);
+            for k in 0..n {
+                let pk = &pts[k * d..(k + 1) * d];
+                ls.clear();
+                for j in (k + 1)..n {
+                    let pj = &pts[j * d..j * d + dm];
+                    ls.extend(pk[..dm].iter().zip(pj).map(|(a, b)| a.max(*b)));
+                }
+                let m = nondominated_in_place(&mut ls, dm);
+                let ex = inclhv(&pk[..dm], rm) - hv_rec(&mut ls[..m * dm], m, dm, rm);
+                total += (r[dm] - pk[dm]) * ex;
+            }
+            total
+        }
+    }
+}
+
+#[inline]
+fn inclhv(p: &[f64], r: &[f64]) -> f64 {
+    p.iter().zip(r).map(|(a, b)| b - a).product()
+}
+
+/// Sort the rows of a row-major `n × d` matrix with `cmp`.
+fn sort_rows(pts: &mut [f64], d: usize, cmp: impl Fn(&[f64], &[f64]) -> Ordering) {
+    let n = pts.len() / d;
+    let mut idx: Vec<usize> = (0..n).collect();
+    idx.sort_by(|&a, &b| cmp(&pts[a * d..(a + 1) * d], &pts[b * d..(b + 1) * d]));
+    let sorted: Vec<f64> = idx
+        .iter()
+        .flat_map(|&i| pts[i * d..(i + 1) * d].iter().copied())
+        .collect();
+    pts.copy_from_slice(&sorted);
+}
+
+/// Keep the non-dominated, distinct rows (moved to the front); returns how many.
+/// Rows are sorted lexicographically first, so a row can only be dominated by (or equal
+/// to) an earlier one and is compared with the kept rows only.
+fn nondominated_in_place(pts: &mut [f64], d: usize) -> usize {
+    let n = pts.len() / d;
+    if n <= 1 {
+        return n;
+    }
+    sort_rows(pts, d, |a, b| {
+        for (x, y) in a.iter().zip(b) {
+            match x.total_cmp(y) {
+                Ordering::Equal => continue,
+                o => return o,
+            }
+        }
+        Ordering::Equal
+    });
+    let mut kept = 0;
+    for i in 0..n {
+        let dominated = (0..kept).any(|k| {
+            let (a, b) = (&pts[k * d..(k + 1) * d], &pts[i * d..(i + 1) * d]);
+            a.iter().zip(b).all(|(x, y)| x <= y)
+        });
+        if !dominated {
+            if kept != i {
+                pts.copy_within(i * d..(i + 1) * d, kept * d);
+            }
+            kept += 1;
+        }
+    }
+    kept
+}
+
+/// 2-D hypervolume of non-dominated points (sweep over the first objective).
+fn hv2(pts: &mut [f64], n: usize, r: &[f64]) -> f64 {
+    sort_rows(&mut pts[..2 * n], 2, |a, b| a[0].total_cmp(&b[0]));
+    let mut area = 0.0;
+    let mut y_prev = r[1];
+    for i in 0..n {
+        let (x, y) = (pts[2 * i], pts[2 * i + 1]);
+        if y < y_prev {
+            area += (r[0] - x) * (y_prev - y);
+            y_prev = y;
+        }
+    }
+    area
+}
+
+/// 3-D hypervolume: sweep the third objective upwards, keeping the 2-D staircase of the
+/// points seen so far (sorted by `x` ascending, `y` strictly descending) and its area.
+fn hv3(pts: &mut [f64], n: usize, r: &[f64]) -> f64 {
+    sort_rows(&mut pts[..3 * n], 3, |a, b| a[2].total_cmp(&b[2]));
+    let mut stair: Vec<(f64, f64)> = Vec::with_capacity(n);
+    let mut volume = 0.0;
+    for i in 0..n {
+        let (x, y) = (pts[3 * i], pts[3 * i + 1]);
+        // insert (x, y) unless dominated by the staircase
+        let pos = stair.partition_point(|&(sx, _)| sx <= x);
+        let dominated = pos > 0 && stair[pos - 1].1 <= y;
+        if !dominated {
+            // remove the points it dominates: from pos on, those with y >= this y
+            let mut end = pos;
+            while end < stair.len() && stair[end].1 >= y {
+                end += 1;
+            }
+            // points at pos-1 with equal x but larger y are dominated too
+            let start = if pos > 0 && stair[pos - 1].0 == x {
+                pos - 1
+            } else {
+                pos
+            };
+            stair.splice(start..end, std::iter::once((x, y)));
+        }
+        let z_next = if i + 1 < n {
+            pts[3 * (i + 1) + 2]
+        } else {
+            r[2]
+        };
+        let dz = z_next - pts[3 * i + 2];
+        if dz > 0.0 {
+            let mut area = 0.0;
+            let mut y_prev = r[1];
+            for &(sx, sy) in &stair {
+                area += (r[0] - sx) * (y_prev - sy);
+                y_prev = sy;
+            }
+            volume += area * dz;
+        }
+    }
+    volume
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::{uniform, Rng};
+    use rand_core::SeedableRng;
+
+    /// Inclusion–exclusion over all non-empty subsets (exact; for ≤ ~14 points).
+    fn inclusion_exclusion(points: &[Vec<f64>], r: &[f64]) -> f64 {
+        let n = points.len();
+        let mut total = 0.0;
+        for mask in 1u32..(1 << n) {
+            let mut corner = vec![f64::NEG_INFINITY; r.len()];
+            for (i, p) in points.iter().enumerate() {
+                if mask & (1 << i) != 0 {
+                    for (c, v) in corner.iter_mut().zip(p) {
+                        *c = c.max(*v);
+                    }
+                }
+            }
+            let vol: f64 = corner
+                .iter()
+                .zip(r)
+                .map(|(c, rv)| (rv - c).max(0.0))
+                .product();
+            total += if mask.count_ones() % 2 == 1 {
+                vol
+            } else {
+                -vol
+            };
+        }
+        total
+    }
+
+    /// Count the unit cells of the grid `{0..g}ᵈ` dominated by integer points (exact).
+    fn grid_count(points: &[Vec<f64>], g: usize, d: usize) -> f64 {
+        let cells = g.pow(d as u32);
+        let mut count = 0usize;
+        let mut c = vec![0.0; d];
+        for idx in 0..cells {
+            let mut k = idx;
+            for v in c.iter_mut() {
+                *v = (k % g) as f64;
+                k /= g;
+            }
+            if points.iter().any(|p| p.iter().zip(&c).all(|(a, b)| a <= b)) {
+                count += 1;
+            }
+        }
+        count as f64
+    }
+
+    fn random_front(rng: &mut Rng, n: usize, d: usize) -> Vec<Vec<f64>> {
+        // points near the simplex, so most are mutually non-dominated
+        (0..n)
+            .map(|_| {
+                let mut p: Vec<f64> = (0..d).map(|_| uniform(rng) + 1e-3).collect();
+                let s: f64 = p.iter().sum();
+                let scale = 0.8 + 0.4 * uniform(rng);
+                p.iter_mut().for_each(|v| *v *= scale / s);
+                p
+            })
+            .collect()
+    }
+
+    #[test]
+    fn against_inclusion_exclusion_2_to_6_objectives() {
+        let mut rng = Rng::seed_from_u64(11);
+        for d in 2..=6 {
+            for trial in 0..20 {
+                let n = 1 + trial % 12;
+                let pts = if trial % 2 == 0 {
+                    random_front(&mut rng, n, d)
+                } else {
+                    (0..n)
+                        .map(|_| (0..d).map(|_| uniform(&mut rng)).collect())
+                        .collect()
+                };
+                let r = vec![1.1; d];
+                let exact = inclusion_exclusion(&pts, &r);
+                let hv = hypervolume(&pts, &r);
+                assert!(
+                    (hv - exact).abs() <= 1e-12 * exact.max(1.0),
+                    "d={d} n={n}: {hv} vs {exact}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn against_grid_count_with_ties_and_many_points() {
+        let mut rng = Rng::seed_from_u64(5);
+        for (d, g, n) in [(2, 20, 60), (3, 9, 50), (4, 6, 40), (5, 5, 40)] {
+            for _ in 0..5 {
+                let pts: Vec<Vec<f64>> = (0..n)
+                    .map(|_| {
+                        (0..d)
+                            .map(|_| crate::rng::below(&mut rng, g) as f64)
+                            .collect()
+                    })
+                    .collect();
+                let hv = hypervolume(&pts, &vec![g as f64; d]);
+                assert_eq!(hv, grid_count(&pts, g, d), "d={d}");
+            }
+        }
+    }
+
+    #[test]
+    fn known_values() {
+        // a single box
+        assert_eq!(
+            hypervolume(&[vec![0.0, 0.5, 0.25]], &[1.0, 1.0, 1.0]),
+            0.375
+        );
+        // 2-D staircase on the line f1 + f2 = 1, points i/n: HV(r = 1,1) = (n−1)/(2n)
+        let n = 10;
+        let pts: Vec<Vec<f64>> = (0..=n)
+            .map(|i| vec![i as f64 / n as f64, 1.0 - i as f64 / n as f64])
+            .collect();
+        assert!(
+            (hypervolume(&pts, &[1.0, 1.0]) - (n as f64 - 1.0) / (2.0 * n as f64)).abs() < 1e-15
+        );
+        // points outside the reference box are ignored
+        assert_eq!(
+            hypervolume(&[vec![2.0, 0.0], vec![0.5, 0.5]], &[1.0, 1.0]),
+            0.25
+        );
+        // the d points with one coordinate 0 and the others 1/2, r = 1: d boxes of volume
+        // 2^−(d−1) whose every intersection is the cube [1/2, 1]^d, so by inclusion–exclusion
+        // HV = d·2^−(d−1) + (1 − d)·2^−d = (d + 1)/2^d.
+        for d in 2..=6 {
+            let pts: Vec<Vec<f64>> = (0..d)
+                .map(|i| (0..d).map(|j| if i == j { 0.0 } else { 0.5 }).collect())
+                .collect();
+            let closed = (d as f64 + 1.0) / 2f64.powi(d as i32);
+            assert!(
+                (hypervolume(&pts, &vec![1.0; d]) - closed).abs() < 1e-15,
+                "d={d}"
+            );
+        }
+    }
+
+    #[test]
+    fn linear_and_spherical_fronts_approach_analytic_values() {
+        // Dense Das–Dennis samples of the simplex Σf = 1 (r = 1): HV → 1 − 1/m!
+        // and of the unit sphere (r = 1): HV → 1 − π/6 for m = 3.
+        let dirs = crate::refdirs::das_dennis(40, 3);
+        let hv_lin = hypervolume(&dirs, &[1.0; 3]);
+        assert!(
+            hv_lin < 1.0 - 1.0 / 6.0 && hv_lin > 1.0 - 1.0 / 6.0 - 0.03,
+            "{hv_lin}"
+        );
+        let sphere: Vec<Vec<f64>> = dirs
+            .iter()
+            .map(|w| {
+                let n = w.iter().map(|v| v * v).sum::<f64>().sqrt();
+                w.iter().map(|v| v / n).collect()
+            })
+            .collect();
+        let hv_sph = hypervolume(&sphere, &[1.0; 3]);
+        let exact = 1.0 - std::f64::consts::PI / 6.0;
+        assert!(hv_sph < exact && hv_sph > exact - 0.03, "{hv_sph}");
+        let dirs5 = crate::refdirs::das_dennis(8, 5);
+        let hv5 = hypervolume(&dirs5, &[1.0; 5]);
+        assert!(
+            hv5 < 1.0 - 1.0 / 120.0 && hv5 > 1.0 - 1.0 / 120.0 - 0.1,
+            "{hv5}"
+        );
+    }
+}
