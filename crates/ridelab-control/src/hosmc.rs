@@ -70,7 +70,7 @@ impl Controller for SuperTwisting {
         let ms = self.model.sprung_mass;
         let s = sign(sigma);
         let equivalent = ms * phi;
-        let switching = ms * (self.k1 * libm::sqrt(sigma.abs()) * s - self.v);
+        let switching = ms * (self.k1 * crate::sqrt(sigma.abs()) * s - self.v);
         let command = equivalent + switching;
         self.last = Signals {
             sigma,

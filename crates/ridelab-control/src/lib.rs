@@ -131,6 +131,20 @@ pub fn sliding_terms(model: &NominalModel, alpha: f64, m: &Measurement) -> (f64,
     (sigma, phi)
 }
 
+/// Correctly rounded `√x` (IEEE 754): `std`'s intrinsic when available (it vectorises),
+/// else `libm`'s; both give the same bits.
+#[inline(always)]
+pub fn sqrt(x: f64) -> f64 {
+    #[cfg(feature = "std")]
+    {
+        std::primitive::f64::sqrt(x)
+    }
+    #[cfg(not(feature = "std"))]
+    {
+        libm::sqrt(x)
+    }
+}
+
 /// `sign(x)` with `sign(0) = 0` (and `sign(NaN) = 0`).
 #[inline]
 pub fn sign(x: f64) -> f64 {

@@ -22,7 +22,7 @@
 
 use ridelab_model::QuarterCar;
 
-use crate::Trace;
+use crate::{Recorder, Sample, Trace};
 
 /// `sqrt(mean(z²))`; 0 for an empty slice.
 pub fn rms(z: &[f64]) -> f64 {
@@ -43,21 +43,6 @@ pub fn mean(z: &[f64]) -> f64 {
 /// `max |z|`; 0 for an empty slice.
 pub fn max_abs(z: &[f64]) -> f64 {
     z.iter().fold(0.0, |m, v| m.max(v.abs()))
-}
-
-/// ψ1 = `Σ |r_k − y_k|` (eq. 38) for a reference `r` and output `y`.
-pub fn tracking_sum(reference: impl IntoIterator<Item = f64>, y: &[f64]) -> f64 {
-    reference
-        .into_iter()
-        .zip(y)
-        .map(|(r, v)| (r - v).abs())
-        .sum()
-}
-
-/// ψ3: the number of `k ≥ 1` with `z_k·z_{k−1} < 0` (eq. 40); a pass through an exact
-/// zero is not counted.
-pub fn sign_changes(z: &[f64]) -> u64 {
-    z.windows(2).filter(|w| w[0] * w[1] < 0.0).count() as u64
 }
 
 /// ψ4/ψ5: `mean(|z_k − mean(|z|)|)` (eqs. 41–42).
@@ -110,30 +95,146 @@ impl Indicators {
 
     /// Compute the indicators of `trace`, recorded on `car`, with the zero reference.
     pub fn from_trace(trace: &Trace, car: &QuarterCar) -> Self {
-        let kt = car.params().tire_stiffness;
-        let tire: Vec<f64> = trace
-            .yus
-            .iter()
-            .zip(&trace.y0)
-            .map(|(yus, y0)| kt * (yus - y0))
-            .collect();
-        let travel = trace.suspension_travel();
-        let ci = rms(&trace.u_dot);
-        Self {
-            rci: rms(&trace.ys_ddot),
-            rhi: rms(&tire),
-            cei: rms(&trace.u),
+        let mut acc = IndicatorRecorder::new(car);
+        acc.start(trace.len());
+        for k in 0..trace.len() {
+            acc.record(&Sample {
+                k,
+                t: trace.t[k],
+                x: [trace.ys[k], trace.ys_dot[k], trace.yus[k], trace.yus_dot[k]],
+                y0: trace.y0[k],
+                u: trace.u[k],
+                d: trace.d[k],
+                ys_ddot: trace.ys_ddot[k],
+                u_dot: trace.u_dot[k],
+                signals: Default::default(),
+            });
+        }
+        acc.finish()
+    }
+}
+
+/// A [`Recorder`] that computes the [`Indicators`] as the run goes — the one
+/// implementation of the formulas. It keeps only `ū` and `ÿs` (for ψ4, ψ5, which need
+/// the mean magnitude first); reuse one across runs to avoid allocation.
+#[derive(Clone, Debug)]
+pub struct IndicatorRecorder {
+    kt: f64,
+    static_load: f64,
+    n: usize,
+    sum_acc2: f64,
+    sum_tire2: f64,
+    sum_u2: f64,
+    sum_udot2: f64,
+    sum_abs_ys: f64,
+    sum_travel2: f64,
+    max_travel: f64,
+    max_tire: f64,
+    max_u: f64,
+    max_acc: f64,
+    psi3: u64,
+    prev_acc: f64,
+    u: Vec<f64>,
+    acc: Vec<f64>,
+}
+
+impl IndicatorRecorder {
+    /// A recorder for runs of `car`.
+    pub fn new(car: &QuarterCar) -> Self {
+        Self::new_with(car.params().tire_stiffness, car.static_tire_load())
+    }
+
+    /// The indicators of the samples recorded since the last `start`.
+    pub fn finish(&self) -> Indicators {
+        let n = self.n.max(1) as f64;
+        let (u, acc) = (&self.u[..self.n], &self.acc[..self.n]);
+        let ci = (self.sum_udot2 / n).sqrt();
+        Indicators {
+            rci: (self.sum_acc2 / n).sqrt(),
+            rhi: (self.sum_tire2 / n).sqrt(),
+            cei: (self.sum_u2 / n).sqrt(),
             ci,
-            psi1: tracking_sum(core::iter::repeat(0.0), &trace.ys),
+            psi1: self.sum_abs_ys,
             psi2: ci,
-            psi3: sign_changes(&trace.ys_ddot),
-            psi4: deviation_from_mean_magnitude(&trace.u),
-            psi5: deviation_from_mean_magnitude(&trace.ys_ddot),
-            max_suspension_travel: max_abs(&travel),
-            rms_suspension_travel: rms(&travel),
-            max_tire_force_ratio: max_abs(&tire) / car.static_tire_load(),
-            max_abs_u: max_abs(&trace.u),
-            max_abs_ys_ddot: max_abs(&trace.ys_ddot),
+            psi3: self.psi3,
+            psi4: deviation_from_mean_magnitude(u),
+            psi5: deviation_from_mean_magnitude(acc),
+            max_suspension_travel: self.max_travel,
+            rms_suspension_travel: (self.sum_travel2 / n).sqrt(),
+            max_tire_force_ratio: self.max_tire / self.static_load,
+            max_abs_u: self.max_u,
+            max_abs_ys_ddot: self.max_acc,
+        }
+    }
+}
+
+impl Recorder for IndicatorRecorder {
+    fn start(&mut self, n: usize) {
+        let (kt, static_load) = (self.kt, self.static_load);
+        let (mut u, mut acc) = (std::mem::take(&mut self.u), std::mem::take(&mut self.acc));
+        u.clear();
+        acc.clear();
+        u.resize(n, 0.0);
+        acc.resize(n, 0.0);
+        *self = Self {
+            u,
+            acc,
+            ..Self::new_with(kt, static_load)
+        };
+    }
+
+    #[inline]
+    fn record(&mut self, s: &Sample) {
+        let x = &s.x;
+        let tire = self.kt * (x[2] - s.y0);
+        let travel = x[0] - x[2];
+        let a = s.ys_ddot;
+        self.n += 1;
+        self.sum_acc2 += a * a;
+        self.sum_tire2 += tire * tire;
+        self.sum_u2 += s.u * s.u;
+        self.sum_udot2 += s.u_dot * s.u_dot;
+        // ψ1 with the zero reference x1r = 0
+        self.sum_abs_ys += x[0].abs();
+        self.sum_travel2 += travel * travel;
+        self.max_travel = self.max_travel.max(travel.abs());
+        self.max_tire = self.max_tire.max(tire.abs());
+        self.max_u = self.max_u.max(s.u.abs());
+        self.max_acc = self.max_acc.max(a.abs());
+        if s.k > 0 && a * self.prev_acc < 0.0 {
+            self.psi3 += 1;
+        }
+        self.prev_acc = a;
+        // storage sized by `start`; grow only if more samples come than announced
+        if self.n > self.u.len() {
+            self.u.resize(self.n, 0.0);
+            self.acc.resize(self.n, 0.0);
+        }
+        self.u[self.n - 1] = s.u;
+        self.acc[self.n - 1] = a;
+    }
+}
+
+impl IndicatorRecorder {
+    fn new_with(kt: f64, static_load: f64) -> Self {
+        Self {
+            kt,
+            static_load,
+            n: 0,
+            sum_acc2: 0.0,
+            sum_tire2: 0.0,
+            sum_u2: 0.0,
+            sum_udot2: 0.0,
+            sum_abs_ys: 0.0,
+            sum_travel2: 0.0,
+            max_travel: 0.0,
+            max_tire: 0.0,
+            max_u: 0.0,
+            max_acc: 0.0,
+            psi3: 0,
+            prev_acc: 0.0,
+            u: Vec::new(),
+            acc: Vec::new(),
         }
     }
 }
@@ -142,78 +243,150 @@ impl Indicators {
 mod tests {
     use super::*;
 
-    // Each formula on a small array computed by hand.
+    /// Indicators of a hand-made trace of the paper car (kt = 2500 N/m, static load
+    /// 3.45·9.80665 N); columns not given are zero.
+    fn of(cols: &[(&str, &[f64])]) -> Indicators {
+        let n = cols[0].1.len();
+        let mut tr = Trace {
+            t: (0..n).map(|k| k as f64 * 1e-3).collect(),
+            ..Default::default()
+        };
+        let zero = vec![0.0; n];
+        for c in [
+            &mut tr.ys,
+            &mut tr.ys_dot,
+            &mut tr.yus,
+            &mut tr.yus_dot,
+            &mut tr.y0,
+            &mut tr.u,
+            &mut tr.d,
+            &mut tr.ys_ddot,
+            &mut tr.u_dot,
+        ] {
+            *c = zero.clone();
+        }
+        for (name, v) in cols {
+            let c = match *name {
+                "ys" => &mut tr.ys,
+                "yus" => &mut tr.yus,
+                "y0" => &mut tr.y0,
+                "u" => &mut tr.u,
+                "ys_ddot" => &mut tr.ys_ddot,
+                "u_dot" => &mut tr.u_dot,
+                _ => unreachable!(),
+            };
+            *c = v.to_vec();
+        }
+        Indicators::from_trace(&tr, &QuarterCar::new(Default::default()).unwrap())
+    }
+
+    // One test per formula of SPEC §5, each on a small array computed by hand.
 
     #[test]
-    fn rms_by_hand() {
-        // sqrt((9 + 16 + 0 + 0)/4) = 2.5
-        assert_eq!(rms(&[3.0, -4.0, 0.0, 0.0]), 2.5);
-        assert_eq!(rms(&[]), 0.0);
+    fn rci_is_rms_of_sprung_acceleration() {
+        // sqrt((1 + 4 + 4)/3) = sqrt(3)
+        let i = of(&[("ys_ddot", &[1.0, -2.0, 2.0])]);
+        assert!((i.rci - 3f64.sqrt()).abs() < 1e-15);
+        assert_eq!(i.max_abs_ys_ddot, 2.0);
+    }
+
+    #[test]
+    fn rhi_is_rms_of_dynamic_tire_force() {
+        // kt(yus − y0) = 2500·[0, 0.001, −0.002] = [0, 2.5, −5]; rms = sqrt(31.25/3)
+        let i = of(&[("yus", &[0.0, 0.002, 0.001]), ("y0", &[0.0, 0.001, 0.003])]);
+        assert!((i.rhi - (31.25f64 / 3.0).sqrt()).abs() < 1e-12);
+        assert!((i.max_tire_force_ratio - 5.0 / (3.45 * 9.806_65)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn cei_is_rms_of_the_command() {
+        // sqrt((0 + 4 + 1)/3)
+        let i = of(&[("u", &[0.0, 2.0, -1.0])]);
+        assert!((i.cei - (5.0f64 / 3.0).sqrt()).abs() < 1e-15);
+        assert_eq!(i.max_abs_u, 2.0);
+    }
+
+    #[test]
+    fn ci_and_psi2_are_rms_of_the_control_rate_including_the_first_zero() {
+        // u̇ = [0, 2000, −3000]: sqrt(13e6/3) — the leading 0 counts in the mean
+        let i = of(&[("u_dot", &[0.0, 2000.0, -3000.0])]);
+        assert!((i.ci - (13e6f64 / 3.0).sqrt()).abs() < 1e-9);
+        assert_eq!(i.psi2, i.ci);
     }
 
     #[test]
     fn psi1_is_a_sum_not_a_mean() {
-        // |0 − 0.1| + |0 + 0.2| + |0 − 0| = 0.3
-        let v = tracking_sum(core::iter::repeat(0.0), &[0.1, -0.2, 0.0]);
-        assert!((v - 0.3).abs() < 1e-16);
-        // with a reference: |1 − 0.5| + |2 − 3| = 1.5
-        assert_eq!(tracking_sum([1.0, 2.0], &[0.5, 3.0]), 1.5);
+        // |0 − 0.01| + |0 + 0.02| + |0 − 0| = 0.03
+        let i = of(&[("ys", &[0.01, -0.02, 0.0])]);
+        assert!((i.psi1 - 0.03).abs() < 1e-16);
     }
 
     #[test]
     fn psi3_counts_strict_sign_changes() {
-        // + − − + 0 − + : changes at (+,−), (−,+), (−,+) = 3; the pass through 0 is not counted
-        assert_eq!(sign_changes(&[1.0, -1.0, -2.0, 3.0, 0.0, -1.0, 2.0]), 3);
-        assert_eq!(sign_changes(&[1.0]), 0);
-        assert_eq!(sign_changes(&[]), 0);
-        assert_eq!(sign_changes(&[0.0, 0.0, 1.0]), 0);
+        // + − − + 0 − + : (+,−), (−,+), and (−,+) at the end = 3; through 0 not counted
+        let i = of(&[("ys_ddot", &[1.0, -1.0, -2.0, 3.0, 0.0, -1.0, 2.0])]);
+        assert_eq!(i.psi3, 3);
+        assert_eq!(of(&[("ys_ddot", &[0.0, 0.0, 1.0])]).psi3, 0);
+        assert_eq!(of(&[("ys_ddot", &[5.0])]).psi3, 0);
     }
 
     #[test]
-    fn psi4_psi5_deviation_from_mean_magnitude() {
-        // z = [1, −3, 2]: mean|z| = 2; |1−2| + |−3−2| + |2−2| = 6 → 6/3 = 2
-        assert_eq!(deviation_from_mean_magnitude(&[1.0, -3.0, 2.0]), 2.0);
-        // all positive constant → 0
-        assert_eq!(deviation_from_mean_magnitude(&[4.0, 4.0]), 0.0);
-        // [−1, −1]: mean|z| = 1; |−1 − 1| = 2 each → 2 (not the mean absolute deviation)
-        assert_eq!(deviation_from_mean_magnitude(&[-1.0, -1.0]), 2.0);
-    }
-
-    #[test]
-    fn indicators_from_a_hand_made_trace() {
-        let car = QuarterCar::new(Default::default()).unwrap();
-        let tr = Trace {
-            t: vec![0.0, 0.001, 0.002],
-            ys: vec![0.0, 0.01, -0.02],
-            ys_dot: vec![0.0; 3],
-            yus: vec![0.0, 0.002, 0.001],
-            yus_dot: vec![0.0; 3],
-            y0: vec![0.0, 0.001, 0.003],
-            u: vec![0.0, 2.0, -1.0],
-            d: vec![0.0; 3],
-            ys_ddot: vec![1.0, -2.0, 2.0],
-            u_dot: vec![0.0, 2000.0, -3000.0],
-            sigma: vec![0.0; 3],
-            integral: vec![0.0; 3],
-            u_equivalent: vec![0.0; 3],
-            u_switching: vec![0.0; 3],
-        };
-        let i = Indicators::from_trace(&tr, &car);
-        assert!((i.rci - 3.0f64.sqrt()).abs() < 1e-15); // (1+4+4)/3 = 3
-                                                        // tire forces 2500·[0, 0.001, −0.002] = [0, 2.5, −5] → rms = sqrt(31.25/3)
-        assert!((i.rhi - (31.25f64 / 3.0).sqrt()).abs() < 1e-12);
-        assert!((i.cei - (5.0f64 / 3.0).sqrt()).abs() < 1e-15);
-        assert!((i.ci - (13e6f64 / 3.0).sqrt()).abs() < 1e-9);
-        assert_eq!(i.psi2, i.ci);
-        assert!((i.psi1 - 0.03).abs() < 1e-16);
-        assert_eq!(i.psi3, 2);
-        // u: mean|u| = 1; |0−1| + |2−1| + |−1−1| = 4 → 4/3
+    fn psi4_is_the_deviation_from_the_mean_magnitude_of_the_command() {
+        // u = [0, 2, −1]: mean|u| = 1; (|0−1| + |2−1| + |−1−1|)/3 = 4/3
+        let i = of(&[("u", &[0.0, 2.0, -1.0])]);
         assert!((i.psi4 - 4.0 / 3.0).abs() < 1e-15);
-        // ÿs: mean|.| = 5/3; |1−5/3| + |−2−5/3| + |2−5/3| = 2/3 + 11/3 + 1/3 = 14/3 → 14/9
+        // [−1, −1]: mean|u| = 1, |−1 − 1| = 2: not the mean absolute deviation (0)
+        assert_eq!(of(&[("u", &[-1.0, -1.0])]).psi4, 2.0);
+    }
+
+    #[test]
+    fn psi5_is_the_deviation_from_the_mean_magnitude_of_the_acceleration() {
+        // ÿs = [1, −2, 2]: mean|.| = 5/3; (2/3 + 11/3 + 1/3)/3 = 14/9
+        let i = of(&[("ys_ddot", &[1.0, -2.0, 2.0])]);
         assert!((i.psi5 - 14.0 / 9.0).abs() < 1e-15);
-        assert!((i.max_suspension_travel - 0.021).abs() < 1e-15);
-        assert!((i.max_tire_force_ratio - 5.0 / (3.45 * 9.806_65)).abs() < 1e-12);
-        assert_eq!(i.max_abs_u, 2.0);
-        assert_eq!(i.objectives()[2], 2.0);
+    }
+
+    #[test]
+    fn suspension_travel() {
+        // ys − yus = [0.01, −0.03, 0]: max 0.03, rms sqrt(0.001/3)
+        let i = of(&[("ys", &[0.01, -0.02, 0.0]), ("yus", &[0.0, 0.01, 0.0])]);
+        assert!((i.max_suspension_travel - 0.03).abs() < 1e-16);
+        assert!((i.rms_suspension_travel - (0.001f64 / 3.0).sqrt()).abs() < 1e-16);
+    }
+
+    #[test]
+    fn utilities() {
+        assert_eq!(rms(&[3.0, -4.0, 0.0, 0.0]), 2.5);
+        assert_eq!(rms(&[]), 0.0);
+        assert_eq!(mean(&[1.0, 2.0]), 1.5);
+        assert_eq!(max_abs(&[1.0, -3.0]), 3.0);
+        assert_eq!(deviation_from_mean_magnitude(&[1.0, -3.0, 2.0]), 2.0);
+    }
+
+    #[test]
+    fn a_recorder_reused_across_runs_forgets_the_previous_run() {
+        let car = QuarterCar::new(Default::default()).unwrap();
+        let mut r = IndicatorRecorder::new(&car);
+        let s = |k, a: f64| Sample {
+            k,
+            t: 0.0,
+            x: [0.0; 4],
+            y0: 0.0,
+            u: a,
+            d: 0.0,
+            ys_ddot: a,
+            u_dot: 0.0,
+            signals: Default::default(),
+        };
+        r.start(2);
+        r.record(&s(0, 1.0));
+        r.record(&s(1, -1.0));
+        assert_eq!(r.finish().psi3, 1);
+        r.start(2);
+        r.record(&s(0, -1.0));
+        r.record(&s(1, -1.0));
+        let i = r.finish();
+        assert_eq!(i.psi3, 0);
+        assert_eq!(i.psi4, 2.0);
     }
 }

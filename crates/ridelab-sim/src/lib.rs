@@ -24,7 +24,7 @@ use ridelab_control::{Controller, Measurement, Signals};
 use ridelab_model::{Disturbance, QuarterCar, Road, Signal};
 
 pub use excitation::Excitation;
-pub use indicators::Indicators;
+pub use indicators::{IndicatorRecorder, Indicators};
 pub use trace::Trace;
 
 /// A state component beyond this magnitude (m or m/s) means the loop diverged.
@@ -212,56 +212,94 @@ impl Simulator {
         controller: &mut C,
         recorder: &mut R,
     ) -> Result<(), Diverged> {
-        controller.reset();
-        recorder.start(self.n);
+        let [r] = self.run_lanes(
+            core::array::from_mut(controller),
+            core::array::from_mut(recorder),
+        );
+        r
+    }
+
+    /// Run `L` independent closed loops in lockstep, lane `l` with `controllers[l]` and
+    /// `recorders[l]` — the same as `L` calls of [`Simulator::run`], bit for bit, but
+    /// faster: the lanes' dependency chains (command → state → command) interleave, so
+    /// the processor overlaps them. A lane that diverges stops recording; the others
+    /// go on.
+    pub fn run_lanes<C: Controller, R: Recorder, const L: usize>(
+        &self,
+        controllers: &mut [C; L],
+        recorders: &mut [R; L],
+    ) -> [Result<(), Diverged>; L] {
         let p = self.car.params();
         let (ms, ks, bs) = (p.sprung_mass, p.suspension_stiffness, p.suspension_damping);
         let exc = &self.excitation;
-        let mut x = self.x0;
-        let mut u_prev = 0.0;
+        let mut result = [Ok(()); L];
+        let mut x = [self.x0; L];
+        let mut u = [0.0; L];
+        let mut u_prev = [0.0; L];
+        for l in 0..L {
+            controllers[l].reset();
+            recorders[l].start(self.n);
+        }
         for k in 0..self.n {
             let t = k as f64 * self.ts;
-            let u = controller.step(&Measurement::regulate(x), self.ts);
             let d = exc.disturbance[k];
-            let ys_ddot = (-bs * (x[1] - x[3]) - ks * (x[0] - x[2]) + u + d) / ms;
-            let u_dot = if k == 0 { 0.0 } else { (u - u_prev) / self.ts };
-            if !u.is_finite() {
-                return Err(Diverged { sample: k, time: t });
+            let y0 = exc.road[k];
+            for l in 0..L {
+                if result[l].is_err() {
+                    continue;
+                }
+                let xl = x[l];
+                let ul = controllers[l].step(&Measurement::regulate(xl), self.ts);
+                if !ul.is_finite() {
+                    result[l] = Err(Diverged { sample: k, time: t });
+                    continue;
+                }
+                let ys_ddot = (-bs * (xl[1] - xl[3]) - ks * (xl[0] - xl[2]) + ul + d) / ms;
+                let u_dot = if k == 0 {
+                    0.0
+                } else {
+                    (ul - u_prev[l]) / self.ts
+                };
+                recorders[l].record(&Sample {
+                    k,
+                    t,
+                    x: xl,
+                    y0,
+                    u: ul,
+                    d,
+                    ys_ddot,
+                    u_dot,
+                    signals: controllers[l].signals(),
+                });
+                u_prev[l] = ul;
+                u[l] = ul;
             }
-            recorder.record(&Sample {
-                k,
-                t,
-                x,
-                y0: exc.road[k],
-                u,
-                d,
-                ys_ddot,
-                u_dot,
-                signals: controller.signals(),
-            });
-            u_prev = u;
-            if k + 1 < self.n {
-                let w = &exc.forcing[k];
+            if k + 1 == self.n {
+                break;
+            }
+            let w = &exc.forcing[k];
+            for l in 0..L {
+                let xl = x[l];
                 let mut next = [0.0; 4];
                 for (i, xi) in next.iter_mut().enumerate() {
                     let r = &self.phi[i];
-                    *xi = r[0] * x[0]
-                        + r[1] * x[1]
-                        + r[2] * x[2]
-                        + r[3] * x[3]
-                        + self.gamma[i] * u
+                    *xi = r[0] * xl[0]
+                        + r[1] * xl[1]
+                        + r[2] * xl[2]
+                        + r[3] * xl[3]
+                        + self.gamma[i] * u[l]
                         + w[i];
                 }
-                x = next;
-                if !x.iter().all(|v| v.abs() <= DIVERGENCE_LIMIT) {
-                    return Err(Diverged {
+                if result[l].is_ok() && !next.iter().all(|v| v.abs() <= DIVERGENCE_LIMIT) {
+                    result[l] = Err(Diverged {
                         sample: k + 1,
                         time: (k + 1) as f64 * self.ts,
                     });
                 }
+                x[l] = if result[l].is_ok() { next } else { [0.0; 4] };
             }
         }
-        Ok(())
+        result
     }
 
     /// Run and return the full trace.
