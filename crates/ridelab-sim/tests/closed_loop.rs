@@ -229,3 +229,55 @@ fn super_twisting_matches_independent_rk4() {
         1e-8,
     );
 }
+
+#[test]
+fn lanes_equal_separate_runs_bit_for_bit() {
+    let car = QuarterCar::new(QuarterCarParams::PAPER).unwrap();
+    let sim = Simulator::new(
+        car,
+        &Road::Bump(Bump::paper()),
+        &Disturbance::paper(),
+        1e-3,
+        3.0,
+    )
+    .unwrap();
+    let m = NominalModel::PAPER;
+    let cs = [
+        SuperTwisting::new(m, 10.0, 1.43, 9.69).unwrap(),
+        SuperTwisting::new(m, 10.0, 4.0, 30.0).unwrap(),
+        SuperTwisting::new(m, 3.0, 0.1, 0.5).unwrap(),
+    ];
+    let mut lanes = cs;
+    let mut traces: [ridelab_sim::Trace; 3] = Default::default();
+    let r = sim.run_lanes(&mut lanes, &mut traces);
+    assert!(r.iter().all(|r| r.is_ok()));
+    for (c, lane) in cs.iter().zip(&traces) {
+        let alone = sim.trace(&mut { *c }).unwrap();
+        assert_eq!(&alone, lane);
+    }
+}
+
+#[test]
+fn a_diverging_lane_is_reported_and_does_not_disturb_the_others() {
+    let car = QuarterCar::new(QuarterCarParams::PAPER).unwrap();
+    // Ts = 20 ms with α = 1000 1/s: the discrete equivalent control overshoots and blows up
+    let sim = Simulator::new(
+        car,
+        &Road::Bump(Bump::paper()),
+        &Disturbance::paper(),
+        2e-2,
+        10.0,
+    )
+    .unwrap();
+    let m = NominalModel::PAPER;
+    let good = Smc::new(m, 10.0, 0.55, Switching::Sign).unwrap();
+    let bad = Smc::new(m, 1000.0, 0.55, Switching::Sign).unwrap();
+    let mut lanes = [good, bad];
+    let mut traces: [ridelab_sim::Trace; 2] = Default::default();
+    let r = sim.run_lanes(&mut lanes, &mut traces);
+    assert!(r[0].is_ok());
+    let e = r[1].unwrap_err();
+    assert!(e.sample > 0 && e.sample < sim.samples(), "{e:?}");
+    assert_eq!(traces[0], sim.trace(&mut { good }).unwrap());
+    assert!(sim.trace(&mut { bad }).is_err());
+}
