@@ -38,7 +38,7 @@ fn main() {
         acc += rec.finish().rci;
     }
     println!(
-        "indicator recorder: {:.1} M steps/s",
+        "indicator recorder: {:.1} M steps/s ({acc})",
         steps / t.elapsed().as_secs_f64() / 1e6
     );
     let t = Instant::now();
