@@ -1,0 +1,346 @@
+//! Determinism across thread counts, resume-equals-uninterrupted, non-finite evaluations,
+//! termination reasons and configuration errors.
+
+use ridelab_moga::problems::{by_name, Dtlz, DtlzKind, Zdt, ZdtKind};
+use ridelab_moga::{
+    Algorithm, Checkpoint, CheckpointWriter, ElementwiseProblem, Evaluation, Executor, Flow,
+    GenerationView, HypervolumeSetting, MogaError, Nsga3, Observer, Parallel, Problem, RunResult,
+    Termination, TerminationReason,
+};
+use std::time::Duration;
+
+/// Two objectives, one constraint (x₁ ≥ 1), and a region (x₂ > 3) where the "simulation"
+/// diverges to NaN, another (x₂ < −4) where a constraint is +∞.
+struct Awkward {
+    bounds: Vec<(f64, f64)>,
+}
+
+impl Awkward {
+    fn new() -> Self {
+        Awkward {
+            bounds: vec![(-5.0, 5.0); 3],
+        }
+    }
+}
+
+impl ElementwiseProblem for Awkward {
+    fn bounds(&self) -> &[(f64, f64)] {
+        &self.bounds
+    }
+    fn n_obj(&self) -> usize {
+        2
+    }
+    fn n_constr(&self) -> usize {
+        1
+    }
+    fn evaluate_one(&self, x: &[f64], out: &mut Evaluation) {
+        if x[1] > 3.0 {
+            out.objectives = vec![f64::NAN, 1.0];
+            out.constraints[0] = 0.0;
+            return;
+        }
+        out.objectives[0] = x[0] * x[0] + x[1] * x[1] + x[2] * x[2];
+        out.objectives[1] = (x[0] - 2.0).powi(2) + x[1] * x[1] + x[2].abs();
+        out.constraints[0] = if x[1] < -4.0 {
+            f64::INFINITY
+        } else {
+            1.0 - x[0]
+        };
+    }
+}
+
+/// Bit-exact fingerprint of a run: population, counts and history without wall times.
+fn fingerprint(r: &RunResult) -> String {
+    let hist: Vec<_> = r
+        .history
+        .iter()
+        .map(|h| {
+            (
+                h.generation,
+                h.evaluations,
+                h.front_size,
+                h.n_feasible,
+                h.hypervolume.map(f64::to_bits),
+            )
+        })
+        .collect();
+    format!(
+        "{}|{}|{}|{:?}|{}",
+        serde_json::to_string(&r.population).unwrap(),
+        r.generations,
+        r.evaluations,
+        hist,
+        serde_json::to_string(&r.checkpoint.rng).unwrap()
+    )
+}
+
+fn run(problem: &dyn Problem, alg: &Algorithm, gens: u64, seed: u64) -> RunResult {
+    Executor::new(problem, alg.clone())
+        .seed(seed)
+        .termination(Termination::generations(gens))
+        .run()
+        .unwrap()
+}
+
+#[test]
+fn identical_for_any_thread_count() {
+    let zdt = Zdt::new(ZdtKind::Zdt1);
+    let one = fingerprint(&run(&Parallel::new(&zdt, 1), &Algorithm::nsga2(), 30, 7));
+    for t in [2, 3] {
+        assert_eq!(
+            one,
+            fingerprint(&run(&Parallel::new(&zdt, t), &Algorithm::nsga2(), 30, 7)),
+            "threads {t}"
+        );
+    }
+    // the plain (sequential) problem too
+    assert_eq!(one, fingerprint(&run(&zdt, &Algorithm::nsga2(), 30, 7)));
+    let dtlz = Dtlz::new(DtlzKind::Dtlz2, 3);
+    let a = fingerprint(&run(&Parallel::new(&dtlz, 1), &Algorithm::nsga3(), 20, 3));
+    let b = fingerprint(&run(&Parallel::new(&dtlz, 2), &Algorithm::nsga3(), 20, 3));
+    assert_eq!(a, b);
+    let awk = Awkward::new();
+    let a = fingerprint(&run(&Parallel::new(&awk, 1), &Algorithm::nsga2(), 25, 5));
+    let b = fingerprint(&run(&Parallel::new(&awk, 2), &Algorithm::nsga2(), 25, 5));
+    assert_eq!(a, b);
+    // and a different seed gives a different run
+    assert_ne!(one, fingerprint(&run(&zdt, &Algorithm::nsga2(), 30, 8)));
+}
+
+/// Saves the checkpoint of one generation to a file, through the atomic writer.
+struct SaveAt {
+    generation: u64,
+    path: std::path::PathBuf,
+}
+
+impl Observer for SaveAt {
+    fn on_generation(&mut self, view: &GenerationView<'_>) -> Flow {
+        if view.generation() == self.generation {
+            view.checkpoint().save(&self.path).unwrap();
+        }
+        Flow::Continue
+    }
+}
+
+fn resume_equals_uninterrupted(problem: &dyn Problem, alg: Algorithm, g: u64, total: u64) {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("run.checkpoint.json");
+    let mut saver = SaveAt {
+        generation: g,
+        path: path.clone(),
+    };
+    let full = Executor::new(problem, alg.clone())
+        .seed(42)
+        .termination(Termination::generations(total))
+        .observer(&mut saver)
+        .run()
+        .unwrap();
+    let cp = Checkpoint::load(&path).unwrap();
+    assert_eq!(cp.generation, g);
+    let resumed = Executor::resume(problem, cp)
+        .unwrap()
+        .termination(Termination::generations(total))
+        .run()
+        .unwrap();
+    assert_eq!(fingerprint(&full), fingerprint(&resumed));
+    assert_eq!(resumed.history.len() as u64, total);
+    // no temporary files are left behind
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+}
+
+#[test]
+fn resume_from_checkpoint_equals_uninterrupted_nsga2() {
+    resume_equals_uninterrupted(&Zdt::new(ZdtKind::Zdt1), Algorithm::nsga2(), 13, 30);
+    resume_equals_uninterrupted(&Awkward::new(), Algorithm::nsga2(), 1, 20);
+    resume_equals_uninterrupted(&Awkward::new(), Algorithm::gamultiobj(), 7, 20);
+}
+
+#[test]
+fn resume_from_checkpoint_equals_uninterrupted_nsga3() {
+    resume_equals_uninterrupted(&Dtlz::new(DtlzKind::Dtlz2, 3), Algorithm::nsga3(), 9, 25);
+    let small = Algorithm::Nsga3(Nsga3 {
+        pop_size: Some(12),
+        ref_dirs: ridelab_moga::RefDirs::DasDennis(10),
+        ..Nsga3::default()
+    });
+    resume_equals_uninterrupted(&Awkward::new(), small, 5, 20);
+}
+
+#[test]
+fn checkpoint_writer_and_resume_checks() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("cp.json");
+    let p = Zdt::new(ZdtKind::Zdt2);
+    let mut w = CheckpointWriter::new(&path);
+    let r = Executor::new(&p, Algorithm::nsga2())
+        .seed(1)
+        .termination(Termination::generations(5))
+        .observer(&mut w)
+        .run()
+        .unwrap();
+    assert!(w.error.is_none());
+    let cp = Checkpoint::load(&path).unwrap();
+    assert_eq!(cp.generation, 5);
+    assert_eq!(
+        serde_json::to_string(&cp.population).unwrap(),
+        serde_json::to_string(&r.population).unwrap()
+    );
+    // a checkpoint of another problem is refused
+    let other = Zdt::new(ZdtKind::Zdt4);
+    assert!(matches!(
+        Executor::resume(&other, cp.clone()),
+        Err(MogaError::CheckpointMismatch(_))
+    ));
+    // resuming at the budget already reached stops at once with the same result
+    let again = Executor::resume(&p, cp)
+        .unwrap()
+        .termination(Termination::generations(5))
+        .run()
+        .unwrap();
+    assert_eq!(again.termination, TerminationReason::MaxGenerations);
+    assert_eq!(fingerprint(&again), fingerprint(&r));
+}
+
+#[test]
+fn non_finite_evaluations_are_infeasible_never_fatal() {
+    let p = Awkward::new();
+    let r = run(&p, &Algorithm::nsga2(), 40, 11);
+    assert!(!r.pareto.is_empty());
+    for m in &r.pareto {
+        assert!(m.is_feasible() && m.objectives.iter().all(|v| v.is_finite()));
+        assert!(m.x[0] >= 1.0 && m.x[1] <= 3.0);
+    }
+    // an all-NaN problem runs to the end with no feasible member
+    struct AllNan(Vec<(f64, f64)>);
+    impl ElementwiseProblem for AllNan {
+        fn bounds(&self) -> &[(f64, f64)] {
+            &self.0
+        }
+        fn n_obj(&self) -> usize {
+            3
+        }
+        fn evaluate_one(&self, _x: &[f64], _out: &mut Evaluation) {}
+    }
+    let r = run(&AllNan(vec![(0.0, 1.0); 2]), &Algorithm::nsga3(), 3, 1);
+    assert!(r.pareto.is_empty());
+    assert_eq!(r.generations, 3);
+    assert!(r.population.iter().all(|i| i.violation == f64::INFINITY));
+    assert!(r.history.iter().all(|h| h.hypervolume.is_none()));
+}
+
+#[test]
+fn termination_reasons() {
+    let p = Zdt::new(ZdtKind::Zdt1);
+    let r = Executor::new(&p, Algorithm::nsga2())
+        .termination(Termination::generations(1000).max_evaluations(1050))
+        .run()
+        .unwrap();
+    assert_eq!(
+        (r.termination, r.evaluations, r.generations),
+        (TerminationReason::MaxEvaluations, 1100, 11)
+    );
+    let r = Executor::new(&p, Algorithm::nsga2())
+        .termination(Termination::generations(1000).max_time(Duration::ZERO))
+        .run()
+        .unwrap();
+    assert_eq!(
+        (r.termination, r.generations),
+        (TerminationReason::MaxTime, 1)
+    );
+    // a problem whose front is reached at once: the hypervolume stalls
+    let flat = by_name("dtlz2", 2).unwrap();
+    let r = Executor::new(&flat, Algorithm::nsga2())
+        .termination(Termination::generations(2000).hv_stall(10, 1e-3))
+        .run()
+        .unwrap();
+    assert_eq!(r.termination, TerminationReason::HypervolumeStall);
+    assert!(r.generations < 2000);
+    struct StopAt(u64);
+    impl Observer for StopAt {
+        fn on_generation(&mut self, v: &GenerationView<'_>) -> Flow {
+            if v.generation() >= self.0 {
+                Flow::Stop
+            } else {
+                Flow::Continue
+            }
+        }
+    }
+    let mut stop = StopAt(4);
+    let r = Executor::new(&p, Algorithm::nsga2())
+        .termination(Termination::generations(100))
+        .observer(&mut stop)
+        .run()
+        .unwrap();
+    assert_eq!(
+        (r.termination, r.generations),
+        (TerminationReason::Observer, 4)
+    );
+}
+
+#[test]
+fn configuration_errors_are_typed() {
+    let p = by_name("dtlz2", 5).unwrap();
+    let small = Algorithm::Nsga3(Nsga3 {
+        pop_size: Some(100),
+        ..Nsga3::default()
+    });
+    let e = Executor::new(&p, small).run().unwrap_err();
+    assert!(
+        matches!(
+            e,
+            MogaError::PopulationTooSmall {
+                pop_size: 100,
+                n_ref_dirs: 210
+            }
+        ),
+        "{e}"
+    );
+    let e = Executor::new(&p, Algorithm::nsga2())
+        .termination(Termination::default())
+        .run()
+        .unwrap_err();
+    assert!(matches!(e, MogaError::InvalidConfig(_)));
+    let e = Executor::new(&p, Algorithm::nsga2())
+        .hypervolume(HypervolumeSetting::Off)
+        .termination(Termination::generations(5).hv_stall(3, 0.0))
+        .run()
+        .unwrap_err();
+    assert!(matches!(e, MogaError::InvalidConfig(_)));
+    struct BadBounds(Vec<(f64, f64)>);
+    impl ElementwiseProblem for BadBounds {
+        fn bounds(&self) -> &[(f64, f64)] {
+            &self.0
+        }
+        fn n_obj(&self) -> usize {
+            2
+        }
+        fn evaluate_one(&self, _x: &[f64], _out: &mut Evaluation) {}
+    }
+    let e = Executor::new(&BadBounds(vec![(1.0, 0.0)]), Algorithm::nsga2())
+        .run()
+        .unwrap_err();
+    assert!(matches!(e, MogaError::InvalidProblem(_)));
+    struct WrongShape(Vec<(f64, f64)>);
+    impl ElementwiseProblem for WrongShape {
+        fn bounds(&self) -> &[(f64, f64)] {
+            &self.0
+        }
+        fn n_obj(&self) -> usize {
+            2
+        }
+        fn evaluate_one(&self, _x: &[f64], out: &mut Evaluation) {
+            out.objectives = vec![0.0];
+        }
+    }
+    let e = Executor::new(&WrongShape(vec![(0.0, 1.0)]), Algorithm::nsga2())
+        .run()
+        .unwrap_err();
+    assert!(matches!(
+        e,
+        MogaError::EvaluationShape {
+            got_obj: 1,
+            n_obj: 2,
+            ..
+        }
+    ));
+}
