@@ -7,5 +7,6 @@
 pub mod output;
 pub mod scenario;
 pub mod simulate;
+pub mod tune;
 
 pub use scenario::{InputError, Scenario};

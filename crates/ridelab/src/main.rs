@@ -3,8 +3,11 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use clap::{Parser, Subcommand};
+use clap::{Parser, Subcommand, ValueEnum};
+use ridelab::scenario::{ControllerKind, InputError};
+use ridelab::tune::{self, Outcome, Target, TuneSettings, TuningProblem};
 use ridelab::{simulate, Scenario};
+use serde_json::json;
 
 /// Design and tune sliding mode controllers for active vehicle suspensions.
 #[derive(Parser)]
@@ -12,6 +15,34 @@ use ridelab::{simulate, Scenario};
 struct Cli {
     #[command(subcommand)]
     command: Command,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum TunedController {
+    /// First-order sliding mode control: tunes k (and alpha if bounded).
+    Smc,
+    /// Super-twisting control: tunes k1, k2 (and alpha if bounded).
+    Hosmc,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum AlgorithmArg {
+    /// NSGA-II with pymoo's defaults.
+    Nsga2,
+    /// NSGA-III with Das–Dennis reference directions.
+    Nsga3,
+    /// NSGA-II with controlled elitism (Pareto fraction 0.35), like MATLAB's gamultiobj.
+    Gamultiobj,
+}
+
+impl AlgorithmArg {
+    fn name(self) -> &'static str {
+        match self {
+            Self::Nsga2 => "nsga2",
+            Self::Nsga3 => "nsga3",
+            Self::Gamultiobj => "gamultiobj",
+        }
+    }
 }
 
 #[derive(Subcommand)]
@@ -29,6 +60,57 @@ enum Command {
         /// Scenario file (TOML).
         scenario: PathBuf,
     },
+    /// Tune a controller's gains on psi1..psi5 (or run a test problem): writes
+    /// DIR/pareto.csv, DIR/compromise.json, DIR/history.csv and a checkpoint.
+    Tune {
+        /// Scenario file (TOML); without it, the embedded paper scenario.
+        scenario: Option<PathBuf>,
+        /// The controller to tune.
+        #[arg(
+            long,
+            value_enum,
+            required_unless_present = "problem",
+            conflicts_with = "problem"
+        )]
+        controller: Option<TunedController>,
+        /// A test problem with a known front instead: zdt1..4, zdt6, dtlz1..4.
+        #[arg(long)]
+        problem: Option<String>,
+        /// Number of objectives of a DTLZ problem.
+        #[arg(long, default_value_t = 3, value_name = "M")]
+        objectives: usize,
+        /// Output folder (created if missing).
+        #[arg(long, value_name = "DIR")]
+        out: PathBuf,
+        /// Population size [default: [tuning] population, else 100 for NSGA-II and the
+        /// reference-direction count rounded up to a multiple of 4 for NSGA-III].
+        #[arg(long, value_name = "N")]
+        pop: Option<usize>,
+        /// Generations [default: [tuning] generations, else 100].
+        #[arg(long, value_name = "G")]
+        gen: Option<u64>,
+        /// Seed of the ChaCha8 generator [default: [tuning] seed, else 1].
+        #[arg(long, value_name = "S")]
+        seed: Option<u64>,
+        /// Evaluation threads; results do not depend on it [default: all cores].
+        #[arg(long, value_name = "T")]
+        threads: Option<usize>,
+        /// The algorithm [default: [tuning] algorithm, else nsga2].
+        #[arg(long, value_enum)]
+        algorithm: Option<AlgorithmArg>,
+        /// Make the stability conditions of SPEC §4 constraints (else [tuning]).
+        #[arg(long)]
+        stability_constraint: bool,
+        /// Continue the interrupted run found in --out (same other arguments).
+        #[arg(long)]
+        resume: bool,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+        /// Testing aid: stop after generation N as if interrupted (exit status 3).
+        #[arg(long, hide = true, value_name = "N")]
+        halt_after: Option<u64>,
+    },
 }
 
 fn main() -> ExitCode {
@@ -36,16 +118,113 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Simulate { scenario, out } => Scenario::load_or_paper(scenario.as_deref())
             .map_err(anyhow::Error::from)
-            .and_then(|s| simulate::command(&s, &out)),
+            .and_then(|s| simulate::command(&s, &out))
+            .map(|_| ExitCode::SUCCESS),
         Command::Check { scenario } => Scenario::load(&scenario)
             .map(|s| {
                 println!("# {} is valid; resolved scenario:", scenario.display());
                 print!("{}", s.to_toml());
+                ExitCode::SUCCESS
             })
             .map_err(anyhow::Error::from),
+        Command::Tune {
+            scenario,
+            controller,
+            problem,
+            objectives,
+            out,
+            pop,
+            gen,
+            seed,
+            threads,
+            algorithm,
+            stability_constraint,
+            resume,
+            quiet,
+            halt_after,
+        } => (|| -> anyhow::Result<ExitCode> {
+            let threads = threads
+                .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+                .max(1);
+            let (target, tuning, what) = match (&problem, controller) {
+                (Some(name), _) => {
+                    if scenario.is_some() {
+                        return Err(InputError(
+                            "a scenario file has no meaning with --problem".into(),
+                        )
+                        .into());
+                    }
+                    let t = tune::test_problem(name, objectives, threads)?;
+                    (
+                        t,
+                        Scenario::paper().tuning,
+                        json!({ "problem": name.to_ascii_lowercase(), "objectives": objectives }),
+                    )
+                }
+                (None, Some(c)) => {
+                    let mut s = Scenario::load_or_paper(scenario.as_deref())?;
+                    if stability_constraint {
+                        s.tuning.stability_constraint = true;
+                    }
+                    let kind = match c {
+                        TunedController::Smc => ControllerKind::Smc,
+                        TunedController::Hosmc => ControllerKind::Hosmc,
+                    };
+                    let p = TuningProblem::new(&s, kind, threads)?;
+                    let what = json!({
+                        "controller": kind.name(),
+                        "scenario": tune::scenario_fingerprint(scenario.as_deref())?,
+                        "stability_constraint": s.tuning.stability_constraint,
+                    });
+                    (Target::Controller(Box::new(p)), s.tuning, what)
+                }
+                (None, None) => unreachable!("clap requires one"),
+            };
+            let algorithm = algorithm
+                .map(|a| a.name().to_string())
+                .unwrap_or(tuning.algorithm);
+            let population = pop.or(tuning.population);
+            let generations = gen.unwrap_or(tuning.generations as u64);
+            let seed = seed.unwrap_or(tuning.seed);
+            if generations == 0 {
+                return Err(InputError("--gen: expected at least 1 generation".into()).into());
+            }
+            let manifest = json!({
+                "target": what,
+                "algorithm": algorithm,
+                "population": population,
+                "generations": generations,
+                "seed": seed,
+            });
+            let settings = TuneSettings {
+                target,
+                algorithm,
+                population,
+                generations,
+                seed,
+                out,
+                resume,
+                halt_after,
+                progress: !quiet,
+                manifest,
+            };
+            match tune::run(&settings)? {
+                Outcome::Finished(r) => {
+                    print!("{}", tune::summary(&settings, &r));
+                    Ok(ExitCode::SUCCESS)
+                }
+                Outcome::Halted(g) => {
+                    eprintln!(
+                        "halted after generation {g}; continue with --resume (checkpoint in {})",
+                        settings.out.display()
+                    );
+                    Ok(ExitCode::from(tune::HALTED))
+                }
+            }
+        })(),
     };
     match result {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(code) => code,
         Err(e) => {
             eprintln!("error: {e}");
             for cause in e.chain().skip(1) {

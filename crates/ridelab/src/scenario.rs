@@ -148,8 +148,8 @@ pub enum RoadSpec {
 /// The `[tuning]` table.
 #[derive(Clone, Debug, PartialEq)]
 pub struct TuningSpec {
-    /// Population size.
-    pub population: usize,
+    /// Population size (`None`: the algorithm's default, 100 for NSGA-II).
+    pub population: Option<usize>,
     /// Number of generations.
     pub generations: usize,
     /// RNG seed.
@@ -158,7 +158,7 @@ pub struct TuningSpec {
     pub stability_constraint: bool,
     /// Disturbance force bound `D` (N) for the stability conditions.
     pub disturbance_bound: f64,
-    /// `"nsga2"` or `"nsga3"`.
+    /// `"nsga2"`, `"nsga3"` or `"gamultiobj"`.
     pub algorithm: String,
     /// Bounds of `k` (SMC).
     pub k: (f64, f64),
@@ -649,12 +649,15 @@ impl Scenario {
 
         // [tuning]
         let mut r = Reader::new(file, "tuning", root.remove("tuning"))?;
-        let population = r.integer("population", 100, 4)? as usize;
+        let population = match r.map.contains_key("population") {
+            true => Some(r.integer("population", 100, 4)? as usize),
+            false => None,
+        };
         let generations = r.integer("generations", 100, 1)? as usize;
         let seed = r.integer("seed", 1, 0)?;
         let stability_constraint = r.boolean("stability_constraint", false)?;
         let disturbance_bound = r.non_negative("disturbance_bound", disturbance.bound(), "N")?;
-        let algorithm = r.choice("algorithm", "nsga2", &["nsga2", "nsga3"])?;
+        let algorithm = r.choice("algorithm", "nsga2", &["nsga2", "nsga3", "gamultiobj"])?;
         let bounds = r.take("bounds");
         r.finish(&[
             "population",
@@ -868,10 +871,13 @@ impl Scenario {
         if let Some(a) = tu.alpha {
             bounds.push(("alpha", range(a)));
         }
+        let mut tuning = vec![];
+        if let Some(p) = tu.population {
+            tuning.push(("population", Value::Integer(p as i64)));
+        }
         root.insert(
             "tuning".into(),
             t(vec![
-                ("population", Value::Integer(tu.population as i64)),
                 ("generations", Value::Integer(tu.generations as i64)),
                 ("seed", Value::Integer(tu.seed as i64)),
                 ("algorithm", s(&tu.algorithm)),
@@ -881,7 +887,10 @@ impl Scenario {
                 ),
                 ("disturbance_bound", f(tu.disturbance_bound)),
                 ("bounds", t(bounds)),
-            ]),
+            ]
+            .into_iter()
+            .chain(tuning)
+            .collect()),
         );
         toml::to_string(&Value::Table(root)).expect("a TOML table serialises")
     }

@@ -1,0 +1,642 @@
+//! `ridelab tune`: the paper's multi-objective tuning (SPEC §6) and the engine's test
+//! problems.
+//!
+//! The tuning problem minimises `(ψ1, …, ψ5)` (eqs. 38–42) of one simulation of the
+//! scenario over the controller's gains — `k` for SMC, `(k1, k2)` for super-twisting,
+//! optionally `α` — inside the `[tuning.bounds]` box. With `stability_constraint` the
+//! stability conditions of SPEC §4 are constraints `g ≤ 0`:
+//!
+//! ```text
+//! SMC:             g1 = Δ − k
+//! super-twisting:  g1 = 2Δ − k1,   g2 = k1Δ²/(8(k1 − 2Δ)) − k2   (g2 = 0 while k1 ≤ 2Δ)
+//! ```
+//!
+//! with `Δ = D/ms`. A candidate whose simulation diverges gets non-finite objectives and
+//! so is infeasible; it never stops the run.
+//!
+//! Candidates of a batch are simulated in lockstep lanes ([`ridelab_sim::Simulator::run_lanes`])
+//! on `threads` scoped threads, each thread taking a contiguous chunk; lanes give the
+//! same bits as separate runs, so the front is identical for any thread count.
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::Context;
+use ridelab_control::{stability, Controller, Smc, SuperTwisting, Switching};
+use ridelab_moga::{
+    decision, problems, Algorithm, Checkpoint, CheckpointWriter, Evaluation, Executor, Flow,
+    GenerationView, Individual, Nsga2, Nsga3, Observer, Parallel, Problem, RunResult, Termination,
+};
+use ridelab_sim::{IndicatorRecorder, Indicators, Simulator};
+use serde_json::{json, Value};
+
+use crate::output::{self, num};
+use crate::scenario::{ControllerKind, ControllerSpec, InputError, Scenario};
+use crate::simulate;
+
+/// Lanes simulated in lockstep per thread.
+const LANES: usize = 4;
+
+/// The tuning problem of SPEC §6 for one controller on one scenario.
+pub struct TuningProblem {
+    scenario: Scenario,
+    sim: Simulator,
+    kind: ControllerKind,
+    names: Vec<String>,
+    bounds: Vec<(f64, f64)>,
+    tune_alpha: bool,
+    constrained: bool,
+    delta: f64,
+    threads: usize,
+}
+
+impl TuningProblem {
+    /// The problem for `kind` (`smc` or `hosmc`) on `scenario`, evaluated on `threads`.
+    pub fn new(
+        scenario: &Scenario,
+        kind: ControllerKind,
+        threads: usize,
+    ) -> Result<Self, InputError> {
+        let t = &scenario.tuning;
+        let (mut names, mut bounds): (Vec<String>, Vec<(f64, f64)>) = match kind {
+            ControllerKind::Smc => (vec!["k".into()], vec![t.k]),
+            ControllerKind::Hosmc => (vec!["k1".into(), "k2".into()], vec![t.k1, t.k2]),
+            ControllerKind::Passive => {
+                return Err(InputError(
+                    "--controller: the passive car has no gains to tune; expected smc or hosmc"
+                        .into(),
+                ))
+            }
+        };
+        if let Some(a) = t.alpha {
+            names.push("alpha".into());
+            bounds.push(a);
+        }
+        Ok(Self {
+            sim: scenario.simulator(),
+            scenario: scenario.clone(),
+            kind,
+            names,
+            bounds,
+            tune_alpha: t.alpha.is_some(),
+            constrained: t.stability_constraint,
+            delta: stability::delta(t.disturbance_bound, scenario.vehicle.sprung_mass),
+            threads: threads.max(1),
+        })
+    }
+
+    /// The controller specification of decision vector `x`.
+    pub fn spec(&self, x: &[f64]) -> ControllerSpec {
+        let mut s = ControllerSpec {
+            kind: self.kind,
+            switching: match self.scenario.controller.kind {
+                ControllerKind::Smc => self.scenario.controller.switching,
+                _ => Switching::Sign,
+            },
+            ..self.scenario.controller
+        };
+        match self.kind {
+            ControllerKind::Smc => s.k = x[0],
+            _ => {
+                s.k1 = x[0];
+                s.k2 = x[1];
+            }
+        }
+        if self.tune_alpha {
+            s.alpha = x[self.names.len() - 1];
+        }
+        s
+    }
+
+    /// The scenario being tuned on.
+    pub fn scenario(&self) -> &Scenario {
+        &self.scenario
+    }
+
+    fn constraints(&self, x: &[f64]) -> Vec<f64> {
+        if !self.constrained {
+            return vec![];
+        }
+        let d = self.delta;
+        match self.kind {
+            ControllerKind::Smc => vec![d - x[0]],
+            _ => {
+                let (k1, k2) = (x[0], x[1]);
+                let g2 = if k1 > 2.0 * d {
+                    stability::super_twisting_k2_bound(k1, d) - k2
+                } else {
+                    0.0
+                };
+                vec![2.0 * d - k1, g2]
+            }
+        }
+    }
+
+    /// Simulate a chunk of candidates, `LANES` at a time.
+    fn evaluate_chunk(&self, xs: &[Vec<f64>], out: &mut [Evaluation]) {
+        match self.kind {
+            ControllerKind::Smc => self.lanes(xs, out, |s| {
+                Smc::new(self.scenario.nominal_model(), s.alpha, s.k, s.switching)
+            }),
+            _ => self.lanes(xs, out, |s| {
+                SuperTwisting::new(self.scenario.nominal_model(), s.alpha, s.k1, s.k2)
+            }),
+        }
+    }
+
+    fn lanes<C: Controller + Copy, E>(
+        &self,
+        xs: &[Vec<f64>],
+        out: &mut [Evaluation],
+        build: impl Fn(&ControllerSpec) -> Result<C, E>,
+    ) {
+        let car = self.sim.car();
+        let mut recs: [IndicatorRecorder; LANES] =
+            std::array::from_fn(|_| IndicatorRecorder::new(car));
+        for (xc, oc) in xs.chunks(LANES).zip(out.chunks_mut(LANES)) {
+            let built: Vec<Option<C>> = xc.iter().map(|x| build(&self.spec(x)).ok()).collect();
+            // pad a short chunk with copies of its first valid controller
+            let Some(fill) = built.iter().flatten().next().copied() else {
+                continue; // every candidate invalid: objectives stay NaN (infeasible)
+            };
+            let mut cs: [C; LANES] =
+                std::array::from_fn(|l| built.get(l).copied().flatten().unwrap_or(fill));
+            let results = self.sim.run_lanes(&mut cs, &mut recs);
+            for (l, o) in oc.iter_mut().enumerate() {
+                if built[l].is_some() && results[l].is_ok() {
+                    o.objectives.copy_from_slice(&recs[l].finish().objectives());
+                }
+                o.constraints = self.constraints(&xc[l]);
+            }
+        }
+    }
+
+    /// Full indicators of `x` (for reports).
+    pub fn indicators(&self, x: &[f64]) -> anyhow::Result<Indicators> {
+        Ok(simulate::run_with(&self.scenario, &self.sim, &self.spec(x))?.indicators)
+    }
+}
+
+impl Problem for TuningProblem {
+    fn bounds(&self) -> &[(f64, f64)] {
+        &self.bounds
+    }
+    fn n_obj(&self) -> usize {
+        5
+    }
+    fn n_constr(&self) -> usize {
+        match (self.constrained, self.kind) {
+            (false, _) => 0,
+            (true, ControllerKind::Smc) => 1,
+            (true, _) => 2,
+        }
+    }
+    fn evaluate(&self, xs: &[Vec<f64>], out: &mut [Evaluation]) {
+        let n = xs.len();
+        let t = self.threads.min(n.div_ceil(LANES)).max(1);
+        if t == 1 {
+            return self.evaluate_chunk(xs, out);
+        }
+        // contiguous chunks, a multiple of LANES long, one per thread
+        let chunk = n.div_ceil(t).div_ceil(LANES) * LANES;
+        std::thread::scope(|s| {
+            for (xc, oc) in xs.chunks(chunk).zip(out.chunks_mut(chunk)) {
+                s.spawn(move || self.evaluate_chunk(xc, oc));
+            }
+        });
+    }
+    fn var_names(&self) -> Vec<String> {
+        self.names.clone()
+    }
+    fn obj_names(&self) -> Vec<String> {
+        (1..=5).map(|i| format!("psi{i}")).collect()
+    }
+}
+
+/// What to optimise.
+pub enum Target {
+    /// A controller on a scenario.
+    Controller(Box<TuningProblem>),
+    /// A benchmark with a known front.
+    Test(Parallel<problems::TestProblem>),
+}
+
+impl Target {
+    fn problem(&self) -> &dyn Problem {
+        match self {
+            Target::Controller(p) => p.as_ref(),
+            Target::Test(p) => p,
+        }
+    }
+}
+
+/// Validated settings of one `tune` run.
+pub struct TuneSettings {
+    /// What to optimise.
+    pub target: Target,
+    /// `nsga2`, `nsga3` or `gamultiobj`.
+    pub algorithm: String,
+    /// Population size (`None`: NSGA-III's default for its directions).
+    pub population: Option<usize>,
+    /// Generations.
+    pub generations: u64,
+    /// Seed.
+    pub seed: u64,
+    /// Output folder.
+    pub out: PathBuf,
+    /// Continue the interrupted run in `out`.
+    pub resume: bool,
+    /// Testing aid: stop (as if interrupted) after this generation, leaving the checkpoint.
+    pub halt_after: Option<u64>,
+    /// Show a progress bar (only on a terminal).
+    pub progress: bool,
+    /// A description of the arguments that must match on `--resume`.
+    pub manifest: Value,
+}
+
+/// Build the algorithm.
+pub fn algorithm(name: &str, population: Option<usize>) -> Result<Algorithm, InputError> {
+    Ok(match name {
+        "nsga2" => Nsga2 {
+            pop_size: population.unwrap_or(100),
+            ..Nsga2::default()
+        }
+        .into(),
+        "gamultiobj" => Nsga2 {
+            pop_size: population.unwrap_or(100),
+            ..Nsga2::gamultiobj()
+        }
+        .into(),
+        "nsga3" => Nsga3 {
+            pop_size: population,
+            ..Nsga3::default()
+        }
+        .into(),
+        other => {
+            return Err(InputError(format!(
+                "--algorithm: expected nsga2 | nsga3 | gamultiobj, found {other}"
+            )))
+        }
+    })
+}
+
+/// A one-line progress bar on standard error, redrawn in place.
+struct Progress {
+    total: u64,
+    start: Instant,
+}
+
+impl Observer for Progress {
+    fn on_generation(&mut self, v: &GenerationView<'_>) -> Flow {
+        let g = v.generation();
+        let width = 30;
+        let done = ((g as f64 / self.total as f64) * width as f64).round() as usize;
+        let hv = v
+            .hypervolume()
+            .map(|h| format!("{h:.4}"))
+            .unwrap_or_else(|| "-".into());
+        eprint!(
+            "\r  gen {g:>4}/{} [{}{}] evals {:>7}  front {:>4}  hv {hv}  {:.1} s ",
+            self.total,
+            "#".repeat(done.min(width)),
+            ".".repeat(width - done.min(width)),
+            v.evaluations(),
+            v.front_indices().len(),
+            self.start.elapsed().as_secs_f64()
+        );
+        if g >= self.total {
+            eprintln!();
+        }
+        Flow::Continue
+    }
+}
+
+/// Stops the run after a given generation (the `--halt-after` testing aid).
+struct HaltAfter(Option<u64>);
+
+impl Observer for HaltAfter {
+    fn on_generation(&mut self, v: &GenerationView<'_>) -> Flow {
+        match self.0 {
+            Some(g) if v.generation() >= g => Flow::Stop,
+            _ => Flow::Continue,
+        }
+    }
+}
+
+/// Tune `kind` on `scenario` in memory (no files, no progress): the building block of
+/// `reproduce`. Returns the problem (to re-simulate members) and the run's result.
+pub fn tune_in_memory(
+    scenario: &Scenario,
+    kind: ControllerKind,
+    algorithm_name: &str,
+    population: Option<usize>,
+    generations: u64,
+    seed: u64,
+    threads: usize,
+) -> anyhow::Result<(TuningProblem, RunResult)> {
+    let problem = TuningProblem::new(scenario, kind, threads)?;
+    let result = Executor::new(&problem, algorithm(algorithm_name, population)?)
+        .seed(seed)
+        .termination(Termination::generations(generations))
+        .run()
+        .map_err(|e| InputError(format!("tune: {e}")))?;
+    Ok((problem, result))
+}
+
+/// Exit status of a run halted by `--halt-after` (as if interrupted).
+pub const HALTED: u8 = 3;
+
+/// Outcome of [`run`].
+pub enum Outcome {
+    /// The run finished and its files were written.
+    Finished(Box<RunResult>),
+    /// `--halt-after` stopped it; the checkpoint is in the output folder.
+    Halted(u64),
+}
+
+/// Run the optimisation and write its files.
+pub fn run(settings: &TuneSettings) -> anyhow::Result<Outcome> {
+    let out = output::prepare_dir(&settings.out)?;
+    let checkpoint_path = out.join("checkpoint.json");
+    let manifest_path = out.join("run.json");
+    let problem = settings.target.problem();
+    let algorithm = algorithm(&settings.algorithm, settings.population)?;
+    let termination = Termination::generations(settings.generations);
+
+    let mut executor = if settings.resume {
+        let recorded: Value = std::fs::read_to_string(&manifest_path)
+            .ok()
+            .and_then(|s| serde_json::from_str(&s).ok())
+            .ok_or_else(|| {
+                InputError(format!(
+                    "--resume: {} holds no interrupted run (no readable run.json)",
+                    out.display()
+                ))
+            })?;
+        if recorded != settings.manifest {
+            return Err(InputError(format!(
+                "--resume: the arguments differ from those of the run in {}:\n  recorded: {}\n  now:      {}",
+                out.display(),
+                recorded,
+                settings.manifest
+            ))
+            .into());
+        }
+        let cp = Checkpoint::load(&checkpoint_path)
+            .map_err(|e| InputError(format!("--resume: {}: {e}", checkpoint_path.display())))?;
+        Executor::resume(problem, cp).map_err(|e| InputError(format!("--resume: {e}")))?
+    } else {
+        for stale in [
+            "pareto.csv",
+            "compromise.json",
+            "history.csv",
+            "checkpoint.json",
+        ] {
+            let _ = std::fs::remove_file(out.join(stale));
+        }
+        output::write_atomic(
+            &manifest_path,
+            (serde_json::to_string_pretty(&settings.manifest)? + "\n").as_bytes(),
+        )?;
+        Executor::new(problem, algorithm).seed(settings.seed)
+    };
+    executor = executor.termination(termination);
+
+    let mut writer = CheckpointWriter::new(&checkpoint_path);
+    let mut progress = Progress {
+        total: settings.generations,
+        start: Instant::now(),
+    };
+    let mut halt = HaltAfter(settings.halt_after);
+    let show = settings.progress && std::io::stderr().is_terminal();
+    let mut none = ();
+    let bar: &mut dyn Observer = if show { &mut progress } else { &mut none };
+    let mut observers = ((&mut writer, &mut halt), bar);
+    let result = executor
+        .observer(&mut observers)
+        .run()
+        .map_err(|e| InputError(format!("tune: {e}")))?;
+    if let Some(e) = writer.error.take() {
+        return Err(anyhow::Error::new(e).context("cannot write the checkpoint"));
+    }
+    if result.termination == ridelab_moga::TerminationReason::Observer {
+        return Ok(Outcome::Halted(result.generations));
+    }
+    write_results(settings, &result, &out)?;
+    Ok(Outcome::Finished(Box::new(result)))
+}
+
+fn history_csv(result: &RunResult) -> String {
+    let mut s = String::from(
+        "generation,evaluations,front_size,n_feasible,hypervolume,elapsed_s,evaluation_s\n",
+    );
+    for r in &result.history {
+        s.push_str(&format!(
+            "{},{},{},{},{},{},{}\n",
+            r.generation,
+            r.evaluations,
+            r.front_size,
+            r.n_feasible,
+            r.hypervolume.map(num).unwrap_or_default(),
+            num(r.elapsed_s),
+            num(r.evaluation_s)
+        ));
+    }
+    s
+}
+
+/// Extra columns of `pareto.csv` for a controller tuning.
+const EXTRA: &[&str] = &[
+    "rci",
+    "rhi",
+    "cei",
+    "ci",
+    "max_suspension_travel",
+    "max_tire_force_ratio",
+    "max_abs_u",
+    "stable",
+];
+
+fn write_results(settings: &TuneSettings, result: &RunResult, out: &Path) -> anyhow::Result<()> {
+    let problem = settings.target.problem();
+    let members: &[Individual] = &result.pareto;
+    let mut csv = problem.var_names().join(",") + "," + &problem.obj_names().join(",");
+    let tp = match &settings.target {
+        Target::Controller(p) => Some(p.as_ref()),
+        Target::Test(_) => None,
+    };
+    if tp.is_some() {
+        csv = csv + "," + &EXTRA.join(",");
+    }
+    csv.push('\n');
+    let mut indicators = Vec::new();
+    for m in members {
+        let mut row: Vec<String> = m.x.iter().chain(&m.objectives).map(|v| num(*v)).collect();
+        if m.objectives.len() == 5 && tp.is_some() {
+            row[m.x.len() + 2] = format!("{}", m.objectives[2] as u64); // psi3 is a count
+        }
+        if let Some(p) = tp {
+            let i = p.indicators(&m.x)?;
+            let stable = p
+                .scenario()
+                .stability(&p.spec(&m.x))
+                .map(|s| s.satisfied)
+                .unwrap_or(true);
+            for v in [
+                i.rci,
+                i.rhi,
+                i.cei,
+                i.ci,
+                i.max_suspension_travel,
+                i.max_tire_force_ratio,
+                i.max_abs_u,
+            ] {
+                row.push(num(v));
+            }
+            row.push(stable.to_string());
+            indicators.push(i);
+        }
+        csv.push_str(&row.join(","));
+        csv.push('\n');
+    }
+
+    let objs = result.pareto_objectives();
+    let pick = decision::compromise(&objs);
+    let knee = decision::knee(&objs);
+    let mut doc = json!({
+        "algorithm": settings.algorithm,
+        "seed": settings.seed,
+        "generations": result.generations,
+        "evaluations": result.evaluations,
+        "termination": result.termination.to_string(),
+        "front_size": members.len(),
+        "hypervolume": result.history.last().and_then(|r| r.hypervolume),
+        "index": pick,
+        "knee_index": knee,
+    });
+    if let Some(i) = pick {
+        let m = &members[i];
+        let vars: serde_json::Map<String, Value> = problem
+            .var_names()
+            .into_iter()
+            .zip(&m.x)
+            .map(|(n, v)| (n, json!(v)))
+            .collect();
+        doc["variables"] = Value::Object(vars);
+        let o: serde_json::Map<String, Value> = problem
+            .obj_names()
+            .into_iter()
+            .zip(&m.objectives)
+            .map(|(n, v)| (n, json!(v)))
+            .collect();
+        doc["objectives"] = Value::Object(o);
+        if let Some(p) = tp {
+            let spec = p.spec(&m.x);
+            doc["controller"] = json!(spec.kind.name());
+            doc["gains"] = simulate::gains_json(&spec);
+            doc["indicators"] = Value::Object(output::indicators_json(&indicators[i]));
+            doc["objectives"]["psi3"] = json!(indicators[i].psi3);
+            doc["stability"] = output::stability_json(
+                &p.scenario().stability(&spec),
+                p.scenario().tuning.disturbance_bound,
+            );
+        }
+    }
+    if let Target::Test(tp) = &settings.target {
+        let front = tp.inner.pareto_front(1000);
+        doc["problem"] = json!(tp.inner.name());
+        doc["igd"] = json!(ridelab_moga::igd(&objs, &front));
+        doc["igd_plus"] = json!(ridelab_moga::igd_plus(&objs, &front));
+    }
+    output::write_atomic(&out.join("pareto.csv"), csv.as_bytes())?;
+    output::write_atomic(&out.join("history.csv"), history_csv(result).as_bytes())?;
+    output::write_atomic(
+        &out.join("compromise.json"),
+        (serde_json::to_string_pretty(&doc)? + "\n").as_bytes(),
+    )?;
+    Ok(())
+}
+
+/// Print a short summary of a finished run.
+pub fn summary(settings: &TuneSettings, result: &RunResult) -> String {
+    let problem = settings.target.problem();
+    let total = result.elapsed.as_secs_f64();
+    let eval = result.evaluation_time.as_secs_f64();
+    let mut s =
+        format!(
+        "{} × {} generations ({} evaluations) in {:.3} s; {:.1} % outside the evaluations; {}\n",
+        settings.algorithm,
+        result.generations,
+        result.evaluations,
+        total,
+        if total > 0.0 { 100.0 * (total - eval) / total } else { 0.0 },
+        result.termination
+    );
+    s += &format!(
+        "final non-dominated set: {} members; hypervolume (normalised) {}\n",
+        result.pareto.len(),
+        result
+            .history
+            .last()
+            .and_then(|r| r.hypervolume)
+            .map(|h| format!("{h:.6}"))
+            .unwrap_or_else(|| "-".into())
+    );
+    if let Some(m) = result.compromise() {
+        let vars: Vec<String> = problem
+            .var_names()
+            .iter()
+            .zip(&m.x)
+            .map(|(n, v)| format!("{n} = {v:.6}"))
+            .collect();
+        s += &format!("compromise: {}\n", vars.join(", "));
+        let objs: Vec<String> = problem
+            .obj_names()
+            .iter()
+            .zip(&m.objectives)
+            .map(|(n, v)| match n.as_str() {
+                "psi3" => format!("{n} = {v}"),
+                _ => format!("{n} = {v:.6e}"),
+            })
+            .collect();
+        s += &format!("  {}\n", objs.join(", "));
+        if let Target::Controller(p) = &settings.target {
+            if let Some(st) = p.scenario().stability(&p.spec(&m.x)) {
+                s += &format!(
+                    "  stability conditions (D = {} N): {}\n",
+                    p.scenario().tuning.disturbance_bound,
+                    if st.satisfied { "met" } else { "NOT met" }
+                );
+            }
+        }
+    } else {
+        s += "no feasible member\n";
+    }
+    s += &format!(
+        "wrote {0}/pareto.csv, {0}/compromise.json, {0}/history.csv\n",
+        settings.out.display()
+    );
+    s
+}
+
+/// The test problem of `--problem`.
+pub fn test_problem(name: &str, objectives: usize, threads: usize) -> Result<Target, InputError> {
+    let p = problems::by_name(name, objectives).map_err(|e| {
+        InputError(format!(
+            "--problem: {e}; expected zdt1 | zdt2 | zdt3 | zdt4 | zdt6 | dtlz1 | dtlz2 | dtlz3 | dtlz4"
+        ))
+    })?;
+    Ok(Target::Test(Parallel::new(p, threads)))
+}
+
+/// Read the scenario's text for the resume manifest (so that an edited file is noticed).
+pub fn scenario_fingerprint(path: Option<&Path>) -> anyhow::Result<Value> {
+    Ok(match path {
+        None => json!("<embedded paper scenario>"),
+        Some(p) => {
+            let text = std::fs::read_to_string(p).with_context(|| format!("{}", p.display()))?;
+            json!({ "path": p.display().to_string(), "text": text })
+        }
+    })
+}
