@@ -1,0 +1,303 @@
+//! `ridelab tune` through the binary: files, determinism across thread counts,
+//! resume-equals-uninterrupted, constraints, test problems and bad input.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn ridelab(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_ridelab"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// A short version of the paper scenario so that debug-mode tests stay fast.
+fn short_scenario(dir: &Path, extra: &str) -> String {
+    let p = dir.join("short.toml");
+    std::fs::write(
+        &p,
+        format!("[road]\nstart = 0.2\n[simulation]\nduration = 1.0\n{extra}"),
+    )
+    .unwrap();
+    p.display().to_string()
+}
+
+fn tune(scenario: &str, out: &Path, extra: &[&str]) -> Output {
+    let mut args = vec![
+        "tune",
+        scenario,
+        "--out",
+        out.to_str().unwrap(),
+        "--pop",
+        "12",
+        "--gen",
+        "6",
+        "--seed",
+        "7",
+        "--quiet",
+    ];
+    args.extend_from_slice(extra);
+    ridelab(&args)
+}
+
+fn read(p: &Path) -> String {
+    std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
+
+#[test]
+fn writes_pareto_compromise_history_and_checkpoint() {
+    let d = tempfile::tempdir().unwrap();
+    let s = short_scenario(d.path(), "");
+    let out = d.path().join("o");
+    let o = tune(&s, &out, &["--controller", "hosmc"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(stdout.contains("compromise: k1 = "), "{stdout}");
+    let csv = read(&out.join("pareto.csv"));
+    let mut lines = csv.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "k1,k2,psi1,psi2,psi3,psi4,psi5,rci,rhi,cei,ci,max_suspension_travel,max_tire_force_ratio,max_abs_u,stable"
+    );
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert!(!rows.is_empty() && rows.len() <= 12);
+    for r in &rows {
+        let (k1, k2): (f64, f64) = (r[0].parse().unwrap(), r[1].parse().unwrap());
+        assert!(
+            (0.0..=10.0).contains(&k1) && (0.0..=50.0).contains(&k2),
+            "within bounds"
+        );
+        assert!(r[4].parse::<u64>().is_ok(), "psi3 is an integer: {}", r[4]);
+        // psi2 and ci are the same quantity
+        assert_eq!(r[3], r[10]);
+    }
+    let c: serde_json::Value = serde_json::from_str(&read(&out.join("compromise.json"))).unwrap();
+    assert_eq!(c["controller"], "hosmc");
+    assert!(c["gains"]["k1"].is_f64() && c["gains"]["k2"].is_f64());
+    assert!(c["indicators"]["psi3"].is_u64());
+    assert!(c["stability"]["satisfied"].is_boolean());
+    // the compromise is one of the members of pareto.csv
+    let k1 = c["gains"]["k1"].as_f64().unwrap();
+    assert!(rows.iter().any(|r| r[0].parse::<f64>().unwrap() == k1));
+    let hist = read(&out.join("history.csv"));
+    assert!(hist.starts_with("generation,evaluations,front_size,n_feasible,hypervolume,elapsed_s"));
+    assert_eq!(hist.lines().count(), 1 + 6);
+    assert!(out.join("checkpoint.json").exists());
+}
+
+#[test]
+fn identical_results_for_one_and_two_threads() {
+    let d = tempfile::tempdir().unwrap();
+    let s = short_scenario(d.path(), "");
+    let (a, b) = (d.path().join("a"), d.path().join("b"));
+    assert!(tune(&s, &a, &["--controller", "hosmc", "--threads", "1"])
+        .status
+        .success());
+    assert!(tune(&s, &b, &["--controller", "hosmc", "--threads", "2"])
+        .status
+        .success());
+    assert_eq!(read(&a.join("pareto.csv")), read(&b.join("pareto.csv")));
+    assert_eq!(
+        read(&a.join("compromise.json")),
+        read(&b.join("compromise.json"))
+    );
+}
+
+#[test]
+fn resume_after_an_interruption_ends_with_the_uninterrupted_front() {
+    let d = tempfile::tempdir().unwrap();
+    let s = short_scenario(d.path(), "");
+    let (whole, cut) = (d.path().join("whole"), d.path().join("cut"));
+    assert!(tune(&s, &whole, &["--controller", "smc"]).status.success());
+    let o = tune(&s, &cut, &["--controller", "smc", "--halt-after", "3"]);
+    assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--resume"));
+    assert!(
+        !cut.join("pareto.csv").exists(),
+        "no final files from an interrupted run"
+    );
+    let o = tune(
+        &s,
+        &cut,
+        &["--controller", "smc", "--resume", "--threads", "1"],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(
+        read(&whole.join("pareto.csv")),
+        read(&cut.join("pareto.csv"))
+    );
+    assert_eq!(
+        read(&whole.join("compromise.json")),
+        read(&cut.join("compromise.json"))
+    );
+}
+
+#[test]
+fn resume_with_other_arguments_is_an_error() {
+    let d = tempfile::tempdir().unwrap();
+    let s = short_scenario(d.path(), "");
+    let out = d.path().join("o");
+    assert_eq!(
+        tune(&s, &out, &["--controller", "smc", "--halt-after", "2"])
+            .status
+            .code(),
+        Some(3)
+    );
+    let o = tune(
+        &s,
+        &out,
+        &[
+            "--controller",
+            "smc",
+            "--resume",
+            "--algorithm",
+            "gamultiobj",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("arguments differ"), "{}", stderr(&o));
+    let empty = d.path().join("empty");
+    let o = tune(&s, &empty, &["--controller", "smc", "--resume"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("no interrupted run"), "{}", stderr(&o));
+}
+
+#[test]
+fn stability_constraint_keeps_only_stable_members() {
+    let d = tempfile::tempdir().unwrap();
+    let s = short_scenario(d.path(), "");
+    let out = d.path().join("o");
+    let o = tune(
+        &s,
+        &out,
+        &["--controller", "hosmc", "--stability-constraint"],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let csv = read(&out.join("pareto.csv"));
+    for row in csv.lines().skip(1) {
+        assert!(row.ends_with(",true"), "{row}");
+        let k1: f64 = row.split(',').next().unwrap().parse().unwrap();
+        assert!(k1 > 2.0 / 2.45, "k1 > 2Δ");
+    }
+}
+
+#[test]
+fn alpha_as_a_variable_is_named_in_the_header() {
+    let d = tempfile::tempdir().unwrap();
+    let s = short_scenario(
+        d.path(),
+        "[tuning.bounds]\nalpha = [2.0, 20.0]\nk = [0.0, 2.0]\n",
+    );
+    let out = d.path().join("o");
+    let o = tune(&s, &out, &["--controller", "smc"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let csv = read(&out.join("pareto.csv"));
+    assert!(
+        csv.starts_with("k,alpha,psi1,"),
+        "{}",
+        csv.lines().next().unwrap()
+    );
+    for row in csv.lines().skip(1) {
+        let v: Vec<f64> = row.split(',').take(2).map(|x| x.parse().unwrap()).collect();
+        assert!(
+            (0.0..=2.0).contains(&v[0]) && (2.0..=20.0).contains(&v[1]),
+            "{row}"
+        );
+    }
+}
+
+#[test]
+fn a_test_problem_from_the_cli() {
+    let d = tempfile::tempdir().unwrap();
+    let out = d.path().join("zdt");
+    let o = ridelab(&[
+        "tune",
+        "--problem",
+        "zdt1",
+        "--out",
+        out.to_str().unwrap(),
+        "--pop",
+        "40",
+        "--gen",
+        "40",
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let csv = read(&out.join("pareto.csv"));
+    let header = csv.lines().next().unwrap();
+    assert!(
+        header.starts_with("x1,x2,") && header.ends_with("x30,f1,f2"),
+        "{header}"
+    );
+    let c: serde_json::Value = serde_json::from_str(&read(&out.join("compromise.json"))).unwrap();
+    assert_eq!(c["problem"], "zdt1");
+    // 40 × 40 is a small budget: the front is approaching but not on g = 1
+    let igd = c["igd"].as_f64().unwrap();
+    assert!(igd.is_finite() && igd > 0.0 && igd < 1.0, "{igd}");
+}
+
+#[test]
+fn nsga3_population_too_small_is_an_error() {
+    let d = tempfile::tempdir().unwrap();
+    let out = d.path().join("o");
+    let o = ridelab(&[
+        "tune",
+        "--problem",
+        "dtlz2",
+        "--objectives",
+        "5",
+        "--algorithm",
+        "nsga3",
+        "--pop",
+        "100",
+        "--gen",
+        "2",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    let e = stderr(&o);
+    assert!(
+        e.contains("210") && e.contains("reference directions"),
+        "{e}"
+    );
+}
+
+#[test]
+fn bad_tune_arguments() {
+    let d = tempfile::tempdir().unwrap();
+    let out = d.path().join("o");
+    let o = ridelab(&[
+        "tune",
+        "--controller",
+        "passive",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    let o = ridelab(&["tune", "--out", out.to_str().unwrap()]);
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "--controller or --problem is required"
+    );
+    let o = ridelab(&["tune", "--problem", "zdt9", "--out", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("zdt9"));
+    let o = ridelab(&[
+        "tune",
+        "--controller",
+        "smc",
+        "--gen",
+        "0",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    let o = ridelab(&["tune", "--help"]);
+    assert!(o.status.success());
+}
