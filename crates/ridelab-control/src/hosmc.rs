@@ -19,8 +19,8 @@
 //! steady accuracy is `|σ| = O(Ts²)` against `O(Ts)` for first-order SMC.
 
 use crate::{
-    check_model, check_non_negative, check_positive, sign, sliding_terms, Controller, Measurement,
-    NominalModel, ParamError, Signals,
+    check_model, check_non_negative, check_positive, sign, sliding_and_equivalent, Controller,
+    Measurement, NominalModel, ParamError, Signals,
 };
 
 /// Super-twisting sliding mode controller with equivalent control (the paper's HOSMC).
@@ -66,10 +66,9 @@ impl SuperTwisting {
 impl Controller for SuperTwisting {
     #[inline]
     fn step(&mut self, m: &Measurement, dt: f64) -> f64 {
-        let (sigma, phi) = sliding_terms(&self.model, self.alpha, m);
+        let (sigma, equivalent) = sliding_and_equivalent(&self.model, self.alpha, m);
         let ms = self.model.sprung_mass;
         let s = sign(sigma);
-        let equivalent = ms * phi;
         let switching = ms * (self.k1 * crate::sqrt(sigma.abs()) * s - self.v);
         let command = equivalent + switching;
         self.last = Signals {

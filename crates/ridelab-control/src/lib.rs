@@ -131,6 +131,22 @@ pub fn sliding_terms(model: &NominalModel, alpha: f64, m: &Measurement) -> (f64,
     (sigma, phi)
 }
 
+/// Sliding variable `σ` (m/s) and the equivalent control `ū_eq = ms·φ` (N), the latter
+/// computed as `ms·(α(ẋ1r − x2) + ẍ1r) + bs(x2 − x4) + ks(x1 − x3)` — the same quantity
+/// without the division by `ms` that `φ` carries and the multiplication that undoes it
+/// (cheaper, and one rounding fewer).
+#[inline]
+pub fn sliding_and_equivalent(model: &NominalModel, alpha: f64, m: &Measurement) -> (f64, f64) {
+    let x = &m.state;
+    let r = &m.reference;
+    let sigma = alpha * (r.position - x[0]) + (r.velocity - x[1]);
+    let suspension =
+        model.suspension_damping * (x[1] - x[3]) + model.suspension_stiffness * (x[0] - x[2]);
+    let equivalent =
+        model.sprung_mass * (alpha * (r.velocity - x[1]) + r.acceleration) + suspension;
+    (sigma, equivalent)
+}
+
 /// Correctly rounded `√x` (IEEE 754): `std`'s intrinsic when available (it vectorises),
 /// else `libm`'s; both give the same bits.
 #[inline(always)]
@@ -311,6 +327,9 @@ mod tests {
         let (s, p) = sliding_terms(&NominalModel::PAPER, 10.0, &m);
         assert!((s - 0.1).abs() < 1e-15);
         assert!((p - (2.0 + 4.05 / 2.45)).abs() < 1e-13);
+        let (s2, eq) = sliding_and_equivalent(&NominalModel::PAPER, 10.0, &m);
+        assert_eq!(s2, s);
+        assert!((eq - 2.45 * p).abs() < 1e-13);
     }
 
     #[test]

@@ -15,8 +15,8 @@
 //! layer) or the sigmoid-like `σ/(|σ| + ε)`.
 
 use crate::{
-    check_model, check_non_negative, check_positive, sign, sliding_terms, Controller, Measurement,
-    NominalModel, ParamError, Signals,
+    check_model, check_non_negative, check_positive, sign, sliding_and_equivalent, Controller,
+    Measurement, NominalModel, ParamError, Signals,
 };
 
 /// The switching function `s(σ)` of the first-order SMC.
@@ -94,9 +94,8 @@ impl Smc {
 impl Controller for Smc {
     #[inline]
     fn step(&mut self, m: &Measurement, _dt: f64) -> f64 {
-        let (sigma, phi) = sliding_terms(&self.model, self.alpha, m);
+        let (sigma, equivalent) = sliding_and_equivalent(&self.model, self.alpha, m);
         let ms = self.model.sprung_mass;
-        let equivalent = ms * phi;
         let switching = ms * self.k * self.switching.eval(sigma);
         let command = equivalent + switching;
         self.last = Signals {

@@ -230,7 +230,9 @@ impl Simulator {
         recorders: &mut [R; L],
     ) -> [Result<(), Diverged>; L] {
         let p = self.car.params();
-        let (ms, ks, bs) = (p.sprung_mass, p.suspension_stiffness, p.suspension_damping);
+        let (ks, bs) = (p.suspension_stiffness, p.suspension_damping);
+        // reciprocals: multiplications in the loop instead of divisions (≤ 1 ulp apart)
+        let (inv_ms, inv_ts) = (1.0 / p.sprung_mass, 1.0 / self.ts);
         let exc = &self.excitation;
         let mut result = [Ok(()); L];
         let mut x = [self.x0; L];
@@ -254,11 +256,11 @@ impl Simulator {
                     result[l] = Err(Diverged { sample: k, time: t });
                     continue;
                 }
-                let ys_ddot = (-bs * (xl[1] - xl[3]) - ks * (xl[0] - xl[2]) + ul + d) / ms;
+                let ys_ddot = (-bs * (xl[1] - xl[3]) - ks * (xl[0] - xl[2]) + ul + d) * inv_ms;
                 let u_dot = if k == 0 {
                     0.0
                 } else {
-                    (ul - u_prev[l]) / self.ts
+                    (ul - u_prev[l]) * inv_ts
                 };
                 recorders[l].record(&Sample {
                     k,
