@@ -6,12 +6,14 @@
 //!
 //! Prints, for NSGA-II on ZDT1–3 and NSGA-II / NSGA-III on DTLZ2 (3 objectives), the
 //! median IGD over seeds 1–5 at population 100 × 250 generations, against a 1000-point
-//! sample of the true front; NSGA-III on DTLZ2 with 5 objectives (pop 212); the engine's
+//! sample of the true front; NSGA-III on DTLZ2 with 5 objectives (pop 212) and NSGA-II
+//! on it at pop 100 (the shape of a ridelab tuning run); the engine's
 //! time per generation excluding evaluation (with and without the per-generation
 //! hypervolume); and the exact hypervolume's cost on fronts of 100–200 points in 2–5
 //! objectives.
 //!
-//! Arguments: `[generations] [seeds]` (defaults 250 and 5).
+//! Arguments: `[generations] [seeds] [problem prefix]` (defaults 250, 5, all), or `hv`
+//! for the hypervolume timing alone.
 
 use ridelab_moga::problems::{by_name, TestProblem};
 use ridelab_moga::{
@@ -62,6 +64,10 @@ fn run(
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
+    if args.get(1).map(String::as_str) == Some("hv") {
+        hv_timing(201);
+        return;
+    }
     let gens: u64 = args.get(1).and_then(|s| s.parse().ok()).unwrap_or(250);
     let seeds: u64 = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(5);
     println!("IGD / IGD+ medians over seeds 1..={seeds}, {gens} generations; reference front 1000 points");
@@ -80,8 +86,14 @@ fn main() {
         ("dtlz2", 3, Algorithm::nsga2()),
         ("dtlz2", 3, nsga3_100),
         ("dtlz2", 5, Algorithm::nsga3()),
+        // the shape of ridelab's tuning runs: NSGA-II, pop 100, five objectives
+        ("dtlz2", 5, Algorithm::nsga2()),
     ];
+    let only = args.get(3).cloned().unwrap_or_default();
     for (name, m, alg) in cases {
+        if !name.starts_with(only.as_str()) {
+            continue;
+        }
         let p = by_name(name, m).unwrap();
         let reference = p.pareto_front(1000);
         let mut rows = Vec::new();
@@ -118,14 +130,18 @@ fn main() {
         );
     }
 
-    println!("\nexact hypervolume (WFG), median of 21 repetitions, points on the unit sphere's positive orthant");
+    hv_timing(21);
+}
+
+fn hv_timing(reps: usize) {
+    println!("\nexact hypervolume (WFG), median of {reps} repetitions, points on the unit sphere's positive orthant");
     println!("{:>3} {:>5} {:>12}", "m", "n", "time [ms]");
     for m in [2usize, 3, 4, 5] {
         for n in [100usize, 200] {
             let pts = sphere_points(n, m, 7);
             let mut times = Vec::new();
             let mut v = 0.0;
-            for _ in 0..21 {
+            for _ in 0..reps {
                 let t = Instant::now();
                 v = hypervolume(&pts, &vec![1.1; m]);
                 times.push(t.elapsed().as_secs_f64() * 1e3);

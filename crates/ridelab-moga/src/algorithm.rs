@@ -16,7 +16,7 @@
 //! survival once to set ranks (as pymoo); a run of `G` generations with population `N`
 //! evaluates `N + (G − 1) · N_off` candidates (`N_off = N` by default).
 
-use crate::nsga2::{self, Nsga2Survival};
+use crate::nsga2::{self, Nsga2Survival, Tournament};
 use crate::nsga3::{self, HyperplaneNormalization};
 use crate::operators::{Pm, Sbx};
 use crate::refdirs;
@@ -71,6 +71,8 @@ pub struct Nsga2 {
     pub eliminate_duplicates: bool,
     /// Survival rule (default rank and crowding).
     pub survival: Nsga2Survival,
+    /// Tournament rule (default dominance then crowding, as pymoo).
+    pub tournament: Tournament,
 }
 
 impl Default for Nsga2 {
@@ -82,6 +84,7 @@ impl Default for Nsga2 {
             mutation: Pm::default(),
             eliminate_duplicates: true,
             survival: Nsga2Survival::RankAndCrowding,
+            tournament: Tournament::DominanceAndCrowding,
         }
     }
 }
@@ -337,7 +340,7 @@ impl Algorithm {
             .map(|p| {
                 let (a, b) = (p[0], p[1]);
                 let winner = match self {
-                    Algorithm::Nsga2(_) => nsga2::tournament(&pop[a], &pop[b]),
+                    Algorithm::Nsga2(cfg) => nsga2::tournament(&pop[a], &pop[b], cfg.tournament),
                     Algorithm::Nsga3(_) => {
                         let (va, vb) = (pop[a].violation, pop[b].violation);
                         if va > 0.0 || vb > 0.0 {

@@ -23,10 +23,9 @@
 //! Base cases: `m = 2` by a sweep (`O(n log n)`), `m = 3` by a sweep over the third
 //! objective maintaining the 2-D staircase (`O(n²)`, exact).
 //!
-//! Cost, measured in release mode on this project's 2-core machine: see the crate README
-//! (a 5-objective front of 200 points takes well under a millisecond).
-
-use std::cmp::Ordering;
+//! Cost, measured in release mode on this project's 2-core machine (crate README): for
+//! mutually non-dominated points, about 0.01 ms for 100 points in 2–3 objectives, 0.2 ms in
+//! 4, 1.1 ms in 5 (3.8 ms for 200 points).
 
 /// Exact hypervolume of `points` with respect to `reference` (see the module docs).
 /// Every point must have `reference.len()` coordinates; non-finite points are ignored.
@@ -42,24 +41,35 @@ pub fn hypervolume(points: &[Vec<f64>], reference: &[f64]) -> f64 {
             flat.extend_from_slice(p);
         }
     }
-    let n = nondominated_in_place(&mut flat, d);
-    flat.truncate(n * d);
-    hv_rec(&mut flat, n, d, reference)
+    let mut scratch: Vec<Level> = (0..d).map(|_| Level::default()).collect();
+    let n = nondominated(&mut flat, d, &mut scratch[0]);
+    hv_rec(&mut flat, n, d, reference, &mut scratch[1..])
 }
 
-fn hv_rec(pts: &mut [f64], n: usize, d: usize, r: &[f64]) -> f64 {
+/// Reusable buffers of one recursion depth.
+#[derive(Default)]
+struct Level {
+    ls: Vec<f64>,
+    keys: Vec<(f64, u32)>,
+    tmp: Vec<f64>,
+    stair: Vec<(f64, f64)>,
+}
+
+fn hv_rec(pts: &mut Vec<f64>, n: usize, d: usize, r: &[f64], scratch: &mut [Level]) -> f64 {
     match (n, d) {
         (0, _) => 0.0,
         (1, _) => inclhv(&pts[..d], r),
         (_, 1) => r[0] - pts.iter().copied().fold(f64::INFINITY, f64::min),
-        (_, 2) => hv2(pts, n, r),
-        (_, 3) => hv3(pts, n, r),
+        (_, 2) => hv2(pts, n, r, &mut scratch[0]),
+        (_, 3) => hv3(pts, n, r, &mut scratch[0]),
         _ => {
-            sort_rows(pts, d, |a, b| b[d - 1].total_cmp(&a[d - 1]));
+            let (here, deeper) = scratch.split_first_mut().expect("one level per dimension");
+            // worst last objective first
+            sort_rows(pts, n, d, |p| -p[d - 1], here);
             let dm = d - 1;
             let rm = &r[..dm];
             let mut total = 0.0;
-            let mut ls: Vec<f64> = Vec::with_capacity(n * dm);
+            let mut ls = std::mem::take(&mut here.ls);
             for k in 0..n {
                 let pk = &pts[k * d..(k + 1) * d];
                 ls.clear();
@@ -67,10 +77,11 @@ fn hv_rec(pts: &mut [f64], n: usize, d: usize, r: &[f64]) -> f64 {
                     let pj = &pts[j * d..j * d + dm];
                     ls.extend(pk[..dm].iter().zip(pj).map(|(a, b)| a.max(*b)));
                 }
-                let m = nondominated_in_place(&mut ls, dm);
-                let ex = inclhv(&pk[..dm], rm) - hv_rec(&mut ls[..m * dm], m, dm, rm);
+                let m = nondominated(&mut ls, dm, here);
+                let ex = inclhv(&pk[..dm], rm) - hv_rec(&mut ls, m, dm, rm, deeper);
                 total += (r[dm] - pk[dm]) * ex;
             }
+            here.ls = ls;
             total
         }
     }
@@ -81,35 +92,30 @@ fn inclhv(p: &[f64], r: &[f64]) -> f64 {
     p.iter().zip(r).map(|(a, b)| b - a).product()
 }
 
-/// Sort the rows of a row-major `n × d` matrix with `cmp`.
-fn sort_rows(pts: &mut [f64], d: usize, cmp: impl Fn(&[f64], &[f64]) -> Ordering) {
-    let n = pts.len() / d;
-    let mut idx: Vec<usize> = (0..n).collect();
-    idx.sort_by(|&a, &b| cmp(&pts[a * d..(a + 1) * d], &pts[b * d..(b + 1) * d]));
-    let sorted: Vec<f64> = idx
-        .iter()
-        .flat_map(|&i| pts[i * d..(i + 1) * d].iter().copied())
-        .collect();
-    pts.copy_from_slice(&sorted);
+/// Sort the `n` rows of a row-major matrix by increasing `key` (ties by position).
+fn sort_rows(pts: &mut Vec<f64>, n: usize, d: usize, key: impl Fn(&[f64]) -> f64, lv: &mut Level) {
+    lv.keys.clear();
+    lv.keys
+        .extend((0..n).map(|i| (key(&pts[i * d..(i + 1) * d]), i as u32)));
+    lv.keys
+        .sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    lv.tmp.clear();
+    for &(_, i) in &lv.keys {
+        let i = i as usize;
+        lv.tmp.extend_from_slice(&pts[i * d..(i + 1) * d]);
+    }
+    std::mem::swap(pts, &mut lv.tmp);
 }
 
-/// Keep the non-dominated, distinct rows (moved to the front); returns how many.
-/// Rows are sorted lexicographically first, so a row can only be dominated by (or equal
-/// to) an earlier one and is compared with the kept rows only.
-fn nondominated_in_place(pts: &mut [f64], d: usize) -> usize {
+/// Keep the non-dominated, distinct rows (moved to the front, the rest truncated); returns
+/// how many. Rows are ordered by their coordinate sum, which strictly increases along
+/// dominance, so a row can only be dominated by (or equal to) an earlier kept one.
+fn nondominated(pts: &mut Vec<f64>, d: usize, lv: &mut Level) -> usize {
     let n = pts.len() / d;
     if n <= 1 {
         return n;
     }
-    sort_rows(pts, d, |a, b| {
-        for (x, y) in a.iter().zip(b) {
-            match x.total_cmp(y) {
-                Ordering::Equal => continue,
-                o => return o,
-            }
-        }
-        Ordering::Equal
-    });
+    sort_rows(pts, n, d, |p| p.iter().sum(), lv);
     let mut kept = 0;
     for i in 0..n {
         let dominated = (0..kept).any(|k| {
@@ -123,12 +129,13 @@ fn nondominated_in_place(pts: &mut [f64], d: usize) -> usize {
             kept += 1;
         }
     }
+    pts.truncate(kept * d);
     kept
 }
 
 /// 2-D hypervolume of non-dominated points (sweep over the first objective).
-fn hv2(pts: &mut [f64], n: usize, r: &[f64]) -> f64 {
-    sort_rows(&mut pts[..2 * n], 2, |a, b| a[0].total_cmp(&b[0]));
+fn hv2(pts: &mut Vec<f64>, n: usize, r: &[f64], lv: &mut Level) -> f64 {
+    sort_rows(pts, n, 2, |p| p[0], lv);
     let mut area = 0.0;
     let mut y_prev = r[1];
     for i in 0..n {
@@ -143,10 +150,12 @@ fn hv2(pts: &mut [f64], n: usize, r: &[f64]) -> f64 {
 
 /// 3-D hypervolume: sweep the third objective upwards, keeping the 2-D staircase of the
 /// points seen so far (sorted by `x` ascending, `y` strictly descending) and its area.
-fn hv3(pts: &mut [f64], n: usize, r: &[f64]) -> f64 {
-    sort_rows(&mut pts[..3 * n], 3, |a, b| a[2].total_cmp(&b[2]));
-    let mut stair: Vec<(f64, f64)> = Vec::with_capacity(n);
+fn hv3(pts: &mut Vec<f64>, n: usize, r: &[f64], lv: &mut Level) -> f64 {
+    sort_rows(pts, n, 3, |p| p[2], lv);
+    let stair = &mut lv.stair;
+    stair.clear();
     let mut volume = 0.0;
+    let mut area = 0.0;
     for i in 0..n {
         let (x, y) = (pts[3 * i], pts[3 * i + 1]);
         // insert (x, y) unless dominated by the staircase
@@ -158,29 +167,26 @@ fn hv3(pts: &mut [f64], n: usize, r: &[f64]) -> f64 {
             while end < stair.len() && stair[end].1 >= y {
                 end += 1;
             }
-            // points at pos-1 with equal x but larger y are dominated too
+            // a point at pos-1 with equal x but larger y is dominated too
             let start = if pos > 0 && stair[pos - 1].0 == x {
                 pos - 1
             } else {
                 pos
             };
             stair.splice(start..end, std::iter::once((x, y)));
+            area = 0.0;
+            let mut y_prev = r[1];
+            for &(sx, sy) in stair.iter() {
+                area += (r[0] - sx) * (y_prev - sy);
+                y_prev = sy;
+            }
         }
         let z_next = if i + 1 < n {
             pts[3 * (i + 1) + 2]
         } else {
             r[2]
         };
-        let dz = z_next - pts[3 * i + 2];
-        if dz > 0.0 {
-            let mut area = 0.0;
-            let mut y_prev = r[1];
-            for &(sx, sy) in &stair {
-                area += (r[0] - sx) * (y_prev - sy);
-                y_prev = sy;
-            }
-            volume += area * dz;
-        }
+        volume += area * (z_next - pts[3 * i + 2]);
     }
     volume
 }

@@ -99,7 +99,7 @@ pub use executor::{
 };
 pub use hypervolume::hypervolume;
 pub use indicators::{igd, igd_plus};
-pub use nsga2::Nsga2Survival;
+pub use nsga2::{Nsga2Survival, Tournament};
 pub use operators::{Pm, Sbx};
 pub use problem::{ElementwiseProblem, Evaluation, Parallel, Problem};
 pub use rng::Rng;

@@ -25,8 +25,9 @@
 //! objective vector repeats an earlier member's gets 0 (pymoo's duplicate filter).
 //!
 //! **Tournament** (binary, each member entered twice per `N` draws via random
-//! permutations, as pymoo): the lower violation wins if either is infeasible; else the lower
-//! rank; else the larger crowding distance; else a fair coin.
+//! permutations, as pymoo): the lower violation wins if either is infeasible; else the
+//! dominating one (pymoo's default; or the lower rank, [`Tournament::RankAndCrowding`]);
+//! else the larger crowding distance; else a fair coin.
 //!
 //! **Controlled elitism** ([`Nsga2Survival::ControlledElitism`], the MATLAB `gamultiobj`
 //! preset): like rank and crowding, but at most `⌈φ N⌉` survivors come from the first
@@ -36,7 +37,7 @@
 //! those run out does the first front fill them.
 
 use crate::algorithm::Individual;
-use crate::dominance::{infeasible_groups, sort_flat};
+use crate::dominance::{compare, infeasible_groups, sort_flat, Dominance};
 use crate::rng::{shuffle, Rng};
 use std::cmp::Ordering;
 
@@ -220,8 +221,19 @@ pub(crate) fn take_in_order(v: Vec<Individual>, chosen: &[usize]) -> Vec<Individ
         .collect()
 }
 
+/// How NSGA-II's binary tournament compares two feasible members (an infeasible one
+/// always loses to a feasible one, and two infeasible ones compare by violation).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub enum Tournament {
+    /// Pareto dominance, then crowding distance (pymoo's `comp_by_dom_and_crowding`, the
+    /// default).
+    DominanceAndCrowding,
+    /// Rank, then crowding distance (Deb et al. 2002's crowded-comparison operator).
+    RankAndCrowding,
+}
+
 /// NSGA-II binary tournament: `Some(true)` if `a` wins, `Some(false)` if `b`, `None` on a tie.
-pub(crate) fn tournament(a: &Individual, b: &Individual) -> Option<bool> {
+pub(crate) fn tournament(a: &Individual, b: &Individual, mode: Tournament) -> Option<bool> {
     if a.violation > 0.0 || b.violation > 0.0 {
         return match a.violation.total_cmp(&b.violation) {
             Ordering::Less => Some(true),
@@ -229,8 +241,14 @@ pub(crate) fn tournament(a: &Individual, b: &Individual) -> Option<bool> {
             Ordering::Equal => None,
         };
     }
-    if a.rank != b.rank {
-        return Some(a.rank < b.rank);
+    match mode {
+        Tournament::RankAndCrowding if a.rank != b.rank => return Some(a.rank < b.rank),
+        Tournament::DominanceAndCrowding => match compare(&a.objectives, &b.objectives) {
+            Dominance::First => return Some(true),
+            Dominance::Second => return Some(false),
+            Dominance::Neither => {}
+        },
+        _ => {}
     }
     match a.crowding.total_cmp(&b.crowding) {
         Ordering::Greater => Some(true),
@@ -366,17 +384,31 @@ mod tests {
     fn tournament_rules() {
         let mut a = ind(&[0.0], 0.0);
         let mut b = ind(&[0.0], 0.5);
-        assert_eq!(tournament(&a, &b), Some(true));
+        assert_eq!(tournament(&a, &b, Tournament::RankAndCrowding), Some(true));
         a.violation = 1.0;
-        assert_eq!(tournament(&a, &b), Some(false));
+        assert_eq!(tournament(&a, &b, Tournament::RankAndCrowding), Some(false));
         b.violation = 1.0;
-        assert_eq!(tournament(&a, &b), None);
+        assert_eq!(tournament(&a, &b, Tournament::RankAndCrowding), None);
         let (mut a, mut b) = (ind(&[0.0], 0.0), ind(&[0.0], 0.0));
         b.rank = 1;
-        assert_eq!(tournament(&a, &b), Some(true));
+        assert_eq!(tournament(&a, &b, Tournament::RankAndCrowding), Some(true));
         b.rank = 0;
         b.crowding = 2.0;
         a.crowding = f64::INFINITY;
-        assert_eq!(tournament(&a, &b), Some(true));
+        assert_eq!(tournament(&a, &b, Tournament::RankAndCrowding), Some(true));
+        // by dominance, a non-dominating pair of different ranks goes to crowding
+        let (mut a, mut b) = (ind(&[0.0, 1.0], 0.0), ind(&[1.0, 0.0], 0.0));
+        b.rank = 1;
+        b.crowding = 1.0;
+        assert_eq!(
+            tournament(&a, &b, Tournament::DominanceAndCrowding),
+            Some(false)
+        );
+        assert_eq!(tournament(&a, &b, Tournament::RankAndCrowding), Some(true));
+        a.objectives = vec![2.0, 2.0];
+        assert_eq!(
+            tournament(&a, &b, Tournament::DominanceAndCrowding),
+            Some(false)
+        );
     }
 }

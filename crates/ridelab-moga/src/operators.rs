@@ -57,12 +57,13 @@ impl Default for Sbx {
     }
 }
 
-/// Polynomial mutation settings (defaults = pymoo's `PM(eta=20)`).
+/// Polynomial mutation settings (defaults = pymoo's `PM()`: `η = 20`, applied to an
+/// offspring with probability 0.9, then to each variable with probability `1/n`).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Pm {
     /// Distribution index `η` (default 20).
     pub eta: f64,
-    /// Probability that an offspring is mutated at all (default 1.0).
+    /// Probability that an offspring is mutated at all (default 0.9, as pymoo's `PM`).
     pub prob: f64,
     /// Per-variable mutation probability; `None` (default) means `1 / n_var`.
     pub prob_var: Option<f64>,
@@ -72,7 +73,7 @@ impl Default for Pm {
     fn default() -> Self {
         Pm {
             eta: 20.0,
-            prob: 1.0,
+            prob: 0.9,
             prob_var: None,
         }
     }
