@@ -9,7 +9,7 @@
 //! ```
 //!
 //! IGD+ is weakly Pareto compliant; IGD is not. Both are `+∞` for an empty `A`.
-//! The exact hypervolume is in [`crate::hypervolume`].
+//! The exact hypervolume is in [`crate::hypervolume()`](fn@crate::hypervolume).
 
 /// Inverted generational distance of `approx` to the reference front `reference`.
 pub fn igd(approx: &[Vec<f64>], reference: &[Vec<f64>]) -> f64 {

@@ -8,7 +8,11 @@
 //!   IGD within 5 % of the IGD of the ideal answer (the reference directions projected
 //!   onto the front: 0.0535 for 3 objectives, 0.1598 for 5) and mean distance to the front
 //!   `mean |‖f‖ − 1|` below 0.01 after 100 generations (3 objectives, seeds 1–3), below
-//!   0.02 after 200 generations (5 objectives, seeds 1–2).
+//!   0.02 after 200 generations (5 objectives, seeds 1–2);
+//! * NSGA-III on DTLZ2 with objective `i` scaled by `10^i`: unscaled IGD within 10 % of the
+//!   ideal answer's after 150 generations (seeds 1–2), which needs the normalisation;
+//! * the `gamultiobj` preset (NSGA-II, Pareto fraction 0.35, so only 35 members on the
+//!   front) on ZDT1: IGD < 0.02 at 100 × 200 (seeds 1–2).
 
 use ridelab_moga::problems::by_name;
 use ridelab_moga::refdirs::default_ref_dirs;
@@ -83,4 +87,65 @@ fn nsga3_dtlz2_3_objectives() {
 #[test]
 fn nsga3_dtlz2_5_objectives() {
     nsga3_dtlz2(5, 200, 2, 0.02);
+}
+
+/// DTLZ2 with objective `i` scaled by `10^i` (Deb & Jain 2014, §VI-B): only a working
+/// normalisation spreads NSGA-III's population over the whole (scaled) front.
+struct ScaledDtlz2(ridelab_moga::problems::Dtlz);
+
+impl ridelab_moga::ElementwiseProblem for ScaledDtlz2 {
+    fn bounds(&self) -> &[(f64, f64)] {
+        self.0.bounds()
+    }
+    fn n_obj(&self) -> usize {
+        3
+    }
+    fn evaluate_one(&self, x: &[f64], out: &mut ridelab_moga::Evaluation) {
+        self.0.evaluate_one(x, out);
+        for (i, f) in out.objectives.iter_mut().enumerate() {
+            *f *= 10f64.powi(i as i32);
+        }
+    }
+}
+
+#[test]
+fn nsga3_normalisation_on_scaled_dtlz2() {
+    use ridelab_moga::problems::{Dtlz, DtlzKind};
+    let p = ScaledDtlz2(Dtlz::new(DtlzKind::Dtlz2, 3));
+    let reference = Dtlz::new(DtlzKind::Dtlz2, 3).pareto_front(1000);
+    let floor = 0.0535; // IGD of the 91 directions projected onto the front
+    for seed in 1..=2 {
+        let f: Vec<Vec<f64>> = Executor::new(&p, Algorithm::nsga3())
+            .seed(seed)
+            .termination(Termination::generations(150))
+            .hypervolume(HypervolumeSetting::Off)
+            .run()
+            .unwrap()
+            .pareto_objectives()
+            .into_iter()
+            .map(|v| {
+                v.iter()
+                    .enumerate()
+                    .map(|(i, x)| x / 10f64.powi(i as i32))
+                    .collect()
+            })
+            .collect();
+        let v = igd(&f, &reference);
+        eprintln!("scaled dtlz2 seed {seed}: IGD (unscaled) {v:.5}");
+        assert!(v < 1.1 * floor, "IGD {v}");
+    }
+}
+
+#[test]
+fn gamultiobj_preset_converges_on_zdt1() {
+    let reference = by_name("zdt1", 2).unwrap().pareto_front(1000);
+    for seed in 1..=2 {
+        let f = run("zdt1", 2, Algorithm::gamultiobj(), 200, seed);
+        let v = igd(&f, &reference);
+        eprintln!(
+            "gamultiobj zdt1 seed {seed}: IGD {v:.5} ({} points)",
+            f.len()
+        );
+        assert!(v < 0.02, "IGD {v}");
+    }
 }
