@@ -15,7 +15,8 @@
 //! pymoo); elapsed wall time `≥ max_time`; **hypervolume stall**: with the per-generation
 //! hypervolumes `h₁, h₂, …` and a window `w`, stop once more than `w` are known and
 //! `max(h_{g−w+1..g}) ≤ (1 + tol) · max(h_{1..g−w})` — no relative gain above `tol` over the
-//! last `w` generations; the observer asking to stop ([`Flow::Stop`]).
+//! last `w` generations; the observer asking to stop ([`Flow::Stop`]). A generation whose
+//! mating yields no new candidate at all ends the run ([`TerminationReason::NoOffspring`]).
 //!
 //! # Per-generation hypervolume
 //!
@@ -106,6 +107,10 @@ pub enum TerminationReason {
     HypervolumeStall,
     /// The observer returned [`Flow::Stop`].
     Observer,
+    /// Mating produced no candidate that is not already in the population (every child
+    /// was a duplicate, 100 rounds in a row: the search space is exhausted, e.g. all
+    /// bounds fixed). The last generation is the final one.
+    NoOffspring,
 }
 
 impl std::fmt::Display for TerminationReason {
@@ -116,6 +121,7 @@ impl std::fmt::Display for TerminationReason {
             TerminationReason::MaxTime => "maximum time reached",
             TerminationReason::HypervolumeStall => "hypervolume stalled",
             TerminationReason::Observer => "stopped by observer",
+            TerminationReason::NoOffspring => "no new offspring could be produced",
         })
     }
 }
@@ -196,6 +202,28 @@ pub struct GenerationRecord {
     pub elapsed_s: f64,
     /// Wall time spent in [`Problem::evaluate`] in this generation, s.
     pub evaluation_s: f64,
+}
+
+impl GenerationRecord {
+    /// Column names of [`Self::csv_row`]:
+    /// `generation,evaluations,front_size,n_feasible,hypervolume,elapsed_s,evaluation_s`.
+    pub const CSV_HEADER: &'static str =
+        "generation,evaluations,front_size,n_feasible,hypervolume,elapsed_s,evaluation_s";
+
+    /// The record as one CSV line (no newline); a missing hypervolume is an empty field,
+    /// floats in Rust's shortest round-trip form.
+    pub fn csv_row(&self) -> String {
+        format!(
+            "{},{},{},{},{},{},{}",
+            self.generation,
+            self.evaluations,
+            self.front_size,
+            self.n_feasible,
+            self.hypervolume.map(|h| h.to_string()).unwrap_or_default(),
+            self.elapsed_s,
+            self.evaluation_s
+        )
+    }
 }
 
 /// Whether the run should go on, as answered by an [`Observer`].
@@ -490,6 +518,9 @@ impl<'a> Executor<'a> {
                 break r;
             }
             let xs = algorithm.mate(&prep, &mut state.rng, &bounds, &state.population);
+            if xs.is_empty() {
+                break TerminationReason::NoOffspring;
+            }
             let te = Instant::now();
             let off = evaluate(problem, xs, n_obj, n_constr)?;
             let dt = te.elapsed();

@@ -344,3 +344,35 @@ fn configuration_errors_are_typed() {
         }
     ));
 }
+
+#[test]
+fn exhausted_search_space_ends_the_run() {
+    struct Fixed(Vec<(f64, f64)>);
+    impl ElementwiseProblem for Fixed {
+        fn bounds(&self) -> &[(f64, f64)] {
+            &self.0
+        }
+        fn n_obj(&self) -> usize {
+            2
+        }
+        fn evaluate_one(&self, x: &[f64], out: &mut Evaluation) {
+            out.objectives = vec![x[0], -x[0]];
+        }
+    }
+    let r = Executor::new(&Fixed(vec![(1.0, 1.0)]), Algorithm::nsga2())
+        .termination(Termination::generations(10).max_evaluations(10_000))
+        .run()
+        .unwrap();
+    assert_eq!(
+        (r.termination, r.generations, r.evaluations),
+        (TerminationReason::NoOffspring, 1, 100)
+    );
+    let row = r.history[0].csv_row();
+    assert_eq!(
+        row.split(',').count(),
+        ridelab_moga::GenerationRecord::CSV_HEADER
+            .split(',')
+            .count()
+    );
+    assert!(row.starts_with("1,100,100,100,"), "{row}");
+}
