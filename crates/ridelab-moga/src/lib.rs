@@ -61,7 +61,7 @@
 //! | [`problem`] | [`Problem`], [`ElementwiseProblem`], [`Parallel`], [`Evaluation`], violation |
 //! | [`dominance`] | dominance, Deb's constraint-domination, fast non-dominated sort |
 //! | [`operators`] | SBX crossover, polynomial mutation |
-//! | [`nsga2`], [`nsga3`], [`refdirs`] | survival, crowding, normalisation, niching, Das–Dennis |
+//! | [`nsga2`], [`nsga3`], [`refdirs`] | survival, crowding, tournaments, normalisation, niching, Das–Dennis |
 //! | [`algorithm`] | [`Algorithm`], [`Nsga2`], [`Nsga3`], [`Individual`], mating |
 //! | [`executor`] | [`Executor`], [`Termination`], [`Observer`], [`RunResult`], history |
 //! | [`checkpoint`] | [`Checkpoint`], atomic writes, [`CheckpointWriter`] |
