@@ -11,7 +11,11 @@
 //! - `no-recorder`: a pre-built `Simulator` and the no-op recorder `()` (no indicators);
 //! - `reused-trace+indicators` (diagnostic): like `trace+indicators`, but recording into
 //!   one `Trace` kept across iterations (its columns keep their capacity), which shows
-//!   the cost of allocating and page-faulting a fresh 1.1 MB trace per run.
+//!   the cost of allocating and page-faulting a fresh 1.1 MB trace per run;
+//! - `streaming-indicators`: a pre-built `Simulator` and one `IndicatorRecorder` kept
+//!   across runs (the indicators computed as the run goes, no trace): what tuning uses;
+//! - `lanes4-streaming-indicators`: four copies of the controller in lockstep with
+//!   `Simulator::run_lanes` (throughput counts the 4 × n steps).
 //!
 //! Throughput is reported per sample (`Throughput::Elements(n)`), i.e. simulated steps
 //! per second. Run with `cargo bench -p ridelab-sim`.
@@ -23,7 +27,7 @@ use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Through
 use ridelab_control::{AnyController, NominalModel, Passive, Smc, SuperTwisting, Switching};
 use ridelab_model::road::Bump;
 use ridelab_model::{Disturbance, QuarterCar, QuarterCarParams, Road};
-use ridelab_sim::{Indicators, Simulator, Trace};
+use ridelab_sim::{IndicatorRecorder, Indicators, Simulator, Trace};
 
 const TS: f64 = 1e-3;
 const DURATION: f64 = 10.0;
@@ -95,6 +99,18 @@ fn bench(c: &mut Criterion) {
                 })
             },
         );
+        let mut rec = IndicatorRecorder::new(&car);
+        g.bench_with_input(
+            BenchmarkId::new("streaming-indicators", name),
+            &ctrl,
+            |b, ctrl| {
+                b.iter(|| {
+                    let mut c = *ctrl;
+                    black_box(&sim).run(&mut c, &mut rec).unwrap();
+                    black_box(rec.finish())
+                })
+            },
+        );
         g.bench_with_input(BenchmarkId::new("no-recorder", name), &ctrl, |b, ctrl| {
             b.iter(|| {
                 let mut c = *ctrl;
@@ -102,6 +118,30 @@ fn bench(c: &mut Criterion) {
                 black_box(c)
             })
         });
+    }
+    g.finish();
+
+    const LANES: usize = 4;
+    let mut g = c.benchmark_group("paper_scenario_lanes");
+    g.throughput(Throughput::Elements(LANES as u64 * n));
+    g.sample_size(20);
+    g.warm_up_time(Duration::from_millis(500));
+    g.measurement_time(Duration::from_secs(2));
+    for (name, ctrl) in controllers() {
+        let mut recs: [IndicatorRecorder; LANES] =
+            std::array::from_fn(|_| IndicatorRecorder::new(&car));
+        g.bench_with_input(
+            BenchmarkId::new("lanes4-streaming-indicators", name),
+            &ctrl,
+            |b, ctrl| {
+                b.iter(|| {
+                    let mut cs = [*ctrl; LANES];
+                    let r = black_box(&sim).run_lanes(&mut cs, &mut recs);
+                    assert!(r.iter().all(|r| r.is_ok()));
+                    black_box(recs[LANES - 1].finish())
+                })
+            },
+        );
     }
     g.finish();
 }
