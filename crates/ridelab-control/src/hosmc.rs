@@ -63,22 +63,49 @@ impl SuperTwisting {
     }
 }
 
+/// One sample of the super-twisting law (eqs. 35–37): returns `(σ, ū_eq, ū_sw)` for
+/// the integral state `v = v_k` and advances it to `v_{k+1}`. The one implementation of
+/// the law, shared by [`SuperTwisting`] and [`crate::lanes::SuperTwistingLanes`].
+#[inline(always)]
+pub(crate) fn law(
+    model: &NominalModel,
+    (alpha, k1, k2): (f64, f64, f64),
+    v: &mut f64,
+    m: &Measurement,
+    dt: f64,
+) -> (f64, f64, f64) {
+    let (sigma, equivalent) = sliding_and_equivalent(model, alpha, m);
+    let s = sign(sigma);
+    let switching = model.sprung_mass * (k1 * crate::sqrt(sigma.abs()) * s - *v);
+    *v -= k2 * s * dt;
+    (sigma, equivalent, switching)
+}
+
+impl SuperTwisting {
+    pub(crate) fn parts(&self) -> (NominalModel, f64, f64, f64) {
+        (self.model, self.alpha, self.k1, self.k2)
+    }
+}
+
 impl Controller for SuperTwisting {
     #[inline]
     fn step(&mut self, m: &Measurement, dt: f64) -> f64 {
-        let (sigma, equivalent) = sliding_and_equivalent(&self.model, self.alpha, m);
-        let ms = self.model.sprung_mass;
-        let s = sign(sigma);
-        let switching = ms * (self.k1 * crate::sqrt(sigma.abs()) * s - self.v);
+        let integral = self.v;
+        let (sigma, equivalent, switching) = law(
+            &self.model,
+            (self.alpha, self.k1, self.k2),
+            &mut self.v,
+            m,
+            dt,
+        );
         let command = equivalent + switching;
         self.last = Signals {
             sigma,
-            integral: self.v,
+            integral,
             equivalent,
             switching,
             command,
         };
-        self.v -= self.k2 * s * dt;
         command
     }
 

@@ -50,6 +50,7 @@
 #![no_std]
 #![warn(missing_docs)]
 
+pub mod lanes;
 pub mod stability;
 
 mod hosmc;
@@ -261,6 +262,8 @@ pub enum ParamError {
     NotPositive(&'static str),
     /// A parameter that must be `>= 0` is negative.
     Negative(&'static str),
+    /// Controllers gathered into lanes disagree on what they must share.
+    LaneMismatch(&'static str),
 }
 
 impl core::fmt::Display for ParamError {
@@ -269,6 +272,7 @@ impl core::fmt::Display for ParamError {
             Self::NotFinite(p) => write!(f, "`{p}` must be a finite number"),
             Self::NotPositive(p) => write!(f, "`{p}` must be > 0"),
             Self::Negative(p) => write!(f, "`{p}` must be >= 0"),
+            Self::LaneMismatch(what) => write!(f, "lanes: {what}"),
         }
     }
 }

@@ -91,12 +91,34 @@ impl Smc {
     }
 }
 
+/// One sample of the SMC law (eqs. 7–8): returns `(σ, ū_eq, ū_sw)`. The one
+/// implementation of the law, shared by [`Smc`] and [`crate::lanes::SmcLanes`].
+#[inline(always)]
+pub(crate) fn law(
+    model: &NominalModel,
+    switching: &Switching,
+    (alpha, k): (f64, f64),
+    m: &Measurement,
+) -> (f64, f64, f64) {
+    let (sigma, equivalent) = sliding_and_equivalent(model, alpha, m);
+    (
+        sigma,
+        equivalent,
+        model.sprung_mass * k * switching.eval(sigma),
+    )
+}
+
+impl Smc {
+    pub(crate) fn parts(&self) -> (NominalModel, Switching, f64, f64) {
+        (self.model, self.switching, self.alpha, self.k)
+    }
+}
+
 impl Controller for Smc {
     #[inline]
     fn step(&mut self, m: &Measurement, _dt: f64) -> f64 {
-        let (sigma, equivalent) = sliding_and_equivalent(&self.model, self.alpha, m);
-        let ms = self.model.sprung_mass;
-        let switching = ms * self.k * self.switching.eval(sigma);
+        let (sigma, equivalent, switching) =
+            law(&self.model, &self.switching, (self.alpha, self.k), m);
         let command = equivalent + switching;
         self.last = Signals {
             sigma,

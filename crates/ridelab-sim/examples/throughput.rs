@@ -1,71 +1,84 @@
-//! Quick throughput figures of the paper scenario (run with --release).
+//! Throughput of the paper scenario in simulated steps per second (run with --release).
+//!
+//! `cargo run --release -p ridelab-sim --example throughput`
+use ridelab_control::lanes::SuperTwistingLanes;
 use ridelab_control::{NominalModel, SuperTwisting};
 use ridelab_model::road::Bump;
 use ridelab_model::{Disturbance, QuarterCar, QuarterCarParams, Road};
-use ridelab_sim::{IndicatorRecorder, Indicators, Simulator, Trace};
+use ridelab_sim::{IndicatorLanes, IndicatorRecorder, Indicators, Simulator, Trace};
 use std::time::Instant;
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+/// Median over 7 repetitions of `reps` runs of `f`, in M steps/s.
+fn measure(label: &str, steps_per_call: f64, reps: usize, mut f: impl FnMut() -> f64) {
+    let mut rates = vec![];
+    let mut sink = 0.0;
+    for _ in 0..7 {
+        let t = Instant::now();
+        for _ in 0..reps {
+            sink += f();
+        }
+        rates.push(steps_per_call * reps as f64 / t.elapsed().as_secs_f64() / 1e6);
+    }
+    println!(
+        "{label:<46} {:>7.1} M steps/s   (checksum {sink:.3e})",
+        median(rates)
+    );
+}
 
 fn main() {
     let car = QuarterCar::new(QuarterCarParams::PAPER).unwrap();
-    let t = Instant::now();
-    let sim = Simulator::new(
-        car,
-        &Road::Bump(Bump::paper()),
-        &Disturbance::paper(),
-        1e-3,
-        10.0,
-    )
-    .unwrap();
-    println!("setup: {:?}", t.elapsed());
+    let road = Road::Bump(Bump::paper());
+    let dist = Disturbance::paper();
+    let sim = Simulator::new(car, &road, &dist, 1e-3, 10.0).unwrap();
+    let n = sim.samples() as f64;
     let c = SuperTwisting::new(NominalModel::PAPER, 10.0, 1.43, 9.69).unwrap();
-    let reps = 2000;
-    let steps = reps as f64 * 10001.0;
+    measure("hosmc: setup + trace + indicators", n, 40, || {
+        let s = Simulator::new(car, &road, &dist, 1e-3, 10.0).unwrap();
+        Indicators::from_trace(&s.trace(&mut { c }).unwrap(), &car).rci
+    });
     let mut tr = Trace::default();
-    let t = Instant::now();
-    let mut acc = 0.0;
-    for _ in 0..reps {
+    measure("hosmc: trace + indicators", n, 40, || {
         sim.run(&mut { c }, &mut tr).unwrap();
-        acc += Indicators::from_trace(&tr, &car).rci;
-    }
-    println!(
-        "trace+from_trace: {:.1} M steps/s ({acc})",
-        steps / t.elapsed().as_secs_f64() / 1e6
-    );
+        Indicators::from_trace(&tr, &car).rci
+    });
     let mut rec = IndicatorRecorder::new(&car);
-    let t = Instant::now();
-    for _ in 0..reps {
+    measure("hosmc: indicator recorder", n, 40, || {
         sim.run(&mut { c }, &mut rec).unwrap();
-        acc += rec.finish().rci;
-    }
-    println!(
-        "indicator recorder: {:.1} M steps/s ({acc})",
-        steps / t.elapsed().as_secs_f64() / 1e6
-    );
-    let t = Instant::now();
-    for _ in 0..reps {
+        rec.finish().rci
+    });
+    measure("hosmc: no recorder", n, 40, || {
         sim.run(&mut { c }, &mut ()).unwrap();
-    }
-    println!(
-        "no recorder: {:.1} M steps/s",
-        steps / t.elapsed().as_secs_f64() / 1e6
-    );
-    fn lanes<const L: usize>(sim: &Simulator, c: SuperTwisting, car: &QuarterCar, reps: usize) {
+        0.0
+    });
+    fn lanes<const L: usize>(sim: &Simulator, c: SuperTwisting, car: &QuarterCar) {
+        let n = sim.samples() as f64 * L as f64;
         let mut recs: [IndicatorRecorder; L] = std::array::from_fn(|_| IndicatorRecorder::new(car));
-        let t = Instant::now();
-        let mut acc = 0.0;
-        for _ in 0..reps / L {
-            let mut cs = [c; L];
-            let r = sim.run_lanes(&mut cs, &mut recs);
-            assert!(r.iter().all(|r| r.is_ok()));
-            acc += recs[0].finish().rci;
-        }
-        let steps = (reps / L * L) as f64 * 10001.0;
-        println!(
-            "{L} lanes + indicator recorder: {:.1} M steps/s ({acc})",
-            steps / t.elapsed().as_secs_f64() / 1e6
+        measure(
+            &format!("hosmc: {L} lanes of controllers + recorders"),
+            n,
+            10,
+            || {
+                sim.run_lanes(&mut [c; L], &mut recs);
+                recs[0].finish().rci
+            },
+        );
+        let mut soa = IndicatorLanes::<L>::new(car);
+        let bank = SuperTwistingLanes::new(&[c; L]).unwrap();
+        measure(
+            &format!("hosmc: {L}-lane SoA bank + SoA indicators"),
+            n,
+            10,
+            || {
+                sim.run_lanes(&mut { bank }, &mut soa);
+                soa.lane(0).rci
+            },
         );
     }
-    lanes::<2>(&sim, c, &car, reps);
-    lanes::<4>(&sim, c, &car, reps);
-    lanes::<8>(&sim, c, &car, reps);
+    lanes::<4>(&sim, c, &car);
+    lanes::<8>(&sim, c, &car);
 }

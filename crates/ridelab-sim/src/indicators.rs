@@ -22,7 +22,9 @@
 
 use ridelab_model::QuarterCar;
 
-use crate::{Recorder, Sample, Trace};
+use ridelab_control::lanes::Lanes;
+
+use crate::{LaneRecorder, LaneSample, Recorder, Sample, Trace};
 
 /// `sqrt(mean(z²))`; 0 for an empty slice.
 pub fn rms(z: &[f64]) -> f64 {
@@ -52,6 +54,33 @@ pub fn deviation_from_mean_magnitude(z: &[f64]) -> f64 {
     }
     let m = z.iter().map(|v| v.abs()).sum::<f64>() / z.len() as f64;
     z.iter().map(|v| (v - m).abs()).sum::<f64>() / z.len() as f64
+}
+
+/// [`deviation_from_mean_magnitude`] of every lane of `z` (`z[k][l]`: sample `k`, lane
+/// `l`), the lanes side by side so that their sums run in parallel. Each lane's sums are
+/// taken in the same order as the scalar function's, so the results are bit for bit the
+/// same.
+pub fn deviation_lanes<const L: usize>(z: &[[f64; L]]) -> [f64; L] {
+    if z.is_empty() {
+        return [0.0; L];
+    }
+    let n = z.len() as f64;
+    let mut m = [0.0; L];
+    for v in z {
+        for l in 0..L {
+            m[l] += v[l].abs();
+        }
+    }
+    for ml in m.iter_mut() {
+        *ml /= n;
+    }
+    let mut d = [0.0; L];
+    for v in z {
+        for l in 0..L {
+            d[l] += (v[l] - m[l]).abs();
+        }
+    }
+    d.map(|x| x / n)
 }
 
 /// The indicators of one run (units in the module table).
@@ -96,146 +125,227 @@ impl Indicators {
     /// Compute the indicators of `trace`, recorded on `car`, with the zero reference.
     pub fn from_trace(trace: &Trace, car: &QuarterCar) -> Self {
         let mut acc = IndicatorRecorder::new(car);
-        acc.start(trace.len());
+        Recorder::start(&mut acc, trace.len());
         for k in 0..trace.len() {
-            acc.record(&Sample {
-                k,
-                t: trace.t[k],
-                x: [trace.ys[k], trace.ys_dot[k], trace.yus[k], trace.yus_dot[k]],
-                y0: trace.y0[k],
-                u: trace.u[k],
-                d: trace.d[k],
-                ys_ddot: trace.ys_ddot[k],
-                u_dot: trace.u_dot[k],
-                signals: Default::default(),
-            });
+            Recorder::record(
+                &mut acc,
+                &Sample {
+                    k,
+                    t: trace.t[k],
+                    x: [trace.ys[k], trace.ys_dot[k], trace.yus[k], trace.yus_dot[k]],
+                    y0: trace.y0[k],
+                    u: trace.u[k],
+                    d: trace.d[k],
+                    ys_ddot: trace.ys_ddot[k],
+                    u_dot: trace.u_dot[k],
+                    signals: Default::default(),
+                },
+            );
         }
         acc.finish()
     }
 }
 
-/// A [`Recorder`] that computes the [`Indicators`] as the run goes — the one
-/// implementation of the formulas. It keeps only `ū` and `ÿs` (for ψ4, ψ5, which need
-/// the mean magnitude first); reuse one across runs to avoid allocation.
+/// A recorder that computes the [`Indicators`] of `L` lockstep lanes as the run goes —
+/// the one implementation of the formulas, in structure-of-arrays form so the lane
+/// loop vectorises. It keeps only `ū` and `ÿs` per sample (ψ4 and ψ5 need the mean
+/// magnitude first); reuse one across runs to avoid allocation.
 #[derive(Clone, Debug)]
-pub struct IndicatorRecorder {
+pub struct IndicatorLanes<const L: usize> {
     kt: f64,
     static_load: f64,
     n: usize,
-    sum_acc2: f64,
-    sum_tire2: f64,
-    sum_u2: f64,
-    sum_udot2: f64,
-    sum_abs_ys: f64,
-    sum_travel2: f64,
-    max_travel: f64,
-    max_tire: f64,
-    max_u: f64,
-    max_acc: f64,
-    psi3: u64,
-    prev_acc: f64,
-    u: Vec<f64>,
-    acc: Vec<f64>,
+    sum_acc2: [f64; L],
+    sum_tire2: [f64; L],
+    sum_u2: [f64; L],
+    sum_udot2: [f64; L],
+    sum_abs_ys: [f64; L],
+    sum_travel2: [f64; L],
+    max_travel: [f64; L],
+    max_tire: [f64; L],
+    max_u: [f64; L],
+    max_acc: [f64; L],
+    psi3: [u64; L],
+    prev_acc: [f64; L],
+    u: Vec<[f64; L]>,
+    acc: Vec<[f64; L]>,
 }
 
-impl IndicatorRecorder {
+/// `max(m, x)` as one comparison (a NaN `x` leaves `m`): compiles to a single `maxpd`,
+/// where `f64::max`'s NaN rules cost three instructions.
+#[inline(always)]
+fn larger(m: f64, x: f64) -> f64 {
+    if x > m {
+        x
+    } else {
+        m
+    }
+}
+
+/// The single-run indicator recorder: a [`Recorder`].
+pub type IndicatorRecorder = IndicatorLanes<1>;
+
+impl<const L: usize> IndicatorLanes<L> {
     /// A recorder for runs of `car`.
     pub fn new(car: &QuarterCar) -> Self {
-        Self::new_with(car.params().tire_stiffness, car.static_tire_load())
-    }
-
-    /// The indicators of the samples recorded since the last `start`.
-    pub fn finish(&self) -> Indicators {
-        let n = self.n.max(1) as f64;
-        let (u, acc) = (&self.u[..self.n], &self.acc[..self.n]);
-        let ci = (self.sum_udot2 / n).sqrt();
-        Indicators {
-            rci: (self.sum_acc2 / n).sqrt(),
-            rhi: (self.sum_tire2 / n).sqrt(),
-            cei: (self.sum_u2 / n).sqrt(),
-            ci,
-            psi1: self.sum_abs_ys,
-            psi2: ci,
-            psi3: self.psi3,
-            psi4: deviation_from_mean_magnitude(u),
-            psi5: deviation_from_mean_magnitude(acc),
-            max_suspension_travel: self.max_travel,
-            rms_suspension_travel: (self.sum_travel2 / n).sqrt(),
-            max_tire_force_ratio: self.max_tire / self.static_load,
-            max_abs_u: self.max_u,
-            max_abs_ys_ddot: self.max_acc,
-        }
-    }
-}
-
-impl Recorder for IndicatorRecorder {
-    fn start(&mut self, n: usize) {
-        let (kt, static_load) = (self.kt, self.static_load);
-        let (mut u, mut acc) = (std::mem::take(&mut self.u), std::mem::take(&mut self.acc));
-        u.clear();
-        acc.clear();
-        u.resize(n, 0.0);
-        acc.resize(n, 0.0);
-        *self = Self {
-            u,
-            acc,
-            ..Self::new_with(kt, static_load)
-        };
-    }
-
-    #[inline]
-    fn record(&mut self, s: &Sample) {
-        let x = &s.x;
-        let tire = self.kt * (x[2] - s.y0);
-        let travel = x[0] - x[2];
-        let a = s.ys_ddot;
-        self.n += 1;
-        self.sum_acc2 += a * a;
-        self.sum_tire2 += tire * tire;
-        self.sum_u2 += s.u * s.u;
-        self.sum_udot2 += s.u_dot * s.u_dot;
-        // ψ1 with the zero reference x1r = 0
-        self.sum_abs_ys += x[0].abs();
-        self.sum_travel2 += travel * travel;
-        self.max_travel = self.max_travel.max(travel.abs());
-        self.max_tire = self.max_tire.max(tire.abs());
-        self.max_u = self.max_u.max(s.u.abs());
-        self.max_acc = self.max_acc.max(a.abs());
-        if s.k > 0 && a * self.prev_acc < 0.0 {
-            self.psi3 += 1;
-        }
-        self.prev_acc = a;
-        // storage sized by `start`; grow only if more samples come than announced
-        if self.n > self.u.len() {
-            self.u.resize(self.n, 0.0);
-            self.acc.resize(self.n, 0.0);
-        }
-        self.u[self.n - 1] = s.u;
-        self.acc[self.n - 1] = a;
-    }
-}
-
-impl IndicatorRecorder {
-    fn new_with(kt: f64, static_load: f64) -> Self {
         Self {
-            kt,
-            static_load,
+            kt: car.params().tire_stiffness,
+            static_load: car.static_tire_load(),
             n: 0,
-            sum_acc2: 0.0,
-            sum_tire2: 0.0,
-            sum_u2: 0.0,
-            sum_udot2: 0.0,
-            sum_abs_ys: 0.0,
-            sum_travel2: 0.0,
-            max_travel: 0.0,
-            max_tire: 0.0,
-            max_u: 0.0,
-            max_acc: 0.0,
-            psi3: 0,
-            prev_acc: 0.0,
+            sum_acc2: [0.0; L],
+            sum_tire2: [0.0; L],
+            sum_u2: [0.0; L],
+            sum_udot2: [0.0; L],
+            sum_abs_ys: [0.0; L],
+            sum_travel2: [0.0; L],
+            max_travel: [0.0; L],
+            max_tire: [0.0; L],
+            max_u: [0.0; L],
+            max_acc: [0.0; L],
+            psi3: [0; L],
+            prev_acc: [0.0; L],
             u: Vec::new(),
             acc: Vec::new(),
         }
+    }
+
+    /// The indicators of lane `l` over the samples recorded since the last `start`.
+    pub fn lane(&self, l: usize) -> Indicators {
+        self.all()[l]
+    }
+
+    /// The indicators of every lane (ψ4 and ψ5 computed for all lanes in one pass).
+    pub fn all(&self) -> [Indicators; L] {
+        let n = self.n.max(1) as f64;
+        let psi4 = deviation_lanes(&self.u[..self.n]);
+        let psi5 = deviation_lanes(&self.acc[..self.n]);
+        core::array::from_fn(|l| {
+            let ci = (self.sum_udot2[l] / n).sqrt();
+            Indicators {
+                rci: (self.sum_acc2[l] / n).sqrt(),
+                rhi: (self.sum_tire2[l] / n).sqrt(),
+                cei: (self.sum_u2[l] / n).sqrt(),
+                ci,
+                psi1: self.sum_abs_ys[l],
+                psi2: ci,
+                psi3: self.psi3[l],
+                psi4: psi4[l],
+                psi5: psi5[l],
+                max_suspension_travel: self.max_travel[l],
+                rms_suspension_travel: (self.sum_travel2[l] / n).sqrt(),
+                max_tire_force_ratio: self.max_tire[l] / self.static_load,
+                max_abs_u: self.max_u[l],
+                max_abs_ys_ddot: self.max_acc[l],
+            }
+        })
+    }
+
+    fn restart(&mut self, n: usize) {
+        let mut fresh = Self {
+            u: std::mem::take(&mut self.u),
+            acc: std::mem::take(&mut self.acc),
+            ..Self {
+                kt: self.kt,
+                static_load: self.static_load,
+                ..Self::zeroed()
+            }
+        };
+        fresh.u.clear();
+        fresh.acc.clear();
+        fresh.u.resize(n, [0.0; L]);
+        fresh.acc.resize(n, [0.0; L]);
+        *self = fresh;
+    }
+
+    fn zeroed() -> Self {
+        Self {
+            kt: 0.0,
+            static_load: 0.0,
+            n: 0,
+            sum_acc2: [0.0; L],
+            sum_tire2: [0.0; L],
+            sum_u2: [0.0; L],
+            sum_udot2: [0.0; L],
+            sum_abs_ys: [0.0; L],
+            sum_travel2: [0.0; L],
+            max_travel: [0.0; L],
+            max_tire: [0.0; L],
+            max_u: [0.0; L],
+            max_acc: [0.0; L],
+            psi3: [0; L],
+            prev_acc: [0.0; L],
+            u: Vec::new(),
+            acc: Vec::new(),
+        }
+    }
+
+    #[inline(always)]
+    fn add(&mut self, s: &LaneSample<L>) {
+        let k = self.n;
+        self.n += 1;
+        for l in 0..L {
+            let (ys, yus) = (s.x[0][l], s.x[2][l]);
+            let tire = self.kt * (yus - s.y0);
+            let travel = ys - yus;
+            let (a, u) = (s.ys_ddot[l], s.u[l]);
+            self.sum_acc2[l] += a * a;
+            self.sum_tire2[l] += tire * tire;
+            self.sum_u2[l] += u * u;
+            self.sum_udot2[l] += s.u_dot[l] * s.u_dot[l];
+            // ψ1 with the zero reference x1r = 0
+            self.sum_abs_ys[l] += ys.abs();
+            self.sum_travel2[l] += travel * travel;
+            self.max_travel[l] = larger(self.max_travel[l], travel.abs());
+            self.max_tire[l] = larger(self.max_tire[l], tire.abs());
+            self.max_u[l] = larger(self.max_u[l], u.abs());
+            self.max_acc[l] = larger(self.max_acc[l], a.abs());
+            self.psi3[l] += u64::from(k > 0 && a * self.prev_acc[l] < 0.0);
+            self.prev_acc[l] = a;
+        }
+        // storage sized by `start`; grow only if more samples come than announced
+        if k >= self.u.len() {
+            self.u.resize(k + 1, [0.0; L]);
+            self.acc.resize(k + 1, [0.0; L]);
+        }
+        self.u[k] = s.u;
+        self.acc[k] = s.ys_ddot;
+    }
+}
+
+impl IndicatorLanes<1> {
+    /// The indicators of the samples recorded since the last `start`.
+    pub fn finish(&self) -> Indicators {
+        self.lane(0)
+    }
+}
+
+impl<const L: usize> LaneRecorder<L> for IndicatorLanes<L> {
+    fn start(&mut self, n: usize) {
+        self.restart(n);
+    }
+    #[inline(always)]
+    fn record<C: Lanes<L> + ?Sized>(&mut self, s: &LaneSample<L>, _: &C) {
+        self.add(s);
+    }
+}
+
+impl Recorder for IndicatorLanes<1> {
+    fn start(&mut self, n: usize) {
+        self.restart(n);
+    }
+    #[inline]
+    fn record(&mut self, s: &Sample) {
+        self.add(&LaneSample {
+            k: s.k,
+            t: s.t,
+            x: s.x.map(|v| [v]),
+            y0: s.y0,
+            d: s.d,
+            u: [s.u],
+            ys_ddot: [s.ys_ddot],
+            u_dot: [s.u_dot],
+            alive: [true],
+        });
     }
 }
 
@@ -355,6 +465,21 @@ mod tests {
     }
 
     #[test]
+    fn deviation_lanes_equal_the_scalar_function() {
+        let z: Vec<[f64; 3]> = (0..101)
+            .map(|k| {
+                let t = k as f64 * 0.1;
+                [t.sin(), -t * t, (3.0 * t).cos() - 0.2]
+            })
+            .collect();
+        let d = deviation_lanes(&z);
+        for l in 0..3 {
+            let col: Vec<f64> = z.iter().map(|v| v[l]).collect();
+            assert_eq!(d[l], deviation_from_mean_magnitude(&col));
+        }
+    }
+
+    #[test]
     fn utilities() {
         assert_eq!(rms(&[3.0, -4.0, 0.0, 0.0]), 2.5);
         assert_eq!(rms(&[]), 0.0);
@@ -378,13 +503,13 @@ mod tests {
             u_dot: 0.0,
             signals: Default::default(),
         };
-        r.start(2);
-        r.record(&s(0, 1.0));
-        r.record(&s(1, -1.0));
+        Recorder::start(&mut r, 2);
+        Recorder::record(&mut r, &s(0, 1.0));
+        Recorder::record(&mut r, &s(1, -1.0));
         assert_eq!(r.finish().psi3, 1);
-        r.start(2);
-        r.record(&s(0, -1.0));
-        r.record(&s(1, -1.0));
+        Recorder::start(&mut r, 2);
+        Recorder::record(&mut r, &s(0, -1.0));
+        Recorder::record(&mut r, &s(1, -1.0));
         let i = r.finish();
         assert_eq!(i.psi3, 0);
         assert_eq!(i.psi4, 2.0);

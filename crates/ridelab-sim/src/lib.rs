@@ -20,11 +20,12 @@ pub mod indicators;
 pub mod linalg;
 pub mod trace;
 
-use ridelab_control::{Controller, Measurement, Signals};
+use ridelab_control::lanes::Lanes;
+use ridelab_control::{Controller, Signals};
 use ridelab_model::{Disturbance, QuarterCar, Road, Signal};
 
 pub use excitation::Excitation;
-pub use indicators::{IndicatorRecorder, Indicators};
+pub use indicators::{IndicatorLanes, IndicatorRecorder, Indicators};
 pub use trace::Trace;
 
 /// A state component beyond this magnitude (m or m/s) means the loop diverged.
@@ -134,6 +135,64 @@ impl<A: Recorder, B: Recorder> Recorder for (A, B) {
     }
 }
 
+/// The samples of `L` lockstep lanes at one instant `t_k` (see [`Sample`]; arrays are
+/// indexed by lane, `x[i][l]` is state component `i` of lane `l`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LaneSample<const L: usize> {
+    /// Sample index `k`.
+    pub k: usize,
+    /// `t_k = k·Ts` (s).
+    pub t: f64,
+    /// States (m, m/s).
+    pub x: [[f64; L]; 4],
+    /// Road height `y0(t_k)` (m), shared by the lanes.
+    pub y0: f64,
+    /// Disturbance force `d(t_k)` (N), shared by the lanes.
+    pub d: f64,
+    /// Commands `ū_k` (N).
+    pub u: [f64; L],
+    /// Sprung accelerations `ÿs_k` (m/s²).
+    pub ys_ddot: [f64; L],
+    /// Control rates `u̇_k` (N/s).
+    pub u_dot: [f64; L],
+    /// Lanes still in the physical range; values of the others are meaningless.
+    pub alive: [bool; L],
+}
+
+/// Receives every sample of `L` lockstep lanes. Any array `[R; L]` of [`Recorder`]s is
+/// one (lane `l` to `R[l]`, diverged lanes skipped); [`indicators::IndicatorLanes`]
+/// is a structure-of-arrays one.
+pub trait LaneRecorder<const L: usize> {
+    /// Called once before the first sample with the number of samples `n`.
+    fn start(&mut self, n: usize);
+    /// Called for every sample, in order; `controllers` gives each lane's signals.
+    fn record<C: Lanes<L> + ?Sized>(&mut self, sample: &LaneSample<L>, controllers: &C);
+}
+
+impl<R: Recorder, const L: usize> LaneRecorder<L> for [R; L] {
+    fn start(&mut self, n: usize) {
+        self.iter_mut().for_each(|r| r.start(n));
+    }
+    #[inline]
+    fn record<C: Lanes<L> + ?Sized>(&mut self, s: &LaneSample<L>, controllers: &C) {
+        for (l, r) in self.iter_mut().enumerate() {
+            if s.alive[l] {
+                r.record(&Sample {
+                    k: s.k,
+                    t: s.t,
+                    x: [s.x[0][l], s.x[1][l], s.x[2][l], s.x[3][l]],
+                    y0: s.y0,
+                    u: s.u[l],
+                    d: s.d,
+                    ys_ddot: s.ys_ddot[l],
+                    u_dot: s.u_dot[l],
+                    signals: controllers.signals(l),
+                });
+            }
+        }
+    }
+}
+
 /// A scenario ready to run: the plant discretised and the inputs integrated.
 #[derive(Clone, Debug)]
 pub struct Simulator {
@@ -219,15 +278,46 @@ impl Simulator {
         r
     }
 
-    /// Run `L` independent closed loops in lockstep, lane `l` with `controllers[l]` and
-    /// `recorders[l]` — the same as `L` calls of [`Simulator::run`], bit for bit, but
-    /// faster: the lanes' dependency chains (command → state → command) interleave, so
-    /// the processor overlaps them. A lane that diverges stops recording; the others
-    /// go on.
-    pub fn run_lanes<C: Controller, R: Recorder, const L: usize>(
+    /// Run `L` independent closed loops in lockstep — the one implementation of the
+    /// loop. Lane `l` is controlled by lane `l` of `controllers` (an array of
+    /// [`Controller`]s, or a structure-of-arrays bank such as
+    /// [`ridelab_control::lanes::SuperTwistingLanes`]) and recorded by `recorders`. Each
+    /// lane gives bit for bit what [`Simulator::run`] gives for it alone; lanes only
+    /// share the road and the disturbance. Advancing them together lets the processor
+    /// overlap their dependency chains (command → state → command) and the compiler map
+    /// them onto SIMD registers. A lane that diverges is reported and stops recording;
+    /// the others go on.
+    pub fn run_lanes<C: Lanes<L> + ?Sized, R: LaneRecorder<L> + ?Sized, const L: usize>(
         &self,
-        controllers: &mut [C; L],
-        recorders: &mut [R; L],
+        controllers: &mut C,
+        recorders: &mut R,
+    ) -> [Result<(), Diverged>; L] {
+        #[cfg(target_arch = "x86_64")]
+        if L > 1 && std::is_x86_feature_detected!("avx2") {
+            // SAFETY: the processor supports AVX2, checked just above.
+            return unsafe { self.run_lanes_avx2(controllers, recorders) };
+        }
+        self.lanes_kernel(controllers, recorders)
+    }
+
+    /// [`Self::lanes_kernel`] compiled for AVX2, so that 4 lanes fill a 256-bit register.
+    /// The arithmetic is the same IEEE operations (no FMA contraction): results are bit
+    /// for bit those of the portable build.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn run_lanes_avx2<C: Lanes<L> + ?Sized, R: LaneRecorder<L> + ?Sized, const L: usize>(
+        &self,
+        controllers: &mut C,
+        recorders: &mut R,
+    ) -> [Result<(), Diverged>; L] {
+        self.lanes_kernel(controllers, recorders)
+    }
+
+    #[inline(always)]
+    fn lanes_kernel<C: Lanes<L> + ?Sized, R: LaneRecorder<L> + ?Sized, const L: usize>(
+        &self,
+        controllers: &mut C,
+        recorders: &mut R,
     ) -> [Result<(), Diverged>; L] {
         let p = self.car.params();
         let (ks, bs) = (p.suspension_stiffness, p.suspension_damping);
@@ -235,71 +325,93 @@ impl Simulator {
         let (inv_ms, inv_ts) = (1.0 / p.sprung_mass, 1.0 / self.ts);
         let exc = &self.excitation;
         let mut result = [Ok(()); L];
-        let mut x = [self.x0; L];
-        let mut u = [0.0; L];
+        let mut alive = [true; L];
+        let mut x: [[f64; L]; 4] = core::array::from_fn(|i| [self.x0[i]; L]);
         let mut u_prev = [0.0; L];
-        for l in 0..L {
-            controllers[l].reset();
-            recorders[l].start(self.n);
-        }
+        controllers.reset();
+        recorders.start(self.n);
         for k in 0..self.n {
             let t = k as f64 * self.ts;
             let d = exc.disturbance[k];
-            let y0 = exc.road[k];
+            let u = controllers.commands(&x, self.ts);
+            let mut ys_ddot = [0.0; L];
+            let mut u_dot = [0.0; L];
             for l in 0..L {
-                if result[l].is_err() {
-                    continue;
-                }
-                let xl = x[l];
-                let ul = controllers[l].step(&Measurement::regulate(xl), self.ts);
-                if !ul.is_finite() {
-                    result[l] = Err(Diverged { sample: k, time: t });
-                    continue;
-                }
-                let ys_ddot = (-bs * (xl[1] - xl[3]) - ks * (xl[0] - xl[2]) + ul + d) * inv_ms;
-                let u_dot = if k == 0 {
+                let susp = bs * (x[1][l] - x[3][l]) + ks * (x[0][l] - x[2][l]);
+                ys_ddot[l] = (-susp + u[l] + d) * inv_ms;
+                u_dot[l] = if k == 0 {
                     0.0
                 } else {
-                    (ul - u_prev[l]) * inv_ts
+                    (u[l] - u_prev[l]) * inv_ts
                 };
-                recorders[l].record(&Sample {
+            }
+            // a comparison per lane that vectorises; the branch is
+            // taken only when some lane went wrong
+            let finite: [bool; L] = core::array::from_fn(|l| u[l].is_finite());
+            if finite.contains(&false) {
+                for l in 0..L {
+                    if alive[l] && !finite[l] {
+                        alive[l] = false;
+                        result[l] = Err(Diverged { sample: k, time: t });
+                    }
+                }
+            }
+            recorders.record(
+                &LaneSample {
                     k,
                     t,
-                    x: xl,
-                    y0,
-                    u: ul,
+                    x,
+                    y0: exc.road[k],
                     d,
+                    u,
                     ys_ddot,
                     u_dot,
-                    signals: controllers[l].signals(),
-                });
-                u_prev[l] = ul;
-                u[l] = ul;
-            }
+                    alive,
+                },
+                controllers,
+            );
+            u_prev = u;
             if k + 1 == self.n {
                 break;
             }
             let w = &exc.forcing[k];
-            for l in 0..L {
-                let xl = x[l];
-                let mut next = [0.0; 4];
-                for (i, xi) in next.iter_mut().enumerate() {
-                    let r = &self.phi[i];
-                    *xi = r[0] * xl[0]
-                        + r[1] * xl[1]
-                        + r[2] * xl[2]
-                        + r[3] * xl[3]
+            let mut next = [[0.0; L]; 4];
+            for (i, row) in next.iter_mut().enumerate() {
+                let r = &self.phi[i];
+                for l in 0..L {
+                    row[l] = r[0] * x[0][l]
+                        + r[1] * x[1][l]
+                        + r[2] * x[2][l]
+                        + r[3] * x[3][l]
                         + self.gamma[i] * u[l]
                         + w[i];
                 }
-                if result[l].is_ok() && !next.iter().all(|v| v.abs() <= DIVERGENCE_LIMIT) {
-                    result[l] = Err(Diverged {
-                        sample: k + 1,
-                        time: (k + 1) as f64 * self.ts,
-                    });
-                }
-                x[l] = if result[l].is_ok() { next } else { [0.0; 4] };
             }
+            // in range ⇔ |x|² ≤ limit²; false for NaN and ∞ (vectorises, as above)
+            let in_range: [bool; L] = core::array::from_fn(|l| {
+                let r2 = next[0][l] * next[0][l]
+                    + next[1][l] * next[1][l]
+                    + next[2][l] * next[2][l]
+                    + next[3][l] * next[3][l];
+                r2 <= DIVERGENCE_LIMIT * DIVERGENCE_LIMIT
+            });
+            if in_range.contains(&false) || alive.contains(&false) {
+                for l in 0..L {
+                    if alive[l] && !in_range[l] {
+                        alive[l] = false;
+                        result[l] = Err(Diverged {
+                            sample: k + 1,
+                            time: (k + 1) as f64 * self.ts,
+                        });
+                    }
+                    if !alive[l] {
+                        for row in next.iter_mut() {
+                            row[l] = 0.0;
+                        }
+                    }
+                }
+            }
+            x = next;
         }
         result
     }

@@ -281,3 +281,48 @@ fn a_diverging_lane_is_reported_and_does_not_disturb_the_others() {
     assert_eq!(traces[0], sim.trace(&mut { good }).unwrap());
     assert!(sim.trace(&mut { bad }).is_err());
 }
+
+#[test]
+fn structure_of_arrays_banks_give_the_scalar_indicators_bit_for_bit() {
+    use ridelab_control::lanes::{SmcLanes, SuperTwistingLanes};
+    use ridelab_sim::{IndicatorLanes, IndicatorRecorder};
+    let car = QuarterCar::new(QuarterCarParams::PAPER).unwrap();
+    let sim = Simulator::new(
+        car,
+        &Road::Bump(Bump::paper()),
+        &Disturbance::paper(),
+        1e-3,
+        3.0,
+    )
+    .unwrap();
+    let m = NominalModel::PAPER;
+    let st = [
+        SuperTwisting::new(m, 10.0, 1.43, 9.69).unwrap(),
+        SuperTwisting::new(m, 10.0, 4.0, 30.0).unwrap(),
+        SuperTwisting::new(m, 3.0, 0.1, 0.5).unwrap(),
+        SuperTwisting::new(m, 25.0, 9.0, 45.0).unwrap(),
+    ];
+    let mut bank = SuperTwistingLanes::new(&st).unwrap();
+    let mut rec = IndicatorLanes::<4>::new(&car);
+    assert!(sim.run_lanes(&mut bank, &mut rec).iter().all(|r| r.is_ok()));
+    for (l, c) in st.iter().enumerate() {
+        let mut one = IndicatorRecorder::new(&car);
+        sim.run(&mut { *c }, &mut one).unwrap();
+        assert_eq!(rec.lane(l), one.finish(), "lane {l}");
+    }
+    let sm: [Smc; 2] = [
+        Smc::new(m, 10.0, 0.55, Switching::Sign).unwrap(),
+        Smc::new(m, 7.0, 3.0, Switching::Sign).unwrap(),
+    ];
+    let mut bank = SmcLanes::new(&sm).unwrap();
+    let mut rec = IndicatorLanes::<2>::new(&car);
+    assert!(sim.run_lanes(&mut bank, &mut rec).iter().all(|r| r.is_ok()));
+    for (l, c) in sm.iter().enumerate() {
+        let tr = sim.trace(&mut { *c }).unwrap();
+        assert_eq!(
+            rec.lane(l),
+            Indicators::from_trace(&tr, &car),
+            "smc lane {l}"
+        );
+    }
+}

@@ -23,12 +23,13 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::Context;
-use ridelab_control::{stability, Controller, Smc, SuperTwisting, Switching};
+use ridelab_control::lanes::{Lanes, SmcLanes, SuperTwistingLanes};
+use ridelab_control::{stability, ParamError, Smc, SuperTwisting, Switching};
 use ridelab_moga::{
     decision, problems, Algorithm, Checkpoint, CheckpointWriter, Evaluation, Executor, Flow,
     GenerationView, Individual, Nsga2, Nsga3, Observer, Parallel, Problem, RunResult, Termination,
 };
-use ridelab_sim::{IndicatorRecorder, Indicators, Simulator};
+use ridelab_sim::{IndicatorLanes, Indicators, Simulator};
 use serde_json::{json, Value};
 
 use crate::output::{self, num};
@@ -36,7 +37,7 @@ use crate::scenario::{ControllerKind, ControllerSpec, InputError, Scenario};
 use crate::simulate;
 
 /// Lanes simulated in lockstep per thread.
-const LANES: usize = 4;
+const LANES: usize = 8;
 
 /// The tuning problem of SPEC §6 for one controller on one scenario.
 pub struct TuningProblem {
@@ -133,39 +134,49 @@ impl TuningProblem {
         }
     }
 
-    /// Simulate a chunk of candidates, `LANES` at a time.
+    /// Simulate a chunk of candidates, `LANES` at a time, in structure-of-arrays banks.
     fn evaluate_chunk(&self, xs: &[Vec<f64>], out: &mut [Evaluation]) {
+        let m = self.scenario.nominal_model();
         match self.kind {
-            ControllerKind::Smc => self.lanes(xs, out, |s| {
-                Smc::new(self.scenario.nominal_model(), s.alpha, s.k, s.switching)
-            }),
-            _ => self.lanes(xs, out, |s| {
-                SuperTwisting::new(self.scenario.nominal_model(), s.alpha, s.k1, s.k2)
-            }),
+            ControllerKind::Smc => self.lanes(
+                xs,
+                out,
+                |s| Smc::new(m, s.alpha, s.k, s.switching),
+                |cs| SmcLanes::new(cs),
+            ),
+            _ => self.lanes(
+                xs,
+                out,
+                |s| SuperTwisting::new(m, s.alpha, s.k1, s.k2),
+                |cs| SuperTwistingLanes::new(cs),
+            ),
         }
     }
 
-    fn lanes<C: Controller + Copy, E>(
+    fn lanes<C: Copy, B: Lanes<LANES>, E>(
         &self,
         xs: &[Vec<f64>],
         out: &mut [Evaluation],
         build: impl Fn(&ControllerSpec) -> Result<C, E>,
+        bank: impl Fn(&[C; LANES]) -> Result<B, ParamError>,
     ) {
-        let car = self.sim.car();
-        let mut recs: [IndicatorRecorder; LANES] =
-            std::array::from_fn(|_| IndicatorRecorder::new(car));
+        let mut rec = IndicatorLanes::<LANES>::new(self.sim.car());
         for (xc, oc) in xs.chunks(LANES).zip(out.chunks_mut(LANES)) {
             let built: Vec<Option<C>> = xc.iter().map(|x| build(&self.spec(x)).ok()).collect();
             // pad a short chunk with copies of its first valid controller
             let Some(fill) = built.iter().flatten().next().copied() else {
                 continue; // every candidate invalid: objectives stay NaN (infeasible)
             };
-            let mut cs: [C; LANES] =
+            let cs: [C; LANES] =
                 std::array::from_fn(|l| built.get(l).copied().flatten().unwrap_or(fill));
-            let results = self.sim.run_lanes(&mut cs, &mut recs);
+            let Ok(mut b) = bank(&cs) else {
+                continue; // cannot happen: one model, one switching function
+            };
+            let results = self.sim.run_lanes(&mut b, &mut rec);
+            let indicators = rec.all();
             for (l, o) in oc.iter_mut().enumerate() {
                 if built[l].is_some() && results[l].is_ok() {
-                    o.objectives.copy_from_slice(&recs[l].finish().objectives());
+                    o.objectives.copy_from_slice(&indicators[l].objectives());
                 }
                 o.constraints = self.constraints(&xc[l]);
             }

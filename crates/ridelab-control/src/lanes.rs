@@ -1,0 +1,269 @@
+//! Several controllers stepped in lockstep ("lanes"), for batch evaluation.
+//!
+//! A tuning run simulates thousands of controllers of one kind on one scenario. Their
+//! closed loops are independent, so `L` of them can advance together: [`Lanes`] is the
+//! interface the simulator drives. Any array `[C; L]` of [`Controller`]s is one (each
+//! lane stepped in turn); [`SuperTwistingLanes`] and [`SmcLanes`] keep gains and states
+//! in structure-of-arrays form, so that the lane loop compiles to SIMD instructions.
+//! All three call the same scalar law (`hosmc::law`, `smc::law`), lane by lane, so every
+//! lane gives bit for bit the command the scalar controller gives.
+
+// Lane loops index several arrays by the same lane: clearest as index loops.
+#![allow(clippy::needless_range_loop)]
+
+use crate::{
+    hosmc, smc, Controller, Measurement, NominalModel, ParamError, Signals, Smc, SuperTwisting,
+    Switching,
+};
+
+/// `L` controllers advanced together, one command per lane per sample.
+pub trait Lanes<const L: usize> {
+    /// Return every lane to its initial state.
+    fn reset(&mut self);
+    /// The commands `ū_k` (N) of all lanes for the states `x[i][l]` (component `i`,
+    /// lane `l`, as in [`Measurement::state`]) with the zero reference; `dt` = `Ts` (s).
+    fn commands(&mut self, x: &[[f64; L]; 4], dt: f64) -> [f64; L];
+    /// Internal signals of lane `lane` after the last [`Lanes::commands`].
+    fn signals(&self, lane: usize) -> Signals;
+}
+
+#[inline(always)]
+fn lane_state<const L: usize>(x: &[[f64; L]; 4], l: usize) -> Measurement {
+    Measurement::regulate([x[0][l], x[1][l], x[2][l], x[3][l]])
+}
+
+impl<C: Controller, const L: usize> Lanes<L> for [C; L] {
+    fn reset(&mut self) {
+        self.iter_mut().for_each(Controller::reset);
+    }
+    #[inline(always)]
+    fn commands(&mut self, x: &[[f64; L]; 4], dt: f64) -> [f64; L] {
+        core::array::from_fn(|l| self[l].step(&lane_state(x, l), dt))
+    }
+    fn signals(&self, lane: usize) -> Signals {
+        self[lane].signals()
+    }
+}
+
+/// Signals of the last step of every lane (structure of arrays).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct SignalLanes<const L: usize> {
+    sigma: [f64; L],
+    integral: [f64; L],
+    equivalent: [f64; L],
+    switching: [f64; L],
+}
+
+impl<const L: usize> SignalLanes<L> {
+    const ZERO: Self = Self {
+        sigma: [0.0; L],
+        integral: [0.0; L],
+        equivalent: [0.0; L],
+        switching: [0.0; L],
+    };
+    fn get(&self, l: usize) -> Signals {
+        Signals {
+            sigma: self.sigma[l],
+            integral: self.integral[l],
+            equivalent: self.equivalent[l],
+            switching: self.switching[l],
+            command: self.equivalent[l] + self.switching[l],
+        }
+    }
+}
+
+fn same_model(models: impl Iterator<Item = NominalModel>) -> Result<NominalModel, ParamError> {
+    let mut it = models;
+    let first = it.next().ok_or(ParamError::LaneMismatch("no lanes"))?;
+    if it.any(|m| m != first) {
+        return Err(ParamError::LaneMismatch(
+            "the controllers must share one nominal model",
+        ));
+    }
+    Ok(first)
+}
+
+/// `L` super-twisting controllers sharing one nominal model.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SuperTwistingLanes<const L: usize> {
+    model: NominalModel,
+    alpha: [f64; L],
+    k1: [f64; L],
+    k2: [f64; L],
+    v: [f64; L],
+    last: SignalLanes<L>,
+}
+
+impl<const L: usize> SuperTwistingLanes<L> {
+    /// Gather `L` validated controllers (they must share one nominal model).
+    pub fn new(lanes: &[SuperTwisting; L]) -> Result<Self, ParamError> {
+        let model = same_model(lanes.iter().map(|c| c.parts().0))?;
+        let p: [(NominalModel, f64, f64, f64); L] = core::array::from_fn(|l| lanes[l].parts());
+        Ok(Self {
+            model,
+            alpha: p.map(|p| p.1),
+            k1: p.map(|p| p.2),
+            k2: p.map(|p| p.3),
+            v: [0.0; L],
+            last: SignalLanes::ZERO,
+        })
+    }
+}
+
+impl<const L: usize> Lanes<L> for SuperTwistingLanes<L> {
+    fn reset(&mut self) {
+        self.v = [0.0; L];
+        self.last = SignalLanes::ZERO;
+    }
+    #[inline(always)]
+    fn commands(&mut self, x: &[[f64; L]; 4], dt: f64) -> [f64; L] {
+        let mut u = [0.0; L];
+        for l in 0..L {
+            self.last.integral[l] = self.v[l];
+            let (s, e, w) = hosmc::law(
+                &self.model,
+                (self.alpha[l], self.k1[l], self.k2[l]),
+                &mut self.v[l],
+                &lane_state(x, l),
+                dt,
+            );
+            self.last.sigma[l] = s;
+            self.last.equivalent[l] = e;
+            self.last.switching[l] = w;
+            u[l] = e + w;
+        }
+        u
+    }
+    fn signals(&self, lane: usize) -> Signals {
+        self.last.get(lane)
+    }
+}
+
+/// `L` first-order SMC controllers sharing one nominal model and switching function.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SmcLanes<const L: usize> {
+    model: NominalModel,
+    switching: Switching,
+    alpha: [f64; L],
+    k: [f64; L],
+    last: SignalLanes<L>,
+}
+
+impl<const L: usize> SmcLanes<L> {
+    /// Gather `L` validated controllers (one nominal model and one switching function).
+    pub fn new(lanes: &[Smc; L]) -> Result<Self, ParamError> {
+        let model = same_model(lanes.iter().map(|c| c.parts().0))?;
+        let p: [(NominalModel, Switching, f64, f64); L] =
+            core::array::from_fn(|l| lanes[l].parts());
+        let switching = p[0].1;
+        if p.iter().any(|q| q.1 != switching) {
+            return Err(ParamError::LaneMismatch(
+                "the controllers must share one switching function",
+            ));
+        }
+        Ok(Self {
+            model,
+            switching,
+            alpha: p.map(|p| p.2),
+            k: p.map(|p| p.3),
+            last: SignalLanes::ZERO,
+        })
+    }
+}
+
+impl<const L: usize> Lanes<L> for SmcLanes<L> {
+    fn reset(&mut self) {
+        self.last = SignalLanes::ZERO;
+    }
+    #[inline(always)]
+    fn commands(&mut self, x: &[[f64; L]; 4], _dt: f64) -> [f64; L] {
+        let mut u = [0.0; L];
+        for l in 0..L {
+            let (s, e, w) = smc::law(
+                &self.model,
+                &self.switching,
+                (self.alpha[l], self.k[l]),
+                &lane_state(x, l),
+            );
+            self.last.sigma[l] = s;
+            self.last.equivalent[l] = e;
+            self.last.switching[l] = w;
+            u[l] = e + w;
+        }
+        u
+    }
+    fn signals(&self, lane: usize) -> Signals {
+        self.last.get(lane)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn states(k: usize) -> [[f64; 4]; 4] {
+        // four lanes of varied states, changing with k
+        let t = k as f64 * 0.37;
+        [
+            [0.01 * t.sin(), -0.02, 0.0, 0.03 * t.cos()],
+            [0.2 * t.cos(), 0.1, -0.3, 0.0],
+            [0.001, 0.004 * t.sin(), 0.002, -0.001],
+            [0.5, -0.5 * t.cos(), 0.25, 0.0],
+        ]
+    }
+
+    #[test]
+    fn structure_of_arrays_lanes_equal_scalar_controllers_bit_for_bit() {
+        let m = NominalModel::PAPER;
+        let st: [SuperTwisting; 4] = [
+            SuperTwisting::new(m, 10.0, 1.43, 9.69).unwrap(),
+            SuperTwisting::new(m, 5.0, 4.0, 30.0).unwrap(),
+            SuperTwisting::new(m, 20.0, 0.1, 0.5).unwrap(),
+            SuperTwisting::new(m, 1.0, 9.0, 0.0).unwrap(),
+        ];
+        let mut soa = SuperTwistingLanes::new(&st).unwrap();
+        let mut aos = st;
+        let sw = Switching::Saturation {
+            boundary_layer: 0.05,
+        };
+        let sm: [Smc; 4] =
+            core::array::from_fn(|l| Smc::new(m, 10.0 - l as f64, 0.5 * l as f64, sw).unwrap());
+        let mut smc_soa = SmcLanes::new(&sm).unwrap();
+        let mut smc_aos = sm;
+        for k in 0..50 {
+            let x = states(k);
+            assert_eq!(soa.commands(&x, 1e-3), aos.commands(&x, 1e-3));
+            assert_eq!(smc_soa.commands(&x, 1e-3), smc_aos.commands(&x, 1e-3));
+            for l in 0..4 {
+                assert_eq!(soa.signals(l), aos.signals(l));
+                assert_eq!(smc_soa.signals(l), smc_aos.signals(l));
+            }
+        }
+        soa.reset();
+        aos.reset();
+        assert_eq!(
+            soa.commands(&states(0), 1e-3),
+            aos.commands(&states(0), 1e-3)
+        );
+    }
+
+    #[test]
+    fn lanes_must_share_the_model() {
+        let mut other = NominalModel::PAPER;
+        other.sprung_mass = 3.0;
+        let a = SuperTwisting::new(NominalModel::PAPER, 10.0, 1.0, 1.0).unwrap();
+        let b = SuperTwisting::new(other, 10.0, 1.0, 1.0).unwrap();
+        assert!(SuperTwistingLanes::new(&[a, b]).is_err());
+        let s1 = Smc::new(NominalModel::PAPER, 10.0, 1.0, Switching::Sign).unwrap();
+        let s2 = Smc::new(
+            NominalModel::PAPER,
+            10.0,
+            1.0,
+            Switching::Sigmoid {
+                boundary_layer: 0.1,
+            },
+        )
+        .unwrap();
+        assert!(SmcLanes::new(&[s1, s2]).is_err());
+    }
+}
