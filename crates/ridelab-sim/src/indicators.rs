@@ -191,21 +191,7 @@ impl<const L: usize> IndicatorLanes<L> {
         Self {
             kt: car.params().tire_stiffness,
             static_load: car.static_tire_load(),
-            n: 0,
-            sum_acc2: [0.0; L],
-            sum_tire2: [0.0; L],
-            sum_u2: [0.0; L],
-            sum_udot2: [0.0; L],
-            sum_abs_ys: [0.0; L],
-            sum_travel2: [0.0; L],
-            max_travel: [0.0; L],
-            max_tire: [0.0; L],
-            max_u: [0.0; L],
-            max_acc: [0.0; L],
-            psi3: [0; L],
-            prev_acc: [0.0; L],
-            u: Vec::new(),
-            acc: Vec::new(),
+            ..Self::zeroed()
         }
     }
 
