@@ -37,6 +37,11 @@ fn main() {
     let sim = Simulator::new(car, &road, &dist, 1e-3, 10.0).unwrap();
     let n = sim.samples() as f64;
     let c = SuperTwisting::new(NominalModel::PAPER, 10.0, 1.43, 9.69).unwrap();
+    measure("scenario setup alone (Simulator::new)", n, 40, || {
+        Simulator::new(car, &road, &dist, 1e-3, 10.0)
+            .unwrap()
+            .samples() as f64
+    });
     measure("hosmc: setup + trace + indicators", n, 40, || {
         let s = Simulator::new(car, &road, &dist, 1e-3, 10.0).unwrap();
         Indicators::from_trace(&s.trace(&mut { c }).unwrap(), &car).rci

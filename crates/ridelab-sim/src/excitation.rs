@@ -19,6 +19,7 @@
 //! sampled value at that instant is the one after the breakpoint.
 
 use std::collections::HashMap;
+use std::hash::{BuildHasherDefault, Hasher};
 
 use ridelab_model::{LinearModel, Piece, Signal};
 
@@ -41,76 +42,140 @@ pub struct Excitation {
 /// The relative tolerance (of `Ts`) within which a breakpoint counts as on a sample.
 pub const BREAKPOINT_TOLERANCE: f64 = 1e-9;
 
-/// Matrices for full-length intervals, cached per frequency.
-struct Cache<'m> {
-    a: &'m M4,
-    ts: f64,
-    full: StepMatrices,
-    harmonics: HashMap<u64, HarmonicMatrices>,
-}
-
-impl Cache<'_> {
-    fn harmonic(&mut self, omega: f64, h: f64) -> HarmonicMatrices {
-        if h == self.ts {
-            let a = self.a;
-            *self
-                .harmonics
-                .entry(omega.to_bits())
-                .or_insert_with(|| harmonic_matrices(a, omega, h))
-        } else {
-            harmonic_matrices(self.a, omega, h)
-        }
-    }
-}
-
 /// How a scalar signal enters the plant: `e_val·y + e_rate·ẏ`.
+#[derive(Clone, Copy)]
 struct Channel<'v> {
     e_val: &'v [f64; 4],
     e_rate: &'v [f64; 4],
 }
 
-/// Add to `acc` the response at `a + h` of the plant to the input
-/// `e_val·y(a + s) + e_rate·ẏ(a + s)`, `s ∈ [0, h]`, with `y` given by `piece`.
-fn add_piece_response(
-    acc: &mut [f64; 4],
-    cache: &mut Cache<'_>,
-    poly: &StepMatrices,
-    piece: &Piece<'_>,
-    a: f64,
-    h: f64,
-    channel: &Channel<'_>,
-) {
-    let (e_val, e_rate) = (channel.e_val, channel.e_rate);
-    // Local expansion around a: y(a + s) = q0 + q1·s + Σ [α cos ωs + β sin ωs]
-    let tau = a - piece.origin;
-    let q0 = piece.offset + piece.slope * tau;
-    let q1 = piece.slope;
-    // constant part: e_val·q0 + e_rate·q1 ; linear part: e_val·q1
-    if q0 != 0.0 || q1 != 0.0 {
-        let mut p0 = [0.0; 4];
-        axpy4(&mut p0, q0, e_val);
-        axpy4(&mut p0, q1, e_rate);
-        let r0 = mv4(&poly.j0, &p0);
-        axpy4(acc, 1.0, &r0);
-        if q1 != 0.0 {
-            let r1 = mv4(&poly.j1, e_val);
-            axpy4(acc, q1, &r1);
+/// A channel's response at the end of a step of length `h` to `1` and `s`:
+/// `J0·e_val`, `J0·e_rate`, `J1·e_val`.
+#[derive(Clone, Copy)]
+struct PolyResponse {
+    j0v: [f64; 4],
+    j0r: [f64; 4],
+    j1v: [f64; 4],
+}
+
+impl PolyResponse {
+    fn new(m: &StepMatrices, c: Channel<'_>) -> Self {
+        Self {
+            j0v: mv4(&m.j0, c.e_val),
+            j0r: mv4(&m.j0, c.e_rate),
+            j1v: mv4(&m.j1, c.e_val),
         }
     }
-    for hm in piece.harmonics {
-        let (s, c) = ridelab_model::signal::sin_cos(hm.omega * tau);
-        let alpha = hm.cos * c + hm.sin * s;
-        let beta = hm.sin * c - hm.cos * s;
-        // y: α cos + β sin ;  ẏ: ω(β cos − α sin)
-        let mut vc = [0.0; 4];
-        axpy4(&mut vc, alpha, e_val);
-        axpy4(&mut vc, hm.omega * beta, e_rate);
-        let mut vs = [0.0; 4];
-        axpy4(&mut vs, beta, e_val);
-        axpy4(&mut vs, -hm.omega * alpha, e_rate);
-        let m = cache.harmonic(hm.omega, h);
-        axpy4(acc, 1.0, &mv4(&m.jc, &vc));
-        axpy4(acc, 1.0, &mv4(&m.js, &vs));
+}
+
+/// A channel's response at the end of a step to `cos ωs` and `sin ωs`:
+/// `Jc·e_val`, `Jc·e_rate`, `Js·e_val`, `Js·e_rate`.
+#[derive(Clone, Copy)]
+struct HarmonicResponse {
+    cv: [f64; 4],
+    cr: [f64; 4],
+    sv: [f64; 4],
+    sr: [f64; 4],
+}
+
+impl HarmonicResponse {
+    fn new(m: &HarmonicMatrices, c: Channel<'_>) -> Self {
+        Self {
+            cv: mv4(&m.jc, c.e_val),
+            cr: mv4(&m.jc, c.e_rate),
+            sv: mv4(&m.js, c.e_val),
+            sr: mv4(&m.js, c.e_rate),
+        }
+    }
+}
+
+/// Hashes an `f64`'s bits with one multiplication (Fibonacci hashing): the keys are a
+/// few frequencies, looked up once per harmonic per sample.
+#[derive(Default)]
+struct BitsHasher(u64);
+
+impl Hasher for BitsHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        for b in bytes {
+            self.0 = (self.0 ^ u64::from(*b)).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+        }
+    }
+    fn write_u64(&mut self, v: u64) {
+        self.0 = (v ^ (v >> 29)).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+    }
+}
+
+/// Full-step responses of one channel, the harmonic ones cached per frequency.
+struct ChannelCache<'m> {
+    a: &'m M4,
+    ts: f64,
+    channel: Channel<'m>,
+    full: PolyResponse,
+    harmonics: HashMap<u64, HarmonicResponse, BuildHasherDefault<BitsHasher>>,
+}
+
+impl<'m> ChannelCache<'m> {
+    fn new(a: &'m M4, ts: f64, full: &StepMatrices, channel: Channel<'m>) -> Self {
+        Self {
+            a,
+            ts,
+            channel,
+            full: PolyResponse::new(full, channel),
+            harmonics: HashMap::default(),
+        }
+    }
+
+    fn harmonic(&mut self, omega: f64, h: f64) -> HarmonicResponse {
+        let (a, c) = (self.a, self.channel);
+        if h == self.ts {
+            *self
+                .harmonics
+                .entry(omega.to_bits())
+                .or_insert_with(|| HarmonicResponse::new(&harmonic_matrices(a, omega, h), c))
+        } else {
+            HarmonicResponse::new(&harmonic_matrices(a, omega, h), c)
+        }
+    }
+
+    /// Add to `acc` the response at `a + h` of the plant to the input
+    /// `e_val·y(a + s) + e_rate·ẏ(a + s)`, `s ∈ [0, h]`, with `y` given by `piece`;
+    /// `poly` is `None` for a full step (the cached response), else the step's matrices.
+    fn add_piece(
+        &mut self,
+        acc: &mut [f64; 4],
+        poly: Option<&StepMatrices>,
+        piece: &Piece<'_>,
+        a: f64,
+        h: f64,
+    ) {
+        // Local expansion around a: y(a + s) = q0 + q1·s + Σ [α cos ωs + β sin ωs],
+        // so the input is e_val·q0 + e_rate·q1 + e_val·q1·s + Σ [...]
+        let tau = a - piece.origin;
+        let q0 = piece.offset + piece.slope * tau;
+        let q1 = piece.slope;
+        if q0 != 0.0 || q1 != 0.0 {
+            let p = match poly {
+                None => self.full,
+                Some(m) => PolyResponse::new(m, self.channel),
+            };
+            axpy4(acc, q0, &p.j0v);
+            axpy4(acc, q1, &p.j0r);
+            axpy4(acc, q1, &p.j1v);
+        }
+        for hm in piece.harmonics {
+            let (s, c) = ridelab_model::signal::sin_cos(hm.omega * tau);
+            let alpha = hm.cos * c + hm.sin * s;
+            let beta = hm.sin * c - hm.cos * s;
+            // y: α cos + β sin ;  ẏ: ω(β cos − α sin)
+            let r = self.harmonic(hm.omega, h);
+            axpy4(acc, alpha, &r.cv);
+            axpy4(acc, hm.omega * beta, &r.cr);
+            axpy4(acc, beta, &r.sv);
+            axpy4(acc, -hm.omega * alpha, &r.sr);
+        }
     }
 }
 
@@ -141,21 +206,26 @@ impl Excitation {
         n: usize,
     ) -> Self {
         let tol = BREAKPOINT_TOLERANCE * ts;
-        let mut cache = Cache {
-            a: &plant.a,
-            ts,
-            full: step_matrices(&plant.a, ts),
-            harmonics: HashMap::new(),
-        };
+        let full = step_matrices(&plant.a, ts);
         let zero = [0.0; 4];
-        let road_channel = Channel {
-            e_val: &plant.e_height,
-            e_rate: &plant.e_rate,
-        };
-        let force_channel = Channel {
-            e_val: &plant.b_force,
-            e_rate: &zero,
-        };
+        let mut road_c = ChannelCache::new(
+            &plant.a,
+            ts,
+            &full,
+            Channel {
+                e_val: &plant.e_height,
+                e_rate: &plant.e_rate,
+            },
+        );
+        let mut force_c = ChannelCache::new(
+            &plant.a,
+            ts,
+            &full,
+            Channel {
+                e_val: &plant.b_force,
+                e_rate: &zero,
+            },
+        );
         let time = |k: usize| k as f64 * ts;
         let road_s: Vec<f64> = (0..n).map(|k| sample(road, time(k), tol)).collect();
         let dist_s: Vec<f64> = (0..n).map(|k| sample(disturbance, time(k), tol)).collect();
@@ -175,21 +245,18 @@ impl Excitation {
             }
             cuts.push(t1);
             let mut w = [0.0; 4];
+            let whole = cuts.len() == 2;
             for seg in cuts.windows(2) {
                 let (a, b) = (seg[0], seg[1]);
-                let whole = cuts.len() == 2;
-                let h = if whole { ts } else { b - a };
-                let poly = if whole {
-                    cache.full
+                let (h, part_m) = if whole {
+                    (ts, None)
                 } else {
-                    step_matrices(&plant.a, h)
+                    (b - a, Some(step_matrices(&plant.a, b - a)))
                 };
                 let mid = 0.5 * (a + b);
                 let mut part = [0.0; 4];
-                let rp = road.piece(mid);
-                add_piece_response(&mut part, &mut cache, &poly, &rp, a, h, &road_channel);
-                let dp = disturbance.piece(mid);
-                add_piece_response(&mut part, &mut cache, &poly, &dp, a, h, &force_channel);
+                road_c.add_piece(&mut part, part_m.as_ref(), &road.piece(mid), a, h);
+                force_c.add_piece(&mut part, part_m.as_ref(), &disturbance.piece(mid), a, h);
                 if b < t1 {
                     part = mv4(&transition(&plant.a, t1 - b), &part);
                 }
