@@ -171,26 +171,38 @@ impl<const L: usize> SmcLanes<L> {
     }
 }
 
+impl<const L: usize> SmcLanes<L> {
+    #[inline(always)]
+    fn lanes_with(&mut self, x: &[[f64; L]; 4], s: impl Fn(f64) -> f64 + Copy) -> [f64; L] {
+        let mut u = [0.0; L];
+        for l in 0..L {
+            let (sg, e, w) = smc::law(
+                &self.model,
+                s,
+                (self.alpha[l], self.k[l]),
+                &lane_state(x, l),
+            );
+            self.last.sigma[l] = sg;
+            self.last.equivalent[l] = e;
+            self.last.switching[l] = w;
+            u[l] = e + w;
+        }
+        u
+    }
+}
+
 impl<const L: usize> Lanes<L> for SmcLanes<L> {
     fn reset(&mut self) {
         self.last = SignalLanes::ZERO;
     }
     #[inline(always)]
     fn commands(&mut self, x: &[[f64; L]; 4], _dt: f64) -> [f64; L] {
-        let mut u = [0.0; L];
-        for l in 0..L {
-            let (s, e, w) = smc::law(
-                &self.model,
-                &self.switching,
-                (self.alpha[l], self.k[l]),
-                &lane_state(x, l),
-            );
-            self.last.sigma[l] = s;
-            self.last.equivalent[l] = e;
-            self.last.switching[l] = w;
-            u[l] = e + w;
+        // one loop per switching function, so that none of them branches per lane
+        match self.switching {
+            sw @ Switching::Sign => self.lanes_with(x, move |v| sw.eval(v)),
+            sw @ Switching::Saturation { .. } => self.lanes_with(x, move |v| sw.eval(v)),
+            sw @ Switching::Sigmoid { .. } => self.lanes_with(x, move |v| sw.eval(v)),
         }
-        u
     }
     fn signals(&self, lane: usize) -> Signals {
         self.last.get(lane)

@@ -91,21 +91,19 @@ impl Smc {
     }
 }
 
-/// One sample of the SMC law (eqs. 7–8): returns `(σ, ū_eq, ū_sw)`. The one
-/// implementation of the law, shared by [`Smc`] and [`crate::lanes::SmcLanes`].
+/// One sample of the SMC law (eqs. 7–8) with switching function `s`: returns
+/// `(σ, ū_eq, ū_sw)`. The one implementation of the law, shared by [`Smc`] and
+/// [`crate::lanes::SmcLanes`] (which passes `s` with its variant known, so that the
+/// lane loop vectorises).
 #[inline(always)]
 pub(crate) fn law(
     model: &NominalModel,
-    switching: &Switching,
+    s: impl Fn(f64) -> f64,
     (alpha, k): (f64, f64),
     m: &Measurement,
 ) -> (f64, f64, f64) {
     let (sigma, equivalent) = sliding_and_equivalent(model, alpha, m);
-    (
-        sigma,
-        equivalent,
-        model.sprung_mass * k * switching.eval(sigma),
-    )
+    (sigma, equivalent, model.sprung_mass * k * s(sigma))
 }
 
 impl Smc {
@@ -117,8 +115,12 @@ impl Smc {
 impl Controller for Smc {
     #[inline]
     fn step(&mut self, m: &Measurement, _dt: f64) -> f64 {
-        let (sigma, equivalent, switching) =
-            law(&self.model, &self.switching, (self.alpha, self.k), m);
+        let (sigma, equivalent, switching) = law(
+            &self.model,
+            |x| self.switching.eval(x),
+            (self.alpha, self.k),
+            m,
+        );
         let command = equivalent + switching;
         self.last = Signals {
             sigma,
