@@ -3,7 +3,8 @@
 //! `d(t) = D·sin(2π·f·t)` (N), default `D = 1 N`, `f = 1 Hz`; or none. It acts on every
 //! controller, the passive car included.
 
-use crate::{finite, non_negative, Harmonic, ModelError, Piece, Signal};
+use crate::signal::{sine_harmonic, sine_piece};
+use crate::{Harmonic, ModelError, Piece, Signal};
 
 /// A disturbance force signal `d(t)` (N).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -29,16 +30,10 @@ impl Disturbance {
 
     /// `amplitude·sin(2π·frequency·t)`, amplitude (N) finite, frequency (Hz) ≥ 0.
     pub fn sine(amplitude: f64, frequency: f64) -> Result<Self, ModelError> {
-        finite("amplitude", amplitude)?;
-        non_negative("frequency", frequency)?;
         Ok(Self::Sine {
             amplitude,
             frequency,
-            harmonic: [Harmonic {
-                omega: 2.0 * core::f64::consts::PI * frequency,
-                cos: 0.0,
-                sin: amplitude,
-            }],
+            harmonic: sine_harmonic(amplitude, frequency)?,
         })
     }
 
@@ -69,18 +64,7 @@ impl Signal for Disturbance {
                 frequency,
                 harmonic,
                 ..
-            } => {
-                if *frequency == 0.0 {
-                    Piece::constant(0.0)
-                } else {
-                    Piece {
-                        origin: 0.0,
-                        offset: 0.0,
-                        slope: 0.0,
-                        harmonics: harmonic,
-                    }
-                }
-            }
+            } => sine_piece(*frequency, harmonic),
         }
     }
 

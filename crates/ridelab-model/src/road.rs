@@ -14,6 +14,7 @@
 
 use alloc::{format, vec::Vec};
 
+use crate::signal::{sine_harmonic, sine_piece};
 use crate::{finite, non_negative, positive, Harmonic, ModelError, Piece, Signal};
 
 /// A cosine bump of height `h` (m), starting at `t0` (s), of duration `L` (s).
@@ -347,16 +348,10 @@ pub enum Road {
 impl Road {
     /// `a·sin(2πft)` with amplitude (m) finite and frequency (Hz) ≥ 0.
     pub fn sine(amplitude: f64, frequency: f64) -> Result<Self, ModelError> {
-        finite("amplitude", amplitude)?;
-        non_negative("frequency", frequency)?;
         Ok(Self::Sine {
             amplitude,
             frequency,
-            harmonic: [Harmonic {
-                omega: 2.0 * core::f64::consts::PI * frequency,
-                cos: 0.0,
-                sin: amplitude,
-            }],
+            harmonic: sine_harmonic(amplitude, frequency)?,
         })
     }
 
@@ -388,18 +383,7 @@ impl Signal for Road {
                 frequency,
                 harmonic,
                 ..
-            } => {
-                if *frequency == 0.0 {
-                    Piece::constant(0.0)
-                } else {
-                    Piece {
-                        origin: 0.0,
-                        offset: 0.0,
-                        slope: 0.0,
-                        harmonics: harmonic,
-                    }
-                }
-            }
+            } => sine_piece(*frequency, harmonic),
             Road::Step { height, start } => {
                 Piece::constant(if t >= *start { *height } else { 0.0 })
             }

@@ -73,6 +73,33 @@ impl Piece<'_> {
     }
 }
 
+/// The closed form of `a·sin(2π·f·t)` (amplitude `a` finite, frequency `f` ≥ 0 Hz):
+/// one harmonic, shared by the sine road and the sine disturbance.
+pub fn sine_harmonic(amplitude: f64, frequency: f64) -> Result<[Harmonic; 1], crate::ModelError> {
+    crate::finite("amplitude", amplitude)?;
+    crate::non_negative("frequency", frequency)?;
+    Ok([Harmonic {
+        omega: 2.0 * core::f64::consts::PI * frequency,
+        cos: 0.0,
+        sin: amplitude,
+    }])
+}
+
+/// The piece of a sine of `frequency` (Hz) with closed form `harmonic` (one piece for
+/// all time; a constant 0 at frequency 0).
+pub fn sine_piece(frequency: f64, harmonic: &[Harmonic; 1]) -> Piece<'_> {
+    if frequency == 0.0 {
+        Piece::constant(0.0)
+    } else {
+        Piece {
+            origin: 0.0,
+            offset: 0.0,
+            slope: 0.0,
+            harmonics: harmonic,
+        }
+    }
+}
+
 /// `(sin x, cos x)` by `libm` (the same digits with or without `std`).
 #[inline]
 pub fn sin_cos(x: f64) -> (f64, f64) {
