@@ -5,6 +5,8 @@
 #![warn(missing_docs)]
 
 pub mod output;
+pub mod report;
+pub mod reproduce;
 pub mod scenario;
 pub mod simulate;
 pub mod tune;

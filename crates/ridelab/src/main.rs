@@ -111,6 +111,9 @@ enum Command {
         #[arg(long, hide = true, value_name = "N")]
         halt_after: Option<u64>,
     },
+    /// Run the paper's study end to end (tune, simulate, sampling study): writes
+    /// DIR/report.html, DIR/report.md with its SVG figures, and the data behind them.
+    Reproduce(ridelab::reproduce::Args),
 }
 
 fn main() -> ExitCode {
@@ -222,6 +225,7 @@ fn main() -> ExitCode {
                 }
             }
         })(),
+        Command::Reproduce(args) => ridelab::reproduce::command(&args).map(|_| ExitCode::SUCCESS),
     };
     match result {
         Ok(code) => code,

@@ -1,0 +1,906 @@
+//! `ridelab reproduce`: the paper's study end to end, on the embedded paper scenario
+//! (SPEC §2).
+//!
+//! 1. **Tuning** (SPEC §6, paper §3.2): SMC over `k ∈ [0, 5]` and super-twisting HOSMC
+//!    over `(k1, k2) ∈ [0, 10] × [0, 50]`, minimising `(ψ1, …, ψ5)` (eqs. 38–42) with
+//!    NSGA-II; each front's compromise member gives the *tuned* gains.
+//! 2. **Simulation**: the passive car, SMC and HOSMC with the paper's Table 1 gains
+//!    (`k = 0.55`; `k1 = 1.43`, `k2 = 9.69`) and with the tuned gains, each through
+//!    [`simulate::run_with`] — the very function behind `ridelab simulate`.
+//! 3. **The sampling study** the paper lacks: CI (`rms(u̇)`, eq. 46) of SMC and HOSMC,
+//!    and their ratio, for every `Ts` of [`SAMPLE_TIMES`], with both sets of gains.
+//! 4. **The report** ([`crate::report`]): `report.html`, `report.md` and its figures, and
+//!    the data behind them (`results.json`, CSV files, one scenario file per case).
+//!
+//! The budget: [`Budget::DEFAULT`] (population 100 × 200 generations) gives converged
+//! fronts — the normalised hypervolume stops growing after about 50 (SMC) and 100
+//! (HOSMC) generations; [`Budget::QUICK`] is a smoke test whose fronts are not
+//! converged. The seed fixes the fronts for any number of threads (SPEC §6).
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use ridelab_moga::dominance::dominates;
+use ridelab_moga::{decision, HvNormalization, Problem, RunResult};
+use ridelab_sim::Indicators;
+use serde_json::{json, Value};
+
+use crate::output::{self, num};
+use crate::scenario::{ControllerKind, ControllerSpec, InputError, Scenario};
+use crate::simulate::{self, Run};
+use crate::tune::{self, TuningProblem};
+
+/// The sample times of the sampling study (s); 10 s is a whole multiple of each.
+pub const SAMPLE_TIMES: [f64; 8] = [1e-4, 2e-4, 5e-4, 1e-3, 2e-3, 5e-3, 1e-2, 2e-2];
+
+/// The chattering reduction of HOSMC relative to SMC that the paper reports (§IV, from
+/// its Fig. 9): "approximately % 64".
+pub const PAPER_CI_REDUCTION: f64 = 0.64;
+
+/// The algorithm of both tunings.
+pub const ALGORITHM: &str = "nsga2";
+
+/// `ridelab reproduce` arguments.
+#[derive(clap::Args, Clone, Debug)]
+pub struct Args {
+    /// Output folder (created if missing).
+    #[arg(long, value_name = "DIR", default_value = "report")]
+    pub out: PathBuf,
+    /// Smoke-test budget (population 20 × 8 generations): fronts NOT converged.
+    #[arg(long)]
+    pub quick: bool,
+    /// Population of each tuning [default: 100; 20 with --quick].
+    #[arg(long, value_name = "N")]
+    pub pop: Option<usize>,
+    /// Generations of each tuning [default: 200; 8 with --quick].
+    #[arg(long, value_name = "G")]
+    pub gen: Option<u64>,
+    /// Seed of both tunings (ChaCha8).
+    #[arg(long, value_name = "S", default_value_t = 1)]
+    pub seed: u64,
+    /// Evaluation threads; the results do not depend on it [default: all cores].
+    #[arg(long, value_name = "T")]
+    pub threads: Option<usize>,
+}
+
+/// The tuning budget of each controller.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Budget {
+    /// Population size.
+    pub population: usize,
+    /// Generations (the first is the initial population).
+    pub generations: u64,
+}
+
+impl Budget {
+    /// The documented default: converged fronts (module docs) in about 10 s.
+    pub const DEFAULT: Budget = Budget {
+        population: 100,
+        generations: 200,
+    };
+    /// `--quick`: a smoke test, fronts not converged.
+    pub const QUICK: Budget = Budget {
+        population: 20,
+        generations: 8,
+    };
+}
+
+/// Validated settings.
+#[derive(Clone, Debug)]
+pub struct Settings {
+    /// Output folder.
+    pub out: PathBuf,
+    /// Whether `--quick` was given.
+    pub quick: bool,
+    /// The budget of each tuning.
+    pub budget: Budget,
+    /// Seed of both tunings.
+    pub seed: u64,
+    /// Evaluation threads.
+    pub threads: usize,
+}
+
+impl Settings {
+    /// Check the arguments once.
+    pub fn from_args(a: &Args) -> Result<Self, InputError> {
+        let base = if a.quick {
+            Budget::QUICK
+        } else {
+            Budget::DEFAULT
+        };
+        let budget = Budget {
+            population: a.pop.unwrap_or(base.population),
+            generations: a.gen.unwrap_or(base.generations),
+        };
+        if budget.population < 4 {
+            return Err(InputError(format!(
+                "--pop: expected a population of at least 4, found {}",
+                budget.population
+            )));
+        }
+        if budget.generations < 1 {
+            return Err(InputError(
+                "--gen: expected at least 1 generation, found 0".into(),
+            ));
+        }
+        let threads = match a.threads {
+            Some(0) => {
+                return Err(InputError(
+                    "--threads: expected at least 1 thread, found 0".into(),
+                ))
+            }
+            Some(t) => t,
+            None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+        };
+        Ok(Self {
+            out: a.out.clone(),
+            quick: a.quick,
+            budget,
+            seed: a.seed,
+            threads,
+        })
+    }
+
+    /// Whether the budget is the default one (the report's fronts are then converged).
+    pub fn is_default_budget(&self) -> bool {
+        self.budget == Budget::DEFAULT
+    }
+
+    /// The command line that reproduces these results (the thread count does not
+    /// change them, so it is left out).
+    pub fn command_line(&self) -> String {
+        let mut s = format!("ridelab reproduce --out {}", shell_word(&self.out));
+        if self.quick {
+            s += " --quick";
+        }
+        let base = if self.quick {
+            Budget::QUICK
+        } else {
+            Budget::DEFAULT
+        };
+        if self.budget.population != base.population {
+            s += &format!(" --pop {}", self.budget.population);
+        }
+        if self.budget.generations != base.generations {
+            s += &format!(" --gen {}", self.budget.generations);
+        }
+        if self.seed != 1 {
+            s += &format!(" --seed {}", self.seed);
+        }
+        s
+    }
+}
+
+fn shell_word(p: &Path) -> String {
+    let s = p.display().to_string();
+    if !s.is_empty()
+        && s.chars()
+            .all(|c| c.is_ascii_alphanumeric() || "/._-+:=@%".contains(c))
+    {
+        s
+    } else {
+        format!("'{}'", s.replace('\'', r"'\''"))
+    }
+}
+
+/// Which gains a case uses.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Gains {
+    /// No controller (the passive car).
+    None,
+    /// The paper's Table 1.
+    Paper,
+    /// The compromise of this run's tuning.
+    Tuned,
+}
+
+/// One simulated case of the study.
+#[derive(Clone, Debug)]
+pub struct Case {
+    /// `passive`, `smc-paper`, `hosmc-paper`, `smc-tuned` or `hosmc-tuned` (also the
+    /// name of its scenario file).
+    pub id: &'static str,
+    /// Which gains.
+    pub gains: Gains,
+    /// The run (trace and indicators).
+    pub run: Run,
+}
+
+impl Case {
+    /// A label for tables and legends, e.g. `SMC (paper)`.
+    pub fn label(&self) -> String {
+        let name = controller_label(self.run.controller.kind);
+        match self.gains {
+            Gains::None => name.to_string(),
+            Gains::Paper => format!("{name} (paper)"),
+            Gains::Tuned => format!("{name} (tuned)"),
+        }
+    }
+}
+
+/// `passive`, `SMC` or `HOSMC`.
+pub fn controller_label(kind: ControllerKind) -> &'static str {
+    match kind {
+        ControllerKind::Passive => "passive",
+        ControllerKind::Smc => "SMC",
+        ControllerKind::Hosmc => "HOSMC",
+    }
+}
+
+/// The paper's Table 1 gains for `kind` (`α` is the SPEC's 10 1/s).
+pub fn paper_spec(kind: ControllerKind) -> ControllerSpec {
+    ControllerSpec {
+        kind,
+        ..ControllerSpec::default()
+    }
+}
+
+/// One controller's tuning.
+pub struct TuningOutcome {
+    /// `smc` or `hosmc`.
+    pub kind: ControllerKind,
+    /// The problem (to re-evaluate members).
+    pub problem: TuningProblem,
+    /// The optimiser's result (final non-dominated set, history).
+    pub result: RunResult,
+    /// Index of the SPEC §6 compromise in `result.pareto`.
+    pub compromise: usize,
+    /// The compromise's controller.
+    pub tuned: ControllerSpec,
+    /// The paper's gains.
+    pub paper: ControllerSpec,
+    /// `(ψ1, …, ψ5)` of the paper's gains on the same scenario.
+    pub paper_objectives: Vec<f64>,
+    /// How many members of the final set dominate the paper's gains.
+    pub paper_dominated_by: usize,
+    /// Distance to the ideal point in the front's normalised objectives (the SPEC §6
+    /// measure) of the compromise and of the paper's gains (which may lie outside the
+    /// front's range, so its coordinates may leave `[0, 1]`).
+    pub distance_compromise: f64,
+    /// See [`Self::distance_compromise`].
+    pub distance_paper: f64,
+    /// Wall time (s).
+    pub seconds: f64,
+}
+
+/// CI and RCI of one controller at one sample time.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SampledRun {
+    /// `rms(u̇)` (N/s).
+    pub ci: f64,
+    /// `rms(ÿs)` (m/s²).
+    pub rci: f64,
+    /// `rms(ū)` (N).
+    pub cei: f64,
+}
+
+impl From<&Indicators> for SampledRun {
+    fn from(i: &Indicators) -> Self {
+        Self {
+            ci: i.ci,
+            rci: i.rci,
+            cei: i.cei,
+        }
+    }
+}
+
+/// One row of the sampling study.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SamplingRow {
+    /// Sample time `Ts` (s).
+    pub sample_time: f64,
+    /// SMC with the paper's gain.
+    pub smc_paper: SampledRun,
+    /// HOSMC with the paper's gains.
+    pub hosmc_paper: SampledRun,
+    /// SMC with the tuned gain.
+    pub smc_tuned: SampledRun,
+    /// HOSMC with the tuned gains.
+    pub hosmc_tuned: SampledRun,
+}
+
+impl SamplingRow {
+    /// `CI_HOSMC / CI_SMC` with the paper's gains.
+    pub fn ratio_paper(&self) -> f64 {
+        self.hosmc_paper.ci / self.smc_paper.ci
+    }
+    /// `CI_HOSMC / CI_SMC` with the tuned gains.
+    pub fn ratio_tuned(&self) -> f64 {
+        self.hosmc_tuned.ci / self.smc_tuned.ci
+    }
+}
+
+/// Wall time of each part (s).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Timings {
+    /// Tuning SMC.
+    pub tune_smc: f64,
+    /// Tuning HOSMC.
+    pub tune_hosmc: f64,
+    /// The five simulations of the main comparison.
+    pub simulate: f64,
+    /// The sampling study.
+    pub sampling: f64,
+    /// Rendering the figures.
+    pub figures: f64,
+    /// Everything before the report's files are written.
+    pub total: f64,
+}
+
+/// Everything the report shows.
+pub struct Study {
+    /// The settings it ran with.
+    pub settings: Settings,
+    /// The paper scenario.
+    pub scenario: Scenario,
+    /// SMC's tuning.
+    pub smc: TuningOutcome,
+    /// HOSMC's tuning.
+    pub hosmc: TuningOutcome,
+    /// `passive`, `smc-paper`, `hosmc-paper`, `smc-tuned`, `hosmc-tuned`, in this order.
+    pub cases: Vec<Case>,
+    /// The sampling study, one row per [`SAMPLE_TIMES`] entry.
+    pub sampling: Vec<SamplingRow>,
+    /// Wall times.
+    pub timings: Timings,
+}
+
+impl Study {
+    /// The case with this id.
+    pub fn case(&self, id: &str) -> &Case {
+        self.cases
+            .iter()
+            .find(|c| c.id == id)
+            .unwrap_or_else(|| panic!("no case {id}"))
+    }
+
+    /// The tuning of `kind`.
+    pub fn tuning(&self, kind: ControllerKind) -> &TuningOutcome {
+        match kind {
+            ControllerKind::Smc => &self.smc,
+            _ => &self.hosmc,
+        }
+    }
+}
+
+fn progress(msg: &str) {
+    eprintln!("reproduce: {msg}");
+}
+
+/// Tune `kind` on `scenario` and evaluate the paper's gains on the same problem.
+pub fn tune_controller(
+    scenario: &Scenario,
+    kind: ControllerKind,
+    settings: &Settings,
+) -> anyhow::Result<TuningOutcome> {
+    let start = Instant::now();
+    let (problem, result) = tune::tune_in_memory(
+        scenario,
+        kind,
+        ALGORITHM,
+        Some(settings.budget.population),
+        settings.budget.generations,
+        settings.seed,
+        settings.threads,
+    )?;
+    let objs = result.pareto_objectives();
+    let compromise = decision::compromise(&objs)
+        .ok_or_else(|| anyhow::anyhow!("tuning {}: no feasible member", kind.name()))?;
+    let tuned = problem.spec(&result.pareto[compromise].x);
+    let paper = paper_spec(kind);
+    let x_paper = match kind {
+        ControllerKind::Smc => vec![paper.k],
+        _ => vec![paper.k1, paper.k2],
+    };
+    let paper_objectives = problem.indicators(&x_paper)?.objectives().to_vec();
+    let paper_dominated_by = objs
+        .iter()
+        .filter(|f| dominates(f, &paper_objectives))
+        .count();
+    let distance = |f: &[f64]| {
+        normalise(&objs, f)
+            .iter()
+            .map(|v| v * v)
+            .sum::<f64>()
+            .sqrt()
+    };
+    Ok(TuningOutcome {
+        kind,
+        distance_compromise: distance(&objs[compromise]),
+        distance_paper: distance(&paper_objectives),
+        problem,
+        result,
+        compromise,
+        tuned,
+        paper,
+        paper_objectives,
+        paper_dominated_by,
+        seconds: start.elapsed().as_secs_f64(),
+    })
+}
+
+/// `f` in the objectives of `front` normalised by the front's own `[ideal, nadir]`, as
+/// SPEC §6's compromise measures them (an objective with zero range gives 0); `f` may be
+/// a point outside the front, whose coordinates may then leave `[0, 1]`.
+pub fn normalise(front: &[Vec<f64>], f: &[f64]) -> Vec<f64> {
+    if front.is_empty() {
+        return vec![0.0; f.len()];
+    }
+    let refs: Vec<&[f64]> = front.iter().map(Vec::as_slice).collect();
+    let n = HvNormalization::from_front(&refs);
+    f.iter()
+        .enumerate()
+        .map(|(i, &v)| {
+            let r = n.nadir[i] - n.ideal[i];
+            if r > 0.0 {
+                (v - n.ideal[i]) / r
+            } else {
+                0.0
+            }
+        })
+        .collect()
+}
+
+/// The sampling study: SMC and HOSMC with both sets of gains at every [`SAMPLE_TIMES`].
+pub fn sampling_study(
+    scenario: &Scenario,
+    smc_tuned: &ControllerSpec,
+    hosmc_tuned: &ControllerSpec,
+) -> anyhow::Result<Vec<SamplingRow>> {
+    SAMPLE_TIMES
+        .iter()
+        .map(|&ts| {
+            let mut s = scenario.clone();
+            s.sample_time = ts;
+            ridelab_sim::sample_count(s.duration, ts)
+                .map_err(|e| anyhow::anyhow!("Ts = {ts} s: {e}"))?;
+            let sim = s.simulator();
+            let run = |spec: &ControllerSpec| -> anyhow::Result<SampledRun> {
+                let r = simulate::run_with(&s, &sim, spec)
+                    .map_err(|e| e.context(format!("sampling study, Ts = {ts} s")))?;
+                Ok(SampledRun::from(&r.indicators))
+            };
+            Ok(SamplingRow {
+                sample_time: ts,
+                smc_paper: run(&paper_spec(ControllerKind::Smc))?,
+                hosmc_paper: run(&paper_spec(ControllerKind::Hosmc))?,
+                smc_tuned: run(smc_tuned)?,
+                hosmc_tuned: run(hosmc_tuned)?,
+            })
+        })
+        .collect()
+}
+
+/// Run the whole study (no files written).
+pub fn run_study(settings: &Settings) -> anyhow::Result<Study> {
+    let start = Instant::now();
+    let scenario = Scenario::paper();
+    let b = settings.budget;
+    let mut timings = Timings::default();
+    let mut tuned = Vec::new();
+    for (kind, vars) in [
+        (ControllerKind::Smc, "k"),
+        (ControllerKind::Hosmc, "k1, k2"),
+    ] {
+        progress(&format!(
+            "tuning {} ({vars}): {ALGORITHM}, population {} × {} generations, seed {}, {} thread(s)…",
+            controller_label(kind),
+            b.population,
+            b.generations,
+            settings.seed,
+            settings.threads
+        ));
+        let t = tune_controller(&scenario, kind, settings)?;
+        progress(&format!(
+            "  {} s; compromise {}",
+            secs(t.seconds),
+            gains_text(&t.tuned)
+        ));
+        tuned.push(t);
+    }
+    let hosmc = tuned.pop().expect("two tunings");
+    let smc = tuned.pop().expect("two tunings");
+    timings.tune_smc = smc.seconds;
+    timings.tune_hosmc = hosmc.seconds;
+
+    progress("simulating passive, SMC and HOSMC with the paper's and the tuned gains…");
+    let t0 = Instant::now();
+    let sim = scenario.simulator();
+    let specs: [(&'static str, Gains, ControllerSpec); 5] = [
+        (
+            "passive",
+            Gains::None,
+            ControllerSpec {
+                kind: ControllerKind::Passive,
+                ..ControllerSpec::default()
+            },
+        ),
+        ("smc-paper", Gains::Paper, smc.paper),
+        ("hosmc-paper", Gains::Paper, hosmc.paper),
+        ("smc-tuned", Gains::Tuned, smc.tuned),
+        ("hosmc-tuned", Gains::Tuned, hosmc.tuned),
+    ];
+    let cases = specs
+        .iter()
+        .map(|(id, gains, spec)| {
+            Ok(Case {
+                id,
+                gains: *gains,
+                run: simulate::run_with(&scenario, &sim, spec)?,
+            })
+        })
+        .collect::<anyhow::Result<Vec<_>>>()?;
+    timings.simulate = t0.elapsed().as_secs_f64();
+    progress(&format!("  {} s", secs(timings.simulate)));
+
+    progress(&format!(
+        "sampling study: CI at {} sample times from {} s to {} s…",
+        SAMPLE_TIMES.len(),
+        SAMPLE_TIMES[0],
+        SAMPLE_TIMES[SAMPLE_TIMES.len() - 1]
+    ));
+    let t0 = Instant::now();
+    let sampling = sampling_study(&scenario, &smc.tuned, &hosmc.tuned)?;
+    timings.sampling = t0.elapsed().as_secs_f64();
+    progress(&format!("  {} s", secs(timings.sampling)));
+    timings.total = start.elapsed().as_secs_f64();
+    Ok(Study {
+        settings: settings.clone(),
+        scenario,
+        smc,
+        hosmc,
+        cases,
+        sampling,
+        timings,
+    })
+}
+
+/// Seconds with three significant digits at most.
+pub fn secs(s: f64) -> String {
+    if s >= 10.0 {
+        format!("{s:.1}")
+    } else if s >= 0.1 {
+        format!("{s:.2}")
+    } else {
+        format!("{s:.3}")
+    }
+}
+
+/// `k = 0.55` or `k1 = 1.43, k2 = 9.69` (at most 4 significant digits).
+pub fn gains_text(spec: &ControllerSpec) -> String {
+    match spec.kind {
+        ControllerKind::Passive => "none".into(),
+        ControllerKind::Smc => format!("k = {}", short(spec.k, 4)),
+        ControllerKind::Hosmc => {
+            format!("k1 = {}, k2 = {}", short(spec.k1, 4), short(spec.k2, 4))
+        }
+    }
+}
+
+/// [`sig`] without trailing zeros (`0.5500` → `0.55`).
+pub fn short(x: f64, digits: usize) -> String {
+    let s = sig(x, digits);
+    match s.split_once('e') {
+        None if s.contains('.') => s.trim_end_matches('0').trim_end_matches('.').to_string(),
+        None => s,
+        Some((m, e)) if m.contains('.') => {
+            format!("{}e{e}", m.trim_end_matches('0').trim_end_matches('.'))
+        }
+        Some(_) => s,
+    }
+}
+
+/// `x` with `digits` significant digits: fixed notation for `1e-3 ≤ |x| < 1e6`,
+/// scientific otherwise; trailing zeros are kept (they are significant).
+pub fn sig(x: f64, digits: usize) -> String {
+    if !x.is_finite() {
+        return num(x);
+    }
+    if x == 0.0 {
+        return "0".into();
+    }
+    let e = x.abs().log10().floor() as i32;
+    // rounding may carry into the next decade (9.9996 → 10.00)
+    let rounded: f64 = format!("{:.*e}", digits.saturating_sub(1), x)
+        .parse()
+        .unwrap_or(x);
+    let e = if rounded.abs() >= 10f64.powi(e + 1) {
+        e + 1
+    } else {
+        e
+    };
+    if (-3..6).contains(&e) {
+        let decimals = (digits as i32 - 1 - e).max(0) as usize;
+        format!("{:.*}", decimals, x)
+    } else {
+        format!("{:.*e}", digits.saturating_sub(1), x)
+    }
+}
+
+/// `results.json`: every number of the report, at full precision.
+pub fn results_json(study: &Study) -> Value {
+    let s = &study.settings;
+    let cases: Vec<Value> = study
+        .cases
+        .iter()
+        .map(|c| {
+            json!({
+                "id": c.id,
+                "label": c.label(),
+                "controller": c.run.controller.kind.name(),
+                "gains": simulate::gains_json(&c.run.controller),
+                "indicators": Value::Object(output::indicators_json(&c.run.indicators)),
+                "stability": output::stability_json(
+                    &study.scenario.stability(&c.run.controller),
+                    study.scenario.tuning.disturbance_bound,
+                ),
+                "scenario_file": format!("scenarios/{}.toml", c.id),
+            })
+        })
+        .collect();
+    let tuning = |t: &TuningOutcome| {
+        let r = &t.result;
+        json!({
+            "controller": t.kind.name(),
+            "variables": t.problem.var_names(),
+            "bounds": t.problem.bounds(),
+            "front_size": r.pareto.len(),
+            "evaluations": r.evaluations,
+            "generations": r.generations,
+            "hypervolume": r.history.last().and_then(|h| h.hypervolume),
+            "compromise_index": t.compromise,
+            "compromise_x": r.pareto[t.compromise].x,
+            "compromise_objectives": r.pareto[t.compromise].objectives,
+            "paper_objectives": t.paper_objectives,
+            "paper_dominated_by": t.paper_dominated_by,
+            "distance_to_ideal_compromise": t.distance_compromise,
+            "distance_to_ideal_paper": t.distance_paper,
+            "seconds": t.seconds,
+        })
+    };
+    let run = |r: &SampledRun| json!({ "ci": r.ci, "rci": r.rci, "cei": r.cei });
+    let sampling: Vec<Value> = study
+        .sampling
+        .iter()
+        .map(|row| {
+            json!({
+                "sample_time": row.sample_time,
+                "smc_paper": run(&row.smc_paper),
+                "hosmc_paper": run(&row.hosmc_paper),
+                "smc_tuned": run(&row.smc_tuned),
+                "hosmc_tuned": run(&row.hosmc_tuned),
+                "ci_ratio_paper": row.ratio_paper(),
+                "ci_ratio_tuned": row.ratio_tuned(),
+            })
+        })
+        .collect();
+    let t = &study.timings;
+    json!({
+        "command": s.command_line(),
+        "ridelab_version": env!("CARGO_PKG_VERSION"),
+        "quick": s.quick,
+        "algorithm": ALGORITHM,
+        "population": s.budget.population,
+        "generations": s.budget.generations,
+        "seed": s.seed,
+        "threads": s.threads,
+        "sample_time": study.scenario.sample_time,
+        "duration": study.scenario.duration,
+        "paper_ci_reduction": PAPER_CI_REDUCTION,
+        "cases": cases,
+        "tuning": { "smc": tuning(&study.smc), "hosmc": tuning(&study.hosmc) },
+        "sampling_study": sampling,
+        "timings_s": {
+            "tune_smc": t.tune_smc,
+            "tune_hosmc": t.tune_hosmc,
+            "simulate": t.simulate,
+            "sampling": t.sampling,
+            "figures": t.figures,
+            "total": t.total,
+        },
+    })
+}
+
+/// `pareto-<controller>.csv`: the final non-dominated set, gains then objectives, with a
+/// `compromise` flag.
+pub fn pareto_csv(t: &TuningOutcome) -> String {
+    let names = t.problem.var_names();
+    let mut s = names.join(",") + ",psi1,psi2,psi3,psi4,psi5,compromise\n";
+    for (i, m) in t.result.pareto.iter().enumerate() {
+        let mut row: Vec<String> = m.x.iter().map(|v| num(*v)).collect();
+        for (j, v) in m.objectives.iter().enumerate() {
+            row.push(if j == 2 {
+                format!("{}", *v as u64)
+            } else {
+                num(*v)
+            });
+        }
+        row.push((i == t.compromise).to_string());
+        s += &row.join(",");
+        s.push('\n');
+    }
+    s
+}
+
+/// `history-<controller>.csv`: per-generation hypervolume and front size.
+pub fn history_csv(t: &TuningOutcome) -> String {
+    let mut s = String::from("generation,evaluations,front_size,hypervolume,elapsed_s\n");
+    for r in &t.result.history {
+        s += &format!(
+            "{},{},{},{},{}\n",
+            r.generation,
+            r.evaluations,
+            r.front_size,
+            r.hypervolume.map(num).unwrap_or_default(),
+            num(r.elapsed_s)
+        );
+    }
+    s
+}
+
+/// `sampling.csv`: the sampling study.
+pub fn sampling_csv(rows: &[SamplingRow]) -> String {
+    let mut s = String::from(
+        "sample_time_s,ci_smc_paper,ci_hosmc_paper,ci_ratio_paper,ci_smc_tuned,ci_hosmc_tuned,ci_ratio_tuned,rci_smc_paper,rci_hosmc_paper,rci_smc_tuned,rci_hosmc_tuned\n",
+    );
+    for r in rows {
+        let v = [
+            r.sample_time,
+            r.smc_paper.ci,
+            r.hosmc_paper.ci,
+            r.ratio_paper(),
+            r.smc_tuned.ci,
+            r.hosmc_tuned.ci,
+            r.ratio_tuned(),
+            r.smc_paper.rci,
+            r.hosmc_paper.rci,
+            r.smc_tuned.rci,
+            r.hosmc_tuned.rci,
+        ];
+        s += &v.iter().map(|x| num(*x)).collect::<Vec<_>>().join(",");
+        s.push('\n');
+    }
+    s
+}
+
+/// Write the data files (everything but the report itself) into `dir`.
+pub fn write_data(study: &Study, dir: &Path) -> anyhow::Result<Vec<String>> {
+    let mut written = Vec::new();
+    let mut put = |name: &str, text: String| -> anyhow::Result<()> {
+        output::write_atomic(&dir.join(name), text.as_bytes())?;
+        written.push(name.to_string());
+        Ok(())
+    };
+    put(
+        "results.json",
+        serde_json::to_string_pretty(&results_json(study))? + "\n",
+    )?;
+    for t in [&study.smc, &study.hosmc] {
+        put(&format!("pareto-{}.csv", t.kind.name()), pareto_csv(t))?;
+        put(&format!("history-{}.csv", t.kind.name()), history_csv(t))?;
+    }
+    put("sampling.csv", sampling_csv(&study.sampling))?;
+    std::fs::create_dir_all(dir.join("scenarios"))
+        .map_err(|e| anyhow::anyhow!("{}/scenarios: cannot create: {e}", dir.display()))?;
+    for c in &study.cases {
+        let mut s = study.scenario.clone();
+        s.controller = c.run.controller;
+        let text = format!(
+            "# ridelab reproduce: the case `{}` ({}) of the report.\n# `ridelab simulate {}.toml --out DIR` gives the report's numbers.\n{}",
+            c.id,
+            c.label(),
+            c.id,
+            s.to_toml()
+        );
+        put(&format!("scenarios/{}.toml", c.id), text)?;
+    }
+    Ok(written)
+}
+
+/// `ridelab reproduce`: run the study and write the report into `settings.out`.
+pub fn command(args: &Args) -> anyhow::Result<()> {
+    let settings = Settings::from_args(args)?;
+    let dir = output::prepare_dir(&settings.out)?;
+    let mut study = run_study(&settings)?;
+    progress("rendering the figures and writing the report…");
+    let report = crate::report::render(&mut study)?;
+    write_data(&study, &dir)?;
+    report.write(&dir)?;
+    let t = &study.timings;
+    progress(&format!(
+        "done in {} s (tuning {} + {} s, simulation {} s, sampling study {} s, figures {} s)",
+        secs(t.total),
+        secs(t.tune_smc),
+        secs(t.tune_hosmc),
+        secs(t.simulate),
+        secs(t.sampling),
+        secs(t.figures)
+    ));
+    println!(
+        "wrote {0}/report.html and {0}/report.md ({1} figures), {0}/results.json",
+        settings.out.display(),
+        report.figures.len()
+    );
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn significant_digits() {
+        assert_eq!(sig(0.55, 4), "0.5500");
+        assert_eq!(sig(1958.04, 4), "1958");
+        assert_eq!(sig(44.3123, 3), "44.3");
+        assert_eq!(sig(9.99996, 4), "10.00");
+        assert_eq!(sig(-0.0123456, 3), "-0.0123");
+        assert_eq!(sig(1.5e-5, 3), "1.50e-5");
+        assert_eq!(sig(2.5e7, 2), "2.5e7");
+        assert_eq!(sig(0.0, 4), "0");
+        assert_eq!(sig(123456.0, 3), "123456");
+        assert_eq!(short(0.55, 4), "0.55");
+        assert_eq!(short(9.69, 4), "9.69");
+        assert_eq!(short(3.937063, 4), "3.937");
+        assert_eq!(short(1.5e-5, 3), "1.5e-5");
+        assert_eq!(short(10.0, 4), "10");
+    }
+
+    #[test]
+    fn command_line_names_what_changes_the_results() {
+        let a = Args {
+            out: PathBuf::from("my report"),
+            quick: true,
+            pop: None,
+            gen: Some(3),
+            seed: 7,
+            threads: Some(1),
+        };
+        let s = Settings::from_args(&a).unwrap();
+        assert_eq!(
+            s.budget,
+            Budget {
+                population: 20,
+                generations: 3
+            }
+        );
+        assert_eq!(
+            s.command_line(),
+            "ridelab reproduce --out 'my report' --quick --gen 3 --seed 7"
+        );
+        let bad = Args {
+            threads: Some(0),
+            ..a.clone()
+        };
+        assert!(Settings::from_args(&bad)
+            .unwrap_err()
+            .0
+            .contains("--threads"));
+        let bad = Args { pop: Some(2), ..a };
+        assert!(Settings::from_args(&bad).unwrap_err().0.contains("--pop"));
+    }
+
+    #[test]
+    fn sampling_study_contains_the_independent_check() {
+        // An independent check (issue 4) measured, at Ts = 1 ms with the paper's gains,
+        // CI ≈ 1958 N/s for SMC and 44.3 N/s for HOSMC.
+        let s = Scenario::paper();
+        let rows = sampling_study(
+            &s,
+            &paper_spec(ControllerKind::Smc),
+            &paper_spec(ControllerKind::Hosmc),
+        )
+        .unwrap();
+        let r = rows.iter().find(|r| r.sample_time == 1e-3).unwrap();
+        assert!((r.smc_paper.ci - 1958.0).abs() < 1.0, "{}", r.smc_paper.ci);
+        assert!(
+            (r.hosmc_paper.ci - 44.3).abs() < 0.1,
+            "{}",
+            r.hosmc_paper.ci
+        );
+        assert_eq!(r.smc_paper, r.smc_tuned);
+        // the case at the scenario's own Ts equals a plain simulation
+        let plain = simulate::run(&s, &paper_spec(ControllerKind::Hosmc)).unwrap();
+        assert_eq!(r.hosmc_paper.ci, plain.indicators.ci);
+    }
+}
