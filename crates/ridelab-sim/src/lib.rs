@@ -293,10 +293,31 @@ impl Simulator {
         recorders: &mut R,
     ) -> [Result<(), Diverged>; L] {
         #[cfg(target_arch = "x86_64")]
+        if L >= 8 && std::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the processor supports AVX-512F, checked just above.
+            return unsafe { self.run_lanes_avx512(controllers, recorders) };
+        }
+        #[cfg(target_arch = "x86_64")]
         if L > 1 && std::is_x86_feature_detected!("avx2") {
             // SAFETY: the processor supports AVX2, checked just above.
             return unsafe { self.run_lanes_avx2(controllers, recorders) };
         }
+        self.lanes_kernel(controllers, recorders)
+    }
+
+    /// [`Self::lanes_kernel`] compiled for AVX-512, so that 8 lanes fill a 512-bit
+    /// register (same bits, as for AVX2).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f")]
+    unsafe fn run_lanes_avx512<
+        C: Lanes<L> + ?Sized,
+        R: LaneRecorder<L> + ?Sized,
+        const L: usize,
+    >(
+        &self,
+        controllers: &mut C,
+        recorders: &mut R,
+    ) -> [Result<(), Diverged>; L] {
         self.lanes_kernel(controllers, recorders)
     }
 

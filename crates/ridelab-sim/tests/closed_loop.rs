@@ -326,3 +326,31 @@ fn structure_of_arrays_banks_give_the_scalar_indicators_bit_for_bit() {
         );
     }
 }
+
+#[test]
+fn eight_lanes_give_the_scalar_indicators_bit_for_bit() {
+    // 8 lanes take the AVX-512 path where the processor has it, else AVX2, else portable
+    use ridelab_control::lanes::SuperTwistingLanes;
+    use ridelab_sim::{IndicatorLanes, IndicatorRecorder};
+    let car = QuarterCar::new(QuarterCarParams::PAPER).unwrap();
+    let sim = Simulator::new(
+        car,
+        &Road::Bump(Bump::paper()),
+        &Disturbance::paper(),
+        1e-3,
+        2.0,
+    )
+    .unwrap();
+    let m = NominalModel::PAPER;
+    let st: [SuperTwisting; 8] = std::array::from_fn(|l| {
+        SuperTwisting::new(m, 5.0 + l as f64, 0.3 * l as f64, 6.0 * l as f64).unwrap()
+    });
+    let mut bank = SuperTwistingLanes::new(&st).unwrap();
+    let mut rec = IndicatorLanes::<8>::new(&car);
+    assert!(sim.run_lanes(&mut bank, &mut rec).iter().all(|r| r.is_ok()));
+    for (l, c) in st.iter().enumerate() {
+        let mut one = IndicatorRecorder::new(&car);
+        sim.run(&mut { *c }, &mut one).unwrap();
+        assert_eq!(rec.lane(l), one.finish(), "lane {l}");
+    }
+}
