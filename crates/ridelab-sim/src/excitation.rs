@@ -108,6 +108,91 @@ impl Hasher for BitsHasher {
     }
 }
 
+/// Exact `sin`/`cos` are recomputed at least this often (in samples) while phases are
+/// advanced by rotation in between: the rotation's rounding (about an ulp per step)
+/// stays below 10⁻¹⁴ relative.
+const REANCHOR: usize = 64;
+
+/// The phases `(sin ω_iτ, cos ω_iτ)` of a piece's harmonics at the start of sample
+/// interval `k`, advanced from one full interval to the next by the rotation through
+/// `ω_i·Ts` instead of fresh `sin`/`cos` calls.
+#[derive(Default)]
+struct Phases {
+    /// The piece they belong to: (origin bits, harmonics address, count).
+    key: Option<(u64, usize, usize)>,
+    /// The interval they are for, and the one of the last exact evaluation.
+    k: usize,
+    anchor: usize,
+    /// `(sin, cos)` of each harmonic's phase, and of its advance `ω_i·Ts`.
+    now: Vec<(f64, f64)>,
+    step: Vec<(f64, f64)>,
+}
+
+impl Phases {
+    /// The phases of `piece` at `a` (`τ = a − t_ref`), the start of full interval `k`
+    /// (`None`: a partial interval, always exact).
+    fn at(&mut self, piece: &Piece<'_>, tau: f64, k: Option<usize>, ts: f64) -> &[(f64, f64)] {
+        let key = (
+            piece.origin.to_bits(),
+            piece.harmonics.as_ptr() as usize,
+            piece.harmonics.len(),
+        );
+        let rotate = match k {
+            Some(k) => self.key == Some(key) && self.k + 1 == k && k - self.anchor < REANCHOR,
+            None => false,
+        };
+        if rotate {
+            for (p, st) in self.now.iter_mut().zip(&self.step) {
+                let (s, c) = *p;
+                *p = (s * st.1 + c * st.0, c * st.1 - s * st.0);
+            }
+        } else {
+            if self.key != Some(key) {
+                self.step.clear();
+                self.step.extend(
+                    piece
+                        .harmonics
+                        .iter()
+                        .map(|h| ridelab_model::signal::sin_cos(h.omega * ts)),
+                );
+            }
+            self.now.clear();
+            self.now.extend(
+                piece
+                    .harmonics
+                    .iter()
+                    .map(|h| ridelab_model::signal::sin_cos(h.omega * tau)),
+            );
+            self.anchor = k.unwrap_or(0);
+        }
+        match k {
+            Some(k) => {
+                self.key = Some(key);
+                self.k = k;
+            }
+            None => self.key = None,
+        }
+        &self.now
+    }
+}
+
+/// The response of `channel` to `cos ωs`, `sin ωs` over a step `h`: cached in `cache`
+/// for full steps (`h == ts`), computed afresh for partial ones.
+fn harmonic_response(
+    cache: &mut HashMap<u64, HarmonicResponse, BuildHasherDefault<BitsHasher>>,
+    (a, ts, channel): (&M4, f64, Channel<'_>),
+    omega: f64,
+    h: f64,
+) -> HarmonicResponse {
+    if h == ts {
+        *cache
+            .entry(omega.to_bits())
+            .or_insert_with(|| HarmonicResponse::new(&harmonic_matrices(a, omega, h), channel))
+    } else {
+        HarmonicResponse::new(&harmonic_matrices(a, omega, h), channel)
+    }
+}
+
 /// Full-step responses of one channel, the harmonic ones cached per frequency.
 struct ChannelCache<'m> {
     a: &'m M4,
@@ -115,6 +200,7 @@ struct ChannelCache<'m> {
     channel: Channel<'m>,
     full: PolyResponse,
     harmonics: HashMap<u64, HarmonicResponse, BuildHasherDefault<BitsHasher>>,
+    phases: Phases,
 }
 
 impl<'m> ChannelCache<'m> {
@@ -125,34 +211,25 @@ impl<'m> ChannelCache<'m> {
             channel,
             full: PolyResponse::new(full, channel),
             harmonics: HashMap::default(),
-        }
-    }
-
-    fn harmonic(&mut self, omega: f64, h: f64) -> HarmonicResponse {
-        let (a, c) = (self.a, self.channel);
-        if h == self.ts {
-            *self
-                .harmonics
-                .entry(omega.to_bits())
-                .or_insert_with(|| HarmonicResponse::new(&harmonic_matrices(a, omega, h), c))
-        } else {
-            HarmonicResponse::new(&harmonic_matrices(a, omega, h), c)
+            phases: Phases::default(),
         }
     }
 
     /// Add to `acc` the response at `a + h` of the plant to the input
-    /// `e_val·y(a + s) + e_rate·ẏ(a + s)`, `s ∈ [0, h]`, with `y` given by `piece`;
-    /// `poly` is `None` for a full step (the cached response), else the step's matrices.
+    /// `e_val·y(a + s) + e_rate·ẏ(a + s)`, `s ∈ [0, h]`, with `y` given by `piece`, and
+    /// return `y(a)`. `poly` is `None` for full interval `k` (cached responses, phases
+    /// by rotation), else the partial interval's matrices.
     fn add_piece(
         &mut self,
         acc: &mut [f64; 4],
         poly: Option<&StepMatrices>,
+        k: usize,
         piece: &Piece<'_>,
         a: f64,
         h: f64,
-    ) {
+    ) -> f64 {
         // Local expansion around a: y(a + s) = q0 + q1·s + Σ [α cos ωs + β sin ωs],
-        // so the input is e_val·q0 + e_rate·q1 + e_val·q1·s + Σ [...]
+        // so the input is e_val·q0 + e_rate·q1 + e_val·q1·s + Σ [...], and y(a) = q0 + Σα
         let tau = a - piece.origin;
         let q0 = piece.offset + piece.slope * tau;
         let q1 = piece.slope;
@@ -165,17 +242,25 @@ impl<'m> ChannelCache<'m> {
             axpy4(acc, q1, &p.j0r);
             axpy4(acc, q1, &p.j1v);
         }
-        for hm in piece.harmonics {
-            let (s, c) = ridelab_model::signal::sin_cos(hm.omega * tau);
+        let mut y = q0;
+        if piece.harmonics.is_empty() {
+            return y;
+        }
+        let full_k = poly.is_none().then_some(k);
+        let ctx = (self.a, self.ts, self.channel);
+        let now = self.phases.at(piece, tau, full_k, self.ts);
+        for (hm, &(s, c)) in piece.harmonics.iter().zip(now) {
             let alpha = hm.cos * c + hm.sin * s;
             let beta = hm.sin * c - hm.cos * s;
+            y += alpha;
             // y: α cos + β sin ;  ẏ: ω(β cos − α sin)
-            let r = self.harmonic(hm.omega, h);
+            let r = harmonic_response(&mut self.harmonics, ctx, hm.omega, h);
             axpy4(acc, alpha, &r.cv);
             axpy4(acc, hm.omega * beta, &r.cr);
             axpy4(acc, beta, &r.sv);
             axpy4(acc, -hm.omega * alpha, &r.sr);
         }
+        y
     }
 }
 
@@ -227,8 +312,8 @@ impl Excitation {
             },
         );
         let time = |k: usize| k as f64 * ts;
-        let road_s: Vec<f64> = (0..n).map(|k| sample(road, time(k), tol)).collect();
-        let dist_s: Vec<f64> = (0..n).map(|k| sample(disturbance, time(k), tol)).collect();
+        let mut road_s = Vec::with_capacity(n);
+        let mut dist_s = Vec::with_capacity(n);
         let mut forcing = Vec::with_capacity(n.saturating_sub(1));
         let mut cuts: Vec<f64> = Vec::new();
         for k in 0..n.saturating_sub(1) {
@@ -246,23 +331,34 @@ impl Excitation {
             cuts.push(t1);
             let mut w = [0.0; 4];
             let whole = cuts.len() == 2;
-            for seg in cuts.windows(2) {
+            for (j, seg) in cuts.windows(2).enumerate() {
                 let (a, b) = (seg[0], seg[1]);
                 let (h, part_m) = if whole {
                     (ts, None)
                 } else {
                     (b - a, Some(step_matrices(&plant.a, b - a)))
                 };
+                // the piece after any breakpoint within tol of a: that of the midpoint
                 let mid = 0.5 * (a + b);
                 let mut part = [0.0; 4];
-                road_c.add_piece(&mut part, part_m.as_ref(), &road.piece(mid), a, h);
-                force_c.add_piece(&mut part, part_m.as_ref(), &disturbance.piece(mid), a, h);
+                let (rp, dp) = (road.piece(mid), disturbance.piece(mid));
+                let y = road_c.add_piece(&mut part, part_m.as_ref(), k, &rp, a, h);
+                let d = force_c.add_piece(&mut part, part_m.as_ref(), k, &dp, a, h);
+                if j == 0 {
+                    // y(t_k) on the piece that starts at (or within tol of) t_k
+                    road_s.push(y);
+                    dist_s.push(d);
+                }
                 if b < t1 {
                     part = mv4(&transition(&plant.a, t1 - b), &part);
                 }
                 axpy4(&mut w, 1.0, &part);
             }
             forcing.push(w);
+        }
+        if n > 0 {
+            road_s.push(sample(road, time(n - 1), tol));
+            dist_s.push(sample(disturbance, time(n - 1), tol));
         }
         Self {
             road: road_s,

@@ -365,3 +365,56 @@ fn a_breakpoint_within_tolerance_of_a_sample_counts_as_on_it() {
     .unwrap();
     assert_eq!(sim.excitation().forcing, exact.excitation().forcing);
 }
+
+#[test]
+fn passive_on_an_iso8608_road() {
+    use ridelab_model::road::{Iso8608, IsoSettings};
+    // 40 cosines (a dense spectrum) with the disturbance: exercises the phase rotation
+    let settings = IsoSettings {
+        harmonics: 40,
+        seed: 3,
+        ..IsoSettings::default()
+    };
+    let iso = Iso8608::new(settings).unwrap();
+    let p = QuarterCarParams::PAPER;
+    let pl = plant(&p);
+    let car = QuarterCar::new(p).unwrap();
+    let (ts, dur) = (1e-3, 3.0);
+    let sim = Simulator::new(
+        car,
+        &Road::Iso8608(iso.clone()),
+        &Disturbance::paper(),
+        ts,
+        dur,
+    )
+    .unwrap();
+    // y0 = Σ a cos ωt + b sin ωt = Re((a − i b) e^{iωt}); ẏ0 = Re(iω(a − i b) e^{iωt})
+    let mut phasors = vec![disturbance_phasor(&pl, 1.0, 1.0)];
+    for h in iso.harmonics() {
+        let z = C::new(h.cos, -h.sin);
+        let u = pl.ey.map(|v| z * v) + pl.ev.map(|v| z * C::new(0.0, h.omega) * v);
+        phasors.push(Phasor::new(&pl, u, h.omega, 0.0));
+    }
+    let part = Particular {
+        phasors,
+        ..Default::default()
+    };
+    let y00: f64 = iso.harmonics().iter().map(|h| h.cos).sum();
+    let reference = exact(
+        &pl,
+        &[(0.0, part)],
+        Vector4::new(y00, 0.0, y00, 0.0),
+        ts,
+        sim.samples(),
+    );
+    check(max_relative_error(&sim, &reference), "iso8608 road");
+    // sampled heights agree with the road's own formula
+    let road = Road::Iso8608(iso);
+    for (k, y) in sim.excitation().road.iter().enumerate() {
+        let t = k as f64 * ts;
+        assert!(
+            (y - ridelab_model::Signal::value(&road, t)).abs() < 1e-14,
+            "k = {k}"
+        );
+    }
+}
