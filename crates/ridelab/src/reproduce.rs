@@ -3,19 +3,24 @@
 //!
 //! 1. **Tuning** (SPEC §6, paper §3.2): SMC over `k ∈ [0, 5]` and super-twisting HOSMC
 //!    over `(k1, k2) ∈ [0, 10] × [0, 50]`, minimising `(ψ1, …, ψ5)` (eqs. 38–42) with
-//!    NSGA-II; each front's compromise member gives the *tuned* gains.
+//!    NSGA-II; each front's compromise member gives the *tuned* gains. The paper's gains
+//!    are evaluated on the same objectives and placed against the front.
 //! 2. **Simulation**: the passive car, SMC and HOSMC with the paper's Table 1 gains
 //!    (`k = 0.55`; `k1 = 1.43`, `k2 = 9.69`) and with the tuned gains, each through
 //!    [`simulate::run_with`] — the very function behind `ridelab simulate`.
 //! 3. **The sampling study** the paper lacks: CI (`rms(u̇)`, eq. 46) of SMC and HOSMC,
 //!    and their ratio, for every `Ts` of [`SAMPLE_TIMES`], with both sets of gains.
-//! 4. **The report** ([`crate::report`]): `report.html`, `report.md` and its figures, and
+//! 4. **The seed study**: both tunings again with [`Budget::extra_seeds`] more seeds;
+//!    their fronts' hypervolumes under one common normalisation show whether the fronts
+//!    agree, their compromises how sharply the tuned gains are determined.
+//! 5. **The report** ([`crate::report`]): `report.html`, `report.md` and its figures, and
 //!    the data behind them (`results.json`, CSV files, one scenario file per case).
 //!
-//! The budget: [`Budget::DEFAULT`] (population 100 × 200 generations) gives converged
-//! fronts — the normalised hypervolume stops growing after about 50 (SMC) and 100
-//! (HOSMC) generations; [`Budget::QUICK`] is a smoke test whose fronts are not
-//! converged. The seed fixes the fronts for any number of threads (SPEC §6).
+//! The budget: [`Budget::DEFAULT`] (population 100 × 200 generations, 4 more seeds)
+//! gives converged fronts — the normalised hypervolume stops growing after about 50
+//! (SMC) and 100 (HOSMC) generations, and the five seeds' fronts have the same
+//! hypervolume to within 0.5 %; [`Budget::QUICK`] is a smoke test whose fronts are not
+//! converged. The seed fixes the results for any number of threads (SPEC §6).
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -70,18 +75,23 @@ pub struct Budget {
     pub population: usize,
     /// Generations (the first is the initial population).
     pub generations: u64,
+    /// Seeds after the main one with which the seed study tunes again.
+    pub extra_seeds: u64,
 }
 
 impl Budget {
-    /// The documented default: converged fronts (module docs) in about 10 s.
+    /// The documented default: converged fronts (module docs), about 10 s in release on
+    /// two cores.
     pub const DEFAULT: Budget = Budget {
         population: 100,
         generations: 200,
+        extra_seeds: 4,
     };
     /// `--quick`: a smoke test, fronts not converged.
     pub const QUICK: Budget = Budget {
         population: 20,
         generations: 8,
+        extra_seeds: 1,
     };
 }
 
@@ -111,6 +121,7 @@ impl Settings {
         let budget = Budget {
             population: a.pop.unwrap_or(base.population),
             generations: a.gen.unwrap_or(base.generations),
+            ..base
         };
         if budget.population < 4 {
             return Err(InputError(format!(
@@ -310,6 +321,60 @@ impl SamplingRow {
     }
 }
 
+/// One tuning's outcome with one seed, for the seed study.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SeedTuning {
+    /// The compromise's controller.
+    pub tuned: ControllerSpec,
+    /// Its indicators on the paper scenario.
+    pub indicators: Indicators,
+    /// The final non-dominated set's objectives.
+    pub front: Vec<Vec<f64>>,
+    /// Hypervolume of `front` with every seed's fronts of this controller normalised
+    /// alike (by the ideal and nadir of their union; reference point 1.1), so that the
+    /// seeds compare.
+    pub hypervolume: f64,
+}
+
+/// Both tunings with one seed.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SeedRow {
+    /// The seed.
+    pub seed: u64,
+    /// SMC.
+    pub smc: SeedTuning,
+    /// HOSMC.
+    pub hosmc: SeedTuning,
+}
+
+impl SeedTuning {
+    fn of(t: &TuningOutcome) -> anyhow::Result<Self> {
+        let x = &t.result.pareto[t.compromise].x;
+        Ok(Self {
+            tuned: t.tuned,
+            indicators: t.problem.indicators(x)?,
+            front: t.result.pareto_objectives(),
+            hypervolume: f64::NAN,
+        })
+    }
+}
+
+/// Fill in [`SeedTuning::hypervolume`] for the tunings of one controller.
+fn common_hypervolume(tunings: &mut [&mut SeedTuning]) {
+    let all: Vec<&[f64]> = tunings
+        .iter()
+        .flat_map(|t| t.front.iter().map(Vec::as_slice))
+        .collect();
+    if all.is_empty() {
+        return;
+    }
+    let n = HvNormalization::from_front(&all);
+    for t in tunings.iter_mut() {
+        let f: Vec<&[f64]> = t.front.iter().map(Vec::as_slice).collect();
+        t.hypervolume = n.hypervolume(&f);
+    }
+}
+
 /// Wall time of each part (s).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Timings {
@@ -321,6 +386,8 @@ pub struct Timings {
     pub simulate: f64,
     /// The sampling study.
     pub sampling: f64,
+    /// The tunings with the other seeds.
+    pub seeds: f64,
     /// Rendering the figures.
     pub figures: f64,
     /// Everything before the report's files are written.
@@ -341,6 +408,8 @@ pub struct Study {
     pub cases: Vec<Case>,
     /// The sampling study, one row per [`SAMPLE_TIMES`] entry.
     pub sampling: Vec<SamplingRow>,
+    /// The tunings repeated with other seeds (the first row is the main run's).
+    pub seeds: Vec<SeedRow>,
     /// Wall times.
     pub timings: Timings,
 }
@@ -543,6 +612,42 @@ pub fn run_study(settings: &Settings) -> anyhow::Result<Study> {
     let sampling = sampling_study(&scenario, &smc.tuned, &hosmc.tuned)?;
     timings.sampling = t0.elapsed().as_secs_f64();
     progress(&format!("  {} s", secs(timings.sampling)));
+
+    progress(&format!(
+        "seed study: both tunings again with seeds {}…",
+        (1..=settings.budget.extra_seeds)
+            .map(|i| (settings.seed + i).to_string())
+            .collect::<Vec<_>>()
+            .join(", ")
+    ));
+    let t0 = Instant::now();
+    let mut seeds = vec![SeedRow {
+        seed: settings.seed,
+        smc: SeedTuning::of(&smc)?,
+        hosmc: SeedTuning::of(&hosmc)?,
+    }];
+    for i in 1..=settings.budget.extra_seeds {
+        let other = Settings {
+            seed: settings.seed.wrapping_add(i),
+            ..settings.clone()
+        };
+        let row = SeedRow {
+            seed: other.seed,
+            smc: SeedTuning::of(&tune_controller(&scenario, ControllerKind::Smc, &other)?)?,
+            hosmc: SeedTuning::of(&tune_controller(&scenario, ControllerKind::Hosmc, &other)?)?,
+        };
+        progress(&format!(
+            "  seed {}: SMC {}; HOSMC {}",
+            row.seed,
+            gains_text(&row.smc.tuned),
+            gains_text(&row.hosmc.tuned)
+        ));
+        seeds.push(row);
+    }
+    common_hypervolume(&mut seeds.iter_mut().map(|r| &mut r.smc).collect::<Vec<_>>());
+    common_hypervolume(&mut seeds.iter_mut().map(|r| &mut r.hosmc).collect::<Vec<_>>());
+    timings.seeds = t0.elapsed().as_secs_f64();
+    progress(&format!("  {} s", secs(timings.seeds)));
     timings.total = start.elapsed().as_secs_f64();
     Ok(Study {
         settings: settings.clone(),
@@ -551,6 +656,7 @@ pub fn run_study(settings: &Settings) -> anyhow::Result<Study> {
         hosmc,
         cases,
         sampling,
+        seeds,
         timings,
     })
 }
@@ -674,6 +780,18 @@ pub fn results_json(study: &Study) -> Value {
             })
         })
         .collect();
+    let seed_tuning = |t: &SeedTuning| {
+        json!({
+            "gains": simulate::gains_json(&t.tuned),
+            "indicators": Value::Object(output::indicators_json(&t.indicators)),
+            "hypervolume_common": t.hypervolume,
+        })
+    };
+    let seeds: Vec<Value> = study
+        .seeds
+        .iter()
+        .map(|r| json!({ "seed": r.seed, "smc": seed_tuning(&r.smc), "hosmc": seed_tuning(&r.hosmc) }))
+        .collect();
     let t = &study.timings;
     json!({
         "command": s.command_line(),
@@ -690,11 +808,13 @@ pub fn results_json(study: &Study) -> Value {
         "cases": cases,
         "tuning": { "smc": tuning(&study.smc), "hosmc": tuning(&study.hosmc) },
         "sampling_study": sampling,
+        "seed_study": seeds,
         "timings_s": {
             "tune_smc": t.tune_smc,
             "tune_hosmc": t.tune_hosmc,
             "simulate": t.simulate,
             "sampling": t.sampling,
+            "seeds": t.seeds,
             "figures": t.figures,
             "total": t.total,
         },
@@ -808,12 +928,13 @@ pub fn command(args: &Args) -> anyhow::Result<()> {
     report.write(&dir)?;
     let t = &study.timings;
     progress(&format!(
-        "done in {} s (tuning {} + {} s, simulation {} s, sampling study {} s, figures {} s)",
+        "done in {} s (tuning {} + {} s, simulation {} s, sampling study {} s, seed study {} s, figures {} s)",
         secs(t.total),
         secs(t.tune_smc),
         secs(t.tune_hosmc),
         secs(t.simulate),
         secs(t.sampling),
+        secs(t.seeds),
         secs(t.figures)
     ));
     println!(
@@ -861,7 +982,8 @@ mod tests {
             s.budget,
             Budget {
                 population: 20,
-                generations: 3
+                generations: 3,
+                extra_seeds: 1
             }
         );
         assert_eq!(

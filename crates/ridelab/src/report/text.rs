@@ -278,6 +278,9 @@ fn findings(c: &Ctx, b: &mut Vec<Block>) {
             sig(t.distance_paper, 3)
         ));
     }
+    if let Some(p) = seed_summary(study) {
+        f.push(format!("**Seeds.** {p}"));
+    }
     b.push(Block::List(f));
     b.push(Block::Contents);
 }
@@ -579,6 +582,105 @@ fn tunings(c: &Ctx, b: &mut Vec<Block>) {
     ] {
         b.push(Block::Figure(fig_index(figures, name)));
     }
+    seed_study(study, b);
+}
+
+/// `(min, max)` of `v`.
+fn span(v: impl Iterator<Item = f64>) -> (f64, f64) {
+    v.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+        (a.min(x), b.max(x))
+    })
+}
+
+/// The seed study: the compromise of each seed, and what it does.
+fn seed_study(study: &Study, b: &mut Vec<Block>) {
+    let rows = &study.seeds;
+    b.push(Block::Heading(
+        3,
+        "How much the compromise depends on the seed".into(),
+    ));
+    b.push(Block::Para(format!(
+        "Both tunings again with {} more seed(s), the same budget; the indicators are those of each compromise on the paper scenario, and the hypervolume of each final front is computed with all the seeds' fronts of that controller normalised alike (by the ideal and nadir of their union, reference point 1.1 in each objective), so that it compares across seeds:",
+        rows.len().saturating_sub(1)
+    )));
+    let mut t = Table::new(
+        &[
+            "seed",
+            "SMC k",
+            "SMC RCI (m/s²)",
+            "SMC CI (N/s)",
+            "HOSMC k1",
+            "HOSMC k2",
+            "HOSMC RCI (m/s²)",
+            "HOSMC CI (N/s)",
+            "hypervolume SMC / HOSMC (common normalisation)",
+        ],
+        &[true; 9],
+    );
+    for r in rows {
+        t.row(vec![
+            format!("{}", r.seed),
+            sig(r.smc.tuned.k, 4),
+            cell(r.smc.indicators.rci),
+            cell(r.smc.indicators.ci),
+            sig(r.hosmc.tuned.k1, 4),
+            sig(r.hosmc.tuned.k2, 4),
+            cell(r.hosmc.indicators.rci),
+            cell(r.hosmc.indicators.ci),
+            format!(
+                "{} / {}",
+                sig(r.smc.hypervolume, 4),
+                sig(r.hosmc.hypervolume, 4)
+            ),
+        ]);
+    }
+    b.push(Block::Table(t));
+    if let Some(p) = seed_summary(study) {
+        b.push(Block::Para(p));
+    }
+}
+
+/// What the seed study shows, in a sentence (`None` with a single seed).
+fn seed_summary(study: &Study) -> Option<String> {
+    let rows = &study.seeds;
+    if rows.len() < 2 {
+        return None;
+    }
+    let k = span(rows.iter().map(|r| r.smc.tuned.k));
+    let k1 = span(rows.iter().map(|r| r.hosmc.tuned.k1));
+    let k2 = span(rows.iter().map(|r| r.hosmc.tuned.k2));
+    let ci = span(rows.iter().map(|r| r.hosmc.indicators.ci));
+    let rci = span(rows.iter().map(|r| r.hosmc.indicators.rci));
+    let rel = |(lo, hi): (f64, f64)| (hi - lo) / (0.5 * (hi + lo));
+    let hv_s = span(rows.iter().map(|r| r.smc.hypervolume));
+    let hv_h = span(rows.iter().map(|r| r.hosmc.hypervolume));
+    let fronts_agree = rel(hv_s).max(rel(hv_h)) < 0.01;
+    let gains_vary = rel(k1).max(rel(k2)).max(rel(k)) > 0.1;
+    let verdict = match (fronts_agree, gains_vary) {
+        (true, true) => "The fronts are the same front (their hypervolumes agree) but the compromise lies on a flat stretch of it: the gains it picks are not sharply determined, while what they achieve hardly changes. A single \"optimal\" gain set, like the paper's Table 1, says less than it seems.",
+        (true, false) => "The fronts agree and so do the compromises: the tuning is well determined.",
+        (false, _) => "The fronts themselves differ between seeds (their hypervolumes disagree by more than 1 %): a larger budget would be needed for a converged front.",
+    };
+    Some(format!(
+        "Across seeds {} … {} SMC's `k` spans {} … {} ({} of its mean), HOSMC's `k1` {} … {} ({}) and `k2` {} … {} ({}); HOSMC's CI spans {} … {} N/s and its RCI {} … {} m/s²; the fronts' hypervolumes span {} (SMC) and {} (HOSMC) of their mean. {verdict}",
+        rows[0].seed,
+        rows[rows.len() - 1].seed,
+        sig(k.0, 3),
+        sig(k.1, 3),
+        pct(rel(k), false),
+        sig(k1.0, 3),
+        sig(k1.1, 3),
+        pct(rel(k1), false),
+        sig(k2.0, 3),
+        sig(k2.1, 3),
+        pct(rel(k2), false),
+        sig(ci.0, 3),
+        sig(ci.1, 3),
+        sig(rci.0, 3),
+        sig(rci.1, 3),
+        pct(rel(hv_s), false),
+        pct(rel(hv_h), false),
+    ))
 }
 
 /// The sampling study.
@@ -683,6 +785,13 @@ fn timings(c: &Ctx, b: &mut Vec<Block>) {
                 4 * SAMPLE_TIMES.len()
             ),
             tm.sampling,
+        ),
+        (
+            format!(
+                "the seed study ({} more tunings of each controller)",
+                study.seeds.len().saturating_sub(1)
+            ),
+            tm.seeds,
         ),
         (
             format!("rendering the {} figures", figures.len()),
