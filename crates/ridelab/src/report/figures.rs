@@ -4,8 +4,8 @@ use super::plots::{self, Axis, BarGroup, LegendAt, Mark, Panel, Series, Style};
 use super::text::{disturbance_text, road_text};
 use super::{indicator, Figure};
 use crate::reproduce::{
-    controller_label, gains_text, normalise, sig, Case, SamplingRow, Study, ALGORITHM,
-    PAPER_CI_REDUCTION, SAMPLE_TIMES,
+    controller_label, gains_text, normalise, sig, Case, SamplingRow, Study, PAPER_CI_REDUCTION,
+    SAMPLE_TIMES,
 };
 use crate::scenario::{ControllerKind, RoadSpec};
 use crate::Scenario;
@@ -517,7 +517,7 @@ fn convergence(c: &Ctx, out: &mut Vec<Figure>) -> anyhow::Result<()> {
     fig(
         out,
         "convergence.svg",
-        format!("Convergence of the two tunings ({ALGORITHM}, population {} × {} generations): the hypervolume of each generation's non-dominated set, in objectives normalised by the first generation's front (reference point 1.1 in each). A flat tail means more generations would not move the front.", b.population, b.generations),
+        format!("Convergence of the two tunings (NSGA-II, population {} × {} generations): the hypervolume of each generation's non-dominated set, in objectives normalised by the first generation's front (reference point 1.1 in each). A flat tail means more generations would not move the front.", b.population, b.generations),
         plots::row(
             (1150, 380),
             None,

@@ -6,7 +6,7 @@ use ridelab_moga::Problem;
 use super::{cell, change, indicator, pct, Block, Figure, Table, INDICATOR_ROWS};
 use crate::reproduce::{
     controller_label, gains_text, secs, sig, Budget, SamplingRow, Settings, Study, TuningOutcome,
-    ALGORITHM, PAPER_CI_REDUCTION, SAMPLE_TIMES,
+    PAPER_CI_REDUCTION, SAMPLE_TIMES,
 };
 use crate::scenario::{ControllerKind, RoadSpec};
 use crate::Scenario;
@@ -355,9 +355,9 @@ fn scenario(c: &Ctx, b: &mut Vec<Block>) {
         "**Digital control.** The paper's controllers are continuous; here they run at `t_k = k·Ts` (`Ts = 1 ms`), read the true state and hold `ū` (zero-order hold). Between samples the linear plant is integrated exactly (matrix exponentials), so the only discretisation is the controller's.".into(),
         "**Controllers.** Reference `x1r = 0`; `σ = α(x1r − x1) + (ẋ1r − x2)` with `α = 10 1/s`; `sign(0) = 0`; SMC `ū = ms·φ + ms·k·sign(σ)`; HOSMC (super-twisting) `ū = ms·φ + ms·k1·|σ|^½·sign(σ) − ms·v` with `v_{k+1} = v_k − k2·sign(σ_k)·Ts` (forward Euler), `v_0 = 0`; the equivalent control uses the plant's own parameters (no model mismatch).".into(),
         "**Indicators.** Means over all `n = duration/Ts + 1` samples; `u̇_k = (ū_k − ū_{k−1})/Ts`, `u̇_0 = 0`; `ÿs` from the equation of motion with the command just applied; `ū` without the disturbance. ψ1 is the printed sum (it scales with `1/Ts`), ψ4 and ψ5 the printed deviation from the mean *magnitude*, ψ3 counts strict sign changes of `ÿs`.".into(),
-        format!("**Tuning.** The paper's MOGA is unspecified; here {ALGORITHM} (SBX crossover, polynomial mutation, pymoo's defaults), seeded (ChaCha8, seed {}), gains bounded `k ∈ [{}, {}]`, `k1 ∈ [{}, {}]`, `k2 ∈ [{}, {}]`, stability conditions not imposed. The paper does not say how it picked one member of its front; SPEC §6 takes the *compromise*, the member closest to the ideal point after normalising each objective by the front's range.", st.seed, s.tuning.k.0, s.tuning.k.1, s.tuning.k1.0, s.tuning.k1.1, s.tuning.k2.0, s.tuning.k2.1),
+        format!("**Tuning.** The paper's MOGA is unspecified; here NSGA-II (`ridelab tune`'s `nsga2`: SBX crossover, polynomial mutation, pymoo's defaults), seeded (ChaCha8, seed {}), gains bounded `k ∈ [{}, {}]`, `k1 ∈ [{}, {}]`, `k2 ∈ [{}, {}]`, stability conditions not imposed. The paper does not say how it picked one member of its front; SPEC §6 takes the *compromise*, the member closest to the ideal point after normalising each objective by the front's range.", st.seed, s.tuning.k.0, s.tuning.k.1, s.tuning.k1.0, s.tuning.k1.1, s.tuning.k2.0, s.tuning.k2.1),
         "**Stability conditions** (SPEC §4, the paper's sufficient conditions): SMC `k > Δ`; HOSMC `k1 > 2Δ` and `k2 > k1·Δ²/(8(k1 − 2Δ))`, with `Δ = D/ms`.".into(),
-        "**Initial state** the static equilibrium on the road (all zeros); the tire force ratio divides by the static load `(ms + mus)·g`, `g = 9.80665 m/s²`.".into(),
+        "**Initial state.** The static equilibrium on the road (all zeros); the tire force ratio divides by the static load `(ms + mus)·g`, `g = 9.80665 m/s²`.".into(),
     ]));
 }
 
@@ -490,7 +490,7 @@ fn tunings(c: &Ctx, b: &mut Vec<Block>) {
     } = *c;
     b.push(Block::Heading(2, "The tunings".into()));
     b.push(Block::Para(format!(
-        "Each tuning minimises `(ψ1, …, ψ5)` of one 10 s simulation with {ALGORITHM}, population {} × {} generations ({} simulations), seed {}. The fronts are identical for any number of threads.",
+        "Each tuning minimises `(ψ1, …, ψ5)` of one 10 s simulation with NSGA-II, population {} × {} generations ({} simulations), seed {}. The fronts are identical for any number of threads.",
         st.budget.population,
         st.budget.generations,
         study.smc.result.evaluations,
@@ -629,8 +629,8 @@ fn seed_study(study: &Study, b: &mut Vec<Block>) {
             cell(r.hosmc.indicators.ci),
             format!(
                 "{} / {}",
-                sig(r.smc.hypervolume, 4),
-                sig(r.hosmc.hypervolume, 4)
+                sig(r.smc.hypervolume, 5),
+                sig(r.hosmc.hypervolume, 5)
             ),
         ]);
     }
@@ -656,10 +656,18 @@ fn seed_summary(study: &Study) -> Option<String> {
     let hv_h = span(rows.iter().map(|r| r.hosmc.hypervolume));
     let fronts_agree = rel(hv_s).max(rel(hv_h)) < 0.01;
     let gains_vary = rel(k1).max(rel(k2)).max(rel(k)) > 0.1;
+    let achieved = if rel(ci).max(rel(rci)) < 0.1 {
+        "while what they achieve hardly changes".to_string()
+    } else {
+        format!(
+            "and neither is what they achieve (HOSMC's RCI varies by a factor {})",
+            sig(rci.1 / rci.0, 2)
+        )
+    };
     let verdict = match (fronts_agree, gains_vary) {
-        (true, true) => "The fronts are the same front (their hypervolumes agree) but the compromise lies on a flat stretch of it: the gains it picks are not sharply determined, while what they achieve hardly changes. A single \"optimal\" gain set, like the paper's Table 1, says less than it seems.",
-        (true, false) => "The fronts agree and so do the compromises: the tuning is well determined.",
-        (false, _) => "The fronts themselves differ between seeds (their hypervolumes disagree by more than 1 %): a larger budget would be needed for a converged front.",
+        (true, true) => format!("The fronts are the same front (their hypervolumes agree) but the compromise lies on a flat stretch of it: the gains it picks are not sharply determined, {achieved}. A single \"optimal\" gain set, like the paper's Table 1, says less than it seems."),
+        (true, false) => "The fronts agree and so do the compromises: the tuning is well determined.".to_string(),
+        (false, _) => "The fronts themselves differ between seeds (their hypervolumes disagree by more than 1 %): a larger budget would be needed for a converged front.".to_string(),
     };
     Some(format!(
         "Across seeds {} … {} SMC's `k` spans {} … {} ({} of its mean), HOSMC's `k1` {} … {} ({}) and `k2` {} … {} ({}); HOSMC's CI spans {} … {} N/s and its RCI {} … {} m/s²; the fronts' hypervolumes span {} (SMC) and {} (HOSMC) of their mean. {verdict}",
