@@ -405,7 +405,7 @@ fn pareto_fronts(c: &Ctx, out: &mut Vec<Figure>) -> anyhow::Result<()> {
         out,
             &format!("pareto-{}.svg", t.kind.name()),
             format!(
-                "The final non-dominated set of the {label} tuning ({} members) in the five objectives (eqs. 38–42), pairwise; the circle is the SPEC §6 compromise, the cross the paper's gains evaluated on the same scenario{}.",
+                "The final non-dominated set of the {label} tuning ({} members) in the five objectives (eqs. 38–42), pairwise (an axis is logarithmic where its values span more than a decade); the circle is the SPEC §6 compromise, the cross the paper's gains evaluated on the same scenario{}.",
                 t.result.pareto.len(),
                 if t.paper_dominated_by > 0 {
                     format!(" (dominated by {} of the members)", t.paper_dominated_by)
@@ -457,7 +457,7 @@ fn pareto_gains(c: &Ctx, out: &mut Vec<Figure>) -> anyhow::Result<()> {
     let left = Panel::new(
         "SMC: objectives along the front, normalised to [0, 1]",
         Axis::new("k (m/s²)"),
-        Axis::new("normalised ψ").range(-0.08, 1.12),
+        Axis::new("normalised ψ").range(-0.08, 1.75),
         series,
     )
     .legend(Some(LegendAt::UpperRight));

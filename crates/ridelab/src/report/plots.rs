@@ -651,17 +651,21 @@ pub fn scatter_matrix(
 ) -> anyhow::Result<String> {
     let n = names.len();
     svg_document((size, size), Some(title), |area| {
-        let ranges: Vec<(f64, f64)> = (0..n)
+        let values = |d: usize| {
+            points
+                .iter()
+                .map(move |p| p[d])
+                .chain(marks.iter().map(move |m| m.point[d]))
+        };
+        // a log axis for a dimension that is positive and spans more than a decade
+        let logs: Vec<bool> = (0..n)
             .map(|d| {
-                fit(
-                    points
-                        .iter()
-                        .map(|p| p[d])
-                        .chain(marks.iter().map(|m| m.point[d])),
-                    false,
-                )
+                let lo = values(d).fold(f64::INFINITY, f64::min);
+                let hi = values(d).fold(f64::NEG_INFINITY, f64::max);
+                lo > 0.0 && hi / lo > 10.0
             })
             .collect();
+        let ranges: Vec<(f64, f64)> = (0..n).map(|d| fit(values(d), logs[d])).collect();
         let cells = area.split_evenly((n, n));
         for r in 0..n {
             for c in 0..n {
@@ -730,50 +734,107 @@ pub fn scatter_matrix(
                     continue;
                 }
                 let (xr, yr) = (ranges[c], ranges[r]);
-                let mut chart = ChartBuilder::on(cell)
-                    .margin(4)
-                    .x_label_area_size(if r == n - 1 { 26 } else { 0 })
-                    .y_label_area_size(if c == 0 { 52 } else { 0 })
-                    .build_cartesian_2d(xr.0..xr.1, yr.0..yr.1)
-                    .map_err(err)?;
-                chart
-                    .configure_mesh()
-                    .x_labels(4)
-                    .y_labels(4)
-                    .x_label_formatter(&|v| tick(*v))
-                    .y_label_formatter(&|v| tick(*v))
-                    .label_style((FONT, 11))
-                    .light_line_style(RGBColor(240, 240, 240))
-                    .bold_line_style(RGBColor(225, 225, 225))
-                    .draw()
-                    .map_err(err)?;
-                chart
-                    .draw_series(
-                        points
-                            .iter()
-                            .map(|p| Circle::new((p[c], p[r]), 2, color.mix(0.7).filled())),
-                    )
-                    .map_err(err)?;
-                for m in marks {
-                    let q = (m.point[c], m.point[r]);
-                    if m.cross {
-                        chart
-                            .draw_series(std::iter::once(Cross::new(q, 6, m.color.stroke_width(3))))
-                            .map_err(err)?;
-                    } else {
-                        chart
-                            .draw_series(std::iter::once(Circle::new(
-                                q,
-                                6,
-                                m.color.stroke_width(3),
-                            )))
-                            .map_err(err)?;
+                let cloud: Vec<(f64, f64)> = points.iter().map(|p| (p[c], p[r])).collect();
+                let cell_marks: Vec<((f64, f64), &Mark)> = marks
+                    .iter()
+                    .map(|m| ((m.point[c], m.point[r]), m))
+                    .collect();
+                let axes = CellAxes {
+                    bottom: r == n - 1,
+                    left: c == 0,
+                    xlog: logs[c],
+                    ylog: logs[r],
+                };
+                let (x, y) = ((xr.0..xr.1), (yr.0..yr.1));
+                match (logs[c], logs[r]) {
+                    (false, false) => scatter_cell(cell, x, y, axes, &cloud, color, &cell_marks),
+                    (true, false) => {
+                        scatter_cell(cell, x.log_scale(), y, axes, &cloud, color, &cell_marks)
                     }
-                }
+                    (false, true) => {
+                        scatter_cell(cell, x, y.log_scale(), axes, &cloud, color, &cell_marks)
+                    }
+                    (true, true) => scatter_cell(
+                        cell,
+                        x.log_scale(),
+                        y.log_scale(),
+                        axes,
+                        &cloud,
+                        color,
+                        &cell_marks,
+                    ),
+                }?;
             }
         }
         Ok(())
     })
+}
+
+/// Where a cell of a scatter matrix is, and its kind of axes.
+#[derive(Clone, Copy)]
+struct CellAxes {
+    /// In the bottom row (x tick labels).
+    bottom: bool,
+    /// In the left column (y tick labels).
+    left: bool,
+    xlog: bool,
+    ylog: bool,
+}
+
+/// One scatter plot of a scatter matrix.
+fn scatter_cell<X, Y>(
+    cell: &Area,
+    x: X,
+    y: Y,
+    axes: CellAxes,
+    cloud: &[(f64, f64)],
+    color: RGBColor,
+    marks: &[((f64, f64), &Mark)],
+) -> anyhow::Result<()>
+where
+    X: AsRangedCoord<Value = f64>,
+    Y: AsRangedCoord<Value = f64>,
+    X::CoordDescType: ValueFormatter<f64>,
+    Y::CoordDescType: ValueFormatter<f64>,
+{
+    let mut chart = ChartBuilder::on(cell)
+        .margin(4)
+        .x_label_area_size(if axes.bottom { 26 } else { 0 })
+        .y_label_area_size(if axes.left { 52 } else { 0 })
+        .build_cartesian_2d(x, y)
+        .map_err(err)?;
+    let (xr, yr) = (chart.x_range(), chart.y_range());
+    let (xspan, yspan) = ((xr.end - xr.start).abs(), (yr.end - yr.start).abs());
+    chart
+        .configure_mesh()
+        .x_labels(4)
+        .y_labels(4)
+        .x_label_formatter(&|v| axis_tick(*v, xspan, axes.xlog))
+        .y_label_formatter(&|v| axis_tick(*v, yspan, axes.ylog))
+        .label_style((FONT, 11))
+        .light_line_style(RGBColor(240, 240, 240))
+        .bold_line_style(RGBColor(225, 225, 225))
+        .draw()
+        .map_err(err)?;
+    chart
+        .draw_series(
+            cloud
+                .iter()
+                .map(|&q| Circle::new(q, 2, color.mix(0.7).filled())),
+        )
+        .map_err(err)?;
+    for (q, m) in marks {
+        if m.cross {
+            chart
+                .draw_series(std::iter::once(Cross::new(*q, 6, m.color.stroke_width(3))))
+                .map_err(err)?;
+        } else {
+            chart
+                .draw_series(std::iter::once(Circle::new(*q, 6, m.color.stroke_width(3))))
+                .map_err(err)?;
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]
