@@ -142,13 +142,13 @@ impl TuningProblem {
                 xs,
                 out,
                 |s| Smc::new(m, s.alpha, s.k, s.switching),
-                |cs| SmcLanes::new(cs),
+                SmcLanes::new,
             ),
             _ => self.lanes(
                 xs,
                 out,
                 |s| SuperTwisting::new(m, s.alpha, s.k1, s.k2),
-                |cs| SuperTwistingLanes::new(cs),
+                SuperTwistingLanes::new,
             ),
         }
     }
