@@ -50,6 +50,8 @@ pub struct TuningProblem {
     constrained: bool,
     delta: f64,
     threads: usize,
+    /// Recorders kept between batches (their buffers are large).
+    recorders: std::sync::Mutex<Vec<IndicatorLanes<LANES>>>,
 }
 
 impl TuningProblem {
@@ -84,6 +86,7 @@ impl TuningProblem {
             constrained: t.stability_constraint,
             delta: stability::delta(t.disturbance_bound, scenario.vehicle.sprung_mass),
             threads: threads.max(1),
+            recorders: std::sync::Mutex::new(Vec::new()),
         })
     }
 
@@ -134,19 +137,18 @@ impl TuningProblem {
         }
     }
 
-    /// Simulate a chunk of candidates, `LANES` at a time, in structure-of-arrays banks.
-    fn evaluate_chunk(&self, xs: &[Vec<f64>], out: &mut [Evaluation]) {
+    /// Simulate a chunk of candidates, `LANES` at a time, in structure-of-arrays banks:
+    /// the indicators of each, or `None` if its gains are invalid or its loop diverged.
+    fn simulate_chunk(&self, xs: &[Vec<f64>]) -> Vec<Option<Indicators>> {
         let m = self.scenario.nominal_model();
         match self.kind {
             ControllerKind::Smc => self.lanes(
                 xs,
-                out,
                 |s| Smc::new(m, s.alpha, s.k, s.switching),
                 SmcLanes::new,
             ),
             _ => self.lanes(
                 xs,
-                out,
                 |s| SuperTwisting::new(m, s.alpha, s.k1, s.k2),
                 SuperTwistingLanes::new,
             ),
@@ -156,36 +158,98 @@ impl TuningProblem {
     fn lanes<C: Copy, B: Lanes<LANES>, E>(
         &self,
         xs: &[Vec<f64>],
-        out: &mut [Evaluation],
         build: impl Fn(&ControllerSpec) -> Result<C, E>,
         bank: impl Fn(&[C; LANES]) -> Result<B, ParamError>,
-    ) {
-        let mut rec = IndicatorLanes::<LANES>::new(self.sim.car());
-        for (xc, oc) in xs.chunks(LANES).zip(out.chunks_mut(LANES)) {
+    ) -> Vec<Option<Indicators>> {
+        // a recorder from the pool: its buffers are reused, not allocated per call
+        let mut rec = self
+            .recorders
+            .lock()
+            .map(|mut p| p.pop())
+            .ok()
+            .flatten()
+            .unwrap_or_else(|| IndicatorLanes::new(self.sim.car()));
+        let mut out = Vec::with_capacity(xs.len());
+        for xc in xs.chunks(LANES) {
             let built: Vec<Option<C>> = xc.iter().map(|x| build(&self.spec(x)).ok()).collect();
             // pad a short chunk with copies of its first valid controller
-            let Some(fill) = built.iter().flatten().next().copied() else {
-                continue; // every candidate invalid: objectives stay NaN (infeasible)
-            };
-            let cs: [C; LANES] =
-                std::array::from_fn(|l| built.get(l).copied().flatten().unwrap_or(fill));
-            let Ok(mut b) = bank(&cs) else {
-                continue; // cannot happen: one model, one switching function
+            let bank = built
+                .iter()
+                .flatten()
+                .next()
+                .copied()
+                .map(|fill| {
+                    std::array::from_fn(|l| built.get(l).copied().flatten().unwrap_or(fill))
+                })
+                .and_then(|cs: [C; LANES]| bank(&cs).ok());
+            let Some(mut b) = bank else {
+                // every candidate invalid (or, impossibly, lanes that disagree)
+                out.extend(xc.iter().map(|_| None));
+                continue;
             };
             let results = self.sim.run_lanes(&mut b, &mut rec);
             let indicators = rec.all();
-            for (l, o) in oc.iter_mut().enumerate() {
-                if built[l].is_some() && results[l].is_ok() {
-                    o.objectives.copy_from_slice(&indicators[l].objectives());
-                }
-                o.constraints = self.constraints(&xc[l]);
+            for l in 0..xc.len() {
+                let ok = built[l].is_some() && results[l].is_ok();
+                out.push(ok.then_some(indicators[l]));
             }
         }
+        if let Ok(mut p) = self.recorders.lock() {
+            p.push(rec);
+        }
+        out
+    }
+
+    fn evaluate_chunk(&self, xs: &[Vec<f64>], out: &mut [Evaluation]) {
+        for ((x, o), i) in xs.iter().zip(out.iter_mut()).zip(self.simulate_chunk(xs)) {
+            if let Some(i) = i {
+                o.objectives.copy_from_slice(&i.objectives());
+            }
+            o.constraints = self.constraints(x);
+        }
+    }
+
+    /// Full indicators of each `xs[i]` (for reports), simulated in lanes on the
+    /// problem's threads; an error names the first candidate whose loop diverged.
+    pub fn indicators_batch(&self, xs: &[Vec<f64>]) -> anyhow::Result<Vec<Indicators>> {
+        let chunks = self.chunks(xs.len());
+        let results: Vec<Vec<Option<Indicators>>> = if chunks.len() <= 1 {
+            vec![self.simulate_chunk(xs)]
+        } else {
+            std::thread::scope(|s| {
+                let handles: Vec<_> = chunks
+                    .iter()
+                    .map(|r| s.spawn(|| self.simulate_chunk(&xs[r.clone()])))
+                    .collect();
+                handles
+                    .into_iter()
+                    .map(|h| h.join().expect("a simulation thread panicked"))
+                    .collect()
+            })
+        };
+        results
+            .into_iter()
+            .flatten()
+            .enumerate()
+            .map(|(i, r)| {
+                r.ok_or_else(|| anyhow::anyhow!("candidate {:?}: the simulation diverged", xs[i]))
+            })
+            .collect()
     }
 
     /// Full indicators of `x` (for reports).
     pub fn indicators(&self, x: &[f64]) -> anyhow::Result<Indicators> {
         Ok(simulate::run_with(&self.scenario, &self.sim, &self.spec(x))?.indicators)
+    }
+
+    /// Contiguous index ranges, a multiple of `LANES` long, one per thread.
+    fn chunks(&self, n: usize) -> Vec<std::ops::Range<usize>> {
+        let t = self.threads.min(n.div_ceil(LANES)).max(1);
+        let chunk = (n.div_ceil(t).div_ceil(LANES) * LANES).max(1);
+        (0..n)
+            .step_by(chunk)
+            .map(|a| a..(a + chunk).min(n))
+            .collect()
     }
 }
 
@@ -204,13 +268,11 @@ impl Problem for TuningProblem {
         }
     }
     fn evaluate(&self, xs: &[Vec<f64>], out: &mut [Evaluation]) {
-        let n = xs.len();
-        let t = self.threads.min(n.div_ceil(LANES)).max(1);
-        if t == 1 {
+        let chunks = self.chunks(xs.len());
+        if chunks.len() <= 1 {
             return self.evaluate_chunk(xs, out);
         }
-        // contiguous chunks, a multiple of LANES long, one per thread
-        let chunk = n.div_ceil(t).div_ceil(LANES) * LANES;
+        let chunk = chunks[0].len();
         std::thread::scope(|s| {
             for (xc, oc) in xs.chunks(chunk).zip(out.chunks_mut(chunk)) {
                 s.spawn(move || self.evaluate_chunk(xc, oc));
@@ -481,14 +543,17 @@ fn write_results(settings: &TuneSettings, result: &RunResult, out: &Path) -> any
         csv = csv + "," + &EXTRA.join(",");
     }
     csv.push('\n');
-    let mut indicators = Vec::new();
-    for m in members {
+    let indicators = match tp {
+        Some(p) => p.indicators_batch(&members.iter().map(|m| m.x.clone()).collect::<Vec<_>>())?,
+        None => vec![],
+    };
+    for (j, m) in members.iter().enumerate() {
         let mut row: Vec<String> = m.x.iter().chain(&m.objectives).map(|v| num(*v)).collect();
         if m.objectives.len() == 5 && tp.is_some() {
             row[m.x.len() + 2] = format!("{}", m.objectives[2] as u64); // psi3 is a count
         }
         if let Some(p) = tp {
-            let i = p.indicators(&m.x)?;
+            let i = &indicators[j];
             let stable = p
                 .scenario()
                 .stability(&p.spec(&m.x))
@@ -506,7 +571,6 @@ fn write_results(settings: &TuneSettings, result: &RunResult, out: &Path) -> any
                 row.push(num(v));
             }
             row.push(stable.to_string());
-            indicators.push(i);
         }
         csv.push_str(&row.join(","));
         csv.push('\n');
