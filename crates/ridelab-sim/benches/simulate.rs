@@ -15,7 +15,10 @@
 //! - `streaming-indicators`: a pre-built `Simulator` and one `IndicatorRecorder` kept
 //!   across runs (the indicators computed as the run goes, no trace): what tuning uses;
 //! - `lanes4-streaming-indicators`: four copies of the controller in lockstep with
-//!   `Simulator::run_lanes` (throughput counts the 4 × n steps).
+//!   `Simulator::run_lanes` (throughput counts the 4 × n steps);
+//! - `soa8-bank` (smc, hosmc): eight controllers in a structure-of-arrays bank
+//!   (`SmcLanes`, `SuperTwistingLanes`) recorded by `IndicatorLanes<8>` — the tuning
+//!   path, vectorised (AVX-512 or AVX2 where the processor has them).
 //!
 //! Throughput is reported per sample (`Throughput::Elements(n)`), i.e. simulated steps
 //! per second. Run with `cargo bench -p ridelab-sim`.
@@ -24,10 +27,11 @@ use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use ridelab_control::lanes::{SmcLanes, SuperTwistingLanes};
 use ridelab_control::{AnyController, NominalModel, Passive, Smc, SuperTwisting, Switching};
 use ridelab_model::road::Bump;
 use ridelab_model::{Disturbance, QuarterCar, QuarterCarParams, Road};
-use ridelab_sim::{IndicatorRecorder, Indicators, Simulator, Trace};
+use ridelab_sim::{IndicatorLanes, IndicatorRecorder, Indicators, Simulator, Trace};
 
 const TS: f64 = 1e-3;
 const DURATION: f64 = 10.0;
@@ -143,6 +147,32 @@ fn bench(c: &mut Criterion) {
             },
         );
     }
+    g.finish();
+
+    let mut g = c.benchmark_group("paper_scenario_soa");
+    g.throughput(Throughput::Elements(8 * n));
+    g.sample_size(20);
+    g.warm_up_time(Duration::from_millis(500));
+    g.measurement_time(Duration::from_secs(2));
+    let m = NominalModel::PAPER;
+    let mut rec = IndicatorLanes::<8>::new(&car);
+    let smc = SmcLanes::new(&[Smc::new(m, ALPHA, 0.55, Switching::Sign).unwrap(); 8]).unwrap();
+    g.bench_function(BenchmarkId::new("soa8-bank", "smc"), |b| {
+        b.iter(|| {
+            let r = black_box(&sim).run_lanes(&mut { smc }, &mut rec);
+            assert!(r.iter().all(|r| r.is_ok()));
+            black_box(rec.lane(7))
+        })
+    });
+    let sta =
+        SuperTwistingLanes::new(&[SuperTwisting::new(m, ALPHA, 1.43, 9.69).unwrap(); 8]).unwrap();
+    g.bench_function(BenchmarkId::new("soa8-bank", "hosmc"), |b| {
+        b.iter(|| {
+            let r = black_box(&sim).run_lanes(&mut { sta }, &mut rec);
+            assert!(r.iter().all(|r| r.is_ok()));
+            black_box(rec.lane(7))
+        })
+    });
     g.finish();
 }
 
