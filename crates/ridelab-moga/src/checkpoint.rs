@@ -219,3 +219,96 @@ impl Observer for CheckpointWriter {
         Flow::Continue
     }
 }
+
+/// An [`Observer`] that saves a checkpoint after every generation on a background
+/// thread, so the run does not wait for the disk (serialising, `fsync`, rename: about a
+/// millisecond a generation). If the writer falls behind, it skips to the newest state:
+/// the file always holds a complete checkpoint of some generation, and after
+/// [`Self::finish`] that of the last one. The first error stops the run at the next
+/// generation and is returned by [`Self::finish`].
+pub struct BackgroundCheckpointWriter {
+    latest: std::sync::Arc<(std::sync::Mutex<Pending>, std::sync::Condvar)>,
+    thread: Option<std::thread::JoinHandle<()>>,
+}
+
+#[derive(Default)]
+struct Pending {
+    next: Option<Checkpoint>,
+    done: bool,
+    error: Option<MogaError>,
+}
+
+impl BackgroundCheckpointWriter {
+    /// Start the writer thread for `path`.
+    pub fn new(path: impl Into<PathBuf>) -> Self {
+        let path = path.into();
+        let latest = std::sync::Arc::new((
+            std::sync::Mutex::new(Pending::default()),
+            std::sync::Condvar::new(),
+        ));
+        let shared = latest.clone();
+        let thread = std::thread::spawn(move || {
+            let (lock, ready) = &*shared;
+            loop {
+                let job = {
+                    let mut p = lock.lock().unwrap_or_else(|e| e.into_inner());
+                    while p.next.is_none() && !p.done {
+                        p = ready.wait(p).unwrap_or_else(|e| e.into_inner());
+                    }
+                    match p.next.take() {
+                        Some(cp) => cp,
+                        None => return, // done and nothing left
+                    }
+                };
+                if let Err(e) = job.save(&path) {
+                    let mut p = lock.lock().unwrap_or_else(|e| e.into_inner());
+                    p.error.get_or_insert(e);
+                }
+            }
+        });
+        Self {
+            latest,
+            thread: Some(thread),
+        }
+    }
+
+    /// Wait until the last checkpoint handed over is on disk; the first error, if any.
+    pub fn finish(mut self) -> Result<(), MogaError> {
+        self.stop()
+    }
+
+    fn stop(&mut self) -> Result<(), MogaError> {
+        {
+            let (lock, ready) = &*self.latest;
+            lock.lock().unwrap_or_else(|e| e.into_inner()).done = true;
+            ready.notify_all();
+        }
+        if let Some(t) = self.thread.take() {
+            let _ = t.join();
+        }
+        let (lock, _) = &*self.latest;
+        match lock.lock().unwrap_or_else(|e| e.into_inner()).error.take() {
+            Some(e) => Err(e),
+            None => Ok(()),
+        }
+    }
+}
+
+impl Drop for BackgroundCheckpointWriter {
+    fn drop(&mut self) {
+        let _ = self.stop();
+    }
+}
+
+impl Observer for BackgroundCheckpointWriter {
+    fn on_generation(&mut self, view: &GenerationView<'_>) -> Flow {
+        let (lock, ready) = &*self.latest;
+        let mut p = lock.lock().unwrap_or_else(|e| e.into_inner());
+        if p.error.is_some() {
+            return Flow::Stop;
+        }
+        p.next = Some(view.checkpoint());
+        ready.notify_one();
+        Flow::Continue
+    }
+}

@@ -91,7 +91,7 @@ pub mod refdirs;
 mod rng;
 
 pub use algorithm::{Algorithm, Individual, Nsga2, Nsga3, RefDirs};
-pub use checkpoint::{Checkpoint, CheckpointWriter};
+pub use checkpoint::{BackgroundCheckpointWriter, Checkpoint, CheckpointWriter};
 pub use error::MogaError;
 pub use executor::{
     Executor, Flow, GenerationRecord, GenerationView, HvNormalization, HvStall, HypervolumeSetting,

@@ -376,3 +376,46 @@ fn exhausted_search_space_ends_the_run() {
     );
     assert!(row.starts_with("1,100,100,100,"), "{row}");
 }
+
+#[test]
+fn background_checkpoint_writer_leaves_the_last_generation_and_resumes_exactly() {
+    use ridelab_moga::BackgroundCheckpointWriter;
+    let problem = Zdt::new(ZdtKind::Zdt1);
+    let alg = Algorithm::nsga2();
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("cp.json");
+    let mut w = BackgroundCheckpointWriter::new(&path);
+    let part = Executor::new(&problem, alg.clone())
+        .seed(3)
+        .termination(Termination::generations(7))
+        .observer(&mut w)
+        .run()
+        .unwrap();
+    w.finish().unwrap();
+    let cp = Checkpoint::load(&path).unwrap();
+    assert_eq!(cp.generation, 7, "the file holds the last generation");
+    assert_eq!(
+        serde_json::to_string(&cp.population).unwrap(),
+        serde_json::to_string(&part.checkpoint.population).unwrap()
+    );
+    let resumed = Executor::resume(&problem, cp)
+        .unwrap()
+        .termination(Termination::generations(12))
+        .run()
+        .unwrap();
+    assert_eq!(
+        fingerprint(&resumed),
+        fingerprint(&run(&problem, &alg, 12, 3))
+    );
+    // an unwritable target stops the run and reports the error
+    let bad = dir.path().join("missing-folder").join("cp.json");
+    let mut w = BackgroundCheckpointWriter::new(&bad);
+    let r = Executor::new(&problem, alg)
+        .seed(3)
+        .termination(Termination::generations(500))
+        .observer(&mut w)
+        .run()
+        .unwrap();
+    assert!(r.generations < 500);
+    assert!(w.finish().is_err());
+}

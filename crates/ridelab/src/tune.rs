@@ -26,8 +26,9 @@ use anyhow::Context;
 use ridelab_control::lanes::{Lanes, SmcLanes, SuperTwistingLanes};
 use ridelab_control::{stability, ParamError, Smc, SuperTwisting, Switching};
 use ridelab_moga::{
-    decision, problems, Algorithm, Checkpoint, CheckpointWriter, Evaluation, Executor, Flow,
-    GenerationView, Individual, Nsga2, Nsga3, Observer, Parallel, Problem, RunResult, Termination,
+    decision, problems, Algorithm, BackgroundCheckpointWriter, Checkpoint, Evaluation, Executor,
+    Flow, GenerationView, Individual, Nsga2, Nsga3, Observer, Parallel, Problem, RunResult,
+    Termination,
 };
 use ridelab_sim::{IndicatorLanes, Indicators, Simulator};
 use serde_json::{json, Value};
@@ -51,7 +52,7 @@ pub struct TuningProblem {
     delta: f64,
     threads: usize,
     /// Recorders kept between batches (their buffers are large).
-    recorders: std::sync::Mutex<Vec<IndicatorLanes<LANES>>>,
+    recorders: std::sync::Mutex<Vec<Box<dyn std::any::Any + Send>>>,
 }
 
 impl TuningProblem {
@@ -137,17 +138,34 @@ impl TuningProblem {
         }
     }
 
-    /// Simulate a chunk of candidates, `LANES` at a time, in structure-of-arrays banks:
-    /// the indicators of each, or `None` if its gains are invalid or its loop diverged.
+    /// Simulate a chunk of candidates in structure-of-arrays banks, `LANES` at a time
+    /// and the remainder in banks of 4, 2, 1: the indicators of each, or `None` if its
+    /// gains are invalid or its loop diverged.
     fn simulate_chunk(&self, xs: &[Vec<f64>]) -> Vec<Option<Indicators>> {
+        let full = xs.len() / LANES * LANES;
+        let mut out = self.lanes::<LANES>(&xs[..full]);
+        let mut rest = &xs[full..];
+        while !rest.is_empty() {
+            let (n, part) = match rest.len() {
+                4.. => (4, self.lanes::<4>(&rest[..4])),
+                2 | 3 => (2, self.lanes::<2>(&rest[..2])),
+                _ => (1, self.lanes::<1>(&rest[..1])),
+            };
+            out.extend(part);
+            rest = &rest[n..];
+        }
+        out
+    }
+
+    fn lanes<const L: usize>(&self, xs: &[Vec<f64>]) -> Vec<Option<Indicators>> {
         let m = self.scenario.nominal_model();
         match self.kind {
-            ControllerKind::Smc => self.lanes(
+            ControllerKind::Smc => self.lanes_of::<L, _, _, _>(
                 xs,
                 |s| Smc::new(m, s.alpha, s.k, s.switching),
                 SmcLanes::new,
             ),
-            _ => self.lanes(
+            _ => self.lanes_of::<L, _, _, _>(
                 xs,
                 |s| SuperTwisting::new(m, s.alpha, s.k1, s.k2),
                 SuperTwistingLanes::new,
@@ -155,22 +173,25 @@ impl TuningProblem {
         }
     }
 
-    fn lanes<C: Copy, B: Lanes<LANES>, E>(
+    fn lanes_of<const L: usize, C: Copy, B: Lanes<L>, E>(
         &self,
         xs: &[Vec<f64>],
         build: impl Fn(&ControllerSpec) -> Result<C, E>,
-        bank: impl Fn(&[C; LANES]) -> Result<B, ParamError>,
+        bank: impl Fn(&[C; L]) -> Result<B, ParamError>,
     ) -> Vec<Option<Indicators>> {
+        if xs.is_empty() {
+            return vec![];
+        }
         // a recorder from the pool: its buffers are reused, not allocated per call
-        let mut rec = self
-            .recorders
-            .lock()
-            .map(|mut p| p.pop())
-            .ok()
-            .flatten()
-            .unwrap_or_else(|| IndicatorLanes::new(self.sim.car()));
+        let pooled = self.recorders.lock().ok().and_then(|mut p| {
+            let i = p.iter().position(|r| r.is::<IndicatorLanes<L>>())?;
+            Some(p.swap_remove(i))
+        });
+        let mut rec: Box<IndicatorLanes<L>> = pooled
+            .and_then(|r| r.downcast().ok())
+            .unwrap_or_else(|| Box::new(IndicatorLanes::new(self.sim.car())));
         let mut out = Vec::with_capacity(xs.len());
-        for xc in xs.chunks(LANES) {
+        for xc in xs.chunks(L) {
             let built: Vec<Option<C>> = xc.iter().map(|x| build(&self.spec(x)).ok()).collect();
             // pad a short chunk with copies of its first valid controller
             let bank = built
@@ -181,13 +202,13 @@ impl TuningProblem {
                 .map(|fill| {
                     std::array::from_fn(|l| built.get(l).copied().flatten().unwrap_or(fill))
                 })
-                .and_then(|cs: [C; LANES]| bank(&cs).ok());
+                .and_then(|cs: [C; L]| bank(&cs).ok());
             let Some(mut b) = bank else {
                 // every candidate invalid (or, impossibly, lanes that disagree)
                 out.extend(xc.iter().map(|_| None));
                 continue;
             };
-            let results = self.sim.run_lanes(&mut b, &mut rec);
+            let results = self.sim.run_lanes(&mut b, rec.as_mut());
             let indicators = rec.all();
             for l in 0..xc.len() {
                 let ok = built[l].is_some() && results[l].is_ok();
@@ -242,13 +263,13 @@ impl TuningProblem {
         Ok(simulate::run_with(&self.scenario, &self.sim, &self.spec(x))?.indicators)
     }
 
-    /// Contiguous index ranges, a multiple of `LANES` long, one per thread.
+    /// Contiguous index ranges of nearly equal length, one per thread (at least
+    /// `LANES` candidates per thread).
     fn chunks(&self, n: usize) -> Vec<std::ops::Range<usize>> {
         let t = self.threads.min(n.div_ceil(LANES)).max(1);
-        let chunk = (n.div_ceil(t).div_ceil(LANES) * LANES).max(1);
-        (0..n)
-            .step_by(chunk)
-            .map(|a| a..(a + chunk).min(n))
+        (0..t)
+            .map(|i| i * n / t..(i + 1) * n / t)
+            .filter(|r| !r.is_empty())
             .collect()
     }
 }
@@ -272,9 +293,12 @@ impl Problem for TuningProblem {
         if chunks.len() <= 1 {
             return self.evaluate_chunk(xs, out);
         }
-        let chunk = chunks[0].len();
         std::thread::scope(|s| {
-            for (xc, oc) in xs.chunks(chunk).zip(out.chunks_mut(chunk)) {
+            let mut rest = &mut out[..];
+            for r in chunks {
+                let (oc, tail) = rest.split_at_mut(r.len());
+                rest = tail;
+                let xc = &xs[r];
                 s.spawn(move || self.evaluate_chunk(xc, oc));
             }
         });
@@ -476,7 +500,7 @@ pub fn run(settings: &TuneSettings) -> anyhow::Result<Outcome> {
     };
     executor = executor.termination(termination);
 
-    let mut writer = CheckpointWriter::new(&checkpoint_path);
+    let mut writer = BackgroundCheckpointWriter::new(&checkpoint_path);
     let mut progress = Progress {
         total: settings.generations,
         start: Instant::now(),
@@ -490,9 +514,9 @@ pub fn run(settings: &TuneSettings) -> anyhow::Result<Outcome> {
         .observer(&mut observers)
         .run()
         .map_err(|e| InputError(format!("tune: {e}")))?;
-    if let Some(e) = writer.error.take() {
-        return Err(anyhow::Error::new(e).context("cannot write the checkpoint"));
-    }
+    writer
+        .finish()
+        .map_err(|e| anyhow::Error::new(e).context("cannot write the checkpoint"))?;
     if result.termination == ridelab_moga::TerminationReason::Observer {
         return Ok(Outcome::Halted(result.generations));
     }
