@@ -89,6 +89,16 @@ enum Command {
         /// Generations [default: [tuning] generations, else 100].
         #[arg(long, value_name = "G")]
         gen: Option<u64>,
+        /// Also stop after N evaluations.
+        #[arg(long, value_name = "N")]
+        max_evals: Option<u64>,
+        /// Also stop after SECONDS of wall time (the only criterion that depends on timing).
+        #[arg(long, value_name = "SECONDS")]
+        max_time: Option<f64>,
+        /// Also stop when the hypervolume gains at most TOL (relative) over WINDOW
+        /// generations, e.g. 20,1e-4.
+        #[arg(long, value_name = "WINDOW,TOL", value_parser = parse_stall)]
+        hv_stall: Option<(usize, f64)>,
         /// Seed of the ChaCha8 generator [default: [tuning] seed, else 1].
         #[arg(long, value_name = "S")]
         seed: Option<u64>,
@@ -116,6 +126,18 @@ enum Command {
     Reproduce(ridelab::reproduce::Args),
 }
 
+/// `WINDOW,TOL` of `--hv-stall`.
+fn parse_stall(s: &str) -> Result<(usize, f64), String> {
+    let bad = || format!("expected WINDOW,TOL with an integer WINDOW >= 1 and TOL >= 0, found {s}");
+    let (w, t) = s.split_once(',').ok_or_else(bad)?;
+    let w: usize = w.trim().parse().map_err(|_| bad())?;
+    let t: f64 = t.trim().parse().map_err(|_| bad())?;
+    if w == 0 || !(t.is_finite() && t >= 0.0) {
+        return Err(bad());
+    }
+    Ok((w, t))
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
@@ -138,6 +160,9 @@ fn main() -> ExitCode {
             out,
             pop,
             gen,
+            max_evals,
+            max_time,
+            hv_stall,
             seed,
             threads,
             algorithm,
@@ -192,11 +217,21 @@ fn main() -> ExitCode {
             if generations == 0 {
                 return Err(InputError("--gen: expected at least 1 generation".into()).into());
             }
+            if let Some(t) = max_time {
+                if !(t.is_finite() && t > 0.0) {
+                    return Err(
+                        InputError(format!("--max-time: expected seconds > 0, found {t}")).into(),
+                    );
+                }
+            }
             let manifest = json!({
                 "target": what,
                 "algorithm": algorithm,
                 "population": population,
                 "generations": generations,
+                "max_evaluations": max_evals,
+                "max_time": max_time,
+                "hv_stall": hv_stall,
                 "seed": seed,
             });
             let settings = TuneSettings {
@@ -204,6 +239,9 @@ fn main() -> ExitCode {
                 algorithm,
                 population,
                 generations,
+                max_evaluations: max_evals,
+                max_time,
+                hv_stall,
                 seed,
                 out,
                 resume,

@@ -338,6 +338,13 @@ pub struct TuneSettings {
     pub population: Option<usize>,
     /// Generations.
     pub generations: u64,
+    /// Also stop after this many evaluations.
+    pub max_evaluations: Option<u64>,
+    /// Also stop after this much wall time (s); the only criterion that depends on timing.
+    pub max_time: Option<f64>,
+    /// Also stop when the hypervolume gains at most `tol` (relative) over `window`
+    /// generations.
+    pub hv_stall: Option<(usize, f64)>,
     /// Seed.
     pub seed: u64,
     /// Output folder.
@@ -459,7 +466,16 @@ pub fn run(settings: &TuneSettings) -> anyhow::Result<Outcome> {
     let manifest_path = out.join("run.json");
     let problem = settings.target.problem();
     let algorithm = algorithm(&settings.algorithm, settings.population)?;
-    let termination = Termination::generations(settings.generations);
+    let mut termination = Termination::generations(settings.generations);
+    if let Some(n) = settings.max_evaluations {
+        termination = termination.max_evaluations(n);
+    }
+    if let Some(t) = settings.max_time {
+        termination = termination.max_time(std::time::Duration::from_secs_f64(t));
+    }
+    if let Some((w, tol)) = settings.hv_stall {
+        termination = termination.hv_stall(w, tol);
+    }
 
     let mut executor = if settings.resume {
         let recorded: Value = std::fs::read_to_string(&manifest_path)

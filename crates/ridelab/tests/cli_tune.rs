@@ -301,3 +301,42 @@ fn bad_tune_arguments() {
     let o = ridelab(&["tune", "--help"]);
     assert!(o.status.success());
 }
+
+#[test]
+fn termination_criteria_from_the_cli() {
+    let d = tempfile::tempdir().unwrap();
+    let s = short_scenario(d.path(), "");
+    let out = d.path().join("o");
+    let run = |extra: &[&str]| {
+        let mut args = vec![
+            "tune",
+            &s,
+            "--controller",
+            "smc",
+            "--out",
+            out.to_str().unwrap(),
+            "--pop",
+            "12",
+            "--quiet",
+        ];
+        args.extend_from_slice(extra);
+        ridelab(&args)
+    };
+    let o = run(&["--gen", "50", "--max-evals", "36"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let c: serde_json::Value = serde_json::from_str(&read(&out.join("compromise.json"))).unwrap();
+    assert_eq!(c["termination"], "maximum evaluations reached");
+    assert_eq!(c["evaluations"], 36);
+    let o = run(&["--gen", "400", "--hv-stall", "5,0.5"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let c: serde_json::Value = serde_json::from_str(&read(&out.join("compromise.json"))).unwrap();
+    assert_eq!(c["termination"], "hypervolume stalled");
+    assert!(c["generations"].as_u64().unwrap() < 400);
+    for bad in [
+        &["--hv-stall", "0,1"][..],
+        &["--hv-stall", "5"],
+        &["--max-time", "-1"],
+    ] {
+        assert_eq!(run(bad).status.code(), Some(2), "{bad:?}");
+    }
+}
