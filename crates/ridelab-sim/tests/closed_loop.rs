@@ -132,6 +132,16 @@ fn reference(law: Law, alpha: f64, ts: f64, n: usize) -> Reference {
     r
 }
 
+/// The paper car on the paper road with the paper disturbance.
+fn paper_sim(ts: f64, duration: f64) -> (QuarterCar, Simulator) {
+    let car = QuarterCar::new(QuarterCarParams::PAPER).unwrap();
+    let road = Road::Bump(Bump::paper());
+    (
+        car,
+        Simulator::new(car, &road, &Disturbance::paper(), ts, duration).unwrap(),
+    )
+}
+
 fn rms(z: &[f64]) -> f64 {
     (z.iter().map(|v| v * v).sum::<f64>() / z.len() as f64).sqrt()
 }
@@ -143,15 +153,7 @@ fn dev(z: &[f64]) -> f64 {
 
 fn compare(law: Law, c: AnyController, tol: f64) {
     let (ts, dur, alpha) = (1e-3, 10.0, 10.0);
-    let car = QuarterCar::new(QuarterCarParams::PAPER).unwrap();
-    let sim = Simulator::new(
-        car,
-        &Road::Bump(Bump::paper()),
-        &Disturbance::paper(),
-        ts,
-        dur,
-    )
-    .unwrap();
+    let (car, sim) = paper_sim(ts, dur);
     let tr = sim.trace(&mut { c }).unwrap();
     let got = Indicators::from_trace(&tr, &car);
     let r = reference(law, alpha, ts, sim.samples());
@@ -232,15 +234,7 @@ fn super_twisting_matches_independent_rk4() {
 
 #[test]
 fn lanes_equal_separate_runs_bit_for_bit() {
-    let car = QuarterCar::new(QuarterCarParams::PAPER).unwrap();
-    let sim = Simulator::new(
-        car,
-        &Road::Bump(Bump::paper()),
-        &Disturbance::paper(),
-        1e-3,
-        3.0,
-    )
-    .unwrap();
+    let (_, sim) = paper_sim(1e-3, 3.0);
     let m = NominalModel::PAPER;
     let cs = [
         SuperTwisting::new(m, 10.0, 1.43, 9.69).unwrap(),
@@ -259,16 +253,8 @@ fn lanes_equal_separate_runs_bit_for_bit() {
 
 #[test]
 fn a_diverging_lane_is_reported_and_does_not_disturb_the_others() {
-    let car = QuarterCar::new(QuarterCarParams::PAPER).unwrap();
     // Ts = 20 ms with α = 1000 1/s: the discrete equivalent control overshoots and blows up
-    let sim = Simulator::new(
-        car,
-        &Road::Bump(Bump::paper()),
-        &Disturbance::paper(),
-        2e-2,
-        10.0,
-    )
-    .unwrap();
+    let (_, sim) = paper_sim(2e-2, 10.0);
     let m = NominalModel::PAPER;
     let good = Smc::new(m, 10.0, 0.55, Switching::Sign).unwrap();
     let bad = Smc::new(m, 1000.0, 0.55, Switching::Sign).unwrap();
@@ -286,15 +272,7 @@ fn a_diverging_lane_is_reported_and_does_not_disturb_the_others() {
 fn structure_of_arrays_banks_give_the_scalar_indicators_bit_for_bit() {
     use ridelab_control::lanes::{SmcLanes, SuperTwistingLanes};
     use ridelab_sim::{IndicatorLanes, IndicatorRecorder};
-    let car = QuarterCar::new(QuarterCarParams::PAPER).unwrap();
-    let sim = Simulator::new(
-        car,
-        &Road::Bump(Bump::paper()),
-        &Disturbance::paper(),
-        1e-3,
-        3.0,
-    )
-    .unwrap();
+    let (car, sim) = paper_sim(1e-3, 3.0);
     let m = NominalModel::PAPER;
     let st = [
         SuperTwisting::new(m, 10.0, 1.43, 9.69).unwrap(),
@@ -332,15 +310,7 @@ fn eight_lanes_give_the_scalar_indicators_bit_for_bit() {
     // 8 lanes take the AVX-512 path where the processor has it, else AVX2, else portable
     use ridelab_control::lanes::SuperTwistingLanes;
     use ridelab_sim::{IndicatorLanes, IndicatorRecorder};
-    let car = QuarterCar::new(QuarterCarParams::PAPER).unwrap();
-    let sim = Simulator::new(
-        car,
-        &Road::Bump(Bump::paper()),
-        &Disturbance::paper(),
-        1e-3,
-        2.0,
-    )
-    .unwrap();
+    let (car, sim) = paper_sim(1e-3, 2.0);
     let m = NominalModel::PAPER;
     let st: [SuperTwisting; 8] = std::array::from_fn(|l| {
         SuperTwisting::new(m, 5.0 + l as f64, 0.3 * l as f64, 6.0 * l as f64).unwrap()
