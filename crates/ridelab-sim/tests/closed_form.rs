@@ -418,3 +418,40 @@ fn passive_on_an_iso8608_road() {
         );
     }
 }
+
+#[test]
+fn passive_on_a_step_between_samples() {
+    let p = QuarterCarParams::PAPER;
+    let pl = plant(&p);
+    let car = QuarterCar::new(p).unwrap();
+    let (h, t0, ts) = (0.03, 0.5003, 1e-3);
+    let sim = Simulator::new(
+        car,
+        &Road::step(h, t0).unwrap(),
+        &Disturbance::paper(),
+        ts,
+        3.0,
+    )
+    .unwrap();
+    let dist = disturbance_phasor(&pl, 1.0, 1.0);
+    let (p0, p1) = polynomial(&pl, pl.ey * h, Vector4::zeros());
+    let pieces = vec![
+        (
+            0.0,
+            Particular {
+                phasors: vec![dist.clone()],
+                ..Default::default()
+            },
+        ),
+        (
+            t0,
+            Particular {
+                phasors: vec![dist],
+                p0,
+                p1,
+            },
+        ),
+    ];
+    let reference = exact(&pl, &pieces, Vector4::zeros(), ts, sim.samples());
+    check(max_relative_error(&sim, &reference), "step between samples");
+}
