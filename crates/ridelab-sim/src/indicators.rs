@@ -71,16 +71,25 @@ pub fn deviation_lanes<const L: usize>(z: &[[f64; L]]) -> [f64; L] {
             m[l] += v[l].abs();
         }
     }
-    for ml in m.iter_mut() {
-        *ml /= n;
-    }
-    let mut d = [0.0; L];
-    for v in z {
-        for l in 0..L {
-            d[l] += (v[l] - m[l]).abs();
+    deviations_about([(z, m.map(|s| s / n))])[0]
+}
+
+/// `mean(|z_k − m|)` of every lane, for `A` arrays at once (one pass over the samples,
+/// the sums in index order as in [`deviation_from_mean_magnitude`]).
+fn deviations_about<const L: usize, const A: usize>(
+    zs: [(&[[f64; L]], [f64; L]); A],
+) -> [[f64; L]; A] {
+    let n = zs[0].0.len();
+    let mut d = [[0.0; L]; A];
+    for k in 0..n {
+        for (a, (z, m)) in zs.iter().enumerate() {
+            let v = &z[k];
+            for l in 0..L {
+                d[a][l] += (v[l] - m[l]).abs();
+            }
         }
     }
-    d.map(|x| x / n)
+    d.map(|row| row.map(|x| x / n.max(1) as f64))
 }
 
 /// The indicators of one run (units in the module table).
@@ -160,6 +169,8 @@ pub struct IndicatorLanes<const L: usize> {
     sum_u2: [f64; L],
     sum_udot2: [f64; L],
     sum_abs_ys: [f64; L],
+    sum_abs_u: [f64; L],
+    sum_abs_acc: [f64; L],
     sum_travel2: [f64; L],
     max_travel: [f64; L],
     max_tire: [f64; L],
@@ -203,8 +214,11 @@ impl<const L: usize> IndicatorLanes<L> {
     /// The indicators of every lane (ψ4 and ψ5 computed for all lanes in one pass).
     pub fn all(&self) -> [Indicators; L] {
         let n = self.n.max(1) as f64;
-        let psi4 = deviation_lanes(&self.u[..self.n]);
-        let psi5 = deviation_lanes(&self.acc[..self.n]);
+        // ψ4, ψ5 about the mean magnitudes summed while recording, in one pass
+        let [psi4, psi5] = deviations_about([
+            (&self.u[..self.n], self.sum_abs_u.map(|s| s / n)),
+            (&self.acc[..self.n], self.sum_abs_acc.map(|s| s / n)),
+        ]);
         core::array::from_fn(|l| {
             let ci = (self.sum_udot2[l] / n).sqrt();
             Indicators {
@@ -253,6 +267,8 @@ impl<const L: usize> IndicatorLanes<L> {
             sum_u2: [0.0; L],
             sum_udot2: [0.0; L],
             sum_abs_ys: [0.0; L],
+            sum_abs_u: [0.0; L],
+            sum_abs_acc: [0.0; L],
             sum_travel2: [0.0; L],
             max_travel: [0.0; L],
             max_tire: [0.0; L],
@@ -280,6 +296,8 @@ impl<const L: usize> IndicatorLanes<L> {
             self.sum_udot2[l] += s.u_dot[l] * s.u_dot[l];
             // ψ1 with the zero reference x1r = 0
             self.sum_abs_ys[l] += ys.abs();
+            self.sum_abs_u[l] += u.abs();
+            self.sum_abs_acc[l] += a.abs();
             self.sum_travel2[l] += travel * travel;
             self.max_travel[l] = larger(self.max_travel[l], travel.abs());
             self.max_tire[l] = larger(self.max_tire[l], tire.abs());
