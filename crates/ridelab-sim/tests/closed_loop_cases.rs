@@ -1,6 +1,6 @@
-//! More closed loops against an independent implementation of SPEC §1–5: other
-//! vehicles, roads with breakpoints between samples, other gains, switching functions and
-//! sample times. The reference is written from the SPEC alone — equations of motion,
+//! Closed loops against an independent implementation of SPEC §1–5: the paper
+//! scenario with each controller, then other vehicles, roads with breakpoints between
+//! samples, other gains, switching functions and sample times. The reference is written from the SPEC alone — equations of motion,
 //! roads, disturbance, control laws, indicators — and integrates with classical RK4 at
 //! `Ts/64`, never stepping across a breakpoint (a substep that would is split there).
 //! Indicators must agree to 1e-8 relative (the SPEC asks the simulator for 1e-6 on
@@ -20,6 +20,7 @@ enum Law {
 
 #[derive(Clone)]
 enum RoadCase {
+    Bump { h: f64, t0: f64, len: f64 },
     Step { h: f64, t0: f64 },
     Sine { a: f64, f: f64 },
     Table(Vec<(f64, f64)>),
@@ -35,6 +36,17 @@ impl RoadCase {
     /// integration step ending at a breakpoint uses its own side's formula there).
     fn on_piece(&self, t: f64, inside: f64) -> (f64, f64) {
         match self {
+            RoadCase::Bump { h, t0, len } => {
+                if (*t0..t0 + len).contains(&inside) {
+                    let w = 2.0 * std::f64::consts::PI / len;
+                    (
+                        h / 2.0 * (1.0 - (w * (t - t0)).cos()),
+                        h / 2.0 * w * (w * (t - t0)).sin(),
+                    )
+                } else {
+                    (0.0, 0.0)
+                }
+            }
             RoadCase::Step { h, t0 } => (if inside >= *t0 { *h } else { 0.0 }, 0.0),
             RoadCase::Sine { a, f } => {
                 let w = 2.0 * std::f64::consts::PI * f;
@@ -57,6 +69,7 @@ impl RoadCase {
     }
     fn breakpoints(&self) -> Vec<f64> {
         match self {
+            RoadCase::Bump { t0, len, .. } => vec![*t0, t0 + len],
             RoadCase::Step { t0, .. } => vec![*t0],
             RoadCase::Sine { .. } => vec![],
             RoadCase::Table(k) => k.iter().map(|p| p.0).collect(),
@@ -64,6 +77,9 @@ impl RoadCase {
     }
     fn model(&self) -> Road {
         match self {
+            RoadCase::Bump { h, t0, len } => {
+                Road::Bump(ridelab_model::road::Bump::new(*h, *t0, *len).unwrap())
+            }
             RoadCase::Step { h, t0 } => Road::step(*h, *t0).unwrap(),
             RoadCase::Sine { a, f } => Road::sine(*a, *f).unwrap(),
             RoadCase::Table(k) => Road::Table(
@@ -230,11 +246,66 @@ fn check(name: &str, c: &Case) {
         ("psi4", got.psi4, dev(&r.u)),
         ("psi5", got.psi5, dev(&r.acc)),
     ] {
-        let rel = (g - w).abs() / w.abs().max(1e-300);
+        let rel = if w == 0.0 {
+            g.abs()
+        } else {
+            (g - w).abs() / w.abs()
+        };
         println!("{name} {what}: {g:.12e} vs {w:.12e} (rel {rel:.1e})");
         assert!(rel <= 1e-8, "{name} {what}: {g} vs {w} (rel {rel:e})");
     }
     assert_eq!(got.psi3, psi3, "{name}: psi3");
+}
+
+/// The paper scenario (SPEC §2) with `law`.
+fn paper(law: Law) -> Case {
+    Case {
+        p: QuarterCarParams::PAPER,
+        road: RoadCase::Bump {
+            h: 0.02,
+            t0: 1.0,
+            len: 0.25,
+        },
+        dist: (1.0, 1.0),
+        law,
+        alpha: 10.0,
+        ts: 1e-3,
+        duration: 10.0,
+    }
+}
+
+#[test]
+fn paper_scenario_passive() {
+    check("paper/passive", &paper(Law::Passive));
+}
+
+#[test]
+fn paper_scenario_smc() {
+    check(
+        "paper/smc",
+        &paper(Law::Smc {
+            k: 0.55,
+            s: Switching::Sign,
+        }),
+    );
+}
+
+#[test]
+fn paper_scenario_smc_with_a_boundary_layer() {
+    check(
+        "paper/smc-sat",
+        &paper(Law::Smc {
+            k: 2.0,
+            s: Switching::Saturation {
+                boundary_layer: 0.01,
+            },
+        }),
+    );
+}
+
+#[test]
+fn paper_scenario_super_twisting() {
+    check("paper/hosmc", &paper(Law::Sta { k1: 1.43, k2: 9.69 }));
 }
 
 #[test]
