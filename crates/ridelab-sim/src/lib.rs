@@ -28,6 +28,10 @@ pub use excitation::Excitation;
 pub use indicators::{IndicatorLanes, IndicatorRecorder, Indicators};
 pub use trace::Trace;
 
+/// The most samples a run may have: 10⁷ (10 s at 1 µs). A trace of that many samples
+/// takes 1.1 GB in memory and about 3 GB as CSV.
+pub const MAX_SAMPLES: f64 = 1e7;
+
 /// A state component beyond this magnitude (m or m/s) means the loop diverged.
 pub const DIVERGENCE_LIMIT: f64 = 1e6;
 
@@ -49,7 +53,7 @@ pub enum SimError {
         sample_time: f64,
     },
     /// Too many samples for memory.
-    #[error("duration/sample_time gives {0} samples; at most 1e8 are allowed")]
+    #[error("duration/sample_time gives {0} samples; at most 1e7 are allowed (a longer sample_time or a shorter duration)")]
     TooManySamples(f64),
 }
 
@@ -74,7 +78,7 @@ pub fn sample_count(duration: f64, sample_time: f64) -> Result<usize, SimError> 
         return Err(SimError::Duration(duration));
     }
     let ratio = duration / sample_time;
-    if ratio > 1e8 {
+    if ratio > MAX_SAMPLES {
         return Err(SimError::TooManySamples(ratio));
     }
     let steps = ratio.round();
@@ -454,6 +458,7 @@ mod tests {
         assert_eq!(sample_count(10.0, 1e-3), Ok(10_001));
         assert_eq!(sample_count(10.0, 2e-2), Ok(501));
         assert_eq!(sample_count(0.3, 0.1), Ok(4));
+        assert_eq!(sample_count(10.0, 1e-6), Ok(10_000_001));
         assert!(matches!(
             sample_count(10.0, 3e-3),
             Err(SimError::NotMultiple { .. })
@@ -471,7 +476,7 @@ mod tests {
             Err(SimError::Duration(_))
         ));
         assert!(matches!(
-            sample_count(1e6, 1e-6),
+            sample_count(10.1, 1e-6),
             Err(SimError::TooManySamples(_))
         ));
     }
