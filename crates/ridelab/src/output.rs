@@ -36,6 +36,15 @@ pub fn prepare_dir(dir: &Path) -> Result<PathBuf, InputError> {
 
 /// Write `bytes` to `path` atomically.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
+    write_atomic_with(path, |w| w.write_all(bytes))
+}
+
+/// Write to `path` atomically through `fill`, which streams into a buffered temporary
+/// file in the same folder; the rename happens only if everything was written.
+pub fn write_atomic_with(
+    path: &Path,
+    fill: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
+) -> anyhow::Result<()> {
     let dir = path.parent().unwrap_or(Path::new("."));
     let name = path
         .file_name()
@@ -43,8 +52,9 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
         .unwrap_or_default();
     let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
     let result = (|| -> std::io::Result<()> {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
+        let mut f = std::io::BufWriter::with_capacity(1 << 20, std::fs::File::create(&tmp)?);
+        fill(&mut f)?;
+        let f = f.into_inner().map_err(|e| e.into_error())?;
         f.sync_all()?;
         std::fs::rename(&tmp, path)
     })();
@@ -89,12 +99,17 @@ pub const TRACE_COLUMNS: &[(&str, &str)] = &[
     ("u_sw", "N"),
 ];
 
-/// `trace.csv`: a header row, then one row per sample (see [`TRACE_COLUMNS`]).
-pub fn trace_csv(trace: &Trace, tire_stiffness: f64) -> String {
-    let mut out = String::with_capacity(trace.len() * 200);
+/// `trace.csv`: a header row, then one row per sample (see [`TRACE_COLUMNS`]), streamed
+/// into `w`.
+pub fn write_trace_csv(
+    w: &mut dyn Write,
+    trace: &Trace,
+    tire_stiffness: f64,
+) -> std::io::Result<()> {
     let header: Vec<&str> = TRACE_COLUMNS.iter().map(|c| c.0).collect();
-    out.push_str(&header.join(","));
-    out.push('\n');
+    writeln!(w, "{}", header.join(","))?;
+    let mut b = ryu::Buffer::new();
+    let mut line = String::with_capacity(400);
     for k in 0..trace.len() {
         let row = [
             trace.t[k],
@@ -115,15 +130,21 @@ pub fn trace_csv(trace: &Trace, tire_stiffness: f64) -> String {
             trace.u_equivalent[k],
             trace.u_switching[k],
         ];
+        line.clear();
         for (i, v) in row.iter().enumerate() {
             if i > 0 {
-                out.push(',');
+                line.push(',');
             }
-            out.push_str(&num(*v));
+            if v.is_finite() {
+                line.push_str(b.format_finite(*v));
+            } else {
+                line.push_str(&num(*v));
+            }
         }
-        out.push('\n');
+        line.push('\n');
+        w.write_all(line.as_bytes())?;
     }
-    out
+    Ok(())
 }
 
 /// The indicators as a JSON object (SPEC §5 keys at the top level; `psi3` an integer).

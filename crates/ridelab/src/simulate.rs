@@ -92,9 +92,10 @@ pub fn command(scenario: &Scenario, out: &Path) -> anyhow::Result<()> {
     let dir = output::prepare_dir(out)?;
     let spec = scenario.controller;
     let run = run(scenario, &spec)?;
-    let csv = output::trace_csv(&run.trace, scenario.vehicle.tire_stiffness);
     let doc = indicators_document(scenario, &run);
-    output::write_atomic(&dir.join("trace.csv"), csv.as_bytes())?;
+    output::write_atomic_with(&dir.join("trace.csv"), |w| {
+        output::write_trace_csv(w, &run.trace, scenario.vehicle.tire_stiffness)
+    })?;
     output::write_atomic(
         &dir.join("indicators.json"),
         (serde_json::to_string_pretty(&doc)? + "\n").as_bytes(),
