@@ -54,11 +54,18 @@ enum Command {
         /// Output folder (created if missing).
         #[arg(long, value_name = "DIR")]
         out: PathBuf,
+        /// Override a scenario key, e.g. --set controller.kind=smc --set controller.k=0.8
+        /// (repeatable; checked like the file's own keys).
+        #[arg(long = "set", value_name = "TABLE.KEY=VALUE")]
+        set: Vec<String>,
     },
     /// Validate a scenario file and print it with every default filled in.
     Check {
         /// Scenario file (TOML).
         scenario: PathBuf,
+        /// Override a scenario key (repeatable), as for simulate.
+        #[arg(long = "set", value_name = "TABLE.KEY=VALUE")]
+        set: Vec<String>,
     },
     /// Tune a controller's gains on psi1..psi5 (or run a test problem): writes
     /// DIR/pareto.csv, DIR/compromise.json, DIR/history.csv and a checkpoint.
@@ -117,6 +124,9 @@ enum Command {
         /// No progress bar.
         #[arg(long)]
         quiet: bool,
+        /// Override a scenario key (repeatable), as for simulate.
+        #[arg(long = "set", value_name = "TABLE.KEY=VALUE")]
+        set: Vec<String>,
         /// Testing aid: stop after generation N as if interrupted (exit status 3).
         #[arg(long, hide = true, value_name = "N")]
         halt_after: Option<u64>,
@@ -141,11 +151,11 @@ fn parse_stall(s: &str) -> Result<(usize, f64), String> {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Simulate { scenario, out } => Scenario::load_or_paper(scenario.as_deref())
+        Command::Simulate { scenario, out, set } => Scenario::load_with(scenario.as_deref(), &set)
             .map_err(anyhow::Error::from)
             .and_then(|s| simulate::command(&s, &out))
             .map(|_| ExitCode::SUCCESS),
-        Command::Check { scenario } => Scenario::load(&scenario)
+        Command::Check { scenario, set } => Scenario::load_with(Some(&scenario), &set)
             .map(|s| {
                 println!("# {} is valid; resolved scenario:", scenario.display());
                 print!("{}", s.to_toml());
@@ -169,6 +179,7 @@ fn main() -> ExitCode {
             stability_constraint,
             resume,
             quiet,
+            set,
             halt_after,
         } => (|| -> anyhow::Result<ExitCode> {
             let threads = threads
@@ -176,9 +187,9 @@ fn main() -> ExitCode {
                 .max(1);
             let (target, tuning, what) = match (&problem, controller) {
                 (Some(name), _) => {
-                    if scenario.is_some() {
+                    if scenario.is_some() || !set.is_empty() {
                         return Err(InputError(
-                            "a scenario file has no meaning with --problem".into(),
+                            "a scenario (file or --set) has no meaning with --problem".into(),
                         )
                         .into());
                     }
@@ -190,7 +201,7 @@ fn main() -> ExitCode {
                     )
                 }
                 (None, Some(c)) => {
-                    let mut s = Scenario::load_or_paper(scenario.as_deref())?;
+                    let mut s = Scenario::load_with(scenario.as_deref(), &set)?;
                     if stability_constraint {
                         s.tuning.stability_constraint = true;
                     }
@@ -202,6 +213,7 @@ fn main() -> ExitCode {
                     let what = json!({
                         "controller": kind.name(),
                         "scenario": tune::scenario_fingerprint(scenario.as_deref())?,
+                        "set": set,
                         "stability_constraint": s.tuning.stability_constraint,
                     });
                     (Target::Controller(Box::new(p)), s.tuning, what)

@@ -396,6 +396,41 @@ const TABLES: &[&str] = &[
     "tuning",
 ];
 
+fn parse_toml(text: &str, file: &str) -> Result<toml::Table, InputError> {
+    text.parse()
+        .map_err(|e: toml::de::Error| InputError(format!("{file}: invalid TOML: {e}")))
+}
+
+/// Apply one `--set table.key=VALUE` to the raw scenario table.
+fn apply_override(root: &mut toml::Table, o: &str) -> Result<(), InputError> {
+    let bad = |why: &str| InputError(format!("--set {o}: {why}"));
+    let (path, value) = o
+        .split_once('=')
+        .ok_or_else(|| bad("expected TABLE.KEY=VALUE, e.g. controller.k=0.8"))?;
+    let keys: Vec<&str> = path.trim().split('.').map(str::trim).collect();
+    if keys.len() < 2 || keys.iter().any(|k| k.is_empty()) {
+        return Err(bad("expected TABLE.KEY=VALUE, e.g. controller.k=0.8"));
+    }
+    let value = value.trim();
+    let parsed = format!("v = {value}")
+        .parse::<toml::Table>()
+        .ok()
+        .and_then(|mut t| t.remove("v"))
+        .unwrap_or_else(|| Value::String(value.to_string()));
+    let mut table = root;
+    for k in &keys[..keys.len() - 1] {
+        let entry = table
+            .entry(k.to_string())
+            .or_insert_with(|| Value::Table(toml::Table::new()));
+        table = match entry {
+            Value::Table(t) => t,
+            _ => return Err(bad(&format!("`{k}` is not a table"))),
+        };
+    }
+    table.insert(keys[keys.len() - 1].to_string(), parsed);
+    Ok(())
+}
+
 impl Scenario {
     /// The embedded paper scenario (SPEC §2): an empty file.
     pub fn paper() -> Self {
@@ -404,28 +439,57 @@ impl Scenario {
 
     /// Read and validate a scenario file.
     pub fn load(path: &Path) -> Result<Self, InputError> {
-        let name = path.display().to_string();
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| InputError(format!("{name}: cannot read the scenario file: {e}")))?;
-        let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
-        let mut s = Self::parse(&text, &name, Some(&dir))?;
-        s.source = Some(path.to_path_buf());
-        Ok(s)
+        Self::load_with(Some(path), &[])
     }
 
     /// Load `path`, or the paper scenario if `None`.
     pub fn load_or_paper(path: Option<&Path>) -> Result<Self, InputError> {
-        match path {
-            Some(p) => Self::load(p),
-            None => Ok(Self::paper()),
+        Self::load_with(path, &[])
+    }
+
+    /// Load `path` (or the paper scenario if `None`) with `overrides`, each
+    /// `table.key=VALUE` (`VALUE` in TOML syntax; a bare word is taken as a string), applied
+    /// before validation, so they are checked like the file's own keys.
+    pub fn load_with(path: Option<&Path>, overrides: &[String]) -> Result<Self, InputError> {
+        let (text, name, dir) = match path {
+            Some(p) => {
+                let name = p.display().to_string();
+                let text = std::fs::read_to_string(p).map_err(|e| {
+                    InputError(format!("{name}: cannot read the scenario file: {e}"))
+                })?;
+                (
+                    text,
+                    name,
+                    Some(p.parent().map(Path::to_path_buf).unwrap_or_default()),
+                )
+            }
+            None => (String::new(), "<embedded paper scenario>".to_string(), None),
+        };
+        let mut root = parse_toml(&text, &name)?;
+        let name = if overrides.is_empty() {
+            name
+        } else {
+            format!("{name} (with --set)")
+        };
+        for o in overrides {
+            apply_override(&mut root, o)?;
         }
+        let mut s = Self::from_table(root, &name, dir.as_deref())?;
+        s.source = path.map(Path::to_path_buf);
+        Ok(s)
     }
 
     /// Parse scenario text; `dir` resolves a csv road's relative path.
     pub fn parse(text: &str, file: &str, dir: Option<&Path>) -> Result<Self, InputError> {
-        let mut root: toml::Table = text
-            .parse()
-            .map_err(|e: toml::de::Error| InputError(format!("{file}: invalid TOML: {e}")))?;
+        Self::from_table(parse_toml(text, file)?, file, dir)
+    }
+
+    /// Validate a parsed scenario table.
+    fn from_table(
+        mut root: toml::Table,
+        file: &str,
+        dir: Option<&Path>,
+    ) -> Result<Self, InputError> {
         if let Some(key) = root.keys().find(|k| !TABLES.contains(&k.as_str())) {
             return Err(InputError(format!(
                 "{file}: unknown top-level key `{key}`; expected the tables {}",
@@ -928,6 +992,44 @@ mod tests {
         assert_eq!(again.controller, s.controller);
         assert_eq!(again.tuning, s.tuning);
         assert_eq!(again.vehicle, s.vehicle);
+    }
+
+    #[test]
+    fn overrides_are_validated_like_the_file() {
+        let s = Scenario::load_with(
+            None,
+            &[
+                "controller.kind=smc".into(),
+                "controller.k = 0.8".into(),
+                "simulation.sample_time=2e-3".into(),
+                "tuning.bounds.k=[0, 2]".into(),
+            ],
+        )
+        .unwrap();
+        assert_eq!(s.controller.kind, ControllerKind::Smc);
+        assert_eq!(s.controller.k, 0.8);
+        assert_eq!(s.sample_time, 2e-3);
+        assert_eq!(s.tuning.k, (0.0, 2.0));
+        let e = Scenario::load_with(None, &["controller.gain=1".into()])
+            .unwrap_err()
+            .0;
+        assert!(
+            e.contains("(with --set)") && e.contains("unknown key `gain`"),
+            "{e}"
+        );
+        let e = Scenario::load_with(None, &["vehicle.sprung_mass=-1".into()])
+            .unwrap_err()
+            .0;
+        assert!(
+            e.contains("[vehicle] sprung_mass") && e.contains("> 0"),
+            "{e}"
+        );
+        let e = Scenario::load_with(None, &["k=1".into()]).unwrap_err().0;
+        assert!(e.contains("TABLE.KEY=VALUE"), "{e}");
+        let e = Scenario::load_with(None, &["controller.k".into()])
+            .unwrap_err()
+            .0;
+        assert!(e.contains("TABLE.KEY=VALUE"), "{e}");
     }
 
     #[test]

@@ -309,3 +309,50 @@ fn bad_arguments_exit_2() {
     let o = ridelab(&["frobnicate"]);
     assert_eq!(o.status.code(), Some(2));
 }
+
+#[test]
+fn set_overrides_equal_the_same_keys_in_a_file() {
+    let d = tempfile::tempdir().unwrap();
+    let f = d.path().join("smc.toml");
+    std::fs::write(
+        &f,
+        "[controller]\nkind = \"smc\"\nk = 0.8\n[simulation]\nsample_time = 0.002\n",
+    )
+    .unwrap();
+    let (a, b) = (d.path().join("a"), d.path().join("b"));
+    let o = ridelab(&[
+        "simulate",
+        f.to_str().unwrap(),
+        "--out",
+        a.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = ridelab(&[
+        "simulate",
+        "--set",
+        "controller.kind=smc",
+        "--set",
+        "controller.k=0.8",
+        "--set",
+        "simulation.sample_time=2e-3",
+        "--out",
+        b.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(
+        read_json(&a.join("indicators.json")),
+        read_json(&b.join("indicators.json"))
+    );
+    // a typo in an override is an unknown key, like in a file
+    let o = ridelab(&[
+        "simulate",
+        "--set",
+        "controller.gian=1",
+        "--out",
+        b.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("unknown key `gian`"), "{}", stderr(&o));
+    let o = ridelab(&["check", f.to_str().unwrap(), "--set", "controller.k=1.5"]);
+    assert!(String::from_utf8_lossy(&o.stdout).contains("k = 1.5"));
+}
