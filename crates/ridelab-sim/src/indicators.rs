@@ -250,10 +250,14 @@ impl<const L: usize> IndicatorLanes<L> {
                 ..Self::zeroed()
             }
         };
-        fresh.u.clear();
-        fresh.acc.clear();
-        fresh.u.resize(n, [0.0; L]);
-        fresh.acc.resize(n, [0.0; L]);
+        // Only grow the sample buffers: every sample up to `n` is written before it is
+        // read (`all` reads the first `n` recorded), so what a previous run left beyond
+        // is never seen — and not re-zeroing 2·n·L values per run saves a memset of
+        // about a megabyte per 8-lane batch.
+        if fresh.u.len() < n {
+            fresh.u.resize(n, [0.0; L]);
+            fresh.acc.resize(n, [0.0; L]);
+        }
         *self = fresh;
     }
 
