@@ -6,7 +6,7 @@
 //! | [`Road::Bump`] | `h/2·(1 − cos(2π(t − t0)/L))` on `[t0, t0 + L]`, else 0 | `t0`, `t0 + L` |
 //! | [`Road::Sine`] | `a·sin(2πft)` | — |
 //! | [`Road::Step`] | `h` for `t ≥ t0`, else 0 (`ẏ0 = 0` everywhere) | `t0` |
-//! | [`Road::Table`] | linear between knots, constant outside | every knot |
+//! | [`Road::Table`] | linear between knots, constant outside (files are read by the CLI crate) | every knot |
 //! | [`Road::Iso8608`] | random profile of an ISO 8608 class, see [`Iso8608`] | — |
 //!
 //! Rates are right-continuous: on `[t_j, t_{j+1})` a table's rate is the slope of
@@ -91,57 +91,6 @@ impl Table {
             }
         }
         Ok(Self { times, heights })
-    }
-
-    /// Parse CSV text with the header `time_s,height_m` and at least two data rows.
-    /// Errors name the line (1-based). Blank lines are ignored.
-    pub fn parse_csv(text: &str) -> Result<Self, ModelError> {
-        let mut lines = text
-            .lines()
-            .enumerate()
-            .map(|(i, l)| (i + 1, l.trim()))
-            .filter(|(_, l)| !l.is_empty());
-        let Some((line, header)) = lines.next() else {
-            return Err(ModelError::Table(
-                "the file is empty; expected the header `time_s,height_m`".into(),
-            ));
-        };
-        let cols: Vec<&str> = header.split(',').map(str::trim).collect();
-        if cols != ["time_s", "height_m"] {
-            return Err(ModelError::Table(format!(
-                "line {line}: expected the header `time_s,height_m`, found `{header}`"
-            )));
-        }
-        let (mut times, mut heights) = (Vec::new(), Vec::new());
-        for (line, l) in lines {
-            let fields: Vec<&str> = l.split(',').map(str::trim).collect();
-            if fields.len() != 2 {
-                return Err(ModelError::Table(format!(
-                    "line {line}: expected 2 comma-separated numbers, found {} fields in `{l}`",
-                    fields.len()
-                )));
-            }
-            let num = |s: &str, what: &str| -> Result<f64, ModelError> {
-                match s.parse::<f64>() {
-                    Ok(v) if v.is_finite() => Ok(v),
-                    _ => Err(ModelError::Table(format!(
-                        "line {line}: {what} `{s}` is not a finite number"
-                    ))),
-                }
-            };
-            let t = num(fields[0], "time_s")?;
-            let y = num(fields[1], "height_m")?;
-            if let Some(&prev) = times.last() {
-                if t <= prev {
-                    return Err(ModelError::Table(format!(
-                        "line {line}: time {t} is not greater than the previous time {prev}"
-                    )));
-                }
-            }
-            times.push(t);
-            heights.push(y);
-        }
-        Self::new(times, heights)
     }
 
     /// Knot times (s).
@@ -490,23 +439,6 @@ mod tests {
         assert_eq!(t.next_breakpoint(0.0), Some(1.0));
         assert_eq!(t.next_breakpoint(2.0), Some(4.0));
         assert_eq!(t.next_breakpoint(4.0), None);
-    }
-
-    #[test]
-    fn csv_parsing_errors_name_the_line() {
-        let ok = Table::parse_csv("time_s,height_m\n0,0\n1,0.01\n\n2,0\n").unwrap();
-        assert_eq!(ok.times(), &[0.0, 1.0, 2.0]);
-        let e = |s: &str| match Table::parse_csv(s) {
-            Err(ModelError::Table(m)) => m,
-            other => panic!("{other:?}"),
-        };
-        assert!(e("t,y\n0,0\n1,1\n").contains("line 1"));
-        assert!(e("time_s,height_m\n0,0\n1,x\n").contains("line 3"));
-        assert!(e("time_s,height_m\n0,0\n0,1\n").contains("line 3"));
-        assert!(e("time_s,height_m\n0,0\n").contains("at least two"));
-        assert!(e("time_s,height_m\n0,0,1\n").contains("line 2"));
-        assert!(e("").contains("empty"));
-        assert!(e("time_s,height_m\n0,0\n1,NaN\n").contains("line 3"));
     }
 
     #[test]

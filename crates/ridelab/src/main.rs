@@ -23,6 +23,10 @@ enum TunedController {
     Smc,
     /// Super-twisting control: tunes k1, k2 (and alpha if bounded).
     Hosmc,
+    /// Sky-hook damping: tunes c_sky, c_ground.
+    Skyhook,
+    /// LQR: tunes the five weights on a log10 scale.
+    Lqr,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -196,36 +200,38 @@ fn main() -> ExitCode {
                     let t = tune::test_problem(name, objectives, threads)?;
                     (
                         t,
-                        Scenario::paper().tuning,
+                        Scenario::paper().tuning().clone(),
                         json!({ "problem": name.to_ascii_lowercase(), "objectives": objectives }),
                     )
                 }
                 (None, Some(c)) => {
                     let mut s = Scenario::load_with(scenario.as_deref(), &set)?;
                     if stability_constraint {
-                        s.tuning.stability_constraint = true;
+                        s = s.with_stability_constraint(true);
                     }
                     let kind = match c {
                         TunedController::Smc => ControllerKind::Smc,
                         TunedController::Hosmc => ControllerKind::Hosmc,
+                        TunedController::Skyhook => ControllerKind::Skyhook,
+                        TunedController::Lqr => ControllerKind::Lqr,
                     };
                     let p = TuningProblem::new(&s, kind, threads)?;
                     let what = json!({
                         "controller": kind.name(),
                         "scenario": tune::scenario_fingerprint(scenario.as_deref())?,
                         "set": set,
-                        "stability_constraint": s.tuning.stability_constraint,
+                        "stability_constraint": s.tuning().stability_constraint(),
                     });
-                    (Target::Controller(Box::new(p)), s.tuning, what)
+                    (Target::Controller(Box::new(p)), s.tuning().clone(), what)
                 }
                 (None, None) => unreachable!("clap requires one"),
             };
             let algorithm = algorithm
                 .map(|a| a.name().to_string())
-                .unwrap_or(tuning.algorithm);
-            let population = pop.or(tuning.population);
-            let generations = gen.unwrap_or(tuning.generations as u64);
-            let seed = seed.unwrap_or(tuning.seed);
+                .unwrap_or_else(|| tuning.algorithm().to_string());
+            let population = pop.or(tuning.population());
+            let generations = gen.unwrap_or(tuning.generations() as u64);
+            let seed = seed.unwrap_or(tuning.seed());
             if generations == 0 {
                 return Err(InputError("--gen: expected at least 1 generation".into()).into());
             }

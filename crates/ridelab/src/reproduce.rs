@@ -220,7 +220,7 @@ pub struct Case {
 impl Case {
     /// A label for tables and legends, e.g. `SMC (paper)`.
     pub fn label(&self) -> String {
-        let name = controller_label(self.run.controller.kind);
+        let name = controller_label(self.run.controller.kind());
         match self.gains {
             Gains::None => name.to_string(),
             Gains::Paper => format!("{name} (paper)"),
@@ -235,15 +235,14 @@ pub fn controller_label(kind: ControllerKind) -> &'static str {
         ControllerKind::Passive => "passive",
         ControllerKind::Smc => "SMC",
         ControllerKind::Hosmc => "HOSMC",
+        ControllerKind::Skyhook => "sky-hook",
+        ControllerKind::Lqr => "LQR",
     }
 }
 
 /// The paper's Table 1 gains for `kind` (`α` is the SPEC's 10 1/s).
 pub fn paper_spec(kind: ControllerKind) -> ControllerSpec {
-    ControllerSpec {
-        kind,
-        ..ControllerSpec::default()
-    }
+    ControllerSpec::default_for(kind)
 }
 
 /// One controller's tuning.
@@ -427,7 +426,10 @@ impl Study {
     pub fn tuning(&self, kind: ControllerKind) -> &TuningOutcome {
         match kind {
             ControllerKind::Smc => &self.smc,
-            _ => &self.hosmc,
+            ControllerKind::Hosmc => &self.hosmc,
+            ControllerKind::Passive | ControllerKind::Skyhook | ControllerKind::Lqr => {
+                panic!("the study tunes smc and hosmc only, not {}", kind.name())
+            }
         }
     }
 }
@@ -457,10 +459,7 @@ pub fn tune_controller(
         .ok_or_else(|| anyhow::anyhow!("tuning {}: no feasible member", kind.name()))?;
     let tuned = problem.spec(&result.pareto[compromise].x);
     let paper = paper_spec(kind);
-    let x_paper = match kind {
-        ControllerKind::Smc => vec![paper.k],
-        _ => vec![paper.k1, paper.k2],
-    };
+    let x_paper = problem.decision_vector(&paper);
     let paper_objectives = problem.indicators(&x_paper)?.objectives().to_vec();
     let paper_dominated_by = objs
         .iter()
@@ -519,11 +518,10 @@ pub fn sampling_study(
     SAMPLE_TIMES
         .iter()
         .map(|&ts| {
-            let mut s = scenario.clone();
-            s.sample_time = ts;
-            ridelab_sim::sample_count(s.duration, ts)
+            let s = scenario
+                .with_sample_time(ts)
                 .map_err(|e| anyhow::anyhow!("Ts = {ts} s: {e}"))?;
-            let sim = s.simulator();
+            let sim = s.simulator()?;
             let run = |spec: &ControllerSpec| -> anyhow::Result<SampledRun> {
                 let r = simulate::run_with(&s, &sim, spec)
                     .map_err(|e| e.context(format!("sampling study, Ts = {ts} s")))?;
@@ -574,16 +572,9 @@ pub fn run_study(settings: &Settings) -> anyhow::Result<Study> {
 
     progress("simulating passive, SMC and HOSMC with the paper's and the tuned gains…");
     let t0 = Instant::now();
-    let sim = scenario.simulator();
+    let sim = scenario.simulator()?;
     let specs: [(&'static str, Gains, ControllerSpec); 5] = [
-        (
-            "passive",
-            Gains::None,
-            ControllerSpec {
-                kind: ControllerKind::Passive,
-                ..ControllerSpec::default()
-            },
-        ),
+        ("passive", Gains::None, ControllerSpec::Passive),
         ("smc-paper", Gains::Paper, smc.paper),
         ("hosmc-paper", Gains::Paper, hosmc.paper),
         ("smc-tuned", Gains::Tuned, smc.tuned),
@@ -674,12 +665,16 @@ pub fn secs(s: f64) -> String {
 
 /// `k = 0.55` or `k1 = 1.43, k2 = 9.69` (at most 4 significant digits).
 pub fn gains_text(spec: &ControllerSpec) -> String {
-    match spec.kind {
-        ControllerKind::Passive => "none".into(),
-        ControllerKind::Smc => format!("k = {}", short(spec.k, 4)),
-        ControllerKind::Hosmc => {
-            format!("k1 = {}, k2 = {}", short(spec.k1, 4), short(spec.k2, 4))
-        }
+    let gains: Vec<String> = spec
+        .parameters()
+        .iter()
+        .filter(|(k, _, _)| *k != "alpha")
+        .map(|(k, v, _)| format!("{k} = {}", short(*v, 4)))
+        .collect();
+    if gains.is_empty() {
+        "none".into()
+    } else {
+        gains.join(", ")
     }
 }
 
@@ -733,12 +728,12 @@ pub fn results_json(study: &Study) -> Value {
             json!({
                 "id": c.id,
                 "label": c.label(),
-                "controller": c.run.controller.kind.name(),
+                "controller": c.run.controller.kind().name(),
                 "gains": simulate::gains_json(&c.run.controller),
                 "indicators": Value::Object(output::indicators_json(&c.run.indicators)),
                 "stability": output::stability_json(
                     &study.scenario.stability(&c.run.controller),
-                    study.scenario.tuning.disturbance_bound,
+                    study.scenario.tuning().disturbance_bound(),
                 ),
                 "scenario_file": format!("scenarios/{}.toml", c.id),
             })
@@ -802,8 +797,8 @@ pub fn results_json(study: &Study) -> Value {
         "generations": s.budget.generations,
         "seed": s.seed,
         "threads": s.threads,
-        "sample_time": study.scenario.sample_time,
-        "duration": study.scenario.duration,
+        "sample_time": study.scenario.sample_time(),
+        "duration": study.scenario.duration(),
         "paper_ci_reduction": PAPER_CI_REDUCTION,
         "cases": cases,
         "tuning": { "smc": tuning(&study.smc), "hosmc": tuning(&study.hosmc) },
@@ -903,8 +898,7 @@ pub fn write_data(study: &Study, dir: &Path) -> anyhow::Result<Vec<String>> {
     std::fs::create_dir_all(dir.join("scenarios"))
         .map_err(|e| anyhow::anyhow!("{}/scenarios: cannot create: {e}", dir.display()))?;
     for c in &study.cases {
-        let mut s = study.scenario.clone();
-        s.controller = c.run.controller;
+        let s = study.scenario.with_controller(c.run.controller)?;
         let text = format!(
             "# ridelab reproduce: the case `{}` ({}) of the report.\n# `ridelab simulate {}.toml --out DIR` gives the report's numbers.\n{}",
             c.id,

@@ -7,7 +7,7 @@ use ridelab_sim::{Indicators, Trace};
 use serde_json::{json, Value};
 
 use crate::output::{self, INDICATOR_UNITS};
-use crate::scenario::{ControllerKind, ControllerSpec, InputError, Scenario};
+use crate::scenario::{ControllerSpec, InputError, Scenario};
 
 /// The result of one run.
 #[derive(Clone, Debug)]
@@ -22,7 +22,7 @@ pub struct Run {
 
 /// Simulate `scenario` with `spec`.
 pub fn run(scenario: &Scenario, spec: &ControllerSpec) -> anyhow::Result<Run> {
-    let sim = scenario.simulator();
+    let sim = scenario.simulator()?;
     run_with(scenario, &sim, spec)
 }
 
@@ -35,7 +35,7 @@ pub fn run_with(
     let mut c = scenario.build_controller(spec)?;
     let trace = sim
         .trace(&mut c)
-        .with_context(|| format!("{} controller", spec.kind.name()))?;
+        .with_context(|| format!("{} controller", spec.kind().name()))?;
     let indicators = Indicators::from_trace(&trace, sim.car());
     Ok(Run {
         controller: *spec,
@@ -46,28 +46,29 @@ pub fn run_with(
 
 /// The gains of `spec` as JSON.
 pub fn gains_json(spec: &ControllerSpec) -> Value {
-    match spec.kind {
-        ControllerKind::Passive => json!({}),
-        ControllerKind::Smc => json!({ "alpha": spec.alpha, "k": spec.k }),
-        ControllerKind::Hosmc => json!({ "alpha": spec.alpha, "k1": spec.k1, "k2": spec.k2 }),
-    }
+    Value::Object(
+        spec.parameters()
+            .into_iter()
+            .map(|(k, v, _)| (k.to_string(), json!(v)))
+            .collect(),
+    )
 }
 
 /// `indicators.json` for a run.
 pub fn indicators_document(scenario: &Scenario, run: &Run) -> Value {
     let mut m = output::indicators_json(&run.indicators);
-    m.insert("controller".into(), json!(run.controller.kind.name()));
+    m.insert("controller".into(), json!(run.controller.kind().name()));
     m.insert("gains".into(), gains_json(&run.controller));
     m.insert(
         "stability".into(),
         output::stability_json(
             &scenario.stability(&run.controller),
-            scenario.tuning.disturbance_bound,
+            scenario.tuning().disturbance_bound(),
         ),
     );
     m.insert("samples".into(), json!(run.trace.len()));
-    m.insert("sample_time".into(), json!(scenario.sample_time));
-    m.insert("duration".into(), json!(scenario.duration));
+    m.insert("sample_time".into(), json!(scenario.sample_time()));
+    m.insert("duration".into(), json!(scenario.duration()));
     Value::Object(m)
 }
 
@@ -90,33 +91,42 @@ pub fn indicator_table(i: &Indicators) -> String {
 /// `ridelab simulate`: run and write `indicators.json` and `trace.csv` into `out`.
 pub fn command(scenario: &Scenario, out: &Path) -> anyhow::Result<()> {
     let dir = output::prepare_dir(out)?;
-    let spec = scenario.controller;
+    let spec = *scenario.controller();
     let run = run(scenario, &spec)?;
     let doc = indicators_document(scenario, &run);
     output::write_atomic_with(&dir.join("trace.csv"), |w| {
-        output::write_trace_csv(w, &run.trace, scenario.vehicle.tire_stiffness)
+        output::write_trace_csv(w, &run.trace, scenario.vehicle().tire_stiffness)
     })?;
     output::write_atomic(
         &dir.join("indicators.json"),
         (serde_json::to_string_pretty(&doc)? + "\n").as_bytes(),
     )?;
     let src = scenario
-        .source
-        .as_ref()
+        .source()
         .map(|p| p.display().to_string())
         .unwrap_or_else(|| "the embedded paper scenario".into());
+    let gains: Vec<String> = spec
+        .parameters()
+        .iter()
+        .map(|(k, v, unit)| format!("{k} = {v} {unit}"))
+        .collect();
     println!(
-        "{} on {} ({} samples, Ts = {} s)",
-        spec.kind.name(),
+        "{}{} on {} ({} samples, Ts = {} s)",
+        spec.kind().name(),
+        if gains.is_empty() {
+            String::new()
+        } else {
+            format!(" ({})", gains.join(", "))
+        },
         src,
         run.trace.len(),
-        scenario.sample_time
+        scenario.sample_time()
     );
     print!("{}", indicator_table(&run.indicators));
     if let Some(s) = scenario.stability(&spec) {
         println!(
             "  stability conditions (D = {} N, Δ = {:.6} m/s²): {}",
-            scenario.tuning.disturbance_bound,
+            scenario.tuning().disturbance_bound(),
             s.delta,
             if s.satisfied { "met" } else { "NOT met" }
         );

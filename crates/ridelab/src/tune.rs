@@ -24,7 +24,7 @@ use std::time::Instant;
 
 use anyhow::Context;
 use ridelab_control::lanes::{Lanes, SmcLanes, SuperTwistingLanes};
-use ridelab_control::{stability, ParamError, Smc, SuperTwisting, Switching};
+use ridelab_control::{stability, ParamError, Smc, SuperTwisting};
 use ridelab_moga::{
     decision, problems, Algorithm, BackgroundCheckpointWriter, Checkpoint, Evaluation, Executor,
     Flow, GenerationView, Individual, Nsga2, Nsga3, Observer, Parallel, Problem, RunResult,
@@ -34,20 +34,55 @@ use ridelab_sim::{IndicatorLanes, Indicators, Simulator};
 use serde_json::{json, Value};
 
 use crate::output::{self, num};
+use crate::scenario::tunable::{self, Scale, Tunable, Variable};
 use crate::scenario::{ControllerKind, ControllerSpec, InputError, Scenario};
 use crate::simulate;
 
 /// Lanes simulated in lockstep per thread.
 const LANES: usize = 8;
 
-/// The tuning problem of SPEC §6 for one controller on one scenario.
+/// The value of indicator `name` of [`crate::scenario::INDICATOR_NAMES`], or `None` for
+/// one this build does not compute yet (the ISO 2631 comfort indicators).
+fn indicator_getter(name: &str) -> Option<fn(&Indicators) -> f64> {
+    Some(match name {
+        "rci" => |i| i.rci,
+        "rhi" => |i| i.rhi,
+        "cei" => |i| i.cei,
+        "ci" => |i| i.ci,
+        "psi1" => |i| i.psi1,
+        "psi2" => |i| i.psi2,
+        "psi3" => |i| i.psi3 as f64,
+        "psi4" => |i| i.psi4,
+        "psi5" => |i| i.psi5,
+        "max_suspension_travel" => |i| i.max_suspension_travel,
+        "rms_suspension_travel" => |i| i.rms_suspension_travel,
+        "max_tire_force_ratio" => |i| i.max_tire_force_ratio,
+        "max_abs_u" => |i| i.max_abs_u,
+        "max_abs_ys_ddot" => |i| i.max_abs_ys_ddot,
+        _ => return None,
+    })
+}
+
+/// An indicator as an objective or constraint.
+#[derive(Clone, Copy)]
+struct Measure {
+    name: &'static str,
+    value: fn(&Indicators) -> f64,
+}
+
+/// The tuning problem of SPEC §6 and §12 for one controller on one scenario.
 pub struct TuningProblem {
     scenario: Scenario,
     sim: Simulator,
-    kind: ControllerKind,
+    tunable: &'static dyn Tunable,
+    /// The controller every candidate starts from (its untuned parameters).
+    base: ControllerSpec,
+    variables: Vec<Variable>,
     names: Vec<String>,
     bounds: Vec<(f64, f64)>,
-    tune_alpha: bool,
+    objectives: Vec<Measure>,
+    /// `[tuning.constraints]`: `value − bound ≤ 0`.
+    limits: Vec<(Measure, f64)>,
     constrained: bool,
     delta: f64,
     threads: usize,
@@ -56,36 +91,72 @@ pub struct TuningProblem {
 }
 
 impl TuningProblem {
-    /// The problem for `kind` (`smc` or `hosmc`) on `scenario`, evaluated on `threads`.
+    /// The problem for `kind` on `scenario`, evaluated on `threads`: its decision
+    /// variables ([`Tunable::variables`] with `[tuning.bounds]`), the objectives of
+    /// `[tuning] objectives`, the stability conditions if `stability_constraint`, and the
+    /// upper bounds of `[tuning.constraints]`.
     pub fn new(
         scenario: &Scenario,
         kind: ControllerKind,
         threads: usize,
     ) -> Result<Self, InputError> {
-        let t = &scenario.tuning;
-        let (mut names, mut bounds): (Vec<String>, Vec<(f64, f64)>) = match kind {
-            ControllerKind::Smc => (vec!["k".into()], vec![t.k]),
-            ControllerKind::Hosmc => (vec!["k1".into(), "k2".into()], vec![t.k1, t.k2]),
-            ControllerKind::Passive => {
-                return Err(InputError(
-                    "--controller: the passive car has no gains to tune; expected smc or hosmc"
-                        .into(),
-                ))
-            }
-        };
-        if let Some(a) = t.alpha {
-            names.push("alpha".into());
-            bounds.push(a);
+        let t = scenario.tuning();
+        let file = scenario.file_name();
+        let tunable = kind.tunable().ok_or_else(|| {
+            InputError(
+                "--controller: the passive car has no gains to tune; expected smc, hosmc, skyhook or lqr"
+                    .into(),
+            )
+        })?;
+        let variables = tunable.variables(t.bounds()).map_err(|e| {
+            InputError(format!(
+                "{file}: [tuning.bounds] {e} (tuning {})",
+                kind.name()
+            ))
+        })?;
+        let base = tunable::tuning_base(kind, scenario.controller());
+        // a kind the simulator cannot run yet is refused here, not candidate by candidate
+        scenario.build_controller(&base)?;
+        if t.stability_constraint() && tunable.constraint_count() == 0 {
+            return Err(InputError(format!(
+                "{file}: [tuning] stability_constraint: the stability conditions (SPEC §4) are those of smc and hosmc; kind \"{}\" has none",
+                kind.name()
+            )));
         }
+        let measure = |table: &str, name: &'static str| {
+            indicator_getter(name)
+                .map(|value| Measure { name, value })
+                .ok_or_else(|| {
+                    InputError(format!(
+                        "{file}: [{table}] {name}: this indicator is not computed yet (ISO 2631 comfort indicators are on their way)"
+                    ))
+                })
+        };
+        let objectives = t
+            .objectives()
+            .iter()
+            .map(|n| measure("tuning", n))
+            .collect::<Result<Vec<_>, _>>()?;
+        let limits = t
+            .constraints()
+            .iter()
+            .map(|(n, b)| measure("tuning.constraints", n).map(|m| (m, *b)))
+            .collect::<Result<Vec<_>, _>>()?;
         Ok(Self {
-            sim: scenario.simulator(),
+            sim: scenario.simulator()?,
             scenario: scenario.clone(),
-            kind,
-            names,
-            bounds,
-            tune_alpha: t.alpha.is_some(),
-            constrained: t.stability_constraint,
-            delta: stability::delta(t.disturbance_bound, scenario.vehicle.sprung_mass),
+            tunable,
+            base,
+            names: variables
+                .iter()
+                .map(|v| v.parameter.variable_name())
+                .collect(),
+            bounds: variables.iter().map(|v| v.bounds).collect(),
+            variables,
+            objectives,
+            limits,
+            constrained: t.stability_constraint(),
+            delta: stability::delta(t.disturbance_bound(), scenario.vehicle().sprung_mass),
             threads: threads.max(1),
             recorders: std::sync::Mutex::new(Vec::new()),
         })
@@ -93,25 +164,21 @@ impl TuningProblem {
 
     /// The controller specification of decision vector `x`.
     pub fn spec(&self, x: &[f64]) -> ControllerSpec {
-        let mut s = ControllerSpec {
-            kind: self.kind,
-            switching: match self.scenario.controller.kind {
-                ControllerKind::Smc => self.scenario.controller.switching,
-                _ => Switching::Sign,
-            },
-            ..self.scenario.controller
-        };
-        match self.kind {
-            ControllerKind::Smc => s.k = x[0],
-            _ => {
-                s.k1 = x[0];
-                s.k2 = x[1];
-            }
-        }
-        if self.tune_alpha {
-            s.alpha = x[self.names.len() - 1];
-        }
-        s
+        self.tunable.build(self.base, &self.variables, x)
+    }
+
+    /// The decision vector of `spec` (of the tuned kind): the inverse of [`Self::spec`].
+    pub fn decision_vector(&self, spec: &ControllerSpec) -> Vec<f64> {
+        self.variables
+            .iter()
+            .map(|v| {
+                let value = spec.parameter(v.parameter.name).unwrap_or(f64::NAN);
+                match v.parameter.scale {
+                    Scale::Linear => value,
+                    Scale::Log10 => value.log10(),
+                }
+            })
+            .collect()
     }
 
     /// The scenario being tuned on.
@@ -119,23 +186,22 @@ impl TuningProblem {
         &self.scenario
     }
 
-    fn constraints(&self, x: &[f64]) -> Vec<f64> {
-        if !self.constrained {
-            return vec![];
+    /// The objectives of indicators `i`, in the order of [`Problem::obj_names`].
+    pub fn objectives_of(&self, i: &Indicators) -> Vec<f64> {
+        self.objectives.iter().map(|m| (m.value)(i)).collect()
+    }
+
+    fn constraints(&self, x: &[f64], indicators: Option<&Indicators>) -> Vec<f64> {
+        let mut g = if self.constrained {
+            self.tunable.constraints(&self.spec(x), self.delta)
+        } else {
+            vec![]
+        };
+        for (m, bound) in &self.limits {
+            // a diverged candidate violates every bound
+            g.push(indicators.map_or(f64::INFINITY, |i| (m.value)(i) - bound));
         }
-        let d = self.delta;
-        match self.kind {
-            ControllerKind::Smc => vec![d - x[0]],
-            _ => {
-                let (k1, k2) = (x[0], x[1]);
-                let g2 = if k1 > 2.0 * d {
-                    stability::super_twisting_k2_bound(k1, d) - k2
-                } else {
-                    0.0
-                };
-                vec![2.0 * d - k1, g2]
-            }
-        }
+        g
     }
 
     /// Simulate a chunk of candidates in structure-of-arrays banks, `LANES` at a time
@@ -159,17 +225,32 @@ impl TuningProblem {
 
     fn lanes<const L: usize>(&self, xs: &[Vec<f64>]) -> Vec<Option<Indicators>> {
         let m = self.scenario.nominal_model();
-        match self.kind {
+        match self.tunable.kind() {
             ControllerKind::Smc => self.lanes_of::<L, _, _, _>(
                 xs,
-                |s| Smc::new(m, s.alpha, s.k, s.switching),
+                |s| match *s {
+                    ControllerSpec::Smc {
+                        alpha,
+                        k,
+                        switching,
+                    } => Smc::new(m, alpha, k, switching),
+                    ref other => unreachable!("an smc tuning built {other:?}"),
+                },
                 SmcLanes::new,
             ),
-            _ => self.lanes_of::<L, _, _, _>(
+            ControllerKind::Hosmc => self.lanes_of::<L, _, _, _>(
                 xs,
-                |s| SuperTwisting::new(m, s.alpha, s.k1, s.k2),
+                |s| match *s {
+                    ControllerSpec::SuperTwisting { alpha, k1, k2 } => {
+                        SuperTwisting::new(m, alpha, k1, k2)
+                    }
+                    ref other => unreachable!("a hosmc tuning built {other:?}"),
+                },
                 SuperTwistingLanes::new,
             ),
+            // refused by `new` until the simulator runs them (`build_controller`)
+            ControllerKind::Skyhook | ControllerKind::Lqr => vec![None; xs.len()],
+            ControllerKind::Passive => unreachable!("the passive car is not tunable"),
         }
     }
 
@@ -223,10 +304,12 @@ impl TuningProblem {
 
     fn evaluate_chunk(&self, xs: &[Vec<f64>], out: &mut [Evaluation]) {
         for ((x, o), i) in xs.iter().zip(out.iter_mut()).zip(self.simulate_chunk(xs)) {
-            if let Some(i) = i {
-                o.objectives.copy_from_slice(&i.objectives());
+            if let Some(i) = &i {
+                for (slot, m) in o.objectives.iter_mut().zip(&self.objectives) {
+                    *slot = (m.value)(i);
+                }
             }
-            o.constraints = self.constraints(x);
+            o.constraints = self.constraints(x, i.as_ref());
         }
     }
 
@@ -279,14 +362,15 @@ impl Problem for TuningProblem {
         &self.bounds
     }
     fn n_obj(&self) -> usize {
-        5
+        self.objectives.len()
     }
     fn n_constr(&self) -> usize {
-        match (self.constrained, self.kind) {
-            (false, _) => 0,
-            (true, ControllerKind::Smc) => 1,
-            (true, _) => 2,
-        }
+        let stability = if self.constrained {
+            self.tunable.constraint_count()
+        } else {
+            0
+        };
+        stability + self.limits.len()
     }
     fn evaluate(&self, xs: &[Vec<f64>], out: &mut [Evaluation]) {
         let chunks = self.chunks(xs.len());
@@ -307,7 +391,7 @@ impl Problem for TuningProblem {
         self.names.clone()
     }
     fn obj_names(&self) -> Vec<String> {
-        (1..=5).map(|i| format!("psi{i}")).collect()
+        self.objectives.iter().map(|m| m.name.to_string()).collect()
     }
 }
 
@@ -589,8 +673,12 @@ fn write_results(settings: &TuneSettings, result: &RunResult, out: &Path) -> any
     };
     for (j, m) in members.iter().enumerate() {
         let mut row: Vec<String> = m.x.iter().chain(&m.objectives).map(|v| num(*v)).collect();
-        if m.objectives.len() == 5 && tp.is_some() {
-            row[m.x.len() + 2] = format!("{}", m.objectives[2] as u64); // psi3 is a count
+        if tp.is_some() {
+            for (j, name) in problem.obj_names().iter().enumerate() {
+                if name == "psi3" {
+                    row[m.x.len() + j] = format!("{}", m.objectives[j] as u64); // a count
+                }
+            }
         }
         if let Some(p) = tp {
             let i = &indicators[j];
@@ -648,13 +736,15 @@ fn write_results(settings: &TuneSettings, result: &RunResult, out: &Path) -> any
         doc["objectives"] = Value::Object(o);
         if let Some(p) = tp {
             let spec = p.spec(&m.x);
-            doc["controller"] = json!(spec.kind.name());
+            doc["controller"] = json!(spec.kind().name());
             doc["gains"] = simulate::gains_json(&spec);
             doc["indicators"] = Value::Object(output::indicators_json(&indicators[i]));
-            doc["objectives"]["psi3"] = json!(indicators[i].psi3);
+            if problem.obj_names().iter().any(|n| n == "psi3") {
+                doc["objectives"]["psi3"] = json!(indicators[i].psi3);
+            }
             doc["stability"] = output::stability_json(
                 &p.scenario().stability(&spec),
-                p.scenario().tuning.disturbance_bound,
+                p.scenario().tuning().disturbance_bound(),
             );
         }
     }
@@ -720,7 +810,7 @@ pub fn summary(settings: &TuneSettings, result: &RunResult) -> String {
             if let Some(st) = p.scenario().stability(&p.spec(&m.x)) {
                 s += &format!(
                     "  stability conditions (D = {} N): {}\n",
-                    p.scenario().tuning.disturbance_bound,
+                    p.scenario().tuning().disturbance_bound(),
                     if st.satisfied { "met" } else { "NOT met" }
                 );
             }

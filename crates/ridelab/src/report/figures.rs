@@ -7,8 +7,9 @@ use crate::reproduce::{
     controller_label, gains_text, normalise, sig, Case, SamplingRow, Study, PAPER_CI_REDUCTION,
     SAMPLE_TIMES,
 };
-use crate::scenario::{ControllerKind, RoadSpec};
+use crate::scenario::{ControllerKind, ControllerSpec};
 use crate::Scenario;
+use ridelab_model::Road;
 
 /// The 50 ms window where chattering shows (s).
 const CHATTER: (f64, f64) = (3.0, 3.05);
@@ -40,11 +41,14 @@ fn fig(out: &mut Vec<Figure>, name: &str, caption: String, svg: String) {
 pub fn all(study: &Study) -> anyhow::Result<Vec<Figure>> {
     let s = &study.scenario;
     let bump = bump_window(s);
-    let road = match s.road_spec {
-        RoadSpec::Bump { start, length, .. } => (
-            (start - 0.05).max(0.0),
-            (start + length + 0.05).min(s.duration),
-        ),
+    let road = match s.road() {
+        Road::Bump(b) => {
+            let (_, start, length) = b.params();
+            (
+                (start - 0.05).max(0.0),
+                (start + length + 0.05).min(s.duration()),
+            )
+        }
         _ => bump,
     };
     let c = Ctx {
@@ -53,8 +57,8 @@ pub fn all(study: &Study) -> anyhow::Result<Vec<Figure>> {
         chatter: CHATTER,
         bump,
         road,
-        ts: s.sample_time,
-        kt: s.vehicle.tire_stiffness,
+        ts: s.sample_time(),
+        kt: s.vehicle().tire_stiffness,
     };
     let mut out = Vec::new();
     for part in [
@@ -81,12 +85,12 @@ fn road_disturbance(c: &Ctx, out: &mut Vec<Figure>) -> anyhow::Result<()> {
     let y0: Vec<f64> = c.run.trace.y0.iter().map(|v| v * 1e3).collect();
     let road_full = Panel::new(
         "(a) road height y0",
-        Axis::new("t (s)").range(0.0, s.duration),
+        Axis::new("t (s)").range(0.0, s.duration()),
         Axis::new("y0 (mm)"),
         vec![Series::line(
             "",
             plots::INK,
-            plots::envelope(t, &y0, 0.0, s.duration, 700),
+            plots::envelope(t, &y0, 0.0, s.duration(), 700),
         )],
     )
     .shade(road.0, road.1)
@@ -104,12 +108,12 @@ fn road_disturbance(c: &Ctx, out: &mut Vec<Figure>) -> anyhow::Result<()> {
     .legend(None);
     let dist = Panel::new(
         "(b) disturbance force d added to ū",
-        Axis::new("t (s)").range(0.0, s.duration),
+        Axis::new("t (s)").range(0.0, s.duration()),
         Axis::new("d (N)"),
         vec![Series::line(
             "",
             plots::PURPLE,
-            plots::envelope(t, &c.run.trace.d, 0.0, s.duration, 700),
+            plots::envelope(t, &c.run.trace.d, 0.0, s.duration(), 700),
         )],
     )
     .legend(None);
@@ -141,7 +145,7 @@ fn time_responses(c: &Ctx, out: &mut Vec<Figure>) -> anyhow::Result<()> {
     let controlled = ["smc-paper", "hosmc-paper"];
     let chatter_ids = ["smc-paper", "passive", "hosmc-paper"];
     let bump_ids = ["passive", "hosmc-paper", "smc-paper"];
-    let ms = s.vehicle.sprung_mass;
+    let ms = s.vehicle().sprung_mass;
     let max_abs_ys = |id: &str| ridelab_sim::indicators::max_abs(&study.case(id).run.trace.ys);
     let figs: [(&str, &str, &str, Signal, Zoom, String); 5] = [
         (
@@ -149,7 +153,7 @@ fn time_responses(c: &Ctx, out: &mut Vec<Figure>) -> anyhow::Result<()> {
             "Fig. 4 — sprung mass displacement ys",
             "ys (mm)",
             &|tr, k| tr.ys[k] * 1e3,
-            Zoom { window: (0.0, s.duration), title: "SMC and HOSMC only, in µm", ids: &controlled, scale: 1e3, y_desc: "ys (µm)", style: Style::Line, smc_dashed: false },
+            Zoom { window: (0.0, s.duration()), title: "SMC and HOSMC only, in µm", ids: &controlled, scale: 1e3, y_desc: "ys (µm)", style: Style::Line, smc_dashed: false },
             format!(
                 "Fig. 4 remade — sprung mass (body) displacement `ys`. SMC holds the body within {} µm of the reference `x1r = 0` and HOSMC within {} µm, while the passive body swings by up to {} mm; right: the controlled cars alone, at a 1000 times finer scale.",
                 sig(max_abs_ys("smc-paper") * 1e6, 3),
@@ -179,7 +183,7 @@ fn time_responses(c: &Ctx, out: &mut Vec<Figure>) -> anyhow::Result<()> {
             "tire force (N)",
             &move |tr, k| kt * (tr.yus[k] - tr.y0[k]),
             Zoom { window: bump, title: "zoom: the bump (SMC dashed)", ids: &bump_ids, scale: 1.0, y_desc: "tire force (N)", style: Style::Line, smc_dashed: true },
-            format!("Fig. 7 remade — dynamic tire force `kt·(yus − y0)` (road holding; RHI is its RMS); the tire deflection is this force divided by `kt = {kt} N/m`, the static load is `(ms + mus)·g = {} N`.", sig((s.vehicle.sprung_mass + s.vehicle.unsprung_mass) * 9.80665, 4)),
+            format!("Fig. 7 remade — dynamic tire force `kt·(yus − y0)` (road holding; RHI is its RMS); the tire deflection is this force divided by `kt = {kt} N/m`, the static load is `(ms + mus)·g = {} N`.", sig((s.vehicle().sprung_mass + s.vehicle().unsprung_mass) * 9.80665, 4)),
         ),
         (
             "fig8-control-force.svg",
@@ -187,7 +191,7 @@ fn time_responses(c: &Ctx, out: &mut Vec<Figure>) -> anyhow::Result<()> {
             "ū (N)",
             &|tr, k| tr.u[k],
             Zoom { window: chatter, title: "zoom: 50 ms, zero-order hold", ids: &chatter_ids, scale: 1.0, y_desc: "ū (N)", style: Style::Steps, smc_dashed: false },
-            format!("Fig. 8 remade — the controller's command `ū` (without the disturbance), held for `Ts = {ts} s`; right: {}–{} s as the actuator sees it: SMC's command jumps by `2·ms·k = {} N` from one sample to the next, HOSMC's moves smoothly.", chatter.0, chatter.1, sig(2.0 * ms * study.smc.paper.k, 3)),
+            format!("Fig. 8 remade — the controller's command `ū` (without the disturbance), held for `Ts = {ts} s`; right: {}–{} s as the actuator sees it: SMC's command jumps by `2·ms·k = {} N` from one sample to the next, HOSMC's moves smoothly.", chatter.0, chatter.1, sig(2.0 * ms * gain(&study.smc.paper, "k"), 3)),
         ),
     ];
     for (name, title, y_desc, f, zoom, caption) in figs {
@@ -253,7 +257,7 @@ fn sliding_variable(c: &Ctx, out: &mut Vec<Figure>) -> anyhow::Result<()> {
             Series::line(
                 &c.label(),
                 color_of(c),
-                plots::envelope(t, &sigma, 0.0, s.duration, 700),
+                plots::envelope(t, &sigma, 0.0, s.duration(), 700),
             )
             .width(1),
         );
@@ -268,20 +272,20 @@ fn sliding_variable(c: &Ctx, out: &mut Vec<Figure>) -> anyhow::Result<()> {
             Series::line(
                 &c.label(),
                 color_of(c),
-                plots::envelope(&tx, &ay, 0.0, s.duration, 700),
+                plots::envelope(&tx, &ay, 0.0, s.duration(), 700),
             )
             .width(1),
         );
     }
     let a = Panel::new(
         "sliding variable σ = α(x1r − ys) + (ẋ1r − ẏs)",
-        Axis::new("t (s)").range(0.0, s.duration),
+        Axis::new("t (s)").range(0.0, s.duration()),
         Axis::new("σ (mm/s)"),
         lin,
     );
     let b = Panel::new(
         "|σ| on a log scale",
-        Axis::new("t (s)").range(0.0, s.duration),
+        Axis::new("t (s)").range(0.0, s.duration()),
         Axis::new("|σ| (m/s)").log(),
         log,
     )
@@ -445,7 +449,7 @@ fn pareto_gains(c: &Ctx, out: &mut Vec<Figure>) -> anyhow::Result<()> {
             Series::line(&format!("ψ{}", j + 1), obj_colors[j], p).styled(Style::LinePoints(2))
         })
         .collect();
-    let ck = smc.tuned.k;
+    let ck = gain(&smc.tuned, "k");
     series.push(
         Series::line(
             &format!("compromise k = {}", sig(ck, 3)),
@@ -479,7 +483,7 @@ fn pareto_gains(c: &Ctx, out: &mut Vec<Figure>) -> anyhow::Result<()> {
             Series::line(
                 "paper k1 = 1.43, k2 = 9.69",
                 plots::HOSMC,
-                vec![(h.paper.k1, h.paper.k2)],
+                vec![(gain(&h.paper, "k1"), gain(&h.paper, "k2"))],
             )
             .styled(Style::Points(7)),
         ],
@@ -597,12 +601,13 @@ fn sampling(c: &Ctx, out: &mut Vec<Figure>) -> anyhow::Result<()> {
 }
 
 fn color_of(c: &Case) -> plots::RGBColor {
-    match (c.run.controller.kind, c.id.ends_with("tuned")) {
+    match (c.run.controller.kind(), c.id.ends_with("tuned")) {
         (ControllerKind::Passive, _) => plots::PASSIVE,
         (ControllerKind::Smc, false) => plots::SMC,
         (ControllerKind::Hosmc, false) => plots::HOSMC,
         (ControllerKind::Smc, true) => plots::SMC_TUNED,
         (ControllerKind::Hosmc, true) => plots::HOSMC_TUNED,
+        (ControllerKind::Skyhook | ControllerKind::Lqr, _) => plots::INK,
     }
 }
 
@@ -639,12 +644,12 @@ fn time_figure(
     f: Signal,
     z: &Zoom,
 ) -> anyhow::Result<String> {
-    let duration = study.scenario.duration;
+    let duration = study.scenario.duration();
     let mut full = Vec::new();
     for id in ["smc-paper", "passive", "hosmc-paper"] {
         let c = study.case(id);
         let y = signal(c, f);
-        let width = if c.run.controller.kind == ControllerKind::Smc {
+        let width = if c.run.controller.kind() == ControllerKind::Smc {
             1
         } else {
             2
@@ -672,7 +677,7 @@ fn time_figure(
         } else {
             plots::window(t, &y, z.window.0, z.window.1)
         };
-        let smc = c.run.controller.kind == ControllerKind::Smc;
+        let smc = c.run.controller.kind() == ControllerKind::Smc;
         let style = if smc && z.smc_dashed {
             Style::Dashed
         } else {
@@ -720,11 +725,19 @@ fn sigma_rms(c: &Case, from: f64) -> f64 {
 
 /// The zoom window around the road's event (the bump of the paper scenario).
 fn bump_window(s: &crate::Scenario) -> (f64, f64) {
-    match s.road_spec {
-        RoadSpec::Bump { start, length, .. } => (
-            (start - 0.1).max(0.0),
-            (start + length + 1.25).min(s.duration),
-        ),
-        _ => (0.0, s.duration.min(2.0)),
+    match s.road() {
+        Road::Bump(b) => {
+            let (_, start, length) = b.params();
+            (
+                (start - 0.1).max(0.0),
+                (start + length + 1.25).min(s.duration()),
+            )
+        }
+        _ => (0.0, s.duration().min(2.0)),
     }
+}
+
+/// Parameter `name` of `spec` (a gain the study's controllers have; NaN otherwise).
+fn gain(spec: &ControllerSpec, name: &str) -> f64 {
+    spec.parameter(name).unwrap_or(f64::NAN)
 }

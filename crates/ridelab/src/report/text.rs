@@ -8,8 +8,10 @@ use crate::reproduce::{
     controller_label, gains_text, secs, sig, Budget, SamplingRow, Settings, Study, TuningOutcome,
     PAPER_CI_REDUCTION, SAMPLE_TIMES,
 };
-use crate::scenario::{ControllerKind, RoadSpec};
+use crate::scenario::tunable::tuned_parameter;
+use crate::scenario::{ControllerKind, ControllerSpec};
 use crate::Scenario;
+use ridelab_model::Road;
 
 /// What the sections share.
 #[derive(Clone, Copy)]
@@ -43,11 +45,11 @@ pub fn document(study: &Study, figures: &[Figure]) -> Vec<Block> {
         figures,
         s,
         st: &study.settings,
-        ts: s.sample_time,
+        ts: s.sample_time(),
         row_1ms: study
             .sampling
             .iter()
-            .find(|r| r.sample_time == s.sample_time)
+            .find(|r| r.sample_time == s.sample_time())
             .copied(),
         red_paper: 1.0 - ci("hosmc-paper") / ci("smc-paper"),
         red_tuned: 1.0 - ci("hosmc-tuned") / ci("smc-tuned"),
@@ -290,7 +292,7 @@ fn scenario(c: &Ctx, b: &mut Vec<Block>) {
     let Ctx { s, st, .. } = *c;
     b.push(Block::Heading(2, "Scenario and assumptions".into()));
     b.push(Block::Para("The quarter car of the paper's eqs. 30–34 with its parameters (those of the Quanser active suspension rig), on the embedded paper scenario of SPEC §2:".into()));
-    let v = &s.vehicle;
+    let v = &s.vehicle();
     let mut t = Table::new(
         &["quantity", "symbol", "value", "unit", "source"],
         &[false, false, true, false, false],
@@ -317,22 +319,22 @@ fn scenario(c: &Ctx, b: &mut Vec<Block>) {
         (
             "sliding-surface slope",
             "α",
-            s.controller.alpha,
+            gain(s.controller(), "alpha"),
             "1/s",
             "SPEC (paper silent)",
         ),
         (
             "sample time",
             "Ts",
-            s.sample_time,
+            s.sample_time(),
             "s",
             "SPEC (paper silent)",
         ),
-        ("duration", "—", s.duration, "s", "SPEC (paper silent)"),
+        ("duration", "—", s.duration(), "s", "SPEC (paper silent)"),
         (
             "disturbance bound for the stability conditions",
             "D",
-            s.tuning.disturbance_bound,
+            s.tuning().disturbance_bound(),
             "N",
             "SPEC: the disturbance amplitude",
         ),
@@ -355,7 +357,7 @@ fn scenario(c: &Ctx, b: &mut Vec<Block>) {
         "**Digital control.** The paper's controllers are continuous; here they run at `t_k = k·Ts` (`Ts = 1 ms`), read the true state and hold `ū` (zero-order hold). Between samples the linear plant is integrated exactly (matrix exponentials), so the only discretisation is the controller's.".into(),
         "**Controllers.** Reference `x1r = 0`; `σ = α(x1r − x1) + (ẋ1r − x2)` with `α = 10 1/s`; `sign(0) = 0`; SMC `ū = ms·φ + ms·k·sign(σ)`; HOSMC (super-twisting) `ū = ms·φ + ms·k1·|σ|^½·sign(σ) − ms·v` with `v_{k+1} = v_k − k2·sign(σ_k)·Ts` (forward Euler), `v_0 = 0`; the equivalent control uses the plant's own parameters (no model mismatch).".into(),
         "**Indicators.** Means over all `n = duration/Ts + 1` samples; `u̇_k = (ū_k − ū_{k−1})/Ts`, `u̇_0 = 0`; `ÿs` from the equation of motion with the command just applied; `ū` without the disturbance. ψ1 is the printed sum (it scales with `1/Ts`), ψ4 and ψ5 the printed deviation from the mean *magnitude*, ψ3 counts strict sign changes of `ÿs`.".into(),
-        format!("**Tuning.** The paper's MOGA is unspecified; here NSGA-II (`ridelab tune`'s `nsga2`: SBX crossover, polynomial mutation, pymoo's defaults), seeded (ChaCha8, seed {}), gains bounded `k ∈ [{}, {}]`, `k1 ∈ [{}, {}]`, `k2 ∈ [{}, {}]`, stability conditions not imposed. The paper does not say how it picked one member of its front; SPEC §6 takes the *compromise*, the member closest to the ideal point after normalising each objective by the front's range.", st.seed, s.tuning.k.0, s.tuning.k.1, s.tuning.k1.0, s.tuning.k1.1, s.tuning.k2.0, s.tuning.k2.1),
+        format!("**Tuning.** The paper's MOGA is unspecified; here NSGA-II (`ridelab tune`'s `nsga2`: SBX crossover, polynomial mutation, pymoo's defaults), seeded (ChaCha8, seed {}), gains bounded `k ∈ [{}, {}]`, `k1 ∈ [{}, {}]`, `k2 ∈ [{}, {}]`, stability conditions not imposed. The paper does not say how it picked one member of its front; SPEC §6 takes the *compromise*, the member closest to the ideal point after normalising each objective by the front's range.", st.seed, bounds_of(s, "k").0, bounds_of(s, "k").1, bounds_of(s, "k1").0, bounds_of(s, "k1").1, bounds_of(s, "k2").0, bounds_of(s, "k2").1),
         "**Stability conditions** (SPEC §4, the paper's sufficient conditions): SMC `k > Δ`; HOSMC `k1 > 2Δ` and `k2 > k1·Δ²/(8(k1 − 2Δ))`, with `Δ = D/ms`.".into(),
         "**Initial state.** The static equilibrium on the road (all zeros); the tire force ratio divides by the static load `(ms + mus)·g`, `g = 9.80665 m/s²`.".into(),
     ]));
@@ -378,15 +380,27 @@ fn table_1(c: &Ctx, b: &mut Vec<Block>) {
     let (smc, hosmc) = (&study.smc, &study.hosmc);
     let (bs, bh) = (smc.problem.bounds(), hosmc.problem.bounds());
     for (controller, gain, paper, tuned, range) in [
-        ("SMC", "k (m/s²)", smc.paper.k, smc.tuned.k, bs[0]),
+        (
+            "SMC",
+            "k (m/s²)",
+            gain(&smc.paper, "k"),
+            gain(&smc.tuned, "k"),
+            bs[0],
+        ),
         (
             "HOSMC",
             "k1 (m^½/s^1.5)",
-            hosmc.paper.k1,
-            hosmc.tuned.k1,
+            gain(&hosmc.paper, "k1"),
+            gain(&hosmc.tuned, "k1"),
             bh[0],
         ),
-        ("HOSMC", "k2 (m/s³)", hosmc.paper.k2, hosmc.tuned.k2, bh[1]),
+        (
+            "HOSMC",
+            "k2 (m/s³)",
+            gain(&hosmc.paper, "k2"),
+            gain(&hosmc.tuned, "k2"),
+            bh[1],
+        ),
     ] {
         t.row(vec![
             controller.into(),
@@ -400,14 +414,14 @@ fn table_1(c: &Ctx, b: &mut Vec<Block>) {
         "both".into(),
         "α (1/s)".into(),
         "not given".into(),
-        format!("{} (fixed, SPEC)", s.controller.alpha),
+        format!("{} (fixed, SPEC)", gain(s.controller(), "alpha")),
         "—".into(),
     ]);
     b.push(Block::Table(t));
     b.push(Block::Para(format!(
         "Stability conditions (SPEC §4) with `D = {} N`, `Δ = D/ms = {} m/s²`; the margin is the left side minus the bound:",
-        s.tuning.disturbance_bound,
-        sig(s.tuning.disturbance_bound / s.vehicle.sprung_mass, 4)
+        s.tuning().disturbance_bound(),
+        sig(s.tuning().disturbance_bound() / s.vehicle().sprung_mass, 4)
     )));
     let mut t = Table::new(
         &["controller", "gains", "condition", "margin", "result"],
@@ -620,11 +634,11 @@ fn seed_study(study: &Study, b: &mut Vec<Block>) {
     for r in rows {
         t.row(vec![
             format!("{}", r.seed),
-            sig(r.smc.tuned.k, 4),
+            sig(gain(&r.smc.tuned, "k"), 4),
             cell(r.smc.indicators.rci),
             cell(r.smc.indicators.ci),
-            sig(r.hosmc.tuned.k1, 4),
-            sig(r.hosmc.tuned.k2, 4),
+            sig(gain(&r.hosmc.tuned, "k1"), 4),
+            sig(gain(&r.hosmc.tuned, "k2"), 4),
             cell(r.hosmc.indicators.rci),
             cell(r.hosmc.indicators.ci),
             format!(
@@ -646,9 +660,9 @@ fn seed_summary(study: &Study) -> Option<String> {
     if rows.len() < 2 {
         return None;
     }
-    let k = span(rows.iter().map(|r| r.smc.tuned.k));
-    let k1 = span(rows.iter().map(|r| r.hosmc.tuned.k1));
-    let k2 = span(rows.iter().map(|r| r.hosmc.tuned.k2));
+    let k = span(rows.iter().map(|r| gain(&r.smc.tuned, "k")));
+    let k1 = span(rows.iter().map(|r| gain(&r.hosmc.tuned, "k1")));
+    let k2 = span(rows.iter().map(|r| gain(&r.hosmc.tuned, "k2")));
     let ci = span(rows.iter().map(|r| r.hosmc.indicators.ci));
     let rci = span(rows.iter().map(|r| r.hosmc.indicators.rci));
     let rel = |(lo, hi): (f64, f64)| (hi - lo) / (0.5 * (hi + lo));
@@ -893,7 +907,8 @@ fn stability_rows(study: &Study, table: &mut Table) {
                 "**not met**".to_string()
             }
         };
-        match spec.kind {
+        match spec.kind() {
+            ControllerKind::Passive | ControllerKind::Skyhook | ControllerKind::Lqr => {}
             ControllerKind::Smc => table.row(vec![
                 format!("SMC ({which})"),
                 gains_text(&spec),
@@ -911,7 +926,7 @@ fn stability_rows(study: &Study, table: &mut Table) {
                 ]);
                 let bound = if st.margin_1 > 0.0 {
                     sig(
-                        ridelab_control::stability::super_twisting_k2_bound(spec.k1, d),
+                        ridelab_control::stability::super_twisting_k2_bound(gain(&spec, "k1"), d),
                         4,
                     )
                 } else {
@@ -974,21 +989,20 @@ fn indicator_table(study: &Study, smc: &str, hosmc: &str) -> Table {
 
 /// The road as a sentence (Markdown).
 pub fn road_text(s: &crate::Scenario) -> String {
-    match s.road_spec {
-        RoadSpec::Bump {
-            height,
-            start,
-            length,
-        } => format!(
-            "a one-period cosine bump `y0 = h/2·(1 − cos(2π(t − t0)/L))` of height `h = {} mm` from `t0 = {start} s` for `L = {length} s`",
-            height * 1e3
-        ),
+    match s.road() {
+        Road::Bump(b) => {
+            let (height, start, length) = b.params();
+            format!(
+                "a one-period cosine bump `y0 = h/2·(1 − cos(2π(t − t0)/L))` of height `h = {} mm` from `t0 = {start} s` for `L = {length} s`",
+                height * 1e3
+            )
+        }
         _ => "the scenario's road".into(),
     }
 }
 
 pub fn disturbance_text(s: &crate::Scenario) -> String {
-    match s.disturbance {
+    match *s.disturbance() {
         ridelab_model::Disturbance::Sine {
             amplitude,
             frequency,
@@ -996,4 +1010,17 @@ pub fn disturbance_text(s: &crate::Scenario) -> String {
         } => format!("{amplitude}·sin(2π·{frequency}·t) N"),
         ridelab_model::Disturbance::None => "0".into(),
     }
+}
+
+/// Parameter `name` of `spec` (a gain the study's controllers have; NaN otherwise).
+fn gain(spec: &ControllerSpec, name: &str) -> f64 {
+    spec.parameter(name).unwrap_or(f64::NAN)
+}
+
+/// The tuning bounds of parameter `name`: the scenario's, else the default.
+fn bounds_of(s: &crate::Scenario, name: &str) -> (f64, f64) {
+    s.tuning()
+        .bound(name)
+        .or_else(|| tuned_parameter(name).and_then(|p| p.default_bounds))
+        .unwrap_or((f64::NAN, f64::NAN))
 }

@@ -1,0 +1,304 @@
+//! [`Scenario::to_toml`]: the resolved scenario as TOML, every default written out, the
+//! unit of each number in a comment. Only the keys the chosen kinds read are written, so
+//! the text reads back to an equal scenario.
+//!
+//! Two tables are not resolved, because their resolution depends on something else:
+//! `[controller.nominal]` lists only the keys given (the others follow `[vehicle]`, and
+//! writing them would pin them), and `[tuning.bounds]` only the bounds given (the defaults
+//! depend on the kind tuned; those of the scenario's own kind are written as a comment).
+
+use ridelab_control::Switching;
+use ridelab_model::{Disturbance, Road};
+
+use super::controller::switching_name;
+use super::raw::{self, Unit};
+use super::spec::{ActuatorKind, Distribution};
+use super::{ControllerSpec, Scenario, VEHICLE_KEYS};
+
+/// A TOML float: shortest round-trip digits, exponent for very large or small magnitudes.
+fn float(x: f64) -> String {
+    if x.is_nan() {
+        "nan".into()
+    } else if x.is_infinite() {
+        if x > 0.0 { "inf" } else { "-inf" }.into()
+    } else {
+        format!("{x:?}")
+    }
+}
+
+fn string(s: &str) -> String {
+    toml::Value::String(s.to_string()).to_string()
+}
+
+fn floats(xs: &[f64]) -> String {
+    format!(
+        "[{}]",
+        xs.iter().map(|x| float(*x)).collect::<Vec<_>>().join(", ")
+    )
+}
+
+#[derive(Default)]
+struct Writer(String);
+
+impl Writer {
+    fn table(&mut self, name: &str) {
+        if !self.0.is_empty() {
+            self.0.push('\n');
+        }
+        self.0 += &format!("[{name}]\n");
+    }
+    fn key(&mut self, key: &str, value: String, comment: &str) {
+        let line = format!("{key} = {value}");
+        if comment.is_empty() {
+            self.0 += &format!("{line}\n");
+        } else {
+            self.0 += &format!("{line:<30} # {comment}\n");
+        }
+    }
+    fn num(&mut self, key: &str, x: f64, unit: &str) {
+        self.key(key, float(x), unit);
+    }
+    fn int(&mut self, key: &str, i: impl std::fmt::Display) {
+        self.key(key, i.to_string(), "");
+    }
+    fn text(&mut self, key: &str, s: &str) {
+        self.key(key, string(s), "");
+    }
+    fn comment(&mut self, text: &str) {
+        self.0 += &format!("# {text}\n");
+    }
+}
+
+pub(super) fn to_toml(s: &Scenario) -> String {
+    let mut w = Writer::default();
+    let v = super::vehicle_values(&s.vehicle);
+    let vehicle_units = [
+        raw::Kg::NAME,
+        raw::Kg::NAME,
+        raw::NPerM::NAME,
+        raw::NsPerM::NAME,
+        raw::NPerM::NAME,
+        raw::NsPerM::NAME,
+    ];
+    w.table("vehicle");
+    for ((key, x), unit) in VEHICLE_KEYS.iter().zip(v).zip(vehicle_units) {
+        w.num(key, x, unit);
+    }
+
+    w.table("road");
+    w.text("kind", s.road.kind());
+    match s.road.road() {
+        Road::Flat => {}
+        Road::Bump(b) => {
+            let (height, start, length) = b.params();
+            w.num("height", height, raw::Metre::NAME);
+            w.num("start", start, raw::Second::NAME);
+            w.num("length", length, raw::Second::NAME);
+        }
+        Road::Sine {
+            amplitude,
+            frequency,
+            ..
+        } => {
+            w.num("amplitude", *amplitude, raw::Metre::NAME);
+            w.num("frequency", *frequency, raw::Hertz::NAME);
+        }
+        Road::Step { height, start } => {
+            w.num("height", *height, raw::Metre::NAME);
+            w.num("start", *start, raw::Second::NAME);
+        }
+        Road::Table(t) => match s.road.csv_source() {
+            Some(c) => w.key(
+                "path",
+                string(&c.path),
+                &format!(
+                    "{} knots, read from {}",
+                    t.times().len(),
+                    c.resolved.display()
+                ),
+            ),
+            None => w.comment(&format!(
+                "a table of {} knots given in code, not from a file: no path to write",
+                t.times().len()
+            )),
+        },
+        Road::Iso8608(r) => {
+            let i = r.settings();
+            w.text("class", &format!("{:?}", i.class));
+            w.num("speed", i.speed, raw::MPerS::NAME);
+            w.int("seed", i.seed);
+            w.int("harmonics", i.harmonics);
+            w.num(
+                "min_spatial_frequency",
+                i.min_spatial_frequency,
+                raw::CyclePerM::NAME,
+            );
+            w.num(
+                "max_spatial_frequency",
+                i.max_spatial_frequency,
+                raw::CyclePerM::NAME,
+            );
+        }
+    }
+
+    w.table("disturbance");
+    match s.disturbance {
+        Disturbance::None => w.text("kind", "none"),
+        Disturbance::Sine {
+            amplitude,
+            frequency,
+            ..
+        } => {
+            w.text("kind", "sine");
+            w.num("amplitude", amplitude, raw::Newton::NAME);
+            w.num("frequency", frequency, raw::Hertz::NAME);
+        }
+    }
+
+    w.table("controller");
+    w.text("kind", s.controller.kind().name());
+    for (key, x, unit) in s.controller.parameters() {
+        w.num(key, x, unit);
+    }
+    if let ControllerSpec::Smc { switching, .. } = s.controller {
+        w.text("switching", switching_name(&switching));
+        match switching {
+            Switching::Sign => {}
+            Switching::Saturation { boundary_layer } | Switching::Sigmoid { boundary_layer } => {
+                w.num("boundary_layer", boundary_layer, raw::MPerS::NAME)
+            }
+        }
+    }
+    let overrides = s.nominal_overrides();
+    if s.controller.kind().uses_model() {
+        if overrides.is_empty() {
+            w.comment("the controller's model: [vehicle] (no [controller.nominal])");
+        } else {
+            w.table("controller.nominal");
+            w.comment("the controller's model; keys not given follow [vehicle]");
+            for (i, key) in VEHICLE_KEYS.iter().enumerate() {
+                match overrides.iter().find(|(k, _)| k == key) {
+                    Some((_, x)) => w.num(key, *x, vehicle_units[i]),
+                    None => w.comment(&format!("{key} follows [vehicle]: {}", float(v[i]))),
+                }
+            }
+        }
+    }
+
+    w.table("actuator");
+    let a = &s.actuator;
+    w.text("kind", a.kind_name());
+    if let ActuatorKind::FirstOrder { time_constant } = a.kind {
+        w.num("time_constant", time_constant, raw::Second::NAME);
+    }
+    w.num("force_limit", a.force_limit, raw::Newton::NAME);
+    w.num("rate_limit", a.rate_limit, raw::NPerS::NAME);
+    w.int("delay_samples", a.delay_samples);
+
+    w.table("sensors");
+    let se = &s.sensors;
+    w.key("noise", floats(&se.noise), raw::StateUnits::NAME);
+    w.key(
+        "quantization",
+        floats(&se.quantization),
+        raw::StateUnits::NAME,
+    );
+    w.text("velocity", se.velocity.name());
+    w.int("seed", se.seed);
+
+    w.table("simulation");
+    w.num("duration", s.duration, raw::Second::NAME);
+    w.num("sample_time", s.sample_time, raw::Second::NAME);
+
+    w.table("tuning");
+    let t = &s.tuning;
+    if let Some(p) = t.population {
+        w.int("population", p);
+    }
+    w.int("generations", t.generations);
+    w.int("seed", t.seed);
+    w.text("algorithm", t.algorithm);
+    w.key(
+        "stability_constraint",
+        t.stability_constraint.to_string(),
+        "",
+    );
+    w.num("disturbance_bound", t.disturbance_bound, raw::Newton::NAME);
+    w.key(
+        "objectives",
+        format!(
+            "[{}]",
+            t.objectives
+                .iter()
+                .map(|o| string(o))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+        "",
+    );
+    w.table("tuning.bounds");
+    if let Some(tun) = s.controller.kind().tunable() {
+        let defaults: Vec<String> = tun
+            .parameters()
+            .iter()
+            .filter(|p| t.bound(p.name).is_none())
+            .filter_map(|p| {
+                p.default_bounds
+                    .map(|(lo, hi)| format!("{} = {}", p.name, floats(&[lo, hi])))
+            })
+            .collect();
+        if !defaults.is_empty() {
+            w.comment(&format!(
+                "defaults when tuning {}: {}",
+                tun.kind().name(),
+                defaults.join(", ")
+            ));
+        }
+    }
+    for (name, (lo, hi)) in &t.bounds {
+        let unit = super::tunable::tuned_parameter(name).map_or("", |p| p.unit);
+        w.key(name, floats(&[*lo, *hi]), unit);
+    }
+    if !t.constraints.is_empty() {
+        w.table("tuning.constraints");
+        for (name, bound) in &t.constraints {
+            w.num(name, *bound, "upper bound, in the indicator's unit");
+        }
+    }
+
+    w.table("uncertainty");
+    let u = &s.uncertainty;
+    w.int("samples", u.samples);
+    w.int("seed", u.seed);
+    for table in ["vehicle", "actuator", "disturbance"] {
+        let draws: Vec<_> = u
+            .parameters
+            .iter()
+            .filter(|(k, _)| k.parts().0 == table)
+            .collect();
+        if draws.is_empty() {
+            continue;
+        }
+        w.table(&format!("uncertainty.{table}"));
+        for (k, d) in draws {
+            let value = match d {
+                Distribution::Uniform { low, high } => {
+                    format!("{{ uniform = {} }}", floats(&[*low, *high]))
+                }
+                Distribution::Normal { mean, std } => {
+                    format!("{{ normal = {} }}", floats(&[*mean, *std]))
+                }
+            };
+            w.key(k.parts().1, value, k.unit());
+        }
+    }
+
+    w.table("frequency");
+    let f = &s.frequency;
+    w.num("amplitude", f.amplitude, raw::Metre::NAME);
+    w.num("min", f.min, raw::Hertz::NAME);
+    w.num("max", f.max, raw::Hertz::NAME);
+    w.int("points", f.points);
+    w.key("keep_disturbance", f.keep_disturbance.to_string(), "");
+    w.0
+}

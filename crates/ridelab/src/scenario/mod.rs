@@ -1,0 +1,533 @@
+//! Scenario files (SPEC §7): TOML, every key defaulted to the paper scenario, read once
+//! into a validated [`Scenario`].
+//!
+//! ```toml
+//! [vehicle]      # sprung_mass (kg), unsprung_mass (kg), suspension_stiffness (N/m),
+//!                # suspension_damping (N·s/m), tire_stiffness (N/m), tire_damping (N·s/m)
+//! [road]         # kind = "bump" (height m, start s, length s) | "flat" | "sine" (amplitude m,
+//!                # frequency Hz) | "step" (height m, start s) | "csv" (path) | "iso8608"
+//!                # (class, speed m/s, seed, harmonics, min/max_spatial_frequency cycle/m)
+//! [disturbance]  # kind = "sine" (amplitude N, frequency Hz) | "none"
+//! [controller]   # kind = "passive" | "smc" (alpha 1/s, k m/s², switching = "sign" | "sat" |
+//!                # "sigmoid", boundary_layer m/s) | "hosmc" (alpha, k1, k2) | "skyhook"
+//!                # (c_sky, c_ground N·s/m) | "lqr" (q_acceleration, q_travel, q_tire,
+//!                # q_velocity, r)
+//! [controller.nominal]  # the vehicle the controller believes in (smc, hosmc, lqr): keys of
+//!                # [vehicle], each defaulting to [vehicle]'s
+//! [actuator]     # kind = "ideal" | "first_order" (time_constant s), force_limit N,
+//!                # rate_limit N/s, delay_samples
+//! [sensors]      # noise, quantization = [ys m, ẏs m/s, yus m, ẏus m/s], velocity =
+//!                # "measured" | "difference", seed
+//! [simulation]   # duration (s), sample_time (s)
+//! [tuning]       # population, generations, seed, stability_constraint, disturbance_bound (N),
+//!                # algorithm = "nsga2" | "nsga3" | "gamultiobj", objectives = [indicators]
+//! [tuning.bounds]       # PARAMETER = [lo, hi] for the tuned kind's parameters (see tunable)
+//! [tuning.constraints]  # INDICATOR = upper bound
+//! [uncertainty]  # samples, seed; [uncertainty.vehicle] (any vehicle key),
+//!                # [uncertainty.actuator] (time_constant), [uncertainty.disturbance]
+//!                # (amplitude, frequency): { uniform = [lo, hi] } | { normal = [mean, std] }
+//! [frequency]    # amplitude (m), min (Hz), max (Hz), points, keep_disturbance
+//! ```
+//!
+//! Reading is strict: an unknown key, a wrong type, a non-finite or non-physical value, or
+//! a key that the chosen `kind` does not read is an [`InputError`] naming the file, the
+//! table, the key and what was expected (the command exits with status 2).
+//!
+//! | module | its one job |
+//! |---|---|
+//! | [`raw`] | the serde mirror of the file (types and units), `--set` on the TOML tree |
+//! | [`validate`] | raw tables → validated types, defaults and every range rule |
+//! | [`controller`] | the controller kinds and their parameters |
+//! | [`tunable`] | decision vectors, default bounds and constraints of the tunable kinds |
+//! | [`road`] | the road, stored once, and the csv road reader |
+//! | [`spec`] | the other validated tables |
+//! | [`emit`] | the resolved scenario as TOML ([`Scenario::to_toml`]) |
+
+use std::fmt;
+use std::path::{Path, PathBuf};
+
+use ridelab_control::{
+    stability, AnyController, NominalModel, Passive, Smc, Stability, SuperTwisting,
+};
+use ridelab_model::{Disturbance, QuarterCar, QuarterCarParams, Road};
+use ridelab_sim::Simulator;
+
+pub mod controller;
+mod emit;
+mod raw;
+pub mod road;
+pub mod spec;
+pub mod tunable;
+mod validate;
+
+pub use controller::{ControllerKind, ControllerSpec, DEFAULT_BOUNDARY_LAYER};
+pub use road::{CsvSource, RoadSpec};
+pub use spec::{
+    ActuatorKind, ActuatorSpec, Distribution, Domain, FrequencySpec, ParamKey, SensorSpec,
+    TuningSpec, UncertaintySpec, VelocitySource, INDICATOR_NAMES, PAPER_OBJECTIVES,
+};
+pub use tunable::{Scale, Tunable, TunedParameter, Variable};
+
+/// Bad input: the message names the file, the key and what was expected.
+#[derive(Debug)]
+pub struct InputError(pub String);
+
+impl fmt::Display for InputError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for InputError {}
+
+/// The keys of `[vehicle]` (and `[controller.nominal]`), in the table's order.
+pub const VEHICLE_KEYS: [&str; 6] = [
+    "sprung_mass",
+    "unsprung_mass",
+    "suspension_stiffness",
+    "suspension_damping",
+    "tire_stiffness",
+    "tire_damping",
+];
+
+fn vehicle_values(p: &QuarterCarParams) -> [f64; 6] {
+    [
+        p.sprung_mass,
+        p.unsprung_mass,
+        p.suspension_stiffness,
+        p.suspension_damping,
+        p.tire_stiffness,
+        p.tire_damping,
+    ]
+}
+
+/// The keys of `[controller.nominal]` that were given, in [`VEHICLE_KEYS`] order; the
+/// others follow `[vehicle]`.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct Nominal([Option<f64>; 6]);
+
+impl Nominal {
+    fn apply(&self, base: &QuarterCarParams) -> QuarterCarParams {
+        let b = vehicle_values(base);
+        let v = |i: usize| self.0[i].unwrap_or(b[i]);
+        QuarterCarParams {
+            sprung_mass: v(0),
+            unsprung_mass: v(1),
+            suspension_stiffness: v(2),
+            suspension_damping: v(3),
+            tire_stiffness: v(4),
+            tire_damping: v(5),
+        }
+    }
+}
+
+/// A validated scenario. Built only by reading a file (or text) or by the `with_*`
+/// constructors, each of which checks what it changes; the getters give the resolved
+/// values.
+#[derive(Clone, Debug)]
+pub struct Scenario {
+    source: Option<PathBuf>,
+    vehicle: QuarterCarParams,
+    road: RoadSpec,
+    disturbance: Disturbance,
+    controller: ControllerSpec,
+    nominal: Nominal,
+    actuator: ActuatorSpec,
+    sensors: SensorSpec,
+    duration: f64,
+    sample_time: f64,
+    tuning: TuningSpec,
+    uncertainty: UncertaintySpec,
+    frequency: FrequencySpec,
+}
+
+/// Two scenarios are equal when they describe the same runs; where they were read from
+/// ([`Scenario::source`]) is not compared.
+impl PartialEq for Scenario {
+    fn eq(&self, o: &Self) -> bool {
+        self.vehicle == o.vehicle
+            && self.road == o.road
+            && self.disturbance == o.disturbance
+            && self.controller == o.controller
+            && self.nominal == o.nominal
+            && self.actuator == o.actuator
+            && self.sensors == o.sensors
+            && self.duration == o.duration
+            && self.sample_time == o.sample_time
+            && self.tuning == o.tuning
+            && self.uncertainty == o.uncertainty
+            && self.frequency == o.frequency
+    }
+}
+
+const EMBEDDED: &str = "<embedded paper scenario>";
+
+impl Scenario {
+    /// The embedded paper scenario (SPEC §2): an empty file.
+    pub fn paper() -> Self {
+        Self::parse("", EMBEDDED, None).expect("the empty scenario is valid")
+    }
+
+    /// Read and validate a scenario file.
+    pub fn load(path: &Path) -> Result<Self, InputError> {
+        Self::load_with(Some(path), &[])
+    }
+
+    /// Load `path`, or the paper scenario if `None`.
+    pub fn load_or_paper(path: Option<&Path>) -> Result<Self, InputError> {
+        Self::load_with(path, &[])
+    }
+
+    /// Load `path` (or the paper scenario if `None`) with `overrides`, each
+    /// `table.key=VALUE` (`VALUE` in TOML syntax; a bare word is taken as a string), applied
+    /// before validation, so they are checked like the file's own keys.
+    pub fn load_with(path: Option<&Path>, overrides: &[String]) -> Result<Self, InputError> {
+        let (text, name, dir) = match path {
+            Some(p) => {
+                let name = p.display().to_string();
+                let text = std::fs::read_to_string(p).map_err(|e| {
+                    InputError(format!("{name}: cannot read the scenario file: {e}"))
+                })?;
+                (
+                    text,
+                    name,
+                    Some(p.parent().map(Path::to_path_buf).unwrap_or_default()),
+                )
+            }
+            None => (String::new(), EMBEDDED.to_string(), None),
+        };
+        let mut root = raw::parse_toml(&text, &name)?;
+        let name = if overrides.is_empty() {
+            name
+        } else {
+            format!("{name} (with --set)")
+        };
+        for o in overrides {
+            raw::apply_override(&mut root, o)?;
+        }
+        let mut s = validate::scenario(raw::read(root, &name)?, &name, dir.as_deref())?;
+        s.source = path.map(Path::to_path_buf);
+        Ok(s)
+    }
+
+    /// Parse scenario text; `file` names it in messages, `dir` resolves a csv road's
+    /// relative path.
+    pub fn parse(text: &str, file: &str, dir: Option<&Path>) -> Result<Self, InputError> {
+        validate::scenario(raw::read(raw::parse_toml(text, file)?, file)?, file, dir)
+    }
+
+    // -- getters ----------------------------------------------------------------------
+
+    /// The file it was read from (`None`: the embedded paper scenario, or text).
+    pub fn source(&self) -> Option<&Path> {
+        self.source.as_deref()
+    }
+
+    /// The plant's parameters, `[vehicle]`.
+    pub fn vehicle(&self) -> &QuarterCarParams {
+        &self.vehicle
+    }
+
+    /// The plant.
+    pub fn car(&self) -> QuarterCar {
+        QuarterCar::new(self.vehicle).expect("[vehicle] is checked by every constructor")
+    }
+
+    /// `[road]` as specified (with the csv file it came from).
+    pub fn road_spec(&self) -> &RoadSpec {
+        &self.road
+    }
+
+    /// The road.
+    pub fn road(&self) -> &Road {
+        self.road.road()
+    }
+
+    /// The disturbance force.
+    pub fn disturbance(&self) -> &Disturbance {
+        &self.disturbance
+    }
+
+    /// The controller, `[controller]`.
+    pub fn controller(&self) -> &ControllerSpec {
+        &self.controller
+    }
+
+    /// The vehicle the controller believes in (SPEC §11): `[controller.nominal]`, each key
+    /// not given there equal to `[vehicle]`'s.
+    pub fn nominal_vehicle(&self) -> QuarterCarParams {
+        self.nominal.apply(&self.vehicle)
+    }
+
+    /// The keys given in `[controller.nominal]`, `(key, value)` in [`VEHICLE_KEYS`] order.
+    pub fn nominal_overrides(&self) -> Vec<(&'static str, f64)> {
+        VEHICLE_KEYS
+            .iter()
+            .zip(self.nominal.0)
+            .filter_map(|(k, v)| v.map(|v| (*k, v)))
+            .collect()
+    }
+
+    /// The controllers' model of the sprung-mass channel (`ms`, `ks`, `bs` of
+    /// [`Self::nominal_vehicle`]).
+    pub fn nominal_model(&self) -> NominalModel {
+        let n = self.nominal_vehicle();
+        NominalModel {
+            sprung_mass: n.sprung_mass,
+            suspension_stiffness: n.suspension_stiffness,
+            suspension_damping: n.suspension_damping,
+        }
+    }
+
+    /// `[actuator]` (SPEC §8).
+    pub fn actuator(&self) -> &ActuatorSpec {
+        &self.actuator
+    }
+
+    /// `[sensors]` (SPEC §9).
+    pub fn sensors(&self) -> &SensorSpec {
+        &self.sensors
+    }
+
+    /// Duration (s).
+    pub fn duration(&self) -> f64 {
+        self.duration
+    }
+
+    /// Sample time `Ts` (s).
+    pub fn sample_time(&self) -> f64 {
+        self.sample_time
+    }
+
+    /// `[tuning]`.
+    pub fn tuning(&self) -> &TuningSpec {
+        &self.tuning
+    }
+
+    /// `[uncertainty]` (SPEC §11).
+    pub fn uncertainty(&self) -> &UncertaintySpec {
+        &self.uncertainty
+    }
+
+    /// `[frequency]` (SPEC §13).
+    pub fn frequency(&self) -> &FrequencySpec {
+        &self.frequency
+    }
+
+    /// The scenario's name in messages: its file, or `<embedded paper scenario>`.
+    pub fn file_name(&self) -> String {
+        self.source
+            .as_ref()
+            .map_or_else(|| EMBEDDED.to_string(), |p| p.display().to_string())
+    }
+
+    // -- constructors of changed scenarios --------------------------------------------
+
+    /// The same scenario with another controller. A `[controller.nominal]` stays only
+    /// with a kind that reads it; for another kind it is an error.
+    pub fn with_controller(&self, spec: ControllerSpec) -> Result<Self, InputError> {
+        spec.check()
+            .map_err(|(k, what)| InputError(format!("[controller] {k}: {what}")))?;
+        if self.nominal != Nominal::default() && !spec.kind().uses_model() {
+            return Err(InputError(format!(
+                "{}: [controller.nominal]: kind \"{}\" uses no model; the scenario's nominal model would be ignored",
+                self.file_name(),
+                spec.kind().name()
+            )));
+        }
+        Ok(Self {
+            controller: spec,
+            ..self.clone()
+        })
+    }
+
+    /// The same scenario sampled every `sample_time` (s); `duration` must stay a whole
+    /// multiple of it.
+    pub fn with_sample_time(&self, sample_time: f64) -> Result<Self, InputError> {
+        validate::sample_time(&self.file_name(), self.duration, sample_time)?;
+        Ok(Self {
+            sample_time,
+            ..self.clone()
+        })
+    }
+
+    /// The same scenario with the stability conditions as tuning constraints (or not).
+    pub fn with_stability_constraint(&self, on: bool) -> Self {
+        let mut s = self.clone();
+        s.tuning.stability_constraint = on;
+        s
+    }
+
+    /// The same scenario on another road (e.g. a sine road of `ridelab frequency`).
+    pub fn with_road(&self, road: RoadSpec) -> Self {
+        Self {
+            road,
+            ..self.clone()
+        }
+    }
+
+    /// The same scenario with another disturbance; `[uncertainty.disturbance]` draws need
+    /// a sine. The tuning's disturbance bound stays as it was resolved.
+    pub fn with_disturbance(&self, disturbance: Disturbance) -> Result<Self, InputError> {
+        let draws = self.uncertainty.parameters.iter().any(|(k, _)| {
+            matches!(
+                k,
+                ParamKey::DisturbanceAmplitude | ParamKey::DisturbanceFrequency
+            )
+        });
+        if draws && disturbance == Disturbance::None {
+            return Err(InputError(format!(
+                "{}: [uncertainty.disturbance] draws the disturbance's parameters; it cannot be \"none\"",
+                self.file_name()
+            )));
+        }
+        Ok(Self {
+            disturbance,
+            ..self.clone()
+        })
+    }
+
+    /// The same scenario with one plant parameter replaced (one draw of SPEC §11's
+    /// population), checked like the file's key. The controller keeps its model: a vehicle
+    /// key that `[controller.nominal]` did not give is pinned there at its old value, so
+    /// that [`Self::to_toml`] of the result replays this plant with this controller.
+    pub fn with_parameter(&self, key: ParamKey, value: f64) -> Result<Self, InputError> {
+        let mut s = self.clone();
+        let (table, name) = key.parts();
+        let bad =
+            |what: String| InputError(format!("{}: [{table}] {name}: {what}", self.file_name()));
+        let vehicle_index = VEHICLE_KEYS.iter().position(|k| *k == name);
+        match (key, vehicle_index) {
+            (_, Some(i)) if table == "vehicle" => {
+                let mut v = vehicle_values(&self.vehicle);
+                if s.controller.kind().uses_model() && s.nominal.0[i].is_none() {
+                    s.nominal.0[i] = Some(v[i]);
+                }
+                v[i] = value;
+                s.vehicle = QuarterCarParams {
+                    sprung_mass: v[0],
+                    unsprung_mass: v[1],
+                    suspension_stiffness: v[2],
+                    suspension_damping: v[3],
+                    tire_stiffness: v[4],
+                    tire_damping: v[5],
+                };
+                validate::check_vehicle(&s.vehicle).map_err(|(_, w)| bad(w))?;
+            }
+            (ParamKey::ActuatorTimeConstant, _) => match s.actuator.kind {
+                ActuatorKind::FirstOrder { .. } => {
+                    s.actuator.kind = ActuatorKind::FirstOrder {
+                        time_constant: value,
+                    };
+                    s.actuator.check().map_err(|(_, w)| bad(w))?;
+                }
+                ActuatorKind::Ideal => {
+                    return Err(bad(
+                        "the actuator is \"ideal\"; it has no time constant".into()
+                    ))
+                }
+            },
+            (ParamKey::DisturbanceAmplitude | ParamKey::DisturbanceFrequency, _) => {
+                let Disturbance::Sine {
+                    amplitude,
+                    frequency,
+                    ..
+                } = s.disturbance
+                else {
+                    return Err(bad("the disturbance is \"none\"".into()));
+                };
+                let (a, f) = match key {
+                    ParamKey::DisturbanceAmplitude => (value, frequency),
+                    _ => (amplitude, value),
+                };
+                if key == ParamKey::DisturbanceFrequency {
+                    spec::non_negative::<raw::Hertz>("frequency", f).map_err(|(_, w)| bad(w))?;
+                }
+                s.disturbance = Disturbance::sine(a, f).map_err(|e| bad(e.to_string()))?;
+            }
+            (k, _) => unreachable!("{k:?} is a vehicle key"),
+        }
+        Ok(s)
+    }
+
+    // -- what the scenario builds -----------------------------------------------------
+
+    /// The simulator for this scenario (discretisation and inputs prepared once).
+    ///
+    /// The one place that builds a [`Simulator`]. `[actuator]` and `[sensors]` other than
+    /// their defaults are refused until the simulator models them (SPEC §8, §9).
+    pub fn simulator(&self) -> Result<Simulator, InputError> {
+        if !self.actuator.is_ideal() {
+            return Err(InputError(format!(
+                "{}: [actuator] (limits, delay or a first-order actuator) is parsed but not yet wired to the simulator",
+                self.file_name()
+            )));
+        }
+        if !self.sensors.is_ideal() {
+            return Err(InputError(format!(
+                "{}: [sensors] (noise, quantization or differenced velocities) is parsed but not yet wired to the simulator",
+                self.file_name()
+            )));
+        }
+        Ok(Simulator::new(
+            self.car(),
+            self.road(),
+            &self.disturbance,
+            self.sample_time,
+            self.duration,
+        )
+        .expect("the plant, road and sampling are checked by every constructor"))
+    }
+
+    /// Build the controller `spec` on this scenario's nominal model.
+    pub fn build_controller(&self, spec: &ControllerSpec) -> Result<AnyController, InputError> {
+        spec.check()
+            .map_err(|(k, what)| InputError(format!("[controller] {k}: {what}")))?;
+        let m = self.nominal_model();
+        let not_wired = |kind: ControllerKind| {
+            Err(InputError(format!(
+                "controller kind `{}` is parsed but not yet wired to the simulator",
+                kind.name()
+            )))
+        };
+        let c = match *spec {
+            ControllerSpec::Passive => Ok(AnyController::Passive(Passive)),
+            ControllerSpec::Smc {
+                alpha,
+                k,
+                switching,
+            } => Smc::new(m, alpha, k, switching).map(AnyController::Smc),
+            ControllerSpec::SuperTwisting { alpha, k1, k2 } => {
+                SuperTwisting::new(m, alpha, k1, k2).map(AnyController::SuperTwisting)
+            }
+            ControllerSpec::Skyhook { .. } => return not_wired(ControllerKind::Skyhook),
+            ControllerSpec::Lqr { .. } => return not_wired(ControllerKind::Lqr),
+        };
+        c.map_err(|e| InputError(format!("[controller]: {e}")))
+    }
+
+    /// The stability conditions of SPEC §4 for `spec` with the tuning's disturbance bound
+    /// (`None` for kinds without such conditions).
+    pub fn stability(&self, spec: &ControllerSpec) -> Option<Stability> {
+        // Δ = D/ms with the plant's mass: the disturbance acts on the real car
+        let delta = stability::delta(self.tuning.disturbance_bound, self.vehicle.sprung_mass);
+        match *spec {
+            ControllerSpec::Smc { k, .. } => Some(stability::smc(k, delta)),
+            ControllerSpec::SuperTwisting { k1, k2, .. } => {
+                Some(stability::super_twisting(k1, k2, delta))
+            }
+            ControllerSpec::Passive
+            | ControllerSpec::Skyhook { .. }
+            | ControllerSpec::Lqr { .. } => None,
+        }
+    }
+
+    /// The scenario with every default filled in, as TOML that reads back to an equal
+    /// scenario (units in comments).
+    pub fn to_toml(&self) -> String {
+        emit::to_toml(self)
+    }
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,559 @@
+//! The validated tables beyond the plant, road and controller: actuator (SPEC §8),
+//! sensors (§9), uncertainty (§11), frequency response (§13) and tuning (§6, §12).
+//!
+//! Value types a caller may build ([`ActuatorSpec`], [`SensorSpec`]) have public fields and
+//! a `check` that [`super::Scenario`]'s constructors run; types only a file makes
+//! ([`TuningSpec`], [`UncertaintySpec`], [`FrequencySpec`]) keep their fields private.
+
+use super::raw::{self, Unit};
+
+/// How the actuator turns the held command `ū` into a force (SPEC §8).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ActuatorKind {
+    /// `f_a(t) = ū_k` on `[t_k, t_{k+1})` (default).
+    Ideal,
+    /// `τ·ḟ_a = ū(t) − f_a`, `f_a(0) = 0`: a fifth plant state.
+    FirstOrder {
+        /// Time constant `τ` (s), > 0; default [`ActuatorSpec::DEFAULT_TIME_CONSTANT`].
+        time_constant: f64,
+    },
+}
+
+/// `[actuator]` (SPEC §8): saturation, rate limit and delay of the command, then the
+/// actuator's dynamics.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ActuatorSpec {
+    /// The actuator's dynamics.
+    pub kind: ActuatorKind,
+    /// Saturation `F_max` (N), > 0; `f64::INFINITY` for none (default).
+    pub force_limit: f64,
+    /// Rate limit `R` (N/s), > 0; `f64::INFINITY` for none (default).
+    pub rate_limit: f64,
+    /// Delay `D` in samples (default 0; 1 is the classic computation delay).
+    pub delay_samples: usize,
+}
+
+impl ActuatorSpec {
+    /// The default of `time_constant` for `kind = "first_order"` (s).
+    pub const DEFAULT_TIME_CONSTANT: f64 = 0.005;
+
+    /// The default: an ideal actuator, no limits, no delay (the paper's loop).
+    pub const IDEAL: Self = Self {
+        kind: ActuatorKind::Ideal,
+        force_limit: f64::INFINITY,
+        rate_limit: f64::INFINITY,
+        delay_samples: 0,
+    };
+
+    /// `"ideal"` or `"first_order"`.
+    pub fn kind_name(&self) -> &'static str {
+        match self.kind {
+            ActuatorKind::Ideal => "ideal",
+            ActuatorKind::FirstOrder { .. } => "first_order",
+        }
+    }
+
+    /// Whether this is the default, which changes nothing in the loop.
+    pub fn is_ideal(&self) -> bool {
+        *self == Self::IDEAL
+    }
+
+    /// The first key whose value is not allowed, and what it takes.
+    pub fn check(&self) -> Result<(), (&'static str, String)> {
+        if let ActuatorKind::FirstOrder { time_constant } = self.kind {
+            positive::<raw::Second>("time_constant", time_constant)?;
+        }
+        limit::<raw::Newton>("force_limit", self.force_limit)?;
+        limit::<raw::NPerS>("rate_limit", self.rate_limit)?;
+        Ok(())
+    }
+}
+
+impl Default for ActuatorSpec {
+    fn default() -> Self {
+        Self::IDEAL
+    }
+}
+
+/// Where the controller's velocities come from (SPEC §9).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum VelocitySource {
+    /// Measured like the positions (default).
+    Measured,
+    /// Backward differences of the measured positions (encoders); 0 at `k = 0`.
+    Difference,
+}
+
+impl VelocitySource {
+    /// The name used in files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Measured => "measured",
+            Self::Difference => "difference",
+        }
+    }
+}
+
+/// `[sensors]` (SPEC §9): what the controller measures of `x = [ys, ẏs, yus, ẏus]`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SensorSpec {
+    /// Standard deviations `σ_i` of additive white noise (m, m/s, m, m/s), ≥ 0.
+    pub noise: [f64; 4],
+    /// Quantization steps `q_i` (m, m/s, m, m/s), ≥ 0; 0 for none.
+    pub quantization: [f64; 4],
+    /// Measured velocities or differences of the positions.
+    pub velocity: VelocitySource,
+    /// Seed of the noise generator.
+    pub seed: u64,
+}
+
+impl SensorSpec {
+    /// The default: the true state, noiseless (the paper's loop).
+    pub const IDEAL: Self = Self {
+        noise: [0.0; 4],
+        quantization: [0.0; 4],
+        velocity: VelocitySource::Measured,
+        seed: 1,
+    };
+
+    /// Whether the controller sees the true state (the seed then does not matter).
+    pub fn is_ideal(&self) -> bool {
+        self.noise == [0.0; 4]
+            && self.quantization == [0.0; 4]
+            && self.velocity == VelocitySource::Measured
+    }
+
+    /// The first key whose value is not allowed, and what it takes.
+    pub fn check(&self) -> Result<(), (&'static str, String)> {
+        for (key, v) in [("noise", self.noise), ("quantization", self.quantization)] {
+            if v.iter().any(|x| !x.is_finite() || *x < 0.0) {
+                return Err((
+                    key,
+                    format!(
+                        "expected four finite numbers >= 0 ({}), found {v:?}",
+                        raw::StateUnits::NAME
+                    ),
+                ));
+            }
+            if self.velocity == VelocitySource::Difference && (v[1] != 0.0 || v[3] != 0.0) {
+                return Err((
+                    key,
+                    format!(
+                        "with velocity = \"difference\" the velocities are differences of the measured positions, so the 2nd and 4th entries (m/s) must be 0, found {v:?}"
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+impl Default for SensorSpec {
+    fn default() -> Self {
+        Self::IDEAL
+    }
+}
+
+/// A plant parameter that `[uncertainty]` may draw (SPEC §11), in the canonical order of
+/// [`ParamKey::ALL`]: the keys of `[vehicle]` in the table's order, then
+/// `actuator.time_constant`, `disturbance.amplitude`, `disturbance.frequency`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum ParamKey {
+    /// `vehicle.sprung_mass` (kg, > 0).
+    SprungMass,
+    /// `vehicle.unsprung_mass` (kg, > 0).
+    UnsprungMass,
+    /// `vehicle.suspension_stiffness` (N/m, ≥ 0).
+    SuspensionStiffness,
+    /// `vehicle.suspension_damping` (N·s/m, ≥ 0).
+    SuspensionDamping,
+    /// `vehicle.tire_stiffness` (N/m, ≥ 0).
+    TireStiffness,
+    /// `vehicle.tire_damping` (N·s/m, ≥ 0).
+    TireDamping,
+    /// `actuator.time_constant` (s, > 0).
+    ActuatorTimeConstant,
+    /// `disturbance.amplitude` (N, any sign).
+    DisturbanceAmplitude,
+    /// `disturbance.frequency` (Hz, ≥ 0).
+    DisturbanceFrequency,
+}
+
+/// The values a parameter may take.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Domain {
+    /// `> 0`.
+    Positive,
+    /// `>= 0`.
+    NonNegative,
+    /// Any finite number.
+    Any,
+}
+
+impl ParamKey {
+    /// Every key, in the canonical order.
+    pub const ALL: [Self; 9] = [
+        Self::SprungMass,
+        Self::UnsprungMass,
+        Self::SuspensionStiffness,
+        Self::SuspensionDamping,
+        Self::TireStiffness,
+        Self::TireDamping,
+        Self::ActuatorTimeConstant,
+        Self::DisturbanceAmplitude,
+        Self::DisturbanceFrequency,
+    ];
+
+    /// `(table, key)`, e.g. `("vehicle", "sprung_mass")`.
+    pub fn parts(self) -> (&'static str, &'static str) {
+        match self {
+            Self::SprungMass => ("vehicle", "sprung_mass"),
+            Self::UnsprungMass => ("vehicle", "unsprung_mass"),
+            Self::SuspensionStiffness => ("vehicle", "suspension_stiffness"),
+            Self::SuspensionDamping => ("vehicle", "suspension_damping"),
+            Self::TireStiffness => ("vehicle", "tire_stiffness"),
+            Self::TireDamping => ("vehicle", "tire_damping"),
+            Self::ActuatorTimeConstant => ("actuator", "time_constant"),
+            Self::DisturbanceAmplitude => ("disturbance", "amplitude"),
+            Self::DisturbanceFrequency => ("disturbance", "frequency"),
+        }
+    }
+
+    /// `table.key`, e.g. `vehicle.sprung_mass`.
+    pub fn name(self) -> String {
+        let (t, k) = self.parts();
+        format!("{t}.{k}")
+    }
+
+    /// The unit.
+    pub fn unit(self) -> &'static str {
+        match self {
+            Self::SprungMass | Self::UnsprungMass => raw::Kg::NAME,
+            Self::SuspensionStiffness | Self::TireStiffness => raw::NPerM::NAME,
+            Self::SuspensionDamping | Self::TireDamping => raw::NsPerM::NAME,
+            Self::ActuatorTimeConstant => raw::Second::NAME,
+            Self::DisturbanceAmplitude => raw::Newton::NAME,
+            Self::DisturbanceFrequency => raw::Hertz::NAME,
+        }
+    }
+
+    /// The values the parameter may take.
+    pub fn domain(self) -> Domain {
+        match self {
+            Self::SprungMass | Self::UnsprungMass | Self::ActuatorTimeConstant => Domain::Positive,
+            Self::SuspensionStiffness
+            | Self::SuspensionDamping
+            | Self::TireStiffness
+            | Self::TireDamping
+            | Self::DisturbanceFrequency => Domain::NonNegative,
+            Self::DisturbanceAmplitude => Domain::Any,
+        }
+    }
+}
+
+/// A distribution of one parameter.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Distribution {
+    /// Uniform on `[low, high]`, `low < high`, both in the parameter's domain.
+    Uniform {
+        /// Lower end.
+        low: f64,
+        /// Upper end.
+        high: f64,
+    },
+    /// Normal; for a parameter that must be positive (or ≥ 0) a draw `<= 0` is drawn
+    /// again (SPEC §11), so the mean must be `> 0` there.
+    Normal {
+        /// Mean.
+        mean: f64,
+        /// Standard deviation, ≥ 0.
+        std: f64,
+    },
+}
+
+/// `[uncertainty]` (SPEC §11): the population of plants of `ridelab robustness`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct UncertaintySpec {
+    pub(super) samples: usize,
+    pub(super) seed: u64,
+    pub(super) parameters: Vec<(ParamKey, Distribution)>,
+}
+
+impl Default for UncertaintySpec {
+    fn default() -> Self {
+        Self {
+            samples: 1000,
+            seed: 1,
+            parameters: Vec::new(),
+        }
+    }
+}
+
+impl UncertaintySpec {
+    /// Number of plants drawn (default 1000).
+    pub fn samples(&self) -> usize {
+        self.samples
+    }
+    /// Seed of the draws (default 1).
+    pub fn seed(&self) -> u64 {
+        self.seed
+    }
+    /// The drawn parameters in the canonical order of [`ParamKey::ALL`] (not the file's).
+    pub fn parameters(&self) -> &[(ParamKey, Distribution)] {
+        &self.parameters
+    }
+}
+
+/// `[frequency]` (SPEC §13): the sine roads of `ridelab frequency`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FrequencySpec {
+    pub(super) amplitude: f64,
+    pub(super) min: f64,
+    pub(super) max: f64,
+    pub(super) points: usize,
+    pub(super) keep_disturbance: bool,
+}
+
+impl Default for FrequencySpec {
+    fn default() -> Self {
+        Self {
+            amplitude: 0.005,
+            min: 0.5,
+            max: 20.0,
+            points: 30,
+            keep_disturbance: false,
+        }
+    }
+}
+
+impl FrequencySpec {
+    /// Road amplitude `a` (m), > 0 (default 0.005).
+    pub fn amplitude(&self) -> f64 {
+        self.amplitude
+    }
+    /// Lowest frequency `f_min` (Hz), > 0 (default 0.5).
+    pub fn min(&self) -> f64 {
+        self.min
+    }
+    /// Highest frequency `f_max` (Hz), > `f_min` (default 20).
+    pub fn max(&self) -> f64 {
+        self.max
+    }
+    /// Number of frequencies `P`, ≥ 2 (default 30).
+    pub fn points(&self) -> usize {
+        self.points
+    }
+    /// Whether the disturbance stays on (default false).
+    pub fn keep_disturbance(&self) -> bool {
+        self.keep_disturbance
+    }
+    /// `f_j = f_min·(f_max/f_min)^(j/(P−1))`, `j = 0…P−1`, with `f_{P−1} = f_max` exactly.
+    pub fn frequencies(&self) -> Vec<f64> {
+        let p = self.points;
+        (0..p)
+            .map(|j| {
+                if j + 1 == p {
+                    self.max
+                } else {
+                    self.min * (self.max / self.min).powf(j as f64 / (p - 1) as f64)
+                }
+            })
+            .collect()
+    }
+}
+
+/// The numeric indicators of `indicators.json` that `[tuning] objectives` and
+/// `[tuning.constraints]` may name (SPEC §5, §10, and the extra ones of `output.rs`).
+pub const INDICATOR_NAMES: &[&str] = &[
+    "rci",
+    "rhi",
+    "cei",
+    "ci",
+    "psi1",
+    "psi2",
+    "psi3",
+    "psi4",
+    "psi5",
+    "max_suspension_travel",
+    "rms_suspension_travel",
+    "max_tire_force_ratio",
+    "max_abs_u",
+    "max_abs_ys_ddot",
+    "aw_rms",
+    "vdv",
+    "mtvv",
+    "crest_factor",
+];
+
+/// The paper's objectives (SPEC §6), the default of `[tuning] objectives`.
+pub const PAPER_OBJECTIVES: &[&str] = &["psi1", "psi2", "psi3", "psi4", "psi5"];
+
+/// `[tuning]` (SPEC §6, §12).
+#[derive(Clone, Debug, PartialEq)]
+pub struct TuningSpec {
+    pub(super) population: Option<usize>,
+    pub(super) generations: usize,
+    pub(super) seed: u64,
+    pub(super) stability_constraint: bool,
+    pub(super) disturbance_bound: f64,
+    pub(super) algorithm: &'static str,
+    pub(super) objectives: Vec<&'static str>,
+    pub(super) constraints: Vec<(&'static str, f64)>,
+    pub(super) bounds: Vec<(&'static str, (f64, f64))>,
+}
+
+impl TuningSpec {
+    /// Population size (`None`: the algorithm's default, 100 for NSGA-II).
+    pub fn population(&self) -> Option<usize> {
+        self.population
+    }
+    /// Number of generations (default 100).
+    pub fn generations(&self) -> usize {
+        self.generations
+    }
+    /// Seed of the optimiser (default 1).
+    pub fn seed(&self) -> u64 {
+        self.seed
+    }
+    /// Whether the stability conditions of SPEC §4 are constraints (default false).
+    pub fn stability_constraint(&self) -> bool {
+        self.stability_constraint
+    }
+    /// Disturbance force bound `D` (N) of the stability conditions (default: the
+    /// disturbance's amplitude).
+    pub fn disturbance_bound(&self) -> f64 {
+        self.disturbance_bound
+    }
+    /// `"nsga2"` (default), `"nsga3"` or `"gamultiobj"`.
+    pub fn algorithm(&self) -> &'static str {
+        self.algorithm
+    }
+    /// The indicators minimised, in the file's order (default `psi1 … psi5`); each one of
+    /// [`INDICATOR_NAMES`], no duplicates.
+    pub fn objectives(&self) -> &[&'static str] {
+        &self.objectives
+    }
+    /// Upper bounds on indicators, `(name, bound)` in the order of [`INDICATOR_NAMES`].
+    pub fn constraints(&self) -> &[(&'static str, f64)] {
+        &self.constraints
+    }
+    /// The bounds given in `[tuning.bounds]` (in the parameters' own units), in the order
+    /// of the `Tunable` parameter lists; the others take their kind's defaults.
+    pub fn bounds(&self) -> &[(&'static str, (f64, f64))] {
+        &self.bounds
+    }
+    /// The bound given for `name`, if any.
+    pub fn bound(&self, name: &str) -> Option<(f64, f64)> {
+        self.bounds
+            .iter()
+            .find(|(n, _)| *n == name)
+            .map(|(_, b)| *b)
+    }
+}
+
+/// `name` must be a finite number > 0.
+pub(super) fn positive<U: Unit>(name: &'static str, v: f64) -> Result<(), (&'static str, String)> {
+    if !v.is_finite() {
+        return Err((
+            name,
+            format!("expected a finite number ({}), found {v}", U::NAME),
+        ));
+    }
+    if v <= 0.0 {
+        return Err((
+            name,
+            format!("expected a number > 0 ({}), found {v}", U::NAME),
+        ));
+    }
+    Ok(())
+}
+
+/// `name` must be a finite number ≥ 0.
+pub(super) fn non_negative<U: Unit>(
+    name: &'static str,
+    v: f64,
+) -> Result<(), (&'static str, String)> {
+    if !v.is_finite() {
+        return Err((
+            name,
+            format!("expected a finite number ({}), found {v}", U::NAME),
+        ));
+    }
+    if v < 0.0 {
+        return Err((
+            name,
+            format!("expected a number >= 0 ({}), found {v}", U::NAME),
+        ));
+    }
+    Ok(())
+}
+
+/// `name` must be finite.
+pub(super) fn finite<U: Unit>(name: &'static str, v: f64) -> Result<(), (&'static str, String)> {
+    if !v.is_finite() {
+        return Err((
+            name,
+            format!("expected a finite number ({}), found {v}", U::NAME),
+        ));
+    }
+    Ok(())
+}
+
+/// A limit: `> 0`, `inf` for none.
+fn limit<U: Unit>(name: &'static str, v: f64) -> Result<(), (&'static str, String)> {
+    if v.is_nan() || v <= 0.0 {
+        return Err((
+            name,
+            format!(
+                "expected a number > 0 ({}; inf for no limit), found {v}",
+                U::NAME
+            ),
+        ));
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn frequencies_end_exactly_on_the_maximum() {
+        let f = FrequencySpec::default().frequencies();
+        assert_eq!(f.len(), 30);
+        assert_eq!(f[0], 0.5);
+        assert_eq!(f[29], 20.0);
+        assert!(f.windows(2).all(|w| w[0] < w[1]));
+    }
+
+    #[test]
+    fn actuator_and_sensor_checks() {
+        assert!(ActuatorSpec::IDEAL.check().is_ok());
+        let a = ActuatorSpec {
+            force_limit: 0.0,
+            ..ActuatorSpec::IDEAL
+        };
+        assert_eq!(a.check().unwrap_err().0, "force_limit");
+        let a = ActuatorSpec {
+            kind: ActuatorKind::FirstOrder {
+                time_constant: f64::INFINITY,
+            },
+            ..ActuatorSpec::IDEAL
+        };
+        assert_eq!(a.check().unwrap_err().0, "time_constant");
+        let s = SensorSpec {
+            noise: [0.0, 1e-3, 0.0, 0.0],
+            velocity: VelocitySource::Difference,
+            ..SensorSpec::IDEAL
+        };
+        let (key, msg) = s.check().unwrap_err();
+        assert_eq!(key, "noise");
+        assert!(msg.contains("difference"), "{msg}");
+        assert!(SensorSpec {
+            noise: [1e-3, 0.0, 1e-3, 0.0],
+            ..s
+        }
+        .check()
+        .is_ok());
+    }
+}

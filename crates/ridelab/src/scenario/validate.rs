@@ -1,0 +1,681 @@
+//! The raw tables ([`super::raw`]) checked once into a [`Scenario`]: defaults filled in,
+//! ranges checked, keys that do not apply to the chosen kind refused.
+//!
+//! One rule for every table with a `kind` (road, disturbance, controller, actuator) and
+//! for `[uncertainty]`'s draws: a key that the chosen kind does not read is an error that
+//! names the kinds that would, e.g. `[controller] k1 is a parameter of kind "hosmc", not
+//! of "smc"`. Every message names the file, the table and the key.
+
+use std::fmt;
+use std::path::Path;
+
+use ridelab_control::Switching;
+use ridelab_model::road::{IsoClass, IsoSettings};
+use ridelab_model::{Disturbance, QuarterCarParams, Road};
+
+use super::controller::{self, ControllerKind, ControllerSpec, DEFAULT_BOUNDARY_LAYER};
+use super::raw::{self, Num, RawScenario, Unit};
+use super::road::{self, CsvError, RoadSpec};
+use super::spec::{
+    self, ActuatorKind, ActuatorSpec, Distribution, Domain, FrequencySpec, ParamKey, SensorSpec,
+    TuningSpec, UncertaintySpec, VelocitySource, INDICATOR_NAMES, PAPER_OBJECTIVES,
+};
+use super::tunable::{kinds_phrase, tuned_parameter};
+use super::{InputError, Nominal, Scenario};
+
+/// Messages about one table of one file.
+struct Ctx<'a> {
+    file: &'a str,
+    table: &'static str,
+}
+
+impl Ctx<'_> {
+    fn err(&self, key: &str, what: impl fmt::Display) -> InputError {
+        InputError(format!("{}: [{}] {key}: {what}", self.file, self.table))
+    }
+
+    fn table_err(&self, what: impl fmt::Display) -> InputError {
+        InputError(format!("{}: [{}]: {what}", self.file, self.table))
+    }
+
+    /// A check's `(key, what)` as an error of this table.
+    fn check(&self, r: Result<(), (&'static str, String)>) -> Result<(), InputError> {
+        r.map_err(|(key, what)| self.err(key, what))
+    }
+
+    fn finite<U: Unit>(
+        &self,
+        key: &'static str,
+        v: Option<Num<U>>,
+        d: f64,
+    ) -> Result<f64, InputError> {
+        let x = v.map_or(d, |n| n.0);
+        self.check(spec::finite::<U>(key, x)).map(|_| x)
+    }
+
+    fn positive<U: Unit>(
+        &self,
+        key: &'static str,
+        v: Option<Num<U>>,
+        d: f64,
+    ) -> Result<f64, InputError> {
+        let x = v.map_or(d, |n| n.0);
+        self.check(spec::positive::<U>(key, x)).map(|_| x)
+    }
+
+    fn non_negative<U: Unit>(
+        &self,
+        key: &'static str,
+        v: Option<Num<U>>,
+        d: f64,
+    ) -> Result<f64, InputError> {
+        let x = v.map_or(d, |n| n.0);
+        self.check(spec::non_negative::<U>(key, x)).map(|_| x)
+    }
+
+    /// Every key `given` must be one that `kind` reads, per `owners`.
+    fn applies(
+        &self,
+        kind: &str,
+        given: &[&str],
+        owners: &[(&str, &[&str])],
+    ) -> Result<(), InputError> {
+        for key in given {
+            let kinds = owners
+                .iter()
+                .find(|(k, _)| k == key)
+                .map_or(&[][..], |(_, o)| *o);
+            if !kinds.contains(&kind) {
+                return Err(self.not_of(key, kinds, kind));
+            }
+        }
+        Ok(())
+    }
+
+    fn not_of(&self, key: &str, kinds: &[&str], kind: &str) -> InputError {
+        InputError(format!(
+            "{}: [{}] {key} is a parameter of {}, not of \"{kind}\"; remove it or choose that kind",
+            self.file,
+            self.table,
+            kinds_phrase(kinds)
+        ))
+    }
+}
+
+/// Validate a raw scenario; `dir` resolves a csv road's relative path.
+pub(super) fn scenario(
+    raw: RawScenario,
+    file: &str,
+    dir: Option<&Path>,
+) -> Result<Scenario, InputError> {
+    let ctx = |table| Ctx { file, table };
+    let vehicle = vehicle(&ctx("vehicle"), raw.vehicle, &QuarterCarParams::PAPER)?;
+    let road = road(&ctx("road"), raw.road.unwrap_or_default(), dir)?;
+    let disturbance = disturbance(&ctx("disturbance"), raw.disturbance.unwrap_or_default())?;
+    let (controller, nominal) = controller(file, raw.controller.unwrap_or_default(), &vehicle)?;
+    let actuator = actuator(&ctx("actuator"), raw.actuator.unwrap_or_default())?;
+    let sensors = sensors(&ctx("sensors"), raw.sensors.unwrap_or_default())?;
+    let (duration, sample_time) =
+        simulation(&ctx("simulation"), raw.simulation.unwrap_or_default())?;
+    let tuning = tuning(file, raw.tuning.unwrap_or_default(), &disturbance)?;
+    let uncertainty = uncertainty(
+        file,
+        raw.uncertainty.unwrap_or_default(),
+        &actuator,
+        &disturbance,
+    )?;
+    let frequency = frequency(&ctx("frequency"), raw.frequency.unwrap_or_default())?;
+    Ok(Scenario {
+        source: None,
+        vehicle,
+        road,
+        disturbance,
+        controller,
+        nominal,
+        actuator,
+        sensors,
+        duration,
+        sample_time,
+        tuning,
+        uncertainty,
+        frequency,
+    })
+}
+
+/// The first vehicle parameter out of range: masses > 0, the others ≥ 0, all finite.
+pub(super) fn check_vehicle(p: &QuarterCarParams) -> Result<(), (&'static str, String)> {
+    spec::positive::<raw::Kg>("sprung_mass", p.sprung_mass)?;
+    spec::positive::<raw::Kg>("unsprung_mass", p.unsprung_mass)?;
+    spec::non_negative::<raw::NPerM>("suspension_stiffness", p.suspension_stiffness)?;
+    spec::non_negative::<raw::NsPerM>("suspension_damping", p.suspension_damping)?;
+    spec::non_negative::<raw::NPerM>("tire_stiffness", p.tire_stiffness)?;
+    spec::non_negative::<raw::NsPerM>("tire_damping", p.tire_damping)
+}
+
+fn raw_vehicle_values(v: &raw::RawVehicle) -> Nominal {
+    let n = |x: &Option<Num<raw::Kg>>| x.map(|n| n.0);
+    let s = |x: &Option<Num<raw::NPerM>>| x.map(|n| n.0);
+    let d = |x: &Option<Num<raw::NsPerM>>| x.map(|n| n.0);
+    Nominal([
+        n(&v.sprung_mass),
+        n(&v.unsprung_mass),
+        s(&v.suspension_stiffness),
+        d(&v.suspension_damping),
+        s(&v.tire_stiffness),
+        d(&v.tire_damping),
+    ])
+}
+
+fn vehicle(
+    ctx: &Ctx,
+    raw: Option<raw::RawVehicle>,
+    base: &QuarterCarParams,
+) -> Result<QuarterCarParams, InputError> {
+    let p = raw
+        .map_or(Nominal::default(), |r| raw_vehicle_values(&r))
+        .apply(base);
+    ctx.check(check_vehicle(&p))?;
+    Ok(p)
+}
+
+fn road(ctx: &Ctx, r: raw::RawRoad, dir: Option<&Path>) -> Result<RoadSpec, InputError> {
+    let kind = r.kind.map_or("bump", |c| c.0);
+    ctx.applies(kind, &r.given(), road::KEY_OWNERS)?;
+    let model = |e: ridelab_model::ModelError| ctx.table_err(e);
+    Ok(match kind {
+        "flat" => RoadSpec::from(Road::Flat),
+        "bump" => {
+            let height = ctx.finite("height", r.height, 0.02)?;
+            let start = ctx.non_negative("start", r.start, 1.0)?;
+            let length = ctx.positive("length", r.length, 0.25)?;
+            RoadSpec::bump(height, start, length).map_err(model)?
+        }
+        "sine" => {
+            let amplitude = ctx.finite("amplitude", r.amplitude, 0.01)?;
+            let frequency = ctx.non_negative("frequency", r.frequency, 1.0)?;
+            RoadSpec::sine(amplitude, frequency).map_err(model)?
+        }
+        "step" => {
+            let height = ctx.finite("height", r.height, 0.02)?;
+            let start = ctx.non_negative("start", r.start, 1.0)?;
+            RoadSpec::step(height, start).map_err(model)?
+        }
+        "csv" => {
+            let Some(raw::Text(path)) = r.path else {
+                return Err(ctx.err(
+                    "path",
+                    "missing; expected a path to a CSV file (relative to the scenario's folder)",
+                ));
+            };
+            RoadSpec::csv(&path, dir).map_err(|e| match e {
+                CsvError::Read { file, why } => ctx.err(
+                    "path",
+                    format!("cannot read the road file {}: {why}", file.display()),
+                ),
+                CsvError::Content { file, why } => InputError(format!(
+                    "{}: {why} (road file named by [road] path in {})",
+                    file.display(),
+                    ctx.file
+                )),
+            })?
+        }
+        "iso8608" => {
+            let d = IsoSettings::default();
+            let class = r
+                .class
+                .map_or(Some(d.class), |c| IsoClass::parse(c.0))
+                .expect("the names of raw::IsoClasses parse");
+            let settings = IsoSettings {
+                class,
+                speed: ctx.positive("speed", r.speed, d.speed)?,
+                seed: r.seed.map_or(d.seed, |i| i.0 as u64),
+                harmonics: r.harmonics.map_or(d.harmonics, |i| i.0 as usize),
+                min_spatial_frequency: ctx.positive(
+                    "min_spatial_frequency",
+                    r.min_spatial_frequency,
+                    d.min_spatial_frequency,
+                )?,
+                max_spatial_frequency: ctx.positive(
+                    "max_spatial_frequency",
+                    r.max_spatial_frequency,
+                    d.max_spatial_frequency,
+                )?,
+            };
+            if settings.max_spatial_frequency <= settings.min_spatial_frequency {
+                return Err(ctx.err(
+                    "max_spatial_frequency",
+                    "expected a number > min_spatial_frequency",
+                ));
+            }
+            if settings.harmonics > 100_000 {
+                return Err(ctx.err("harmonics", "expected at most 100000"));
+            }
+            RoadSpec::iso8608(settings).map_err(model)?
+        }
+        other => unreachable!("raw::RoadKinds has no {other}"),
+    })
+}
+
+/// Which keys of `[disturbance]` each kind takes.
+const DISTURBANCE_OWNERS: &[(&str, &[&str])] =
+    &[("amplitude", &["sine"]), ("frequency", &["sine"])];
+
+fn disturbance(ctx: &Ctx, r: raw::RawDisturbance) -> Result<Disturbance, InputError> {
+    let kind = r.kind.map_or("sine", |c| c.0);
+    ctx.applies(kind, &r.given(), DISTURBANCE_OWNERS)?;
+    match kind {
+        "none" => Ok(Disturbance::None),
+        "sine" => {
+            let amplitude = ctx.finite("amplitude", r.amplitude, 1.0)?;
+            let frequency = ctx.non_negative("frequency", r.frequency, 1.0)?;
+            Disturbance::sine(amplitude, frequency).map_err(|e| ctx.table_err(e))
+        }
+        other => unreachable!("raw::DisturbanceKinds has no {other}"),
+    }
+}
+
+fn controller(
+    file: &str,
+    r: raw::RawController,
+    vehicle: &QuarterCarParams,
+) -> Result<(ControllerSpec, Nominal), InputError> {
+    let ctx = Ctx {
+        file,
+        table: "controller",
+    };
+    let kind = ControllerKind::parse(r.kind.map_or("hosmc", |c| c.0))
+        .expect("the names of raw::ControllerKinds parse");
+    let given: Vec<&str> = r.given().into_iter().filter(|k| *k != "nominal").collect();
+    ctx.applies(kind.name(), &given, controller::KEY_OWNERS)?;
+    let v = |x: Option<f64>, key: &str| {
+        x.unwrap_or_else(|| {
+            ControllerSpec::default_for(kind)
+                .parameters()
+                .into_iter()
+                .find(|(k, _, _)| *k == key)
+                .map_or(f64::NAN, |(_, v, _)| v)
+        })
+    };
+    let spec = match kind {
+        ControllerKind::Passive => ControllerSpec::Passive,
+        ControllerKind::Smc => {
+            let sw = r.switching.map_or("sign", |c| c.0);
+            if r.boundary_layer.is_some() && sw == "sign" {
+                return Err(ctx.err(
+                    "boundary_layer",
+                    "only applies with switching = \"sat\" or \"sigmoid\", not with \"sign\"; remove it or choose one of those",
+                ));
+            }
+            let boundary_layer = r.boundary_layer.map_or(DEFAULT_BOUNDARY_LAYER, |n| n.0);
+            ControllerSpec::Smc {
+                alpha: v(r.alpha.map(|n| n.0), "alpha"),
+                k: v(r.k.map(|n| n.0), "k"),
+                switching: match sw {
+                    "sign" => Switching::Sign,
+                    "sat" => Switching::Saturation { boundary_layer },
+                    "sigmoid" => Switching::Sigmoid { boundary_layer },
+                    other => unreachable!("raw::SwitchingNames has no {other}"),
+                },
+            }
+        }
+        ControllerKind::Hosmc => ControllerSpec::SuperTwisting {
+            alpha: v(r.alpha.map(|n| n.0), "alpha"),
+            k1: v(r.k1.map(|n| n.0), "k1"),
+            k2: v(r.k2.map(|n| n.0), "k2"),
+        },
+        ControllerKind::Skyhook => ControllerSpec::Skyhook {
+            c_sky: v(r.c_sky.map(|n| n.0), "c_sky"),
+            c_ground: v(r.c_ground.map(|n| n.0), "c_ground"),
+        },
+        ControllerKind::Lqr => ControllerSpec::Lqr {
+            q_acceleration: v(r.q_acceleration.map(|n| n.0), "q_acceleration"),
+            q_travel: v(r.q_travel.map(|n| n.0), "q_travel"),
+            q_tire: v(r.q_tire.map(|n| n.0), "q_tire"),
+            q_velocity: v(r.q_velocity.map(|n| n.0), "q_velocity"),
+            r: v(r.r.map(|n| n.0), "r"),
+        },
+    };
+    ctx.check(spec.check())?;
+    let nominal = match r.nominal {
+        None => Nominal::default(),
+        Some(n) => {
+            let nctx = Ctx {
+                file,
+                table: "controller.nominal",
+            };
+            if !kind.uses_model() {
+                let users: Vec<&str> = ControllerKind::ALL
+                    .iter()
+                    .filter(|k| k.uses_model())
+                    .map(|k| k.name())
+                    .collect();
+                return Err(nctx.table_err(format!(
+                    "the controller's model is read by {}, not by \"{}\"; remove the table or choose one of those kinds",
+                    kinds_phrase(&users),
+                    kind.name()
+                )));
+            }
+            let n = raw_vehicle_values(&n);
+            nctx.check(check_vehicle(&n.apply(vehicle)))?;
+            n
+        }
+    };
+    Ok((spec, nominal))
+}
+
+fn actuator(ctx: &Ctx, r: raw::RawActuator) -> Result<ActuatorSpec, InputError> {
+    let kind = r.kind.map_or("ideal", |c| c.0);
+    let given: Vec<&str> = r.time_constant.iter().map(|_| "time_constant").collect();
+    ctx.applies(kind, &given, &[("time_constant", &["first_order"])])?;
+    let d = ActuatorSpec::IDEAL;
+    let a = ActuatorSpec {
+        kind: match kind {
+            "ideal" => ActuatorKind::Ideal,
+            "first_order" => ActuatorKind::FirstOrder {
+                time_constant: r
+                    .time_constant
+                    .map_or(ActuatorSpec::DEFAULT_TIME_CONSTANT, |n| n.0),
+            },
+            other => unreachable!("raw::ActuatorKinds has no {other}"),
+        },
+        force_limit: r.force_limit.map_or(d.force_limit, |n| n.0),
+        rate_limit: r.rate_limit.map_or(d.rate_limit, |n| n.0),
+        delay_samples: r.delay_samples.map_or(0, |i| i.0 as usize),
+    };
+    ctx.check(a.check())?;
+    Ok(a)
+}
+
+fn sensors(ctx: &Ctx, r: raw::RawSensors) -> Result<SensorSpec, InputError> {
+    let d = SensorSpec::IDEAL;
+    let s = SensorSpec {
+        noise: r.noise.map_or(d.noise, |n| n.0),
+        quantization: r.quantization.map_or(d.quantization, |n| n.0),
+        velocity: match r.velocity.map_or("measured", |c| c.0) {
+            "measured" => VelocitySource::Measured,
+            "difference" => VelocitySource::Difference,
+            other => unreachable!("raw::VelocityNames has no {other}"),
+        },
+        seed: r.seed.map_or(d.seed, |i| i.0 as u64),
+    };
+    ctx.check(s.check())?;
+    Ok(s)
+}
+
+fn simulation(ctx: &Ctx, r: raw::RawSimulation) -> Result<(f64, f64), InputError> {
+    let duration = ctx.positive("duration", r.duration, 10.0)?;
+    let sample_time = ctx.positive("sample_time", r.sample_time, 1e-3)?;
+    check_sampling(ctx, duration, sample_time)?;
+    Ok((duration, sample_time))
+}
+
+fn check_sampling(ctx: &Ctx, duration: f64, sample_time: f64) -> Result<(), InputError> {
+    ridelab_sim::sample_count(duration, sample_time)
+        .map(|_| ())
+        .map_err(|e| {
+            let key = match e {
+                ridelab_sim::SimError::SampleTime(_) => "sample_time",
+                _ => "duration",
+            };
+            ctx.err(key, e)
+        })
+}
+
+/// `sample_time` for an existing scenario (same messages as a file's).
+pub(super) fn sample_time(file: &str, duration: f64, sample_time: f64) -> Result<(), InputError> {
+    let ctx = Ctx {
+        file,
+        table: "simulation",
+    };
+    ctx.check(spec::positive::<raw::Second>("sample_time", sample_time))?;
+    check_sampling(&ctx, duration, sample_time)
+}
+
+fn indicator_name(ctx: &Ctx, key: &str, name: &str) -> Result<&'static str, InputError> {
+    INDICATOR_NAMES
+        .iter()
+        .find(|n| **n == name)
+        .copied()
+        .ok_or_else(|| {
+            ctx.err(
+                key,
+                format!(
+                    "unknown indicator \"{name}\"; expected one of: {}",
+                    INDICATOR_NAMES.join(", ")
+                ),
+            )
+        })
+}
+
+fn tuning(
+    file: &str,
+    r: raw::RawTuning,
+    disturbance: &Disturbance,
+) -> Result<TuningSpec, InputError> {
+    let ctx = Ctx {
+        file,
+        table: "tuning",
+    };
+    let objectives = match r.objectives {
+        None => PAPER_OBJECTIVES.to_vec(),
+        Some(raw::TextList(names)) => {
+            if names.is_empty() {
+                return Err(ctx.err("objectives", "expected at least one indicator to minimise"));
+            }
+            let mut out: Vec<&'static str> = Vec::new();
+            for n in &names {
+                let n = indicator_name(&ctx, "objectives", n)?;
+                if out.contains(&n) {
+                    return Err(ctx.err("objectives", format!("\"{n}\" is listed twice")));
+                }
+                out.push(n);
+            }
+            out
+        }
+    };
+    let cctx = Ctx {
+        file,
+        table: "tuning.constraints",
+    };
+    let mut constraints = Vec::new();
+    for (name, bound) in r.constraints.unwrap_or_default() {
+        let name = INDICATOR_NAMES
+            .iter()
+            .find(|n| **n == name)
+            .copied()
+            .ok_or_else(|| {
+                cctx.table_err(format!(
+                    "unknown key `{name}`; expected one of: {}",
+                    INDICATOR_NAMES.join(", ")
+                ))
+            })?;
+        cctx.check(spec::finite::<raw::IndicatorUnit>(name, bound.0))?;
+        constraints.push((name, bound.0));
+    }
+    constraints.sort_by_key(|(n, _)| INDICATOR_NAMES.iter().position(|m| m == n));
+    let bctx = Ctx {
+        file,
+        table: "tuning.bounds",
+    };
+    let mut bounds = Vec::new();
+    for (name, [lo, hi], _) in r.bounds.map(|b| b.given()).unwrap_or_default() {
+        let p = tuned_parameter(name).expect("raw::RawBounds has the tunable parameters");
+        p.check_bounds((lo, hi)).map_err(|e| bctx.err(name, e))?;
+        bounds.push((name, (lo, hi)));
+    }
+    Ok(TuningSpec {
+        population: r.population.map(|i| i.0 as usize),
+        generations: r.generations.map_or(100, |i| i.0 as usize),
+        seed: r.seed.map_or(1, |i| i.0 as u64),
+        stability_constraint: r.stability_constraint.is_some_and(|f| f.0),
+        disturbance_bound: ctx.non_negative(
+            "disturbance_bound",
+            r.disturbance_bound,
+            disturbance.bound(),
+        )?,
+        algorithm: r.algorithm.map_or("nsga2", |c| c.0),
+        objectives,
+        constraints,
+        bounds,
+    })
+}
+
+fn distribution(
+    ctx: &Ctx,
+    key: &'static str,
+    p: ParamKey,
+    uniform: Option<[f64; 2]>,
+    normal: Option<[f64; 2]>,
+) -> Result<Distribution, InputError> {
+    let unit = p.unit();
+    let d = match (uniform, normal) {
+        (Some(_), Some(_)) => {
+            return Err(ctx.err(key, "give one of uniform and normal, not both"));
+        }
+        (None, None) => return Err(ctx.err(
+            key,
+            "expected { uniform = [low, high] } or { normal = [mean, std] }, found an empty table",
+        )),
+        (Some([low, high]), None) => {
+            if !(low.is_finite() && high.is_finite() && low < high) {
+                return Err(ctx.err(
+                    key,
+                    format!("uniform: expected [low, high] with finite low < high ({unit}), found [{low}, {high}]"),
+                ));
+            }
+            match p.domain() {
+                Domain::Positive if low <= 0.0 => {
+                    return Err(ctx.err(
+                        key,
+                        format!("uniform: the low end must be > 0 ({unit}), found {low}"),
+                    ))
+                }
+                Domain::NonNegative if low < 0.0 => {
+                    return Err(ctx.err(
+                        key,
+                        format!("uniform: the low end must be >= 0 ({unit}), found {low}"),
+                    ))
+                }
+                _ => {}
+            }
+            Distribution::Uniform { low, high }
+        }
+        (None, Some([mean, std])) => {
+            if !(mean.is_finite() && std.is_finite() && std >= 0.0) {
+                return Err(ctx.err(
+                    key,
+                    format!("normal: expected [mean, std] finite with std >= 0 ({unit}), found [{mean}, {std}]"),
+                ));
+            }
+            if p.domain() != Domain::Any && mean <= 0.0 {
+                return Err(ctx.err(
+                    key,
+                    format!("normal: the mean must be > 0 ({unit}; a draw <= 0 is drawn again), found {mean}"),
+                ));
+            }
+            Distribution::Normal { mean, std }
+        }
+    };
+    Ok(d)
+}
+
+fn uncertainty(
+    file: &str,
+    r: raw::RawUncertainty,
+    actuator: &ActuatorSpec,
+    disturbance: &Disturbance,
+) -> Result<UncertaintySpec, InputError> {
+    fn pair<U: Unit>(d: &raw::RawDistribution<U>) -> (Option<[f64; 2]>, Option<[f64; 2]>) {
+        (d.uniform.map(|n| n.0), d.normal.map(|n| n.0))
+    }
+    let mut given: Vec<(ParamKey, (Option<[f64; 2]>, Option<[f64; 2]>))> = Vec::new();
+    if let Some(v) = &r.vehicle {
+        let keys = [
+            (ParamKey::SprungMass, v.sprung_mass.as_ref().map(pair)),
+            (ParamKey::UnsprungMass, v.unsprung_mass.as_ref().map(pair)),
+            (
+                ParamKey::SuspensionStiffness,
+                v.suspension_stiffness.as_ref().map(pair),
+            ),
+            (
+                ParamKey::SuspensionDamping,
+                v.suspension_damping.as_ref().map(pair),
+            ),
+            (ParamKey::TireStiffness, v.tire_stiffness.as_ref().map(pair)),
+            (ParamKey::TireDamping, v.tire_damping.as_ref().map(pair)),
+        ];
+        given.extend(keys.into_iter().filter_map(|(k, d)| d.map(|d| (k, d))));
+    }
+    if let Some(a) = &r.actuator {
+        if let Some(d) = &a.time_constant {
+            let ctx = Ctx {
+                file,
+                table: "uncertainty.actuator",
+            };
+            if let ActuatorKind::Ideal = actuator.kind {
+                return Err(ctx.not_of("time_constant", &["first_order"], actuator.kind_name()));
+            }
+            given.push((ParamKey::ActuatorTimeConstant, pair(d)));
+        }
+    }
+    if let Some(d) = &r.disturbance {
+        let ctx = Ctx {
+            file,
+            table: "uncertainty.disturbance",
+        };
+        let keys = [
+            (
+                ParamKey::DisturbanceAmplitude,
+                d.amplitude.as_ref().map(pair),
+            ),
+            (
+                ParamKey::DisturbanceFrequency,
+                d.frequency.as_ref().map(pair),
+            ),
+        ];
+        for (k, d) in keys {
+            if let Some(d) = d {
+                if let Disturbance::None = disturbance {
+                    return Err(ctx.not_of(k.parts().1, &["sine"], "none"));
+                }
+                given.push((k, d));
+            }
+        }
+    }
+    let mut parameters = Vec::new();
+    for p in ParamKey::ALL {
+        if let Some((_, (u, n))) = given.iter().find(|(k, _)| *k == p) {
+            let table = match p.parts().0 {
+                "vehicle" => "uncertainty.vehicle",
+                "actuator" => "uncertainty.actuator",
+                _ => "uncertainty.disturbance",
+            };
+            let ctx = Ctx { file, table };
+            parameters.push((p, distribution(&ctx, p.parts().1, p, *u, *n)?));
+        }
+    }
+    Ok(UncertaintySpec {
+        samples: r.samples.map_or(1000, |i| i.0 as usize),
+        seed: r.seed.map_or(1, |i| i.0 as u64),
+        parameters,
+    })
+}
+
+fn frequency(ctx: &Ctx, r: raw::RawFrequency) -> Result<FrequencySpec, InputError> {
+    let d = FrequencySpec::default();
+    let min = ctx.positive("min", r.min, d.min)?;
+    let max = ctx.positive("max", r.max, d.max)?;
+    if max <= min {
+        return Err(ctx.err(
+            "max",
+            format!("expected a number > min ({min} Hz), found {max}"),
+        ));
+    }
+    Ok(FrequencySpec {
+        amplitude: ctx.positive("amplitude", r.amplitude, d.amplitude)?,
+        min,
+        max,
+        points: r.points.map_or(d.points, |i| i.0 as usize),
+        keep_disturbance: r.keep_disturbance.map_or(d.keep_disturbance, |f| f.0),
+    })
+}
