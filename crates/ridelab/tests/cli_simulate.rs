@@ -356,3 +356,152 @@ fn set_overrides_equal_the_same_keys_in_a_file() {
     let o = ridelab(&["check", f.to_str().unwrap(), "--set", "controller.k=1.5"]);
     assert!(String::from_utf8_lossy(&o.stdout).contains("k = 1.5"));
 }
+
+#[test]
+fn keys_of_another_kind_are_errors() {
+    rejects(
+        "[controller]\nkind = \"smc\"\nk1 = 1.0\n",
+        &[],
+        &["[controller] k1 is a parameter of kind \"hosmc\", not of \"smc\""],
+    );
+    rejects(
+        "[controller]\nkind = \"hosmc\"\nswitching = \"sat\"\n",
+        &[],
+        &["[controller] switching is a parameter of kind \"smc\""],
+    );
+    rejects(
+        "[road]\nkind = \"sine\"\nheight = 0.01\n",
+        &[],
+        &["[road] height", "not of \"sine\""],
+    );
+    rejects(
+        "[disturbance]\nkind = \"none\"\namplitude = 1.0\n",
+        &[],
+        &["[disturbance] amplitude", "not of \"none\""],
+    );
+    // the same rule for --set
+    let d = tempfile::tempdir().unwrap();
+    let o = ridelab(&[
+        "simulate",
+        "--set",
+        "controller.k=0.8",
+        "--out",
+        d.path().to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("[controller] k is a parameter of kind \"smc\", not of \"hosmc\""),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn an_out_of_range_override_says_so() {
+    let d = tempfile::tempdir().unwrap();
+    let o = ridelab(&[
+        "simulate",
+        "--set",
+        "controller.kind=smc",
+        "--set",
+        "controller.k=1e400",
+        "--out",
+        d.path().to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    let e = stderr(&o);
+    assert!(
+        e.contains("out of range") && !e.contains("found a string"),
+        "{e}"
+    );
+}
+
+#[test]
+fn new_tables_are_checked_and_printed() {
+    rejects(
+        "[actuator]\nforce_limit = -5\n",
+        &[],
+        &["[actuator] force_limit", "> 0"],
+    );
+    rejects(
+        "[sensors]\nvelocity = \"difference\"\nnoise = [0, 1e-3, 0, 0]\n",
+        &[],
+        &["[sensors] noise", "must be 0"],
+    );
+    rejects(
+        "[tuning]\nobjectives = [\"comfort\"]\n",
+        &[],
+        &[
+            "[tuning] objectives",
+            "unknown indicator \"comfort\"",
+            "aw_rms",
+        ],
+    );
+    rejects(
+        "[uncertainty.vehicle]\nsprung_mass = { uniform = [3, 2] }\n",
+        &[],
+        &["[uncertainty.vehicle] sprung_mass", "low < high"],
+    );
+    rejects(
+        "[frequency]\nmin = 30\n",
+        &[],
+        &["[frequency] max", "> min"],
+    );
+    // parsed and printed, but refused by the simulator until it models them
+    rejects(
+        "[actuator]\nkind = \"first_order\"\n",
+        &[],
+        &["[actuator]", "not yet wired"],
+    );
+    rejects(
+        "[controller]\nkind = \"skyhook\"\n",
+        &[],
+        &["skyhook", "not yet wired"],
+    );
+    let d = tempfile::tempdir().unwrap();
+    let f = d.path().join("s.toml");
+    std::fs::write(
+        &f,
+        "[controller]\nkind = \"lqr\"\n[actuator]\nkind = \"first_order\"\ndelay_samples = 1\n[uncertainty.vehicle]\nsprung_mass = { uniform = [2.0, 3.2] }\n",
+    )
+    .unwrap();
+    let o = ridelab(&["check", f.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s = String::from_utf8_lossy(&o.stdout);
+    for needle in [
+        "kind = \"lqr\"",
+        "q_tire = 25000.0",
+        "time_constant = 0.005",
+        "delay_samples = 1",
+        "[sensors]",
+        "sprung_mass = { uniform = [2.0, 3.2] }",
+        "[frequency]",
+        "objectives = [\"psi1\", \"psi2\", \"psi3\", \"psi4\", \"psi5\"]",
+    ] {
+        assert!(s.contains(needle), "missing {needle} in\n{s}");
+    }
+}
+
+#[test]
+fn a_csv_road_saved_by_excel_with_a_byte_order_mark() {
+    let d = tempfile::tempdir().unwrap();
+    std::fs::write(
+        d.path().join("r.csv"),
+        b"\xEF\xBB\xBFtime_s,height_m\r\n0.5,0\r\n\"0.6\",0.03\r\n1.2,0.03\r\n1.3,0\r\n",
+    )
+    .unwrap();
+    let f = d.path().join("s.toml");
+    std::fs::write(
+        &f,
+        "[road]\nkind = \"csv\"\npath = \"r.csv\"\n[simulation]\nduration = 2.0\n",
+    )
+    .unwrap();
+    let out = d.path().join("out");
+    let o = ridelab(&[
+        "simulate",
+        f.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+}

@@ -340,3 +340,52 @@ fn termination_criteria_from_the_cli() {
         assert_eq!(run(bad).status.code(), Some(2), "{bad:?}");
     }
 }
+
+#[test]
+fn bounds_of_another_kind_and_kinds_not_yet_wired() {
+    let d = tempfile::tempdir().unwrap();
+    let s = short_scenario(d.path(), "[tuning.bounds]\nk1 = [0.0, 2.0]\n");
+    let out = d.path().join("o");
+    let o = tune(&s, &out, &["--controller", "smc"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("[tuning.bounds] k1 is a parameter of kind \"hosmc\", not of \"smc\""),
+        "{}",
+        stderr(&o)
+    );
+    let s = short_scenario(d.path(), "");
+    for kind in ["skyhook", "lqr"] {
+        let o = tune(&s, &out, &["--controller", kind]);
+        assert_eq!(o.status.code(), Some(2), "{kind}");
+        assert!(stderr(&o).contains("not yet wired"), "{}", stderr(&o));
+    }
+}
+
+#[test]
+fn objectives_and_constraints_from_the_scenario() {
+    let d = tempfile::tempdir().unwrap();
+    let s = short_scenario(
+        d.path(),
+        "[tuning]\nobjectives = [\"rci\", \"psi3\"]\n[tuning.constraints]\nmax_suspension_travel = 0.05\n",
+    );
+    let out = d.path().join("o");
+    let o = tune(&s, &out, &["--controller", "hosmc"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let csv = read(&out.join("pareto.csv"));
+    assert!(
+        csv.starts_with("k1,k2,rci,psi3,"),
+        "{}",
+        csv.lines().next().unwrap()
+    );
+    for row in csv.lines().skip(1) {
+        let r: Vec<&str> = row.split(',').collect();
+        assert!(r[3].parse::<u64>().is_ok(), "psi3 is an integer: {row}");
+    }
+    let c: serde_json::Value = serde_json::from_str(&read(&out.join("compromise.json"))).unwrap();
+    assert!(c["objectives"]["rci"].is_f64() && c["objectives"]["psi3"].is_u64());
+    assert!(c["indicators"]["max_suspension_travel"].as_f64().unwrap() <= 0.05);
+    let s = short_scenario(d.path(), "[tuning]\nobjectives = [\"aw_rms\"]\n");
+    let o = tune(&s, &out, &["--controller", "smc"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("not computed yet"), "{}", stderr(&o));
+}

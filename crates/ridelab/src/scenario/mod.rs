@@ -486,7 +486,8 @@ impl Scenario {
         let m = self.nominal_model();
         let not_wired = |kind: ControllerKind| {
             Err(InputError(format!(
-                "controller kind `{}` is parsed but not yet wired to the simulator",
+                "{}: [controller]: controller kind `{}` is parsed but not yet wired to the simulator",
+                self.file_name(),
                 kind.name()
             )))
         };
