@@ -388,7 +388,10 @@ fn pareto_fronts(c: &Ctx, out: &mut Vec<Figure>) -> anyhow::Result<()> {
             .collect();
         let (color, mark) = match t.kind {
             ControllerKind::Smc => (plots::SMC_TUNED, plots::SMC),
-            _ => (plots::HOSMC_TUNED, plots::HOSMC),
+            ControllerKind::Hosmc => (plots::HOSMC_TUNED, plots::HOSMC),
+            ControllerKind::Passive | ControllerKind::Skyhook | ControllerKind::Lqr => {
+                (plots::INK, plots::INK)
+            }
         };
         let marks = vec![
             Mark {

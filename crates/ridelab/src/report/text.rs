@@ -916,7 +916,7 @@ fn stability_rows(study: &Study, table: &mut Table) {
                 sig(st.margin_1, 4),
                 yes(st.margin_1 > 0.0),
             ]),
-            _ => {
+            ControllerKind::Hosmc => {
                 table.row(vec![
                     format!("HOSMC ({which})"),
                     gains_text(&spec),

@@ -52,7 +52,7 @@ impl Writer {
         if comment.is_empty() {
             self.0 += &format!("{line}\n");
         } else {
-            self.0 += &format!("{line:<30} # {comment}\n");
+            self.0 += &format!("{line:<36} # {comment}\n");
         }
     }
     fn num(&mut self, key: &str, x: f64, unit: &str) {
@@ -212,8 +212,9 @@ pub(super) fn to_toml(s: &Scenario) -> String {
 
     w.table("tuning");
     let t = &s.tuning;
-    if let Some(p) = t.population {
-        w.int("population", p);
+    match t.population {
+        Some(p) => w.int("population", p),
+        None => w.comment("population: the algorithm's default (100 for nsga2 and gamultiobj)"),
     }
     w.int("generations", t.generations);
     w.int("seed", t.seed);

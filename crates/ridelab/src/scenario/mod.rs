@@ -35,13 +35,13 @@
 //!
 //! | module | its one job |
 //! |---|---|
-//! | [`raw`] | the serde mirror of the file (types and units), `--set` on the TOML tree |
-//! | [`validate`] | raw tables → validated types, defaults and every range rule |
+//! | `raw` | the serde mirror of the file (types and units), `--set` on the TOML tree |
+//! | `validate` | raw tables → validated types, defaults and every range rule |
 //! | [`controller`] | the controller kinds and their parameters |
 //! | [`tunable`] | decision vectors, default bounds and constraints of the tunable kinds |
 //! | [`road`] | the road, stored once, and the csv road reader |
 //! | [`spec`] | the other validated tables |
-//! | [`emit`] | the resolved scenario as TOML ([`Scenario::to_toml`]) |
+//! | `emit` | the resolved scenario as TOML ([`Scenario::to_toml`]) |
 
 use std::fmt;
 use std::path::{Path, PathBuf};

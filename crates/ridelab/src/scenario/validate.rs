@@ -585,10 +585,12 @@ fn uncertainty(
     actuator: &ActuatorSpec,
     disturbance: &Disturbance,
 ) -> Result<UncertaintySpec, InputError> {
-    fn pair<U: Unit>(d: &raw::RawDistribution<U>) -> (Option<[f64; 2]>, Option<[f64; 2]>) {
+    /// `(uniform, normal)` as written.
+    type Given = (Option<[f64; 2]>, Option<[f64; 2]>);
+    fn pair<U: Unit>(d: &raw::RawDistribution<U>) -> Given {
         (d.uniform.map(|n| n.0), d.normal.map(|n| n.0))
     }
-    let mut given: Vec<(ParamKey, (Option<[f64; 2]>, Option<[f64; 2]>))> = Vec::new();
+    let mut given: Vec<(ParamKey, Given)> = Vec::new();
     if let Some(v) = &r.vehicle {
         let keys = [
             (ParamKey::SprungMass, v.sprung_mass.as_ref().map(pair)),
