@@ -13,11 +13,14 @@
 extern crate alloc;
 
 pub mod disturbance;
+pub mod plant;
+pub mod random;
 pub mod quarter_car;
 pub mod road;
 pub mod signal;
 
 pub use disturbance::Disturbance;
+pub use plant::{ActuatorModel, Channel, LinearPlant, QuarterCarPlant};
 pub use quarter_car::{LinearModel, QuarterCar, QuarterCarParams};
 pub use road::Road;
 pub use signal::{Harmonic, Piece, Signal};

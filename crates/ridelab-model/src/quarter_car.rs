@@ -114,12 +114,21 @@ impl QuarterCar {
         ]
     }
 
-    /// Sprung-mass acceleration `ÿs` (m/s²) for state `x` and actuator force `force` (N).
-    #[inline]
-    pub fn sprung_acceleration(&self, x: &[f64; 4], force: f64) -> f64 {
+    /// Sprung-mass acceleration `ÿs = (−[bs(x2 − x4) + ks(x1 − x3)] + f + d)·(1/ms)`
+    /// (m/s²) for state `x`, actuator force `f` (N) and disturbance force `d` (N) — the
+    /// one formula of it (docs/model.md §5, §8); `inv_ms` is `1/ms`, precomputed by
+    /// callers in a loop.
+    #[inline(always)]
+    pub fn sprung_acceleration_inv(&self, x: [f64; 4], f: f64, d: f64, inv_ms: f64) -> f64 {
         let p = &self.p;
-        (-p.suspension_damping * (x[1] - x[3]) - p.suspension_stiffness * (x[0] - x[2]) + force)
-            / p.sprung_mass
+        let suspension =
+            p.suspension_damping * (x[1] - x[3]) + p.suspension_stiffness * (x[0] - x[2]);
+        (-suspension + f + d) * inv_ms
+    }
+
+    /// [`Self::sprung_acceleration_inv`] with `1/ms` computed here.
+    pub fn sprung_acceleration(&self, x: &[f64; 4], f: f64, d: f64) -> f64 {
+        self.sprung_acceleration_inv(*x, f, d, 1.0 / self.p.sprung_mass)
     }
 
     /// Static tire load `(ms + mus)·g` (N).
@@ -170,7 +179,7 @@ mod tests {
             }
             assert!((s - d[i]).abs() <= 1e-12 * d[i].abs().max(1.0), "row {i}");
         }
-        assert!((car.sprung_acceleration(&x, f) - d[1]).abs() < 1e-15);
+        assert!((car.sprung_acceleration(&x, f, 0.0) - d[1]).abs() < 1e-13);
     }
 
     #[test]

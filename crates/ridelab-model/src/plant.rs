@@ -1,0 +1,350 @@
+//! The plant as the simulator sees it: a linear state-space model of `N` states with one
+//! held command, exogenous inputs with their own input vectors, and the outputs that are
+//! recorded (docs/model.md §1, §5, §8).
+//!
+//! ```text
+//! ẋ = A·x + b·ū + Σ_c (e_c·w_c(t) + r_c·ẇ_c(t))       x ∈ ℝᴺ, ū the held command (N)
+//! y = C·x + D·ū + F·w                                  the recorded outputs
+//! ```
+//!
+//! Every exogenous input `w_c` (the road height, the disturbance force; the half car's
+//! rear road is a second road channel) is a [`Channel`]: the vector its value enters
+//! through and the vector its rate enters through (a road acts through the tire's
+//! stiffness on `y0` and its damping on `ẏ0`).
+//!
+//! The quarter car is one instance in two sizes ([`QuarterCarPlant`]):
+//!
+//! | actuator | `N` | state | the force on the masses `F` |
+//! |---|---|---|---|
+//! | ideal | 4 | `[ys, ẏs, yus, ẏus]` | `ū + d` |
+//! | first order, `τ·ḟa = ū − fa` | 5 | `[ys, ẏs, yus, ẏus, fa]` | `fa + d` |
+//!
+//! (docs/model.md §8.5: the actuator force is a fifth continuous state, integrated exactly
+//! with the other four.) Its outputs are the sprung acceleration `ÿs = (−[bs(ẏs − ẏus) +
+//! ks(ys − yus)] + f + d)/ms` with `f = ū` (ideal) or `f = fa` (first order), the suspension
+//! travel `ys − yus` and the dynamic tire force `kt(yus − y0)`; [`QuarterCarPlant::outputs`]
+//! evaluates them, and [`QuarterCarPlant::output_matrices`] gives the same map as
+//! `(C, D, F)` rows for analysis (exact augmentation by a filter, transfer functions).
+
+use alloc::vec::Vec;
+
+use crate::{positive, ModelError, QuarterCar};
+
+/// How one exogenous input `w(t)` enters a plant of `N` states: `value·w + rate·ẇ`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Channel<const N: usize> {
+    /// Input vector of the signal's value (state units per signal unit per second).
+    pub value: [f64; N],
+    /// Input vector of the signal's rate.
+    pub rate: [f64; N],
+}
+
+/// A linear time-invariant plant `ẋ = A·x + b·ū + Σ_c (value_c·w_c + rate_c·ẇ_c)`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LinearPlant<const N: usize> {
+    /// State matrix `A` (1/s, 1/s² entries), row-major.
+    pub a: [[f64; N]; N],
+    /// Input vector of the held command `ū` (N): state units per N per second.
+    pub command: [f64; N],
+    /// The exogenous inputs, in the order the simulator is given their signals.
+    pub inputs: Vec<Channel<N>>,
+}
+
+/// The actuator between the held command `ū` and the force on the masses
+/// (docs/model.md §8.5).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub enum ActuatorModel {
+    /// The force is the held command: `f_a(t) = ū_k`.
+    #[default]
+    Ideal,
+    /// `τ·ḟ_a = ū(t) − f_a`, `f_a(0) = 0`: a first-order lag with time constant `τ` (s).
+    FirstOrder {
+        /// Time constant `τ` (s), > 0.
+        time_constant: f64,
+    },
+}
+
+impl ActuatorModel {
+    /// The number of plant states the actuator adds (0 or 1).
+    pub fn states(&self) -> usize {
+        match self {
+            Self::Ideal => 0,
+            Self::FirstOrder { .. } => 1,
+        }
+    }
+}
+
+/// One row of an output map `y = c·x + d·ū + f·w` (units of the output per unit of each).
+#[derive(Clone, Debug, PartialEq)]
+pub struct OutputRow<const N: usize> {
+    /// Output name as in the trace.
+    pub name: &'static str,
+    /// `c`: per state.
+    pub state: [f64; N],
+    /// `d`: per N of held command.
+    pub command: f64,
+    /// `f`: per unit of each exogenous input, in the plant's input order.
+    pub inputs: Vec<f64>,
+}
+
+/// The recorded outputs of the quarter car at one instant, for `L` lanes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct QuarterCarOutputs<const L: usize> {
+    /// Sprung acceleration `ÿs` (m/s²).
+    pub ys_ddot: [f64; L],
+    /// The actuator force `f_a` acting at this instant (N): `ū_k` for the ideal actuator.
+    pub force: [f64; L],
+}
+
+/// The quarter car with its actuator, as a plant of `N = 4 + actuator states` states.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct QuarterCarPlant {
+    car: QuarterCar,
+    actuator: ActuatorModel,
+    inv_ms: f64,
+}
+
+/// Index of the road input among the quarter car's exogenous inputs.
+pub const ROAD: usize = 0;
+/// Index of the disturbance force among the quarter car's exogenous inputs.
+pub const DISTURBANCE: usize = 1;
+
+impl QuarterCarPlant {
+    /// The car driven through `actuator` (a time constant must be finite and > 0).
+    pub fn new(car: QuarterCar, actuator: ActuatorModel) -> Result<Self, ModelError> {
+        if let ActuatorModel::FirstOrder { time_constant } = actuator {
+            positive("time_constant", time_constant)?;
+        }
+        Ok(Self {
+            car,
+            actuator,
+            inv_ms: 1.0 / car.params().sprung_mass,
+        })
+    }
+
+    /// The car.
+    pub fn car(&self) -> &QuarterCar {
+        &self.car
+    }
+
+    /// The actuator.
+    pub fn actuator(&self) -> ActuatorModel {
+        self.actuator
+    }
+
+    /// The number of states `N` (4 or 5).
+    pub fn states(&self) -> usize {
+        4 + self.actuator.states()
+    }
+
+    /// The state-space model with `N` states; `None` if `N` is not [`Self::states`].
+    /// Inputs: `[road (y0, ẏ0), disturbance d]` ([`ROAD`], [`DISTURBANCE`]).
+    pub fn linear<const N: usize>(&self) -> Option<LinearPlant<N>> {
+        if N != self.states() {
+            return None;
+        }
+        let lm = self.car.linear_model();
+        let mut a = [[0.0; N]; N];
+        let widen = |v: &[f64; 4]| -> [f64; N] { core::array::from_fn(|i| v.get(i).copied().unwrap_or(0.0)) };
+        for i in 0..4 {
+            a[i][..4].copy_from_slice(&lm.a[i]);
+        }
+        let force = widen(&lm.b_force);
+        let command = match self.actuator {
+            ActuatorModel::Ideal => force,
+            ActuatorModel::FirstOrder { time_constant } => {
+                // the lag's state drives the masses like the ideal force did
+                for i in 0..4 {
+                    a[i][4] = lm.b_force[i];
+                }
+                a[4][4] = -1.0 / time_constant;
+                core::array::from_fn(|i| if i == 4 { 1.0 / time_constant } else { 0.0 })
+            }
+        };
+        Some(LinearPlant {
+            a,
+            command,
+            inputs: alloc::vec![
+                Channel {
+                    value: widen(&lm.e_height),
+                    rate: widen(&lm.e_rate),
+                },
+                Channel {
+                    value: force,
+                    rate: [0.0; N],
+                },
+            ],
+        })
+    }
+
+    /// The state at rest on a road of height `y0` (m): `[y0, 0, y0, 0 (, 0)]`.
+    pub fn rest_state<const N: usize>(&self, y0: f64) -> [f64; N] {
+        core::array::from_fn(|i| if i == 0 || i == 2 { y0 } else { 0.0 })
+    }
+
+    /// The outputs at one instant for `L` lanes: states `x[i][l]`, held commands `u`
+    /// (N) and the disturbance force `d` (N). `ÿs = (−[bs(x2 − x4) + ks(x1 − x3)] + f +
+    /// d)·(1/ms)` — the one formula of the sprung acceleration.
+    #[inline(always)]
+    pub fn outputs<const N: usize, const L: usize>(
+        &self,
+        x: &[[f64; L]; N],
+        u: &[f64; L],
+        d: f64,
+    ) -> QuarterCarOutputs<L> {
+        let force: [f64; L] = if N > 4 { x[4] } else { *u };
+        let mut ys_ddot = [0.0; L];
+        for l in 0..L {
+            ys_ddot[l] = self.car.sprung_acceleration_inv(
+                [x[0][l], x[1][l], x[2][l], x[3][l]],
+                force[l],
+                d,
+                self.inv_ms,
+            );
+        }
+        QuarterCarOutputs { ys_ddot, force }
+    }
+
+    /// The recorded outputs as rows `y = c·x + d·ū + f·[y0, d]`: `ys_ddot` (m/s²),
+    /// `suspension_travel` (m), `tire_force` (N, dynamic). They equal [`Self::outputs`]
+    /// up to rounding (tested).
+    pub fn output_matrices<const N: usize>(&self) -> [OutputRow<N>; 3] {
+        let p = self.car.params();
+        let (ms, ks, bs, kt) = (
+            p.sprung_mass,
+            p.suspension_stiffness,
+            p.suspension_damping,
+            p.tire_stiffness,
+        );
+        let mut acc = [0.0; N];
+        acc[..4].copy_from_slice(&[-ks / ms, -bs / ms, ks / ms, bs / ms]);
+        let command = match self.actuator {
+            ActuatorModel::Ideal => 1.0 / ms,
+            ActuatorModel::FirstOrder { .. } => {
+                acc[4] = 1.0 / ms;
+                0.0
+            }
+        };
+        let row = |name, f: &dyn Fn(usize) -> f64, command, inputs| OutputRow {
+            name,
+            state: core::array::from_fn(f),
+            command,
+            inputs,
+        };
+        [
+            row("ys_ddot", &|i| acc[i], command, alloc::vec![0.0, 1.0 / ms]),
+            row(
+                "suspension_travel",
+                &|i| [1.0, 0.0, -1.0, 0.0].get(i).copied().unwrap_or(0.0),
+                0.0,
+                alloc::vec![0.0, 0.0],
+            ),
+            row(
+                "tire_force",
+                &|i| if i == 2 { kt } else { 0.0 },
+                0.0,
+                alloc::vec![-kt, 0.0],
+            ),
+        ]
+    }
+}
+
+impl From<QuarterCar> for QuarterCarPlant {
+    fn from(car: QuarterCar) -> Self {
+        Self::new(car, ActuatorModel::Ideal).expect("the ideal actuator has no parameters")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::QuarterCarParams;
+
+    fn derivative<const N: usize>(p: &LinearPlant<N>, x: &[f64; N], u: f64, w: [f64; 3]) -> [f64; N] {
+        // w = [y0, ẏ0, d]
+        core::array::from_fn(|i| {
+            let mut s = p.command[i] * u
+                + p.inputs[ROAD].value[i] * w[0]
+                + p.inputs[ROAD].rate[i] * w[1]
+                + p.inputs[DISTURBANCE].value[i] * w[2];
+            for j in 0..N {
+                s += p.a[i][j] * x[j];
+            }
+            s
+        })
+    }
+
+    #[test]
+    fn ideal_plant_is_the_quarter_car() {
+        let car = QuarterCar::new(QuarterCarParams::PAPER).unwrap();
+        let p = QuarterCarPlant::from(car);
+        assert!(p.linear::<5>().is_none());
+        let lp = p.linear::<4>().unwrap();
+        let x = [0.01, -0.3, 0.004, 0.7];
+        let (u, y0, v0, d) = (1.2, 0.002, -0.05, 0.5);
+        let got = derivative(&lp, &x, u, [y0, v0, d]);
+        let want = car.derivative(&x, u + d, y0, v0);
+        for i in 0..4 {
+            assert!((got[i] - want[i]).abs() <= 1e-12 * want[i].abs().max(1.0), "row {i}");
+        }
+    }
+
+    #[test]
+    fn first_order_actuator_adds_a_lag_state() {
+        let car = QuarterCar::new(QuarterCarParams::PAPER).unwrap();
+        let tau = 0.005;
+        let p = QuarterCarPlant::new(car, ActuatorModel::FirstOrder { time_constant: tau }).unwrap();
+        let lp = p.linear::<5>().unwrap();
+        let x = [0.01, -0.3, 0.004, 0.7, 3.0];
+        let (u, y0, v0, d) = (1.2, 0.002, -0.05, 0.5);
+        let got = derivative(&lp, &x, u, [y0, v0, d]);
+        // the masses feel fa + d; the lag: ḟa = (u − fa)/τ
+        let want = car.derivative(&[x[0], x[1], x[2], x[3]], x[4] + d, y0, v0);
+        for i in 0..4 {
+            assert!((got[i] - want[i]).abs() <= 1e-12 * want[i].abs().max(1.0), "row {i}");
+        }
+        assert!((got[4] - (u - x[4]) / tau).abs() < 1e-9);
+        assert!(QuarterCarPlant::new(car, ActuatorModel::FirstOrder { time_constant: 0.0 }).is_err());
+    }
+
+    #[test]
+    fn output_rows_equal_the_output_function() {
+        let car = QuarterCar::new(QuarterCarParams::PAPER).unwrap();
+        for act in [ActuatorModel::Ideal, ActuatorModel::FirstOrder { time_constant: 0.01 }] {
+            let p = QuarterCarPlant::new(car, act).unwrap();
+            let x5 = [0.01, -0.3, 0.004, 0.7, 3.0];
+            let (u, y0, d) = (1.2, 0.002, 0.5);
+            let check = |acc: f64, rows: &[f64; 3]| {
+                let o = acc;
+                assert!((o - rows[0]).abs() < 1e-13 * o.abs().max(1.0), "{o} {}", rows[0]);
+            };
+            match act {
+                ActuatorModel::Ideal => {
+                    let x: [[f64; 1]; 4] = core::array::from_fn(|i| [x5[i]]);
+                    let o = p.outputs(&x, &[u], d);
+                    let r = p.output_matrices::<4>();
+                    let ev = |row: &OutputRow<4>| {
+                        (0..4).map(|i| row.state[i] * x5[i]).sum::<f64>()
+                            + row.command * u
+                            + row.inputs[0] * y0
+                            + row.inputs[1] * d
+                    };
+                    check(o.ys_ddot[0], &[ev(&r[0]), 0.0, 0.0]);
+                    assert!((ev(&r[1]) - (x5[0] - x5[2])).abs() < 1e-16);
+                    assert!((ev(&r[2]) - 2500.0 * (x5[2] - y0)).abs() < 1e-12);
+                    assert_eq!(o.force, [u]);
+                }
+                ActuatorModel::FirstOrder { .. } => {
+                    let x: [[f64; 1]; 5] = core::array::from_fn(|i| [x5[i]]);
+                    let o = p.outputs(&x, &[u], d);
+                    let r = p.output_matrices::<5>();
+                    let ev = (0..5).map(|i| r[0].state[i] * x5[i]).sum::<f64>()
+                        + r[0].command * u
+                        + r[0].inputs[1] * d;
+                    check(o.ys_ddot[0], &[ev, 0.0, 0.0]);
+                    assert_eq!(o.force, [3.0]);
+                }
+            }
+        }
+    }
+}
