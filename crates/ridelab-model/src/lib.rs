@@ -14,8 +14,8 @@ extern crate alloc;
 
 pub mod disturbance;
 pub mod plant;
-pub mod random;
 pub mod quarter_car;
+pub mod random;
 pub mod road;
 pub mod signal;
 

@@ -145,17 +145,19 @@ impl QuarterCarPlant {
         }
         let lm = self.car.linear_model();
         let mut a = [[0.0; N]; N];
-        let widen = |v: &[f64; 4]| -> [f64; N] { core::array::from_fn(|i| v.get(i).copied().unwrap_or(0.0)) };
-        for i in 0..4 {
-            a[i][..4].copy_from_slice(&lm.a[i]);
+        let widen = |v: &[f64; 4]| -> [f64; N] {
+            core::array::from_fn(|i| v.get(i).copied().unwrap_or(0.0))
+        };
+        for (row, src) in a.iter_mut().zip(&lm.a) {
+            row[..4].copy_from_slice(src);
         }
         let force = widen(&lm.b_force);
         let command = match self.actuator {
             ActuatorModel::Ideal => force,
             ActuatorModel::FirstOrder { time_constant } => {
                 // the lag's state drives the masses like the ideal force did
-                for i in 0..4 {
-                    a[i][4] = lm.b_force[i];
+                for (row, b) in a.iter_mut().zip(&lm.b_force) {
+                    row[4] = *b;
                 }
                 a[4][4] = -1.0 / time_constant;
                 core::array::from_fn(|i| if i == 4 { 1.0 / time_constant } else { 0.0 })
@@ -260,7 +262,12 @@ mod tests {
     use super::*;
     use crate::QuarterCarParams;
 
-    fn derivative<const N: usize>(p: &LinearPlant<N>, x: &[f64; N], u: f64, w: [f64; 3]) -> [f64; N] {
+    fn derivative<const N: usize>(
+        p: &LinearPlant<N>,
+        x: &[f64; N],
+        u: f64,
+        w: [f64; 3],
+    ) -> [f64; N] {
         // w = [y0, ẏ0, d]
         core::array::from_fn(|i| {
             let mut s = p.command[i] * u
@@ -285,7 +292,10 @@ mod tests {
         let got = derivative(&lp, &x, u, [y0, v0, d]);
         let want = car.derivative(&x, u + d, y0, v0);
         for i in 0..4 {
-            assert!((got[i] - want[i]).abs() <= 1e-12 * want[i].abs().max(1.0), "row {i}");
+            assert!(
+                (got[i] - want[i]).abs() <= 1e-12 * want[i].abs().max(1.0),
+                "row {i}"
+            );
         }
     }
 
@@ -293,7 +303,8 @@ mod tests {
     fn first_order_actuator_adds_a_lag_state() {
         let car = QuarterCar::new(QuarterCarParams::PAPER).unwrap();
         let tau = 0.005;
-        let p = QuarterCarPlant::new(car, ActuatorModel::FirstOrder { time_constant: tau }).unwrap();
+        let p =
+            QuarterCarPlant::new(car, ActuatorModel::FirstOrder { time_constant: tau }).unwrap();
         let lp = p.linear::<5>().unwrap();
         let x = [0.01, -0.3, 0.004, 0.7, 3.0];
         let (u, y0, v0, d) = (1.2, 0.002, -0.05, 0.5);
@@ -301,22 +312,36 @@ mod tests {
         // the masses feel fa + d; the lag: ḟa = (u − fa)/τ
         let want = car.derivative(&[x[0], x[1], x[2], x[3]], x[4] + d, y0, v0);
         for i in 0..4 {
-            assert!((got[i] - want[i]).abs() <= 1e-12 * want[i].abs().max(1.0), "row {i}");
+            assert!(
+                (got[i] - want[i]).abs() <= 1e-12 * want[i].abs().max(1.0),
+                "row {i}"
+            );
         }
         assert!((got[4] - (u - x[4]) / tau).abs() < 1e-9);
-        assert!(QuarterCarPlant::new(car, ActuatorModel::FirstOrder { time_constant: 0.0 }).is_err());
+        assert!(
+            QuarterCarPlant::new(car, ActuatorModel::FirstOrder { time_constant: 0.0 }).is_err()
+        );
     }
 
     #[test]
     fn output_rows_equal_the_output_function() {
         let car = QuarterCar::new(QuarterCarParams::PAPER).unwrap();
-        for act in [ActuatorModel::Ideal, ActuatorModel::FirstOrder { time_constant: 0.01 }] {
+        for act in [
+            ActuatorModel::Ideal,
+            ActuatorModel::FirstOrder {
+                time_constant: 0.01,
+            },
+        ] {
             let p = QuarterCarPlant::new(car, act).unwrap();
             let x5 = [0.01, -0.3, 0.004, 0.7, 3.0];
             let (u, y0, d) = (1.2, 0.002, 0.5);
             let check = |acc: f64, rows: &[f64; 3]| {
                 let o = acc;
-                assert!((o - rows[0]).abs() < 1e-13 * o.abs().max(1.0), "{o} {}", rows[0]);
+                assert!(
+                    (o - rows[0]).abs() < 1e-13 * o.abs().max(1.0),
+                    "{o} {}",
+                    rows[0]
+                );
             };
             match act {
                 ActuatorModel::Ideal => {

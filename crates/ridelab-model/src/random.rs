@@ -162,7 +162,11 @@ mod tests {
         assert!(mean.abs() < 5.0 * (1.0 / nf).sqrt(), "mean {mean}");
         assert!((var - 1.0).abs() < 5.0 * (2.0 / nf).sqrt(), "var {var}");
         // fourth moment 3 (std error √(96/n) ≈ 0.022)
-        assert!((s4 / nf - 3.0).abs() < 5.0 * (96.0 / nf).sqrt(), "m4 {}", s4 / nf);
+        assert!(
+            (s4 / nf - 3.0).abs() < 5.0 * (96.0 / nf).sqrt(),
+            "m4 {}",
+            s4 / nf
+        );
     }
 
     #[test]

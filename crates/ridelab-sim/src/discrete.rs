@@ -32,84 +32,81 @@
 
 use crate::linalg::Mat;
 
-/// `4 × 4` matrix, row-major.
-pub type M4 = [[f64; 4]; 4];
+/// `N × N` matrix, row-major.
+pub type Matrix<const N: usize> = [[f64; N]; N];
+
+/// `4 × 4` matrix, row-major (the quarter car with an ideal actuator).
+pub type M4 = Matrix<4>;
 
 /// The polynomial-input matrices of a step of length `h` (s).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct StepMatrices {
+pub struct StepMatrices<const N: usize> {
     /// `Φ = e^{Ah}` (dimensionless).
-    pub phi: M4,
+    pub phi: Matrix<N>,
     /// `J0 = ∫₀ʰ e^{A(h−s)} ds` (s).
-    pub j0: M4,
+    pub j0: Matrix<N>,
     /// `J1 = ∫₀ʰ e^{A(h−s)}·s ds` (s²).
-    pub j1: M4,
+    pub j1: Matrix<N>,
 }
 
 /// The harmonic-input matrices of a step of length `h` (s) at `ω` (rad/s).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct HarmonicMatrices {
+pub struct HarmonicMatrices<const N: usize> {
     /// `Jc = ∫₀ʰ e^{A(h−s)} cos(ωs) ds` (s).
-    pub jc: M4,
+    pub jc: Matrix<N>,
     /// `Js = ∫₀ʰ e^{A(h−s)} sin(ωs) ds` (s).
-    pub js: M4,
+    pub js: Matrix<N>,
 }
 
-fn block_exp(a: &M4, h: f64, lower: impl Fn(&mut Mat)) -> Mat {
-    let mut m = Mat::zeros(12);
-    for i in 0..4 {
-        for j in 0..4 {
+fn block_exp<const N: usize>(a: &Matrix<N>, h: f64, lower: impl Fn(&mut Mat)) -> Mat {
+    let mut m = Mat::zeros(3 * N);
+    for i in 0..N {
+        for j in 0..N {
             m[(i, j)] = a[i][j] * h;
         }
-        m[(i, 4 + i)] = h;
+        m[(i, N + i)] = h;
     }
     lower(&mut m);
     m.exp()
 }
 
 /// `Φ`, `J0`, `J1` for step length `h` (s).
-pub fn step_matrices(a: &M4, h: f64) -> StepMatrices {
+pub fn step_matrices<const N: usize>(a: &Matrix<N>, h: f64) -> StepMatrices<N> {
     let e = block_exp(a, h, |m| {
-        for i in 0..4 {
-            m[(4 + i, 8 + i)] = h;
+        for i in 0..N {
+            m[(N + i, 2 * N + i)] = h;
         }
     });
     StepMatrices {
-        phi: e.block4(0, 0),
-        j0: e.block4(0, 4),
-        j1: e.block4(0, 8),
+        phi: e.block(0, 0),
+        j0: e.block(0, N),
+        j1: e.block(0, 2 * N),
     }
 }
 
 /// `Φ = e^{Ah}` alone.
-pub fn transition(a: &M4, h: f64) -> M4 {
-    let mut m = Mat::zeros(4);
-    for i in 0..4 {
-        for j in 0..4 {
+pub fn transition<const N: usize>(a: &Matrix<N>, h: f64) -> Matrix<N> {
+    let mut m = Mat::zeros(N);
+    for i in 0..N {
+        for j in 0..N {
             m[(i, j)] = a[i][j] * h;
         }
     }
-    m.exp().block4(0, 0)
+    m.exp().block(0, 0)
 }
 
 /// `Jc`, `Js` for step length `h` (s) and angular frequency `omega` (rad/s).
-pub fn harmonic_matrices(a: &M4, omega: f64, h: f64) -> HarmonicMatrices {
+pub fn harmonic_matrices<const N: usize>(a: &Matrix<N>, omega: f64, h: f64) -> HarmonicMatrices<N> {
     let e = block_exp(a, h, |m| {
-        for i in 0..4 {
-            m[(4 + i, 8 + i)] = -omega * h;
-            m[(8 + i, 4 + i)] = omega * h;
+        for i in 0..N {
+            m[(N + i, 2 * N + i)] = -omega * h;
+            m[(2 * N + i, N + i)] = omega * h;
         }
     });
-    let mjs = e.block4(0, 8);
-    let mut js = [[0.0; 4]; 4];
-    for i in 0..4 {
-        for j in 0..4 {
-            js[i][j] = -mjs[i][j];
-        }
-    }
+    let mjs: Matrix<N> = e.block(0, 2 * N);
     HarmonicMatrices {
-        jc: e.block4(0, 4),
-        js,
+        jc: e.block(0, N),
+        js: mjs.map(|row| row.map(|v| -v)),
     }
 }
 

@@ -21,49 +21,50 @@
 use std::collections::HashMap;
 use std::hash::{BuildHasherDefault, Hasher};
 
-use ridelab_model::{LinearModel, Piece, Signal};
+use ridelab_model::{Channel, Piece, Signal};
 
 use crate::discrete::{
-    harmonic_matrices, step_matrices, transition, HarmonicMatrices, StepMatrices, M4,
+    harmonic_matrices, step_matrices, transition, HarmonicMatrices, Matrix, StepMatrices,
 };
-use crate::linalg::{axpy4, mv4};
+use crate::linalg::{axpy, mv};
 
-/// Sampled and integrated exogenous inputs of one scenario.
+/// Sampled and integrated exogenous inputs of one scenario, for a plant of `N` states.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Excitation {
-    /// Road height `y0(t_k)` (m), `k = 0 … n−1`.
-    pub road: Vec<f64>,
-    /// Disturbance force `d(t_k)` (N), `k = 0 … n−1`.
-    pub disturbance: Vec<f64>,
-    /// `w_k` (m, m/s), `k = 0 … n−2`: the inputs' contribution to `x(t_{k+1})`.
-    pub forcing: Vec<[f64; 4]>,
+pub struct Excitation<const N: usize> {
+    /// `samples[c][k]`: input `c` at `t_k` (its unit), `k = 0 … n−1`, in the order the
+    /// inputs were given.
+    pub samples: Vec<Vec<f64>>,
+    /// `w_k` (state units), `k = 0 … n−2`: the inputs' contribution to `x(t_{k+1})`.
+    pub forcing: Vec<[f64; N]>,
+}
+
+/// One exogenous input of a plant: the signal and how it enters (`value·y + rate·ẏ`).
+#[derive(Clone, Copy)]
+pub struct Input<'s, const N: usize> {
+    /// The signal `y(t)`.
+    pub signal: &'s dyn Signal,
+    /// Its input vectors.
+    pub channel: Channel<N>,
 }
 
 /// The relative tolerance (of `Ts`) within which a breakpoint counts as on a sample.
 pub const BREAKPOINT_TOLERANCE: f64 = 1e-9;
 
-/// How a scalar signal enters the plant: `e_val·y + e_rate·ẏ`.
-#[derive(Clone, Copy)]
-struct Channel<'v> {
-    e_val: &'v [f64; 4],
-    e_rate: &'v [f64; 4],
-}
-
 /// A channel's response at the end of a step of length `h` to `1` and `s`:
 /// `J0·e_val`, `J0·e_rate`, `J1·e_val`.
 #[derive(Clone, Copy)]
-struct PolyResponse {
-    j0v: [f64; 4],
-    j0r: [f64; 4],
-    j1v: [f64; 4],
+struct PolyResponse<const N: usize> {
+    j0v: [f64; N],
+    j0r: [f64; N],
+    j1v: [f64; N],
 }
 
-impl PolyResponse {
-    fn new(m: &StepMatrices, c: Channel<'_>) -> Self {
+impl<const N: usize> PolyResponse<N> {
+    fn new(m: &StepMatrices<N>, c: &Channel<N>) -> Self {
         Self {
-            j0v: mv4(&m.j0, c.e_val),
-            j0r: mv4(&m.j0, c.e_rate),
-            j1v: mv4(&m.j1, c.e_val),
+            j0v: mv(&m.j0, &c.value),
+            j0r: mv(&m.j0, &c.rate),
+            j1v: mv(&m.j1, &c.value),
         }
     }
 }
@@ -71,20 +72,20 @@ impl PolyResponse {
 /// A channel's response at the end of a step to `cos ωs` and `sin ωs`:
 /// `Jc·e_val`, `Jc·e_rate`, `Js·e_val`, `Js·e_rate`.
 #[derive(Clone, Copy)]
-struct HarmonicResponse {
-    cv: [f64; 4],
-    cr: [f64; 4],
-    sv: [f64; 4],
-    sr: [f64; 4],
+struct HarmonicResponse<const N: usize> {
+    cv: [f64; N],
+    cr: [f64; N],
+    sv: [f64; N],
+    sr: [f64; N],
 }
 
-impl HarmonicResponse {
-    fn new(m: &HarmonicMatrices, c: Channel<'_>) -> Self {
+impl<const N: usize> HarmonicResponse<N> {
+    fn new(m: &HarmonicMatrices<N>, c: &Channel<N>) -> Self {
         Self {
-            cv: mv4(&m.jc, c.e_val),
-            cr: mv4(&m.jc, c.e_rate),
-            sv: mv4(&m.js, c.e_val),
-            sr: mv4(&m.js, c.e_rate),
+            cv: mv(&m.jc, &c.value),
+            cr: mv(&m.jc, &c.rate),
+            sv: mv(&m.js, &c.value),
+            sr: mv(&m.js, &c.rate),
         }
     }
 }
@@ -178,12 +179,15 @@ impl Phases {
 
 /// The response of `channel` to `cos ωs`, `sin ωs` over a step `h`: cached in `cache`
 /// for full steps (`h == ts`), computed afresh for partial ones.
-fn harmonic_response(
-    cache: &mut HashMap<u64, HarmonicResponse, BuildHasherDefault<BitsHasher>>,
-    (a, ts, channel): (&M4, f64, Channel<'_>),
+type HarmonicCache<const N: usize> =
+    HashMap<u64, HarmonicResponse<N>, BuildHasherDefault<BitsHasher>>;
+
+fn harmonic_response<const N: usize>(
+    cache: &mut HarmonicCache<N>,
+    (a, ts, channel): (&Matrix<N>, f64, &Channel<N>),
     omega: f64,
     h: f64,
-) -> HarmonicResponse {
+) -> HarmonicResponse<N> {
     if h == ts {
         *cache
             .entry(omega.to_bits())
@@ -194,22 +198,22 @@ fn harmonic_response(
 }
 
 /// Full-step responses of one channel, the harmonic ones cached per frequency.
-struct ChannelCache<'m> {
-    a: &'m M4,
+struct ChannelCache<'m, const N: usize> {
+    a: &'m Matrix<N>,
     ts: f64,
-    channel: Channel<'m>,
-    full: PolyResponse,
-    harmonics: HashMap<u64, HarmonicResponse, BuildHasherDefault<BitsHasher>>,
+    channel: Channel<N>,
+    full: PolyResponse<N>,
+    harmonics: HarmonicCache<N>,
     phases: Phases,
 }
 
-impl<'m> ChannelCache<'m> {
-    fn new(a: &'m M4, ts: f64, full: &StepMatrices, channel: Channel<'m>) -> Self {
+impl<'m, const N: usize> ChannelCache<'m, N> {
+    fn new(a: &'m Matrix<N>, ts: f64, full: &StepMatrices<N>, channel: Channel<N>) -> Self {
         Self {
             a,
             ts,
             channel,
-            full: PolyResponse::new(full, channel),
+            full: PolyResponse::new(full, &channel),
             harmonics: HashMap::default(),
             phases: Phases::default(),
         }
@@ -221,8 +225,8 @@ impl<'m> ChannelCache<'m> {
     /// by rotation), else the partial interval's matrices.
     fn add_piece(
         &mut self,
-        acc: &mut [f64; 4],
-        poly: Option<&StepMatrices>,
+        acc: &mut [f64; N],
+        poly: Option<&StepMatrices<N>>,
         k: usize,
         piece: &Piece<'_>,
         a: f64,
@@ -236,18 +240,18 @@ impl<'m> ChannelCache<'m> {
         if q0 != 0.0 || q1 != 0.0 {
             let p = match poly {
                 None => self.full,
-                Some(m) => PolyResponse::new(m, self.channel),
+                Some(m) => PolyResponse::new(m, &self.channel),
             };
-            axpy4(acc, q0, &p.j0v);
-            axpy4(acc, q1, &p.j0r);
-            axpy4(acc, q1, &p.j1v);
+            axpy(acc, q0, &p.j0v);
+            axpy(acc, q1, &p.j0r);
+            axpy(acc, q1, &p.j1v);
         }
         let mut y = q0;
         if piece.harmonics.is_empty() {
             return y;
         }
         let full_k = poly.is_none().then_some(k);
-        let ctx = (self.a, self.ts, self.channel);
+        let ctx = (self.a, self.ts, &self.channel);
         let now = self.phases.at(piece, tau, full_k, self.ts);
         for (hm, &(s, c)) in piece.harmonics.iter().zip(now) {
             let alpha = hm.cos * c + hm.sin * s;
@@ -255,21 +259,21 @@ impl<'m> ChannelCache<'m> {
             y += alpha;
             // y: α cos + β sin ;  ẏ: ω(β cos − α sin)
             let r = harmonic_response(&mut self.harmonics, ctx, hm.omega, h);
-            axpy4(acc, alpha, &r.cv);
-            axpy4(acc, hm.omega * beta, &r.cr);
-            axpy4(acc, beta, &r.sv);
-            axpy4(acc, -hm.omega * alpha, &r.sr);
+            axpy(acc, alpha, &r.cv);
+            axpy(acc, hm.omega * beta, &r.cr);
+            axpy(acc, beta, &r.sv);
+            axpy(acc, -hm.omega * alpha, &r.sr);
         }
         y
     }
 }
 
-/// The first breakpoint of either signal strictly after `t`.
-fn next_breakpoint(road: &dyn Signal, dist: &dyn Signal, t: f64) -> Option<f64> {
-    match (road.next_breakpoint(t), dist.next_breakpoint(t)) {
-        (Some(a), Some(b)) => Some(a.min(b)),
-        (a, b) => a.or(b),
-    }
+/// The first breakpoint of any of the signals strictly after `t`.
+fn next_breakpoint<const N: usize>(inputs: &[Input<'_, N>], t: f64) -> Option<f64> {
+    inputs
+        .iter()
+        .filter_map(|i| i.signal.next_breakpoint(t))
+        .reduce(f64::min)
 }
 
 /// `y(t_k)`, where a breakpoint within `tol` of `t_k` counts as on it.
@@ -280,40 +284,19 @@ fn sample(signal: &dyn Signal, t: f64, tol: f64) -> f64 {
     }
 }
 
-impl Excitation {
-    /// Sample and integrate `road` and `disturbance` for `plant` on `t_k = k·ts`,
-    /// `k = 0 … n−1`.
-    pub fn new(
-        plant: &LinearModel<4>,
-        road: &dyn Signal,
-        disturbance: &dyn Signal,
-        ts: f64,
-        n: usize,
-    ) -> Self {
+impl<const N: usize> Excitation<N> {
+    /// Sample and integrate `inputs` for the plant `ẋ = a·x + Σ (value·y + rate·ẏ)` on
+    /// `t_k = k·ts`, `k = 0 … n−1`. The inputs' contributions are added in the order
+    /// given.
+    pub fn new(a: &Matrix<N>, inputs: &[Input<'_, N>], ts: f64, n: usize) -> Self {
         let tol = BREAKPOINT_TOLERANCE * ts;
-        let full = step_matrices(&plant.a, ts);
-        let zero = [0.0; 4];
-        let mut road_c = ChannelCache::new(
-            &plant.a,
-            ts,
-            &full,
-            Channel {
-                e_val: &plant.e_height,
-                e_rate: &plant.e_rate,
-            },
-        );
-        let mut force_c = ChannelCache::new(
-            &plant.a,
-            ts,
-            &full,
-            Channel {
-                e_val: &plant.b_force,
-                e_rate: &zero,
-            },
-        );
+        let full = step_matrices(a, ts);
+        let mut caches: Vec<ChannelCache<'_, N>> = inputs
+            .iter()
+            .map(|i| ChannelCache::new(a, ts, &full, i.channel))
+            .collect();
         let time = |k: usize| k as f64 * ts;
-        let mut road_s = Vec::with_capacity(n);
-        let mut dist_s = Vec::with_capacity(n);
+        let mut samples: Vec<Vec<f64>> = inputs.iter().map(|_| Vec::with_capacity(n)).collect();
         let mut forcing = Vec::with_capacity(n.saturating_sub(1));
         let mut cuts: Vec<f64> = Vec::new();
         for k in 0..n.saturating_sub(1) {
@@ -321,7 +304,7 @@ impl Excitation {
             cuts.clear();
             cuts.push(t0);
             let mut s = t0 + tol;
-            while let Some(b) = next_breakpoint(road, disturbance, s) {
+            while let Some(b) = next_breakpoint(inputs, s) {
                 if b >= t1 - tol {
                     break;
                 }
@@ -329,41 +312,38 @@ impl Excitation {
                 s = b + tol;
             }
             cuts.push(t1);
-            let mut w = [0.0; 4];
+            let mut w = [0.0; N];
             let whole = cuts.len() == 2;
             for (j, seg) in cuts.windows(2).enumerate() {
-                let (a, b) = (seg[0], seg[1]);
+                let (a0, b) = (seg[0], seg[1]);
                 let (h, part_m) = if whole {
                     (ts, None)
                 } else {
-                    (b - a, Some(step_matrices(&plant.a, b - a)))
+                    (b - a0, Some(step_matrices(a, b - a0)))
                 };
-                // the piece after any breakpoint within tol of a: that of the midpoint
-                let mid = 0.5 * (a + b);
-                let mut part = [0.0; 4];
-                let (rp, dp) = (road.piece(mid), disturbance.piece(mid));
-                let y = road_c.add_piece(&mut part, part_m.as_ref(), k, &rp, a, h);
-                let d = force_c.add_piece(&mut part, part_m.as_ref(), k, &dp, a, h);
-                if j == 0 {
-                    // y(t_k) on the piece that starts at (or within tol of) t_k
-                    road_s.push(y);
-                    dist_s.push(d);
+                // the piece after any breakpoint within tol of a0: that of the midpoint
+                let mid = 0.5 * (a0 + b);
+                let mut part = [0.0; N];
+                for ((input, cache), out) in inputs.iter().zip(&mut caches).zip(&mut samples) {
+                    let piece = input.signal.piece(mid);
+                    let y = cache.add_piece(&mut part, part_m.as_ref(), k, &piece, a0, h);
+                    if j == 0 {
+                        // y(t_k) on the piece that starts at (or within tol of) t_k
+                        out.push(y);
+                    }
                 }
                 if b < t1 {
-                    part = mv4(&transition(&plant.a, t1 - b), &part);
+                    part = mv(&transition(a, t1 - b), &part);
                 }
-                axpy4(&mut w, 1.0, &part);
+                axpy(&mut w, 1.0, &part);
             }
             forcing.push(w);
         }
         if n > 0 {
-            road_s.push(sample(road, time(n - 1), tol));
-            dist_s.push(sample(disturbance, time(n - 1), tol));
+            for (input, out) in inputs.iter().zip(&mut samples) {
+                out.push(sample(input.signal, time(n - 1), tol));
+            }
         }
-        Self {
-            road: road_s,
-            disturbance: dist_s,
-            forcing,
-        }
+        Self { samples, forcing }
     }
 }

@@ -144,9 +144,13 @@ impl Indicators {
                     x: [trace.ys[k], trace.ys_dot[k], trace.yus[k], trace.yus_dot[k]],
                     y0: trace.y0[k],
                     u: trace.u[k],
+                    u_cmd: trace.u[k],
+                    f_act: trace.u[k],
                     d: trace.d[k],
                     ys_ddot: trace.ys_ddot[k],
                     u_dot: trace.u_dot[k],
+                    meas: [0.0; 4],
+                    a_w: 0.0,
                     signals: Default::default(),
                 },
             );
@@ -350,8 +354,12 @@ impl Recorder for IndicatorLanes<1> {
             y0: s.y0,
             d: s.d,
             u: [s.u],
+            u_cmd: [s.u_cmd],
+            f_act: [s.f_act],
             ys_ddot: [s.ys_ddot],
             u_dot: [s.u_dot],
+            meas: s.meas.map(|v| [v]),
+            a_w: [s.a_w],
             alive: [true],
         });
     }
@@ -506,9 +514,13 @@ mod tests {
             x: [0.0; 4],
             y0: 0.0,
             u: a,
+            u_cmd: a,
+            f_act: a,
             d: 0.0,
             ys_ddot: a,
             u_dot: 0.0,
+            meas: [0.0; 4],
+            a_w: 0.0,
             signals: Default::default(),
         };
         Recorder::start(&mut r, 2);

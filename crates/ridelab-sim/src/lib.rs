@@ -13,26 +13,40 @@
 //! - [`Simulator`]: the loop, generic over the [`Controller`] and the [`Recorder`].
 //! - [`trace`]: the recorded signals; [`indicators`]: RCI, RHI, CEI, CI and ψ1–ψ5.
 #![warn(missing_docs)]
+// Lane loops index several arrays by the same lane: clearest as index loops.
+#![allow(clippy::needless_range_loop)]
 
+pub mod augment;
+pub mod chain;
 pub mod discrete;
 pub mod excitation;
 pub mod indicators;
 pub mod linalg;
+pub mod sensors;
 pub mod trace;
 
 use ridelab_control::lanes::Lanes;
 use ridelab_control::{Controller, Signals};
-use ridelab_model::{Disturbance, QuarterCar, Road, Signal};
+use ridelab_model::{
+    ActuatorModel, Disturbance, LinearPlant, QuarterCar, QuarterCarPlant, Road, Signal,
+};
 
-pub use excitation::Excitation;
+pub use augment::{FilterStage, LinearFilter};
+pub use chain::{CommandPath, CommandPathError};
+pub use excitation::{Excitation, Input};
+pub use sensors::{SensorError, Sensors, Velocity};
+
+use chain::PathLanes;
 pub use indicators::{IndicatorLanes, IndicatorRecorder, Indicators};
+use sensors::SensorLanes;
 pub use trace::Trace;
 
 /// The most samples a run may have: 10⁷ (10 s at 1 µs). A trace of that many samples
 /// takes 1.1 GB in memory and about 3 GB as CSV.
 pub const MAX_SAMPLES: f64 = 1e7;
 
-/// A state component beyond this magnitude (m or m/s) means the loop diverged.
+/// A state whose Euclidean norm exceeds this (in SI units of its components: m, m/s,
+/// and N for an actuator state) means the loop diverged; so does a non-finite command.
 pub const DIVERGENCE_LIMIT: f64 = 1e6;
 
 /// Why a simulation could not be set up.
@@ -52,6 +66,9 @@ pub enum SimError {
         /// Sample time (s).
         sample_time: f64,
     },
+    /// The actuator's parameters are invalid.
+    #[error("[actuator] {0}")]
+    Actuator(String),
     /// Too many samples for memory.
     #[error("duration/sample_time gives {0} samples; at most 1e7 are allowed (a longer sample_time or a shorter duration)")]
     TooManySamples(f64),
@@ -102,14 +119,24 @@ pub struct Sample {
     pub x: [f64; 4],
     /// Road height `y0(t_k)` (m).
     pub y0: f64,
-    /// Command `ū_k` (N), held on `[t_k, t_{k+1})`.
+    /// Command `ū_k` (N), held on `[t_k, t_{k+1})`: the controller's output after the
+    /// saturation, rate limit and delay (docs/model.md §8).
     pub u: f64,
+    /// The controller's output `c_k` (N), before the limits and the delay.
+    pub u_cmd: f64,
+    /// The actuator force `f_a(t_k)` (N): `ū_k` for the ideal actuator.
+    pub f_act: f64,
     /// Disturbance force `d(t_k)` (N).
     pub d: f64,
-    /// Sprung acceleration `ÿs_k = [−bs(x2−x4) − ks(x1−x3) + ū_k + d_k]/ms` (m/s²).
+    /// Sprung acceleration `ÿs_k = [−bs(x2−x4) − ks(x1−x3) + f_k + d_k]/ms` (m/s²).
     pub ys_ddot: f64,
     /// Control rate `u̇_k = (ū_k − ū_{k−1})/Ts`, `u̇_0 = 0` (N/s).
     pub u_dot: f64,
+    /// What the controller measured, `m_k = [ys, ẏs, yus, ẏus]` (m, m/s) (docs/model.md §9).
+    pub meas: [f64; 4],
+    /// ISO 2631-1 weighted sprung acceleration `a_w(t_k)` (m/s²); 0 when the simulator
+    /// was built without the comfort filter.
+    pub a_w: f64,
     /// The controller's internal signals.
     pub signals: Signals,
 }
@@ -153,12 +180,20 @@ pub struct LaneSample<const L: usize> {
     pub y0: f64,
     /// Disturbance force `d(t_k)` (N), shared by the lanes.
     pub d: f64,
-    /// Commands `ū_k` (N).
+    /// Commands `ū_k` (N), after the limits and the delay.
     pub u: [f64; L],
+    /// The controllers' outputs `c_k` (N).
+    pub u_cmd: [f64; L],
+    /// Actuator forces `f_a(t_k)` (N).
+    pub f_act: [f64; L],
     /// Sprung accelerations `ÿs_k` (m/s²).
     pub ys_ddot: [f64; L],
     /// Control rates `u̇_k` (N/s).
     pub u_dot: [f64; L],
+    /// Measurements (m, m/s), `meas[i][l]`.
+    pub meas: [[f64; L]; 4],
+    /// Weighted accelerations `a_w(t_k)` (m/s²); zeros without the comfort filter.
+    pub a_w: [f64; L],
     /// Lanes still in the physical range; values of the others are meaningless.
     pub alive: [bool; L],
 }
@@ -187,9 +222,13 @@ impl<R: Recorder, const L: usize> LaneRecorder<L> for [R; L] {
                     x: [s.x[0][l], s.x[1][l], s.x[2][l], s.x[3][l]],
                     y0: s.y0,
                     u: s.u[l],
+                    u_cmd: s.u_cmd[l],
+                    f_act: s.f_act[l],
                     d: s.d,
                     ys_ddot: s.ys_ddot[l],
                     u_dot: s.u_dot[l],
+                    meas: [s.meas[0][l], s.meas[1][l], s.meas[2][l], s.meas[3][l]],
+                    a_w: s.a_w[l],
                     signals: controllers.signals(l),
                 });
             }
@@ -197,22 +236,112 @@ impl<R: Recorder, const L: usize> LaneRecorder<L> for [R; L] {
     }
 }
 
+/// The loop around the plant beyond the paper's ideal one (docs/model.md §8–§10). The
+/// default is the ideal loop: exact measurements, the command applied as computed.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct LoopConfig {
+    /// The actuator between the held command and the force.
+    pub actuator: ActuatorModel,
+    /// Saturation, rate limit and delay of the command.
+    pub path: CommandPath,
+    /// What the controller measures.
+    pub sensors: Sensors,
+    /// A filter of the continuous sprung acceleration whose output is recorded as `a_w`
+    /// (the ISO 2631-1 `Wk` weighting); `None`: `a_w` is not computed (it reads 0).
+    pub comfort: Option<LinearFilter<8>>,
+}
+
+/// The discretised plant of `N` states.
+#[derive(Clone, Debug)]
+struct Stage<const N: usize> {
+    phi: [[f64; N]; N],
+    gamma: [f64; N],
+    x0: [f64; N],
+    forcing: Vec<[f64; N]>,
+    filter: Option<FilterStage<N, 8>>,
+}
+
+/// The plant's size, a type-level fact inside: one monomorphised kernel per size.
+#[derive(Clone, Debug)]
+enum Kernel {
+    /// Ideal actuator: `[ys, ẏs, yus, ẏus]`.
+    Four(Stage<4>),
+    /// First-order actuator: `[ys, ẏs, yus, ẏus, fa]`.
+    Five(Stage<5>),
+}
+
 /// A scenario ready to run: the plant discretised and the inputs integrated.
 #[derive(Clone, Debug)]
 pub struct Simulator {
-    car: QuarterCar,
+    plant: QuarterCarPlant,
     ts: f64,
     n: usize,
-    phi: [[f64; 4]; 4],
-    gamma: [f64; 4],
-    x0: [f64; 4],
-    excitation: Excitation,
+    road: Vec<f64>,
+    disturbance: Vec<f64>,
+    kernel: Kernel,
+    path: CommandPath,
+    sensors: Sensors,
+    noise: Vec<[f64; 4]>,
+}
+
+impl<const N: usize> Stage<N> {
+    fn new(
+        plant: &QuarterCarPlant,
+        signals: [&dyn Signal; 2],
+        comfort: Option<&LinearFilter<8>>,
+        ts: f64,
+        n: usize,
+    ) -> (Self, Vec<Vec<f64>>) {
+        let lp = plant.linear::<N>().expect("N is the plant's state count");
+        let m = discrete::step_matrices(&lp.a, ts);
+        let gamma = linalg::mv(&m.j0, &lp.command);
+        let inputs: Vec<Input<'_, N>> = lp
+            .inputs
+            .iter()
+            .zip(signals)
+            .map(|(c, signal)| Input {
+                signal,
+                channel: *c,
+            })
+            .collect();
+        let exc = Excitation::new(&lp.a, &inputs, ts, n);
+        let y00 = exc.samples[ridelab_model::plant::ROAD][0];
+        let filter = comfort.map(|f| {
+            let acc = &plant.output_matrices::<N>()[0];
+            match N {
+                4 => augmented::<N, 12>(&lp, acc, f, &signals, ts, n),
+                5 => augmented::<N, 13>(&lp, acc, f, &signals, ts, n),
+                _ => unreachable!("the quarter car has 4 or 5 states"),
+            }
+        });
+        (
+            Self {
+                phi: m.phi,
+                gamma,
+                x0: plant.rest_state(y00),
+                forcing: exc.forcing,
+                filter,
+            },
+            exc.samples,
+        )
+    }
+}
+
+fn augmented<const N: usize, const NM: usize>(
+    lp: &LinearPlant<N>,
+    acc: &ridelab_model::plant::OutputRow<N>,
+    f: &LinearFilter<8>,
+    signals: &[&dyn Signal; 2],
+    ts: f64,
+    n: usize,
+) -> FilterStage<N, 8> {
+    FilterStage::new::<NM>(lp, acc, f, signals, ts, n)
 }
 
 impl Simulator {
     /// Prepare `car` on `road` with `disturbance`, sampled every `sample_time` (s) for
-    /// `duration` (s). The initial state is the static equilibrium on the road's initial
-    /// height, `x(0) = [y0(0), 0, y0(0), 0]`.
+    /// `duration` (s), in the ideal loop. The initial state is the static equilibrium on
+    /// the road's initial height, `x(0) = [y0(0), 0, y0(0), 0]`.
     pub fn new(
         car: QuarterCar,
         road: &Road,
@@ -220,37 +349,82 @@ impl Simulator {
         sample_time: f64,
         duration: f64,
     ) -> Result<Self, SimError> {
-        let n = sample_count(duration, sample_time)?;
-        Ok(Self::with_signals(car, road, disturbance, sample_time, n))
+        Self::build(
+            car,
+            road,
+            disturbance,
+            sample_time,
+            duration,
+            &LoopConfig::default(),
+        )
     }
 
-    /// Like [`Simulator::new`] for any road and disturbance signals and `n` samples.
+    /// Like [`Simulator::new`] in the loop `config` (actuator, limits, delay, sensors,
+    /// comfort filter).
+    pub fn build(
+        car: QuarterCar,
+        road: &dyn Signal,
+        disturbance: &dyn Signal,
+        sample_time: f64,
+        duration: f64,
+        config: &LoopConfig,
+    ) -> Result<Self, SimError> {
+        let n = sample_count(duration, sample_time)?;
+        Self::with_signals(car, road, disturbance, sample_time, n, config)
+    }
+
+    /// Like [`Simulator::build`] for `n ≥ 1` samples.
     pub fn with_signals(
         car: QuarterCar,
         road: &dyn Signal,
         disturbance: &dyn Signal,
         sample_time: f64,
         n: usize,
-    ) -> Self {
-        let lm = car.linear_model();
-        let m = discrete::step_matrices(&lm.a, sample_time);
-        let gamma = linalg::mv4(&m.j0, &lm.b_force);
-        let excitation = Excitation::new(&lm, road, disturbance, sample_time, n);
-        let y00 = excitation.road[0];
-        Self {
-            car,
+        config: &LoopConfig,
+    ) -> Result<Self, SimError> {
+        if !(sample_time.is_finite() && sample_time > 0.0) {
+            return Err(SimError::SampleTime(sample_time));
+        }
+        if n == 0 || n as f64 > MAX_SAMPLES + 1.0 {
+            return Err(SimError::TooManySamples(n as f64));
+        }
+        let plant = QuarterCarPlant::new(car, config.actuator)
+            .map_err(|e| SimError::Actuator(e.to_string()))?;
+        let signals: [&dyn Signal; 2] = [road, disturbance];
+        let comfort = config.comfort.as_ref();
+        let (kernel, mut samples) = match plant.states() {
+            4 => {
+                let (s, x) = Stage::<4>::new(&plant, signals, comfort, sample_time, n);
+                (Kernel::Four(s), x)
+            }
+            _ => {
+                let (s, x) = Stage::<5>::new(&plant, signals, comfort, sample_time, n);
+                (Kernel::Five(s), x)
+            }
+        };
+        let disturbance = std::mem::take(&mut samples[ridelab_model::plant::DISTURBANCE]);
+        let road = std::mem::take(&mut samples[ridelab_model::plant::ROAD]);
+        Ok(Self {
+            plant,
             ts: sample_time,
             n,
-            phi: m.phi,
-            gamma,
-            x0: [y00, 0.0, y00, 0.0],
-            excitation,
-        }
+            road,
+            disturbance,
+            kernel,
+            path: config.path,
+            sensors: config.sensors,
+            noise: config.sensors.noise_samples(n),
+        })
     }
 
-    /// The plant.
+    /// The plant's vehicle.
     pub fn car(&self) -> &QuarterCar {
-        &self.car
+        self.plant.car()
+    }
+
+    /// The plant with its actuator.
+    pub fn plant(&self) -> &QuarterCarPlant {
+        &self.plant
     }
 
     /// Sample time `Ts` (s).
@@ -263,9 +437,22 @@ impl Simulator {
         self.n
     }
 
-    /// The sampled and integrated inputs.
-    pub fn excitation(&self) -> &Excitation {
-        &self.excitation
+    /// Road heights `y0(t_k)` (m).
+    pub fn road(&self) -> &[f64] {
+        &self.road
+    }
+
+    /// Disturbance forces `d(t_k)` (N).
+    pub fn disturbance(&self) -> &[f64] {
+        &self.disturbance
+    }
+
+    /// Whether `a_w` is computed.
+    pub fn has_comfort_filter(&self) -> bool {
+        match &self.kernel {
+            Kernel::Four(s) => s.filter.is_some(),
+            Kernel::Five(s) => s.filter.is_some(),
+        }
     }
 
     /// Run the closed loop with `controller` (reset first), handing every sample to
@@ -286,43 +473,62 @@ impl Simulator {
     /// loop. Lane `l` is controlled by lane `l` of `controllers` (an array of
     /// [`Controller`]s, or a structure-of-arrays bank such as
     /// [`ridelab_control::lanes::SuperTwistingLanes`]) and recorded by `recorders`. Each
-    /// lane gives bit for bit what [`Simulator::run`] gives for it alone; lanes only
-    /// share the road and the disturbance. Advancing them together lets the processor
-    /// overlap their dependency chains (command → state → command) and the compiler map
-    /// them onto SIMD registers. A lane that diverges is reported and stops recording;
-    /// the others go on.
+    /// lane gives bit for bit what [`Simulator::run`] gives for it alone; lanes share
+    /// the road, the disturbance and the sensor noise. Advancing them together lets the
+    /// processor overlap their dependency chains (command → state → command) and the
+    /// compiler map them onto SIMD registers. A lane that diverges is reported and
+    /// stops recording; the others go on.
     pub fn run_lanes<C: Lanes<L> + ?Sized, R: LaneRecorder<L> + ?Sized, const L: usize>(
         &self,
+        controllers: &mut C,
+        recorders: &mut R,
+    ) -> [Result<(), Diverged>; L] {
+        match &self.kernel {
+            Kernel::Four(s) => self.dispatch(s, controllers, recorders),
+            Kernel::Five(s) => self.dispatch(s, controllers, recorders),
+        }
+    }
+
+    fn dispatch<
+        C: Lanes<L> + ?Sized,
+        R: LaneRecorder<L> + ?Sized,
+        const N: usize,
+        const L: usize,
+    >(
+        &self,
+        stage: &Stage<N>,
         controllers: &mut C,
         recorders: &mut R,
     ) -> [Result<(), Diverged>; L] {
         #[cfg(target_arch = "x86_64")]
         if L >= 8 && std::is_x86_feature_detected!("avx512f") {
             // SAFETY: the processor supports AVX-512F, checked just above.
-            return unsafe { self.run_lanes_avx512(controllers, recorders) };
+            return unsafe { self.run_lanes_avx512(stage, controllers, recorders) };
         }
         #[cfg(target_arch = "x86_64")]
         if L > 1 && std::is_x86_feature_detected!("avx2") {
             // SAFETY: the processor supports AVX2, checked just above.
-            return unsafe { self.run_lanes_avx2(controllers, recorders) };
+            return unsafe { self.run_lanes_avx2(stage, controllers, recorders) };
         }
-        self.lanes_kernel(controllers, recorders)
+        self.lanes_kernel(stage, controllers, recorders)
     }
 
     /// [`Self::lanes_kernel`] compiled for AVX-512, so that 8 lanes fill a 512-bit
     /// register (same bits, as for AVX2).
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx512f")]
-    unsafe fn run_lanes_avx512<
+    fn run_lanes_avx512<
         C: Lanes<L> + ?Sized,
         R: LaneRecorder<L> + ?Sized,
+        const N: usize,
         const L: usize,
     >(
         &self,
+        stage: &Stage<N>,
         controllers: &mut C,
         recorders: &mut R,
     ) -> [Result<(), Diverged>; L] {
-        self.lanes_kernel(controllers, recorders)
+        self.lanes_kernel(stage, controllers, recorders)
     }
 
     /// [`Self::lanes_kernel`] compiled for AVX2, so that 4 lanes fill a 256-bit register.
@@ -330,49 +536,81 @@ impl Simulator {
     /// for bit those of the portable build.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    unsafe fn run_lanes_avx2<C: Lanes<L> + ?Sized, R: LaneRecorder<L> + ?Sized, const L: usize>(
+    fn run_lanes_avx2<
+        C: Lanes<L> + ?Sized,
+        R: LaneRecorder<L> + ?Sized,
+        const N: usize,
+        const L: usize,
+    >(
         &self,
+        stage: &Stage<N>,
         controllers: &mut C,
         recorders: &mut R,
     ) -> [Result<(), Diverged>; L] {
-        self.lanes_kernel(controllers, recorders)
+        self.lanes_kernel(stage, controllers, recorders)
     }
 
     #[inline(always)]
-    fn lanes_kernel<C: Lanes<L> + ?Sized, R: LaneRecorder<L> + ?Sized, const L: usize>(
+    fn lanes_kernel<
+        C: Lanes<L> + ?Sized,
+        R: LaneRecorder<L> + ?Sized,
+        const N: usize,
+        const L: usize,
+    >(
         &self,
+        stage: &Stage<N>,
         controllers: &mut C,
         recorders: &mut R,
     ) -> [Result<(), Diverged>; L] {
-        let p = self.car.params();
-        let (ks, bs) = (p.suspension_stiffness, p.suspension_damping);
-        // reciprocals: multiplications in the loop instead of divisions (≤ 1 ulp apart)
-        let (inv_ms, inv_ts) = (1.0 / p.sprung_mass, 1.0 / self.ts);
-        let exc = &self.excitation;
+        // reciprocal: a multiplication in the loop instead of a division (≤ 1 ulp apart)
+        let inv_ts = 1.0 / self.ts;
         let mut result = [Ok(()); L];
         let mut alive = [true; L];
-        let mut x: [[f64; L]; 4] = core::array::from_fn(|i| [self.x0[i]; L]);
+        let mut x: [[f64; L]; N] = core::array::from_fn(|i| [stage.x0[i]; L]);
+        let mut z = [[0.0; L]; 8];
         let mut u_prev = [0.0; L];
+        let ideal_sensors = self.sensors.is_ideal();
+        let ideal_path = self.path.is_ideal();
+        let mut sensors = SensorLanes::<L>::new(self.sensors, &self.noise, self.ts);
+        let mut path = PathLanes::<L>::new(self.path, self.ts);
         controllers.reset();
         recorders.start(self.n);
         for k in 0..self.n {
             let t = k as f64 * self.ts;
-            let d = exc.disturbance[k];
-            let u = controllers.commands(&x, self.ts);
-            let mut ys_ddot = [0.0; L];
+            let d = self.disturbance[k];
+            let meas: [[f64; L]; 4] = if ideal_sensors {
+                [x[0], x[1], x[2], x[3]]
+            } else {
+                sensors.measure(k, &x)
+            };
+            let u_cmd = controllers.commands(&meas, self.ts);
+            let u = if ideal_path {
+                u_cmd
+            } else {
+                path.apply(&u_cmd)
+            };
+            let out = self.plant.outputs(&x, &u, d);
             let mut u_dot = [0.0; L];
             for l in 0..L {
-                let susp = bs * (x[1][l] - x[3][l]) + ks * (x[0][l] - x[2][l]);
-                ys_ddot[l] = (-susp + u[l] + d) * inv_ms;
                 u_dot[l] = if k == 0 {
                     0.0
                 } else {
                     (u[l] - u_prev[l]) * inv_ts
                 };
             }
+            let a_w: [f64; L] = match &stage.filter {
+                Some(f) => core::array::from_fn(|l| {
+                    let mut s = f.c[0] * z[0][l];
+                    for j in 1..8 {
+                        s += f.c[j] * z[j][l];
+                    }
+                    s
+                }),
+                None => [0.0; L],
+            };
             // a comparison per lane that vectorises; the branch is
             // taken only when some lane went wrong
-            let finite: [bool; L] = core::array::from_fn(|l| u[l].is_finite());
+            let finite: [bool; L] = core::array::from_fn(|l| u_cmd[l].is_finite());
             if finite.contains(&false) {
                 for l in 0..L {
                     if alive[l] && !finite[l] {
@@ -385,12 +623,16 @@ impl Simulator {
                 &LaneSample {
                     k,
                     t,
-                    x,
-                    y0: exc.road[k],
+                    x: [x[0], x[1], x[2], x[3]],
+                    y0: self.road[k],
                     d,
                     u,
-                    ys_ddot,
+                    u_cmd,
+                    f_act: out.force,
+                    ys_ddot: out.ys_ddot,
                     u_dot,
+                    meas,
+                    a_w,
                     alive,
                 },
                 controllers,
@@ -399,25 +641,42 @@ impl Simulator {
             if k + 1 == self.n {
                 break;
             }
-            let w = &exc.forcing[k];
-            let mut next = [[0.0; L]; 4];
+            if let Some(f) = &stage.filter {
+                let wz = &f.forcing[k];
+                let mut next = [[0.0; L]; 8];
+                for (i, row) in next.iter_mut().enumerate() {
+                    for l in 0..L {
+                        let mut s = f.gamma[i] * u[l] + wz[i];
+                        for j in 0..8 {
+                            s += f.phi_zz[i][j] * z[j][l];
+                        }
+                        for j in 0..N {
+                            s += f.phi_zx[i][j] * x[j][l];
+                        }
+                        row[l] = s;
+                    }
+                }
+                z = next;
+            }
+            let w = &stage.forcing[k];
+            let mut next = [[0.0; L]; N];
             for (i, row) in next.iter_mut().enumerate() {
-                let r = &self.phi[i];
+                let r = &stage.phi[i];
                 for l in 0..L {
-                    row[l] = r[0] * x[0][l]
-                        + r[1] * x[1][l]
-                        + r[2] * x[2][l]
-                        + r[3] * x[3][l]
-                        + self.gamma[i] * u[l]
-                        + w[i];
+                    let mut s = r[0] * x[0][l];
+                    for j in 1..N {
+                        s += r[j] * x[j][l];
+                    }
+                    row[l] = s + stage.gamma[i] * u[l] + w[i];
                 }
             }
-            // in range ⇔ |x|² ≤ limit²; false for NaN and ∞ (vectorises, as above)
+            // in range ⇔ |x|² ≤ limit² (Euclidean norm of the whole state); false for
+            // NaN and ∞ (vectorises, as above)
             let in_range: [bool; L] = core::array::from_fn(|l| {
-                let r2 = next[0][l] * next[0][l]
-                    + next[1][l] * next[1][l]
-                    + next[2][l] * next[2][l]
-                    + next[3][l] * next[3][l];
+                let mut r2 = next[0][l] * next[0][l];
+                for row in next.iter().skip(1) {
+                    r2 += row[l] * row[l];
+                }
                 r2 <= DIVERGENCE_LIMIT * DIVERGENCE_LIMIT
             });
             if in_range.contains(&false) || alive.contains(&false) {
@@ -431,6 +690,9 @@ impl Simulator {
                     }
                     if !alive[l] {
                         for row in next.iter_mut() {
+                            row[l] = 0.0;
+                        }
+                        for row in z.iter_mut() {
                             row[l] = 0.0;
                         }
                     }

@@ -69,15 +69,9 @@ impl Mat {
             .fold(0.0, f64::max)
     }
 
-    /// The `r × c` block with top-left corner `(i0, j0)`, as fixed 4 × 4 when `r = c = 4`.
-    pub fn block4(&self, i0: usize, j0: usize) -> [[f64; 4]; 4] {
-        let mut b = [[0.0; 4]; 4];
-        for (i, row) in b.iter_mut().enumerate() {
-            for (j, v) in row.iter_mut().enumerate() {
-                *v = self[(i0 + i, j0 + j)];
-            }
-        }
-        b
+    /// The `N × N` block with top-left corner `(i0, j0)`, as a fixed-size array.
+    pub fn block<const N: usize>(&self, i0: usize, j0: usize) -> [[f64; N]; N] {
+        core::array::from_fn(|i| core::array::from_fn(|j| self[(i0 + i, j0 + j)]))
     }
 
     /// `exp(self)`.
@@ -117,20 +111,27 @@ impl std::ops::IndexMut<(usize, usize)> for Mat {
     }
 }
 
-/// `m · v` for a fixed 4 × 4 matrix.
+/// `m · v` for a fixed `N × N` matrix, each row summed left to right.
 #[inline(always)]
-pub fn mv4(m: &[[f64; 4]; 4], v: &[f64; 4]) -> [f64; 4] {
-    let mut r = [0.0; 4];
-    for i in 0..4 {
-        r[i] = m[i][0] * v[0] + m[i][1] * v[1] + m[i][2] * v[2] + m[i][3] * v[3];
-    }
-    r
+pub fn mv<const N: usize>(m: &[[f64; N]; N], v: &[f64; N]) -> [f64; N] {
+    core::array::from_fn(|i| dot(&m[i], v))
 }
 
-/// `a + s·b` for 4-vectors.
+/// `a · b`, summed left to right from `a[0]·b[0]` (no leading `0.0 +`, so that a sum
+/// of zeros keeps its sign, as a hand-written expression would).
 #[inline(always)]
-pub fn axpy4(a: &mut [f64; 4], s: f64, b: &[f64; 4]) {
-    for i in 0..4 {
+pub fn dot<const N: usize>(a: &[f64; N], b: &[f64; N]) -> f64 {
+    let mut s = a[0] * b[0];
+    for j in 1..N {
+        s += a[j] * b[j];
+    }
+    s
+}
+
+/// `a + s·b` for `N`-vectors.
+#[inline(always)]
+pub fn axpy<const N: usize>(a: &mut [f64; N], s: f64, b: &[f64; N]) {
+    for i in 0..N {
         a[i] += s * b[i];
     }
 }

@@ -17,14 +17,28 @@ pub struct Trace {
     pub yus_dot: Vec<f64>,
     /// Road height `y0` (m).
     pub y0: Vec<f64>,
-    /// Command `ū` (N).
+    /// Command `ū` (N), after the limits and the delay.
     pub u: Vec<f64>,
+    /// The controller's output `c` (N), before the limits and the delay.
+    pub u_cmd: Vec<f64>,
+    /// Actuator force `f_a` (N).
+    pub f_act: Vec<f64>,
     /// Disturbance force `d` (N).
     pub d: Vec<f64>,
     /// Sprung acceleration `ÿs` (m/s²).
     pub ys_ddot: Vec<f64>,
     /// Control rate `u̇` (N/s).
     pub u_dot: Vec<f64>,
+    /// Measured `ys` (m).
+    pub ys_meas: Vec<f64>,
+    /// Measured `ẏs` (m/s).
+    pub ys_dot_meas: Vec<f64>,
+    /// Measured `yus` (m).
+    pub yus_meas: Vec<f64>,
+    /// Measured `ẏus` (m/s).
+    pub yus_dot_meas: Vec<f64>,
+    /// ISO 2631-1 weighted sprung acceleration `a_w` (m/s²).
+    pub a_w: Vec<f64>,
     /// Sliding variable `σ` (m/s).
     pub sigma: Vec<f64>,
     /// Super-twisting integral state `v` (m/s²).
@@ -56,8 +70,15 @@ impl Trace {
         self.yus.iter().zip(&self.y0).map(|(a, b)| a - b).collect()
     }
 
-    fn columns_mut(&mut self) -> [&mut Vec<f64>; 14] {
+    fn columns_mut(&mut self) -> [&mut Vec<f64>; 21] {
         [
+            &mut self.u_cmd,
+            &mut self.f_act,
+            &mut self.ys_meas,
+            &mut self.ys_dot_meas,
+            &mut self.yus_meas,
+            &mut self.yus_dot_meas,
+            &mut self.a_w,
             &mut self.t,
             &mut self.ys,
             &mut self.ys_dot,
@@ -93,6 +114,13 @@ impl Recorder for Trace {
         self.yus_dot.push(s.x[3]);
         self.y0.push(s.y0);
         self.u.push(s.u);
+        self.u_cmd.push(s.u_cmd);
+        self.f_act.push(s.f_act);
+        self.ys_meas.push(s.meas[0]);
+        self.ys_dot_meas.push(s.meas[1]);
+        self.yus_meas.push(s.meas[2]);
+        self.yus_dot_meas.push(s.meas[3]);
+        self.a_w.push(s.a_w);
         self.d.push(s.d);
         self.ys_ddot.push(s.ys_ddot);
         self.u_dot.push(s.u_dot);

@@ -352,8 +352,8 @@ fn a_breakpoint_within_tolerance_of_a_sample_counts_as_on_it() {
         2.0,
     )
     .unwrap();
-    assert_eq!(sim.excitation().road[1000], 0.02);
-    assert_eq!(sim.excitation().road[999], 0.0);
+    assert_eq!(sim.road()[1000], 0.02);
+    assert_eq!(sim.road()[999], 0.0);
     // and the trajectory equals that of a step exactly at 1 s (no spurious split)
     let exact = Simulator::new(
         car,
@@ -363,7 +363,10 @@ fn a_breakpoint_within_tolerance_of_a_sample_counts_as_on_it() {
         2.0,
     )
     .unwrap();
-    assert_eq!(sim.excitation().forcing, exact.excitation().forcing);
+    assert_eq!(
+        sim.trace(&mut Passive).unwrap(),
+        exact.trace(&mut Passive).unwrap()
+    );
 }
 
 #[test]
@@ -410,7 +413,7 @@ fn passive_on_an_iso8608_road() {
     check(max_relative_error(&sim, &reference), "iso8608 road");
     // sampled heights agree with the road's own formula
     let road = Road::Iso8608(iso);
-    for (k, y) in sim.excitation().road.iter().enumerate() {
+    for (k, y) in sim.road().iter().enumerate() {
         let t = k as f64 * ts;
         assert!(
             (y - ridelab_model::Signal::value(&road, t)).abs() < 1e-14,

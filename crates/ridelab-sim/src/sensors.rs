@@ -1,0 +1,271 @@
+//! The sensor stage between the plant and the controller (docs/model.md §9).
+//!
+//! For each measured quantity `i = 1…4` (`ys, ẏs, yus, ẏus`; m, m/s, m, m/s):
+//!
+//! ```text
+//! m_{i,k} = Q_i(x_i(t_k) + σ_i·n_{i,k}),     Q_i(z) = q_i·round(z/q_i)   (q_i = 0: Q_i(z) = z)
+//! ```
+//!
+//! `round` is half away from zero. `n_{i,k}` are standard normal draws of
+//! [`ridelab_model::random::Rng`] with the sensors' seed, stream 0, drawn in the order
+//! `n_{1,0}, n_{2,0}, n_{3,0}, n_{4,0}, n_{1,1}, …` — four per sample, always, whatever
+//! `σ` is zero, so that changing one sensor's noise leaves the others' draws alone. The
+//! noise depends on the sample only, not on the lane: every controller of a tuning batch
+//! sees the same noise sequence.
+//!
+//! With [`Velocity::Difference`] (encoders) the velocities are backward differences of
+//! the measured positions, `m_{2,k} = (m_{1,k} − m_{1,k−1})/Ts`,
+//! `m_{4,k} = (m_{3,k} − m_{3,k−1})/Ts` for `k ≥ 1` and 0 at `k = 0`; `σ2, σ4, q2, q4`
+//! must then be 0.
+//!
+//! Indicators are always computed from the true state.
+
+// Lane and matrix loops index several arrays by one index: clearest as index loops.
+#![allow(clippy::needless_range_loop)]
+
+use ridelab_model::random::Rng;
+
+/// Where the controller's velocities come from.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Velocity {
+    /// Measured like the positions (noise and quantisation of their own).
+    #[default]
+    Measured,
+    /// Backward differences of the measured positions.
+    Difference,
+}
+
+/// The sensors' settings.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sensors {
+    /// Noise standard deviations `σ1…σ4` (m, m/s, m, m/s), ≥ 0.
+    pub noise: [f64; 4],
+    /// Quantisation steps `q1…q4` (m, m/s, m, m/s), ≥ 0 (0: none).
+    pub quantization: [f64; 4],
+    /// Measured or differenced velocities.
+    pub velocity: Velocity,
+    /// Seed of the noise.
+    pub seed: u64,
+}
+
+impl Default for Sensors {
+    fn default() -> Self {
+        Self::IDEAL
+    }
+}
+
+/// Why sensor settings were rejected.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum SensorError {
+    /// A noise level or quantisation step is negative or not finite.
+    #[error("{what}[{index}] must be a finite number >= 0, got {value}")]
+    Invalid {
+        /// `noise` or `quantization`.
+        what: &'static str,
+        /// 0-based index.
+        index: usize,
+        /// The value.
+        value: f64,
+    },
+    /// Differenced velocities with velocity noise or quantisation.
+    #[error("with velocity = \"difference\" the velocities are differenced positions: {what}[{index}] must be 0, got {value}")]
+    DifferencedVelocity {
+        /// `noise` or `quantization`.
+        what: &'static str,
+        /// 1 or 3.
+        index: usize,
+        /// The value.
+        value: f64,
+    },
+}
+
+impl Sensors {
+    /// Exact measurements: the controller reads the state.
+    pub const IDEAL: Self = Self {
+        noise: [0.0; 4],
+        quantization: [0.0; 4],
+        velocity: Velocity::Measured,
+        seed: 1,
+    };
+
+    /// Validate the settings.
+    pub fn new(
+        noise: [f64; 4],
+        quantization: [f64; 4],
+        velocity: Velocity,
+        seed: u64,
+    ) -> Result<Self, SensorError> {
+        for (what, v) in [("noise", noise), ("quantization", quantization)] {
+            for (index, &value) in v.iter().enumerate() {
+                if !(value.is_finite() && value >= 0.0) {
+                    return Err(SensorError::Invalid { what, index, value });
+                }
+                if velocity == Velocity::Difference && (index == 1 || index == 3) && value != 0.0 {
+                    return Err(SensorError::DifferencedVelocity { what, index, value });
+                }
+            }
+        }
+        Ok(Self {
+            noise,
+            quantization,
+            velocity,
+            seed,
+        })
+    }
+
+    /// Whether the controller reads the exact state.
+    pub fn is_ideal(&self) -> bool {
+        self.noise == [0.0; 4]
+            && self.quantization == [0.0; 4]
+            && self.velocity == Velocity::Measured
+    }
+
+    /// The scaled noise `σ_i·n_{i,k}` of `n` samples (empty if every `σ_i` is 0).
+    pub fn noise_samples(&self, n: usize) -> Vec<[f64; 4]> {
+        if self.noise == [0.0; 4] {
+            return Vec::new();
+        }
+        let mut rng = Rng::new(self.seed, 0);
+        (0..n)
+            .map(|_| {
+                let z: [f64; 4] = core::array::from_fn(|_| rng.normal());
+                core::array::from_fn(|i| self.noise[i] * z[i])
+            })
+            .collect()
+    }
+}
+
+/// `q·round(z/q)`, half away from zero; `z` itself when `q = 0`.
+#[inline(always)]
+pub fn quantize(z: f64, q: f64) -> f64 {
+    if q > 0.0 {
+        q * (z / q).round()
+    } else {
+        z
+    }
+}
+
+/// The per-run state of the sensors of `L` lanes.
+#[derive(Clone, Debug)]
+pub(crate) struct SensorLanes<'s, const L: usize> {
+    sensors: Sensors,
+    noise: &'s [[f64; 4]],
+    ts: f64,
+    prev: [[f64; L]; 2],
+}
+
+impl<'s, const L: usize> SensorLanes<'s, L> {
+    pub(crate) fn new(sensors: Sensors, noise: &'s [[f64; 4]], ts: f64) -> Self {
+        Self {
+            sensors,
+            noise,
+            ts,
+            prev: [[0.0; L]; 2],
+        }
+    }
+
+    /// `m_k` of every lane from the true states `x` (rows 0–3 used).
+    #[inline(always)]
+    pub(crate) fn measure<const N: usize>(&mut self, k: usize, x: &[[f64; L]; N]) -> [[f64; L]; 4] {
+        let s = &self.sensors;
+        let mut m = [[0.0; L]; 4];
+        for i in 0..4 {
+            let q = s.quantization[i];
+            let n = self.noise.get(k).map_or(0.0, |w| w[i]);
+            for l in 0..L {
+                m[i][l] = quantize(x[i][l] + n, q);
+            }
+        }
+        if s.velocity == Velocity::Difference {
+            for (v, p) in [(1, 0), (3, 1)] {
+                for l in 0..L {
+                    let pos = m[v - 1][l];
+                    m[v][l] = if k == 0 {
+                        0.0
+                    } else {
+                        (pos - self.prev[p][l]) / self.ts
+                    };
+                    self.prev[p][l] = pos;
+                }
+            }
+        }
+        m
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn quantization_rounds_half_away_from_zero() {
+        // q = 0.5: 0.25 → 0.5, −0.25 → −0.5, 0.74 → 0.5, 0.75 → 1.0, 0.2 → 0
+        assert_eq!(quantize(0.25, 0.5), 0.5);
+        assert_eq!(quantize(-0.25, 0.5), -0.5);
+        assert_eq!(quantize(0.74, 0.5), 0.5);
+        assert_eq!(quantize(0.75, 0.5), 1.0);
+        assert_eq!(quantize(0.2, 0.5), 0.0);
+        assert_eq!(quantize(-1.25, 0.5), -1.5);
+        assert_eq!(quantize(0.123, 0.0), 0.123);
+        // an encoder of 1/1024 m per count (exact in binary): 2.5 counts → 3
+        let q = 1.0 / 1024.0;
+        assert_eq!(quantize(2.5 * q, q), 3.0 * q);
+        assert_eq!(quantize(-2.5 * q, q), -3.0 * q);
+    }
+
+    #[test]
+    fn differenced_velocities_by_hand() {
+        let s = Sensors::new([0.0; 4], [0.25, 0.0, 0.0, 0.0], Velocity::Difference, 1).unwrap();
+        let mut lanes = SensorLanes::<1>::new(s, &[], 0.1);
+        // ys on a 0.25 m grid: 0.1 → 0, 0.3 → 0.25, 0.4 → 0.5, 0.4 → 0.5
+        let xs = [0.1, 0.3, 0.4, 0.4];
+        let yus = [0.0, 0.01, 0.03, 0.06];
+        let mut got = Vec::new();
+        for k in 0..4 {
+            let x = [[xs[k]], [99.0], [yus[k]], [-99.0]];
+            got.push(lanes.measure(k, &x));
+        }
+        assert_eq!(got[0], [[0.0], [0.0], [0.0], [0.0]]);
+        assert_eq!(got[1][0], [0.25]);
+        assert!((got[1][1][0] - 2.5).abs() < 1e-15);
+        assert_eq!(got[2][0], [0.5]);
+        assert!((got[2][1][0] - 2.5).abs() < 1e-15);
+        assert_eq!(got[3][1], [0.0]);
+        // yus unquantised: (0.03 − 0.01)/0.1 = 0.2, (0.06 − 0.03)/0.1 = 0.3
+        assert!((got[2][3][0] - 0.2).abs() < 1e-15);
+        assert!((got[3][3][0] - 0.3).abs() < 1e-15);
+    }
+
+    #[test]
+    fn difference_forbids_velocity_noise_and_quantisation() {
+        assert!(Sensors::new([0.0, 0.1, 0.0, 0.0], [0.0; 4], Velocity::Difference, 1).is_err());
+        assert!(Sensors::new([0.0; 4], [0.0, 0.0, 0.0, 0.1], Velocity::Difference, 1).is_err());
+        assert!(Sensors::new([0.0, 0.1, 0.0, 0.0], [0.0; 4], Velocity::Measured, 1).is_ok());
+        assert!(Sensors::new([-1.0, 0.0, 0.0, 0.0], [0.0; 4], Velocity::Measured, 1).is_err());
+    }
+
+    #[test]
+    fn noise_is_seeded_and_has_the_stated_moments() {
+        let s = Sensors::new([1e-3, 2e-2, 0.0, 5e-3], [0.0; 4], Velocity::Measured, 42).unwrap();
+        let a = s.noise_samples(50_000);
+        assert_eq!(a, s.noise_samples(50_000));
+        let other = Sensors { seed: 43, ..s }.noise_samples(10);
+        assert_ne!(a[..10], other[..]);
+        // a zero σ gives exactly zero noise in its channel
+        assert!(a.iter().all(|w| w[2] == 0.0));
+        // mean within 5 standard errors σ/√n; std within 5·σ/√(2n)
+        let n = a.len() as f64;
+        for (i, &sigma) in s.noise.iter().enumerate() {
+            if sigma == 0.0 {
+                continue;
+            }
+            let mean = a.iter().map(|w| w[i]).sum::<f64>() / n;
+            let var = a.iter().map(|w| (w[i] - mean).powi(2)).sum::<f64>() / (n - 1.0);
+            assert!(mean.abs() < 5.0 * sigma / n.sqrt(), "{i}: mean {mean}");
+            assert!(
+                (var.sqrt() - sigma).abs() < 5.0 * sigma / (2.0 * n).sqrt(),
+                "{i}"
+            );
+        }
+    }
+}
