@@ -112,8 +112,9 @@ fn first_order_actuator_against_rk4() {
             .zip(&reference)
             .map(|(a, x)| (a - x[i]).abs())
             .fold(0.0, f64::max);
-        eprintln!("state {i}: rel {:e}", err / scale);
-        assert!(err <= 1e-8 * scale, "state {i}: {err} of {scale}");
+        // observed ≤ 2.3e-13 relative (RK4's own error and rounding); the bound is about
+        // 10× that, so that a loss of digits fails (docs/model.md §3 asks for 1e-6)
+        assert!(err <= 3e-12 * scale, "state {i}: {:e} relative", err / scale);
     }
     // the command is applied as computed (no limits), and ÿs uses fa, not ū
     assert_eq!(tr.u, u);
