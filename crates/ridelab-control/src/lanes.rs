@@ -3,17 +3,18 @@
 //! A tuning run simulates thousands of controllers of one kind on one scenario. Their
 //! closed loops are independent, so `L` of them can advance together: [`Lanes`] is the
 //! interface the simulator drives. Any array `[C; L]` of [`Controller`]s is one (each
-//! lane stepped in turn); [`SuperTwistingLanes`] and [`SmcLanes`] keep gains and states
-//! in structure-of-arrays form, so that the lane loop compiles to SIMD instructions.
-//! All three call the same scalar law (`hosmc::law`, `smc::law`), lane by lane, so every
-//! lane gives bit for bit the command the scalar controller gives.
+//! lane stepped in turn); [`SuperTwistingLanes`], [`SmcLanes`], [`SkyhookLanes`] and
+//! [`LqrLanes`] keep gains and states in structure-of-arrays form, so that the lane loop
+//! compiles to SIMD instructions. All of them call the same scalar law (`hosmc::law`,
+//! `smc::law`, `skyhook::law`, `lqr::law`), lane by lane, so every lane gives bit for bit
+//! the command the scalar controller gives.
 
 // Lane loops index several arrays by the same lane: clearest as index loops.
 #![allow(clippy::needless_range_loop)]
 
 use crate::{
-    hosmc, smc, Controller, Measurement, NominalModel, ParamError, Signals, Smc, SuperTwisting,
-    Switching,
+    hosmc, lqr, skyhook, skyhook::feedback_signals, smc, Controller, Lqr, Measurement,
+    NominalModel, ParamError, Signals, Skyhook, Smc, SuperTwisting, Switching,
 };
 
 /// `L` controllers advanced together, one command per lane per sample.
@@ -209,6 +210,81 @@ impl<const L: usize> Lanes<L> for SmcLanes<L> {
     }
 }
 
+/// `L` sky-hook (and ground-hook) dampers.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SkyhookLanes<const L: usize> {
+    c_sky: [f64; L],
+    c_ground: [f64; L],
+    last: [f64; L],
+}
+
+impl<const L: usize> SkyhookLanes<L> {
+    /// Gather `L` validated controllers.
+    pub fn new(lanes: &[Skyhook; L]) -> Self {
+        Self {
+            c_sky: lanes.map(|c| c.gains().0),
+            c_ground: lanes.map(|c| c.gains().1),
+            last: [0.0; L],
+        }
+    }
+}
+
+impl<const L: usize> Lanes<L> for SkyhookLanes<L> {
+    fn reset(&mut self) {
+        self.last = [0.0; L];
+    }
+    #[inline(always)]
+    fn commands(&mut self, x: &[[f64; L]; 4], _dt: f64) -> [f64; L] {
+        for l in 0..L {
+            self.last[l] = skyhook::law((self.c_sky[l], self.c_ground[l]), &lane_state(x, l).state);
+        }
+        self.last
+    }
+    fn signals(&self, lane: usize) -> Signals {
+        feedback_signals(self.last[lane])
+    }
+}
+
+/// `L` state-feedback (LQR) laws `ū = −K·x`, the gains in structure-of-arrays form
+/// (`gain[i][l]`: component `i` of lane `l`'s gain).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LqrLanes<const L: usize> {
+    gain: [[f64; L]; 4],
+    last: [f64; L],
+}
+
+impl<const L: usize> LqrLanes<L> {
+    /// Gather `L` validated controllers.
+    pub fn new(lanes: &[Lqr; L]) -> Self {
+        Self {
+            gain: core::array::from_fn(|i| lanes.map(|c| c.gain()[i])),
+            last: [0.0; L],
+        }
+    }
+}
+
+impl<const L: usize> Lanes<L> for LqrLanes<L> {
+    fn reset(&mut self) {
+        self.last = [0.0; L];
+    }
+    #[inline(always)]
+    fn commands(&mut self, x: &[[f64; L]; 4], _dt: f64) -> [f64; L] {
+        for l in 0..L {
+            let k = [
+                self.gain[0][l],
+                self.gain[1][l],
+                self.gain[2][l],
+                self.gain[3][l],
+            ];
+            self.last[l] = lqr::law(&k, &lane_state(x, l).state);
+        }
+        self.last
+    }
+    fn signals(&self, lane: usize) -> Signals {
+        feedback_signals(self.last[lane])
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -257,6 +333,62 @@ mod tests {
             soa.commands(&states(0), 1e-3),
             aos.commands(&states(0), 1e-3)
         );
+    }
+
+    /// Like the SMC test, but compared through `to_bits` (so `−0.0` against `+0.0` or
+    /// a NaN would fail too), with states that include zeros of both signs.
+    #[test]
+    fn skyhook_and_lqr_lanes_equal_scalar_controllers_bit_for_bit() {
+        let sky: [Skyhook; 4] = [
+            Skyhook::default(),
+            Skyhook::new(0.0, 0.0).unwrap(),
+            Skyhook::new(120.5, 33.3).unwrap(),
+            Skyhook::new(1e-3, 7.0).unwrap(),
+        ];
+        let lqr: [Lqr; 4] = [
+            Lqr::new([0.0; 4]).unwrap(),
+            Lqr::new([112.3, 48.7, -950.1, 3.25]).unwrap(),
+            Lqr::new([-1e4, 1e-3, 7.7e2, -0.0]).unwrap(),
+            Lqr::new([1.0, 2.0, 3.0, 4.0]).unwrap(),
+        ];
+        let mut sky_soa = SkyhookLanes::new(&sky);
+        let mut sky_aos = sky;
+        let mut lqr_soa = LqrLanes::new(&lqr);
+        let mut lqr_aos = lqr;
+        let bits = |u: [f64; 4]| u.map(f64::to_bits);
+        for k in 0..50 {
+            let mut x = states(k);
+            if k % 7 == 0 {
+                x[1] = [0.0, -0.0, -1e-300, 0.0];
+                x[3] = [-0.0, -0.0, 0.0, 1e-300];
+            }
+            for (soa, aos) in [
+                (sky_soa.commands(&x, 1e-3), sky_aos.commands(&x, 1e-3)),
+                (lqr_soa.commands(&x, 1e-3), lqr_aos.commands(&x, 1e-3)),
+            ] {
+                assert_eq!(bits(soa), bits(aos), "k = {k}");
+            }
+            for l in 0..4 {
+                assert_eq!(sky_soa.signals(l), sky_aos.signals(l));
+                assert_eq!(lqr_soa.signals(l), lqr_aos.signals(l));
+                assert_eq!(
+                    sky_soa.signals(l).command.to_bits(),
+                    sky_aos.signals(l).command.to_bits()
+                );
+                assert_eq!(
+                    lqr_soa.signals(l).command.to_bits(),
+                    lqr_aos.signals(l).command.to_bits()
+                );
+            }
+        }
+        sky_soa.reset();
+        sky_aos.reset();
+        lqr_soa.reset();
+        lqr_aos.reset();
+        for l in 0..4 {
+            assert_eq!(sky_soa.signals(l), Signals::default());
+            assert_eq!(lqr_soa.signals(l), lqr_aos.signals(l));
+        }
     }
 
     #[test]

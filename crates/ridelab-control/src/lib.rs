@@ -1,4 +1,4 @@
-//! Sliding mode controllers for a quarter-car active suspension, `no_std` and
+//! Sliding mode and baseline controllers for a quarter-car active suspension, `no_std` and
 //! allocation-free, so the same code runs in a simulator and on a microcontroller.
 //!
 //! # The control problem (paper eqs. 1–2, 10–11, 31–32)
@@ -28,10 +28,15 @@
 //! | [`Passive`] | `0` | — |
 //! | [`Smc`] | `ms·φ + ms·k·s(σ)` | eqs. 7–8 |
 //! | [`SuperTwisting`] | `ms·φ + ms·k1·\|σ\|^½·sign σ − ms·v`, `v̇ = −k2·sign σ` | eqs. 19–21, 35–37 |
+//! | [`Skyhook`] | `−c_sky·ẏs + c_ground·ẏus` | baseline (Karnopp) |
+//! | [`Lqr`] | `−K·x` | baseline (discrete LQR gain) |
 //!
 //! where `s` is `sign` or one of the boundary-layer approximations of [`Switching`].
 //! The closed loop on the sliding variable is then `σ̇ = −k·s(σ) − d̄` (SMC) and the
 //! super-twisting algorithm `σ̇ = −k1|σ|^½ sign σ + v − d̄`, `v̇ = −k2 sign σ` (HOSMC).
+//! The two baselines are static feedback of the measured state, without a sliding
+//! variable: the sky-hook (and ground-hook) damper, and linear state feedback with a gain
+//! from a discrete LQR design (computed elsewhere, in `ridelab-design`).
 //!
 //! # Digital implementation
 //!
@@ -54,9 +59,13 @@ pub mod lanes;
 pub mod stability;
 
 mod hosmc;
+mod lqr;
+mod skyhook;
 mod smc;
 
 pub use hosmc::SuperTwisting;
+pub use lqr::Lqr;
+pub use skyhook::Skyhook;
 pub use smc::{Smc, Switching};
 pub use stability::Stability;
 
@@ -176,7 +185,9 @@ pub fn sign(x: f64) -> f64 {
 
 /// Internal signals of the last [`Controller::step`], for plots and diagnostics.
 ///
-/// `command = equivalent + switching`.
+/// `command = equivalent + switching`. The static feedback laws ([`Skyhook`], [`Lqr`])
+/// have no sliding variable and no equivalent control: they report `sigma = integral =
+/// equivalent = 0` and `switching = command`.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Signals {
     /// Sliding variable `σ` (m/s).
@@ -226,6 +237,10 @@ pub enum AnyController {
     Smc(Smc),
     /// See [`SuperTwisting`].
     SuperTwisting(SuperTwisting),
+    /// See [`Skyhook`].
+    Skyhook(Skyhook),
+    /// See [`Lqr`].
+    Lqr(Lqr),
 }
 
 impl Controller for AnyController {
@@ -235,6 +250,8 @@ impl Controller for AnyController {
             Self::Passive(c) => c.step(m, dt),
             Self::Smc(c) => c.step(m, dt),
             Self::SuperTwisting(c) => c.step(m, dt),
+            Self::Skyhook(c) => c.step(m, dt),
+            Self::Lqr(c) => c.step(m, dt),
         }
     }
     fn reset(&mut self) {
@@ -242,6 +259,8 @@ impl Controller for AnyController {
             Self::Passive(c) => c.reset(),
             Self::Smc(c) => c.reset(),
             Self::SuperTwisting(c) => c.reset(),
+            Self::Skyhook(c) => c.reset(),
+            Self::Lqr(c) => c.reset(),
         }
     }
     fn signals(&self) -> Signals {
@@ -249,6 +268,8 @@ impl Controller for AnyController {
             Self::Passive(c) => c.signals(),
             Self::Smc(c) => c.signals(),
             Self::SuperTwisting(c) => c.signals(),
+            Self::Skyhook(c) => c.signals(),
+            Self::Lqr(c) => c.signals(),
         }
     }
 }
@@ -334,6 +355,23 @@ mod tests {
         let (s2, eq) = sliding_and_equivalent(&NominalModel::PAPER, 10.0, &m);
         assert_eq!(s2, s);
         assert!((eq - 2.45 * p).abs() < 1e-13);
+    }
+
+    #[test]
+    fn any_controller_dispatches_to_the_baselines() {
+        let m = Measurement::regulate([0.01, -0.2, 0.003, 0.1]);
+        let mut sky = Skyhook::new(60.0, 15.0).unwrap();
+        let mut lqr = Lqr::new([100.0, -20.0, 3000.0, 0.5]).unwrap();
+        let mut any_sky = AnyController::Skyhook(sky);
+        let mut any_lqr = AnyController::Lqr(lqr);
+        assert_eq!(any_sky.step(&m, 1e-3), sky.step(&m, 1e-3));
+        assert_eq!(any_lqr.step(&m, 1e-3), lqr.step(&m, 1e-3));
+        assert_eq!(any_sky.signals(), sky.signals());
+        assert_eq!(any_lqr.signals(), lqr.signals());
+        any_sky.reset();
+        any_lqr.reset();
+        assert_eq!(any_sky.signals(), Signals::default());
+        assert_eq!(any_lqr.signals(), Signals::default());
     }
 
     #[test]
