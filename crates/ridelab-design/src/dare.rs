@@ -38,7 +38,7 @@
 //! converges to it when, moreover, `(Q̃, Φ̃)` is detectable (every unstable or marginal
 //! mode is weighted in the cost). If a mode is unstable and unweighted, the minimal
 //! cost is reached by leaving it alone, the iteration converges to a `P` whose closed
-//! loop is unstable, and [`dare`] refuses it.
+//! loop is unstable, and [`dare()`] refuses it.
 //!
 //! # Method
 //!
@@ -85,7 +85,7 @@
 //!   `≤ 1 − stability_margin`. The margin (default `1e-9`) refuses modes that are on the
 //!   unit circle in exact arithmetic but round to just inside it.
 //!
-//! Otherwise [`dare`] returns an [`LqrError`] that says which check failed and what to
+//! Otherwise [`dare()`] returns an [`LqrError`] that says which check failed and what to
 //! look at.
 
 use nalgebra::{Cholesky, Complex, DMatrix, Schur, SymmetricEigen};
@@ -154,7 +154,7 @@ pub fn dare(
     dare_with(phi, gamma, q, r, n, &DareOptions::default())
 }
 
-/// [`dare`] with explicit stopping and acceptance settings.
+/// [`dare()`] with explicit stopping and acceptance settings.
 pub fn dare_with(
     phi: &DMatrix<f64>,
     gamma: &DMatrix<f64>,

@@ -2,9 +2,9 @@
 //! simulation, with dense linear algebra (nalgebra) — unlike `ridelab-control`, whose
 //! laws run every sample without allocating.
 //!
-//! - [`zoh`]: exact zero-order-hold discretisation `Φ = e^{A·Ts}`,
+//! - [`zoh()`]: exact zero-order-hold discretisation `Φ = e^{A·Ts}`,
 //!   `Γ = ∫₀^Ts e^{A·s} ds·B` by one Van Loan block exponential.
-//! - [`dare`] / [`dare_with`]: the stabilising solution of the discrete algebraic Riccati
+//! - [`dare()`] / [`dare_with`]: the stabilising solution of the discrete algebraic Riccati
 //!   equation with cross term,
 //!   `P = ΦᵀPΦ − (ΦᵀPΓ + N)(R + ΓᵀPΓ)⁻¹(ΓᵀPΦ + Nᵀ) + Q`, and the gain
 //!   `K = (R + ΓᵀPΓ)⁻¹(ΓᵀPΦ + Nᵀ)`, for `n` states and `m` inputs, by the

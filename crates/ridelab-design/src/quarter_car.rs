@@ -6,7 +6,7 @@
 //! m/s) and the actuator command `ū` (N) only: no road, no disturbance, an ideal
 //! actuator (`A`, `b` of [`ridelab_model::QuarterCar::linear_model`]). It is
 //! discretised exactly with a zero-order hold at the controller's sample period `Ts`
-//! ([`crate::zoh`]): `x_{k+1} = Φ·x_k + Γ·c_k`, `Φ = e^{A·Ts}`,
+//! ([`crate::zoh()`]): `x_{k+1} = Φ·x_k + Γ·c_k`, `Φ = e^{A·Ts}`,
 //! `Γ = ∫₀^Ts e^{A·s} ds·b`.
 //!
 //! # Cost
@@ -23,7 +23,7 @@
 //! Q = CᵀWC,     N = CᵀWD,     R = DᵀWD + r = q_acceleration/ms² + r
 //! ```
 //!
-//! and `K` is the gain of [`crate::dare`] for `(Φ, Γ, Q, R, N)`: `c_k = −K·x_k`.
+//! and `K` is the gain of [`crate::dare()`] for `(Φ, Γ, Q, R, N)`: `c_k = −K·x_k`.
 //!
 //! *Reading.* This is the per-sample discrete cost: `Q`, `N` and `R` are used directly
 //! with `Φ` and `Γ`, as written, evaluated at the sample instants. It is **not** the
@@ -110,7 +110,7 @@ impl LqrWeights {
     }
 }
 
-/// The discrete LQR problem of the quarter car: the matrices of [`crate::dare`].
+/// The discrete LQR problem of the quarter car: the matrices of [`crate::dare()`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct QuarterCarLqrProblem {
     /// `Φ = e^{A·Ts}` (4×4, –).
@@ -159,7 +159,13 @@ impl QuarterCarLqrProblem {
         let q = c.transpose() * &w * &c;
         let n = c.transpose() * &w * &d;
         let r = d.transpose() * &w * &d + DMatrix::from_element(1, 1, weights.r);
-        Ok(Self { phi, gamma, q, r, n })
+        Ok(Self {
+            phi,
+            gamma,
+            q,
+            r,
+            n,
+        })
     }
 
     /// Solve the DARE with `options`.
