@@ -17,7 +17,8 @@
 //! `−c_sky·ẏs` damps the body's absolute motion and `+c_ground·ẏus` (a force `−c_ground·ẏus`
 //! on the wheel) damps the wheel's. The law is static (no controller state) and ignores
 //! the reference: it regulates to rest. With `c_sky = c_ground = 0` it is the passive
-//! suspension, bit for bit: the command is normalised so that a zero command is `+0.0`.
+//! suspension, bit for bit for every finite measurement: the command is normalised so
+//! that a zero command is `+0.0`.
 //!
 //! Signals: a sky-hook damper has no sliding variable and no equivalent control, so
 //! [`crate::Signals`] reports `sigma = integral = equivalent = 0` and
