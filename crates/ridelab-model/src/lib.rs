@@ -13,6 +13,7 @@
 extern crate alloc;
 
 pub mod disturbance;
+pub mod iso2631;
 pub mod quarter_car;
 pub mod road;
 pub mod signal;
