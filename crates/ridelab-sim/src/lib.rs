@@ -14,6 +14,7 @@
 //! - [`trace`]: the recorded signals; [`indicators`]: RCI, RHI, CEI, CI and ψ1–ψ5.
 #![warn(missing_docs)]
 
+pub mod comfort;
 pub mod discrete;
 pub mod excitation;
 pub mod indicators;
