@@ -83,7 +83,7 @@ pub fn mtvv(a: &[f64], ts: f64) -> f64 {
     if a.len() < nw {
         return aw_rms(a);
     }
-    let mut w = WindowSums::new(nw);
+    let mut w = WindowSums::new(nw, nw);
     for &v in a {
         w.push(v * v);
     }
@@ -129,8 +129,10 @@ impl Comfort {
 }
 
 /// The comfort indicators computed one sample at a time: the same values, bit for bit,
-/// as the slice functions over the samples pushed so far. Allocates once, in
-/// [`ComfortAccumulator::new`], the `N_w` values of the MTVV window.
+/// as the slice functions over the samples pushed so far. Its only allocation is the MTVV
+/// window buffer, which grows during the first `N_w` pushes to at most `min(n, N_w)`
+/// values (so a tiny `Ts` with few samples costs no more than the samples) and is kept
+/// by [`ComfortAccumulator::reset`].
 #[derive(Clone, Debug)]
 pub struct ComfortAccumulator {
     ts: f64,
@@ -153,7 +155,7 @@ impl ComfortAccumulator {
             sum2: 0.0,
             sum4: 0.0,
             peak: 0.0,
-            window: WindowSums::new(window_len(ts)),
+            window: WindowSums::new(window_len(ts), 0),
         }
     }
 
@@ -234,7 +236,7 @@ fn crest_of(peak: f64, rms: f64) -> f64 {
 struct WindowSums {
     nw: usize,
     /// Slots `> j`: suffix sums of the previous block; slots `< j`: squares of the
-    /// current block.
+    /// current block. Filled by `push` during the first block, then `nw` long.
     buf: Vec<f64>,
     /// Offset of the next sample in its block.
     j: usize,
@@ -247,10 +249,11 @@ struct WindowSums {
 }
 
 impl WindowSums {
-    fn new(nw: usize) -> Self {
+    /// Window of `nw` samples, memory reserved for `capacity` of them (≤ `nw`).
+    fn new(nw: usize, capacity: usize) -> Self {
         Self {
             nw,
-            buf: vec![0.0; nw],
+            buf: Vec::with_capacity(capacity.min(nw)),
             j: 0,
             prefix: 0.0,
             primed: false,
@@ -259,6 +262,7 @@ impl WindowSums {
     }
 
     fn reset(&mut self) {
+        self.buf.clear();
         self.j = 0;
         self.prefix = 0.0;
         self.primed = false;
@@ -278,8 +282,17 @@ impl WindowSums {
         } else {
             None
         };
-        // suffix sum j was last needed by offset j − 1
-        self.buf[j] = a2;
+        if self.primed {
+            // suffix sum j was last needed by offset j − 1
+            self.buf[j] = a2;
+        } else {
+            // first block: buf.len() == j; grow geometrically, never beyond nw
+            if self.buf.len() == self.buf.capacity() {
+                let len = self.buf.len();
+                self.buf.reserve_exact(len.max(256).min(self.nw - len));
+            }
+            self.buf.push(a2);
+        }
         if let Some(s) = sum {
             // `s > max` is false for NaN: take NaN explicitly; a NaN max then stays
             if s > self.max || s.is_nan() {
@@ -480,7 +493,7 @@ mod tests {
         for (k, v) in a.iter_mut().enumerate() {
             *v *= if (200..500).contains(&k) { 1e6 } else { 1e-3 };
         }
-        let mut w = WindowSums::new(nw);
+        let mut w = WindowSums::new(nw, 0);
         for (k, &v) in a.iter().enumerate() {
             let got = w.push(v * v);
             if k + 1 < nw {
@@ -529,6 +542,18 @@ mod tests {
             a.iter().for_each(|&v| acc.push(v));
             assert_eq!(acc.finish(), f);
         }
+    }
+
+    #[test]
+    fn tiny_sample_time_costs_only_the_samples() {
+        // Ts = 1 ns: N_w = 1e9 (8 GB if allocated up front); 10 samples use 10 slots
+        let mut acc = ComfortAccumulator::new(1e-9);
+        assert_eq!(acc.window_len(), 1_000_000_000);
+        let a = [0.3, -0.1, 0.2, 0.0, 0.5, -0.4, 0.1, 0.2, -0.3, 0.6];
+        a.iter().for_each(|&v| acc.push(v));
+        assert!(acc.window.buf.capacity() <= 256);
+        assert_eq!(acc.finish(), Comfort::from_samples(&a, 1e-9));
+        assert_eq!(acc.finish().mtvv, aw_rms(&a));
     }
 
     #[test]
