@@ -18,6 +18,7 @@
 
 pub mod augment;
 pub mod chain;
+pub mod comfort;
 pub mod discrete;
 pub mod excitation;
 pub mod indicators;
