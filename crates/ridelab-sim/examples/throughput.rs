@@ -44,12 +44,12 @@ fn main() {
     });
     measure("hosmc: setup + trace + indicators", n, 40, || {
         let s = Simulator::new(car, &road, &dist, 1e-3, 10.0).unwrap();
-        Indicators::from_trace(&s.trace(&mut { c }).unwrap(), &car).rci
+        Indicators::from_trace(&s.trace(&mut { c }).unwrap(), &car, None).rci
     });
     let mut tr = Trace::default();
     measure("hosmc: trace + indicators", n, 40, || {
         sim.run(&mut { c }, &mut tr).unwrap();
-        Indicators::from_trace(&tr, &car).rci
+        Indicators::from_trace(&tr, &car, None).rci
     });
     let mut rec = IndicatorRecorder::new(&car);
     measure("hosmc: indicator recorder", n, 40, || {

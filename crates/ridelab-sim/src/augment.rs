@@ -41,6 +41,20 @@ pub struct LinearFilter<const M: usize> {
     pub c: [f64; M],
 }
 
+impl LinearFilter<8> {
+    /// The ISO 2631-1 vertical weighting `Wk` ([`ridelab_model::iso2631::WkFilter`],
+    /// strictly proper).
+    pub fn iso2631_wk() -> Self {
+        let w = ridelab_model::iso2631::WkFilter::new();
+        debug_assert_eq!(w.d, 0.0, "Wk is strictly proper");
+        Self {
+            a: w.a,
+            b: w.b,
+            c: w.c,
+        }
+    }
+}
+
 /// The filter's discrete update for a plant of `N` states.
 #[derive(Clone, Debug, PartialEq)]
 pub struct FilterStage<const N: usize, const M: usize> {

@@ -113,6 +113,14 @@ pub struct Comfort {
 }
 
 impl Comfort {
+    /// Not computed (the run had no comfort filter).
+    pub const NAN: Self = Self {
+        aw_rms: f64::NAN,
+        vdv: f64::NAN,
+        mtvv: f64::NAN,
+        crest_factor: f64::NAN,
+    };
+
     /// The indicators of the samples `a` (m/s²) taken every `ts` (s), by the slice
     /// functions.
     ///

@@ -24,6 +24,7 @@ use ridelab_model::QuarterCar;
 
 use ridelab_control::lanes::Lanes;
 
+use crate::comfort::{Comfort, ComfortAccumulator};
 use crate::{LaneRecorder, LaneSample, Recorder, Sample, Trace};
 
 /// `sqrt(mean(z²))`; 0 for an empty slice.
@@ -123,6 +124,10 @@ pub struct Indicators {
     pub max_abs_u: f64,
     /// `max |ÿs|` (m/s²).
     pub max_abs_ys_ddot: f64,
+    /// ISO 2631-1 comfort of the weighted acceleration `a_w` (docs/model.md §10): r.m.s.
+    /// (m/s²), VDV (m/s^1.75), MTVV (m/s²), crest factor (–). NaN when the run had no
+    /// comfort filter.
+    pub comfort: Comfort,
 }
 
 impl Indicators {
@@ -131,9 +136,69 @@ impl Indicators {
         [self.psi1, self.psi2, self.psi3 as f64, self.psi4, self.psi5]
     }
 
-    /// Compute the indicators of `trace`, recorded on `car`, with the zero reference.
-    pub fn from_trace(trace: &Trace, car: &QuarterCar) -> Self {
+    /// Every numeric indicator by its `indicators.json` name, in a fixed order.
+    pub fn named(&self) -> [(&'static str, f64); 18] {
+        [
+            ("rci", self.rci),
+            ("rhi", self.rhi),
+            ("cei", self.cei),
+            ("ci", self.ci),
+            ("psi1", self.psi1),
+            ("psi2", self.psi2),
+            ("psi3", self.psi3 as f64),
+            ("psi4", self.psi4),
+            ("psi5", self.psi5),
+            ("max_suspension_travel", self.max_suspension_travel),
+            ("rms_suspension_travel", self.rms_suspension_travel),
+            ("max_tire_force_ratio", self.max_tire_force_ratio),
+            ("max_abs_u", self.max_abs_u),
+            ("max_abs_ys_ddot", self.max_abs_ys_ddot),
+            ("aw_rms", self.comfort.aw_rms),
+            ("vdv", self.comfort.vdv),
+            ("mtvv", self.comfort.mtvv),
+            ("crest_factor", self.comfort.crest_factor),
+        ]
+    }
+
+    /// The names of [`Self::named`].
+    pub const NAMES: [&'static str; 18] = [
+        "rci",
+        "rhi",
+        "cei",
+        "ci",
+        "psi1",
+        "psi2",
+        "psi3",
+        "psi4",
+        "psi5",
+        "max_suspension_travel",
+        "rms_suspension_travel",
+        "max_tire_force_ratio",
+        "max_abs_u",
+        "max_abs_ys_ddot",
+        "aw_rms",
+        "vdv",
+        "mtvv",
+        "crest_factor",
+    ];
+
+    /// The indicator called `name` (see [`Self::NAMES`]).
+    pub fn get(&self, name: &str) -> Option<f64> {
+        self.named().iter().find(|(n, _)| *n == name).map(|p| p.1)
+    }
+
+    /// Whether `name` needs the comfort filter (`a_w`).
+    pub fn needs_comfort(name: &str) -> bool {
+        matches!(name, "aw_rms" | "vdv" | "mtvv" | "crest_factor")
+    }
+
+    /// Compute the indicators of `trace`, recorded on `car`, with the zero reference;
+    /// the comfort indicators from its `a_w` column when `sample_time` is given.
+    pub fn from_trace(trace: &Trace, car: &QuarterCar, sample_time: Option<f64>) -> Self {
         let mut acc = IndicatorRecorder::new(car);
+        if let Some(ts) = sample_time {
+            acc = acc.with_comfort(ts);
+        }
         Recorder::start(&mut acc, trace.len());
         for k in 0..trace.len() {
             Recorder::record(
@@ -150,7 +215,7 @@ impl Indicators {
                     ys_ddot: trace.ys_ddot[k],
                     u_dot: trace.u_dot[k],
                     meas: [0.0; 4],
-                    a_w: 0.0,
+                    a_w: trace.a_w.get(k).copied().unwrap_or(0.0),
                     signals: Default::default(),
                 },
             );
@@ -184,6 +249,8 @@ pub struct IndicatorLanes<const L: usize> {
     prev_acc: [f64; L],
     u: Vec<[f64; L]>,
     acc: Vec<[f64; L]>,
+    /// One accumulator per lane when the comfort indicators are wanted.
+    comfort: Vec<ComfortAccumulator>,
 }
 
 /// `max(m, x)` as one comparison (a NaN `x` leaves `m`): compiles to a single `maxpd`,
@@ -208,6 +275,12 @@ impl<const L: usize> IndicatorLanes<L> {
             static_load: car.static_tire_load(),
             ..Self::zeroed()
         }
+    }
+
+    /// Also accumulate the comfort indicators of `a_w` sampled every `ts` (s).
+    pub fn with_comfort(mut self, ts: f64) -> Self {
+        self.comfort = (0..L).map(|_| ComfortAccumulator::new(ts)).collect();
+        self
     }
 
     /// The indicators of lane `l` over the samples recorded since the last `start`.
@@ -240,6 +313,7 @@ impl<const L: usize> IndicatorLanes<L> {
                 max_tire_force_ratio: self.max_tire[l] / self.static_load,
                 max_abs_u: self.max_u[l],
                 max_abs_ys_ddot: self.max_acc[l],
+                comfort: self.comfort.get(l).map_or(Comfort::NAN, |c| c.finish()),
             }
         })
     }
@@ -248,6 +322,7 @@ impl<const L: usize> IndicatorLanes<L> {
         let mut fresh = Self {
             u: std::mem::take(&mut self.u),
             acc: std::mem::take(&mut self.acc),
+            comfort: std::mem::take(&mut self.comfort),
             ..Self {
                 kt: self.kt,
                 static_load: self.static_load,
@@ -262,6 +337,7 @@ impl<const L: usize> IndicatorLanes<L> {
             fresh.u.resize(n, [0.0; L]);
             fresh.acc.resize(n, [0.0; L]);
         }
+        fresh.comfort.iter_mut().for_each(ComfortAccumulator::reset);
         *self = fresh;
     }
 
@@ -286,6 +362,7 @@ impl<const L: usize> IndicatorLanes<L> {
             prev_acc: [0.0; L],
             u: Vec::new(),
             acc: Vec::new(),
+            comfort: Vec::new(),
         }
     }
 
@@ -321,6 +398,9 @@ impl<const L: usize> IndicatorLanes<L> {
         }
         self.u[k] = s.u;
         self.acc[k] = s.ys_ddot;
+        for (l, c) in self.comfort.iter_mut().enumerate() {
+            c.push(s.a_w[l]);
+        }
     }
 }
 
@@ -403,7 +483,7 @@ mod tests {
             };
             *c = v.to_vec();
         }
-        Indicators::from_trace(&tr, &QuarterCar::new(Default::default()).unwrap())
+        Indicators::from_trace(&tr, &QuarterCar::new(Default::default()).unwrap(), None)
     }
 
     // One test per formula of SPEC §5, each on a small array computed by hand.

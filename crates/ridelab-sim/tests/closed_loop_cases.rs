@@ -234,7 +234,7 @@ fn check(name: &str, c: &Case) {
             AnyController::SuperTwisting(SuperTwisting::new(m, c.alpha, k1, k2).unwrap())
         }
     };
-    let got = Indicators::from_trace(&sim.trace(&mut { ctrl }).unwrap(), &car);
+    let got = Indicators::from_trace(&sim.trace(&mut { ctrl }).unwrap(), &car, None);
     let r = reference(c);
     let psi3 = r.acc.windows(2).filter(|w| w[0] * w[1] < 0.0).count() as u64;
     for (what, g, w) in [

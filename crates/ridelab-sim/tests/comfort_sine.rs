@@ -25,7 +25,7 @@ mod wk_reference;
 use ridelab_control::Passive;
 use ridelab_model::{Disturbance, QuarterCar, QuarterCarParams, Road};
 use ridelab_sim::comfort::aw_rms;
-use ridelab_sim::Simulator;
+use ridelab_sim::{LinearFilter, LoopConfig, Simulator};
 use std::f64::consts::{SQRT_2, TAU};
 use wk_reference::{passive_sine_reference, road_to_acceleration, wk, Sine};
 
@@ -141,14 +141,29 @@ fn reference_plant_agrees_with_the_simulator() {
         frequency: 1.0,
     };
     let r = passive_sine_reference(&car, road, dist, ts, n);
+    let config = LoopConfig {
+        comfort: Some(LinearFilter::iso2631_wk()),
+        ..Default::default()
+    };
     let sim = Simulator::with_signals(
         car,
         &Road::sine(road.amplitude, road.frequency).unwrap(),
         &Disturbance::sine(dist.amplitude, dist.frequency).unwrap(),
         ts,
         n,
-    );
+        &config,
+    )
+    .unwrap();
     let tr = sim.trace(&mut Passive).unwrap();
+    // a_w of the simulator's exact augmentation against the reference's (the filter
+    // driven by the continuous ÿs); observed 2.2e-12 relative
+    let scale = r.a_w.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let err = tr
+        .a_w
+        .iter()
+        .zip(&r.a_w)
+        .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+    assert!(err <= 5e-12 * scale, "a_w: {err:e} of {scale:e}");
     let cols = [&tr.ys, &tr.ys_dot, &tr.yus, &tr.yus_dot, &tr.ys_ddot];
     for (i, col) in cols.iter().enumerate() {
         let refv: Vec<f64> = if i < 4 {
@@ -162,5 +177,34 @@ fn reference_plant_agrees_with_the_simulator() {
             .zip(&refv)
             .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
         assert!(err <= 1e-8 * scale, "signal {i}: {err:e} of {scale:e}");
+    }
+}
+
+#[test]
+fn simulator_aw_rms_at_steady_state_equals_the_analytic_value() {
+    // The simulator's own a_w (exact augmentation) on a sine road, passive car, no
+    // disturbance: after 40 s (the body mode decays at 0.835 1/s, e^{−33} ≈ 5e-15)
+    // the rms over 10 s (whole periods at 3 Hz and 12.5 Hz) is |Wk|·|H_acc|·a/√2.
+    let car = car();
+    let (ts, a) = (1e-3, 0.005);
+    for f in [3.0, 12.5] {
+        let config = LoopConfig {
+            comfort: Some(LinearFilter::iso2631_wk()),
+            ..Default::default()
+        };
+        let sim = Simulator::build(
+            car,
+            &Road::sine(a, f).unwrap(),
+            &Disturbance::None,
+            ts,
+            50.0,
+            &config,
+        )
+        .unwrap();
+        let tr = sim.trace(&mut Passive).unwrap();
+        let exact = (wk(f) * road_to_acceleration(&car, f)).norm() * a / SQRT_2;
+        let got = aw_rms(&tr.a_w[40_000..50_000]);
+        // observed ≤ 1e-13 relative: transient residue and rounding
+        assert!((got / exact - 1.0).abs() < 1e-10, "{f} Hz: {got} vs {exact}");
     }
 }

@@ -85,7 +85,7 @@ fn structure_of_arrays_banks_give_the_scalar_indicators_bit_for_bit() {
         let tr = sim.trace(&mut { *c }).unwrap();
         assert_eq!(
             rec.lane(l),
-            Indicators::from_trace(&tr, &car),
+            Indicators::from_trace(&tr, &car, None),
             "smc lane {l}"
         );
     }
