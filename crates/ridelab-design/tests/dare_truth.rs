@@ -340,7 +340,12 @@ fn riccati_solution_is_the_cost_of_the_closed_loop() {
         for _ in 0..20_000 {
             let xs = [x[0], x[1], x[2], x[3]];
             let c = -(0..4).map(|j| d.gain[j] * xs[j]).sum::<f64>();
-            let z = [car.sprung_acceleration(&xs, c), xs[0] - xs[2], xs[2], xs[1]];
+            let z = [
+                car.sprung_acceleration(&xs, c, 0.0),
+                xs[0] - xs[2],
+                xs[2],
+                xs[1],
+            ];
             cost += w.q_acceleration * z[0] * z[0]
                 + w.q_travel * z[1] * z[1]
                 + w.q_tire * z[2] * z[2]

@@ -13,8 +13,8 @@
 extern crate alloc;
 
 pub mod disturbance;
-pub mod plant;
 pub mod iso2631;
+pub mod plant;
 pub mod quarter_car;
 pub mod random;
 pub mod road;

@@ -274,8 +274,8 @@ mod tests {
                 + p.inputs[ROAD].value[i] * w[0]
                 + p.inputs[ROAD].rate[i] * w[1]
                 + p.inputs[DISTURBANCE].value[i] * w[2];
-            for j in 0..N {
-                s += p.a[i][j] * x[j];
+            for (a, xj) in p.a[i].iter().zip(x) {
+                s += a * xj;
             }
             s
         })

@@ -76,7 +76,7 @@ fn bench(c: &mut Criterion) {
                     let sim = Simulator::new(car, black_box(&road), &dist, TS, DURATION).unwrap();
                     let mut c = *ctrl;
                     let tr = sim.trace(&mut c).unwrap();
-                    black_box(Indicators::from_trace(&tr, sim.car()))
+                    black_box(Indicators::from_trace(&tr, sim.car(), None))
                 })
             },
         );
@@ -87,7 +87,7 @@ fn bench(c: &mut Criterion) {
                 b.iter(|| {
                     let mut c = *ctrl;
                     let tr: Trace = black_box(&sim).trace(&mut c).unwrap();
-                    black_box(Indicators::from_trace(&tr, sim.car()))
+                    black_box(Indicators::from_trace(&tr, sim.car(), None))
                 })
             },
         );
@@ -99,7 +99,7 @@ fn bench(c: &mut Criterion) {
                 b.iter(|| {
                     let mut c = *ctrl;
                     black_box(&sim).run(&mut c, &mut kept).unwrap();
-                    black_box(Indicators::from_trace(&kept, sim.car()))
+                    black_box(Indicators::from_trace(&kept, sim.car(), None))
                 })
             },
         );

@@ -205,6 +205,9 @@ fn simulator_aw_rms_at_steady_state_equals_the_analytic_value() {
         let exact = (wk(f) * road_to_acceleration(&car, f)).norm() * a / SQRT_2;
         let got = aw_rms(&tr.a_w[40_000..50_000]);
         // observed ≤ 1e-13 relative: transient residue and rounding
-        assert!((got / exact - 1.0).abs() < 1e-10, "{f} Hz: {got} vs {exact}");
+        assert!(
+            (got / exact - 1.0).abs() < 1e-10,
+            "{f} Hz: {got} vs {exact}"
+        );
     }
 }

@@ -34,7 +34,10 @@ fn road(t: f64) -> (f64, f64) {
     let (h, t0, len) = (0.02, 1.0, 0.25);
     if (t0..t0 + len).contains(&t) {
         let w = 2.0 * std::f64::consts::PI / len;
-        (h / 2.0 * (1.0 - (w * (t - t0)).cos()), h / 2.0 * w * (w * (t - t0)).sin())
+        (
+            h / 2.0 * (1.0 - (w * (t - t0)).cos()),
+            h / 2.0 * w * (w * (t - t0)).sin(),
+        )
     } else {
         (0.0, 0.0)
     }
@@ -46,7 +49,13 @@ fn dist(t: f64) -> f64 {
 
 /// RK4 of the quarter car with a first-order actuator `τ·ḟa = ū − fa`, the command
 /// held per sample, `sub` substeps per sample (the bump's ends are on samples here).
-fn rk4_first_order(p: &QuarterCarParams, tau: f64, u: &[f64], ts: f64, sub: usize) -> Vec<[f64; 5]> {
+fn rk4_first_order(
+    p: &QuarterCarParams,
+    tau: f64,
+    u: &[f64],
+    ts: f64,
+    sub: usize,
+) -> Vec<[f64; 5]> {
     let f = |t: f64, x: &[f64; 5], ub: f64| -> [f64; 5] {
         let (y0, v0) = road(t);
         let fs = p.suspension_damping * (x[1] - x[3]) + p.suspension_stiffness * (x[0] - x[2]);
@@ -73,7 +82,9 @@ fn rk4_first_order(p: &QuarterCarParams, tau: f64, u: &[f64], ts: f64, sub: usiz
             let k2 = f(t + h / 2.0, &add(&x, &k1, h / 2.0), ub);
             let k3 = f(t + h / 2.0, &add(&x, &k2, h / 2.0), ub);
             let k4 = f(t + h, &add(&x, &k3, h), ub);
-            x = std::array::from_fn(|i| x[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]));
+            x = std::array::from_fn(|i| {
+                x[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+            });
         }
         out.push(x);
     }
@@ -100,7 +111,15 @@ fn first_order_actuator_against_rk4() {
             (if t >= 0.5 { 4.0 } else { 0.0 }) + 2.0 * (7.0 * t).sin() - t
         })
         .collect();
-    let sim = Simulator::build(car, &Road::Bump(Bump::paper()), &Disturbance::paper(), ts, dur, &first_order(tau)).unwrap();
+    let sim = Simulator::build(
+        car,
+        &Road::Bump(Bump::paper()),
+        &Disturbance::paper(),
+        ts,
+        dur,
+        &first_order(tau),
+    )
+    .unwrap();
     let tr = sim.trace(&mut Sequence { c: u.clone(), k: 0 }).unwrap();
     // RK4 at Ts/64 = 1.6e-5 s: local error ~ (h/τ)^5 per step, global ~1e-10 relative
     let reference = rk4_first_order(&p, tau, &u, ts, 64);
@@ -114,7 +133,11 @@ fn first_order_actuator_against_rk4() {
             .fold(0.0, f64::max);
         // observed ≤ 2.3e-13 relative (RK4's own error and rounding); the bound is about
         // 10× that, so that a loss of digits fails (docs/model.md §3 asks for 1e-6)
-        assert!(err <= 3e-12 * scale, "state {i}: {:e} relative", err / scale);
+        assert!(
+            err <= 3e-12 * scale,
+            "state {i}: {:e} relative",
+            err / scale
+        );
     }
     // the command is applied as computed (no limits), and ÿs uses fa, not ū
     assert_eq!(tr.u, u);
@@ -132,12 +155,23 @@ fn first_order_step_response_is_one_minus_exp() {
     // whatever the masses do (the lag's state does not depend on them)
     let car = QuarterCar::new(QuarterCarParams::PAPER).unwrap();
     for (ts, tau) in [(1e-3, 0.005), (2e-3, 0.02), (1e-4, 0.001)] {
-        let sim = Simulator::build(car, &Road::Flat, &Disturbance::None, ts, 0.2, &first_order(tau)).unwrap();
+        let sim = Simulator::build(
+            car,
+            &Road::Flat,
+            &Disturbance::None,
+            ts,
+            0.2,
+            &first_order(tau),
+        )
+        .unwrap();
         let tr = sim.trace(&mut Sequence { c: vec![3.0], k: 0 }).unwrap();
         for (k, fa) in tr.f_act.iter().enumerate() {
             let want = 3.0 * (1.0 - (-(k as f64) * ts / tau).exp());
             // the exponential's rounding through the squarings: ~1e-14 relative
-            assert!((fa - want).abs() <= 1e-13 * 3.0, "ts={ts} k={k}: {fa} vs {want}");
+            assert!(
+                (fa - want).abs() <= 1e-13 * 3.0,
+                "ts={ts} k={k}: {fa} vs {want}"
+            );
         }
     }
 }
@@ -178,14 +212,32 @@ fn a_path_delay_is_a_pure_shift_of_the_closed_loop() {
             path: CommandPath::new(f64::INFINITY, f64::INFINITY, d).unwrap(),
             ..Default::default()
         };
-        let a = Simulator::build(car, &Road::Bump(Bump::paper()), &Disturbance::paper(), 1e-3, 2.0, &delayed)
-            .unwrap()
-            .trace(&mut { st })
-            .unwrap();
-        let b = Simulator::build(car, &Road::Bump(Bump::paper()), &Disturbance::paper(), 1e-3, 2.0, &LoopConfig::default())
-            .unwrap()
-            .trace(&mut SelfDelayed { inner: st, buf: vec![], d })
-            .unwrap();
+        let a = Simulator::build(
+            car,
+            &Road::Bump(Bump::paper()),
+            &Disturbance::paper(),
+            1e-3,
+            2.0,
+            &delayed,
+        )
+        .unwrap()
+        .trace(&mut { st })
+        .unwrap();
+        let b = Simulator::build(
+            car,
+            &Road::Bump(Bump::paper()),
+            &Disturbance::paper(),
+            1e-3,
+            2.0,
+            &LoopConfig::default(),
+        )
+        .unwrap()
+        .trace(&mut SelfDelayed {
+            inner: st,
+            buf: vec![],
+            d,
+        })
+        .unwrap();
         // the same arithmetic in both: bit for bit
         assert_eq!(a.ys, b.ys, "D={d}");
         assert_eq!(a.u, b.u);
@@ -205,11 +257,21 @@ fn saturation_holds_the_applied_command_within_the_limit() {
         path: CommandPath::new(0.5, 200.0, 0).unwrap(),
         ..Default::default()
     };
-    let tr = Simulator::build(car, &Road::Bump(Bump::paper()), &Disturbance::paper(), 1e-3, 3.0, &cfg)
-        .unwrap()
-        .trace(&mut { st })
-        .unwrap();
-    assert!(tr.u_cmd.iter().any(|c| c.abs() > 0.5), "the case must saturate");
+    let tr = Simulator::build(
+        car,
+        &Road::Bump(Bump::paper()),
+        &Disturbance::paper(),
+        1e-3,
+        3.0,
+        &cfg,
+    )
+    .unwrap()
+    .trace(&mut { st })
+    .unwrap();
+    assert!(
+        tr.u_cmd.iter().any(|c| c.abs() > 0.5),
+        "the case must saturate"
+    );
     let mut prev = 0.0;
     for (k, (&u, &c)) in tr.u.iter().zip(&tr.u_cmd).enumerate() {
         assert!(u.abs() <= 0.5, "k={k}");
@@ -233,10 +295,17 @@ fn sensor_noise_through_the_simulator() {
     };
     let st = SuperTwisting::new(NominalModel::PAPER, 10.0, 1.43, 9.69).unwrap();
     let run = |cfg: &LoopConfig| {
-        Simulator::build(car, &Road::Bump(Bump::paper()), &Disturbance::paper(), 1e-3, 10.0, cfg)
-            .unwrap()
-            .trace(&mut { st })
-            .unwrap()
+        Simulator::build(
+            car,
+            &Road::Bump(Bump::paper()),
+            &Disturbance::paper(),
+            1e-3,
+            10.0,
+            cfg,
+        )
+        .unwrap()
+        .trace(&mut { st })
+        .unwrap()
     };
     let a = run(&cfg);
     assert_eq!(a, run(&cfg), "same seed, same bits");
@@ -262,7 +331,10 @@ fn sensor_noise_through_the_simulator() {
         let mean = e.iter().sum::<f64>() / n;
         let sd = (e.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
         assert!(mean.abs() < 5.0 * sigma[i] / n.sqrt(), "{i}: mean {mean}");
-        assert!((sd - sigma[i]).abs() < 5.0 * sigma[i] / (2.0 * n).sqrt(), "{i}: sd {sd}");
+        assert!(
+            (sd - sigma[i]).abs() < 5.0 * sigma[i] / (2.0 * n).sqrt(),
+            "{i}: sd {sd}"
+        );
     }
     // the controller saw the noise: its commands differ from the noiseless loop's
     let ideal = run(&LoopConfig::default());
@@ -273,20 +345,33 @@ fn sensor_noise_through_the_simulator() {
 fn ideal_config_equals_the_paper_loop_bit_for_bit() {
     let car = QuarterCar::new(QuarterCarParams::PAPER).unwrap();
     let st = SuperTwisting::new(NominalModel::PAPER, 10.0, 1.43, 9.69).unwrap();
-    let a = Simulator::new(car, &Road::Bump(Bump::paper()), &Disturbance::paper(), 1e-3, 10.0)
-        .unwrap()
-        .trace(&mut { st })
-        .unwrap();
+    let a = Simulator::new(
+        car,
+        &Road::Bump(Bump::paper()),
+        &Disturbance::paper(),
+        1e-3,
+        10.0,
+    )
+    .unwrap()
+    .trace(&mut { st })
+    .unwrap();
     // explicit ideal settings (infinite limits, zero delay, exact sensors)
     let cfg = LoopConfig {
         path: CommandPath::new(f64::INFINITY, f64::INFINITY, 0).unwrap(),
         sensors: Sensors::new([0.0; 4], [0.0; 4], Velocity::Measured, 99).unwrap(),
         ..Default::default()
     };
-    let b = Simulator::build(car, &Road::Bump(Bump::paper()), &Disturbance::paper(), 1e-3, 10.0, &cfg)
-        .unwrap()
-        .trace(&mut { st })
-        .unwrap();
+    let b = Simulator::build(
+        car,
+        &Road::Bump(Bump::paper()),
+        &Disturbance::paper(),
+        1e-3,
+        10.0,
+        &cfg,
+    )
+    .unwrap()
+    .trace(&mut { st })
+    .unwrap();
     assert_eq!(a, b);
     assert_eq!(a.u, a.u_cmd);
     assert_eq!(a.u, a.f_act);
@@ -298,7 +383,9 @@ fn bad_sample_times_and_counts_are_errors_not_panics_or_hangs() {
     let car = QuarterCar::new(QuarterCarParams::PAPER).unwrap();
     let cfg = LoopConfig::default();
     for ts in [f64::INFINITY, 0.0, -1.0, f64::NAN] {
-        assert!(Simulator::with_signals(car, &Road::Flat, &Disturbance::None, ts, 10, &cfg).is_err());
+        assert!(
+            Simulator::with_signals(car, &Road::Flat, &Disturbance::None, ts, 10, &cfg).is_err()
+        );
     }
     assert!(Simulator::with_signals(car, &Road::Flat, &Disturbance::None, 1e-3, 0, &cfg).is_err());
 }

@@ -97,6 +97,13 @@ pub const TRACE_COLUMNS: &[(&str, &str)] = &[
     ("v", "m/s^2"),
     ("u_eq", "N"),
     ("u_sw", "N"),
+    ("u_cmd", "N"),
+    ("f_act", "N"),
+    ("ys_meas", "m"),
+    ("ys_dot_meas", "m/s"),
+    ("yus_meas", "m"),
+    ("yus_dot_meas", "m/s"),
+    ("a_w", "m/s^2"),
 ];
 
 /// `trace.csv`: a header row, then one row per sample (see [`TRACE_COLUMNS`]), streamed
@@ -129,6 +136,13 @@ pub fn write_trace_csv(
             trace.integral[k],
             trace.u_equivalent[k],
             trace.u_switching[k],
+            trace.u_cmd[k],
+            trace.f_act[k],
+            trace.ys_meas[k],
+            trace.ys_dot_meas[k],
+            trace.yus_meas[k],
+            trace.yus_dot_meas[k],
+            trace.a_w[k],
         ];
         line.clear();
         for (i, v) in row.iter().enumerate() {
@@ -147,27 +161,24 @@ pub fn write_trace_csv(
     Ok(())
 }
 
-/// The indicators as a JSON object (SPEC §5 keys at the top level; `psi3` an integer).
+/// The indicators as a JSON object (docs/model.md §5 and §10 keys at the top level,
+/// `psi3` an integer, an indicator that was not computed `null`).
 pub fn indicators_json(i: &Indicators) -> Map<String, Value> {
     let mut m = Map::new();
-    let mut put = |k: &str, v: Value| {
+    for (k, v) in i.named() {
+        let v = if k == "psi3" {
+            json!(i.psi3)
+        } else {
+            finite_or_null(v)
+        };
         m.insert(k.to_string(), v);
-    };
-    put("rci", json!(i.rci));
-    put("rhi", json!(i.rhi));
-    put("cei", json!(i.cei));
-    put("ci", json!(i.ci));
-    put("psi1", json!(i.psi1));
-    put("psi2", json!(i.psi2));
-    put("psi3", json!(i.psi3));
-    put("psi4", json!(i.psi4));
-    put("psi5", json!(i.psi5));
-    put("max_suspension_travel", json!(i.max_suspension_travel));
-    put("rms_suspension_travel", json!(i.rms_suspension_travel));
-    put("max_tire_force_ratio", json!(i.max_tire_force_ratio));
-    put("max_abs_u", json!(i.max_abs_u));
-    put("max_abs_ys_ddot", json!(i.max_abs_ys_ddot));
+    }
     m
+}
+
+/// Every ISO 2631-1 Annex C comfort reaction whose band contains `aw_rms` (m/s²).
+pub fn comfort_reactions(aw_rms: f64) -> Value {
+    json!(ridelab_model::iso2631::comfort_reactions(aw_rms).collect::<Vec<_>>())
 }
 
 /// The stability check as JSON.
@@ -212,6 +223,14 @@ pub const INDICATOR_UNITS: &[(&str, &str, &str)] = &[
     ),
     ("max_abs_u", "N", "max |u|"),
     ("max_abs_ys_ddot", "m/s^2", "max |ys_ddot|"),
+    ("aw_rms", "m/s^2", "ISO 2631-1 Wk-weighted rms(a_w)"),
+    (
+        "vdv",
+        "m/s^1.75",
+        "vibration dose value (Ts sum a_w^4)^(1/4)",
+    ),
+    ("mtvv", "m/s^2", "max 1 s running rms of a_w"),
+    ("crest_factor", "-", "max |a_w| / aw_rms"),
 ];
 
 #[cfg(test)]

@@ -574,7 +574,7 @@ pub fn run_study(settings: &Settings) -> anyhow::Result<Study> {
 
     progress("simulating passive, SMC and HOSMC with the paper's and the tuned gains…");
     let t0 = Instant::now();
-    let sim = scenario.simulator();
+    let sim = scenario.simulator_with(true);
     let specs: [(&'static str, Gains, ControllerSpec); 5] = [
         (
             "passive",

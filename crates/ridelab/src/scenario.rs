@@ -788,14 +788,26 @@ impl Scenario {
         }
     }
 
-    /// The simulator for this scenario (discretisation and inputs prepared once).
+    /// The simulator for this scenario (discretisation and inputs prepared once),
+    /// without the ISO 2631 comfort filter (the comfort indicators read NaN).
     pub fn simulator(&self) -> Simulator {
-        Simulator::new(
+        self.simulator_with(false)
+    }
+
+    /// The simulator, with the ISO 2631-1 `Wk` filter of the sprung acceleration when
+    /// `comfort` (for `a_w` and the comfort indicators; costs about twice the plain loop).
+    pub fn simulator_with(&self, comfort: bool) -> Simulator {
+        let config = ridelab_sim::LoopConfig {
+            comfort: comfort.then(ridelab_sim::LinearFilter::iso2631_wk),
+            ..Default::default()
+        };
+        Simulator::build(
             self.car(),
             &self.road,
             &self.disturbance,
             self.sample_time,
             self.duration,
+            &config,
         )
         .expect("validated on load")
     }

@@ -22,7 +22,7 @@ pub struct Run {
 
 /// Simulate `scenario` with `spec`.
 pub fn run(scenario: &Scenario, spec: &ControllerSpec) -> anyhow::Result<Run> {
-    let sim = scenario.simulator();
+    let sim = scenario.simulator_with(true);
     run_with(scenario, &sim, spec)
 }
 
@@ -36,7 +36,8 @@ pub fn run_with(
     let trace = sim
         .trace(&mut c)
         .with_context(|| format!("{} controller", spec.kind.name()))?;
-    let indicators = Indicators::from_trace(&trace, sim.car());
+    let comfort = sim.has_comfort_filter().then_some(sim.sample_time());
+    let indicators = Indicators::from_trace(&trace, sim.car(), comfort);
     Ok(Run {
         controller: *spec,
         trace,
@@ -56,6 +57,10 @@ pub fn gains_json(spec: &ControllerSpec) -> Value {
 /// `indicators.json` for a run.
 pub fn indicators_document(scenario: &Scenario, run: &Run) -> Value {
     let mut m = output::indicators_json(&run.indicators);
+    m.insert(
+        "comfort_reactions".into(),
+        output::comfort_reactions(run.indicators.comfort.aw_rms),
+    );
     m.insert("controller".into(), json!(run.controller.kind.name()));
     m.insert("gains".into(), gains_json(&run.controller));
     m.insert(
@@ -113,6 +118,12 @@ pub fn command(scenario: &Scenario, out: &Path) -> anyhow::Result<()> {
         scenario.sample_time
     );
     print!("{}", indicator_table(&run.indicators));
+    let bands: Vec<&str> =
+        ridelab_model::iso2631::comfort_reactions(run.indicators.comfort.aw_rms).collect();
+    println!(
+        "  ISO 2631-1 comfort (Annex C) for aw_rms: {}",
+        bands.join("; ")
+    );
     if let Some(s) = scenario.stability(&spec) {
         println!(
             "  stability conditions (D = {} N, Δ = {:.6} m/s²): {}",
