@@ -99,8 +99,9 @@ pub fn crest_factor(a: &[f64]) -> f64 {
     crest_of(peak, aw_rms(a))
 }
 
-/// The four comfort indicators of one signal (module docs).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+/// The four comfort indicators of one signal (module docs). Equality is bit for bit
+/// (so that "not computed", NaN, equals itself).
+#[derive(Clone, Copy, Debug, Default)]
 pub struct Comfort {
     /// Weighted r.m.s. acceleration (m/s²).
     pub aw_rms: f64,
@@ -110,6 +111,13 @@ pub struct Comfort {
     pub mtvv: f64,
     /// Crest factor `max|a_w| / aw_rms` (–).
     pub crest_factor: f64,
+}
+
+impl PartialEq for Comfort {
+    fn eq(&self, o: &Self) -> bool {
+        let bits = |c: &Self| [c.aw_rms, c.vdv, c.mtvv, c.crest_factor].map(f64::to_bits);
+        bits(self) == bits(o)
+    }
 }
 
 impl Comfort {

@@ -148,10 +148,15 @@ fn max_relative_error(sim: &Simulator, reference: &[Vector4<f64>]) -> [f64; 4] {
     out
 }
 
+/// Observed ≤ 3.1e-13 in every case (release, x86-64); the bound is 10× that, so that
+/// a loss of digits fails (docs/model.md §3 asks for 1e-6 and aims at 1e-8).
 fn check(errors: [f64; 4], what: &str) {
     println!("{what}: max relative state errors {errors:?}");
     for (i, e) in errors.iter().enumerate() {
-        assert!(*e <= 1e-8, "{what}: state {i} relative error {e:e} > 1e-8");
+        assert!(
+            *e <= 3e-12,
+            "{what}: state {i} relative error {e:e} > 3e-12"
+        );
     }
 }
 

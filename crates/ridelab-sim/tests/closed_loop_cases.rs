@@ -218,7 +218,11 @@ fn dev(z: &[f64]) -> f64 {
     z.iter().map(|v| (v - m).abs()).sum::<f64>() / z.len() as f64
 }
 
-fn check(name: &str, c: &Case) {
+/// `tol` is about 10× the largest relative error observed for the case (release build,
+/// x86-64), so that a loss of digits fails: the same switching sequence gives ~1e-13, a
+/// case with a near-tie of the sign function at a sample (a step between samples with
+/// SMC, Ts = 10 ms with super-twisting) loses a few digits more.
+fn check(name: &str, c: &Case, tol: f64) {
     let car = QuarterCar::new(c.p).unwrap();
     let d = Disturbance::sine(c.dist.0, c.dist.1).unwrap();
     let sim = Simulator::new(car, &c.road.model(), &d, c.ts, c.duration).unwrap();
@@ -252,7 +256,10 @@ fn check(name: &str, c: &Case) {
             (g - w).abs() / w.abs()
         };
         println!("{name} {what}: {g:.12e} vs {w:.12e} (rel {rel:.1e})");
-        assert!(rel <= 1e-8, "{name} {what}: {g} vs {w} (rel {rel:e})");
+        assert!(
+            rel <= tol,
+            "{name} {what}: {g} vs {w} (rel {rel:e} > {tol:e})"
+        );
     }
     assert_eq!(got.psi3, psi3, "{name}: psi3");
 }
@@ -276,7 +283,7 @@ fn paper(law: Law) -> Case {
 
 #[test]
 fn paper_scenario_passive() {
-    check("paper/passive", &paper(Law::Passive));
+    check("paper/passive", &paper(Law::Passive), 3e-12);
 }
 
 #[test]
@@ -287,6 +294,7 @@ fn paper_scenario_smc() {
             k: 0.55,
             s: Switching::Sign,
         }),
+        5e-12,
     );
 }
 
@@ -300,12 +308,17 @@ fn paper_scenario_smc_with_a_boundary_layer() {
                 boundary_layer: 0.01,
             },
         }),
+        5e-12,
     );
 }
 
 #[test]
 fn paper_scenario_super_twisting() {
-    check("paper/hosmc", &paper(Law::Sta { k1: 1.43, k2: 9.69 }));
+    check(
+        "paper/hosmc",
+        &paper(Law::Sta { k1: 1.43, k2: 9.69 }),
+        5e-12,
+    );
 }
 
 #[test]
@@ -328,6 +341,7 @@ fn heavy_car_on_a_sine_road_with_super_twisting() {
             ts: 2e-3,
             duration: 5.0,
         },
+        4e-11,
     );
 }
 
@@ -347,6 +361,7 @@ fn passive_step_between_samples() {
             ts: 1e-3,
             duration: 3.0,
         },
+        3e-12,
     );
 }
 
@@ -369,6 +384,7 @@ fn step_between_samples_with_sign_smc() {
             ts: 1e-3,
             duration: 3.0,
         },
+        4e-10,
     );
 }
 
@@ -395,6 +411,7 @@ fn table_road_with_sigmoid_smc_at_half_a_millisecond() {
             ts: 5e-4,
             duration: 2.0,
         },
+        3e-12,
     );
 }
 
@@ -411,5 +428,6 @@ fn coarse_sampling_super_twisting_on_a_sine_road() {
             ts: 1e-2,
             duration: 10.0,
         },
+        1.5e-9,
     );
 }
