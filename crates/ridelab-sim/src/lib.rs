@@ -21,6 +21,7 @@ pub mod chain;
 pub mod comfort;
 pub mod discrete;
 pub mod excitation;
+pub mod frequency;
 pub mod indicators;
 pub mod linalg;
 pub mod sensors;
