@@ -13,7 +13,7 @@
 //! | `v` | integral state | m/s² |
 //! | `α` | sliding-surface slope | 1/s |
 //!
-//! Digital form (SPEC §4): at `t_k` the command uses `v_k`, then
+//! Digital form (docs/model.md §4): at `t_k` the command uses `v_k`, then
 //! `v_{k+1} = v_k − k2·sign(σ_k)·Ts` (forward Euler), `v_0 = 0`. The closed loop on the
 //! sliding variable is the super-twisting algorithm of Levant (1993, 2003); sampled, its
 //! steady accuracy is `|σ| = O(Ts²)` against `O(Ts)` for first-order SMC.

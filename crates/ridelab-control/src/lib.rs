@@ -38,7 +38,7 @@
 //! Controllers are sampled: [`Controller::step`] is called at `t_k = k·Ts` with the
 //! measured state and returns the command held on `[t_k, t_{k+1})`. The super-twisting
 //! integral state is advanced by forward Euler, `v_{k+1} = v_k − k2·sign(σ_k)·Ts`, so the
-//! command at `t_k` uses `v_k` (SPEC §4). `sign(0) = 0`.
+//! command at `t_k` uses `v_k` (docs/model.md §4). `sign(0) = 0`.
 //!
 //! # Stability conditions
 //!

@@ -47,7 +47,7 @@ use ridelab_control::{Controller, Measurement, NominalModel, Smc, SuperTwisting,
 
 /// Sprung mass of the paper (kg); any positive value would do.
 const M: f64 = 2.45;
-/// Sliding-surface slope (1/s), the SPEC's default.
+/// Sliding-surface slope (1/s), the default of docs/model.md §4.
 const ALPHA: f64 = 10.0;
 /// The nominal model with zero drift.
 const MODEL: NominalModel = NominalModel {
@@ -200,7 +200,7 @@ impl Run {
             .fold(0.0, |m, k| m.max((self.u[k] - self.u[k - 1]).abs()))
     }
 
-    /// SPEC §5's chattering index `ci = rms(u̇)`, `u̇_0 = 0` included.
+    /// The chattering index of docs/model.md §5, `ci = rms(u̇)`, `u̇_0 = 0` included.
     fn ci(&self, ts: f64) -> f64 {
         let n = self.u.len() as f64;
         let sum: f64 = self

@@ -1,4 +1,4 @@
-//! Disturbance force added to the control signal (paper §IV, SPEC §1).
+//! Disturbance force added to the control signal (paper §IV, docs/model.md §1).
 //!
 //! `d(t) = D·sin(2π·f·t)` (N), default `D = 1 N`, `f = 1 Hz`; or none. It acts on every
 //! controller, the passive car included.

@@ -1,4 +1,4 @@
-//! Quarter-car active suspension (paper eqs. 30–34, SPEC §1).
+//! Quarter-car active suspension (paper eqs. 30–34, docs/model.md §1).
 //!
 //! ```text
 //! ms·ÿs  = −bs(ẏs − ẏus) − ks(ys − yus) + F

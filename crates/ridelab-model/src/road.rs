@@ -1,4 +1,4 @@
-//! Road profiles `y0(t)` (m) and their rates `ẏ0(t)` (m/s) (SPEC §2).
+//! Road profiles `y0(t)` (m) and their rates `ẏ0(t)` (m/s) (docs/model.md §2).
 //!
 //! | kind | `y0(t)` | breakpoints |
 //! |---|---|---|
@@ -27,7 +27,7 @@ pub struct Bump {
 }
 
 impl Bump {
-    /// The SPEC default: `h = 0.02 m`, `t0 = 1 s`, `L = 0.25 s`.
+    /// The default of docs/model.md §2: `h = 0.02 m`, `t0 = 1 s`, `L = 0.25 s`.
     pub fn paper() -> Self {
         Self::new(0.02, 1.0, 0.25).expect("valid constants")
     }

@@ -5,7 +5,7 @@
 //! ideal `zᵢ* = minₖ fᵢ(k)` and nadir `zᵢⁿ = maxₖ fᵢ(k)`:
 //! `f̃ᵢ = (fᵢ − zᵢ*) / (zᵢⁿ − zᵢ*)`, and an objective with zero range gives `f̃ᵢ = 0`.
 //!
-//! * [`compromise`] (SPEC §6): `argminₖ ‖f̃(k)‖₂`, the member closest to the ideal point;
+//! * [`compromise`] (docs/model.md §6): `argminₖ ‖f̃(k)‖₂`, the member closest to the ideal point;
 //!   ties go to the first member.
 //! * [`knee`]: the member farthest below the hyperplane through the front's `m` extreme
 //!   points (Das 1999, "On characterizing the knee of the Pareto curve", Struct. Optim. 18;
@@ -69,7 +69,7 @@ fn argmin_first(values: impl Iterator<Item = f64>) -> Option<usize> {
     best.map(|(i, _)| i)
 }
 
-/// SPEC §6 compromise: the member closest (Euclidean) to the ideal point in normalised
+/// The compromise of docs/model.md §6: the member closest (Euclidean) to the ideal point in normalised
 /// objectives; ties go to the first member.
 pub fn compromise(f: &[Vec<f64>]) -> Option<usize> {
     argmin_first(

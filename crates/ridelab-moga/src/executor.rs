@@ -351,7 +351,7 @@ impl RunResult {
     pub fn pareto_objectives(&self) -> Vec<Vec<f64>> {
         self.pareto.iter().map(|i| i.objectives.clone()).collect()
     }
-    /// The SPEC §6 compromise member of [`Self::pareto`] ([`crate::decision::compromise`]).
+    /// The compromise member (docs/model.md §6) of [`Self::pareto`] ([`crate::decision::compromise`]).
     pub fn compromise(&self) -> Option<&Individual> {
         crate::decision::compromise(&self.pareto_objectives()).map(|i| &self.pareto[i])
     }

@@ -41,7 +41,7 @@
 //! // one history row per generation, with the (normalised) hypervolume
 //! let last = result.history.last().unwrap();
 //! assert!(last.hypervolume.unwrap() > result.history[0].hypervolume.unwrap());
-//! // the SPEC §6 compromise member
+//! // the compromise member (docs/model.md §6)
 //! let best = result.compromise().unwrap();
 //! assert!(best.objectives[0] >= 0.0);
 //!

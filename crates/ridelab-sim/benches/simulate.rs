@@ -1,6 +1,6 @@
 //! One paper-scenario simulation per controller, in simulated steps per second.
 //!
-//! The paper scenario (SPEC §2): the default bump (2 cm, from 1 s, 0.25 s long), 10 s at
+//! The paper scenario (docs/model.md §2): the default bump (2 cm, from 1 s, 0.25 s long), 10 s at
 //! `Ts = 1 ms` (10 001 samples), the 1 N, 1 Hz disturbance, the paper's car. Controllers:
 //! passive, SMC (`k = 0.55`, sign), super-twisting (`k1 = 1.43`, `k2 = 9.69`), all with
 //! `α = 10`. Three variants:

@@ -1,4 +1,4 @@
-//! Exact discretisation of the linear plant over one sample period (SPEC §3).
+//! Exact discretisation of the linear plant over one sample period (docs/model.md §3).
 //!
 //! For `ẋ = A·x + f(t)` the variation-of-constants formula gives, over `[t_k, t_k + h]`,
 //!
@@ -26,8 +26,8 @@
 //!
 //! (the second and third block rows generate `(1, s)` and `(cos ωs, sin ωs)`). The
 //! zero-order-held command enters as `Γ·ū` with `Γ = J0·b`. This is exact up to the
-//! rounding of the exponential (≈ 10⁻¹⁵ relative), so the simulator meets SPEC §3's
-//! `10⁻⁸` with about seven digits to spare, for any `Ts` and at one matrix–vector
+//! rounding of the exponential (≈ 10⁻¹⁵ relative), so the simulator meets docs/model.md
+//! §3's `10⁻⁶` by orders of magnitude (≤ 3.1·10⁻¹³ in `tests/closed_form.rs`), for any `Ts` and at one matrix–vector
 //! product per sample.
 
 use crate::linalg::Mat;

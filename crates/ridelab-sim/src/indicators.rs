@@ -1,4 +1,4 @@
-//! Performance indicators and fitness functions (paper eqs. 38–46, SPEC §5).
+//! Performance indicators and fitness functions (paper eqs. 38–46, docs/model.md §5).
 //!
 //! With `mean` over all `n` samples and `rms(z) = sqrt(mean(z²))`:
 //!
@@ -398,7 +398,7 @@ mod tests {
         Indicators::from_trace(&tr, &QuarterCar::new(Default::default()).unwrap())
     }
 
-    // One test per formula of SPEC §5, each on a small array computed by hand.
+    // One test per formula of docs/model.md §5, each on a small array computed by hand.
 
     #[test]
     fn rci_is_rms_of_sprung_acceleration() {

@@ -1,4 +1,4 @@
-//! The digital control loop of ridelab (SPEC §3, §5): the quarter car integrated exactly
+//! The digital control loop of ridelab (docs/model.md §3, §5): the quarter car integrated exactly
 //! between samples, a controller sampled at `Ts` with a zero-order hold, every sample
 //! recorded, and the paper's indicators computed from the record.
 //!

@@ -1,10 +1,10 @@
-//! The passive quarter car against closed-form solutions (SPEC §3 accuracy).
+//! The passive quarter car against closed-form solutions (docs/model.md §3 accuracy).
 //!
 //! The reference is computed independently of the simulator: on each smooth piece of
 //! the input, `x(t) = x_p(t) + e^{A(t−t_b)}·(x(t_b) − x_p(t_b))`, where the particular
 //! solution `x_p` is a phasor `Re((iωI − A)⁻¹·U·e^{iωt})` for every sinusoid and a
 //! polynomial `P0 + P1·t` for the constant/linear part, and `e^{At}` is nalgebra's Padé
-//! exponential evaluated at each time directly (no stepping). The SPEC's criterion is
+//! exponential evaluated at each time directly (no stepping). The criterion of docs/model.md §3 is
 //! `max_k |x_i(t_k) − x_i^exact(t_k)| ≤ 1e-6·max_k |x_i^exact|`; we require 1e-8.
 
 use nalgebra::{Complex, Matrix4, Vector4};
@@ -31,7 +31,7 @@ fn plant(p: &QuarterCarParams) -> Plant {
         p.tire_stiffness,
         p.tire_damping,
     );
-    // Written out from the equations of motion of SPEC §1, not taken from the crate.
+    // Written out from the equations of motion of docs/model.md §1, not taken from the crate.
     Plant {
         a: Matrix4::new(
             0.0,

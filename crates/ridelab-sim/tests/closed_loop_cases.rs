@@ -1,9 +1,9 @@
-//! Closed loops against an independent implementation of SPEC §1–5: the paper
+//! Closed loops against an independent implementation of docs/model.md §1–§5: the paper
 //! scenario with each controller, then other vehicles, roads with breakpoints between
-//! samples, other gains, switching functions and sample times. The reference is written from the SPEC alone — equations of motion,
+//! samples, other gains, switching functions and sample times. The reference is written from docs/model.md alone — equations of motion,
 //! roads, disturbance, control laws, indicators — and integrates with classical RK4 at
 //! `Ts/64`, never stepping across a breakpoint (a substep that would is split there).
-//! Indicators must agree to 1e-8 relative (the SPEC asks the simulator for 1e-6 on
+//! Indicators must agree to 1e-8 relative (docs/model.md §3 asks the simulator for 1e-6 on
 //! states) and `psi3` exactly.
 
 use ridelab_control::{AnyController, NominalModel, Smc, SuperTwisting, Switching};
@@ -257,7 +257,7 @@ fn check(name: &str, c: &Case) {
     assert_eq!(got.psi3, psi3, "{name}: psi3");
 }
 
-/// The paper scenario (SPEC §2) with `law`.
+/// The paper scenario (docs/model.md §2) with `law`.
 fn paper(law: Law) -> Case {
     Case {
         p: QuarterCarParams::PAPER,

@@ -115,7 +115,7 @@ enum Command {
         /// The algorithm [default: [tuning] algorithm, else nsga2].
         #[arg(long, value_enum)]
         algorithm: Option<AlgorithmArg>,
-        /// Make the stability conditions of SPEC §4 constraints (else [tuning]).
+        /// Make the stability conditions of docs/model.md §4 constraints (else [tuning]).
         #[arg(long)]
         stability_constraint: bool,
         /// Continue the interrupted run found in --out (same other arguments).

@@ -147,7 +147,7 @@ pub fn write_trace_csv(
     Ok(())
 }
 
-/// The indicators as a JSON object (SPEC §5 keys at the top level; `psi3` an integer).
+/// The indicators as a JSON object (docs/model.md §5 keys at the top level; `psi3` an integer).
 pub fn indicators_json(i: &Indicators) -> Map<String, Value> {
     let mut m = Map::new();
     let mut put = |k: &str, v: Value| {

@@ -1,7 +1,7 @@
 //! `ridelab reproduce`: the paper's study end to end, on the embedded paper scenario
-//! (SPEC §2).
+//! (docs/model.md §2).
 //!
-//! 1. **Tuning** (SPEC §6, paper §3.2): SMC over `k ∈ [0, 5]` and super-twisting HOSMC
+//! 1. **Tuning** (docs/model.md §6, paper §3.2): SMC over `k ∈ [0, 5]` and super-twisting HOSMC
 //!    over `(k1, k2) ∈ [0, 10] × [0, 50]`, minimising `(ψ1, …, ψ5)` (eqs. 38–42) with
 //!    NSGA-II; each front's compromise member gives the *tuned* gains. The paper's gains
 //!    are evaluated on the same objectives and placed against the front.
@@ -20,7 +20,7 @@
 //! gives converged fronts — the normalised hypervolume stops growing after about 50
 //! (SMC) and 100 (HOSMC) generations, and the five seeds' fronts have the same
 //! hypervolume to within 0.5 %; [`Budget::QUICK`] is a smoke test whose fronts are not
-//! converged. The seed fixes the results for any number of threads (SPEC §6).
+//! converged. The seed fixes the results for any number of threads (docs/model.md §6).
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -238,7 +238,7 @@ pub fn controller_label(kind: ControllerKind) -> &'static str {
     }
 }
 
-/// The paper's Table 1 gains for `kind` (`α` is the SPEC's 10 1/s).
+/// The paper's Table 1 gains for `kind` (`α` is the 10 1/s of docs/model.md §4).
 pub fn paper_spec(kind: ControllerKind) -> ControllerSpec {
     ControllerSpec {
         kind,
@@ -254,7 +254,7 @@ pub struct TuningOutcome {
     pub problem: TuningProblem,
     /// The optimiser's result (final non-dominated set, history).
     pub result: RunResult,
-    /// Index of the SPEC §6 compromise in `result.pareto`.
+    /// Index of the compromise (docs/model.md §6) in `result.pareto`.
     pub compromise: usize,
     /// The compromise's controller.
     pub tuned: ControllerSpec,
@@ -264,7 +264,7 @@ pub struct TuningOutcome {
     pub paper_objectives: Vec<f64>,
     /// How many members of the final set dominate the paper's gains.
     pub paper_dominated_by: usize,
-    /// Distance to the ideal point in the front's normalised objectives (the SPEC §6
+    /// Distance to the ideal point in the front's normalised objectives (the docs/model.md §6
     /// measure) of the compromise and of the paper's gains (which may lie outside the
     /// front's range, so its coordinates may leave `[0, 1]`).
     pub distance_compromise: f64,
@@ -489,7 +489,7 @@ pub fn tune_controller(
 }
 
 /// `f` in the objectives of `front` normalised by the front's own `[ideal, nadir]`, as
-/// SPEC §6's compromise measures them (an objective with zero range gives 0); `f` may be
+/// docs/model.md §6's compromise measures them (an objective with zero range gives 0); `f` may be
 /// a point outside the front, whose coordinates may then leave `[0, 1]`.
 pub fn normalise(front: &[Vec<f64>], f: &[f64]) -> Vec<f64> {
     if front.is_empty() {

@@ -1,4 +1,4 @@
-//! Scenario files (SPEC §7): TOML, every field defaulted to the paper scenario, read
+//! Scenario files (docs/model.md §7): TOML, every field defaulted to the paper scenario, read
 //! once into a validated [`Scenario`].
 //!
 //! Reading is strict: an unknown key, a wrong type, a non-finite or non-physical value
@@ -154,7 +154,7 @@ pub struct TuningSpec {
     pub generations: usize,
     /// RNG seed.
     pub seed: u64,
-    /// Whether the stability conditions of SPEC §4 are constraints.
+    /// Whether the stability conditions of docs/model.md §4 are constraints.
     pub stability_constraint: bool,
     /// Disturbance force bound `D` (N) for the stability conditions.
     pub disturbance_bound: f64,
@@ -432,7 +432,7 @@ fn apply_override(root: &mut toml::Table, o: &str) -> Result<(), InputError> {
 }
 
 impl Scenario {
-    /// The embedded paper scenario (SPEC §2): an empty file.
+    /// The embedded paper scenario (docs/model.md §2): an empty file.
     pub fn paper() -> Self {
         Self::parse("", "<embedded paper scenario>", None).expect("the empty scenario is valid")
     }
@@ -814,7 +814,7 @@ impl Scenario {
         c.map_err(|e| InputError(format!("[controller]: {e}")))
     }
 
-    /// The stability conditions of SPEC §4 for `spec` with the tuning's disturbance bound
+    /// The stability conditions of docs/model.md §4 for `spec` with the tuning's disturbance bound
     /// (`None` for the passive car).
     pub fn stability(&self, spec: &ControllerSpec) -> Option<Stability> {
         let delta = stability::delta(self.tuning.disturbance_bound, self.vehicle.sprung_mass);

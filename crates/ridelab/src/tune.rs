@@ -1,10 +1,10 @@
-//! `ridelab tune`: the paper's multi-objective tuning (SPEC §6) and the engine's test
+//! `ridelab tune`: the paper's multi-objective tuning (docs/model.md §6) and the engine's test
 //! problems.
 //!
 //! The tuning problem minimises `(ψ1, …, ψ5)` (eqs. 38–42) of one simulation of the
 //! scenario over the controller's gains — `k` for SMC, `(k1, k2)` for super-twisting,
 //! optionally `α` — inside the `[tuning.bounds]` box. With `stability_constraint` the
-//! stability conditions of SPEC §4 are constraints `g ≤ 0`:
+//! stability conditions of docs/model.md §4 are constraints `g ≤ 0`:
 //!
 //! ```text
 //! SMC:             g1 = Δ − k
@@ -40,7 +40,7 @@ use crate::simulate;
 /// Lanes simulated in lockstep per thread.
 const LANES: usize = 8;
 
-/// The tuning problem of SPEC §6 for one controller on one scenario.
+/// The tuning problem of docs/model.md §6 for one controller on one scenario.
 pub struct TuningProblem {
     scenario: Scenario,
     sim: Simulator,

@@ -117,7 +117,7 @@ fn road_disturbance(c: &Ctx, out: &mut Vec<Figure>) -> anyhow::Result<()> {
         out,
         "fig3-road-disturbance.svg",
         format!(
-            "Fig. 3 remade — road input and disturbance: {} and `d(t) = {}` (SPEC §1–2; the paper gives neither numerically).",
+            "Fig. 3 remade — road input and disturbance: {} and `d(t) = {}` (docs/model.md §1–§2; the paper gives neither numerically).",
             road_text(s),
             disturbance_text(s)
         ),
@@ -405,7 +405,7 @@ fn pareto_fronts(c: &Ctx, out: &mut Vec<Figure>) -> anyhow::Result<()> {
         out,
             &format!("pareto-{}.svg", t.kind.name()),
             format!(
-                "The final non-dominated set of the {label} tuning ({} members) in the five objectives (eqs. 38–42), pairwise (an axis is logarithmic where its values span more than a decade); the circle is the SPEC §6 compromise, the cross the paper's gains evaluated on the same scenario{}.",
+                "The final non-dominated set of the {label} tuning ({} members) in the five objectives (eqs. 38–42), pairwise (an axis is logarithmic where its values span more than a decade); the circle is the compromise (docs/model.md §6), the cross the paper's gains evaluated on the same scenario{}.",
                 t.result.pareto.len(),
                 if t.paper_dominated_by > 0 {
                     format!(" (dominated by {} of the members)", t.paper_dominated_by)
