@@ -1,4 +1,4 @@
-//! Comfort indicators of ISO 2631-1 over a sampled weighted acceleration (SPEC §10).
+//! Comfort indicators of ISO 2631-1 over a sampled weighted acceleration (docs/model.md §10).
 //!
 //! The input is `a_w(t_k)` (m/s²), `k = 0 … n−1`, the sprung acceleration weighted by
 //! `Wk` (see `ridelab_model::iso2631`) and sampled every `Ts` (s). With

@@ -1,5 +1,5 @@
 //! The weighted r.m.s. acceleration of the passive quarter car on a sine road against its
-//! transfer functions (SPEC §10), using the exact augmented reference of `wk_reference`.
+//! transfer functions (docs/model.md §10), using the exact augmented reference of `wk_reference`.
 //!
 //! In steady state on `y0 = a·sin(2πf t)` (disturbance off) the sprung acceleration is
 //! `a·|H_acc|·sin(2πf t + ∠H_acc)` and its weighted version
@@ -129,7 +129,7 @@ fn a_window_off_by_part_of_a_period_needs_a_looser_tolerance() {
 #[test]
 fn reference_plant_agrees_with_the_simulator() {
     // The reference's plant part against the simulator's exact discretisation (passive,
-    // sine road and the paper's disturbance), to the SPEC §3 target of 1e-8.
+    // sine road and the paper's disturbance), to the 1e-8 that docs/model.md §3 aims at.
     let (ts, n) = (1e-3, 5001);
     let car = car();
     let road = Sine {

@@ -1,4 +1,4 @@
-//! Truth reference for the ISO 2631-1 weighted sprung acceleration `a_w` (SPEC §10) of the
+//! Truth reference for the ISO 2631-1 weighted sprung acceleration `a_w` (docs/model.md §10) of the
 //! passive quarter car under sinusoidal inputs, independent of the simulator.
 //!
 //! Include it in a test with `mod wk_reference;`.
