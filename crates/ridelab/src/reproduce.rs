@@ -17,9 +17,9 @@
 //!    the data behind them (`results.json`, CSV files, one scenario file per case).
 //!
 //! The budget: [`Budget::DEFAULT`] (population 100 × 200 generations, 4 more seeds)
-//! gives converged fronts — the normalised hypervolume stops growing after about 50
-//! (SMC) and 100 (HOSMC) generations, and the five seeds' fronts have the same
-//! hypervolume to within 0.5 %; [`Budget::QUICK`] is a smoke test whose fronts are not
+//! gives converged fronts — the normalised hypervolume stops growing within about 25
+//! generations and then fluctuates by tenths of a percent (docs/reproduce.md), and the
+//! five seeds' fronts have the same hypervolume to within 0.5 %; [`Budget::QUICK`] is a smoke test whose fronts are not
 //! converged. The seed fixes the results for any number of threads (docs/model.md §6).
 
 use std::path::{Path, PathBuf};
@@ -80,8 +80,8 @@ pub struct Budget {
 }
 
 impl Budget {
-    /// The documented default: converged fronts (module docs), about 10 s in release on
-    /// two cores.
+    /// The documented default: converged fronts (module docs); measured times are in
+    /// docs/reproduce.md (about 20 s on the shared 2-vCPU machine).
     pub const DEFAULT: Budget = Budget {
         population: 100,
         generations: 200,
