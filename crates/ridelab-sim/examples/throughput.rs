@@ -4,8 +4,11 @@
 use ridelab_control::lanes::SuperTwistingLanes;
 use ridelab_control::{NominalModel, SuperTwisting};
 use ridelab_model::road::Bump;
-use ridelab_model::{Disturbance, QuarterCar, QuarterCarParams, Road};
-use ridelab_sim::{IndicatorLanes, IndicatorRecorder, Indicators, Simulator, Trace};
+use ridelab_model::{ActuatorModel, Disturbance, QuarterCar, QuarterCarParams, Road};
+use ridelab_sim::{
+    CommandPath, IndicatorLanes, IndicatorRecorder, Indicators, LinearFilter, LoopConfig, Sensors,
+    Simulator, Trace, Velocity,
+};
 use std::time::Instant;
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -60,11 +63,11 @@ fn main() {
         sim.run(&mut { c }, &mut ()).unwrap();
         0.0
     });
-    fn lanes<const L: usize>(sim: &Simulator, c: SuperTwisting, car: &QuarterCar) {
+    fn lanes<const L: usize>(sim: &Simulator, c: SuperTwisting, car: &QuarterCar, tag: &str) {
         let n = sim.samples() as f64 * L as f64;
         let mut recs: [IndicatorRecorder; L] = std::array::from_fn(|_| IndicatorRecorder::new(car));
         measure(
-            &format!("hosmc: {L} lanes of controllers + recorders"),
+            &format!("hosmc{tag}: {L} lanes of controllers + recorders"),
             n,
             10,
             || {
@@ -75,7 +78,7 @@ fn main() {
         let mut soa = IndicatorLanes::<L>::new(car);
         let bank = SuperTwistingLanes::new(&[c; L]).unwrap();
         measure(
-            &format!("hosmc: {L}-lane SoA bank + SoA indicators"),
+            &format!("hosmc{tag}: {L}-lane SoA bank + SoA indicators"),
             n,
             10,
             || {
@@ -84,6 +87,48 @@ fn main() {
             },
         );
     }
-    lanes::<4>(&sim, c, &car);
-    lanes::<8>(&sim, c, &car);
+    lanes::<4>(&sim, c, &car, "");
+    lanes::<8>(&sim, c, &car, "");
+
+    // The real loop (docs/model.md §8–§9): a first-order actuator (5 states), a 39 N force
+    // limit, a one-sample delay, encoders quantised to 1/1024 m with differenced
+    // velocities and 0.1 mm position noise.
+    let real = LoopConfig {
+        actuator: ActuatorModel::FirstOrder {
+            time_constant: 0.005,
+        },
+        path: CommandPath::new(39.0, f64::INFINITY, 1).unwrap(),
+        sensors: Sensors::new(
+            [1e-4, 0.0, 1e-4, 0.0],
+            [1.0 / 1024.0, 0.0, 1.0 / 1024.0, 0.0],
+            Velocity::Difference,
+            1,
+        )
+        .unwrap(),
+        comfort: None,
+    };
+    let rsim = Simulator::build(car, &road, &dist, 1e-3, 10.0, &real).unwrap();
+    measure("real loop: setup alone", n, 40, || {
+        Simulator::build(car, &road, &dist, 1e-3, 10.0, &real)
+            .unwrap()
+            .samples() as f64
+    });
+    let mut rrec = IndicatorRecorder::new(&car);
+    measure("real loop hosmc: indicator recorder", n, 40, || {
+        rsim.run(&mut { c }, &mut rrec).unwrap();
+        rrec.finish().rci
+    });
+    lanes::<8>(&rsim, c, &car, " real loop");
+
+    // The ISO 2631-1 filter (8 more states integrated exactly) on the ideal loop.
+    let wk = LoopConfig {
+        comfort: Some(LinearFilter::iso2631_wk()),
+        ..Default::default()
+    };
+    let wsim = Simulator::build(car, &road, &dist, 1e-3, 10.0, &wk).unwrap();
+    let mut wrec = IndicatorRecorder::new(&car).with_comfort(1e-3);
+    measure("Wk filter hosmc: indicator recorder", n, 40, || {
+        wsim.run(&mut { c }, &mut wrec).unwrap();
+        wrec.finish().comfort.aw_rms
+    });
 }
