@@ -13,11 +13,15 @@
 extern crate alloc;
 
 pub mod disturbance;
+pub mod iso2631;
+pub mod plant;
 pub mod quarter_car;
+pub mod random;
 pub mod road;
 pub mod signal;
 
 pub use disturbance::Disturbance;
+pub use plant::{ActuatorModel, Channel, LinearPlant, QuarterCarPlant};
 pub use quarter_car::{LinearModel, QuarterCar, QuarterCarParams};
 pub use road::Road;
 pub use signal::{Harmonic, Piece, Signal};

@@ -1,6 +1,6 @@
 //! One paper-scenario simulation per controller, in simulated steps per second.
 //!
-//! The paper scenario (SPEC §2): the default bump (2 cm, from 1 s, 0.25 s long), 10 s at
+//! The paper scenario (docs/model.md §2): the default bump (2 cm, from 1 s, 0.25 s long), 10 s at
 //! `Ts = 1 ms` (10 001 samples), the 1 N, 1 Hz disturbance, the paper's car. Controllers:
 //! passive, SMC (`k = 0.55`, sign), super-twisting (`k1 = 1.43`, `k2 = 9.69`), all with
 //! `α = 10`. Three variants:
@@ -76,7 +76,7 @@ fn bench(c: &mut Criterion) {
                     let sim = Simulator::new(car, black_box(&road), &dist, TS, DURATION).unwrap();
                     let mut c = *ctrl;
                     let tr = sim.trace(&mut c).unwrap();
-                    black_box(Indicators::from_trace(&tr, sim.car()))
+                    black_box(Indicators::from_trace(&tr, sim.car(), None))
                 })
             },
         );
@@ -87,7 +87,7 @@ fn bench(c: &mut Criterion) {
                 b.iter(|| {
                     let mut c = *ctrl;
                     let tr: Trace = black_box(&sim).trace(&mut c).unwrap();
-                    black_box(Indicators::from_trace(&tr, sim.car()))
+                    black_box(Indicators::from_trace(&tr, sim.car(), None))
                 })
             },
         );
@@ -99,7 +99,7 @@ fn bench(c: &mut Criterion) {
                 b.iter(|| {
                     let mut c = *ctrl;
                     black_box(&sim).run(&mut c, &mut kept).unwrap();
-                    black_box(Indicators::from_trace(&kept, sim.car()))
+                    black_box(Indicators::from_trace(&kept, sim.car(), None))
                 })
             },
         );

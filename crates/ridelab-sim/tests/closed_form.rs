@@ -1,10 +1,10 @@
-//! The passive quarter car against closed-form solutions (SPEC §3 accuracy).
+//! The passive quarter car against closed-form solutions (docs/model.md §3 accuracy).
 //!
 //! The reference is computed independently of the simulator: on each smooth piece of
 //! the input, `x(t) = x_p(t) + e^{A(t−t_b)}·(x(t_b) − x_p(t_b))`, where the particular
 //! solution `x_p` is a phasor `Re((iωI − A)⁻¹·U·e^{iωt})` for every sinusoid and a
 //! polynomial `P0 + P1·t` for the constant/linear part, and `e^{At}` is nalgebra's Padé
-//! exponential evaluated at each time directly (no stepping). The SPEC's criterion is
+//! exponential evaluated at each time directly (no stepping). The criterion of docs/model.md §3 is
 //! `max_k |x_i(t_k) − x_i^exact(t_k)| ≤ 1e-6·max_k |x_i^exact|`; we require 1e-8.
 
 use nalgebra::{Complex, Matrix4, Vector4};
@@ -31,7 +31,7 @@ fn plant(p: &QuarterCarParams) -> Plant {
         p.tire_stiffness,
         p.tire_damping,
     );
-    // Written out from the equations of motion of SPEC §1, not taken from the crate.
+    // Written out from the equations of motion of docs/model.md §1, not taken from the crate.
     Plant {
         a: Matrix4::new(
             0.0,
@@ -148,10 +148,15 @@ fn max_relative_error(sim: &Simulator, reference: &[Vector4<f64>]) -> [f64; 4] {
     out
 }
 
+/// Observed ≤ 3.1e-13 in every case (release, x86-64); the bound is 10× that, so that
+/// a loss of digits fails (docs/model.md §3 asks for 1e-6 and aims at 1e-8).
 fn check(errors: [f64; 4], what: &str) {
     println!("{what}: max relative state errors {errors:?}");
     for (i, e) in errors.iter().enumerate() {
-        assert!(*e <= 1e-8, "{what}: state {i} relative error {e:e} > 1e-8");
+        assert!(
+            *e <= 3e-12,
+            "{what}: state {i} relative error {e:e} > 3e-12"
+        );
     }
 }
 
@@ -352,8 +357,8 @@ fn a_breakpoint_within_tolerance_of_a_sample_counts_as_on_it() {
         2.0,
     )
     .unwrap();
-    assert_eq!(sim.excitation().road[1000], 0.02);
-    assert_eq!(sim.excitation().road[999], 0.0);
+    assert_eq!(sim.road()[1000], 0.02);
+    assert_eq!(sim.road()[999], 0.0);
     // and the trajectory equals that of a step exactly at 1 s (no spurious split)
     let exact = Simulator::new(
         car,
@@ -363,7 +368,10 @@ fn a_breakpoint_within_tolerance_of_a_sample_counts_as_on_it() {
         2.0,
     )
     .unwrap();
-    assert_eq!(sim.excitation().forcing, exact.excitation().forcing);
+    assert_eq!(
+        sim.trace(&mut Passive).unwrap(),
+        exact.trace(&mut Passive).unwrap()
+    );
 }
 
 #[test]
@@ -410,7 +418,7 @@ fn passive_on_an_iso8608_road() {
     check(max_relative_error(&sim, &reference), "iso8608 road");
     // sampled heights agree with the road's own formula
     let road = Road::Iso8608(iso);
-    for (k, y) in sim.excitation().road.iter().enumerate() {
+    for (k, y) in sim.road().iter().enumerate() {
         let t = k as f64 * ts;
         assert!(
             (y - ridelab_model::Signal::value(&road, t)).abs() < 1e-14,

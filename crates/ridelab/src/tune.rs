@@ -1,10 +1,10 @@
-//! `ridelab tune`: the paper's multi-objective tuning (SPEC §6) and the engine's test
+//! `ridelab tune`: the paper's multi-objective tuning (docs/model.md §6) and the engine's test
 //! problems.
 //!
 //! The tuning problem minimises `(ψ1, …, ψ5)` (eqs. 38–42) of one simulation of the
 //! scenario over the controller's gains — `k` for SMC, `(k1, k2)` for super-twisting,
 //! optionally `α` — inside the `[tuning.bounds]` box. With `stability_constraint` the
-//! stability conditions of SPEC §4 are constraints `g ≤ 0`:
+//! stability conditions of docs/model.md §4 are constraints `g ≤ 0`:
 //!
 //! ```text
 //! SMC:             g1 = Δ − k
@@ -23,8 +23,8 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::Context;
-use ridelab_control::lanes::{Lanes, SmcLanes, SuperTwistingLanes};
-use ridelab_control::{stability, ParamError, Smc, SuperTwisting};
+use ridelab_control::lanes::{Lanes, LqrLanes, SkyhookLanes, SmcLanes, SuperTwistingLanes};
+use ridelab_control::{stability, Lqr, ParamError, Skyhook, Smc, SuperTwisting};
 use ridelab_moga::{
     decision, problems, Algorithm, BackgroundCheckpointWriter, Checkpoint, Evaluation, Executor,
     Flow, GenerationView, Individual, Nsga2, Nsga3, Observer, Parallel, Problem, RunResult,
@@ -41,8 +41,8 @@ use crate::simulate;
 /// Lanes simulated in lockstep per thread.
 const LANES: usize = 8;
 
-/// The value of indicator `name` of [`crate::scenario::INDICATOR_NAMES`], or `None` for
-/// one this build does not compute yet (the ISO 2631 comfort indicators).
+/// The value of indicator `name` of [`crate::scenario::INDICATOR_NAMES`] (`None` for
+/// another name).
 fn indicator_getter(name: &str) -> Option<fn(&Indicators) -> f64> {
     Some(match name {
         "rci" => |i| i.rci,
@@ -59,6 +59,10 @@ fn indicator_getter(name: &str) -> Option<fn(&Indicators) -> f64> {
         "max_tire_force_ratio" => |i| i.max_tire_force_ratio,
         "max_abs_u" => |i| i.max_abs_u,
         "max_abs_ys_ddot" => |i| i.max_abs_ys_ddot,
+        "aw_rms" => |i| i.comfort.aw_rms,
+        "vdv" => |i| i.comfort.vdv,
+        "mtvv" => |i| i.comfort.mtvv,
+        "crest_factor" => |i| i.comfort.crest_factor,
         _ => return None,
     })
 }
@@ -70,7 +74,7 @@ struct Measure {
     value: fn(&Indicators) -> f64,
 }
 
-/// The tuning problem of SPEC §6 and §12 for one controller on one scenario.
+/// The tuning problem of docs/model.md §6 and §12 for one controller on one scenario.
 pub struct TuningProblem {
     scenario: Scenario,
     sim: Simulator,
@@ -84,6 +88,9 @@ pub struct TuningProblem {
     /// `[tuning.constraints]`: `value − bound ≤ 0`.
     limits: Vec<(Measure, f64)>,
     constrained: bool,
+    /// Whether the ISO 2631 comfort indicators are computed (an objective or constraint
+    /// needs them; they double the cost of a run).
+    comfort: bool,
     delta: f64,
     threads: usize,
     /// Recorders kept between batches (their buffers are large).
@@ -115,22 +122,18 @@ impl TuningProblem {
             ))
         })?;
         let base = tunable::tuning_base(kind, scenario.controller());
-        // a kind the simulator cannot run yet is refused here, not candidate by candidate
+        // a controller the scenario cannot build at all is refused here, not per candidate
         scenario.build_controller(&base)?;
         if t.stability_constraint() && tunable.constraint_count() == 0 {
             return Err(InputError(format!(
-                "{file}: [tuning] stability_constraint: the stability conditions (SPEC §4) are those of smc and hosmc; kind \"{}\" has none",
+                "{file}: [tuning] stability_constraint: the stability conditions (docs/model.md §4) are those of smc and hosmc; kind \"{}\" has none",
                 kind.name()
             )));
         }
         let measure = |table: &str, name: &'static str| {
             indicator_getter(name)
                 .map(|value| Measure { name, value })
-                .ok_or_else(|| {
-                    InputError(format!(
-                        "{file}: [{table}] {name}: this indicator is not computed yet (ISO 2631 comfort indicators are on their way)"
-                    ))
-                })
+                .ok_or_else(|| InputError(format!("{file}: [{table}] {name}: not an indicator")))
         };
         let objectives = t
             .objectives()
@@ -142,8 +145,14 @@ impl TuningProblem {
             .iter()
             .map(|(n, b)| measure("tuning.constraints", n).map(|m| (m, *b)))
             .collect::<Result<Vec<_>, _>>()?;
+        let comfort = t
+            .objectives()
+            .iter()
+            .chain(t.constraints().iter().map(|(n, _)| n))
+            .any(|n| Indicators::needs_comfort(n));
         Ok(Self {
-            sim: scenario.simulator()?,
+            sim: scenario.simulator_with(comfort)?,
+            comfort,
             scenario: scenario.clone(),
             tunable,
             base,
@@ -248,8 +257,24 @@ impl TuningProblem {
                 },
                 SuperTwistingLanes::new,
             ),
-            // refused by `new` until the simulator runs them (`build_controller`)
-            ControllerKind::Skyhook | ControllerKind::Lqr => vec![None; xs.len()],
+            ControllerKind::Skyhook => self.lanes_of::<L, _, _, _>(
+                xs,
+                |s| match *s {
+                    ControllerSpec::Skyhook { c_sky, c_ground } => Skyhook::new(c_sky, c_ground),
+                    ref other => unreachable!("a skyhook tuning built {other:?}"),
+                },
+                |c| Ok(SkyhookLanes::new(c)),
+            ),
+            ControllerKind::Lqr => self.lanes_of::<L, _, _, _>(
+                xs,
+                |s| {
+                    // a design that fails (no stabilising solution) makes the candidate
+                    // infeasible, like a diverged loop
+                    let gain = self.scenario.lqr_gain(s).map_err(|_| ())?;
+                    Lqr::new(gain).map_err(|_| ())
+                },
+                |c| Ok(LqrLanes::new(c)),
+            ),
             ControllerKind::Passive => unreachable!("the passive car is not tunable"),
         }
     }
@@ -268,9 +293,14 @@ impl TuningProblem {
             let i = p.iter().position(|r| r.is::<IndicatorLanes<L>>())?;
             Some(p.swap_remove(i))
         });
-        let mut rec: Box<IndicatorLanes<L>> = pooled
-            .and_then(|r| r.downcast().ok())
-            .unwrap_or_else(|| Box::new(IndicatorLanes::new(self.sim.car())));
+        let mut rec: Box<IndicatorLanes<L>> =
+            pooled.and_then(|r| r.downcast().ok()).unwrap_or_else(|| {
+                let rec = IndicatorLanes::new(self.sim.car());
+                Box::new(match self.comfort {
+                    true => rec.with_comfort(self.sim.sample_time()),
+                    false => rec,
+                })
+            });
         let mut out = Vec::with_capacity(xs.len());
         for xc in xs.chunks(L) {
             let built: Vec<Option<C>> = xc.iter().map(|x| build(&self.spec(x)).ok()).collect();

@@ -447,18 +447,31 @@ fn new_tables_are_checked_and_printed() {
         &[],
         &["[frequency] max", "> min"],
     );
-    // parsed and printed, but refused by the simulator until it models them
-    rejects(
-        "[actuator]\nkind = \"first_order\"\n",
-        &[],
-        &["[actuator]", "not yet wired"],
-    );
-    rejects(
-        "[controller]\nkind = \"skyhook\"\n",
-        &[],
-        &["skyhook", "not yet wired"],
-    );
     let d = tempfile::tempdir().unwrap();
+    // the real loop and the baselines run
+    let mut docs = vec![];
+    for (name, text) in [
+        ("ideal", "[controller]\nkind = \"smc\"\n"),
+        ("lag", "[controller]\nkind = \"smc\"\n[actuator]\nkind = \"first_order\"\nforce_limit = 20\ndelay_samples = 1\n[sensors]\nvelocity = \"difference\"\nquantization = [1e-5, 0, 1e-5, 0]\n"),
+        ("skyhook", "[controller]\nkind = \"skyhook\"\n"),
+        ("lqr", "[controller]\nkind = \"lqr\"\n"),
+    ] {
+        let f = d.path().join(format!("{name}.toml"));
+        std::fs::write(&f, text).unwrap();
+        let out = d.path().join(name);
+        let o = ridelab(&["simulate", f.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+        assert!(o.status.success(), "{name}: {}", stderr(&o));
+        docs.push(read_json(&out.join("indicators.json")));
+    }
+    assert_ne!(
+        docs[0]["rci"], docs[1]["rci"],
+        "the actuator and sensors change the run"
+    );
+    assert!(docs[1]["max_abs_u"].as_f64().unwrap() <= 20.0);
+    assert_eq!(docs[2]["controller"], "skyhook");
+    assert_eq!(docs[2]["gains"]["c_sky"], 60.0);
+    assert_eq!(docs[3]["controller"], "lqr");
+    assert_eq!(docs[3]["lqr_gain"].as_array().unwrap().len(), 4);
     let f = d.path().join("s.toml");
     std::fs::write(
         &f,

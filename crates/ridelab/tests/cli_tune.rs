@@ -342,7 +342,7 @@ fn termination_criteria_from_the_cli() {
 }
 
 #[test]
-fn bounds_of_another_kind_and_kinds_not_yet_wired() {
+fn bounds_of_another_kind_and_the_baselines() {
     let d = tempfile::tempdir().unwrap();
     let s = short_scenario(d.path(), "[tuning.bounds]\nk1 = [0.0, 2.0]\n");
     let out = d.path().join("o");
@@ -354,10 +354,20 @@ fn bounds_of_another_kind_and_kinds_not_yet_wired() {
         stderr(&o)
     );
     let s = short_scenario(d.path(), "");
-    for kind in ["skyhook", "lqr"] {
+    for (kind, header) in [
+        ("skyhook", "c_sky,c_ground,psi1,"),
+        (
+            "lqr",
+            "log10_q_acceleration,log10_q_travel,log10_q_tire,log10_q_velocity,log10_r,psi1,",
+        ),
+    ] {
         let o = tune(&s, &out, &["--controller", kind]);
+        assert!(o.status.success(), "{kind}: {}", stderr(&o));
+        let csv = read(&out.join("pareto.csv"));
+        assert!(csv.starts_with(header), "{}", csv.lines().next().unwrap());
+        let o = tune(&s, &out, &["--controller", kind, "--stability-constraint"]);
         assert_eq!(o.status.code(), Some(2), "{kind}");
-        assert!(stderr(&o).contains("not yet wired"), "{}", stderr(&o));
+        assert!(stderr(&o).contains("has none"), "{}", stderr(&o));
     }
 }
 
@@ -384,8 +394,10 @@ fn objectives_and_constraints_from_the_scenario() {
     let c: serde_json::Value = serde_json::from_str(&read(&out.join("compromise.json"))).unwrap();
     assert!(c["objectives"]["rci"].is_f64() && c["objectives"]["psi3"].is_u64());
     assert!(c["indicators"]["max_suspension_travel"].as_f64().unwrap() <= 0.05);
-    let s = short_scenario(d.path(), "[tuning]\nobjectives = [\"aw_rms\"]\n");
+    let s = short_scenario(d.path(), "[tuning]\nobjectives = [\"aw_rms\", \"rhi\"]\n");
     let o = tune(&s, &out, &["--controller", "smc"]);
-    assert_eq!(o.status.code(), Some(2));
-    assert!(stderr(&o).contains("not computed yet"), "{}", stderr(&o));
+    assert!(o.status.success(), "{}", stderr(&o));
+    let c: serde_json::Value = serde_json::from_str(&read(&out.join("compromise.json"))).unwrap();
+    let aw = c["objectives"]["aw_rms"].as_f64().unwrap();
+    assert!(aw.is_finite() && aw > 0.0, "{aw}");
 }

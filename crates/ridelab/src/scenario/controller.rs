@@ -1,4 +1,4 @@
-//! `[controller]`: the controller kinds and their parameters (SPEC §4, §12).
+//! `[controller]`: the controller kinds and their parameters (docs/model.md §4, §12).
 //!
 //! | kind (file) | [`ControllerSpec`] | parameters (defaults) |
 //! |---|---|---|
@@ -9,7 +9,7 @@
 //! | `lqr` | [`ControllerSpec::Lqr`] | `q_acceleration` 1, `q_travel` 1e4, `q_tire` 2.5e4, `q_velocity` 0, `r` 1e-2 |
 //!
 //! `smc`, `hosmc` and `lqr` also read the controller's model, `[controller.nominal]`
-//! (SPEC §11). A key of another kind is an error naming the kind that would use it
+//! (docs/model.md §11). A key of another kind is an error naming the kind that would use it
 //! ([`KEY_OWNERS`]).
 
 use ridelab_control::Switching;
@@ -26,9 +26,9 @@ pub enum ControllerKind {
     Smc,
     /// Super-twisting sliding mode control with equivalent control (eqs. 35–37).
     Hosmc,
-    /// Sky-hook and ground-hook damping (SPEC §12).
+    /// Sky-hook and ground-hook damping (docs/model.md §12).
     Skyhook,
-    /// Discrete LQR state feedback on the nominal model (SPEC §12).
+    /// Discrete LQR state feedback on the nominal model (docs/model.md §12).
     Lqr,
 }
 
@@ -133,7 +133,7 @@ pub enum ControllerSpec {
         q_tire: f64,
         /// Weight of `ẏs` (1/(m/s)²), ≥ 0.
         q_velocity: f64,
-        /// Weight of the command (1/N²), > 0.
+        /// Weight of the command (1/N²), ≥ 0 (> 0 when `q_acceleration` = 0).
         r: f64,
     },
 }
@@ -149,7 +149,7 @@ impl ControllerSpec {
     /// Default `α` (1/s) of `smc` and `hosmc`.
     pub const DEFAULT_ALPHA: f64 = 10.0;
 
-    /// The SPEC defaults of `kind` (the paper's Table 1 gains for `smc` and `hosmc`).
+    /// The defaults of docs/model.md of `kind` (the paper's Table 1 gains for `smc` and `hosmc`).
     pub fn default_for(kind: ControllerKind) -> Self {
         match kind {
             ControllerKind::Passive => Self::Passive,
@@ -269,7 +269,14 @@ impl ControllerSpec {
                 non_negative::<raw::PerM2>("q_travel", q_travel)?;
                 non_negative::<raw::PerM2>("q_tire", q_tire)?;
                 non_negative::<raw::PerVel2>("q_velocity", q_velocity)?;
-                positive::<raw::PerN2>("r", r)
+                non_negative::<raw::PerN2>("r", r)?;
+                if r == 0.0 && q_acceleration == 0.0 {
+                    return Err((
+                        "r",
+                        "expected a number > 0 (1/N²) when q_acceleration = 0 (the command must cost something), found 0".into(),
+                    ));
+                }
+                Ok(())
             }
         }
     }

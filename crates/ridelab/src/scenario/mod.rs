@@ -1,4 +1,4 @@
-//! Scenario files (SPEC §7): TOML, every key defaulted to the paper scenario, read once
+//! Scenario files (docs/model.md §7): TOML, every key defaulted to the paper scenario, read once
 //! into a validated [`Scenario`].
 //!
 //! ```toml
@@ -47,10 +47,10 @@ use std::fmt;
 use std::path::{Path, PathBuf};
 
 use ridelab_control::{
-    stability, AnyController, NominalModel, Passive, Smc, Stability, SuperTwisting,
+    stability, AnyController, Lqr, NominalModel, Passive, Skyhook, Smc, Stability, SuperTwisting,
 };
-use ridelab_model::{Disturbance, QuarterCar, QuarterCarParams, Road};
-use ridelab_sim::Simulator;
+use ridelab_model::{ActuatorModel, Disturbance, QuarterCar, QuarterCarParams, Road};
+use ridelab_sim::{CommandPath, LinearFilter, LoopConfig, Sensors, Simulator, Velocity};
 
 pub mod controller;
 mod emit;
@@ -163,7 +163,7 @@ impl PartialEq for Scenario {
 const EMBEDDED: &str = "<embedded paper scenario>";
 
 impl Scenario {
-    /// The embedded paper scenario (SPEC §2): an empty file.
+    /// The embedded paper scenario (docs/model.md §2): an empty file.
     pub fn paper() -> Self {
         Self::parse("", EMBEDDED, None).expect("the empty scenario is valid")
     }
@@ -253,7 +253,7 @@ impl Scenario {
         &self.controller
     }
 
-    /// The vehicle the controller believes in (SPEC §11): `[controller.nominal]`, each key
+    /// The vehicle the controller believes in (docs/model.md §11): `[controller.nominal]`, each key
     /// not given there equal to `[vehicle]`'s.
     pub fn nominal_vehicle(&self) -> QuarterCarParams {
         self.nominal.apply(&self.vehicle)
@@ -279,12 +279,12 @@ impl Scenario {
         }
     }
 
-    /// `[actuator]` (SPEC §8).
+    /// `[actuator]` (docs/model.md §8).
     pub fn actuator(&self) -> &ActuatorSpec {
         &self.actuator
     }
 
-    /// `[sensors]` (SPEC §9).
+    /// `[sensors]` (docs/model.md §9).
     pub fn sensors(&self) -> &SensorSpec {
         &self.sensors
     }
@@ -304,12 +304,12 @@ impl Scenario {
         &self.tuning
     }
 
-    /// `[uncertainty]` (SPEC §11).
+    /// `[uncertainty]` (docs/model.md §11).
     pub fn uncertainty(&self) -> &UncertaintySpec {
         &self.uncertainty
     }
 
-    /// `[frequency]` (SPEC §13).
+    /// `[frequency]` (docs/model.md §13).
     pub fn frequency(&self) -> &FrequencySpec {
         &self.frequency
     }
@@ -387,7 +387,7 @@ impl Scenario {
         })
     }
 
-    /// The same scenario with one plant parameter replaced (one draw of SPEC §11's
+    /// The same scenario with one plant parameter replaced (one draw of docs/model.md §11's
     /// population), checked like the file's key. The controller keeps its model: a vehicle
     /// key that `[controller.nominal]` did not give is pinned there at its old value, so
     /// that [`Self::to_toml`] of the result replays this plant with this controller.
@@ -452,45 +452,62 @@ impl Scenario {
 
     // -- what the scenario builds -----------------------------------------------------
 
-    /// The simulator for this scenario (discretisation and inputs prepared once).
-    ///
-    /// The one place that builds a [`Simulator`]. `[actuator]` and `[sensors]` other than
-    /// their defaults are refused until the simulator models them (SPEC §8, §9).
+    /// The simulator for this scenario (discretisation and inputs prepared once), without
+    /// the ISO 2631 comfort filter (the comfort indicators read NaN).
     pub fn simulator(&self) -> Result<Simulator, InputError> {
-        if !self.actuator.is_ideal() {
-            return Err(InputError(format!(
-                "{}: [actuator] (limits, delay or a first-order actuator) is parsed but not yet wired to the simulator",
-                self.file_name()
-            )));
-        }
-        if !self.sensors.is_ideal() {
-            return Err(InputError(format!(
-                "{}: [sensors] (noise, quantization or differenced velocities) is parsed but not yet wired to the simulator",
-                self.file_name()
-            )));
-        }
-        Ok(Simulator::new(
+        self.simulator_with(false)
+    }
+
+    /// The simulator in the loop of `[actuator]` and `[sensors]` (docs/model.md §8, §9),
+    /// with the ISO 2631-1 `Wk` filter of the sprung acceleration when `comfort` (for
+    /// `a_w` and the comfort indicators; about twice the cost of the plain loop).
+    ///
+    /// The one place that builds a [`Simulator`].
+    pub fn simulator_with(&self, comfort: bool) -> Result<Simulator, InputError> {
+        let a = &self.actuator;
+        let bad = |table: &str, e: &dyn fmt::Display| {
+            InputError(format!("{}: [{table}]: {e}", self.file_name()))
+        };
+        let se = &self.sensors;
+        let config = LoopConfig {
+            actuator: match a.kind {
+                ActuatorKind::Ideal => ActuatorModel::Ideal,
+                ActuatorKind::FirstOrder { time_constant } => {
+                    ActuatorModel::FirstOrder { time_constant }
+                }
+            },
+            path: CommandPath::new(a.force_limit, a.rate_limit, a.delay_samples)
+                .map_err(|e| bad("actuator", &e))?,
+            sensors: Sensors::new(
+                se.noise,
+                se.quantization,
+                match se.velocity {
+                    VelocitySource::Measured => Velocity::Measured,
+                    VelocitySource::Difference => Velocity::Difference,
+                },
+                se.seed,
+            )
+            .map_err(|e| bad("sensors", &e))?,
+            comfort: comfort.then(LinearFilter::iso2631_wk),
+        };
+        Simulator::build(
             self.car(),
             self.road(),
             &self.disturbance,
             self.sample_time,
             self.duration,
+            &config,
         )
-        .expect("the plant, road and sampling are checked by every constructor"))
+        .map_err(|e| bad("simulation", &e))
     }
 
-    /// Build the controller `spec` on this scenario's nominal model.
+    /// Build the controller `spec` on this scenario's nominal model (for `lqr`: its gain
+    /// designed on the nominal vehicle at this sample time, [`Self::lqr_gain`]).
     pub fn build_controller(&self, spec: &ControllerSpec) -> Result<AnyController, InputError> {
-        spec.check()
-            .map_err(|(k, what)| InputError(format!("[controller] {k}: {what}")))?;
+        spec.check().map_err(|(k, what)| {
+            InputError(format!("{}: [controller] {k}: {what}", self.file_name()))
+        })?;
         let m = self.nominal_model();
-        let not_wired = |kind: ControllerKind| {
-            Err(InputError(format!(
-                "{}: [controller]: controller kind `{}` is parsed but not yet wired to the simulator",
-                self.file_name(),
-                kind.name()
-            )))
-        };
         let c = match *spec {
             ControllerSpec::Passive => Ok(AnyController::Passive(Passive)),
             ControllerSpec::Smc {
@@ -501,13 +518,44 @@ impl Scenario {
             ControllerSpec::SuperTwisting { alpha, k1, k2 } => {
                 SuperTwisting::new(m, alpha, k1, k2).map(AnyController::SuperTwisting)
             }
-            ControllerSpec::Skyhook { .. } => return not_wired(ControllerKind::Skyhook),
-            ControllerSpec::Lqr { .. } => return not_wired(ControllerKind::Lqr),
+            ControllerSpec::Skyhook { c_sky, c_ground } => {
+                Skyhook::new(c_sky, c_ground).map(AnyController::Skyhook)
+            }
+            ControllerSpec::Lqr { .. } => Lqr::new(self.lqr_gain(spec)?).map(AnyController::Lqr),
         };
-        c.map_err(|e| InputError(format!("[controller]: {e}")))
+        c.map_err(|e| InputError(format!("{}: [controller]: {e}", self.file_name())))
     }
 
-    /// The stability conditions of SPEC §4 for `spec` with the tuning's disturbance bound
+    /// The LQR gain `K` (for `c = −K·m`: N/m, N·s/m, N/m, N·s/m) of an `lqr` `spec`:
+    /// the discrete LQR design of docs/model.md §12 on [`Self::nominal_vehicle`] at
+    /// [`Self::sample_time`]. Another kind is an error.
+    pub fn lqr_gain(&self, spec: &ControllerSpec) -> Result<[f64; 4], InputError> {
+        let ControllerSpec::Lqr {
+            q_acceleration,
+            q_travel,
+            q_tire,
+            q_velocity,
+            r,
+        } = *spec
+        else {
+            return Err(InputError(format!(
+                "kind \"{}\" has no LQR gain",
+                spec.kind().name()
+            )));
+        };
+        let weights = ridelab_design::LqrWeights {
+            q_acceleration,
+            q_travel,
+            q_tire,
+            q_velocity,
+            r,
+        };
+        ridelab_design::quarter_car_gain(&self.nominal_vehicle(), &weights, self.sample_time)
+            .map(|d| d.gain)
+            .map_err(|e| InputError(format!("{}: [controller]: {e}", self.file_name())))
+    }
+
+    /// The stability conditions of docs/model.md §4 for `spec` with the tuning's disturbance bound
     /// (`None` for kinds without such conditions).
     pub fn stability(&self, spec: &ControllerSpec) -> Option<Stability> {
         // Δ = D/ms with the plant's mass: the disturbance acts on the real car

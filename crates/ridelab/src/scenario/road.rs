@@ -1,4 +1,4 @@
-//! `[road]` (SPEC §2): the road, stored once as the model's [`Road`], plus the file a
+//! `[road]` (docs/model.md §2): the road, stored once as the model's [`Road`], plus the file a
 //! `csv` road was read from; and the reader of those files.
 //!
 //! A csv road file (read with the `csv` crate): a header row `time_s,height_m`, then at
@@ -29,7 +29,7 @@ pub struct RoadSpec {
 }
 
 impl RoadSpec {
-    /// The paper's bump (SPEC §2).
+    /// The paper's bump (docs/model.md §2).
     pub fn paper() -> Self {
         Self::from(Road::Bump(Bump::paper()))
     }

@@ -1,4 +1,4 @@
-//! The validated tables beyond the plant, road and controller: actuator (SPEC §8),
+//! The validated tables beyond the plant, road and controller: actuator (docs/model.md §8),
 //! sensors (§9), uncertainty (§11), frequency response (§13) and tuning (§6, §12).
 //!
 //! Value types a caller may build ([`ActuatorSpec`], [`SensorSpec`]) have public fields and
@@ -7,7 +7,7 @@
 
 use super::raw::{self, Unit};
 
-/// How the actuator turns the held command `ū` into a force (SPEC §8).
+/// How the actuator turns the held command `ū` into a force (docs/model.md §8).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum ActuatorKind {
     /// `f_a(t) = ū_k` on `[t_k, t_{k+1})` (default).
@@ -19,7 +19,7 @@ pub enum ActuatorKind {
     },
 }
 
-/// `[actuator]` (SPEC §8): saturation, rate limit and delay of the command, then the
+/// `[actuator]` (docs/model.md §8): saturation, rate limit and delay of the command, then the
 /// actuator's dynamics.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ActuatorSpec {
@@ -75,7 +75,7 @@ impl Default for ActuatorSpec {
     }
 }
 
-/// Where the controller's velocities come from (SPEC §9).
+/// Where the controller's velocities come from (docs/model.md §9).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum VelocitySource {
     /// Measured like the positions (default).
@@ -94,7 +94,7 @@ impl VelocitySource {
     }
 }
 
-/// `[sensors]` (SPEC §9): what the controller measures of `x = [ys, ẏs, yus, ẏus]`.
+/// `[sensors]` (docs/model.md §9): what the controller measures of `x = [ys, ẏs, yus, ẏus]`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SensorSpec {
     /// Standard deviations `σ_i` of additive white noise (m, m/s, m, m/s), ≥ 0.
@@ -154,7 +154,7 @@ impl Default for SensorSpec {
     }
 }
 
-/// A plant parameter that `[uncertainty]` may draw (SPEC §11), in the canonical order of
+/// A plant parameter that `[uncertainty]` may draw (docs/model.md §11), in the canonical order of
 /// [`ParamKey::ALL`]: the keys of `[vehicle]` in the table's order, then
 /// `actuator.time_constant`, `disturbance.amplitude`, `disturbance.frequency`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
@@ -262,7 +262,7 @@ pub enum Distribution {
         high: f64,
     },
     /// Normal; for a parameter that must be positive (or ≥ 0) a draw `<= 0` is drawn
-    /// again (SPEC §11), so the mean must be `> 0` there.
+    /// again (docs/model.md §11), so the mean must be `> 0` there.
     Normal {
         /// Mean.
         mean: f64,
@@ -271,7 +271,7 @@ pub enum Distribution {
     },
 }
 
-/// `[uncertainty]` (SPEC §11): the population of plants of `ridelab robustness`.
+/// `[uncertainty]` (docs/model.md §11): the population of plants of `ridelab robustness`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct UncertaintySpec {
     pub(super) samples: usize,
@@ -304,7 +304,7 @@ impl UncertaintySpec {
     }
 }
 
-/// `[frequency]` (SPEC §13): the sine roads of `ridelab frequency`.
+/// `[frequency]` (docs/model.md §13): the sine roads of `ridelab frequency`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FrequencySpec {
     pub(super) amplitude: f64,
@@ -363,7 +363,7 @@ impl FrequencySpec {
 }
 
 /// The numeric indicators of `indicators.json` that `[tuning] objectives` and
-/// `[tuning.constraints]` may name (SPEC §5, §10, and the extra ones of `output.rs`).
+/// `[tuning.constraints]` may name (docs/model.md §5, §10, and the extra ones of `output.rs`).
 pub const INDICATOR_NAMES: &[&str] = &[
     "rci",
     "rhi",
@@ -385,10 +385,10 @@ pub const INDICATOR_NAMES: &[&str] = &[
     "crest_factor",
 ];
 
-/// The paper's objectives (SPEC §6), the default of `[tuning] objectives`.
+/// The paper's objectives (docs/model.md §6), the default of `[tuning] objectives`.
 pub const PAPER_OBJECTIVES: &[&str] = &["psi1", "psi2", "psi3", "psi4", "psi5"];
 
-/// `[tuning]` (SPEC §6, §12).
+/// `[tuning]` (docs/model.md §6, §12).
 #[derive(Clone, Debug, PartialEq)]
 pub struct TuningSpec {
     pub(super) population: Option<usize>,
@@ -415,7 +415,7 @@ impl TuningSpec {
     pub fn seed(&self) -> u64 {
         self.seed
     }
-    /// Whether the stability conditions of SPEC §4 are constraints (default false).
+    /// Whether the stability conditions of docs/model.md §4 are constraints (default false).
     pub fn stability_constraint(&self) -> bool {
         self.stability_constraint
     }

@@ -150,8 +150,13 @@ fn new_tables_are_typed() {
             r: 1e-2
         }
     );
-    let e = s.build_controller(s.controller()).unwrap_err().0;
-    assert!(e.contains("kind `lqr` is parsed but not yet wired"), "{e}");
+    s.build_controller(s.controller()).unwrap();
+    assert!(s
+        .lqr_gain(s.controller())
+        .unwrap()
+        .iter()
+        .all(|k| k.is_finite()));
+    assert!(s.lqr_gain(&ControllerSpec::Passive).is_err());
 }
 
 #[test]
@@ -375,8 +380,12 @@ fn non_physical_values_in_the_new_tables() {
             &["[controller.nominal]: unknown key `mass`", "sprung_mass"],
         ),
         (
-            "[controller]\nkind = \"lqr\"\nr = 0\n",
-            &["[controller] r", "> 0"],
+            "[controller]\nkind = \"lqr\"\nr = 0\nq_acceleration = 0\n",
+            &["[controller] r", "> 0", "when q_acceleration = 0"],
+        ),
+        (
+            "[controller]\nkind = \"lqr\"\nr = -1\n",
+            &["[controller] r", ">= 0"],
         ),
         (
             "[controller]\nkind = \"skyhook\"\nc_sky = -1\n",

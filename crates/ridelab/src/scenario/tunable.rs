@@ -1,4 +1,4 @@
-//! Controllers whose parameters `ridelab tune` searches (SPEC §6, §12): the decision
+//! Controllers whose parameters `ridelab tune` searches (docs/model.md §6, §12): the decision
 //! variables, their default bounds and scale, a controller from a decision vector, and
 //! the stability conditions as constraints `g ≤ 0`.
 //!
@@ -11,7 +11,7 @@
 //!
 //! `Δ = D/ms` (m/s²). The LQR weights are searched on a log10 scale (`[tuning.bounds]`
 //! still gives them in their own units, so both ends must be > 0): each spans decades, and
-//! only their ratios matter. The default ranges are centred on SPEC §12's defaults
+//! only their ratios matter. The default ranges are centred on docs/model.md §12's defaults
 //! (`q_acceleration` 1, `q_travel` 1e4, `q_tire` 2.5e4, `r` 1e-2) two decades either side;
 //! `q_velocity`, 0 by default, from 1e-2 (negligible next to the others) to 1e4 (a
 //! velocity weight as strong as the travel's). `alpha` is a decision variable of `smc`
@@ -136,7 +136,7 @@ pub trait Tunable: Sync {
     /// `spec` (of this kind) with parameter `name` set to `value`.
     fn set(&self, spec: ControllerSpec, name: &str, value: f64) -> ControllerSpec;
 
-    /// Number of stability constraints (SPEC §4); 0 for a kind without conditions.
+    /// Number of stability constraints (docs/model.md §4); 0 for a kind without conditions.
     fn constraint_count(&self) -> usize;
 
     /// The stability constraints `g ≤ 0` of `spec` for `Δ = D/ms` (m/s²).
