@@ -287,18 +287,13 @@ fn controller(
         .expect("the names of raw::ControllerKinds parse");
     let given: Vec<&str> = r.given().into_iter().filter(|k| *k != "nominal").collect();
     ctx.applies(kind.name(), &given, controller::KEY_OWNERS)?;
-    let v = |x: Option<f64>, key: &str| {
-        x.unwrap_or_else(|| {
-            ControllerSpec::default_for(kind)
-                .parameters()
-                .into_iter()
-                .find(|(k, _, _)| *k == key)
-                .map_or(f64::NAN, |(_, v, _)| v)
-        })
-    };
-    let spec = match kind {
-        ControllerKind::Passive => ControllerSpec::Passive,
-        ControllerKind::Smc => {
+    // each key given, else the kind's default (exhaustive over the kinds)
+    fn or<U>(given: Option<Num<U>>, default: f64) -> f64 {
+        given.map_or(default, |n| n.0)
+    }
+    let spec = match ControllerSpec::default_for(kind) {
+        ControllerSpec::Passive => ControllerSpec::Passive,
+        ControllerSpec::Smc { alpha, k, .. } => {
             let sw = r.switching.map_or("sign", |c| c.0);
             if r.boundary_layer.is_some() && sw == "sign" {
                 return Err(ctx.err(
@@ -306,10 +301,10 @@ fn controller(
                     "only applies with switching = \"sat\" or \"sigmoid\", not with \"sign\"; remove it or choose one of those",
                 ));
             }
-            let boundary_layer = r.boundary_layer.map_or(DEFAULT_BOUNDARY_LAYER, |n| n.0);
+            let boundary_layer = or(r.boundary_layer, DEFAULT_BOUNDARY_LAYER);
             ControllerSpec::Smc {
-                alpha: v(r.alpha.map(|n| n.0), "alpha"),
-                k: v(r.k.map(|n| n.0), "k"),
+                alpha: or(r.alpha, alpha),
+                k: or(r.k, k),
                 switching: match sw {
                     "sign" => Switching::Sign,
                     "sat" => Switching::Saturation { boundary_layer },
@@ -318,21 +313,27 @@ fn controller(
                 },
             }
         }
-        ControllerKind::Hosmc => ControllerSpec::SuperTwisting {
-            alpha: v(r.alpha.map(|n| n.0), "alpha"),
-            k1: v(r.k1.map(|n| n.0), "k1"),
-            k2: v(r.k2.map(|n| n.0), "k2"),
+        ControllerSpec::SuperTwisting { alpha, k1, k2 } => ControllerSpec::SuperTwisting {
+            alpha: or(r.alpha, alpha),
+            k1: or(r.k1, k1),
+            k2: or(r.k2, k2),
         },
-        ControllerKind::Skyhook => ControllerSpec::Skyhook {
-            c_sky: v(r.c_sky.map(|n| n.0), "c_sky"),
-            c_ground: v(r.c_ground.map(|n| n.0), "c_ground"),
+        ControllerSpec::Skyhook { c_sky, c_ground } => ControllerSpec::Skyhook {
+            c_sky: or(r.c_sky, c_sky),
+            c_ground: or(r.c_ground, c_ground),
         },
-        ControllerKind::Lqr => ControllerSpec::Lqr {
-            q_acceleration: v(r.q_acceleration.map(|n| n.0), "q_acceleration"),
-            q_travel: v(r.q_travel.map(|n| n.0), "q_travel"),
-            q_tire: v(r.q_tire.map(|n| n.0), "q_tire"),
-            q_velocity: v(r.q_velocity.map(|n| n.0), "q_velocity"),
-            r: v(r.r.map(|n| n.0), "r"),
+        ControllerSpec::Lqr {
+            q_acceleration,
+            q_travel,
+            q_tire,
+            q_velocity,
+            r: weight,
+        } => ControllerSpec::Lqr {
+            q_acceleration: or(r.q_acceleration, q_acceleration),
+            q_travel: or(r.q_travel, q_travel),
+            q_tire: or(r.q_tire, q_tire),
+            q_velocity: or(r.q_velocity, q_velocity),
+            r: or(r.r, weight),
         },
     };
     ctx.check(spec.check())?;
