@@ -149,10 +149,7 @@ pub fn ks_uniform(x: &[f64], low: f64, high: f64) -> Result<KsTest, StatsError> 
 pub fn ks_normal(x: &[f64], mean: f64, std: f64) -> Result<KsTest, StatsError> {
     crate::Distribution::normal(mean, std)?;
     if std == 0.0 {
-        return Err(StatsError::NotFinite {
-            name: "1/std",
-            value: f64::INFINITY,
-        });
+        return Err(StatsError::ZeroStd);
     }
     ks_test(x, |v| normal_cdf((v - mean) / std))
 }
@@ -300,13 +297,14 @@ mod tests {
 
     #[test]
     fn p_values_of_true_hypotheses_are_uniform() {
-        // 400 tests of n = 200 uniform draws: p-values ~ U(0, 1) (asymptotically; slightly
-        // conservative at n = 200), so their own KS test against U(0, 1) should not
-        // reject at 1 % (and the count below 5 % is ~ Binomial(400, ≤ 0.05))
+        // 400 tests of n = 2000 uniform draws: p-values ~ U(0, 1) asymptotically (at
+        // n = 2000 Stephens' factor on λ is 1.003, so the conservatism is small), so their
+        // own KS test against U(0, 1) should not reject at 1 %, and the count below 5 % is
+        // ~ Binomial(400, ≤ 0.05): mean ≤ 20, std 4.4, bound 35 at 3.4 std
         let mut p = Vec::new();
         for rep in 0..400 {
             let mut g = Rng::new(99, rep);
-            let x: Vec<f64> = (0..200).map(|_| g.uniform()).collect();
+            let x: Vec<f64> = (0..2000).map(|_| g.uniform()).collect();
             p.push(ks_uniform(&x, 0.0, 1.0).unwrap().p_value);
         }
         let below = p.iter().filter(|&&v| v < 0.05).count();

@@ -26,6 +26,30 @@
 //!
 //! Values are `f64` in the units of the quantity they describe (SI throughout ridelab);
 //! probabilities and quantile levels are fractions in `[0, 1]`.
+//!
+//! # Example
+//!
+//! ```
+//! use ridelab_stats::{draw_sample, paired_difference, BootstrapOptions, Distribution, Summary};
+//!
+//! // sprung mass (kg) and suspension stiffness (N/m) of 200 plants, seed 7
+//! let params = [Distribution::uniform(2.0, 3.2)?, Distribution::normal(900.0, 45.0)?];
+//! let plants = (0..200)
+//!     .map(|i| draw_sample(7, i, &params))
+//!     .collect::<Result<Vec<_>, _>>()?;
+//! // sample 57 alone (another shard, another thread) is the same plant
+//! assert_eq!(draw_sample(7, 57, &params)?, plants[57]);
+//!
+//! // an indicator (m/s²) of two controllers on the same plants
+//! let a: Vec<f64> = plants.iter().map(|p| 0.2 * p[1] / p[0] / 1000.0).collect();
+//! let b: Vec<f64> = plants.iter().map(|p| 0.25 * p[1] / p[0] / 1000.0).collect();
+//! let s = Summary::of(&a);
+//! assert!(s.p5 <= s.p50 && s.p50 <= s.p95);
+//! let d = paired_difference(&a, &b, &BootstrapOptions { seed: 7, ..Default::default() })?;
+//! assert_eq!((d.a_better, d.n), (200, 200)); // a better on 200 of 200
+//! assert!(d.bootstrap.high < 0.0 && d.t_interval.high < 0.0);
+//! # Ok::<(), ridelab_stats::StatsError>(())
+//! ```
 #![warn(missing_docs)]
 
 pub mod distribution;
@@ -67,6 +91,9 @@ pub enum StatsError {
     /// A normal distribution with `std < 0`.
     #[error("normal distribution: `std` ({0}) must be >= 0")]
     NegativeStd(f64),
+    /// A test against a normal CDF with `std = 0` (not continuous).
+    #[error("the normal CDF of a test needs std > 0")]
+    ZeroStd,
     /// A normal distribution gave no value `> 0` in [`MAX_REDRAWS`] draws.
     #[error(
         "normal distribution (mean {mean}, std {std}): no draw > 0 in {tries} tries \
