@@ -22,14 +22,17 @@
 //!   `m = x·n` (128-bit product of a 64-bit output `x`), the index is `⌊m / 2⁶⁴⌋` unless
 //!   `m mod 2⁶⁴ < (2⁶⁴ − n) mod n`, when `x` is drawn again — exactly uniform. So the
 //!   interval is a deterministic function of `(d, seed, B, α)`; the same seed and `n` give
-//!   the same resamples for every indicator and every pair of controllers.
+//!   the same resamples for every indicator and every pair of controllers. With `B = 2000`
+//!   an endpoint's Monte Carlo error is about `√(0.025·0.975/B)/φ(1.96) ≈ 0.06` standard
+//!   errors of `d̄` (normal case); Efron & Tibshirani (ch. 19) ask for `B` ≈ 1000–2000 for
+//!   percentile intervals. Cost: `B·n` generator calls (2·10⁷ for `n = 10⁴`).
 //! - **Student-t interval**, a check: `d̄ ± t_{1−α/2, n−1}·s_d/√n`
 //!   ([`crate::special::student_t_quantile`]).
 //!
 //! Both are NaN for `n < 2`. The **bootstrap is the one to report**: the indicators are far
 //! from normal (bounded below, skewed, heavy-tailed: maxima, peak travels, near-divergent
 //! runs), and the percentile interval follows the skewness of `d̄`'s distribution instead of
-//! forcing a symmetric one, needs no variance formula and is invariant under monotone
+//! forcing a symmetric one, needs no variance formula and respects monotone
 //! transformations; the t-interval is exact only for normal `d`. For the `n` of a robustness
 //! run (hundreds to thousands) the two agree closely when `d` is well behaved, so a large
 //! gap between them flags a heavy tail. (For small `n` the percentile interval is slightly
