@@ -9,6 +9,7 @@
 //! |---|---|---|
 //! | `Uniform { low, high }`, `low < high` | `X = low + (high − low)·U ∈ [low, high)` | one 64-bit output |
 //! | `Normal { mean, std }`, `std ≥ 0` | `X = mean + std·Z`, drawn again while `X ≤ 0` | one normal per try |
+//! | `NormalAnySign { mean, std }`, `std ≥ 0` | `X = mean + std·Z` | one normal |
 //!
 //! The normal is for physical parameters that must be positive (masses, stiffnesses):
 //! a draw `≤ 0` is rejected and drawn again from the same generator (SPEC §11 of the
@@ -28,7 +29,8 @@
 //! `std = 0` gives `X = mean` exactly (a zero-spread distribution reproduces the nominal
 //! value bit for bit) and still consumes one normal per draw.
 //! The uniform is not truncated: a `low ≤ 0` can give values `≤ 0`, for parameters
-//! that may be zero or negative.
+//! that may be zero or negative. `NormalAnySign` is the plain normal, for a parameter of
+//! either sign (e.g. a disturbance amplitude), where drawing again would be wrong.
 //!
 //! # Samples
 //!
@@ -85,6 +87,14 @@ pub enum Distribution {
         /// Standard deviation `σ ≥ 0` of the untruncated normal (the parameter's unit).
         std: f64,
     },
+    /// Normal `N(mean, std²)` without truncation, for a parameter of either sign;
+    /// `mean` finite, `std ≥ 0` finite.
+    NormalAnySign {
+        /// Mean `μ` (the parameter's unit).
+        mean: f64,
+        /// Standard deviation `σ ≥ 0` (the parameter's unit).
+        std: f64,
+    },
 }
 
 fn finite(name: &'static str, value: f64) -> Result<f64, StatsError> {
@@ -110,6 +120,13 @@ impl Distribution {
         Ok(d)
     }
 
+    /// A checked normal distribution of either sign (no truncation).
+    pub fn normal_any_sign(mean: f64, std: f64) -> Result<Self, StatsError> {
+        let d = Self::NormalAnySign { mean, std };
+        d.validate()?;
+        Ok(d)
+    }
+
     /// Checks the parameters: `low < high`, both finite; `mean` finite, `std ≥ 0` finite.
     /// [`Self::draw`] checks too, so a distribution built from its public fields cannot
     /// draw nonsense.
@@ -124,7 +141,7 @@ impl Distribution {
                     Err(StatsError::EmptyRange { low, high })
                 }
             }
-            Self::Normal { mean, std } => {
+            Self::Normal { mean, std } | Self::NormalAnySign { mean, std } => {
                 finite("mean", mean)?;
                 finite("std", std)?;
                 if std >= 0.0 {
@@ -136,12 +153,12 @@ impl Distribution {
         }
     }
 
-    /// The probability that one try is accepted: 1 for the uniform, `Φ(μ/σ)` for the
-    /// normal (`1` or `0` for `σ = 0` as `μ > 0` or not). The expected number of tries of
-    /// a draw is its inverse.
+    /// The probability that one try is accepted: 1 for the uniform and `NormalAnySign`,
+    /// `Φ(μ/σ)` for the normal (`1` or `0` for `σ = 0` as `μ > 0` or not). The expected
+    /// number of tries of a draw is its inverse.
     pub fn acceptance_probability(&self) -> f64 {
         match *self {
-            Self::Uniform { .. } => 1.0,
+            Self::Uniform { .. } | Self::NormalAnySign { .. } => 1.0,
             Self::Normal { mean, std } => {
                 if std == 0.0 {
                     if mean > 0.0 {
@@ -161,6 +178,7 @@ impl Distribution {
         self.validate()?;
         match *self {
             Self::Uniform { low, high } => Ok(low + (high - low) * rng.uniform()),
+            Self::NormalAnySign { mean, std } => Ok(mean + std * rng.normal()),
             Self::Normal { mean, std } => {
                 for _ in 0..MAX_REDRAWS {
                     let x = mean + std * rng.normal();
@@ -180,10 +198,24 @@ impl Distribution {
 
     /// The CDF `P(X ≤ x)` of the values [`Self::draw`] gives: the uniform's
     /// `clamp((x − low)/(high − low), 0, 1)`, the normal's truncated to `(0, ∞)` (module
-    /// docs). NaN for a normal without positive mass (`acceptance_probability() = 0`).
+    /// docs), `NormalAnySign`'s `Φ((x − μ)/σ)` (a step at `μ` for `σ = 0`). NaN for a
+    /// normal without positive mass (`acceptance_probability() = 0`) and for `x` NaN.
     pub fn cdf(&self, x: f64) -> f64 {
         match *self {
             Self::Uniform { low, high } => ((x - low) / (high - low)).clamp(0.0, 1.0),
+            Self::NormalAnySign { mean, std } => {
+                if x.is_nan() {
+                    f64::NAN
+                } else if std == 0.0 {
+                    if x >= mean {
+                        1.0
+                    } else {
+                        0.0
+                    }
+                } else {
+                    normal_cdf((x - mean) / std)
+                }
+            }
             Self::Normal { mean, std } => {
                 let mass = self.acceptance_probability();
                 if mass == 0.0 || x.is_nan() {
@@ -257,6 +289,9 @@ mod tests {
         assert!(Distribution::normal(f64::NAN, 1.0).is_err());
         assert!(Distribution::normal(1.0, f64::INFINITY).is_err());
         assert!(Distribution::normal(1.0, 0.0).is_ok());
+        assert!(Distribution::normal_any_sign(-1.0, 0.0).is_ok());
+        assert!(Distribution::normal_any_sign(0.0, -1.0).is_err());
+        assert!(Distribution::normal_any_sign(f64::INFINITY, 1.0).is_err());
         // fields built by hand are checked when drawing
         let bad = Distribution::Uniform {
             low: 3.0,
@@ -396,6 +431,27 @@ mod tests {
         assert!(t.p_value > 0.01, "{t:?}");
         let plain = ks_test(&x, |v| normal_cdf(v - 1.0)).unwrap();
         assert!(plain.p_value < 1e-6, "{plain:?}");
+    }
+
+    #[test]
+    fn any_sign_normal_is_not_truncated() {
+        // mean −5, std 2: 0.6 % of the values are > 0, the rest negative, none drawn again
+        let d = Distribution::normal_any_sign(-5.0, 2.0).unwrap();
+        assert_eq!(d.acceptance_probability(), 1.0);
+        let mut rng = Rng::new(8, 1);
+        let mut twin = rng;
+        let x: Vec<f64> = (0..10_000).map(|_| d.draw(&mut rng).unwrap()).collect();
+        // one normal per draw: the same values as mean + std·Z by hand
+        for &v in &x[..100] {
+            assert_eq!(v, -5.0 + 2.0 * twin.normal());
+        }
+        assert!(x.iter().filter(|&&v| v < 0.0).count() > 9_900);
+        let t = ks_test(&x, |v| d.cdf(v)).unwrap();
+        assert!(t.p_value > 0.01, "{t:?}");
+        assert!((d.cdf(-3.0) - normal_cdf(1.0)).abs() < 1e-15);
+        let c = Distribution::normal_any_sign(-1.5, 0.0).unwrap();
+        assert_eq!(c.draw(&mut rng).unwrap(), -1.5);
+        assert_eq!((c.cdf(-1.6), c.cdf(-1.5)), (0.0, 1.0));
     }
 
     #[test]

@@ -2,7 +2,8 @@
 //! from parameter distributions, every controller run on the same plants, and the results
 //! summarised and compared pairwise.
 //!
-//! - [`distribution`]: [`Distribution`] (uniform; normal with draws `≤ 0` drawn again) and
+//! - [`distribution`]: [`Distribution`] (uniform; normal with draws `≤ 0` drawn again, for
+//!   positive parameters; plain normal, for parameters of either sign) and
 //!   [`draw_sample`], the values of sample `i` from generator stream `i + 1` of the seed,
 //!   so that any subset of samples can be drawn on its own.
 //! - [`summary`]: [`Summary`] — count, mean, sample standard deviation, min, max and the
