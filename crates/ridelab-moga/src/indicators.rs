@@ -23,7 +23,8 @@ pub fn igd_plus(approx: &[Vec<f64>], reference: &[Vec<f64>]) -> f64 {
     mean_min(approx, reference, |a, z| {
         a.iter()
             .zip(z)
-            .map(|(x, y)| (x - y).max(0.0).powi(2))
+            .map(|(x, y)| (x - y).max(0.0))
+            .map(|d| d * d)
             .sum::<f64>()
     })
 }

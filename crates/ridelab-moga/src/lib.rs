@@ -12,7 +12,11 @@
 //! Guarantees:
 //! * **determinism** — one ChaCha8 generator ([`Rng`]) seeded from a `u64`, drawn only on
 //!   the calling thread; results are bit-identical for any number of evaluation threads
-//!   ([`Parallel`]) and independent of timing (except a `max_time` termination);
+//!   ([`Parallel`]) and independent of timing (except a `max_time` termination); and the
+//!   same on every platform: the transcendental functions of the operators and benchmarks
+//!   (`pow`, `exp`, `sin`, `cos`) come from `libm` (pure Rust), not from the platform's C
+//!   library; `sqrt`, which IEEE 754 requires to be correctly rounded, is `f64::sqrt`; no
+//!   `powi` (its rounding is unspecified) and no fused multiply-add;
 //! * **resumption** — a [`Checkpoint`] after any generation (atomic [`Checkpoint::save`]);
 //!   [`Executor::resume`] continues and ends bit-identical to the uninterrupted run;
 //! * **robustness** — a candidate with any non-finite objective or constraint is infeasible

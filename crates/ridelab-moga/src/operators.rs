@@ -29,8 +29,12 @@
 //! r > ½:  δq = 1 − [2(1 − r) + 2(r − ½)(1 − δ₂)^(η+1)]^(1/(η+1))
 //! x' = clip(x + δq (u_b − l), l, u_b)
 //! ```
+//!
+//! Powers are taken with `libm::pow` (a pure-Rust port of musl's), not `f64::powf` (the
+//! platform's C library), so the children are the same bits on every platform.
 
 use crate::rng::{uniform, Rng};
+use libm::pow;
 use serde::{Deserialize, Serialize};
 
 /// Simulated binary crossover settings (defaults = pymoo's `SBX()` for NSGA-II).
@@ -137,11 +141,11 @@ impl Sbx {
             let delta = y2 - y1;
             let u = uniform(rng);
             let betaq = |beta: f64| {
-                let alpha = 2.0 - beta.powf(-(self.eta + 1.0));
+                let alpha = 2.0 - pow(beta, -(self.eta + 1.0));
                 if u <= 1.0 / alpha {
-                    (u * alpha).powf(e1)
+                    pow(u * alpha, e1)
                 } else {
-                    (1.0 / (2.0 - u * alpha)).powf(e1)
+                    pow(1.0 / (2.0 - u * alpha), e1)
                 }
             };
             let mut a = 0.5 * ((y1 + y2) - betaq(1.0 + 2.0 * (y1 - lo) / delta) * delta);
@@ -181,11 +185,11 @@ impl Pm {
             let d2 = (hi - *xi) / span;
             let r = uniform(rng);
             let dq = if r <= 0.5 {
-                let val = 2.0 * r + (1.0 - 2.0 * r) * (1.0 - d1).powf(self.eta + 1.0);
-                val.powf(e1) - 1.0
+                let val = 2.0 * r + (1.0 - 2.0 * r) * pow(1.0 - d1, self.eta + 1.0);
+                pow(val, e1) - 1.0
             } else {
-                let val = 2.0 * (1.0 - r) + 2.0 * (r - 0.5) * (1.0 - d2).powf(self.eta + 1.0);
-                1.0 - val.powf(e1)
+                let val = 2.0 * (1.0 - r) + 2.0 * (r - 0.5) * pow(1.0 - d2, self.eta + 1.0);
+                1.0 - pow(val, e1)
             };
             *xi = clip(*xi + dq * span, lo, hi);
         }

@@ -20,6 +20,7 @@
 
 use crate::refdirs::{das_dennis, das_dennis_count};
 use crate::{ElementwiseProblem, Evaluation};
+use libm::{cos, pow, sin};
 use std::f64::consts::PI;
 
 /// Which DTLZ problem.
@@ -128,10 +129,10 @@ impl ElementwiseProblem for Dtlz {
                     * (dist.len() as f64
                         + dist
                             .iter()
-                            .map(|v| (v - 0.5).powi(2) - (20.0 * PI * (v - 0.5)).cos())
+                            .map(|v| (v - 0.5) * (v - 0.5) - cos(20.0 * PI * (v - 0.5)))
                             .sum::<f64>())
             }
-            DtlzKind::Dtlz2 | DtlzKind::Dtlz4 => dist.iter().map(|v| (v - 0.5).powi(2)).sum(),
+            DtlzKind::Dtlz2 | DtlzKind::Dtlz4 => dist.iter().map(|v| (v - 0.5) * (v - 0.5)).sum(),
         };
         let f = &mut out.objectives;
         if self.kind == DtlzKind::Dtlz1 {
@@ -151,12 +152,12 @@ impl ElementwiseProblem for Dtlz {
         } else {
             1.0
         };
-        let theta: Vec<f64> = pos.iter().map(|v| v.powf(alpha) * PI / 2.0).collect();
+        let theta: Vec<f64> = pos.iter().map(|&v| pow(v, alpha) * PI / 2.0).collect();
         for (j, fj) in f.iter_mut().enumerate() {
             let mut v = 1.0 + g;
-            v *= theta[..m - 1 - j].iter().map(|t| t.cos()).product::<f64>();
+            v *= theta[..m - 1 - j].iter().map(|&t| cos(t)).product::<f64>();
             if j > 0 {
-                v *= theta[m - 1 - j].sin();
+                v *= sin(theta[m - 1 - j]);
             }
             *fj = v;
         }

@@ -14,6 +14,7 @@
 //! Standard `n`: 30 (ZDT1–3), 10 (ZDT4, ZDT6). ZDT3's front intervals are those of pymoo.
 
 use crate::{ElementwiseProblem, Evaluation};
+use libm::{cos, exp, pow, sin};
 use std::f64::consts::PI;
 
 /// Which ZDT problem.
@@ -123,7 +124,7 @@ impl Zdt {
                 let pts: Vec<Vec<f64>> = ZDT3_REGIONS
                     .iter()
                     .flat_map(|&(a, b)| lin(a, b, per))
-                    .map(|f| vec![f, 1.0 - f.sqrt() - f * (10.0 * PI * f).sin()])
+                    .map(|f| vec![f, 1.0 - f.sqrt() - f * sin(10.0 * PI * f)])
                     .collect();
                 // the intervals' ends are given to 10 digits: drop the few points they leave
                 // dominated by ~1e-10
@@ -155,19 +156,23 @@ impl ElementwiseProblem for Zdt {
                 1.0 + 10.0 * (n - 1) as f64
                     + tail
                         .iter()
-                        .map(|v| v * v - 10.0 * (4.0 * PI * v).cos())
+                        .map(|v| v * v - 10.0 * cos(4.0 * PI * v))
                         .sum::<f64>(),
             ),
             ZdtKind::Zdt6 => (
-                1.0 - (-4.0 * x[0]).exp() * (6.0 * PI * x[0]).sin().powi(6),
-                1.0 + 9.0 * (tail.iter().sum::<f64>() / (n - 1) as f64).powf(0.25),
+                {
+                    let s = sin(6.0 * PI * x[0]);
+                    let s2 = s * s;
+                    1.0 - exp(-4.0 * x[0]) * (s2 * s2 * s2) // sin⁶ without powi
+                },
+                1.0 + 9.0 * pow(tail.iter().sum::<f64>() / (n - 1) as f64, 0.25),
             ),
         };
         let r = f1 / g;
         let h = match self.kind {
             ZdtKind::Zdt1 | ZdtKind::Zdt4 => 1.0 - r.sqrt(),
             ZdtKind::Zdt2 | ZdtKind::Zdt6 => 1.0 - r * r,
-            ZdtKind::Zdt3 => 1.0 - r.sqrt() - r * (10.0 * PI * f1).sin(),
+            ZdtKind::Zdt3 => 1.0 - r.sqrt() - r * sin(10.0 * PI * f1),
         };
         out.objectives[0] = f1;
         out.objectives[1] = g * h;
