@@ -5,9 +5,19 @@
 //! A [`Checkpoint`] holds the configuration (algorithm, seed, hypervolume setting, the
 //! problem's dimensions and bounds) and the state: generation and evaluation counts, the
 //! population with its evaluations, ranks and crowding, the ChaCha8 generator's state
-//! (seed, stream, word position), NSGA-III's normalisation memory, the frozen hypervolume
-//! normalisation, the history and the elapsed time. Every `f64` is stored bit-exactly
-//! (non-finite values as strings; see `exact.rs`).
+//! (key, stream and word position, written explicitly by this crate: [`crate::RngState`],
+//! so that an upgrade of `rand_chacha` cannot change the layout), NSGA-III's normalisation
+//! memory, the frozen hypervolume normalisation, the history and the elapsed time. Every
+//! `f64` is stored bit-exactly (non-finite values as strings; see `exact.rs`).
+//!
+//! The layout has a version, [`FORMAT`], checked before anything else is read: a
+//! checkpoint of another format is refused with [`MogaError::CheckpointFormat`] (formats
+//! are not converted; a run from an older version is started again).
+//!
+//! | format | change |
+//! |---|---|
+//! | 1 | first layout; the generator in `rand_chacha` 0.3's serde layout (`seed` as 32 numbers) |
+//! | 2 | the generator as `{algorithm, key (hex), stream, word_pos}`, independent of `rand_chacha` |
 //!
 //! [`Checkpoint::save`] writes JSON to a temporary file in the target's directory, flushes
 //! it to disk and renames it over the target, so a reader sees the old or the new
@@ -26,7 +36,7 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 /// Checkpoint format version written by this crate.
-pub const FORMAT: u32 = 1;
+pub const FORMAT: u32 = 2;
 
 /// Dimensions and bounds of the problem a checkpoint belongs to.
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -121,9 +131,13 @@ impl Checkpoint {
         serde_json::to_string(self)
     }
 
-    /// Parse from JSON.
+    /// Parse from JSON. A checkpoint of another [`FORMAT`] is an error that says so (the
+    /// rest of it is not read).
     pub fn from_json(s: &str) -> Result<Self, serde_json::Error> {
-        serde_json::from_str(s)
+        match format_of(s)? {
+            FORMAT => serde_json::from_str(s),
+            found => Err(serde::de::Error::custom(format_message(found))),
+        }
     }
 
     /// Write atomically to `path`: a temporary file in the same directory, `fsync`, then
@@ -144,10 +158,42 @@ impl Checkpoint {
             path: path.to_path_buf(),
             source: e,
         })?;
-        Self::from_json(&text).map_err(|e| MogaError::Format {
+        let format_error = |e| MogaError::Format {
             path: path.to_path_buf(),
             source: e,
-        })
+        };
+        match format_of(&text).map_err(format_error)? {
+            FORMAT => serde_json::from_str(&text).map_err(format_error),
+            found => Err(MogaError::CheckpointFormat {
+                path: path.to_path_buf(),
+                found,
+                message: format_message(found),
+            }),
+        }
+    }
+}
+
+/// The `format` field of a checkpoint's JSON, read before (and without) the rest.
+fn format_of(s: &str) -> Result<u32, serde_json::Error> {
+    #[derive(Deserialize)]
+    struct Header {
+        format: u32,
+    }
+    serde_json::from_str::<Header>(s).map(|h| h.format)
+}
+
+fn format_message(found: u32) -> String {
+    if found < FORMAT {
+        format!(
+            "checkpoint format {found} was written by an older version; this version reads \
+             format {FORMAT} only (the generator's state is now stored explicitly), so the \
+             run cannot be continued: start it again"
+        )
+    } else {
+        format!(
+            "checkpoint format {found} was written by a newer version; this version reads \
+             format {FORMAT} only: continue the run with the version that wrote it"
+        )
     }
 }
 

@@ -48,6 +48,16 @@ pub enum MogaError {
     /// A checkpoint does not belong to this problem or algorithm.
     #[error("checkpoint does not match this run: {0}")]
     CheckpointMismatch(String),
+    /// A checkpoint file of another layout version than [`crate::checkpoint::FORMAT`].
+    #[error("{path}: {message}")]
+    CheckpointFormat {
+        /// The file concerned.
+        path: PathBuf,
+        /// The format it declares.
+        found: u32,
+        /// What that means (older or newer) and what to do.
+        message: String,
+    },
     /// A test problem name that [`crate::problems::by_name`] does not know.
     #[error("unknown test problem {0:?} (known: zdt1, zdt2, zdt3, zdt4, zdt6, dtlz1, dtlz2, dtlz3, dtlz4)")]
     UnknownProblem(String),

@@ -43,7 +43,6 @@ use crate::hypervolume::hypervolume;
 use crate::problem::{validate, Evaluation, Problem};
 use crate::rng::Rng;
 use crate::MogaError;
-use rand_core::SeedableRng;
 use serde::{Deserialize, Serialize};
 use std::time::{Duration, Instant};
 

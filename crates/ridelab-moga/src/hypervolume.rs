@@ -195,7 +195,6 @@ fn hv3(pts: &mut Vec<f64>, n: usize, r: &[f64], lv: &mut Level) -> f64 {
 mod tests {
     use super::*;
     use crate::rng::{uniform, Rng};
-    use rand_core::SeedableRng;
 
     /// Inclusion–exclusion over all non-empty subsets (exact; for ≤ ~14 points).
     fn inclusion_exclusion(points: &[Vec<f64>], r: &[f64]) -> f64 {

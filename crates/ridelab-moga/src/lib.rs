@@ -106,4 +106,4 @@ pub use indicators::{igd, igd_plus};
 pub use nsga2::{Nsga2Survival, Tournament};
 pub use operators::{Pm, Sbx};
 pub use problem::{ElementwiseProblem, Evaluation, Parallel, Problem};
-pub use rng::Rng;
+pub use rng::{Rng, RngState};

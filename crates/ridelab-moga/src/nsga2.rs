@@ -260,7 +260,6 @@ pub(crate) fn tournament(a: &Individual, b: &Individual, mode: Tournament) -> Op
 #[cfg(test)]
 mod tests {
     use super::*;
-    use rand_core::SeedableRng;
 
     fn cd(f: &[Vec<f64>]) -> Vec<f64> {
         crowding_distance(&f.iter().map(Vec::as_slice).collect::<Vec<_>>())

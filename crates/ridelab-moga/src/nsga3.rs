@@ -290,7 +290,6 @@ pub(crate) fn survive(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use rand_core::SeedableRng;
 
     #[test]
     fn association_hand_made() {

@@ -210,7 +210,6 @@ fn clip(v: f64, lo: f64, hi: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use rand_core::SeedableRng;
 
     #[test]
     fn sbx_children_in_bounds_and_mean_preserving() {

@@ -419,3 +419,65 @@ fn background_checkpoint_writer_leaves_the_last_generation_and_resumes_exactly()
     assert!(r.generations < 500);
     assert!(w.finish().is_err());
 }
+
+/// Regression (issue 13, item 11): a checkpoint of format 1 (the generator in
+/// `rand_chacha` 0.3's serde layout) or of an unknown newer format is refused with an error
+/// that names the format, before the rest of the file is read.
+#[test]
+fn checkpoint_of_another_format_is_refused_clearly() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("cp.json");
+    let p = Zdt::new(ZdtKind::Zdt1);
+    let r = Executor::new(&p, Algorithm::nsga2())
+        .seed(1)
+        .termination(Termination::generations(2))
+        .run()
+        .unwrap();
+    let json = r.checkpoint.to_json().unwrap();
+    assert!(json.starts_with(&format!(
+        "{{\"format\":{},",
+        ridelab_moga::checkpoint::FORMAT
+    )));
+    // the generator is stored explicitly: algorithm, key, stream, word position
+    assert!(
+        json.contains(r#""rng":{"algorithm":"ChaCha8","key":""#),
+        "{json}"
+    );
+    // the same run written by format 1
+    let rng_at = json.find(r#""rng":"#).unwrap();
+    let rng_end = rng_at + json[rng_at..].find('}').unwrap() + 1;
+    let old = format!(
+        "{{\"format\":1,{}\"rng\":{{\"seed\":[1,2,3],\"stream\":0,\"word_pos\":1}}{}",
+        &json[json.find(',').unwrap() + 1..rng_at],
+        &json[rng_end..]
+    );
+    std::fs::write(&path, &old).unwrap();
+    match Checkpoint::load(&path) {
+        Err(e @ MogaError::CheckpointFormat { found: 1, .. }) => {
+            let msg = e.to_string();
+            assert!(
+                msg.contains("format 1") && msg.contains("older version"),
+                "{msg}"
+            );
+            assert!(msg.contains("cp.json"), "{msg}");
+        }
+        other => panic!("{other:?}"),
+    }
+    assert!(Checkpoint::from_json(&old)
+        .unwrap_err()
+        .to_string()
+        .contains("format 1 was written by an older version"));
+    let newer = json.replacen(
+        &format!("\"format\":{}", ridelab_moga::checkpoint::FORMAT),
+        "\"format\":99",
+        1,
+    );
+    std::fs::write(&path, &newer).unwrap();
+    assert!(matches!(
+        Checkpoint::load(&path),
+        Err(MogaError::CheckpointFormat { found: 99, .. })
+    ));
+    // and the current format still loads
+    std::fs::write(&path, &json).unwrap();
+    assert_eq!(Checkpoint::load(&path).unwrap().generation, 2);
+}

@@ -496,8 +496,8 @@ pub fn run(settings: &TuneSettings) -> anyhow::Result<Outcome> {
             ))
             .into());
         }
-        let cp = Checkpoint::load(&checkpoint_path)
-            .map_err(|e| InputError(format!("--resume: {}: {e}", checkpoint_path.display())))?;
+        let cp =
+            Checkpoint::load(&checkpoint_path).map_err(|e| InputError(format!("--resume: {e}")))?; // e names the file
         Executor::resume(problem, cp).map_err(|e| InputError(format!("--resume: {e}")))?
     } else {
         for stale in [

@@ -168,7 +168,6 @@ impl ElementwiseProblem for Dtlz {
 mod tests {
     use super::*;
     use crate::rng::{uniform, Rng};
-    use rand_core::SeedableRng;
 
     #[test]
     fn optimal_solutions_lie_on_the_front() {
