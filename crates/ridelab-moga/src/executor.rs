@@ -29,6 +29,17 @@
 //! [`HypervolumeSetting::Reference`] uses raw objectives and a given reference point;
 //! [`HypervolumeSetting::Off`] skips it (the stall criterion then cannot be used).
 //!
+//! The exact hypervolume's cost grows steeply with the number of objectives `m` (about
+//! 8 ms a generation in 6 objectives, 150 ms in 7, seconds beyond: see
+//! [`crate::hypervolume`](mod@crate::hypervolume)), so the history holds the exact value for
+//! `m ≤` [`HypervolumeSetting::EXACT_MAX_OBJECTIVES`] (6) and above that a Monte Carlo
+//! estimate ([`crate::hypervolume_estimate`]) from
+//! [`HypervolumeSetting::ESTIMATE_SAMPLES`] (20 000) points drawn with the fixed seed
+//! [`HypervolumeSetting::ESTIMATE_SEED`] — a deterministic function of the front (the
+//! run's generator is not touched, so the search is the same either way), with a relative
+//! standard error of about 1 %: good for a convergence curve and a coarse stall criterion
+//! (`tol ≳ 0.01`), not for comparing close fronts (use [`crate::hypervolume()`] on the result).
+//!
 //! # Determinism
 //!
 //! All random draws come from one [`crate::Rng`] (ChaCha8) seeded from the `u64` seed and
@@ -137,6 +148,37 @@ pub enum HypervolumeSetting {
     Reference(#[serde(with = "crate::exact::vec")] Vec<f64>),
 }
 
+impl HypervolumeSetting {
+    /// The per-generation hypervolume is exact up to this many objectives, a Monte Carlo
+    /// estimate above (module docs).
+    pub const EXACT_MAX_OBJECTIVES: usize = 6;
+    /// Sample size of the per-generation estimate.
+    pub const ESTIMATE_SAMPLES: usize = 20_000;
+    /// Seed of the per-generation estimate's sample (the same every generation).
+    pub const ESTIMATE_SEED: u64 = 1;
+
+    /// Whether the per-generation hypervolume of a problem with `n_obj` objectives is exact
+    /// (else estimated; module docs).
+    pub fn is_exact_for(n_obj: usize) -> bool {
+        n_obj <= Self::EXACT_MAX_OBJECTIVES
+    }
+}
+
+/// The per-generation hypervolume of `pts` for reference `r`: exact or estimated by the
+/// number of objectives (module docs).
+fn generation_hypervolume(pts: &[Vec<f64>], r: &[f64]) -> f64 {
+    if HypervolumeSetting::is_exact_for(r.len()) {
+        hypervolume(pts, r)
+    } else {
+        crate::hypervolume::hypervolume_estimate(
+            pts,
+            r,
+            HypervolumeSetting::ESTIMATE_SAMPLES,
+            HypervolumeSetting::ESTIMATE_SEED,
+        )
+    }
+}
+
 /// The frozen normalisation of [`HypervolumeSetting::Normalized`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct HvNormalization {
@@ -177,10 +219,17 @@ impl HvNormalization {
             .collect()
     }
 
-    /// Hypervolume of `front` in normalised coordinates with reference point 1.1.
+    /// Exact hypervolume of `front` in normalised coordinates with reference point 1.1.
     pub fn hypervolume(&self, front: &[&[f64]]) -> f64 {
         let pts: Vec<Vec<f64>> = front.iter().map(|f| self.normalize(f)).collect();
         hypervolume(&pts, &vec![Self::REFERENCE; self.ideal.len()])
+    }
+
+    /// The history's value for `front`: [`Self::hypervolume`], or its estimate above
+    /// [`HypervolumeSetting::EXACT_MAX_OBJECTIVES`] objectives (module docs).
+    fn generation_hypervolume(&self, front: &[&[f64]]) -> f64 {
+        let pts: Vec<Vec<f64>> = front.iter().map(|f| self.normalize(f)).collect();
+        generation_hypervolume(&pts, &vec![Self::REFERENCE; self.ideal.len()])
     }
 }
 
@@ -195,7 +244,8 @@ pub struct GenerationRecord {
     pub front_size: usize,
     /// Number of feasible members of the population.
     pub n_feasible: usize,
-    /// Hypervolume of the feasible non-dominated set (module docs), if computed.
+    /// Hypervolume of the feasible non-dominated set (module docs), if computed: exact up
+    /// to [`HypervolumeSetting::EXACT_MAX_OBJECTIVES`] objectives, estimated above.
     pub hypervolume: Option<f64>,
     /// Wall time since the start of the run (across resumptions), s.
     pub elapsed_s: f64,
@@ -304,7 +354,7 @@ impl<'a> GenerationView<'a> {
     }
     /// Wall time since the start of the run (across resumptions).
     pub fn elapsed(&self) -> Duration {
-        Duration::from_secs_f64(self.record.elapsed_s)
+        seconds(self.record.elapsed_s)
     }
     /// The whole history so far (this generation last).
     pub fn history(&self) -> &'a [GenerationRecord] {
@@ -391,6 +441,12 @@ impl<'a> Executor<'a> {
             return Err(MogaError::CheckpointMismatch(format!(
                 "format {} (this version reads {FORMAT})",
                 checkpoint.format
+            )));
+        }
+        let e = checkpoint.elapsed_s;
+        if !(e.is_finite() && e >= 0.0 && Duration::try_from_secs_f64(e).is_ok()) {
+            return Err(MogaError::CheckpointMismatch(format!(
+                "elapsed time {e} s is not a duration"
             )));
         }
         let sig = ProblemSignature::of(problem);
@@ -512,7 +568,7 @@ impl<'a> Executor<'a> {
         };
 
         let reason = loop {
-            let elapsed = Duration::from_secs_f64(base) + t0.elapsed();
+            let elapsed = seconds(base).saturating_add(t0.elapsed());
             if let Some(r) = should_stop(&termination, &state, elapsed, stop_requested) {
                 break r;
             }
@@ -546,10 +602,20 @@ impl<'a> Executor<'a> {
             generations: state.generation,
             evaluations: state.evaluations,
             history: state.history.clone(),
-            elapsed: Duration::from_secs_f64(state.elapsed_s),
+            elapsed: seconds(state.elapsed_s),
             evaluation_time: eval_total,
             checkpoint: state,
         })
+    }
+}
+
+/// `s` seconds as a duration, saturating (negative or NaN: zero; too large: `Duration::MAX`),
+/// so that no stored time can panic.
+fn seconds(s: f64) -> Duration {
+    if s.is_nan() || s <= 0.0 {
+        Duration::ZERO
+    } else {
+        Duration::try_from_secs_f64(s).unwrap_or(Duration::MAX)
     }
 }
 
@@ -634,7 +700,7 @@ fn after_generation(
         HypervolumeSetting::Off => None,
         HypervolumeSetting::Reference(r) => {
             let pts: Vec<Vec<f64>> = objs.iter().map(|f| f.to_vec()).collect();
-            Some(hypervolume(&pts, r))
+            Some(generation_hypervolume(&pts, r))
         }
         HypervolumeSetting::Normalized => {
             if state.hv_normalization.is_none() && !objs.is_empty() {
@@ -643,7 +709,7 @@ fn after_generation(
             state
                 .hv_normalization
                 .as_ref()
-                .map(|n| n.hypervolume(&objs))
+                .map(|n| n.generation_hypervolume(&objs))
         }
     };
     let elapsed = base + t0.elapsed().as_secs_f64();

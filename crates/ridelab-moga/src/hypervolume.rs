@@ -25,7 +25,19 @@
 //!
 //! Cost, measured in release mode on this project's 2-core machine (crate README): for
 //! mutually non-dominated points, about 0.01 ms for 100 points in 2–3 objectives, 0.2 ms in
-//! 4, 1.1 ms in 5 (3.8 ms for 200 points).
+//! 4, 1.1 ms in 5 (3.8 ms for 200 points). It grows quickly beyond: NSGA-III's converged
+//! DTLZ2 fronts take about 8 ms a generation in 6 objectives (128 points), 150 ms in 7
+//! (212 points), 26 s for the first two generations of 100 points in 40.
+//!
+//! # Monte Carlo estimate
+//!
+//! [`hypervolume_estimate`] draws `N` points `z` uniformly in the box `B = [ℓ, r]`, `ℓ` the
+//! component-wise minimum of the (valid) points, and counts those dominated by some point
+//! of `A` (`aᵢ ≤ zᵢ` for all `i`): `HV ≈ λ(B) · count / N`. The sample comes from ChaCha8
+//! seeded with a fixed `seed` (never the run's generator), so the estimate is a
+//! deterministic function of `A`; its relative standard error is `√((1 − q)/(q N))` for
+//! the dominated fraction `q` of `B` (below 1 % for `N = 20 000` once `q ≥ 1/3`). Cost
+//! `O(N · |A| · m)` at worst, independent of the dimension otherwise.
 
 /// Exact hypervolume of `points` with respect to `reference` (see the module docs).
 /// Every point must have `reference.len()` coordinates; non-finite points are ignored.
@@ -44,6 +56,57 @@ pub fn hypervolume(points: &[Vec<f64>], reference: &[f64]) -> f64 {
     let mut scratch: Vec<Level> = (0..d).map(|_| Level::default()).collect();
     let n = nondominated(&mut flat, d, &mut scratch[0]);
     hv_rec(&mut flat, n, d, reference, &mut scratch[1..])
+}
+
+/// Monte Carlo estimate of [`hypervolume`] from `samples` points drawn in the box between
+/// the points' component-wise minimum and `reference` (module docs), with a generator
+/// seeded from `seed`. Deterministic; 0 when no point is finite and below the reference.
+pub fn hypervolume_estimate(
+    points: &[Vec<f64>],
+    reference: &[f64],
+    samples: usize,
+    seed: u64,
+) -> f64 {
+    let d = reference.len();
+    let mut valid: Vec<&[f64]> = points
+        .iter()
+        .map(|p| {
+            assert_eq!(p.len(), d, "point and reference point differ in dimension");
+            p.as_slice()
+        })
+        .filter(|p| p.iter().zip(reference).all(|(a, r)| a.is_finite() && a < r))
+        .collect();
+    if d == 0 || valid.is_empty() || samples == 0 {
+        return 0.0;
+    }
+    // points with small coordinates dominate most of the box: try them first
+    valid.sort_by(|a, b| {
+        let (sa, sb): (f64, f64) = (a.iter().sum(), b.iter().sum());
+        sa.total_cmp(&sb)
+    });
+    let mut lower = reference.to_vec();
+    for p in &valid {
+        for (l, v) in lower.iter_mut().zip(p.iter()) {
+            *l = l.min(*v);
+        }
+    }
+    let span: Vec<f64> = reference.iter().zip(&lower).map(|(r, l)| r - l).collect();
+    let volume: f64 = span.iter().product();
+    let mut rng = crate::rng::Rng::seed_from_u64(seed);
+    let mut z = vec![0.0; d];
+    let mut count = 0usize;
+    for _ in 0..samples {
+        for i in 0..d {
+            z[i] = lower[i] + crate::rng::uniform(&mut rng) * span[i];
+        }
+        if valid
+            .iter()
+            .any(|p| p.iter().zip(&z).all(|(a, zi)| a <= zi))
+        {
+            count += 1;
+        }
+    }
+    volume * count as f64 / samples as f64
 }
 
 /// Reusable buffers of one recursion depth.
@@ -294,6 +357,33 @@ mod tests {
                 assert_eq!(hv, grid_count(&pts, g, d), "d={d}");
             }
         }
+    }
+
+    #[test]
+    fn estimate_agrees_with_the_exact_value_and_is_deterministic() {
+        let mut rng = Rng::seed_from_u64(8);
+        for d in [2, 3, 5, 7] {
+            let pts = random_front(&mut rng, 60, d);
+            let r = vec![1.1; d];
+            let exact = hypervolume(&pts, &r);
+            let est = hypervolume_estimate(&pts, &r, 20_000, 3);
+            // 20 000 samples: a relative standard error of about 1 % or less here
+            assert!(
+                (est - exact).abs() <= 0.04 * exact,
+                "d={d}: {est} vs {exact}"
+            );
+            assert_eq!(est, hypervolume_estimate(&pts, &r, 20_000, 3));
+        }
+        assert_eq!(
+            hypervolume_estimate(&[vec![2.0, 0.0]], &[1.0, 1.0], 100, 1),
+            0.0
+        );
+        assert_eq!(hypervolume_estimate(&[], &[1.0, 1.0], 100, 1), 0.0);
+        // one point: the box is exactly its dominated region
+        assert_eq!(
+            hypervolume_estimate(&[vec![0.5, 0.25]], &[1.0, 1.0], 100, 1),
+            0.375
+        );
     }
 
     #[test]

@@ -101,7 +101,7 @@ pub use executor::{
     Executor, Flow, GenerationRecord, GenerationView, HvNormalization, HvStall, HypervolumeSetting,
     Observer, RunResult, Termination, TerminationReason,
 };
-pub use hypervolume::hypervolume;
+pub use hypervolume::{hypervolume, hypervolume_estimate};
 pub use indicators::{igd, igd_plus};
 pub use nsga2::{Nsga2Survival, Tournament};
 pub use operators::{Pm, Sbx};

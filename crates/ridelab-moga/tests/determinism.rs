@@ -481,3 +481,61 @@ fn checkpoint_of_another_format_is_refused_clearly() {
     std::fs::write(&path, &json).unwrap();
     assert_eq!(Checkpoint::load(&path).unwrap().generation, 2);
 }
+
+/// Regression (issue 13, item 7): a checkpoint whose elapsed time is not a duration (edited
+/// or corrupt) is refused, never a panic in `Duration::from_secs_f64`.
+#[test]
+fn checkpoint_with_an_impossible_elapsed_time_is_refused() {
+    let p = Zdt::new(ZdtKind::Zdt1);
+    let r = Executor::new(&p, Algorithm::nsga2())
+        .seed(1)
+        .termination(Termination::generations(2))
+        .run()
+        .unwrap();
+    for bad in [f64::NAN, -1.0, 1e20, f64::INFINITY] {
+        let mut cp = r.checkpoint.clone();
+        cp.elapsed_s = bad;
+        match Executor::resume(&p, cp) {
+            Err(MogaError::CheckpointMismatch(m)) => assert!(m.contains("elapsed"), "{m}"),
+            Err(e) => panic!("{bad}: {e}"),
+            Ok(_) => panic!("{bad}: accepted"),
+        }
+    }
+}
+
+/// Above `EXACT_MAX_OBJECTIVES` objectives the history's hypervolume is the Monte Carlo
+/// estimate of the normalised front, and the search is the same as without it.
+#[test]
+fn many_objectives_get_an_estimated_hypervolume() {
+    let m = ridelab_moga::HypervolumeSetting::EXACT_MAX_OBJECTIVES + 2;
+    let p = Dtlz::new(DtlzKind::Dtlz2, m);
+    let run = |hv| {
+        Executor::new(&p, Algorithm::nsga2())
+            .seed(4)
+            .hypervolume(hv)
+            .termination(Termination::generations(3))
+            .run()
+            .unwrap()
+    };
+    let with = run(ridelab_moga::HypervolumeSetting::Normalized);
+    let without = run(ridelab_moga::HypervolumeSetting::Off);
+    assert_eq!(
+        serde_json::to_string(&with.population).unwrap(),
+        serde_json::to_string(&without.population).unwrap()
+    );
+    let n = with.checkpoint.hv_normalization.clone().unwrap();
+    let front: Vec<&[f64]> = with
+        .pareto
+        .iter()
+        .map(|i| i.objectives.as_slice())
+        .collect();
+    let pts: Vec<Vec<f64>> = front.iter().map(|f| n.normalize(f)).collect();
+    let expect = ridelab_moga::hypervolume_estimate(
+        &pts,
+        &vec![ridelab_moga::HvNormalization::REFERENCE; m],
+        ridelab_moga::HypervolumeSetting::ESTIMATE_SAMPLES,
+        ridelab_moga::HypervolumeSetting::ESTIMATE_SEED,
+    );
+    assert_eq!(with.history.last().unwrap().hypervolume, Some(expect));
+    assert!(expect > 0.0);
+}

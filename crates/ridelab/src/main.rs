@@ -83,14 +83,15 @@ enum Command {
         /// A test problem with a known front instead: zdt1..4, zdt6, dtlz1..4.
         #[arg(long)]
         problem: Option<String>,
-        /// Number of objectives of a DTLZ problem.
-        #[arg(long, default_value_t = 3, value_name = "M")]
-        objectives: usize,
+        /// Number of objectives of a DTLZ problem, 2 to 15 [default: 3] (ZDT problems have 2).
+        #[arg(long, value_name = "M")]
+        objectives: Option<usize>,
         /// Output folder (created if missing).
         #[arg(long, value_name = "DIR")]
         out: PathBuf,
-        /// Population size [default: [tuning] population, else 100 for NSGA-II and the
-        /// reference-direction count rounded up to a multiple of 4 for NSGA-III].
+        /// Population size, at most 100000 [default: [tuning] population, else 100 for
+        /// NSGA-II and the reference-direction count rounded up to a multiple of 4 for
+        /// NSGA-III].
         #[arg(long, value_name = "N")]
         pop: Option<usize>,
         /// Generations [default: [tuning] generations, else 100].
@@ -99,7 +100,8 @@ enum Command {
         /// Also stop after N evaluations.
         #[arg(long, value_name = "N")]
         max_evals: Option<u64>,
-        /// Also stop after SECONDS of wall time (the only criterion that depends on timing).
+        /// Also stop after SECONDS of wall time (the only criterion that depends on timing;
+        /// at most 1e15 s; omit it for no limit).
         #[arg(long, value_name = "SECONDS")]
         max_time: Option<f64>,
         /// Also stop when the hypervolume gains at most TOL (relative) over WINDOW
@@ -194,13 +196,22 @@ fn main() -> ExitCode {
                         .into());
                     }
                     let t = tune::test_problem(name, objectives, threads)?;
+                    let m = t.n_obj();
                     (
                         t,
                         Scenario::paper().tuning,
-                        json!({ "problem": name.to_ascii_lowercase(), "objectives": objectives }),
+                        json!({ "problem": name.to_ascii_lowercase(), "objectives": m }),
                     )
                 }
                 (None, Some(c)) => {
+                    if objectives.is_some() {
+                        return Err(InputError(
+                            "--objectives applies to --problem dtlz1..4; a controller tuning \
+                             has the five objectives psi1..psi5"
+                                .into(),
+                        )
+                        .into());
+                    }
                     let mut s = Scenario::load_with(scenario.as_deref(), &set)?;
                     if stability_constraint {
                         s.tuning.stability_constraint = true;
@@ -224,17 +235,20 @@ fn main() -> ExitCode {
                 .map(|a| a.name().to_string())
                 .unwrap_or(tuning.algorithm);
             let population = pop.or(tuning.population);
+            if let Some(n) = population.filter(|&n| n > tune::MAX_POPULATION) {
+                return Err(InputError(format!(
+                    "population (--pop or [tuning] population): expected at most {}, found {n}",
+                    tune::MAX_POPULATION
+                ))
+                .into());
+            }
             let generations = gen.unwrap_or(tuning.generations as u64);
             let seed = seed.unwrap_or(tuning.seed);
             if generations == 0 {
                 return Err(InputError("--gen: expected at least 1 generation".into()).into());
             }
             if let Some(t) = max_time {
-                if !(t.is_finite() && t > 0.0) {
-                    return Err(
-                        InputError(format!("--max-time: expected seconds > 0, found {t}")).into(),
-                    );
-                }
+                tune::max_time(t)?;
             }
             let manifest = json!({
                 "target": what,

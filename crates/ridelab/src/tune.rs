@@ -326,6 +326,11 @@ impl Target {
             Target::Test(p) => p,
         }
     }
+
+    /// Number of objectives.
+    pub fn n_obj(&self) -> usize {
+        self.problem().n_obj()
+    }
 }
 
 /// Validated settings of one `tune` run.
@@ -471,7 +476,7 @@ pub fn run(settings: &TuneSettings) -> anyhow::Result<Outcome> {
         termination = termination.max_evaluations(n);
     }
     if let Some(t) = settings.max_time {
-        termination = termination.max_time(std::time::Duration::from_secs_f64(t));
+        termination = termination.max_time(max_time(t)?);
     }
     if let Some((w, tol)) = settings.hv_stall {
         termination = termination.hv_stall(w, tol);
@@ -735,14 +740,57 @@ pub fn summary(settings: &TuneSettings, result: &RunResult) -> String {
     s
 }
 
-/// The test problem of `--problem`.
-pub fn test_problem(name: &str, objectives: usize, threads: usize) -> Result<Target, InputError> {
-    let p = problems::by_name(name, objectives).map_err(|e| {
-        InputError(format!(
-            "--problem: {e}; expected zdt1 | zdt2 | zdt3 | zdt4 | zdt6 | dtlz1 | dtlz2 | dtlz3 | dtlz4"
-        ))
-    })?;
-    Ok(Target::Test(Parallel::new(p, threads)))
+/// Longest `--max-time`, s (about 3·10⁷ years; `Duration` holds up to 1.8·10¹⁹ s).
+pub const MAX_TIME_S: f64 = 1e15;
+
+/// `--max-time` as a duration: seconds in `(0, MAX_TIME_S]`, else an input error (no limit
+/// is the option's absence).
+pub fn max_time(seconds: f64) -> Result<std::time::Duration, InputError> {
+    if seconds.is_finite() && seconds > 0.0 && seconds <= MAX_TIME_S {
+        if let Ok(d) = std::time::Duration::try_from_secs_f64(seconds) {
+            return Ok(d);
+        }
+    }
+    Err(InputError(format!(
+        "--max-time: expected seconds > 0 and at most {MAX_TIME_S:e}, found {seconds} \
+         (omit --max-time for no time limit)"
+    )))
+}
+
+/// Largest population (`--pop` or `[tuning] population`): memory stays small, while the
+/// non-dominated sort's `O(M N²)` already takes minutes a generation at this size.
+pub const MAX_POPULATION: usize = 100_000;
+
+/// Most objectives of `--problem dtlz*` (the reference directions of Deb & Jain 2014 are
+/// tabulated up to 15; NSGA-III's population grows as M² beyond).
+pub const MAX_OBJECTIVES: usize = 15;
+
+/// The test problem of `--problem`, with `--objectives` if given (DTLZ only; default 3).
+pub fn test_problem(
+    name: &str,
+    objectives: Option<usize>,
+    threads: usize,
+) -> Result<Target, InputError> {
+    let lookup = |m| {
+        problems::by_name(name, m).map_err(|e| {
+            InputError(format!(
+                "--problem: {e}; expected zdt1 | zdt2 | zdt3 | zdt4 | zdt6 | dtlz1 | dtlz2 | dtlz3 | dtlz4"
+            ))
+        })
+    };
+    let m = objectives.unwrap_or(3);
+    match (lookup(2)?, objectives) {
+        (p @ problems::TestProblem::Zdt(_), Some(m)) if m != 2 => Err(InputError(format!(
+            "--objectives {m}: {} has 2 objectives; --objectives applies to dtlz1..4",
+            p.name()
+        ))),
+        (problems::TestProblem::Dtlz(_), _) if !(2..=MAX_OBJECTIVES).contains(&m) => {
+            Err(InputError(format!(
+                "--objectives: expected 2 to {MAX_OBJECTIVES} objectives, found {m}"
+            )))
+        }
+        _ => Ok(Target::Test(Parallel::new(lookup(m)?, threads))),
+    }
 }
 
 /// Read the scenario's text for the resume manifest (so that an edited file is noticed).
