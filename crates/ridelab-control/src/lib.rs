@@ -48,6 +48,7 @@
 //!
 //! All quantities are SI: m, s, kg, N, N/m, N·s/m.
 #![no_std]
+#![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
 pub mod lanes;

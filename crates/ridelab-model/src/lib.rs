@@ -8,6 +8,7 @@
 //! - [`road`]: `flat`, `bump`, `sine`, `step`, tabulated (`csv`) and ISO 8608 random roads.
 //! - [`disturbance`]: the sinusoidal disturbance force of the paper's §IV.
 #![no_std]
+#![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
 extern crate alloc;

@@ -73,6 +73,7 @@
 //! | [`decision`] | compromise, knee, pseudo-weights |
 //! | [`problems`] | ZDT1–4, ZDT6, DTLZ1–4 with their Pareto fronts, lookup by name |
 
+#![forbid(unsafe_code)]
 #![warn(missing_docs)]
 // Index loops over small matrices read like the formulas they implement.
 #![allow(clippy::needless_range_loop)]

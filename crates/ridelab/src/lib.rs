@@ -2,6 +2,7 @@
 //!
 //! The glue between the crates: scenario files ([`scenario`]), output files
 //! ([`output`]) and the commands of the `ridelab` binary ([`simulate`]).
+#![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
 pub mod output;

@@ -1,5 +1,7 @@
 //! The `ridelab` command line.
 
+#![forbid(unsafe_code)]
+
 use std::path::PathBuf;
 use std::process::ExitCode;
 
