@@ -152,6 +152,27 @@ fn parse_stall(s: &str) -> Result<(usize, f64), String> {
     Ok((w, t))
 }
 
+/// A flag that the first Ctrl-C sets (the tuning then stops after the current generation,
+/// its checkpoint written); a second Ctrl-C ends the process at once with status 130.
+fn stop_on_ctrl_c() -> std::sync::Arc<std::sync::atomic::AtomicBool> {
+    use std::sync::atomic::{AtomicBool, Ordering};
+    let flag = std::sync::Arc::new(AtomicBool::new(false));
+    let f = flag.clone();
+    let installed = ctrlc::set_handler(move || {
+        if f.swap(true, Ordering::SeqCst) {
+            eprintln!(
+                "\ninterrupted again: stopping now; --resume continues from the last checkpoint"
+            );
+            std::process::exit(i32::from(tune::INTERRUPTED));
+        }
+    });
+    if let Err(e) = installed {
+        // without a handler Ctrl-C ends the run as before, losing at most one generation
+        eprintln!("warning: cannot catch Ctrl-C ({e})");
+    }
+    flag
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
@@ -275,12 +296,21 @@ fn main() -> ExitCode {
                 resume,
                 halt_after,
                 progress: !quiet,
+                interrupt: Some(stop_on_ctrl_c()),
                 manifest,
             };
             match tune::run(&settings)? {
                 Outcome::Finished(r) => {
                     print!("{}", tune::summary(&settings, &r));
                     Ok(ExitCode::SUCCESS)
+                }
+                Outcome::Interrupted(g) => {
+                    eprintln!(
+                        "interrupted at generation {g}; rerun with --resume to continue \
+                         (checkpoint in {})",
+                        settings.out.display()
+                    );
+                    Ok(ExitCode::from(tune::INTERRUPTED))
                 }
                 Outcome::Halted(g) => {
                     eprintln!(

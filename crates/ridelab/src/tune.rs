@@ -360,6 +360,9 @@ pub struct TuneSettings {
     pub halt_after: Option<u64>,
     /// Show a progress bar (only on a terminal).
     pub progress: bool,
+    /// Once set (by the Ctrl-C handler), stop after the current generation with its
+    /// checkpoint written: [`Outcome::Interrupted`].
+    pub interrupt: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
     /// A description of the arguments that must match on `--resume`.
     pub manifest: Value,
 }
@@ -394,6 +397,19 @@ pub fn algorithm(name: &str, population: Option<usize>) -> Result<Algorithm, Inp
 struct Progress {
     total: u64,
     start: Instant,
+    /// The line is drawn and not yet ended.
+    open: bool,
+}
+
+impl Progress {
+    /// End the line if the run stopped before the last generation (interrupted, halted,
+    /// another criterion), so that what follows starts on a line of its own.
+    fn close(&mut self) {
+        if self.open {
+            eprintln!();
+            self.open = false;
+        }
+    }
 }
 
 impl Observer for Progress {
@@ -414,10 +430,23 @@ impl Observer for Progress {
             v.front_indices().len(),
             self.start.elapsed().as_secs_f64()
         );
+        self.open = true;
         if g >= self.total {
-            eprintln!();
+            self.close();
         }
         Flow::Continue
+    }
+}
+
+/// Stops the run once the flag is set (Ctrl-C).
+struct StopOn<'a>(Option<&'a std::sync::atomic::AtomicBool>);
+
+impl Observer for StopOn<'_> {
+    fn on_generation(&mut self, _: &GenerationView<'_>) -> Flow {
+        match self.0 {
+            Some(f) if f.load(std::sync::atomic::Ordering::SeqCst) => Flow::Stop,
+            _ => Flow::Continue,
+        }
     }
 }
 
@@ -456,12 +485,72 @@ pub fn tune_in_memory(
 /// Exit status of a run halted by `--halt-after` (as if interrupted).
 pub const HALTED: u8 = 3;
 
+/// Exit status of a run interrupted by Ctrl-C: 128 + SIGINT, as shells report it.
+pub const INTERRUPTED: u8 = 130;
+
+/// Keys of the resume manifest that may change on `--resume`: they say when to stop, not
+/// how to search, so a finished run can be extended (`--gen 400` after 200).
+pub const RESUMABLE_CHANGES: &[&str] = &["generations", "max_evaluations", "max_time", "hv_stall"];
+
+/// The differences between the recorded manifest and the current one, one line each
+/// (`field: recorded X, now Y`), ignoring [`RESUMABLE_CHANGES`].
+pub fn manifest_differences(recorded: &Value, now: &Value) -> Vec<String> {
+    fn long(s: &str) -> bool {
+        s.chars().count() > 60
+    }
+    fn show(v: &Value) -> String {
+        match v {
+            Value::Null => "(absent)".into(),
+            Value::String(s) if long(s) => format!("a text of {} characters", s.chars().count()),
+            _ => v.to_string(),
+        }
+    }
+    fn walk(path: &str, a: &Value, b: &Value, out: &mut Vec<String>) {
+        match (a, b) {
+            (Value::Object(x), Value::Object(y)) => {
+                let mut keys: Vec<&String> = x.keys().chain(y.keys()).collect();
+                keys.sort();
+                keys.dedup();
+                for k in keys {
+                    if path.is_empty() && RESUMABLE_CHANGES.contains(&k.as_str()) {
+                        continue;
+                    }
+                    let p = if path.is_empty() {
+                        k.clone()
+                    } else {
+                        format!("{path}.{k}")
+                    };
+                    let null = Value::Null;
+                    walk(
+                        &p,
+                        x.get(k).unwrap_or(&null),
+                        y.get(k).unwrap_or(&null),
+                        out,
+                    );
+                }
+            }
+            _ if a == b => {}
+            (Value::String(x), Value::String(y)) if long(x) || long(y) => out.push(format!(
+                "{path}: differs from the recorded run's (recorded {}, now {})",
+                show(a),
+                show(b)
+            )),
+            _ => out.push(format!("{path}: recorded {}, now {}", show(a), show(b))),
+        }
+    }
+    let mut out = Vec::new();
+    walk("", recorded, now, &mut out);
+    out
+}
+
 /// Outcome of [`run`].
 pub enum Outcome {
     /// The run finished and its files were written.
     Finished(Box<RunResult>),
     /// `--halt-after` stopped it; the checkpoint is in the output folder.
     Halted(u64),
+    /// Ctrl-C stopped it after this generation; the checkpoint is in the output folder.
+    Interrupted(u64),
 }
 
 /// Run the optimisation and write its files.
@@ -492,18 +581,28 @@ pub fn run(settings: &TuneSettings) -> anyhow::Result<Outcome> {
                     out.display()
                 ))
             })?;
-        if recorded != settings.manifest {
+        let differences = manifest_differences(&recorded, &settings.manifest);
+        if !differences.is_empty() {
             return Err(InputError(format!(
-                "--resume: the arguments differ from those of the run in {}:\n  recorded: {}\n  now:      {}",
+                "--resume: the arguments differ from those of the run in {} (only --gen, \
+                 --max-evals, --max-time and --hv-stall may change):\n  {}",
                 out.display(),
-                recorded,
-                settings.manifest
+                differences.join("\n  ")
             ))
             .into());
         }
         let cp =
             Checkpoint::load(&checkpoint_path).map_err(|e| InputError(format!("--resume: {e}")))?; // e names the file
-        Executor::resume(problem, cp).map_err(|e| InputError(format!("--resume: {e}")))?
+        let executor =
+            Executor::resume(problem, cp).map_err(|e| InputError(format!("--resume: {e}")))?;
+        if recorded != settings.manifest {
+            // a longer (or shorter) budget: record it
+            output::write_atomic(
+                &manifest_path,
+                (serde_json::to_string_pretty(&settings.manifest)? + "\n").as_bytes(),
+            )?;
+        }
+        executor
     } else {
         for stale in [
             "pareto.csv",
@@ -525,21 +624,32 @@ pub fn run(settings: &TuneSettings) -> anyhow::Result<Outcome> {
     let mut progress = Progress {
         total: settings.generations,
         start: Instant::now(),
+        open: false,
     };
     let mut halt = HaltAfter(settings.halt_after);
+    let mut ctrl_c = StopOn(settings.interrupt.as_deref());
     let show = settings.progress && std::io::stderr().is_terminal();
-    let mut none = ();
-    let bar: &mut dyn Observer = if show { &mut progress } else { &mut none };
-    let mut observers = ((&mut writer, &mut halt), bar);
-    let result = executor
-        .observer(&mut observers)
-        .run()
-        .map_err(|e| InputError(format!("tune: {e}")))?;
+    let result = {
+        let mut none = ();
+        let bar: &mut dyn Observer = if show { &mut progress } else { &mut none };
+        let mut observers = ((&mut writer, (&mut halt, &mut ctrl_c)), bar);
+        executor.observer(&mut observers).run()
+    };
+    progress.close();
+    let result = result.map_err(|e| InputError(format!("tune: {e}")))?;
     writer
         .finish()
         .map_err(|e| anyhow::Error::new(e).context("cannot write the checkpoint"))?;
     if result.termination == ridelab_moga::TerminationReason::Observer {
-        return Ok(Outcome::Halted(result.generations));
+        let interrupted = settings
+            .interrupt
+            .as_ref()
+            .is_some_and(|f| f.load(std::sync::atomic::Ordering::SeqCst));
+        return Ok(if interrupted {
+            Outcome::Interrupted(result.generations)
+        } else {
+            Outcome::Halted(result.generations)
+        });
     }
     write_results(settings, &result, &out)?;
     Ok(Outcome::Finished(Box::new(result)))
