@@ -12,7 +12,11 @@
 //! Guarantees:
 //! * **determinism** — one ChaCha8 generator ([`Rng`]) seeded from a `u64`, drawn only on
 //!   the calling thread; results are bit-identical for any number of evaluation threads
-//!   ([`Parallel`]) and independent of timing (except a `max_time` termination);
+//!   ([`Parallel`]) and independent of timing (except a `max_time` termination); and the
+//!   same on every platform: the transcendental functions of the operators and benchmarks
+//!   (`pow`, `exp`, `sin`, `cos`) come from `libm` (pure Rust), not from the platform's C
+//!   library; `sqrt`, which IEEE 754 requires to be correctly rounded, is `f64::sqrt`; no
+//!   `powi` (its rounding is unspecified) and no fused multiply-add;
 //! * **resumption** — a [`Checkpoint`] after any generation (atomic [`Checkpoint::save`]);
 //!   [`Executor::resume`] continues and ends bit-identical to the uninterrupted run;
 //! * **robustness** — a candidate with any non-finite objective or constraint is infeasible
@@ -69,6 +73,7 @@
 //! | [`decision`] | compromise, knee, pseudo-weights |
 //! | [`problems`] | ZDT1–4, ZDT6, DTLZ1–4 with their Pareto fronts, lookup by name |
 
+#![forbid(unsafe_code)]
 #![warn(missing_docs)]
 // Index loops over small matrices read like the formulas they implement.
 #![allow(clippy::needless_range_loop)]
@@ -97,9 +102,9 @@ pub use executor::{
     Executor, Flow, GenerationRecord, GenerationView, HvNormalization, HvStall, HypervolumeSetting,
     Observer, RunResult, Termination, TerminationReason,
 };
-pub use hypervolume::hypervolume;
+pub use hypervolume::{hypervolume, hypervolume_estimate};
 pub use indicators::{igd, igd_plus};
 pub use nsga2::{Nsga2Survival, Tournament};
 pub use operators::{Pm, Sbx};
 pub use problem::{ElementwiseProblem, Evaluation, Parallel, Problem};
-pub use rng::Rng;
+pub use rng::{Rng, RngState};

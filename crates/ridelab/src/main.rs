@@ -1,5 +1,7 @@
 //! The `ridelab` command line.
 
+#![forbid(unsafe_code)]
+
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -87,14 +89,15 @@ enum Command {
         /// A test problem with a known front instead: zdt1..4, zdt6, dtlz1..4.
         #[arg(long)]
         problem: Option<String>,
-        /// Number of objectives of a DTLZ problem.
-        #[arg(long, default_value_t = 3, value_name = "M")]
-        objectives: usize,
+        /// Number of objectives of a DTLZ problem, 2 to 15 [default: 3] (ZDT problems have 2).
+        #[arg(long, value_name = "M")]
+        objectives: Option<usize>,
         /// Output folder (created if missing).
         #[arg(long, value_name = "DIR")]
         out: PathBuf,
-        /// Population size [default: [tuning] population, else 100 for NSGA-II and the
-        /// reference-direction count rounded up to a multiple of 4 for NSGA-III].
+        /// Population size, at most 100000 [default: [tuning] population, else 100 for
+        /// NSGA-II and the reference-direction count rounded up to a multiple of 4 for
+        /// NSGA-III].
         #[arg(long, value_name = "N")]
         pop: Option<usize>,
         /// Generations [default: [tuning] generations, else 100].
@@ -103,7 +106,8 @@ enum Command {
         /// Also stop after N evaluations.
         #[arg(long, value_name = "N")]
         max_evals: Option<u64>,
-        /// Also stop after SECONDS of wall time (the only criterion that depends on timing).
+        /// Also stop after SECONDS of wall time (the only criterion that depends on timing;
+        /// at most 1e15 s; omit it for no limit).
         #[arg(long, value_name = "SECONDS")]
         max_time: Option<f64>,
         /// Also stop when the hypervolume gains at most TOL (relative) over WINDOW
@@ -152,6 +156,27 @@ fn parse_stall(s: &str) -> Result<(usize, f64), String> {
     Ok((w, t))
 }
 
+/// A flag that the first Ctrl-C sets (the tuning then stops after the current generation,
+/// its checkpoint written); a second Ctrl-C ends the process at once with status 130.
+fn stop_on_ctrl_c() -> std::sync::Arc<std::sync::atomic::AtomicBool> {
+    use std::sync::atomic::{AtomicBool, Ordering};
+    let flag = std::sync::Arc::new(AtomicBool::new(false));
+    let f = flag.clone();
+    let installed = ctrlc::set_handler(move || {
+        if f.swap(true, Ordering::SeqCst) {
+            eprintln!(
+                "\ninterrupted again: stopping now; --resume continues from the last checkpoint"
+            );
+            std::process::exit(i32::from(tune::INTERRUPTED));
+        }
+    });
+    if let Err(e) = installed {
+        // without a handler Ctrl-C ends the run as before, losing at most one generation
+        eprintln!("warning: cannot catch Ctrl-C ({e})");
+    }
+    flag
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
@@ -198,13 +223,22 @@ fn main() -> ExitCode {
                         .into());
                     }
                     let t = tune::test_problem(name, objectives, threads)?;
+                    let m = t.n_obj();
                     (
                         t,
                         Scenario::paper().tuning().clone(),
-                        json!({ "problem": name.to_ascii_lowercase(), "objectives": objectives }),
+                        json!({ "problem": name.to_ascii_lowercase(), "objectives": m }),
                     )
                 }
                 (None, Some(c)) => {
+                    if objectives.is_some() {
+                        return Err(InputError(
+                            "--objectives applies to --problem dtlz1..4; a controller tuning \
+                             has the five objectives psi1..psi5"
+                                .into(),
+                        )
+                        .into());
+                    }
                     let mut s = Scenario::load_with(scenario.as_deref(), &set)?;
                     if stability_constraint {
                         s = s.with_stability_constraint(true);
@@ -230,17 +264,20 @@ fn main() -> ExitCode {
                 .map(|a| a.name().to_string())
                 .unwrap_or_else(|| tuning.algorithm().to_string());
             let population = pop.or(tuning.population());
+            if let Some(n) = population.filter(|&n| n > tune::MAX_POPULATION) {
+                return Err(InputError(format!(
+                    "population (--pop or [tuning] population): expected at most {}, found {n}",
+                    tune::MAX_POPULATION
+                ))
+                .into());
+            }
             let generations = gen.unwrap_or(tuning.generations() as u64);
             let seed = seed.unwrap_or(tuning.seed());
             if generations == 0 {
                 return Err(InputError("--gen: expected at least 1 generation".into()).into());
             }
             if let Some(t) = max_time {
-                if !(t.is_finite() && t > 0.0) {
-                    return Err(
-                        InputError(format!("--max-time: expected seconds > 0, found {t}")).into(),
-                    );
-                }
+                tune::max_time(t)?;
             }
             let manifest = json!({
                 "target": what,
@@ -265,12 +302,21 @@ fn main() -> ExitCode {
                 resume,
                 halt_after,
                 progress: !quiet,
+                interrupt: Some(stop_on_ctrl_c()),
                 manifest,
             };
             match tune::run(&settings)? {
                 Outcome::Finished(r) => {
                     print!("{}", tune::summary(&settings, &r));
                     Ok(ExitCode::SUCCESS)
+                }
+                Outcome::Interrupted(g) => {
+                    eprintln!(
+                        "interrupted at generation {g}; rerun with --resume to continue \
+                         (checkpoint in {})",
+                        settings.out.display()
+                    );
+                    Ok(ExitCode::from(tune::INTERRUPTED))
                 }
                 Outcome::Halted(g) => {
                     eprintln!(
