@@ -260,22 +260,12 @@ fn main() -> ExitCode {
                 }
                 (None, None) => unreachable!("clap requires one"),
             };
-            let algorithm = algorithm
-                .map(|a| a.name().to_string())
-                .unwrap_or_else(|| tuning.algorithm().to_string());
-            let population = pop.or(tuning.population());
-            if let Some(n) = population.filter(|&n| n > tune::MAX_POPULATION) {
-                return Err(InputError(format!(
-                    "population (--pop or [tuning] population): expected at most {}, found {n}",
-                    tune::MAX_POPULATION
-                ))
-                .into());
-            }
-            let generations = gen.unwrap_or(tuning.generations() as u64);
-            let seed = seed.unwrap_or(tuning.seed());
-            if generations == 0 {
-                return Err(InputError("--gen: expected at least 1 generation".into()).into());
-            }
+            let tune::Budget {
+                algorithm,
+                population,
+                generations,
+                seed,
+            } = tune::Budget::resolve(&tuning, algorithm.map(|a| a.name()), pop, gen, seed)?;
             if let Some(t) = max_time {
                 tune::max_time(t)?;
             }

@@ -35,7 +35,7 @@ use serde_json::{json, Value};
 
 use crate::output::{self, num};
 use crate::scenario::tunable::{self, Scale, Tunable, Variable};
-use crate::scenario::{ControllerKind, ControllerSpec, InputError, Scenario};
+use crate::scenario::{ControllerKind, ControllerSpec, InputError, Scenario, TuningSpec};
 use crate::simulate;
 
 /// Lanes simulated in lockstep per thread.
@@ -481,6 +481,48 @@ pub struct TuneSettings {
     pub manifest: Value,
 }
 
+/// The algorithm and budget of a run: the command line's values (`None`: not given) over
+/// the scenario's `[tuning]`, checked. Shared by `ridelab tune` and the Python module.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Budget {
+    /// `nsga2`, `nsga3` or `gamultiobj` (checked by [`algorithm`]).
+    pub algorithm: String,
+    /// Population size (`None`: NSGA-III's default for its directions, else 100).
+    pub population: Option<usize>,
+    /// Generations (at least 1).
+    pub generations: u64,
+    /// Seed.
+    pub seed: u64,
+}
+
+impl Budget {
+    /// `--algorithm`, `--pop`, `--gen` and `--seed` over `tuning`.
+    pub fn resolve(
+        tuning: &TuningSpec,
+        algorithm: Option<&str>,
+        population: Option<usize>,
+        generations: Option<u64>,
+        seed: Option<u64>,
+    ) -> Result<Self, InputError> {
+        let population = population.or(tuning.population());
+        if let Some(n) = population.filter(|&n| n > MAX_POPULATION) {
+            return Err(InputError(format!(
+                "population (--pop or [tuning] population): expected at most {MAX_POPULATION}, found {n}"
+            )));
+        }
+        let generations = generations.unwrap_or(tuning.generations() as u64);
+        if generations == 0 {
+            return Err(InputError("--gen: expected at least 1 generation".into()));
+        }
+        Ok(Self {
+            algorithm: algorithm.unwrap_or(tuning.algorithm()).to_string(),
+            population,
+            generations,
+            seed: seed.unwrap_or(tuning.seed()),
+        })
+    }
+}
+
 /// Build the algorithm.
 pub fn algorithm(name: &str, population: Option<usize>) -> Result<Algorithm, InputError> {
     Ok(match name {
@@ -801,10 +843,37 @@ const EXTRA: &[&str] = &[
 ];
 
 fn write_results(settings: &TuneSettings, result: &RunResult, out: &Path) -> anyhow::Result<()> {
-    let problem = settings.target.problem();
+    let r = results(&settings.target, &settings.algorithm, settings.seed, result)?;
+    output::write_atomic(&out.join("pareto.csv"), r.pareto_csv.as_bytes())?;
+    output::write_atomic(&out.join("history.csv"), r.history_csv.as_bytes())?;
+    output::write_atomic(
+        &out.join("compromise.json"),
+        (serde_json::to_string_pretty(&r.compromise)? + "\n").as_bytes(),
+    )?;
+    Ok(())
+}
+
+/// What a finished run writes, in memory (the Python module's `TuneResult`).
+pub struct Results {
+    /// `pareto.csv`.
+    pub pareto_csv: String,
+    /// `history.csv`.
+    pub history_csv: String,
+    /// `compromise.json`.
+    pub compromise: Value,
+}
+
+/// The files of a finished run of `target` by `algorithm` from `seed`.
+pub fn results(
+    target: &Target,
+    algorithm: &str,
+    seed: u64,
+    result: &RunResult,
+) -> anyhow::Result<Results> {
+    let problem = target.problem();
     let members: &[Individual] = &result.pareto;
     let mut csv = problem.var_names().join(",") + "," + &problem.obj_names().join(",");
-    let tp = match &settings.target {
+    let tp = match target {
         Target::Controller(p) => Some(p.as_ref()),
         Target::Test(_) => None,
     };
@@ -853,8 +922,8 @@ fn write_results(settings: &TuneSettings, result: &RunResult, out: &Path) -> any
     let pick = decision::compromise(&objs);
     let knee = decision::knee(&objs);
     let mut doc = json!({
-        "algorithm": settings.algorithm,
-        "seed": settings.seed,
+        "algorithm": algorithm,
+        "seed": seed,
         "generations": result.generations,
         "evaluations": result.evaluations,
         "termination": result.termination.to_string(),
@@ -893,19 +962,17 @@ fn write_results(settings: &TuneSettings, result: &RunResult, out: &Path) -> any
             );
         }
     }
-    if let Target::Test(tp) = &settings.target {
+    if let Target::Test(tp) = target {
         let front = tp.inner.pareto_front(1000);
         doc["problem"] = json!(tp.inner.name());
         doc["igd"] = json!(ridelab_moga::igd(&objs, &front));
         doc["igd_plus"] = json!(ridelab_moga::igd_plus(&objs, &front));
     }
-    output::write_atomic(&out.join("pareto.csv"), csv.as_bytes())?;
-    output::write_atomic(&out.join("history.csv"), history_csv(result).as_bytes())?;
-    output::write_atomic(
-        &out.join("compromise.json"),
-        (serde_json::to_string_pretty(&doc)? + "\n").as_bytes(),
-    )?;
-    Ok(())
+    Ok(Results {
+        pareto_csv: csv,
+        history_csv: history_csv(result),
+        compromise: doc,
+    })
 }
 
 /// Print a short summary of a finished run.

@@ -196,17 +196,31 @@ impl Scenario {
             }
             None => (String::new(), EMBEDDED.to_string(), None),
         };
-        let mut root = raw::parse_toml(&text, &name)?;
+        let mut s = Self::parse_with(&text, &name, dir.as_deref(), overrides)?;
+        s.source = path.map(Path::to_path_buf);
+        Ok(s)
+    }
+
+    /// As [`Self::load_with`] for scenario text that did not come from a file (the Python
+    /// module's `Scenario.from_dict`): `file` names it in messages, then and later (it is
+    /// the scenario's [`Self::source`]), and `dir` resolves a csv road's relative path.
+    pub fn parse_with(
+        text: &str,
+        file: &str,
+        dir: Option<&Path>,
+        overrides: &[String],
+    ) -> Result<Self, InputError> {
+        let mut root = raw::parse_toml(text, file)?;
         let name = if overrides.is_empty() {
-            name
+            file.to_string()
         } else {
-            format!("{name} (with --set)")
+            format!("{file} (with --set)")
         };
         for o in overrides {
             raw::apply_override(&mut root, o)?;
         }
-        let mut s = validate::scenario(raw::read(root, &name)?, &name, dir.as_deref())?;
-        s.source = path.map(Path::to_path_buf);
+        let mut s = validate::scenario(raw::read(root, &name)?, &name, dir)?;
+        s.source = (file != EMBEDDED).then(|| PathBuf::from(file));
         Ok(s)
     }
 

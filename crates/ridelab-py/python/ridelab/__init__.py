@@ -1,0 +1,48 @@
+"""ridelab: design and tune active suspension controllers, from Python.
+
+The same Rust core as the ``ridelab`` command line, in-process: scenarios
+(docs/model.md §7), one simulation (§3–§5), batch evaluation of candidate gains on all
+threads with the GIL released, and the tune command (§6, §12).
+
+    >>> import ridelab
+    >>> s = ridelab.Scenario.paper()                    # the paper scenario (§2)
+    >>> run = ridelab.simulate(s)                       # ridelab simulate
+    >>> run.indicators["rci"]                           # ride comfort, m/s² (§5)
+    >>> F = ridelab.evaluate(s, ["controller.k1", "controller.k2"], [[1.43, 9.69], [3.0, 1.0]])
+    >>> result = ridelab.tune(s, "hosmc", pop=100, gen=100, seed=1)   # ridelab tune
+
+``ridelab.pymoo.TuningProblem`` is the same evaluation as a pymoo ``Problem``;
+``ridelab.dask`` spreads batches over a ``dask.distributed.Client``.
+"""
+
+from ._ridelab import (
+    INDICATOR_NAMES,
+    TRACE_COLUMNS,
+    Evaluation,
+    Evaluator,
+    Run,
+    Scenario,
+    ScenarioError,
+    SimulationError,
+    TuneResult,
+    __version__,
+    evaluate,
+    simulate,
+    tune,
+)
+
+__all__ = [
+    "INDICATOR_NAMES",
+    "TRACE_COLUMNS",
+    "Evaluation",
+    "Evaluator",
+    "Run",
+    "Scenario",
+    "ScenarioError",
+    "SimulationError",
+    "TuneResult",
+    "__version__",
+    "evaluate",
+    "simulate",
+    "tune",
+]

@@ -1,0 +1,241 @@
+//! `ridelab` for Python: the compiled part of the module (`ridelab._ridelab`).
+//!
+//! Conversion only: every number comes from the `ridelab` crate (scenario files, the
+//! simulator, the tuning problem and the tune command's result files), and this crate
+//! turns its values into Python objects and numpy arrays. The Python side
+//! (`python/ridelab/`) adds the pymoo problem and the Dask helpers, and the type stubs.
+//!
+//! | Python | Rust |
+//! |---|---|
+//! | `Scenario.from_toml`, `.from_dict`, `.paper`, `.replace`, `.to_toml`, `.to_dict` | `ridelab::Scenario::{load_with, parse_with, paper, to_toml}` with `--set` overrides |
+//! | `simulate` → `Run` | `ridelab::simulate::{run, indicators_document}` |
+//! | `Evaluator`, `evaluate` | `ridelab::tune::TuningProblem` (`ridelab_moga::Problem::evaluate`) |
+//! | `tune` → `TuneResult` | `ridelab::tune::{Budget::resolve, tune_in_memory, results}` |
+//!
+//! Bad input raises `ScenarioError` (a `ValueError`) with the message the CLI prints
+//! after `error: `; a failed run (a diverged simulation) raises `SimulationError` (a
+//! `RuntimeError`).
+
+use pyo3::prelude::*;
+use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
+
+mod evaluate;
+mod run;
+mod scenario;
+mod tune;
+
+pyo3::create_exception!(
+    ridelab,
+    ScenarioError,
+    pyo3::exceptions::PyValueError,
+    "Bad input: a scenario, a key, a value or an argument that ridelab refuses. The message \
+     is the one `ridelab` prints after `error: ` (it names the file or `<dict>`, the table \
+     and the key)."
+);
+
+pyo3::create_exception!(
+    ridelab,
+    SimulationError,
+    pyo3::exceptions::PyRuntimeError,
+    "A run that failed on valid input, e.g. a simulation that diverged (docs/model.md §3); \
+     the message is the CLI's, with its `caused by:` lines."
+);
+
+/// The CLI's message for `e`: the error, then one `  caused by: …` line per cause.
+fn message(e: &anyhow::Error) -> String {
+    let mut s = e.to_string();
+    for cause in e.chain().skip(1) {
+        s.push_str("\n  caused by: ");
+        s.push_str(&cause.to_string());
+    }
+    s
+}
+
+/// `ScenarioError` for bad input (the CLI's exit status 2), else `SimulationError`.
+pub(crate) fn py_err(e: anyhow::Error) -> PyErr {
+    if ridelab::simulate::is_input_error(&e) {
+        ScenarioError::new_err(message(&e))
+    } else {
+        SimulationError::new_err(message(&e))
+    }
+}
+
+/// `ScenarioError` with the message of `e`.
+pub(crate) fn input_err(e: ridelab::InputError) -> PyErr {
+    ScenarioError::new_err(e.0)
+}
+
+/// A JSON value (an `indicators.json` or `compromise.json` document) as Python objects.
+pub(crate) fn json_to_py<'py>(
+    py: Python<'py>,
+    v: &serde_json::Value,
+) -> PyResult<Bound<'py, PyAny>> {
+    use serde_json::Value;
+    Ok(match v {
+        Value::Null => py.None().into_bound(py),
+        Value::Bool(b) => PyBool::new(py, *b).to_owned().into_any(),
+        Value::Number(n) => match (n.as_i64(), n.as_u64()) {
+            (Some(i), _) => i.into_pyobject(py)?.into_any(),
+            (None, Some(u)) => u.into_pyobject(py)?.into_any(),
+            // serde_json holds no non-finite number
+            _ => PyFloat::new(py, n.as_f64().unwrap_or(f64::NAN)).into_any(),
+        },
+        Value::String(s) => PyString::new(py, s).into_any(),
+        Value::Array(a) => {
+            let items = a
+                .iter()
+                .map(|x| json_to_py(py, x))
+                .collect::<PyResult<Vec<_>>>()?;
+            PyList::new(py, items)?.into_any()
+        }
+        Value::Object(m) => {
+            let d = PyDict::new(py);
+            for (k, x) in m {
+                d.set_item(k, json_to_py(py, x)?)?;
+            }
+            d.into_any()
+        }
+    })
+}
+
+/// A TOML value as Python objects (a datetime as its text).
+pub(crate) fn toml_to_py<'py>(py: Python<'py>, v: &toml::Value) -> PyResult<Bound<'py, PyAny>> {
+    use toml::Value;
+    Ok(match v {
+        Value::String(s) => PyString::new(py, s).into_any(),
+        Value::Integer(i) => i.into_pyobject(py)?.into_any(),
+        Value::Float(x) => PyFloat::new(py, *x).into_any(),
+        Value::Boolean(b) => PyBool::new(py, *b).to_owned().into_any(),
+        Value::Datetime(d) => PyString::new(py, &d.to_string()).into_any(),
+        Value::Array(a) => {
+            let items = a
+                .iter()
+                .map(|x| toml_to_py(py, x))
+                .collect::<PyResult<Vec<_>>>()?;
+            PyList::new(py, items)?.into_any()
+        }
+        Value::Table(t) => toml_table_to_py(py, t)?.into_any(),
+    })
+}
+
+/// A TOML table as a Python dict.
+pub(crate) fn toml_table_to_py<'py>(
+    py: Python<'py>,
+    t: &toml::Table,
+) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    for (k, x) in t {
+        d.set_item(k, toml_to_py(py, x)?)?;
+    }
+    Ok(d)
+}
+
+/// A Python value as TOML: bool, int, float, str, a list or tuple (or anything with
+/// `tolist()`, e.g. a numpy array) and a dict with str keys; numpy scalars through
+/// `__index__` or `__float__`. `at` names the value in the error.
+pub(crate) fn py_to_toml(v: &Bound<'_, PyAny>, at: &str) -> PyResult<toml::Value> {
+    use toml::Value;
+    if let Ok(b) = v.cast::<PyBool>() {
+        return Ok(Value::Boolean(b.is_true()));
+    }
+    if v.is_instance_of::<PyInt>() {
+        return v.extract::<i64>().map(Value::Integer).map_err(|_| {
+            ScenarioError::new_err(format!(
+                "{at}: the integer {v} is out of range (an integer within ±9.2e18)"
+            ))
+        });
+    }
+    if let Ok(x) = v.cast::<PyFloat>() {
+        return Ok(Value::Float(x.value()));
+    }
+    if let Ok(s) = v.cast::<PyString>() {
+        return Ok(Value::String(s.extract::<String>()?));
+    }
+    if let Ok(d) = v.cast::<PyDict>() {
+        return Ok(Value::Table(py_dict_to_toml(d, at)?));
+    }
+    if v.is_instance_of::<PyList>() || v.is_instance_of::<PyTuple>() {
+        let items = v
+            .try_iter()?
+            .enumerate()
+            .map(|(i, x)| py_to_toml(&x?, &format!("{at}[{i}]")))
+            .collect::<PyResult<Vec<_>>>()?;
+        return Ok(Value::Array(items));
+    }
+    if v.hasattr("tolist")? {
+        let plain = v.call_method0("tolist")?;
+        if !plain.is(v) {
+            return py_to_toml(&plain, at);
+        }
+    }
+    if v.hasattr("__index__")? {
+        if let Ok(i) = v.call_method0("__index__").and_then(|i| i.extract::<i64>()) {
+            return Ok(Value::Integer(i));
+        }
+    }
+    if v.hasattr("__float__")? {
+        return Ok(Value::Float(v.extract::<f64>()?));
+    }
+    Err(ScenarioError::new_err(format!(
+        "{at}: a {} has no TOML form; expected a number, a string, a bool, a list or a dict",
+        v.get_type().name()?
+    )))
+}
+
+/// A Python dict (str keys) as a TOML table.
+pub(crate) fn py_dict_to_toml(d: &Bound<'_, PyDict>, at: &str) -> PyResult<toml::Table> {
+    let mut t = toml::Table::new();
+    for (k, x) in d.iter() {
+        let key: String = k.extract().map_err(|_| {
+            ScenarioError::new_err(format!("{at}: the keys of a table must be strings, found {k}"))
+        })?;
+        let here = if at.is_empty() {
+            key.clone()
+        } else {
+            format!("{at}.{key}")
+        };
+        t.insert(key, py_to_toml(&x, &here)?);
+    }
+    Ok(t)
+}
+
+/// The number of threads when Python gives none: all cores, as the CLI's `--threads`.
+pub(crate) fn threads_or_all(threads: Option<usize>) -> usize {
+    threads
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+        .max(1)
+}
+
+/// ridelab: design and tune active suspension controllers (docs/model.md).
+///
+/// Scenarios, one simulation, batch evaluation of candidates on all threads (the GIL
+/// released) and the tune command, over the same Rust core as the `ridelab` binary.
+#[pymodule]
+fn _ridelab(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add("ScenarioError", py.get_type::<ScenarioError>())?;
+    m.add("SimulationError", py.get_type::<SimulationError>())?;
+    m.add(
+        "INDICATOR_NAMES",
+        PyTuple::new(py, ridelab::scenario::INDICATOR_NAMES)?,
+    )?;
+    m.add(
+        "TRACE_COLUMNS",
+        PyTuple::new(
+            py,
+            ridelab::output::TRACE_COLUMNS
+                .iter()
+                .map(|(name, unit)| (*name, *unit)),
+        )?,
+    )?;
+    m.add_class::<scenario::Scenario>()?;
+    m.add_class::<run::Run>()?;
+    m.add_class::<evaluate::Evaluator>()?;
+    m.add_class::<evaluate::Evaluation>()?;
+    m.add_class::<tune::TuneResult>()?;
+    m.add_function(wrap_pyfunction!(run::simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(evaluate::evaluate, m)?)?;
+    m.add_function(wrap_pyfunction!(tune::tune, m)?)?;
+    Ok(())
+}

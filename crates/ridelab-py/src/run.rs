@@ -1,0 +1,134 @@
+//! `ridelab.simulate` and `ridelab.Run`: one closed-loop run, what `ridelab simulate`
+//! writes (`indicators.json`, `trace.csv`).
+
+use numpy::PyArray1;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use ridelab::output::TRACE_COLUMNS;
+use ridelab_sim::Trace;
+
+use crate::scenario::Scenario;
+use crate::{json_to_py, py_err, SimulationError};
+
+/// Column `name` of `trace.csv` (docs/model.md §7), computed as the CLI's writer does.
+fn trace_column(t: &Trace, kt: f64, name: &str) -> Option<Vec<f64>> {
+    let diff = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x - y).collect::<Vec<_>>();
+    Some(match name {
+        "t" => t.t.clone(),
+        "ys" => t.ys.clone(),
+        "ys_dot" => t.ys_dot.clone(),
+        "yus" => t.yus.clone(),
+        "yus_dot" => t.yus_dot.clone(),
+        "y0" => t.y0.clone(),
+        "u" => t.u.clone(),
+        "d" => t.d.clone(),
+        "ys_ddot" => t.ys_ddot.clone(),
+        "u_dot" => t.u_dot.clone(),
+        "suspension_travel" => diff(&t.ys, &t.yus),
+        "tire_deflection" => diff(&t.yus, &t.y0),
+        "tire_force" => t.yus.iter().zip(&t.y0).map(|(a, b)| kt * (a - b)).collect(),
+        "sigma" => t.sigma.clone(),
+        "v" => t.integral.clone(),
+        "u_eq" => t.u_equivalent.clone(),
+        "u_sw" => t.u_switching.clone(),
+        "u_cmd" => t.u_cmd.clone(),
+        "f_act" => t.f_act.clone(),
+        "ys_meas" => t.ys_meas.clone(),
+        "ys_dot_meas" => t.ys_dot_meas.clone(),
+        "yus_meas" => t.yus_meas.clone(),
+        "yus_dot_meas" => t.yus_dot_meas.clone(),
+        "a_w" => t.a_w.clone(),
+        _ => return None,
+    })
+}
+
+/// One simulated run: what ``ridelab simulate`` writes.
+///
+/// ``indicators`` is ``indicators.json`` as a dict (docs/model.md §5, §10: rci, rhi,
+/// cei, ci, psi1..psi5, the ISO 2631 comfort values, the controller, its gains, the
+/// stability check, samples, sample_time, duration). ``trace`` is ``trace.csv`` as a dict
+/// of 1-D float64 arrays, one per column in the file's order (t in s, ys, yus in m, u in
+/// N, ys_ddot in m/s², …; ``ridelab.TRACE_COLUMNS`` lists names and units), bit for bit
+/// the values of the file.
+#[pyclass(module = "ridelab", frozen)]
+pub struct Run {
+    indicators: Py<PyDict>,
+    trace: Py<PyDict>,
+}
+
+#[pymethods]
+impl Run {
+    /// ``indicators.json`` as a dict.
+    #[getter]
+    fn indicators(&self, py: Python<'_>) -> Py<PyDict> {
+        self.indicators.clone_ref(py)
+    }
+
+    /// ``trace.csv`` as a dict of numpy arrays, in the file's column order.
+    #[getter]
+    fn trace(&self, py: Python<'_>) -> Py<PyDict> {
+        self.trace.clone_ref(py)
+    }
+
+    /// The trace as a ``pandas.DataFrame`` (columns as ``trace.csv``); needs pandas.
+    fn to_pandas<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        py.import("pandas")?
+            .getattr("DataFrame")?
+            .call1((self.trace.bind(py),))
+    }
+
+    fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
+        let i = self.indicators.bind(py);
+        let get = |k: &str| -> PyResult<String> {
+            Ok(match i.get_item(k)? {
+                Some(v) => v.repr()?.to_string(),
+                None => "None".into(),
+            })
+        };
+        Ok(format!(
+            "<Run {}: {} samples, rci = {} m/s², rhi = {} N, cei = {} N, ci = {} N/s>",
+            get("controller")?.trim_matches('\''),
+            get("samples")?,
+            get("rci")?,
+            get("rhi")?,
+            get("cei")?,
+            get("ci")?
+        ))
+    }
+}
+
+/// Simulate the scenario's controller once (docs/model.md §3–§5): ``ridelab simulate``
+/// in memory.
+///
+/// Returns a ``Run`` with ``indicators`` (``indicators.json``) and ``trace``
+/// (``trace.csv`` as numpy arrays). The GIL is released while the loop runs. A run that
+/// diverges raises ``SimulationError`` with the CLI's message.
+#[pyfunction]
+#[pyo3(signature = (scenario))]
+pub fn simulate(py: Python<'_>, scenario: &Scenario) -> PyResult<Run> {
+    let s = &scenario.inner;
+    let spec = *s.controller();
+    let (run, doc) = py
+        .detach(|| {
+            let run = ridelab::simulate::run(s, &spec)?;
+            let doc = ridelab::simulate::indicators_document(s, &run);
+            anyhow::Ok((run, doc))
+        })
+        .map_err(py_err)?;
+    let kt = s.vehicle().tire_stiffness;
+    let trace = PyDict::new(py);
+    for (name, _unit) in TRACE_COLUMNS {
+        let column = trace_column(&run.trace, kt, name).ok_or_else(|| {
+            SimulationError::new_err(format!(
+                "trace.csv has a column {name} that this ridelab module does not know \
+                 (rebuild the module from the same sources as the binary)"
+            ))
+        })?;
+        trace.set_item(*name, PyArray1::from_vec(py, column))?;
+    }
+    let indicators = json_to_py(py, &doc)?.cast_into::<PyDict>()?;
+    Ok(Run {
+        indicators: indicators.unbind(),
+        trace: trace.unbind(),
+    })
+}

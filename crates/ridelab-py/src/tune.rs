@@ -1,0 +1,186 @@
+//! `ridelab.tune`: the tune command in memory, its files as Python objects.
+
+use numpy::PyArray1;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use ridelab::scenario::ControllerKind;
+use ridelab::tune::{self as core, Budget, Target};
+
+use crate::scenario::Scenario;
+use crate::{input_err, json_to_py, py_err, threads_or_all, ScenarioError};
+
+/// A CSV file of `ridelab tune` (numbers in shortest round-trip form, `true`/`false`, an
+/// empty field for a missing value) as `(column, array)` pairs in the file's order.
+fn csv_columns<'py>(
+    py: Python<'py>,
+    text: &str,
+) -> PyResult<(Vec<String>, Bound<'py, PyDict>)> {
+    let bad = |e: &dyn std::fmt::Display| ScenarioError::new_err(format!("tune output: {e}"));
+    let mut r = csv::Reader::from_reader(text.as_bytes());
+    let header: Vec<String> = r
+        .headers()
+        .map_err(|e| bad(&e))?
+        .iter()
+        .map(str::to_string)
+        .collect();
+    let mut cells: Vec<Vec<String>> = vec![Vec::new(); header.len()];
+    for rec in r.records() {
+        let rec = rec.map_err(|e| bad(&e))?;
+        for (c, v) in cells.iter_mut().zip(rec.iter()) {
+            c.push(v.to_string());
+        }
+    }
+    let d = PyDict::new(py);
+    for (name, column) in header.iter().zip(cells) {
+        if !column.is_empty() && column.iter().all(|v| v == "true" || v == "false") {
+            let b: Vec<bool> = column.iter().map(|v| v == "true").collect();
+            d.set_item(name, PyArray1::from_vec(py, b))?;
+        } else {
+            let x = column
+                .iter()
+                .map(|v| match v.as_str() {
+                    "" => Ok(f64::NAN),
+                    s => s.parse::<f64>(),
+                })
+                .collect::<Result<Vec<_>, _>>()
+                .map_err(|e| bad(&format!("column {name}: {e}")))?;
+            d.set_item(name, PyArray1::from_vec(py, x))?;
+        }
+    }
+    Ok((header, d))
+}
+
+/// The result of ``tune``: what ``ridelab tune`` writes, in memory.
+///
+/// ``pareto``: ``pareto.csv`` as a dict of arrays, the final non-dominated set —
+/// the decision variables (``variables``), the objectives (``objectives``, psi3 a
+/// count), then rci, rhi, cei, ci, max_suspension_travel, max_tire_force_ratio,
+/// max_abs_u and ``stable`` (bool). ``x`` and ``f`` are the decision variables and the
+/// objectives as n × len(variables) and n × len(objectives) arrays. ``compromise``:
+/// ``compromise.json`` as a dict (docs/model.md §6: the compromise's index, gains,
+/// objectives, indicators, stability check, the knee's index, hypervolume, termination).
+/// ``history``: ``history.csv`` as a dict of arrays (generation, evaluations, front_size,
+/// n_feasible, hypervolume, elapsed_s, evaluation_s). ``pareto_csv``, ``history_csv`` and
+/// ``compromise_json`` are the files' exact text.
+#[pyclass(module = "ridelab", frozen, get_all)]
+pub struct TuneResult {
+    variables: Vec<String>,
+    objectives: Vec<String>,
+    pareto: Py<PyDict>,
+    x: Py<PyAny>,
+    f: Py<PyAny>,
+    compromise: Py<PyAny>,
+    history: Py<PyDict>,
+    pareto_csv: String,
+    history_csv: String,
+    compromise_json: String,
+}
+
+#[pymethods]
+impl TuneResult {
+    /// ``pareto.csv`` as a ``pandas.DataFrame``; needs pandas.
+    fn to_pandas<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        py.import("pandas")?
+            .getattr("DataFrame")?
+            .call1((self.pareto.bind(py),))
+    }
+
+    fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
+        let c = self.compromise.bind(py);
+        Ok(format!(
+            "<TuneResult: {} members of {:?} over {:?}; compromise {}>",
+            c.get_item("front_size")?,
+            self.objectives,
+            self.variables,
+            c.get_item("variables").map(|v| v.to_string()).unwrap_or_default()
+        ))
+    }
+}
+
+/// Tune a controller's parameters: ``ridelab tune`` in memory (docs/model.md §6, §12).
+///
+/// ``controller`` is smc, hosmc, skyhook or lqr (default: the scenario's kind); ``pop``,
+/// ``gen``, ``seed`` and ``algorithm`` (nsga2, nsga3, gamultiobj) default to the
+/// scenario's ``[tuning]`` (100, 100, 1, nsga2); ``threads`` to all cores (the result does
+/// not depend on it); ``stability_constraint`` is ``--stability-constraint``. The same
+/// arguments give the same front, compromise and history as ``ridelab tune`` bit for bit
+/// (all but the wall times). The GIL is released while it runs.
+#[pyfunction]
+#[pyo3(signature = (scenario, controller=None, *, pop=None, gen=None, seed=None, threads=None, algorithm=None, stability_constraint=false))]
+#[allow(clippy::too_many_arguments)]
+pub fn tune(
+    py: Python<'_>,
+    scenario: &Scenario,
+    controller: Option<&str>,
+    pop: Option<usize>,
+    gen: Option<u64>,
+    seed: Option<u64>,
+    threads: Option<usize>,
+    algorithm: Option<&str>,
+    stability_constraint: bool,
+) -> PyResult<TuneResult> {
+    let kind = match controller {
+        None => scenario.inner.controller().kind(),
+        Some(name) => ControllerKind::parse(name).ok_or_else(|| {
+            ScenarioError::new_err(format!(
+                "controller: expected smc, hosmc, skyhook or lqr, found {name:?}"
+            ))
+        })?,
+    };
+    let mut s = scenario.inner.clone();
+    if stability_constraint {
+        s = s.with_stability_constraint(true);
+    }
+    let budget =
+        Budget::resolve(s.tuning(), algorithm, pop, gen, seed).map_err(input_err)?;
+    let threads = threads_or_all(threads);
+    let (var_names, obj_names, files) = py
+        .detach(|| {
+            let (problem, result) = core::tune_in_memory(
+                &s,
+                kind,
+                &budget.algorithm,
+                budget.population,
+                budget.generations,
+                budget.seed,
+                threads,
+            )?;
+            use ridelab_moga::Problem;
+            let names = (problem.var_names(), problem.obj_names());
+            let target = Target::Controller(Box::new(problem));
+            let files = core::results(&target, &budget.algorithm, budget.seed, &result)?;
+            anyhow::Ok((names.0, names.1, files))
+        })
+        .map_err(py_err)?;
+    let (_, pareto) = csv_columns(py, &files.pareto_csv)?;
+    let (_, history) = csv_columns(py, &files.history_csv)?;
+    let np = py.import("numpy")?;
+    let stack = |names: &[String]| -> PyResult<Py<PyAny>> {
+        let cols = names
+            .iter()
+            .map(|n| pareto.get_item(n))
+            .collect::<PyResult<Vec<_>>>()?;
+        let columns = pyo3::types::PyList::new(py, cols)?;
+        let a = np.call_method1("column_stack", (columns,))?;
+        // an empty front still has its columns
+        let a = a.call_method1("reshape", ((-1i64, names.len()),))?;
+        Ok(a.unbind())
+    };
+    let x = stack(&var_names)?;
+    let f = stack(&obj_names)?;
+    let compromise_json = serde_json::to_string_pretty(&files.compromise)
+        .map_err(|e| ScenarioError::new_err(e.to_string()))?
+        + "\n";
+    Ok(TuneResult {
+        x,
+        f,
+        variables: var_names,
+        objectives: obj_names,
+        pareto: pareto.unbind(),
+        compromise: json_to_py(py, &files.compromise)?.unbind(),
+        history: history.unbind(),
+        pareto_csv: files.pareto_csv,
+        history_csv: files.history_csv,
+        compromise_json,
+    })
+}
