@@ -5,7 +5,9 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+pub mod frequency;
 pub mod output;
+pub mod progress;
 pub mod report;
 pub mod reproduce;
 pub mod scenario;

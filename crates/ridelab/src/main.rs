@@ -139,6 +139,29 @@ enum Command {
         #[arg(long, hide = true, value_name = "N")]
         halt_after: Option<u64>,
     },
+    /// Frequency response to sine roads (docs/model.md §13): writes DIR/frequency.csv and
+    /// DIR/frequency.svg.
+    Frequency {
+        /// Scenario file (TOML); without it, the embedded paper scenario.
+        scenario: Option<PathBuf>,
+        /// Output folder (created if missing).
+        #[arg(long, value_name = "DIR")]
+        out: PathBuf,
+        /// Controllers to overlay, e.g. passive,skyhook,lqr,smc,hosmc (each with the
+        /// scenario's gains if it is the scenario's kind, else its defaults); also writes
+        /// DIR/frequency-<kind>.csv for each [default: the scenario's controller].
+        #[arg(long, value_name = "LIST")]
+        controllers: Option<String>,
+        /// Threads; results do not depend on it [default: all cores].
+        #[arg(long, value_name = "T")]
+        threads: Option<usize>,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+        /// Override a scenario key (repeatable), as for simulate.
+        #[arg(long = "set", value_name = "TABLE.KEY=VALUE")]
+        set: Vec<String>,
+    },
     /// Run the paper's study end to end (tune, simulate, sampling study): writes
     /// DIR/report.html, DIR/report.md with its SVG figures, and the data behind them.
     Reproduce(ridelab::reproduce::Args),
@@ -326,6 +349,23 @@ fn main() -> ExitCode {
                     Ok(ExitCode::from(tune::HALTED))
                 }
             }
+        })(),
+        Command::Frequency {
+            scenario,
+            out,
+            controllers,
+            threads,
+            quiet,
+            set,
+        } => (|| -> anyhow::Result<ExitCode> {
+            let s = Scenario::load_with(scenario.as_deref(), &set)?;
+            let kinds = controllers
+                .as_deref()
+                .map(ridelab::frequency::parse_kinds)
+                .transpose()?;
+            let threads = ridelab::progress::threads(threads);
+            ridelab::frequency::command(&s, &out, kinds, threads, quiet)?;
+            Ok(ExitCode::SUCCESS)
         })(),
         Command::Reproduce(args) => ridelab::reproduce::command(&args).map(|_| ExitCode::SUCCESS),
     };

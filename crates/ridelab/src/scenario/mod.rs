@@ -464,12 +464,27 @@ impl Scenario {
     ///
     /// The one place that builds a [`Simulator`].
     pub fn simulator_with(&self, comfort: bool) -> Result<Simulator, InputError> {
+        let config = self.loop_config(comfort)?;
+        Simulator::build(
+            self.car(),
+            self.road(),
+            &self.disturbance,
+            self.sample_time,
+            self.duration,
+            &config,
+        )
+        .map_err(|e| InputError(format!("{}: [simulation]: {e}", self.file_name())))
+    }
+
+    /// The loop of `[actuator]` and `[sensors]` (docs/model.md §8, §9), with the
+    /// ISO 2631-1 `Wk` filter when `comfort`.
+    pub fn loop_config(&self, comfort: bool) -> Result<LoopConfig, InputError> {
         let a = &self.actuator;
         let bad = |table: &str, e: &dyn fmt::Display| {
             InputError(format!("{}: [{table}]: {e}", self.file_name()))
         };
         let se = &self.sensors;
-        let config = LoopConfig {
+        Ok(LoopConfig {
             actuator: match a.kind {
                 ActuatorKind::Ideal => ActuatorModel::Ideal,
                 ActuatorKind::FirstOrder { time_constant } => {
@@ -489,16 +504,7 @@ impl Scenario {
             )
             .map_err(|e| bad("sensors", &e))?,
             comfort: comfort.then(LinearFilter::iso2631_wk),
-        };
-        Simulator::build(
-            self.car(),
-            self.road(),
-            &self.disturbance,
-            self.sample_time,
-            self.duration,
-            &config,
-        )
-        .map_err(|e| bad("simulation", &e))
+        })
     }
 
     /// Build the controller `spec` on this scenario's nominal model (for `lqr`: its gain
