@@ -10,6 +10,7 @@ pub mod output;
 pub mod progress;
 pub mod report;
 pub mod reproduce;
+pub mod robustness;
 pub mod scenario;
 pub mod simulate;
 pub mod tune;

@@ -162,6 +162,37 @@ enum Command {
         #[arg(long = "set", value_name = "TABLE.KEY=VALUE")]
         set: Vec<String>,
     },
+    /// Every controller on the same population of plants drawn from [uncertainty]
+    /// (docs/model.md §11): writes DIR/samples.csv, DIR/summary.json, DIR/robustness.svg.
+    Robustness {
+        /// Scenario file (TOML); without it, the embedded paper scenario.
+        scenario: Option<PathBuf>,
+        /// Output folder (created if missing).
+        #[arg(long, value_name = "DIR")]
+        out: PathBuf,
+        /// Number of plants [default: [uncertainty] samples, else 1000].
+        #[arg(long, value_name = "N")]
+        samples: Option<usize>,
+        /// Seed of the draws [default: [uncertainty] seed, else 1].
+        #[arg(long, value_name = "S")]
+        seed: Option<u64>,
+        /// Controllers, e.g. passive,skyhook,lqr,smc,hosmc (each with the scenario's gains
+        /// if it is the scenario's kind, else its defaults) [default: the scenario's].
+        #[arg(long, value_name = "LIST")]
+        controllers: Option<String>,
+        /// Also write sample I as DIR/sample-I.toml (replays with ridelab simulate).
+        #[arg(long, value_name = "I")]
+        write_scenario: Option<usize>,
+        /// Threads; results do not depend on it [default: all cores].
+        #[arg(long, value_name = "T")]
+        threads: Option<usize>,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+        /// Override a scenario key (repeatable), as for simulate.
+        #[arg(long = "set", value_name = "TABLE.KEY=VALUE")]
+        set: Vec<String>,
+    },
     /// Run the paper's study end to end (tune, simulate, sampling study): writes
     /// DIR/report.html, DIR/report.md with its SVG figures, and the data behind them.
     Reproduce(ridelab::reproduce::Args),
@@ -365,6 +396,34 @@ fn main() -> ExitCode {
                 .transpose()?;
             let threads = ridelab::progress::threads(threads);
             ridelab::frequency::command(&s, &out, kinds, threads, quiet)?;
+            Ok(ExitCode::SUCCESS)
+        })(),
+        Command::Robustness {
+            scenario,
+            out,
+            samples,
+            seed,
+            controllers,
+            write_scenario,
+            threads,
+            quiet,
+            set,
+        } => (|| -> anyhow::Result<ExitCode> {
+            let s = Scenario::load_with(scenario.as_deref(), &set)?;
+            let kinds = controllers
+                .as_deref()
+                .map(ridelab::frequency::parse_kinds)
+                .transpose()?;
+            let threads = ridelab::progress::threads(threads);
+            ridelab::robustness::command(
+                &s,
+                &out,
+                kinds,
+                (samples, seed),
+                write_scenario,
+                threads,
+                quiet,
+            )?;
             Ok(ExitCode::SUCCESS)
         })(),
         Command::Reproduce(args) => ridelab::reproduce::command(&args).map(|_| ExitCode::SUCCESS),

@@ -328,15 +328,17 @@ impl Scenario {
     pub fn with_controller(&self, spec: ControllerSpec) -> Result<Self, InputError> {
         spec.check()
             .map_err(|(k, what)| InputError(format!("[controller] {k}: {what}")))?;
-        if self.nominal != Nominal::default() && !spec.kind().uses_model() {
-            return Err(InputError(format!(
-                "{}: [controller.nominal]: kind \"{}\" uses no model; the scenario's nominal model would be ignored",
-                self.file_name(),
-                spec.kind().name()
-            )));
-        }
+        // a kind that uses no model (passive, skyhook) has no [controller.nominal]: the
+        // one of the scenario is dropped with its controller (`compare` and `robustness`
+        // put every kind on one scenario; a file that gives both is still refused)
+        let nominal = if spec.kind().uses_model() {
+            self.nominal.clone()
+        } else {
+            Nominal::default()
+        };
         Ok(Self {
             controller: spec,
+            nominal,
             ..self.clone()
         })
     }

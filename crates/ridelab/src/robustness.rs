@@ -1,0 +1,506 @@
+//! `ridelab robustness`: every controller on the same population of plants
+//! (docs/model.md §11).
+//!
+//! Sample `i` is one plant: the parameters of `[uncertainty]` drawn from generator stream
+//! `i + 1` of `[uncertainty] seed` ([`ridelab_stats::draw_sample`]), in the canonical order
+//! of [`ParamKey::ALL`], replacing the scenario's values ([`Scenario::with_parameter`]:
+//! the controller keeps its gains and its nominal model). The draws of sample `i` depend
+//! only on the seed and `i`, so any range of samples can be computed on its own (shards)
+//! and gives exactly those rows of the full run. Every controller runs on the same plants
+//! (common random numbers), so the differences between controllers are paired.
+//!
+//! Files:
+//! - `samples.csv`: one row per (sample, controller), sample-major: `sample`,
+//!   `controller`, the drawn values under their `table.key` names, every numeric
+//!   indicator under its `indicators.json` name (empty when the run diverged), `diverged`.
+//! - `summary.json`: per controller and indicator the mean, sample standard deviation,
+//!   min, p5, p50, p95 (Hyndman & Fan type 7), max and the count of diverged runs; per pair
+//!   of controllers and indicator the mean paired difference `a − b` with its 95 %
+//!   percentile-bootstrap interval (2000 resamples, the seed's bootstrap stream; the
+//!   Student-t interval beside it as a check) and how many samples each is the better
+//!   (smaller) on; the worst sample of each controller by `rci` and by `aw_rms`.
+//! - `robustness.svg`: the distribution of the headline indicators per controller (box:
+//!   p5–p95, line: p50, whiskers: min–max).
+//! - with `--write-scenario I`: `sample-I.toml`, sample `I` as a scenario (with the first
+//!   controller) that `ridelab simulate` replays bit for bit.
+
+use std::io::Write;
+use std::ops::Range;
+use std::path::Path;
+
+use anyhow::Context;
+use plotters::prelude::*;
+use ridelab_sim::Indicators;
+use ridelab_stats::{paired_difference, BootstrapOptions, Summary};
+use serde_json::{json, Map, Value};
+
+use crate::frequency::spec_for;
+use crate::output::{self, num};
+use crate::progress::{self, Counter};
+use crate::scenario::{ControllerKind, ControllerSpec, Distribution, Domain, InputError, ParamKey};
+use crate::{simulate, Scenario};
+
+/// The indicators drawn in `robustness.svg`.
+pub const HEADLINE: [&str; 6] = ["rci", "aw_rms", "rhi", "cei", "ci", "max_suspension_travel"];
+
+/// One plant and the indicators of every controller on it.
+#[derive(Clone, Debug)]
+pub struct SampleResult {
+    /// Sample index `i`.
+    pub index: usize,
+    /// The drawn values, in the order of [`Study::keys`].
+    pub values: Vec<f64>,
+    /// Per controller: its indicators, or `None` if its loop diverged.
+    pub runs: Vec<Option<Indicators>>,
+}
+
+/// A robustness study: the base scenario, the controllers and the drawn parameters.
+pub struct Study {
+    base: Scenario,
+    specs: Vec<ControllerSpec>,
+    keys: Vec<ParamKey>,
+    dists: Vec<ridelab_stats::Distribution>,
+    seed: u64,
+}
+
+impl Study {
+    /// The study of `kinds` (each with the scenario's gains if it is the scenario's kind,
+    /// else its defaults) on `scenario`'s `[uncertainty]`, with `seed` instead of
+    /// `[uncertainty] seed` when given.
+    pub fn new(
+        scenario: &Scenario,
+        kinds: &[ControllerKind],
+        seed: Option<u64>,
+    ) -> Result<Self, InputError> {
+        let u = scenario.uncertainty();
+        let mut keys = Vec::new();
+        let mut dists = Vec::new();
+        for (k, d) in u.parameters() {
+            let bad = |e: ridelab_stats::StatsError| {
+                InputError(format!(
+                    "{}: [uncertainty.{}] {}: {e}",
+                    scenario.file_name(),
+                    k.parts().0,
+                    k.parts().1
+                ))
+            };
+            let dist = match (*d, k.domain()) {
+                (Distribution::Uniform { low, high }, _) => {
+                    ridelab_stats::Distribution::uniform(low, high)
+                }
+                (Distribution::Normal { mean, std }, Domain::Any) => {
+                    ridelab_stats::Distribution::normal_any_sign(mean, std)
+                }
+                (Distribution::Normal { mean, std }, _) => {
+                    ridelab_stats::Distribution::normal(mean, std)
+                }
+            }
+            .map_err(bad)?;
+            keys.push(*k);
+            dists.push(dist);
+        }
+        let specs: Vec<ControllerSpec> = kinds.iter().map(|&k| spec_for(scenario, k)).collect();
+        for s in &specs {
+            scenario.build_controller(s)?;
+        }
+        Ok(Self {
+            base: scenario.clone(),
+            specs,
+            keys,
+            dists,
+            seed: seed.unwrap_or(u.seed()),
+        })
+    }
+
+    /// The drawn parameters.
+    pub fn keys(&self) -> &[ParamKey] {
+        &self.keys
+    }
+
+    /// The controllers.
+    pub fn specs(&self) -> &[ControllerSpec] {
+        &self.specs
+    }
+
+    /// The seed of the draws.
+    pub fn seed(&self) -> u64 {
+        self.seed
+    }
+
+    /// The drawn values of sample `i`.
+    pub fn draw(&self, i: usize) -> Result<Vec<f64>, InputError> {
+        ridelab_stats::draw_sample(self.seed, i as u64, &self.dists).map_err(|e| {
+            InputError(format!(
+                "{}: [uncertainty] sample {i}: {e}",
+                self.base.file_name()
+            ))
+        })
+    }
+
+    /// Sample `i` as a scenario with controller `spec` (which keeps its gains and its
+    /// nominal model: the undrawn vehicle where `[controller.nominal]` is silent).
+    pub fn sample_scenario(&self, i: usize, spec: &ControllerSpec) -> Result<Scenario, InputError> {
+        self.scenario_with(&self.draw(i)?, spec)
+    }
+
+    fn scenario_with(&self, values: &[f64], spec: &ControllerSpec) -> Result<Scenario, InputError> {
+        let mut s = self.base.with_controller(*spec)?;
+        for (k, v) in self.keys.iter().zip(values) {
+            s = s.with_parameter(*k, *v)?;
+        }
+        Ok(s)
+    }
+
+    /// Run every controller on sample `i` (one simulator: the plant is the same).
+    pub fn run_sample(&self, i: usize) -> anyhow::Result<SampleResult> {
+        let values = self.draw(i)?;
+        let sim = self
+            .scenario_with(&values, &self.specs[0])?
+            .simulator_with(true)?;
+        let mut runs = Vec::with_capacity(self.specs.len());
+        for spec in &self.specs {
+            let s = self.scenario_with(&values, spec)?;
+            let run = simulate::run_with(&s, &sim, spec);
+            runs.push(match run {
+                Ok(r) => Some(r.indicators),
+                Err(e) if simulate::is_input_error(&e) => {
+                    return Err(e.context(format!("sample {i}")))
+                }
+                Err(_) => None,
+            });
+        }
+        Ok(SampleResult {
+            index: i,
+            values,
+            runs,
+        })
+    }
+
+    /// Samples `range` on `threads` threads, in index order.
+    pub fn run(
+        &self,
+        range: Range<usize>,
+        threads: usize,
+        counter: &Counter,
+    ) -> anyhow::Result<Vec<SampleResult>> {
+        let start = range.start;
+        progress::parallel_map(range.len(), threads, counter, |j| {
+            self.run_sample(start + j)
+        })
+        .into_iter()
+        .collect()
+    }
+
+    /// `samples.csv` of `results`.
+    pub fn write_csv(&self, w: &mut dyn Write, results: &[SampleResult]) -> std::io::Result<()> {
+        let mut header = vec!["sample".to_string(), "controller".to_string()];
+        header.extend(self.keys.iter().map(|k| k.name()));
+        header.extend(Indicators::NAMES.iter().map(|s| s.to_string()));
+        header.push("diverged".into());
+        writeln!(w, "{}", header.join(","))?;
+        for r in results {
+            for (spec, run) in self.specs.iter().zip(&r.runs) {
+                let mut row = vec![r.index.to_string(), spec.kind().name().to_string()];
+                row.extend(r.values.iter().map(|v| num(*v)));
+                match run {
+                    Some(i) => {
+                        for (name, v) in i.named() {
+                            row.push(if name == "psi3" {
+                                i.psi3.to_string()
+                            } else if v.is_nan() {
+                                String::new()
+                            } else {
+                                num(v)
+                            });
+                        }
+                        row.push("false".into());
+                    }
+                    None => {
+                        row.extend(Indicators::NAMES.iter().map(|_| String::new()));
+                        row.push("true".into());
+                    }
+                }
+                writeln!(w, "{}", row.join(","))?;
+            }
+        }
+        Ok(())
+    }
+
+    /// The values of indicator `name` of controller `c` over `results` (NaN if diverged).
+    fn column(results: &[SampleResult], c: usize, name: &str) -> Vec<f64> {
+        results
+            .iter()
+            .map(|r| r.runs[c].and_then(|i| i.get(name)).unwrap_or(f64::NAN))
+            .collect()
+    }
+
+    /// `summary.json` of `results`.
+    pub fn summary(&self, results: &[SampleResult]) -> anyhow::Result<Value> {
+        let mut controllers = Map::new();
+        for (c, spec) in self.specs.iter().enumerate() {
+            let diverged = results.iter().filter(|r| r.runs[c].is_none()).count();
+            let mut ind = Map::new();
+            for name in Indicators::NAMES {
+                let s = Summary::of(&Self::column(results, c, name));
+                ind.insert(name.to_string(), summary_json(&s, diverged));
+            }
+            let worst = |name: &str| {
+                let col = Self::column(results, c, name);
+                col.iter()
+                    .enumerate()
+                    .filter(|p| p.1.is_finite())
+                    .max_by(|a, b| a.1.total_cmp(b.1))
+                    .map(|(j, v)| json!({ "sample": results[j].index, "value": v }))
+                    .unwrap_or(Value::Null)
+            };
+            controllers.insert(
+                spec.kind().name().to_string(),
+                json!({
+                    "gains": simulate::gains_json(spec),
+                    "diverged": diverged,
+                    "indicators": ind,
+                    "worst": { "rci": worst("rci"), "aw_rms": worst("aw_rms") },
+                }),
+            );
+        }
+        let mut pairs = Vec::new();
+        let options = BootstrapOptions {
+            seed: self.seed,
+            ..BootstrapOptions::default()
+        };
+        for a in 0..self.specs.len() {
+            for b in a + 1..self.specs.len() {
+                let mut ind = Map::new();
+                for name in Indicators::NAMES {
+                    let (x, y) = (
+                        Self::column(results, a, name),
+                        Self::column(results, b, name),
+                    );
+                    let v = match paired_difference(&x, &y, &options) {
+                        Ok(d) => json!({
+                            "mean": fin(d.mean),
+                            "std": fin(d.std),
+                            "ci95_bootstrap": [fin(d.bootstrap.low), fin(d.bootstrap.high)],
+                            "ci95_t": [fin(d.t_interval.low), fin(d.t_interval.high)],
+                            "n": d.n,
+                            "excluded": d.excluded,
+                            "a_better": d.a_better,
+                            "b_better": d.b_better,
+                            "ties": d.ties,
+                        }),
+                        Err(e) => json!({ "error": e.to_string() }),
+                    };
+                    ind.insert(name.to_string(), v);
+                }
+                pairs.push(json!({
+                    "a": self.specs[a].kind().name(),
+                    "b": self.specs[b].kind().name(),
+                    "difference": "a - b (smaller is better for every indicator)",
+                    "indicators": ind,
+                }));
+            }
+        }
+        Ok(json!({
+            "samples": results.len(),
+            "seed": self.seed,
+            "parameters": self.keys.iter().zip(&self.dists).map(|(k, d)| json!({
+                "name": k.name(), "unit": k.unit(), "distribution": format!("{d:?}"),
+            })).collect::<Vec<_>>(),
+            "quantiles": "Hyndman & Fan type 7 (linear between order statistics), over the runs that did not diverge",
+            "interval": "95 % percentile bootstrap of the mean paired difference, 2000 resamples; ci95_t is the Student-t interval, a check",
+            "controllers": controllers,
+            "pairs": pairs,
+        }))
+    }
+
+    /// `robustness.svg`: box plots of [`HEADLINE`] per controller.
+    pub fn figure(&self, results: &[SampleResult]) -> anyhow::Result<String> {
+        let mut svg = String::new();
+        {
+            let root = SVGBackend::with_string(&mut svg, (1080, 720)).into_drawing_area();
+            root.fill(&WHITE)?;
+            let panels = root.split_evenly((2, 3));
+            let n = self.specs.len();
+            for (area, name) in panels.iter().zip(HEADLINE) {
+                let sums: Vec<Summary> = (0..n)
+                    .map(|c| Summary::of(&Self::column(results, c, name)))
+                    .collect();
+                let (lo, hi) = sums
+                    .iter()
+                    .filter(|s| s.count > 0)
+                    .fold((f64::INFINITY, 0.0f64), |(a, b), s| {
+                        (a.min(s.min), b.max(s.max))
+                    });
+                if !(lo.is_finite() && hi > 0.0) {
+                    continue;
+                }
+                let unit = output::INDICATOR_UNITS
+                    .iter()
+                    .find(|u| u.0 == name)
+                    .map_or("", |u| u.1);
+                let names: Vec<&str> = self.specs.iter().map(|s| s.kind().name()).collect();
+                let log = lo > 0.0 && hi / lo > 30.0;
+                let caption = format!("{name} ({unit}){}", if log { ", log axis" } else { "" });
+                let mut b = ChartBuilder::on(area);
+                b.caption(caption, ("sans-serif", 16))
+                    .margin(8)
+                    .x_label_area_size(28)
+                    .y_label_area_size(64);
+                let xr = -0.5f64..(n as f64 - 0.5);
+                let fmt_x = |v: &f64| {
+                    let i = v.round();
+                    if (v - i).abs() < 1e-6 && i >= 0.0 && (i as usize) < names.len() {
+                        names[i as usize].to_string()
+                    } else {
+                        String::new()
+                    }
+                };
+                macro_rules! boxes {
+                    ($chart:expr) => {{
+                        let mut chart = $chart;
+                        chart
+                            .configure_mesh()
+                            .x_labels(n)
+                            .x_label_formatter(&fmt_x)
+                            .y_label_formatter(&|v| format!("{v:.2e}"))
+                            .disable_x_mesh()
+                            .draw()?;
+                        for (c, s) in sums.iter().enumerate() {
+                            if s.count == 0 {
+                                continue;
+                            }
+                            let x = c as f64;
+                            let color = Palette99::pick(c).to_rgba();
+                            chart.draw_series(std::iter::once(Rectangle::new(
+                                [(x - 0.3, s.p5), (x + 0.3, s.p95)],
+                                color.mix(0.35).filled(),
+                            )))?;
+                            chart.draw_series(std::iter::once(PathElement::new(
+                                vec![(x - 0.3, s.p50), (x + 0.3, s.p50)],
+                                BLACK.stroke_width(2),
+                            )))?;
+                            chart.draw_series(std::iter::once(PathElement::new(
+                                vec![(x, s.min), (x, s.max)],
+                                color.stroke_width(1),
+                            )))?;
+                        }
+                    }};
+                }
+                if log {
+                    boxes!(b.build_cartesian_2d(xr, (lo / 1.2..hi * 1.2).log_scale())?);
+                } else {
+                    let pad = 0.05 * (hi - lo).max(hi.abs() * 1e-3);
+                    boxes!(b.build_cartesian_2d(xr, (lo - pad)..(hi + pad))?);
+                }
+            }
+            root.present()?;
+        }
+        Ok(svg)
+    }
+}
+
+fn fin(x: f64) -> Value {
+    if x.is_finite() {
+        json!(x)
+    } else {
+        Value::Null
+    }
+}
+
+fn summary_json(s: &Summary, diverged: usize) -> Value {
+    json!({
+        "count": s.count,
+        "mean": fin(s.mean),
+        "std": fin(s.std),
+        "min": fin(s.min),
+        "p5": fin(s.p5),
+        "p50": fin(s.p50),
+        "p95": fin(s.p95),
+        "max": fin(s.max),
+        "diverged": diverged,
+    })
+}
+
+/// `ridelab robustness`.
+pub fn command(
+    scenario: &Scenario,
+    out: &Path,
+    kinds: Option<Vec<ControllerKind>>,
+    (samples, seed): (Option<usize>, Option<u64>),
+    write_scenario: Option<usize>,
+    threads: usize,
+    quiet: bool,
+) -> anyhow::Result<()> {
+    let dir = output::prepare_dir(out)?;
+    let kinds = kinds.unwrap_or_else(|| vec![scenario.controller().kind()]);
+    let study = Study::new(scenario, &kinds, seed)?;
+    let n = samples.unwrap_or(scenario.uncertainty().samples());
+    if n == 0 {
+        return Err(InputError("--samples: expected at least 1 sample".into()).into());
+    }
+    if study.keys().is_empty() {
+        eprintln!(
+            "warning: {} has no [uncertainty.*] distributions: every sample is the nominal plant",
+            scenario.file_name()
+        );
+    }
+    if let Some(i) = write_scenario {
+        let s = study.sample_scenario(i, &study.specs()[0])?;
+        let path = dir.join(format!("sample-{i}.toml"));
+        output::write_atomic(&path, s.to_toml().as_bytes())?;
+        println!(
+            "wrote {} (sample {i}, replays with ridelab simulate)",
+            path.display()
+        );
+    }
+    let counter = Counter::new("robustness", n, quiet);
+    let t0 = std::time::Instant::now();
+    let results = study.run(0..n, threads, &counter)?;
+    drop(counter);
+    let seconds = t0.elapsed().as_secs_f64();
+    output::write_atomic_with(&dir.join("samples.csv"), |w| study.write_csv(w, &results))?;
+    let summary = study.summary(&results)?;
+    output::write_atomic(
+        &dir.join("summary.json"),
+        (serde_json::to_string_pretty(&summary)? + "\n").as_bytes(),
+    )?;
+    output::write_atomic(
+        &dir.join("robustness.svg"),
+        study.figure(&results).context("robustness.svg")?.as_bytes(),
+    )?;
+    println!(
+        "robustness: {n} plants × {} controllers in {seconds:.2} s (seed {}, {} drawn parameters: {})",
+        study.specs().len(),
+        study.seed(),
+        study.keys().len(),
+        study
+            .keys()
+            .iter()
+            .map(|k| k.name())
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    for (c, spec) in study.specs().iter().enumerate() {
+        let name = spec.kind().name();
+        let s = &summary["controllers"][name]["indicators"];
+        let q = |k: &str| {
+            format!(
+                "{k} p50 {:.4e} [p5 {:.4e}, p95 {:.4e}]",
+                s[k]["p50"].as_f64().unwrap_or(f64::NAN),
+                s[k]["p5"].as_f64().unwrap_or(f64::NAN),
+                s[k]["p95"].as_f64().unwrap_or(f64::NAN)
+            )
+        };
+        let diverged = results.iter().filter(|r| r.runs[c].is_none()).count();
+        println!(
+            "  {name:<8} {}; {}; diverged {diverged}",
+            q("rci"),
+            q("aw_rms")
+        );
+    }
+    println!(
+        "wrote {0}/samples.csv, {0}/summary.json and {0}/robustness.svg",
+        out.display()
+    );
+    Ok(())
+}
