@@ -332,7 +332,7 @@ impl Scenario {
         // one of the scenario is dropped with its controller (`compare` and `robustness`
         // put every kind on one scenario; a file that gives both is still refused)
         let nominal = if spec.kind().uses_model() {
-            self.nominal.clone()
+            self.nominal
         } else {
             Nominal::default()
         };

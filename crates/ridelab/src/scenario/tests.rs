@@ -530,8 +530,16 @@ fn with_constructors_check_what_they_change() {
     assert!(s
         .with_parameter(ParamKey::ActuatorTimeConstant, 0.01)
         .is_err());
+    // a kind without a model drops [controller.nominal] with the old controller, and
+    // the result is a valid scenario again (no nominal table for a passive car)
     let nominal = parse("[controller.nominal]\nsprung_mass = 2\n");
-    assert!(nominal.with_controller(ControllerSpec::Passive).is_err());
+    let passive = nominal.with_controller(ControllerSpec::Passive).unwrap();
+    assert!(passive.nominal_overrides().is_empty());
+    round_trip(&passive, None);
+    let back = passive
+        .with_controller(ControllerSpec::default_for(ControllerKind::Hosmc))
+        .unwrap();
+    assert_eq!(back.nominal_vehicle().sprung_mass, 2.45);
 }
 
 #[test]
