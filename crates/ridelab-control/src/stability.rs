@@ -17,9 +17,9 @@ pub struct Stability {
     pub satisfied: bool,
     /// Margin of the first condition: `k − Δ` (SMC) or `k1 − 2Δ` (super-twisting).
     pub margin_1: f64,
-    /// Margin of the second condition `k2 − k1Δ²/(8(k1 − 2Δ))` (super-twisting; `+∞`
-    /// when `Δ = 0`, NaN for SMC, which has no second condition). When `k1 ≤ 2Δ` the
-    /// bound is meaningless and the margin is `−∞`.
+    /// Margin of the second condition `k2 − k1Δ²/(8(k1 − 2Δ))` (super-twisting; `k2`
+    /// itself when `Δ = 0`, where the bound is 0; NaN for SMC, which has no second
+    /// condition). When `k1 ≤ 2Δ` the bound is meaningless and the margin is `−∞`.
     pub margin_2: f64,
 }
 

@@ -43,7 +43,8 @@ pub use indicators::{IndicatorLanes, IndicatorRecorder, Indicators};
 use sensors::SensorLanes;
 pub use trace::Trace;
 
-/// The most samples a run may have: 10⁷ (10 s at 1 µs). A trace of that many samples
+/// The most sample intervals a run may have, `duration/Ts ≤ 10⁷` (so at most 10⁷ + 1
+/// samples: 10 s at 1 µs). A trace of that many samples
 /// takes 1.1 GB in memory and about 3 GB as CSV.
 pub const MAX_SAMPLES: f64 = 1e7;
 
@@ -72,7 +73,7 @@ pub enum SimError {
     #[error("[actuator] {0}")]
     Actuator(String),
     /// Too many samples for memory.
-    #[error("duration/sample_time gives {0} samples; at most 1e7 are allowed (a longer sample_time or a shorter duration)")]
+    #[error("duration/sample_time is {0}; at most 1e7 sample intervals are allowed (a longer sample_time or a shorter duration)")]
     TooManySamples(f64),
 }
 

@@ -5,7 +5,8 @@
 //! solution `x_p` is a phasor `Re((iωI − A)⁻¹·U·e^{iωt})` for every sinusoid and a
 //! polynomial `P0 + P1·t` for the constant/linear part, and `e^{At}` is nalgebra's Padé
 //! exponential evaluated at each time directly (no stepping). The criterion of docs/model.md §3 is
-//! `max_k |x_i(t_k) − x_i^exact(t_k)| ≤ 1e-6·max_k |x_i^exact|`; we require 1e-8.
+//! `max_k |x_i(t_k) − x_i^exact(t_k)| ≤ 1e-6·max_k |x_i^exact|`; we require 3e-12, about
+//! 10× the largest error observed (3.1e-13).
 
 use nalgebra::{Complex, Matrix4, Vector4};
 use ridelab_control::Passive;

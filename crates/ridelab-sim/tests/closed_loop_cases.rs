@@ -3,8 +3,9 @@
 //! samples, other gains, switching functions and sample times. The reference is written from docs/model.md alone — equations of motion,
 //! roads, disturbance, control laws, indicators — and integrates with classical RK4 at
 //! `Ts/64`, never stepping across a breakpoint (a substep that would is split there).
-//! Indicators must agree to 1e-8 relative (docs/model.md §3 asks the simulator for 1e-6 on
-//! states) and `psi3` exactly.
+//! Indicators must agree to about 10× the error observed for each case (3e-12 to 1.5e-9
+//! relative, see `check`; docs/model.md §3 asks the simulator for 1e-6 on states) and
+//! `psi3` exactly.
 
 use ridelab_control::{AnyController, NominalModel, Smc, SuperTwisting, Switching};
 use ridelab_model::road::Table;
