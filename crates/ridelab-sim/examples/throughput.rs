@@ -89,6 +89,8 @@ fn main() {
     }
     lanes::<4>(&sim, c, &car, "");
     lanes::<8>(&sim, c, &car, "");
+    lanes::<16>(&sim, c, &car, "");
+    lanes::<32>(&sim, c, &car, "");
 
     // The real loop (docs/model.md §8–§9): a first-order actuator (5 states), a 39 N force
     // limit, a one-sample delay, encoders quantised to 1/1024 m with differenced
