@@ -11,6 +11,7 @@
 //! | `simulate` → `Run` | `ridelab::simulate::{run, indicators_document}` |
 //! | `Evaluator`, `evaluate` | `ridelab::tune::TuningProblem` (`ridelab_moga::Problem::evaluate`) |
 //! | `tune` → `TuneResult` | `ridelab::tune::{Budget::resolve, tune_in_memory, results}` |
+//! | `robustness` → `RobustnessResult`, `frequency` | `ridelab::robustness::Study`, `ridelab::frequency::response` |
 //!
 //! Bad input raises `ScenarioError` (a `ValueError`) with the message the CLI prints
 //! after `error: `; a failed run (a diverged simulation) raises `SimulationError` (a
@@ -20,6 +21,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 
 mod evaluate;
+mod robustness;
 mod run;
 mod scenario;
 mod tune;
@@ -234,8 +236,11 @@ fn _ridelab(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<evaluate::Evaluator>()?;
     m.add_class::<evaluate::Evaluation>()?;
     m.add_class::<tune::TuneResult>()?;
+    m.add_class::<robustness::RobustnessResult>()?;
     m.add_function(wrap_pyfunction!(run::simulate, m)?)?;
     m.add_function(wrap_pyfunction!(evaluate::evaluate, m)?)?;
     m.add_function(wrap_pyfunction!(tune::tune, m)?)?;
+    m.add_function(wrap_pyfunction!(robustness::robustness, m)?)?;
+    m.add_function(wrap_pyfunction!(robustness::frequency, m)?)?;
     Ok(())
 }

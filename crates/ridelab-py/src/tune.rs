@@ -9,11 +9,13 @@ use ridelab::tune::{self as core, Budget, Target};
 use crate::scenario::Scenario;
 use crate::{input_err, json_to_py, py_err, threads_or_all, ScenarioError};
 
-/// A CSV file of `ridelab tune` (numbers in shortest round-trip form, `true`/`false`, an
-/// empty field for a missing value) as `(column, array)` pairs in the file's order.
-fn csv_columns<'py>(
+/// A CSV file of the CLI (numbers in shortest round-trip form, `true`/`false`, an empty
+/// field for a missing value) as a dict of numpy arrays in the file's column order; the
+/// columns `text` hold strings.
+pub(crate) fn csv_columns<'py>(
     py: Python<'py>,
     text: &str,
+    strings: &[&str],
 ) -> PyResult<(Vec<String>, Bound<'py, PyDict>)> {
     let bad = |e: &dyn std::fmt::Display| ScenarioError::new_err(format!("tune output: {e}"));
     let mut r = csv::Reader::from_reader(text.as_bytes());
@@ -32,7 +34,10 @@ fn csv_columns<'py>(
     }
     let d = PyDict::new(py);
     for (name, column) in header.iter().zip(cells) {
-        if !column.is_empty() && column.iter().all(|v| v == "true" || v == "false") {
+        if strings.contains(&name.as_str()) {
+            let np = py.import("numpy")?;
+            d.set_item(name, np.call_method1("array", (column,))?)?;
+        } else if !column.is_empty() && column.iter().all(|v| v == "true" || v == "false") {
             let b: Vec<bool> = column.iter().map(|v| v == "true").collect();
             d.set_item(name, PyArray1::from_vec(py, b))?;
         } else {
@@ -152,8 +157,8 @@ pub fn tune(
             anyhow::Ok((names.0, names.1, files))
         })
         .map_err(py_err)?;
-    let (_, pareto) = csv_columns(py, &files.pareto_csv)?;
-    let (_, history) = csv_columns(py, &files.history_csv)?;
+    let (_, pareto) = csv_columns(py, &files.pareto_csv, &[])?;
+    let (_, history) = csv_columns(py, &files.history_csv, &[])?;
     let np = py.import("numpy")?;
     let stack = |names: &[String]| -> PyResult<Py<PyAny>> {
         let cols = names

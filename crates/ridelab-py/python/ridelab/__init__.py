@@ -2,7 +2,7 @@
 
 The same Rust core as the ``ridelab`` command line, in-process: scenarios
 (docs/model.md §7), one simulation (§3–§5), batch evaluation of candidate gains on all
-threads with the GIL released, and the tune command (§6, §12).
+threads with the GIL released, and the tune command (§6, §12), and the robustness (§11) and frequency (§13) commands.
 
     >>> import ridelab
     >>> s = ridelab.Scenario.paper()                    # the paper scenario (§2)
@@ -10,6 +10,7 @@ threads with the GIL released, and the tune command (§6, §12).
     >>> run.indicators["rci"]                           # ride comfort, m/s² (§5)
     >>> F = ridelab.evaluate(s, ["controller.k1", "controller.k2"], [[1.43, 9.69], [3.0, 1.0]])
     >>> result = ridelab.tune(s, "hosmc", pop=100, gen=100, seed=1)   # ridelab tune
+    >>> study = ridelab.robustness(s, range(0, 100))                  # ridelab robustness
 
 ``ridelab.pymoo.TuningProblem`` is the same evaluation as a pymoo ``Problem``;
 ``ridelab.dask`` spreads batches over a ``dask.distributed.Client``.
@@ -20,6 +21,7 @@ from ._ridelab import (
     TRACE_COLUMNS,
     Evaluation,
     Evaluator,
+    RobustnessResult,
     Run,
     Scenario,
     ScenarioError,
@@ -27,6 +29,8 @@ from ._ridelab import (
     TuneResult,
     __version__,
     evaluate,
+    frequency,
+    robustness,
     simulate,
     tune,
 )
@@ -36,6 +40,7 @@ __all__ = [
     "TRACE_COLUMNS",
     "Evaluation",
     "Evaluator",
+    "RobustnessResult",
     "Run",
     "Scenario",
     "ScenarioError",
@@ -43,6 +48,8 @@ __all__ = [
     "TuneResult",
     "__version__",
     "evaluate",
+    "frequency",
+    "robustness",
     "simulate",
     "tune",
 ]

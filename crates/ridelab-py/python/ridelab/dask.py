@@ -7,7 +7,9 @@
     F = ridelab.dask.evaluate(ridelab.Scenario.paper(), ["controller.k1", "controller.k2"],
                               values, client=client, chunk=2000)
 
-Each chunk of candidates is one task; the results are gathered in order and equal the
+    study = ridelab.dask.robustness(scenario, range(0, 100_000), client, chunk=5000)
+
+Each chunk of candidates (or of samples) is one task; the results are gathered in order and equal the
 single-process ``ridelab.evaluate`` bit for bit (every candidate is its own simulation:
 how the batch is cut changes nothing). Scenarios travel as their source text and
 overrides (a csv road is read again from its path on the worker). Each task simulates on
@@ -21,10 +23,11 @@ from typing import Optional, Sequence, Union
 
 import numpy as np
 
-from ._ridelab import Scenario
+from ._ridelab import RobustnessResult, Scenario
 from ._ridelab import evaluate as _evaluate
+from ._ridelab import robustness as _robustness
 
-__all__ = ["evaluate"]
+__all__ = ["evaluate", "robustness"]
 
 
 def _evaluate_chunk(scenario, names, values, objectives, threads):
@@ -80,3 +83,47 @@ def evaluate(
     else:
         out = np.stack([np.vstack(parts) for parts in gathered])
     return out[0] if single else out
+
+
+def _robustness_chunk(scenario, samples, controllers, seed, threads):
+    return _robustness(scenario, samples, controllers=controllers, seed=seed, threads=threads)
+
+
+def robustness(
+    scenario: Scenario,
+    samples=None,
+    client=None,
+    *,
+    chunk: int = 1000,
+    controllers: Optional[Sequence[str]] = None,
+    seed: Optional[int] = None,
+    threads: int = 1,
+) -> RobustnessResult:
+    """``ridelab.robustness`` over a Dask cluster, in chunks of ``chunk`` samples.
+
+    ``samples`` is a number n (samples 0 … n−1), ``range(a, b)`` or None
+    (``[uncertainty] samples``). Each chunk ``range(lo, hi)`` is one task: sample i's
+    draws depend only on the seed and i (docs/model.md §11), so the gathered rows, joined
+    in order with ``RobustnessResult.concat``, are the single-process result bit for bit
+    (``samples``, ``samples_csv``, ``summary``). ``client`` is a
+    ``dask.distributed.Client``.
+    """
+    if client is None:
+        raise ValueError("client: expected a dask.distributed.Client")
+    if samples is None:
+        samples = scenario.to_dict()["uncertainty"]["samples"]
+    if isinstance(samples, range):
+        if samples.step != 1:
+            raise ValueError(f"samples: expected range(a, b) with step 1, found {samples}")
+        a, b = samples.start, samples.stop
+    else:
+        a, b = 0, int(samples)
+    controllers = None if controllers is None else list(controllers)
+    futures = [
+        client.submit(_robustness_chunk, scenario, range(a + lo, a + hi), controllers, seed, threads, pure=False)
+        for lo, hi in _chunks(b - a, chunk)
+    ]
+    if not futures:
+        # let the single-process function give its error for an empty range
+        return _robustness(scenario, range(a, b), controllers=controllers, seed=seed, threads=threads)
+    return RobustnessResult.concat(client.gather(futures))

@@ -1,0 +1,363 @@
+//! `ridelab.robustness` and `ridelab.frequency`: the CLI's `robustness` (docs/model.md
+//! §11) and `frequency` (§13) commands in memory.
+
+use ridelab::frequency as freq;
+use ridelab::progress::Counter;
+use ridelab::robustness::{SampleResult, Study};
+use ridelab::scenario::ControllerKind;
+use ridelab_sim::comfort::Comfort;
+use ridelab_sim::Indicators;
+
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyRange, PyRangeMethods};
+
+use crate::scenario::Scenario;
+use crate::tune::csv_columns;
+use crate::{input_err, json_to_py, py_err, threads_or_all, ScenarioError};
+
+/// `--controllers` of the CLI from a list of names (`None`: the scenario's controller).
+fn kinds(controllers: Option<Vec<String>>) -> PyResult<Option<Vec<ControllerKind>>> {
+    controllers
+        .map(|c| freq::parse_kinds(&c.join(",")))
+        .transpose()
+        .map_err(input_err)
+}
+
+/// Indicators from their values in [`Indicators::NAMES`] order (the inverse of
+/// [`Indicators::named`]).
+fn indicators_from(v: &[f64]) -> Indicators {
+    let get = |name: &str| {
+        let i = Indicators::NAMES
+            .iter()
+            .position(|n| *n == name)
+            .expect("an indicator name");
+        v[i]
+    };
+    Indicators {
+        rci: get("rci"),
+        rhi: get("rhi"),
+        cei: get("cei"),
+        ci: get("ci"),
+        psi1: get("psi1"),
+        psi2: get("psi2"),
+        psi3: get("psi3") as u64,
+        psi4: get("psi4"),
+        psi5: get("psi5"),
+        max_suspension_travel: get("max_suspension_travel"),
+        rms_suspension_travel: get("rms_suspension_travel"),
+        max_tire_force_ratio: get("max_tire_force_ratio"),
+        max_abs_u: get("max_abs_u"),
+        max_abs_ys_ddot: get("max_abs_ys_ddot"),
+        comfort: Comfort {
+            aw_rms: get("aw_rms"),
+            vdv: get("vdv"),
+            mtvv: get("mtvv"),
+            crest_factor: get("crest_factor"),
+        },
+    }
+}
+
+/// Samples `a … b−1` of ``samples`` (an int n for 0 … n−1, a range with step 1, or None
+/// for `[uncertainty] samples`).
+fn sample_range(scenario: &Scenario, samples: Option<&Bound<'_, PyAny>>) -> PyResult<(usize, usize)> {
+    let Some(s) = samples else {
+        return Ok((0, scenario.inner.uncertainty().samples()));
+    };
+    if let Ok(r) = s.cast::<PyRange>() {
+        let (a, b, step) = (r.start()?, r.stop()?, r.step()?);
+        if step != 1 || a < 0 || b <= a {
+            return Err(ScenarioError::new_err(format!(
+                "samples: expected range(a, b) with 0 <= a < b and step 1, found range({a}, {b}, {step})"
+            )));
+        }
+        return Ok((a as usize, b as usize));
+    }
+    let n: usize = s.extract().map_err(|_| {
+        ScenarioError::new_err("samples: expected a number of samples or range(a, b)")
+    })?;
+    Ok((0, n))
+}
+
+/// A robustness study's rows (docs/model.md §11): ``ridelab robustness`` in memory, for
+/// samples ``start … stop−1``.
+///
+/// ``samples``: ``samples.csv`` as a dict of arrays, one row per (sample, controller),
+/// sample-major — ``sample``, ``controller`` (str), the drawn values under their
+/// ``table.key`` names, every indicator (NaN where the run diverged or the value was not
+/// computed), ``diverged`` (bool). ``summary``: ``summary.json`` of these rows as a dict
+/// (computed when first read: quantiles, paired bootstrap differences, the worst
+/// samples). ``samples_csv`` and ``summary_json`` are the files' text. Results of
+/// adjacent ranges join with ``RobustnessResult.concat`` into the result of the whole
+/// range, bit for bit.
+#[pyclass(module = "ridelab", frozen)]
+pub struct RobustnessResult {
+    scenario: Scenario,
+    kinds: Vec<ControllerKind>,
+    seed: Option<u64>,
+    start: usize,
+    stop: usize,
+    results: Vec<SampleResult>,
+}
+
+impl RobustnessResult {
+    fn study(&self) -> PyResult<Study> {
+        Study::new(&self.scenario.inner, &self.kinds, self.seed).map_err(input_err)
+    }
+}
+
+#[pymethods]
+impl RobustnessResult {
+    /// The first sample's index.
+    #[getter]
+    fn start(&self) -> usize {
+        self.start
+    }
+
+    /// One past the last sample's index.
+    #[getter]
+    fn stop(&self) -> usize {
+        self.stop
+    }
+
+    /// The controllers, in the rows' order within a sample.
+    #[getter]
+    fn controllers(&self) -> Vec<&'static str> {
+        self.kinds.iter().map(|k| k.name()).collect()
+    }
+
+    /// ``samples.csv`` of these rows, exactly as ``ridelab robustness`` writes it.
+    #[getter]
+    fn samples_csv(&self) -> PyResult<String> {
+        let mut w = Vec::new();
+        self.study()?
+            .write_csv(&mut w, &self.results)
+            .map_err(|e| ScenarioError::new_err(e.to_string()))?;
+        Ok(String::from_utf8(w).expect("the csv is UTF-8"))
+    }
+
+    /// ``samples.csv`` as a dict of numpy arrays (``controller`` an array of str).
+    #[getter]
+    fn samples<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let (_, d) = csv_columns(py, &self.samples_csv()?, &["controller"])?;
+        Ok(d)
+    }
+
+    /// ``summary.json`` of these rows as a dict.
+    #[getter]
+    fn summary<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let study = self.study()?;
+        let v = py.detach(|| study.summary(&self.results)).map_err(py_err)?;
+        json_to_py(py, &v)
+    }
+
+    /// ``summary.json`` of these rows, as the CLI writes it.
+    #[getter]
+    fn summary_json(&self, py: Python<'_>) -> PyResult<String> {
+        let study = self.study()?;
+        let v = py.detach(|| study.summary(&self.results)).map_err(py_err)?;
+        Ok(serde_json::to_string_pretty(&v).map_err(|e| ScenarioError::new_err(e.to_string()))? + "\n")
+    }
+
+    /// ``samples`` as a ``pandas.DataFrame``; needs pandas.
+    fn to_pandas<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let d = self.samples(py)?;
+        py.import("pandas")?.getattr("DataFrame")?.call1((d,))
+    }
+
+    /// The result of adjacent ranges of one study, in order: the same as one run over
+    /// their union.
+    #[staticmethod]
+    fn concat(parts: Vec<PyRef<'_, RobustnessResult>>) -> PyResult<Self> {
+        let Some(first) = parts.first() else {
+            return Err(ScenarioError::new_err("concat: expected at least one result"));
+        };
+        let mut results = Vec::new();
+        let mut stop = first.start;
+        for p in &parts {
+            if p.scenario.inner != first.scenario.inner || p.kinds != first.kinds || p.seed != first.seed {
+                return Err(ScenarioError::new_err(
+                    "concat: the parts are of different studies (scenario, controllers or seed)",
+                ));
+            }
+            if p.start != stop {
+                return Err(ScenarioError::new_err(format!(
+                    "concat: expected a part starting at sample {stop}, found range({}, {})",
+                    p.start, p.stop
+                )));
+            }
+            stop = p.stop;
+            results.extend(p.results.iter().cloned());
+        }
+        Ok(Self {
+            scenario: first.scenario.clone(),
+            kinds: first.kinds.clone(),
+            seed: first.seed,
+            start: first.start,
+            stop,
+            results,
+        })
+    }
+
+    fn __len__(&self) -> usize {
+        self.stop - self.start
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "<RobustnessResult: samples range({}, {}) × {:?}>",
+            self.start,
+            self.stop,
+            self.controllers()
+        )
+    }
+
+    /// Pickling (for Dask): the study and every row's values.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyAny>> {
+        let py = slf.py();
+        let me = slf.get();
+        let rows: Vec<(usize, Vec<f64>, Vec<Option<Vec<f64>>>)> = me
+            .results
+            .iter()
+            .map(|r| {
+                let runs = r
+                    .runs
+                    .iter()
+                    .map(|i| i.map(|i| i.named().iter().map(|p| p.1).collect()))
+                    .collect();
+                (r.index, r.values.clone(), runs)
+            })
+            .collect();
+        let restore = py
+            .import("ridelab._ridelab")?
+            .getattr("RobustnessResult")?
+            .getattr("_restore")?;
+        let args = (
+            Bound::new(py, me.scenario.clone())?,
+            me.controllers(),
+            me.seed,
+            me.start,
+            me.stop,
+            rows,
+        );
+        (restore, args).into_pyobject(py).map(|t| t.into_any())
+    }
+
+    /// Rebuild a pickled result (see ``__reduce__``).
+    #[staticmethod]
+    fn _restore(
+        scenario: PyRef<'_, Scenario>,
+        controllers: Vec<String>,
+        seed: Option<u64>,
+        start: usize,
+        stop: usize,
+        rows: Vec<(usize, Vec<f64>, Vec<Option<Vec<f64>>>)>,
+    ) -> PyResult<Self> {
+        let kinds = kinds(Some(controllers))?.unwrap_or_default();
+        let results = rows
+            .into_iter()
+            .map(|(index, values, runs)| SampleResult {
+                index,
+                values,
+                runs: runs.iter().map(|r| r.as_deref().map(indicators_from)).collect(),
+            })
+            .collect();
+        Ok(Self {
+            scenario: scenario.clone(),
+            kinds,
+            seed,
+            start,
+            stop,
+            results,
+        })
+    }
+}
+
+/// Every controller on a population of plants drawn from ``[uncertainty]``
+/// (docs/model.md §11): ``ridelab robustness`` in memory.
+///
+/// ``samples`` is a number n (samples 0 … n−1; default ``[uncertainty] samples``) or
+/// ``range(a, b)``: the draws of sample i depend only on the seed and i, so
+/// ``robustness(s, range(a, b))`` gives exactly rows a … b−1 of the full run and ranges
+/// compose (``RobustnessResult.concat``, ``ridelab.dask.robustness``). ``controllers``:
+/// kinds to compare on the same plants, e.g. ``["passive", "hosmc"]`` (each with the
+/// scenario's gains if it is the scenario's kind, else its defaults; default the
+/// scenario's controller). ``seed`` replaces ``[uncertainty] seed``. ``threads`` defaults
+/// to all cores; the result does not depend on it. The GIL is released while it runs.
+#[pyfunction]
+#[pyo3(signature = (scenario, samples=None, *, controllers=None, seed=None, threads=None))]
+pub fn robustness(
+    py: Python<'_>,
+    scenario: &Scenario,
+    samples: Option<&Bound<'_, PyAny>>,
+    controllers: Option<Vec<String>>,
+    seed: Option<u64>,
+    threads: Option<usize>,
+) -> PyResult<RobustnessResult> {
+    let kinds = kinds(controllers)?.unwrap_or_else(|| vec![scenario.inner.controller().kind()]);
+    let study = Study::new(&scenario.inner, &kinds, seed).map_err(input_err)?;
+    let (start, stop) = sample_range(scenario, samples)?;
+    if stop == start {
+        return Err(ScenarioError::new_err("--samples: expected at least 1 sample"));
+    }
+    let threads = threads_or_all(threads);
+    let results = py
+        .detach(|| {
+            let counter = Counter::new("robustness", stop - start, true);
+            study.run(start..stop, threads, &counter)
+        })
+        .map_err(py_err)?;
+    Ok(RobustnessResult {
+        scenario: scenario.clone(),
+        kinds,
+        seed,
+        start,
+        stop,
+        results,
+    })
+}
+
+/// The closed loop's response to sine roads (docs/model.md §13): ``ridelab frequency``
+/// in memory.
+///
+/// For each controller (``controllers``, as for ``robustness``; default the scenario's)
+/// a dict of arrays with the columns of ``frequency.csv``: ``frequency_hz``, then the
+/// first-harmonic gains ``ys`` (–), ``ys_ddot`` (1/s²), ``suspension_travel`` (–),
+/// ``tire_force`` (N/m), ``u`` (N/m), and for the passive car the exact magnitudes
+/// ``*_exact``. Returns ``{kind: columns}`` in the controllers' order. ``threads``
+/// defaults to all cores; the result does not depend on it.
+#[pyfunction]
+#[pyo3(signature = (scenario, *, controllers=None, threads=None))]
+pub fn frequency<'py>(
+    py: Python<'py>,
+    scenario: &Scenario,
+    controllers: Option<Vec<String>>,
+    threads: Option<usize>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let s = &scenario.inner;
+    let kinds = kinds(controllers)?.unwrap_or_else(|| vec![s.controller().kind()]);
+    let specs: Vec<_> = kinds.iter().map(|&k| freq::spec_for(s, k)).collect();
+    for spec in &specs {
+        s.build_controller(spec).map_err(input_err)?;
+    }
+    let threads = threads_or_all(threads);
+    let files = py
+        .detach(|| {
+            let counter = Counter::new("frequency", s.frequency().points() * specs.len(), true);
+            specs
+                .iter()
+                .map(|spec| {
+                    let r = freq::response(s, spec, threads, &counter)?;
+                    let mut w = Vec::new();
+                    freq::write_csv(&mut w, &r)?;
+                    anyhow::Ok(String::from_utf8(w).expect("the csv is UTF-8"))
+                })
+                .collect::<anyhow::Result<Vec<_>>>()
+        })
+        .map_err(py_err)?;
+    let out = PyDict::new(py);
+    for (k, text) in kinds.iter().zip(files) {
+        let (_, d) = csv_columns(py, &text, &[])?;
+        out.set_item(k.name(), d)?;
+    }
+    Ok(out)
+}
