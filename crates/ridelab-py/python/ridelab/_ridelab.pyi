@@ -1,0 +1,228 @@
+"""Type stubs of the compiled part of ``ridelab`` (``ridelab._ridelab``).
+
+Units are SI (m, s, kg, N, N/m, N·s/m, m/s²); "§n" is docs/model.md §n of the repository.
+"""
+
+from os import PathLike
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union, overload
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+
+#: Every indicator name of ``indicators.json`` usable as an objective or constraint (§5, §10).
+INDICATOR_NAMES: Tuple[str, ...]
+#: The columns of ``trace.csv`` as (name, unit), in the file's order (§7).
+TRACE_COLUMNS: Tuple[Tuple[str, str], ...]
+
+ArrayLike2 = Union[npt.ArrayLike, Sequence[Sequence[float]]]
+
+class ScenarioError(ValueError):
+    """Bad input; the message is the one ``ridelab`` prints after ``error: ``."""
+
+class SimulationError(RuntimeError):
+    """A run that failed on valid input (a diverged simulation, §3), with the CLI's message."""
+
+class Scenario:
+    """A validated scenario (§7), every key defaulted to the paper scenario (§2). Immutable."""
+
+    @staticmethod
+    def paper() -> Scenario:
+        """The embedded paper scenario: bump road, 1 N 1 Hz disturbance, hosmc with k1 = 1.43,
+        k2 = 9.69, Ts = 1 ms, 10 s (§2)."""
+    @staticmethod
+    def from_toml(path: Union[str, PathLike]) -> Scenario:
+        """Read a scenario file as ``ridelab simulate PATH`` does."""
+    @staticmethod
+    def from_dict(d: Mapping[str, Any]) -> Scenario:
+        """A scenario from a dict of tables (as the TOML file holds them); messages name ``<dict>``."""
+    def replace(self, changes: Mapping[str, Any]) -> Scenario:
+        """A copy with ``{"TABLE.KEY": value}`` applied: the CLI's ``--set TABLE.KEY=VALUE``."""
+    def to_toml(self) -> str:
+        """Every key resolved, as TOML that reads back to an equal scenario (``ridelab check``)."""
+    def to_dict(self) -> Dict[str, Any]:
+        """``to_toml()`` as a dict of tables; ``Scenario.from_dict(s.to_dict()) == s``."""
+    @property
+    def source(self) -> Optional[str]:
+        """The file it was read from, ``"<dict>"``, or None for the paper scenario."""
+    @property
+    def overrides(self) -> List[str]:
+        """The ``TABLE.KEY=VALUE`` overrides applied by ``replace``, in order."""
+    @property
+    def controller(self) -> str:
+        """The controller kind: passive, smc, hosmc, skyhook or lqr (§4, §12)."""
+    @property
+    def gains(self) -> Dict[str, float]:
+        """The controller's parameters in their units (§4, §12)."""
+    @property
+    def sample_time(self) -> float:
+        """Ts (s), §3."""
+    @property
+    def duration(self) -> float:
+        """Duration (s), §3."""
+    @property
+    def samples(self) -> int:
+        """Number of samples n = duration/Ts + 1 (§3)."""
+    def __eq__(self, other: object) -> bool: ...
+    def __hash__(self) -> int: ...
+
+class Run:
+    """One simulation: what ``ridelab simulate`` writes."""
+
+    @property
+    def indicators(self) -> Dict[str, Any]:
+        """``indicators.json``: rci (m/s²), rhi (N), cei (N), ci (N/s), psi1..psi5, … (§5, §10)."""
+    @property
+    def trace(self) -> Dict[str, np.ndarray]:
+        """``trace.csv`` as float64 arrays, one per column in the file's order (§7)."""
+    def to_pandas(self) -> Any:
+        """The trace as a ``pandas.DataFrame``."""
+
+def simulate(scenario: Scenario) -> Run:
+    """Simulate the scenario's controller once (§3–§5): ``ridelab simulate`` in memory.
+    Raises SimulationError if the loop diverges."""
+
+class Evaluation:
+    """Per candidate (row): objectives ``f`` (m × p, NaN rows when not simulated),
+    constraints ``g`` (m × q, feasible when ≤ 0), ``ok`` (simulated), ``feasible`` and
+    ``reasons`` (the CLI's message for rows that are not ok, else None)."""
+
+    f: np.ndarray
+    g: np.ndarray
+    ok: np.ndarray
+    feasible: np.ndarray
+    reasons: List[Optional[str]]
+    objective_names: List[str]
+    constraint_names: List[str]
+
+class Evaluator:
+    """The tuning problem of ``ridelab tune`` (§6, §12) for the scenario's controller,
+    evaluating batches in lanes on ``threads`` threads with the GIL released.
+
+    ``names``: decision variables, with or without ``controller.``: k, alpha (smc);
+    k1, k2, alpha (hosmc); c_sky, c_ground (skyhook); log10_q_acceleration,
+    log10_q_travel, log10_q_tire, log10_q_velocity, log10_r (lqr). Unnamed variables
+    keep the scenario's values."""
+
+    def __init__(
+        self,
+        scenario: Scenario,
+        names: Sequence[str],
+        objectives: Optional[Sequence[str]] = None,
+        constraints: Optional[Mapping[str, float]] = None,
+        stability_constraint: Optional[bool] = None,
+        threads: Optional[int] = None,
+    ) -> None: ...
+    def __call__(self, values: ArrayLike2) -> np.ndarray:
+        """Objectives of each row of ``values`` (m × len(names)): an m × p array."""
+    def evaluate(self, values: ArrayLike2) -> Evaluation:
+        """Objectives, constraints and reasons."""
+    @property
+    def names(self) -> List[str]: ...
+    @property
+    def variables(self) -> List[str]: ...
+    @property
+    def objective_names(self) -> List[str]: ...
+    @property
+    def constraint_names(self) -> List[str]: ...
+    @property
+    def bounds(self) -> List[Tuple[float, float]]:
+        """``[tuning.bounds]`` of the named variables, in their decision units."""
+    @property
+    def scenario(self) -> str:
+        """The scenario with the evaluator's objectives and constraints, as TOML."""
+
+@overload
+def evaluate(
+    scenario: Scenario,
+    names: Sequence[str],
+    values: ArrayLike2,
+    objectives: Optional[Sequence[str]] = None,
+    *,
+    threads: Optional[int] = None,
+    reasons: bool = False,
+) -> np.ndarray: ...
+@overload
+def evaluate(
+    scenario: Scenario,
+    names: Sequence[str],
+    values: ArrayLike2,
+    objectives: Optional[Sequence[str]] = None,
+    *,
+    threads: Optional[int] = None,
+    reasons: bool = True,
+) -> Tuple[np.ndarray, List[Optional[str]]]: ...
+
+class TuneResult:
+    """What ``ridelab tune`` writes: ``pareto`` (pareto.csv columns), ``x``/``f`` (decision
+    variables and objectives of the front), ``compromise`` (compromise.json), ``history``
+    (history.csv columns) and the files' text."""
+
+    variables: List[str]
+    objectives: List[str]
+    pareto: Dict[str, np.ndarray]
+    x: np.ndarray
+    f: np.ndarray
+    compromise: Dict[str, Any]
+    history: Dict[str, np.ndarray]
+    pareto_csv: str
+    history_csv: str
+    compromise_json: str
+    def to_pandas(self) -> Any: ...
+
+def tune(
+    scenario: Scenario,
+    controller: Optional[str] = None,
+    *,
+    pop: Optional[int] = None,
+    gen: Optional[int] = None,
+    seed: Optional[int] = None,
+    threads: Optional[int] = None,
+    algorithm: Optional[str] = None,
+    stability_constraint: bool = False,
+) -> TuneResult:
+    """``ridelab tune --controller CONTROLLER`` in memory (§6, §12): the same front,
+    compromise and history for the same arguments."""
+
+class RobustnessResult:
+    """Rows ``start … stop−1`` of a robustness study (§11): ``samples`` (samples.csv columns),
+    ``summary`` (summary.json), the files' text; ``concat`` joins adjacent ranges."""
+
+    @property
+    def start(self) -> int: ...
+    @property
+    def stop(self) -> int: ...
+    @property
+    def controllers(self) -> List[str]: ...
+    @property
+    def samples(self) -> Dict[str, np.ndarray]: ...
+    @property
+    def samples_csv(self) -> str: ...
+    @property
+    def summary(self) -> Dict[str, Any]: ...
+    @property
+    def summary_json(self) -> str: ...
+    def to_pandas(self) -> Any: ...
+    @staticmethod
+    def concat(parts: Sequence[RobustnessResult]) -> RobustnessResult: ...
+    def __len__(self) -> int: ...
+
+def robustness(
+    scenario: Scenario,
+    samples: Union[int, range, None] = None,
+    *,
+    controllers: Optional[Sequence[str]] = None,
+    seed: Optional[int] = None,
+    threads: Optional[int] = None,
+) -> RobustnessResult:
+    """``ridelab robustness`` in memory (§11); ``samples=range(a, b)`` gives exactly rows
+    a … b−1 of the full run."""
+
+def frequency(
+    scenario: Scenario,
+    *,
+    controllers: Optional[Sequence[str]] = None,
+    threads: Optional[int] = None,
+) -> Dict[str, Dict[str, np.ndarray]]:
+    """``ridelab frequency`` in memory (§13): per controller, the columns of frequency.csv."""
