@@ -71,7 +71,10 @@ impl Evaluation {
 }
 
 impl Evaluator {
-    fn decision_vectors(&self, values: &PyArrayLike2<'_, f64, AllowTypeChange>) -> PyResult<Vec<Vec<f64>>> {
+    fn decision_vectors(
+        &self,
+        values: &PyArrayLike2<'_, f64, AllowTypeChange>,
+    ) -> PyResult<Vec<Vec<f64>>> {
         let v = values.as_array();
         if v.ncols() != self.names.len() {
             return Err(ScenarioError::new_err(format!(
@@ -109,7 +112,10 @@ impl Evaluator {
         out: &[ridelab_moga::Evaluation],
     ) -> Bound<'py, PyAny> {
         let n = self.problem.n_obj();
-        let flat: Vec<f64> = out.iter().flat_map(|e| e.objectives.iter().copied()).collect();
+        let flat: Vec<f64> = out
+            .iter()
+            .flat_map(|e| e.objectives.iter().copied())
+            .collect();
         Array2::from_shape_vec((out.len(), n), flat)
             .expect("every evaluation has n_obj objectives")
             .into_pyarray(py)
@@ -197,7 +203,10 @@ impl Evaluator {
             })
             .map_err(input_err)?
         };
-        let g_flat: Vec<f64> = out.iter().flat_map(|e| e.constraints.iter().copied()).collect();
+        let g_flat: Vec<f64> = out
+            .iter()
+            .flat_map(|e| e.constraints.iter().copied())
+            .collect();
         let g = Array2::from_shape_vec((xs.len(), q), g_flat)
             .expect("every evaluation has n_constr constraints")
             .into_pyarray(py);
@@ -309,7 +318,10 @@ impl Evaluator {
         // not read them, so any valid box will do
         for p in tunable.parameters() {
             let named = plain.iter().any(|n| *n == p.variable_name());
-            if named && p.default_bounds.is_none() && scenario.inner.tuning().bound(p.name).is_none() {
+            if named
+                && p.default_bounds.is_none()
+                && scenario.inner.tuning().bound(p.name).is_none()
+            {
                 more.push(format!("tuning.bounds.{}=[1e-300, 1e300]", p.name));
             }
         }
@@ -322,12 +334,15 @@ impl Evaluator {
         if let Some(on) = stability_constraint {
             s = s.with_stability_constraint(on);
         }
-        let problem =
-            TuningProblem::new(&s, kind, threads_or_all(threads)).map_err(input_err)?;
+        let problem = TuningProblem::new(&s, kind, threads_or_all(threads)).map_err(input_err)?;
         let vars = problem.var_names();
         let columns = plain
             .iter()
-            .map(|n| vars.iter().position(|v| v == n).expect("a named variable is a variable"))
+            .map(|n| {
+                vars.iter()
+                    .position(|v| v == n)
+                    .expect("a named variable is a variable")
+            })
             .collect();
         let fill = problem.decision_vector(s.controller());
         let mut constraint_names: Vec<String> = Vec::new();

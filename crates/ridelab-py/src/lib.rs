@@ -189,7 +189,9 @@ pub(crate) fn py_dict_to_toml(d: &Bound<'_, PyDict>, at: &str) -> PyResult<toml:
     let mut t = toml::Table::new();
     for (k, x) in d.iter() {
         let key: String = k.extract().map_err(|_| {
-            ScenarioError::new_err(format!("{at}: the keys of a table must be strings, found {k}"))
+            ScenarioError::new_err(format!(
+                "{at}: the keys of a table must be strings, found {k}"
+            ))
         })?;
         let here = if at.is_empty() {
             key.clone()

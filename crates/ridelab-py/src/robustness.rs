@@ -15,6 +15,10 @@ use crate::scenario::Scenario;
 use crate::tune::csv_columns;
 use crate::{input_err, json_to_py, py_err, threads_or_all, ScenarioError};
 
+/// A pickled row of a robustness result: the sample's index, its drawn values and, per
+/// controller, its indicators in [`Indicators::NAMES`] order (`None`: diverged).
+type Row = (usize, Vec<f64>, Vec<Option<Vec<f64>>>);
+
 /// `--controllers` of the CLI from a list of names (`None`: the scenario's controller).
 fn kinds(controllers: Option<Vec<String>>) -> PyResult<Option<Vec<ControllerKind>>> {
     controllers
@@ -59,7 +63,10 @@ fn indicators_from(v: &[f64]) -> Indicators {
 
 /// Samples `a … b−1` of ``samples`` (an int n for 0 … n−1, a range with step 1, or None
 /// for `[uncertainty] samples`).
-fn sample_range(scenario: &Scenario, samples: Option<&Bound<'_, PyAny>>) -> PyResult<(usize, usize)> {
+fn sample_range(
+    scenario: &Scenario,
+    samples: Option<&Bound<'_, PyAny>>,
+) -> PyResult<(usize, usize)> {
     let Some(s) = samples else {
         return Ok((0, scenario.inner.uncertainty().samples()));
     };
@@ -155,7 +162,10 @@ impl RobustnessResult {
     fn summary_json(&self, py: Python<'_>) -> PyResult<String> {
         let study = self.study()?;
         let v = py.detach(|| study.summary(&self.results)).map_err(py_err)?;
-        Ok(serde_json::to_string_pretty(&v).map_err(|e| ScenarioError::new_err(e.to_string()))? + "\n")
+        Ok(
+            serde_json::to_string_pretty(&v).map_err(|e| ScenarioError::new_err(e.to_string()))?
+                + "\n",
+        )
     }
 
     /// ``samples`` as a ``pandas.DataFrame``; needs pandas.
@@ -169,12 +179,17 @@ impl RobustnessResult {
     #[staticmethod]
     fn concat(parts: Vec<PyRef<'_, RobustnessResult>>) -> PyResult<Self> {
         let Some(first) = parts.first() else {
-            return Err(ScenarioError::new_err("concat: expected at least one result"));
+            return Err(ScenarioError::new_err(
+                "concat: expected at least one result",
+            ));
         };
         let mut results = Vec::new();
         let mut stop = first.start;
         for p in &parts {
-            if p.scenario.inner != first.scenario.inner || p.kinds != first.kinds || p.seed != first.seed {
+            if p.scenario.inner != first.scenario.inner
+                || p.kinds != first.kinds
+                || p.seed != first.seed
+            {
                 return Err(ScenarioError::new_err(
                     "concat: the parts are of different studies (scenario, controllers or seed)",
                 ));
@@ -215,7 +230,7 @@ impl RobustnessResult {
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyAny>> {
         let py = slf.py();
         let me = slf.get();
-        let rows: Vec<(usize, Vec<f64>, Vec<Option<Vec<f64>>>)> = me
+        let rows: Vec<Row> = me
             .results
             .iter()
             .map(|r| {
@@ -250,7 +265,7 @@ impl RobustnessResult {
         seed: Option<u64>,
         start: usize,
         stop: usize,
-        rows: Vec<(usize, Vec<f64>, Vec<Option<Vec<f64>>>)>,
+        rows: Vec<Row>,
     ) -> PyResult<Self> {
         let kinds = kinds(Some(controllers))?.unwrap_or_default();
         let results = rows
@@ -258,7 +273,10 @@ impl RobustnessResult {
             .map(|(index, values, runs)| SampleResult {
                 index,
                 values,
-                runs: runs.iter().map(|r| r.as_deref().map(indicators_from)).collect(),
+                runs: runs
+                    .iter()
+                    .map(|r| r.as_deref().map(indicators_from))
+                    .collect(),
             })
             .collect();
         Ok(Self {
@@ -297,7 +315,9 @@ pub fn robustness(
     let study = Study::new(&scenario.inner, &kinds, seed).map_err(input_err)?;
     let (start, stop) = sample_range(scenario, samples)?;
     if stop == start {
-        return Err(ScenarioError::new_err("--samples: expected at least 1 sample"));
+        return Err(ScenarioError::new_err(
+            "--samples: expected at least 1 sample",
+        ));
     }
     let threads = threads_or_all(threads);
     let results = py

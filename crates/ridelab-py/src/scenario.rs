@@ -112,8 +112,8 @@ impl Scenario {
     #[staticmethod]
     fn from_dict(d: &Bound<'_, PyDict>) -> PyResult<Self> {
         let table = py_dict_to_toml(d, "")?;
-        let text = toml::to_string(&table)
-            .map_err(|e| ScenarioError::new_err(format!("<dict>: {e}")))?;
+        let text =
+            toml::to_string(&table).map_err(|e| ScenarioError::new_err(format!("<dict>: {e}")))?;
         let origin = Origin::Text {
             text,
             name: "<dict>".into(),
@@ -173,10 +173,7 @@ impl Scenario {
     /// The controller's parameters, ``{name: value}`` in their units (docs/model.md §4).
     #[getter]
     fn gains<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        crate::json_to_py(
-            py,
-            &ridelab::simulate::gains_json(self.inner.controller()),
-        )
+        crate::json_to_py(py, &ridelab::simulate::gains_json(self.inner.controller()))
     }
 
     /// Sample time Ts (s), docs/model.md §3.

@@ -97,7 +97,9 @@ impl TuneResult {
             c.get_item("front_size")?,
             self.objectives,
             self.variables,
-            c.get_item("variables").map(|v| v.to_string()).unwrap_or_default()
+            c.get_item("variables")
+                .map(|v| v.to_string())
+                .unwrap_or_default()
         ))
     }
 }
@@ -136,8 +138,7 @@ pub fn tune(
     if stability_constraint {
         s = s.with_stability_constraint(true);
     }
-    let budget =
-        Budget::resolve(s.tuning(), algorithm, pop, gen, seed).map_err(input_err)?;
+    let budget = Budget::resolve(s.tuning(), algorithm, pop, gen, seed).map_err(input_err)?;
     let threads = threads_or_all(threads);
     let (var_names, obj_names, files) = py
         .detach(|| {
