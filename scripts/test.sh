@@ -24,8 +24,10 @@ if [ ! -x "$venv/bin/python" ]; then
 fi
 export PATH="$PWD/$venv/bin:$PATH"   # maturin, called by pip, must be on PATH
 pip="$venv/bin/python -m pip"
+t0=$(date +%s)
 $pip install --quiet --disable-pip-version-check \
     "maturin>=1.9.4,<2" pytest numpy pandas "pymoo>=0.6.1" "dask[distributed]" numba
+echo "   (PyPI packages ready in $(( $(date +%s) - t0 )) s)"
 echo "== pip install ./crates/ridelab-py"
 t0=$(date +%s)
 $pip install --quiet --disable-pip-version-check --no-build-isolation ./crates/ridelab-py
