@@ -6,10 +6,12 @@
 #![warn(missing_docs)]
 
 pub mod output;
+pub mod plot;
 pub mod report;
 pub mod reproduce;
 pub mod scenario;
 pub mod simulate;
 pub mod tune;
+pub mod warnings;
 
 pub use scenario::{InputError, Scenario};

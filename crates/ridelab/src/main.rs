@@ -53,13 +53,24 @@ impl AlgorithmArg {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Simulate one scenario: writes DIR/indicators.json and DIR/trace.csv.
+    /// Simulate one scenario: writes DIR/indicators.json and DIR/trace.csv (and with
+    /// --plot the figures DIR/plots/*.svg).
     Simulate {
         /// Scenario file (TOML); without it, the embedded paper scenario.
         scenario: Option<PathBuf>,
         /// Output folder (created if missing).
         #[arg(long, value_name = "DIR")]
         out: PathBuf,
+        /// Write no trace.csv (a stale one in DIR is removed).
+        #[arg(long, conflicts_with = "trace_every")]
+        no_trace: bool,
+        /// Write every N-th sample to trace.csv (rows k = 0, N, 2N, …); the indicators
+        /// still come from every sample [default: 1].
+        #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
+        trace_every: Option<u64>,
+        /// Also write the standard figures of the run as SVG into DIR/plots/.
+        #[arg(long)]
+        plot: bool,
         /// Override a scenario key, e.g. --set controller.kind=smc --set controller.k=0.8
         /// (repeatable; checked like the file's own keys).
         #[arg(long = "set", value_name = "TABLE.KEY=VALUE")]
@@ -180,14 +191,35 @@ fn stop_on_ctrl_c() -> std::sync::Arc<std::sync::atomic::AtomicBool> {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Simulate { scenario, out, set } => Scenario::load_with(scenario.as_deref(), &set)
-            .map_err(anyhow::Error::from)
-            .and_then(|s| simulate::command(&s, &out))
-            .map(|_| ExitCode::SUCCESS),
+        Command::Simulate {
+            scenario,
+            out,
+            no_trace,
+            trace_every,
+            plot,
+            set,
+        } => {
+            let options = simulate::Options {
+                trace_every: match (no_trace, trace_every) {
+                    (true, _) => None,
+                    (false, n) => Some(n.map_or(1, |n| usize::try_from(n).unwrap_or(usize::MAX))),
+                },
+                plot,
+            };
+            Scenario::load_with(scenario.as_deref(), &set)
+                .map_err(anyhow::Error::from)
+                .and_then(|s| simulate::command_with(&s, &out, &options))
+                .map(|_| ExitCode::SUCCESS)
+        }
         Command::Check { scenario, set } => Scenario::load_with(Some(&scenario), &set)
             .map(|s| {
-                println!("# {} is valid; resolved scenario:", scenario.display());
+                println!(
+                    "# {} is valid; resolved scenario (fingerprint {}):",
+                    scenario.display(),
+                    ridelab::output::scenario_fingerprint(&s)
+                );
                 print!("{}", s.to_toml());
+                ridelab::warnings::print(&ridelab::warnings::scenario(&s));
                 ExitCode::SUCCESS
             })
             .map_err(anyhow::Error::from),

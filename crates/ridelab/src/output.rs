@@ -12,7 +12,7 @@ use ridelab_control::Stability;
 use ridelab_sim::{Indicators, Trace};
 use serde_json::{json, Map, Value};
 
-use crate::scenario::InputError;
+use crate::scenario::{ControllerSpec, InputError, Scenario};
 
 /// Create the output folder (and parents); an error names the folder.
 pub fn prepare_dir(dir: &Path) -> Result<PathBuf, InputError> {
@@ -113,11 +113,23 @@ pub fn write_trace_csv(
     trace: &Trace,
     tire_stiffness: f64,
 ) -> std::io::Result<()> {
+    write_trace_csv_every(w, trace, tire_stiffness, 1)
+}
+
+/// [`write_trace_csv`] with the rows of samples `k = 0, every, 2·every, …` only
+/// (`every ≥ 1`; decimation by keeping every `every`-th sample: each row is a sample
+/// as it was, `u_dot` still the rate over one sample interval).
+pub fn write_trace_csv_every(
+    w: &mut dyn Write,
+    trace: &Trace,
+    tire_stiffness: f64,
+    every: usize,
+) -> std::io::Result<()> {
     let header: Vec<&str> = TRACE_COLUMNS.iter().map(|c| c.0).collect();
     writeln!(w, "{}", header.join(","))?;
     let mut b = ryu::Buffer::new();
     let mut line = String::with_capacity(400);
-    for k in 0..trace.len() {
+    for k in (0..trace.len()).step_by(every.max(1)) {
         let row = [
             trace.t[k],
             trace.ys[k],
@@ -181,7 +193,9 @@ pub fn comfort_reactions(aw_rms: f64) -> Value {
     json!(ridelab_model::iso2631::comfort_reactions(aw_rms).collect::<Vec<_>>())
 }
 
-/// The stability check as JSON.
+/// The stability check as JSON with the margins as `margin_1`, `margin_2` (the form of
+/// `reproduce`'s `results.json`; `indicators.json` and `compromise.json` name them:
+/// [`stability_document`]).
 pub fn stability_json(s: &Option<Stability>, disturbance_bound: f64) -> Value {
     match s {
         None => Value::Null,
@@ -193,6 +207,157 @@ pub fn stability_json(s: &Option<Stability>, disturbance_bound: f64) -> Value {
             "margin_2": finite_or_null(s.margin_2),
         }),
     }
+}
+
+/// The stability check of `spec` as JSON, each margin named after what it is
+/// (docs/model.md §4): `k_minus_delta` = `k − Δ` (SMC); `k1_minus_2delta` = `k1 − 2Δ`,
+/// `k2_bound` = `k1·Δ²/(8(k1 − 2Δ))` (`null` while `k1 ≤ 2Δ`) and `k2_minus_k2_bound`
+/// (super-twisting; `null` when not finite). `null` for kinds without conditions.
+pub fn stability_document(
+    spec: &ControllerSpec,
+    s: &Option<Stability>,
+    disturbance_bound: f64,
+) -> Value {
+    let Some(s) = s else { return Value::Null };
+    let mut m = Map::new();
+    m.insert("disturbance_bound".into(), json!(disturbance_bound));
+    m.insert("delta".into(), json!(s.delta));
+    m.insert("satisfied".into(), json!(s.satisfied));
+    match *spec {
+        ControllerSpec::SuperTwisting { k1, .. } => {
+            m.insert("k1_minus_2delta".into(), finite_or_null(s.margin_1));
+            let bound = if s.margin_1 > 0.0 {
+                ridelab_control::stability::super_twisting_k2_bound(k1, s.delta)
+            } else {
+                f64::NAN
+            };
+            m.insert("k2_bound".into(), finite_or_null(bound));
+            m.insert("k2_minus_k2_bound".into(), finite_or_null(s.margin_2));
+        }
+        _ => {
+            m.insert("k_minus_delta".into(), finite_or_null(s.margin_1));
+        }
+    }
+    Value::Object(m)
+}
+
+/// Units of the keys of [`stability_document`] for `spec` (`stability.KEY`).
+pub fn stability_units(spec: &ControllerSpec) -> Vec<(String, String)> {
+    let mut u = vec![
+        ("stability.disturbance_bound", "N"),
+        ("stability.delta", "m/s^2"),
+        ("stability.satisfied", "-"),
+    ];
+    match spec {
+        ControllerSpec::SuperTwisting { .. } => u.extend([
+            // compared with 2Δ (m/s²) as the paper writes it: see docs/assumptions.md
+            ("stability.k1_minus_2delta", "m^0.5/s^1.5"),
+            ("stability.k2_bound", "m/s^3"),
+            ("stability.k2_minus_k2_bound", "m/s^3"),
+        ]),
+        ControllerSpec::Smc { .. } => u.push(("stability.k_minus_delta", "m/s^2")),
+        _ => return vec![],
+    }
+    u.into_iter()
+        .map(|(k, v)| (k.to_string(), v.to_string()))
+        .collect()
+}
+
+/// A unit as written in files: ASCII, `^` for powers (decimal exponents), `*` for
+/// products, `-` for dimensionless numbers and counts (`m^½/s^1.5` → `m^0.5/s^1.5`,
+/// `N·s/m` → `N*s/m`, `m/s²` → `m/s^2`).
+pub fn file_unit(unit: &str) -> String {
+    let mut s = String::with_capacity(unit.len() + 4);
+    for c in unit.chars() {
+        match c {
+            '½' => s.push_str("0.5"),
+            '²' => s.push_str("^2"),
+            '³' => s.push_str("^3"),
+            '·' => s.push('*'),
+            '–' => s.push('-'),
+            c => s.push(c),
+        }
+    }
+    s
+}
+
+/// The units of the gains of `spec` (`gains.KEY`), as written in files.
+pub fn gain_units(spec: &ControllerSpec) -> Vec<(String, String)> {
+    spec.parameters()
+        .into_iter()
+        .map(|(k, _, u)| (format!("gains.{k}"), file_unit(u)))
+        .collect()
+}
+
+/// The units of the indicators, `prefix` + key (e.g. `indicators.rci`).
+pub fn indicator_units(prefix: &str) -> Vec<(String, String)> {
+    INDICATOR_UNITS
+        .iter()
+        .map(|(k, u, _)| (format!("{prefix}{k}"), u.to_string()))
+        .collect()
+}
+
+/// The units of `lqr_gain` (`K` of `c = −K·m`), element by element.
+pub const LQR_GAIN_UNITS: [&str; 4] = ["N/m", "N*s/m", "N/m", "N*s/m"];
+
+/// A `units` object: key (a dotted path for nested keys) → unit as written in files
+/// ([`file_unit`]).
+pub fn units_object(units: Vec<(String, String)>) -> Value {
+    Value::Object(units.into_iter().map(|(k, u)| (k, json!(u))).collect())
+}
+
+/// SHA-256 of `bytes`, in lowercase hexadecimal (what `sha256sum` prints).
+pub fn sha256_hex(bytes: &[u8]) -> String {
+    use sha2::Digest;
+    sha2::Sha256::digest(bytes)
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
+}
+
+/// The files a scenario was read from — the scenario file and a csv road's file — each
+/// with the SHA-256 of its content now, in that order.
+pub fn input_files(scenario: &Scenario) -> anyhow::Result<Vec<(String, String)>> {
+    let mut files = Vec::new();
+    if let Some(p) = scenario.source() {
+        let bytes = std::fs::read(p).with_context(|| format!("{}: cannot read", p.display()))?;
+        files.push((p.display().to_string(), sha256_hex(&bytes)));
+    }
+    if let Some(c) = scenario.road_spec().csv_source() {
+        let bytes = std::fs::read(&c.resolved)
+            .with_context(|| format!("{}: cannot read", c.resolved.display()))?;
+        files.push((c.resolved.display().to_string(), sha256_hex(&bytes)));
+    }
+    Ok(files)
+}
+
+/// The fingerprint of the resolved scenario: `sha256:` and the SHA-256 of
+/// [`Scenario::to_toml`] (what `ridelab check` prints), so two runs with equal
+/// fingerprints ran the same scenario, however it was written (defaults, `--set`).
+pub fn scenario_fingerprint(scenario: &Scenario) -> String {
+    format!("sha256:{}", sha256_hex(scenario.to_toml().as_bytes()))
+}
+
+/// What produced a document: `ridelab_version`, and `scenario` — the file (`path`, `null`
+/// for the embedded paper scenario), the resolved scenario's `fingerprint`, the `inputs`
+/// (every file read, with its SHA-256) — and the `road` kind.
+pub fn provenance(scenario: &Scenario) -> anyhow::Result<Map<String, Value>> {
+    let mut m = Map::new();
+    m.insert("ridelab_version".into(), json!(env!("CARGO_PKG_VERSION")));
+    let inputs: Vec<Value> = input_files(scenario)?
+        .into_iter()
+        .map(|(path, sha)| json!({ "path": path, "sha256": sha }))
+        .collect();
+    m.insert(
+        "scenario".into(),
+        json!({
+            "path": scenario.source().map(|p| p.display().to_string()),
+            "fingerprint": scenario_fingerprint(scenario),
+            "inputs": inputs,
+        }),
+    );
+    m.insert("road".into(), json!(scenario.road_spec().kind()));
+    Ok(m)
 }
 
 fn finite_or_null(x: f64) -> Value {

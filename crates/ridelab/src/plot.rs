@@ -1,0 +1,348 @@
+//! `ridelab simulate --plot`: the standard figures of one run, as SVG files drawn with
+//! `plotters`' SVG backend (no font files: the SVG holds `<text>` elements in
+//! `sans-serif`, laid out by the viewer).
+//!
+//! | file | content |
+//! |---|---|
+//! | `ys.svg` | body displacement `ys` and road height `y0` (m) |
+//! | `ys_ddot.svg` | body acceleration `ÿs` (m/s²) |
+//! | `suspension_travel.svg` | `ys − yus` (m) |
+//! | `tire_force.svg` | dynamic tire force `kt(yus − y0)` (N), with `±(ms + mus)·g`, the static load, dashed: beyond it the wheel would lift |
+//! | `u.svg` | the command `ū` and the controller's output `u_cmd` (N), as steps (held on `[t_k, t_{k+1})`); the actuator force `f_act` too with a first-order actuator |
+//! | `a_w.svg` | the ISO 2631-1 weighted acceleration `a_w` (m/s²) |
+//! | `sigma.svg` | the sliding variable `σ` (m/s), for `smc` and `hosmc` |
+//!
+//! **Decimation.** A trace has up to 10⁷ samples and a figure about 800 pixel columns:
+//! each series is reduced to its envelope per pixel column — the first, the smallest,
+//! the largest and the last value of the samples in the column, in time order — so a
+//! chattering signal keeps its full band and no sample's extreme is skipped. Held signals
+//! are expanded to steps (two points per sample) before the reduction. A series with
+//! fewer points than twice the columns is drawn point by point.
+
+use std::path::Path;
+
+use plotters::element::DashedPathElement;
+use plotters::prelude::*;
+
+use crate::output;
+use crate::scenario::{ActuatorKind, ControllerSpec, Scenario};
+use crate::simulate::Run;
+
+/// Size of every figure (px).
+pub const SIZE: (u32, u32) = (900, 380);
+const FONT: &str = "sans-serif";
+const BLUE: RGBColor = RGBColor(31, 119, 180);
+const ORANGE: RGBColor = RGBColor(255, 127, 14);
+const GREEN: RGBColor = RGBColor(44, 160, 44);
+const GREY: RGBColor = RGBColor(130, 130, 130);
+
+/// One series of a figure.
+struct Series<'a> {
+    label: &'a str,
+    values: &'a [f64],
+    color: RGBColor,
+    /// Held on `[t_k, t_{k+1})`: drawn as steps.
+    held: bool,
+}
+
+/// The envelope of `(t_k, y_k)` per pixel column over `[t0, t1]` (module docs): the
+/// points to draw, in time order. Non-finite values are left out.
+pub fn envelope(t: &[f64], y: &[f64], held: bool, t0: f64, t1: f64, columns: usize) -> Vec<(f64, f64)> {
+    let mut pts: Vec<(f64, f64)> = Vec::with_capacity(if held { 2 * t.len() } else { t.len() });
+    for k in 0..t.len().min(y.len()) {
+        if !y[k].is_finite() {
+            continue;
+        }
+        pts.push((t[k], y[k]));
+        if held {
+            let end = t.get(k + 1).copied().unwrap_or(t[k]);
+            pts.push((end, y[k]));
+        }
+    }
+    let columns = columns.max(1);
+    if pts.len() <= 2 * columns || t1 <= t0 {
+        return pts;
+    }
+    let col = |x: f64| (((x - t0) / (t1 - t0) * columns as f64) as usize).min(columns - 1);
+    let mut out = Vec::with_capacity(4 * columns);
+    let mut i = 0;
+    while i < pts.len() {
+        let c = col(pts[i].0);
+        let mut j = i;
+        let (mut lo, mut hi) = (i, i);
+        while j < pts.len() && col(pts[j].0) == c {
+            if pts[j].1 < pts[lo].1 {
+                lo = j;
+            }
+            if pts[j].1 > pts[hi].1 {
+                hi = j;
+            }
+            j += 1;
+        }
+        let mut keep = [i, lo, hi, j - 1];
+        keep.sort_unstable();
+        let mut last = usize::MAX;
+        for k in keep {
+            if k != last {
+                out.push(pts[k]);
+                last = k;
+            }
+        }
+        i = j;
+    }
+    out
+}
+
+/// The range of the series (and `extra` values), padded by 5 % (a constant series gets
+/// ±1 % of its value, or ±1).
+fn y_range<'a>(series: impl Iterator<Item = &'a f64>, extra: &'a [f64]) -> (f64, f64) {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for v in series.chain(extra).filter(|v| v.is_finite()) {
+        lo = lo.min(*v);
+        hi = hi.max(*v);
+    }
+    if !lo.is_finite() {
+        return (-1.0, 1.0);
+    }
+    if hi - lo <= f64::EPSILON * hi.abs().max(lo.abs()) {
+        let pad = if hi == 0.0 { 1.0 } else { 0.01 * hi.abs() };
+        return (lo - pad, hi + pad);
+    }
+    let pad = 0.05 * (hi - lo);
+    (lo - pad, hi + pad)
+}
+
+fn err<E: std::fmt::Display>(e: E) -> anyhow::Error {
+    anyhow::anyhow!("plot: {e}")
+}
+
+/// One figure: `series` against `t`, with dashed horizontal lines at `levels`.
+fn figure(
+    title: &str,
+    y_label: &str,
+    t: &[f64],
+    series: &[Series<'_>],
+    levels: &[(f64, &str)],
+) -> anyhow::Result<String> {
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
+        root.fill(&WHITE).map_err(err)?;
+        let t0 = t.first().copied().unwrap_or(0.0);
+        let t1 = t.last().copied().unwrap_or(1.0).max(t0 + f64::MIN_POSITIVE);
+        let level_values: Vec<f64> = levels.iter().map(|l| l.0).collect();
+        let (lo, hi) = y_range(series.iter().flat_map(|s| s.values.iter()), &level_values);
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, (FONT, 17))
+            .margin(12)
+            .x_label_area_size(42)
+            .y_label_area_size(78)
+            .build_cartesian_2d(t0..t1, lo..hi)
+            .map_err(err)?;
+        chart
+            .configure_mesh()
+            .x_desc("t (s)")
+            .y_desc(y_label)
+            .x_labels(10)
+            .y_labels(8)
+            .y_label_formatter(&|v| format!("{v:.3e}"))
+            .label_style((FONT, 12))
+            .axis_desc_style((FONT, 13))
+            .light_line_style(RGBColor(238, 238, 238))
+            .bold_line_style(RGBColor(215, 215, 215))
+            .draw()
+            .map_err(err)?;
+        let (columns, _) = chart.plotting_area().dim_in_pixel();
+        for (value, label) in levels {
+            let style = GREY.stroke_width(1);
+            chart
+                .draw_series(std::iter::once(DashedPathElement::new(
+                    vec![(t0, *value), (t1, *value)],
+                    6,
+                    4,
+                    style,
+                )))
+                .map_err(err)?
+                .label(*label)
+                .legend(move |(x, y)| {
+                    DashedPathElement::new(vec![(x, y), (x + 20, y)], 6, 4, style)
+                });
+        }
+        for s in series {
+            let pts = envelope(t, s.values, s.held, t0, t1, columns as usize);
+            let color = s.color;
+            chart
+                .draw_series(LineSeries::new(pts, color.stroke_width(1)))
+                .map_err(err)?
+                .label(s.label)
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+                });
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .label_font((FONT, 12))
+            .background_style(WHITE.mix(0.85))
+            .border_style(RGBColor(190, 190, 190))
+            .draw()
+            .map_err(err)?;
+        root.present().map_err(err)?;
+    }
+    Ok(svg)
+}
+
+/// Write the figures of `run` into `dir` (created if missing); returns the file names.
+pub fn write_run(dir: &Path, scenario: &Scenario, run: &Run) -> anyhow::Result<Vec<String>> {
+    std::fs::create_dir_all(dir)
+        .map_err(|e| anyhow::anyhow!("{}: cannot create the folder: {e}", dir.display()))?;
+    let tr = &run.trace;
+    let kt = scenario.vehicle().tire_stiffness;
+    let travel = tr.suspension_travel();
+    let tire: Vec<f64> = tr
+        .yus
+        .iter()
+        .zip(&tr.y0)
+        .map(|(w, r)| kt * (w - r))
+        .collect();
+    let load = scenario.car().static_tire_load();
+    let name = run.controller.kind().name();
+    let title = |what: &str| format!("{what} — {name}, Ts = {} s", scenario.sample_time());
+    let line = |label, values, color| Series {
+        label,
+        values,
+        color,
+        held: false,
+    };
+    let mut figures: Vec<(&str, String)> = vec![
+        (
+            "ys.svg",
+            figure(
+                &title("body displacement and road"),
+                "ys, y0 (m)",
+                &tr.t,
+                &[
+                    line("y0 (road)", &tr.y0, GREY),
+                    line("ys (body)", &tr.ys, BLUE),
+                ],
+                &[],
+            )?,
+        ),
+        (
+            "ys_ddot.svg",
+            figure(
+                &title("body acceleration"),
+                "ys_ddot (m/s^2)",
+                &tr.t,
+                &[line("ys_ddot", &tr.ys_ddot, BLUE)],
+                &[],
+            )?,
+        ),
+        (
+            "suspension_travel.svg",
+            figure(
+                &title("suspension travel"),
+                "ys - yus (m)",
+                &tr.t,
+                &[line("ys - yus", &travel, BLUE)],
+                &[],
+            )?,
+        ),
+        (
+            "tire_force.svg",
+            figure(
+                &title("dynamic tire force"),
+                "kt (yus - y0) (N)",
+                &tr.t,
+                &[line("kt (yus - y0)", &tire, BLUE)],
+                &[
+                    (load, "± static load (the wheel lifts beyond)"),
+                    (-load, "± static load (the wheel lifts beyond)"),
+                ],
+            )?,
+        ),
+    ];
+    let mut u = vec![
+        Series {
+            label: "u_cmd (controller output, held)",
+            values: &tr.u_cmd,
+            color: ORANGE,
+            held: true,
+        },
+        Series {
+            label: "u (command applied, held)",
+            values: &tr.u,
+            color: BLUE,
+            held: true,
+        },
+    ];
+    if matches!(scenario.actuator().kind, ActuatorKind::FirstOrder { .. }) {
+        u.push(line("f_act (actuator force)", &tr.f_act, GREEN));
+    }
+    figures.push((
+        "u.svg",
+        figure(&title("command"), "u, u_cmd (N)", &tr.t, &u, &[])?,
+    ));
+    if tr.a_w.iter().any(|v| v.is_finite()) {
+        figures.push((
+            "a_w.svg",
+            figure(
+                &title("ISO 2631-1 Wk-weighted body acceleration"),
+                "a_w (m/s^2)",
+                &tr.t,
+                &[line("a_w", &tr.a_w, BLUE)],
+                &[],
+            )?,
+        ));
+    }
+    if matches!(
+        run.controller,
+        ControllerSpec::Smc { .. } | ControllerSpec::SuperTwisting { .. }
+    ) {
+        figures.push((
+            "sigma.svg",
+            figure(
+                &title("sliding variable"),
+                "sigma (m/s)",
+                &tr.t,
+                &[line("sigma", &tr.sigma, BLUE)],
+                &[],
+            )?,
+        ));
+    }
+    let mut names = Vec::new();
+    for (file, svg) in figures {
+        output::write_atomic(&dir.join(file), svg.as_bytes())?;
+        names.push(file.to_string());
+    }
+    Ok(names)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_envelope_keeps_every_extreme_in_time_order() {
+        let t: Vec<f64> = (0..10_000).map(|k| k as f64 * 1e-3).collect();
+        // a chattering signal with one spike
+        let mut y: Vec<f64> = (0..10_000).map(|k| if k % 2 == 0 { 1.0 } else { -1.0 }).collect();
+        y[4321] = 7.0;
+        let e = envelope(&t, &y, false, 0.0, t[9999], 100);
+        assert!(e.len() <= 400);
+        assert!(e.iter().any(|p| p.1 == 7.0));
+        assert!(e.windows(2).all(|w| w[0].0 <= w[1].0));
+        assert_eq!(e.iter().filter(|p| p.1 == -1.0).count(), 100);
+    }
+
+    #[test]
+    fn held_signals_become_steps_and_short_series_stay_whole() {
+        let t = [0.0, 1.0, 2.0];
+        let e = envelope(&t, &[1.0, 2.0, 3.0], true, 0.0, 2.0, 100);
+        assert_eq!(
+            e,
+            vec![(0.0, 1.0), (1.0, 1.0), (1.0, 2.0), (2.0, 2.0), (2.0, 3.0), (2.0, 3.0)]
+        );
+        assert_eq!(envelope(&t, &[1.0, f64::NAN, 3.0], false, 0.0, 2.0, 100).len(), 2);
+    }
+}

@@ -1,0 +1,505 @@
+//! Warnings: inputs and results that ridelab accepts but that cannot be what the user
+//! meant — a wheel that leaves the road, suspension travel of metres, a road in
+//! millimetres, a sample time coarser than the car's dynamics, a sliding mode that the
+//! sampled loop does not keep although the stability conditions say "met".
+//!
+//! Each [`Warning`] has a stable `code`, a sentence saying what was found (with the
+//! numbers), and what to check. `simulate` and `tune` print them on standard error and
+//! write them into `indicators.json` / `compromise.json` (`warnings`); `check` prints the
+//! scenario-only ones ([`scenario`]). A warning never changes a result or the exit status.
+//!
+//! | code | fires when | threshold and why |
+//! |---|---|---|
+//! | `wheel_leaves_road` | `max_tire_force_ratio > 1` | by definition: the dynamic tire force exceeds the static load, so a real tire would lift; the linear tire model of docs/model.md §1 pulls the wheel down instead |
+//! | `travel_of_metres` | `max_suspension_travel >` [`MAX_TRAVEL`] (0.5 m) | a car's suspension travels about 0.1–0.3 m, the paper's rig centimetres |
+//! | `road_of_metres` | a road height above [`MAX_ROAD_HEIGHT`] (1 m): a csv road's largest `\|height_m\|`, a bump's or step's height, a sine's amplitude, an iso8608 road's largest sampled `\|y0\|` | a road's unevenness is centimetres (a speed bump ≈ 0.1 m); heights of metres are millimetres read as metres |
+//! | `csv_road_ends_early` | a csv road's last knot before the end of the run | the road then holds its last height (docs/model.md §2): the rest of the run sees a flat road |
+//! | `csv_road_starts_late` | a csv road's first knot at or after the end of the run | the run sees only the first height: a flat road |
+//! | `input_after_run` | a bump or step starting at or after the end of the run | the run sees a flat road |
+//! | `sample_time_vs_car` | `Ts > 1/(10·f_max)`, `f_max = max\|λ(A)\|/2π` over the plant's eigenvalues (the wheel-hop mode, 9.3 Hz for the paper's car) | fewer than [`SAMPLES_PER_PERIOD`] (10) samples per period of the fastest mode: the held command cannot act on it and the sampled indicators miss it (the usual rule for digital control is 10–30 samples per period) |
+//! | `sample_time_vs_input` | a bump's length `L < 10·Ts`; a sine road's or the disturbance's period `< 10·Ts`; an iso8608 road's highest temporal frequency `n_max·v > 1/(2·Ts)` | the same 10 samples per period for the inputs; for the random road's top harmonics the Nyquist limit (their amplitudes are small) |
+//! | `disturbance_bound_below_amplitude` | `[tuning] disturbance_bound < \|amplitude\|` of a sine disturbance | the stability conditions (docs/model.md §4) are then checked for a bound the disturbance exceeds |
+//! | `sliding_not_kept` | the stability conditions are met but `\|σ\|` is above [`BAND_FACTOR`]·`b` (10 times the sampled loop's quasi-sliding band `b`) on more than [`BAND_FRACTION`] (1 %) of the samples after it first stayed inside for [`REACHED_S`] (0.1 s), or never does | see [`sliding_band`]: the conditions are continuous-time and assume an exact model, no delay and an ideal actuator; the band is what an ideal sampled loop keeps |
+//! | `force_saturated` | `\|u_cmd\| > force_limit` on at least [`SATURATED_FRACTION`] (50 %) of the samples | the command is then mostly `±force_limit`, a bang-bang controller: its gains are not what acts |
+//! | `rate_limited` | `\|u̇\|` at `rate_limit` on at least 50 % of the samples | likewise for the rate limit |
+//! | `sensor_blind` | a measured channel is 0 at every sample while its true state is not (quantisation coarser than twice the signal), or its noise's standard deviation exceeds the signal's largest magnitude | the controller then acts on quantisation or noise, not on the car |
+//! | `gain_on_bound` (tune) | a tuned parameter of the compromise lies on a bound of its search interval (within 10⁻⁶ of the interval's width) | the best value may lie outside: widen `[tuning.bounds]` |
+//!
+//! A run that diverges is an error, not a warning; when the stability conditions were met,
+//! its message says that they do not cover the sampled loop ([`diverged_note`]).
+
+use ridelab_control::Switching;
+use ridelab_model::{Disturbance, Road};
+use ridelab_sim::{Indicators, Trace};
+use serde_json::{json, Value};
+
+use crate::scenario::{ControllerSpec, Scenario};
+
+/// Largest `max_suspension_travel` (m) without a warning.
+pub const MAX_TRAVEL: f64 = 0.5;
+/// Largest road height (m) without a warning.
+pub const MAX_ROAD_HEIGHT: f64 = 1.0;
+/// Fewest samples per period of the car's fastest mode or of an input.
+pub const SAMPLES_PER_PERIOD: f64 = 10.0;
+/// `|σ|` above this multiple of the quasi-sliding band counts as out of the sliding mode.
+pub const BAND_FACTOR: f64 = 10.0;
+/// Largest fraction of samples (after first reaching the band) out of the sliding mode.
+pub const BAND_FRACTION: f64 = 0.01;
+/// How long (s, at least 10 samples) `|σ|` must stay inside the band to count as having
+/// reached it.
+pub const REACHED_S: f64 = 0.1;
+/// Fraction of samples at a force or rate limit from which the warning fires.
+pub const SATURATED_FRACTION: f64 = 0.5;
+
+/// One warning.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Warning {
+    /// A stable identifier of the class (the table of the module docs).
+    pub code: &'static str,
+    /// What was found, with its numbers and units.
+    pub message: String,
+    /// What to check.
+    pub check: String,
+}
+
+impl Warning {
+    fn new(code: &'static str, message: String, check: impl Into<String>) -> Self {
+        Self {
+            code,
+            message,
+            check: check.into(),
+        }
+    }
+}
+
+/// The warnings as the `warnings` list of a JSON document.
+pub fn to_json(warnings: &[Warning]) -> Value {
+    Value::Array(
+        warnings
+            .iter()
+            .map(|w| json!({ "code": w.code, "message": w.message, "check": w.check }))
+            .collect(),
+    )
+}
+
+/// Print the warnings on standard error, `warning: …` and `  check: …`.
+pub fn print(warnings: &[Warning]) {
+    for w in warnings {
+        eprintln!("warning: {}\n  check: {}", w.message, w.check);
+    }
+}
+
+/// The fastest natural frequency of the plant, `max |λ(A)| / 2π` (Hz), over the
+/// eigenvalues of the state matrix of docs/model.md §1 (for the paper's car the wheel-hop
+/// mode, 9.3 Hz).
+pub fn fastest_frequency(scenario: &Scenario) -> f64 {
+    let a = scenario.car().linear_model().a;
+    let m = nalgebra::Matrix4::from_fn(|i, j| a[i][j]);
+    m.complex_eigenvalues()
+        .iter()
+        .map(|l| l.norm())
+        .fold(0.0, f64::max)
+        / (2.0 * std::f64::consts::PI)
+}
+
+/// Warnings about the scenario alone (before any run): its road, its sampling, its
+/// disturbance bound.
+pub fn scenario(s: &Scenario) -> Vec<Warning> {
+    let mut w = Vec::new();
+    let ts = s.sample_time();
+    let duration = s.duration();
+    let file = s.file_name();
+
+    // the road
+    let height = |what: &str, h: f64, w: &mut Vec<Warning>| {
+        if h.abs() > MAX_ROAD_HEIGHT {
+            w.push(Warning::new(
+                "road_of_metres",
+                format!(
+                    "{file}: [road] {what} is {h} m, more than {MAX_ROAD_HEIGHT} m: road heights are in metres"
+                ),
+                "the unit: a height given in millimetres must be divided by 1000",
+            ));
+        }
+    };
+    let after_run = |what: &str, start: f64, w: &mut Vec<Warning>| {
+        if start >= duration {
+            w.push(Warning::new(
+                "input_after_run",
+                format!(
+                    "{file}: [road] the {what} starts at {start} s, at or after the end of the run ({duration} s): the run sees a flat road"
+                ),
+                "[road] start against [simulation] duration",
+            ));
+        }
+    };
+    match s.road() {
+        Road::Flat => {}
+        Road::Bump(b) => {
+            let (h, start, length) = b.params();
+            height("height of the bump", h, &mut w);
+            after_run("bump", start, &mut w);
+            if length < SAMPLES_PER_PERIOD * ts {
+                w.push(Warning::new(
+                    "sample_time_vs_input",
+                    format!(
+                        "{file}: the bump lasts {length} s, fewer than {SAMPLES_PER_PERIOD} samples of Ts = {ts} s: the controller acts on it {} time(s) and the sampled indicators miss its shape",
+                        (length / ts).floor() as u64 + 1
+                    ),
+                    format!("[simulation] sample_time ≤ {} s (length/10), or a longer [road] length", length / SAMPLES_PER_PERIOD),
+                ));
+            }
+        }
+        Road::Sine {
+            amplitude,
+            frequency,
+            ..
+        } => {
+            height("amplitude of the sine", *amplitude, &mut w);
+            period_check(&mut w, &file, "the sine road", *frequency, ts);
+        }
+        Road::Step { height: h, start } => {
+            height("height of the step", *h, &mut w);
+            after_run("step", *start, &mut w);
+        }
+        Road::Table(t) => {
+            let csv = s
+                .road_spec()
+                .csv_source()
+                .map(|c| c.resolved.display().to_string())
+                .unwrap_or_else(|| "the tabulated road".into());
+            let peak = t.heights().iter().fold(0.0f64, |m, h| m.max(h.abs()));
+            if peak > MAX_ROAD_HEIGHT {
+                w.push(Warning::new(
+                    "road_of_metres",
+                    format!(
+                        "{csv}: the road's heights reach {peak} m (more than {MAX_ROAD_HEIGHT} m): they look like millimetres, while the column height_m is read in metres"
+                    ),
+                    "the file's unit: divide heights in millimetres by 1000",
+                ));
+            }
+            let (first, last) = (t.times()[0], *t.times().last().expect("two knots"));
+            if first >= duration {
+                w.push(Warning::new(
+                    "csv_road_starts_late",
+                    format!(
+                        "{csv}: the road's first knot is at {first} s, at or after the end of the run ({duration} s): the run sees only the first height, a flat road"
+                    ),
+                    "the file's time column (in seconds, from the start of the run)",
+                ));
+            } else if last < duration {
+                w.push(Warning::new(
+                    "csv_road_ends_early",
+                    format!(
+                        "{csv}: the road ends at {last} s, before the end of the run ({duration} s): from then on y0 holds the last height, {} m (docs/model.md §2)",
+                        t.heights().last().expect("two knots")
+                    ),
+                    "extend the file to the run's duration, or shorten [simulation] duration",
+                ));
+            }
+        }
+        Road::Iso8608(r) => {
+            let st = r.settings();
+            let f = st.max_spatial_frequency * st.speed;
+            if f > 0.5 / ts {
+                w.push(Warning::new(
+                    "sample_time_vs_input",
+                    format!(
+                        "{file}: the iso8608 road reaches {f} Hz (max_spatial_frequency × speed), above the Nyquist frequency 1/(2·Ts) = {} Hz: the sampled indicators alias it",
+                        0.5 / ts
+                    ),
+                    format!("[simulation] sample_time ≤ {} s, or a lower [road] max_spatial_frequency", 0.5 / f),
+                ));
+            }
+        }
+    }
+
+    // the disturbance
+    if let Disturbance::Sine {
+        amplitude,
+        frequency,
+        ..
+    } = s.disturbance()
+    {
+        period_check(&mut w, &file, "the disturbance", *frequency, ts);
+        let d = s.tuning().disturbance_bound();
+        if *frequency > 0.0 && d < amplitude.abs() {
+            w.push(Warning::new(
+                "disturbance_bound_below_amplitude",
+                format!(
+                    "{file}: [tuning] disturbance_bound = {d} N is below the disturbance's amplitude {} N: the stability conditions (docs/model.md §4) are checked for a bound the disturbance exceeds",
+                    amplitude.abs()
+                ),
+                "[tuning] disturbance_bound ≥ [disturbance] amplitude (its default)",
+            ));
+        }
+    }
+
+    // the sampling against the car
+    let f = fastest_frequency(s);
+    if f > 0.0 && ts > 1.0 / (SAMPLES_PER_PERIOD * f) {
+        w.push(Warning::new(
+            "sample_time_vs_car",
+            format!(
+                "{file}: Ts = {ts} s is coarser than a tenth of the period of the car's fastest mode ({f:.3} Hz, max |λ|/2π of the plant's eigenvalues, the wheel hop): {:.1} samples per period",
+                1.0 / (f * ts)
+            ),
+            format!(
+                "[simulation] sample_time ≤ {:.3e} s (1/(10·f))",
+                1.0 / (SAMPLES_PER_PERIOD * f)
+            ),
+        ));
+    }
+    w
+}
+
+fn period_check(w: &mut Vec<Warning>, file: &str, what: &str, frequency: f64, ts: f64) {
+    if frequency > 0.0 && 1.0 / frequency < SAMPLES_PER_PERIOD * ts {
+        w.push(Warning::new(
+            "sample_time_vs_input",
+            format!(
+                "{file}: {what} has a period of {} s ({frequency} Hz), fewer than {SAMPLES_PER_PERIOD} samples of Ts = {ts} s",
+                1.0 / frequency
+            ),
+            format!(
+                "[simulation] sample_time ≤ {} s (period/10), or a lower frequency",
+                1.0 / (frequency * SAMPLES_PER_PERIOD)
+            ),
+        ));
+    }
+}
+
+/// The quasi-sliding band `b` (m/s) that an ideal sampled loop keeps `|σ|` in once it
+/// has reached it, for the controllers with a sliding variable (`None` otherwise), with
+/// `Δ = D/ms` and the sample time `Ts`:
+///
+/// - `smc`, `sign`: `b = (k + Δ)·Ts`, one sample of `σ̇ = −k·sign σ − d/ms` (with an
+///   exact model the equivalent control cancels everything else at the samples);
+/// - `smc`, `sat`: `b = ε·Δ/k + (k + Δ)·Ts`, the continuous loop's bound inside the
+///   boundary layer (`k·σ/ε = Δ`) plus one sample;
+/// - `smc`, `sigmoid`: `b = ε·Δ/(k − Δ) + (k + Δ)·Ts`, likewise (`k·σ/(|σ| + ε) = Δ`);
+/// - `hosmc`: `b = 2·(k2 + L)·Ts² + ((k2 + L)·Ts/k1)²` with `L = 2π·f_d·Δ` the bound of
+///   the disturbance's rate `ḋ/ms`: the integral state `v` is off by up to
+///   `(k2 + L)·Ts` per sample, which `k1·|σ|^½` balances at `|σ| = ((k2 + L)·Ts/k1)²`,
+///   and `σ` moves by about twice `(k2 + L)·Ts²` a sample (the `O(Ts²)` accuracy of
+///   sampled super-twisting, Levant 2007).
+///
+/// On the paper scenario the observed largest `|σ|` is 0.96·10⁻³ m/s for SMC (`b` =
+/// 0.96·10⁻³) and 1.4·10⁻⁴ m/s for HOSMC (`b` = 0.98·10⁻⁴); [`BAND_FACTOR`] leaves a
+/// factor of 10 for inter-sample effects the band ignores.
+pub fn sliding_band(spec: &ControllerSpec, delta: f64, disturbance_hz: f64, ts: f64) -> Option<f64> {
+    match *spec {
+        ControllerSpec::Smc { k, switching, .. } => {
+            let sample = (k + delta) * ts;
+            Some(match switching {
+                Switching::Sign => sample,
+                Switching::Saturation { boundary_layer } => {
+                    boundary_layer * delta / k.max(f64::MIN_POSITIVE) + sample
+                }
+                Switching::Sigmoid { boundary_layer } => {
+                    boundary_layer * delta / (k - delta).max(f64::MIN_POSITIVE) + sample
+                }
+            })
+        }
+        ControllerSpec::SuperTwisting { k1, k2, .. } => {
+            let rate = k2 + 2.0 * std::f64::consts::PI * disturbance_hz * delta;
+            Some(2.0 * rate * ts * ts + (rate * ts / k1.max(f64::MIN_POSITIVE)).powi(2))
+        }
+        ControllerSpec::Passive | ControllerSpec::Skyhook { .. } | ControllerSpec::Lqr { .. } => {
+            None
+        }
+    }
+}
+
+/// Warnings about one run of `spec` on `scenario`: [`scenario`]'s, then those of the
+/// indicators and of the trace.
+pub fn run(scenario_: &Scenario, spec: &ControllerSpec, trace: &Trace, i: &Indicators) -> Vec<Warning> {
+    let mut w = scenario(scenario_);
+    w.extend(of_run(scenario_, spec, trace, i));
+    w
+}
+
+/// The warnings of a run only (not [`scenario`]'s).
+pub fn of_run(s: &Scenario, spec: &ControllerSpec, trace: &Trace, i: &Indicators) -> Vec<Warning> {
+    let mut w = Vec::new();
+    let n = trace.len().max(1) as f64;
+    let pct = |count: usize| 100.0 * count as f64 / n;
+    if i.max_tire_force_ratio > 1.0 {
+        w.push(Warning::new(
+            "wheel_leaves_road",
+            format!(
+                "the dynamic tire force reaches {:.3} times the static load (max_tire_force_ratio > 1): the wheel would leave the road, which the linear tire model (docs/model.md §1) does not represent — it pulls the wheel down instead, so the results after the first lift are not physical",
+                i.max_tire_force_ratio
+            ),
+            "the road's roughness and speed ([road]), the tire stiffness and the masses ([vehicle]), or a controller with better road holding (rhi)",
+        ));
+    }
+    if i.max_suspension_travel > MAX_TRAVEL {
+        w.push(Warning::new(
+            "travel_of_metres",
+            format!(
+                "the suspension travels up to {:.4} m (max_suspension_travel > {MAX_TRAVEL} m): no suspension has a stroke that long",
+                i.max_suspension_travel
+            ),
+            "the road's unit (heights in m, not mm), the controller's gains, and [actuator] force_limit",
+        ));
+    }
+    if matches!(s.road(), Road::Iso8608(_)) {
+        let peak = trace.y0.iter().fold(0.0f64, |m, y| m.max(y.abs()));
+        if peak > MAX_ROAD_HEIGHT {
+            w.push(Warning::new(
+                "road_of_metres",
+                format!(
+                    "the iso8608 road reaches {peak:.4} m (more than {MAX_ROAD_HEIGHT} m): not a road's unevenness"
+                ),
+                "[road] class, speed and min_spatial_frequency",
+            ));
+        }
+    }
+
+    // the sliding mode the stability conditions promise
+    if let Some(st) = s.stability(spec).filter(|st| st.satisfied) {
+        let f_d = match s.disturbance() {
+            Disturbance::Sine { frequency, .. } => *frequency,
+            Disturbance::None => 0.0,
+        };
+        if let Some(b) = sliding_band(spec, st.delta, f_d, s.sample_time()) {
+            let limit = BAND_FACTOR * b;
+            let inside = |x: &f64| x.abs() <= limit;
+            // reached: the first sample from which |σ| stays inside for REACHED_S (a
+            // super-twisting reaching phase spirals through σ = 0 before it settles)
+            let hold = ((REACHED_S / s.sample_time()).round() as usize).max(10);
+            let mut run_len = 0;
+            let mut reached = None;
+            for (k, x) in trace.sigma.iter().enumerate() {
+                run_len = if inside(x) { run_len + 1 } else { 0 };
+                if run_len >= hold || (run_len > 0 && k + 1 == trace.len()) {
+                    reached = Some(k + 1 - run_len);
+                    break;
+                }
+            }
+            let problem = match reached {
+                None => Some(format!(
+                    "|σ| never stays within {BAND_FACTOR} times the band ({limit:.3e} m/s) for {REACHED_S} s (largest |σ| {:.3e} m/s)",
+                    trace.sigma.iter().fold(0.0f64, |m, x| m.max(x.abs()))
+                )),
+                Some(k0) => {
+                    let after = &trace.sigma[k0..];
+                    let out = after.iter().filter(|x| !inside(x)).count();
+                    let peak = after.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+                    (out as f64 > BAND_FRACTION * after.len() as f64).then(|| {
+                        format!(
+                            "after settling within {BAND_FACTOR} times the band ({limit:.3e} m/s) at t = {} s, |σ| leaves it on {out} of {} samples ({:.1} %; largest |σ| then {peak:.3e} m/s)",
+                            trace.t[k0],
+                            after.len(),
+                            100.0 * out as f64 / after.len() as f64
+                        )
+                    })
+                }
+            };
+            if let Some(p) = problem {
+                w.push(Warning::new(
+                    "sliding_not_kept",
+                    format!(
+                        "the stability conditions (docs/model.md §4) are met, but the sampled loop does not keep the sliding mode: {p}, where b = {b:.3e} m/s is the quasi-sliding band of an ideal sampled loop at Ts = {} s",
+                        s.sample_time()
+                    ),
+                    "the conditions are continuous-time and assume an exact model, an ideal actuator and no delay: check Ts, [actuator] (time_constant, limits, delay_samples), [controller.nominal], the sensors, and the road's roughness",
+                ));
+            }
+        }
+    }
+
+    // limits that act all the time
+    let a = s.actuator();
+    if a.force_limit.is_finite() {
+        let count = trace
+            .u_cmd
+            .iter()
+            .filter(|c| c.abs() > a.force_limit)
+            .count();
+        if count as f64 >= SATURATED_FRACTION * n {
+            w.push(Warning::new(
+                "force_saturated",
+                format!(
+                    "the controller's output exceeds [actuator] force_limit = {} N on {count} of {} samples ({:.1} %): the car is driven by ±force_limit, not by the gains (largest |u_cmd| {:.4e} N)",
+                    a.force_limit,
+                    trace.len(),
+                    pct(count),
+                    trace.u_cmd.iter().fold(0.0f64, |m, c| m.max(c.abs()))
+                ),
+                "the gains (smaller ones, or tune them with this limit) or the force limit",
+            ));
+        }
+    }
+    if a.rate_limit.is_finite() {
+        let at = a.rate_limit * (1.0 - 1e-9);
+        let count = trace.u_dot.iter().filter(|r| r.abs() >= at).count();
+        if count as f64 >= SATURATED_FRACTION * n {
+            w.push(Warning::new(
+                "rate_limited",
+                format!(
+                    "the command moves at [actuator] rate_limit = {} N/s on {count} of {} samples ({:.1} %): the rate limit, not the gains, shapes the command",
+                    a.rate_limit,
+                    trace.len(),
+                    pct(count)
+                ),
+                "the gains or the rate limit",
+            ));
+        }
+    }
+
+    // sensors that see nothing of the car
+    let se = s.sensors();
+    let names = ["ys", "ys_dot", "yus", "yus_dot"];
+    let channels: [(&[f64], &[f64]); 4] = [
+        (&trace.ys, &trace.ys_meas),
+        (&trace.ys_dot, &trace.ys_dot_meas),
+        (&trace.yus, &trace.yus_meas),
+        (&trace.yus_dot, &trace.yus_dot_meas),
+    ];
+    for (c, (truth, meas)) in channels.iter().enumerate() {
+        let peak = truth.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        if peak == 0.0 {
+            continue;
+        }
+        if se.quantization[c] > 0.0 && meas.iter().all(|m| *m == 0.0) {
+            w.push(Warning::new(
+                "sensor_blind",
+                format!(
+                    "[sensors] quantization of {} ({}) is coarser than twice its largest magnitude ({peak:.4e}): the controller read 0 at every sample",
+                    names[c], se.quantization[c]
+                ),
+                "[sensors] quantization (same units as the state: m, m/s, m, m/s)",
+            ));
+        } else if se.noise[c] > peak {
+            w.push(Warning::new(
+                "sensor_blind",
+                format!(
+                    "[sensors] noise of {} (standard deviation {}) exceeds its largest magnitude ({peak:.4e}): the controller mostly acts on noise",
+                    names[c], se.noise[c]
+                ),
+                "[sensors] noise (same units as the state: m, m/s, m, m/s)",
+            ));
+        }
+    }
+    w
+}
+
+/// The note added to a diverged run's error when the stability conditions were met:
+/// they are continuous-time sufficient conditions and say nothing of the sampled loop.
+pub fn diverged_note(s: &Scenario, spec: &ControllerSpec) -> Option<String> {
+    let st = s.stability(spec).filter(|st| st.satisfied)?;
+    let alpha_ts = match *spec {
+        ControllerSpec::Smc { alpha, .. } | ControllerSpec::SuperTwisting { alpha, .. } => {
+            alpha * s.sample_time()
+        }
+        _ => f64::NAN,
+    };
+    Some(format!(
+        "the stability conditions (docs/model.md §4, Δ = {:.6} m/s²) are met, yet the sampled loop diverged: they are sufficient conditions for the continuous-time loop and say nothing about sampling at Ts = {} s; check α·Ts (= {alpha_ts:.3}), Ts against the car's fastest mode ({:.3} Hz), [actuator] and [controller.nominal]",
+        st.delta,
+        s.sample_time(),
+        fastest_frequency(s)
+    ))
+}
