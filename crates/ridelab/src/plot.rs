@@ -112,6 +112,26 @@ fn y_range<'a>(series: impl Iterator<Item = &'a f64>, extra: &'a [f64]) -> (f64,
     (lo - pad, hi + pad)
 }
 
+/// A tick label: up to four significant digits, plain between 10⁻³ and 10⁴, else in
+/// exponent form.
+fn tick(v: f64) -> String {
+    let a = v.abs();
+    if a == 0.0 || a < 1e-12 {
+        return "0".into();
+    }
+    if (1e-3..1e4).contains(&a) {
+        let decimals = (3 - a.log10().floor() as i32).max(0) as usize;
+        let s = format!("{v:.decimals$}");
+        let s = if s.contains('.') {
+            s.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            s
+        };
+        return s;
+    }
+    format!("{v:.2e}")
+}
+
 fn err<E: std::fmt::Display>(e: E) -> anyhow::Error {
     anyhow::anyhow!("plot: {e}")
 }
@@ -145,7 +165,7 @@ fn figure(
             .y_desc(y_label)
             .x_labels(10)
             .y_labels(8)
-            .y_label_formatter(&|v| format!("{v:.3e}"))
+            .y_label_formatter(&|v| tick(*v))
             .label_style((FONT, 12))
             .axis_desc_style((FONT, 13))
             .light_line_style(RGBColor(238, 238, 238))
@@ -153,20 +173,22 @@ fn figure(
             .draw()
             .map_err(err)?;
         let (columns, _) = chart.plotting_area().dim_in_pixel();
-        for (value, label) in levels {
+        for (i, (value, label)) in levels.iter().enumerate() {
             let style = GREY.stroke_width(1);
-            chart
+            let drawn = chart
                 .draw_series(std::iter::once(DashedPathElement::new(
                     vec![(t0, *value), (t1, *value)],
                     6,
                     4,
                     style,
                 )))
-                .map_err(err)?
-                .label(*label)
-                .legend(move |(x, y)| {
+                .map_err(err)?;
+            // one legend entry for lines that share a label
+            if !levels[..i].iter().any(|l| l.1 == *label) {
+                drawn.label(*label).legend(move |(x, y)| {
                     DashedPathElement::new(vec![(x, y), (x + 20, y)], 6, 4, style)
                 });
+            }
         }
         for s in series {
             let pts = envelope(t, s.values, s.held, t0, t1, columns as usize);
@@ -256,26 +278,33 @@ pub fn write_run(dir: &Path, scenario: &Scenario, run: &Run) -> anyhow::Result<V
                 &tr.t,
                 &[line("kt (yus - y0)", &tire, BLUE)],
                 &[
-                    (load, "± static load (the wheel lifts beyond)"),
-                    (-load, "± static load (the wheel lifts beyond)"),
+                    (load, "± static load (beyond: the wheel lifts)"),
+                    (-load, "± static load (beyond: the wheel lifts)"),
                 ],
             )?,
         ),
     ];
-    let mut u = vec![
-        Series {
+    // without limits and delay u_cmd is u: one curve, said so in the legend
+    let same = tr.u == tr.u_cmd;
+    let mut u = vec![];
+    if !same {
+        u.push(Series {
             label: "u_cmd (controller output, held)",
             values: &tr.u_cmd,
             color: ORANGE,
             held: true,
+        });
+    }
+    u.push(Series {
+        label: if same {
+            "u = u_cmd (command, held; no limits or delay)"
+        } else {
+            "u (command applied, held)"
         },
-        Series {
-            label: "u (command applied, held)",
-            values: &tr.u,
-            color: BLUE,
-            held: true,
-        },
-    ];
+        values: &tr.u,
+        color: BLUE,
+        held: true,
+    });
     if matches!(scenario.actuator().kind, ActuatorKind::FirstOrder { .. }) {
         u.push(line("f_act (actuator force)", &tr.f_act, GREEN));
     }
@@ -333,6 +362,15 @@ mod tests {
         assert!(e.iter().any(|p| p.1 == 7.0));
         assert!(e.windows(2).all(|w| w[0].0 <= w[1].0));
         assert_eq!(e.iter().filter(|p| p.1 == -1.0).count(), 100);
+    }
+
+    #[test]
+    fn ticks_are_short() {
+        assert_eq!(tick(30.0), "30");
+        assert_eq!(tick(-2.5), "-2.5");
+        assert_eq!(tick(0.0125), "0.0125");
+        assert_eq!(tick(1e-5), "1.00e-5");
+        assert_eq!(tick(0.0), "0");
     }
 
     #[test]
