@@ -284,7 +284,7 @@ fn main() -> ExitCode {
                     let p = TuningProblem::new(&s, kind, threads)?;
                     let what = json!({
                         "controller": kind.name(),
-                        "scenario": tune::scenario_fingerprint(scenario.as_deref())?,
+                        "scenario": tune::scenario_manifest(&s)?,
                         "set": set,
                         "stability_constraint": s.tuning().stability_constraint(),
                     });
@@ -337,9 +337,19 @@ fn main() -> ExitCode {
                 interrupt: Some(stop_on_ctrl_c()),
                 manifest,
             };
+            print!("{}", tune::header(&settings));
+            // the scenario's warnings now, those of the compromise's run at the end
+            let early = match &settings.target {
+                Target::Controller(p) => ridelab::warnings::scenario(p.scenario()),
+                Target::Test(_) => vec![],
+            };
+            ridelab::warnings::print(&early);
             match tune::run(&settings)? {
-                Outcome::Finished(r) => {
-                    print!("{}", tune::summary(&settings, &r));
+                Outcome::Finished(f) => {
+                    print!("{}", tune::summary(&settings, &f));
+                    let late: Vec<_> =
+                        f.warnings.iter().filter(|w| !early.contains(w)).cloned().collect();
+                    ridelab::warnings::print(&late);
                     Ok(ExitCode::SUCCESS)
                 }
                 Outcome::Interrupted(g) => {

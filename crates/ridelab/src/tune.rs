@@ -22,7 +22,6 @@ use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use anyhow::Context;
 use ridelab_control::lanes::{Lanes, LqrLanes, SkyhookLanes, SmcLanes, SuperTwistingLanes};
 use ridelab_control::{stability, Lqr, ParamError, Skyhook, Smc, SuperTwisting};
 use ridelab_moga::{
@@ -37,6 +36,7 @@ use crate::output::{self, num};
 use crate::scenario::tunable::{self, Scale, Tunable, Variable};
 use crate::scenario::{ControllerKind, ControllerSpec, InputError, Scenario};
 use crate::simulate;
+use crate::warnings::{self, Warning};
 
 /// Lanes simulated in lockstep per thread.
 const LANES: usize = 8;
@@ -193,6 +193,87 @@ impl TuningProblem {
     /// The scenario being tuned on.
     pub fn scenario(&self) -> &Scenario {
         &self.scenario
+    }
+
+    /// The decision variables, in the order of the decision vector.
+    pub fn variables(&self) -> &[Variable] {
+        &self.variables
+    }
+
+    /// The controller every candidate starts from: its untuned parameters are fixed.
+    pub fn base(&self) -> &ControllerSpec {
+        &self.base
+    }
+
+    /// Whether the ISO 2631 comfort indicators are computed for every candidate.
+    pub fn computes_comfort(&self) -> bool {
+        self.comfort
+    }
+
+    /// The indicators written beside the objectives in `pareto.csv`: every indicator of
+    /// docs/model.md §5 (and §10 when computed) that is not an objective, without `ci`
+    /// when `psi2` is one (they are the same quantity, docs/model.md §5).
+    pub fn extra_indicators(&self) -> Vec<&'static str> {
+        let objectives = self.obj_names();
+        let is_objective = |n: &str| objectives.iter().any(|o| o == n);
+        let mut names = vec![
+            "rci",
+            "rhi",
+            "cei",
+            "ci",
+            "max_suspension_travel",
+            "rms_suspension_travel",
+            "max_tire_force_ratio",
+            "max_abs_u",
+            "max_abs_ys_ddot",
+        ];
+        if self.comfort {
+            names.extend(["aw_rms", "vdv", "mtvv", "crest_factor"]);
+        }
+        names
+            .into_iter()
+            .filter(|n| !is_objective(n) && !(*n == "ci" && is_objective("psi2")))
+            .collect()
+    }
+
+    /// One line saying what is tuned and what is fixed: `k in [0, 5] m/s²; fixed: alpha =
+    /// 10 1/s, switching = sign`.
+    pub fn describe(&self) -> String {
+        let tuned: Vec<String> = self
+            .variables
+            .iter()
+            .map(|v| {
+                let (lo, hi) = (v.value(v.bounds.0), v.value(v.bounds.1));
+                let scale = match v.parameter.scale {
+                    Scale::Linear => "",
+                    Scale::Log10 => " (searched on a log10 scale)",
+                };
+                format!("{} in [{lo}, {hi}] {}{scale}", v.parameter.name, v.parameter.unit)
+            })
+            .collect();
+        let mut fixed: Vec<String> = self
+            .base
+            .parameters()
+            .into_iter()
+            .filter(|(k, _, _)| !self.variables.iter().any(|v| v.parameter.name == *k))
+            .map(|(k, v, u)| format!("{k} = {v} {u}"))
+            .collect();
+        if let ControllerSpec::Smc { switching, .. } = self.base {
+            fixed.push(match switching {
+                ridelab_control::Switching::Sign => "switching = sign".into(),
+                ridelab_control::Switching::Saturation { boundary_layer } => {
+                    format!("switching = sat (boundary_layer = {boundary_layer} m/s)")
+                }
+                ridelab_control::Switching::Sigmoid { boundary_layer } => {
+                    format!("switching = sigmoid (boundary_layer = {boundary_layer} m/s)")
+                }
+            });
+        }
+        let mut s = tuned.join(", ");
+        if !fixed.is_empty() {
+            s += &format!("; fixed: {}", fixed.join(", "));
+        }
+        s
     }
 
     /// The objectives of indicators `i`, in the order of [`Problem::obj_names`].
@@ -620,6 +701,30 @@ pub fn manifest_differences(recorded: &Value, now: &Value) -> Vec<String> {
         }
     }
     fn walk(path: &str, a: &Value, b: &Value, out: &mut Vec<String>) {
+        if path.ends_with(".inputs") {
+            // file → SHA-256: name the file whose content changed
+            let (x, y) = (a.as_object(), b.as_object());
+            let mut files: Vec<&String> = x.iter().chain(y.iter()).flat_map(|m| m.keys()).collect();
+            files.sort();
+            files.dedup();
+            for f in files {
+                let (r, n) = (
+                    x.and_then(|m| m.get(f.as_str())),
+                    y.and_then(|m| m.get(f.as_str())),
+                );
+                match (r, n) {
+                    (Some(r), Some(n)) if r != n => out.push(format!(
+                        "{f}: the file's content changed since the run started (recorded {}, now {}); resuming would mix two problems",
+                        r.as_str().unwrap_or_default(),
+                        n.as_str().unwrap_or_default()
+                    )),
+                    (Some(_), None) => out.push(format!("{f}: read by the recorded run, not now")),
+                    (None, Some(_)) => out.push(format!("{f}: read now, not by the recorded run")),
+                    _ => {}
+                }
+            }
+            return;
+        }
         match (a, b) {
             (Value::Object(x), Value::Object(y)) => {
                 let mut keys: Vec<&String> = x.keys().chain(y.keys()).collect();
@@ -657,10 +762,20 @@ pub fn manifest_differences(recorded: &Value, now: &Value) -> Vec<String> {
     out
 }
 
+/// A finished run.
+pub struct Finished {
+    /// The result.
+    pub result: RunResult,
+    /// `--resume`: the generations the checkpoint had when this invocation started.
+    pub resumed_at: Option<u64>,
+    /// The warnings about the compromise (also in `compromise.json`).
+    pub warnings: Vec<Warning>,
+}
+
 /// Outcome of [`run`].
 pub enum Outcome {
     /// The run finished and its files were written.
-    Finished(Box<RunResult>),
+    Finished(Box<Finished>),
     /// `--halt-after` stopped it; the checkpoint is in the output folder.
     Halted(u64),
     /// Ctrl-C stopped it after this generation; the checkpoint is in the output folder.
@@ -685,6 +800,7 @@ pub fn run(settings: &TuneSettings) -> anyhow::Result<Outcome> {
         termination = termination.hv_stall(w, tol);
     }
 
+    let mut resumed_at = None;
     let mut executor = if settings.resume {
         let recorded: Value = std::fs::read_to_string(&manifest_path)
             .ok()
@@ -707,6 +823,7 @@ pub fn run(settings: &TuneSettings) -> anyhow::Result<Outcome> {
         }
         let cp =
             Checkpoint::load(&checkpoint_path).map_err(|e| InputError(format!("--resume: {e}")))?; // e names the file
+        resumed_at = Some(cp.generation);
         let executor =
             Executor::resume(problem, cp).map_err(|e| InputError(format!("--resume: {e}")))?;
         if recorded != settings.manifest {
@@ -765,8 +882,12 @@ pub fn run(settings: &TuneSettings) -> anyhow::Result<Outcome> {
             Outcome::Halted(result.generations)
         });
     }
-    write_results(settings, &result, &out)?;
-    Ok(Outcome::Finished(Box::new(result)))
+    let warnings = write_results(settings, &result, &out)?;
+    Ok(Outcome::Finished(Box::new(Finished {
+        result,
+        resumed_at,
+        warnings,
+    })))
 }
 
 fn history_csv(result: &RunResult) -> String {
@@ -788,81 +909,124 @@ fn history_csv(result: &RunResult) -> String {
     s
 }
 
-/// Extra columns of `pareto.csv` for a controller tuning.
-const EXTRA: &[&str] = &[
-    "rci",
-    "rhi",
-    "cei",
-    "ci",
-    "max_suspension_travel",
-    "max_tire_force_ratio",
-    "max_abs_u",
-    "stable",
-];
-
-fn write_results(settings: &TuneSettings, result: &RunResult, out: &Path) -> anyhow::Result<()> {
+/// Write `pareto.csv`, `history.csv` and `compromise.json`; returns the warnings about
+/// the compromise.
+///
+/// `pareto.csv`: `id` (the row's 0-based number, which `index` and `knee_index` of
+/// `compromise.json` refer to), the decision variables, the objectives, then for a
+/// controller [`TuningProblem::extra_indicators`] and `stable` (for kinds with stability
+/// conditions), then the flags `compromise` and `knee`.
+fn write_results(
+    settings: &TuneSettings,
+    result: &RunResult,
+    out: &Path,
+) -> anyhow::Result<Vec<Warning>> {
     let problem = settings.target.problem();
     let members: &[Individual] = &result.pareto;
-    let mut csv = problem.var_names().join(",") + "," + &problem.obj_names().join(",");
     let tp = match &settings.target {
         Target::Controller(p) => Some(p.as_ref()),
         Target::Test(_) => None,
     };
-    if tp.is_some() {
-        csv = csv + "," + &EXTRA.join(",");
+    let objs = result.pareto_objectives();
+    let pick = decision::compromise(&objs);
+    let knee = decision::knee(&objs);
+    let extra = tp.map(|p| p.extra_indicators()).unwrap_or_default();
+    let has_conditions = tp.is_some_and(|p| p.scenario().stability(p.base()).is_some());
+    let mut header = vec!["id".to_string()];
+    header.extend(problem.var_names());
+    header.extend(problem.obj_names());
+    header.extend(extra.iter().map(|n| n.to_string()));
+    if has_conditions {
+        header.push("stable".into());
     }
+    header.extend(["compromise".into(), "knee".into()]);
+    let mut csv = header.join(",");
     csv.push('\n');
     let indicators = match tp {
         Some(p) => p.indicators_batch(&members.iter().map(|m| m.x.clone()).collect::<Vec<_>>())?,
         None => vec![],
     };
     for (j, m) in members.iter().enumerate() {
-        let mut row: Vec<String> = m.x.iter().chain(&m.objectives).map(|v| num(*v)).collect();
-        if tp.is_some() {
-            for (j, name) in problem.obj_names().iter().enumerate() {
-                if name == "psi3" {
-                    row[m.x.len() + j] = format!("{}", m.objectives[j] as u64); // a count
-                }
-            }
+        let mut row = vec![j.to_string()];
+        row.extend(m.x.iter().map(|v| num(*v)));
+        for (name, v) in problem.obj_names().iter().zip(&m.objectives) {
+            row.push(match (tp, name.as_str()) {
+                (Some(_), "psi3") => format!("{}", *v as u64), // a count
+                _ => num(*v),
+            });
         }
         if let Some(p) = tp {
             let i = &indicators[j];
-            let stable = p
-                .scenario()
-                .stability(&p.spec(&m.x))
-                .map(|s| s.satisfied)
-                .unwrap_or(true);
-            for v in [
-                i.rci,
-                i.rhi,
-                i.cei,
-                i.ci,
-                i.max_suspension_travel,
-                i.max_tire_force_ratio,
-                i.max_abs_u,
-            ] {
-                row.push(num(v));
+            for name in &extra {
+                row.push(num(i.get(name).unwrap_or(f64::NAN)));
             }
-            row.push(stable.to_string());
+            if has_conditions {
+                let stable = p
+                    .scenario()
+                    .stability(&p.spec(&m.x))
+                    .is_some_and(|s| s.satisfied);
+                row.push(stable.to_string());
+            }
         }
+        row.push((pick == Some(j)).to_string());
+        row.push((knee == Some(j)).to_string());
         csv.push_str(&row.join(","));
         csv.push('\n');
     }
 
-    let objs = result.pareto_objectives();
-    let pick = decision::compromise(&objs);
-    let knee = decision::knee(&objs);
-    let mut doc = json!({
-        "algorithm": settings.algorithm,
-        "seed": settings.seed,
-        "generations": result.generations,
-        "evaluations": result.evaluations,
-        "termination": result.termination.to_string(),
-        "front_size": members.len(),
-        "hypervolume": result.history.last().and_then(|r| r.hypervolume),
-        "index": pick,
-        "knee_index": knee,
-    });
+    let mut doc = serde_json::Map::new();
+    let mut units: Vec<(String, String)> = vec![];
+    let mut warnings = vec![];
+    doc.insert("ridelab_version".into(), json!(env!("CARGO_PKG_VERSION")));
+    match &settings.target {
+        Target::Controller(p) => {
+            doc.extend(output::provenance(p.scenario())?);
+            doc.insert("controller".into(), json!(p.base().kind().name()));
+        }
+        Target::Test(tp) => {
+            doc.insert("problem".into(), json!(tp.inner.name()));
+        }
+    }
+    let hv: Vec<f64> = result.history.iter().filter_map(|r| r.hypervolume).collect();
+    doc.insert("algorithm".into(), json!(settings.algorithm));
+    doc.insert("seed".into(), json!(settings.seed));
+    doc.insert("generations".into(), json!(result.generations));
+    doc.insert("evaluations".into(), json!(result.evaluations));
+    doc.insert("termination".into(), json!(result.termination.to_string()));
+    doc.insert("front_size".into(), json!(members.len()));
+    doc.insert("hypervolume".into(), json!(hv.last()));
+    doc.insert("hypervolume_first_generation".into(), json!(hv.first()));
+    doc.insert("index".into(), json!(pick));
+    doc.insert("knee_index".into(), json!(knee));
+    units.extend([
+        ("generations".into(), "-".into()),
+        ("evaluations".into(), "-".into()),
+        ("front_size".into(), "-".into()),
+        ("hypervolume".into(), "-".into()),
+        ("hypervolume_first_generation".into(), "-".into()),
+    ]);
+    let var_unit = |i: usize| -> String {
+        match tp {
+            Some(p) => {
+                let v = &p.variables()[i];
+                match v.parameter.scale {
+                    Scale::Linear => output::file_unit(v.parameter.unit),
+                    Scale::Log10 => format!("log10({})", output::file_unit(v.parameter.unit)),
+                }
+            }
+            None => "-".into(),
+        }
+    };
+    let obj_unit = |name: &str| -> String {
+        match tp {
+            Some(_) => output::INDICATOR_UNITS
+                .iter()
+                .find(|(k, _, _)| *k == name)
+                .map_or("-", |(_, u, _)| u)
+                .to_string(),
+            None => "-".into(),
+        }
+    };
     if let Some(i) = pick {
         let m = &members[i];
         let vars: serde_json::Map<String, Value> = problem
@@ -871,76 +1035,189 @@ fn write_results(settings: &TuneSettings, result: &RunResult, out: &Path) -> any
             .zip(&m.x)
             .map(|(n, v)| (n, json!(v)))
             .collect();
-        doc["variables"] = Value::Object(vars);
-        let o: serde_json::Map<String, Value> = problem
+        for (j, n) in problem.var_names().into_iter().enumerate() {
+            units.push((format!("variables.{n}"), var_unit(j)));
+        }
+        doc.insert("variables".into(), Value::Object(vars));
+        let mut o: serde_json::Map<String, Value> = problem
             .obj_names()
             .into_iter()
             .zip(&m.objectives)
             .map(|(n, v)| (n, json!(v)))
             .collect();
-        doc["objectives"] = Value::Object(o);
+        for n in problem.obj_names() {
+            units.push((format!("objectives.{n}"), obj_unit(&n)));
+        }
         if let Some(p) = tp {
-            let spec = p.spec(&m.x);
-            doc["controller"] = json!(spec.kind().name());
-            doc["gains"] = simulate::gains_json(&spec);
-            doc["indicators"] = Value::Object(output::indicators_json(&indicators[i]));
-            if problem.obj_names().iter().any(|n| n == "psi3") {
-                doc["objectives"]["psi3"] = json!(indicators[i].psi3);
+            if o.contains_key("psi3") {
+                o.insert("psi3".into(), json!(indicators[i].psi3));
             }
-            doc["stability"] = output::stability_json(
-                &p.scenario().stability(&spec),
-                p.scenario().tuning().disturbance_bound(),
+            doc.insert("objectives".into(), Value::Object(o));
+            let spec = p.spec(&m.x);
+            doc.insert("gains".into(), simulate::gains_json(&spec));
+            units.extend(output::gain_units(&spec));
+            if let Some(k) = simulate::lqr_gain(p.scenario(), &spec) {
+                doc.insert("lqr_gain".into(), json!(k));
+            }
+            doc.insert(
+                "indicators".into(),
+                Value::Object(output::indicators_json(&indicators[i])),
             );
+            units.extend(output::indicator_units("indicators."));
+            doc.insert(
+                "stability".into(),
+                output::stability_document(
+                    &spec,
+                    &p.scenario().stability(&spec),
+                    p.scenario().tuning().disturbance_bound(),
+                ),
+            );
+            units.extend(output::stability_units(&spec));
+            // one traced run of the compromise, for the warnings about it
+            let run = simulate::run_with(p.scenario(), &p.sim, &spec)?;
+            warnings = warnings::run(p.scenario(), &spec, &run.trace, &run.indicators);
+            for (j, v) in p.variables().iter().enumerate() {
+                let (lo, hi) = v.bounds;
+                let x = m.x[j];
+                let tol = 1e-6 * (hi - lo);
+                if x - lo <= tol || hi - x <= tol {
+                    warnings.push(Warning {
+                        code: "gain_on_bound",
+                        message: format!(
+                            "the compromise's {} = {} {} lies on a bound of its search interval [{}, {}]: the best value may lie outside",
+                            v.parameter.name,
+                            v.value(x),
+                            v.parameter.unit,
+                            v.value(lo),
+                            v.value(hi)
+                        ),
+                        check: format!("[tuning.bounds] {} = [lower, upper]", v.parameter.name),
+                    });
+                }
+            }
+        } else {
+            doc.insert("objectives".into(), Value::Object(o));
         }
     }
     if let Target::Test(tp) = &settings.target {
         let front = tp.inner.pareto_front(1000);
-        doc["problem"] = json!(tp.inner.name());
-        doc["igd"] = json!(ridelab_moga::igd(&objs, &front));
-        doc["igd_plus"] = json!(ridelab_moga::igd_plus(&objs, &front));
+        doc.insert("igd".into(), json!(ridelab_moga::igd(&objs, &front)));
+        doc.insert("igd_plus".into(), json!(ridelab_moga::igd_plus(&objs, &front)));
+        units.extend([("igd".into(), "-".into()), ("igd_plus".into(), "-".into())]);
     }
+    doc.insert("warnings".into(), warnings::to_json(&warnings));
+    let mut u = output::units_object(units);
+    if doc.contains_key("lqr_gain") {
+        u["lqr_gain"] = json!(output::LQR_GAIN_UNITS);
+    }
+    doc.insert("units".into(), u);
     output::write_atomic(&out.join("pareto.csv"), csv.as_bytes())?;
     output::write_atomic(&out.join("history.csv"), history_csv(result).as_bytes())?;
     output::write_atomic(
         &out.join("compromise.json"),
-        (serde_json::to_string_pretty(&doc)? + "\n").as_bytes(),
+        (serde_json::to_string_pretty(&Value::Object(doc))? + "\n").as_bytes(),
     )?;
-    Ok(())
+    Ok(warnings)
 }
 
-/// Print a short summary of a finished run.
-pub fn summary(settings: &TuneSettings, result: &RunResult) -> String {
-    let problem = settings.target.problem();
-    let total = result.elapsed.as_secs_f64();
-    let eval = result.evaluation_time.as_secs_f64();
-    let mut s =
-        format!(
-        "{} × {} generations ({} evaluations) in {:.3} s; {:.1} % outside the evaluations; {}\n",
+/// The line printed before a run: what is optimised, with what.
+pub fn header(settings: &TuneSettings) -> String {
+    let what = match &settings.target {
+        Target::Controller(p) => format!(
+            "tuning {} on {}: {}",
+            p.base().kind().name(),
+            p.scenario().file_name(),
+            p.describe()
+        ),
+        Target::Test(tp) => format!(
+            "test problem {}: {} variables, {} objectives",
+            tp.inner.name(),
+            tp.bounds().len(),
+            tp.n_obj()
+        ),
+    };
+    format!(
+        "{what}\n  {}, population {}, {} generations, seed {}{}\n",
         settings.algorithm,
-        result.generations,
-        result.evaluations,
-        total,
-        if total > 0.0 { 100.0 * (total - eval) / total } else { 0.0 },
-        result.termination
-    );
+        settings
+            .population
+            .map_or_else(|| "from the reference directions".into(), |n| n.to_string()),
+        settings.generations,
+        settings.seed,
+        if settings.resume { ", resumed" } else { "" }
+    )
+}
+
+/// A short summary of a finished run, in plain words.
+pub fn summary(settings: &TuneSettings, finished: &Finished) -> String {
+    let result = &finished.result;
+    let problem = settings.target.problem();
+    let mut s = String::new();
+    match finished.resumed_at {
+        Some(g) if g >= result.generations => {
+            s += &format!(
+                "resumed a finished run: it already had {g} generations, so none were run now; the files were written again from its checkpoint\n"
+            );
+        }
+        Some(g) => {
+            s += &format!(
+                "resumed at generation {g}: ran generations {} to {}\n",
+                g + 1,
+                result.generations
+            );
+        }
+        None => {}
+    }
     s += &format!(
-        "final non-dominated set: {} members; hypervolume (normalised) {}\n",
-        result.pareto.len(),
-        result
-            .history
-            .last()
-            .and_then(|r| r.hypervolume)
-            .map(|h| format!("{h:.6}"))
-            .unwrap_or_else(|| "-".into())
+        "{}: {} generations, {} evaluations; stopped: {}\n",
+        settings.algorithm, result.generations, result.evaluations, result.termination
     );
+    // times over the whole run (every session), from its history
+    let wall = result.history.last().map_or(0.0, |r| r.elapsed_s);
+    let simulating: f64 = result.history.iter().map(|r| r.evaluation_s).sum();
+    let what = match settings.target {
+        Target::Controller(_) => "simulating candidates",
+        Target::Test(_) => "evaluating candidates",
+    };
+    s += &format!(
+        "time: {wall:.3} s of wall time over the whole run, of which {simulating:.3} s ({:.1} %) {what}, the rest in the genetic algorithm and writing checkpoints\n",
+        if wall > 0.0 { 100.0 * simulating / wall } else { 0.0 }
+    );
+    let hv: Vec<f64> = result.history.iter().filter_map(|r| r.hypervolume).collect();
+    s += &format!("final non-dominated set: {} members\n", result.pareto.len());
+    match (hv.first(), hv.last()) {
+        (Some(&first), Some(&last)) => {
+            let ratio = if first > 0.0 {
+                format!(", {:.3} times generation 1's {first:.6}", last / first)
+            } else {
+                String::new()
+            };
+            s += &format!(
+                "hypervolume of the final set: {last:.6}{ratio} (each objective scaled so that generation 1's non-dominated set spans 0 at its best to 1 at its worst, reference point 1.1: it measures this run's progress and is not comparable between runs)\n"
+            );
+        }
+        _ => s += "hypervolume: none (no feasible member)\n",
+    }
     if let Some(m) = result.compromise() {
-        let vars: Vec<String> = problem
-            .var_names()
-            .iter()
-            .zip(&m.x)
-            .map(|(n, v)| format!("{n} = {v:.6}"))
-            .collect();
-        s += &format!("compromise: {}\n", vars.join(", "));
+        match &settings.target {
+            Target::Controller(p) => {
+                let spec = p.spec(&m.x);
+                s += &format!(
+                    "compromise: {} ({})\n",
+                    spec.kind().name(),
+                    simulate::gains_line(p.scenario(), &spec)
+                );
+            }
+            Target::Test(_) => {
+                let vars: Vec<String> = problem
+                    .var_names()
+                    .iter()
+                    .zip(&m.x)
+                    .map(|(n, v)| format!("{n} = {v:.6}"))
+                    .collect();
+                s += &format!("compromise: {}\n", vars.join(", "));
+            }
+        }
         let objs: Vec<String> = problem
             .obj_names()
             .iter()
@@ -1023,13 +1300,18 @@ pub fn test_problem(
     }
 }
 
-/// Read the scenario's text for the resume manifest (so that an edited file is noticed).
-pub fn scenario_fingerprint(path: Option<&Path>) -> anyhow::Result<Value> {
-    Ok(match path {
-        None => json!("<embedded paper scenario>"),
-        Some(p) => {
-            let text = std::fs::read_to_string(p).with_context(|| format!("{}", p.display()))?;
-            json!({ "path": p.display().to_string(), "text": text })
-        }
-    })
+/// The scenario's part of the resume manifest: its file (`path`, `null` for the embedded
+/// scenario), the resolved scenario's fingerprint, and `inputs`, every file read (the
+/// scenario file and a csv road's file) with the SHA-256 of its content, so that editing
+/// any of them makes `--resume` an error naming the file.
+pub fn scenario_manifest(scenario: &Scenario) -> anyhow::Result<Value> {
+    let inputs: serde_json::Map<String, Value> = output::input_files(scenario)?
+        .into_iter()
+        .map(|(path, sha)| (path, json!(format!("sha256:{sha}"))))
+        .collect();
+    Ok(json!({
+        "path": scenario.source().map(|p| p.display().to_string()),
+        "fingerprint": output::scenario_fingerprint(scenario),
+        "inputs": inputs,
+    }))
 }
