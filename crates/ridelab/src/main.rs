@@ -347,8 +347,12 @@ fn main() -> ExitCode {
             match tune::run(&settings)? {
                 Outcome::Finished(f) => {
                     print!("{}", tune::summary(&settings, &f));
-                    let late: Vec<_> =
-                        f.warnings.iter().filter(|w| !early.contains(w)).cloned().collect();
+                    let late: Vec<_> = f
+                        .warnings
+                        .iter()
+                        .filter(|w| !early.contains(w))
+                        .cloned()
+                        .collect();
                     ridelab::warnings::print(&late);
                     Ok(ExitCode::SUCCESS)
                 }

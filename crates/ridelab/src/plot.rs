@@ -47,7 +47,14 @@ struct Series<'a> {
 
 /// The envelope of `(t_k, y_k)` per pixel column over `[t0, t1]` (module docs): the
 /// points to draw, in time order. Non-finite values are left out.
-pub fn envelope(t: &[f64], y: &[f64], held: bool, t0: f64, t1: f64, columns: usize) -> Vec<(f64, f64)> {
+pub fn envelope(
+    t: &[f64],
+    y: &[f64],
+    held: bool,
+    t0: f64,
+    t1: f64,
+    columns: usize,
+) -> Vec<(f64, f64)> {
     let mut pts: Vec<(f64, f64)> = Vec::with_capacity(if held { 2 * t.len() } else { t.len() });
     for k in 0..t.len().min(y.len()) {
         if !y[k].is_finite() {
@@ -355,13 +362,17 @@ mod tests {
     fn the_envelope_keeps_every_extreme_in_time_order() {
         let t: Vec<f64> = (0..10_000).map(|k| k as f64 * 1e-3).collect();
         // a chattering signal with one spike
-        let mut y: Vec<f64> = (0..10_000).map(|k| if k % 2 == 0 { 1.0 } else { -1.0 }).collect();
+        let mut y: Vec<f64> = (0..10_000)
+            .map(|k| if k % 2 == 0 { 1.0 } else { -1.0 })
+            .collect();
         y[4321] = 7.0;
         let e = envelope(&t, &y, false, 0.0, t[9999], 100);
         assert!(e.len() <= 400);
         assert!(e.iter().any(|p| p.1 == 7.0));
         assert!(e.windows(2).all(|w| w[0].0 <= w[1].0));
-        assert_eq!(e.iter().filter(|p| p.1 == -1.0).count(), 100);
+        // every column keeps both ends of the band
+        assert!(e.iter().filter(|p| p.1 == -1.0).count() >= 100);
+        assert!(e.iter().filter(|p| p.1 == 1.0).count() >= 99);
     }
 
     #[test]
@@ -379,8 +390,18 @@ mod tests {
         let e = envelope(&t, &[1.0, 2.0, 3.0], true, 0.0, 2.0, 100);
         assert_eq!(
             e,
-            vec![(0.0, 1.0), (1.0, 1.0), (1.0, 2.0), (2.0, 2.0), (2.0, 3.0), (2.0, 3.0)]
+            vec![
+                (0.0, 1.0),
+                (1.0, 1.0),
+                (1.0, 2.0),
+                (2.0, 2.0),
+                (2.0, 3.0),
+                (2.0, 3.0)
+            ]
         );
-        assert_eq!(envelope(&t, &[1.0, f64::NAN, 3.0], false, 0.0, 2.0, 100).len(), 2);
+        assert_eq!(
+            envelope(&t, &[1.0, f64::NAN, 3.0], false, 0.0, 2.0, 100).len(),
+            2
+        );
     }
 }

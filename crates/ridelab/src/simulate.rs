@@ -39,10 +39,9 @@ pub fn run_with(
             let note = warnings::diverged_note(scenario, spec)
                 .map(|n| format!("; {n}"))
                 .unwrap_or_default();
-            return Err(anyhow::Error::new(e).context(format!(
-                "{} controller{note}",
-                spec.kind().name()
-            )));
+            return Err(
+                anyhow::Error::new(e).context(format!("{} controller{note}", spec.kind().name()))
+            );
         }
     };
     let comfort = sim.has_comfort_filter().then_some(sim.sample_time());
@@ -234,11 +233,7 @@ pub fn command_with(scenario: &Scenario, out: &Path, options: &Options) -> anyho
     }
     if options.plot {
         let files = crate::plot::write_run(&dir.join("plots"), scenario, &run)?;
-        written.push(format!(
-            "{}/plots/ ({})",
-            out.display(),
-            files.join(", ")
-        ));
+        written.push(format!("{}/plots/ ({})", out.display(), files.join(", ")));
     }
     output::write_atomic(
         &dir.join("indicators.json"),

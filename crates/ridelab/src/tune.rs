@@ -248,7 +248,10 @@ impl TuningProblem {
                     Scale::Linear => "",
                     Scale::Log10 => " (searched on a log10 scale)",
                 };
-                format!("{} in [{lo}, {hi}] {}{scale}", v.parameter.name, v.parameter.unit)
+                format!(
+                    "{} in [{lo}, {hi}] {}{scale}",
+                    v.parameter.name, v.parameter.unit
+                )
             })
             .collect();
         let mut fixed: Vec<String> = self
@@ -987,7 +990,11 @@ fn write_results(
             doc.insert("problem".into(), json!(tp.inner.name()));
         }
     }
-    let hv: Vec<f64> = result.history.iter().filter_map(|r| r.hypervolume).collect();
+    let hv: Vec<f64> = result
+        .history
+        .iter()
+        .filter_map(|r| r.hypervolume)
+        .collect();
     doc.insert("algorithm".into(), json!(settings.algorithm));
     doc.insert("seed".into(), json!(settings.seed));
     doc.insert("generations".into(), json!(result.generations));
@@ -1102,7 +1109,10 @@ fn write_results(
     if let Target::Test(tp) = &settings.target {
         let front = tp.inner.pareto_front(1000);
         doc.insert("igd".into(), json!(ridelab_moga::igd(&objs, &front)));
-        doc.insert("igd_plus".into(), json!(ridelab_moga::igd_plus(&objs, &front)));
+        doc.insert(
+            "igd_plus".into(),
+            json!(ridelab_moga::igd_plus(&objs, &front)),
+        );
         units.extend([("igd".into(), "-".into()), ("igd_plus".into(), "-".into())]);
     }
     doc.insert("warnings".into(), warnings::to_json(&warnings));
@@ -1183,7 +1193,11 @@ pub fn summary(settings: &TuneSettings, finished: &Finished) -> String {
         "time: {wall:.3} s of wall time over the whole run, of which {simulating:.3} s ({:.1} %) {what}, the rest in the genetic algorithm and writing checkpoints\n",
         if wall > 0.0 { 100.0 * simulating / wall } else { 0.0 }
     );
-    let hv: Vec<f64> = result.history.iter().filter_map(|r| r.hypervolume).collect();
+    let hv: Vec<f64> = result
+        .history
+        .iter()
+        .filter_map(|r| r.hypervolume)
+        .collect();
     s += &format!("final non-dominated set: {} members\n", result.pareto.len());
     match (hv.first(), hv.last()) {
         (Some(&first), Some(&last)) => {

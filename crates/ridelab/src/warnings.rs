@@ -287,7 +287,12 @@ fn period_check(w: &mut Vec<Warning>, file: &str, what: &str, frequency: f64, ts
 /// On the paper scenario the observed largest `|σ|` is 0.96·10⁻³ m/s for SMC (`b` =
 /// 0.96·10⁻³) and 1.4·10⁻⁴ m/s for HOSMC (`b` = 0.98·10⁻⁴); [`BAND_FACTOR`] leaves a
 /// factor of 10 for inter-sample effects the band ignores.
-pub fn sliding_band(spec: &ControllerSpec, delta: f64, disturbance_hz: f64, ts: f64) -> Option<f64> {
+pub fn sliding_band(
+    spec: &ControllerSpec,
+    delta: f64,
+    disturbance_hz: f64,
+    ts: f64,
+) -> Option<f64> {
     match *spec {
         ControllerSpec::Smc { k, switching, .. } => {
             let sample = (k + delta) * ts;
@@ -313,7 +318,12 @@ pub fn sliding_band(spec: &ControllerSpec, delta: f64, disturbance_hz: f64, ts: 
 
 /// Warnings about one run of `spec` on `scenario`: [`scenario`]'s, then those of the
 /// indicators and of the trace.
-pub fn run(scenario_: &Scenario, spec: &ControllerSpec, trace: &Trace, i: &Indicators) -> Vec<Warning> {
+pub fn run(
+    scenario_: &Scenario,
+    spec: &ControllerSpec,
+    trace: &Trace,
+    i: &Indicators,
+) -> Vec<Warning> {
     let mut w = scenario(scenario_);
     w.extend(of_run(scenario_, spec, trace, i));
     w

@@ -22,9 +22,11 @@
 use std::process::Command;
 
 /// `pareto.csv` of `tune --problem zdt1 --pop 20 --gen 10 --seed 1`: recorded with
-/// rand_chacha 0.10.0, libm 0.2.16, after SBX/PM moved to `libm::pow`.
-/// SHA-256 0f003debce23f7012df568d9609b2a0b2177968676c605bf01cb61f1af94d064.
-const ZDT1_PARETO_FNV1A: u64 = 0x641ea4f13f87e595;
+/// rand_chacha 0.10.0, libm 0.2.16, after SBX/PM moved to `libm::pow`; regenerated when
+/// the file gained its `id`, `compromise` and `knee` columns (the columns in between are
+/// byte for byte those recorded before: FNV-1a 0x641ea4f13f87e595 without the new ones).
+/// SHA-256 0632d8cbc5e9d77f477d180e9faed7e7530b108ce24b8f5f91c220c93749999c.
+const ZDT1_PARETO_FNV1A: u64 = 0x88b4c29b5ff3799b;
 /// Its number of lines (header + 12 members).
 const ZDT1_PARETO_LINES: usize = 13;
 

@@ -23,6 +23,14 @@ fn read_json(p: &Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
 }
 
+/// `indicators.json` without the file it was read from and the files' hashes (the
+/// resolved scenario's fingerprint stays).
+fn without_origin(mut j: serde_json::Value) -> serde_json::Value {
+    let s = j["scenario"].as_object_mut().expect("a scenario object");
+    assert!(s.remove("path").is_some() && s.remove("inputs").is_some());
+    j
+}
+
 #[test]
 fn simulate_the_embedded_paper_scenario() {
     let d = tempfile::tempdir().unwrap();
@@ -81,9 +89,8 @@ fn an_empty_file_equals_the_embedded_scenario_and_paper_toml() {
         args.extend(["--out".into(), out.display().to_string()]);
         let o = ridelab(&args.iter().map(String::as_str).collect::<Vec<_>>());
         assert!(o.status.success(), "{}", stderr(&o));
-        let mut j = read_json(&out.join("indicators.json"));
-        j.as_object_mut().unwrap().remove("source");
-        docs.push(j);
+        // where it was read from differs; the resolved scenario's fingerprint does not
+        docs.push(without_origin(read_json(&out.join("indicators.json"))));
     }
     assert_eq!(docs[0], docs[1]);
     assert_eq!(docs[0], docs[2]);
@@ -340,8 +347,8 @@ fn set_overrides_equal_the_same_keys_in_a_file() {
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert_eq!(
-        read_json(&a.join("indicators.json")),
-        read_json(&b.join("indicators.json"))
+        without_origin(read_json(&a.join("indicators.json"))),
+        without_origin(read_json(&b.join("indicators.json")))
     );
     // a typo in an override is an unknown key, like in a file
     let o = ridelab(&[

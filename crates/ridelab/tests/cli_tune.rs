@@ -56,33 +56,68 @@ fn writes_pareto_compromise_history_and_checkpoint() {
     let o = tune(&s, &out, &["--controller", "hosmc"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let stdout = String::from_utf8_lossy(&o.stdout);
-    assert!(stdout.contains("compromise: k1 = "), "{stdout}");
+    // what is tuned and what is fixed, then the gains that ran
+    assert!(
+        stdout.starts_with("tuning hosmc on ",)
+            && stdout
+                .contains("k1 in [0, 10] m^½/s^1.5, k2 in [0, 50] m/s³; fixed: alpha = 10 1/s"),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("compromise: hosmc (alpha = 10 1/s, k1 = "),
+        "{stdout}"
+    );
     let csv = read(&out.join("pareto.csv"));
     let mut lines = csv.lines();
     assert_eq!(
         lines.next().unwrap(),
-        "k1,k2,psi1,psi2,psi3,psi4,psi5,rci,rhi,cei,ci,max_suspension_travel,max_tire_force_ratio,max_abs_u,stable"
+        "id,k1,k2,psi1,psi2,psi3,psi4,psi5,rci,rhi,cei,max_suspension_travel,\
+         rms_suspension_travel,max_tire_force_ratio,max_abs_u,max_abs_ys_ddot,stable,compromise,knee",
+        "ci, equal to the objective psi2, is not repeated"
     );
     let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
     assert!(!rows.is_empty() && rows.len() <= 12);
-    for r in &rows {
-        let (k1, k2): (f64, f64) = (r[0].parse().unwrap(), r[1].parse().unwrap());
+    for (i, r) in rows.iter().enumerate() {
+        assert_eq!(r[0], i.to_string(), "id is the row number");
+        let (k1, k2): (f64, f64) = (r[1].parse().unwrap(), r[2].parse().unwrap());
         assert!(
             (0.0..=10.0).contains(&k1) && (0.0..=50.0).contains(&k2),
             "within bounds"
         );
-        assert!(r[4].parse::<u64>().is_ok(), "psi3 is an integer: {}", r[4]);
-        // psi2 and ci are the same quantity
-        assert_eq!(r[3], r[10]);
+        assert!(r[5].parse::<u64>().is_ok(), "psi3 is an integer: {}", r[5]);
     }
     let c: serde_json::Value = serde_json::from_str(&read(&out.join("compromise.json"))).unwrap();
     assert_eq!(c["controller"], "hosmc");
     assert!(c["gains"]["k1"].is_f64() && c["gains"]["k2"].is_f64());
     assert!(c["indicators"]["psi3"].is_u64());
     assert!(c["stability"]["satisfied"].is_boolean());
-    // the compromise is one of the members of pareto.csv
+    // the compromise and the knee are the members flagged in pareto.csv, by id
+    let flagged = |col: usize| -> Vec<usize> {
+        rows.iter()
+            .filter(|r| r[col] == "true")
+            .map(|r| r[0].parse().unwrap())
+            .collect()
+    };
+    let index = c["index"].as_u64().unwrap() as usize;
+    assert_eq!(flagged(17), vec![index]);
+    assert_eq!(
+        flagged(18),
+        vec![c["knee_index"].as_u64().unwrap() as usize]
+    );
     let k1 = c["gains"]["k1"].as_f64().unwrap();
-    assert!(rows.iter().any(|r| r[0].parse::<f64>().unwrap() == k1));
+    assert_eq!(rows[index][1].parse::<f64>().unwrap(), k1);
+    // what produced it, its units, its warnings
+    assert_eq!(c["ridelab_version"], env!("CARGO_PKG_VERSION"));
+    assert!(c["scenario"]["fingerprint"]
+        .as_str()
+        .unwrap()
+        .starts_with("sha256:"));
+    assert_eq!(c["road"], "bump");
+    assert_eq!(c["units"]["gains.k1"], "m^0.5/s^1.5");
+    assert_eq!(c["units"]["indicators.rci"], "m/s^2");
+    assert_eq!(c["units"]["objectives.psi1"], "m");
+    assert!(c["warnings"].is_array());
+    assert!(c["stability"]["k1_minus_2delta"].is_f64());
     let hist = read(&out.join("history.csv"));
     assert!(hist.starts_with("generation,evaluations,front_size,n_feasible,hypervolume,elapsed_s"));
     assert_eq!(hist.lines().count(), 1 + 6);
@@ -178,9 +213,12 @@ fn stability_constraint_keeps_only_stable_members() {
     );
     assert!(o.status.success(), "{}", stderr(&o));
     let csv = read(&out.join("pareto.csv"));
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let stable = header.iter().position(|h| *h == "stable").unwrap();
     for row in csv.lines().skip(1) {
-        assert!(row.ends_with(",true"), "{row}");
-        let k1: f64 = row.split(',').next().unwrap().parse().unwrap();
+        let r: Vec<&str> = row.split(',').collect();
+        assert_eq!(r[stable], "true", "{row}");
+        let k1: f64 = r[1].parse().unwrap();
         assert!(k1 > 2.0 / 2.45, "k1 > 2Δ");
     }
 }
@@ -197,12 +235,17 @@ fn alpha_as_a_variable_is_named_in_the_header() {
     assert!(o.status.success(), "{}", stderr(&o));
     let csv = read(&out.join("pareto.csv"));
     assert!(
-        csv.starts_with("k,alpha,psi1,"),
+        csv.starts_with("id,k,alpha,psi1,"),
         "{}",
         csv.lines().next().unwrap()
     );
     for row in csv.lines().skip(1) {
-        let v: Vec<f64> = row.split(',').take(2).map(|x| x.parse().unwrap()).collect();
+        let v: Vec<f64> = row
+            .split(',')
+            .skip(1)
+            .take(2)
+            .map(|x| x.parse().unwrap())
+            .collect();
         assert!(
             (0.0..=2.0).contains(&v[0]) && (2.0..=20.0).contains(&v[1]),
             "{row}"
@@ -230,11 +273,16 @@ fn a_test_problem_from_the_cli() {
     let csv = read(&out.join("pareto.csv"));
     let header = csv.lines().next().unwrap();
     assert!(
-        header.starts_with("x1,x2,") && header.ends_with("x30,f1,f2"),
+        header.starts_with("id,x1,x2,") && header.ends_with("x30,f1,f2,compromise,knee"),
         "{header}"
     );
-    let c: serde_json::Value = serde_json::from_str(&read(&out.join("compromise.json"))).unwrap();
+    let text = read(&out.join("compromise.json"));
+    let c: serde_json::Value = serde_json::from_str(&text).unwrap();
     assert_eq!(c["problem"], "zdt1");
+    // the variables in numeric order, x1, x2, …, x30 (not x1, x10, x11, …)
+    let at = |k: &str| text.find(&format!("\"{k}\":")).unwrap();
+    assert!(at("x1") < at("x2") && at("x9") < at("x10") && at("x29") < at("x30"));
+    assert_eq!(c["units"]["variables.x1"], "-");
     // 40 × 40 is a small budget: the front is approaching but not on g = 1
     let igd = c["igd"].as_f64().unwrap();
     assert!(igd.is_finite() && igd > 0.0 && igd < 1.0, "{igd}");
@@ -355,16 +403,22 @@ fn bounds_of_another_kind_and_the_baselines() {
     );
     let s = short_scenario(d.path(), "");
     for (kind, header) in [
-        ("skyhook", "c_sky,c_ground,psi1,"),
+        ("skyhook", "id,c_sky,c_ground,psi1,"),
         (
             "lqr",
-            "log10_q_acceleration,log10_q_travel,log10_q_tire,log10_q_velocity,log10_r,psi1,",
+            "id,log10_q_acceleration,log10_q_travel,log10_q_tire,log10_q_velocity,log10_r,psi1,",
         ),
     ] {
         let o = tune(&s, &out, &["--controller", kind]);
         assert!(o.status.success(), "{kind}: {}", stderr(&o));
         let csv = read(&out.join("pareto.csv"));
         assert!(csv.starts_with(header), "{}", csv.lines().next().unwrap());
+        // no stability conditions, so no `stable` column
+        assert!(csv
+            .lines()
+            .next()
+            .unwrap()
+            .ends_with(",max_abs_ys_ddot,compromise,knee"));
         let o = tune(&s, &out, &["--controller", kind, "--stability-constraint"]);
         assert_eq!(o.status.code(), Some(2), "{kind}");
         assert!(stderr(&o).contains("has none"), "{}", stderr(&o));
@@ -383,13 +437,13 @@ fn objectives_and_constraints_from_the_scenario() {
     assert!(o.status.success(), "{}", stderr(&o));
     let csv = read(&out.join("pareto.csv"));
     assert!(
-        csv.starts_with("k1,k2,rci,psi3,"),
+        csv.starts_with("id,k1,k2,rci,psi3,rhi,"),
         "{}",
         csv.lines().next().unwrap()
     );
     for row in csv.lines().skip(1) {
         let r: Vec<&str> = row.split(',').collect();
-        assert!(r[3].parse::<u64>().is_ok(), "psi3 is an integer: {row}");
+        assert!(r[4].parse::<u64>().is_ok(), "psi3 is an integer: {row}");
     }
     let c: serde_json::Value = serde_json::from_str(&read(&out.join("compromise.json"))).unwrap();
     assert!(c["objectives"]["rci"].is_f64() && c["objectives"]["psi3"].is_u64());
