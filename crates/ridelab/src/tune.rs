@@ -1086,7 +1086,7 @@ fn write_results(
             for (j, v) in p.variables().iter().enumerate() {
                 let (lo, hi) = v.bounds;
                 let x = m.x[j];
-                let tol = 1e-6 * (hi - lo);
+                let tol = 1e-3 * (hi - lo);
                 if x - lo <= tol || hi - x <= tol {
                     warnings.push(Warning {
                         code: "gain_on_bound",

@@ -23,7 +23,7 @@
 //! | `force_saturated` | `\|u_cmd\| > force_limit` on at least [`SATURATED_FRACTION`] (50 %) of the samples | the command is then mostly `±force_limit`, a bang-bang controller: its gains are not what acts |
 //! | `rate_limited` | `\|u̇\|` at `rate_limit` on at least 50 % of the samples | likewise for the rate limit |
 //! | `sensor_blind` | a measured channel is 0 at every sample while its true state is not (quantisation coarser than twice the signal), or its noise's standard deviation exceeds the signal's largest magnitude | the controller then acts on quantisation or noise, not on the car |
-//! | `gain_on_bound` (tune) | a tuned parameter of the compromise lies on a bound of its search interval (within 10⁻⁶ of the interval's width) | the best value may lie outside: widen `[tuning.bounds]` |
+//! | `gain_on_bound` (tune) | a tuned parameter of the compromise lies on a bound of its search interval (within 0.1 % of the interval's width) | the best value may lie outside: widen `[tuning.bounds]` |
 //!
 //! A run that diverges is an error, not a warning; when the stability conditions were met,
 //! its message says that they do not cover the sampled loop ([`diverged_note`]).
