@@ -232,7 +232,10 @@ impl TuningProblem {
         }
         names
             .into_iter()
-            .filter(|n| !is_objective(n) && !(*n == "ci" && is_objective("psi2")))
+            .filter(|n| {
+                let duplicate = *n == "ci" && is_objective("psi2");
+                !(is_objective(n) || duplicate)
+            })
             .collect()
     }
 
