@@ -16,7 +16,7 @@
 //! | `csv_road_ends_early` | a csv road's last knot before the end of the run | the road then holds its last height (docs/model.md §2): the rest of the run sees a flat road |
 //! | `csv_road_starts_late` | a csv road's first knot at or after the end of the run | the run sees only the first height: a flat road |
 //! | `input_after_run` | a bump or step starting at or after the end of the run | the run sees a flat road |
-//! | `sample_time_vs_car` | `Ts > 1/(10·f_max)`, `f_max = max\|λ(A)\|/2π` over the plant's eigenvalues (the wheel-hop mode, 9.3 Hz for the paper's car) | fewer than [`SAMPLES_PER_PERIOD`] (10) samples per period of the fastest mode: the held command cannot act on it and the sampled indicators miss it (the usual rule for digital control is 10–30 samples per period) |
+//! | `sample_time_vs_car` | `Ts > 1/(10·f_max)`, `f_max = max\|λ(A)\|/2π` over the plant's eigenvalues (the wheel-hop mode, 9.4 Hz for the paper's car) | fewer than [`SAMPLES_PER_PERIOD`] (10) samples per period of the fastest mode: the held command cannot act on it and the sampled indicators miss it (the usual rule for digital control is 10–30 samples per period) |
 //! | `sample_time_vs_input` | a bump's length `L < 10·Ts`; a sine road's or the disturbance's period `< 10·Ts`; an iso8608 road's highest temporal frequency `n_max·v > 1/(2·Ts)` | the same 10 samples per period for the inputs; for the random road's top harmonics the Nyquist limit (their amplitudes are small) |
 //! | `disturbance_bound_below_amplitude` | `[tuning] disturbance_bound < \|amplitude\|` of a sine disturbance | the stability conditions (docs/model.md §4) are then checked for a bound the disturbance exceeds |
 //! | `sliding_not_kept` | the stability conditions are met but `\|σ\|` is above [`BAND_FACTOR`]·`b` (10 times the sampled loop's quasi-sliding band `b`) on more than [`BAND_FRACTION`] (1 %) of the samples after it first stayed inside for [`REACHED_S`] (0.1 s), or never does | see [`sliding_band`]: the conditions are continuous-time and assume an exact model, no delay and an ideal actuator; the band is what an ideal sampled loop keeps |
@@ -91,7 +91,7 @@ pub fn print(warnings: &[Warning]) {
 
 /// The fastest natural frequency of the plant, `max |λ(A)| / 2π` (Hz), over the
 /// eigenvalues of the state matrix of docs/model.md §1 (for the paper's car the wheel-hop
-/// mode, 9.3 Hz).
+/// mode, 9.4 Hz).
 pub fn fastest_frequency(scenario: &Scenario) -> f64 {
     let a = scenario.car().linear_model().a;
     let m = nalgebra::Matrix4::from_fn(|i, j| a[i][j]);
