@@ -14,23 +14,27 @@
 
 use crate::{
     hosmc, lqr, skyhook, skyhook::feedback_signals, smc, Controller, Lqr, Measurement,
-    NominalModel, ParamError, Signals, Skyhook, Smc, SuperTwisting, Switching,
+    NominalModel, ParamError, Reference, Signals, Skyhook, Smc, SuperTwisting, Switching,
 };
 
 /// `L` controllers advanced together, one command per lane per sample.
 pub trait Lanes<const L: usize> {
     /// Return every lane to its initial state.
     fn reset(&mut self);
-    /// The commands `ū_k` (N) of all lanes for the states `x[i][l]` (component `i`,
-    /// lane `l`, as in [`Measurement::state`]) with the zero reference; `dt` = `Ts` (s).
-    fn commands(&mut self, x: &[[f64; L]; 4], dt: f64) -> [f64; L];
+    /// The commands `ū_k` (N) of all lanes for the measured states `x[i][l]` (component
+    /// `i`, lane `l`, as in [`Measurement::state`]) and the sprung-mass `reference`
+    /// shared by the lanes; `dt` = `Ts` (s).
+    fn commands(&mut self, x: &[[f64; L]; 4], reference: &Reference, dt: f64) -> [f64; L];
     /// Internal signals of lane `lane` after the last [`Lanes::commands`].
     fn signals(&self, lane: usize) -> Signals;
 }
 
 #[inline(always)]
-fn lane_state<const L: usize>(x: &[[f64; L]; 4], l: usize) -> Measurement {
-    Measurement::regulate([x[0][l], x[1][l], x[2][l], x[3][l]])
+fn lane_state<const L: usize>(x: &[[f64; L]; 4], reference: &Reference, l: usize) -> Measurement {
+    Measurement {
+        state: [x[0][l], x[1][l], x[2][l], x[3][l]],
+        reference: *reference,
+    }
 }
 
 impl<C: Controller, const L: usize> Lanes<L> for [C; L] {
@@ -38,8 +42,8 @@ impl<C: Controller, const L: usize> Lanes<L> for [C; L] {
         self.iter_mut().for_each(Controller::reset);
     }
     #[inline(always)]
-    fn commands(&mut self, x: &[[f64; L]; 4], dt: f64) -> [f64; L] {
-        core::array::from_fn(|l| self[l].step(&lane_state(x, l), dt))
+    fn commands(&mut self, x: &[[f64; L]; 4], reference: &Reference, dt: f64) -> [f64; L] {
+        core::array::from_fn(|l| self[l].step(&lane_state(x, reference, l), dt))
     }
     fn signals(&self, lane: usize) -> Signals {
         self[lane].signals()
@@ -117,7 +121,7 @@ impl<const L: usize> Lanes<L> for SuperTwistingLanes<L> {
         self.last = SignalLanes::ZERO;
     }
     #[inline(always)]
-    fn commands(&mut self, x: &[[f64; L]; 4], dt: f64) -> [f64; L] {
+    fn commands(&mut self, x: &[[f64; L]; 4], reference: &Reference, dt: f64) -> [f64; L] {
         let mut u = [0.0; L];
         for l in 0..L {
             self.last.integral[l] = self.v[l];
@@ -125,7 +129,7 @@ impl<const L: usize> Lanes<L> for SuperTwistingLanes<L> {
                 &self.model,
                 (self.alpha[l], self.k1[l], self.k2[l]),
                 &mut self.v[l],
-                &lane_state(x, l),
+                &lane_state(x, reference, l),
                 dt,
             );
             self.last.sigma[l] = s;
@@ -174,14 +178,19 @@ impl<const L: usize> SmcLanes<L> {
 
 impl<const L: usize> SmcLanes<L> {
     #[inline(always)]
-    fn lanes_with(&mut self, x: &[[f64; L]; 4], s: impl Fn(f64) -> f64 + Copy) -> [f64; L] {
+    fn lanes_with(
+        &mut self,
+        x: &[[f64; L]; 4],
+        reference: &Reference,
+        s: impl Fn(f64) -> f64 + Copy,
+    ) -> [f64; L] {
         let mut u = [0.0; L];
         for l in 0..L {
             let (sg, e, w) = smc::law(
                 &self.model,
                 s,
                 (self.alpha[l], self.k[l]),
-                &lane_state(x, l),
+                &lane_state(x, reference, l),
             );
             self.last.sigma[l] = sg;
             self.last.equivalent[l] = e;
@@ -197,12 +206,12 @@ impl<const L: usize> Lanes<L> for SmcLanes<L> {
         self.last = SignalLanes::ZERO;
     }
     #[inline(always)]
-    fn commands(&mut self, x: &[[f64; L]; 4], _dt: f64) -> [f64; L] {
+    fn commands(&mut self, x: &[[f64; L]; 4], reference: &Reference, _dt: f64) -> [f64; L] {
         // one loop per switching function, so that none of them branches per lane
         match self.switching {
-            sw @ Switching::Sign => self.lanes_with(x, move |v| sw.eval(v)),
-            sw @ Switching::Saturation { .. } => self.lanes_with(x, move |v| sw.eval(v)),
-            sw @ Switching::Sigmoid { .. } => self.lanes_with(x, move |v| sw.eval(v)),
+            sw @ Switching::Sign => self.lanes_with(x, reference, move |v| sw.eval(v)),
+            sw @ Switching::Saturation { .. } => self.lanes_with(x, reference, move |v| sw.eval(v)),
+            sw @ Switching::Sigmoid { .. } => self.lanes_with(x, reference, move |v| sw.eval(v)),
         }
     }
     fn signals(&self, lane: usize) -> Signals {
@@ -234,9 +243,12 @@ impl<const L: usize> Lanes<L> for SkyhookLanes<L> {
         self.last = [0.0; L];
     }
     #[inline(always)]
-    fn commands(&mut self, x: &[[f64; L]; 4], _dt: f64) -> [f64; L] {
+    fn commands(&mut self, x: &[[f64; L]; 4], reference: &Reference, _dt: f64) -> [f64; L] {
         for l in 0..L {
-            self.last[l] = skyhook::law((self.c_sky[l], self.c_ground[l]), &lane_state(x, l).state);
+            self.last[l] = skyhook::law(
+                (self.c_sky[l], self.c_ground[l]),
+                &lane_state(x, reference, l).state,
+            );
         }
         self.last
     }
@@ -268,7 +280,7 @@ impl<const L: usize> Lanes<L> for LqrLanes<L> {
         self.last = [0.0; L];
     }
     #[inline(always)]
-    fn commands(&mut self, x: &[[f64; L]; 4], _dt: f64) -> [f64; L] {
+    fn commands(&mut self, x: &[[f64; L]; 4], reference: &Reference, _dt: f64) -> [f64; L] {
         for l in 0..L {
             let k = [
                 self.gain[0][l],
@@ -276,7 +288,7 @@ impl<const L: usize> Lanes<L> for LqrLanes<L> {
                 self.gain[2][l],
                 self.gain[3][l],
             ];
-            self.last[l] = lqr::law(&k, &lane_state(x, l).state);
+            self.last[l] = lqr::law(&k, &lane_state(x, reference, l).state);
         }
         self.last
     }
@@ -320,8 +332,14 @@ mod tests {
         let mut smc_aos = sm;
         for k in 0..50 {
             let x = states(k);
-            assert_eq!(soa.commands(&x, 1e-3), aos.commands(&x, 1e-3));
-            assert_eq!(smc_soa.commands(&x, 1e-3), smc_aos.commands(&x, 1e-3));
+            assert_eq!(
+                soa.commands(&x, &Reference::default(), 1e-3),
+                aos.commands(&x, &Reference::default(), 1e-3)
+            );
+            assert_eq!(
+                smc_soa.commands(&x, &Reference::default(), 1e-3),
+                smc_aos.commands(&x, &Reference::default(), 1e-3)
+            );
             for l in 0..4 {
                 assert_eq!(soa.signals(l), aos.signals(l));
                 assert_eq!(smc_soa.signals(l), smc_aos.signals(l));
@@ -330,8 +348,8 @@ mod tests {
         soa.reset();
         aos.reset();
         assert_eq!(
-            soa.commands(&states(0), 1e-3),
-            aos.commands(&states(0), 1e-3)
+            soa.commands(&states(0), &Reference::default(), 1e-3),
+            aos.commands(&states(0), &Reference::default(), 1e-3)
         );
     }
 
@@ -363,8 +381,14 @@ mod tests {
                 x[3] = [-0.0, -0.0, 0.0, 1e-300];
             }
             for (soa, aos) in [
-                (sky_soa.commands(&x, 1e-3), sky_aos.commands(&x, 1e-3)),
-                (lqr_soa.commands(&x, 1e-3), lqr_aos.commands(&x, 1e-3)),
+                (
+                    sky_soa.commands(&x, &Reference::default(), 1e-3),
+                    sky_aos.commands(&x, &Reference::default(), 1e-3),
+                ),
+                (
+                    lqr_soa.commands(&x, &Reference::default(), 1e-3),
+                    lqr_aos.commands(&x, &Reference::default(), 1e-3),
+                ),
             ] {
                 assert_eq!(bits(soa), bits(aos), "k = {k}");
             }

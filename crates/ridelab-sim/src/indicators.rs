@@ -208,6 +208,7 @@ impl Indicators {
                     t: trace.t[k],
                     x: [trace.ys[k], trace.ys_dot[k], trace.yus[k], trace.yus_dot[k]],
                     y0: trace.y0[k],
+                    x1r: 0.0,
                     u: trace.u[k],
                     u_cmd: trace.u[k],
                     f_act: trace.u[k],
@@ -379,8 +380,8 @@ impl<const L: usize> IndicatorLanes<L> {
             self.sum_tire2[l] += tire * tire;
             self.sum_u2[l] += u * u;
             self.sum_udot2[l] += s.u_dot[l] * s.u_dot[l];
-            // ψ1 with the zero reference x1r = 0
-            self.sum_abs_ys[l] += ys.abs();
+            // ψ1 = Σ|x1r − ys| (with the zero reference, |ys| bit for bit)
+            self.sum_abs_ys[l] += (s.x1r - ys).abs();
             self.sum_abs_u[l] += u.abs();
             self.sum_abs_acc[l] += a.abs();
             self.sum_travel2[l] += travel * travel;
@@ -432,6 +433,7 @@ impl Recorder for IndicatorLanes<1> {
             t: s.t,
             x: s.x.map(|v| [v]),
             y0: s.y0,
+            x1r: s.x1r,
             d: s.d,
             u: [s.u],
             u_cmd: [s.u_cmd],
@@ -593,6 +595,7 @@ mod tests {
             t: 0.0,
             x: [0.0; 4],
             y0: 0.0,
+            x1r: 0.0,
             u: a,
             u_cmd: a,
             f_act: a,

@@ -28,7 +28,7 @@ pub mod sensors;
 pub mod trace;
 
 use ridelab_control::lanes::Lanes;
-use ridelab_control::{Controller, Signals};
+use ridelab_control::{Controller, Reference, Signals};
 use ridelab_model::{
     ActuatorModel, Disturbance, LinearPlant, QuarterCar, QuarterCarPlant, Road, Signal,
 };
@@ -68,6 +68,14 @@ pub enum SimError {
         duration: f64,
         /// Sample time (s).
         sample_time: f64,
+    },
+    /// A reference of the wrong length.
+    #[error("the reference has {given} samples, the run {samples}")]
+    Reference {
+        /// Samples given.
+        given: usize,
+        /// Samples of the run.
+        samples: usize,
     },
     /// The actuator's parameters are invalid.
     #[error("[actuator] {0}")]
@@ -122,6 +130,9 @@ pub struct Sample {
     pub x: [f64; 4],
     /// Road height `y0(t_k)` (m).
     pub y0: f64,
+    /// Reference sprung displacement `x1r(t_k)` (m; 0 unless the simulator was given a
+    /// reference).
+    pub x1r: f64,
     /// Command `ū_k` (N), held on `[t_k, t_{k+1})`: the controller's output after the
     /// saturation, rate limit and delay (docs/model.md §8).
     pub u: f64,
@@ -181,6 +192,8 @@ pub struct LaneSample<const L: usize> {
     pub x: [[f64; L]; 4],
     /// Road height `y0(t_k)` (m), shared by the lanes.
     pub y0: f64,
+    /// Reference sprung displacement `x1r(t_k)` (m), shared by the lanes.
+    pub x1r: f64,
     /// Disturbance force `d(t_k)` (N), shared by the lanes.
     pub d: f64,
     /// Commands `ū_k` (N), after the limits and the delay.
@@ -224,6 +237,7 @@ impl<R: Recorder, const L: usize> LaneRecorder<L> for [R; L] {
                     t: s.t,
                     x: [s.x[0][l], s.x[1][l], s.x[2][l], s.x[3][l]],
                     y0: s.y0,
+                    x1r: s.x1r,
                     u: s.u[l],
                     u_cmd: s.u_cmd[l],
                     f_act: s.f_act[l],
@@ -285,6 +299,8 @@ pub struct Simulator {
     path: CommandPath,
     sensors: Sensors,
     noise: Vec<[f64; 4]>,
+    /// The sprung-mass reference per sample (empty: the zero reference of docs/model.md §4).
+    reference: Vec<Reference>,
 }
 
 impl<const N: usize> Stage<N> {
@@ -417,7 +433,21 @@ impl Simulator {
             path: config.path,
             sensors: config.sensors,
             noise: config.sensors.noise_samples(n),
+            reference: Vec::new(),
         })
+    }
+
+    /// The same simulator tracking `reference` (one entry per sample: `x1r`, `ẋ1r`, `ẍ1r`
+    /// at `t_k`) instead of the zero reference; `ψ1` then sums `|x1r − ys|`.
+    pub fn with_reference(mut self, reference: Vec<Reference>) -> Result<Self, SimError> {
+        if reference.len() != self.n {
+            return Err(SimError::Reference {
+                given: reference.len(),
+                samples: self.n,
+            });
+        }
+        self.reference = reference;
+        Ok(self)
     }
 
     /// The plant's vehicle.
@@ -586,7 +616,8 @@ impl Simulator {
             } else {
                 sensors.measure(k, &x)
             };
-            let u_cmd = controllers.commands(&meas, self.ts);
+            let reference = self.reference.get(k).copied().unwrap_or_default();
+            let u_cmd = controllers.commands(&meas, &reference, self.ts);
             let u = if ideal_path {
                 u_cmd
             } else {
@@ -628,6 +659,7 @@ impl Simulator {
                     t,
                     x: [x[0], x[1], x[2], x[3]],
                     y0: self.road[k],
+                    x1r: reference.position,
                     d,
                     u,
                     u_cmd,

@@ -389,3 +389,39 @@ fn bad_sample_times_and_counts_are_errors_not_panics_or_hangs() {
     }
     assert!(Simulator::with_signals(car, &Road::Flat, &Disturbance::None, 1e-3, 0, &cfg).is_err());
 }
+
+#[test]
+fn a_reference_is_tracked_and_enters_psi1() {
+    use ridelab_control::Reference;
+    use ridelab_sim::{IndicatorRecorder, Trace};
+    let car = QuarterCar::new(QuarterCarParams::PAPER).unwrap();
+    let st = SuperTwisting::new(NominalModel::PAPER, 10.0, 1.43, 9.69).unwrap();
+    let base = Simulator::new(car, &Road::Flat, &Disturbance::None, 1e-3, 5.0).unwrap();
+    let n = base.samples();
+    // the zero reference given explicitly changes nothing, bit for bit
+    let zero = base
+        .clone()
+        .with_reference(vec![Reference::default(); n])
+        .unwrap();
+    assert_eq!(
+        base.trace(&mut { st }).unwrap(),
+        zero.trace(&mut { st }).unwrap()
+    );
+    // a constant reference of 5 mm: σ = α(x1r − ys) − ẏs is driven to 0, so ys → x1r
+    // (exponentially at α = 10 1/s once on the surface: after 5 s, e^{−40}); the
+    // discrete super-twisting loop keeps |σ| within O(Ts) of it
+    let r = Reference {
+        position: 0.005,
+        velocity: 0.0,
+        acceleration: 0.0,
+    };
+    let sim = base.clone().with_reference(vec![r; n]).unwrap();
+    let tr: Trace = sim.trace(&mut { st }).unwrap();
+    let last = tr.ys[n - 1];
+    assert!((last - 0.005).abs() < 1e-5, "ys(5 s) = {last}");
+    let mut rec = IndicatorRecorder::new(&car);
+    sim.run(&mut { st }, &mut rec).unwrap();
+    let psi1: f64 = tr.ys.iter().map(|y| (0.005 - y).abs()).sum();
+    assert_eq!(rec.finish().psi1, psi1);
+    assert!(base.clone().with_reference(vec![r; n - 1]).is_err());
+}
