@@ -318,14 +318,9 @@ pub fn sliding_band(
 
 /// Warnings about one run of `spec` on `scenario`: [`scenario`]'s, then those of the
 /// indicators and of the trace.
-pub fn run(
-    scenario_: &Scenario,
-    spec: &ControllerSpec,
-    trace: &Trace,
-    i: &Indicators,
-) -> Vec<Warning> {
-    let mut w = scenario(scenario_);
-    w.extend(of_run(scenario_, spec, trace, i));
+pub fn run(s: &Scenario, spec: &ControllerSpec, trace: &Trace, i: &Indicators) -> Vec<Warning> {
+    let mut w = scenario(s);
+    w.extend(of_run(s, spec, trace, i));
     w
 }
 
