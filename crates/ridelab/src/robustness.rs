@@ -160,9 +160,9 @@ impl Study {
         let mut runs = Vec::with_capacity(self.specs.len());
         for spec in &self.specs {
             let s = self.scenario_with(&values, spec)?;
-            let run = simulate::run_with(&s, &sim, spec);
+            let run = simulate::indicators_with(&s, &sim, spec);
             runs.push(match run {
-                Ok(r) => Some(r.indicators),
+                Ok(i) => Some(i),
                 Err(e) if simulate::is_input_error(&e) => {
                     return Err(e.context(format!("sample {i}")))
                 }

@@ -45,6 +45,23 @@ pub fn run_with(
     })
 }
 
+/// The indicators of `spec` on a prepared simulator of `scenario`, recorded as the run
+/// goes (no trace: what `robustness` needs). The same bits as [`run_with`]'s.
+pub fn indicators_with(
+    scenario: &Scenario,
+    sim: &ridelab_sim::Simulator,
+    spec: &ControllerSpec,
+) -> anyhow::Result<Indicators> {
+    let mut c = scenario.build_controller(spec)?;
+    let mut rec = ridelab_sim::IndicatorRecorder::new(sim.car());
+    if sim.has_comfort_filter() {
+        rec = rec.with_comfort(sim.sample_time());
+    }
+    sim.run(&mut c, &mut rec)
+        .with_context(|| format!("{} controller", spec.kind().name()))?;
+    Ok(rec.finish())
+}
+
 /// The gains of `spec` as JSON.
 pub fn gains_json(spec: &ControllerSpec) -> Value {
     Value::Object(
