@@ -53,6 +53,16 @@ pub fn run_with(
     })
 }
 
+/// The error of a run of `spec` that diverged: names the controller, and when the
+/// stability conditions were met says that they do not cover the sampled loop
+/// ([`warnings::diverged_note`]).
+fn diverged(scenario: &Scenario, spec: &ControllerSpec, e: ridelab_sim::Diverged) -> anyhow::Error {
+    let note = warnings::diverged_note(scenario, spec)
+        .map(|n| format!("; {n}"))
+        .unwrap_or_default();
+    anyhow::Error::new(e).context(format!("{} controller{note}", spec.kind().name()))
+}
+
 /// The indicators of `spec` on a prepared simulator of `scenario`, recorded as the run
 /// goes (no trace: what `robustness` needs). The same bits as [`run_with`]'s.
 pub fn indicators_with(
@@ -66,7 +76,7 @@ pub fn indicators_with(
         rec = rec.with_comfort(sim.sample_time());
     }
     sim.run(&mut c, &mut rec)
-        .with_context(|| format!("{} controller", spec.kind().name()))?;
+        .map_err(|e| diverged(scenario, spec, e))?;
     Ok(rec.finish())
 }
 
