@@ -46,7 +46,7 @@ fn trace_column(t: &Trace, kt: f64, name: &str) -> Option<Vec<f64>> {
 ///
 /// ``indicators`` is ``indicators.json`` as a dict (docs/model.md §5, §10: rci, rhi,
 /// cei, ci, psi1..psi5, the ISO 2631 comfort values, the controller, its gains, the
-/// stability check, samples, sample_time, duration). ``trace`` is ``trace.csv`` as a dict
+/// stability check, the warnings about the run, samples, sample_time, duration). ``trace`` is ``trace.csv`` as a dict
 /// of 1-D float64 arrays, one per column in the file's order (t in s, ys, yus in m, u in
 /// N, ys_ddot in m/s², …; ``ridelab.TRACE_COLUMNS`` lists names and units), bit for bit
 /// the values of the file.
@@ -111,7 +111,8 @@ pub fn simulate(py: Python<'_>, scenario: &Scenario) -> PyResult<Run> {
     let (run, doc) = py
         .detach(|| {
             let run = ridelab::simulate::run(s, &spec)?;
-            let doc = ridelab::simulate::indicators_document(s, &run);
+            let warnings = ridelab::warnings::run(s, &spec, &run.trace, &run.indicators);
+            let doc = ridelab::simulate::indicators_document(s, &run, &warnings)?;
             anyhow::Ok((run, doc))
         })
         .map_err(py_err)?;

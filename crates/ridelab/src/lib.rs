@@ -7,6 +7,7 @@
 
 pub mod frequency;
 pub mod output;
+pub mod plot;
 pub mod progress;
 pub mod report;
 pub mod reproduce;
@@ -14,5 +15,6 @@ pub mod robustness;
 pub mod scenario;
 pub mod simulate;
 pub mod tune;
+pub mod warnings;
 
 pub use scenario::{InputError, Scenario};
