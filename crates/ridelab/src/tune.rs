@@ -287,6 +287,25 @@ impl TuningProblem {
         self.objectives.iter().map(|m| (m.value)(i)).collect()
     }
 
+    /// What each constraint `g ≤ 0` of [`Problem::evaluate`] is, in order, with the bound
+    /// for an indicator's upper bound: the stability conditions (`g1`, `g2`), then
+    /// `[tuning.constraints]`.
+    pub fn constraint_names(&self) -> Vec<(String, Option<f64>)> {
+        let stability = if self.constrained {
+            self.tunable.constraint_count()
+        } else {
+            0
+        };
+        (1..=stability)
+            .map(|i| (format!("stability condition g{i}"), None))
+            .chain(
+                self.limits
+                    .iter()
+                    .map(|(m, b)| (m.name.to_string(), Some(*b))),
+            )
+            .collect()
+    }
+
     fn constraints(&self, x: &[f64], indicators: Option<&Indicators>) -> Vec<f64> {
         let mut g = if self.constrained {
             self.tunable.constraints(&self.spec(x), self.delta)
@@ -1255,7 +1274,44 @@ pub fn summary(settings: &TuneSettings, finished: &Finished) -> String {
             }
         }
     } else {
-        s += "no feasible member\n";
+        s += "no feasible member: no candidate met the constraints\n";
+        if let Target::Controller(p) = &settings.target {
+            let best = result
+                .population
+                .iter()
+                .filter(|i| i.violation.is_finite())
+                .min_by(|a, b| a.violation.total_cmp(&b.violation));
+            match best {
+                Some(b) => {
+                    let vars: Vec<String> = problem
+                        .var_names()
+                        .iter()
+                        .zip(&b.x)
+                        .map(|(n, v)| format!("{n} = {v:.6}"))
+                        .collect();
+                    s += &format!("  the least violating candidate ({}):\n", vars.join(", "));
+                    for ((name, bound), g) in p.constraint_names().iter().zip(&b.constraints) {
+                        match bound {
+                            Some(bd) => {
+                                s += &format!(
+                                    "    {name} = {:.6e} against the bound {bd:e}{}\n",
+                                    bd + g,
+                                    if *g > 0.0 {
+                                        format!(" (exceeded by {g:.3e})")
+                                    } else {
+                                        String::new()
+                                    }
+                                )
+                            }
+                            None if *g > 0.0 => s += &format!("    {name} violated by {g:.3e}\n"),
+                            None => s += &format!("    {name} met\n"),
+                        }
+                    }
+                    s += "  loosen [tuning.constraints] or widen [tuning.bounds]\n";
+                }
+                None => s += "  every candidate's simulation diverged\n",
+            }
+        }
     }
     s += &format!(
         "wrote {0}/pareto.csv, {0}/compromise.json, {0}/history.csv\n",

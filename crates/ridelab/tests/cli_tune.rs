@@ -455,3 +455,34 @@ fn objectives_and_constraints_from_the_scenario() {
     let aw = c["objectives"]["aw_rms"].as_f64().unwrap();
     assert!(aw.is_finite() && aw > 0.0, "{aw}");
 }
+
+#[test]
+fn a_constraint_no_candidate_meets_ends_with_a_clear_report() {
+    let d = tempfile::tempdir().unwrap();
+    let s = short_scenario(
+        d.path(),
+        "[tuning]\nobjectives = [\"rci\", \"ci\"]\n[tuning.constraints]\nmax_suspension_travel = 0.0001\n",
+    );
+    let out = d.path().join("t");
+    let o = tune(&s, &out, &["--controller", "skyhook"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("no candidate met the constraints"), "{text}");
+    assert!(text.contains("max_suspension_travel = "), "{text}");
+    assert!(
+        text.contains("against the bound 1e-4 (exceeded by"),
+        "{text}"
+    );
+    // the files are written, with an empty front
+    let pareto = read(&out.join("pareto.csv"));
+    assert_eq!(pareto.lines().count(), 1, "only the header: {pareto}");
+    // an unknown objective name is refused before anything runs
+    let bad = short_scenario(d.path(), "[tuning]\nobjectives = [\"comfort\"]\n");
+    let o = tune(&bad, &d.path().join("b"), &["--controller", "skyhook"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("unknown indicator \"comfort\""),
+        "{}",
+        stderr(&o)
+    );
+}
