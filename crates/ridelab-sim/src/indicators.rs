@@ -136,55 +136,53 @@ impl Indicators {
         [self.psi1, self.psi2, self.psi3 as f64, self.psi4, self.psi5]
     }
 
-    /// Every numeric indicator by its `indicators.json` name, in a fixed order.
+    /// Every numeric indicator: its `indicators.json` name and how to read it, in a fixed
+    /// order — the one table of names (`psi3` as a number here).
+    pub const FIELDS: [(&'static str, fn(&Indicators) -> f64); 18] = [
+        ("rci", |i| i.rci),
+        ("rhi", |i| i.rhi),
+        ("cei", |i| i.cei),
+        ("ci", |i| i.ci),
+        ("psi1", |i| i.psi1),
+        ("psi2", |i| i.psi2),
+        ("psi3", |i| i.psi3 as f64),
+        ("psi4", |i| i.psi4),
+        ("psi5", |i| i.psi5),
+        ("max_suspension_travel", |i| i.max_suspension_travel),
+        ("rms_suspension_travel", |i| i.rms_suspension_travel),
+        ("max_tire_force_ratio", |i| i.max_tire_force_ratio),
+        ("max_abs_u", |i| i.max_abs_u),
+        ("max_abs_ys_ddot", |i| i.max_abs_ys_ddot),
+        ("aw_rms", |i| i.comfort.aw_rms),
+        ("vdv", |i| i.comfort.vdv),
+        ("mtvv", |i| i.comfort.mtvv),
+        ("crest_factor", |i| i.comfort.crest_factor),
+    ];
+
+    /// The names of [`Self::FIELDS`].
+    pub const NAMES: [&'static str; 18] = {
+        let mut names = [""; 18];
+        let mut i = 0;
+        while i < 18 {
+            names[i] = Self::FIELDS[i].0;
+            i += 1;
+        }
+        names
+    };
+
+    /// Every numeric indicator with its name, in the order of [`Self::FIELDS`].
     pub fn named(&self) -> [(&'static str, f64); 18] {
-        [
-            ("rci", self.rci),
-            ("rhi", self.rhi),
-            ("cei", self.cei),
-            ("ci", self.ci),
-            ("psi1", self.psi1),
-            ("psi2", self.psi2),
-            ("psi3", self.psi3 as f64),
-            ("psi4", self.psi4),
-            ("psi5", self.psi5),
-            ("max_suspension_travel", self.max_suspension_travel),
-            ("rms_suspension_travel", self.rms_suspension_travel),
-            ("max_tire_force_ratio", self.max_tire_force_ratio),
-            ("max_abs_u", self.max_abs_u),
-            ("max_abs_ys_ddot", self.max_abs_ys_ddot),
-            ("aw_rms", self.comfort.aw_rms),
-            ("vdv", self.comfort.vdv),
-            ("mtvv", self.comfort.mtvv),
-            ("crest_factor", self.comfort.crest_factor),
-        ]
+        Self::FIELDS.map(|(n, f)| (n, f(self)))
     }
 
-    /// The names of [`Self::named`].
-    pub const NAMES: [&'static str; 18] = [
-        "rci",
-        "rhi",
-        "cei",
-        "ci",
-        "psi1",
-        "psi2",
-        "psi3",
-        "psi4",
-        "psi5",
-        "max_suspension_travel",
-        "rms_suspension_travel",
-        "max_tire_force_ratio",
-        "max_abs_u",
-        "max_abs_ys_ddot",
-        "aw_rms",
-        "vdv",
-        "mtvv",
-        "crest_factor",
-    ];
+    /// How to read the indicator called `name` (see [`Self::NAMES`]).
+    pub fn getter(name: &str) -> Option<fn(&Indicators) -> f64> {
+        Self::FIELDS.iter().find(|(n, _)| *n == name).map(|p| p.1)
+    }
 
     /// The indicator called `name` (see [`Self::NAMES`]).
     pub fn get(&self, name: &str) -> Option<f64> {
-        self.named().iter().find(|(n, _)| *n == name).map(|p| p.1)
+        Self::getter(name).map(|f| f(self))
     }
 
     /// Whether `name` needs the comfort filter (`a_w`).

@@ -41,32 +41,6 @@ use crate::warnings::{self, Warning};
 /// Lanes simulated in lockstep per thread.
 const LANES: usize = 8;
 
-/// The value of indicator `name` of [`crate::scenario::INDICATOR_NAMES`] (`None` for
-/// another name).
-fn indicator_getter(name: &str) -> Option<fn(&Indicators) -> f64> {
-    Some(match name {
-        "rci" => |i| i.rci,
-        "rhi" => |i| i.rhi,
-        "cei" => |i| i.cei,
-        "ci" => |i| i.ci,
-        "psi1" => |i| i.psi1,
-        "psi2" => |i| i.psi2,
-        "psi3" => |i| i.psi3 as f64,
-        "psi4" => |i| i.psi4,
-        "psi5" => |i| i.psi5,
-        "max_suspension_travel" => |i| i.max_suspension_travel,
-        "rms_suspension_travel" => |i| i.rms_suspension_travel,
-        "max_tire_force_ratio" => |i| i.max_tire_force_ratio,
-        "max_abs_u" => |i| i.max_abs_u,
-        "max_abs_ys_ddot" => |i| i.max_abs_ys_ddot,
-        "aw_rms" => |i| i.comfort.aw_rms,
-        "vdv" => |i| i.comfort.vdv,
-        "mtvv" => |i| i.comfort.mtvv,
-        "crest_factor" => |i| i.comfort.crest_factor,
-        _ => return None,
-    })
-}
-
 /// An indicator as an objective or constraint.
 #[derive(Clone, Copy)]
 struct Measure {
@@ -131,7 +105,7 @@ impl TuningProblem {
             )));
         }
         let measure = |table: &str, name: &'static str| {
-            indicator_getter(name)
+            Indicators::getter(name)
                 .map(|value| Measure { name, value })
                 .ok_or_else(|| InputError(format!("{file}: [{table}] {name}: not an indicator")))
         };

@@ -364,26 +364,7 @@ impl FrequencySpec {
 
 /// The numeric indicators of `indicators.json` that `[tuning] objectives` and
 /// `[tuning.constraints]` may name (docs/model.md §5, §10, and the extra ones of `output.rs`).
-pub const INDICATOR_NAMES: &[&str] = &[
-    "rci",
-    "rhi",
-    "cei",
-    "ci",
-    "psi1",
-    "psi2",
-    "psi3",
-    "psi4",
-    "psi5",
-    "max_suspension_travel",
-    "rms_suspension_travel",
-    "max_tire_force_ratio",
-    "max_abs_u",
-    "max_abs_ys_ddot",
-    "aw_rms",
-    "vdv",
-    "mtvv",
-    "crest_factor",
-];
+pub const INDICATOR_NAMES: &[&str] = &ridelab_sim::Indicators::NAMES;
 
 /// The paper's objectives (docs/model.md §6), the default of `[tuning] objectives`.
 pub const PAPER_OBJECTIVES: &[&str] = &["psi1", "psi2", "psi3", "psi4", "psi5"];
