@@ -93,6 +93,9 @@ fn deviations_about<const L: usize, const A: usize>(
     d.map(|row| row.map(|x| x / n.max(1) as f64))
 }
 
+/// Reads one indicator of an [`Indicators`].
+pub type Getter = fn(&Indicators) -> f64;
+
 /// The indicators of one run (units in the module table).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Indicators {
@@ -138,7 +141,7 @@ impl Indicators {
 
     /// Every numeric indicator: its `indicators.json` name and how to read it, in a fixed
     /// order — the one table of names (`psi3` as a number here).
-    pub const FIELDS: [(&'static str, fn(&Indicators) -> f64); 18] = [
+    pub const FIELDS: [(&'static str, Getter); 18] = [
         ("rci", |i| i.rci),
         ("rhi", |i| i.rhi),
         ("cei", |i| i.cei),
@@ -176,7 +179,7 @@ impl Indicators {
     }
 
     /// How to read the indicator called `name` (see [`Self::NAMES`]).
-    pub fn getter(name: &str) -> Option<fn(&Indicators) -> f64> {
+    pub fn getter(name: &str) -> Option<Getter> {
         Self::FIELDS.iter().find(|(n, _)| *n == name).map(|p| p.1)
     }
 
