@@ -41,32 +41,6 @@ use crate::warnings::{self, Warning};
 /// Lanes simulated in lockstep per thread.
 const LANES: usize = 8;
 
-/// The value of indicator `name` of [`crate::scenario::INDICATOR_NAMES`] (`None` for
-/// another name).
-fn indicator_getter(name: &str) -> Option<fn(&Indicators) -> f64> {
-    Some(match name {
-        "rci" => |i| i.rci,
-        "rhi" => |i| i.rhi,
-        "cei" => |i| i.cei,
-        "ci" => |i| i.ci,
-        "psi1" => |i| i.psi1,
-        "psi2" => |i| i.psi2,
-        "psi3" => |i| i.psi3 as f64,
-        "psi4" => |i| i.psi4,
-        "psi5" => |i| i.psi5,
-        "max_suspension_travel" => |i| i.max_suspension_travel,
-        "rms_suspension_travel" => |i| i.rms_suspension_travel,
-        "max_tire_force_ratio" => |i| i.max_tire_force_ratio,
-        "max_abs_u" => |i| i.max_abs_u,
-        "max_abs_ys_ddot" => |i| i.max_abs_ys_ddot,
-        "aw_rms" => |i| i.comfort.aw_rms,
-        "vdv" => |i| i.comfort.vdv,
-        "mtvv" => |i| i.comfort.mtvv,
-        "crest_factor" => |i| i.comfort.crest_factor,
-        _ => return None,
-    })
-}
-
 /// An indicator as an objective or constraint.
 #[derive(Clone, Copy)]
 struct Measure {
@@ -131,7 +105,7 @@ impl TuningProblem {
             )));
         }
         let measure = |table: &str, name: &'static str| {
-            indicator_getter(name)
+            Indicators::getter(name)
                 .map(|value| Measure { name, value })
                 .ok_or_else(|| InputError(format!("{file}: [{table}] {name}: not an indicator")))
         };
@@ -285,6 +259,25 @@ impl TuningProblem {
     /// The objectives of indicators `i`, in the order of [`Problem::obj_names`].
     pub fn objectives_of(&self, i: &Indicators) -> Vec<f64> {
         self.objectives.iter().map(|m| (m.value)(i)).collect()
+    }
+
+    /// What each constraint `g ≤ 0` of [`Problem::evaluate`] is, in order, with the bound
+    /// for an indicator's upper bound: the stability conditions (`g1`, `g2`), then
+    /// `[tuning.constraints]`.
+    pub fn constraint_names(&self) -> Vec<(String, Option<f64>)> {
+        let stability = if self.constrained {
+            self.tunable.constraint_count()
+        } else {
+            0
+        };
+        (1..=stability)
+            .map(|i| (format!("stability condition g{i}"), None))
+            .chain(
+                self.limits
+                    .iter()
+                    .map(|(m, b)| (m.name.to_string(), Some(*b))),
+            )
+            .collect()
     }
 
     fn constraints(&self, x: &[f64], indicators: Option<&Indicators>) -> Vec<f64> {
@@ -1326,7 +1319,44 @@ pub fn summary(settings: &TuneSettings, finished: &Finished) -> String {
             }
         }
     } else {
-        s += "no feasible member\n";
+        s += "no feasible member: no candidate met the constraints\n";
+        if let Target::Controller(p) = &settings.target {
+            let best = result
+                .population
+                .iter()
+                .filter(|i| i.violation.is_finite())
+                .min_by(|a, b| a.violation.total_cmp(&b.violation));
+            match best {
+                Some(b) => {
+                    let vars: Vec<String> = problem
+                        .var_names()
+                        .iter()
+                        .zip(&b.x)
+                        .map(|(n, v)| format!("{n} = {v:.6}"))
+                        .collect();
+                    s += &format!("  the least violating candidate ({}):\n", vars.join(", "));
+                    for ((name, bound), g) in p.constraint_names().iter().zip(&b.constraints) {
+                        match bound {
+                            Some(bd) => {
+                                s += &format!(
+                                    "    {name} = {:.6e} against the bound {bd:e}{}\n",
+                                    bd + g,
+                                    if *g > 0.0 {
+                                        format!(" (exceeded by {g:.3e})")
+                                    } else {
+                                        String::new()
+                                    }
+                                )
+                            }
+                            None if *g > 0.0 => s += &format!("    {name} violated by {g:.3e}\n"),
+                            None => s += &format!("    {name} met\n"),
+                        }
+                    }
+                    s += "  loosen [tuning.constraints] or widen [tuning.bounds]\n";
+                }
+                None => s += "  every candidate's simulation diverged\n",
+            }
+        }
     }
     s += &format!(
         "wrote {0}/pareto.csv, {0}/compromise.json, {0}/history.csv\n",
