@@ -213,9 +213,9 @@ fn quick_report_numbers_equal_those_of_simulate() {
     // Table 1 shows the tuned gains
     let t1 = table_after(&md, "## Table 1");
     let k = simulated["smc-tuned"]["gains"]["k"].as_f64().unwrap();
-    assert_eq!(t1[1][3], ridelab::reproduce::sig(k, 4));
+    assert_eq!(t1[1][3], ridelab::report::sig(k, 4));
     let k2 = simulated["hosmc-tuned"]["gains"]["k2"].as_f64().unwrap();
-    assert_eq!(t1[3][3], ridelab::reproduce::sig(k2, 4));
+    assert_eq!(t1[3][3], ridelab::report::sig(k2, 4));
     // the sampling study at the scenario's own Ts = 1 ms is the same simulation
     let row = results["sampling_study"]
         .as_array()
@@ -372,4 +372,33 @@ fn bad_arguments_are_input_errors() {
     std::fs::write(&file, "x").unwrap();
     let o = ridelab(&["reproduce", "--quick", "--out", file.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+}
+
+/// `scripts/check-report.sh` in headless Chromium: no text leaves its figure or legend
+/// box, no texts overlap, no legend covers data. Skipped (with a note) without Chromium.
+#[test]
+fn report_texts_fit_in_chromium() {
+    let q = quick();
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scripts/check-report.sh");
+    let o = Command::new("bash")
+        .arg(&script)
+        .arg("--no-install")
+        .arg(&q.out)
+        .output()
+        .expect("bash runs");
+    match o.status.code() {
+        Some(77) => {
+            eprintln!("note: no Chromium on PATH; the browser check of the report is skipped")
+        }
+        Some(0) => assert!(
+            String::from_utf8_lossy(&o.stdout).contains("checked"),
+            "{}",
+            String::from_utf8_lossy(&o.stdout)
+        ),
+        _ => panic!(
+            "check-report failed:\n{}{}",
+            String::from_utf8_lossy(&o.stdout),
+            stderr(&o)
+        ),
+    }
 }

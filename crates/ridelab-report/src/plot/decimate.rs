@@ -37,8 +37,6 @@ pub fn columns(p: &[(f64, f64)]) -> Vec<(f64, f64)> {
             }
         }
         i = j;
-        // `last` is already kept; the next column starts at `j`
-        let _ = &mut last;
     }
     keep.into_iter().map(|k| p[k]).collect()
 }

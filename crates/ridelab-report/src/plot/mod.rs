@@ -297,6 +297,8 @@ pub enum Note {
     Hidden {
         /// The panel's title.
         panel: String,
+        /// Where the panel is, e.g. `on the left` (empty in a one-panel figure).
+        place: String,
         /// The hidden series' label.
         series: String,
         /// The label of the series that covered it.
@@ -306,6 +308,8 @@ pub enum Note {
     Widened {
         /// The panel's title.
         panel: String,
+        /// Where the panel is, as for [`Note::Hidden`].
+        place: String,
         /// The band.
         lo: f64,
         /// The band.
@@ -323,32 +327,63 @@ pub struct Rendered {
 }
 
 impl Rendered {
-    /// The notes as sentences (empty if none), e.g. "SMC (paper) lies under HOSMC
-    /// (paper) in the left panel and is drawn dashed on top of it."
+    /// The hidden-line notes as sentences (empty if none), e.g. "On the left, SMC
+    /// (paper) lies under HOSMC (paper) at this scale; it is drawn dashed on top."
     pub fn notes_text(&self) -> String {
         let mut out = Vec::new();
         for n in &self.notes {
-            match n {
-                Note::Hidden {
-                    panel,
-                    series,
-                    under,
-                } => out.push(format!(
-                    "In “{panel}” {series} lies under {under} at this scale; it is drawn dashed on top."
-                )),
-                Note::Widened { panel, .. } => out.push(format!(
-                    "The shaded band in “{panel}” is widened to {MIN_BAND_PX} px to be visible."
-                )),
+            if let Note::Hidden {
+                place,
+                series,
+                under,
+                ..
+            } = n
+            {
+                let place = if place.is_empty() {
+                    String::new()
+                } else {
+                    let mut p = place.clone();
+                    p[..1].make_ascii_uppercase();
+                    format!("{p}, ")
+                };
+                let lead = if place.is_empty() {
+                    let mut s = series.clone();
+                    if let Some(c) = s.get_mut(..1) {
+                        c.make_ascii_uppercase();
+                    }
+                    s
+                } else {
+                    series.clone()
+                };
+                out.push(format!(
+                    "{place}{lead} lies under {under} at this scale; it is drawn dashed on top."
+                ));
             }
         }
         out.join(" ")
     }
 
-    /// Whether a band was drawn in the panel titled `panel` (widened or not).
+    /// Whether a band had to be widened to [`MIN_BAND_PX`] to be visible.
+    pub fn widened(&self) -> bool {
+        self.notes.iter().any(|n| matches!(n, Note::Widened { .. }))
+    }
+
+    /// Whether the series labelled `series` was found hidden (and drawn dashed on top).
     pub fn series_hidden(&self, series: &str) -> bool {
         self.notes
             .iter()
             .any(|n| matches!(n, Note::Hidden { series: s, .. } if s == series))
+    }
+}
+
+/// Where panel `i` of `n` side by side is, in words.
+fn place_in_row(i: usize, n: usize) -> String {
+    match (n, i) {
+        (1, _) => String::new(),
+        (_, 0) => "on the left".into(),
+        (_, i) if i + 1 == n => "on the right".into(),
+        (3, 1) => "in the middle".into(),
+        (_, i) => format!("in panel {} from the left", i + 1),
     }
 }
 
@@ -436,6 +471,7 @@ impl Plot {
                     root: &root,
                     id: format!("{id}-{i}"),
                     legend: panel.legend && !self.shared_legend,
+                    place: self.place(i),
                 };
                 match &panel.body {
                     Body::Xy(series) => draw_xy(&ctx, rect, panel, series, &mut over, &mut notes)?,
@@ -448,6 +484,27 @@ impl Plot {
             svg: insert_overlay(buf, &over.out),
             notes,
         })
+    }
+
+    /// Where panel `i` is, in words (empty for a lone panel).
+    fn place(&self, i: usize) -> String {
+        match &self.layout {
+            Layout::Row(w) => place_in_row(i, w.len()),
+            Layout::Grid(cols) => {
+                let rows = self.panels.len().div_ceil(*cols);
+                match (rows, *cols) {
+                    (1, n) => place_in_row(i, n),
+                    (2, 2) => [
+                        "in the top-left panel",
+                        "in the top-right panel",
+                        "in the bottom-left panel",
+                        "in the bottom-right panel",
+                    ][i]
+                        .to_string(),
+                    _ => format!("in row {}, column {}", i / cols + 1, i % cols + 1),
+                }
+            }
+        }
     }
 
     /// The panels' rectangles `(x, y, w, h)` in `area`.
@@ -503,6 +560,7 @@ struct PanelCtx<'a, 'b> {
     root: &'a DrawingArea<SVGBackend<'b>, Shift>,
     id: String,
     legend: bool,
+    place: String,
 }
 
 // -- legends ------------------------------------------------------------------------
@@ -511,6 +569,7 @@ struct PanelCtx<'a, 'b> {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) enum Glyph {
     Line(f64),
+    LineDot(f64, f64),
     Dashed(f64),
     Dot(f64),
     Ring(f64),
@@ -529,7 +588,8 @@ fn glyph_of(s: &Series) -> Glyph {
     match s.style {
         Style::Line | Style::Steps => Glyph::Line(s.width.max(1.5)),
         Style::Dashed => Glyph::Dashed(s.width.max(1.5)),
-        Style::Points(r) | Style::LinePoints(r) => Glyph::Dot(r.max(3.0)),
+        Style::Points(r) => Glyph::Dot(r.max(3.0)),
+        Style::LinePoints(r) => Glyph::LineDot(s.width.max(1.5), r.max(3.0)),
     }
 }
 
@@ -612,6 +672,10 @@ pub(crate) fn draw_legend(
         let gx = x + PAD + dx;
         match e.glyph {
             Glyph::Line(w) => svg.polyline(&[(gx, cy), (gx + GLYPH_W, cy)], e.color, w, None),
+            Glyph::LineDot(w, r) => {
+                svg.polyline(&[(gx, cy), (gx + GLYPH_W, cy)], e.color, w, None);
+                svg.circle((gx + GLYPH_W / 2.0, cy), r, e.color, None);
+            }
             Glyph::Dashed(w) => {
                 svg.polyline(&[(gx, cy), (gx + GLYPH_W, cy)], e.color, w, Some("6 3"))
             }
@@ -679,6 +743,13 @@ pub(crate) fn fit_range(values: impl Iterator<Item = f64>, log: bool) -> (f64, f
         };
         (lo - pad, hi + pad)
     }
+}
+
+/// Whether a bar panel with [`Scale::Auto`] draws `values` on a logarithmic axis: its
+/// positive values span more than [`BAR_LOG_RATIO`].
+pub fn bars_log(values: &[f64]) -> bool {
+    let pos = || values.iter().copied().filter(|v| *v > 0.0);
+    pos().next().is_some() && is_log_at(Scale::Auto, pos(), BAR_LOG_RATIO)
 }
 
 /// Whether an axis of `scale` over `values` is logarithmic.
@@ -976,6 +1047,7 @@ fn draw_xy(
         }
         notes.push(Note::Hidden {
             panel: panel.title.clone(),
+            place: ctx.place.clone(),
             series: s.label.clone().unwrap_or_default(),
             under: drawn[under].0.label.clone().unwrap_or_default(),
         });
@@ -989,6 +1061,7 @@ fn draw_xy(
             c = m + MIN_BAND_PX / 2.0;
             notes.push(Note::Widened {
                 panel: panel.title.clone(),
+                place: ctx.place.clone(),
                 lo,
                 hi,
             });
@@ -1112,8 +1185,11 @@ fn draw_bars(
     let chart_top = head(over, rect, &panel.title, None);
     let n = bars.len().max(1);
     let values = || bars.iter().map(|b| b.value);
-    let log = is_log_at(panel.y.scale, values().filter(|v| *v > 0.0), BAR_LOG_RATIO)
-        && values().any(|v| v > 0.0);
+    let log = match panel.y.scale {
+        Scale::Auto => bars_log(&values().collect::<Vec<_>>()),
+        Scale::Log => true,
+        Scale::Linear => false,
+    };
     // category labels: at most two lines each, fitted to the slot
     let slot_guess = (w - 80.0) / n as f64;
     let mut cat_font = TICK;

@@ -212,19 +212,24 @@ impl ScatterMatrix {
     /// A diagonal cell: the dimension's name and each set's range.
     fn diagonal(&self, over: &mut Svg, (x, y, w, h): (f64, f64, f64, f64), d: usize) {
         over.rect((x, y, w, h), Some((Color(245, 245, 245), 1.0)), None, None);
-        let name = &self.names[d];
-        let lines = 1 + self.clouds.len();
-        let nsize = fit(name, 14.0, w - 10.0, false);
-        let mut cy = y + h / 2.0 - 0.5 * (lines as f64 - 1.0) * LINE * 12.0;
-        over.text(
-            x + w / 2.0,
-            cy,
-            name,
-            nsize,
-            Anchor::Middle,
-            Color::INK,
-            false,
-        );
+        let name = super::wrap2(&self.names[d], w - 10.0, 14.0);
+        let lines = name.len() + self.clouds.len();
+        let mut cy = y + h / 2.0 - 0.5 * (lines as f64 - 1.0) * LINE * 13.0;
+        for (k, part) in name.iter().enumerate() {
+            if k > 0 {
+                cy += LINE * 14.0;
+            }
+            let nsize = fit(part, 14.0, w - 10.0, false);
+            over.text(
+                x + w / 2.0,
+                cy,
+                part,
+                nsize,
+                Anchor::Middle,
+                Color::INK,
+                false,
+            );
+        }
         for c in &self.clouds {
             let lo = c.points.iter().map(|p| p[d]).fold(f64::INFINITY, f64::min);
             let hi = c

@@ -62,12 +62,16 @@ fn a_line_under_another_is_dashed_on_top_and_reported() {
         r.notes,
         [Note::Hidden {
             panel: "p".into(),
+            place: String::new(),
             series: "A".into(),
             under: "C".into()
         }]
     );
     assert!(r.series_hidden("A"));
-    assert!(r.notes_text().contains("A lies under C"));
+    assert_eq!(
+        r.notes_text(),
+        "A lies under C at this scale; it is drawn dashed on top."
+    );
     // A is drawn last, dashed
     let doc = parse(&r.svg);
     let lines: Vec<_> = doc

@@ -2,11 +2,12 @@
 //!
 //! A linear axis gets the most ticks (steps 1, 2, 2.5 or 5 × 10ⁿ, at most
 //! [`MAX_LABELS`]) whose labels still fit side by side (horizontal axis: 8 px between
-//! neighbouring labels; vertical axis: 1.5 label heights between their centres). A
+//! neighbouring labels; vertical axis: [`VERTICAL_SPACING`] font sizes between their centres). A
 //! logarithmic axis gets a major tick and a grid line at every decade, labelled `10ⁿ`
 //! (every second or third decade only when the labels would collide); when the range
-//! spans fewer than three decades, the multiples 2 and 5 are labelled too, so that the
-//! axis shows at least three values; a range within one decade gets linear ticks.
+//! spans fewer than three decades, the multiples 2 and 5 (or else 3) are labelled too
+//! where they fit, so that the axis shows more than two values; a range within one
+//! decade gets linear ticks.
 //! Minor grid lines: five per linear step, 2…9 × 10ⁿ on a log axis.
 //!
 //! The labels of one axis share one notation: plain decimals with a common number of
@@ -18,6 +19,9 @@ use crate::metrics::text_width;
 
 /// At most this many labels on a linear axis.
 pub const MAX_LABELS: usize = 10;
+
+/// Distance between the centres of labels on a vertical axis, in label font sizes.
+pub const VERTICAL_SPACING: f64 = 2.4;
 
 /// Ticks of one axis.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -83,7 +87,7 @@ impl Layout {
             if self.horizontal {
                 gap >= 0.5 * (w[0].1 + w[1].1) + 8.0
             } else {
-                gap >= 1.5 * self.font
+                gap >= VERTICAL_SPACING * self.font
             }
         })
     }
@@ -104,7 +108,7 @@ pub fn map_log(v: f64, range: (f64, f64), px: (f64, f64)) -> f64 {
 pub fn linear(layout: &Layout) -> Ticks {
     let (lo, hi) = ordered(layout.range);
     let span = hi - lo;
-    if !(span > 0.0) || !span.is_finite() {
+    if span <= 0.0 || !span.is_finite() {
         return Ticks {
             major: vec![lo],
             labels: plain_labels(&[lo], 0),
@@ -180,28 +184,31 @@ pub fn log(layout: &Layout) -> Ticks {
         }
     }
     let decade_values: Vec<f64> = decades.iter().map(|&e| 10f64.powi(e)).collect();
-    // 1. with few decades, the 2 and 5 multiples too
+    // 1. with few decades, the 2 and 5 (else 3) multiples too
     if decades.len() < 3 {
-        let mut values: Vec<f64> = Vec::new();
-        for e in (first - 1)..=last {
-            for m in [1.0, 2.0, 5.0] {
-                let v = m * 10f64.powi(e);
-                if inside(v) {
-                    values.push(v);
+        for mantissas in [&[1.0, 2.0, 5.0][..], &[1.0, 3.0][..]] {
+            let mut values: Vec<f64> = Vec::new();
+            for e in (first - 1)..=last {
+                for m in mantissas {
+                    let v = m * 10f64.powi(e);
+                    if inside(v) {
+                        values.push(v);
+                    }
                 }
             }
-        }
-        let labels = mixed_labels(&values);
-        if values.len() >= 3 && layout.fits(&values, &labels) {
-            let minor = minor
-                .into_iter()
-                .filter(|m| !values.iter().any(|v| (v / m - 1.0).abs() < 1e-9))
-                .collect();
-            return Ticks {
-                major: values,
-                labels,
-                minor,
-            };
+            let labels = mixed_labels(&values);
+            if values.len() >= 3 && layout.fits(&values, &labels) {
+                let minor = minor
+                    .iter()
+                    .copied()
+                    .filter(|m| !values.iter().any(|v| (v / m - 1.0).abs() < 1e-9))
+                    .collect();
+                return Ticks {
+                    major: values,
+                    labels,
+                    minor,
+                };
+            }
         }
     }
     // 2. every decade, labelled every `every`-th decade so that the labels fit

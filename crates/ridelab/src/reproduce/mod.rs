@@ -13,7 +13,7 @@
 //! 4. **The seed study**: both tunings again with [`Budget::extra_seeds`] more seeds;
 //!    their fronts' hypervolumes under one common normalisation show whether the fronts
 //!    agree, their compromises how sharply the tuned gains are determined.
-//! 5. **The report** ([`crate::report`]): `report.html`, `report.md` and its figures, and
+//! 5. **The report** ([`figures`], [`text`], on the builder [`ridelab_report`]): `report.html`, `report.md` and its figures, and
 //!    the data behind them (`results.json`, CSV files, one scenario file per case).
 //!
 //! The budget: [`Budget::DEFAULT`] (population 100 × 200 generations, 4 more seeds)
@@ -30,7 +30,12 @@ use ridelab_moga::{decision, HvNormalization, Problem, RunResult};
 use ridelab_sim::Indicators;
 use serde_json::{json, Value};
 
+mod figures;
+mod text;
+
 use crate::output::{self, num};
+use crate::report::Document;
+pub use crate::report::{controller_label, gains_text, secs, short, sig};
 use crate::scenario::{ControllerKind, ControllerSpec, InputError, Scenario};
 use crate::simulate::{self, Run};
 use crate::tune::{self, TuningProblem};
@@ -226,17 +231,6 @@ impl Case {
             Gains::Paper => format!("{name} (paper)"),
             Gains::Tuned => format!("{name} (tuned)"),
         }
-    }
-}
-
-/// `passive`, `SMC` or `HOSMC`.
-pub fn controller_label(kind: ControllerKind) -> &'static str {
-    match kind {
-        ControllerKind::Passive => "passive",
-        ControllerKind::Smc => "SMC",
-        ControllerKind::Hosmc => "HOSMC",
-        ControllerKind::Skyhook => "sky-hook",
-        ControllerKind::Lqr => "LQR",
     }
 }
 
@@ -652,72 +646,6 @@ pub fn run_study(settings: &Settings) -> anyhow::Result<Study> {
     })
 }
 
-/// Seconds with three significant digits at most.
-pub fn secs(s: f64) -> String {
-    if s >= 10.0 {
-        format!("{s:.1}")
-    } else if s >= 0.1 {
-        format!("{s:.2}")
-    } else {
-        format!("{s:.3}")
-    }
-}
-
-/// `k = 0.55` or `k1 = 1.43, k2 = 9.69` (at most 4 significant digits).
-pub fn gains_text(spec: &ControllerSpec) -> String {
-    let gains: Vec<String> = spec
-        .parameters()
-        .iter()
-        .filter(|(k, _, _)| *k != "alpha")
-        .map(|(k, v, _)| format!("{k} = {}", short(*v, 4)))
-        .collect();
-    if gains.is_empty() {
-        "none".into()
-    } else {
-        gains.join(", ")
-    }
-}
-
-/// [`sig`] without trailing zeros (`0.5500` → `0.55`).
-pub fn short(x: f64, digits: usize) -> String {
-    let s = sig(x, digits);
-    match s.split_once('e') {
-        None if s.contains('.') => s.trim_end_matches('0').trim_end_matches('.').to_string(),
-        None => s,
-        Some((m, e)) if m.contains('.') => {
-            format!("{}e{e}", m.trim_end_matches('0').trim_end_matches('.'))
-        }
-        Some(_) => s,
-    }
-}
-
-/// `x` with `digits` significant digits: fixed notation for `1e-3 ≤ |x| < 1e6`,
-/// scientific otherwise; trailing zeros are kept (they are significant).
-pub fn sig(x: f64, digits: usize) -> String {
-    if !x.is_finite() {
-        return num(x);
-    }
-    if x == 0.0 {
-        return "0".into();
-    }
-    let e = x.abs().log10().floor() as i32;
-    // rounding may carry into the next decade (9.9996 → 10.00)
-    let rounded: f64 = format!("{:.*e}", digits.saturating_sub(1), x)
-        .parse()
-        .unwrap_or(x);
-    let e = if rounded.abs() >= 10f64.powi(e + 1) {
-        e + 1
-    } else {
-        e
-    };
-    if (-3..6).contains(&e) {
-        let decimals = (digits as i32 - 1 - e).max(0) as usize;
-        format!("{:.*}", decimals, x)
-    } else {
-        format!("{:.*e}", digits.saturating_sub(1), x)
-    }
-}
-
 /// `results.json`: every number of the report, at full precision.
 pub fn results_json(study: &Study) -> Value {
     let s = &study.settings;
@@ -911,15 +839,30 @@ pub fn write_data(study: &Study, dir: &Path) -> anyhow::Result<Vec<String>> {
     Ok(written)
 }
 
+/// Build the figures (timed into `study.timings.figures`) and the document.
+pub fn render(study: &mut Study) -> anyhow::Result<Document> {
+    let t0 = Instant::now();
+    let figures = figures::all(study)?;
+    let dt = t0.elapsed().as_secs_f64();
+    study.timings.figures = dt;
+    study.timings.total += dt;
+    let mut doc = Document::new();
+    for f in figures {
+        doc.add_figure(f);
+    }
+    text::document(study, &mut doc);
+    Ok(doc)
+}
+
 /// `ridelab reproduce`: run the study and write the report into `settings.out`.
 pub fn command(args: &Args) -> anyhow::Result<()> {
     let settings = Settings::from_args(args)?;
     let dir = output::prepare_dir(&settings.out)?;
     let mut study = run_study(&settings)?;
     progress("rendering the figures and writing the report…");
-    let report = crate::report::render(&mut study)?;
+    let report = render(&mut study)?;
     write_data(&study, &dir)?;
-    report.write(&dir)?;
+    crate::report::write(&report, &dir)?;
     let t = &study.timings;
     progress(&format!(
         "done in {} s (tuning {} + {} s, simulation {} s, sampling study {} s, seed study {} s, figures {} s)",
@@ -944,21 +887,34 @@ mod tests {
     use super::*;
 
     #[test]
-    fn significant_digits() {
-        assert_eq!(sig(0.55, 4), "0.5500");
-        assert_eq!(sig(1958.04, 4), "1958");
-        assert_eq!(sig(44.3123, 3), "44.3");
-        assert_eq!(sig(9.99996, 4), "10.00");
-        assert_eq!(sig(-0.0123456, 3), "-0.0123");
-        assert_eq!(sig(1.5e-5, 3), "1.50e-5");
-        assert_eq!(sig(2.5e7, 2), "2.5e7");
-        assert_eq!(sig(0.0, 4), "0");
-        assert_eq!(sig(123456.0, 3), "123456");
-        assert_eq!(short(0.55, 4), "0.55");
-        assert_eq!(short(9.69, 4), "9.69");
-        assert_eq!(short(3.937063, 4), "3.937");
-        assert_eq!(short(1.5e-5, 3), "1.5e-5");
-        assert_eq!(short(10.0, 4), "10");
+    fn slope_and_crossings() {
+        use text::{crossings, log_slope};
+        let p: Vec<(f64, f64)> = [1e-3, 1e-2, 1e-1]
+            .iter()
+            .map(|&x: &f64| (x, 2.0 / x))
+            .collect();
+        assert!((log_slope(&p) + 1.0).abs() < 1e-12);
+        let run = SampledRun {
+            ci: 1.0,
+            rci: 0.0,
+            cei: 0.0,
+        };
+        let row = |ts: f64, ci_hosmc: f64| SamplingRow {
+            sample_time: ts,
+            smc_paper: run,
+            hosmc_paper: SampledRun {
+                ci: ci_hosmc,
+                ..run
+            },
+            smc_tuned: run,
+            hosmc_tuned: run,
+        };
+        // reduction 0.9 at 1 ms, 0.5 at 10 ms: 0.64 is crossed at 10^(−3 + 0.26/0.4)
+        let rows = [row(1e-3, 0.1), row(1e-2, 0.5)];
+        let c = crossings(&rows, |r| 1.0 - r.ratio_paper(), 0.64);
+        assert_eq!(c.len(), 1);
+        assert!((c[0].log10() - (-3.0 + 0.26 / 0.4)).abs() < 1e-12, "{c:?}");
+        assert!(crossings(&rows, |r| 1.0 - r.ratio_paper(), 0.95).is_empty());
     }
 
     #[test]

@@ -3,11 +3,11 @@
 
 use ridelab_moga::Problem;
 
-use super::{cell, change, indicator, pct, Block, Figure, Table, INDICATOR_ROWS};
-use crate::reproduce::{
+use super::{
     controller_label, gains_text, secs, sig, Budget, SamplingRow, Settings, Study, TuningOutcome,
     PAPER_CI_REDUCTION, SAMPLE_TIMES,
 };
+use crate::report::{cell, change, indicator, pct, Block, Document, Figure, Table, INDICATOR_ROWS};
 use crate::scenario::tunable::tuned_parameter;
 use crate::scenario::{ControllerKind, ControllerSpec};
 use crate::Scenario;
@@ -36,8 +36,13 @@ fn fig_index(figures: &[Figure], name: &str) -> usize {
         .unwrap_or_else(|| panic!("no figure {name}"))
 }
 
-/// The whole document.
-pub fn document(study: &Study, figures: &[Figure]) -> Vec<Block> {
+/// The whole document, after the figures already in `doc`.
+pub fn document(study: &Study, doc: &mut Document) {
+    let blocks = blocks(study, &doc.figures);
+    doc.blocks.extend(blocks);
+}
+
+fn blocks(study: &Study, figures: &[Figure]) -> Vec<Block> {
     let s = &study.scenario;
     let ci = |id: &str| study.case(id).run.indicators.ci;
     let c = Ctx {
@@ -539,9 +544,18 @@ fn tunings(c: &Ctx, b: &mut Vec<Block>) {
         gains_text(&study.hosmc.tuned),
         gains_text(&study.hosmc.paper),
     ]);
-    for (j, name) in ["ψ1 (m)", "ψ2 (N/s)", "ψ3 (–)", "ψ4 (N)", "ψ5 (m/s²)"]
-        .iter()
-        .enumerate()
+    let n = (c.s.duration() / c.s.sample_time()).round() as u64 + 1;
+    let psi1 =
+        format!("ψ1 = Σₖ|x1r − ys,k| over the n = {n} samples (m; ψ1/n is the mean deviation)");
+    for (j, name) in [
+        psi1.as_str(),
+        "ψ2 = rms(u̇) (N/s)",
+        "ψ3 = sign changes of ÿs (–)",
+        "ψ4 = mean|ū − mean|ū|| (N)",
+        "ψ5 = mean|ÿs − mean|ÿs|| (m/s²)",
+    ]
+    .iter()
+    .enumerate()
     {
         let fm = |x: f64| {
             if j == 2 {
@@ -688,10 +702,11 @@ fn seed_summary(study: &Study) -> Option<String> {
             sig(rci.1 / rci.0, 2)
         )
     };
+    let hv_rel = pct(rel(hv_s).max(rel(hv_h)), false);
     let verdict = match (fronts_agree, gains_vary) {
-        (true, true) => format!("The fronts are the same front (their hypervolumes agree) but the compromise lies on a flat stretch of it: the gains it picks are not sharply determined, {achieved}. A single \"optimal\" gain set, like the paper's Table 1, says less than it seems."),
-        (true, false) => "The fronts agree and so do the compromises: the tuning is well determined.".to_string(),
-        (false, _) => "The fronts themselves differ between seeds (their hypervolumes disagree by more than 1 %): a larger budget would be needed for a converged front.".to_string(),
+        (true, true) => format!("The fronts' hypervolumes agree to within {hv_rel} — fronts of the same quality by that measure, which does not make them the same set of points — while the compromises differ: it lies on a flat stretch of the front, so the gains it picks are not sharply determined, {achieved}. A single \"optimal\" gain set, like the paper's Table 1, says less than it seems."),
+        (true, false) => format!("The fronts' hypervolumes agree to within {hv_rel} and the compromises are close: the tuning is well determined by this measure."),
+        (false, _) => format!("The fronts' hypervolumes differ between seeds by up to {hv_rel} (more than 1 %): a larger budget would be needed for converged fronts."),
     };
     Some(format!(
         "Across seeds {} … {} SMC's `k` spans {} … {} ({} of its mean), HOSMC's `k1` {} … {} ({}) and `k2` {} … {} ({}); HOSMC's CI spans {} … {} N/s and its RCI {} … {} m/s²; the fronts' hypervolumes span {} (SMC) and {} (HOSMC) of their mean. {verdict}",

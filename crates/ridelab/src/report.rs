@@ -1,0 +1,132 @@
+//! What the reports of `reproduce` and `compare` share on top of the report builder
+//! [`ridelab_report`] (documents, writers, plots): the indicator rows of their tables,
+//! the names, colours and symbols of the controllers, and writing a document's files
+//! atomically.
+
+use std::path::Path;
+
+pub use ridelab_report::format::{change, pct, secs, short, sig};
+pub use ridelab_report::plot::Color;
+pub use ridelab_report::{plot, Block, Document, Figure, Table};
+use ridelab_sim::Indicators;
+
+use crate::output;
+use crate::scenario::{ControllerKind, ControllerSpec};
+
+/// The rows of the indicator tables: key, label, unit, scale from SI to the unit shown.
+pub const INDICATOR_ROWS: &[(&str, &str, &str, f64)] = &[
+    ("rci", "RCI = rms(ÿs)", "m/s²", 1.0),
+    ("rhi", "RHI = rms(kt·(yus − y0))", "N", 1.0),
+    ("cei", "CEI = rms(ū)", "N", 1.0),
+    ("ci", "CI = rms(u̇)", "N/s", 1.0),
+    ("max_suspension_travel", "max |ys − yus|", "mm", 1e3),
+    (
+        "max_tire_force_ratio",
+        "max |kt·(yus − y0)| / ((ms + mus)·g)",
+        "–",
+        1.0,
+    ),
+    ("max_abs_u", "max |ū|", "N", 1.0),
+    ("max_abs_ys_ddot", "max |ÿs|", "m/s²", 1.0),
+];
+
+/// The ISO 2631-1 rows (docs/model.md §10) added where the comfort filter ran.
+pub const COMFORT_ROWS: &[(&str, &str, &str, f64)] = &[
+    ("aw_rms", "aw = rms(Wk-weighted ÿs)", "m/s²", 1.0),
+    ("vdv", "VDV = (Ts·Σ aw⁴)^¼", "m/s^1.75", 1.0),
+    ("mtvv", "MTVV (1 s running rms of aw)", "m/s²", 1.0),
+];
+
+/// Significant digits of the reports' tables.
+pub const DIGITS: usize = 4;
+
+/// An indicator by its `indicators.json` key.
+///
+/// # Panics
+/// On a key that is not an indicator (a programming error).
+pub fn indicator(i: &Indicators, key: &str) -> f64 {
+    i.named()
+        .iter()
+        .find(|(k, _)| *k == key)
+        .map(|(_, v)| *v)
+        .unwrap_or_else(|| panic!("no indicator {key}"))
+}
+
+/// A value as the reports' tables show it ([`DIGITS`] significant digits).
+pub fn cell(x: f64) -> String {
+    sig(x, DIGITS)
+}
+
+/// `passive`, `SMC`, `HOSMC`, `sky-hook` or `LQR`.
+pub fn controller_label(kind: ControllerKind) -> &'static str {
+    match kind {
+        ControllerKind::Passive => "passive",
+        ControllerKind::Smc => "SMC",
+        ControllerKind::Hosmc => "HOSMC",
+        ControllerKind::Skyhook => "sky-hook",
+        ControllerKind::Lqr => "LQR",
+    }
+}
+
+/// Colours of the controllers (a tuned one in a lighter shade of its family).
+pub fn controller_color(kind: ControllerKind, tuned: bool) -> Color {
+    match (kind, tuned) {
+        (ControllerKind::Passive, _) => Color(120, 120, 120),
+        (ControllerKind::Smc, false) => Color(214, 39, 40),
+        (ControllerKind::Smc, true) => Color(255, 127, 14),
+        (ControllerKind::Hosmc, false) => Color(31, 119, 180),
+        (ControllerKind::Hosmc, true) => Color(44, 160, 44),
+        (ControllerKind::Skyhook, false) => Color(148, 103, 189),
+        (ControllerKind::Skyhook, true) => Color(197, 148, 229),
+        (ControllerKind::Lqr, false) => Color(140, 86, 75),
+        (ControllerKind::Lqr, true) => Color(227, 119, 194),
+    }
+}
+
+/// Road, references, text.
+pub const INK: Color = Color::INK;
+/// The disturbance.
+pub const PURPLE: Color = Color(148, 103, 189);
+
+/// The symbols and units of a controller's gains for tables and axes, in one notation
+/// (Unicode superscripts; `k1`'s unit `m^½/s^1.5` written `√(m/s³)`).
+pub fn gain_unit(name: &str) -> &'static str {
+    match name {
+        "k" => "m/s²",
+        "k1" => "√(m/s³)",
+        "k2" => "m/s³",
+        "alpha" => "1/s",
+        "boundary_layer" => "m/s",
+        "c_sky" | "c_ground" => "N·s/m",
+        "q_acceleration" => "1/(m/s²)²",
+        "q_travel" | "q_tire" => "1/m²",
+        "q_velocity" => "1/(m/s)²",
+        "r" => "1/N²",
+        _ => "",
+    }
+}
+
+/// Write the document's files into `dir`, each atomically (figures first, the reports
+/// last).
+pub fn write(doc: &Document, dir: &Path) -> anyhow::Result<()> {
+    for (name, bytes) in doc.files() {
+        output::write_atomic(&dir.join(name), &bytes)?;
+    }
+    Ok(())
+}
+
+/// `k = 0.55` or `k1 = 1.43, k2 = 9.69` (at most 4 significant digits; `α` left out, it
+/// is fixed), `none` for the passive car.
+pub fn gains_text(spec: &ControllerSpec) -> String {
+    let gains: Vec<String> = spec
+        .parameters()
+        .iter()
+        .filter(|(k, _, _)| *k != "alpha")
+        .map(|(k, v, _)| format!("{k} = {}", short(*v, 4)))
+        .collect();
+    if gains.is_empty() {
+        "none".into()
+    } else {
+        gains.join(", ")
+    }
+}
