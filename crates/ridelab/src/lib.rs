@@ -5,9 +5,12 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+pub mod frequency;
 pub mod output;
+pub mod progress;
 pub mod report;
 pub mod reproduce;
+pub mod robustness;
 pub mod scenario;
 pub mod simulate;
 pub mod tune;
