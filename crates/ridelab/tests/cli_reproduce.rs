@@ -45,6 +45,7 @@ const FIGURES: &[&str] = &[
     "pareto-gains.svg",
     "convergence.svg",
     "sampling-ci.svg",
+    "rig.svg",
 ];
 
 /// `ridelab reproduce --quick --out OUT --threads T`, which must succeed.
@@ -242,6 +243,58 @@ fn quick_report_numbers_equal_those_of_simulate() {
         r1ms[2],
         cell(simulated["hosmc-paper"]["ci"].as_f64().unwrap())
     );
+}
+
+#[test]
+fn the_rig_section_shows_what_simulate_gives_on_the_rig_scenarios() {
+    let q = quick();
+    let results = read_json(&q.out.join("results.json"));
+    let md = read(&q.out.join("report.md"));
+    let rig = &results["rig"];
+    assert_eq!(rig["scenario"], "scenarios/quanser-rig.toml");
+    let table = table_after(&md, "## The real rig");
+    assert_eq!(table[0][0], "case");
+    let cases = rig["cases"].as_array().unwrap();
+    assert_eq!(cases.len(), 5);
+    let work = q.out.parent().unwrap().join("simulate-rig");
+    for (case, row) in cases.iter().zip(&table[1..]) {
+        let id = case["id"].as_str().unwrap();
+        let sim = simulate(
+            &q.out.join(case["scenario_file"].as_str().unwrap()),
+            &work.join(id),
+        );
+        for key in ["rci", "aw_rms", "ci", "max_abs_u"] {
+            assert_eq!(case["indicators"][key], sim[key], "{id} {key}");
+        }
+        // the table's cells: RCI, aw_rms, CI, max |ū|
+        let v = |k: &str| cell(sim[k].as_f64().unwrap());
+        assert_eq!(row[1], v("rci"), "{id}");
+        assert_eq!(row[3], v("aw_rms"), "{id}");
+        assert_eq!(row[5], v("ci"), "{id}");
+        assert_eq!(row[7], v("max_abs_u"), "{id}");
+        assert_eq!(
+            row[4],
+            sim["comfort_reactions"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|r| r.as_str().unwrap())
+                .collect::<Vec<_>>()
+                .join("; ")
+        );
+    }
+    // the reduction the text quotes is the one of these numbers
+    let ci = |id: &str| {
+        cases.iter().find(|c| c["id"] == id).unwrap()["indicators"]["ci"]
+            .as_f64()
+            .unwrap()
+    };
+    let red = 1.0 - ci("hosmc-paper") / ci("smc-paper");
+    assert_eq!(rig["ci_reduction_paper"].as_f64().unwrap(), red);
+    assert!(md.contains(&format!(
+        "is {} on the rig with the paper's gains",
+        ridelab::report::pct(red, false)
+    )));
 }
 
 #[test]

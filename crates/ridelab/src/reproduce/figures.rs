@@ -85,6 +85,7 @@ pub fn all(study: &Study) -> anyhow::Result<Vec<Figure>> {
         pareto_gains,
         convergence,
         sampling,
+        rig,
     ] {
         part(&c, &mut out)?;
     }
@@ -861,6 +862,66 @@ fn sampling(c: &Ctx, out: &mut Vec<Figure>) -> anyhow::Result<()> {
         "sampling-ci.svg",
         format!("The sampling study: CI of SMC and HOSMC for each sample time (log–log, every decade marked, left) and the reduction of CI by HOSMC relative to SMC (right), beside the paper's ≈ {} %.{}{notes}", 100.0 * PAPER_CI_REDUCTION, if notes.is_empty() { "" } else { " " }),
         r,
+    );
+    Ok(())
+}
+
+/// The command on the rig: the whole run and 50 ms, SMC and HOSMC with the paper's
+/// gains.
+fn rig(c: &Ctx, out: &mut Vec<Figure>) -> anyhow::Result<()> {
+    let Ctx { study, chatter, .. } = *c;
+    let r = &study.rig;
+    let duration = r.scenario.duration();
+    let u: Signal = &|tr, k| tr.u[k];
+    let ids = ["smc-paper", "hosmc-paper"];
+    let series = |w: Option<(f64, f64)>| -> Vec<Series> {
+        ids.iter()
+            .map(|id| {
+                let rc = r.case(id);
+                let p: Vec<(f64, f64)> = (0..rc.run.trace.len())
+                    .map(|k| (rc.run.trace.t[k], u(&rc.run.trace, k)))
+                    .collect();
+                let case = study.case(id);
+                match w {
+                    None => Series::line(&case.label(), color_of(case), p).width(1.0),
+                    Some(w) => Series::line(&case.label(), color_of(case), window(&p, w))
+                        .styled(Style::Steps),
+                }
+            })
+            .collect()
+    };
+    let left = Panel::xy(
+        "ū on the rig, the whole run",
+        Axis::new("t (s)").range(0.0, duration),
+        Axis::new("ū (N)"),
+        series(None),
+    )
+    .band(chatter.0, chatter.1);
+    let right = Panel::xy(
+        &format!("{}–{} s, zero-order hold", chatter.0, chatter.1),
+        Axis::new("t (s)").range(chatter.0, chatter.1),
+        Axis::new("ū (N)"),
+        series(Some(chatter)),
+    );
+    let rendered = Plot::row((WIDE, 420), vec![(left, 64), (right, 36)])
+        .shared_legend()
+        .render(&id("rig"))?;
+    let notes = rendered.notes_text();
+    let max = |id: &str| r.indicators(id).max_abs_u;
+    fig(
+        out,
+        "rig.svg",
+        format!(
+            "The command `ū` of SMC and HOSMC (the paper's gains) on the rig ({}): the whole run (left) and {}–{} s, each sample held until the next (right). The shaded band on the left{} is the window on the right. `max |ū|`: SMC {} N, HOSMC {} N.{}{notes}",
+            super::rig::RIG_FILE,
+            chatter.0,
+            chatter.1,
+            if rendered.widened() { " (widened to be visible)" } else { "" },
+            sig(max("smc-paper"), 3),
+            sig(max("hosmc-paper"), 3),
+            if notes.is_empty() { "" } else { " " }
+        ),
+        rendered,
     );
     Ok(())
 }

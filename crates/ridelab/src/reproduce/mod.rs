@@ -31,6 +31,7 @@ use ridelab_sim::Indicators;
 use serde_json::{json, Value};
 
 mod figures;
+pub mod rig;
 mod text;
 
 use crate::output::{self, num};
@@ -379,6 +380,8 @@ pub struct Timings {
     pub simulate: f64,
     /// The sampling study.
     pub sampling: f64,
+    /// The five cases on the rig.
+    pub rig: f64,
     /// The tunings with the other seeds.
     pub seeds: f64,
     /// Rendering the figures.
@@ -401,6 +404,8 @@ pub struct Study {
     pub cases: Vec<Case>,
     /// The sampling study, one row per [`SAMPLE_TIMES`] entry.
     pub sampling: Vec<SamplingRow>,
+    /// The same five cases on the real rig's loop (`scenarios/quanser-rig.toml`).
+    pub rig: rig::Rig,
     /// The tunings repeated with other seeds (the first row is the main run's).
     pub seeds: Vec<SeedRow>,
     /// Wall times.
@@ -588,6 +593,14 @@ pub fn run_study(settings: &Settings) -> anyhow::Result<Study> {
     progress(&format!("  {} s", secs(timings.simulate)));
 
     progress(&format!(
+        "the same five cases on the rig ({}: actuator lag, force limit, delay, quantised encoders)…",
+        rig::RIG_FILE
+    ));
+    let rig = rig::run_cases(&cases)?;
+    timings.rig = rig.seconds;
+    progress(&format!("  {} s", secs(timings.rig)));
+
+    progress(&format!(
         "sampling study: CI at {} sample times from {} s to {} s…",
         SAMPLE_TIMES.len(),
         SAMPLE_TIMES[0],
@@ -641,6 +654,7 @@ pub fn run_study(settings: &Settings) -> anyhow::Result<Study> {
         hosmc,
         cases,
         sampling,
+        rig,
         seeds,
         timings,
     })
@@ -731,12 +745,26 @@ pub fn results_json(study: &Study) -> Value {
         "cases": cases,
         "tuning": { "smc": tuning(&study.smc), "hosmc": tuning(&study.hosmc) },
         "sampling_study": sampling,
+        "rig": {
+            "scenario": rig::RIG_FILE,
+            "cases": study.rig.cases.iter().map(|c| json!({
+                "id": c.id,
+                "controller": c.run.controller.kind().name(),
+                "gains": simulate::gains_json(&c.run.controller),
+                "indicators": Value::Object(output::indicators_json(&c.run.indicators)),
+                "comfort_reactions": output::comfort_reactions(c.run.indicators.comfort.aw_rms),
+                "scenario_file": format!("scenarios/rig-{}.toml", c.id),
+            })).collect::<Vec<_>>(),
+            "ci_reduction_paper": study.rig.ci_reduction(false),
+            "ci_reduction_tuned": study.rig.ci_reduction(true),
+        },
         "seed_study": seeds,
         "timings_s": {
             "tune_smc": t.tune_smc,
             "tune_hosmc": t.tune_hosmc,
             "simulate": t.simulate,
             "sampling": t.sampling,
+            "rig": t.rig,
             "seeds": t.seeds,
             "figures": t.figures,
             "total": t.total,
@@ -836,6 +864,17 @@ pub fn write_data(study: &Study, dir: &Path) -> anyhow::Result<Vec<String>> {
         );
         put(&format!("scenarios/{}.toml", c.id), text)?;
     }
+    for c in &study.rig.cases {
+        let s = study.rig.scenario.with_controller(c.run.controller)?;
+        let text = format!(
+            "# ridelab reproduce: the case `{}` on the rig ({}) of the report's section on the real rig.\n# `ridelab simulate rig-{}.toml --out DIR` gives the report's numbers.\n{}",
+            c.id,
+            rig::RIG_FILE,
+            c.id,
+            s.to_toml()
+        );
+        put(&format!("scenarios/rig-{}.toml", c.id), text)?;
+    }
     Ok(written)
 }
 
@@ -865,11 +904,12 @@ pub fn command(args: &Args) -> anyhow::Result<()> {
     crate::report::write(&report, &dir)?;
     let t = &study.timings;
     progress(&format!(
-        "done in {} s (tuning {} + {} s, simulation {} s, sampling study {} s, seed study {} s, figures {} s)",
+        "done in {} s (tuning {} + {} s, simulation {} s, rig {} s, sampling study {} s, seed study {} s, figures {} s)",
         secs(t.total),
         secs(t.tune_smc),
         secs(t.tune_hosmc),
         secs(t.simulate),
+        secs(t.rig),
         secs(t.sampling),
         secs(t.seeds),
         secs(t.figures)

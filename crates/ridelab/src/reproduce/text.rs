@@ -69,6 +69,7 @@ fn blocks(study: &Study, figures: &[Figure]) -> Vec<Block> {
         time_responses,
         tunings,
         sampling,
+        real_rig,
         left_out,
         timings,
     ] {
@@ -288,6 +289,7 @@ fn findings(c: &Ctx, b: &mut Vec<Block>) {
     if let Some(p) = seed_summary(study) {
         f.push(format!("**Seeds.** {p}"));
     }
+    f.push(format!("**On the real rig.** {}", rig_verdict(study)));
     b.push(Block::List(f));
     b.push(Block::Contents);
 }
@@ -789,6 +791,221 @@ fn sampling(c: &Ctx, b: &mut Vec<Block>) {
     b.push(Block::Figure(fig_index(figures, "sampling-ci.svg")));
 }
 
+/// `1 − CI_HOSMC/CI_SMC` on the ideal loop.
+fn ideal_reduction(study: &Study, tuned: bool) -> f64 {
+    let ci = |id: &str| study.case(id).run.indicators.ci;
+    if tuned {
+        1.0 - ci("hosmc-tuned") / ci("smc-tuned")
+    } else {
+        1.0 - ci("hosmc-paper") / ci("smc-paper")
+    }
+}
+
+/// What remains of a reduction `ideal` as `rig`, in words.
+fn remains(ideal: f64, rig: f64) -> &'static str {
+    if rig <= 0.0 {
+        "nothing remains of it (HOSMC chatters more than SMC on the rig)"
+    } else if ideal > 0.0 && rig < 0.5 * ideal {
+        "less than half of it remains"
+    } else if rig < ideal {
+        "most of it remains"
+    } else {
+        "it is at least as large as on the ideal loop"
+    }
+}
+
+/// The rig's chattering verdict, for the findings.
+fn rig_verdict(study: &Study) -> String {
+    let r = &study.rig;
+    let (ip, rp) = (ideal_reduction(study, false), r.ci_reduction(false));
+    let (it, rt) = (ideal_reduction(study, true), r.ci_reduction(true));
+    format!(
+        "On `{}` (actuator lag, force limit, delay, quantised encoders) HOSMC's chattering reduction relative to SMC is {} with the paper's gains (ideal loop: {}) — {} — and {} with the tuned gains (ideal loop: {}). See [the real rig](#the-real-rig).",
+        super::rig::RIG_FILE,
+        pct(rp, false),
+        pct(ip, false),
+        remains(ip, rp),
+        pct(rt, false),
+        pct(it, false)
+    )
+}
+
+/// The rig's loop in words, from the scenario.
+fn rig_loop_text(s: &Scenario) -> String {
+    use crate::scenario::{ActuatorKind, VelocitySource};
+    let a = s.actuator();
+    let mut parts = Vec::new();
+    match a.kind {
+        ActuatorKind::FirstOrder { time_constant } => parts.push(format!(
+            "a first-order actuator with `τ = {time_constant} s`"
+        )),
+        ActuatorKind::Ideal => parts.push("an ideal actuator".into()),
+    }
+    if a.force_limit.is_finite() {
+        parts.push(format!("a force limit of ±{} N", a.force_limit));
+    }
+    if a.rate_limit.is_finite() {
+        parts.push(format!("a rate limit of {} N/s", a.rate_limit));
+    }
+    if a.delay_samples > 0 {
+        parts.push(format!("a {}-sample delay", a.delay_samples));
+    }
+    let se = s.sensors();
+    let q = se.quantization;
+    if q[0] > 0.0 && q[0] == q[2] {
+        parts.push(format!(
+            "both positions measured by encoders quantised to {} mm",
+            q[0] * 1e3
+        ));
+    } else if q[0] > 0.0 || q[2] > 0.0 {
+        parts.push(format!(
+            "positions quantised to {} mm (body) and {} mm (wheel)",
+            q[0] * 1e3,
+            q[2] * 1e3
+        ));
+    }
+    if se.velocity == VelocitySource::Difference {
+        parts.push(format!(
+            "velocities from backward differences of the measured positions, so in steps of `q/Ts = {} m/s`",
+            sig(q[0] / s.sample_time(), 3)
+        ));
+    }
+    if se.noise.iter().any(|n| *n > 0.0) {
+        parts.push("additive sensor noise".into());
+    }
+    ridelab_report::format::and_list(&parts)
+}
+
+/// RMS of the controller's `σ` (from its measurements) over `t ≥ from`, m/s.
+fn sigma_rms(run: &crate::simulate::Run, from: f64) -> f64 {
+    let v: Vec<f64> = run
+        .trace
+        .t
+        .iter()
+        .zip(&run.trace.sigma)
+        .filter(|(t, _)| **t >= from)
+        .map(|(_, s)| *s)
+        .collect();
+    ridelab_sim::indicators::rms(&v)
+}
+
+/// The paper's comparison on the rig.
+fn real_rig(c: &Ctx, b: &mut Vec<Block>) {
+    let Ctx { study, figures, .. } = *c;
+    let r = &study.rig;
+    b.push(Block::Heading(2, "The real rig".into()));
+    b.push(Block::Para(format!(
+        "The paper's controllers were written for the Quanser active suspension. The same five cases on `{}`, the paper scenario with the loop a bench test has: {} (docs/model.md §8–§9; the scenario file says where each number comes from and which are assumptions). The gains are those above — the paper's, and those tuned on the ideal loop, not tuned again on the rig. `scenarios/rig-*.toml` re-run each case with `ridelab simulate`.",
+        super::rig::RIG_FILE,
+        rig_loop_text(&r.scenario)
+    )));
+    let limit = r.scenario.actuator().force_limit;
+    let mut t = Table::new(
+        &[
+            "case",
+            "RCI (m/s²)",
+            "RCI, ideal loop",
+            "aw_rms (m/s²)",
+            "ISO 2631-1 comfort (Annex C)",
+            "CI (N/s)",
+            "CI, ideal loop",
+            "max |ū| (N)",
+        ],
+        &[false, true, true, true, false, true, true, true],
+    );
+    for rc in &r.cases {
+        let i = &rc.run.indicators;
+        let ideal = &study.case(rc.id).run.indicators;
+        t.row(vec![
+            study.case(rc.id).label(),
+            cell(i.rci),
+            format!("{} ({})", cell(ideal.rci), change(i.rci, ideal.rci)),
+            cell(i.comfort.aw_rms),
+            ridelab_model::iso2631::comfort_reactions(i.comfort.aw_rms)
+                .collect::<Vec<_>>()
+                .join("; "),
+            cell(i.ci),
+            format!("{} ({})", cell(ideal.ci), change(i.ci, ideal.ci)),
+            cell(i.max_abs_u),
+        ]);
+    }
+    b.push(Block::Para(
+        "Each \"ideal loop\" cell gives the value of the main study and, in brackets, the rig's change from it (`rig/ideal − 1`)."
+            .into(),
+    ));
+    b.push(Block::Table(t));
+    let (ip, rp) = (ideal_reduction(study, false), r.ci_reduction(false));
+    let (it, rt) = (ideal_reduction(study, true), r.ci_reduction(true));
+    let mut f = Vec::new();
+    f.push(format!(
+        "**Chattering.** HOSMC's reduction of CI relative to SMC, `1 − CI_HOSMC/CI_SMC`, is {} on the rig with the paper's gains against {} on the ideal loop: {}. With the tuned gains: {} against {}. SMC's CI goes from {} to {} N/s, HOSMC's from {} to {} N/s (paper's gains).",
+        pct(rp, false),
+        pct(ip, false),
+        remains(ip, rp),
+        pct(rt, false),
+        pct(it, false),
+        sig(study.case("smc-paper").run.indicators.ci, 4),
+        sig(r.indicators("smc-paper").ci, 4),
+        sig(study.case("hosmc-paper").run.indicators.ci, 4),
+        sig(r.indicators("hosmc-paper").ci, 4),
+    ));
+    let (sh_i, sh_r) = (
+        sigma_rms(&study.case("hosmc-paper").run, 2.5),
+        sigma_rms(&r.case("hosmc-paper").run, 2.5),
+    );
+    let (ss_i, ss_r) = (
+        sigma_rms(&study.case("smc-paper").run, 2.5),
+        sigma_rms(&r.case("smc-paper").run, 2.5),
+    );
+    f.push(format!(
+        "**Why.** The controllers see σ through the encoders: after the bump (t ≥ 2.5 s) the RMS of the σ they compute is {} mm/s for SMC and {} mm/s for HOSMC on the rig, against {} and {} mm/s on the ideal loop. The super-twisting law is continuous in σ only if σ is; a measured σ that jumps by whole encoder steps makes its command jump too.",
+        sig(ss_r * 1e3, 3),
+        sig(sh_r * 1e3, 3),
+        sig(ss_i * 1e3, 3),
+        sig(sh_i * 1e3, 3),
+    ));
+    let rci = |id: &str| (study.case(id).run.indicators.rci, r.indicators(id).rci);
+    let (sp, hp) = (rci("smc-paper"), rci("hosmc-paper"));
+    f.push(format!(
+        "**Ride comfort.** RCI with the paper's gains: SMC {} → {} m/s² ({}), HOSMC {} → {} m/s² ({}); on the rig {} gives the better ride comfort{}.",
+        sig(sp.0, 4),
+        sig(sp.1, 4),
+        change(sp.1, sp.0),
+        sig(hp.0, 4),
+        sig(hp.1, 4),
+        change(hp.1, hp.0),
+        if hp.1 < sp.1 { "HOSMC" } else { "SMC" },
+        if (hp.1 < sp.1) == (hp.0 < sp.0) { ", as on the ideal loop" } else { ", unlike on the ideal loop" }
+    ));
+    if limit.is_finite() {
+        let at_limit: Vec<String> = r
+            .cases
+            .iter()
+            .filter(|rc| rc.run.indicators.max_abs_u >= limit * (1.0 - 1e-9))
+            .map(|rc| study.case(rc.id).label())
+            .collect();
+        let top = r
+            .cases
+            .iter()
+            .map(|rc| rc.run.indicators.max_abs_u)
+            .fold(0.0, f64::max);
+        f.push(if at_limit.is_empty() {
+            format!(
+                "**Force limit.** No command reaches the ±{limit} N limit (the largest `max |ū|` is {} N).",
+                sig(top, 3)
+            )
+        } else {
+            format!(
+                "**Force limit.** {} reach{} the ±{limit} N limit: the command saturates.",
+                ridelab_report::format::and_list(&at_limit),
+                if at_limit.len() == 1 { "es" } else { "" }
+            )
+        });
+    }
+    b.push(Block::List(f));
+    b.push(Block::Figure(fig_index(figures, "rig.svg")));
+}
+
 /// What the report does not do.
 fn left_out(c: &Ctx, b: &mut Vec<Block>) {
     let Ctx { .. } = *c;
@@ -796,7 +1013,7 @@ fn left_out(c: &Ctx, b: &mut Vec<Block>) {
     b.push(Block::List(vec![
         "It does not compare with the paper's figures point by point: the paper publishes no data, its road and sampling time are unknown, so the comparison is with its stated claims (HOSMC better in ride comfort, ≈ 64 % less chattering, less control effort).".into(),
         "The tuned gains are not tuned again at each sample time of the sampling study; the tuning's ψ1 and ψ2 themselves depend on `Ts`.".into(),
-        "No actuator dynamics, saturation, sensor noise or model mismatch: the controllers read the exact state and their equivalent control uses the plant's own parameters, as in the paper.".into(),
+        "The main study has no actuator dynamics, saturation, delay, sensor noise or model mismatch: the controllers read the exact state and their equivalent control uses the plant's own parameters, as in the paper. The section on the real rig adds the rig's actuator lag, force limit, delay and encoder quantisation, but no noise or model mismatch, and its gains are not tuned again on the rig.".into(),
         "The stability conditions are not imposed during the tuning (`[tuning] stability_constraint = true` and `ridelab tune --stability-constraint` do that).".into(),
         "Boundary-layer SMC (`switching = \"sat\"` or `\"sigmoid\"`), the paper's §I remedies, is available in `ridelab simulate` but not part of this study.".into(),
     ]));
@@ -832,6 +1049,10 @@ fn timings(c: &Ctx, b: &mut Vec<Block>) {
                 4 * SAMPLE_TIMES.len()
             ),
             tm.sampling,
+        ),
+        (
+            format!("the {} simulations on the rig", study.rig.cases.len()),
+            tm.rig,
         ),
         (
             format!(
