@@ -250,7 +250,8 @@ impl Document {
         s
     }
 
-    /// `report.html`: one self-contained page.
+    /// `report.html`: one self-contained page. A figure's element id is `figure-` and its
+    /// file name without `.svg` (apart from the headings' ids).
     pub fn html(&self) -> String {
         let mut s = String::new();
         let mut title = String::from("ridelab report");
@@ -297,7 +298,7 @@ impl Document {
                 Block::Figure(i) => {
                     let f = &self.figures[*i];
                     s += &format!(
-                        "<figure id=\"{}\">\n{}\n<figcaption>{}</figcaption>\n</figure>\n",
+                        "<figure id=\"figure-{}\">\n{}\n<figcaption>{}</figcaption>\n</figure>\n",
                         f.name.trim_end_matches(".svg"),
                         f.svg.trim_end(),
                         html::inline(&f.caption)

@@ -196,6 +196,11 @@ enum Command {
     /// Run the paper's study end to end (tune, simulate, sampling study): writes
     /// DIR/report.html, DIR/report.md with its SVG figures, and the data behind them.
     Reproduce(ridelab::reproduce::Args),
+    /// Compare controllers on one scenario — each with its scenario gains and, with
+    /// --tune, tuned on [tuning] — and, with --samples, on plants drawn from
+    /// [uncertainty]: writes DIR/report.html, DIR/report.md with its SVG figures,
+    /// DIR/results.json and one scenario file per case.
+    Compare(ridelab::compare::Args),
 }
 
 /// `WINDOW,TOL` of `--hv-stall`.
@@ -427,6 +432,7 @@ fn main() -> ExitCode {
             Ok(ExitCode::SUCCESS)
         })(),
         Command::Reproduce(args) => ridelab::reproduce::command(&args).map(|_| ExitCode::SUCCESS),
+        Command::Compare(args) => ridelab::compare::command(&args).map(|_| ExitCode::SUCCESS),
     };
     match result {
         Ok(code) => code,

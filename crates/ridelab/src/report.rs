@@ -11,7 +11,7 @@ pub use ridelab_report::{plot, Block, Document, Figure, Table};
 use ridelab_sim::Indicators;
 
 use crate::output;
-use crate::scenario::{ControllerKind, ControllerSpec};
+use crate::scenario::{ControllerKind, ControllerSpec, Scenario};
 
 /// The rows of the indicator tables: key, label, unit, scale from SI to the unit shown.
 pub const INDICATOR_ROWS: &[(&str, &str, &str, f64)] = &[
@@ -89,7 +89,8 @@ pub const INK: Color = Color::INK;
 pub const PURPLE: Color = Color(148, 103, 189);
 
 /// The symbols and units of a controller's gains for tables and axes, in one notation
-/// (Unicode superscripts; `k1`'s unit `m^½/s^1.5` written `√(m/s³)`).
+/// (Unicode superscripts; `k1`'s unit `m^½/s^1.5` written `√(m/s³)`); the LQR weights
+/// have none (only their ratios matter, docs/model.md §12).
 pub fn gain_unit(name: &str) -> &'static str {
     match name {
         "k" => "m/s²",
@@ -98,10 +99,6 @@ pub fn gain_unit(name: &str) -> &'static str {
         "alpha" => "1/s",
         "boundary_layer" => "m/s",
         "c_sky" | "c_ground" => "N·s/m",
-        "q_acceleration" => "1/(m/s²)²",
-        "q_travel" | "q_tire" => "1/m²",
-        "q_velocity" => "1/(m/s)²",
-        "r" => "1/N²",
         _ => "",
     }
 }
@@ -128,5 +125,56 @@ pub fn gains_text(spec: &ControllerSpec) -> String {
         "none".into()
     } else {
         gains.join(", ")
+    }
+}
+
+/// The loop of `[actuator]` and `[sensors]` in words (docs/model.md §8–§9), e.g. "a
+/// first-order actuator with `τ = 0.005 s` and a force limit of ±39 N".
+pub fn loop_text(s: &Scenario) -> String {
+    use crate::scenario::{ActuatorKind, VelocitySource};
+    let a = s.actuator();
+    let mut parts = Vec::new();
+    match a.kind {
+        ActuatorKind::FirstOrder { time_constant } => parts.push(format!(
+            "a first-order actuator with `τ = {time_constant} s`"
+        )),
+        ActuatorKind::Ideal => parts.push("an ideal actuator".into()),
+    }
+    if a.force_limit.is_finite() {
+        parts.push(format!("a force limit of ±{} N", a.force_limit));
+    }
+    if a.rate_limit.is_finite() {
+        parts.push(format!("a rate limit of {} N/s", a.rate_limit));
+    }
+    if a.delay_samples > 0 {
+        parts.push(format!("a {}-sample delay", a.delay_samples));
+    }
+    let se = s.sensors();
+    let q = se.quantization;
+    if q[0] > 0.0 && q[0] == q[2] {
+        parts.push(format!(
+            "both positions measured by encoders quantised to {} mm",
+            q[0] * 1e3
+        ));
+    } else if q[0] > 0.0 || q[2] > 0.0 {
+        parts.push(format!(
+            "positions quantised to {} mm (body) and {} mm (wheel)",
+            q[0] * 1e3,
+            q[2] * 1e3
+        ));
+    }
+    if se.velocity == VelocitySource::Difference {
+        parts.push(format!(
+            "velocities from backward differences of the measured positions, so in steps of `q/Ts = {} m/s`",
+            sig(q[0] / s.sample_time(), 3)
+        ));
+    }
+    if se.noise.iter().any(|n| *n > 0.0) {
+        parts.push("additive sensor noise".into());
+    }
+    if parts.len() == 1 && a.kind == ActuatorKind::Ideal {
+        "an ideal actuator and the exact state (the paper's loop)".into()
+    } else {
+        ridelab_report::format::and_list(&parts)
     }
 }

@@ -202,6 +202,27 @@ pub struct Bar {
     pub value: f64,
     /// The value as written above the bar.
     pub text: String,
+    /// A range drawn as a whisker over the bar (e.g. the 5th–95th percentiles).
+    pub whisker: Option<(f64, f64)>,
+}
+
+impl Bar {
+    /// A bar of `value` labelled `text`.
+    pub fn new(category: &str, color: Color, value: f64, text: String) -> Self {
+        Self {
+            category: category.into(),
+            color,
+            value,
+            text,
+            whisker: None,
+        }
+    }
+
+    /// The same with a whisker over `[lo, hi]`.
+    pub fn whisker(mut self, lo: f64, hi: f64) -> Self {
+        self.whisker = Some((lo, hi));
+        self
+    }
 }
 
 #[derive(Clone, Debug)]
@@ -327,10 +348,12 @@ pub struct Rendered {
 }
 
 impl Rendered {
-    /// The hidden-line notes as sentences (empty if none), e.g. "On the left, SMC
-    /// (paper) lies under HOSMC (paper) at this scale; it is drawn dashed on top."
+    /// The hidden-line notes as one sentence (empty if none), e.g. "Drawn dashed on top,
+    /// as another line covers them at this scale: SMC (paper) (under HOSMC (paper)) on the
+    /// left."
     pub fn notes_text(&self) -> String {
-        let mut out = Vec::new();
+        // (place, under) → hidden series, in the order found
+        let mut groups: Vec<(String, String, Vec<String>)> = Vec::new();
         for n in &self.notes {
             if let Note::Hidden {
                 place,
@@ -339,28 +362,30 @@ impl Rendered {
                 ..
             } = n
             {
+                match groups.iter_mut().find(|g| &g.0 == place && &g.1 == under) {
+                    Some(g) => g.2.push(series.clone()),
+                    None => groups.push((place.clone(), under.clone(), vec![series.clone()])),
+                }
+            }
+        }
+        if groups.is_empty() {
+            return String::new();
+        }
+        let parts: Vec<String> = groups
+            .iter()
+            .map(|(place, under, hidden)| {
                 let place = if place.is_empty() {
                     String::new()
                 } else {
-                    let mut p = place.clone();
-                    p[..1].make_ascii_uppercase();
-                    format!("{p}, ")
+                    format!(" {place}")
                 };
-                let lead = if place.is_empty() {
-                    let mut s = series.clone();
-                    if let Some(c) = s.get_mut(..1) {
-                        c.make_ascii_uppercase();
-                    }
-                    s
-                } else {
-                    series.clone()
-                };
-                out.push(format!(
-                    "{place}{lead} lies under {under} at this scale; it is drawn dashed on top."
-                ));
-            }
-        }
-        out.join(" ")
+                format!("{} (under {under}){place}", crate::format::and_list(hidden))
+            })
+            .collect();
+        format!(
+            "Drawn dashed on top, as another line covers them at this scale: {}.",
+            parts.join("; ")
+        )
     }
 
     /// Whether a band had to be widened to [`MIN_BAND_PX`] to be visible.
@@ -1184,7 +1209,11 @@ fn draw_bars(
     let (x, y, w, h) = rect;
     let chart_top = head(over, rect, &panel.title, None);
     let n = bars.len().max(1);
-    let values = || bars.iter().map(|b| b.value);
+    let values = || {
+        bars.iter().flat_map(|b| {
+            std::iter::once(b.value).chain(b.whisker.into_iter().flat_map(|w| [w.0, w.1]))
+        })
+    };
     let log = match panel.y.scale {
         Scale::Auto => bars_log(&values().collect::<Vec<_>>()),
         Scale::Log => true,
@@ -1266,7 +1295,7 @@ fn draw_bars(
             } else {
                 bar.value != 0.0
             });
-        let top = if drawable {
+        let mut top = if drawable {
             let v = yd.map(bar.value, (b, t));
             let base = if log { b } else { yd.map(0.0, (b, t)) };
             over.rect(
@@ -1279,6 +1308,17 @@ fn draw_bars(
         } else {
             b
         };
+        if let Some((lo, hi)) = bar.whisker {
+            let ok = |v: f64| v.is_finite() && (!log || v > 0.0);
+            if ok(lo) && ok(hi) {
+                let (ya, yb) = (yd.map(lo, (b, t)), yd.map(hi, (b, t)));
+                let cap = 0.12 * slot;
+                over.polyline(&[(cx, ya), (cx, yb)], Color::INK, 1.5, None);
+                over.polyline(&[(cx - cap, ya), (cx + cap, ya)], Color::INK, 1.5, None);
+                over.polyline(&[(cx - cap, yb), (cx + cap, yb)], Color::INK, 1.5, None);
+                top = top.min(ya.min(yb));
+            }
+        }
         over.text(
             cx,
             top - 0.6 * LINE * TICK - 2.0,

@@ -138,12 +138,7 @@ fn legend_text_fits_its_box_by_the_width_bound() {
 
 #[test]
 fn bars_turn_logarithmic_when_values_span_decades() {
-    let bar = |c: &str, v: f64| Bar {
-        category: c.into(),
-        color: Color::INK,
-        value: v,
-        text: format!("{v}"),
-    };
+    let bar = |c: &str, v: f64| Bar::new(c, Color::INK, v, format!("{v}"));
     let p = Panel::bars(
         "CI",
         Axis::new("N/s").auto(),

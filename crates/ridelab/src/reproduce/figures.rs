@@ -422,12 +422,7 @@ fn indicator_bars(c: &Ctx, out: &mut Vec<Figure>) -> anyhow::Result<()> {
                     .zip(&values)
                     .map(|(id, v)| {
                         let c = study.case(id);
-                        Bar {
-                            category: c.label(),
-                            color: color_of(c),
-                            value: *v,
-                            text: sig(*v, 3),
-                        }
+                        Bar::new(&c.label(), color_of(c), *v, sig(*v, 3))
                     })
                     .collect(),
             )

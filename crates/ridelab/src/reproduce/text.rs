@@ -830,52 +830,6 @@ fn rig_verdict(study: &Study) -> String {
     )
 }
 
-/// The rig's loop in words, from the scenario.
-fn rig_loop_text(s: &Scenario) -> String {
-    use crate::scenario::{ActuatorKind, VelocitySource};
-    let a = s.actuator();
-    let mut parts = Vec::new();
-    match a.kind {
-        ActuatorKind::FirstOrder { time_constant } => parts.push(format!(
-            "a first-order actuator with `τ = {time_constant} s`"
-        )),
-        ActuatorKind::Ideal => parts.push("an ideal actuator".into()),
-    }
-    if a.force_limit.is_finite() {
-        parts.push(format!("a force limit of ±{} N", a.force_limit));
-    }
-    if a.rate_limit.is_finite() {
-        parts.push(format!("a rate limit of {} N/s", a.rate_limit));
-    }
-    if a.delay_samples > 0 {
-        parts.push(format!("a {}-sample delay", a.delay_samples));
-    }
-    let se = s.sensors();
-    let q = se.quantization;
-    if q[0] > 0.0 && q[0] == q[2] {
-        parts.push(format!(
-            "both positions measured by encoders quantised to {} mm",
-            q[0] * 1e3
-        ));
-    } else if q[0] > 0.0 || q[2] > 0.0 {
-        parts.push(format!(
-            "positions quantised to {} mm (body) and {} mm (wheel)",
-            q[0] * 1e3,
-            q[2] * 1e3
-        ));
-    }
-    if se.velocity == VelocitySource::Difference {
-        parts.push(format!(
-            "velocities from backward differences of the measured positions, so in steps of `q/Ts = {} m/s`",
-            sig(q[0] / s.sample_time(), 3)
-        ));
-    }
-    if se.noise.iter().any(|n| *n > 0.0) {
-        parts.push("additive sensor noise".into());
-    }
-    ridelab_report::format::and_list(&parts)
-}
-
 /// RMS of the controller's `σ` (from its measurements) over `t ≥ from`, m/s.
 fn sigma_rms(run: &crate::simulate::Run, from: f64) -> f64 {
     let v: Vec<f64> = run
@@ -897,7 +851,7 @@ fn real_rig(c: &Ctx, b: &mut Vec<Block>) {
     b.push(Block::Para(format!(
         "The paper's controllers were written for the Quanser active suspension. The same five cases on `{}`, the paper scenario with the loop a bench test has: {} (docs/model.md §8–§9; the scenario file says where each number comes from and which are assumptions). The gains are those above — the paper's, and those tuned on the ideal loop, not tuned again on the rig. `scenarios/rig-*.toml` re-run each case with `ridelab simulate`.",
         super::rig::RIG_FILE,
-        rig_loop_text(&r.scenario)
+        crate::report::loop_text(&r.scenario)
     )));
     let limit = r.scenario.actuator().force_limit;
     let mut t = Table::new(

@@ -1,0 +1,899 @@
+//! `ridelab compare`: which controller for this scenario, tuned how, and how sure.
+//!
+//! 1. **Cases.** Every controller of `--controllers` with its scenario gains: the
+//!    scenario's own `[controller]` for its kind, the kind's defaults for the others
+//!    ([`crate::frequency::spec_for`]). With `--tune`, each tunable one (`smc`, `hosmc`,
+//!    `skyhook`, `lqr`) is also tuned on the scenario's `[tuning]` — the same objectives,
+//!    constraints, algorithm and budget for all ([`TuningProblem`]) — and its front's
+//!    compromise (docs/model.md §6) is the case `<kind>-tuned`.
+//! 2. **Runs.** Every case through [`simulate::run_with`] (the function behind `ridelab
+//!    simulate`, ISO 2631 comfort on) and its frequency response (docs/model.md §13,
+//!    [`crate::frequency::response`]); with `--samples N`, every case on the same `N`
+//!    plants drawn from `[uncertainty]` ([`crate::robustness::Study`]: sample `i` depends
+//!    only on the seed and `i`, so the cases' differences are paired).
+//! 3. **Fronts.** The tuned fronts share one objective space: each front's hypervolume
+//!    under one normalisation (ideal and nadir of the union of the fronts, reference
+//!    point 1.1), and the coverage `C(A, B)` — the fraction of `B`'s members weakly
+//!    dominated by a member of `A` (Zitzler & Thiele 1999).
+//! 4. **Files.** `report.html` (self-contained), `report.md` and its SVG figures,
+//!    `results.json` (every number of the report at full precision), `front-<kind>.csv`,
+//!    `frequency-<case>.csv`, and `scenarios/<case>.toml`, which `ridelab simulate`
+//!    re-runs to the report's numbers. Every file is written atomically.
+//!
+//! The results depend on the scenario, the controllers, the budget and the seeds only,
+//! not on the number of threads.
+
+mod figures;
+mod text;
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use ridelab_moga::{
+    decision, Executor, Flow, GenerationView, HvNormalization, Observer, Problem, RunResult,
+    Termination,
+};
+use ridelab_sim::Indicators;
+use serde_json::{json, Value};
+
+use crate::frequency::{self, Response};
+use crate::output::{self, num};
+use crate::progress::{self, Counter};
+use crate::report::{controller_label, gains_text, secs, Document};
+use crate::robustness;
+use crate::scenario::{ControllerKind, ControllerSpec, InputError, Scenario};
+use crate::simulate::{self, Run};
+use crate::tune::{self, TuningProblem};
+
+/// The controllers compared by default.
+pub const DEFAULT_CONTROLLERS: &str = "passive,skyhook,lqr,smc,hosmc";
+
+/// `ridelab compare` arguments.
+#[derive(clap::Args, Clone, Debug)]
+pub struct Args {
+    /// Scenario file (TOML); without it, the embedded paper scenario.
+    pub scenario: Option<PathBuf>,
+    /// Output folder (created if missing).
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// The controllers to compare, each with its scenario gains.
+    #[arg(long, value_name = "LIST", default_value = DEFAULT_CONTROLLERS)]
+    pub controllers: String,
+    /// Also tune every tunable controller (smc, hosmc, skyhook, lqr) on the scenario's
+    /// [tuning] objectives, constraints and budget.
+    #[arg(long)]
+    pub tune: bool,
+    /// Population of each tuning [default: [tuning] population, else the algorithm's].
+    #[arg(long, value_name = "N", requires = "tune")]
+    pub pop: Option<usize>,
+    /// Generations of each tuning [default: [tuning] generations].
+    #[arg(long, value_name = "G", requires = "tune")]
+    pub gen: Option<u64>,
+    /// Seed of every tuning [default: [tuning] seed].
+    #[arg(long, value_name = "S", requires = "tune")]
+    pub seed: Option<u64>,
+    /// Also run every case on N plants drawn from [uncertainty] (docs/model.md §11).
+    #[arg(long, value_name = "N")]
+    pub samples: Option<usize>,
+    /// Threads; the results do not depend on it [default: all cores].
+    #[arg(long, value_name = "T")]
+    pub threads: Option<usize>,
+    /// Override a scenario key (repeatable), as for simulate.
+    #[arg(long = "set", value_name = "TABLE.KEY=VALUE")]
+    pub set: Vec<String>,
+}
+
+/// Validated settings.
+#[derive(Clone, Debug)]
+pub struct Settings {
+    /// The scenario file (`None`: the embedded paper scenario).
+    pub scenario_file: Option<PathBuf>,
+    /// `--set` overrides.
+    pub set: Vec<String>,
+    /// Output folder.
+    pub out: PathBuf,
+    /// The controllers, in the order given.
+    pub kinds: Vec<ControllerKind>,
+    /// Whether to tune.
+    pub tune: bool,
+    /// The tuning algorithm (`[tuning] algorithm`).
+    pub algorithm: String,
+    /// Population of each tuning (`None`: the algorithm's default).
+    pub population: Option<usize>,
+    /// Generations of each tuning.
+    pub generations: u64,
+    /// Seed of each tuning.
+    pub seed: u64,
+    /// Plants of the robustness study (`None`: none).
+    pub samples: Option<usize>,
+    /// Threads.
+    pub threads: usize,
+}
+
+impl Settings {
+    /// Check the arguments once against `scenario`.
+    pub fn from_args(a: &Args, scenario: &Scenario) -> Result<Self, InputError> {
+        let kinds = frequency::parse_kinds(&a.controllers)?;
+        let t = scenario.tuning();
+        let population = a.pop.or(t.population());
+        if let Some(n) = population {
+            if !(4..=tune::MAX_POPULATION).contains(&n) {
+                return Err(InputError(format!(
+                    "--pop (or [tuning] population): expected 4 to {}, found {n}",
+                    tune::MAX_POPULATION
+                )));
+            }
+        }
+        let generations = a.gen.unwrap_or(t.generations() as u64);
+        if generations == 0 {
+            return Err(InputError("--gen: expected at least 1 generation".into()));
+        }
+        if a.tune && !kinds.iter().any(|k| k.tunable().is_some()) {
+            return Err(InputError(
+                "--tune: none of --controllers has gains to tune (smc, hosmc, skyhook or lqr)"
+                    .into(),
+            ));
+        }
+        if let Some(n) = a.samples {
+            if n == 0 {
+                return Err(InputError("--samples: expected at least 1 plant".into()));
+            }
+            if scenario.uncertainty().parameters().is_empty() {
+                return Err(InputError(format!(
+                    "--samples: {} has no [uncertainty] distributions to draw plants from (docs/model.md §11)",
+                    scenario.file_name()
+                )));
+            }
+        }
+        if a.threads == Some(0) {
+            return Err(InputError(
+                "--threads: expected at least 1 thread, found 0".into(),
+            ));
+        }
+        // the algorithm's name is checked now, not after the first simulations
+        tune::algorithm(t.algorithm(), population)?;
+        Ok(Self {
+            scenario_file: a.scenario.clone(),
+            set: a.set.clone(),
+            out: a.out.clone(),
+            kinds,
+            tune: a.tune,
+            algorithm: t.algorithm().to_string(),
+            population,
+            generations,
+            seed: a.seed.unwrap_or(t.seed()),
+            samples: a.samples,
+            threads: progress::threads(a.threads),
+        })
+    }
+
+    /// The command line that reproduces these results (threads left out: they do not
+    /// change them).
+    pub fn command_line(&self) -> String {
+        let mut s = String::from("ridelab compare");
+        if let Some(p) = &self.scenario_file {
+            s += &format!(" {}", shell_word(&p.display().to_string()));
+        }
+        s += &format!(" --out {}", shell_word(&self.out.display().to_string()));
+        let list: Vec<&str> = self.kinds.iter().map(|k| k.name()).collect();
+        if list.join(",") != DEFAULT_CONTROLLERS {
+            s += &format!(" --controllers {}", list.join(","));
+        }
+        if self.tune {
+            s += " --tune";
+            if let Some(p) = self.population {
+                s += &format!(" --pop {p}");
+            }
+            s += &format!(" --gen {} --seed {}", self.generations, self.seed);
+        }
+        if let Some(n) = self.samples {
+            s += &format!(" --samples {n}");
+        }
+        for o in &self.set {
+            s += &format!(" --set {}", shell_word(o));
+        }
+        s
+    }
+}
+
+fn shell_word(s: &str) -> String {
+    if !s.is_empty()
+        && s.chars()
+            .all(|c| c.is_ascii_alphanumeric() || "/._-+:=@%,".contains(c))
+    {
+        s.to_string()
+    } else {
+        format!("'{}'", s.replace('\'', r"'\''"))
+    }
+}
+
+/// One compared case.
+#[derive(Clone, Debug)]
+pub struct Case {
+    /// `<kind>` (scenario gains) or `<kind>-tuned`; also its scenario file's name.
+    pub id: String,
+    /// Whether its gains are a tuning's compromise.
+    pub tuned: bool,
+    /// The run (trace and indicators).
+    pub run: Run,
+    /// Its frequency response.
+    pub response: Response,
+}
+
+impl Case {
+    /// The controller's kind.
+    pub fn kind(&self) -> ControllerKind {
+        self.run.controller.kind()
+    }
+
+    /// `LQR` or `LQR (tuned)`.
+    pub fn label(&self) -> String {
+        let name = controller_label(self.kind());
+        if self.tuned {
+            format!("{name} (tuned)")
+        } else {
+            name.to_string()
+        }
+    }
+}
+
+/// One controller's tuning.
+pub struct Tuning {
+    /// The kind tuned.
+    pub kind: ControllerKind,
+    /// The problem (objective names, bounds, variables).
+    pub problem: TuningProblem,
+    /// The optimiser's result.
+    pub result: RunResult,
+    /// Index of the compromise in `result.pareto`.
+    pub compromise: usize,
+    /// The compromise's controller.
+    pub tuned: ControllerSpec,
+    /// Hypervolume of the final front under the common normalisation of all fronts.
+    pub hypervolume: f64,
+    /// Wall time (s), and the part spent simulating candidates (s).
+    pub seconds: f64,
+    /// See [`Self::seconds`].
+    pub evaluation_seconds: f64,
+}
+
+/// The tuned fronts in one objective space.
+pub struct Fronts {
+    /// The objective names (as in `[tuning] objectives`).
+    pub objectives: Vec<String>,
+    /// The common normalisation.
+    pub normalization: HvNormalization,
+    /// `coverage[a][b]` = C(A, B), in the order of [`Study::tunings`].
+    pub coverage: Vec<Vec<f64>>,
+}
+
+/// The robustness study of every case on the same plants.
+pub struct Robust {
+    /// The drawn parameters' names (`table.key`) and units.
+    pub parameters: Vec<(String, &'static str)>,
+    /// The seed of the draws.
+    pub seed: u64,
+    /// Per case (in [`Study::cases`] order), per sample: its indicators, `None` if the
+    /// loop diverged.
+    pub runs: Vec<Vec<Option<Indicators>>>,
+    /// The drawn values of every sample.
+    pub values: Vec<Vec<f64>>,
+}
+
+impl Robust {
+    /// Indicator `name` of case `c` over the samples (NaN where it diverged).
+    pub fn column(&self, c: usize, name: &str) -> Vec<f64> {
+        self.runs[c]
+            .iter()
+            .map(|r| r.and_then(|i| i.get(name)).unwrap_or(f64::NAN))
+            .collect()
+    }
+
+    /// Samples of case `c` whose loop diverged.
+    pub fn diverged(&self, c: usize) -> usize {
+        self.runs[c].iter().filter(|r| r.is_none()).count()
+    }
+}
+
+/// Wall time of each part (s).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Timings {
+    /// Simulating the cases with their scenario gains.
+    pub simulate: f64,
+    /// All tunings (each also in [`Tuning::seconds`]).
+    pub tune: f64,
+    /// Simulating the tuned cases.
+    pub simulate_tuned: f64,
+    /// The frequency responses.
+    pub frequency: f64,
+    /// The robustness study.
+    pub robustness: f64,
+    /// The figures.
+    pub figures: f64,
+    /// Everything before the files are written.
+    pub total: f64,
+}
+
+/// Everything the report shows.
+pub struct Study {
+    /// The settings.
+    pub settings: Settings,
+    /// The scenario.
+    pub scenario: Scenario,
+    /// The cases: the scenario-gain ones in `--controllers` order, then the tuned ones.
+    pub cases: Vec<Case>,
+    /// The tunings, in `--controllers` order.
+    pub tunings: Vec<Tuning>,
+    /// The fronts compared (with `--tune`).
+    pub fronts: Option<Fronts>,
+    /// The robustness study (with `--samples`).
+    pub robust: Option<Robust>,
+    /// Wall times.
+    pub timings: Timings,
+}
+
+impl Study {
+    /// The case with this id.
+    pub fn case(&self, id: &str) -> Option<&Case> {
+        self.cases.iter().find(|c| c.id == id)
+    }
+
+    /// The tuning of `kind`.
+    pub fn tuning(&self, kind: ControllerKind) -> Option<&Tuning> {
+        self.tunings.iter().find(|t| t.kind == kind)
+    }
+}
+
+fn progress(msg: &str) {
+    eprintln!("compare: {msg}");
+}
+
+/// A per-generation progress line on standard error (redrawn in place on a terminal).
+struct GenerationProgress {
+    total: u64,
+    start: Instant,
+    draw: bool,
+}
+
+impl Observer for GenerationProgress {
+    fn on_generation(&mut self, v: &GenerationView<'_>) -> Flow {
+        if self.draw {
+            let g = v.generation();
+            eprint!(
+                "\r  generation {g}/{}  front {}  {:.1} s ",
+                self.total,
+                v.front_indices().len(),
+                self.start.elapsed().as_secs_f64()
+            );
+            if g >= self.total {
+                eprintln!();
+            }
+        }
+        Flow::Continue
+    }
+}
+
+/// Coverage `C(A, B)`: the fraction of `b`'s points weakly dominated (`≤` in every
+/// objective) by a point of `a` (1 for an empty `b`).
+pub fn coverage(a: &[Vec<f64>], b: &[Vec<f64>]) -> f64 {
+    if b.is_empty() {
+        return 1.0;
+    }
+    let covered = b
+        .iter()
+        .filter(|q| {
+            a.iter()
+                .any(|p| p.iter().zip(q.iter()).all(|(x, y)| x <= y))
+        })
+        .count();
+    covered as f64 / b.len() as f64
+}
+
+/// The scenario of a case: the base with the case's controller.
+fn case_scenario(base: &Scenario, spec: &ControllerSpec, id: &str) -> Result<Scenario, InputError> {
+    base.with_controller(*spec).map_err(|e| {
+        InputError(format!(
+            "compare: case {id}: {e}; leave the controller out with --controllers"
+        ))
+    })
+}
+
+/// Simulate `spec` as case `id` and measure its frequency response.
+fn run_case(
+    base: &Scenario,
+    sim: &ridelab_sim::Simulator,
+    spec: &ControllerSpec,
+    id: &str,
+    tuned: bool,
+    threads: usize,
+    freq_seconds: &mut f64,
+) -> anyhow::Result<Case> {
+    let scenario = case_scenario(base, spec, id)?;
+    let run =
+        simulate::run_with(&scenario, sim, spec).map_err(|e| e.context(format!("case {id}")))?;
+    let t0 = Instant::now();
+    let counter = Counter::new(
+        &format!("frequency response of {id}"),
+        base.frequency().frequencies().len(),
+        false,
+    );
+    let response = frequency::response(&scenario, spec, threads, &counter)?;
+    *freq_seconds += t0.elapsed().as_secs_f64();
+    Ok(Case {
+        id: id.to_string(),
+        tuned,
+        run,
+        response,
+    })
+}
+
+/// Tune `kind` on `scenario` with the settings' budget.
+fn tune_kind(scenario: &Scenario, kind: ControllerKind, st: &Settings) -> anyhow::Result<Tuning> {
+    let start = Instant::now();
+    let problem = TuningProblem::new(scenario, kind, st.threads)?;
+    let mut obs = GenerationProgress {
+        total: st.generations,
+        start,
+        draw: std::io::IsTerminal::is_terminal(&std::io::stderr()),
+    };
+    let result = Executor::new(&problem, tune::algorithm(&st.algorithm, st.population)?)
+        .seed(st.seed)
+        .termination(Termination::generations(st.generations))
+        .observer(&mut obs)
+        .run()
+        .map_err(|e| InputError(format!("tune {}: {e}", kind.name())))?;
+    let objs = result.pareto_objectives();
+    let compromise = decision::compromise(&objs).ok_or_else(|| {
+        anyhow::anyhow!(
+            "tuning {}: no feasible member in the final population (the [tuning.constraints] cannot be met?)",
+            kind.name()
+        )
+    })?;
+    let tuned = problem.spec(&result.pareto[compromise].x);
+    Ok(Tuning {
+        kind,
+        evaluation_seconds: result.evaluation_time.as_secs_f64(),
+        problem,
+        result,
+        compromise,
+        tuned,
+        hypervolume: f64::NAN,
+        seconds: start.elapsed().as_secs_f64(),
+    })
+}
+
+/// Run the whole comparison (no files written).
+pub fn run_study(settings: &Settings, scenario: Scenario) -> anyhow::Result<Study> {
+    let start = Instant::now();
+    let st = settings;
+    let mut timings = Timings::default();
+    let sim = scenario.simulator_with(true)?;
+    progress(&format!(
+        "simulating {} with their scenario gains and measuring their frequency responses ({} frequencies)…",
+        st.kinds.iter().map(|k| k.name()).collect::<Vec<_>>().join(", "),
+        scenario.frequency().frequencies().len()
+    ));
+    let t0 = Instant::now();
+    let mut freq = 0.0;
+    let mut cases = Vec::new();
+    for &kind in &st.kinds {
+        let spec = frequency::spec_for(&scenario, kind);
+        cases.push(run_case(
+            &scenario,
+            &sim,
+            &spec,
+            kind.name(),
+            false,
+            st.threads,
+            &mut freq,
+        )?);
+    }
+    timings.simulate = t0.elapsed().as_secs_f64() - freq;
+    progress(&format!("  {} s", secs(t0.elapsed().as_secs_f64())));
+
+    let mut tunings = Vec::new();
+    if st.tune {
+        let t0 = Instant::now();
+        for &kind in st.kinds.iter().filter(|k| k.tunable().is_some()) {
+            progress(&format!(
+                "tuning {} on {}: {}, population {} × {} generations, seed {}, {} thread(s)…",
+                kind.name(),
+                scenario.tuning().objectives().join(", "),
+                st.algorithm,
+                st.population
+                    .map_or("default".to_string(), |p| p.to_string()),
+                st.generations,
+                st.seed,
+                st.threads
+            ));
+            let t = tune_kind(&scenario, kind, st)?;
+            progress(&format!(
+                "  {} s ({} simulations); compromise {}",
+                secs(t.seconds),
+                t.result.evaluations,
+                gains_text(&t.tuned)
+            ));
+            tunings.push(t);
+        }
+        timings.tune = t0.elapsed().as_secs_f64();
+        progress("simulating the tuned controllers…");
+        let t0 = Instant::now();
+        let f0 = freq;
+        for t in &tunings {
+            let id = format!("{}-tuned", t.kind.name());
+            cases.push(run_case(
+                &scenario, &sim, &t.tuned, &id, true, st.threads, &mut freq,
+            )?);
+        }
+        timings.simulate_tuned = t0.elapsed().as_secs_f64() - (freq - f0);
+    }
+    timings.frequency = freq;
+    let fronts = (!tunings.is_empty()).then(|| compare_fronts(&mut tunings));
+
+    let robust = match st.samples {
+        None => None,
+        Some(n) => {
+            progress(&format!(
+                "robustness: {} case(s) on the same {n} plants drawn from [uncertainty]…",
+                cases.len()
+            ));
+            let t0 = Instant::now();
+            let r = robustness_study(&scenario, &cases, n, st.threads)?;
+            timings.robustness = t0.elapsed().as_secs_f64();
+            progress(&format!("  {} s", secs(timings.robustness)));
+            Some(r)
+        }
+    };
+    timings.total = start.elapsed().as_secs_f64();
+    Ok(Study {
+        settings: st.clone(),
+        scenario,
+        cases,
+        tunings,
+        fronts,
+        robust,
+        timings,
+    })
+}
+
+/// The common normalisation, each front's hypervolume under it, and the coverage matrix.
+fn compare_fronts(tunings: &mut [Tuning]) -> Fronts {
+    let fronts: Vec<Vec<Vec<f64>>> = tunings
+        .iter()
+        .map(|t| t.result.pareto_objectives())
+        .collect();
+    let all: Vec<&[f64]> = fronts.iter().flatten().map(Vec::as_slice).collect();
+    let normalization = HvNormalization::from_front(&all);
+    for (t, f) in tunings.iter_mut().zip(&fronts) {
+        let refs: Vec<&[f64]> = f.iter().map(Vec::as_slice).collect();
+        t.hypervolume = normalization.hypervolume(&refs);
+    }
+    let coverage = fronts
+        .iter()
+        .map(|a| fronts.iter().map(|b| coverage(a, b)).collect())
+        .collect();
+    Fronts {
+        objectives: tunings[0].problem.obj_names(),
+        normalization,
+        coverage,
+    }
+}
+
+/// Every case on the same `n` plants: one [`robustness::Study`] per case (a study draws
+/// sample `i` from the seed and `i` alone, so the plants are the same in each).
+fn robustness_study(
+    scenario: &Scenario,
+    cases: &[Case],
+    n: usize,
+    threads: usize,
+) -> anyhow::Result<Robust> {
+    let mut runs = Vec::new();
+    let mut values = Vec::new();
+    let mut parameters = Vec::new();
+    let mut seed = 0;
+    for c in cases {
+        let s = case_scenario(scenario, &c.run.controller, &c.id)?;
+        let study = robustness::Study::new(&s, &[c.kind()], None)?;
+        let counter = Counter::new(&format!("robustness of {}", c.id), n, false);
+        let results = study.run(0..n, threads, &counter)?;
+        if values.is_empty() {
+            values = results.iter().map(|r| r.values.clone()).collect();
+            parameters = study.keys().iter().map(|k| (k.name(), k.unit())).collect();
+            seed = study.seed();
+        }
+        runs.push(results.into_iter().map(|r| r.runs[0]).collect());
+    }
+    Ok(Robust {
+        parameters,
+        seed,
+        runs,
+        values,
+    })
+}
+
+/// `results.json`: every number of the report at full precision.
+pub fn results_json(study: &Study) -> Value {
+    let st = &study.settings;
+    let s = &study.scenario;
+    let cases: Vec<Value> = study
+        .cases
+        .iter()
+        .map(|c| {
+            let mut ind = output::indicators_json(&c.run.indicators);
+            ind.insert("comfort_reactions".into(), output::comfort_reactions(c.run.indicators.comfort.aw_rms));
+            json!({
+                "id": c.id,
+                "label": c.label(),
+                "controller": c.kind().name(),
+                "tuned": c.tuned,
+                "gains": simulate::gains_json(&c.run.controller),
+                "indicators": Value::Object(ind),
+                "stability": output::stability_json(&s.stability(&c.run.controller), s.tuning().disturbance_bound()),
+                "scenario_file": format!("scenarios/{}.toml", c.id),
+                "frequency_file": format!("frequency-{}.csv", c.id),
+            })
+        })
+        .collect();
+    let tunings: Vec<Value> = study
+        .tunings
+        .iter()
+        .map(|t| {
+            let r = &t.result;
+            json!({
+                "controller": t.kind.name(),
+                "variables": t.problem.var_names(),
+                "bounds": t.problem.bounds(),
+                "objectives": t.problem.obj_names(),
+                "front_size": r.pareto.len(),
+                "evaluations": r.evaluations,
+                "generations": r.generations,
+                "hypervolume_common": t.hypervolume,
+                "hypervolume_own_last": r.history.last().and_then(|h| h.hypervolume),
+                "compromise_index": t.compromise,
+                "compromise_x": r.pareto[t.compromise].x,
+                "compromise_objectives": r.pareto[t.compromise].objectives,
+                "front_file": format!("front-{}.csv", t.kind.name()),
+                "seconds": t.seconds,
+                "evaluation_seconds": t.evaluation_seconds,
+            })
+        })
+        .collect();
+    let fronts = study.fronts.as_ref().map(|f| {
+        json!({
+            "objectives": f.objectives,
+            "normalization": { "ideal": f.normalization.ideal, "nadir": f.normalization.nadir, "reference": HvNormalization::REFERENCE },
+            "coverage": {
+                "definition": "coverage[a][b] = C(A, B): the fraction of B's members weakly dominated by a member of A",
+                "order": study.tunings.iter().map(|t| t.kind.name()).collect::<Vec<_>>(),
+                "matrix": f.coverage,
+            },
+        })
+    });
+    let robust = study.robust.as_ref().map(|r| {
+        let per_case: Vec<Value> = study
+            .cases
+            .iter()
+            .enumerate()
+            .map(|(c, case)| {
+                let mut ind = serde_json::Map::new();
+                for name in text::ROBUST_INDICATORS {
+                    let sm = ridelab_stats::Summary::of(&r.column(c, name));
+                    ind.insert(
+                        name.to_string(),
+                        json!({ "mean": fin(sm.mean), "std": fin(sm.std), "min": fin(sm.min), "p5": fin(sm.p5), "p50": fin(sm.p50), "p95": fin(sm.p95), "max": fin(sm.max) }),
+                    );
+                }
+                json!({ "id": case.id, "diverged": r.diverged(c), "indicators": ind })
+            })
+            .collect();
+        json!({
+            "samples": r.values.len(),
+            "seed": r.seed,
+            "parameters": r.parameters.iter().map(|(n, u)| json!({ "name": n, "unit": u })).collect::<Vec<_>>(),
+            "quantiles": "Hyndman & Fan type 7, over the runs that did not diverge",
+            "cases": per_case,
+        })
+    });
+    let t = &study.timings;
+    json!({
+        "command": st.command_line(),
+        "ridelab_version": env!("CARGO_PKG_VERSION"),
+        "scenario": s.file_name(),
+        "set": st.set,
+        "controllers": st.kinds.iter().map(|k| k.name()).collect::<Vec<_>>(),
+        "tune": st.tune,
+        "algorithm": st.algorithm,
+        "population": st.population,
+        "generations": st.generations,
+        "seed": st.seed,
+        "samples": st.samples,
+        "threads": st.threads,
+        "sample_time": s.sample_time(),
+        "duration": s.duration(),
+        "cases": cases,
+        "tunings": tunings,
+        "fronts": fronts,
+        "robustness": robust,
+        "timings_s": {
+            "simulate": t.simulate,
+            "tune": t.tune,
+            "simulate_tuned": t.simulate_tuned,
+            "frequency": t.frequency,
+            "robustness": t.robustness,
+            "figures": t.figures,
+            "total": t.total,
+        },
+    })
+}
+
+fn fin(x: f64) -> Value {
+    if x.is_finite() {
+        json!(x)
+    } else {
+        Value::Null
+    }
+}
+
+/// `front-<kind>.csv`: a tuning's final non-dominated set: `id`, the decision variables,
+/// the objectives, `compromise`.
+pub fn front_csv(t: &Tuning) -> String {
+    let mut s = format!(
+        "id,{},{},compromise\n",
+        t.problem.var_names().join(","),
+        t.problem.obj_names().join(",")
+    );
+    for (i, m) in t.result.pareto.iter().enumerate() {
+        let mut row = vec![i.to_string()];
+        row.extend(m.x.iter().map(|v| num(*v)));
+        row.extend(m.objectives.iter().map(|v| num(*v)));
+        row.push((i == t.compromise).to_string());
+        s += &row.join(",");
+        s.push('\n');
+    }
+    s
+}
+
+/// Write the data files (everything but the report itself) into `dir`.
+pub fn write_data(study: &Study, dir: &Path) -> anyhow::Result<()> {
+    let put = |name: &str, bytes: &[u8]| output::write_atomic(&dir.join(name), bytes);
+    put(
+        "results.json",
+        (serde_json::to_string_pretty(&results_json(study))? + "\n").as_bytes(),
+    )?;
+    for t in &study.tunings {
+        put(
+            &format!("front-{}.csv", t.kind.name()),
+            front_csv(t).as_bytes(),
+        )?;
+    }
+    for c in &study.cases {
+        output::write_atomic_with(&dir.join(format!("frequency-{}.csv", c.id)), |w| {
+            frequency::write_csv(w, &c.response)
+        })?;
+    }
+    std::fs::create_dir_all(dir.join("scenarios"))
+        .map_err(|e| anyhow::anyhow!("{}/scenarios: cannot create: {e}", dir.display()))?;
+    for c in &study.cases {
+        let s = case_scenario(&study.scenario, &c.run.controller, &c.id)?;
+        let how = if c.tuned {
+            "the compromise of its tuning"
+        } else {
+            "its scenario gains"
+        };
+        let text = format!(
+            "# ridelab compare: the case `{}` ({}, {how}) of the report.\n# `ridelab simulate {}.toml --out DIR` gives the report's numbers.\n{}",
+            c.id,
+            c.label(),
+            c.id,
+            s.to_toml()
+        );
+        put(&format!("scenarios/{}.toml", c.id), text.as_bytes())?;
+    }
+    Ok(())
+}
+
+/// Build the figures (timed) and the document.
+pub fn render(study: &mut Study) -> anyhow::Result<Document> {
+    let t0 = Instant::now();
+    let figures = figures::all(study)?;
+    study.timings.figures = t0.elapsed().as_secs_f64();
+    study.timings.total += study.timings.figures;
+    let mut doc = Document::new();
+    for f in figures {
+        doc.add_figure(f);
+    }
+    text::document(study, &mut doc);
+    Ok(doc)
+}
+
+/// `ridelab compare`: run the comparison and write the report into `--out`.
+pub fn command(args: &Args) -> anyhow::Result<()> {
+    let scenario = Scenario::load_with(args.scenario.as_deref(), &args.set)?;
+    let settings = Settings::from_args(args, &scenario)?;
+    let dir = output::prepare_dir(&settings.out)?;
+    let mut study = run_study(&settings, scenario)?;
+    progress("rendering the figures and writing the report…");
+    let doc = render(&mut study)?;
+    write_data(&study, &dir)?;
+    crate::report::write(&doc, &dir)?;
+    let t = &study.timings;
+    progress(&format!(
+        "done in {} s (simulation {} s, tuning {} s, tuned simulations {} s, frequency responses {} s, robustness {} s, figures {} s)",
+        secs(t.total),
+        secs(t.simulate),
+        secs(t.tune),
+        secs(t.simulate_tuned),
+        secs(t.frequency),
+        secs(t.robustness),
+        secs(t.figures)
+    ));
+    println!(
+        "wrote {0}/report.html and {0}/report.md ({1} figures), {0}/results.json, {0}/scenarios/",
+        settings.out.display(),
+        doc.figures.len()
+    );
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn coverage_counts_weakly_dominated_members() {
+        let a = vec![vec![1.0, 1.0]];
+        let b = vec![vec![1.0, 2.0], vec![0.5, 3.0], vec![1.0, 1.0]];
+        assert_eq!(coverage(&a, &b), 2.0 / 3.0);
+        assert_eq!(coverage(&b, &a), 1.0);
+        assert_eq!(coverage(&a, &[]), 1.0);
+    }
+
+    #[test]
+    fn settings_are_checked_once() {
+        let s = Scenario::paper();
+        let args = Args {
+            scenario: None,
+            out: PathBuf::from("out dir"),
+            controllers: "lqr,smc".into(),
+            tune: true,
+            pop: Some(8),
+            gen: Some(2),
+            seed: Some(3),
+            samples: None,
+            threads: Some(1),
+            set: vec![],
+        };
+        let st = Settings::from_args(&args, &s).unwrap();
+        assert_eq!(st.kinds, [ControllerKind::Lqr, ControllerKind::Smc]);
+        assert_eq!(
+            st.command_line(),
+            "ridelab compare --out 'out dir' --controllers lqr,smc --tune --pop 8 --gen 2 --seed 3"
+        );
+        let bad = |a: Args| Settings::from_args(&a, &s).unwrap_err().0;
+        assert!(bad(Args {
+            pop: Some(2),
+            ..args.clone()
+        })
+        .contains("--pop"));
+        assert!(bad(Args {
+            controllers: "passive".into(),
+            ..args.clone()
+        })
+        .contains("--tune"));
+        assert!(bad(Args {
+            samples: Some(4),
+            ..args.clone()
+        })
+        .contains("[uncertainty]"));
+        assert!(bad(Args {
+            controllers: "smc,smc".into(),
+            ..args.clone()
+        })
+        .contains("twice"));
+        assert!(bad(Args {
+            threads: Some(0),
+            ..args
+        })
+        .contains("--threads"));
+    }
+}

@@ -1,0 +1,332 @@
+//! `ridelab compare` through the binary with a small budget: every figure is a valid SVG
+//! that report.md references and report.html inlines, the numbers of the report are
+//! those `ridelab simulate` gives on the scenario files it wrote, and the page passes the
+//! browser check of `scripts/check-report.sh` (when Chromium is present).
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::sync::OnceLock;
+
+use ridelab::report::cell;
+use serde_json::Value;
+
+fn ridelab(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_ridelab"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn read(p: &Path) -> String {
+    std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
+
+fn read_json(p: &Path) -> Value {
+    serde_json::from_str(&read(p)).unwrap()
+}
+
+fn repo(path: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../..")
+        .join(path)
+}
+
+/// The small budget: a 2 s run (the bump is at 1 s), 4 frequencies, population 8 × 2
+/// generations, 3 plants.
+const SMALL: &[&str] = &[
+    "--tune",
+    "--pop",
+    "8",
+    "--gen",
+    "2",
+    "--samples",
+    "3",
+    "--set",
+    "simulation.duration=2",
+    "--set",
+    "frequency.points=4",
+];
+
+struct Run {
+    _dir: tempfile::TempDir,
+    out: PathBuf,
+    stderr: String,
+}
+
+/// One `compare` run on the rig with uncertainty, shared by the tests of this file.
+fn small() -> &'static Run {
+    static RUN: OnceLock<Run> = OnceLock::new();
+    RUN.get_or_init(|| {
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path().join("compare");
+        let scenario = repo("scenarios/quanser-rig-uncertain.toml");
+        let mut args = vec![
+            "compare",
+            scenario.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--threads",
+            "2",
+        ];
+        args.extend_from_slice(SMALL);
+        let o = ridelab(&args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        Run {
+            _dir: dir,
+            out,
+            stderr: stderr(&o),
+        }
+    })
+}
+
+/// Split a Markdown table row on its unescaped `|`.
+fn cells(row: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut cur = String::new();
+    let mut chars = row.trim().trim_start_matches('|').chars().peekable();
+    while let Some(c) = chars.next() {
+        match c {
+            '\\' if chars.peek() == Some(&'|') => {
+                cur.push('|');
+                chars.next();
+            }
+            '|' => out.push(std::mem::take(&mut cur).trim().to_string()),
+            _ => cur.push(c),
+        }
+    }
+    if !cur.trim().is_empty() {
+        out.push(cur.trim().to_string());
+    }
+    out
+}
+
+/// The first table after the line that starts with `heading`.
+fn table_after(md: &str, heading: &str) -> Vec<Vec<String>> {
+    let start = md
+        .find(heading)
+        .unwrap_or_else(|| panic!("no heading {heading}"));
+    md[start..]
+        .lines()
+        .skip_while(|l| !l.starts_with('|'))
+        .take_while(|l| l.starts_with('|'))
+        .filter(|l| !l.starts_with("|:") && !l.starts_with("|-"))
+        .map(cells)
+        .collect()
+}
+
+#[test]
+fn the_report_shows_what_simulate_gives_on_the_written_scenarios() {
+    let r = small();
+    assert!(r.stderr.contains("compare: tuning hosmc"), "{}", r.stderr);
+    assert!(r.stderr.contains("compare: done in"), "{}", r.stderr);
+    let results = read_json(&r.out.join("results.json"));
+    let md = read(&r.out.join("report.md"));
+    let cases = results["cases"].as_array().unwrap();
+    let ids: Vec<&str> = cases.iter().map(|c| c["id"].as_str().unwrap()).collect();
+    assert_eq!(
+        ids,
+        [
+            "passive",
+            "skyhook",
+            "lqr",
+            "smc",
+            "hosmc",
+            "skyhook-tuned",
+            "lqr-tuned",
+            "smc-tuned",
+            "hosmc-tuned"
+        ]
+    );
+    let table = table_after(&md, "## Indicators");
+    assert_eq!(table[0][0], "case");
+    assert_eq!(table.len(), cases.len() + 1);
+    let work = r.out.parent().unwrap().join("simulate");
+    for (case, row) in cases.iter().zip(&table[1..]) {
+        let id = case["id"].as_str().unwrap();
+        let sim = {
+            let out = work.join(id);
+            let o = ridelab(&[
+                "simulate",
+                r.out
+                    .join(case["scenario_file"].as_str().unwrap())
+                    .to_str()
+                    .unwrap(),
+                "--out",
+                out.to_str().unwrap(),
+            ]);
+            assert!(o.status.success(), "{id}: {}", stderr(&o));
+            read_json(&out.join("indicators.json"))
+        };
+        // every indicator of results.json, bit for bit
+        let mine = case["indicators"].as_object().unwrap();
+        assert!(mine.len() >= 18, "{mine:?}");
+        for (key, v) in mine {
+            assert_eq!(v, &sim[key], "{id} {key}");
+        }
+        assert_eq!(case["gains"], sim["gains"], "{id}");
+        assert_eq!(row[0], case["label"].as_str().unwrap());
+        // and the table shows them
+        let v = |k: &str, scale: f64| cell(sim[k].as_f64().unwrap() * scale);
+        assert_eq!(row[1], v("rci", 1.0), "{id} rci");
+        assert_eq!(row[2], v("aw_rms", 1.0), "{id} aw_rms");
+        let bands: Vec<&str> = sim["comfort_reactions"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|b| b.as_str().unwrap())
+            .collect();
+        assert_eq!(row[3], bands.join(" / "), "{id} comfort");
+        assert_eq!(row[5], v("rhi", 1.0), "{id} rhi");
+        assert_eq!(row[7], v("ci", 1.0), "{id} ci");
+        assert_eq!(row[8], v("max_suspension_travel", 1e3), "{id} travel");
+        assert_eq!(row[10], v("max_abs_u", 1.0), "{id} max |u|");
+    }
+    // the tuned cases run the compromise of their fronts
+    for t in results["tunings"].as_array().unwrap() {
+        let kind = t["controller"].as_str().unwrap();
+        let front = read(&r.out.join(t["front_file"].as_str().unwrap()));
+        let flagged: Vec<&str> = front.lines().filter(|l| l.ends_with(",true")).collect();
+        assert_eq!(flagged.len(), 1, "{kind}: {front}");
+        let h = t["hypervolume_common"].as_f64().unwrap();
+        assert!(h.is_finite() && h >= 0.0, "{kind}: {h}");
+    }
+    // coverage is a matrix of fractions over the tuned kinds
+    let cov = &results["fronts"]["coverage"]["matrix"];
+    assert_eq!(cov.as_array().unwrap().len(), 4);
+    for row in cov.as_array().unwrap() {
+        for v in row.as_array().unwrap() {
+            let v = v.as_f64().unwrap();
+            assert!((0.0..=1.0).contains(&v));
+        }
+    }
+    // the robustness summary: the same plants for every case
+    let rob = &results["robustness"];
+    assert_eq!(rob["samples"], 3);
+    assert_eq!(rob["cases"].as_array().unwrap().len(), cases.len());
+    assert!(md.contains("## Robustness"));
+    // a frequency file per case
+    for case in cases {
+        let f = read(&r.out.join(case["frequency_file"].as_str().unwrap()));
+        assert!(f.starts_with("frequency_hz,"), "{}", &f[..40]);
+        assert_eq!(f.lines().count(), 5);
+    }
+}
+
+#[test]
+fn every_figure_is_valid_svg_referenced_and_inlined() {
+    let r = small();
+    let md = read(&r.out.join("report.md"));
+    let html = read(&r.out.join("report.html"));
+    let mut figures: Vec<String> = std::fs::read_dir(&r.out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".svg"))
+        .collect();
+    figures.sort();
+    assert_eq!(
+        figures,
+        [
+            "frequency.svg",
+            "fronts.svg",
+            "hypervolume.svg",
+            "indicators.svg",
+            "robustness.svg",
+            "time-responses.svg",
+            "time-window.svg"
+        ]
+    );
+    for name in &figures {
+        let svg = read(&r.out.join(name));
+        let doc = roxmltree::Document::parse(&svg)
+            .unwrap_or_else(|e| panic!("{name} is not well-formed XML: {e}"));
+        let root = doc.root_element();
+        assert_eq!(root.tag_name().name(), "svg", "{name}");
+        assert_eq!(
+            root.tag_name().namespace(),
+            Some("http://www.w3.org/2000/svg"),
+            "{name}"
+        );
+        assert!(root.attribute("viewBox").is_some(), "{name}");
+        assert!(md.contains(&format!("]({name})")), "report.md shows {name}");
+        assert!(html.contains(svg.trim_end()), "report.html inlines {name}");
+    }
+    // ids are unique on the page (clip paths of different figures must not collide)
+    let ids: Vec<&str> = html
+        .match_indices(" id=\"")
+        .map(|(i, _)| {
+            let rest = &html[i + 5..];
+            &rest[..rest.find('"').unwrap()]
+        })
+        .collect();
+    let mut sorted = ids.clone();
+    sorted.sort();
+    sorted.dedup();
+    assert_eq!(sorted.len(), ids.len(), "duplicate ids in report.html");
+    // self-contained
+    assert!(!html.contains("<script"));
+    assert!(!html.contains("src="));
+    for (i, _) in html.match_indices("href=\"") {
+        assert!(html[i + 6..].starts_with('#'), "{}", &html[i..i + 60]);
+    }
+}
+
+/// `scripts/check-report.sh` in headless Chromium: no text leaves its figure or legend
+/// box, no texts overlap, no legend covers data. Skipped (with a note) without Chromium.
+#[test]
+fn report_texts_fit_in_chromium() {
+    let r = small();
+    let o = Command::new("bash")
+        .arg(repo("scripts/check-report.sh"))
+        .arg("--no-install")
+        .arg(&r.out)
+        .output()
+        .expect("bash runs");
+    match o.status.code() {
+        Some(77) => {
+            eprintln!("note: no Chromium on PATH; the browser check of the report is skipped")
+        }
+        Some(0) => assert!(String::from_utf8_lossy(&o.stdout).contains("checked")),
+        _ => panic!(
+            "check-report failed:\n{}{}",
+            String::from_utf8_lossy(&o.stdout),
+            stderr(&o)
+        ),
+    }
+}
+
+#[test]
+fn bad_arguments_are_input_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("x");
+    let out = out.to_str().unwrap();
+    for (args, what) in [
+        (vec!["compare", "--out", out, "--pop", "8"], "--tune"),
+        (
+            vec!["compare", "--out", out, "--controllers", "lqr,foo"],
+            "unknown controller",
+        ),
+        (
+            vec!["compare", "--out", out, "--samples", "3"],
+            "[uncertainty]",
+        ),
+        (
+            vec![
+                "compare",
+                "--out",
+                out,
+                "--controllers",
+                "passive",
+                "--tune",
+            ],
+            "--tune",
+        ),
+    ] {
+        let o = ridelab(&args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains(what), "{args:?}: {}", stderr(&o));
+    }
+}
