@@ -338,6 +338,14 @@ impl Study {
         self.cases.iter().find(|c| c.id == id)
     }
 
+    /// The population of the tunings as run (`--pop`, `[tuning] population` or the
+    /// algorithm's default); 0 without tunings.
+    pub fn population(&self) -> usize {
+        self.tunings
+            .first()
+            .map_or(0, |t| t.result.population.len())
+    }
+
     /// The tuning of `kind`.
     pub fn tuning(&self, kind: ControllerKind) -> Option<&Tuning> {
         self.tunings.iter().find(|t| t.kind == kind)
@@ -500,8 +508,13 @@ pub fn run_study(settings: &Settings, scenario: Scenario) -> anyhow::Result<Stud
                 kind.name(),
                 scenario.tuning().objectives().join(", "),
                 st.algorithm,
-                st.population
-                    .map_or("default".to_string(), |p| p.to_string()),
+                st.population.map_or_else(
+                    || match st.algorithm.as_str() {
+                        "nsga2" | "gamultiobj" => "100 (the default)".to_string(),
+                        _ => "the default".to_string(),
+                    },
+                    |p| p.to_string()
+                ),
                 st.generations,
                 st.seed,
                 st.threads
@@ -703,7 +716,7 @@ pub fn results_json(study: &Study) -> Value {
         "controllers": st.kinds.iter().map(|k| k.name()).collect::<Vec<_>>(),
         "tune": st.tune,
         "algorithm": st.algorithm,
-        "population": st.population,
+        "population": study.population(),
         "generations": st.generations,
         "seed": st.seed,
         "samples": st.samples,

@@ -127,7 +127,7 @@ fn header(c: &Ctx, b: &mut Vec<Block>) {
         if st.tune {
             format!(
                 ", each tunable one with its scenario gains and tuned ({} × {} generations of {}, seed {})",
-                st.population.map_or("the default population".to_string(), |p| format!("population {p}")),
+                format!("population {}", c.study.population()),
                 st.generations,
                 st.algorithm,
                 st.seed
@@ -508,7 +508,7 @@ fn fronts(c: &Ctx, b: &mut Vec<Block>) {
         },
         if study.scenario.tuning().stability_constraint() { ", stability conditions imposed" } else { "" },
         st.algorithm,
-        st.population.map_or("default population".to_string(), |p| format!("population {p}")),
+        format!("population {}", study.population()),
         st.generations,
         st.seed
     )));
