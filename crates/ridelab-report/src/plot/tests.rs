@@ -70,7 +70,7 @@ fn a_line_under_another_is_dashed_on_top_and_reported() {
     assert!(r.series_hidden("A"));
     assert_eq!(
         r.notes_text(),
-        "A lies under C at this scale; it is drawn dashed on top."
+        "Drawn dashed on top, as another line covers them at this scale: A (under C)."
     );
     // A is drawn last, dashed
     let doc = parse(&r.svg);
