@@ -330,3 +330,57 @@ fn bad_arguments_are_input_errors() {
         assert!(stderr(&o).contains(what), "{args:?}: {}", stderr(&o));
     }
 }
+
+/// Everything but the timings and the thread count, recursively.
+fn without_timings(v: &Value) -> Value {
+    match v {
+        Value::Object(m) => Value::Object(
+            m.iter()
+                .filter(|(k, _)| {
+                    !matches!(
+                        k.as_str(),
+                        "timings_s" | "threads" | "seconds" | "evaluation_seconds"
+                    )
+                })
+                .map(|(k, v)| (k.clone(), without_timings(v)))
+                .collect(),
+        ),
+        Value::Array(a) => Value::Array(a.iter().map(without_timings).collect()),
+        other => other.clone(),
+    }
+}
+
+#[test]
+fn results_do_not_depend_on_the_thread_count() {
+    let r = small();
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("one-thread");
+    let scenario = repo("scenarios/quanser-rig-uncertain.toml");
+    let mut args = vec![
+        "compare",
+        scenario.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--threads",
+        "1",
+    ];
+    args.extend_from_slice(SMALL);
+    let o = ridelab(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let (a, b) = (
+        read_json(&r.out.join("results.json")),
+        read_json(&out.join("results.json")),
+    );
+    let (mut a, mut b) = (without_timings(&a), without_timings(&b));
+    // the command line names the output folder
+    a["command"] = Value::Null;
+    b["command"] = Value::Null;
+    assert_eq!(a, b);
+    for name in [
+        "front-lqr.csv",
+        "frequency-hosmc-tuned.csv",
+        "scenarios/smc-tuned.toml",
+    ] {
+        assert_eq!(read(&r.out.join(name)), read(&out.join(name)), "{name}");
+    }
+}
