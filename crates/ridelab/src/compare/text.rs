@@ -126,8 +126,8 @@ fn header(c: &Ctx, b: &mut Vec<Block>) {
         c.study.cases.len(),
         if st.tune {
             format!(
-                ", each tunable one with its scenario gains and tuned ({} × {} generations of {}, seed {})",
-                format!("population {}", c.study.population()),
+                ", each tunable one with its scenario gains and tuned (population {} × {} generations of {}, seed {})",
+                c.study.population(),
                 st.generations,
                 st.algorithm,
                 st.seed
@@ -498,7 +498,7 @@ fn fronts(c: &Ctx, b: &mut Vec<Block>) {
     let st = &study.settings;
     let tu0 = &study.tunings[0];
     b.push(Block::Para(format!(
-        "Each tunable controller tuned on the same problem: minimise {} of one {} s run, {}{}, with {} ({} × {} generations, seed {}; the fronts are the same for any thread count).",
+        "Each tunable controller tuned on the same problem: minimise {} of one {} s run, {}{}, with {} (population {} × {} generations, seed {}; the fronts are the same for any thread count).",
         and_list(&f.objectives.iter().map(|o| format!("`{o}`")).collect::<Vec<_>>()),
         study.scenario.duration(),
         if tu0.problem.n_constr() == 0 {
@@ -508,7 +508,7 @@ fn fronts(c: &Ctx, b: &mut Vec<Block>) {
         },
         if study.scenario.tuning().stability_constraint() { ", stability conditions imposed" } else { "" },
         st.algorithm,
-        format!("population {}", study.population()),
+        study.population(),
         st.generations,
         st.seed
     )));
