@@ -8,6 +8,7 @@
 pub mod compare;
 pub mod frequency;
 pub mod output;
+pub mod plot;
 pub mod progress;
 pub mod report;
 pub mod reproduce;
@@ -15,5 +16,6 @@ pub mod robustness;
 pub mod scenario;
 pub mod simulate;
 pub mod tune;
+pub mod warnings;
 
 pub use scenario::{InputError, Scenario};
