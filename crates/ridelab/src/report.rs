@@ -178,3 +178,46 @@ pub fn loop_text(s: &Scenario) -> String {
         ridelab_report::format::and_list(&parts)
     }
 }
+
+/// The warnings of the cases (docs: [`crate::warnings`]) as sentences, one per distinct
+/// warning, naming the cases it concerns ("every case" when it concerns all), with what
+/// to check; empty when there is none.
+pub fn warning_items(cases: &[(String, Vec<crate::warnings::Warning>)]) -> Vec<String> {
+    let mut seen: Vec<(&crate::warnings::Warning, Vec<&str>)> = Vec::new();
+    for (label, ws) in cases {
+        for w in ws {
+            match seen
+                .iter_mut()
+                .find(|(x, _)| x.code == w.code && x.message == w.message)
+            {
+                Some((_, labels)) => labels.push(label),
+                None => seen.push((w, vec![label])),
+            }
+        }
+    }
+    seen.into_iter()
+        .map(|(w, labels)| {
+            let who = if labels.len() == cases.len() && cases.len() > 1 {
+                "every case".to_string()
+            } else {
+                ridelab_report::format::and_list(&labels)
+            };
+            format!(
+                "**{who}** (`{}`): {} Check: {}",
+                w.code,
+                end(&w.message),
+                end(&w.check)
+            )
+        })
+        .collect()
+}
+
+/// A sentence with its final full stop.
+fn end(s: &str) -> String {
+    let t = s.trim_end();
+    if t.ends_with('.') {
+        t.to_string()
+    } else {
+        format!("{t}.")
+    }
+}

@@ -168,6 +168,7 @@ fn the_report_shows_what_simulate_gives_on_the_written_scenarios() {
             assert_eq!(v, &sim[key], "{id} {key}");
         }
         assert_eq!(case["gains"], sim["gains"], "{id}");
+        assert_eq!(case["warnings"], sim["warnings"], "{id}");
         assert_eq!(row[0], case["label"].as_str().unwrap());
         // and the table shows them
         let v = |k: &str, scale: f64| cell(sim[k].as_f64().unwrap() * scale);

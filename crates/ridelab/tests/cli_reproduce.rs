@@ -277,6 +277,7 @@ fn the_rig_section_shows_what_simulate_gives_on_the_rig_scenarios() {
         for key in ["rci", "aw_rms", "ci", "max_abs_u"] {
             assert_eq!(case["indicators"][key], sim[key], "{id} {key}");
         }
+        assert_eq!(case["warnings"], sim["warnings"], "{id}");
         // the table's cells: RCI, aw_rms, CI, max |ū|
         let v = |k: &str| cell(sim[k].as_f64().unwrap());
         assert_eq!(row[1], v("rci"), "{id}");

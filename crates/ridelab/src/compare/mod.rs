@@ -218,6 +218,8 @@ pub struct Case {
     pub run: Run,
     /// Its frequency response.
     pub response: Response,
+    /// What ridelab's checks found in its run ([`crate::warnings::run`]).
+    pub warnings: Vec<crate::warnings::Warning>,
 }
 
 impl Case {
@@ -430,6 +432,7 @@ fn run_case(
     Ok(Case {
         id: id.to_string(),
         tuned,
+        warnings: crate::warnings::run(&scenario, spec, &run.trace, &run.indicators),
         run,
         response,
     })
@@ -643,6 +646,7 @@ pub fn results_json(study: &Study) -> Value {
                 "indicators": Value::Object(ind),
                 "stability": output::stability_json(&s.stability(&c.run.controller), s.tuning().disturbance_bound()),
                 "scenario_file": format!("scenarios/{}.toml", c.id),
+                "warnings": crate::warnings::to_json(&c.warnings),
                 "frequency_file": format!("frequency-{}.csv", c.id),
             })
         })

@@ -432,6 +432,23 @@ fn indicators(c: &Ctx, b: &mut Vec<Block>) {
         b.push(Block::Table(t));
     }
     c.show(b, "indicators.svg");
+    let cases: Vec<(String, Vec<crate::warnings::Warning>)> = study
+        .cases
+        .iter()
+        .map(|x| (x.label(), x.warnings.clone()))
+        .collect();
+    let items = crate::report::warning_items(&cases);
+    if items.is_empty() {
+        b.push(Block::Para(
+            "Warnings: none — ridelab's checks of each run (the wheel leaving the road, travel of metres, sample time against the car's modes and the inputs, the sliding mode kept, saturation, blind sensors) found nothing to report.".into(),
+        ));
+    } else {
+        b.push(Block::Para(format!(
+            "Warnings — ridelab's checks of each run found {} thing(s) that may not be what the scenario means:",
+            items.len()
+        )));
+        b.push(Block::List(items));
+    }
 }
 
 fn time_responses(c: &Ctx, b: &mut Vec<Block>) {

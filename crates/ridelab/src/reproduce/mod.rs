@@ -660,6 +660,12 @@ pub fn run_study(settings: &Settings) -> anyhow::Result<Study> {
     })
 }
 
+/// The warnings of a run on scenario `s` ([`crate::warnings::run`], as `simulate` gives
+/// them).
+pub fn warnings_of(s: &Scenario, run: &Run) -> Vec<crate::warnings::Warning> {
+    crate::warnings::run(s, &run.controller, &run.trace, &run.indicators)
+}
+
 /// `results.json`: every number of the report, at full precision.
 pub fn results_json(study: &Study) -> Value {
     let s = &study.settings;
@@ -678,6 +684,7 @@ pub fn results_json(study: &Study) -> Value {
                     study.scenario.tuning().disturbance_bound(),
                 ),
                 "scenario_file": format!("scenarios/{}.toml", c.id),
+                "warnings": crate::warnings::to_json(&warnings_of(&study.scenario, &c.run)),
             })
         })
         .collect();
@@ -754,6 +761,7 @@ pub fn results_json(study: &Study) -> Value {
                 "indicators": Value::Object(output::indicators_json(&c.run.indicators)),
                 "comfort_reactions": output::comfort_reactions(c.run.indicators.comfort.aw_rms),
                 "scenario_file": format!("scenarios/rig-{}.toml", c.id),
+                "warnings": crate::warnings::to_json(&warnings_of(&study.rig.scenario, &c.run)),
             })).collect::<Vec<_>>(),
             "ci_reduction_paper": study.rig.ci_reduction(false),
             "ci_reduction_tuned": study.rig.ci_reduction(true),

@@ -494,6 +494,12 @@ fn indicators(c: &Ctx, b: &mut Vec<Block>) {
         }
     )));
     b.push(Block::Figure(fig_index(figures, "fig9-indicators.svg")));
+    let cases: Vec<(String, Vec<crate::warnings::Warning>)> = study
+        .cases
+        .iter()
+        .map(|c| (c.label(), super::warnings_of(&study.scenario, &c.run)))
+        .collect();
+    warnings_block(b, &cases);
 }
 
 /// Figs. 3–8 and the other time figures.
@@ -958,6 +964,34 @@ fn real_rig(c: &Ctx, b: &mut Vec<Block>) {
     }
     b.push(Block::List(f));
     b.push(Block::Figure(fig_index(figures, "rig.svg")));
+    let cases: Vec<(String, Vec<crate::warnings::Warning>)> = r
+        .cases
+        .iter()
+        .map(|rc| {
+            (
+                study.case(rc.id).label(),
+                super::warnings_of(&r.scenario, &rc.run),
+            )
+        })
+        .collect();
+    warnings_block(b, &cases);
+}
+
+/// The warnings of `cases` (ridelab's checks of what a run cannot have meant), or that
+/// there are none.
+fn warnings_block(b: &mut Vec<Block>, cases: &[(String, Vec<crate::warnings::Warning>)]) {
+    let items = crate::report::warning_items(cases);
+    if items.is_empty() {
+        b.push(Block::Para(
+            "Warnings: none — ridelab's checks of each run (the wheel leaving the road, travel of metres, sample time against the car's modes and the inputs, the sliding mode kept, saturation, blind sensors) found nothing to report.".into(),
+        ));
+    } else {
+        b.push(Block::Para(format!(
+            "Warnings — ridelab's checks of each run found {} thing(s) that may not be what the scenario means:",
+            items.len()
+        )));
+        b.push(Block::List(items));
+    }
 }
 
 /// What the report does not do.
