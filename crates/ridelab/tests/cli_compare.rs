@@ -385,3 +385,40 @@ fn results_do_not_depend_on_the_thread_count() {
         assert_eq!(read(&r.out.join(name)), read(&out.join(name)), "{name}");
     }
 }
+
+#[test]
+fn a_csv_road_travels_with_the_scenario_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("csv");
+    let scenario = repo("scenarios/csv-road.toml");
+    let o = ridelab(&[
+        "compare",
+        scenario.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--controllers",
+        "passive",
+        "--set",
+        "simulation.duration=1",
+        "--set",
+        "frequency.points=2",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(out.join("scenarios/road-ramp.csv").is_file());
+    // simulate from elsewhere: the scenario names the copy beside it
+    let sim = dir.path().join("sim");
+    let o = Command::new(env!("CARGO_BIN_EXE_ridelab"))
+        .current_dir(dir.path())
+        .args([
+            "simulate",
+            out.join("scenarios/passive.toml").to_str().unwrap(),
+            "--out",
+            sim.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let results = read_json(&out.join("results.json"));
+    let simulated = read_json(&sim.join("indicators.json"));
+    assert_eq!(results["cases"][0]["indicators"]["rci"], simulated["rci"]);
+}

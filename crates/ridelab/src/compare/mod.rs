@@ -770,7 +770,13 @@ pub fn front_csv(t: &Tuning) -> String {
     s
 }
 
-/// Write the data files (everything but the report itself) into `dir`.
+/// `s` as a TOML basic string.
+fn toml_string(s: &str) -> String {
+    toml::Value::String(s.to_string()).to_string()
+}
+
+/// Write the data files (everything but the report itself) into `dir`; a csv road file
+/// is copied into `scenarios/` beside the case files, which name it there.
 pub fn write_data(study: &Study, dir: &Path) -> anyhow::Result<()> {
     let put = |name: &str, bytes: &[u8]| output::write_atomic(&dir.join(name), bytes);
     put(
@@ -790,8 +796,32 @@ pub fn write_data(study: &Study, dir: &Path) -> anyhow::Result<()> {
     }
     std::fs::create_dir_all(dir.join("scenarios"))
         .map_err(|e| anyhow::anyhow!("{}/scenarios: cannot create: {e}", dir.display()))?;
+    // a csv road goes beside the scenario files, which name it by its file name
+    let road = match study.scenario.road_spec().csv_source() {
+        Some(src) => {
+            let name = src
+                .resolved
+                .file_name()
+                .map(|n| n.to_string_lossy().into_owned())
+                .unwrap_or_else(|| "road.csv".into());
+            let bytes = std::fs::read(&src.resolved).map_err(|e| {
+                anyhow::anyhow!("{}: cannot read the road file: {e}", src.resolved.display())
+            })?;
+            put(&format!("scenarios/{name}"), &bytes)?;
+            Some((src.path.clone(), name))
+        }
+        None => None,
+    };
     for c in &study.cases {
         let s = case_scenario(&study.scenario, &c.run.controller, &c.id)?;
+        let mut toml = s.to_toml();
+        if let Some((given, name)) = &road {
+            toml = toml.replacen(
+                &format!("path = {}", toml_string(given)),
+                &format!("path = {}", toml_string(name)),
+                1,
+            );
+        }
         let how = if c.tuned {
             "the compromise of its tuning"
         } else {
@@ -802,7 +832,7 @@ pub fn write_data(study: &Study, dir: &Path) -> anyhow::Result<()> {
             c.id,
             c.label(),
             c.id,
-            s.to_toml()
+            toml
         );
         put(&format!("scenarios/{}.toml", c.id), text.as_bytes())?;
     }
