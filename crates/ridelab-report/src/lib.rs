@@ -8,7 +8,7 @@
 //! - [`plot`]: SVG figures on `plotters` — xy panels, bar panels, scatter matrices —
 //!   with min/max-per-pixel-column decimation, steps for held signals, legends outside
 //!   the data, hidden lines dashed and reported, and ticks at every decade of a log axis.
-//! - [`format`]: numbers as the text writes them (significant digits, percentages).
+//! - [`format`](mod@format): numbers as the text writes them (significant digits, percentages).
 //! - [`metrics`]: text widths without a font file, for boxes that hold their text.
 //!
 //! The crate does no I/O: [`Document::files`] gives the files to write.

@@ -19,7 +19,9 @@
 //!   around its centre (and a note says so).
 //! - **Readable axes.** As many round ticks as the labels allow, every decade on a log
 //!   axis ([`ticks`]); [`Scale::Auto`] turns an axis logarithmic when its positive values
-//!   span more than [`AUTO_LOG_RATIO`]; bar charts label each bar and its category.
+//!   span more than [`AUTO_LOG_RATIO`] (a bar panel's more than [`BAR_LOG_RATIO`]: a
+//!   bar below 1/20 of the tallest is a sliver); bar charts label each bar and its
+//!   category.
 //!
 //! Every text is drawn as a `<text>` element in `sans-serif`; legend boxes carry
 //! `class="legend-box"` inside a `<g class="legend">`, plot areas an invisible

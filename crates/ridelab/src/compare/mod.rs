@@ -49,6 +49,8 @@ use crate::tune::{self, TuningProblem};
 pub const DEFAULT_CONTROLLERS: &str = "passive,skyhook,lqr,smc,hosmc";
 
 /// `ridelab compare` arguments.
+// the help texts name scenario tables in brackets, `[tuning]`, which are not doc links
+#[allow(rustdoc::broken_intra_doc_links)]
 #[derive(clap::Args, Clone, Debug)]
 pub struct Args {
     /// Scenario file (TOML); without it, the embedded paper scenario.

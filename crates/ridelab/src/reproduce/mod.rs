@@ -8,19 +8,24 @@
 //! 2. **Simulation**: the passive car, SMC and HOSMC with the paper's Table 1 gains
 //!    (`k = 0.55`; `k1 = 1.43`, `k2 = 9.69`) and with the tuned gains, each through
 //!    [`simulate::run_with`] — the very function behind `ridelab simulate`.
-//! 3. **The sampling study** the paper lacks: CI (`rms(u̇)`, eq. 46) of SMC and HOSMC,
+//! 3. **The real rig** ([`rig`]): the same five cases on the embedded
+//!    `scenarios/quanser-rig.toml` (first-order actuator, force limit, one-sample delay,
+//!    quantised encoders with differenced velocities; docs/model.md §8–§9).
+//! 4. **The sampling study** the paper lacks: CI (`rms(u̇)`, eq. 46) of SMC and HOSMC,
 //!    and their ratio, for every `Ts` of [`SAMPLE_TIMES`], with both sets of gains.
-//! 4. **The seed study**: both tunings again with [`Budget::extra_seeds`] more seeds;
+//! 5. **The seed study**: both tunings again with [`Budget::extra_seeds`] more seeds;
 //!    their fronts' hypervolumes under one common normalisation show whether the fronts
-//!    agree, their compromises how sharply the tuned gains are determined.
-//! 5. **The report** ([`figures`], [`text`], on the builder [`ridelab_report`]): `report.html`, `report.md` and its figures, and
-//!    the data behind them (`results.json`, CSV files, one scenario file per case).
+//!    agree (in quality: equal hypervolumes do not make equal fronts), their compromises
+//!    how sharply the tuned gains are determined.
+//! 6. **The report** (the private modules `figures` and `text`, on the report builder
+//!    [`ridelab_report`]): `report.html`, `report.md` and its figures, and the data
+//!    behind them (`results.json`, CSV files, one scenario file per case).
 //!
 //! The budget: [`Budget::DEFAULT`] (population 100 × 200 generations, 4 more seeds)
 //! gives converged fronts — the normalised hypervolume stops growing within about 25
 //! generations and then fluctuates by tenths of a percent (docs/reproduce.md), and the
-//! five seeds' fronts have the same hypervolume to within 0.5 %; [`Budget::QUICK`] is a smoke test whose fronts are not
-//! converged. The seed fixes the results for any number of threads (docs/model.md §6).
+//! five seeds' fronts have hypervolumes within 1 % of each other; [`Budget::QUICK`] is a
+//! smoke test whose fronts are not converged. The seed fixes the results for any number of threads (docs/model.md §6).
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
