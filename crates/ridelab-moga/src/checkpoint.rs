@@ -197,33 +197,36 @@ fn format_message(found: u32) -> String {
     }
 }
 
-/// Write `bytes` to `path` atomically (temporary file in the same directory, flush to disk,
-/// rename; then a best-effort sync of the directory).
+/// Write `bytes` to `path` atomically: see [`write_atomic_with`].
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), MogaError> {
-    let io = |e| MogaError::Io {
+    write_atomic_with(path, |w| w.write_all(bytes)).map_err(|e| MogaError::Io {
         path: path.to_path_buf(),
         source: e,
-    };
+    })
+}
+
+/// Write `path` atomically through `fill`, which streams into a buffered temporary file
+/// of `tempfile` in the same directory: flushed to disk, then renamed over `path` (only
+/// if everything was written), then a best-effort sync of the directory. A failure, an
+/// unwinding panic or an early return removes the temporary file. The one atomic write
+/// of ridelab (checkpoints here, every output file of the command line).
+pub fn write_atomic_with(
+    path: &Path,
+    fill: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
+) -> std::io::Result<()> {
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
         _ => PathBuf::from("."),
     };
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "checkpoint".into());
-    let tmp = dir.join(format!(".{name}.tmp{}", std::process::id()));
-    let result = (|| {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-        drop(f);
-        std::fs::rename(&tmp, path)
-    })();
-    if let Err(e) = result {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(io(e));
-    }
+    let tmp = tempfile::Builder::new()
+        .prefix(".ridelab-")
+        .suffix(".tmp")
+        .tempfile_in(&dir)?;
+    let mut w = std::io::BufWriter::with_capacity(1 << 20, tmp);
+    fill(&mut w)?;
+    let tmp = w.into_inner().map_err(|e| e.into_error())?;
+    tmp.as_file().sync_all()?;
+    tmp.persist(path).map_err(|e| e.error)?;
     if let Ok(d) = std::fs::File::open(&dir) {
         let _ = d.sync_all();
     }

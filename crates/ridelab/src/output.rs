@@ -40,28 +40,14 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
 }
 
 /// Write to `path` atomically through `fill`, which streams into a buffered temporary
-/// file in the same folder; the rename happens only if everything was written.
+/// file in the same folder; the rename happens only if everything was written
+/// ([`ridelab_moga::checkpoint::write_atomic_with`], the one implementation).
 pub fn write_atomic_with(
     path: &Path,
     fill: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
 ) -> anyhow::Result<()> {
-    let dir = path.parent().unwrap_or(Path::new("."));
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
-    let result = (|| -> std::io::Result<()> {
-        let mut f = std::io::BufWriter::with_capacity(1 << 20, std::fs::File::create(&tmp)?);
-        fill(&mut f)?;
-        let f = f.into_inner().map_err(|e| e.into_error())?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result.with_context(|| format!("{}: cannot write", path.display()))
+    ridelab_moga::checkpoint::write_atomic_with(path, fill)
+        .with_context(|| format!("{}: cannot write", path.display()))
 }
 
 /// Shortest round-trip decimal form of `x` (`NaN`, `inf`, `-inf` for non-finite values).
