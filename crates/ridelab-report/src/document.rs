@@ -1,23 +1,10 @@
-//! The report of `ridelab reproduce`: one document model rendered twice, as
-//! `report.md` (figures as SVG files beside it) and as `report.html` (one
-//! self-contained file, the same SVG inline).
+//! A report as a list of blocks, rendered twice: as `report.md` (figures as SVG files
+//! beside it) and as `report.html` (one self-contained file, the same SVG inline).
 //!
-//! Every number in the text comes from the [`Study`]; the findings are worded from the
-//! data (a comparison with the paper's claim says what the data shows, whichever way it
-//! goes).
+//! The document holds text only as the caller wrote it: a sentence with a number is
+//! built by the caller from its data (the writers never invent or round a number).
 
-mod figures;
-pub mod html;
-pub mod plots;
-mod text;
-
-use std::path::Path;
-use std::time::Instant;
-
-use ridelab_sim::Indicators;
-
-use crate::output;
-use crate::reproduce::{sig, Study};
+use crate::html;
 
 /// A figure: its file name, caption and SVG text.
 #[derive(Clone, Debug)]
@@ -42,14 +29,26 @@ pub struct Table {
 }
 
 impl Table {
-    fn new(head: &[&str], numeric: &[bool]) -> Self {
+    /// A table with these header cells; `numeric[j]` right-aligns column `j`.
+    pub fn new(head: &[&str], numeric: &[bool]) -> Self {
         Self {
             head: head.iter().map(|s| s.to_string()).collect(),
             numeric: numeric.to_vec(),
             rows: Vec::new(),
         }
     }
-    fn row(&mut self, cells: Vec<String>) {
+
+    /// A table with owned header cells.
+    pub fn with_head(head: Vec<String>, numeric: Vec<bool>) -> Self {
+        Self {
+            head,
+            numeric,
+            rows: Vec::new(),
+        }
+    }
+
+    /// Append a row.
+    pub fn row(&mut self, cells: Vec<String>) {
         self.rows.push(cells);
     }
 }
@@ -65,7 +64,7 @@ pub enum Block {
     List(Vec<String>),
     /// A table.
     Table(Table),
-    /// The figure with this index in [`Report::figures`].
+    /// The figure with this index in [`Document::figures`].
     Figure(usize),
     /// A code block.
     Code(String),
@@ -75,12 +74,12 @@ pub enum Block {
     Contents,
 }
 
-/// The rendered report.
+/// A report: blocks in order and the figures they show.
 #[derive(Clone, Debug, Default)]
-pub struct Report {
+pub struct Document {
     /// The blocks in order.
     pub blocks: Vec<Block>,
-    /// The figures.
+    /// The figures, in the order they were added.
     pub figures: Vec<Figure>,
 }
 
@@ -101,7 +100,89 @@ fn md_cell(s: &str) -> String {
     s.replace('|', "\\|")
 }
 
-impl Report {
+/// Alt text: the caption without Markdown emphasis and brackets.
+fn alt(caption: &str) -> String {
+    caption
+        .chars()
+        .filter(|c| !matches!(c, '*' | '`' | '[' | ']'))
+        .collect()
+}
+
+impl Document {
+    /// An empty document.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Append a block.
+    pub fn push(&mut self, b: Block) {
+        self.blocks.push(b);
+    }
+
+    /// Append a heading of `level` (1–3).
+    pub fn heading(&mut self, level: u8, text: impl Into<String>) {
+        self.blocks.push(Block::Heading(level, text.into()));
+    }
+
+    /// Append a paragraph.
+    pub fn para(&mut self, text: impl Into<String>) {
+        self.blocks.push(Block::Para(text.into()));
+    }
+
+    /// Append a bulleted list.
+    pub fn list(&mut self, items: Vec<String>) {
+        self.blocks.push(Block::List(items));
+    }
+
+    /// Append a table.
+    pub fn table(&mut self, t: Table) {
+        self.blocks.push(Block::Table(t));
+    }
+
+    /// Append a code block.
+    pub fn code(&mut self, text: impl Into<String>) {
+        self.blocks.push(Block::Code(text.into()));
+    }
+
+    /// Append a note.
+    pub fn note(&mut self, text: impl Into<String>) {
+        self.blocks.push(Block::Note(text.into()));
+    }
+
+    /// Append the table of contents.
+    pub fn contents(&mut self) {
+        self.blocks.push(Block::Contents);
+    }
+
+    /// Add a figure and show it here.
+    pub fn figure(&mut self, f: Figure) {
+        self.figures.push(f);
+        self.blocks.push(Block::Figure(self.figures.len() - 1));
+    }
+
+    /// Add a figure without showing it yet (see [`Self::show`]).
+    pub fn add_figure(&mut self, f: Figure) {
+        self.figures.push(f);
+    }
+
+    /// Show the figure named `name` here.
+    ///
+    /// # Panics
+    /// If no figure has that name (a programming error of the caller).
+    pub fn show(&mut self, name: &str) {
+        let i = self
+            .figures
+            .iter()
+            .position(|f| f.name == name)
+            .unwrap_or_else(|| panic!("no figure {name}"));
+        self.blocks.push(Block::Figure(i));
+    }
+
+    /// The figure named `name`.
+    pub fn figure_named(&self, name: &str) -> Option<&Figure> {
+        self.figures.iter().find(|f| f.name == name)
+    }
+
     fn headings(&self) -> impl Iterator<Item = &String> {
         self.blocks.iter().filter_map(|b| match b {
             Block::Heading(2, t) => Some(t),
@@ -125,27 +206,30 @@ impl Report {
                     s.push('\n');
                 }
                 Block::Table(t) => {
-                    s += &format!(
-                        "| {} |\n",
-                        t.head
-                            .iter()
-                            .map(|c| md_cell(c))
-                            .collect::<Vec<_>>()
-                            .join(" | ")
-                    );
+                    let row = |cells: &[String]| {
+                        format!(
+                            "| {} |\n",
+                            cells
+                                .iter()
+                                .map(|c| md_cell(c))
+                                .collect::<Vec<_>>()
+                                .join(" | ")
+                        )
+                    };
+                    s += &row(&t.head);
                     s += &format!(
                         "|{}|\n",
-                        t.numeric
-                            .iter()
-                            .map(|n| if *n { "---:" } else { ":---" })
+                        (0..t.head.len())
+                            .map(|j| if t.numeric.get(j).copied().unwrap_or(false) {
+                                "---:"
+                            } else {
+                                ":---"
+                            })
                             .collect::<Vec<_>>()
                             .join("|")
                     );
                     for r in &t.rows {
-                        s += &format!(
-                            "| {} |\n",
-                            r.iter().map(|c| md_cell(c)).collect::<Vec<_>>().join(" | ")
-                        );
+                        s += &row(r);
                     }
                     s.push('\n');
                 }
@@ -166,7 +250,8 @@ impl Report {
         s
     }
 
-    /// `report.html`.
+    /// `report.html`: one self-contained page. A figure's element id is `figure-` and its
+    /// file name without `.svg` (apart from the headings' ids).
     pub fn html(&self) -> String {
         let mut s = String::new();
         let mut title = String::from("ridelab report");
@@ -213,7 +298,7 @@ impl Report {
                 Block::Figure(i) => {
                     let f = &self.figures[*i];
                     s += &format!(
-                        "<figure id=\"{}\">\n{}\n<figcaption>{}</figcaption>\n</figure>\n",
+                        "<figure id=\"figure-{}\">\n{}\n<figcaption>{}</figcaption>\n</figure>\n",
                         f.name.trim_end_matches(".svg"),
                         f.svg.trim_end(),
                         html::inline(&f.caption)
@@ -244,133 +329,25 @@ impl Report {
         html::page(&title, &s)
     }
 
-    /// Write `report.md`, `report.html` and the figures into `dir`.
-    pub fn write(&self, dir: &Path) -> anyhow::Result<()> {
-        for f in &self.figures {
-            output::write_atomic(&dir.join(&f.name), f.svg.as_bytes())?;
-        }
-        output::write_atomic(&dir.join("report.md"), self.markdown().as_bytes())?;
-        output::write_atomic(&dir.join("report.html"), self.html().as_bytes())?;
-        Ok(())
+    /// The files of the report, to be written into one folder: every figure (its
+    /// [`Figure::name`]), `report.md` and `report.html`, in that order (so that a reader
+    /// of the folder never sees a report whose figures are missing). The caller writes
+    /// them (atomically); this crate does no I/O.
+    pub fn files(&self) -> Vec<(String, Vec<u8>)> {
+        let mut out: Vec<(String, Vec<u8>)> = self
+            .figures
+            .iter()
+            .map(|f| (f.name.clone(), f.svg.clone().into_bytes()))
+            .collect();
+        out.push(("report.md".into(), self.markdown().into_bytes()));
+        out.push(("report.html".into(), self.html().into_bytes()));
+        out
     }
-}
-
-/// Alt text: the caption without Markdown emphasis and brackets.
-fn alt(caption: &str) -> String {
-    caption
-        .chars()
-        .filter(|c| !matches!(c, '*' | '`' | '[' | ']'))
-        .collect()
-}
-
-/// A relative change `new/old − 1` as `+12.3 %` (`—` when `old` is 0).
-pub fn change(new: f64, old: f64) -> String {
-    if old == 0.0 || !old.is_finite() || !new.is_finite() {
-        return "—".into();
-    }
-    pct(new / old - 1.0, true)
-}
-
-/// A fraction as a percentage with 3 significant digits (at least one decimal); `+`
-/// shown only when `signed`, a true minus sign always.
-pub fn pct(x: f64, signed: bool) -> String {
-    let p = 100.0 * x;
-    let a = p.abs();
-    let decimals = if a >= 10.0 || a == 0.0 {
-        1
-    } else if a >= 1.0 {
-        2
-    } else {
-        3
-    };
-    let s = format!("{:.*}", decimals, a);
-    let zero = s.chars().all(|c| c == '0' || c == '.');
-    let sign = match (zero, p < 0.0, signed) {
-        (true, _, _) => "",
-        (false, true, _) => "−",
-        (false, false, true) => "+",
-        (false, false, false) => "",
-    };
-    format!("{sign}{s} %")
-}
-
-/// The rows of the indicator tables: key, label, unit, scale from SI to the unit shown.
-pub const INDICATOR_ROWS: &[(&str, &str, &str, f64)] = &[
-    ("rci", "RCI = rms(ÿs)", "m/s²", 1.0),
-    ("rhi", "RHI = rms(kt·(yus − y0))", "N", 1.0),
-    ("cei", "CEI = rms(ū)", "N", 1.0),
-    ("ci", "CI = rms(u̇)", "N/s", 1.0),
-    ("max_suspension_travel", "max |ys − yus|", "mm", 1e3),
-    (
-        "max_tire_force_ratio",
-        "max |kt·(yus − y0)| / ((ms + mus)·g)",
-        "–",
-        1.0,
-    ),
-    ("max_abs_u", "max |ū|", "N", 1.0),
-    ("max_abs_ys_ddot", "max |ÿs|", "m/s²", 1.0),
-];
-
-/// Significant digits of the report's tables.
-pub const DIGITS: usize = 4;
-
-/// An indicator by key.
-pub fn indicator(i: &Indicators, key: &str) -> f64 {
-    match key {
-        "rci" => i.rci,
-        "rhi" => i.rhi,
-        "cei" => i.cei,
-        "ci" => i.ci,
-        "psi1" => i.psi1,
-        "psi2" => i.psi2,
-        "psi3" => i.psi3 as f64,
-        "psi4" => i.psi4,
-        "psi5" => i.psi5,
-        "max_suspension_travel" => i.max_suspension_travel,
-        "rms_suspension_travel" => i.rms_suspension_travel,
-        "max_tire_force_ratio" => i.max_tire_force_ratio,
-        "max_abs_u" => i.max_abs_u,
-        "max_abs_ys_ddot" => i.max_abs_ys_ddot,
-        other => panic!("no indicator {other}"),
-    }
-}
-
-/// A value as the report's tables show it.
-pub fn cell(x: f64) -> String {
-    sig(x, DIGITS)
-}
-
-/// Build the figures (timed into `study.timings.figures`) and the document.
-pub fn render(study: &mut Study) -> anyhow::Result<Report> {
-    let t0 = Instant::now();
-    let figures = figures::all(study)?;
-    let dt = t0.elapsed().as_secs_f64();
-    study.timings.figures = dt;
-    study.timings.total += dt;
-    let mut r = Report {
-        blocks: Vec::new(),
-        figures,
-    };
-    r.blocks = text::document(study, &r.figures);
-    Ok(r)
 }
 
 #[cfg(test)]
 mod tests {
-    use super::text::{crossings, log_slope};
     use super::*;
-    use crate::reproduce::SamplingRow;
-
-    #[test]
-    fn percentages_and_changes() {
-        assert_eq!(change(0.5, 1.0), "−50.0 %");
-        assert_eq!(change(1.5, 1.0), "+50.0 %");
-        assert_eq!(change(1.0, 0.0), "—");
-        assert_eq!(pct(0.977, false), "97.7 %");
-        assert_eq!(pct(0.0123, true), "+1.23 %");
-        assert_eq!(pct(0.0, true), "0.0 %");
-        assert_eq!(pct(-0.0557, false), "−5.57 %");
-    }
 
     #[test]
     fn slugs_like_github() {
@@ -379,62 +356,45 @@ mod tests {
     }
 
     #[test]
-    fn slope_and_crossings() {
-        let p: Vec<(f64, f64)> = [1e-3, 1e-2, 1e-1]
-            .iter()
-            .map(|&x: &f64| (x, 2.0 / x))
-            .collect();
-        assert!((log_slope(&p) + 1.0).abs() < 1e-12);
-        let run = crate::reproduce::SampledRun {
-            ci: 1.0,
-            rci: 0.0,
-            cei: 0.0,
-        };
-        let row = |ts: f64, ci_hosmc: f64| SamplingRow {
-            sample_time: ts,
-            smc_paper: run,
-            hosmc_paper: crate::reproduce::SampledRun {
-                ci: ci_hosmc,
-                ..run
-            },
-            smc_tuned: run,
-            hosmc_tuned: run,
-        };
-        // reduction 0.9 at 1 ms, 0.5 at 10 ms: 0.64 is crossed at 10^(−3 + 0.26/0.4)
-        let rows = [row(1e-3, 0.1), row(1e-2, 0.5)];
-        let c = crossings(&rows, |r| 1.0 - r.ratio_paper(), 0.64);
-        assert_eq!(c.len(), 1);
-        assert!((c[0].log10() - (-3.0 + 0.26 / 0.4)).abs() < 1e-12, "{c:?}");
-        assert!(crossings(&rows, |r| 1.0 - r.ratio_paper(), 0.95).is_empty());
-    }
-
-    #[test]
     fn markdown_and_html_show_the_same_blocks() {
         let mut t = Table::new(&["a", "b"], &[false, true]);
         t.row(vec!["x | y".into(), "1".into()]);
-        let r = Report {
-            blocks: vec![
-                Block::Heading(1, "T".into()),
-                Block::Contents,
-                Block::Heading(2, "One two".into()),
-                Block::Para("**b**".into()),
-                Block::Table(t),
-                Block::Figure(0),
-            ],
-            figures: vec![Figure {
-                name: "f.svg".into(),
-                caption: "cap *x*".into(),
-                svg: "<svg xmlns=\"http://www.w3.org/2000/svg\"></svg>".into(),
-            }],
-        };
-        let md = r.markdown();
+        let mut d = Document::new();
+        d.heading(1, "T");
+        d.contents();
+        d.heading(2, "One two");
+        d.para("**b**");
+        d.table(t);
+        d.figure(Figure {
+            name: "f.svg".into(),
+            caption: "cap *x*".into(),
+            svg: "<svg xmlns=\"http://www.w3.org/2000/svg\"></svg>".into(),
+        });
+        let md = d.markdown();
         assert!(md.contains("1. [One two](#one-two)"), "{md}");
         assert!(md.contains("| x \\| y | 1 |"), "{md}");
+        assert!(md.contains("|:---|---:|"), "{md}");
         assert!(md.contains("![cap x](f.svg)"), "{md}");
-        let h = r.html();
+        let h = d.html();
         assert!(h.contains("<h2 id=\"one-two\">One two</h2>"));
         assert!(h.contains("<td class=\"num\">1</td>"));
         assert!(h.contains("<svg xmlns=\"http://www.w3.org/2000/svg\"></svg>"));
         assert!(h.contains("<figcaption>cap <em>x</em></figcaption>"));
+        let names: Vec<String> = d.files().into_iter().map(|f| f.0).collect();
+        assert_eq!(names, ["f.svg", "report.md", "report.html"]);
+    }
+
+    #[test]
+    fn show_places_a_figure_added_earlier() {
+        let mut d = Document::new();
+        d.add_figure(Figure {
+            name: "a.svg".into(),
+            caption: "A".into(),
+            svg: "<svg/>".into(),
+        });
+        d.para("before");
+        d.show("a.svg");
+        assert!(matches!(d.blocks[1], Block::Figure(0)));
+        assert!(d.figure_named("a.svg").is_some());
     }
 }

@@ -1,4 +1,4 @@
-//! The HTML side of the report: a small Markdown-subset inline converter and the page
+//! The HTML side of a report: a small Markdown-subset inline converter and the page
 //! around the body (one self-contained file: inline CSS, inline SVG, no scripts, no
 //! network).
 //!

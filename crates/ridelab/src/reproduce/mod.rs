@@ -8,19 +8,24 @@
 //! 2. **Simulation**: the passive car, SMC and HOSMC with the paper's Table 1 gains
 //!    (`k = 0.55`; `k1 = 1.43`, `k2 = 9.69`) and with the tuned gains, each through
 //!    [`simulate::run_with`] — the very function behind `ridelab simulate`.
-//! 3. **The sampling study** the paper lacks: CI (`rms(u̇)`, eq. 46) of SMC and HOSMC,
+//! 3. **The real rig** ([`rig`]): the same five cases on the embedded
+//!    `scenarios/quanser-rig.toml` (first-order actuator, force limit, one-sample delay,
+//!    quantised encoders with differenced velocities; docs/model.md §8–§9).
+//! 4. **The sampling study** the paper lacks: CI (`rms(u̇)`, eq. 46) of SMC and HOSMC,
 //!    and their ratio, for every `Ts` of [`SAMPLE_TIMES`], with both sets of gains.
-//! 4. **The seed study**: both tunings again with [`Budget::extra_seeds`] more seeds;
+//! 5. **The seed study**: both tunings again with [`Budget::extra_seeds`] more seeds;
 //!    their fronts' hypervolumes under one common normalisation show whether the fronts
-//!    agree, their compromises how sharply the tuned gains are determined.
-//! 5. **The report** ([`crate::report`]): `report.html`, `report.md` and its figures, and
-//!    the data behind them (`results.json`, CSV files, one scenario file per case).
+//!    agree (in quality: equal hypervolumes do not make equal fronts), their compromises
+//!    how sharply the tuned gains are determined.
+//! 6. **The report** (the private modules `figures` and `text`, on the report builder
+//!    [`ridelab_report`]): `report.html`, `report.md` and its figures, and the data
+//!    behind them (`results.json`, CSV files, one scenario file per case).
 //!
 //! The budget: [`Budget::DEFAULT`] (population 100 × 200 generations, 4 more seeds)
 //! gives converged fronts — the normalised hypervolume stops growing within about 25
 //! generations and then fluctuates by tenths of a percent (docs/reproduce.md), and the
-//! five seeds' fronts have the same hypervolume to within 0.5 %; [`Budget::QUICK`] is a smoke test whose fronts are not
-//! converged. The seed fixes the results for any number of threads (docs/model.md §6).
+//! five seeds' fronts have hypervolumes within 1 % of each other; [`Budget::QUICK`] is a
+//! smoke test whose fronts are not converged. The seed fixes the results for any number of threads (docs/model.md §6).
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -30,7 +35,13 @@ use ridelab_moga::{decision, HvNormalization, Problem, RunResult};
 use ridelab_sim::Indicators;
 use serde_json::{json, Value};
 
+mod figures;
+pub mod rig;
+mod text;
+
 use crate::output::{self, num};
+use crate::report::Document;
+pub use crate::report::{controller_label, gains_text, secs, short, sig};
 use crate::scenario::{ControllerKind, ControllerSpec, InputError, Scenario};
 use crate::simulate::{self, Run};
 use crate::tune::{self, TuningProblem};
@@ -229,17 +240,6 @@ impl Case {
     }
 }
 
-/// `passive`, `SMC` or `HOSMC`.
-pub fn controller_label(kind: ControllerKind) -> &'static str {
-    match kind {
-        ControllerKind::Passive => "passive",
-        ControllerKind::Smc => "SMC",
-        ControllerKind::Hosmc => "HOSMC",
-        ControllerKind::Skyhook => "sky-hook",
-        ControllerKind::Lqr => "LQR",
-    }
-}
-
 /// The paper's Table 1 gains for `kind` (`α` is the 10 1/s of docs/model.md §4).
 pub fn paper_spec(kind: ControllerKind) -> ControllerSpec {
     ControllerSpec::default_for(kind)
@@ -385,6 +385,8 @@ pub struct Timings {
     pub simulate: f64,
     /// The sampling study.
     pub sampling: f64,
+    /// The five cases on the rig.
+    pub rig: f64,
     /// The tunings with the other seeds.
     pub seeds: f64,
     /// Rendering the figures.
@@ -407,6 +409,8 @@ pub struct Study {
     pub cases: Vec<Case>,
     /// The sampling study, one row per [`SAMPLE_TIMES`] entry.
     pub sampling: Vec<SamplingRow>,
+    /// The same five cases on the real rig's loop (`scenarios/quanser-rig.toml`).
+    pub rig: rig::Rig,
     /// The tunings repeated with other seeds (the first row is the main run's).
     pub seeds: Vec<SeedRow>,
     /// Wall times.
@@ -594,6 +598,14 @@ pub fn run_study(settings: &Settings) -> anyhow::Result<Study> {
     progress(&format!("  {} s", secs(timings.simulate)));
 
     progress(&format!(
+        "the same five cases on the rig ({}: actuator lag, force limit, delay, quantised encoders)…",
+        rig::RIG_FILE
+    ));
+    let rig = rig::run_cases(&cases)?;
+    timings.rig = rig.seconds;
+    progress(&format!("  {} s", secs(timings.rig)));
+
+    progress(&format!(
         "sampling study: CI at {} sample times from {} s to {} s…",
         SAMPLE_TIMES.len(),
         SAMPLE_TIMES[0],
@@ -647,75 +659,16 @@ pub fn run_study(settings: &Settings) -> anyhow::Result<Study> {
         hosmc,
         cases,
         sampling,
+        rig,
         seeds,
         timings,
     })
 }
 
-/// Seconds with three significant digits at most.
-pub fn secs(s: f64) -> String {
-    if s >= 10.0 {
-        format!("{s:.1}")
-    } else if s >= 0.1 {
-        format!("{s:.2}")
-    } else {
-        format!("{s:.3}")
-    }
-}
-
-/// `k = 0.55` or `k1 = 1.43, k2 = 9.69` (at most 4 significant digits).
-pub fn gains_text(spec: &ControllerSpec) -> String {
-    let gains: Vec<String> = spec
-        .parameters()
-        .iter()
-        .filter(|(k, _, _)| *k != "alpha")
-        .map(|(k, v, _)| format!("{k} = {}", short(*v, 4)))
-        .collect();
-    if gains.is_empty() {
-        "none".into()
-    } else {
-        gains.join(", ")
-    }
-}
-
-/// [`sig`] without trailing zeros (`0.5500` → `0.55`).
-pub fn short(x: f64, digits: usize) -> String {
-    let s = sig(x, digits);
-    match s.split_once('e') {
-        None if s.contains('.') => s.trim_end_matches('0').trim_end_matches('.').to_string(),
-        None => s,
-        Some((m, e)) if m.contains('.') => {
-            format!("{}e{e}", m.trim_end_matches('0').trim_end_matches('.'))
-        }
-        Some(_) => s,
-    }
-}
-
-/// `x` with `digits` significant digits: fixed notation for `1e-3 ≤ |x| < 1e6`,
-/// scientific otherwise; trailing zeros are kept (they are significant).
-pub fn sig(x: f64, digits: usize) -> String {
-    if !x.is_finite() {
-        return num(x);
-    }
-    if x == 0.0 {
-        return "0".into();
-    }
-    let e = x.abs().log10().floor() as i32;
-    // rounding may carry into the next decade (9.9996 → 10.00)
-    let rounded: f64 = format!("{:.*e}", digits.saturating_sub(1), x)
-        .parse()
-        .unwrap_or(x);
-    let e = if rounded.abs() >= 10f64.powi(e + 1) {
-        e + 1
-    } else {
-        e
-    };
-    if (-3..6).contains(&e) {
-        let decimals = (digits as i32 - 1 - e).max(0) as usize;
-        format!("{:.*}", decimals, x)
-    } else {
-        format!("{:.*e}", digits.saturating_sub(1), x)
-    }
+/// The warnings of a run on scenario `s` ([`crate::warnings::run`], as `simulate` gives
+/// them).
+pub fn warnings_of(s: &Scenario, run: &Run) -> Vec<crate::warnings::Warning> {
+    crate::warnings::run(s, &run.controller, &run.trace, &run.indicators)
 }
 
 /// `results.json`: every number of the report, at full precision.
@@ -736,6 +689,7 @@ pub fn results_json(study: &Study) -> Value {
                     study.scenario.tuning().disturbance_bound(),
                 ),
                 "scenario_file": format!("scenarios/{}.toml", c.id),
+                "warnings": crate::warnings::to_json(&warnings_of(&study.scenario, &c.run)),
             })
         })
         .collect();
@@ -803,12 +757,27 @@ pub fn results_json(study: &Study) -> Value {
         "cases": cases,
         "tuning": { "smc": tuning(&study.smc), "hosmc": tuning(&study.hosmc) },
         "sampling_study": sampling,
+        "rig": {
+            "scenario": rig::RIG_FILE,
+            "cases": study.rig.cases.iter().map(|c| json!({
+                "id": c.id,
+                "controller": c.run.controller.kind().name(),
+                "gains": simulate::gains_json(&c.run.controller),
+                "indicators": Value::Object(output::indicators_json(&c.run.indicators)),
+                "comfort_reactions": output::comfort_reactions(c.run.indicators.comfort.aw_rms),
+                "scenario_file": format!("scenarios/rig-{}.toml", c.id),
+                "warnings": crate::warnings::to_json(&warnings_of(&study.rig.scenario, &c.run)),
+            })).collect::<Vec<_>>(),
+            "ci_reduction_paper": study.rig.ci_reduction(false),
+            "ci_reduction_tuned": study.rig.ci_reduction(true),
+        },
         "seed_study": seeds,
         "timings_s": {
             "tune_smc": t.tune_smc,
             "tune_hosmc": t.tune_hosmc,
             "simulate": t.simulate,
             "sampling": t.sampling,
+            "rig": t.rig,
             "seeds": t.seeds,
             "figures": t.figures,
             "total": t.total,
@@ -908,7 +877,33 @@ pub fn write_data(study: &Study, dir: &Path) -> anyhow::Result<Vec<String>> {
         );
         put(&format!("scenarios/{}.toml", c.id), text)?;
     }
+    for c in &study.rig.cases {
+        let s = study.rig.scenario.with_controller(c.run.controller)?;
+        let text = format!(
+            "# ridelab reproduce: the case `{}` on the rig ({}) of the report's section on the real rig.\n# `ridelab simulate rig-{}.toml --out DIR` gives the report's numbers.\n{}",
+            c.id,
+            rig::RIG_FILE,
+            c.id,
+            s.to_toml()
+        );
+        put(&format!("scenarios/rig-{}.toml", c.id), text)?;
+    }
     Ok(written)
+}
+
+/// Build the figures (timed into `study.timings.figures`) and the document.
+pub fn render(study: &mut Study) -> anyhow::Result<Document> {
+    let t0 = Instant::now();
+    let figures = figures::all(study)?;
+    let dt = t0.elapsed().as_secs_f64();
+    study.timings.figures = dt;
+    study.timings.total += dt;
+    let mut doc = Document::new();
+    for f in figures {
+        doc.add_figure(f);
+    }
+    text::document(study, &mut doc);
+    Ok(doc)
 }
 
 /// `ridelab reproduce`: run the study and write the report into `settings.out`.
@@ -917,16 +912,17 @@ pub fn command(args: &Args) -> anyhow::Result<()> {
     let dir = output::prepare_dir(&settings.out)?;
     let mut study = run_study(&settings)?;
     progress("rendering the figures and writing the report…");
-    let report = crate::report::render(&mut study)?;
+    let report = render(&mut study)?;
     write_data(&study, &dir)?;
-    report.write(&dir)?;
+    crate::report::write(&report, &dir)?;
     let t = &study.timings;
     progress(&format!(
-        "done in {} s (tuning {} + {} s, simulation {} s, sampling study {} s, seed study {} s, figures {} s)",
+        "done in {} s (tuning {} + {} s, simulation {} s, rig {} s, sampling study {} s, seed study {} s, figures {} s)",
         secs(t.total),
         secs(t.tune_smc),
         secs(t.tune_hosmc),
         secs(t.simulate),
+        secs(t.rig),
         secs(t.sampling),
         secs(t.seeds),
         secs(t.figures)
@@ -944,21 +940,34 @@ mod tests {
     use super::*;
 
     #[test]
-    fn significant_digits() {
-        assert_eq!(sig(0.55, 4), "0.5500");
-        assert_eq!(sig(1958.04, 4), "1958");
-        assert_eq!(sig(44.3123, 3), "44.3");
-        assert_eq!(sig(9.99996, 4), "10.00");
-        assert_eq!(sig(-0.0123456, 3), "-0.0123");
-        assert_eq!(sig(1.5e-5, 3), "1.50e-5");
-        assert_eq!(sig(2.5e7, 2), "2.5e7");
-        assert_eq!(sig(0.0, 4), "0");
-        assert_eq!(sig(123456.0, 3), "123456");
-        assert_eq!(short(0.55, 4), "0.55");
-        assert_eq!(short(9.69, 4), "9.69");
-        assert_eq!(short(3.937063, 4), "3.937");
-        assert_eq!(short(1.5e-5, 3), "1.5e-5");
-        assert_eq!(short(10.0, 4), "10");
+    fn slope_and_crossings() {
+        use text::{crossings, log_slope};
+        let p: Vec<(f64, f64)> = [1e-3, 1e-2, 1e-1]
+            .iter()
+            .map(|&x: &f64| (x, 2.0 / x))
+            .collect();
+        assert!((log_slope(&p) + 1.0).abs() < 1e-12);
+        let run = SampledRun {
+            ci: 1.0,
+            rci: 0.0,
+            cei: 0.0,
+        };
+        let row = |ts: f64, ci_hosmc: f64| SamplingRow {
+            sample_time: ts,
+            smc_paper: run,
+            hosmc_paper: SampledRun {
+                ci: ci_hosmc,
+                ..run
+            },
+            smc_tuned: run,
+            hosmc_tuned: run,
+        };
+        // reduction 0.9 at 1 ms, 0.5 at 10 ms: 0.64 is crossed at 10^(−3 + 0.26/0.4)
+        let rows = [row(1e-3, 0.1), row(1e-2, 0.5)];
+        let c = crossings(&rows, |r| 1.0 - r.ratio_paper(), 0.64);
+        assert_eq!(c.len(), 1);
+        assert!((c[0].log10() - (-3.0 + 0.26 / 0.4)).abs() < 1e-12, "{c:?}");
+        assert!(crossings(&rows, |r| 1.0 - r.ratio_paper(), 0.95).is_empty());
     }
 
     #[test]

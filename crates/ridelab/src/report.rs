@@ -1,0 +1,223 @@
+//! What the reports of `reproduce` and `compare` share on top of the report builder
+//! [`ridelab_report`] (documents, writers, plots): the indicator rows of their tables,
+//! the names, colours and symbols of the controllers, and writing a document's files
+//! atomically.
+
+use std::path::Path;
+
+pub use ridelab_report::format::{change, pct, secs, short, sig};
+pub use ridelab_report::plot::Color;
+pub use ridelab_report::{plot, Block, Document, Figure, Table};
+use ridelab_sim::Indicators;
+
+use crate::output;
+use crate::scenario::{ControllerKind, ControllerSpec, Scenario};
+
+/// The rows of the indicator tables: key, label, unit, scale from SI to the unit shown.
+pub const INDICATOR_ROWS: &[(&str, &str, &str, f64)] = &[
+    ("rci", "RCI = rms(ÿs)", "m/s²", 1.0),
+    ("rhi", "RHI = rms(kt·(yus − y0))", "N", 1.0),
+    ("cei", "CEI = rms(ū)", "N", 1.0),
+    ("ci", "CI = rms(u̇)", "N/s", 1.0),
+    ("max_suspension_travel", "max |ys − yus|", "mm", 1e3),
+    (
+        "max_tire_force_ratio",
+        "max |kt·(yus − y0)| / ((ms + mus)·g)",
+        "–",
+        1.0,
+    ),
+    ("max_abs_u", "max |ū|", "N", 1.0),
+    ("max_abs_ys_ddot", "max |ÿs|", "m/s²", 1.0),
+];
+
+/// The ISO 2631-1 rows (docs/model.md §10) added where the comfort filter ran.
+pub const COMFORT_ROWS: &[(&str, &str, &str, f64)] = &[
+    ("aw_rms", "aw = rms(Wk-weighted ÿs)", "m/s²", 1.0),
+    ("vdv", "VDV = (Ts·Σ aw⁴)^¼", "m/s^1.75", 1.0),
+    ("mtvv", "MTVV (1 s running rms of aw)", "m/s²", 1.0),
+];
+
+/// Significant digits of the reports' tables.
+pub const DIGITS: usize = 4;
+
+/// An indicator by its `indicators.json` key.
+///
+/// # Panics
+/// On a key that is not an indicator (a programming error).
+pub fn indicator(i: &Indicators, key: &str) -> f64 {
+    i.named()
+        .iter()
+        .find(|(k, _)| *k == key)
+        .map(|(_, v)| *v)
+        .unwrap_or_else(|| panic!("no indicator {key}"))
+}
+
+/// A value as the reports' tables show it ([`DIGITS`] significant digits).
+pub fn cell(x: f64) -> String {
+    sig(x, DIGITS)
+}
+
+/// `passive`, `SMC`, `HOSMC`, `sky-hook` or `LQR`.
+pub fn controller_label(kind: ControllerKind) -> &'static str {
+    match kind {
+        ControllerKind::Passive => "passive",
+        ControllerKind::Smc => "SMC",
+        ControllerKind::Hosmc => "HOSMC",
+        ControllerKind::Skyhook => "sky-hook",
+        ControllerKind::Lqr => "LQR",
+    }
+}
+
+/// Colours of the controllers (a tuned one in a lighter shade of its family).
+pub fn controller_color(kind: ControllerKind, tuned: bool) -> Color {
+    match (kind, tuned) {
+        (ControllerKind::Passive, _) => Color(120, 120, 120),
+        (ControllerKind::Smc, false) => Color(214, 39, 40),
+        (ControllerKind::Smc, true) => Color(255, 127, 14),
+        (ControllerKind::Hosmc, false) => Color(31, 119, 180),
+        (ControllerKind::Hosmc, true) => Color(44, 160, 44),
+        (ControllerKind::Skyhook, false) => Color(148, 103, 189),
+        (ControllerKind::Skyhook, true) => Color(197, 148, 229),
+        (ControllerKind::Lqr, false) => Color(140, 86, 75),
+        (ControllerKind::Lqr, true) => Color(227, 119, 194),
+    }
+}
+
+/// Road, references, text.
+pub const INK: Color = Color::INK;
+/// The disturbance.
+pub const PURPLE: Color = Color(148, 103, 189);
+
+/// The symbols and units of a controller's gains for tables and axes, in one notation
+/// (Unicode superscripts; `k1`'s unit `m^½/s^1.5` written `√(m/s³)`); the LQR weights
+/// have none (only their ratios matter, docs/model.md §12).
+pub fn gain_unit(name: &str) -> &'static str {
+    match name {
+        "k" => "m/s²",
+        "k1" => "√(m/s³)",
+        "k2" => "m/s³",
+        "alpha" => "1/s",
+        "boundary_layer" => "m/s",
+        "c_sky" | "c_ground" => "N·s/m",
+        _ => "",
+    }
+}
+
+/// Write the document's files into `dir`, each atomically (figures first, the reports
+/// last).
+pub fn write(doc: &Document, dir: &Path) -> anyhow::Result<()> {
+    for (name, bytes) in doc.files() {
+        output::write_atomic(&dir.join(name), &bytes)?;
+    }
+    Ok(())
+}
+
+/// `k = 0.55` or `k1 = 1.43, k2 = 9.69` (at most 4 significant digits; `α` left out, it
+/// is fixed), `none` for the passive car.
+pub fn gains_text(spec: &ControllerSpec) -> String {
+    let gains: Vec<String> = spec
+        .parameters()
+        .iter()
+        .filter(|(k, _, _)| *k != "alpha")
+        .map(|(k, v, _)| format!("{k} = {}", short(*v, 4)))
+        .collect();
+    if gains.is_empty() {
+        "none".into()
+    } else {
+        gains.join(", ")
+    }
+}
+
+/// The loop of `[actuator]` and `[sensors]` in words (docs/model.md §8–§9), e.g. "a
+/// first-order actuator with `τ = 0.005 s` and a force limit of ±39 N".
+pub fn loop_text(s: &Scenario) -> String {
+    use crate::scenario::{ActuatorKind, VelocitySource};
+    let a = s.actuator();
+    let mut parts = Vec::new();
+    match a.kind {
+        ActuatorKind::FirstOrder { time_constant } => parts.push(format!(
+            "a first-order actuator with `τ = {time_constant} s`"
+        )),
+        ActuatorKind::Ideal => parts.push("an ideal actuator".into()),
+    }
+    if a.force_limit.is_finite() {
+        parts.push(format!("a force limit of ±{} N", a.force_limit));
+    }
+    if a.rate_limit.is_finite() {
+        parts.push(format!("a rate limit of {} N/s", a.rate_limit));
+    }
+    if a.delay_samples > 0 {
+        parts.push(format!("a {}-sample delay", a.delay_samples));
+    }
+    let se = s.sensors();
+    let q = se.quantization;
+    if q[0] > 0.0 && q[0] == q[2] {
+        parts.push(format!(
+            "both positions measured by encoders quantised to {} mm",
+            q[0] * 1e3
+        ));
+    } else if q[0] > 0.0 || q[2] > 0.0 {
+        parts.push(format!(
+            "positions quantised to {} mm (body) and {} mm (wheel)",
+            q[0] * 1e3,
+            q[2] * 1e3
+        ));
+    }
+    if se.velocity == VelocitySource::Difference {
+        parts.push(format!(
+            "velocities from backward differences of the measured positions, so in steps of `q/Ts = {} m/s`",
+            sig(q[0] / s.sample_time(), 3)
+        ));
+    }
+    if se.noise.iter().any(|n| *n > 0.0) {
+        parts.push("additive sensor noise".into());
+    }
+    if parts.len() == 1 && a.kind == ActuatorKind::Ideal {
+        "an ideal actuator and the exact state (the paper's loop)".into()
+    } else {
+        ridelab_report::format::and_list(&parts)
+    }
+}
+
+/// The warnings of the cases (docs: [`crate::warnings`]) as sentences, one per distinct
+/// warning, naming the cases it concerns ("every case" when it concerns all), with what
+/// to check; empty when there is none.
+pub fn warning_items(cases: &[(String, Vec<crate::warnings::Warning>)]) -> Vec<String> {
+    let mut seen: Vec<(&crate::warnings::Warning, Vec<&str>)> = Vec::new();
+    for (label, ws) in cases {
+        for w in ws {
+            match seen
+                .iter_mut()
+                .find(|(x, _)| x.code == w.code && x.message == w.message)
+            {
+                Some((_, labels)) => labels.push(label),
+                None => seen.push((w, vec![label])),
+            }
+        }
+    }
+    seen.into_iter()
+        .map(|(w, labels)| {
+            let who = if labels.len() == cases.len() && cases.len() > 1 {
+                "every case".to_string()
+            } else {
+                ridelab_report::format::and_list(&labels)
+            };
+            format!(
+                "**{who}** (`{}`): {} Check: {}",
+                w.code,
+                end(&w.message),
+                end(&w.check)
+            )
+        })
+        .collect()
+}
+
+/// A sentence with its final full stop.
+fn end(s: &str) -> String {
+    let t = s.trim_end();
+    if t.ends_with('.') {
+        t.to_string()
+    } else {
+        format!("{t}.")
+    }
+}
