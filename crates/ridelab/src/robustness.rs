@@ -10,8 +10,8 @@
 //! (common random numbers), so the differences between controllers are paired.
 //!
 //! Files:
-//! - `samples.csv`: one row per (sample, controller), sample-major: `sample`,
-//!   `controller`, the drawn values under their `table.key` names, every numeric
+//! - `samples.csv`: one row per (sample, controller), sample-major: `controller`,
+//!   `sample`, the drawn values under their `table.key` names, every numeric
 //!   indicator under its `indicators.json` name (empty when the run diverged), `diverged`.
 //! - `summary.json`: per controller and indicator the mean, sample standard deviation,
 //!   min, p5, p50, p95 (Hyndman & Fan type 7), max and the count of diverged runs; per pair
@@ -193,14 +193,14 @@ impl Study {
 
     /// `samples.csv` of `results`.
     pub fn write_csv(&self, w: &mut dyn Write, results: &[SampleResult]) -> std::io::Result<()> {
-        let mut header = vec!["sample".to_string(), "controller".to_string()];
+        let mut header = vec!["controller".to_string(), "sample".to_string()];
         header.extend(self.keys.iter().map(|k| k.name()));
         header.extend(Indicators::NAMES.iter().map(|s| s.to_string()));
         header.push("diverged".into());
         writeln!(w, "{}", header.join(","))?;
         for r in results {
             for (spec, run) in self.specs.iter().zip(&r.runs) {
-                let mut row = vec![r.index.to_string(), spec.kind().name().to_string()];
+                let mut row = vec![spec.kind().name().to_string(), r.index.to_string()];
                 row.extend(r.values.iter().map(|v| num(*v)));
                 match run {
                     Some(i) => {

@@ -84,7 +84,7 @@ fn a_written_sample_replays_bit_for_bit_through_simulate() {
     let (h, rows) = table(&out.join("samples.csv"));
     let row = rows
         .iter()
-        .find(|r| r[0] == "4" && r[1] == "hosmc")
+        .find(|r| r[0] == "hosmc" && r[1] == "4")
         .unwrap();
     for name in [
         "rci", "rhi", "cei", "ci", "psi1", "psi3", "psi4", "aw_rms", "vdv", "mtvv",
@@ -188,15 +188,15 @@ fn every_controller_runs_on_the_same_plants() {
     assert_eq!(
         &h[..4],
         [
-            "sample",
             "controller",
+            "sample",
             "vehicle.sprung_mass",
             "vehicle.suspension_stiffness"
         ]
     );
     let mut distinct = std::collections::BTreeSet::new();
     for pair in rows.chunks(2) {
-        assert_eq!(pair[0][0], pair[1][0]);
+        assert_eq!(pair[0][1], pair[1][1]);
         // the same drawn plant for both controllers of a sample
         assert_eq!(pair[0][2..4], pair[1][2..4]);
         distinct.insert(pair[0][2].clone());
