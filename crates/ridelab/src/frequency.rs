@@ -150,9 +150,48 @@ const PANELS: [(usize, &str); 3] = [
 pub fn figure(responses: &[Response]) -> anyhow::Result<String> {
     let mut svg = String::new();
     {
-        let root = SVGBackend::with_string(&mut svg, (960, 900)).into_drawing_area();
+        let root = SVGBackend::with_string(&mut svg, (960, 940)).into_drawing_area();
         root.fill(&WHITE)?;
-        let panels = root.split_evenly((3, 1));
+        // one legend above the panels, outside the data
+        let (top, body) = root.split_vertically(40);
+        let mut entries: Vec<(String, RGBAColor, bool)> = responses
+            .iter()
+            .enumerate()
+            .map(|(i, r)| {
+                (
+                    r.spec.kind().name().to_string(),
+                    Palette99::pick(i).to_rgba(),
+                    false,
+                )
+            })
+            .collect();
+        if responses.iter().any(|r| r.exact.is_some()) {
+            entries.push(("passive, exact |H(j2πf)|".into(), BLACK.to_rgba(), true));
+        }
+        let mut x = 70;
+        for (label, color, dashed) in &entries {
+            let y = 20;
+            if *dashed {
+                for k in 0..3 {
+                    top.draw(&PathElement::new(
+                        vec![(x + 9 * k, y), (x + 9 * k + 5, y)],
+                        color.stroke_width(2),
+                    ))?;
+                }
+            } else {
+                top.draw(&PathElement::new(
+                    vec![(x, y), (x + 24, y)],
+                    color.stroke_width(2),
+                ))?;
+            }
+            top.draw(&Text::new(
+                label.clone(),
+                (x + 30, y - 7),
+                ("sans-serif", 14),
+            ))?;
+            x += 40 + 8 * label.chars().count() as i32;
+        }
+        let panels = body.split_evenly((3, 1));
         let (fmin, fmax) = responses
             .iter()
             .flat_map(|r| r.frequencies.iter().copied())
@@ -176,6 +215,7 @@ pub fn figure(responses: &[Response]) -> anyhow::Result<String> {
                 .build_cartesian_2d((fmin..fmax).log_scale(), (lo..hi).log_scale())?;
             chart
                 .configure_mesh()
+                .light_line_style(TRANSPARENT)
                 .x_desc("frequency (Hz)")
                 .x_label_formatter(&|v| format!("{v}"))
                 .y_label_formatter(&|v| format!("{v:.1e}"))
@@ -189,12 +229,7 @@ pub fn figure(responses: &[Response]) -> anyhow::Result<String> {
                     .map(|(f, g)| (*f, g[sig]))
                     .filter(|p| p.1 > 0.0)
                     .collect();
-                chart
-                    .draw_series(LineSeries::new(pts.clone(), color.stroke_width(2)))?
-                    .label(r.spec.kind().name())
-                    .legend(move |(x, y)| {
-                        PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
-                    });
+                chart.draw_series(LineSeries::new(pts.clone(), color.stroke_width(2)))?;
                 chart.draw_series(pts.iter().map(|p| Circle::new(*p, 3, color.filled())))?;
                 if let Some(e) = &r.exact {
                     let ex: Vec<(f64, f64)> = r
@@ -203,18 +238,9 @@ pub fn figure(responses: &[Response]) -> anyhow::Result<String> {
                         .zip(e)
                         .map(|(f, v)| (*f, v[sig]))
                         .collect();
-                    chart
-                        .draw_series(DashedLineSeries::new(ex, 6, 4, BLACK.stroke_width(1)))?
-                        .label("passive, exact |H(j2πf)|")
-                        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK));
+                    chart.draw_series(DashedLineSeries::new(ex, 6, 4, BLACK.stroke_width(1)))?;
                 }
             }
-            chart
-                .configure_series_labels()
-                .position(SeriesLabelPosition::LowerLeft)
-                .background_style(WHITE.mix(0.85))
-                .border_style(BLACK)
-                .draw()?;
         }
         root.present()?;
     }

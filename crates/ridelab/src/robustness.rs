@@ -317,9 +317,18 @@ impl Study {
     pub fn figure(&self, results: &[SampleResult]) -> anyhow::Result<String> {
         let mut svg = String::new();
         {
-            let root = SVGBackend::with_string(&mut svg, (1080, 720)).into_drawing_area();
+            let root = SVGBackend::with_string(&mut svg, (1080, 750)).into_drawing_area();
             root.fill(&WHITE)?;
-            let panels = root.split_evenly((2, 3));
+            let (top, body) = root.split_vertically(30);
+            top.draw(&Text::new(
+                format!(
+                    "{} plants: box p5–p95, black line the median (p50), whiskers min–max",
+                    results.len()
+                ),
+                (70, 8),
+                ("sans-serif", 15),
+            ))?;
+            let panels = body.split_evenly((2, 3));
             let n = self.specs.len();
             for (area, name) in panels.iter().zip(HEADLINE) {
                 let sums: Vec<Summary> = (0..n)
@@ -360,6 +369,7 @@ impl Study {
                         let mut chart = $chart;
                         chart
                             .configure_mesh()
+                            .light_line_style(TRANSPARENT)
                             .x_labels(n)
                             .x_label_formatter(&fmt_x)
                             .y_label_formatter(&|v| format!("{v:.2e}"))
