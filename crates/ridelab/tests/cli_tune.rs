@@ -486,3 +486,35 @@ fn a_constraint_no_candidate_meets_ends_with_a_clear_report() {
         stderr(&o)
     );
 }
+
+#[test]
+fn tuning_the_real_loop_with_sensor_noise_does_not_depend_on_threads() {
+    // every candidate sees the same noise sequence (it depends on the sample only), so the
+    // front is the same for any thread count; and the noise does reach the controller
+    let d = tempfile::tempdir().unwrap();
+    let s = short_scenario(
+        d.path(),
+        "[actuator]\nkind = \"first_order\"\ntime_constant = 0.005\nforce_limit = 39.0\ndelay_samples = 1\n\
+         [sensors]\nnoise = [1e-4, 1e-3, 1e-4, 1e-3]\nseed = 3\n",
+    );
+    let run = |name: &str, t: &str| {
+        let out = d.path().join(name);
+        let o = tune(&s, &out, &["--controller", "hosmc", "--threads", t]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        read(&out.join("pareto.csv"))
+    };
+    let (a, b) = (run("t1", "1"), run("t2", "2"));
+    assert_eq!(a, b);
+    let quiet = short_scenario(
+        d.path(),
+        "[actuator]\nkind = \"first_order\"\ntime_constant = 0.005\nforce_limit = 39.0\ndelay_samples = 1\n",
+    );
+    let out = d.path().join("q");
+    let o = tune(&quiet, &out, &["--controller", "hosmc", "--threads", "2"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_ne!(
+        read(&out.join("pareto.csv")),
+        a,
+        "the noise must change the results"
+    );
+}
