@@ -247,6 +247,22 @@ fn stop_on_ctrl_c() -> std::sync::Arc<std::sync::atomic::AtomicBool> {
     flag
 }
 
+/// The scenario (with `--set`), the `--controllers` list and the thread count of the
+/// batch commands (`frequency`, `robustness`).
+fn batch_inputs(
+    scenario: Option<PathBuf>,
+    set: &[String],
+    controllers: Option<String>,
+    threads: Option<usize>,
+) -> anyhow::Result<(Scenario, Option<Vec<ControllerKind>>, usize)> {
+    let s = Scenario::load_with(scenario.as_deref(), set)?;
+    let kinds = controllers
+        .as_deref()
+        .map(ridelab::frequency::parse_kinds)
+        .transpose()?;
+    Ok((s, kinds, ridelab::progress::threads(threads)))
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
@@ -430,12 +446,7 @@ fn main() -> ExitCode {
             quiet,
             set,
         } => (|| -> anyhow::Result<ExitCode> {
-            let s = Scenario::load_with(scenario.as_deref(), &set)?;
-            let kinds = controllers
-                .as_deref()
-                .map(ridelab::frequency::parse_kinds)
-                .transpose()?;
-            let threads = ridelab::progress::threads(threads);
+            let (s, kinds, threads) = batch_inputs(scenario, &set, controllers, threads)?;
             ridelab::frequency::command(&s, &out, kinds, threads, quiet)?;
             Ok(ExitCode::SUCCESS)
         })(),
@@ -450,12 +461,7 @@ fn main() -> ExitCode {
             quiet,
             set,
         } => (|| -> anyhow::Result<ExitCode> {
-            let s = Scenario::load_with(scenario.as_deref(), &set)?;
-            let kinds = controllers
-                .as_deref()
-                .map(ridelab::frequency::parse_kinds)
-                .transpose()?;
-            let threads = ridelab::progress::threads(threads);
+            let (s, kinds, threads) = batch_inputs(scenario, &set, controllers, threads)?;
             ridelab::robustness::command(
                 &s,
                 &out,
