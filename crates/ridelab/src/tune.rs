@@ -456,12 +456,16 @@ impl TuningProblem {
         Ok(simulate::run_with(&self.scenario, &self.sim, &self.spec(x))?.indicators)
     }
 
-    /// Contiguous index ranges of nearly equal length, one per thread (at least
-    /// `LANES` candidates per thread).
+    /// Contiguous index ranges, one per thread, of nearly equal numbers of whole
+    /// `LANES`-banks.
     fn chunks(&self, n: usize) -> Vec<std::ops::Range<usize>> {
-        let t = self.threads.min(n.div_ceil(LANES)).max(1);
+        // whole banks of LANES per thread, so that at most one chunk ends in a narrow
+        // tail bank (100 candidates on 2 threads: 48 + 52, not 50 + 50 with two 2-lane
+        // tails); the results do not depend on the split (lanes are independent)
+        let banks = n.div_ceil(LANES);
+        let t = self.threads.min(banks).max(1);
         (0..t)
-            .map(|i| i * n / t..(i + 1) * n / t)
+            .map(|i| (i * banks / t * LANES).min(n)..((i + 1) * banks / t * LANES).min(n))
             .filter(|r| !r.is_empty())
             .collect()
     }
