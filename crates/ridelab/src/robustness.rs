@@ -300,7 +300,18 @@ impl Study {
                 }));
             }
         }
+        // units: every indicator (per controller, per statistic, and per paired difference,
+        // which has its indicator's unit), and each drawn parameter
+        let mut units: Vec<(String, String)> = output::indicator_units("indicators.");
+        units.extend(self.keys.iter().map(|k| {
+            (
+                format!("parameters.{}", k.name()),
+                output::file_unit(k.unit()),
+            )
+        }));
         Ok(json!({
+            "units_note": "controllers.<kind>.indicators.<name>.{mean,std,min,p5,p50,p95,max} and pairs[].indicators.<name>.{mean,std,ci95_*} are in the unit of indicators.<name>; counts are plain numbers",
+            "units": output::units_object(units),
             "samples": results.len(),
             "seed": self.seed,
             "parameters": self.keys.iter().zip(&self.dists).map(|(k, d)| json!({
