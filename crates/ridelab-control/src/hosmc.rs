@@ -19,8 +19,8 @@
 //! steady accuracy is `|σ| = O(Ts²)` against `O(Ts)` for first-order SMC.
 
 use crate::{
-    check_model, check_non_negative, check_positive, sign, sliding_and_equivalent, Controller,
-    Measurement, NominalModel, ParamError, Signals,
+    check_model, check_non_negative, check_positive, Controller, Measurement, NominalModel,
+    ParamError, Real, Reference, Signals,
 };
 
 /// Super-twisting sliding mode controller with equivalent control (the paper's HOSMC).
@@ -74,10 +74,27 @@ pub(crate) fn law(
     m: &Measurement,
     dt: f64,
 ) -> (f64, f64, f64) {
-    let (sigma, equivalent) = sliding_and_equivalent(model, alpha, m);
-    let s = sign(sigma);
-    let switching = model.sprung_mass * (k1 * crate::sqrt(sigma.abs()) * s - *v);
-    *v -= k2 * s * dt;
+    law_of(model, (alpha, k1, k2), v, &m.state, &m.reference, dt)
+}
+
+/// [`law`] for any [`Real`]: `(σ, ū_eq, ū_sw)` (m/s, N, N), advancing `v`.
+#[inline(always)]
+pub fn law_of<V: Real>(
+    model: &NominalModel,
+    (alpha, k1, k2): (V, V, V),
+    v: &mut V,
+    x: &[V; 4],
+    r: &Reference,
+    dt: f64,
+) -> (V, V, V) {
+    let (sigma, equivalent) = crate::sliding_and_equivalent_of(model, alpha, x, r);
+    let s = sigma.sign();
+    let ms = V::splat(model.sprung_mass);
+    // ms·(k1·√|σ|·s − v) evaluated as fma(√|σ|, (ms·k1)·s, −ms·v): the factors that do
+    // not wait for the square root are formed beside it (·s is exact: s ∈ {−1, 0, 1}),
+    // so one operation, not four, follows it on the loop's critical path
+    let switching = sigma.abs().sqrt().mul_add(ms * k1 * s, -(ms * *v));
+    *v = *v - k2 * s * V::splat(dt);
     (sigma, equivalent, switching)
 }
 

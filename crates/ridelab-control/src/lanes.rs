@@ -14,7 +14,7 @@
 
 use crate::{
     hosmc, lqr, skyhook, skyhook::feedback_signals, smc, Controller, Lqr, Measurement,
-    NominalModel, ParamError, Reference, Signals, Skyhook, Smc, SuperTwisting, Switching,
+    NominalModel, ParamError, Real, Reference, Signals, Skyhook, Smc, SuperTwisting, Switching,
 };
 
 /// `L` controllers advanced together, one command per lane per sample.
@@ -27,6 +27,91 @@ pub trait Lanes<const L: usize> {
     fn commands(&mut self, x: &[[f64; L]; 4], reference: &Reference, dt: f64) -> [f64; L];
     /// Internal signals of lane `lane` after the last [`Lanes::commands`].
     fn signals(&self, lane: usize) -> Signals;
+}
+
+/// A bank whose law can also run with its lanes packed in vectors (a [`Real`] such as
+/// the simulator's SIMD types): the fast loops evaluate `W` lanes per instruction with
+/// the law written once, over [`Real`], so each lane gives the bits [`Lanes::commands`]
+/// gives it. Only the commands are computed (no [`Lanes::signals`]).
+pub trait PackedLanes<const L: usize>: Lanes<L> {
+    /// The bank's gains and controller state for the lanes of one vector.
+    type Packed<V: Real>: Copy;
+    /// The lanes that `load` reads from each per-lane array (`[f64; L]`), packed, with
+    /// the controller state reset.
+    fn pack<V: Real>(&self, load: impl Fn(&[f64; L]) -> V) -> Self::Packed<V>;
+    /// The commands `ū_k` (N) of the packed lanes for the measured states `x` (component
+    /// by component), `reference` shared; advances the packed state. `dt` = `Ts` (s).
+    fn packed_commands<V: Real>(
+        p: &mut Self::Packed<V>,
+        x: &[V; 4],
+        reference: &Reference,
+        dt: f64,
+    ) -> V;
+}
+
+/// [`SuperTwistingLanes`] packed: gains and the integral state `v` per lane.
+#[derive(Clone, Copy, Debug)]
+pub struct PackedSuperTwisting<V> {
+    model: NominalModel,
+    alpha: V,
+    k1: V,
+    k2: V,
+    v: V,
+}
+
+impl<const L: usize> PackedLanes<L> for SuperTwistingLanes<L> {
+    type Packed<V: Real> = PackedSuperTwisting<V>;
+    fn pack<V: Real>(&self, load: impl Fn(&[f64; L]) -> V) -> PackedSuperTwisting<V> {
+        PackedSuperTwisting {
+            model: self.model,
+            alpha: load(&self.alpha),
+            k1: load(&self.k1),
+            k2: load(&self.k2),
+            v: V::splat(0.0),
+        }
+    }
+    #[inline(always)]
+    fn packed_commands<V: Real>(
+        p: &mut PackedSuperTwisting<V>,
+        x: &[V; 4],
+        reference: &Reference,
+        dt: f64,
+    ) -> V {
+        let (_, e, w) = hosmc::law_of(&p.model, (p.alpha, p.k1, p.k2), &mut p.v, x, reference, dt);
+        e + w
+    }
+}
+
+/// [`SmcLanes`] packed: gains per lane.
+#[derive(Clone, Copy, Debug)]
+pub struct PackedSmc<V> {
+    model: NominalModel,
+    switching: Switching,
+    alpha: V,
+    k: V,
+}
+
+impl<const L: usize> PackedLanes<L> for SmcLanes<L> {
+    type Packed<V: Real> = PackedSmc<V>;
+    fn pack<V: Real>(&self, load: impl Fn(&[f64; L]) -> V) -> PackedSmc<V> {
+        PackedSmc {
+            model: self.model,
+            switching: self.switching,
+            alpha: load(&self.alpha),
+            k: load(&self.k),
+        }
+    }
+    #[inline(always)]
+    fn packed_commands<V: Real>(
+        p: &mut PackedSmc<V>,
+        x: &[V; 4],
+        reference: &Reference,
+        _dt: f64,
+    ) -> V {
+        let sw = p.switching;
+        let (_, e, w) = smc::law_of(&p.model, |s| sw.eval_of(s), (p.alpha, p.k), x, reference);
+        e + w
+    }
 }
 
 #[inline(always)]

@@ -57,6 +57,8 @@
 #![warn(missing_docs)]
 
 pub mod lanes;
+pub mod real;
+pub use real::Real;
 pub mod stability;
 
 mod hosmc;
@@ -132,12 +134,27 @@ impl NominalModel {
     }
 }
 
+/// Sliding variable `σ = α(x1r − x1) + (ẋ1r − x2)` (m/s, eq. 12) for slope `alpha`
+/// (1/s), evaluated as one fused multiply-add, `fma(α, x1r − x1, ẋ1r − x2)`: one
+/// rounding fewer, and four cycles fewer on the loop's critical path (state → `σ` →
+/// command → state).
+#[inline(always)]
+pub fn sliding_variable(alpha: f64, m: &Measurement) -> f64 {
+    sliding_variable_of(alpha, &m.state, &m.reference)
+}
+
+/// [`sliding_variable`] for any [`Real`] (one lane per vector lane).
+#[inline(always)]
+pub fn sliding_variable_of<V: Real>(alpha: V, x: &[V; 4], r: &Reference) -> V {
+    alpha.mul_add(V::splat(r.position) - x[0], V::splat(r.velocity) - x[1])
+}
+
 /// Sliding variable `σ` (m/s, eq. 12) and `φ` (m/s², eq. 14) for slope `alpha` (1/s).
 #[inline]
 pub fn sliding_terms(model: &NominalModel, alpha: f64, m: &Measurement) -> (f64, f64) {
     let x = &m.state;
     let r = &m.reference;
-    let sigma = alpha * (r.position - x[0]) + (r.velocity - x[1]);
+    let sigma = sliding_variable(alpha, m);
     let phi = alpha * (r.velocity - x[1]) + r.acceleration - model.drift(x);
     (sigma, phi)
 }
@@ -148,13 +165,23 @@ pub fn sliding_terms(model: &NominalModel, alpha: f64, m: &Measurement) -> (f64,
 /// (cheaper, and one rounding fewer).
 #[inline]
 pub fn sliding_and_equivalent(model: &NominalModel, alpha: f64, m: &Measurement) -> (f64, f64) {
-    let x = &m.state;
-    let r = &m.reference;
-    let sigma = alpha * (r.position - x[0]) + (r.velocity - x[1]);
-    let suspension =
-        model.suspension_damping * (x[1] - x[3]) + model.suspension_stiffness * (x[0] - x[2]);
-    let equivalent =
-        model.sprung_mass * (alpha * (r.velocity - x[1]) + r.acceleration) + suspension;
+    sliding_and_equivalent_of(model, alpha, &m.state, &m.reference)
+}
+
+/// [`sliding_and_equivalent`] for any [`Real`].
+#[inline(always)]
+pub fn sliding_and_equivalent_of<V: Real>(
+    model: &NominalModel,
+    alpha: V,
+    x: &[V; 4],
+    r: &Reference,
+) -> (V, V) {
+    let sigma = sliding_variable_of(alpha, x, r);
+    let suspension = V::splat(model.suspension_damping) * (x[1] - x[3])
+        + V::splat(model.suspension_stiffness) * (x[0] - x[2]);
+    let equivalent = V::splat(model.sprung_mass)
+        * (alpha * (V::splat(r.velocity) - x[1]) + V::splat(r.acceleration))
+        + suspension;
     (sigma, equivalent)
 }
 
@@ -169,6 +196,21 @@ pub fn sqrt(x: f64) -> f64 {
     #[cfg(not(feature = "std"))]
     {
         libm::sqrt(x)
+    }
+}
+
+/// `a·b + c` with one rounding (IEEE 754 fused multiply-add): `std`'s intrinsic when
+/// available (one instruction on processors with FMA), else `libm`'s; both are correctly
+/// rounded, so they give the same bits.
+#[inline(always)]
+pub fn mul_add(a: f64, b: f64, c: f64) -> f64 {
+    #[cfg(feature = "std")]
+    {
+        std::primitive::f64::mul_add(a, b, c)
+    }
+    #[cfg(not(feature = "std"))]
+    {
+        libm::fma(a, b, c)
     }
 }
 

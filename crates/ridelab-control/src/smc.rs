@@ -15,8 +15,8 @@
 //! layer) or the sigmoid-like `σ/(|σ| + ε)`.
 
 use crate::{
-    check_model, check_non_negative, check_positive, sign, sliding_and_equivalent, Controller,
-    Measurement, NominalModel, ParamError, Signals,
+    check_model, check_non_negative, check_positive, Controller, Measurement, NominalModel,
+    ParamError, Real, Reference, Signals,
 };
 
 /// The switching function `s(σ)` of the first-order SMC.
@@ -40,10 +40,16 @@ impl Switching {
     /// Evaluate `s(σ)` (dimensionless, in `[−1, 1]`).
     #[inline]
     pub fn eval(&self, sigma: f64) -> f64 {
+        self.eval_of(sigma)
+    }
+
+    /// [`Switching::eval`] for any [`Real`].
+    #[inline(always)]
+    pub fn eval_of<V: Real>(&self, sigma: V) -> V {
         match *self {
-            Self::Sign => sign(sigma),
-            Self::Saturation { boundary_layer } => (sigma / boundary_layer).clamp(-1.0, 1.0),
-            Self::Sigmoid { boundary_layer } => sigma / (sigma.abs() + boundary_layer),
+            Self::Sign => sigma.sign(),
+            Self::Saturation { boundary_layer } => (sigma / V::splat(boundary_layer)).clamp_unit(),
+            Self::Sigmoid { boundary_layer } => sigma / (sigma.abs() + V::splat(boundary_layer)),
         }
     }
 }
@@ -102,8 +108,24 @@ pub(crate) fn law(
     (alpha, k): (f64, f64),
     m: &Measurement,
 ) -> (f64, f64, f64) {
-    let (sigma, equivalent) = sliding_and_equivalent(model, alpha, m);
-    (sigma, equivalent, model.sprung_mass * k * s(sigma))
+    law_of(model, s, (alpha, k), &m.state, &m.reference)
+}
+
+/// [`law`] for any [`Real`].
+#[inline(always)]
+pub fn law_of<V: Real>(
+    model: &NominalModel,
+    s: impl Fn(V) -> V,
+    (alpha, k): (V, V),
+    x: &[V; 4],
+    r: &Reference,
+) -> (V, V, V) {
+    let (sigma, equivalent) = crate::sliding_and_equivalent_of(model, alpha, x, r);
+    (
+        sigma,
+        equivalent,
+        V::splat(model.sprung_mass) * k * s(sigma),
+    )
 }
 
 impl Smc {

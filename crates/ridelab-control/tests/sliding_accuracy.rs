@@ -231,7 +231,8 @@ fn run<C: Controller + ?Sized>(c: &mut C, ts: f64) -> Run {
     for k in 0..n {
         let t = k as f64 * ts;
         let u = c.step(&Measurement::regulate([x[0], x[1], 0.0, 0.0]), ts);
-        let sigma = -ALPHA * x[0] - x[1];
+        // eq. 12 with the zero reference, with one rounding (as a fused multiply-add)
+        let sigma = ALPHA.mul_add(-x[0], -x[1]);
         assert_eq!(c.signals().sigma, sigma, "the controller's σ is eq. 12");
         assert!(u.is_finite());
         r.t.push(t);

@@ -122,6 +122,11 @@ impl QuarterCarPlant {
         })
     }
 
+    /// `1/ms` (1/kg), as the loop uses it.
+    pub fn inv_sprung_mass(&self) -> f64 {
+        self.inv_ms
+    }
+
     /// The car.
     pub fn car(&self) -> &QuarterCar {
         &self.car

@@ -120,9 +120,24 @@ impl QuarterCar {
     /// callers in a loop.
     #[inline(always)]
     pub fn sprung_acceleration_inv(&self, x: [f64; 4], f: f64, d: f64, inv_ms: f64) -> f64 {
+        self.sprung_acceleration_of(x, f, d, inv_ms)
+    }
+
+    /// [`Self::sprung_acceleration_inv`] for any number type with the four operations
+    /// (`f64`, or lanes packed in a SIMD vector: the same operations lane by lane).
+    #[inline(always)]
+    pub fn sprung_acceleration_of<T>(&self, x: [T; 4], f: T, d: T, inv_ms: T) -> T
+    where
+        T: Copy
+            + From<f64>
+            + core::ops::Add<Output = T>
+            + core::ops::Sub<Output = T>
+            + core::ops::Mul<Output = T>
+            + core::ops::Neg<Output = T>,
+    {
         let p = &self.p;
-        let suspension =
-            p.suspension_damping * (x[1] - x[3]) + p.suspension_stiffness * (x[0] - x[2]);
+        let suspension = T::from(p.suspension_damping) * (x[1] - x[3])
+            + T::from(p.suspension_stiffness) * (x[0] - x[2]);
         (-suspension + f + d) * inv_ms
     }
 

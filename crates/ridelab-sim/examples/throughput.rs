@@ -6,8 +6,8 @@ use ridelab_control::{NominalModel, SuperTwisting};
 use ridelab_model::road::Bump;
 use ridelab_model::{ActuatorModel, Disturbance, QuarterCar, QuarterCarParams, Road};
 use ridelab_sim::{
-    CommandPath, IndicatorLanes, IndicatorRecorder, Indicators, LinearFilter, LoopConfig, Sensors,
-    Simulator, Trace, Velocity,
+    CommandPath, FitnessBuffers, IndicatorLanes, IndicatorRecorder, Indicators, LinearFilter,
+    LoopConfig, Sensors, Simulator, Trace, Velocity,
 };
 use std::time::Instant;
 
@@ -84,6 +84,16 @@ fn main() {
             || {
                 sim.run_lanes(&mut { bank }, &mut soa);
                 soa.lane(0).rci
+            },
+        );
+        let mut buffers = FitnessBuffers::<L>::default();
+        measure(
+            &format!("hosmc{tag}: {L}-lane SoA bank, fitness only"),
+            n,
+            10,
+            || {
+                let f = sim.fitness_lanes(&bank, &mut buffers).unwrap();
+                f[0].map_or(f64::NAN, |f| f.psi1)
             },
         );
     }

@@ -81,7 +81,7 @@ impl Recorder for Signals5 {
 /// One point of the frequency response: `controller` in the loop `config` on `car`, the
 /// road `a·sin(2πf t)` (`a` in m, `f` in Hz) and `disturbance`, sampled every `ts` (s),
 /// with the counts of [`Counts::new`].
-pub fn measure<C: Controller>(
+pub fn measure<C: Controller + Clone>(
     car: QuarterCar,
     config: &LoopConfig,
     disturbance: &dyn Signal,

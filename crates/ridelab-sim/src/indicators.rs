@@ -23,6 +23,7 @@
 use ridelab_model::QuarterCar;
 
 use ridelab_control::lanes::Lanes;
+use ridelab_control::Real;
 
 use crate::comfort::{Comfort, ComfortAccumulator};
 use crate::{LaneRecorder, LaneSample, Recorder, Sample, Trace};
@@ -76,7 +77,9 @@ pub fn deviation_lanes<const L: usize>(z: &[[f64; L]]) -> [f64; L] {
 }
 
 /// `mean(|z_k − m|)` of every lane, for `A` arrays at once (one pass over the samples,
-/// the sums in index order as in [`deviation_from_mean_magnitude`]).
+/// the sums in index order as in [`deviation_from_mean_magnitude`]). Inlined, so that
+/// it is compiled for the instruction set of its caller's loop.
+#[inline(always)]
 fn deviations_about<const L: usize, const A: usize>(
     zs: [(&[[f64; L]], [f64; L]); A],
 ) -> [[f64; L]; A] {
@@ -226,6 +229,134 @@ impl Indicators {
     }
 }
 
+/// The five fitness functions of one run (eqs. 38–42; units in the module table).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Fitness {
+    /// ψ1 (m).
+    pub psi1: f64,
+    /// ψ2 (N/s).
+    pub psi2: f64,
+    /// ψ3 (count).
+    pub psi3: u64,
+    /// ψ4 (N).
+    pub psi4: f64,
+    /// ψ5 (m/s²).
+    pub psi5: f64,
+}
+
+impl Fitness {
+    /// The [`Indicators`] of a run of which only the fitness functions were computed:
+    /// `ci` (the same quantity as `ψ2`) is set, every other indicator is NaN.
+    pub fn indicators(&self) -> Indicators {
+        let nan = f64::NAN;
+        Indicators {
+            rci: nan,
+            rhi: nan,
+            cei: nan,
+            ci: self.psi2,
+            psi1: self.psi1,
+            psi2: self.psi2,
+            psi3: self.psi3,
+            psi4: self.psi4,
+            psi5: self.psi5,
+            max_suspension_travel: nan,
+            rms_suspension_travel: nan,
+            max_tire_force_ratio: nan,
+            max_abs_u: nan,
+            max_abs_ys_ddot: nan,
+            comfort: Comfort::NAN,
+        }
+    }
+
+    /// Whether the indicator `name` is one of what [`Fitness::indicators`] sets.
+    pub fn covers(name: &str) -> bool {
+        matches!(name, "psi1" | "psi2" | "psi3" | "psi4" | "psi5" | "ci")
+    }
+}
+
+/// The running sums behind ψ1–ψ5 — the one implementation of their formulas, for any
+/// [`Real`]: `f64` per lane in [`IndicatorLanes`], lanes packed in SIMD vectors in the
+/// fitness-only loop ([`crate::Simulator::fitness_lanes`]). ψ4 and ψ5 also need every
+/// `ū_k` and `ÿs_k`, which the caller keeps.
+#[derive(Clone, Copy, Debug)]
+pub struct FitnessSums<V> {
+    sum_abs_ys: V,
+    sum_udot2: V,
+    /// ψ3 as a floating-point count (exact up to 2⁵³ samples).
+    crossings: V,
+    prev_acc: V,
+    sum_abs_u: V,
+    sum_abs_acc: V,
+}
+
+impl<V: Real> FitnessSums<V> {
+    /// Nothing recorded yet.
+    #[inline(always)]
+    pub fn zero() -> Self {
+        Self::from_fields([V::splat(0.0); 6])
+    }
+
+    /// Add a sample: reference `x1r` (m), `ys` (m), `ū` (N), `u̇` (N/s), `ÿs` (m/s²).
+    #[inline(always)]
+    pub fn add(&mut self, x1r: f64, ys: V, u: V, u_dot: V, acc: V) {
+        // ψ1 = Σ|x1r − ys| (with the zero reference, |ys| bit for bit)
+        self.sum_abs_ys = self.sum_abs_ys + (V::splat(x1r) - ys).abs();
+        self.sum_udot2 = self.sum_udot2 + u_dot * u_dot;
+        self.sum_abs_u = self.sum_abs_u + u.abs();
+        self.sum_abs_acc = self.sum_abs_acc + acc.abs();
+        // ψ3 counts k ≥ 1 with ÿs_k·ÿs_{k−1} < 0: the first sample meets the initial
+        // 0, and a product with 0 is never < 0
+        self.crossings = self.crossings + (acc * self.prev_acc).negative();
+        self.prev_acc = acc;
+    }
+
+    pub(crate) fn fields(&self) -> [V; 6] {
+        [
+            self.sum_abs_ys,
+            self.sum_udot2,
+            self.crossings,
+            self.prev_acc,
+            self.sum_abs_u,
+            self.sum_abs_acc,
+        ]
+    }
+
+    pub(crate) fn from_fields(f: [V; 6]) -> Self {
+        Self {
+            sum_abs_ys: f[0],
+            sum_udot2: f[1],
+            crossings: f[2],
+            prev_acc: f[3],
+            sum_abs_u: f[4],
+            sum_abs_acc: f[5],
+        }
+    }
+}
+
+impl FitnessSums<f64> {
+    /// ψ1–ψ5 of `L` lanes, given their `n` recorded commands `u[k][l]` and accelerations
+    /// `acc[k][l]` (ψ4 and ψ5 about the mean magnitudes, in one pass over both).
+    #[inline(always)]
+    pub fn finish<const L: usize>(
+        lanes: &[Self; L],
+        u: &[[f64; L]],
+        acc: &[[f64; L]],
+    ) -> [Fitness; L] {
+        let n = u.len().max(1) as f64;
+        let [psi4, psi5] = deviations_about([
+            (u, lanes.map(|s| s.sum_abs_u / n)),
+            (acc, lanes.map(|s| s.sum_abs_acc / n)),
+        ]);
+        core::array::from_fn(|l| Fitness {
+            psi1: lanes[l].sum_abs_ys,
+            psi2: (lanes[l].sum_udot2 / n).sqrt(),
+            psi3: lanes[l].crossings as u64,
+            psi4: psi4[l],
+            psi5: psi5[l],
+        })
+    }
+}
+
 /// A recorder that computes the [`Indicators`] of `L` lockstep lanes as the run goes —
 /// the one implementation of the formulas, in structure-of-arrays form so the lane
 /// loop vectorises. It keeps only `ū` and `ÿs` per sample (ψ4 and ψ5 need the mean
@@ -238,17 +369,12 @@ pub struct IndicatorLanes<const L: usize> {
     sum_acc2: [f64; L],
     sum_tire2: [f64; L],
     sum_u2: [f64; L],
-    sum_udot2: [f64; L],
-    sum_abs_ys: [f64; L],
-    sum_abs_u: [f64; L],
-    sum_abs_acc: [f64; L],
+    fitness: [FitnessSums<f64>; L],
     sum_travel2: [f64; L],
     max_travel: [f64; L],
     max_tire: [f64; L],
     max_u: [f64; L],
     max_acc: [f64; L],
-    psi3: [u64; L],
-    prev_acc: [f64; L],
     u: Vec<[f64; L]>,
     acc: Vec<[f64; L]>,
     /// One accumulator per lane when the comfort indicators are wanted.
@@ -293,23 +419,19 @@ impl<const L: usize> IndicatorLanes<L> {
     /// The indicators of every lane (ψ4 and ψ5 computed for all lanes in one pass).
     pub fn all(&self) -> [Indicators; L] {
         let n = self.n.max(1) as f64;
-        // ψ4, ψ5 about the mean magnitudes summed while recording, in one pass
-        let [psi4, psi5] = deviations_about([
-            (&self.u[..self.n], self.sum_abs_u.map(|s| s / n)),
-            (&self.acc[..self.n], self.sum_abs_acc.map(|s| s / n)),
-        ]);
+        let psi = FitnessSums::finish(&self.fitness, &self.u[..self.n], &self.acc[..self.n]);
         core::array::from_fn(|l| {
-            let ci = (self.sum_udot2[l] / n).sqrt();
+            let f = psi[l];
             Indicators {
                 rci: (self.sum_acc2[l] / n).sqrt(),
                 rhi: (self.sum_tire2[l] / n).sqrt(),
                 cei: (self.sum_u2[l] / n).sqrt(),
-                ci,
-                psi1: self.sum_abs_ys[l],
-                psi2: ci,
-                psi3: self.psi3[l],
-                psi4: psi4[l],
-                psi5: psi5[l],
+                ci: f.psi2,
+                psi1: f.psi1,
+                psi2: f.psi2,
+                psi3: f.psi3,
+                psi4: f.psi4,
+                psi5: f.psi5,
                 max_suspension_travel: self.max_travel[l],
                 rms_suspension_travel: (self.sum_travel2[l] / n).sqrt(),
                 max_tire_force_ratio: self.max_tire[l] / self.static_load,
@@ -351,17 +473,12 @@ impl<const L: usize> IndicatorLanes<L> {
             sum_acc2: [0.0; L],
             sum_tire2: [0.0; L],
             sum_u2: [0.0; L],
-            sum_udot2: [0.0; L],
-            sum_abs_ys: [0.0; L],
-            sum_abs_u: [0.0; L],
-            sum_abs_acc: [0.0; L],
+            fitness: [FitnessSums::zero(); L],
             sum_travel2: [0.0; L],
             max_travel: [0.0; L],
             max_tire: [0.0; L],
             max_u: [0.0; L],
             max_acc: [0.0; L],
-            psi3: [0; L],
-            prev_acc: [0.0; L],
             u: Vec::new(),
             acc: Vec::new(),
             comfort: Vec::new(),
@@ -380,24 +497,16 @@ impl<const L: usize> IndicatorLanes<L> {
             self.sum_acc2[l] += a * a;
             self.sum_tire2[l] += tire * tire;
             self.sum_u2[l] += u * u;
-            self.sum_udot2[l] += s.u_dot[l] * s.u_dot[l];
-            // ψ1 = Σ|x1r − ys| (with the zero reference, |ys| bit for bit)
-            self.sum_abs_ys[l] += (s.x1r - ys).abs();
-            self.sum_abs_u[l] += u.abs();
-            self.sum_abs_acc[l] += a.abs();
             self.sum_travel2[l] += travel * travel;
             self.max_travel[l] = larger(self.max_travel[l], travel.abs());
             self.max_tire[l] = larger(self.max_tire[l], tire.abs());
             self.max_u[l] = larger(self.max_u[l], u.abs());
             self.max_acc[l] = larger(self.max_acc[l], a.abs());
-            self.psi3[l] += u64::from(k > 0 && a * self.prev_acc[l] < 0.0);
-            self.prev_acc[l] = a;
+            self.fitness[l].add(s.x1r, ys, u, s.u_dot[l], a);
         }
-        // storage sized by `start`; grow only if more samples come than announced
-        if k >= self.u.len() {
-            self.u.resize(k + 1, [0.0; L]);
-            self.acc.resize(k + 1, [0.0; L]);
-        }
+        // sized by `start` (the loop records exactly the `n` samples it announced; the
+        // sample-by-sample `Recorder` grows them first if more come): no call here, so
+        // that the sums can stay in registers
         self.u[k] = s.u;
         self.acc[k] = s.ys_ddot;
         for (l, c) in self.comfort.iter_mut().enumerate() {
@@ -414,12 +523,24 @@ impl IndicatorLanes<1> {
 }
 
 impl<const L: usize> LaneRecorder<L> for IndicatorLanes<L> {
-    fn start(&mut self, n: usize) {
+    /// The recorder itself, moved into the loop for the run and back by `finish`.
+    type Run = Self;
+    fn start(&mut self, n: usize) -> Self {
         self.restart(n);
+        let empty = Self {
+            u: Vec::new(),
+            acc: Vec::new(),
+            comfort: Vec::new(),
+            ..*self
+        };
+        std::mem::replace(self, empty)
     }
     #[inline(always)]
-    fn record<C: Lanes<L> + ?Sized>(&mut self, s: &LaneSample<L>, _: &C) {
-        self.add(s);
+    fn record<C: Lanes<L>>(&mut self, run: &mut Self, s: &LaneSample<L>, _: &C) {
+        run.add(s);
+    }
+    fn finish(&mut self, run: Self) {
+        *self = run;
     }
 }
 
@@ -429,6 +550,11 @@ impl Recorder for IndicatorLanes<1> {
     }
     #[inline]
     fn record(&mut self, s: &Sample) {
+        // grow only if more samples come than announced
+        if self.n >= self.u.len() {
+            self.u.resize(self.n + 1, [0.0; 1]);
+            self.acc.resize(self.n + 1, [0.0; 1]);
+        }
         self.add(&LaneSample {
             k: s.k,
             t: s.t,

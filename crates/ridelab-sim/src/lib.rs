@@ -21,10 +21,12 @@ pub mod chain;
 pub mod comfort;
 pub mod discrete;
 pub mod excitation;
+mod fitness;
 pub mod frequency;
 pub mod indicators;
 pub mod linalg;
 pub mod sensors;
+mod simd;
 pub mod trace;
 
 use ridelab_control::lanes::Lanes;
@@ -39,7 +41,8 @@ pub use excitation::{Excitation, Input};
 pub use sensors::{SensorError, Sensors, Velocity};
 
 use chain::PathLanes;
-pub use indicators::{IndicatorLanes, IndicatorRecorder, Indicators};
+pub use fitness::FitnessBuffers;
+pub use indicators::{Fitness, FitnessSums, IndicatorLanes, IndicatorRecorder, Indicators};
 use sensors::SensorLanes;
 pub use trace::Trace;
 
@@ -217,19 +220,30 @@ pub struct LaneSample<const L: usize> {
 /// Receives every sample of `L` lockstep lanes. Any array `[R; L]` of [`Recorder`]s is
 /// one (lane `l` to `R[l]`, diverged lanes skipped); [`indicators::IndicatorLanes`]
 /// is a structure-of-arrays one.
+///
+/// A run's working state is a value, [`LaneRecorder::Run`], that the loop holds as a
+/// local between [`LaneRecorder::start`] and [`LaneRecorder::finish`]: the compiler can
+/// then keep running sums in registers instead of re-reading them from memory after
+/// every store of a sample (which it must do for fields behind `&mut self`, since a
+/// store through another pointer might have changed them).
 pub trait LaneRecorder<const L: usize> {
+    /// What one run accumulates.
+    type Run;
     /// Called once before the first sample with the number of samples `n`.
-    fn start(&mut self, n: usize);
+    fn start(&mut self, n: usize) -> Self::Run;
     /// Called for every sample, in order; `controllers` gives each lane's signals.
-    fn record<C: Lanes<L> + ?Sized>(&mut self, sample: &LaneSample<L>, controllers: &C);
+    fn record<C: Lanes<L>>(&mut self, run: &mut Self::Run, sample: &LaneSample<L>, controllers: &C);
+    /// Called once after the last sample with what the run accumulated.
+    fn finish(&mut self, run: Self::Run);
 }
 
 impl<R: Recorder, const L: usize> LaneRecorder<L> for [R; L] {
+    type Run = ();
     fn start(&mut self, n: usize) {
         self.iter_mut().for_each(|r| r.start(n));
     }
     #[inline]
-    fn record<C: Lanes<L> + ?Sized>(&mut self, s: &LaneSample<L>, controllers: &C) {
+    fn record<C: Lanes<L>>(&mut self, _: &mut (), s: &LaneSample<L>, controllers: &C) {
         for (l, r) in self.iter_mut().enumerate() {
             if s.alive[l] {
                 r.record(&Sample {
@@ -251,6 +265,7 @@ impl<R: Recorder, const L: usize> LaneRecorder<L> for [R; L] {
             }
         }
     }
+    fn finish(&mut self, _: ()) {}
 }
 
 /// The loop around the plant beyond the paper's ideal one (docs/model.md §8–§10). The
@@ -276,6 +291,80 @@ struct Stage<const N: usize> {
     x0: [f64; N],
     forcing: Vec<[f64; N]>,
     filter: Option<FilterStage<N, 8>>,
+}
+
+/// The state step of `L` lanes: Φ and Γ with each coefficient repeated across the lanes,
+/// so that every operation takes whole lane arrays and the compiler makes the lanes, not
+/// the state components, the vector dimension.
+struct StepLanes<const N: usize, const L: usize> {
+    phi: [[[f64; L]; N]; N],
+    gamma: [[f64; L]; N],
+}
+
+impl<const N: usize, const L: usize> StepLanes<N, L> {
+    /// `x_{k+1} = Φ·x_k + Γ·ū_k + w_k` (the one formula of the step), per lane and row
+    /// `i` as `fma(Γi, ū, fma(Φi,N−1, x_N−1, … fma(Φi1, x1, Φi0·x0)) + wi)`: fused
+    /// multiply-adds (one rounding each), and the command enters last, so that a single
+    /// operation separates it from the next state on the loop's critical path.
+    #[inline(always)]
+    fn advance(&self, w: &[f64; N], x: &[[f64; L]; N], u: &[f64; L]) -> [[f64; L]; N] {
+        let mut next = [[0.0; L]; N];
+        for i in 0..N {
+            let r = &self.phi[i];
+            for l in 0..L {
+                let mut s = r[0][l] * x[0][l];
+                for j in 1..N {
+                    s = r[j][l].mul_add(x[j][l], s);
+                }
+                next[i][l] = self.gamma[i][l].mul_add(u[l], s + w[i]);
+            }
+        }
+        next
+    }
+}
+
+/// The control rate `u̇_k = (ū_k − ū_{k−1})/Ts`, `u̇_0 = 0` (N/s), for any [`Real`]
+/// (`inv_ts` = `1/Ts`: a multiplication instead of a division, at most 1 ulp apart) —
+/// the one formula of it.
+#[inline(always)]
+fn rate_of<V: ridelab_control::Real>(k: usize, u: V, u_prev: V, inv_ts: V) -> V {
+    if k == 0 {
+        V::splat(0.0)
+    } else {
+        (u - u_prev) * inv_ts
+    }
+}
+
+/// [`rate_of`] for `L` lanes.
+#[inline(always)]
+fn rate<const L: usize>(k: usize, u: &[f64; L], u_prev: &[f64; L], inv_ts: f64) -> [f64; L] {
+    // a loop, not `array::from_fn`, whose closure is not always inlined (then it runs
+    // outside the caller's instruction set)
+    let mut r = [0.0; L];
+    for l in 0..L {
+        r[l] = rate_of(k, u[l], u_prev[l], inv_ts);
+    }
+    r
+}
+
+/// Whether each lane of `x` is in the physical range: `|x|² ≤ limit²` (Euclidean norm of
+/// the whole state); false for NaN and ∞. A comparison per lane, so that it vectorises.
+#[inline(always)]
+fn in_range<const N: usize, const L: usize>(x: &[[f64; L]; N]) -> [bool; L] {
+    let mut r2 = [0.0; L];
+    for l in 0..L {
+        r2[l] = x[0][l] * x[0][l];
+    }
+    for row in x.iter().skip(1) {
+        for l in 0..L {
+            r2[l] += row[l] * row[l];
+        }
+    }
+    let mut ok = [false; L];
+    for l in 0..L {
+        ok[l] = r2[l] <= DIVERGENCE_LIMIT * DIVERGENCE_LIMIT;
+    }
+    ok
 }
 
 /// The plant's size, a type-level fact inside: one monomorphised kernel per size.
@@ -304,6 +393,13 @@ pub struct Simulator {
 }
 
 impl<const N: usize> Stage<N> {
+    /// Φ and Γ with every coefficient repeated across `L` lanes, for [`StepLanes::advance`].
+    fn lanes<const L: usize>(&self) -> StepLanes<N, L> {
+        StepLanes {
+            phi: core::array::from_fn(|i| core::array::from_fn(|j| [self.phi[i][j]; L])),
+            gamma: core::array::from_fn(|i| [self.gamma[i]; L]),
+        }
+    }
     fn new(
         plant: &QuarterCarPlant,
         signals: [&dyn Signal; 2],
@@ -490,7 +586,7 @@ impl Simulator {
 
     /// Run the closed loop with `controller` (reset first), handing every sample to
     /// `recorder`. Stops early with [`Diverged`] if the loop leaves the physical range.
-    pub fn run<C: Controller, R: Recorder>(
+    pub fn run<C: Controller + Clone, R: Recorder>(
         &self,
         controller: &mut C,
         recorder: &mut R,
@@ -511,7 +607,7 @@ impl Simulator {
     /// processor overlap their dependency chains (command → state → command) and the
     /// compiler map them onto SIMD registers. A lane that diverges is reported and
     /// stops recording; the others go on.
-    pub fn run_lanes<C: Lanes<L> + ?Sized, R: LaneRecorder<L> + ?Sized, const L: usize>(
+    pub fn run_lanes<C: Lanes<L> + Clone, R: LaneRecorder<L> + ?Sized, const L: usize>(
         &self,
         controllers: &mut C,
         recorders: &mut R,
@@ -523,7 +619,7 @@ impl Simulator {
     }
 
     fn dispatch<
-        C: Lanes<L> + ?Sized,
+        C: Lanes<L> + Clone,
         R: LaneRecorder<L> + ?Sized,
         const N: usize,
         const L: usize,
@@ -539,8 +635,8 @@ impl Simulator {
             return unsafe { self.run_lanes_avx512(stage, controllers, recorders) };
         }
         #[cfg(target_arch = "x86_64")]
-        if L > 1 && std::is_x86_feature_detected!("avx2") {
-            // SAFETY: the processor supports AVX2, checked just above.
+        if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+            // SAFETY: the processor supports AVX2 and FMA, checked just above.
             return unsafe { self.run_lanes_avx2(stage, controllers, recorders) };
         }
         self.lanes_kernel(stage, controllers, recorders)
@@ -549,9 +645,9 @@ impl Simulator {
     /// [`Self::lanes_kernel`] compiled for AVX-512, so that 8 lanes fill a 512-bit
     /// register (same bits, as for AVX2).
     #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx512f")]
+    #[target_feature(enable = "avx512f,fma")]
     fn run_lanes_avx512<
-        C: Lanes<L> + ?Sized,
+        C: Lanes<L> + Clone,
         R: LaneRecorder<L> + ?Sized,
         const N: usize,
         const L: usize,
@@ -564,13 +660,15 @@ impl Simulator {
         self.lanes_kernel(stage, controllers, recorders)
     }
 
-    /// [`Self::lanes_kernel`] compiled for AVX2, so that 4 lanes fill a 256-bit register.
-    /// The arithmetic is the same IEEE operations (no FMA contraction): results are bit
-    /// for bit those of the portable build.
+    /// [`Self::lanes_kernel`] compiled for AVX2 and FMA, so that 4 lanes fill a 256-bit
+    /// register and the fused multiply-adds the code asks for are single instructions
+    /// (also for one lane: the portable build calls the C library's `fma` for them).
+    /// The arithmetic is the same IEEE operations (no contraction beyond the explicit
+    /// `mul_add`s): results are bit for bit those of the portable build.
     #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
+    #[target_feature(enable = "avx2,fma")]
     fn run_lanes_avx2<
-        C: Lanes<L> + ?Sized,
+        C: Lanes<L> + Clone,
         R: LaneRecorder<L> + ?Sized,
         const N: usize,
         const L: usize,
@@ -585,7 +683,7 @@ impl Simulator {
 
     #[inline(always)]
     fn lanes_kernel<
-        C: Lanes<L> + ?Sized,
+        C: Lanes<L> + Clone,
         R: LaneRecorder<L> + ?Sized,
         const N: usize,
         const L: usize,
@@ -606,8 +704,11 @@ impl Simulator {
         let ideal_path = self.path.is_ideal();
         let mut sensors = SensorLanes::<L>::new(self.sensors, &self.noise, self.ts);
         let mut path = PathLanes::<L>::new(self.path, self.ts);
-        controllers.reset();
-        recorders.start(self.n);
+        // the bank and the record live in locals during the run (see `LaneRecorder`)
+        let step = stage.lanes::<L>();
+        let mut bank = controllers.clone();
+        bank.reset();
+        let mut run = recorders.start(self.n);
         for k in 0..self.n {
             let t = k as f64 * self.ts;
             let d = self.disturbance[k];
@@ -617,21 +718,14 @@ impl Simulator {
                 sensors.measure(k, &x)
             };
             let reference = self.reference.get(k).copied().unwrap_or_default();
-            let u_cmd = controllers.commands(&meas, &reference, self.ts);
+            let u_cmd = bank.commands(&meas, &reference, self.ts);
             let u = if ideal_path {
                 u_cmd
             } else {
                 path.apply(&u_cmd)
             };
             let out = self.plant.outputs(&x, &u, d);
-            let mut u_dot = [0.0; L];
-            for l in 0..L {
-                u_dot[l] = if k == 0 {
-                    0.0
-                } else {
-                    (u[l] - u_prev[l]) * inv_ts
-                };
-            }
+            let u_dot = rate(k, &u, &u_prev, inv_ts);
             let a_w: [f64; L] = match &stage.filter {
                 Some(f) => core::array::from_fn(|l| {
                     let mut s = f.c[0] * z[0][l];
@@ -654,6 +748,7 @@ impl Simulator {
                 }
             }
             recorders.record(
+                &mut run,
                 &LaneSample {
                     k,
                     t,
@@ -670,7 +765,7 @@ impl Simulator {
                     a_w,
                     alive,
                 },
-                controllers,
+                &bank,
             );
             u_prev = u;
             if k + 1 == self.n {
@@ -693,27 +788,8 @@ impl Simulator {
                 }
                 z = next;
             }
-            let w = &stage.forcing[k];
-            let mut next = [[0.0; L]; N];
-            for (i, row) in next.iter_mut().enumerate() {
-                let r = &stage.phi[i];
-                for l in 0..L {
-                    let mut s = r[0] * x[0][l];
-                    for j in 1..N {
-                        s += r[j] * x[j][l];
-                    }
-                    row[l] = s + stage.gamma[i] * u[l] + w[i];
-                }
-            }
-            // in range ⇔ |x|² ≤ limit² (Euclidean norm of the whole state); false for
-            // NaN and ∞ (vectorises, as above)
-            let in_range: [bool; L] = core::array::from_fn(|l| {
-                let mut r2 = next[0][l] * next[0][l];
-                for row in next.iter().skip(1) {
-                    r2 += row[l] * row[l];
-                }
-                r2 <= DIVERGENCE_LIMIT * DIVERGENCE_LIMIT
-            });
+            let mut next = step.advance(&stage.forcing[k], &x, &u);
+            let in_range = in_range(&next);
             if in_range.contains(&false) || alive.contains(&false) {
                 for l in 0..L {
                     if alive[l] && !in_range[l] {
@@ -735,11 +811,13 @@ impl Simulator {
             }
             x = next;
         }
+        recorders.finish(run);
+        *controllers = bank;
         result
     }
 
     /// Run and return the full trace.
-    pub fn trace<C: Controller>(&self, controller: &mut C) -> Result<Trace, Diverged> {
+    pub fn trace<C: Controller + Clone>(&self, controller: &mut C) -> Result<Trace, Diverged> {
         let mut tr = Trace::default();
         self.run(controller, &mut tr)?;
         Ok(tr)

@@ -178,6 +178,7 @@ fn first_order_step_response_is_one_minus_exp() {
 
 /// A controller whose own output is delayed by `d` samples (zeros first): with an
 /// undelayed command path, this is what a path delay of `d` must equal.
+#[derive(Clone)]
 struct SelfDelayed<C> {
     inner: C,
     buf: Vec<f64>,

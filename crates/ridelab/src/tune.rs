@@ -29,7 +29,7 @@ use ridelab_moga::{
     Flow, GenerationView, Individual, Nsga2, Nsga3, Observer, Parallel, Problem, RunResult,
     Termination,
 };
-use ridelab_sim::{IndicatorLanes, Indicators, Simulator};
+use ridelab_sim::{Fitness, FitnessBuffers, IndicatorLanes, Indicators, Simulator};
 use serde_json::{json, Value};
 
 use crate::output::{self, num};
@@ -38,8 +38,21 @@ use crate::scenario::{ControllerKind, ControllerSpec, InputError, Scenario, Tuni
 use crate::simulate;
 use crate::warnings::{self, Warning};
 
-/// Lanes simulated in lockstep per thread.
-const LANES: usize = 8;
+/// Lanes simulated in lockstep per thread: two AVX-512 vectors side by side in the
+/// fitness-only loop (docs/performance.md).
+const LANES: usize = 16;
+
+/// What [`Simulator::fitness_lanes`] gives for a bank of `L` (`None`: not this loop).
+type FitnessLanes<const L: usize> = Option<[Option<Fitness>; L]>;
+
+/// For banks without a packed law (the sky-hook and LQR): the recording loop.
+fn no_fitness_loop<B, const L: usize>(
+    _: &Simulator,
+    _: &B,
+    _: &mut FitnessBuffers<L>,
+) -> FitnessLanes<L> {
+    None
+}
 
 /// An indicator as an objective or constraint.
 #[derive(Clone, Copy)]
@@ -65,6 +78,9 @@ pub struct TuningProblem {
     /// Whether the ISO 2631 comfort indicators are computed (an objective or constraint
     /// needs them; they double the cost of a run).
     comfort: bool,
+    /// Whether every objective and constraint is one of ψ1–ψ5 (or `ci`), so that
+    /// candidates run in the fitness-only loop ([`Simulator::fitness_lanes`]).
+    fitness_only: bool,
     delta: f64,
     threads: usize,
     /// Recorders kept between batches (their buffers are large).
@@ -124,9 +140,14 @@ impl TuningProblem {
             .iter()
             .chain(t.constraints().iter().map(|(n, _)| n))
             .any(|n| Indicators::needs_comfort(n));
+        let fitness_only = objectives
+            .iter()
+            .chain(limits.iter().map(|(m, _)| m))
+            .all(|m| Fitness::covers(m.name));
         Ok(Self {
             sim: scenario.simulator_with(comfort)?,
             comfort,
+            fitness_only,
             scenario: scenario.clone(),
             tunable,
             base,
@@ -294,17 +315,18 @@ impl TuningProblem {
     }
 
     /// Simulate a chunk of candidates in structure-of-arrays banks, `LANES` at a time
-    /// and the remainder in banks of 4, 2, 1: the indicators of each, or `None` if its
+    /// and the remainder in banks of 8, 4, 2, 1: the indicators of each, or `None` if its
     /// gains are invalid or its loop diverged.
-    fn simulate_chunk(&self, xs: &[Vec<f64>]) -> Vec<Option<Indicators>> {
+    fn simulate_chunk(&self, xs: &[Vec<f64>], fast: bool) -> Vec<Option<Indicators>> {
         let full = xs.len() / LANES * LANES;
-        let mut out = self.lanes::<LANES>(&xs[..full]);
+        let mut out = self.lanes::<LANES>(&xs[..full], fast);
         let mut rest = &xs[full..];
         while !rest.is_empty() {
             let (n, part) = match rest.len() {
-                4.. => (4, self.lanes::<4>(&rest[..4])),
-                2 | 3 => (2, self.lanes::<2>(&rest[..2])),
-                _ => (1, self.lanes::<1>(&rest[..1])),
+                8.. => (8, self.lanes::<8>(&rest[..8], fast)),
+                4.. => (4, self.lanes::<4>(&rest[..4], fast)),
+                2 | 3 => (2, self.lanes::<2>(&rest[..2], fast)),
+                _ => (1, self.lanes::<1>(&rest[..1], fast)),
             };
             out.extend(part);
             rest = &rest[n..];
@@ -312,11 +334,12 @@ impl TuningProblem {
         out
     }
 
-    fn lanes<const L: usize>(&self, xs: &[Vec<f64>]) -> Vec<Option<Indicators>> {
+    fn lanes<const L: usize>(&self, xs: &[Vec<f64>], fast: bool) -> Vec<Option<Indicators>> {
         let m = self.scenario.nominal_model();
         match self.tunable.kind() {
             ControllerKind::Smc => self.lanes_of::<L, _, _, _>(
                 xs,
+                fast,
                 |s| match *s {
                     ControllerSpec::Smc {
                         alpha,
@@ -326,9 +349,11 @@ impl TuningProblem {
                     ref other => unreachable!("an smc tuning built {other:?}"),
                 },
                 SmcLanes::new,
+                |sim, b, buf| sim.fitness_lanes(b, buf),
             ),
             ControllerKind::Hosmc => self.lanes_of::<L, _, _, _>(
                 xs,
+                fast,
                 |s| match *s {
                     ControllerSpec::SuperTwisting { alpha, k1, k2 } => {
                         SuperTwisting::new(m, alpha, k1, k2)
@@ -336,17 +361,21 @@ impl TuningProblem {
                     ref other => unreachable!("a hosmc tuning built {other:?}"),
                 },
                 SuperTwistingLanes::new,
+                |sim, b, buf| sim.fitness_lanes(b, buf),
             ),
             ControllerKind::Skyhook => self.lanes_of::<L, _, _, _>(
                 xs,
+                fast,
                 |s| match *s {
                     ControllerSpec::Skyhook { c_sky, c_ground } => Skyhook::new(c_sky, c_ground),
                     ref other => unreachable!("a skyhook tuning built {other:?}"),
                 },
                 |c| Ok(SkyhookLanes::new(c)),
+                no_fitness_loop,
             ),
             ControllerKind::Lqr => self.lanes_of::<L, _, _, _>(
                 xs,
+                fast,
                 |s| {
                     // a design that fails (no stabilising solution) makes the candidate
                     // infeasible, like a diverged loop
@@ -354,33 +383,79 @@ impl TuningProblem {
                     Lqr::new(gain).map_err(|_| ())
                 },
                 |c| Ok(LqrLanes::new(c)),
+                no_fitness_loop,
             ),
             ControllerKind::Passive => unreachable!("the passive car is not tunable"),
         }
     }
 
-    fn lanes_of<const L: usize, C: Copy, B: Lanes<L>, E>(
+    fn lanes_of<const L: usize, C: Copy, B: Lanes<L> + Clone, E>(
         &self,
         xs: &[Vec<f64>],
+        fast: bool,
         build: impl Fn(&ControllerSpec) -> Result<C, E>,
         bank: impl Fn(&[C; L]) -> Result<B, ParamError>,
+        fitness: impl Fn(&Simulator, &B, &mut FitnessBuffers<L>) -> FitnessLanes<L>,
     ) -> Vec<Option<Indicators>> {
         if xs.is_empty() {
             return vec![];
         }
-        // a recorder from the pool: its buffers are reused, not allocated per call
+        if fast && self.fitness_only {
+            let mut buffers = self.pooled(FitnessBuffers::<L>::default);
+            let out = self.banks_of(xs, &build, &bank, |b| {
+                fitness(&self.sim, b, buffers.as_mut())
+                    .map(|r| r.map(|f| f.map(|f| f.indicators())))
+            });
+            if let Some(out) = out {
+                self.pool(buffers);
+                return out;
+            }
+        }
+        let mut rec = self.pooled(|| {
+            let rec = IndicatorLanes::<L>::new(self.sim.car());
+            match self.comfort {
+                true => rec.with_comfort(self.sim.sample_time()),
+                false => rec,
+            }
+        });
+        let out = self.banks_of(xs, &build, &bank, |b| {
+            let results = self.sim.run_lanes(b, rec.as_mut());
+            let indicators = rec.all();
+            Some(core::array::from_fn(|l| {
+                results[l].is_ok().then_some(indicators[l])
+            }))
+        });
+        self.pool(rec);
+        out.expect("the recording loop covers every loop")
+    }
+
+    /// A value of type `T` from the pool (its buffers are reused, not allocated per
+    /// call), or a new one.
+    fn pooled<T: Send + 'static>(&self, new: impl FnOnce() -> T) -> Box<T> {
         let pooled = self.recorders.lock().ok().and_then(|mut p| {
-            let i = p.iter().position(|r| r.is::<IndicatorLanes<L>>())?;
+            let i = p.iter().position(|r| r.is::<T>())?;
             Some(p.swap_remove(i))
         });
-        let mut rec: Box<IndicatorLanes<L>> =
-            pooled.and_then(|r| r.downcast().ok()).unwrap_or_else(|| {
-                let rec = IndicatorLanes::new(self.sim.car());
-                Box::new(match self.comfort {
-                    true => rec.with_comfort(self.sim.sample_time()),
-                    false => rec,
-                })
-            });
+        pooled
+            .and_then(|r| r.downcast().ok())
+            .unwrap_or_else(|| Box::new(new()))
+    }
+
+    fn pool<T: Send + 'static>(&self, value: Box<T>) {
+        if let Ok(mut p) = self.recorders.lock() {
+            p.push(value);
+        }
+    }
+
+    /// Run `xs` in banks of `L` with `run` (`None`: it does not cover this loop): each
+    /// candidate's indicators, or `None` if its gains are invalid or its loop diverged.
+    fn banks_of<const L: usize, C: Copy, B: Lanes<L> + Clone, E>(
+        &self,
+        xs: &[Vec<f64>],
+        build: &impl Fn(&ControllerSpec) -> Result<C, E>,
+        bank: &impl Fn(&[C; L]) -> Result<B, ParamError>,
+        mut run: impl FnMut(&mut B) -> Option<[Option<Indicators>; L]>,
+    ) -> Option<Vec<Option<Indicators>>> {
         let mut out = Vec::with_capacity(xs.len());
         for xc in xs.chunks(L) {
             let built: Vec<Option<C>> = xc.iter().map(|x| build(&self.spec(x)).ok()).collect();
@@ -399,21 +474,20 @@ impl TuningProblem {
                 out.extend(xc.iter().map(|_| None));
                 continue;
             };
-            let results = self.sim.run_lanes(&mut b, rec.as_mut());
-            let indicators = rec.all();
+            let results = run(&mut b)?;
             for l in 0..xc.len() {
-                let ok = built[l].is_some() && results[l].is_ok();
-                out.push(ok.then_some(indicators[l]));
+                out.push(results[l].filter(|_| built[l].is_some()));
             }
         }
-        if let Ok(mut p) = self.recorders.lock() {
-            p.push(rec);
-        }
-        out
+        Some(out)
     }
 
     fn evaluate_chunk(&self, xs: &[Vec<f64>], out: &mut [Evaluation]) {
-        for ((x, o), i) in xs.iter().zip(out.iter_mut()).zip(self.simulate_chunk(xs)) {
+        for ((x, o), i) in xs
+            .iter()
+            .zip(out.iter_mut())
+            .zip(self.simulate_chunk(xs, true))
+        {
             if let Some(i) = &i {
                 for (slot, m) in o.objectives.iter_mut().zip(&self.objectives) {
                     *slot = (m.value)(i);
@@ -428,12 +502,12 @@ impl TuningProblem {
     pub fn indicators_batch(&self, xs: &[Vec<f64>]) -> anyhow::Result<Vec<Indicators>> {
         let chunks = self.chunks(xs.len());
         let results: Vec<Vec<Option<Indicators>>> = if chunks.len() <= 1 {
-            vec![self.simulate_chunk(xs)]
+            vec![self.simulate_chunk(xs, false)]
         } else {
             std::thread::scope(|s| {
                 let handles: Vec<_> = chunks
                     .iter()
-                    .map(|r| s.spawn(|| self.simulate_chunk(&xs[r.clone()])))
+                    .map(|r| s.spawn(|| self.simulate_chunk(&xs[r.clone()], false)))
                     .collect();
                 handles
                     .into_iter()

@@ -1,0 +1,283 @@
+//! The fitness-only loop: ψ1–ψ5 (eqs. 38–42) of `L` lockstep lanes and nothing else —
+//! what a tuning run asks of every candidate, several times faster than the recording
+//! loop ([`Simulator::run_lanes`]).
+//!
+//! It is the same loop made of the same parts — the controllers' law (written once over
+//! [`Real`], see [`PackedLanes`]), [`ridelab_model::QuarterCar::sprung_acceleration_of`]
+//! for `ÿs`, the control rate, the state step `x_{k+1} = Φ·x_k + Γ·ū_k + w_k` in the
+//! fused form of [`crate::Simulator::run_lanes`] and [`FitnessSums`] — so each lane's
+//! ψ1–ψ5 are bit for bit those of the recording loop with an [`crate::IndicatorLanes`]
+//! (tested). The lanes are packed in SIMD vectors ([`crate::simd`]: eight per AVX-512
+//! register, four per AVX2 register, one without either), and a bank of several
+//! vectors advances them side by side, so that the processor overlaps their dependency
+//! chains (state → `σ` → `√|σ|` → command → state).
+//!
+//! What it leaves out is what makes the recording loop slow: a sample record per step,
+//! the divergence bookkeeping per step (it accumulates one "has left the range" flag per
+//! lane instead: a lane is diverged if its command was ever non-finite or its state ever
+//! outside [`crate::DIVERGENCE_LIMIT`] — the recording loop's verdict, without the sample
+//! at which it happened), and every indicator beyond ψ1–ψ5.
+//!
+//! It covers the loops whose measurement is the state and whose command is applied as
+//! computed (ideal sensors and command path, any actuator, with or without a
+//! reference); for the others [`Simulator::fitness_lanes`] returns `None` and the
+//! caller uses the recording loop.
+
+use ridelab_control::lanes::PackedLanes;
+use ridelab_control::Reference;
+
+use crate::indicators::{Fitness, FitnessSums};
+use crate::simd::Vector;
+use crate::{Kernel, Simulator, Stage, DIVERGENCE_LIMIT};
+
+/// The per-sample commands and accelerations that ψ4 and ψ5 need (`n·L` of each),
+/// kept between runs so that a tuning run allocates them once per thread.
+#[derive(Clone, Debug, Default)]
+pub struct FitnessBuffers<const L: usize> {
+    u: Vec<[f64; L]>,
+    acc: Vec<[f64; L]>,
+}
+
+impl Simulator {
+    /// ψ1–ψ5 of `L` closed loops controlled by the lanes of `controllers` (from their
+    /// reset state; the bank itself is not changed), or `None` when this simulator's
+    /// loop is not one the fitness-only loop covers (see the module docs). A lane whose
+    /// loop diverged is `None`.
+    pub fn fitness_lanes<C: PackedLanes<L>, const L: usize>(
+        &self,
+        controllers: &C,
+        buffers: &mut FitnessBuffers<L>,
+    ) -> Option<[Option<Fitness>; L]> {
+        if !(self.sensors.is_ideal() && self.path.is_ideal()) {
+            return None;
+        }
+        if buffers.u.len() < self.n {
+            buffers.u.resize(self.n, [0.0; L]);
+            buffers.acc.resize(self.n, [0.0; L]);
+        }
+        let (u, acc) = (&mut buffers.u[..self.n], &mut buffers.acc[..self.n]);
+        Some(match &self.kernel {
+            Kernel::Four(s) => self.fitness_dispatch(s, controllers, u, acc),
+            Kernel::Five(s) => self.fitness_dispatch(s, controllers, u, acc),
+        })
+    }
+
+    fn fitness_dispatch<C: PackedLanes<L>, const N: usize, const L: usize>(
+        &self,
+        stage: &Stage<N>,
+        controllers: &C,
+        u: &mut [[f64; L]],
+        acc: &mut [[f64; L]],
+    ) -> [Option<Fitness>; L] {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if L.is_multiple_of(8) && std::is_x86_feature_detected!("avx512f") {
+                // SAFETY: the processor supports AVX-512F, checked just above.
+                return unsafe { self.fitness_avx512(stage, controllers, u, acc) };
+            }
+            if L.is_multiple_of(4)
+                && std::is_x86_feature_detected!("avx2")
+                && std::is_x86_feature_detected!("fma")
+            {
+                // SAFETY: the processor supports AVX2 and FMA, checked just above.
+                return unsafe { self.fitness_avx2(stage, controllers, u, acc) };
+            }
+        }
+        self.fitness_kernel::<f64, C, N, L>(stage, controllers, u, acc)
+    }
+
+    /// [`Self::fitness_kernel`] on eight lanes per AVX-512 register.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f,fma")]
+    fn fitness_avx512<C: PackedLanes<L>, const N: usize, const L: usize>(
+        &self,
+        stage: &Stage<N>,
+        controllers: &C,
+        u: &mut [[f64; L]],
+        acc: &mut [[f64; L]],
+    ) -> [Option<Fitness>; L] {
+        self.fitness_kernel::<crate::simd::F64x8, C, N, L>(stage, controllers, u, acc)
+    }
+
+    /// [`Self::fitness_kernel`] on four lanes per AVX2 register.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    fn fitness_avx2<C: PackedLanes<L>, const N: usize, const L: usize>(
+        &self,
+        stage: &Stage<N>,
+        controllers: &C,
+        u: &mut [[f64; L]],
+        acc: &mut [[f64; L]],
+    ) -> [Option<Fitness>; L] {
+        self.fitness_kernel::<crate::simd::F64x4, C, N, L>(stage, controllers, u, acc)
+    }
+
+    #[inline(always)]
+    fn fitness_kernel<V: Vector, C: PackedLanes<L>, const N: usize, const L: usize>(
+        &self,
+        stage: &Stage<N>,
+        bank: &C,
+        u_record: &mut [[f64; L]],
+        acc_record: &mut [[f64; L]],
+    ) -> [Option<Fitness>; L] {
+        let mut flags = [0.0f64; L];
+        let mut sums = [FitnessSums::<f64>::zero(); L];
+        // vectors of 8 lanes side by side, at most 16 lanes per pass (more would not
+        // fit the registers)
+        let per_pass = (16 / V::W).max(1) * V::W;
+        let mut first = 0;
+        while first < L {
+            let width = per_pass.min(L - first);
+            match width / V::W {
+                2 => self.fitness_pass::<V, C, N, L, 2>(
+                    stage, bank, first, u_record, acc_record, &mut sums, &mut flags,
+                ),
+                4 => self.fitness_pass::<V, C, N, L, 4>(
+                    stage, bank, first, u_record, acc_record, &mut sums, &mut flags,
+                ),
+                16 => self.fitness_pass::<V, C, N, L, 16>(
+                    stage, bank, first, u_record, acc_record, &mut sums, &mut flags,
+                ),
+                8 => self.fitness_pass::<V, C, N, L, 8>(
+                    stage, bank, first, u_record, acc_record, &mut sums, &mut flags,
+                ),
+                _ => {
+                    // one vector at a time for what is left, then lane by lane
+                    if L - first >= V::W {
+                        self.fitness_pass::<V, C, N, L, 1>(
+                            stage, bank, first, u_record, acc_record, &mut sums, &mut flags,
+                        );
+                        first += V::W;
+                    } else {
+                        self.fitness_pass::<f64, C, N, L, 1>(
+                            stage, bank, first, u_record, acc_record, &mut sums, &mut flags,
+                        );
+                        first += 1;
+                    }
+                    continue;
+                }
+            }
+            first += width;
+        }
+        let psi = FitnessSums::finish(&sums, u_record, acc_record);
+        core::array::from_fn(|l| (flags[l] == 0.0).then_some(psi[l]))
+    }
+
+    /// One pass over the samples for lanes `first .. first + G·W` of the bank: `G`
+    /// vectors advanced side by side.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn fitness_pass<
+        V: Vector,
+        C: PackedLanes<L>,
+        const N: usize,
+        const L: usize,
+        const G: usize,
+    >(
+        &self,
+        stage: &Stage<N>,
+        bank: &C,
+        first: usize,
+        u_record: &mut [[f64; L]],
+        acc_record: &mut [[f64; L]],
+        sums_out: &mut [FitnessSums<f64>; L],
+        flags_out: &mut [f64; L],
+    ) {
+        let n = self.n;
+        let at = |g: usize| first + g * V::W;
+        let car = self.plant.car();
+        let inv_ts = V::splat(1.0 / self.ts);
+        let inv_ms = V::splat(self.plant.inv_sprung_mass());
+        let lim2 = DIVERGENCE_LIMIT * DIVERGENCE_LIMIT;
+        let phi: [[V; N]; N] =
+            core::array::from_fn(|i| core::array::from_fn(|j| V::splat(stage.phi[i][j])));
+        let gamma: [V; N] = core::array::from_fn(|i| V::splat(stage.gamma[i]));
+        let mut packed: [C::Packed<V>; G] =
+            core::array::from_fn(|g| bank.pack(|a: &[f64; L]| V::load(&a[at(g)..])));
+        let mut x: [[V; N]; G] = [core::array::from_fn(|i| V::splat(stage.x0[i])); G];
+        let mut u_prev = [V::splat(0.0); G];
+        let mut sums = [FitnessSums::<V>::zero(); G];
+        let mut flags = [V::splat(0.0); G];
+        let zero_reference = self.reference.is_empty();
+        let reference = |k: usize| {
+            if zero_reference {
+                Reference::default()
+            } else {
+                self.reference[k]
+            }
+        };
+        // Blocks of samples: the loop proper keeps only what the dependency chain needs
+        // in registers (states, controller states, flags) and writes `ū`, `ÿs` and `ys`
+        // out; a second loop then adds the block to the sums, reading it back from L1.
+        // (All in one loop, the sums of two vectors side by side crowd the states out of
+        // the registers, and every step then waits on reloading them.)
+        const BLOCK: usize = 64;
+        let mut ys_block = [[V::splat(0.0); G]; BLOCK];
+        let mut k0 = 0;
+        while k0 < n {
+            let k1 = (k0 + BLOCK).min(n);
+            for k in k0..k1 {
+                let r = reference(k);
+                let d = V::splat(self.disturbance[k]);
+                for g in 0..G {
+                    let xs = &x[g];
+                    let meas = [xs[0], xs[1], xs[2], xs[3]];
+                    let u = C::packed_commands(&mut packed[g], &meas, &r, self.ts);
+                    let force = if N > 4 { xs[4] } else { u };
+                    let a = car.sprung_acceleration_of(meas, force, d, inv_ms);
+                    ys_block[k - k0][g] = xs[0];
+                    u.store(&mut u_record[k][at(g)..]);
+                    a.store(&mut acc_record[k][at(g)..]);
+                    flags[g] = u.flag_unless_finite(flags[g]);
+                    if k + 1 < n {
+                        // the state step of `StepLanes::advance`, on vectors
+                        let w = &stage.forcing[k];
+                        let mut next = [V::splat(0.0); N];
+                        for i in 0..N {
+                            let mut s = phi[i][0] * xs[0];
+                            for j in 1..N {
+                                s = phi[i][j].mul_add(xs[j], s);
+                            }
+                            next[i] = gamma[i].mul_add(u, s + V::splat(w[i]));
+                        }
+                        // `in_range`, on vectors
+                        let mut r2 = next[0] * next[0];
+                        for v in next.iter().skip(1) {
+                            r2 = r2 + *v * *v;
+                        }
+                        flags[g] = r2.flag_unless_at_most(lim2, flags[g]);
+                        x[g] = next;
+                    }
+                }
+            }
+            for k in k0..k1 {
+                let x1r = reference(k).position;
+                for g in 0..G {
+                    let u = V::load(&u_record[k][at(g)..]);
+                    let a = V::load(&acc_record[k][at(g)..]);
+                    let u_dot = crate::rate_of(k, u, u_prev[g], inv_ts);
+                    sums[g].add(x1r, ys_block[k - k0][g], u, u_dot, a);
+                    u_prev[g] = u;
+                }
+            }
+            k0 = k1;
+        }
+        for g in 0..G {
+            let fields = sums[g].fields();
+            let mut lanes = [[0.0; 6]; 16];
+            for (f, v) in fields.iter().enumerate() {
+                let mut tmp = [0.0; 16];
+                v.store(&mut tmp);
+                for l in 0..V::W {
+                    lanes[l][f] = tmp[l];
+                }
+            }
+            let mut fl = [0.0; 16];
+            flags[g].store(&mut fl);
+            for l in 0..V::W {
+                sums_out[at(g) + l] = FitnessSums::from_fields(lanes[l]);
+                flags_out[at(g) + l] = fl[l];
+            }
+        }
+    }
+}

@@ -1,0 +1,316 @@
+//! Lanes packed in SIMD registers for the fitness-only loop ([`crate::fitness`]):
+//! [`F64x8`] (AVX-512F, eight `f64`) and [`F64x4`] (AVX2 with FMA, four), besides plain
+//! `f64` (one lane, any processor). Each implements [`Real`] with the IEEE 754 operation
+//! the scalar code performs (`+ − × ÷`, `√`, one-rounding `fma`, the same comparisons),
+//! so a law written over [`Real`] gives every lane the bits of the scalar law.
+//!
+//! Why explicit vectors: the compiler's own vectorisation of the lane arrays (`[f64; L]`)
+//! is fragile — depending on the surroundings it vectorises the state step across the
+//! state components instead of the lanes, with shuffles on the critical path. With these
+//! types the lanes are the vector dimension by construction.
+//!
+//! # Safety
+//! Values of [`F64x8`] and [`F64x4`] are only made inside functions compiled for (and
+//! entered after runtime detection of) their instruction sets, so their methods' use of
+//! the intrinsics is sound: the types are private to this crate, and their only
+//! constructors (`splat`, `load`) are called from those functions alone.
+#![allow(unsafe_code)]
+
+use ridelab_control::Real;
+
+/// What the fitness-only loop needs of a packed vector beyond [`Real`].
+pub(crate) trait Vector: Real + From<f64> {
+    /// Lanes per vector.
+    const W: usize;
+    /// The first `W` values of `s`.
+    fn load(s: &[f64]) -> Self;
+    /// Write the lanes to the first `W` values of `s`.
+    fn store(self, s: &mut [f64]);
+    /// `flags` with `1` where `!(self ≤ bound)` (NaN included).
+    fn flag_unless_at_most(self, bound: f64, flags: Self) -> Self;
+    /// `flags` with `1` where `self` is not finite.
+    fn flag_unless_finite(self, flags: Self) -> Self;
+}
+
+impl Vector for f64 {
+    const W: usize = 1;
+    #[inline(always)]
+    fn load(s: &[f64]) -> Self {
+        s[0]
+    }
+    #[inline(always)]
+    fn store(self, s: &mut [f64]) {
+        s[0] = self;
+    }
+    #[inline(always)]
+    fn flag_unless_at_most(self, bound: f64, flags: Self) -> Self {
+        if self <= bound {
+            flags
+        } else {
+            1.0
+        }
+    }
+    #[inline(always)]
+    fn flag_unless_finite(self, flags: Self) -> Self {
+        if self.is_finite() {
+            flags
+        } else {
+            1.0
+        }
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+pub(crate) use x86::{F64x4, F64x8};
+
+#[cfg(target_arch = "x86_64")]
+mod x86 {
+    use super::{Real, Vector};
+    use core::arch::x86_64::*;
+    use core::ops::{Add, Div, Mul, Neg, Sub};
+
+    /// Eight `f64` lanes in an AVX-512 register.
+    #[derive(Clone, Copy, Debug)]
+    pub(crate) struct F64x8(__m512d);
+
+    /// Four `f64` lanes in an AVX register (arithmetic with AVX2 and FMA).
+    #[derive(Clone, Copy, Debug)]
+    pub(crate) struct F64x4(__m256d);
+
+    macro_rules! binary {
+        ($t:ident, $tr:ident, $f:ident, $op:ident) => {
+            impl $tr for $t {
+                type Output = $t;
+                #[inline(always)]
+                fn $f(self, o: $t) -> $t {
+                    // SAFETY: see the module docs (the instruction set is present)
+                    $t(unsafe { $op(self.0, o.0) })
+                }
+            }
+        };
+    }
+
+    binary!(F64x8, Add, add, _mm512_add_pd);
+    binary!(F64x8, Sub, sub, _mm512_sub_pd);
+    binary!(F64x8, Mul, mul, _mm512_mul_pd);
+    binary!(F64x8, Div, div, _mm512_div_pd);
+    binary!(F64x4, Add, add, _mm256_add_pd);
+    binary!(F64x4, Sub, sub, _mm256_sub_pd);
+    binary!(F64x4, Mul, mul, _mm256_mul_pd);
+    binary!(F64x4, Div, div, _mm256_div_pd);
+
+    impl Neg for F64x8 {
+        type Output = F64x8;
+        #[inline(always)]
+        fn neg(self) -> F64x8 {
+            // SAFETY: see the module docs. Flips the sign bit, as `-x` does for f64.
+            unsafe {
+                let sign = _mm512_set1_epi64(i64::MIN);
+                F64x8(_mm512_castsi512_pd(_mm512_xor_si512(
+                    _mm512_castpd_si512(self.0),
+                    sign,
+                )))
+            }
+        }
+    }
+
+    impl Neg for F64x4 {
+        type Output = F64x4;
+        #[inline(always)]
+        fn neg(self) -> F64x4 {
+            // SAFETY: see the module docs. Flips the sign bit, as `-x` does for f64.
+            F64x4(unsafe { _mm256_xor_pd(self.0, _mm256_set1_pd(-0.0)) })
+        }
+    }
+
+    impl From<f64> for F64x8 {
+        #[inline(always)]
+        fn from(x: f64) -> Self {
+            Self::splat(x)
+        }
+    }
+
+    impl From<f64> for F64x4 {
+        #[inline(always)]
+        fn from(x: f64) -> Self {
+            Self::splat(x)
+        }
+    }
+
+    impl Real for F64x8 {
+        #[inline(always)]
+        fn splat(x: f64) -> Self {
+            // SAFETY: see the module docs
+            F64x8(unsafe { _mm512_set1_pd(x) })
+        }
+        #[inline(always)]
+        fn abs(self) -> Self {
+            // SAFETY: see the module docs (clears the sign bit, as f64::abs)
+            F64x8(unsafe { _mm512_abs_pd(self.0) })
+        }
+        #[inline(always)]
+        fn sqrt(self) -> Self {
+            // SAFETY: see the module docs (correctly rounded, as f64::sqrt)
+            F64x8(unsafe { _mm512_sqrt_pd(self.0) })
+        }
+        #[inline(always)]
+        fn mul_add(self, b: Self, c: Self) -> Self {
+            // SAFETY: see the module docs (one rounding, as f64::mul_add)
+            F64x8(unsafe { _mm512_fmadd_pd(self.0, b.0, c.0) })
+        }
+        #[inline(always)]
+        fn sign(self) -> Self {
+            // SAFETY: see the module docs. `x > 0` and `x < 0` are ordered comparisons,
+            // false for NaN, as in `ridelab_control::sign`.
+            unsafe {
+                let zero = _mm512_setzero_pd();
+                let pos = _mm512_cmp_pd_mask::<_CMP_GT_OQ>(self.0, zero);
+                let neg = _mm512_cmp_pd_mask::<_CMP_LT_OQ>(self.0, zero);
+                let r = _mm512_mask_blend_pd(pos, zero, _mm512_set1_pd(1.0));
+                F64x8(_mm512_mask_blend_pd(neg, r, _mm512_set1_pd(-1.0)))
+            }
+        }
+        #[inline(always)]
+        fn clamp_unit(self) -> Self {
+            // SAFETY: see the module docs. `x < −1` then `x > 1`, as f64::clamp.
+            unsafe {
+                let lo = _mm512_set1_pd(-1.0);
+                let hi = _mm512_set1_pd(1.0);
+                let below = _mm512_cmp_pd_mask::<_CMP_LT_OQ>(self.0, lo);
+                let above = _mm512_cmp_pd_mask::<_CMP_GT_OQ>(self.0, hi);
+                let r = _mm512_mask_blend_pd(below, self.0, lo);
+                F64x8(_mm512_mask_blend_pd(above, r, hi))
+            }
+        }
+        #[inline(always)]
+        fn negative(self) -> Self {
+            // SAFETY: see the module docs
+            unsafe {
+                let zero = _mm512_setzero_pd();
+                let neg = _mm512_cmp_pd_mask::<_CMP_LT_OQ>(self.0, zero);
+                F64x8(_mm512_mask_blend_pd(neg, zero, _mm512_set1_pd(1.0)))
+            }
+        }
+    }
+
+    impl Vector for F64x8 {
+        const W: usize = 8;
+        #[inline(always)]
+        fn load(s: &[f64]) -> Self {
+            assert!(s.len() >= 8);
+            // SAFETY: see the module docs; eight values are there (checked)
+            F64x8(unsafe { _mm512_loadu_pd(s.as_ptr()) })
+        }
+        #[inline(always)]
+        fn store(self, s: &mut [f64]) {
+            assert!(s.len() >= 8);
+            // SAFETY: see the module docs; eight values are there (checked)
+            unsafe { _mm512_storeu_pd(s.as_mut_ptr(), self.0) }
+        }
+        #[inline(always)]
+        fn flag_unless_at_most(self, bound: f64, flags: Self) -> Self {
+            // SAFETY: see the module docs. `≤` ordered: false for NaN.
+            unsafe {
+                let ok = _mm512_cmp_pd_mask::<_CMP_LE_OQ>(self.0, _mm512_set1_pd(bound));
+                F64x8(_mm512_mask_blend_pd(ok, _mm512_set1_pd(1.0), flags.0))
+            }
+        }
+        #[inline(always)]
+        fn flag_unless_finite(self, flags: Self) -> Self {
+            // SAFETY: see the module docs. |x| < ∞ ordered: false for ±∞ and NaN.
+            unsafe {
+                let ok = _mm512_cmp_pd_mask::<_CMP_LT_OQ>(
+                    _mm512_abs_pd(self.0),
+                    _mm512_set1_pd(f64::INFINITY),
+                );
+                F64x8(_mm512_mask_blend_pd(ok, _mm512_set1_pd(1.0), flags.0))
+            }
+        }
+    }
+
+    impl Real for F64x4 {
+        #[inline(always)]
+        fn splat(x: f64) -> Self {
+            // SAFETY: see the module docs
+            F64x4(unsafe { _mm256_set1_pd(x) })
+        }
+        #[inline(always)]
+        fn abs(self) -> Self {
+            // SAFETY: see the module docs (clears the sign bit, as f64::abs)
+            F64x4(unsafe { _mm256_andnot_pd(_mm256_set1_pd(-0.0), self.0) })
+        }
+        #[inline(always)]
+        fn sqrt(self) -> Self {
+            // SAFETY: see the module docs (correctly rounded, as f64::sqrt)
+            F64x4(unsafe { _mm256_sqrt_pd(self.0) })
+        }
+        #[inline(always)]
+        fn mul_add(self, b: Self, c: Self) -> Self {
+            // SAFETY: see the module docs (one rounding, as f64::mul_add)
+            F64x4(unsafe { _mm256_fmadd_pd(self.0, b.0, c.0) })
+        }
+        #[inline(always)]
+        fn sign(self) -> Self {
+            // SAFETY: see the module docs (ordered comparisons, false for NaN)
+            unsafe {
+                let zero = _mm256_setzero_pd();
+                let pos = _mm256_cmp_pd::<_CMP_GT_OQ>(self.0, zero);
+                let neg = _mm256_cmp_pd::<_CMP_LT_OQ>(self.0, zero);
+                let r = _mm256_blendv_pd(zero, _mm256_set1_pd(1.0), pos);
+                F64x4(_mm256_blendv_pd(r, _mm256_set1_pd(-1.0), neg))
+            }
+        }
+        #[inline(always)]
+        fn clamp_unit(self) -> Self {
+            // SAFETY: see the module docs. `x < −1` then `x > 1`, as f64::clamp.
+            unsafe {
+                let lo = _mm256_set1_pd(-1.0);
+                let hi = _mm256_set1_pd(1.0);
+                let below = _mm256_cmp_pd::<_CMP_LT_OQ>(self.0, lo);
+                let above = _mm256_cmp_pd::<_CMP_GT_OQ>(self.0, hi);
+                let r = _mm256_blendv_pd(self.0, lo, below);
+                F64x4(_mm256_blendv_pd(r, hi, above))
+            }
+        }
+        #[inline(always)]
+        fn negative(self) -> Self {
+            // SAFETY: see the module docs
+            unsafe {
+                let neg = _mm256_cmp_pd::<_CMP_LT_OQ>(self.0, _mm256_setzero_pd());
+                F64x4(_mm256_and_pd(neg, _mm256_set1_pd(1.0)))
+            }
+        }
+    }
+
+    impl Vector for F64x4 {
+        const W: usize = 4;
+        #[inline(always)]
+        fn load(s: &[f64]) -> Self {
+            assert!(s.len() >= 4);
+            // SAFETY: see the module docs; four values are there (checked)
+            F64x4(unsafe { _mm256_loadu_pd(s.as_ptr()) })
+        }
+        #[inline(always)]
+        fn store(self, s: &mut [f64]) {
+            assert!(s.len() >= 4);
+            // SAFETY: see the module docs; four values are there (checked)
+            unsafe { _mm256_storeu_pd(s.as_mut_ptr(), self.0) }
+        }
+        #[inline(always)]
+        fn flag_unless_at_most(self, bound: f64, flags: Self) -> Self {
+            // SAFETY: see the module docs. `≤` ordered: false for NaN.
+            unsafe {
+                let ok = _mm256_cmp_pd::<_CMP_LE_OQ>(self.0, _mm256_set1_pd(bound));
+                F64x4(_mm256_blendv_pd(_mm256_set1_pd(1.0), flags.0, ok))
+            }
+        }
+        #[inline(always)]
+        fn flag_unless_finite(self, flags: Self) -> Self {
+            // SAFETY: see the module docs. |x| < ∞ ordered: false for ±∞ and NaN.
+            unsafe {
+                let ok = _mm256_cmp_pd::<_CMP_LT_OQ>(self.abs().0, _mm256_set1_pd(f64::INFINITY));
+                F64x4(_mm256_blendv_pd(_mm256_set1_pd(1.0), flags.0, ok))
+            }
+        }
+    }
+}

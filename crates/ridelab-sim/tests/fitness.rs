@@ -1,0 +1,170 @@
+//! The fitness-only loop (`Simulator::fitness_lanes`) gives, lane by lane, bit for bit
+//! the ψ1–ψ5 of the scalar recording loop, and the same divergence verdict — on every
+//! path it takes: two AVX-512 vectors side by side (16 lanes), one (8), AVX2 (4), and
+//! the portable scalar lanes (2, 1, 3); with the ideal and the first-order actuator, the
+//! zero reference and a moving one, and every switching function.
+
+use ridelab_control::lanes::{PackedLanes, SmcLanes, SuperTwistingLanes};
+use ridelab_control::{Controller, NominalModel, Reference, Smc, SuperTwisting, Switching};
+use ridelab_model::road::Bump;
+use ridelab_model::{ActuatorModel, Disturbance, QuarterCar, QuarterCarParams, Road};
+use ridelab_sim::{FitnessBuffers, IndicatorRecorder, LoopConfig, Simulator};
+
+fn sim(ts: f64, duration: f64, actuator: ActuatorModel) -> (QuarterCar, Simulator) {
+    let car = QuarterCar::new(QuarterCarParams::PAPER).unwrap();
+    let config = LoopConfig {
+        actuator,
+        ..LoopConfig::default()
+    };
+    let road = Road::Bump(Bump::paper());
+    let s = Simulator::build(car, &road, &Disturbance::paper(), ts, duration, &config).unwrap();
+    (car, s)
+}
+
+/// The fitness loop on `bank` against one scalar run per controller of `cs`.
+fn check<B: PackedLanes<L>, C: Controller + Clone, const L: usize>(
+    sim: &Simulator,
+    car: &QuarterCar,
+    bank: &B,
+    cs: &[C; L],
+    what: &str,
+) {
+    let mut buffers = FitnessBuffers::default();
+    let fast = sim
+        .fitness_lanes(bank, &mut buffers)
+        .expect("the ideal loop");
+    // twice with the same buffers: nothing of the first run leaks into the second
+    assert_eq!(sim.fitness_lanes(bank, &mut buffers).unwrap(), fast);
+    for (l, c) in cs.iter().enumerate() {
+        let mut one = IndicatorRecorder::new(car);
+        match sim.run(&mut c.clone(), &mut one) {
+            Ok(()) => {
+                let i = one.finish();
+                let f = fast[l].unwrap_or_else(|| panic!("{what} lane {l}: diverged"));
+                let got = [f.psi1, f.psi2, f.psi3 as f64, f.psi4, f.psi5];
+                assert_eq!(got, i.objectives(), "{what} lane {l}");
+                assert_eq!(f.indicators().ci, i.ci);
+            }
+            Err(_) => assert!(fast[l].is_none(), "{what} lane {l}: should diverge"),
+        }
+    }
+}
+
+fn super_twisting<const L: usize>() -> [SuperTwisting; L] {
+    let m = NominalModel::PAPER;
+    std::array::from_fn(|l| {
+        let l = l as f64;
+        SuperTwisting::new(m, 4.0 + 1.5 * l, 0.25 * l, 3.0 * l).unwrap()
+    })
+}
+
+#[test]
+fn super_twisting_lanes_on_every_path() {
+    for actuator in [
+        ActuatorModel::Ideal,
+        ActuatorModel::FirstOrder {
+            time_constant: 0.004,
+        },
+    ] {
+        let (car, s) = sim(1e-3, 2.0, actuator);
+        let c16 = super_twisting::<16>();
+        check(
+            &s,
+            &car,
+            &SuperTwistingLanes::new(&c16).unwrap(),
+            &c16,
+            "16",
+        );
+        let c8 = super_twisting::<8>();
+        check(&s, &car, &SuperTwistingLanes::new(&c8).unwrap(), &c8, "8");
+        let c4 = super_twisting::<4>();
+        check(&s, &car, &SuperTwistingLanes::new(&c4).unwrap(), &c4, "4");
+        let c3 = super_twisting::<3>();
+        check(&s, &car, &SuperTwistingLanes::new(&c3).unwrap(), &c3, "3");
+        let c1 = super_twisting::<1>();
+        check(&s, &car, &SuperTwistingLanes::new(&c1).unwrap(), &c1, "1");
+    }
+}
+
+#[test]
+fn smc_lanes_with_every_switching_function() {
+    let (car, s) = sim(1e-3, 2.0, ActuatorModel::Ideal);
+    let m = NominalModel::PAPER;
+    for switching in [
+        Switching::Sign,
+        Switching::Saturation {
+            boundary_layer: 0.01,
+        },
+        Switching::Sigmoid {
+            boundary_layer: 0.02,
+        },
+    ] {
+        let cs: [Smc; 16] = std::array::from_fn(|l| {
+            Smc::new(m, 5.0 + l as f64, 0.4 * l as f64, switching).unwrap()
+        });
+        check(&s, &car, &SmcLanes::new(&cs).unwrap(), &cs, "smc 16");
+        let c2 = [cs[3], cs[9]];
+        check(&s, &car, &SmcLanes::new(&c2).unwrap(), &c2, "smc 2");
+    }
+}
+
+#[test]
+fn a_moving_reference_is_tracked_alike() {
+    let (car, base) = sim(1e-3, 1.0, ActuatorModel::Ideal);
+    let reference: Vec<Reference> = (0..base.samples())
+        .map(|k| {
+            let w = 2.0 * std::f64::consts::PI * 1.5;
+            let t = k as f64 * 1e-3;
+            Reference {
+                position: 0.004 * (w * t).sin(),
+                velocity: 0.004 * w * (w * t).cos(),
+                acceleration: -0.004 * w * w * (w * t).sin(),
+            }
+        })
+        .collect();
+    let s = base.with_reference(reference).unwrap();
+    let cs = super_twisting::<16>();
+    check(
+        &s,
+        &car,
+        &SuperTwistingLanes::new(&cs).unwrap(),
+        &cs,
+        "tracking",
+    );
+}
+
+#[test]
+fn diverging_lanes_are_found_without_disturbing_the_others() {
+    // Ts = 20 ms with α = 1000 1/s: the discrete equivalent control blows up
+    let (car, s) = sim(2e-2, 10.0, ActuatorModel::Ideal);
+    let m = NominalModel::PAPER;
+    let cs: [Smc; 16] = std::array::from_fn(|l| {
+        let alpha = if l % 3 == 1 { 1000.0 } else { 10.0 };
+        Smc::new(m, alpha, 0.55, Switching::Sign).unwrap()
+    });
+    let mut buffers = FitnessBuffers::default();
+    let fast = s
+        .fitness_lanes(&SmcLanes::new(&cs).unwrap(), &mut buffers)
+        .unwrap();
+    assert_eq!(fast.iter().filter(|f| f.is_none()).count(), 5);
+    check(&s, &car, &SmcLanes::new(&cs).unwrap(), &cs, "diverging");
+}
+
+#[test]
+fn loops_beyond_the_ideal_one_are_declined() {
+    let car = QuarterCar::new(QuarterCarParams::PAPER).unwrap();
+    let config = LoopConfig {
+        path: ridelab_sim::CommandPath {
+            delay_samples: 1,
+            ..Default::default()
+        },
+        ..LoopConfig::default()
+    };
+    let road = Road::Bump(Bump::paper());
+    let s = Simulator::build(car, &road, &Disturbance::paper(), 1e-3, 1.0, &config).unwrap();
+    let cs = super_twisting::<8>();
+    let bank = SuperTwistingLanes::new(&cs).unwrap();
+    assert!(s
+        .fitness_lanes(&bank, &mut FitnessBuffers::default())
+        .is_none());
+}
