@@ -269,10 +269,12 @@ impl Observer for CheckpointWriter {
     }
 }
 
-/// An [`Observer`] that saves a checkpoint after every generation on a background
-/// thread, so the run does not wait for the disk (serialising, `fsync`, rename: about a
-/// millisecond a generation). If the writer falls behind, it skips to the newest state:
-/// the file always holds a complete checkpoint of some generation, and after
+/// An [`Observer`] that saves checkpoints on a background thread, so the run does not
+/// wait for the disk (serialising, `fsync`, rename: about a millisecond each). It keeps
+/// the newest generation's state and writes it at most once per `interval` (default
+/// [`Self::DEFAULT_INTERVAL`]): a run of millisecond generations is not slowed down by
+/// a disk write per generation, and an interruption loses at most `interval` of work.
+/// The file always holds a complete checkpoint of some generation, and after
 /// [`Self::finish`] that of the last one. The first error stops the run at the next
 /// generation and is returned by [`Self::finish`].
 pub struct BackgroundCheckpointWriter {
@@ -288,8 +290,18 @@ struct Pending {
 }
 
 impl BackgroundCheckpointWriter {
-    /// Start the writer thread for `path`.
+    /// The least time between two checkpoint writes: 1 s.
+    pub const DEFAULT_INTERVAL: std::time::Duration = std::time::Duration::from_secs(1);
+
+    /// Start the writer thread for `path`, writing at most once per
+    /// [`Self::DEFAULT_INTERVAL`].
     pub fn new(path: impl Into<PathBuf>) -> Self {
+        Self::with_interval(path, Self::DEFAULT_INTERVAL)
+    }
+
+    /// Start the writer thread for `path`, writing at most once per `interval` (the
+    /// first time `interval` after the start; zero: whenever a generation ends).
+    pub fn with_interval(path: impl Into<PathBuf>, interval: std::time::Duration) -> Self {
         let path = path.into();
         let latest = std::sync::Arc::new((
             std::sync::Mutex::new(Pending::default()),
@@ -298,11 +310,26 @@ impl BackgroundCheckpointWriter {
         let shared = latest.clone();
         let thread = std::thread::spawn(move || {
             let (lock, ready) = &*shared;
+            let mut due = std::time::Instant::now() + interval;
             loop {
                 let job = {
                     let mut p = lock.lock().unwrap_or_else(|e| e.into_inner());
-                    while p.next.is_none() && !p.done {
-                        p = ready.wait(p).unwrap_or_else(|e| e.into_inner());
+                    loop {
+                        if p.done {
+                            break;
+                        }
+                        let now = std::time::Instant::now();
+                        if p.next.is_some() && now >= due {
+                            break;
+                        }
+                        p = if p.next.is_some() {
+                            ready
+                                .wait_timeout(p, due - now)
+                                .unwrap_or_else(|e| e.into_inner())
+                                .0
+                        } else {
+                            ready.wait(p).unwrap_or_else(|e| e.into_inner())
+                        };
                     }
                     match p.next.take() {
                         Some(cp) => cp,
@@ -313,6 +340,7 @@ impl BackgroundCheckpointWriter {
                     let mut p = lock.lock().unwrap_or_else(|e| e.into_inner());
                     p.error.get_or_insert(e);
                 }
+                due = std::time::Instant::now() + interval;
             }
         });
         Self {

@@ -407,9 +407,10 @@ fn background_checkpoint_writer_leaves_the_last_generation_and_resumes_exactly()
         fingerprint(&resumed),
         fingerprint(&run(&problem, &alg, 12, 3))
     );
-    // an unwritable target stops the run and reports the error
+    // an unwritable target stops the run and reports the error (writing as often as the
+    // generations end, so that the first write fails early)
     let bad = dir.path().join("missing-folder").join("cp.json");
-    let mut w = BackgroundCheckpointWriter::new(&bad);
+    let mut w = BackgroundCheckpointWriter::with_interval(&bad, std::time::Duration::ZERO);
     let r = Executor::new(&problem, alg)
         .seed(3)
         .termination(Termination::generations(500))

@@ -29,7 +29,7 @@ fn main() {
         &Road::Bump(Bump::paper()),
         &Disturbance::paper(),
         1e-3,
-        10.0,
+        std::env::var("DUR").map_or(10.0, |v| v.parse().unwrap()),
     )
     .unwrap();
     let c = SuperTwisting::new(NominalModel::PAPER, 10.0, 1.43, 9.69).unwrap();
@@ -51,6 +51,8 @@ fn main() {
                 (0.0, 0.0)
             },
         ),
+        (24, if which == "24" { rate::<24>(&sim, c) } else { (0.0, 0.0) }),
+        (32, if which == "32" { rate::<32>(&sim, c) } else { (0.0, 0.0) }),
     ] {
         println!("{l} lanes: {r:.1} M lane-steps/s (check {s:.17e})");
     }

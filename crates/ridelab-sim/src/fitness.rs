@@ -120,6 +120,28 @@ impl Simulator {
         u_record: &mut [[f64; L]],
         acc_record: &mut [[f64; L]],
     ) -> [Option<Fitness>; L] {
+        // the zero reference as a constant: its operations fold away
+        if self.reference.is_empty() {
+            self.fitness_passes::<V, C, N, L, true>(stage, bank, u_record, acc_record)
+        } else {
+            self.fitness_passes::<V, C, N, L, false>(stage, bank, u_record, acc_record)
+        }
+    }
+
+    #[inline(always)]
+    fn fitness_passes<
+        V: Vector,
+        C: PackedLanes<L>,
+        const N: usize,
+        const L: usize,
+        const ZREF: bool,
+    >(
+        &self,
+        stage: &Stage<N>,
+        bank: &C,
+        u_record: &mut [[f64; L]],
+        acc_record: &mut [[f64; L]],
+    ) -> [Option<Fitness>; L] {
         let mut flags = [0.0f64; L];
         let mut sums = [FitnessSums::<f64>::zero(); L];
         // vectors of 8 lanes side by side, at most 16 lanes per pass (more would not
@@ -129,27 +151,27 @@ impl Simulator {
         while first < L {
             let width = per_pass.min(L - first);
             match width / V::W {
-                2 => self.fitness_pass::<V, C, N, L, 2>(
+                2 => self.fitness_pass::<V, C, N, L, 2, ZREF>(
                     stage, bank, first, u_record, acc_record, &mut sums, &mut flags,
                 ),
-                4 => self.fitness_pass::<V, C, N, L, 4>(
+                4 => self.fitness_pass::<V, C, N, L, 4, ZREF>(
                     stage, bank, first, u_record, acc_record, &mut sums, &mut flags,
                 ),
-                16 => self.fitness_pass::<V, C, N, L, 16>(
+                16 => self.fitness_pass::<V, C, N, L, 16, ZREF>(
                     stage, bank, first, u_record, acc_record, &mut sums, &mut flags,
                 ),
-                8 => self.fitness_pass::<V, C, N, L, 8>(
+                8 => self.fitness_pass::<V, C, N, L, 8, ZREF>(
                     stage, bank, first, u_record, acc_record, &mut sums, &mut flags,
                 ),
                 _ => {
                     // one vector at a time for what is left, then lane by lane
                     if L - first >= V::W {
-                        self.fitness_pass::<V, C, N, L, 1>(
+                        self.fitness_pass::<V, C, N, L, 1, ZREF>(
                             stage, bank, first, u_record, acc_record, &mut sums, &mut flags,
                         );
                         first += V::W;
                     } else {
-                        self.fitness_pass::<f64, C, N, L, 1>(
+                        self.fitness_pass::<f64, C, N, L, 1, ZREF>(
                             stage, bank, first, u_record, acc_record, &mut sums, &mut flags,
                         );
                         first += 1;
@@ -173,6 +195,7 @@ impl Simulator {
         const N: usize,
         const L: usize,
         const G: usize,
+        const ZREF: bool,
     >(
         &self,
         stage: &Stage<N>,
@@ -192,15 +215,19 @@ impl Simulator {
         let phi: [[V; N]; N] =
             core::array::from_fn(|i| core::array::from_fn(|j| V::splat(stage.phi[i][j])));
         let gamma: [V; N] = core::array::from_fn(|i| V::splat(stage.gamma[i]));
+        // a non-finite command is found through the state it makes non-finite
+        assert!(
+            stage.gamma.iter().any(|g| *g != 0.0),
+            "the command moves the state"
+        );
         let mut packed: [C::Packed<V>; G] =
             core::array::from_fn(|g| bank.pack(|a: &[f64; L]| V::load(&a[at(g)..])));
         let mut x: [[V; N]; G] = [core::array::from_fn(|i| V::splat(stage.x0[i])); G];
         let mut u_prev = [V::splat(0.0); G];
         let mut sums = [FitnessSums::<V>::zero(); G];
         let mut flags = [V::splat(0.0); G];
-        let zero_reference = self.reference.is_empty();
         let reference = |k: usize| {
-            if zero_reference {
+            if ZREF {
                 Reference::default()
             } else {
                 self.reference[k]
@@ -228,30 +255,24 @@ impl Simulator {
                     ys_block[k - k0][g] = xs[0];
                     u.store(&mut u_record[k][at(g)..]);
                     a.store(&mut acc_record[k][at(g)..]);
-                    flags[g] = u.flag_unless_finite(flags[g]);
                     if k + 1 < n {
                         // the state step of `StepLanes::advance`, on vectors
                         let w = &stage.forcing[k];
-                        let mut next = [V::splat(0.0); N];
-                        for i in 0..N {
-                            let mut s = phi[i][0] * xs[0];
-                            for j in 1..N {
-                                s = phi[i][j].mul_add(xs[j], s);
-                            }
-                            next[i] = gamma[i].mul_add(u, s + V::splat(w[i]));
-                        }
-                        // `in_range`, on vectors
-                        let mut r2 = next[0] * next[0];
-                        for v in next.iter().skip(1) {
-                            r2 = r2 + *v * *v;
-                        }
-                        flags[g] = r2.flag_unless_at_most(lim2, flags[g]);
+                        let next: [V; N] = core::array::from_fn(|i| {
+                            crate::step_row(&phi[i], gamma[i], w[i], xs, u)
+                        });
+                        // `in_range`, on vectors; a non-finite command makes the next
+                        // state non-finite (Γ ≠ 0), so this also catches it
+                        flags[g] = crate::norm2(&next).flag_unless_at_most(lim2, flags[g]);
                         x[g] = next;
+                    } else {
+                        // the last command, which no state follows
+                        flags[g] = u.flag_unless_finite(flags[g]);
                     }
                 }
             }
             for k in k0..k1 {
-                let x1r = reference(k).position;
+                let x1r = (!ZREF).then(|| self.reference[k].position);
                 for g in 0..G {
                     let u = V::load(&u_record[k][at(g)..]);
                     let a = V::load(&acc_record[k][at(g)..]);

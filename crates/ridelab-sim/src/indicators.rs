@@ -296,12 +296,18 @@ impl<V: Real> FitnessSums<V> {
         Self::from_fields([V::splat(0.0); 6])
     }
 
-    /// Add a sample: reference `x1r` (m), `ys` (m), `ū` (N), `u̇` (N/s), `ÿs` (m/s²).
+    /// Add a sample: reference `x1r` (m; `None` for the zero reference), `ys` (m), `ū`
+    /// (N), `u̇` (N/s), `ÿs` (m/s²).
     #[inline(always)]
-    pub fn add(&mut self, x1r: f64, ys: V, u: V, u_dot: V, acc: V) {
-        // ψ1 = Σ|x1r − ys| (with the zero reference, |ys| bit for bit)
-        self.sum_abs_ys = self.sum_abs_ys + (V::splat(x1r) - ys).abs();
-        self.sum_udot2 = self.sum_udot2 + u_dot * u_dot;
+    pub fn add(&mut self, x1r: Option<f64>, ys: V, u: V, u_dot: V, acc: V) {
+        // ψ1 = Σ|x1r − ys|; |0 − ys| is |ys| bit for bit (0 − ys differs from −ys only
+        // in the sign of a zero, which |·| clears)
+        let error = match x1r {
+            Some(r) => (V::splat(r) - ys).abs(),
+            None => ys.abs(),
+        };
+        self.sum_abs_ys = self.sum_abs_ys + error;
+        self.sum_udot2 = u_dot.mul_add(u_dot, self.sum_udot2);
         self.sum_abs_u = self.sum_abs_u + u.abs();
         self.sum_abs_acc = self.sum_abs_acc + acc.abs();
         // ψ3 counts k ≥ 1 with ÿs_k·ÿs_{k−1} < 0: the first sample meets the initial
@@ -502,7 +508,7 @@ impl<const L: usize> IndicatorLanes<L> {
             self.max_tire[l] = larger(self.max_tire[l], tire.abs());
             self.max_u[l] = larger(self.max_u[l], u.abs());
             self.max_acc[l] = larger(self.max_acc[l], a.abs());
-            self.fitness[l].add(s.x1r, ys, u, s.u_dot[l], a);
+            self.fitness[l].add(Some(s.x1r), ys, u, s.u_dot[l], a);
         }
         // sized by `start` (the loop records exactly the `n` samples it announced; the
         // sample-by-sample `Recorder` grows them first if more come): no call here, so

@@ -303,24 +303,44 @@ struct StepLanes<const N: usize, const L: usize> {
 
 impl<const N: usize, const L: usize> StepLanes<N, L> {
     /// `x_{k+1} = Φ·x_k + Γ·ū_k + w_k` (the one formula of the step), per lane and row
-    /// `i` as `fma(Γi, ū, fma(Φi,N−1, x_N−1, … fma(Φi1, x1, Φi0·x0)) + wi)`: fused
-    /// multiply-adds (one rounding each), and the command enters last, so that a single
-    /// operation separates it from the next state on the loop's critical path.
+    /// `i` as `fma(Γi, ū, fma(Φi,N−1, x_N−1, … fma(Φi0, x0, wi)))`: fused multiply-adds
+    /// (one rounding each, `N + 1` operations a row), and the command enters last, so
+    /// that a single operation separates it from the next state on the loop's critical
+    /// path.
     #[inline(always)]
     fn advance(&self, w: &[f64; N], x: &[[f64; L]; N], u: &[f64; L]) -> [[f64; L]; N] {
         let mut next = [[0.0; L]; N];
         for i in 0..N {
             let r = &self.phi[i];
             for l in 0..L {
-                let mut s = r[0][l] * x[0][l];
-                for j in 1..N {
-                    s = r[j][l].mul_add(x[j][l], s);
+                let mut row = [0.0; N];
+                let mut column = [0.0; N];
+                for j in 0..N {
+                    row[j] = r[j][l];
+                    column[j] = x[j][l];
                 }
-                next[i][l] = self.gamma[i][l].mul_add(u[l], s + w[i]);
+                next[i][l] = step_row(&row, self.gamma[i][l], w[i], &column, u[l]);
             }
         }
         next
     }
+}
+
+/// Row `i` of the state step (see [`StepLanes::advance`]) for any
+/// [`ridelab_control::Real`]: `phi` = `Φi·`, `gamma` = `Γi`, `w` = `wi`, the state `x`.
+#[inline(always)]
+fn step_row<V: ridelab_control::Real, const N: usize>(
+    phi: &[V; N],
+    gamma: V,
+    w: f64,
+    x: &[V; N],
+    u: V,
+) -> V {
+    let mut s = phi[0].mul_add(x[0], V::splat(w));
+    for j in 1..N {
+        s = phi[j].mul_add(x[j], s);
+    }
+    gamma.mul_add(u, s)
 }
 
 /// The control rate `u̇_k = (ū_k − ū_{k−1})/Ts`, `u̇_0 = 0` (N/s), for any [`Real`]
@@ -347,22 +367,28 @@ fn rate<const L: usize>(k: usize, u: &[f64; L], u_prev: &[f64; L], inv_ts: f64) 
     r
 }
 
+/// `|x|² = fma(x_N−1, x_N−1, … fma(x1, x1, x0·x0))` for any [`ridelab_control::Real`]:
+/// the one formula of the divergence test.
+#[inline(always)]
+fn norm2<V: ridelab_control::Real, const N: usize>(x: &[V; N]) -> V {
+    let mut r2 = x[0] * x[0];
+    for v in x.iter().skip(1) {
+        r2 = v.mul_add(*v, r2);
+    }
+    r2
+}
+
 /// Whether each lane of `x` is in the physical range: `|x|² ≤ limit²` (Euclidean norm of
 /// the whole state); false for NaN and ∞. A comparison per lane, so that it vectorises.
 #[inline(always)]
 fn in_range<const N: usize, const L: usize>(x: &[[f64; L]; N]) -> [bool; L] {
-    let mut r2 = [0.0; L];
-    for l in 0..L {
-        r2[l] = x[0][l] * x[0][l];
-    }
-    for row in x.iter().skip(1) {
-        for l in 0..L {
-            r2[l] += row[l] * row[l];
-        }
-    }
     let mut ok = [false; L];
     for l in 0..L {
-        ok[l] = r2[l] <= DIVERGENCE_LIMIT * DIVERGENCE_LIMIT;
+        let mut column = [0.0; N];
+        for i in 0..N {
+            column[i] = x[i][l];
+        }
+        ok[l] = norm2(&column) <= DIVERGENCE_LIMIT * DIVERGENCE_LIMIT;
     }
     ok
 }

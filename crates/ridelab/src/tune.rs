@@ -85,9 +85,136 @@ pub struct TuningProblem {
     threads: usize,
     /// Recorders kept between batches (their buffers are large).
     recorders: std::sync::Mutex<Vec<Box<dyn std::any::Any + Send>>>,
+    /// The threads beyond the calling one that [`Problem::evaluate`] hands chunks to,
+    /// started at its first call and kept for the whole run (see [`Worker`]).
+    workers: std::sync::OnceLock<Vec<Worker>>,
+}
+
+/// A simulation thread kept between generations. Starting threads for every generation
+/// costs 50–120 µs each on the project's machines, and a processor left idle during the
+/// genetic algorithm's serial part takes as long again to wake up: generations of a few
+/// milliseconds lost a third of the second thread that way. A worker instead spins on
+/// an atomic counter for up to [`Worker::SPIN`] after each chunk before it parks. It
+/// owns a copy of the problem (the same scenario, simulator and controllers), so the
+/// chunks it computes are those the calling thread would compute, bit for bit.
+struct Worker {
+    slot: std::sync::Arc<Slot>,
+    thread: Option<std::thread::JoinHandle<()>>,
+}
+
+/// What the calling thread and a [`Worker`] exchange: a chunk of candidates, the
+/// numbers of chunks posted and done, and a stop flag.
+#[derive(Default)]
+struct Slot {
+    posted: std::sync::atomic::AtomicU64,
+    done: std::sync::atomic::AtomicU64,
+    stop: std::sync::atomic::AtomicBool,
+    job: std::sync::Mutex<Vec<Vec<f64>>>,
+    result: std::sync::Mutex<Vec<Option<Indicators>>>,
+}
+
+impl Worker {
+    /// How long a worker polls for the next chunk before it parks.
+    const SPIN: std::time::Duration = std::time::Duration::from_millis(5);
+
+    fn start(problem: TuningProblem) -> Self {
+        use std::sync::atomic::Ordering::{Acquire, Release};
+        let slot = std::sync::Arc::new(Slot::default());
+        let shared = slot.clone();
+        let thread = std::thread::spawn(move || {
+            let mut seen = 0;
+            loop {
+                let since = Instant::now();
+                let mut polls = 0u32;
+                seen = loop {
+                    if shared.stop.load(Acquire) {
+                        return;
+                    }
+                    let posted = shared.posted.load(Acquire);
+                    if posted > seen {
+                        break posted;
+                    }
+                    polls = polls.wrapping_add(1);
+                    if polls % 256 == 0 && since.elapsed() > Self::SPIN {
+                        std::thread::park_timeout(std::time::Duration::from_millis(10));
+                    } else {
+                        std::hint::spin_loop();
+                    }
+                };
+                let xs = std::mem::take(&mut *shared.job.lock().unwrap_or_else(|e| e.into_inner()));
+                let r = problem.simulate_chunk(&xs, true);
+                *shared.result.lock().unwrap_or_else(|e| e.into_inner()) = r;
+                shared.done.store(seen, Release);
+            }
+        });
+        Self {
+            slot,
+            thread: Some(thread),
+        }
+    }
+
+    fn post(&self, xs: Vec<Vec<f64>>) {
+        *self.slot.job.lock().unwrap_or_else(|e| e.into_inner()) = xs;
+        self.slot
+            .posted
+            .fetch_add(1, std::sync::atomic::Ordering::Release);
+        if let Some(t) = &self.thread {
+            t.thread().unpark();
+        }
+    }
+
+    /// The indicators of the last chunk posted, once computed.
+    fn wait(&self) -> Vec<Option<Indicators>> {
+        use std::sync::atomic::Ordering::Acquire;
+        let posted = self.slot.posted.load(Acquire);
+        let mut polls = 0u32;
+        while self.slot.done.load(Acquire) < posted {
+            polls = polls.wrapping_add(1);
+            if polls % 4096 == 0 && self.thread.as_ref().is_none_or(|t| t.is_finished()) {
+                panic!("a simulation thread panicked");
+            }
+            std::hint::spin_loop();
+        }
+        std::mem::take(&mut *self.slot.result.lock().unwrap_or_else(|e| e.into_inner()))
+    }
+}
+
+impl Drop for Worker {
+    fn drop(&mut self) {
+        self.slot
+            .stop
+            .store(true, std::sync::atomic::Ordering::Release);
+        if let Some(t) = self.thread.take() {
+            t.thread().unpark();
+            let _ = t.join();
+        }
+    }
 }
 
 impl TuningProblem {
+    /// A copy for a [`Worker`]: the same problem, with its own recorder pool and no
+    /// workers of its own.
+    fn worker_copy(&self) -> Self {
+        Self {
+            scenario: self.scenario.clone(),
+            sim: self.sim.clone(),
+            tunable: self.tunable,
+            base: self.base,
+            variables: self.variables.clone(),
+            names: self.names.clone(),
+            bounds: self.bounds.clone(),
+            objectives: self.objectives.clone(),
+            limits: self.limits.clone(),
+            constrained: self.constrained,
+            comfort: self.comfort,
+            fitness_only: self.fitness_only,
+            delta: self.delta,
+            threads: 1,
+            recorders: std::sync::Mutex::new(Vec::new()),
+            workers: std::sync::OnceLock::new(),
+        }
+    }
+
     /// The problem for `kind` on `scenario`, evaluated on `threads`: its decision
     /// variables ([`Tunable::variables`] with `[tuning.bounds]`), the objectives of
     /// `[tuning] objectives`, the stability conditions if `stability_constraint`, and the
@@ -163,6 +290,7 @@ impl TuningProblem {
             delta: stability::delta(t.disturbance_bound(), scenario.vehicle().sprung_mass),
             threads: threads.max(1),
             recorders: std::sync::Mutex::new(Vec::new()),
+            workers: std::sync::OnceLock::new(),
         })
     }
 
@@ -483,11 +611,12 @@ impl TuningProblem {
     }
 
     fn evaluate_chunk(&self, xs: &[Vec<f64>], out: &mut [Evaluation]) {
-        for ((x, o), i) in xs
-            .iter()
-            .zip(out.iter_mut())
-            .zip(self.simulate_chunk(xs, true))
-        {
+        self.fill(xs, out, self.simulate_chunk(xs, true));
+    }
+
+    /// The objectives and constraints of `xs` from their simulations' indicators.
+    fn fill(&self, xs: &[Vec<f64>], out: &mut [Evaluation], sims: Vec<Option<Indicators>>) {
+        for ((x, o), i) in xs.iter().zip(out.iter_mut()).zip(sims) {
             if let Some(i) = &i {
                 for (slot, m) in o.objectives.iter_mut().zip(&self.objectives) {
                     *slot = (m.value)(i);
@@ -565,15 +694,21 @@ impl Problem for TuningProblem {
         if chunks.len() <= 1 {
             return self.evaluate_chunk(xs, out);
         }
-        std::thread::scope(|s| {
-            let mut rest = &mut out[..];
-            for r in chunks {
-                let (oc, tail) = rest.split_at_mut(r.len());
-                rest = tail;
-                let xc = &xs[r];
-                s.spawn(move || self.evaluate_chunk(xc, oc));
-            }
+        let workers = self.workers.get_or_init(|| {
+            (1..self.threads)
+                .map(|_| Worker::start(self.worker_copy()))
+                .collect()
         });
+        // the first chunk here, the others on the workers (chunks ≤ threads)
+        for (w, r) in workers.iter().zip(&chunks[1..]) {
+            w.post(xs[r.clone()].to_vec());
+        }
+        let first = chunks[0].clone();
+        self.evaluate_chunk(&xs[first.clone()], &mut out[first]);
+        for (w, r) in workers.iter().zip(&chunks[1..]) {
+            let sims = w.wait();
+            self.fill(&xs[r.clone()], &mut out[r.clone()], sims);
+        }
     }
     fn var_names(&self) -> Vec<String> {
         self.names.clone()
