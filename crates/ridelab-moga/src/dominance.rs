@@ -134,17 +134,21 @@ pub(crate) fn sort_flat(f: &[f64], m: usize, n: usize, n_stop: usize) -> Vec<Vec
     for i in 0..n {
         let a = &f[i * m..(i + 1) * m];
         for j in (i + 1)..n {
-            match compare(a, &f[j * m..(j + 1) * m]) {
-                Dominance::First => {
-                    dominated[i * n + j] = true;
-                    count[j] += 1;
-                }
-                Dominance::Second => {
-                    dominated[j * n + i] = true;
-                    count[i] += 1;
-                }
-                Dominance::Neither => {}
+            // `compare` without branches: which of the pair is better is as good as
+            // random, so branches on it would be mispredicted half the time (the sort
+            // was a tenth of a fast tuning run)
+            let b = &f[j * m..(j + 1) * m];
+            let (mut a_better, mut b_better) = (false, false);
+            for (x, y) in a.iter().zip(b) {
+                a_better |= x < y;
+                b_better |= y < x;
             }
+            let first = a_better & !b_better;
+            let second = b_better & !a_better;
+            dominated[i * n + j] = first;
+            dominated[j * n + i] = second;
+            count[j] += u32::from(first);
+            count[i] += u32::from(second);
         }
     }
     let mut fronts = Vec::new();

@@ -183,7 +183,9 @@ fn nondominated(pts: &mut Vec<f64>, d: usize, lv: &mut Level) -> usize {
     for i in 0..n {
         let dominated = (0..kept).any(|k| {
             let (a, b) = (&pts[k * d..(k + 1) * d], &pts[i * d..(i + 1) * d]);
-            a.iter().zip(b).all(|(x, y)| x <= y)
+            // every coordinate, without a branch per coordinate (whether one is smaller
+            // is as good as random: branches on it are mispredicted)
+            a.iter().zip(b).fold(true, |all, (x, y)| all & (x <= y))
         });
         if !dominated {
             if kept != i {
