@@ -22,7 +22,8 @@ if [ ! -x "$venv/bin/python" ]; then
     "$python" -c 'import sys; assert sys.version_info >= (3, 9), "Python >= 3.9 is needed, found " + sys.version' 
     "$python" -m venv "$venv"
 fi
-export PATH="$PWD/$venv/bin:$PATH"   # maturin, called by pip, must be on PATH
+venv="$(cd "$venv" && pwd)"            # absolute, also for a relative $RIDELAB_VENV
+export PATH="$venv/bin:$PATH"          # maturin, called by pip, must be on PATH
 pip="$venv/bin/python -m pip"
 t0=$(date +%s)
 $pip install --quiet --disable-pip-version-check \

@@ -11,7 +11,16 @@ all alike):
 
 and prints each median and the ratios of medians. Compare figures only within one run.
 
+With ``--to-target`` it measures instead the time to reach the peer's result: for each
+seed the peer's final front (pop × gen) sets the target, its hypervolume under a common
+normalisation (each objective scaled so that the peer's front spans 0 at its best to 1 at
+its worst, reference point 1.1, pymoo's exact ``HV``); ``ridelab tune`` is then run as a
+whole process with 5, 10, 15, … generations until its final front's hypervolume under the
+same normalisation reaches the target, and the time of that run is reported beside the
+peer's.
+
     python benches/peers/side_by_side.py --ridelab target/release/ridelab [--seeds 1 2 3]
+    python benches/peers/side_by_side.py --ridelab target/release/ridelab --to-target
 """
 
 import argparse
@@ -43,6 +52,8 @@ def main():
     ap.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--no-pymoo-ridelab", action="store_true")
+    ap.add_argument("--to-target", action="store_true",
+                    help="time for ridelab to reach the peer's final hypervolume")
     a = ap.parse_args()
 
     os.environ.setdefault("NUMBA_NUM_THREADS", str(a.threads))
@@ -62,6 +73,9 @@ def main():
             subprocess.run([a.ridelab, "tune", "--controller", "hosmc", "--pop", str(a.pop), "--gen", str(a.gen),
                             "--seed", str(seed), "--threads", str(a.threads), "--quiet", "--out", out],
                            check=True, capture_output=True)
+
+    if a.to_target:
+        return to_target(a, data, peer_tune)
 
     runners = {"pymoo NSGA-II + numba (peer)": peer, "ridelab tune (whole process)": ridelab_process}
     if not a.no_pymoo_ridelab:
@@ -94,6 +108,57 @@ def main():
     peer_name = next(iter(runners))
     for k in list(runners)[1:]:
         print(f"  {peer_name} / {k}: {med[peer_name] / med[k]:.2f}×")
+
+
+def front_of(pareto_csv):
+    """The psi1 … psi5 columns of a ``pareto.csv``."""
+    import csv
+
+    import numpy as np
+
+    with open(pareto_csv, newline="") as f:
+        rows = list(csv.DictReader(f))
+    return np.array([[float(r[f"psi{i}"]) for i in range(1, 6)] for r in rows])
+
+
+def to_target(a, data, peer_tune):
+    """Time for ``ridelab tune`` to reach the hypervolume of the peer's final front."""
+    import numpy as np
+    from pymoo.indicators.hv import HV
+
+    print(f"{cpu_model()}, {os.cpu_count()} logical CPUs; target: the peer's front after "
+          f"pop {a.pop} × {a.gen} generations; {a.threads} threads each")
+    ratios = []
+    for s in a.seeds:
+        t0 = time.perf_counter()
+        res = peer_tune.tune(a.pop, a.gen, s, data)
+        t_peer = time.perf_counter() - t0
+        ref = np.asarray(res.F)
+        lo, hi = ref.min(axis=0), ref.max(axis=0)
+        span = np.where(hi > lo, hi - lo, 1.0)
+        hv = HV(ref_point=np.full(5, 1.1))
+        target = hv((ref - lo) / span)
+        reached = None
+        for gen in range(5, 10 * a.gen + 1, 5):
+            with tempfile.TemporaryDirectory() as out:
+                t0 = time.perf_counter()
+                subprocess.run([a.ridelab, "tune", "--controller", "hosmc", "--pop", str(a.pop),
+                                "--gen", str(gen), "--seed", str(s), "--threads", str(a.threads),
+                                "--quiet", "--out", out], check=True, capture_output=True)
+                t = time.perf_counter() - t0
+                h = hv((front_of(os.path.join(out, "pareto.csv")) - lo) / span)
+            if h >= target:
+                reached = (gen, t, h)
+                break
+        if reached is None:
+            print(f"  seed {s}: the peer's hypervolume {target:.4f} was not reached in {10 * a.gen} generations")
+            continue
+        gen, t, h = reached
+        ratios.append(t_peer / t)
+        print(f"  seed {s}: peer {t_peer:.3f} s to hypervolume {target:.4f}; ridelab {t:.3f} s "
+              f"({gen} generations, {h:.4f}): {t_peer / t:.1f}×")
+    if ratios:
+        print(f"  median ratio {statistics.median(ratios):.1f}×")
 
 
 if __name__ == "__main__":
