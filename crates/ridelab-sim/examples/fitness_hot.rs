@@ -1,4 +1,8 @@
-//! Profiling aid: the fitness-only loop of the paper scenario, 8 and 16 lanes.
+//! The fitness-only loop (`Simulator::fitness_lanes`) of the paper scenario on one core,
+//! banks of 8 and 16 super-twisting lanes: the median of 9 × 100 runs, in lane-steps per
+//! second; `DUR` (s) shortens the run. A profiling aid (`perf record` it):
+//!
+//!     cargo run --release -p ridelab-sim --example fitness_hot -- [8|16]
 use ridelab_control::lanes::SuperTwistingLanes;
 use ridelab_control::{NominalModel, SuperTwisting};
 use ridelab_model::road::Bump;
@@ -51,8 +55,6 @@ fn main() {
                 (0.0, 0.0)
             },
         ),
-        (24, if which == "24" { rate::<24>(&sim, c) } else { (0.0, 0.0) }),
-        (32, if which == "32" { rate::<32>(&sim, c) } else { (0.0, 0.0) }),
     ] {
         println!("{l} lanes: {r:.1} M lane-steps/s (check {s:.17e})");
     }

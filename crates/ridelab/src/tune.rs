@@ -135,7 +135,7 @@ impl Worker {
                         break posted;
                     }
                     polls = polls.wrapping_add(1);
-                    if polls % 256 == 0 && since.elapsed() > Self::SPIN {
+                    if polls.is_multiple_of(256) && since.elapsed() > Self::SPIN {
                         std::thread::park_timeout(std::time::Duration::from_millis(10));
                     } else {
                         std::hint::spin_loop();
@@ -170,7 +170,7 @@ impl Worker {
         let mut polls = 0u32;
         while self.slot.done.load(Acquire) < posted {
             polls = polls.wrapping_add(1);
-            if polls % 4096 == 0 && self.thread.as_ref().is_none_or(|t| t.is_finished()) {
+            if polls.is_multiple_of(4096) && self.thread.as_ref().is_none_or(|t| t.is_finished()) {
                 panic!("a simulation thread panicked");
             }
             std::hint::spin_loop();
