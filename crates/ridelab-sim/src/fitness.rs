@@ -148,45 +148,33 @@ impl Simulator {
         // fit the registers)
         let per_pass = (16 / V::W).max(1) * V::W;
         let mut first = 0;
+        // one pass of `G` vectors of type `T` from lane `first`
+        macro_rules! pass {
+            ($t:ty, $g:literal) => {
+                self.fitness_pass::<$t, C, N, L, $g, ZREF>(
+                    stage, bank, first, u_record, acc_record, &mut sums, &mut flags,
+                )
+            };
+        }
         while first < L {
             let width = per_pass.min(L - first);
-            match width / V::W {
-                2 => self.fitness_pass::<V, C, N, L, 2, ZREF>(
-                    stage, bank, first, u_record, acc_record, &mut sums, &mut flags,
-                ),
-                4 => self.fitness_pass::<V, C, N, L, 4, ZREF>(
-                    stage, bank, first, u_record, acc_record, &mut sums, &mut flags,
-                ),
-                16 => self.fitness_pass::<V, C, N, L, 16, ZREF>(
-                    stage, bank, first, u_record, acc_record, &mut sums, &mut flags,
-                ),
-                8 => self.fitness_pass::<V, C, N, L, 8, ZREF>(
-                    stage, bank, first, u_record, acc_record, &mut sums, &mut flags,
-                ),
-                _ => {
-                    // one vector at a time for what is left, then lane by lane
-                    if L - first >= V::W {
-                        self.fitness_pass::<V, C, N, L, 1, ZREF>(
-                            stage, bank, first, u_record, acc_record, &mut sums, &mut flags,
-                        );
-                        first += V::W;
-                    } else {
-                        self.fitness_pass::<f64, C, N, L, 1, ZREF>(
-                            stage, bank, first, u_record, acc_record, &mut sums, &mut flags,
-                        );
-                        first += 1;
-                    }
-                    continue;
-                }
-            }
-            first += width;
+            let done = match width / V::W {
+                16 => pass!(V, 16),
+                8 => pass!(V, 8),
+                4 => pass!(V, 4),
+                2 => pass!(V, 2),
+                // one vector at a time for what is left, then lane by lane
+                _ if L - first >= V::W => pass!(V, 1),
+                _ => pass!(f64, 1),
+            };
+            first += done;
         }
         let psi = FitnessSums::finish(&sums, u_record, acc_record);
         core::array::from_fn(|l| (flags[l] == 0.0).then_some(psi[l]))
     }
 
     /// One pass over the samples for lanes `first .. first + G·W` of the bank: `G`
-    /// vectors advanced side by side.
+    /// vectors advanced side by side. Returns `G·W`, the lanes done.
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
     fn fitness_pass<
@@ -205,7 +193,7 @@ impl Simulator {
         acc_record: &mut [[f64; L]],
         sums_out: &mut [FitnessSums<f64>; L],
         flags_out: &mut [f64; L],
-    ) {
+    ) -> usize {
         let n = self.n;
         let at = |g: usize| first + g * V::W;
         let car = self.plant.car();
@@ -300,5 +288,6 @@ impl Simulator {
                 flags_out[at(g) + l] = fl[l];
             }
         }
+        G * V::W
     }
 }
