@@ -87,7 +87,7 @@ pub struct TuningProblem {
     recorders: std::sync::Mutex<Vec<Box<dyn std::any::Any + Send>>>,
     /// The threads beyond the calling one that [`Problem::evaluate`] hands chunks to,
     /// started at its first call and kept for the whole run (see [`Worker`]).
-    workers: std::sync::OnceLock<Vec<Worker>>,
+    workers: std::sync::OnceLock<std::sync::Mutex<Vec<Worker>>>,
 }
 
 /// A simulation thread kept between generations. Starting threads for every generation
@@ -695,10 +695,25 @@ impl Problem for TuningProblem {
             return self.evaluate_chunk(xs, out);
         }
         let workers = self.workers.get_or_init(|| {
-            (1..self.threads)
-                .map(|_| Worker::start(self.worker_copy()))
-                .collect()
+            std::sync::Mutex::new(
+                (1..self.threads)
+                    .map(|_| Worker::start(self.worker_copy()))
+                    .collect(),
+            )
         });
+        // one call at a time uses the workers; a concurrent one (two threads of a caller
+        // sharing the problem) starts threads of its own
+        let Ok(workers) = workers.try_lock() else {
+            return std::thread::scope(|s| {
+                let mut rest = &mut out[..];
+                for r in chunks {
+                    let (oc, tail) = rest.split_at_mut(r.len());
+                    rest = tail;
+                    let xc = &xs[r];
+                    s.spawn(move || self.evaluate_chunk(xc, oc));
+                }
+            });
+        };
         // the first chunk here, the others on the workers (chunks ≤ threads)
         for (w, r) in workers.iter().zip(&chunks[1..]) {
             w.post(xs[r.clone()].to_vec());
