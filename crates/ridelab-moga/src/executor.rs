@@ -415,6 +415,7 @@ pub struct Executor<'a> {
     hypervolume: HypervolumeSetting,
     observer: Option<&'a mut dyn Observer>,
     start: Option<Checkpoint>,
+    defer_hypervolume: bool,
 }
 
 impl<'a> Executor<'a> {
@@ -429,6 +430,7 @@ impl<'a> Executor<'a> {
             hypervolume: HypervolumeSetting::default(),
             observer: None,
             start: None,
+            defer_hypervolume: false,
         }
     }
 
@@ -472,6 +474,7 @@ impl<'a> Executor<'a> {
             hypervolume: checkpoint.hypervolume.clone(),
             observer: None,
             start: Some(checkpoint),
+            defer_hypervolume: false,
         })
     }
 
@@ -497,6 +500,16 @@ impl<'a> Executor<'a> {
         self
     }
 
+    /// Compute each generation's history hypervolume while the next generation is
+    /// evaluated ([`Problem::evaluate_beside`]) instead of before the observer is called:
+    /// observers then see it one generation late (`None` in the record they are handed,
+    /// filled in before the next call), the run's result and final checkpoint have them
+    /// all. Without effect when a hypervolume-stall criterion needs the values at once.
+    pub fn defer_hypervolume(mut self, on: bool) -> Self {
+        self.defer_hypervolume = on;
+        self
+    }
+
     /// Observe every generation.
     pub fn observer(mut self, o: &'a mut dyn Observer) -> Self {
         self.observer = Some(o);
@@ -513,8 +526,10 @@ impl<'a> Executor<'a> {
             hypervolume,
             observer,
             start,
+            defer_hypervolume,
         } = self;
         validate(problem)?;
+        let defer = defer_hypervolume && termination.hv_stall.is_none();
         let (n_obj, n_constr) = (problem.n_obj(), problem.n_constr());
         let prep = algorithm.prepare(n_obj)?;
         check_termination(&termination, &hypervolume, n_obj)?;
@@ -529,7 +544,14 @@ impl<'a> Executor<'a> {
         let mut stop_requested = false;
 
         let (mut state, base) = match start {
-            Some(cp) => {
+            Some(mut cp) => {
+                // a checkpoint saved by a deferring run may lack its last hypervolume
+                if cp.history.last().is_some_and(|r| r.hypervolume.is_none()) {
+                    let hv = history_hypervolume(&mut cp).map(|job| job.compute());
+                    if let Some(last) = cp.history.last_mut() {
+                        last.hypervolume = hv;
+                    }
+                }
                 let base = cp.elapsed_s;
                 (cp, base)
             }
@@ -537,7 +559,7 @@ impl<'a> Executor<'a> {
                 let mut rng = Rng::seed_from_u64(seed);
                 let xs = sample(&mut rng, &bounds, prep.pop_size);
                 let te = Instant::now();
-                let pop = evaluate(problem, xs, n_obj, n_constr)?;
+                let pop = evaluate(problem, xs, n_obj, n_constr, &mut || {})?;
                 let dt = te.elapsed();
                 eval_total += dt;
                 let mut state = Checkpoint {
@@ -562,7 +584,7 @@ impl<'a> Executor<'a> {
                     n_obj,
                     &mut state.nsga3_normalization,
                 );
-                stop_requested = after_generation(&mut state, observer, t0, 0.0, dt);
+                stop_requested = after_generation(&mut state, observer, t0, 0.0, dt, defer);
                 (state, 0.0)
             }
         };
@@ -577,7 +599,21 @@ impl<'a> Executor<'a> {
                 break TerminationReason::NoOffspring;
             }
             let te = Instant::now();
-            let off = evaluate(problem, xs, n_obj, n_constr)?;
+            // the last generation's hypervolume, if deferred, beside these evaluations
+            let mut job = if defer {
+                pending_hypervolume(&mut state)
+            } else {
+                None
+            };
+            let mut done = None;
+            let off = evaluate(problem, xs, n_obj, n_constr, &mut || {
+                if let Some(j) = job.take() {
+                    done = Some(j.compute());
+                }
+            })?;
+            if let (Some(hv), Some(last)) = (done, state.history.last_mut()) {
+                last.hypervolume = Some(hv);
+            }
             let dt = te.elapsed();
             eval_total += dt;
             state.evaluations += off.len() as u64;
@@ -591,8 +627,16 @@ impl<'a> Executor<'a> {
                 &mut state.nsga3_normalization,
             );
             state.generation += 1;
-            stop_requested = after_generation(&mut state, observer, t0, base, dt);
+            stop_requested = after_generation(&mut state, observer, t0, base, dt, defer);
         };
+        if defer {
+            if let Some(job) = pending_hypervolume(&mut state) {
+                let hv = job.compute();
+                if let Some(last) = state.history.last_mut() {
+                    last.hypervolume = Some(hv);
+                }
+            }
+        }
         state.elapsed_s = base + t0.elapsed().as_secs_f64();
         let front = front_indices(&state.population);
         Ok(RunResult {
@@ -690,27 +734,17 @@ fn after_generation(
     t0: Instant,
     base: f64,
     dt: Duration,
+    defer: bool,
 ) -> bool {
     let front = front_indices(&state.population);
-    let objs: Vec<&[f64]> = front
-        .iter()
-        .map(|&i| state.population[i].objectives.as_slice())
-        .collect();
-    let hv = match &state.hypervolume {
-        HypervolumeSetting::Off => None,
-        HypervolumeSetting::Reference(r) => {
-            let pts: Vec<Vec<f64>> = objs.iter().map(|f| f.to_vec()).collect();
-            Some(generation_hypervolume(&pts, r))
+    // a deferred hypervolume is filled in by `pending_hypervolume`'s job
+    let hv = if defer {
+        if let HypervolumeSetting::Normalized = state.hypervolume {
+            normalization(state, &front);
         }
-        HypervolumeSetting::Normalized => {
-            if state.hv_normalization.is_none() && !objs.is_empty() {
-                state.hv_normalization = Some(HvNormalization::from_front(&objs));
-            }
-            state
-                .hv_normalization
-                .as_ref()
-                .map(|n| n.generation_hypervolume(&objs))
-        }
+        None
+    } else {
+        history_hypervolume(state).map(|job| job.compute())
     };
     let elapsed = base + t0.elapsed().as_secs_f64();
     state.elapsed_s = elapsed;
@@ -733,15 +767,77 @@ fn after_generation(
     observer.on_generation(&view) == Flow::Stop
 }
 
+/// Generation 1's normalisation, set once there is a feasible front.
+fn normalization(state: &mut Checkpoint, front: &[usize]) {
+    if state.hv_normalization.is_none() && !front.is_empty() {
+        let objs: Vec<&[f64]> = front
+            .iter()
+            .map(|&i| state.population[i].objectives.as_slice())
+            .collect();
+        state.hv_normalization = Some(HvNormalization::from_front(&objs));
+    }
+}
+
+/// The history hypervolume of the current population, to be computed.
+enum HvJob {
+    Reference(Vec<Vec<f64>>, Vec<f64>),
+    Normalized(HvNormalization, Vec<Vec<f64>>),
+}
+
+impl HvJob {
+    fn compute(&self) -> f64 {
+        match self {
+            HvJob::Reference(pts, r) => generation_hypervolume(pts, r),
+            HvJob::Normalized(n, objs) => {
+                let objs: Vec<&[f64]> = objs.iter().map(|o| o.as_slice()).collect();
+                n.generation_hypervolume(&objs)
+            }
+        }
+    }
+}
+
+/// The job for the current population's history hypervolume (`None`: not computed —
+/// the setting is off, or no feasible member has set the normalisation yet).
+fn history_hypervolume(state: &mut Checkpoint) -> Option<HvJob> {
+    let front = front_indices(&state.population);
+    let pts = || -> Vec<Vec<f64>> {
+        front
+            .iter()
+            .map(|&i| state.population[i].objectives.clone())
+            .collect()
+    };
+    match &state.hypervolume {
+        HypervolumeSetting::Off => None,
+        HypervolumeSetting::Reference(r) => Some(HvJob::Reference(pts(), r.clone())),
+        HypervolumeSetting::Normalized => {
+            let objs = pts();
+            normalization(state, &front);
+            state
+                .hv_normalization
+                .clone()
+                .map(|n| HvJob::Normalized(n, objs))
+        }
+    }
+}
+
+/// The deferred job of the last generation, if its record still lacks the value.
+fn pending_hypervolume(state: &mut Checkpoint) -> Option<HvJob> {
+    if state.history.last()?.hypervolume.is_some() {
+        return None;
+    }
+    history_hypervolume(state)
+}
+
 /// Evaluate a batch and wrap it into individuals.
 fn evaluate(
     problem: &dyn Problem,
     xs: Vec<Vec<f64>>,
     n_obj: usize,
     n_constr: usize,
+    beside: &mut dyn FnMut(),
 ) -> Result<Vec<Individual>, MogaError> {
     let mut out = vec![Evaluation::unset(n_obj, n_constr); xs.len()];
-    problem.evaluate(&xs, &mut out);
+    problem.evaluate_beside(&xs, &mut out, beside);
     xs.into_iter()
         .zip(out)
         .enumerate()

@@ -82,6 +82,13 @@ pub trait Problem: Sync {
     /// Evaluate `xs[i]` into `out[i]` for every `i`. `out` has the same length as `xs`;
     /// each entry arrives sized `n_obj`/`n_constr` and filled with `NaN`.
     fn evaluate(&self, xs: &[Vec<f64>], out: &mut [Evaluation]);
+    /// [`Problem::evaluate`], running `beside` (work of the engine's that does not
+    /// depend on this batch) once where it costs least: a problem that spreads the batch
+    /// over threads may run it while it waits for them. The default runs it after.
+    fn evaluate_beside(&self, xs: &[Vec<f64>], out: &mut [Evaluation], beside: &mut dyn FnMut()) {
+        self.evaluate(xs, out);
+        beside();
+    }
     /// Variable names for reports; default `x1 … xn`.
     fn var_names(&self) -> Vec<String> {
         (1..=self.n_var()).map(|i| format!("x{i}")).collect()

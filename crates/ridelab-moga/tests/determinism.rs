@@ -540,3 +540,43 @@ fn many_objectives_get_an_estimated_hypervolume() {
     assert_eq!(with.history.last().unwrap().hypervolume, Some(expect));
     assert!(expect > 0.0);
 }
+
+/// Deferring the history's hypervolume to the next generation's evaluation changes
+/// nothing in the result; observers see each value one generation late; a checkpoint
+/// they take (its last value missing) resumes to the uninterrupted run, the value filled.
+#[test]
+fn deferred_hypervolume_gives_the_same_run_and_resumes_exactly() {
+    struct Keep(Vec<Option<f64>>, Option<Checkpoint>);
+    impl Observer for Keep {
+        fn on_generation(&mut self, v: &GenerationView<'_>) -> Flow {
+            self.0.push(v.record().hypervolume);
+            if v.generation() == 9 {
+                self.1 = Some(v.checkpoint());
+            }
+            Flow::Continue
+        }
+    }
+    let problem = Dtlz::new(DtlzKind::Dtlz2, 3);
+    let alg = Algorithm::nsga2();
+    let plain = run(&problem, &alg, 15, 5);
+    let mut keep = Keep(Vec::new(), None);
+    let deferred = Executor::new(&problem, alg.clone())
+        .seed(5)
+        .termination(Termination::generations(15))
+        .defer_hypervolume(true)
+        .observer(&mut keep)
+        .run()
+        .unwrap();
+    assert_eq!(fingerprint(&deferred), fingerprint(&plain));
+    assert!(plain.history.iter().all(|r| r.hypervolume.is_some()));
+    // each observer call saw the record before its hypervolume was computed
+    assert!(keep.0.iter().all(|h| h.is_none()), "{:?}", keep.0);
+    let cp = keep.1.unwrap();
+    assert_eq!(cp.history.last().unwrap().hypervolume, None);
+    let resumed = Executor::resume(&problem, cp)
+        .unwrap()
+        .termination(Termination::generations(15))
+        .run()
+        .unwrap();
+    assert_eq!(fingerprint(&resumed), fingerprint(&plain));
+}

@@ -690,9 +690,15 @@ impl Problem for TuningProblem {
         stability + self.limits.len()
     }
     fn evaluate(&self, xs: &[Vec<f64>], out: &mut [Evaluation]) {
+        self.evaluate_beside(xs, out, &mut || {});
+    }
+    /// The engine's work `beside` runs after this thread's chunk, while the workers
+    /// finish theirs.
+    fn evaluate_beside(&self, xs: &[Vec<f64>], out: &mut [Evaluation], beside: &mut dyn FnMut()) {
         let chunks = self.chunks(xs.len());
         if chunks.len() <= 1 {
-            return self.evaluate_chunk(xs, out);
+            self.evaluate_chunk(xs, out);
+            return beside();
         }
         let workers = self.workers.get_or_init(|| {
             std::sync::Mutex::new(
@@ -704,7 +710,7 @@ impl Problem for TuningProblem {
         // one call at a time uses the workers; a concurrent one (two threads of a caller
         // sharing the problem) starts threads of its own
         let Ok(workers) = workers.try_lock() else {
-            return std::thread::scope(|s| {
+            std::thread::scope(|s| {
                 let mut rest = &mut out[..];
                 for r in chunks {
                     let (oc, tail) = rest.split_at_mut(r.len());
@@ -713,6 +719,7 @@ impl Problem for TuningProblem {
                     s.spawn(move || self.evaluate_chunk(xc, oc));
                 }
             });
+            return beside();
         };
         // the first chunk here, the others on the workers (chunks ≤ threads)
         for (w, r) in workers.iter().zip(&chunks[1..]) {
@@ -720,6 +727,7 @@ impl Problem for TuningProblem {
         }
         let first = chunks[0].clone();
         self.evaluate_chunk(&xs[first.clone()], &mut out[first]);
+        beside();
         for (w, r) in workers.iter().zip(&chunks[1..]) {
             let sims = w.wait();
             self.fill(&xs[r.clone()], &mut out[r.clone()], sims);
@@ -1118,7 +1126,9 @@ pub fn run(settings: &TuneSettings) -> anyhow::Result<Outcome> {
         )?;
         Executor::new(problem, algorithm).seed(settings.seed)
     };
-    executor = executor.termination(termination);
+    // the history's hypervolume beside the next generation's simulations (the final
+    // checkpoint, written below from the result, has every value)
+    executor = executor.termination(termination).defer_hypervolume(true);
 
     let mut writer = BackgroundCheckpointWriter::new(&checkpoint_path);
     let mut progress = Progress {
@@ -1139,6 +1149,11 @@ pub fn run(settings: &TuneSettings) -> anyhow::Result<Outcome> {
     let result = result.map_err(|e| InputError(format!("tune: {e}")))?;
     writer
         .finish()
+        .map_err(|e| anyhow::Error::new(e).context("cannot write the checkpoint"))?;
+    // the observer saw the last generation before its hypervolume was known
+    result
+        .checkpoint
+        .save(&checkpoint_path)
         .map_err(|e| anyhow::Error::new(e).context("cannot write the checkpoint"))?;
     if result.termination == ridelab_moga::TerminationReason::Observer {
         let interrupted = settings
