@@ -114,6 +114,56 @@ impl<const L: usize> PackedLanes<L> for SmcLanes<L> {
     }
 }
 
+/// [`SkyhookLanes`] packed: the two gains per lane.
+#[derive(Clone, Copy, Debug)]
+pub struct PackedSkyhook<V> {
+    c_sky: V,
+    c_ground: V,
+}
+
+impl<const L: usize> PackedLanes<L> for SkyhookLanes<L> {
+    type Packed<V: Real> = PackedSkyhook<V>;
+    fn pack<V: Real>(&self, load: impl Fn(&[f64; L]) -> V) -> PackedSkyhook<V> {
+        PackedSkyhook {
+            c_sky: load(&self.c_sky),
+            c_ground: load(&self.c_ground),
+        }
+    }
+    #[inline(always)]
+    fn packed_commands<V: Real>(
+        p: &mut PackedSkyhook<V>,
+        x: &[V; 4],
+        _reference: &Reference,
+        _dt: f64,
+    ) -> V {
+        skyhook::law_of((p.c_sky, p.c_ground), x)
+    }
+}
+
+/// [`LqrLanes`] packed: the gain per lane.
+#[derive(Clone, Copy, Debug)]
+pub struct PackedLqr<V> {
+    gain: [V; 4],
+}
+
+impl<const L: usize> PackedLanes<L> for LqrLanes<L> {
+    type Packed<V: Real> = PackedLqr<V>;
+    fn pack<V: Real>(&self, load: impl Fn(&[f64; L]) -> V) -> PackedLqr<V> {
+        PackedLqr {
+            gain: core::array::from_fn(|i| load(&self.gain[i])),
+        }
+    }
+    #[inline(always)]
+    fn packed_commands<V: Real>(
+        p: &mut PackedLqr<V>,
+        x: &[V; 4],
+        _reference: &Reference,
+        _dt: f64,
+    ) -> V {
+        lqr::law_of(&p.gain, x)
+    }
+}
+
 #[inline(always)]
 fn lane_state<const L: usize>(x: &[[f64; L]; 4], reference: &Reference, l: usize) -> Measurement {
     Measurement {

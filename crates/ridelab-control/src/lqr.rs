@@ -57,6 +57,12 @@ impl Lqr {
 /// shared by [`Lqr`] and [`crate::lanes::LqrLanes`].
 #[inline(always)]
 pub(crate) fn law(k: &[f64; 4], x: &[f64; 4]) -> f64 {
+    law_of(k, x)
+}
+
+/// [`law`] for any [`crate::Real`].
+#[inline(always)]
+pub fn law_of<V: crate::Real>(k: &[V; 4], x: &[V; 4]) -> V {
     -(k[0] * x[0] + k[1] * x[1] + k[2] * x[2] + k[3] * x[3])
 }
 

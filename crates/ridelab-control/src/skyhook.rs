@@ -75,7 +75,13 @@ impl Default for Skyhook {
 /// command's bits, and changes no other value.
 #[inline(always)]
 pub(crate) fn law((c_sky, c_ground): (f64, f64), x: &[f64; 4]) -> f64 {
-    -c_sky * x[1] + c_ground * x[3] + 0.0
+    law_of((c_sky, c_ground), x)
+}
+
+/// [`law`] for any [`crate::Real`].
+#[inline(always)]
+pub fn law_of<V: crate::Real>((c_sky, c_ground): (V, V), x: &[V; 4]) -> V {
+    -c_sky * x[1] + c_ground * x[3] + V::splat(0.0)
 }
 
 impl Controller for Skyhook {

@@ -4,8 +4,10 @@
 //! the portable scalar lanes (2, 1, 3); with the ideal and the first-order actuator, the
 //! zero reference and a moving one, and every switching function.
 
-use ridelab_control::lanes::{PackedLanes, SmcLanes, SuperTwistingLanes};
-use ridelab_control::{Controller, NominalModel, Reference, Smc, SuperTwisting, Switching};
+use ridelab_control::lanes::{LqrLanes, PackedLanes, SkyhookLanes, SmcLanes, SuperTwistingLanes};
+use ridelab_control::{
+    Controller, Lqr, NominalModel, Reference, Skyhook, Smc, SuperTwisting, Switching,
+};
 use ridelab_model::road::Bump;
 use ridelab_model::{ActuatorModel, Disturbance, QuarterCar, QuarterCarParams, Road};
 use ridelab_sim::{FitnessBuffers, IndicatorRecorder, LoopConfig, Simulator};
@@ -167,4 +169,19 @@ fn loops_beyond_the_ideal_one_are_declined() {
     assert!(s
         .fitness_lanes(&bank, &mut FitnessBuffers::default())
         .is_none());
+}
+
+#[test]
+fn skyhook_and_lqr_lanes() {
+    let (car, s) = sim(1e-3, 2.0, ActuatorModel::Ideal);
+    let sky: [Skyhook; 16] =
+        std::array::from_fn(|l| Skyhook::new(10.0 * l as f64, 3.0 * (l % 5) as f64).unwrap());
+    check(&s, &car, &SkyhookLanes::new(&sky), &sky, "skyhook 16");
+    let sky4 = [sky[0], sky[3], sky[8], sky[15]];
+    check(&s, &car, &SkyhookLanes::new(&sky4), &sky4, "skyhook 4");
+    let lqr: [Lqr; 8] = std::array::from_fn(|l| {
+        let l = l as f64;
+        Lqr::new([40.0 + 10.0 * l, 30.0 + l, -20.0 * l, -2.0]).unwrap()
+    });
+    check(&s, &car, &LqrLanes::new(&lqr), &lqr, "lqr 8");
 }

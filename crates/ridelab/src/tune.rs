@@ -45,15 +45,6 @@ const LANES: usize = 16;
 /// What [`Simulator::fitness_lanes`] gives for a bank of `L` (`None`: not this loop).
 type FitnessLanes<const L: usize> = Option<[Option<Fitness>; L]>;
 
-/// For banks without a packed law (the sky-hook and LQR): the recording loop.
-fn no_fitness_loop<B, const L: usize>(
-    _: &Simulator,
-    _: &B,
-    _: &mut FitnessBuffers<L>,
-) -> FitnessLanes<L> {
-    None
-}
-
 /// An indicator as an objective or constraint.
 #[derive(Clone, Copy)]
 struct Measure {
@@ -499,7 +490,7 @@ impl TuningProblem {
                     ref other => unreachable!("a skyhook tuning built {other:?}"),
                 },
                 |c| Ok(SkyhookLanes::new(c)),
-                no_fitness_loop,
+                |sim, b, buf| sim.fitness_lanes(b, buf),
             ),
             ControllerKind::Lqr => self.lanes_of::<L, _, _, _>(
                 xs,
@@ -511,7 +502,7 @@ impl TuningProblem {
                     Lqr::new(gain).map_err(|_| ())
                 },
                 |c| Ok(LqrLanes::new(c)),
-                no_fitness_loop,
+                |sim, b, buf| sim.fitness_lanes(b, buf),
             ),
             ControllerKind::Passive => unreachable!("the passive car is not tunable"),
         }
