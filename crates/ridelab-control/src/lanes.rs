@@ -108,9 +108,11 @@ impl<const L: usize> PackedLanes<L> for SmcLanes<L> {
         reference: &Reference,
         _dt: f64,
     ) -> V {
-        let sw = p.switching;
-        let (_, e, w) = smc::law_of(&p.model, |s| sw.eval_of(s), (p.alpha, p.k), x, reference);
-        e + w
+        // `smc::law_of` without its closure argument, which the compiler does not always
+        // inline into the caller's instruction set (then every vector operation of the
+        // switching function becomes a call)
+        let (sigma, e) = crate::sliding_and_equivalent_of(&p.model, p.alpha, x, reference);
+        e + smc::switching_part(&p.model, p.k, p.switching.eval_of(sigma))
     }
 }
 

@@ -121,11 +121,13 @@ pub fn law_of<V: Real>(
     r: &Reference,
 ) -> (V, V, V) {
     let (sigma, equivalent) = crate::sliding_and_equivalent_of(model, alpha, x, r);
-    (
-        sigma,
-        equivalent,
-        V::splat(model.sprung_mass) * k * s(sigma),
-    )
+    (sigma, equivalent, switching_part(model, k, s(sigma)))
+}
+
+/// The switching part `ms·k·s` (N) of the law for the switching function's value `s`.
+#[inline(always)]
+pub fn switching_part<V: Real>(model: &NominalModel, k: V, s: V) -> V {
+    V::splat(model.sprung_mass) * k * s
 }
 
 impl Smc {

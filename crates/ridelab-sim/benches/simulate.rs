@@ -18,7 +18,9 @@
 //!   `Simulator::run_lanes` (throughput counts the 4 × n steps);
 //! - `soa8-bank` (smc, hosmc): eight controllers in a structure-of-arrays bank
 //!   (`SmcLanes`, `SuperTwistingLanes`) recorded by `IndicatorLanes<8>` — the tuning
-//!   path, vectorised (AVX-512 or AVX2 where the processor has them).
+//!   recording path, vectorised (AVX-512 or AVX2 where the processor has them);
+//! - `fitness16` (smc, hosmc): sixteen controllers in `Simulator::fitness_lanes`, the
+//!   fitness-only loop a tuning run uses (ψ1–ψ5 only; throughput counts 16 × n steps).
 //!
 //! Throughput is reported per sample (`Throughput::Elements(n)`), i.e. simulated steps
 //! per second. Run with `cargo bench -p ridelab-sim`.
@@ -31,7 +33,9 @@ use ridelab_control::lanes::{SmcLanes, SuperTwistingLanes};
 use ridelab_control::{AnyController, NominalModel, Passive, Smc, SuperTwisting, Switching};
 use ridelab_model::road::Bump;
 use ridelab_model::{Disturbance, QuarterCar, QuarterCarParams, Road};
-use ridelab_sim::{IndicatorLanes, IndicatorRecorder, Indicators, Simulator, Trace};
+use ridelab_sim::{
+    FitnessBuffers, IndicatorLanes, IndicatorRecorder, Indicators, Simulator, Trace,
+};
 
 const TS: f64 = 1e-3;
 const DURATION: f64 = 10.0;
@@ -172,6 +176,23 @@ fn bench(c: &mut Criterion) {
             assert!(r.iter().all(|r| r.is_ok()));
             black_box(rec.lane(7))
         })
+    });
+    g.finish();
+
+    let mut g = c.benchmark_group("paper_scenario_fitness");
+    g.throughput(Throughput::Elements(16 * n));
+    g.sample_size(20);
+    g.warm_up_time(Duration::from_millis(500));
+    g.measurement_time(Duration::from_secs(2));
+    let mut buffers = FitnessBuffers::<16>::default();
+    let smc16 = SmcLanes::new(&[Smc::new(m, ALPHA, 0.55, Switching::Sign).unwrap(); 16]).unwrap();
+    g.bench_function(BenchmarkId::new("fitness16", "smc"), |b| {
+        b.iter(|| black_box(black_box(&sim).fitness_lanes(&smc16, &mut buffers)))
+    });
+    let sta16 =
+        SuperTwistingLanes::new(&[SuperTwisting::new(m, ALPHA, 1.43, 9.69).unwrap(); 16]).unwrap();
+    g.bench_function(BenchmarkId::new("fitness16", "hosmc"), |b| {
+        b.iter(|| black_box(black_box(&sim).fitness_lanes(&sta16, &mut buffers)))
     });
     g.finish();
 }

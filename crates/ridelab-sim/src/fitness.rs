@@ -246,9 +246,12 @@ impl Simulator {
                     if k + 1 < n {
                         // the state step of `StepLanes::advance`, on vectors
                         let w = &stage.forcing[k];
-                        let next: [V; N] = core::array::from_fn(|i| {
-                            crate::step_row(&phi[i], gamma[i], w[i], xs, u)
-                        });
+                        // a loop, not `array::from_fn`: its closure was not inlined,
+                        // and every fma of the step became a call
+                        let mut next = [V::splat(0.0); N];
+                        for i in 0..N {
+                            next[i] = crate::step_row(&phi[i], gamma[i], w[i], xs, u);
+                        }
                         // `in_range`, on vectors; a non-finite command makes the next
                         // state non-finite (Γ ≠ 0), so this also catches it
                         flags[g] = crate::norm2(&next).flag_unless_at_most(lim2, flags[g]);
