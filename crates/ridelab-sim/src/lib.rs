@@ -295,7 +295,9 @@ struct Stage<const N: usize> {
 
 /// The state step of `L` lanes: Φ and Γ with each coefficient repeated across the lanes,
 /// so that every operation takes whole lane arrays and the compiler makes the lanes, not
-/// the state components, the vector dimension.
+/// the state components, the vector dimension. (Stepping from `Stage`'s scalar Φ instead
+/// gives the same bits but made the 8-lane recording bank 10–15 % slower:
+/// `cargo bench -p ridelab-sim --bench simulate -- paper_scenario_soa`.)
 struct StepLanes<const N: usize, const L: usize> {
     phi: [[[f64; L]; N]; N],
     gamma: [[f64; L]; N],
