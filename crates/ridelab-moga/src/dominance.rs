@@ -124,31 +124,81 @@ pub(crate) fn infeasible_groups(cv: &[f64]) -> Vec<Vec<usize>> {
 
 /// Fast non-dominated sort on a row-major `n × m` matrix, stopping once the fronts found
 /// hold at least `n_stop` members (pass `usize::MAX` for all fronts).
+///
+/// The dominance relation comes from bit sets instead of `n²/2` pairwise comparisons:
+/// with `Wₖ(i) = { j : fₖ(j) ≥ fₖ(i) }` (a suffix of the members sorted by objective
+/// `k`) and `W(i) = ⋂ₖ Wₖ(i)`, `i ≺ j` exactly when `j ∈ W(i)` and `i ∉ W(j)` (no worse
+/// everywhere, and not equal everywhere). A `NaN` compares equal to anything, as in
+/// [`compare`] (it is in every `Wₖ`, and its own `Wₖ` is everything). Cost
+/// `O(m·n log n + m·n²/64 + |≺|)`, against `O(m·n²)` comparisons.
 pub(crate) fn sort_flat(f: &[f64], m: usize, n: usize, n_stop: usize) -> Vec<Vec<usize>> {
     if n == 0 {
         return Vec::new();
     }
-    // dominated[i * n + j] == true  <=>  i dominates j
-    let mut dominated = vec![false; n * n];
+    let words = n.div_ceil(64);
+    let bit = |set: &[u64], j: usize| set[j / 64] >> (j % 64) & 1 == 1;
+    // weakly[i·words..] = W(i), built objective by objective from every member
+    let all: Vec<u64> = (0..words)
+        .map(|w| match n - w * 64 {
+            64.. => u64::MAX,
+            r => (1 << r) - 1,
+        })
+        .collect();
+    let mut weakly: Vec<u64> = (0..n).flat_map(|_| all.iter().copied()).collect();
+    let mut suffix = vec![0u64; (n + 1) * words];
+    let mut order: Vec<usize> = Vec::with_capacity(n);
+    for k in 0..m {
+        let value = |j: usize| f[j * m + k];
+        order.clear();
+        order.extend((0..n).filter(|&j| !value(j).is_nan()));
+        order.sort_unstable_by(|&a, &b| value(a).total_cmp(&value(b)));
+        // suffix[p] = the members at sorted positions ≥ p, and those with a NaN
+        let (sets, last) = suffix.split_at_mut(order.len() * words);
+        last[..words].fill(0);
+        for j in (0..n).filter(|&j| value(j).is_nan()) {
+            last[j / 64] |= 1 << (j % 64);
+        }
+        for p in (0..order.len()).rev() {
+            let (here, after) = sets[p * words..].split_at_mut(words);
+            let after = if p + 1 < order.len() {
+                &after[..words]
+            } else {
+                &last[..words]
+            };
+            here.copy_from_slice(after);
+            here[order[p] / 64] |= 1 << (order[p] % 64);
+        }
+        // each member's Wₖ starts at the first of its run of equal values (−0 = +0)
+        let mut start = 0;
+        for p in 0..order.len() {
+            if value(order[p]) != value(order[start]) {
+                start = p;
+            }
+            let i = order[p];
+            let w = &mut weakly[i * words..(i + 1) * words];
+            for (a, b) in w
+                .iter_mut()
+                .zip(&suffix[start * words..(start + 1) * words])
+            {
+                *a &= b;
+            }
+        }
+    }
+    // i ≺ j: j ∈ W(i) and i ∉ W(j)
+    let mut dominates: Vec<Vec<usize>> = vec![Vec::new(); n];
     let mut count = vec![0u32; n]; // number of members dominating i
     for i in 0..n {
-        let a = &f[i * m..(i + 1) * m];
-        for j in (i + 1)..n {
-            // `compare` without branches: which of the pair is better is as good as
-            // random, so branches on it would be mispredicted half the time (the sort
-            // was a tenth of a fast tuning run)
-            let b = &f[j * m..(j + 1) * m];
-            let (mut a_better, mut b_better) = (false, false);
-            for (x, y) in a.iter().zip(b) {
-                a_better |= x < y;
-                b_better |= y < x;
+        let wi = &weakly[i * words..(i + 1) * words];
+        for (w, &word) in wi.iter().enumerate() {
+            let mut rest = word;
+            while rest != 0 {
+                let j = w * 64 + rest.trailing_zeros() as usize;
+                rest &= rest - 1;
+                if j != i && !bit(&weakly[j * words..(j + 1) * words], i) {
+                    dominates[i].push(j);
+                    count[j] += 1;
+                }
             }
-            let first = a_better & !b_better;
-            let second = b_better & !a_better;
-            dominated[i * n + j] = first;
-            dominated[j * n + i] = second;
-            count[j] += u32::from(first);
-            count[i] += u32::from(second);
         }
     }
     let mut fronts = Vec::new();
@@ -158,13 +208,10 @@ pub(crate) fn sort_flat(f: &[f64], m: usize, n: usize, n_stop: usize) -> Vec<Vec
         ranked += current.len();
         let mut next = Vec::new();
         for &i in &current {
-            let row = &dominated[i * n..(i + 1) * n];
-            for (j, &d) in row.iter().enumerate() {
-                if d {
-                    count[j] -= 1;
-                    if count[j] == 0 {
-                        next.push(j);
-                    }
+            for &j in &dominates[i] {
+                count[j] -= 1;
+                if count[j] == 0 {
+                    next.push(j);
                 }
             }
         }
@@ -205,6 +252,34 @@ mod tests {
         fronts
     }
 
+    /// Deb et al.'s fast non-dominated sort as published (2002, §III-A): every pair
+    /// compared with [`dominates`], then fronts peeled by domination counts.
+    fn deb(f: &[Vec<f64>]) -> Vec<Vec<usize>> {
+        let n = f.len();
+        let better: Vec<Vec<usize>> = (0..n)
+            .map(|i| (0..n).filter(|&j| dominates(&f[i], &f[j])).collect())
+            .collect();
+        let mut count: Vec<usize> = (0..n)
+            .map(|j| (0..n).filter(|&i| dominates(&f[i], &f[j])).count())
+            .collect();
+        let mut fronts = Vec::new();
+        let mut current: Vec<usize> = (0..n).filter(|&i| count[i] == 0).collect();
+        while !current.is_empty() {
+            let mut next = Vec::new();
+            for &i in &current {
+                for &j in &better[i] {
+                    count[j] -= 1;
+                    if count[j] == 0 {
+                        next.push(j);
+                    }
+                }
+            }
+            next.sort_unstable();
+            fronts.push(std::mem::replace(&mut current, next));
+        }
+        fronts
+    }
+
     fn points(max_n: usize, max_m: usize) -> impl Strategy<Value = Vec<Vec<f64>>> {
         (1..=max_m).prop_flat_map(move |m| {
             // small integer grid => many ties and duplicates, the hard cases
@@ -225,6 +300,27 @@ mod tests {
             if let Some(first) = fast.first() {
                 prop_assert_eq!(first, &non_dominated(&f));
             }
+        }
+
+        /// More than one 64-bit word of members, NaN (equal to anything) and −0 = +0.
+        #[test]
+        fn fast_sort_equals_naive_beyond_64_members_with_nan_and_signed_zeros(
+            f in (1usize..=4).prop_flat_map(|m| prop::collection::vec(
+                prop::collection::vec(
+                    (0u8..8).prop_map(|v| match v {
+                        0 => f64::NAN,
+                        1 => -0.0,
+                        2 => 0.0,
+                        v => f64::from(v),
+                    }),
+                    m,
+                ),
+                60..150,
+            ))
+        ) {
+            // with NaN, dominance is not transitive and may have cycles, which the
+            // naive peel never gets past: compare with Deb's counting peel instead
+            prop_assert_eq!(non_dominated_sort(&f), deb(&f));
         }
 
         #[test]

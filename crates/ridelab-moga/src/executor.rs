@@ -50,11 +50,12 @@
 
 use crate::algorithm::{sample, Algorithm, Individual};
 use crate::checkpoint::{Checkpoint, ProblemSignature, FORMAT};
-use crate::hypervolume::hypervolume;
-use crate::problem::{validate, Evaluation, Problem};
+use crate::hypervolume::{hypervolume, HypervolumeTerms};
+use crate::problem::{validate, BesideJob, Evaluation, Problem};
 use crate::rng::Rng;
 use crate::MogaError;
 use serde::{Deserialize, Serialize};
+use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 /// When to stop. At least one of generations, evaluations or time must be set.
@@ -223,13 +224,6 @@ impl HvNormalization {
     pub fn hypervolume(&self, front: &[&[f64]]) -> f64 {
         let pts: Vec<Vec<f64>> = front.iter().map(|f| self.normalize(f)).collect();
         hypervolume(&pts, &vec![Self::REFERENCE; self.ideal.len()])
-    }
-
-    /// The history's value for `front`: [`Self::hypervolume`], or its estimate above
-    /// [`HypervolumeSetting::EXACT_MAX_OBJECTIVES`] objectives (module docs).
-    fn generation_hypervolume(&self, front: &[&[f64]]) -> f64 {
-        let pts: Vec<Vec<f64>> = front.iter().map(|f| self.normalize(f)).collect();
-        generation_hypervolume(&pts, &vec![Self::REFERENCE; self.ideal.len()])
     }
 }
 
@@ -559,7 +553,7 @@ impl<'a> Executor<'a> {
                 let mut rng = Rng::seed_from_u64(seed);
                 let xs = sample(&mut rng, &bounds, prep.pop_size);
                 let te = Instant::now();
-                let pop = evaluate(problem, xs, n_obj, n_constr, &mut || {})?;
+                let pop = evaluate(problem, xs, n_obj, n_constr, vec![])?;
                 let dt = te.elapsed();
                 eval_total += dt;
                 let mut state = Checkpoint {
@@ -600,19 +594,18 @@ impl<'a> Executor<'a> {
             }
             let te = Instant::now();
             // the last generation's hypervolume, if deferred, beside these evaluations
-            let mut job = if defer {
+            let job = if defer {
                 pending_hypervolume(&mut state)
             } else {
                 None
             };
-            let mut done = None;
-            let off = evaluate(problem, xs, n_obj, n_constr, &mut || {
-                if let Some(j) = job.take() {
-                    done = Some(j.compute());
-                }
-            })?;
-            if let (Some(hv), Some(last)) = (done, state.history.last_mut()) {
-                last.hypervolume = Some(hv);
+            let (beside, hv) = match job.map(HvJob::split) {
+                Some((jobs, value)) => (jobs, Some(value)),
+                None => (vec![], None),
+            };
+            let off = evaluate(problem, xs, n_obj, n_constr, beside)?;
+            if let (Some(hv), Some(last)) = (hv, state.history.last_mut()) {
+                last.hypervolume = Some(hv());
             }
             let dt = te.elapsed();
             eval_total += dt;
@@ -778,21 +771,62 @@ fn normalization(state: &mut Checkpoint, front: &[usize]) {
     }
 }
 
-/// The history hypervolume of the current population, to be computed.
-enum HvJob {
-    Reference(Vec<Vec<f64>>, Vec<f64>),
-    Normalized(HvNormalization, Vec<Vec<f64>>),
+/// The history hypervolume of the current population, to be computed: the points and
+/// the reference point, in the coordinates of the setting.
+struct HvJob {
+    pts: Vec<Vec<f64>>,
+    reference: Vec<f64>,
 }
 
 impl HvJob {
+    /// At most this many beside jobs per hypervolume ([`HvJob::split`]).
+    const PARTS: usize = 8;
+
     fn compute(&self) -> f64 {
-        match self {
-            HvJob::Reference(pts, r) => generation_hypervolume(pts, r),
-            HvJob::Normalized(n, objs) => {
-                let objs: Vec<&[f64]> = objs.iter().map(|o| o.as_slice()).collect();
-                n.generation_hypervolume(&objs)
+        generation_hypervolume(&self.pts, &self.reference)
+    }
+
+    /// The computation as beside jobs ([`Problem::evaluate_beside`]) and what gives the
+    /// value once they ran: the exact hypervolume as up to [`Self::PARTS`] interleaved
+    /// slices of its terms ([`HypervolumeTerms`], the same bits as [`Self::compute`]),
+    /// an estimate as one job. A job the problem did not run is run by the result.
+    fn split(self) -> (Vec<BesideJob>, impl FnOnce() -> f64) {
+        type Slots = Arc<Mutex<Vec<Option<Vec<f64>>>>>;
+        let exact = HypervolumeSetting::is_exact_for(self.reference.len());
+        let terms = Arc::new(exact.then(|| HypervolumeTerms::new(&self.pts, &self.reference)));
+        let parts = terms
+            .as_ref()
+            .as_ref()
+            .map_or(1, |t| t.len().clamp(1, Self::PARTS));
+        let slots: Slots = Arc::new(Mutex::new(vec![None; parts]));
+        let job = Arc::new(self);
+        let part = {
+            let (terms, job) = (terms.clone(), job.clone());
+            move |j: usize| match terms.as_ref() {
+                Some(t) => t.strided(j, parts),
+                None => vec![job.compute()],
             }
-        }
+        };
+        let jobs = (0..parts)
+            .map(|j| {
+                let (part, slots) = (part.clone(), slots.clone());
+                Box::new(move || {
+                    let v = part(j);
+                    slots.lock().unwrap_or_else(|e| e.into_inner())[j] = Some(v);
+                }) as BesideJob
+            })
+            .collect();
+        let value = move || {
+            let mut done = slots.lock().unwrap_or_else(|e| e.into_inner());
+            let parts: Vec<Vec<f64>> = (0..parts)
+                .map(|j| done[j].take().unwrap_or_else(|| part(j)))
+                .collect();
+            match terms.as_ref() {
+                Some(t) => t.total(&parts),
+                None => parts[0][0],
+            }
+        };
+        (jobs, value)
     }
 }
 
@@ -800,7 +834,7 @@ impl HvJob {
 /// the setting is off, or no feasible member has set the normalisation yet).
 fn history_hypervolume(state: &mut Checkpoint) -> Option<HvJob> {
     let front = front_indices(&state.population);
-    let pts = || -> Vec<Vec<f64>> {
+    let objectives = |state: &Checkpoint| -> Vec<Vec<f64>> {
         front
             .iter()
             .map(|&i| state.population[i].objectives.clone())
@@ -808,14 +842,17 @@ fn history_hypervolume(state: &mut Checkpoint) -> Option<HvJob> {
     };
     match &state.hypervolume {
         HypervolumeSetting::Off => None,
-        HypervolumeSetting::Reference(r) => Some(HvJob::Reference(pts(), r.clone())),
+        HypervolumeSetting::Reference(r) => Some(HvJob {
+            pts: objectives(state),
+            reference: r.clone(),
+        }),
         HypervolumeSetting::Normalized => {
-            let objs = pts();
             normalization(state, &front);
-            state
-                .hv_normalization
-                .clone()
-                .map(|n| HvJob::Normalized(n, objs))
+            let n = state.hv_normalization.as_ref()?;
+            Some(HvJob {
+                pts: objectives(state).iter().map(|f| n.normalize(f)).collect(),
+                reference: vec![HvNormalization::REFERENCE; n.ideal.len()],
+            })
         }
     }
 }
@@ -834,7 +871,7 @@ fn evaluate(
     xs: Vec<Vec<f64>>,
     n_obj: usize,
     n_constr: usize,
-    beside: &mut dyn FnMut(),
+    beside: Vec<BesideJob>,
 ) -> Result<Vec<Individual>, MogaError> {
     let mut out = vec![Evaluation::unset(n_obj, n_constr); xs.len()];
     problem.evaluate_beside(&xs, &mut out, beside);

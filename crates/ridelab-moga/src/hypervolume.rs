@@ -42,20 +42,105 @@
 /// Exact hypervolume of `points` with respect to `reference` (see the module docs).
 /// Every point must have `reference.len()` coordinates; non-finite points are ignored.
 pub fn hypervolume(points: &[Vec<f64>], reference: &[f64]) -> f64 {
-    let d = reference.len();
-    if d == 0 {
-        return 0.0;
+    let terms = HypervolumeTerms::new(points, reference);
+    terms.total(&[terms.strided(0, 1)])
+}
+
+/// [`hypervolume`] as a sum of independent terms, so that several threads can share one
+/// computation: WFG's top level `HV(A) = Σₖ exclhv(aₖ, {aₖ₊₁, …})` (module docs), one term
+/// per point in four or more objectives (a single term in fewer, or for one point).
+///
+/// [`Self::total`] adds the terms in the order of `k`, whatever the split, so the value is
+/// bit for bit that of [`hypervolume`] for any number of parts.
+#[derive(Debug, Clone)]
+pub struct HypervolumeTerms {
+    /// The valid non-dominated points, row-major; sorted worst last objective first when
+    /// there is more than one term.
+    pts: Vec<f64>,
+    n: usize,
+    reference: Vec<f64>,
+}
+
+impl HypervolumeTerms {
+    /// The terms of `hypervolume(points, reference)`: the valid points filtered to the
+    /// non-dominated ones (and sorted by the last objective in four or more objectives).
+    pub fn new(points: &[Vec<f64>], reference: &[f64]) -> Self {
+        let d = reference.len();
+        let mut pts = Vec::with_capacity(points.len() * d);
+        for p in points {
+            assert_eq!(p.len(), d, "point and reference point differ in dimension");
+            if p.iter().zip(reference).all(|(a, r)| a.is_finite() && a < r) {
+                pts.extend_from_slice(p);
+            }
+        }
+        let mut terms = HypervolumeTerms {
+            pts,
+            n: 0,
+            reference: reference.to_vec(),
+        };
+        if d == 0 {
+            terms.pts.clear();
+            return terms;
+        }
+        let mut lv = Level::default();
+        terms.n = nondominated(&mut terms.pts, d, &mut lv);
+        if terms.len() > 1 {
+            // worst last objective first (see `hv_rec`)
+            sort_rows(&mut terms.pts, terms.n, d, |p| -p[d - 1], &mut lv);
+        }
+        terms
     }
-    let mut flat = Vec::with_capacity(points.len() * d);
-    for p in points {
-        assert_eq!(p.len(), d, "point and reference point differ in dimension");
-        if p.iter().zip(reference).all(|(a, r)| a.is_finite() && a < r) {
-            flat.extend_from_slice(p);
+
+    /// The number of terms: the number of points in four or more objectives, else one
+    /// (none without points).
+    pub fn len(&self) -> usize {
+        match (self.n, self.reference.len()) {
+            (0, _) | (_, 0) => 0,
+            (n, d) if n > 1 && d >= 4 => n,
+            _ => 1,
         }
     }
-    let mut scratch: Vec<Level> = (0..d).map(|_| Level::default()).collect();
-    let n = nondominated(&mut flat, d, &mut scratch[0]);
-    hv_rec(&mut flat, n, d, reference, &mut scratch[1..])
+
+    /// Whether there is no term (no valid point): the hypervolume is 0.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Terms `first`, `first + stride`, `first + 2·stride`, … (`stride ≥ 1`).
+    pub fn strided(&self, first: usize, stride: usize) -> Vec<f64> {
+        assert!(stride >= 1, "a stride of at least 1");
+        if self.is_empty() {
+            return vec![];
+        }
+        let d = self.reference.len();
+        let mut scratch: Vec<Level> = (0..d).map(|_| Level::default()).collect();
+        let (n, r) = (self.n, self.reference.as_slice());
+        if self.len() == 1 {
+            return if first == 0 {
+                let mut pts = self.pts.clone();
+                vec![hv_rec(&mut pts, n, d, r, &mut scratch[1..])]
+            } else {
+                vec![]
+            };
+        }
+        // the terms of `hv_rec`'s top level (m ≥ 4)
+        let mut ls = Vec::new();
+        (first..self.len())
+            .step_by(stride)
+            .map(|k| exclusive_term(&self.pts, k, n, d, r, &mut ls, &mut scratch[1..]))
+            .collect()
+    }
+
+    /// The hypervolume from `parts[j] = self.strided(j, parts.len())` for every `j`: the
+    /// terms added in the order of `k`.
+    pub fn total(&self, parts: &[Vec<f64>]) -> f64 {
+        let s = parts.len();
+        let mut total = 0.0;
+        for k in 0..self.len() {
+            total += parts[k % s][k / s];
+        }
+        total
+    }
 }
 
 /// Monte Carlo estimate of [`hypervolume`] from `samples` points drawn in the box between
@@ -126,28 +211,43 @@ fn hv_rec(pts: &mut Vec<f64>, n: usize, d: usize, r: &[f64], scratch: &mut [Leve
         (_, 2) => hv2(pts, n, r, &mut scratch[0]),
         (_, 3) => hv3(pts, n, r, &mut scratch[0]),
         _ => {
-            let (here, deeper) = scratch.split_first_mut().expect("one level per dimension");
             // worst last objective first
-            sort_rows(pts, n, d, |p| -p[d - 1], here);
-            let dm = d - 1;
-            let rm = &r[..dm];
+            sort_rows(pts, n, d, |p| -p[d - 1], &mut scratch[0]);
             let mut total = 0.0;
-            let mut ls = std::mem::take(&mut here.ls);
+            let mut ls = std::mem::take(&mut scratch[0].ls);
             for k in 0..n {
-                let pk = &pts[k * d..(k + 1) * d];
-                ls.clear();
-                for j in (k + 1)..n {
-                    let pj = &pts[j * d..j * d + dm];
-                    ls.extend(pk[..dm].iter().zip(pj).map(|(a, b)| a.max(*b)));
-                }
-                let m = nondominated(&mut ls, dm, here);
-                let ex = inclhv(&pk[..dm], rm) - hv_rec(&mut ls, m, dm, rm, deeper);
-                total += (r[dm] - pk[dm]) * ex;
+                total += exclusive_term(pts, k, n, d, r, &mut ls, scratch);
             }
-            here.ls = ls;
+            scratch[0].ls = ls;
             total
         }
     }
+}
+
+/// `(rₘ − pₘ) · [inclhv₍ₘ₋₁₎(p) − HV₍ₘ₋₁₎(nondom(limitset({pₖ₊₁, …}, p)))]` for `p = pₖ`
+/// of `n` points sorted worst last objective first (module docs), `ls` a buffer and
+/// `scratch` one level per remaining dimension.
+fn exclusive_term(
+    pts: &[f64],
+    k: usize,
+    n: usize,
+    d: usize,
+    r: &[f64],
+    ls: &mut Vec<f64>,
+    scratch: &mut [Level],
+) -> f64 {
+    let (here, deeper) = scratch.split_first_mut().expect("one level per dimension");
+    let dm = d - 1;
+    let rm = &r[..dm];
+    let pk = &pts[k * d..(k + 1) * d];
+    ls.clear();
+    for j in (k + 1)..n {
+        let pj = &pts[j * d..j * d + dm];
+        ls.extend(pk[..dm].iter().zip(pj).map(|(a, b)| a.max(*b)));
+    }
+    let m = nondominated(ls, dm, here);
+    let ex = inclhv(&pk[..dm], rm) - hv_rec(ls, m, dm, rm, deeper);
+    (r[dm] - pk[dm]) * ex
 }
 
 #[inline]
@@ -339,6 +439,50 @@ mod tests {
                     (hv - exact).abs() <= 1e-12 * exact.max(1.0),
                     "d={d} n={n}: {hv} vs {exact}"
                 );
+            }
+        }
+    }
+
+    /// The terms split over any number of parts add up to [`hypervolume`] bit for bit,
+    /// and to the inclusion–exclusion value (exact) to rounding.
+    #[test]
+    fn terms_in_any_split_give_the_same_bits() {
+        let mut rng = Rng::seed_from_u64(23);
+        for d in 0..=6 {
+            for n in [0, 1, 2, 5, 11] {
+                let mut pts = random_front(&mut rng, n, d);
+                // a dominated point, a duplicate and one beyond the reference
+                if n > 1 {
+                    pts.push(pts[0].iter().map(|v| v + 0.01).collect());
+                    pts.push(pts[1].clone());
+                    pts.push(vec![2.0; d]);
+                }
+                // every generated point below the reference (they are at most 1.2)
+                let r = vec![1.3; d];
+                let whole = hypervolume(&pts, &r);
+                let terms = HypervolumeTerms::new(&pts, &r);
+                assert_eq!(terms.is_empty(), n == 0 || d == 0, "d={d} n={n}");
+                // one term per non-dominated point from four objectives on, else one
+                match (n, d) {
+                    (0, _) | (_, 0) => assert_eq!(terms.len(), 0),
+                    (1, _) | (_, 1..=3) => assert_eq!(terms.len(), 1, "d={d} n={n}"),
+                    _ => assert!((2..=n).contains(&terms.len()), "d={d} n={n}"),
+                }
+                for parts in [1, 2, 3, 7, 20] {
+                    let split: Vec<Vec<f64>> =
+                        (0..parts).map(|j| terms.strided(j, parts)).collect();
+                    let hv = terms.total(&split);
+                    assert_eq!(hv.to_bits(), whole.to_bits(), "d={d} n={n} parts={parts}");
+                }
+                if d > 0 && n > 0 {
+                    let exact = inclusion_exclusion(&pts[..n], &r);
+                    assert!(
+                        (whole - exact).abs() <= 1e-12 * exact.max(1.0),
+                        "d={d} n={n}"
+                    );
+                } else {
+                    assert_eq!(whole, 0.0);
+                }
             }
         }
     }

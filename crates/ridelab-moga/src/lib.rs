@@ -102,9 +102,9 @@ pub use executor::{
     Executor, Flow, GenerationRecord, GenerationView, HvNormalization, HvStall, HypervolumeSetting,
     Observer, RunResult, Termination, TerminationReason,
 };
-pub use hypervolume::{hypervolume, hypervolume_estimate};
+pub use hypervolume::{hypervolume, hypervolume_estimate, HypervolumeTerms};
 pub use indicators::{igd, igd_plus};
 pub use nsga2::{Nsga2Survival, Tournament};
 pub use operators::{Pm, Sbx};
-pub use problem::{ElementwiseProblem, Evaluation, Parallel, Problem};
+pub use problem::{BesideJob, ElementwiseProblem, Evaluation, Parallel, Problem};
 pub use rng::{Rng, RngState};

@@ -60,6 +60,10 @@ pub fn violation(objectives: &[f64], constraints: &[f64]) -> f64 {
     constraints.iter().map(|g| g.max(0.0)).sum()
 }
 
+/// A job of the engine's handed to [`Problem::evaluate_beside`]: it keeps its result
+/// itself (in a cell it shares with the engine) and may run on any thread.
+pub type BesideJob = Box<dyn FnOnce() + Send>;
+
 /// A multi-objective minimisation problem evaluated a batch at a time.
 ///
 /// `Sync` so that an implementation (or the [`Parallel`] adapter) may share `&self` across
@@ -82,12 +86,13 @@ pub trait Problem: Sync {
     /// Evaluate `xs[i]` into `out[i]` for every `i`. `out` has the same length as `xs`;
     /// each entry arrives sized `n_obj`/`n_constr` and filled with `NaN`.
     fn evaluate(&self, xs: &[Vec<f64>], out: &mut [Evaluation]);
-    /// [`Problem::evaluate`], running `beside` (work of the engine's that does not
-    /// depend on this batch) once where it costs least: a problem that spreads the batch
-    /// over threads may run it while it waits for them. The default runs it after.
-    fn evaluate_beside(&self, xs: &[Vec<f64>], out: &mut [Evaluation], beside: &mut dyn FnMut()) {
+    /// [`Problem::evaluate`], also running every job of `beside` (work of the engine's
+    /// that does not depend on this batch) exactly once, on any thread, before it
+    /// returns: a problem that spreads the batch over threads may hand them to whichever
+    /// thread is free. The default runs them after the batch, in order.
+    fn evaluate_beside(&self, xs: &[Vec<f64>], out: &mut [Evaluation], beside: Vec<BesideJob>) {
         self.evaluate(xs, out);
-        beside();
+        beside.into_iter().for_each(|job| job());
     }
     /// Variable names for reports; default `x1 … xn`.
     fn var_names(&self) -> Vec<String> {

@@ -17,5 +17,6 @@ pub mod scenario;
 pub mod simulate;
 pub mod tune;
 pub mod warnings;
+mod workers;
 
 pub use scenario::{InputError, Scenario};

@@ -14,8 +14,9 @@
 //! with `Δ = D/ms`. A candidate whose simulation diverges gets non-finite objectives and
 //! so is infeasible; it never stops the run.
 //!
-//! Candidates of a batch are simulated in lockstep lanes ([`ridelab_sim::Simulator::run_lanes`])
-//! on `threads` scoped threads, each thread taking a contiguous chunk; lanes give the
+//! Candidates of a batch are simulated in lockstep lanes ([`ridelab_sim::Simulator::run_lanes`],
+//! or the fitness-only [`ridelab_sim::Simulator::fitness_lanes`]) in banks that `threads`
+//! threads share, each taking the next bank left ([`crate::workers`]); lanes give the
 //! same bits as separate runs, so the front is identical for any thread count.
 
 use std::io::IsTerminal;
@@ -25,9 +26,9 @@ use std::time::Instant;
 use ridelab_control::lanes::{Lanes, LqrLanes, SkyhookLanes, SmcLanes, SuperTwistingLanes};
 use ridelab_control::{stability, Lqr, ParamError, Skyhook, Smc, SuperTwisting};
 use ridelab_moga::{
-    decision, problems, Algorithm, BackgroundCheckpointWriter, Checkpoint, Evaluation, Executor,
-    Flow, GenerationView, Individual, Nsga2, Nsga3, Observer, Parallel, Problem, RunResult,
-    Termination,
+    decision, problems, Algorithm, BackgroundCheckpointWriter, BesideJob, Checkpoint, Evaluation,
+    Executor, Flow, GenerationView, Individual, Nsga2, Nsga3, Observer, Parallel, Problem,
+    RunResult, Termination,
 };
 use ridelab_sim::{Fitness, FitnessBuffers, IndicatorLanes, Indicators, Simulator};
 use serde_json::{json, Value};
@@ -37,6 +38,7 @@ use crate::scenario::tunable::{self, Scale, Tunable, Variable};
 use crate::scenario::{ControllerKind, ControllerSpec, InputError, Scenario, TuningSpec};
 use crate::simulate;
 use crate::warnings::{self, Warning};
+use crate::workers::{Jobs, Pool, Round};
 
 /// Lanes simulated in lockstep per thread: two AVX-512 vectors side by side in the
 /// fitness-only loop (docs/performance.md).
@@ -76,115 +78,82 @@ pub struct TuningProblem {
     threads: usize,
     /// Recorders kept between batches (their buffers are large).
     recorders: std::sync::Mutex<Vec<Box<dyn std::any::Any + Send>>>,
-    /// The threads beyond the calling one that [`Problem::evaluate`] hands chunks to,
-    /// started at its first call and kept for the whole run (see [`Worker`]).
-    workers: std::sync::OnceLock<std::sync::Mutex<Vec<Worker>>>,
+    /// The threads beyond the calling one that share [`Problem::evaluate`]'s banks,
+    /// started at its first call and kept for the whole run (see [`Pool`]).
+    workers: std::sync::OnceLock<std::sync::Mutex<Pool<TuningProblem>>>,
 }
 
-/// A simulation thread kept between generations. Starting threads for every generation
-/// costs 50–120 µs each on the project's machines, and a processor left idle during the
-/// genetic algorithm's serial part takes as long again to wake up: generations of a few
-/// milliseconds lost a third of the second thread that way. A worker instead spins on
-/// an atomic counter for up to [`Worker::SPIN`] after each chunk before it parks. It
-/// owns a copy of the problem (the same scenario, simulator and controllers), so the
-/// chunks it computes are those the calling thread would compute, bit for bit.
-struct Worker {
-    slot: std::sync::Arc<Slot>,
-    thread: Option<std::thread::JoinHandle<()>>,
+/// One batch's evaluation as the jobs of a [`Round`]: its banks of candidates (whole
+/// banks of [`LANES`], then the rest in the narrower banks of
+/// [`TuningProblem::simulate_chunk`]) and then the engine's beside jobs. Each bank's
+/// indicators are kept by bank, so they do not depend on the thread that ran it.
+struct Batch {
+    xs: Vec<Vec<f64>>,
+    banks: Vec<std::ops::Range<usize>>,
+    results: Vec<std::sync::Mutex<Vec<Option<Indicators>>>>,
+    beside: Vec<std::sync::Mutex<Option<BesideJob>>>,
 }
 
-/// What the calling thread and a [`Worker`] exchange: a chunk of candidates, the
-/// numbers of chunks posted and done, and a stop flag.
-#[derive(Default)]
-struct Slot {
-    posted: std::sync::atomic::AtomicU64,
-    done: std::sync::atomic::AtomicU64,
-    stop: std::sync::atomic::AtomicBool,
-    job: std::sync::Mutex<Vec<Vec<f64>>>,
-    result: std::sync::Mutex<Vec<Option<Indicators>>>,
+impl Batch {
+    fn new(xs: &[Vec<f64>], beside: Vec<BesideJob>) -> Self {
+        let mut banks = Vec::new();
+        let mut first = 0;
+        while first < xs.len() {
+            let width = match xs.len() - first {
+                LANES.. => LANES,
+                8.. => 8,
+                4.. => 4,
+                2 | 3 => 2,
+                _ => 1,
+            };
+            banks.push(first..first + width);
+            first += width;
+        }
+        Batch {
+            xs: xs.to_vec(),
+            results: banks.iter().map(|_| Default::default()).collect(),
+            banks,
+            beside: beside
+                .into_iter()
+                .map(|j| std::sync::Mutex::new(Some(j)))
+                .collect(),
+        }
+    }
+
+    /// The indicators of every candidate, in order (once every job has run).
+    fn indicators(&self) -> Vec<Option<Indicators>> {
+        self.results
+            .iter()
+            .flat_map(|r| std::mem::take(&mut *r.lock().unwrap_or_else(|e| e.into_inner())))
+            .collect()
+    }
 }
 
-impl Worker {
-    /// How long a worker polls for the next chunk before it parks.
-    const SPIN: std::time::Duration = std::time::Duration::from_millis(5);
+impl Jobs<TuningProblem> for Batch {
+    fn count(&self) -> usize {
+        self.banks.len() + self.beside.len()
+    }
 
-    fn start(problem: TuningProblem) -> Self {
-        use std::sync::atomic::Ordering::{Acquire, Release};
-        let slot = std::sync::Arc::new(Slot::default());
-        let shared = slot.clone();
-        let thread = std::thread::spawn(move || {
-            let mut seen = 0;
-            loop {
-                let since = Instant::now();
-                let mut polls = 0u32;
-                seen = loop {
-                    if shared.stop.load(Acquire) {
-                        return;
-                    }
-                    let posted = shared.posted.load(Acquire);
-                    if posted > seen {
-                        break posted;
-                    }
-                    polls = polls.wrapping_add(1);
-                    if polls.is_multiple_of(256) && since.elapsed() > Self::SPIN {
-                        std::thread::park_timeout(std::time::Duration::from_millis(10));
-                    } else {
-                        std::hint::spin_loop();
-                    }
-                };
-                let xs = std::mem::take(&mut *shared.job.lock().unwrap_or_else(|e| e.into_inner()));
-                let r = problem.simulate_chunk(&xs, true);
-                *shared.result.lock().unwrap_or_else(|e| e.into_inner()) = r;
-                shared.done.store(seen, Release);
+    fn run(&self, job: usize, problem: &TuningProblem) {
+        match self.banks.get(job) {
+            Some(bank) => {
+                let r = problem.simulate_chunk(&self.xs[bank.clone()], true);
+                *self.results[job].lock().unwrap_or_else(|e| e.into_inner()) = r;
             }
-        });
-        Self {
-            slot,
-            thread: Some(thread),
-        }
-    }
-
-    fn post(&self, xs: Vec<Vec<f64>>) {
-        *self.slot.job.lock().unwrap_or_else(|e| e.into_inner()) = xs;
-        self.slot
-            .posted
-            .fetch_add(1, std::sync::atomic::Ordering::Release);
-        if let Some(t) = &self.thread {
-            t.thread().unpark();
-        }
-    }
-
-    /// The indicators of the last chunk posted, once computed.
-    fn wait(&self) -> Vec<Option<Indicators>> {
-        use std::sync::atomic::Ordering::Acquire;
-        let posted = self.slot.posted.load(Acquire);
-        let mut polls = 0u32;
-        while self.slot.done.load(Acquire) < posted {
-            polls = polls.wrapping_add(1);
-            if polls.is_multiple_of(4096) && self.thread.as_ref().is_none_or(|t| t.is_finished()) {
-                panic!("a simulation thread panicked");
+            None => {
+                let beside = &self.beside[job - self.banks.len()];
+                if let Some(j) = beside.lock().unwrap_or_else(|e| e.into_inner()).take() {
+                    j();
+                }
             }
-            std::hint::spin_loop();
-        }
-        std::mem::take(&mut *self.slot.result.lock().unwrap_or_else(|e| e.into_inner()))
-    }
-}
-
-impl Drop for Worker {
-    fn drop(&mut self) {
-        self.slot
-            .stop
-            .store(true, std::sync::atomic::Ordering::Release);
-        if let Some(t) = self.thread.take() {
-            t.thread().unpark();
-            let _ = t.join();
         }
     }
 }
 
 impl TuningProblem {
-    /// A copy for a [`Worker`]: the same problem, with its own recorder pool and no
-    /// workers of its own.
+    /// A copy for a worker thread ([`Pool`]): the same problem (scenario, simulator,
+    /// controllers, so the same bits), with its own recorder pool and no workers of its
+    /// own.
     fn worker_copy(&self) -> Self {
         Self {
             scenario: self.scenario.clone(),
@@ -601,10 +570,6 @@ impl TuningProblem {
         Some(out)
     }
 
-    fn evaluate_chunk(&self, xs: &[Vec<f64>], out: &mut [Evaluation]) {
-        self.fill(xs, out, self.simulate_chunk(xs, true));
-    }
-
     /// The objectives and constraints of `xs` from their simulations' indicators.
     fn fill(&self, xs: &[Vec<f64>], out: &mut [Evaluation], sims: Vec<Option<Indicators>>) {
         for ((x, o), i) in xs.iter().zip(out.iter_mut()).zip(sims) {
@@ -681,48 +646,34 @@ impl Problem for TuningProblem {
         stability + self.limits.len()
     }
     fn evaluate(&self, xs: &[Vec<f64>], out: &mut [Evaluation]) {
-        self.evaluate_beside(xs, out, &mut || {});
+        self.evaluate_beside(xs, out, vec![]);
     }
-    /// The engine's work `beside` runs after this thread's chunk, while the workers
-    /// finish theirs.
-    fn evaluate_beside(&self, xs: &[Vec<f64>], out: &mut [Evaluation], beside: &mut dyn FnMut()) {
-        let chunks = self.chunks(xs.len());
-        if chunks.len() <= 1 {
-            self.evaluate_chunk(xs, out);
-            return beside();
-        }
-        let workers = self.workers.get_or_init(|| {
-            std::sync::Mutex::new(
-                (1..self.threads)
-                    .map(|_| Worker::start(self.worker_copy()))
-                    .collect(),
-            )
-        });
-        // one call at a time uses the workers; a concurrent one (two threads of a caller
-        // sharing the problem) starts threads of its own
-        let Ok(workers) = workers.try_lock() else {
-            std::thread::scope(|s| {
-                let mut rest = &mut out[..];
-                for r in chunks {
-                    let (oc, tail) = rest.split_at_mut(r.len());
-                    rest = tail;
-                    let xc = &xs[r];
-                    s.spawn(move || self.evaluate_chunk(xc, oc));
-                }
+    /// The banks and the engine's jobs are shared by this thread and the workers, each
+    /// taking the next one left ([`crate::workers`]).
+    fn evaluate_beside(&self, xs: &[Vec<f64>], out: &mut [Evaluation], beside: Vec<BesideJob>) {
+        let batch = std::sync::Arc::new(Batch::new(xs, beside));
+        if self.threads <= 1 || batch.count() <= 1 {
+            (0..batch.count()).for_each(|j| batch.run(j, self));
+        } else {
+            let round = Round::new(batch.clone() as std::sync::Arc<dyn Jobs<TuningProblem>>);
+            let pool = self.workers.get_or_init(|| {
+                std::sync::Mutex::new(Pool::start(
+                    (1..self.threads).map(|_| self.worker_copy()).collect(),
+                ))
             });
-            return beside();
-        };
-        // the first chunk here, the others on the workers (chunks ≤ threads)
-        for (w, r) in workers.iter().zip(&chunks[1..]) {
-            w.post(xs[r.clone()].to_vec());
+            // one call at a time uses the workers; a concurrent one (two threads of a
+            // caller sharing the problem) starts threads of its own
+            match pool.try_lock() {
+                Ok(pool) => pool.run(&round, self),
+                Err(_) => std::thread::scope(|s| {
+                    for _ in 1..self.threads {
+                        s.spawn(|| round.work(self));
+                    }
+                    round.work(self);
+                }),
+            }
         }
-        let first = chunks[0].clone();
-        self.evaluate_chunk(&xs[first.clone()], &mut out[first]);
-        beside();
-        for (w, r) in workers.iter().zip(&chunks[1..]) {
-            let sims = w.wait();
-            self.fill(&xs[r.clone()], &mut out[r.clone()], sims);
-        }
+        self.fill(xs, out, batch.indicators());
     }
     fn var_names(&self) -> Vec<String> {
         self.names.clone()
