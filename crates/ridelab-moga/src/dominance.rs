@@ -16,8 +16,10 @@
 //!
 //! **Non-dominated sorting** partitions a set into fronts `F₁, F₂, …`: `F₁` holds the
 //! members no other member dominates, `F₂` those dominated only by members of `F₁`, etc.
-//! [`non_dominated_sort`] is Deb et al.'s fast non-dominated sort (2002, §III-A),
-//! `O(m N²)`. Under constraint-domination the fronts are the feasible members' fronts
+//! [`non_dominated_sort`] is Deb et al.'s fast non-dominated sort (2002, §III-A), its
+//! fronts peeled by domination counts; the dominance relation itself comes from sorting
+//! each objective and intersecting bit sets (`O(m·N log N + m·N²/64)` word operations
+//! instead of `O(m·N²)` comparisons; see `sort_flat`). Under constraint-domination the fronts are the feasible members' fronts
 //! followed by the infeasible members grouped by equal `CV` in increasing `CV`
 //! ([`constrained_non_dominated_sort`]). Within a front indices are increasing.
 
