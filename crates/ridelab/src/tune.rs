@@ -44,6 +44,18 @@ use crate::workers::{Jobs, Pool, Round};
 /// fitness-only loop (docs/performance.md).
 const LANES: usize = 16;
 
+/// The width of the next bank for `left ≥ 1` candidates: [`LANES`] while there are as
+/// many, then 8, 4, 2, 1.
+fn bank_width(left: usize) -> usize {
+    match left {
+        LANES.. => LANES,
+        8.. => 8,
+        4.. => 4,
+        2 | 3 => 2,
+        _ => 1,
+    }
+}
+
 /// What [`Simulator::fitness_lanes`] gives for a bank of `L` (`None`: not this loop).
 type FitnessLanes<const L: usize> = Option<[Option<Fitness>; L]>;
 
@@ -99,13 +111,7 @@ impl Batch {
         let mut banks = Vec::new();
         let mut first = 0;
         while first < xs.len() {
-            let width = match xs.len() - first {
-                LANES.. => LANES,
-                8.. => 8,
-                4.. => 4,
-                2 | 3 => 2,
-                _ => 1,
-            };
+            let width = bank_width(xs.len() - first);
             banks.push(first..first + width);
             first += width;
         }
@@ -406,18 +412,18 @@ impl TuningProblem {
     /// and the remainder in banks of 8, 4, 2, 1: the indicators of each, or `None` if its
     /// gains are invalid or its loop diverged.
     fn simulate_chunk(&self, xs: &[Vec<f64>], fast: bool) -> Vec<Option<Indicators>> {
-        let full = xs.len() / LANES * LANES;
-        let mut out = self.lanes::<LANES>(&xs[..full], fast);
-        let mut rest = &xs[full..];
+        let mut out = Vec::with_capacity(xs.len());
+        let mut rest = xs;
         while !rest.is_empty() {
-            let (n, part) = match rest.len() {
-                8.. => (8, self.lanes::<8>(&rest[..8], fast)),
-                4.. => (4, self.lanes::<4>(&rest[..4], fast)),
-                2 | 3 => (2, self.lanes::<2>(&rest[..2], fast)),
-                _ => (1, self.lanes::<1>(&rest[..1], fast)),
-            };
-            out.extend(part);
-            rest = &rest[n..];
+            let (bank, tail) = rest.split_at(bank_width(rest.len()));
+            out.extend(match bank.len() {
+                LANES => self.lanes::<LANES>(bank, fast),
+                8 => self.lanes::<8>(bank, fast),
+                4 => self.lanes::<4>(bank, fast),
+                2 => self.lanes::<2>(bank, fast),
+                _ => self.lanes::<1>(bank, fast),
+            });
+            rest = tail;
         }
         out
     }
