@@ -94,7 +94,9 @@ pub fn law_of<V: Real>(
     // not wait for the square root are formed beside it (·s is exact: s ∈ {−1, 0, 1}),
     // so one operation, not four, follows it on the loop's critical path
     let switching = sigma.abs().sqrt().mul_add(ms * k1 * s, -(ms * *v));
-    *v = *v - k2 * s * V::splat(dt);
+    // (k2·s)·dt as s·(k2·dt): the same bits, s being −1, 0 or 1 and k2·dt ≥ 0 (a
+    // product's rounding is symmetric), with k2·dt formed once per run, not per step
+    *v = *v - s * (k2 * V::splat(dt));
     (sigma, equivalent, switching)
 }
 

@@ -29,8 +29,11 @@ pub trait Real:
     fn sign(self) -> Self;
     /// `−1` where `x < −1`, `1` where `x > 1`, else `x` (NaN stays NaN): `f64::clamp(x, −1, 1)`.
     fn clamp_unit(self) -> Self;
-    /// `1` where `x < 0`, else `0` (also for NaN): counts, summed exactly up to 2⁵³.
-    fn negative(self) -> Self;
+    /// `count + 1` where `x < 0`, else `count` (also for NaN): counts, exact up to 2⁵³.
+    fn count_negative(self, count: Self) -> Self;
+    /// The running maximum: `running` where `running > x`, else `x` — so a NaN `x`
+    /// gives NaN, and a NaN `running` gives `x` (the operand order of x86's `maxpd`).
+    fn peak(self, running: Self) -> Self;
 }
 
 impl Real for f64 {
@@ -59,11 +62,19 @@ impl Real for f64 {
         self.clamp(-1.0, 1.0)
     }
     #[inline(always)]
-    fn negative(self) -> Self {
+    fn count_negative(self, count: Self) -> Self {
         if self < 0.0 {
-            1.0
+            count + 1.0
         } else {
-            0.0
+            count
+        }
+    }
+    #[inline(always)]
+    fn peak(self, running: Self) -> Self {
+        if running > self {
+            running
+        } else {
+            self
         }
     }
 }
@@ -80,9 +91,13 @@ mod tests {
         assert_eq!(2.0f64.clamp_unit(), 1.0);
         assert_eq!((-3.0f64).clamp_unit(), -1.0);
         assert!(f64::NAN.clamp_unit().is_nan());
-        assert_eq!((-1e-300f64).negative(), 1.0);
-        assert_eq!((-0.0f64).negative(), 0.0);
-        assert_eq!(f64::NAN.negative(), 0.0);
+        assert_eq!((-1e-300f64).count_negative(2.0), 3.0);
+        assert_eq!((-0.0f64).count_negative(2.0), 2.0);
+        assert_eq!(f64::NAN.count_negative(2.0), 2.0);
+        assert_eq!(1.0f64.peak(2.0), 2.0);
+        assert_eq!(3.0f64.peak(2.0), 3.0);
+        assert!(f64::NAN.peak(2.0).is_nan());
+        assert_eq!(1.0f64.peak(f64::NAN), 1.0);
         // one rounding: 0.1·10 − 1 is exactly 2^-54·… ≠ 0 with fma, 0 without
         assert_ne!(Real::mul_add(0.1, 10.0, -1.0), 0.1 * 10.0 - 1.0);
     }

@@ -13,10 +13,11 @@
 //! chains (state → `σ` → `√|σ|` → command → state).
 //!
 //! What it leaves out is what makes the recording loop slow: a sample record per step,
-//! the divergence bookkeeping per step (it accumulates one "has left the range" flag per
-//! lane instead: a lane is diverged if its command was ever non-finite or its state ever
-//! outside [`crate::DIVERGENCE_LIMIT`] — the recording loop's verdict, without the sample
-//! at which it happened), and every indicator beyond ψ1–ψ5.
+//! the divergence bookkeeping per step (it keeps each lane's largest `|x|²` instead, and
+//! compares it with the limit at the end: a lane is diverged if its command was ever
+//! non-finite or its state ever outside [`crate::DIVERGENCE_LIMIT`] — the recording
+//! loop's verdict, without the sample at which it happened), and every indicator beyond
+//! ψ1–ψ5.
 //!
 //! It covers the loops whose measurement is the state and whose command is applied as
 //! computed (ideal sensors and command path, any actuator, with or without a
@@ -144,6 +145,7 @@ impl Simulator {
     ) -> [Option<Fitness>; L] {
         let mut flags = [0.0f64; L];
         let mut sums = [FitnessSums::<f64>::zero(); L];
+        let mut deviations = [[0.0f64; 2]; L];
         // vectors of 8 lanes side by side, at most 16 lanes per pass (more would not
         // fit the registers)
         let per_pass = (16 / V::W).max(1) * V::W;
@@ -152,7 +154,14 @@ impl Simulator {
         macro_rules! pass {
             ($t:ty, $g:literal) => {
                 self.fitness_pass::<$t, C, N, L, $g, ZREF>(
-                    stage, bank, first, u_record, acc_record, &mut sums, &mut flags,
+                    stage,
+                    bank,
+                    first,
+                    u_record,
+                    acc_record,
+                    &mut sums,
+                    &mut deviations,
+                    &mut flags,
                 )
             };
         }
@@ -169,7 +178,7 @@ impl Simulator {
             };
             first += done;
         }
-        let psi = FitnessSums::finish(&sums, u_record, acc_record);
+        let psi = FitnessSums::finish_with(&sums, self.n, deviations);
         core::array::from_fn(|l| (flags[l] == 0.0).then_some(psi[l]))
     }
 
@@ -192,6 +201,7 @@ impl Simulator {
         u_record: &mut [[f64; L]],
         acc_record: &mut [[f64; L]],
         sums_out: &mut [FitnessSums<f64>; L],
+        deviations_out: &mut [[f64; 2]; L],
         flags_out: &mut [f64; L],
     ) -> usize {
         let n = self.n;
@@ -214,9 +224,23 @@ impl Simulator {
         let mut u_prev = [V::splat(0.0); G];
         let mut sums = [FitnessSums::<V>::zero(); G];
         let mut flags = [V::splat(0.0); G];
+        // the largest |x|² so far, per lane
+        let mut peaks = [V::splat(0.0); G];
         let reference = |k: usize| {
             if ZREF {
-                Reference::default()
+                // the zero reference with negative zeros: `−0 − x` is `−x` and `x + (−0)`
+                // is `x` bit for bit, so the compiler folds those operations away, where
+                // `+0 − x` and `x + (+0)` differ from them in the sign of a zero result.
+                // A zero's sign never changes a nonzero value in the laws (no division
+                // by, or copying the sign of, a reference-derived zero), and ψ1–ψ5 are
+                // sums of magnitudes, counts of products `< 0` and a square root of a
+                // sum of squares: the lanes' fitness is bit for bit that of the
+                // recording loop's `+0` reference (tested).
+                Reference {
+                    position: -0.0,
+                    velocity: -0.0,
+                    acceleration: -0.0,
+                }
             } else {
                 self.reference[k]
             }
@@ -252,9 +276,14 @@ impl Simulator {
                         for i in 0..N {
                             next[i] = crate::step_row(&phi[i], gamma[i], w[i], xs, u);
                         }
-                        // `in_range`, on vectors; a non-finite command makes the next
-                        // state non-finite (Γ ≠ 0), so this also catches it
-                        flags[g] = crate::norm2(&next).flag_unless_at_most(lim2, flags[g]);
+                        // `in_range` of every state, on vectors, as the running maximum
+                        // of |x|², compared with the limit once at the end: a state
+                        // that is NaN stays NaN (every row of the step reads every
+                        // component, and 0·NaN is NaN), which `peak` keeps, and one
+                        // beyond the limit keeps the maximum beyond it. A non-finite
+                        // command makes the next state non-finite (Γ ≠ 0), so this
+                        // also catches it.
+                        peaks[g] = crate::norm2(&next).peak(peaks[g]);
                         x[g] = next;
                     } else {
                         // the last command, which no state follows
@@ -273,6 +302,28 @@ impl Simulator {
                 }
             }
             k0 = k1;
+        }
+        // ψ4 and ψ5 need the mean magnitudes of the whole run: a second pass over the
+        // records, on this pass's vectors (the compiler's own vectorisation of the lane
+        // arrays mixed scalar, 128-, 256- and 512-bit pieces here)
+        let centres: [[V; 2]; G] = core::array::from_fn(|g| sums[g].mean_magnitudes(n));
+        let [dev_u, dev_acc] = crate::indicators::deviation_sums::<V, L, G, 2>(
+            [
+                (u_record, centres.map(|c| c[0])),
+                (acc_record, centres.map(|c| c[1])),
+            ],
+            first,
+        );
+        for g in 0..G {
+            let (mut du, mut da) = ([0.0; 16], [0.0; 16]);
+            dev_u[g].store(&mut du);
+            dev_acc[g].store(&mut da);
+            for l in 0..V::W {
+                deviations_out[at(g) + l] = [du[l], da[l]];
+            }
+        }
+        for g in 0..G {
+            flags[g] = peaks[g].flag_unless_at_most(lim2, flags[g]);
         }
         for g in 0..G {
             let fields = sums[g].fields();

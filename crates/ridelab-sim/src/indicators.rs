@@ -26,6 +26,7 @@ use ridelab_control::lanes::Lanes;
 use ridelab_control::Real;
 
 use crate::comfort::{Comfort, ComfortAccumulator};
+use crate::simd::Vector;
 use crate::{LaneRecorder, LaneSample, Recorder, Sample, Trace};
 
 /// `sqrt(mean(z²))`; 0 for an empty slice.
@@ -77,23 +78,37 @@ pub fn deviation_lanes<const L: usize>(z: &[[f64; L]]) -> [f64; L] {
 }
 
 /// `mean(|z_k − m|)` of every lane, for `A` arrays at once (one pass over the samples,
-/// the sums in index order as in [`deviation_from_mean_magnitude`]). Inlined, so that
-/// it is compiled for the instruction set of its caller's loop.
+/// the sums in index order as in [`deviation_from_mean_magnitude`]).
 #[inline(always)]
 fn deviations_about<const L: usize, const A: usize>(
     zs: [(&[[f64; L]], [f64; L]); A],
 ) -> [[f64; L]; A] {
+    let n = zs[0].0.len().max(1) as f64;
+    deviation_sums::<f64, L, L, A>(zs, 0).map(|row| row.map(|x| x / n))
+}
+
+/// `Σ_k |z_k − m|` for the `G·W` lanes of every `z` from lane `first` on, `W` lanes per
+/// vector `V` and `G` vectors side by side (`m` per vector): each lane's sum is taken in
+/// sample order from 0, as in [`deviation_from_mean_magnitude`], so the bits do not
+/// depend on `V` or `G`. Inlined, so that it is compiled for the instruction set of its
+/// caller's loop.
+#[inline(always)]
+pub(crate) fn deviation_sums<V: Vector, const L: usize, const G: usize, const A: usize>(
+    zs: [(&[[f64; L]], [V; G]); A],
+    first: usize,
+) -> [[V; G]; A] {
     let n = zs[0].0.len();
-    let mut d = [[0.0; L]; A];
+    let mut d = [[V::splat(0.0); G]; A];
     for k in 0..n {
-        for (a, (z, m)) in zs.iter().enumerate() {
-            let v = &z[k];
-            for l in 0..L {
-                d[a][l] += (v[l] - m[l]).abs();
+        for a in 0..A {
+            let (z, m) = &zs[a];
+            for g in 0..G {
+                let v = V::load(&z[k][first + g * V::W..]);
+                d[a][g] = d[a][g] + (v - m[g]).abs();
             }
         }
     }
-    d.map(|row| row.map(|x| x / n.max(1) as f64))
+    d
 }
 
 /// Reads one indicator of an [`Indicators`].
@@ -312,8 +327,15 @@ impl<V: Real> FitnessSums<V> {
         self.sum_abs_acc = self.sum_abs_acc + acc.abs();
         // ψ3 counts k ≥ 1 with ÿs_k·ÿs_{k−1} < 0: the first sample meets the initial
         // 0, and a product with 0 is never < 0
-        self.crossings = self.crossings + (acc * self.prev_acc).negative();
+        self.crossings = (acc * self.prev_acc).count_negative(self.crossings);
         self.prev_acc = acc;
+    }
+
+    /// `mean |ū|` and `mean |ÿs|` over `n` samples: the centres of ψ4 and ψ5.
+    #[inline(always)]
+    pub(crate) fn mean_magnitudes(&self, n: usize) -> [V; 2] {
+        let n = V::splat(n.max(1) as f64);
+        [self.sum_abs_u / n, self.sum_abs_acc / n]
     }
 
     pub(crate) fn fields(&self) -> [V; 6] {
@@ -348,17 +370,29 @@ impl FitnessSums<f64> {
         u: &[[f64; L]],
         acc: &[[f64; L]],
     ) -> [Fitness; L] {
-        let n = u.len().max(1) as f64;
-        let [psi4, psi5] = deviations_about([
-            (u, lanes.map(|s| s.sum_abs_u / n)),
-            (acc, lanes.map(|s| s.sum_abs_acc / n)),
-        ]);
+        let centres = lanes.map(|s| s.mean_magnitudes(u.len()));
+        let [du, da] = deviation_sums::<f64, L, L, 2>(
+            [(u, centres.map(|c| c[0])), (acc, centres.map(|c| c[1]))],
+            0,
+        );
+        Self::finish_with(lanes, u.len(), core::array::from_fn(|l| [du[l], da[l]]))
+    }
+
+    /// ψ1–ψ5 of `L` lanes over `n` samples, given each lane's `Σ|ū_k − mean|ū||` and
+    /// `Σ|ÿs_k − mean|ÿs||` ([`deviation_sums`]).
+    #[inline(always)]
+    pub(crate) fn finish_with<const L: usize>(
+        lanes: &[Self; L],
+        n: usize,
+        deviations: [[f64; 2]; L],
+    ) -> [Fitness; L] {
+        let n = n.max(1) as f64;
         core::array::from_fn(|l| Fitness {
             psi1: lanes[l].sum_abs_ys,
             psi2: (lanes[l].sum_udot2 / n).sqrt(),
             psi3: lanes[l].crossings as u64,
-            psi4: psi4[l],
-            psi5: psi5[l],
+            psi4: deviations[l][0] / n,
+            psi5: deviations[l][1] / n,
         })
     }
 }

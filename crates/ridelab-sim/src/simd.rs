@@ -183,13 +183,23 @@ mod x86 {
             }
         }
         #[inline(always)]
-        fn negative(self) -> Self {
-            // SAFETY: see the module docs
+        fn count_negative(self, count: Self) -> Self {
+            // SAFETY: see the module docs (`x < 0` ordered: false for NaN; one masked
+            // addition)
             unsafe {
-                let zero = _mm512_setzero_pd();
-                let neg = _mm512_cmp_pd_mask::<_CMP_LT_OQ>(self.0, zero);
-                F64x8(_mm512_mask_blend_pd(neg, zero, _mm512_set1_pd(1.0)))
+                let neg = _mm512_cmp_pd_mask::<_CMP_LT_OQ>(self.0, _mm512_setzero_pd());
+                F64x8(_mm512_mask_add_pd(
+                    count.0,
+                    neg,
+                    count.0,
+                    _mm512_set1_pd(1.0),
+                ))
             }
+        }
+        #[inline(always)]
+        fn peak(self, running: Self) -> Self {
+            // SAFETY: see the module docs. `maxpd(a, b)` is `a > b ? a : b`, as `peak`.
+            F64x8(unsafe { _mm512_max_pd(running.0, self.0) })
         }
     }
 
@@ -273,12 +283,20 @@ mod x86 {
             }
         }
         #[inline(always)]
-        fn negative(self) -> Self {
-            // SAFETY: see the module docs
+        fn count_negative(self, count: Self) -> Self {
+            // SAFETY: see the module docs (`x < 0` ordered: false for NaN)
             unsafe {
                 let neg = _mm256_cmp_pd::<_CMP_LT_OQ>(self.0, _mm256_setzero_pd());
-                F64x4(_mm256_and_pd(neg, _mm256_set1_pd(1.0)))
+                F64x4(_mm256_add_pd(
+                    count.0,
+                    _mm256_and_pd(neg, _mm256_set1_pd(1.0)),
+                ))
             }
+        }
+        #[inline(always)]
+        fn peak(self, running: Self) -> Self {
+            // SAFETY: see the module docs. `maxpd(a, b)` is `a > b ? a : b`, as `peak`.
+            F64x4(unsafe { _mm256_max_pd(running.0, self.0) })
         }
     }
 

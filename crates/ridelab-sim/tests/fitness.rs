@@ -153,6 +153,30 @@ fn diverging_lanes_are_found_without_disturbing_the_others() {
 }
 
 #[test]
+fn the_verdict_holds_at_every_stage_of_a_blow_up() {
+    // the same unstable lanes stopped after 0.1 s … 10 s: their state grows about 8×
+    // a step (Ts = 20 ms), leaves the range at 0.18 s and overflows after about 7 s, so
+    // the runs end before, beyond the range with a finite state, and with ±∞ or NaN
+    let m = NominalModel::PAPER;
+    let cs: [Smc; 8] = std::array::from_fn(|l| {
+        let alpha = if l % 2 == 1 { 1000.0 } else { 10.0 };
+        Smc::new(m, alpha, 0.55, Switching::Sign).unwrap()
+    });
+    let mut diverged = vec![];
+    for duration in [0.1, 0.2, 0.4, 1.0, 2.0, 6.0, 7.0, 8.0, 10.0] {
+        let (car, s) = sim(2e-2, duration, ActuatorModel::Ideal);
+        check(&s, &car, &SmcLanes::new(&cs).unwrap(), &cs, "blow-up");
+        let fast = s
+            .fitness_lanes(&SmcLanes::new(&cs).unwrap(), &mut FitnessBuffers::default())
+            .unwrap();
+        diverged.push(fast.iter().filter(|f| f.is_none()).count());
+    }
+    // the stages are all there: none diverged yet at first, all four at the end
+    assert_eq!(diverged.first(), Some(&0), "{diverged:?}");
+    assert_eq!(diverged.last(), Some(&4), "{diverged:?}");
+}
+
+#[test]
 fn loops_beyond_the_ideal_one_are_declined() {
     let car = QuarterCar::new(QuarterCarParams::PAPER).unwrap();
     let config = LoopConfig {
