@@ -81,13 +81,29 @@ pub(crate) fn law(
 #[inline(always)]
 pub fn law_of<V: Real>(
     model: &NominalModel,
-    (alpha, k1, k2): (V, V, V),
+    gains: (V, V, V),
     v: &mut V,
     x: &[V; 4],
     r: &Reference,
     dt: f64,
 ) -> (V, V, V) {
-    let (sigma, equivalent) = crate::sliding_and_equivalent_of(model, alpha, x, r);
+    let (sigma, equivalent, switching, _) = law_and_suspension_of(model, gains, v, x, r, dt);
+    (sigma, equivalent, switching)
+}
+
+/// [`law_of`] and the nominal suspension force its equivalent control contains (N):
+/// `(σ, ū_eq, ū_sw, suspension)`.
+#[inline(always)]
+pub fn law_and_suspension_of<V: Real>(
+    model: &NominalModel,
+    (alpha, k1, k2): (V, V, V),
+    v: &mut V,
+    x: &[V; 4],
+    r: &Reference,
+    dt: f64,
+) -> (V, V, V, V) {
+    let (sigma, equivalent, suspension) =
+        crate::sliding_equivalent_and_suspension_of(model, alpha, x, r);
     let s = sigma.sign();
     let ms = V::splat(model.sprung_mass);
     // ms·(k1·√|σ|·s − v) evaluated as fma(√|σ|, (ms·k1)·s, −ms·v): the factors that do
@@ -97,7 +113,7 @@ pub fn law_of<V: Real>(
     // (k2·s)·dt as s·(k2·dt): the same bits, s being −1, 0 or 1 and k2·dt ≥ 0 (a
     // product's rounding is symmetric), with k2·dt formed once per run, not per step
     *v = *v - s * (k2 * V::splat(dt));
-    (sigma, equivalent, switching)
+    (sigma, equivalent, switching, suspension)
 }
 
 impl SuperTwisting {

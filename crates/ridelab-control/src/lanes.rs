@@ -41,12 +41,19 @@ pub trait PackedLanes<const L: usize>: Lanes<L> {
     fn pack<V: Real>(&self, load: impl Fn(&[f64; L]) -> V) -> Self::Packed<V>;
     /// The commands `ū_k` (N) of the packed lanes for the measured states `x` (component
     /// by component), `reference` shared; advances the packed state. `dt` = `Ts` (s).
+    /// Also, for a law with an equivalent control, the nominal suspension force
+    /// `bs(x2 − x4) + ks(x1 − x3)` (N) it computed with the model of [`Self::nominal`]
+    /// (a simulator whose plant has that model's `bs` and `ks` needs the same value).
     fn packed_commands<V: Real>(
         p: &mut Self::Packed<V>,
         x: &[V; 4],
         reference: &Reference,
         dt: f64,
-    ) -> V;
+    ) -> (V, Option<V>);
+    /// The nominal model the law computes with, if it has one.
+    fn nominal(&self) -> Option<NominalModel> {
+        None
+    }
 }
 
 /// [`SuperTwistingLanes`] packed: gains and the integral state `v` per lane.
@@ -76,9 +83,19 @@ impl<const L: usize> PackedLanes<L> for SuperTwistingLanes<L> {
         x: &[V; 4],
         reference: &Reference,
         dt: f64,
-    ) -> V {
-        let (_, e, w) = hosmc::law_of(&p.model, (p.alpha, p.k1, p.k2), &mut p.v, x, reference, dt);
-        e + w
+    ) -> (V, Option<V>) {
+        let (_, e, w, suspension) = hosmc::law_and_suspension_of(
+            &p.model,
+            (p.alpha, p.k1, p.k2),
+            &mut p.v,
+            x,
+            reference,
+            dt,
+        );
+        (e + w, Some(suspension))
+    }
+    fn nominal(&self) -> Option<NominalModel> {
+        Some(self.model)
     }
 }
 
@@ -107,12 +124,19 @@ impl<const L: usize> PackedLanes<L> for SmcLanes<L> {
         x: &[V; 4],
         reference: &Reference,
         _dt: f64,
-    ) -> V {
+    ) -> (V, Option<V>) {
         // `smc::law_of` without its closure argument, which the compiler does not always
         // inline into the caller's instruction set (then every vector operation of the
         // switching function becomes a call)
-        let (sigma, e) = crate::sliding_and_equivalent_of(&p.model, p.alpha, x, reference);
-        e + smc::switching_part(&p.model, p.k, p.switching.eval_of(sigma))
+        let (sigma, e, suspension) =
+            crate::sliding_equivalent_and_suspension_of(&p.model, p.alpha, x, reference);
+        (
+            e + smc::switching_part(&p.model, p.k, p.switching.eval_of(sigma)),
+            Some(suspension),
+        )
+    }
+    fn nominal(&self) -> Option<NominalModel> {
+        Some(self.model)
     }
 }
 
@@ -137,8 +161,8 @@ impl<const L: usize> PackedLanes<L> for SkyhookLanes<L> {
         x: &[V; 4],
         _reference: &Reference,
         _dt: f64,
-    ) -> V {
-        skyhook::law_of((p.c_sky, p.c_ground), x)
+    ) -> (V, Option<V>) {
+        (skyhook::law_of((p.c_sky, p.c_ground), x), None)
     }
 }
 
@@ -161,8 +185,8 @@ impl<const L: usize> PackedLanes<L> for LqrLanes<L> {
         x: &[V; 4],
         _reference: &Reference,
         _dt: f64,
-    ) -> V {
-        lqr::law_of(&p.gain, x)
+    ) -> (V, Option<V>) {
+        (lqr::law_of(&p.gain, x), None)
     }
 }
 

@@ -176,13 +176,26 @@ pub fn sliding_and_equivalent_of<V: Real>(
     x: &[V; 4],
     r: &Reference,
 ) -> (V, V) {
+    let (sigma, equivalent, _) = sliding_equivalent_and_suspension_of(model, alpha, x, r);
+    (sigma, equivalent)
+}
+
+/// [`sliding_and_equivalent_of`] and the nominal suspension force it contains,
+/// `bs(x2 − x4) + ks(x1 − x3)` (N): `(σ, ū_eq, suspension)`.
+#[inline(always)]
+pub fn sliding_equivalent_and_suspension_of<V: Real>(
+    model: &NominalModel,
+    alpha: V,
+    x: &[V; 4],
+    r: &Reference,
+) -> (V, V, V) {
     let sigma = sliding_variable_of(alpha, x, r);
     let suspension = V::splat(model.suspension_damping) * (x[1] - x[3])
         + V::splat(model.suspension_stiffness) * (x[0] - x[2]);
     let equivalent = V::splat(model.sprung_mass)
         * (alpha * (V::splat(r.velocity) - x[1]) + V::splat(r.acceleration))
         + suspension;
-    (sigma, equivalent)
+    (sigma, equivalent, suspension)
 }
 
 /// Correctly rounded `√x` (IEEE 754): `std`'s intrinsic when available (it vectorises),

@@ -135,9 +135,37 @@ impl QuarterCar {
             + core::ops::Mul<Output = T>
             + core::ops::Neg<Output = T>,
     {
+        Self::sprung_acceleration_given(self.suspension_force_of(x), f, d, inv_ms)
+    }
+
+    /// The suspension force `bs(ẏs − ẏus) + ks(ys − yus)` (N) of state `x`, for any number
+    /// type with the four operations: the part of [`Self::sprung_acceleration_of`] that
+    /// depends on the state.
+    #[inline(always)]
+    pub fn suspension_force_of<T>(&self, x: [T; 4]) -> T
+    where
+        T: Copy
+            + From<f64>
+            + core::ops::Add<Output = T>
+            + core::ops::Sub<Output = T>
+            + core::ops::Mul<Output = T>,
+    {
         let p = &self.p;
-        let suspension = T::from(p.suspension_damping) * (x[1] - x[3])
-            + T::from(p.suspension_stiffness) * (x[0] - x[2]);
+        T::from(p.suspension_damping) * (x[1] - x[3])
+            + T::from(p.suspension_stiffness) * (x[0] - x[2])
+    }
+
+    /// `ÿs = (−suspension + f + d)·(1/ms)` (m/s²) from the suspension force (N), the
+    /// actuator force `f` and the disturbance `d` (N): the rest of
+    /// [`Self::sprung_acceleration_of`].
+    #[inline(always)]
+    pub fn sprung_acceleration_given<T>(suspension: T, f: T, d: T, inv_ms: T) -> T
+    where
+        T: Copy
+            + core::ops::Add<Output = T>
+            + core::ops::Mul<Output = T>
+            + core::ops::Neg<Output = T>,
+    {
         (-suspension + f + d) * inv_ms
     }
 

@@ -4,10 +4,12 @@
 //!
 //! It is the same loop made of the same parts — the controllers' law (written once over
 //! [`Real`], see [`PackedLanes`]), [`ridelab_model::QuarterCar::sprung_acceleration_of`]
-//! for `ÿs`, the control rate, the state step `x_{k+1} = Φ·x_k + Γ·ū_k + w_k` in the
-//! fused form of [`crate::Simulator::run_lanes`] and [`FitnessSums`] — so each lane's
-//! ψ1–ψ5 are bit for bit those of the recording loop with an [`crate::IndicatorLanes`]
-//! (tested). The lanes are packed in SIMD vectors ([`crate::simd`]: eight per AVX-512
+//! for `ÿs` (in its two halves: the suspension force `bs(ẏs − ẏus) + ks(ys − yus)` is
+//! the one the law's equivalent control computed when its nominal model has the
+//! plant's `bs` and `ks` — the same operations on the same values, done once), the
+//! control rate, the state step `x_{k+1} = Φ·x_k + Γ·ū_k + w_k` in the fused form of
+//! [`crate::Simulator::run_lanes`] and [`FitnessSums`] — so each lane's ψ1–ψ5 are bit
+//! for bit those of the recording loop with an [`crate::IndicatorLanes`] (tested). The lanes are packed in SIMD vectors ([`crate::simd`]: eight per AVX-512
 //! register, four per AVX2 register, one without either), and a bank of several
 //! vectors advances them side by side, so that the processor overlaps their dependency
 //! chains (state → `σ` → `√|σ|` → command → state).
@@ -30,6 +32,7 @@ use ridelab_control::Reference;
 use crate::indicators::{Fitness, FitnessSums};
 use crate::simd::Vector;
 use crate::{Kernel, Simulator, Stage, DIVERGENCE_LIMIT};
+use ridelab_model::QuarterCar;
 
 /// The per-sample commands and accelerations that ψ4 and ψ5 need (`n·L` of each),
 /// kept between runs so that a tuning run allocates them once per thread.
@@ -37,6 +40,15 @@ use crate::{Kernel, Simulator, Stage, DIVERGENCE_LIMIT};
 pub struct FitnessBuffers<const L: usize> {
     u: Vec<[f64; L]>,
     acc: Vec<[f64; L]>,
+}
+
+impl<const L: usize> FitnessBuffers<L> {
+    /// The two sample buffers, for a recorder that keeps the same samples
+    /// ([`crate::IndicatorLanes::reusing`]): memory already touched is cheaper than
+    /// fresh pages.
+    pub(crate) fn into_parts(self) -> (Vec<[f64; L]>, Vec<[f64; L]>) {
+        (self.u, self.acc)
+    }
 }
 
 impl Simulator {
@@ -121,11 +133,25 @@ impl Simulator {
         u_record: &mut [[f64; L]],
         acc_record: &mut [[f64; L]],
     ) -> [Option<Fitness>; L] {
-        // the zero reference as a constant: its operations fold away
-        if self.reference.is_empty() {
-            self.fitness_passes::<V, C, N, L, true>(stage, bank, u_record, acc_record)
-        } else {
-            self.fitness_passes::<V, C, N, L, false>(stage, bank, u_record, acc_record)
+        // the zero reference as a constant: its operations fold away; and the law's
+        // nominal suspension force is the plant's when the nominal model has the plant's
+        // bs and ks (the same operations on the same values): then computed once. (Two
+        // instances for the zero reference, where tuning spends its time, one otherwise.)
+        let car = self.plant.car().params();
+        let shared = bank.nominal().is_some_and(|m| {
+            m.suspension_damping.to_bits() == car.suspension_damping.to_bits()
+                && m.suspension_stiffness.to_bits() == car.suspension_stiffness.to_bits()
+        });
+        match (self.reference.is_empty(), shared) {
+            (true, true) => {
+                self.fitness_passes::<V, C, N, L, true, true>(stage, bank, u_record, acc_record)
+            }
+            (true, false) => {
+                self.fitness_passes::<V, C, N, L, true, false>(stage, bank, u_record, acc_record)
+            }
+            (false, _) => {
+                self.fitness_passes::<V, C, N, L, false, false>(stage, bank, u_record, acc_record)
+            }
         }
     }
 
@@ -136,6 +162,7 @@ impl Simulator {
         const N: usize,
         const L: usize,
         const ZREF: bool,
+        const SHARED: bool,
     >(
         &self,
         stage: &Stage<N>,
@@ -153,7 +180,7 @@ impl Simulator {
         // one pass of `G` vectors of type `T` from lane `first`
         macro_rules! pass {
             ($t:ty, $g:literal) => {
-                self.fitness_pass::<$t, C, N, L, $g, ZREF>(
+                self.fitness_pass::<$t, C, N, L, $g, ZREF, SHARED>(
                     stage,
                     bank,
                     first,
@@ -193,6 +220,7 @@ impl Simulator {
         const L: usize,
         const G: usize,
         const ZREF: bool,
+        const SHARED: bool,
     >(
         &self,
         stage: &Stage<N>,
@@ -261,9 +289,14 @@ impl Simulator {
                 for g in 0..G {
                     let xs = &x[g];
                     let meas = [xs[0], xs[1], xs[2], xs[3]];
-                    let u = C::packed_commands(&mut packed[g], &meas, &r, self.ts);
+                    let (u, law_suspension) =
+                        C::packed_commands(&mut packed[g], &meas, &r, self.ts);
                     let force = if N > 4 { xs[4] } else { u };
-                    let a = car.sprung_acceleration_of(meas, force, d, inv_ms);
+                    let suspension = match law_suspension {
+                        Some(s) if SHARED => s,
+                        _ => car.suspension_force_of(meas),
+                    };
+                    let a = QuarterCar::sprung_acceleration_given(suspension, force, d, inv_ms);
                     ys_block[k - k0][g] = xs[0];
                     u.store(&mut u_record[k][at(g)..]);
                     a.store(&mut acc_record[k][at(g)..]);

@@ -445,6 +445,15 @@ impl<const L: usize> IndicatorLanes<L> {
         }
     }
 
+    /// This recorder with the sample buffers of a fitness loop's
+    /// [`crate::FitnessBuffers`] (the same `ū`, `ÿs` per sample and lane): a thread that
+    /// ran the fitness loop then records without allocating fresh memory, whose first
+    /// touch (a page fault per 4 KiB) costs about as much as a run.
+    pub fn reusing(mut self, buffers: crate::FitnessBuffers<L>) -> Self {
+        (self.u, self.acc) = buffers.into_parts();
+        self
+    }
+
     /// Also accumulate the comfort indicators of `a_w` sampled every `ts` (s).
     pub fn with_comfort(mut self, ts: f64) -> Self {
         self.comfort = (0..L).map(|_| ComfortAccumulator::new(ts)).collect();

@@ -89,6 +89,47 @@ fn super_twisting_lanes_on_every_path() {
 }
 
 #[test]
+fn a_nominal_model_other_than_the_plant_is_simulated_alike() {
+    // the loop shares the law's suspension force with ÿs only when the nominal bs and ks
+    // are the plant's: here one, then the other, then the mass alone differ (the mass
+    // does not enter that force, so that last case shares it)
+    let (car, s) = sim(1e-3, 2.0, ActuatorModel::Ideal);
+    let p = NominalModel::PAPER;
+    for (what, m) in [
+        (
+            "ks",
+            NominalModel {
+                suspension_stiffness: 990.0,
+                ..p
+            },
+        ),
+        (
+            "bs",
+            NominalModel {
+                suspension_damping: 6.0,
+                ..p
+            },
+        ),
+        (
+            "ms",
+            NominalModel {
+                sprung_mass: 2.6,
+                ..p
+            },
+        ),
+    ] {
+        let cs: [SuperTwisting; 16] = std::array::from_fn(|l| {
+            SuperTwisting::new(m, 4.0 + l as f64, 0.3 * l as f64, 2.0 * l as f64).unwrap()
+        });
+        check(&s, &car, &SuperTwistingLanes::new(&cs).unwrap(), &cs, what);
+        let cs: [Smc; 8] = std::array::from_fn(|l| {
+            Smc::new(m, 5.0 + l as f64, 0.1 * l as f64, Switching::Sign).unwrap()
+        });
+        check(&s, &car, &SmcLanes::new(&cs).unwrap(), &cs, what);
+    }
+}
+
+#[test]
 fn smc_lanes_with_every_switching_function() {
     let (car, s) = sim(1e-3, 2.0, ActuatorModel::Ideal);
     let m = NominalModel::PAPER;

@@ -101,13 +101,15 @@ pub struct TuningProblem {
 /// indicators are kept by bank, so they do not depend on the thread that ran it.
 struct Batch {
     xs: Vec<Vec<f64>>,
+    /// The fitness-only loop where it applies (tuning), or full indicators (reports).
+    fast: bool,
     banks: Vec<std::ops::Range<usize>>,
     results: Vec<std::sync::Mutex<Vec<Option<Indicators>>>>,
     beside: Vec<std::sync::Mutex<Option<BesideJob>>>,
 }
 
 impl Batch {
-    fn new(xs: &[Vec<f64>], beside: Vec<BesideJob>) -> Self {
+    fn new(xs: &[Vec<f64>], fast: bool, beside: Vec<BesideJob>) -> Self {
         let mut banks = Vec::new();
         let mut first = 0;
         while first < xs.len() {
@@ -117,6 +119,7 @@ impl Batch {
         }
         Batch {
             xs: xs.to_vec(),
+            fast,
             results: banks.iter().map(|_| Default::default()).collect(),
             banks,
             beside: beside
@@ -143,7 +146,7 @@ impl Jobs<TuningProblem> for Batch {
     fn run(&self, job: usize, problem: &TuningProblem) {
         match self.banks.get(job) {
             Some(bank) => {
-                let r = problem.simulate_chunk(&self.xs[bank.clone()], true);
+                let r = problem.simulate_chunk(&self.xs[bank.clone()], self.fast);
                 *self.results[job].lock().unwrap_or_else(|e| e.into_inner()) = r;
             }
             None => {
@@ -507,6 +510,11 @@ impl TuningProblem {
         }
         let mut rec = self.pooled(|| {
             let rec = IndicatorLanes::<L>::new(self.sim.car());
+            // a thread that ran the fitness loop records in its buffers
+            let rec = match self.take_pooled::<FitnessBuffers<L>>() {
+                Some(buffers) => rec.reusing(*buffers),
+                None => rec,
+            };
             match self.comfort {
                 true => rec.with_comfort(self.sim.sample_time()),
                 false => rec,
@@ -526,13 +534,16 @@ impl TuningProblem {
     /// A value of type `T` from the pool (its buffers are reused, not allocated per
     /// call), or a new one.
     fn pooled<T: Send + 'static>(&self, new: impl FnOnce() -> T) -> Box<T> {
+        self.take_pooled().unwrap_or_else(|| Box::new(new()))
+    }
+
+    /// The pool's value of type `T`, taken out of it, if there is one.
+    fn take_pooled<T: Send + 'static>(&self) -> Option<Box<T>> {
         let pooled = self.recorders.lock().ok().and_then(|mut p| {
             let i = p.iter().position(|r| r.is::<T>())?;
             Some(p.swap_remove(i))
         });
-        pooled
-            .and_then(|r| r.downcast().ok())
-            .unwrap_or_else(|| Box::new(new()))
+        pooled.and_then(|r| r.downcast().ok())
     }
 
     fn pool<T: Send + 'static>(&self, value: Box<T>) {
@@ -589,26 +600,14 @@ impl TuningProblem {
     }
 
     /// Full indicators of each `xs[i]` (for reports), simulated in lanes on the
-    /// problem's threads; an error names the first candidate whose loop diverged.
+    /// problem's threads (the tuning's workers, with their buffers); an error names the
+    /// first candidate whose loop diverged.
     pub fn indicators_batch(&self, xs: &[Vec<f64>]) -> anyhow::Result<Vec<Indicators>> {
-        let chunks = self.chunks(xs.len());
-        let results: Vec<Vec<Option<Indicators>>> = if chunks.len() <= 1 {
-            vec![self.simulate_chunk(xs, false)]
-        } else {
-            std::thread::scope(|s| {
-                let handles: Vec<_> = chunks
-                    .iter()
-                    .map(|r| s.spawn(|| self.simulate_chunk(&xs[r.clone()], false)))
-                    .collect();
-                handles
-                    .into_iter()
-                    .map(|h| h.join().expect("a simulation thread panicked"))
-                    .collect()
-            })
-        };
-        results
+        let batch = std::sync::Arc::new(Batch::new(xs, false, vec![]));
+        self.run_batch(&batch);
+        batch
+            .indicators()
             .into_iter()
-            .flatten()
             .enumerate()
             .map(|(i, r)| {
                 r.ok_or_else(|| anyhow::anyhow!("candidate {:?}: the simulation diverged", xs[i]))
@@ -616,23 +615,35 @@ impl TuningProblem {
             .collect()
     }
 
+    /// Run every job of `batch` on this thread and the problem's workers (started on
+    /// first use), each thread taking the next job left.
+    fn run_batch(&self, batch: &std::sync::Arc<Batch>) {
+        if self.threads <= 1 || batch.count() <= 1 {
+            (0..batch.count()).for_each(|j| batch.run(j, self));
+            return;
+        }
+        let round = Round::new(batch.clone() as std::sync::Arc<dyn Jobs<TuningProblem>>);
+        let pool = self.workers.get_or_init(|| {
+            std::sync::Mutex::new(Pool::start(
+                (1..self.threads).map(|_| self.worker_copy()).collect(),
+            ))
+        });
+        // one call at a time uses the workers; a concurrent one (two threads of a caller
+        // sharing the problem) starts threads of its own
+        match pool.try_lock() {
+            Ok(pool) => pool.run(&round, self),
+            Err(_) => std::thread::scope(|s| {
+                for _ in 1..self.threads {
+                    s.spawn(|| round.work(self));
+                }
+                round.work(self);
+            }),
+        }
+    }
+
     /// Full indicators of `x` (for reports).
     pub fn indicators(&self, x: &[f64]) -> anyhow::Result<Indicators> {
         Ok(simulate::run_with(&self.scenario, &self.sim, &self.spec(x))?.indicators)
-    }
-
-    /// Contiguous index ranges, one per thread, of nearly equal numbers of whole
-    /// `LANES`-banks.
-    fn chunks(&self, n: usize) -> Vec<std::ops::Range<usize>> {
-        // whole banks of LANES per thread, so that at most one chunk ends in a narrow
-        // tail bank (100 candidates on 2 threads: 48 + 52, not 50 + 50 with two 2-lane
-        // tails); the results do not depend on the split (lanes are independent)
-        let banks = n.div_ceil(LANES);
-        let t = self.threads.min(banks).max(1);
-        (0..t)
-            .map(|i| (i * banks / t * LANES).min(n)..((i + 1) * banks / t * LANES).min(n))
-            .filter(|r| !r.is_empty())
-            .collect()
     }
 }
 
@@ -657,28 +668,8 @@ impl Problem for TuningProblem {
     /// The banks and the engine's jobs are shared by this thread and the workers, each
     /// taking the next one left ([`crate::workers`]).
     fn evaluate_beside(&self, xs: &[Vec<f64>], out: &mut [Evaluation], beside: Vec<BesideJob>) {
-        let batch = std::sync::Arc::new(Batch::new(xs, beside));
-        if self.threads <= 1 || batch.count() <= 1 {
-            (0..batch.count()).for_each(|j| batch.run(j, self));
-        } else {
-            let round = Round::new(batch.clone() as std::sync::Arc<dyn Jobs<TuningProblem>>);
-            let pool = self.workers.get_or_init(|| {
-                std::sync::Mutex::new(Pool::start(
-                    (1..self.threads).map(|_| self.worker_copy()).collect(),
-                ))
-            });
-            // one call at a time uses the workers; a concurrent one (two threads of a
-            // caller sharing the problem) starts threads of its own
-            match pool.try_lock() {
-                Ok(pool) => pool.run(&round, self),
-                Err(_) => std::thread::scope(|s| {
-                    for _ in 1..self.threads {
-                        s.spawn(|| round.work(self));
-                    }
-                    round.work(self);
-                }),
-            }
-        }
+        let batch = std::sync::Arc::new(Batch::new(xs, true, beside));
+        self.run_batch(&batch);
         self.fill(xs, out, batch.indicators());
     }
     fn var_names(&self) -> Vec<String> {
