@@ -270,16 +270,21 @@ impl Observer for CheckpointWriter {
 }
 
 /// An [`Observer`] that saves checkpoints on a background thread, so the run does not
-/// wait for the disk (serialising, `fsync`, rename: about a millisecond each). It keeps
-/// the newest generation's state and writes it at most once per `interval` (default
-/// [`Self::DEFAULT_INTERVAL`]): a run of millisecond generations is not slowed down by
-/// a disk write per generation, and an interruption loses at most `interval` of work.
-/// The file always holds a complete checkpoint of some generation, and after
-/// [`Self::finish`] that of the last one. The first error stops the run at the next
-/// generation and is returned by [`Self::finish`].
+/// wait for the disk (serialising, `fsync`, rename: about a millisecond each). It writes
+/// at most once per `interval` (default [`Self::DEFAULT_INTERVAL`]) the state of the
+/// first generation to end after a write falls due, and at the end the run's final
+/// state ([`Observer::on_finish`]): a run of millisecond generations is not slowed down
+/// by a disk write — nor by a copy of its state — per generation, and an interruption
+/// loses at most `interval` of work (plus a generation). The file always holds a
+/// complete checkpoint of some generation, and after [`Self::finish`] the run's final
+/// one. The first error stops the run at the next generation and is returned by
+/// [`Self::finish`].
 pub struct BackgroundCheckpointWriter {
     latest: std::sync::Arc<(std::sync::Mutex<Pending>, std::sync::Condvar)>,
     thread: Option<std::thread::JoinHandle<()>>,
+    interval: std::time::Duration,
+    /// When the next generation's state is to be handed over.
+    due: std::time::Instant,
 }
 
 #[derive(Default)]
@@ -346,7 +351,15 @@ impl BackgroundCheckpointWriter {
         Self {
             latest,
             thread: Some(thread),
+            interval,
+            due: std::time::Instant::now() + interval,
         }
+    }
+
+    fn hand_over(&self, state: Checkpoint) {
+        let (lock, ready) = &*self.latest;
+        lock.lock().unwrap_or_else(|e| e.into_inner()).next = Some(state);
+        ready.notify_one();
     }
 
     /// Wait until the last checkpoint handed over is on disk; the first error, if any.
@@ -379,13 +392,23 @@ impl Drop for BackgroundCheckpointWriter {
 
 impl Observer for BackgroundCheckpointWriter {
     fn on_generation(&mut self, view: &GenerationView<'_>) -> Flow {
-        let (lock, ready) = &*self.latest;
-        let mut p = lock.lock().unwrap_or_else(|e| e.into_inner());
-        if p.error.is_some() {
+        let (lock, _) = &*self.latest;
+        if lock
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .error
+            .is_some()
+        {
             return Flow::Stop;
         }
-        p.next = Some(view.checkpoint());
-        ready.notify_one();
+        let now = std::time::Instant::now();
+        if now >= self.due {
+            self.hand_over(view.checkpoint());
+            self.due = now + self.interval;
+        }
         Flow::Continue
+    }
+    fn on_finish(&mut self, state: &Checkpoint) {
+        self.hand_over(state.clone());
     }
 }

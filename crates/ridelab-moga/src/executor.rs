@@ -285,6 +285,9 @@ pub trait Observer {
     fn on_generation(&mut self, _view: &GenerationView<'_>) -> Flow {
         Flow::Continue
     }
+    /// Called once when the run ends (for any reason), with the final state: the one
+    /// [`RunResult::checkpoint`] holds (with a deferred hypervolume filled in).
+    fn on_finish(&mut self, _state: &Checkpoint) {}
 }
 
 impl Observer for () {}
@@ -293,6 +296,9 @@ impl Observer for () {}
 impl<O: Observer + ?Sized> Observer for &mut O {
     fn on_generation(&mut self, view: &GenerationView<'_>) -> Flow {
         (**self).on_generation(view)
+    }
+    fn on_finish(&mut self, state: &Checkpoint) {
+        (**self).on_finish(state)
     }
 }
 
@@ -306,6 +312,10 @@ impl<A: Observer, B: Observer> Observer for (A, B) {
         } else {
             Flow::Continue
         }
+    }
+    fn on_finish(&mut self, state: &Checkpoint) {
+        self.0.on_finish(state);
+        self.1.on_finish(state);
     }
 }
 
@@ -631,6 +641,7 @@ impl<'a> Executor<'a> {
             }
         }
         state.elapsed_s = base + t0.elapsed().as_secs_f64();
+        observer.on_finish(&state);
         let front = front_indices(&state.population);
         Ok(RunResult {
             pareto: front.iter().map(|&i| state.population[i].clone()).collect(),

@@ -1086,13 +1086,10 @@ pub fn run(settings: &TuneSettings) -> anyhow::Result<Outcome> {
     };
     progress.close();
     let result = result.map_err(|e| InputError(format!("tune: {e}")))?;
+    // the writer's last checkpoint is the final state (`Observer::on_finish`), with the
+    // last generation's deferred hypervolume
     writer
         .finish()
-        .map_err(|e| anyhow::Error::new(e).context("cannot write the checkpoint"))?;
-    // the observer saw the last generation before its hypervolume was known
-    result
-        .checkpoint
-        .save(&checkpoint_path)
         .map_err(|e| anyhow::Error::new(e).context("cannot write the checkpoint"))?;
     if result.termination == ridelab_moga::TerminationReason::Observer {
         let interrupted = settings
