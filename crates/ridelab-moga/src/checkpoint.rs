@@ -313,28 +313,15 @@ impl BackgroundCheckpointWriter {
             std::sync::Condvar::new(),
         ));
         let shared = latest.clone();
+        // the observer hands a state over only when a write is due (and the final one):
+        // the thread writes each as it comes, the newest if several wait
         let thread = std::thread::spawn(move || {
             let (lock, ready) = &*shared;
-            let mut due = std::time::Instant::now() + interval;
             loop {
                 let job = {
                     let mut p = lock.lock().unwrap_or_else(|e| e.into_inner());
-                    loop {
-                        if p.done {
-                            break;
-                        }
-                        let now = std::time::Instant::now();
-                        if p.next.is_some() && now >= due {
-                            break;
-                        }
-                        p = if p.next.is_some() {
-                            ready
-                                .wait_timeout(p, due - now)
-                                .unwrap_or_else(|e| e.into_inner())
-                                .0
-                        } else {
-                            ready.wait(p).unwrap_or_else(|e| e.into_inner())
-                        };
+                    while p.next.is_none() && !p.done {
+                        p = ready.wait(p).unwrap_or_else(|e| e.into_inner());
                     }
                     match p.next.take() {
                         Some(cp) => cp,
@@ -345,7 +332,6 @@ impl BackgroundCheckpointWriter {
                     let mut p = lock.lock().unwrap_or_else(|e| e.into_inner());
                     p.error.get_or_insert(e);
                 }
-                due = std::time::Instant::now() + interval;
             }
         });
         Self {

@@ -9,10 +9,11 @@
 //! plant's `bs` and `ks` — the same operations on the same values, done once), the
 //! control rate, the state step `x_{k+1} = Φ·x_k + Γ·ū_k + w_k` in the fused form of
 //! [`crate::Simulator::run_lanes`] and [`FitnessSums`] — so each lane's ψ1–ψ5 are bit
-//! for bit those of the recording loop with an [`crate::IndicatorLanes`] (tested). The lanes are packed in SIMD vectors ([`crate::simd`]: eight per AVX-512
-//! register, four per AVX2 register, one without either), and a bank of several
-//! vectors advances them side by side, so that the processor overlaps their dependency
-//! chains (state → `σ` → `√|σ|` → command → state).
+//! for bit those of the recording loop with an [`crate::IndicatorLanes`] (tested). The
+//! lanes are packed in SIMD vectors ([`crate::simd`]: eight per AVX-512 register, four
+//! per AVX2 register, one without either), and a bank of several vectors advances them
+//! side by side, so that the processor overlaps their dependency chains (state → `σ` →
+//! `√|σ|` → command → state).
 //!
 //! What it leaves out is what makes the recording loop slow: a sample record per step,
 //! the divergence bookkeeping per step (it keeps each lane's largest `|x|²` instead, and
@@ -351,14 +352,7 @@ impl Simulator {
             let (mut du, mut da) = ([0.0; 16], [0.0; 16]);
             dev_u[g].store(&mut du);
             dev_acc[g].store(&mut da);
-            for l in 0..V::W {
-                deviations_out[at(g) + l] = [du[l], da[l]];
-            }
-        }
-        for g in 0..G {
             flags[g] = peaks[g].flag_unless_at_most(lim2, flags[g]);
-        }
-        for g in 0..G {
             let fields = sums[g].fields();
             let mut lanes = [[0.0; 6]; 16];
             for (f, v) in fields.iter().enumerate() {
@@ -372,6 +366,7 @@ impl Simulator {
             flags[g].store(&mut fl);
             for l in 0..V::W {
                 sums_out[at(g) + l] = FitnessSums::from_fields(lanes[l]);
+                deviations_out[at(g) + l] = [du[l], da[l]];
                 flags_out[at(g) + l] = fl[l];
             }
         }
