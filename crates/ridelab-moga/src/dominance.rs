@@ -149,11 +149,22 @@ pub(crate) fn sort_flat(f: &[f64], m: usize, n: usize, n_stop: usize) -> Vec<Vec
     let mut weakly: Vec<u64> = (0..n).flat_map(|_| all.iter().copied()).collect();
     let mut suffix = vec![0u64; (n + 1) * words];
     let mut order: Vec<usize> = Vec::with_capacity(n);
+    let mut keyed: Vec<(u64, u32)> = Vec::with_capacity(n);
     for k in 0..m {
         let value = |j: usize| f[j * m + k];
+        // sorted in `total_cmp`'s order as integers, the keys side by side (the sort
+        // then compares integers in a row instead of reading two strided values and
+        // transforming them at each comparison); equal values are found as runs below,
+        // so their order among themselves does not matter
+        keyed.clear();
+        keyed.extend(
+            (0..n)
+                .filter(|&j| !value(j).is_nan())
+                .map(|j| (total_order_key(value(j)), j as u32)),
+        );
+        keyed.sort_unstable();
         order.clear();
-        order.extend((0..n).filter(|&j| !value(j).is_nan()));
-        order.sort_unstable_by(|&a, &b| value(a).total_cmp(&value(b)));
+        order.extend(keyed.iter().map(|&(_, j)| j as usize));
         // suffix[p] = the members at sorted positions ≥ p, and those with a NaN
         let (sets, last) = suffix.split_at_mut(order.len() * words);
         last[..words].fill(0);
@@ -186,10 +197,13 @@ pub(crate) fn sort_flat(f: &[f64], m: usize, n: usize, n_stop: usize) -> Vec<Vec
             }
         }
     }
-    // i ≺ j: j ∈ W(i) and i ∉ W(j)
-    let mut dominates: Vec<Vec<usize>> = vec![Vec::new(); n];
+    // i ≺ j: j ∈ W(i) and i ∉ W(j); the members i dominates are
+    // dominated[starts[i]..starts[i + 1]] (one list for all, not one allocation each)
+    let mut dominated: Vec<u32> = Vec::new();
+    let mut starts: Vec<usize> = Vec::with_capacity(n + 1);
     let mut count = vec![0u32; n]; // number of members dominating i
     for i in 0..n {
+        starts.push(dominated.len());
         let wi = &weakly[i * words..(i + 1) * words];
         for (w, &word) in wi.iter().enumerate() {
             let mut rest = word;
@@ -197,12 +211,13 @@ pub(crate) fn sort_flat(f: &[f64], m: usize, n: usize, n_stop: usize) -> Vec<Vec
                 let j = w * 64 + rest.trailing_zeros() as usize;
                 rest &= rest - 1;
                 if j != i && !bit(&weakly[j * words..(j + 1) * words], i) {
-                    dominates[i].push(j);
+                    dominated.push(j as u32);
                     count[j] += 1;
                 }
             }
         }
     }
+    starts.push(dominated.len());
     let mut fronts = Vec::new();
     let mut current: Vec<usize> = (0..n).filter(|&i| count[i] == 0).collect();
     let mut ranked = 0;
@@ -210,7 +225,8 @@ pub(crate) fn sort_flat(f: &[f64], m: usize, n: usize, n_stop: usize) -> Vec<Vec
         ranked += current.len();
         let mut next = Vec::new();
         for &i in &current {
-            for &j in &dominates[i] {
+            for &j in &dominated[starts[i]..starts[i + 1]] {
+                let j = j as usize;
                 count[j] -= 1;
                 if count[j] == 0 {
                     next.push(j);
@@ -224,6 +240,17 @@ pub(crate) fn sort_flat(f: &[f64], m: usize, n: usize, n_stop: usize) -> Vec<Vec
         }
     }
     fronts
+}
+
+/// `x`'s place in [`f64::total_cmp`]'s order, as an unsigned integer.
+#[inline]
+pub(crate) fn total_order_key(x: f64) -> u64 {
+    let b = x.to_bits();
+    if b >> 63 == 1 {
+        !b
+    } else {
+        b | 1 << 63
+    }
 }
 
 /// Indices of the non-dominated members of `f` (the first front), in increasing order.
@@ -345,6 +372,38 @@ mod tests {
             prop_assert_eq!(&all[..part.len()], &part[..]);
             let covered: usize = part.iter().map(Vec::len).sum();
             prop_assert!(covered >= stop.min(f.len()));
+        }
+    }
+
+    /// The integer keys order every kind of value as `total_cmp` does, equal keys only
+    /// for the same bits.
+    #[test]
+    fn total_order_keys_follow_total_cmp() {
+        let values = [
+            -f64::NAN,
+            f64::NEG_INFINITY,
+            -f64::MAX,
+            -1.5,
+            -f64::MIN_POSITIVE,
+            -5e-324,
+            -0.0,
+            0.0,
+            5e-324,
+            f64::MIN_POSITIVE,
+            1.0,
+            1.0 + f64::EPSILON,
+            f64::MAX,
+            f64::INFINITY,
+            f64::NAN,
+        ];
+        for a in values {
+            for b in values {
+                assert_eq!(
+                    total_order_key(a).cmp(&total_order_key(b)),
+                    a.total_cmp(&b),
+                    "{a:?} against {b:?}"
+                );
+            }
         }
     }
 

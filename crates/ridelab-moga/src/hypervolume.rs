@@ -198,7 +198,7 @@ pub fn hypervolume_estimate(
 #[derive(Default)]
 struct Level {
     ls: Vec<f64>,
-    keys: Vec<(f64, u32)>,
+    keys: Vec<(u64, u32)>,
     tmp: Vec<f64>,
     stair: Vec<(f64, f64)>,
 }
@@ -255,13 +255,18 @@ fn inclhv(p: &[f64], r: &[f64]) -> f64 {
     p.iter().zip(r).map(|(a, b)| b - a).product()
 }
 
-/// Sort the `n` rows of a row-major matrix by increasing `key` (ties by position).
+/// Sort the `n` rows of a row-major matrix by increasing `key` (in `total_cmp`'s order,
+/// ties by position).
 fn sort_rows(pts: &mut Vec<f64>, n: usize, d: usize, key: impl Fn(&[f64]) -> f64, lv: &mut Level) {
     lv.keys.clear();
-    lv.keys
-        .extend((0..n).map(|i| (key(&pts[i * d..(i + 1) * d]), i as u32)));
-    lv.keys
-        .sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    // the keys as integers in `total_cmp`'s order: the sort compares integer pairs
+    lv.keys.extend((0..n).map(|i| {
+        (
+            crate::dominance::total_order_key(key(&pts[i * d..(i + 1) * d])),
+            i as u32,
+        )
+    }));
+    lv.keys.sort_unstable();
     lv.tmp.clear();
     for &(_, i) in &lv.keys {
         let i = i as usize;
@@ -279,10 +284,29 @@ fn nondominated(pts: &mut Vec<f64>, d: usize, lv: &mut Level) -> usize {
         return n;
     }
     sort_rows(pts, n, d, |p| p.iter().sum(), lv);
+    // the row lengths of WFG's recursion for up to five objectives as constants, so
+    // that the compiler compares a row's coordinates side by side
+    let kept = match d {
+        2 => keep_nondominated(pts, 2),
+        3 => keep_nondominated(pts, 3),
+        4 => keep_nondominated(pts, 4),
+        _ => keep_nondominated(pts, d),
+    };
+    pts.truncate(kept * d);
+    kept
+}
+
+/// [`nondominated`]'s filter of rows of length `d` sorted by coordinate sum: the rows
+/// that no earlier kept one is at most in every coordinate, moved to the front; returns
+/// how many.
+#[inline(always)]
+fn keep_nondominated(pts: &mut [f64], d: usize) -> usize {
+    let n = pts.len() / d;
     let mut kept = 0;
     for i in 0..n {
-        let dominated = (0..kept).any(|k| {
-            let (a, b) = (&pts[k * d..(k + 1) * d], &pts[i * d..(i + 1) * d]);
+        let (front, rest) = pts.split_at(i * d);
+        let b = &rest[..d];
+        let dominated = front[..kept * d].chunks_exact(d).any(|a| {
             // every coordinate, without a branch per coordinate (whether one is smaller
             // is as good as random: branches on it are mispredicted)
             a.iter().zip(b).fold(true, |all, (x, y)| all & (x <= y))
@@ -294,7 +318,6 @@ fn nondominated(pts: &mut Vec<f64>, d: usize, lv: &mut Level) -> usize {
             kept += 1;
         }
     }
-    pts.truncate(kept * d);
     kept
 }
 

@@ -37,7 +37,7 @@
 //! those run out does the first front fill them.
 
 use crate::algorithm::Individual;
-use crate::dominance::{compare, infeasible_groups, sort_flat, Dominance};
+use crate::dominance::{compare, infeasible_groups, sort_flat, total_order_key, Dominance};
 use crate::rng::{shuffle, Rng};
 use std::cmp::Ordering;
 
@@ -79,9 +79,23 @@ pub fn crowding_distance(front: &[&[f64]]) -> Vec<f64> {
         return cd;
     }
     let mut idx: Vec<usize> = (0..u).collect();
+    let mut before: Vec<usize> = Vec::with_capacity(u);
+    let mut keyed: Vec<(u64, u32)> = Vec::with_capacity(u);
     let mut acc = vec![0.0; u];
     for j in 0..m {
-        idx.sort_by(|&a, &b| front[unique[a]][j].total_cmp(&front[unique[b]][j]));
+        // a stable sort of `idx` by objective j in `total_cmp`'s order (ties keep their
+        // order from the previous objective's sort), as an unstable sort of integer keys
+        // side by side, ties by position
+        keyed.clear();
+        keyed.extend(
+            idx.iter()
+                .enumerate()
+                .map(|(p, &a)| (total_order_key(front[unique[a]][j]), p as u32)),
+        );
+        keyed.sort_unstable();
+        std::mem::swap(&mut idx, &mut before);
+        idx.clear();
+        idx.extend(keyed.iter().map(|&(_, p)| before[p as usize]));
         let lo = front[unique[idx[0]]][j];
         let hi = front[unique[idx[u - 1]]][j];
         let range = hi - lo;
@@ -263,6 +277,28 @@ mod tests {
 
     fn cd(f: &[Vec<f64>]) -> Vec<f64> {
         crowding_distance(&f.iter().map(Vec::as_slice).collect::<Vec<_>>())
+    }
+
+    /// Members equal in one objective keep, in its sort, the order of the previous
+    /// objective's sort (one stable sort after the other), which decides who gets
+    /// which gap: P2 before P1 in f2 because f1(P2) < f1(P1).
+    #[test]
+    fn crowding_ties_keep_the_previous_objective_order() {
+        let f = vec![
+            vec![0.0, 5.0],
+            vec![2.0, 2.0],
+            vec![1.0, 2.0],
+            vec![3.0, 0.0],
+            vec![4.0, 9.0],
+        ];
+        // f1 order P0 P2 P1 P3 P4 (range 4), f2 order P3 P2 P1 P0 P4 (range 9): P0 is
+        // f1's lowest, P3 f2's lowest, P4 the highest in both
+        let d = cd(&f);
+        for boundary in [0, 3, 4] {
+            assert_eq!(d[boundary], f64::INFINITY);
+        }
+        assert!((d[1] - ((3.0 - 1.0) / 4.0 + (5.0 - 2.0) / 9.0) / 2.0).abs() < 1e-15);
+        assert!((d[2] - ((2.0 - 0.0) / 4.0 + (2.0 - 0.0) / 9.0) / 2.0).abs() < 1e-15);
     }
 
     #[test]
