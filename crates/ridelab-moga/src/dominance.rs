@@ -152,17 +152,14 @@ pub(crate) fn sort_flat(f: &[f64], m: usize, n: usize, n_stop: usize) -> Vec<Vec
     let mut keyed: Vec<(u64, u32)> = Vec::with_capacity(n);
     for k in 0..m {
         let value = |j: usize| f[j * m + k];
-        // sorted in `total_cmp`'s order as integers, the keys side by side (the sort
-        // then compares integers in a row instead of reading two strided values and
-        // transforming them at each comparison); equal values are found as runs below,
-        // so their order among themselves does not matter
-        keyed.clear();
-        keyed.extend(
+        // equal values are found as runs below, so their order among themselves does
+        // not matter
+        sort_keyed(
+            &mut keyed,
             (0..n)
                 .filter(|&j| !value(j).is_nan())
-                .map(|j| (total_order_key(value(j)), j as u32)),
+                .map(|j| (value(j), j as u32)),
         );
-        keyed.sort_unstable();
         order.clear();
         order.extend(keyed.iter().map(|&(_, j)| j as usize));
         // suffix[p] = the members at sorted positions ≥ p, and those with a NaN
@@ -240,6 +237,16 @@ pub(crate) fn sort_flat(f: &[f64], m: usize, n: usize, n_stop: usize) -> Vec<Vec
         }
     }
     fronts
+}
+
+/// `keyed` refilled with `(total_order_key(v), tag)` for every `(v, tag)` of `values`
+/// and sorted: the tags in [`f64::total_cmp`]'s order of their values, ties by tag. The
+/// engine's sorts by value go through it: integer pairs side by side compare much
+/// faster than two strided `f64`s transformed at each comparison.
+pub(crate) fn sort_keyed(keyed: &mut Vec<(u64, u32)>, values: impl Iterator<Item = (f64, u32)>) {
+    keyed.clear();
+    keyed.extend(values.map(|(v, tag)| (total_order_key(v), tag)));
+    keyed.sort_unstable();
 }
 
 /// `x`'s place in [`f64::total_cmp`]'s order, as an unsigned integer.

@@ -258,15 +258,10 @@ fn inclhv(p: &[f64], r: &[f64]) -> f64 {
 /// Sort the `n` rows of a row-major matrix by increasing `key` (in `total_cmp`'s order,
 /// ties by position).
 fn sort_rows(pts: &mut Vec<f64>, n: usize, d: usize, key: impl Fn(&[f64]) -> f64, lv: &mut Level) {
-    lv.keys.clear();
-    // the keys as integers in `total_cmp`'s order: the sort compares integer pairs
-    lv.keys.extend((0..n).map(|i| {
-        (
-            crate::dominance::total_order_key(key(&pts[i * d..(i + 1) * d])),
-            i as u32,
-        )
-    }));
-    lv.keys.sort_unstable();
+    crate::dominance::sort_keyed(
+        &mut lv.keys,
+        (0..n).map(|i| (key(&pts[i * d..(i + 1) * d]), i as u32)),
+    );
     lv.tmp.clear();
     for &(_, i) in &lv.keys {
         let i = i as usize;

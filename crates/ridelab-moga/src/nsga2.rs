@@ -37,7 +37,7 @@
 //! those run out does the first front fill them.
 
 use crate::algorithm::Individual;
-use crate::dominance::{compare, infeasible_groups, sort_flat, total_order_key, Dominance};
+use crate::dominance::{compare, infeasible_groups, sort_flat, sort_keyed, Dominance};
 use crate::rng::{shuffle, Rng};
 use std::cmp::Ordering;
 
@@ -83,16 +83,14 @@ pub fn crowding_distance(front: &[&[f64]]) -> Vec<f64> {
     let mut keyed: Vec<(u64, u32)> = Vec::with_capacity(u);
     let mut acc = vec![0.0; u];
     for j in 0..m {
-        // a stable sort of `idx` by objective j in `total_cmp`'s order (ties keep their
-        // order from the previous objective's sort), as an unstable sort of integer keys
-        // side by side, ties by position
-        keyed.clear();
-        keyed.extend(
+        // a stable sort of `idx` by objective j (ties keep their order from the previous
+        // objective's sort): by value, ties by position in `idx`
+        sort_keyed(
+            &mut keyed,
             idx.iter()
                 .enumerate()
-                .map(|(p, &a)| (total_order_key(front[unique[a]][j]), p as u32)),
+                .map(|(p, &a)| (front[unique[a]][j], p as u32)),
         );
-        keyed.sort_unstable();
         std::mem::swap(&mut idx, &mut before);
         idx.clear();
         idx.extend(keyed.iter().map(|&(_, p)| before[p as usize]));
