@@ -23,7 +23,6 @@ use crate::refdirs;
 use crate::rng::{permutation, uniform, Rng};
 use crate::MogaError;
 use serde::{Deserialize, Serialize};
-use std::collections::HashSet;
 
 /// One member of a population: its decision vector and evaluation.
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -286,9 +285,11 @@ impl Algorithm {
     ) -> Vec<Vec<f64>> {
         let (sbx, pm, dedup) = self.operators();
         let n_off = prep.n_offsprings;
-        let mut seen: HashSet<Vec<u64>> = HashSet::new();
+        let mut seen = SeenSet::new(bounds.len());
         if dedup {
-            seen.extend(pop.iter().map(|i| key(&i.x)));
+            for i in pop {
+                seen.insert(&i.x);
+            }
         }
         let mut off: Vec<Vec<f64>> = Vec::with_capacity(n_off);
         let (mut c1, mut c2) = (Vec::new(), Vec::new());
@@ -315,7 +316,7 @@ impl Algorithm {
                 if off.len() == n_off {
                     break;
                 }
-                if !dedup || seen.insert(key(&child)) {
+                if !dedup || seen.insert(&child) {
                     off.push(child);
                 }
             }
@@ -389,9 +390,82 @@ pub(crate) struct Prepared {
     pub ref_dirs: Vec<Vec<f64>>,
 }
 
-/// Hash key of a decision vector: its bits, with −0 folded into +0.
-fn key(x: &[f64]) -> Vec<u64> {
-    x.iter().map(|v| (v + 0.0).to_bits()).collect()
+/// The decision vectors met so far, by their bits with −0 folded into +0 (so equal
+/// vectors, and only those, are the same key: `NaN`s with equal bits too): one flat
+/// list of keys and an open-addressing table of their indices, without an allocation
+/// per vector. What is asked of it is only membership, so its hash does not need to be
+/// keyed or stable: no output depends on it.
+struct SeenSet {
+    n_var: usize,
+    keys: Vec<u64>,
+    /// Key indices, [`Self::EMPTY`] for a free slot; a power of two long.
+    slots: Vec<u32>,
+}
+
+impl SeenSet {
+    const EMPTY: u32 = u32::MAX;
+
+    fn new(n_var: usize) -> Self {
+        SeenSet {
+            n_var,
+            keys: Vec::new(),
+            slots: vec![Self::EMPTY; 256],
+        }
+    }
+
+    fn hash(key: impl Iterator<Item = u64>) -> u64 {
+        // a multiply-rotate mix per word and a final avalanche (splitmix64's)
+        let mut h = 0x9e37_79b9_7f4a_7c15u64;
+        for w in key {
+            h = (h ^ w).wrapping_mul(0xbf58_476d_1ce4_e5b9).rotate_left(31);
+        }
+        h ^= h >> 30;
+        h = h.wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        h ^= h >> 27;
+        h = h.wrapping_mul(0x94d0_49bb_1331_11eb);
+        h ^ (h >> 31)
+    }
+
+    /// Add `x`; whether it was new.
+    fn insert(&mut self, x: &[f64]) -> bool {
+        debug_assert_eq!(x.len(), self.n_var);
+        let bits = |v: &f64| (v + 0.0).to_bits();
+        if 2 * (self.keys.len() / self.n_var.max(1) + 1) > self.slots.len() {
+            self.grow();
+        }
+        let mask = self.slots.len() - 1;
+        let mut s = Self::hash(x.iter().map(bits)) as usize & mask;
+        loop {
+            match self.slots[s] {
+                Self::EMPTY => break,
+                k => {
+                    let at = k as usize * self.n_var;
+                    let row = &self.keys[at..at + self.n_var];
+                    if row.iter().zip(x).all(|(&a, b)| a == bits(b)) {
+                        return false;
+                    }
+                }
+            }
+            s = (s + 1) & mask;
+        }
+        self.slots[s] = (self.keys.len() / self.n_var.max(1)) as u32;
+        self.keys.extend(x.iter().map(bits));
+        true
+    }
+
+    fn grow(&mut self) {
+        let n = self.slots.len() * 2;
+        self.slots = vec![Self::EMPTY; n];
+        let count = self.keys.len() / self.n_var.max(1);
+        for k in 0..count {
+            let row = &self.keys[k * self.n_var..(k + 1) * self.n_var];
+            let mut s = Self::hash(row.iter().copied()) as usize & (n - 1);
+            while self.slots[s] != Self::EMPTY {
+                s = (s + 1) & (n - 1);
+            }
+            self.slots[s] = k as u32;
+        }
+    }
 }
 
 /// A uniform random sample of `n` decision vectors in the bounds.
@@ -409,6 +483,31 @@ pub(crate) fn sample(rng: &mut Rng, bounds: &[(f64, f64)], n: usize) -> Vec<Vec<
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The duplicate check against a standard hash set of the keys' bits, over enough
+    /// vectors to grow the table several times, with repeats, −0 against +0 (the same
+    /// vector) and NaNs (equal bits: the same vector).
+    #[test]
+    fn seen_set_is_a_set_of_bit_patterns() {
+        let mut rng = Rng::seed_from_u64(5);
+        for n_var in [1, 2, 5] {
+            let mut seen = SeenSet::new(n_var);
+            let mut reference = std::collections::HashSet::new();
+            for _ in 0..5000 {
+                let x: Vec<f64> = (0..n_var)
+                    .map(|_| match crate::rng::below(&mut rng, 6) {
+                        0 => 0.0,
+                        1 => -0.0,
+                        2 => f64::NAN,
+                        _ => crate::rng::below(&mut rng, 40) as f64 * 0.5,
+                    })
+                    .collect();
+                let key: Vec<u64> = x.iter().map(|v| (v + 0.0).to_bits()).collect();
+                assert_eq!(seen.insert(&x), reference.insert(key), "{x:?}");
+            }
+            assert!(n_var == 1 || reference.len() > 500, "the table grew: {}", reference.len());
+        }
+    }
 
     #[test]
     fn nsga3_population_checks() {

@@ -55,7 +55,7 @@ use crate::problem::{validate, BesideJob, Evaluation, Problem};
 use crate::rng::Rng;
 use crate::MogaError;
 use serde::{Deserialize, Serialize};
-use std::sync::{Arc, Mutex};
+use std::sync::{Arc, Mutex, OnceLock};
 use std::time::{Duration, Instant};
 
 /// When to stop. At least one of generations, evaluations or time must be set.
@@ -799,23 +799,34 @@ impl HvJob {
 
     /// The computation as beside jobs ([`Problem::evaluate_beside`]) and what gives the
     /// value once they ran: the exact hypervolume as up to [`Self::PARTS`] interleaved
-    /// slices of its terms ([`HypervolumeTerms`], the same bits as [`Self::compute`]),
-    /// an estimate as one job. A job the problem did not run is run by the result.
+    /// slices of its terms ([`HypervolumeTerms`], the same bits as [`Self::compute`] for
+    /// any number of parts), an estimate as one job. The terms' set-up (the filter of
+    /// dominated points, the sort) is left to the first part that runs, so that it too
+    /// runs beside the simulations instead of before them; a part that starts while
+    /// another sets the terms up waits for it. A job the problem did not run is run by
+    /// the result.
     fn split(self) -> (Vec<BesideJob>, impl FnOnce() -> f64) {
         type Slots = Arc<Mutex<Vec<Option<Vec<f64>>>>>;
         let exact = HypervolumeSetting::is_exact_for(self.reference.len());
-        let terms = Arc::new(exact.then(|| HypervolumeTerms::new(&self.pts, &self.reference)));
-        let parts = terms
-            .as_ref()
-            .as_ref()
-            .map_or(1, |t| t.len().clamp(1, Self::PARTS));
+        // at most one term per point, so never more parts than points
+        let parts = if exact {
+            self.pts.len().clamp(1, Self::PARTS)
+        } else {
+            1
+        };
+        let terms: Arc<OnceLock<HypervolumeTerms>> = Arc::new(OnceLock::new());
         let slots: Slots = Arc::new(Mutex::new(vec![None; parts]));
         let job = Arc::new(self);
         let part = {
             let (terms, job) = (terms.clone(), job.clone());
-            move |j: usize| match terms.as_ref() {
-                Some(t) => t.strided(j, parts),
-                None => vec![job.compute()],
+            move |j: usize| {
+                if exact {
+                    terms
+                        .get_or_init(|| HypervolumeTerms::new(&job.pts, &job.reference))
+                        .strided(j, parts)
+                } else {
+                    vec![job.compute()]
+                }
             }
         };
         let jobs = (0..parts)
@@ -832,7 +843,7 @@ impl HvJob {
             let parts: Vec<Vec<f64>> = (0..parts)
                 .map(|j| done[j].take().unwrap_or_else(|| part(j)))
                 .collect();
-            match terms.as_ref() {
+            match terms.get() {
                 Some(t) => t.total(&parts),
                 None => parts[0][0],
             }

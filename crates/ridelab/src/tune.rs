@@ -113,7 +113,10 @@ impl Batch {
         let mut banks = Vec::new();
         let mut first = 0;
         while first < xs.len() {
-            let width = bank_width(xs.len() - first);
+            // the recording loop in jobs of at most 8 lanes (its fastest width, and a
+            // finer split of the work between the threads)
+            let left = xs.len() - first;
+            let width = bank_width(if fast { left } else { left.min(8) });
             banks.push(first..first + width);
             first += width;
         }
@@ -603,24 +606,43 @@ impl TuningProblem {
     /// problem's threads (the tuning's workers, with their buffers); an error names the
     /// first candidate whose loop diverged.
     pub fn indicators_batch(&self, xs: &[Vec<f64>]) -> anyhow::Result<Vec<Indicators>> {
+        self.indicators_batch_after(xs, || ()).0
+    }
+
+    /// [`Self::indicators_batch`], this thread first running `first` while the workers
+    /// start on the batch (see [`Self::run_batch_after`]).
+    pub fn indicators_batch_after<R>(
+        &self,
+        xs: &[Vec<f64>],
+        first: impl FnOnce() -> R,
+    ) -> (anyhow::Result<Vec<Indicators>>, R) {
         let batch = std::sync::Arc::new(Batch::new(xs, false, vec![]));
-        self.run_batch(&batch);
-        batch
+        let value = self.run_batch_after(&batch, first);
+        let indicators = batch
             .indicators()
             .into_iter()
             .enumerate()
             .map(|(i, r)| {
                 r.ok_or_else(|| anyhow::anyhow!("candidate {:?}: the simulation diverged", xs[i]))
             })
-            .collect()
+            .collect();
+        (indicators, value)
     }
 
     /// Run every job of `batch` on this thread and the problem's workers (started on
     /// first use), each thread taking the next job left.
     fn run_batch(&self, batch: &std::sync::Arc<Batch>) {
+        self.run_batch_after(batch, || ());
+    }
+
+    /// [`Self::run_batch`], this thread first running `first` (work of the caller's that
+    /// is not one of the batch's jobs: the workers take the batch's first jobs meanwhile,
+    /// and this thread the ones left); returns what `first` gave.
+    fn run_batch_after<R>(&self, batch: &std::sync::Arc<Batch>, first: impl FnOnce() -> R) -> R {
         if self.threads <= 1 || batch.count() <= 1 {
+            let value = first();
             (0..batch.count()).for_each(|j| batch.run(j, self));
-            return;
+            return value;
         }
         let round = Round::new(batch.clone() as std::sync::Arc<dyn Jobs<TuningProblem>>);
         let pool = self.workers.get_or_init(|| {
@@ -631,12 +653,14 @@ impl TuningProblem {
         // one call at a time uses the workers; a concurrent one (two threads of a caller
         // sharing the problem) starts threads of its own
         match pool.try_lock() {
-            Ok(pool) => pool.run(&round, self),
+            Ok(pool) => pool.run(&round, self, first),
             Err(_) => std::thread::scope(|s| {
                 for _ in 1..self.threads {
                     s.spawn(|| round.work(self));
                 }
+                let value = first();
                 round.work(self);
+                value
             }),
         }
     }
@@ -1087,11 +1111,15 @@ pub fn run(settings: &TuneSettings) -> anyhow::Result<Outcome> {
     progress.close();
     let result = result.map_err(|e| InputError(format!("tune: {e}")))?;
     // the writer's last checkpoint is the final state (`Observer::on_finish`), with the
-    // last generation's deferred hypervolume
-    writer
-        .finish()
-        .map_err(|e| anyhow::Error::new(e).context("cannot write the checkpoint"))?;
+    // last generation's deferred hypervolume; a finished run computes its files while
+    // the writer writes it
+    let finish_checkpoint = |writer: BackgroundCheckpointWriter| {
+        writer
+            .finish()
+            .map_err(|e| anyhow::Error::new(e).context("cannot write the checkpoint"))
+    };
     if result.termination == ridelab_moga::TerminationReason::Observer {
+        finish_checkpoint(writer)?;
         let interrupted = settings
             .interrupt
             .as_ref()
@@ -1102,11 +1130,18 @@ pub fn run(settings: &TuneSettings) -> anyhow::Result<Outcome> {
             Outcome::Halted(result.generations)
         });
     }
-    let warnings = write_results(settings, &result, &out)?;
+    let r = results(
+        &settings.target,
+        &settings.algorithm,
+        settings.seed,
+        &result,
+    )?;
+    finish_checkpoint(writer)?;
+    write_results(&r, &out)?;
     Ok(Outcome::Finished(Box::new(Finished {
         result,
         resumed_at,
-        warnings,
+        warnings: r.warnings,
     })))
 }
 
@@ -1129,26 +1164,32 @@ fn history_csv(result: &RunResult) -> String {
     s
 }
 
-/// Write `pareto.csv`, `history.csv` and `compromise.json`; returns the warnings about
-/// the compromise.
+/// Write `pareto.csv`, `history.csv` and `compromise.json` of [`results`], side by side
+/// (each write waits mostly for the disk).
 ///
 /// `pareto.csv`: `id` (the row's 0-based number, which `index` and `knee_index` of
 /// `compromise.json` refer to), the decision variables, the objectives, then for a
 /// controller [`TuningProblem::extra_indicators`] and `stable` (for kinds with stability
 /// conditions), then the flags `compromise` and `knee`.
-fn write_results(
-    settings: &TuneSettings,
-    result: &RunResult,
-    out: &Path,
-) -> anyhow::Result<Vec<Warning>> {
-    let r = results(&settings.target, &settings.algorithm, settings.seed, result)?;
-    output::write_atomic(&out.join("pareto.csv"), r.pareto_csv.as_bytes())?;
-    output::write_atomic(&out.join("history.csv"), r.history_csv.as_bytes())?;
-    output::write_atomic(
-        &out.join("compromise.json"),
-        (serde_json::to_string_pretty(&r.compromise)? + "\n").as_bytes(),
-    )?;
-    Ok(r.warnings)
+fn write_results(r: &Results, out: &Path) -> anyhow::Result<()> {
+    let compromise = serde_json::to_string_pretty(&r.compromise)? + "\n";
+    let files = [
+        ("pareto.csv", r.pareto_csv.as_bytes()),
+        ("history.csv", r.history_csv.as_bytes()),
+        ("compromise.json", compromise.as_bytes()),
+    ];
+    std::thread::scope(|s| {
+        let writes: Vec<_> = files
+            .iter()
+            .map(|(name, bytes)| s.spawn(move || output::write_atomic(&out.join(name), bytes)))
+            .collect();
+        // the first error in the files' order
+        writes
+            .into_iter()
+            .map(|w| w.join().unwrap_or_else(|p| std::panic::resume_unwind(p)))
+            .collect::<anyhow::Result<Vec<()>>>()
+    })?;
+    Ok(())
 }
 
 /// What a finished run writes, in memory (the Python module's `TuneResult`).
@@ -1192,9 +1233,17 @@ pub fn results(
     header.extend(["compromise".into(), "knee".into()]);
     let mut csv = header.join(",");
     csv.push('\n');
-    let indicators = match tp {
-        Some(p) => p.indicators_batch(&members.iter().map(|m| m.x.clone()).collect::<Vec<_>>())?,
-        None => vec![],
+    // the front's full indicators, and one traced run of the compromise for the warnings
+    // about it, run meanwhile on this thread
+    let (indicators, traced) = match tp {
+        Some(p) => {
+            let xs: Vec<Vec<f64>> = members.iter().map(|m| m.x.clone()).collect();
+            let (indicators, traced) = p.indicators_batch_after(&xs, || {
+                pick.map(|i| simulate::run_with(p.scenario(), &p.sim, &p.spec(&members[i].x)))
+            });
+            (indicators?, traced)
+        }
+        None => (vec![], None),
     };
     for (j, m) in members.iter().enumerate() {
         let mut row = vec![j.to_string()];
@@ -1327,8 +1376,7 @@ pub fn results(
                 ),
             );
             units.extend(output::stability_units(&spec));
-            // one traced run of the compromise, for the warnings about it
-            let run = simulate::run_with(p.scenario(), &p.sim, &spec)?;
+            let run = traced.expect("the compromise's run when there is a compromise")?;
             warnings = warnings::run(p.scenario(), &spec, &run.trace, &run.indicators);
             for (j, v) in p.variables().iter().enumerate() {
                 let (lo, hi) = v.bounds;

@@ -107,9 +107,11 @@ impl<P: Send + 'static> Pool<P> {
         Pool { workers }
     }
 
-    /// Run every job of `round`, on the workers and on this thread with `local`; returns
-    /// once all have finished. Panics if a worker thread has died (a job panicked).
-    pub(crate) fn run(&self, round: &Arc<Round<P>>, local: &P) {
+    /// Run every job of `round`, on the workers and on this thread with `local`, this
+    /// thread first running `first` (work of its own, not one of the round's jobs) while
+    /// the workers start on the round; returns what `first` gave, once every job has
+    /// finished. Panics if a worker thread has died (a job panicked).
+    pub(crate) fn run<R>(&self, round: &Arc<Round<P>>, local: &P, first: impl FnOnce() -> R) -> R {
         for w in &self.workers {
             *w.slot.round.lock().unwrap_or_else(|e| e.into_inner()) = Some(round.clone());
             w.slot.posted.fetch_add(1, Ordering::Release);
@@ -117,6 +119,7 @@ impl<P: Send + 'static> Pool<P> {
                 t.thread().unpark();
             }
         }
+        let value = first();
         round.work(local);
         let mut polls = 0u32;
         while !round.is_finished() {
@@ -131,6 +134,7 @@ impl<P: Send + 'static> Pool<P> {
             }
             std::hint::spin_loop();
         }
+        value
     }
 }
 
@@ -201,7 +205,7 @@ mod tests {
                 out: (0..n).map(|_| Mutex::new(None)).collect(),
             });
             let round = Round::new(squares.clone() as Arc<dyn Jobs<u64>>);
-            pool.run(&round, &0);
+            pool.run(&round, &0, || ());
             for (i, s) in squares.out.iter().enumerate() {
                 let (v, context) = s.lock().unwrap().expect("every job ran");
                 assert_eq!(v, i * i);
@@ -226,6 +230,6 @@ mod tests {
             }
         }
         let pool = Pool::start(vec![true]);
-        pool.run(&Round::new(Arc::new(Boom)), &false);
+        pool.run(&Round::new(Arc::new(Boom)), &false, || ());
     }
 }
