@@ -505,7 +505,11 @@ mod tests {
                 let key: Vec<u64> = x.iter().map(|v| (v + 0.0).to_bits()).collect();
                 assert_eq!(seen.insert(&x), reference.insert(key), "{x:?}");
             }
-            assert!(n_var == 1 || reference.len() > 500, "the table grew: {}", reference.len());
+            assert!(
+                n_var == 1 || reference.len() > 500,
+                "the table grew: {}",
+                reference.len()
+            );
         }
     }
 

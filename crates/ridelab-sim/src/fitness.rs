@@ -30,10 +30,14 @@
 use ridelab_control::lanes::PackedLanes;
 use ridelab_control::Reference;
 
-use crate::indicators::{Fitness, FitnessSums};
+use crate::comfort::Comfort;
+use crate::indicators::{ExtraSums, Fitness, FitnessSums, Indicators};
 use crate::simd::Vector;
 use crate::{Kernel, Simulator, Stage, DIVERGENCE_LIMIT};
 use ridelab_model::QuarterCar;
+
+/// Each lane's fitness (`None`: diverged) and sums beyond ψ1–ψ5 (zero unless asked for).
+type Lanes<const L: usize> = ([Option<Fitness>; L], [ExtraSums<f64>; L]);
 
 /// The per-sample commands and accelerations that ψ4 and ψ5 need (`n·L` of each),
 /// kept between runs so that a tuning run allocates them once per thread.
@@ -62,6 +66,37 @@ impl Simulator {
         controllers: &C,
         buffers: &mut FitnessBuffers<L>,
     ) -> Option<[Option<Fitness>; L]> {
+        self.sums_lanes::<C, L, false>(controllers, buffers)
+            .map(|(fitness, _)| fitness)
+    }
+
+    /// Every [`Indicators`] of `L` closed loops but the comfort ones (NaN), bit for bit
+    /// those of the recording loop with an [`crate::IndicatorLanes`]: the fitness-only
+    /// loop also adding [`ExtraSums`] from its block of samples. `None` when the loop is
+    /// not one the fitness-only loop covers, or has the comfort filter (whose state the
+    /// loop does not advance); a lane whose loop diverged is `None`.
+    pub fn indicator_lanes<C: PackedLanes<L>, const L: usize>(
+        &self,
+        controllers: &C,
+        buffers: &mut FitnessBuffers<L>,
+    ) -> Option<[Option<Indicators>; L]> {
+        if self.has_comfort_filter() {
+            return None;
+        }
+        let static_load = self.plant.car().static_tire_load();
+        self.sums_lanes::<C, L, true>(controllers, buffers)
+            .map(|(fitness, extra)| {
+                core::array::from_fn(|l| {
+                    fitness[l].map(|f| extra[l].indicators(f, self.n, static_load, Comfort::NAN))
+                })
+            })
+    }
+
+    fn sums_lanes<C: PackedLanes<L>, const L: usize, const EXTRA: bool>(
+        &self,
+        controllers: &C,
+        buffers: &mut FitnessBuffers<L>,
+    ) -> Option<Lanes<L>> {
         if !(self.sensors.is_ideal() && self.path.is_ideal()) {
             return None;
         }
@@ -71,69 +106,77 @@ impl Simulator {
         }
         let (u, acc) = (&mut buffers.u[..self.n], &mut buffers.acc[..self.n]);
         Some(match &self.kernel {
-            Kernel::Four(s) => self.fitness_dispatch(s, controllers, u, acc),
-            Kernel::Five(s) => self.fitness_dispatch(s, controllers, u, acc),
+            Kernel::Four(s) => self.fitness_dispatch::<C, 4, L, EXTRA>(s, controllers, u, acc),
+            Kernel::Five(s) => self.fitness_dispatch::<C, 5, L, EXTRA>(s, controllers, u, acc),
         })
     }
 
-    fn fitness_dispatch<C: PackedLanes<L>, const N: usize, const L: usize>(
+    fn fitness_dispatch<C: PackedLanes<L>, const N: usize, const L: usize, const EXTRA: bool>(
         &self,
         stage: &Stage<N>,
         controllers: &C,
         u: &mut [[f64; L]],
         acc: &mut [[f64; L]],
-    ) -> [Option<Fitness>; L] {
+    ) -> Lanes<L> {
         #[cfg(target_arch = "x86_64")]
         {
             if L.is_multiple_of(8) && std::is_x86_feature_detected!("avx512f") {
                 // SAFETY: the processor supports AVX-512F, checked just above.
-                return unsafe { self.fitness_avx512(stage, controllers, u, acc) };
+                return unsafe {
+                    self.fitness_avx512::<C, N, L, EXTRA>(stage, controllers, u, acc)
+                };
             }
             if L.is_multiple_of(4)
                 && std::is_x86_feature_detected!("avx2")
                 && std::is_x86_feature_detected!("fma")
             {
                 // SAFETY: the processor supports AVX2 and FMA, checked just above.
-                return unsafe { self.fitness_avx2(stage, controllers, u, acc) };
+                return unsafe { self.fitness_avx2::<C, N, L, EXTRA>(stage, controllers, u, acc) };
             }
         }
-        self.fitness_kernel::<f64, C, N, L>(stage, controllers, u, acc)
+        self.fitness_kernel::<f64, C, N, L, EXTRA>(stage, controllers, u, acc)
     }
 
     /// [`Self::fitness_kernel`] on eight lanes per AVX-512 register.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx512f,fma")]
-    fn fitness_avx512<C: PackedLanes<L>, const N: usize, const L: usize>(
+    fn fitness_avx512<C: PackedLanes<L>, const N: usize, const L: usize, const EXTRA: bool>(
         &self,
         stage: &Stage<N>,
         controllers: &C,
         u: &mut [[f64; L]],
         acc: &mut [[f64; L]],
-    ) -> [Option<Fitness>; L] {
-        self.fitness_kernel::<crate::simd::F64x8, C, N, L>(stage, controllers, u, acc)
+    ) -> Lanes<L> {
+        self.fitness_kernel::<crate::simd::F64x8, C, N, L, EXTRA>(stage, controllers, u, acc)
     }
 
     /// [`Self::fitness_kernel`] on four lanes per AVX2 register.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
-    fn fitness_avx2<C: PackedLanes<L>, const N: usize, const L: usize>(
+    fn fitness_avx2<C: PackedLanes<L>, const N: usize, const L: usize, const EXTRA: bool>(
         &self,
         stage: &Stage<N>,
         controllers: &C,
         u: &mut [[f64; L]],
         acc: &mut [[f64; L]],
-    ) -> [Option<Fitness>; L] {
-        self.fitness_kernel::<crate::simd::F64x4, C, N, L>(stage, controllers, u, acc)
+    ) -> Lanes<L> {
+        self.fitness_kernel::<crate::simd::F64x4, C, N, L, EXTRA>(stage, controllers, u, acc)
     }
 
     #[inline(always)]
-    fn fitness_kernel<V: Vector, C: PackedLanes<L>, const N: usize, const L: usize>(
+    fn fitness_kernel<
+        V: Vector,
+        C: PackedLanes<L>,
+        const N: usize,
+        const L: usize,
+        const EXTRA: bool,
+    >(
         &self,
         stage: &Stage<N>,
         bank: &C,
         u_record: &mut [[f64; L]],
         acc_record: &mut [[f64; L]],
-    ) -> [Option<Fitness>; L] {
+    ) -> Lanes<L> {
         // the zero reference as a constant: its operations fold away; and the law's
         // nominal suspension force is the plant's when the nominal model has the plant's
         // bs and ks (the same operations on the same values): then computed once. (Two
@@ -144,15 +187,14 @@ impl Simulator {
                 && m.suspension_stiffness.to_bits() == car.suspension_stiffness.to_bits()
         });
         match (self.reference.is_empty(), shared) {
-            (true, true) => {
-                self.fitness_passes::<V, C, N, L, true, true>(stage, bank, u_record, acc_record)
-            }
-            (true, false) => {
-                self.fitness_passes::<V, C, N, L, true, false>(stage, bank, u_record, acc_record)
-            }
-            (false, _) => {
-                self.fitness_passes::<V, C, N, L, false, false>(stage, bank, u_record, acc_record)
-            }
+            (true, true) => self
+                .fitness_passes::<V, C, N, L, true, true, EXTRA>(stage, bank, u_record, acc_record),
+            (true, false) => self.fitness_passes::<V, C, N, L, true, false, EXTRA>(
+                stage, bank, u_record, acc_record,
+            ),
+            (false, _) => self.fitness_passes::<V, C, N, L, false, false, EXTRA>(
+                stage, bank, u_record, acc_record,
+            ),
         }
     }
 
@@ -164,15 +206,17 @@ impl Simulator {
         const L: usize,
         const ZREF: bool,
         const SHARED: bool,
+        const EXTRA: bool,
     >(
         &self,
         stage: &Stage<N>,
         bank: &C,
         u_record: &mut [[f64; L]],
         acc_record: &mut [[f64; L]],
-    ) -> [Option<Fitness>; L] {
+    ) -> Lanes<L> {
         let mut flags = [0.0f64; L];
         let mut sums = [FitnessSums::<f64>::zero(); L];
+        let mut extra = [ExtraSums::<f64>::zero(); L];
         let mut deviations = [[0.0f64; 2]; L];
         // vectors of 8 lanes side by side, at most 16 lanes per pass (more would not
         // fit the registers)
@@ -181,13 +225,14 @@ impl Simulator {
         // one pass of `G` vectors of type `T` from lane `first`
         macro_rules! pass {
             ($t:ty, $g:literal) => {
-                self.fitness_pass::<$t, C, N, L, $g, ZREF, SHARED>(
+                self.fitness_pass::<$t, C, N, L, $g, ZREF, SHARED, EXTRA>(
                     stage,
                     bank,
                     first,
                     u_record,
                     acc_record,
                     &mut sums,
+                    &mut extra,
                     &mut deviations,
                     &mut flags,
                 )
@@ -207,7 +252,10 @@ impl Simulator {
             first += done;
         }
         let psi = FitnessSums::finish_with(&sums, self.n, deviations);
-        core::array::from_fn(|l| (flags[l] == 0.0).then_some(psi[l]))
+        (
+            core::array::from_fn(|l| (flags[l] == 0.0).then_some(psi[l])),
+            extra,
+        )
     }
 
     /// One pass over the samples for lanes `first .. first + G·W` of the bank: `G`
@@ -222,6 +270,7 @@ impl Simulator {
         const G: usize,
         const ZREF: bool,
         const SHARED: bool,
+        const EXTRA: bool,
     >(
         &self,
         stage: &Stage<N>,
@@ -230,6 +279,7 @@ impl Simulator {
         u_record: &mut [[f64; L]],
         acc_record: &mut [[f64; L]],
         sums_out: &mut [FitnessSums<f64>; L],
+        extra_out: &mut [ExtraSums<f64>; L],
         deviations_out: &mut [[f64; 2]; L],
         flags_out: &mut [f64; L],
     ) -> usize {
@@ -252,6 +302,8 @@ impl Simulator {
         let mut x: [[V; N]; G] = [core::array::from_fn(|i| V::splat(stage.x0[i])); G];
         let mut u_prev = [V::splat(0.0); G];
         let mut sums = [FitnessSums::<V>::zero(); G];
+        let mut extra = [ExtraSums::<V>::zero(); G];
+        let kt = V::splat(car.params().tire_stiffness);
         let mut flags = [V::splat(0.0); G];
         // the largest |x|² so far, per lane
         let mut peaks = [V::splat(0.0); G];
@@ -281,6 +333,8 @@ impl Simulator {
         // the registers, and every step then waits on reloading them.)
         const BLOCK: usize = 64;
         let mut ys_block = [[V::splat(0.0); G]; BLOCK];
+        // `yus` too when the indicators beyond ψ1–ψ5 are wanted
+        let mut yus_block = [[V::splat(0.0); G]; BLOCK];
         let mut k0 = 0;
         while k0 < n {
             let k1 = (k0 + BLOCK).min(n);
@@ -299,6 +353,9 @@ impl Simulator {
                     };
                     let a = QuarterCar::sprung_acceleration_given(suspension, force, d, inv_ms);
                     ys_block[k - k0][g] = xs[0];
+                    if EXTRA {
+                        yus_block[k - k0][g] = xs[2];
+                    }
                     u.store(&mut u_record[k][at(g)..]);
                     a.store(&mut acc_record[k][at(g)..]);
                     if k + 1 < n {
@@ -332,6 +389,11 @@ impl Simulator {
                     let a = V::load(&acc_record[k][at(g)..]);
                     let u_dot = crate::rate_of(k, u, u_prev[g], inv_ts);
                     sums[g].add(x1r, ys_block[k - k0][g], u, u_dot, a);
+                    if EXTRA {
+                        let y0 = V::splat(self.road[k]);
+                        let (ys, yus) = (ys_block[k - k0][g], yus_block[k - k0][g]);
+                        extra[g].add(kt, ys, yus, y0, u, a);
+                    }
                     u_prev[g] = u;
                 }
             }
@@ -364,6 +426,19 @@ impl Simulator {
             }
             let mut fl = [0.0; 16];
             flags[g].store(&mut fl);
+            if EXTRA {
+                let mut lanes = [[0.0; 8]; 16];
+                for (f, v) in extra[g].fields().iter().enumerate() {
+                    let mut tmp = [0.0; 16];
+                    v.store(&mut tmp);
+                    for l in 0..V::W {
+                        lanes[l][f] = tmp[l];
+                    }
+                }
+                for l in 0..V::W {
+                    extra_out[at(g) + l] = ExtraSums::from_fields(lanes[l]);
+                }
+            }
             for l in 0..V::W {
                 sums_out[at(g) + l] = FitnessSums::from_fields(lanes[l]);
                 deviations_out[at(g) + l] = [du[l], da[l]];

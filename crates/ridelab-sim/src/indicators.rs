@@ -397,6 +397,106 @@ impl FitnessSums<f64> {
     }
 }
 
+/// The running sums and maxima behind the indicators beyond ψ1–ψ5 (`rci`, `rhi`, `cei`,
+/// the suspension travel's, the tire force's, `max |ū|`, `max |ÿs|`) — the one
+/// implementation of their formulas, for any [`Real`]: `f64` per lane in
+/// [`IndicatorLanes`], lanes packed in SIMD vectors in the fitness-only loop
+/// ([`crate::Simulator::indicator_lanes`]). Sums of squares are a product then a sum (no
+/// fused multiply-add), maxima of magnitudes keep the running value against a NaN.
+#[derive(Clone, Copy, Debug)]
+pub struct ExtraSums<V> {
+    sum_acc2: V,
+    sum_tire2: V,
+    sum_u2: V,
+    sum_travel2: V,
+    max_travel: V,
+    max_tire: V,
+    max_u: V,
+    max_acc: V,
+}
+
+impl<V: Real> ExtraSums<V> {
+    /// Nothing recorded yet.
+    #[inline(always)]
+    pub fn zero() -> Self {
+        Self::from_fields([V::splat(0.0); 8])
+    }
+
+    /// Add a sample: tire stiffness `kt` (N/m), `ys`, `yus`, road `y0` (m), `ū` (N),
+    /// `ÿs` (m/s²).
+    #[inline(always)]
+    pub fn add(&mut self, kt: V, ys: V, yus: V, y0: V, u: V, acc: V) {
+        let tire = kt * (yus - y0);
+        let travel = ys - yus;
+        self.sum_acc2 = self.sum_acc2 + acc * acc;
+        self.sum_tire2 = self.sum_tire2 + tire * tire;
+        self.sum_u2 = self.sum_u2 + u * u;
+        self.sum_travel2 = self.sum_travel2 + travel * travel;
+        // `m.peak(x)` is `x` where `x > m`, else `m`: a NaN `x` leaves `m`
+        self.max_travel = self.max_travel.peak(travel.abs());
+        self.max_tire = self.max_tire.peak(tire.abs());
+        self.max_u = self.max_u.peak(u.abs());
+        self.max_acc = self.max_acc.peak(acc.abs());
+    }
+
+    pub(crate) fn fields(&self) -> [V; 8] {
+        [
+            self.sum_acc2,
+            self.sum_tire2,
+            self.sum_u2,
+            self.sum_travel2,
+            self.max_travel,
+            self.max_tire,
+            self.max_u,
+            self.max_acc,
+        ]
+    }
+
+    pub(crate) fn from_fields(f: [V; 8]) -> Self {
+        Self {
+            sum_acc2: f[0],
+            sum_tire2: f[1],
+            sum_u2: f[2],
+            sum_travel2: f[3],
+            max_travel: f[4],
+            max_tire: f[5],
+            max_u: f[6],
+            max_acc: f[7],
+        }
+    }
+}
+
+impl ExtraSums<f64> {
+    /// The [`Indicators`] of a run of `n` samples with fitness functions `f`, these sums
+    /// and static tire load `static_load` (N), and comfort indicators `comfort`.
+    pub(crate) fn indicators(
+        &self,
+        f: Fitness,
+        n: usize,
+        static_load: f64,
+        comfort: Comfort,
+    ) -> Indicators {
+        let n = n.max(1) as f64;
+        Indicators {
+            rci: (self.sum_acc2 / n).sqrt(),
+            rhi: (self.sum_tire2 / n).sqrt(),
+            cei: (self.sum_u2 / n).sqrt(),
+            ci: f.psi2,
+            psi1: f.psi1,
+            psi2: f.psi2,
+            psi3: f.psi3,
+            psi4: f.psi4,
+            psi5: f.psi5,
+            max_suspension_travel: self.max_travel,
+            rms_suspension_travel: (self.sum_travel2 / n).sqrt(),
+            max_tire_force_ratio: self.max_tire / static_load,
+            max_abs_u: self.max_u,
+            max_abs_ys_ddot: self.max_acc,
+            comfort,
+        }
+    }
+}
+
 /// A recorder that computes the [`Indicators`] of `L` lockstep lanes as the run goes —
 /// the one implementation of the formulas, in structure-of-arrays form so the lane
 /// loop vectorises. It keeps only `ū` and `ÿs` per sample (ψ4 and ψ5 need the mean
@@ -406,30 +506,12 @@ pub struct IndicatorLanes<const L: usize> {
     kt: f64,
     static_load: f64,
     n: usize,
-    sum_acc2: [f64; L],
-    sum_tire2: [f64; L],
-    sum_u2: [f64; L],
     fitness: [FitnessSums<f64>; L],
-    sum_travel2: [f64; L],
-    max_travel: [f64; L],
-    max_tire: [f64; L],
-    max_u: [f64; L],
-    max_acc: [f64; L],
+    extra: [ExtraSums<f64>; L],
     u: Vec<[f64; L]>,
     acc: Vec<[f64; L]>,
     /// One accumulator per lane when the comfort indicators are wanted.
     comfort: Vec<ComfortAccumulator>,
-}
-
-/// `max(m, x)` as one comparison (a NaN `x` leaves `m`): compiles to a single `maxpd`,
-/// where `f64::max`'s NaN rules cost three instructions.
-#[inline(always)]
-fn larger(m: f64, x: f64) -> f64 {
-    if x > m {
-        x
-    } else {
-        m
-    }
 }
 
 /// The single-run indicator recorder: a [`Recorder`].
@@ -467,27 +549,10 @@ impl<const L: usize> IndicatorLanes<L> {
 
     /// The indicators of every lane (ψ4 and ψ5 computed for all lanes in one pass).
     pub fn all(&self) -> [Indicators; L] {
-        let n = self.n.max(1) as f64;
         let psi = FitnessSums::finish(&self.fitness, &self.u[..self.n], &self.acc[..self.n]);
         core::array::from_fn(|l| {
-            let f = psi[l];
-            Indicators {
-                rci: (self.sum_acc2[l] / n).sqrt(),
-                rhi: (self.sum_tire2[l] / n).sqrt(),
-                cei: (self.sum_u2[l] / n).sqrt(),
-                ci: f.psi2,
-                psi1: f.psi1,
-                psi2: f.psi2,
-                psi3: f.psi3,
-                psi4: f.psi4,
-                psi5: f.psi5,
-                max_suspension_travel: self.max_travel[l],
-                rms_suspension_travel: (self.sum_travel2[l] / n).sqrt(),
-                max_tire_force_ratio: self.max_tire[l] / self.static_load,
-                max_abs_u: self.max_u[l],
-                max_abs_ys_ddot: self.max_acc[l],
-                comfort: self.comfort.get(l).map_or(Comfort::NAN, |c| c.finish()),
-            }
+            let comfort = self.comfort.get(l).map_or(Comfort::NAN, |c| c.finish());
+            self.extra[l].indicators(psi[l], self.n, self.static_load, comfort)
         })
     }
 
@@ -519,15 +584,8 @@ impl<const L: usize> IndicatorLanes<L> {
             kt: 0.0,
             static_load: 0.0,
             n: 0,
-            sum_acc2: [0.0; L],
-            sum_tire2: [0.0; L],
-            sum_u2: [0.0; L],
             fitness: [FitnessSums::zero(); L],
-            sum_travel2: [0.0; L],
-            max_travel: [0.0; L],
-            max_tire: [0.0; L],
-            max_u: [0.0; L],
-            max_acc: [0.0; L],
+            extra: [ExtraSums::zero(); L],
             u: Vec::new(),
             acc: Vec::new(),
             comfort: Vec::new(),
@@ -540,17 +598,8 @@ impl<const L: usize> IndicatorLanes<L> {
         self.n += 1;
         for l in 0..L {
             let (ys, yus) = (s.x[0][l], s.x[2][l]);
-            let tire = self.kt * (yus - s.y0);
-            let travel = ys - yus;
             let (a, u) = (s.ys_ddot[l], s.u[l]);
-            self.sum_acc2[l] += a * a;
-            self.sum_tire2[l] += tire * tire;
-            self.sum_u2[l] += u * u;
-            self.sum_travel2[l] += travel * travel;
-            self.max_travel[l] = larger(self.max_travel[l], travel.abs());
-            self.max_tire[l] = larger(self.max_tire[l], tire.abs());
-            self.max_u[l] = larger(self.max_u[l], u.abs());
-            self.max_acc[l] = larger(self.max_acc[l], a.abs());
+            self.extra[l].add(self.kt, ys, yus, s.y0, u, a);
             self.fitness[l].add(Some(s.x1r), ys, u, s.u_dot[l], a);
         }
         // sized by `start` (the loop records exactly the `n` samples it announced; the

@@ -42,7 +42,9 @@ pub use sensors::{SensorError, Sensors, Velocity};
 
 use chain::PathLanes;
 pub use fitness::FitnessBuffers;
-pub use indicators::{Fitness, FitnessSums, IndicatorLanes, IndicatorRecorder, Indicators};
+pub use indicators::{
+    ExtraSums, Fitness, FitnessSums, IndicatorLanes, IndicatorRecorder, Indicators,
+};
 use sensors::SensorLanes;
 pub use trace::Trace;
 

@@ -2,7 +2,9 @@
 //! the ψ1–ψ5 of the scalar recording loop, and the same divergence verdict — on every
 //! path it takes: two AVX-512 vectors side by side (16 lanes), one (8), AVX2 (4), and
 //! the portable scalar lanes (2, 1, 3); with the ideal and the first-order actuator, the
-//! zero reference and a moving one, and every switching function.
+//! zero reference and a moving one, and every switching function. Its variant with the
+//! indicators beyond ψ1–ψ5 (`Simulator::indicator_lanes`) gives every indicator of the
+//! recording loop, bit for bit, on the same cases.
 
 use ridelab_control::lanes::{LqrLanes, PackedLanes, SkyhookLanes, SmcLanes, SuperTwistingLanes};
 use ridelab_control::{
@@ -37,6 +39,9 @@ fn check<B: PackedLanes<L>, C: Controller + Clone, const L: usize>(
         .expect("the ideal loop");
     // twice with the same buffers: nothing of the first run leaks into the second
     assert_eq!(sim.fitness_lanes(bank, &mut buffers).unwrap(), fast);
+    let full = sim
+        .indicator_lanes(bank, &mut buffers)
+        .expect("the ideal loop without the comfort filter");
     for (l, c) in cs.iter().enumerate() {
         let mut one = IndicatorRecorder::new(car);
         match sim.run(&mut c.clone(), &mut one) {
@@ -46,8 +51,15 @@ fn check<B: PackedLanes<L>, C: Controller + Clone, const L: usize>(
                 let got = [f.psi1, f.psi2, f.psi3 as f64, f.psi4, f.psi5];
                 assert_eq!(got, i.objectives(), "{what} lane {l}");
                 assert_eq!(f.indicators().ci, i.ci);
+                // every field, bit for bit (the Debug form writes each f64 exactly and
+                // the comfort NaNs alike)
+                let all = full[l].unwrap_or_else(|| panic!("{what} lane {l}: diverged"));
+                assert_eq!(format!("{all:?}"), format!("{i:?}"), "{what} lane {l}");
             }
-            Err(_) => assert!(fast[l].is_none(), "{what} lane {l}: should diverge"),
+            Err(_) => {
+                assert!(fast[l].is_none(), "{what} lane {l}: should diverge");
+                assert!(full[l].is_none(), "{what} lane {l}: should diverge");
+            }
         }
     }
 }
@@ -233,6 +245,18 @@ fn loops_beyond_the_ideal_one_are_declined() {
     let bank = SuperTwistingLanes::new(&cs).unwrap();
     assert!(s
         .fitness_lanes(&bank, &mut FitnessBuffers::default())
+        .is_none());
+    // the comfort filter's state is not advanced by the fitness-only loop
+    let config = LoopConfig {
+        comfort: Some(ridelab_sim::LinearFilter::iso2631_wk()),
+        ..LoopConfig::default()
+    };
+    let s = Simulator::build(car, &road, &Disturbance::paper(), 1e-3, 1.0, &config).unwrap();
+    assert!(s
+        .fitness_lanes(&bank, &mut FitnessBuffers::default())
+        .is_some());
+    assert!(s
+        .indicator_lanes(&bank, &mut FitnessBuffers::default())
         .is_none());
 }
 

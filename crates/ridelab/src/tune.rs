@@ -23,7 +23,9 @@ use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use ridelab_control::lanes::{Lanes, LqrLanes, SkyhookLanes, SmcLanes, SuperTwistingLanes};
+use ridelab_control::lanes::{
+    Lanes, LqrLanes, PackedLanes, SkyhookLanes, SmcLanes, SuperTwistingLanes,
+};
 use ridelab_control::{stability, Lqr, ParamError, Skyhook, Smc, SuperTwisting};
 use ridelab_moga::{
     decision, problems, Algorithm, BackgroundCheckpointWriter, BesideJob, Checkpoint, Evaluation,
@@ -56,8 +58,24 @@ fn bank_width(left: usize) -> usize {
     }
 }
 
-/// What [`Simulator::fitness_lanes`] gives for a bank of `L` (`None`: not this loop).
-type FitnessLanes<const L: usize> = Option<[Option<Fitness>; L]>;
+/// What the fitness-only loop gives for a bank of `L` (`None`: not this loop).
+type FastLanes<const L: usize> = Option<[Option<Indicators>; L]>;
+
+/// The fitness-only loop on `bank`: only ψ1–ψ5 ([`Simulator::fitness_lanes`]), or with
+/// `full` every indicator but the comfort ones ([`Simulator::indicator_lanes`]).
+fn packed_lanes<B: PackedLanes<L>, const L: usize>(
+    sim: &Simulator,
+    bank: &B,
+    buffers: &mut FitnessBuffers<L>,
+    full: bool,
+) -> FastLanes<L> {
+    if full {
+        sim.indicator_lanes(bank, buffers)
+    } else {
+        sim.fitness_lanes(bank, buffers)
+            .map(|r| r.map(|f| f.map(|f| f.indicators())))
+    }
+}
 
 /// An indicator as an objective or constraint.
 #[derive(Clone, Copy)]
@@ -449,7 +467,7 @@ impl TuningProblem {
                     ref other => unreachable!("an smc tuning built {other:?}"),
                 },
                 SmcLanes::new,
-                |sim, b, buf| sim.fitness_lanes(b, buf),
+                packed_lanes,
             ),
             ControllerKind::Hosmc => self.lanes_of::<L, _, _, _>(
                 xs,
@@ -461,7 +479,7 @@ impl TuningProblem {
                     ref other => unreachable!("a hosmc tuning built {other:?}"),
                 },
                 SuperTwistingLanes::new,
-                |sim, b, buf| sim.fitness_lanes(b, buf),
+                packed_lanes,
             ),
             ControllerKind::Skyhook => self.lanes_of::<L, _, _, _>(
                 xs,
@@ -471,7 +489,7 @@ impl TuningProblem {
                     ref other => unreachable!("a skyhook tuning built {other:?}"),
                 },
                 |c| Ok(SkyhookLanes::new(c)),
-                |sim, b, buf| sim.fitness_lanes(b, buf),
+                packed_lanes,
             ),
             ControllerKind::Lqr => self.lanes_of::<L, _, _, _>(
                 xs,
@@ -483,7 +501,7 @@ impl TuningProblem {
                     Lqr::new(gain).map_err(|_| ())
                 },
                 |c| Ok(LqrLanes::new(c)),
-                |sim, b, buf| sim.fitness_lanes(b, buf),
+                packed_lanes,
             ),
             ControllerKind::Passive => unreachable!("the passive car is not tunable"),
         }
@@ -495,19 +513,23 @@ impl TuningProblem {
         fast: bool,
         build: impl Fn(&ControllerSpec) -> Result<C, E>,
         bank: impl Fn(&[C; L]) -> Result<B, ParamError>,
-        fitness: impl Fn(&Simulator, &B, &mut FitnessBuffers<L>) -> FitnessLanes<L>,
+        fitness: impl Fn(&Simulator, &B, &mut FitnessBuffers<L>, bool) -> FastLanes<L>,
     ) -> Vec<Option<Indicators>> {
         if xs.is_empty() {
             return vec![];
         }
-        if fast && self.fitness_only {
+        // the fitness-only loop, with the indicators beyond ψ1–ψ5 when they are wanted
+        // (the same bits as the recording loop's); the comfort ones need the recording
+        // loop
+        let full = !(fast && self.fitness_only);
+        if !(full && self.comfort) {
             let mut buffers = self.pooled(FitnessBuffers::<L>::default);
             let out = self.banks_of(xs, &build, &bank, |b| {
-                fitness(&self.sim, b, buffers.as_mut())
-                    .map(|r| r.map(|f| f.map(|f| f.indicators())))
+                fitness(&self.sim, b, buffers.as_mut(), full)
             });
+            // the buffers go back to the pool either way (the recording loop reuses them)
+            self.pool(buffers);
             if let Some(out) = out {
-                self.pool(buffers);
                 return out;
             }
         }
