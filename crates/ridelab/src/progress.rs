@@ -72,18 +72,21 @@ pub fn parallel_map<T: Send>(
     let mut parts: Vec<Vec<(usize, T)>> = std::thread::scope(|s| {
         let handles: Vec<_> = (0..threads)
             .map(|_| {
-                s.spawn(|| {
-                    let mut out = Vec::new();
-                    loop {
-                        let i = next.fetch_add(1, Ordering::SeqCst);
-                        if i >= n {
-                            break;
+                std::thread::Builder::new()
+                    .stack_size(crate::workers::STACK)
+                    .spawn_scoped(s, || {
+                        let mut out = Vec::new();
+                        loop {
+                            let i = next.fetch_add(1, Ordering::SeqCst);
+                            if i >= n {
+                                break;
+                            }
+                            out.push((i, f(i)));
+                            counter.tick();
                         }
-                        out.push((i, f(i)));
-                        counter.tick();
-                    }
-                    out
-                })
+                        out
+                    })
+                    .expect("cannot start a worker thread")
             })
             .collect();
         handles

@@ -127,14 +127,12 @@ struct Batch {
 }
 
 impl Batch {
-    fn new(xs: &[Vec<f64>], fast: bool, beside: Vec<BesideJob>) -> Self {
+    /// The batch of `xs` in banks of at most `widest` lanes.
+    fn new(xs: &[Vec<f64>], fast: bool, widest: usize, beside: Vec<BesideJob>) -> Self {
         let mut banks = Vec::new();
         let mut first = 0;
         while first < xs.len() {
-            // the recording loop in jobs of at most 8 lanes (its fastest width, and a
-            // finer split of the work between the threads)
-            let left = xs.len() - first;
-            let width = bank_width(if fast { left } else { left.min(8) });
+            let width = bank_width((xs.len() - first).min(widest));
             banks.push(first..first + width);
             first += width;
         }
@@ -638,7 +636,10 @@ impl TuningProblem {
         xs: &[Vec<f64>],
         first: impl FnOnce() -> R,
     ) -> (anyhow::Result<Vec<Indicators>>, R) {
-        let batch = std::sync::Arc::new(Batch::new(xs, false, vec![]));
+        // the recording loop (what the comfort indicators need) in jobs of at most 8 lanes:
+        // its fastest width, and a finer split of the work between the threads
+        let widest = if self.comfort { 8 } else { LANES };
+        let batch = std::sync::Arc::new(Batch::new(xs, false, widest, vec![]));
         let value = self.run_batch_after(&batch, first);
         let indicators = batch
             .indicators()
@@ -678,7 +679,10 @@ impl TuningProblem {
             Ok(pool) => pool.run(&round, self, first),
             Err(_) => std::thread::scope(|s| {
                 for _ in 1..self.threads {
-                    s.spawn(|| round.work(self));
+                    std::thread::Builder::new()
+                        .stack_size(crate::workers::STACK)
+                        .spawn_scoped(s, || round.work(self))
+                        .expect("cannot start a simulation thread");
                 }
                 let value = first();
                 round.work(self);
@@ -714,7 +718,7 @@ impl Problem for TuningProblem {
     /// The banks and the engine's jobs are shared by this thread and the workers, each
     /// taking the next one left ([`crate::workers`]).
     fn evaluate_beside(&self, xs: &[Vec<f64>], out: &mut [Evaluation], beside: Vec<BesideJob>) {
-        let batch = std::sync::Arc::new(Batch::new(xs, true, beside));
+        let batch = std::sync::Arc::new(Batch::new(xs, true, LANES, beside));
         self.run_batch(&batch);
         self.fill(xs, out, batch.indicators());
     }

@@ -82,6 +82,13 @@ struct Slot<P> {
     round: Mutex<Option<Arc<Round<P>>>>,
 }
 
+/// The stack of every thread that runs simulations (the pool's workers and the scoped
+/// threads of a batch): 64 MiB of address space, touched only as deep as it is used.
+/// The default 2 MiB is enough for an optimised build, but not for a debug build's
+/// frames of the lane kernels (their `#[inline(always)]` bodies keep every temporary
+/// vector in memory): the fitness-only loop with the full indicators overflowed it.
+pub(crate) const STACK: usize = 64 << 20;
+
 impl<P: Send + 'static> Pool<P> {
     /// How long a worker polls for the next round before it parks.
     pub(crate) const SPIN: Duration = Duration::from_millis(5);
@@ -97,7 +104,10 @@ impl<P: Send + 'static> Pool<P> {
                     round: Mutex::new(None),
                 });
                 let shared = slot.clone();
-                let thread = std::thread::spawn(move || worker_loop(&shared, &context));
+                let thread = std::thread::Builder::new()
+                    .stack_size(STACK)
+                    .spawn(move || worker_loop(&shared, &context))
+                    .expect("cannot start a simulation thread");
                 Worker {
                     slot,
                     thread: Some(thread),
