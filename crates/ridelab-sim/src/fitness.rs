@@ -32,7 +32,7 @@ use ridelab_control::Reference;
 
 use crate::comfort::Comfort;
 use crate::indicators::{ExtraSums, Fitness, FitnessSums, Indicators};
-use crate::simd::Vector;
+use crate::simd::{lanes_of, Vector};
 use crate::{Kernel, Simulator, Stage, DIVERGENCE_LIMIT};
 use ridelab_model::QuarterCar;
 
@@ -411,38 +411,20 @@ impl Simulator {
             first,
         );
         for g in 0..G {
-            let (mut du, mut da) = ([0.0; 16], [0.0; 16]);
-            dev_u[g].store(&mut du);
-            dev_acc[g].store(&mut da);
             flags[g] = peaks[g].flag_unless_at_most(lim2, flags[g]);
-            let fields = sums[g].fields();
-            let mut lanes = [[0.0; 6]; 16];
-            for (f, v) in fields.iter().enumerate() {
-                let mut tmp = [0.0; 16];
-                v.store(&mut tmp);
-                for l in 0..V::W {
-                    lanes[l][f] = tmp[l];
-                }
-            }
-            let mut fl = [0.0; 16];
-            flags[g].store(&mut fl);
+            let sums_lanes = lanes_of(sums[g].fields());
+            let other = lanes_of([dev_u[g], dev_acc[g], flags[g]]);
             if EXTRA {
-                let mut lanes = [[0.0; 8]; 16];
-                for (f, v) in extra[g].fields().iter().enumerate() {
-                    let mut tmp = [0.0; 16];
-                    v.store(&mut tmp);
-                    for l in 0..V::W {
-                        lanes[l][f] = tmp[l];
-                    }
-                }
+                let extra_lanes = lanes_of(extra[g].fields());
                 for l in 0..V::W {
-                    extra_out[at(g) + l] = ExtraSums::from_fields(lanes[l]);
+                    extra_out[at(g) + l] = ExtraSums::from_fields(extra_lanes[l]);
                 }
             }
             for l in 0..V::W {
-                sums_out[at(g) + l] = FitnessSums::from_fields(lanes[l]);
-                deviations_out[at(g) + l] = [du[l], da[l]];
-                flags_out[at(g) + l] = fl[l];
+                let [du, da, flag] = other[l];
+                sums_out[at(g) + l] = FitnessSums::from_fields(sums_lanes[l]);
+                deviations_out[at(g) + l] = [du, da];
+                flags_out[at(g) + l] = flag;
             }
         }
         G * V::W

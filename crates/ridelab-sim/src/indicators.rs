@@ -338,6 +338,7 @@ impl<V: Real> FitnessSums<V> {
         [self.sum_abs_u / n, self.sum_abs_acc / n]
     }
 
+    #[inline(always)]
     pub(crate) fn fields(&self) -> [V; 6] {
         [
             self.sum_abs_ys,
@@ -349,6 +350,7 @@ impl<V: Real> FitnessSums<V> {
         ]
     }
 
+    #[inline(always)]
     pub(crate) fn from_fields(f: [V; 6]) -> Self {
         Self {
             sum_abs_ys: f[0],
@@ -439,6 +441,7 @@ impl<V: Real> ExtraSums<V> {
         self.max_acc = self.max_acc.peak(acc.abs());
     }
 
+    #[inline(always)]
     pub(crate) fn fields(&self) -> [V; 8] {
         [
             self.sum_acc2,
@@ -452,6 +455,7 @@ impl<V: Real> ExtraSums<V> {
         ]
     }
 
+    #[inline(always)]
     pub(crate) fn from_fields(f: [V; 8]) -> Self {
         Self {
             sum_acc2: f[0],
@@ -497,6 +501,32 @@ impl ExtraSums<f64> {
     }
 }
 
+/// `L` lanes of a record of `F` numbers, stored field by field (a structure of arrays):
+/// a loop over the lanes that reads a lane's record, updates it and writes it back then
+/// vectorises across the lanes, which an array of records does not.
+#[derive(Clone, Copy, Debug)]
+struct FieldLanes<const F: usize, const L: usize>([[f64; L]; F]);
+
+impl<const F: usize, const L: usize> FieldLanes<F, L> {
+    /// The record of lane `l`.
+    #[inline(always)]
+    fn lane(&self, l: usize) -> [f64; F] {
+        let mut record = [0.0; F];
+        for (f, field) in self.0.iter().enumerate() {
+            record[f] = field[l];
+        }
+        record
+    }
+
+    /// Store `record` as lane `l`'s.
+    #[inline(always)]
+    fn set_lane(&mut self, l: usize, record: [f64; F]) {
+        for (field, v) in self.0.iter_mut().zip(record) {
+            field[l] = v;
+        }
+    }
+}
+
 /// A recorder that computes the [`Indicators`] of `L` lockstep lanes as the run goes —
 /// the one implementation of the formulas, in structure-of-arrays form so the lane
 /// loop vectorises. It keeps only `ū` and `ÿs` per sample (ψ4 and ψ5 need the mean
@@ -506,8 +536,10 @@ pub struct IndicatorLanes<const L: usize> {
     kt: f64,
     static_load: f64,
     n: usize,
-    fitness: [FitnessSums<f64>; L],
-    extra: [ExtraSums<f64>; L],
+    /// The [`FitnessSums`] of every lane, field by field.
+    fitness: FieldLanes<6, L>,
+    /// The [`ExtraSums`] of every lane, field by field (so that the lane loop vectorises).
+    extra: FieldLanes<8, L>,
     u: Vec<[f64; L]>,
     acc: Vec<[f64; L]>,
     /// One accumulator per lane when the comfort indicators are wanted.
@@ -549,10 +581,16 @@ impl<const L: usize> IndicatorLanes<L> {
 
     /// The indicators of every lane (ψ4 and ψ5 computed for all lanes in one pass).
     pub fn all(&self) -> [Indicators; L] {
-        let psi = FitnessSums::finish(&self.fitness, &self.u[..self.n], &self.acc[..self.n]);
+        let fitness = core::array::from_fn(|l| FitnessSums::from_fields(self.fitness.lane(l)));
+        let psi = FitnessSums::finish(&fitness, &self.u[..self.n], &self.acc[..self.n]);
         core::array::from_fn(|l| {
             let comfort = self.comfort.get(l).map_or(Comfort::NAN, |c| c.finish());
-            self.extra[l].indicators(psi[l], self.n, self.static_load, comfort)
+            ExtraSums::from_fields(self.extra.lane(l)).indicators(
+                psi[l],
+                self.n,
+                self.static_load,
+                comfort,
+            )
         })
     }
 
@@ -584,8 +622,8 @@ impl<const L: usize> IndicatorLanes<L> {
             kt: 0.0,
             static_load: 0.0,
             n: 0,
-            fitness: [FitnessSums::zero(); L],
-            extra: [ExtraSums::zero(); L],
+            fitness: FieldLanes([[0.0; L]; 6]),
+            extra: FieldLanes([[0.0; L]; 8]),
             u: Vec::new(),
             acc: Vec::new(),
             comfort: Vec::new(),
@@ -599,8 +637,12 @@ impl<const L: usize> IndicatorLanes<L> {
         for l in 0..L {
             let (ys, yus) = (s.x[0][l], s.x[2][l]);
             let (a, u) = (s.ys_ddot[l], s.u[l]);
-            self.extra[l].add(self.kt, ys, yus, s.y0, u, a);
-            self.fitness[l].add(Some(s.x1r), ys, u, s.u_dot[l], a);
+            let mut extra = ExtraSums::from_fields(self.extra.lane(l));
+            extra.add(self.kt, ys, yus, s.y0, u, a);
+            self.extra.set_lane(l, extra.fields());
+            let mut fitness = FitnessSums::from_fields(self.fitness.lane(l));
+            fitness.add(Some(s.x1r), ys, u, s.u_dot[l], a);
+            self.fitness.set_lane(l, fitness.fields());
         }
         // sized by `start` (the loop records exactly the `n` samples it announced; the
         // sample-by-sample `Recorder` grows them first if more come): no call here, so

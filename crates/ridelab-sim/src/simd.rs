@@ -32,6 +32,22 @@ pub(crate) trait Vector: Real + From<f64> {
     fn flag_unless_finite(self, flags: Self) -> Self;
 }
 
+/// The lanes of `F` vectors, lane by lane: row `l` holds lane `l` of every vector, in
+/// the vectors' order (rows `V::W..16` stay zero). How a bank's packed sums become one
+/// record per lane. Inlined, so that it is compiled for the instruction set of its caller.
+#[inline(always)]
+pub(crate) fn lanes_of<V: Vector, const F: usize>(vectors: [V; F]) -> [[f64; F]; 16] {
+    let mut lanes = [[0.0; F]; 16];
+    for (f, v) in vectors.into_iter().enumerate() {
+        let mut tmp = [0.0; 16];
+        v.store(&mut tmp);
+        for l in 0..V::W {
+            lanes[l][f] = tmp[l];
+        }
+    }
+    lanes
+}
+
 impl Vector for f64 {
     const W: usize = 1;
     #[inline(always)]

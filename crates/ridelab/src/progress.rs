@@ -72,8 +72,7 @@ pub fn parallel_map<T: Send>(
     let mut parts: Vec<Vec<(usize, T)>> = std::thread::scope(|s| {
         let handles: Vec<_> = (0..threads)
             .map(|_| {
-                std::thread::Builder::new()
-                    .stack_size(crate::workers::STACK)
+                crate::workers::simulation_thread()
                     .spawn_scoped(s, || {
                         let mut out = Vec::new();
                         loop {

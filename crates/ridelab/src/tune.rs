@@ -679,8 +679,7 @@ impl TuningProblem {
             Ok(pool) => pool.run(&round, self, first),
             Err(_) => std::thread::scope(|s| {
                 for _ in 1..self.threads {
-                    std::thread::Builder::new()
-                        .stack_size(crate::workers::STACK)
+                    crate::workers::simulation_thread()
                         .spawn_scoped(s, || round.work(self))
                         .expect("cannot start a simulation thread");
                 }

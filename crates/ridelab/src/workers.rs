@@ -87,7 +87,12 @@ struct Slot<P> {
 /// The default 2 MiB is enough for an optimised build, but not for a debug build's
 /// frames of the lane kernels (their `#[inline(always)]` bodies keep every temporary
 /// vector in memory): the fitness-only loop with the full indicators overflowed it.
-pub(crate) const STACK: usize = 64 << 20;
+const STACK: usize = 64 << 20;
+
+/// A builder for a thread that runs simulations: one with a [`STACK`]-byte stack.
+pub(crate) fn simulation_thread() -> std::thread::Builder {
+    std::thread::Builder::new().stack_size(STACK)
+}
 
 impl<P: Send + 'static> Pool<P> {
     /// How long a worker polls for the next round before it parks.
@@ -104,8 +109,7 @@ impl<P: Send + 'static> Pool<P> {
                     round: Mutex::new(None),
                 });
                 let shared = slot.clone();
-                let thread = std::thread::Builder::new()
-                    .stack_size(STACK)
+                let thread = simulation_thread()
                     .spawn(move || worker_loop(&shared, &context))
                     .expect("cannot start a simulation thread");
                 Worker {
