@@ -259,8 +259,11 @@ impl Simulator {
     }
 
     /// One pass over the samples for lanes `first .. first + G·W` of the bank: `G`
-    /// vectors advanced side by side. Returns `G·W`, the lanes done.
-    #[inline(always)]
+    /// vectors advanced side by side. Returns `G·W`, the lanes done. Inlined into the
+    /// instruction set's kernel when optimised; a function of its own otherwise, so that
+    /// an unoptimised kernel's frame stays small (build.rs).
+    #[cfg_attr(not(unoptimized), inline(always))]
+    #[cfg_attr(unoptimized, inline(never))]
     #[allow(clippy::too_many_arguments)]
     fn fitness_pass<
         V: Vector,

@@ -84,9 +84,10 @@ struct Slot<P> {
 
 /// The stack of every thread that runs simulations (the pool's workers and the scoped
 /// threads of a batch): 64 MiB of address space, touched only as deep as it is used.
-/// The default 2 MiB is enough for an optimised build, but not for a debug build's
-/// frames of the lane kernels (their `#[inline(always)]` bodies keep every temporary
-/// vector in memory): the fitness-only loop with the full indicators overflowed it.
+/// The default 2 MiB is enough today in every build (an unoptimised lane kernel's
+/// largest frame is ≈ 0.25 MB since its passes are functions of their own there, see
+/// ridelab-sim's build.rs; it was 2.2 MB before); the margin is for what a debug build
+/// of a larger controller or plant may need, at the price of address space only.
 const STACK: usize = 64 << 20;
 
 /// A builder for a thread that runs simulations: one with a [`STACK`]-byte stack.
