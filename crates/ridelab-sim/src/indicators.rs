@@ -485,18 +485,14 @@ impl ExtraSums<f64> {
             rci: (self.sum_acc2 / n).sqrt(),
             rhi: (self.sum_tire2 / n).sqrt(),
             cei: (self.sum_u2 / n).sqrt(),
-            ci: f.psi2,
-            psi1: f.psi1,
-            psi2: f.psi2,
-            psi3: f.psi3,
-            psi4: f.psi4,
-            psi5: f.psi5,
             max_suspension_travel: self.max_travel,
             rms_suspension_travel: (self.sum_travel2 / n).sqrt(),
             max_tire_force_ratio: self.max_tire / static_load,
             max_abs_u: self.max_u,
             max_abs_ys_ddot: self.max_acc,
             comfort,
+            // ψ1–ψ5 and `ci` where `Fitness::indicators` puts them
+            ..f.indicators()
         }
     }
 }
