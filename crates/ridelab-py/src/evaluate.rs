@@ -1,13 +1,13 @@
 //! `ridelab.evaluate` and `ridelab.Evaluator`: a batch of candidate gains simulated in
-//! lanes on all threads, the GIL released — `ridelab::tune::TuningProblem`, the problem
+//! lanes on all threads, the GIL released — `ridelab_study::tune::TuningProblem`, the problem
 //! `ridelab tune` optimises (docs/model.md §6, §12).
 
 use numpy::ndarray::Array2;
 use numpy::{AllowTypeChange, IntoPyArray, PyArray1, PyArrayLike2};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
-use ridelab::tune::TuningProblem;
 use ridelab_moga::Problem;
+use ridelab_study::tune::TuningProblem;
 
 use crate::scenario::{override_string, Scenario};
 use crate::{input_err, message, threads_or_all, ScenarioError};
@@ -129,7 +129,7 @@ impl Evaluator {
         if let Err(e) = s.build_controller(&spec) {
             return e.0;
         }
-        match ridelab::simulate::run_with(s, sim, &spec) {
+        match ridelab_study::simulate::run_with(s, sim, &spec) {
             Err(e) => message(&e),
             Ok(_) => "an objective is not a number".into(),
         }
@@ -199,7 +199,7 @@ impl Evaluator {
                 for &i in &failed {
                     r[i] = Some(self.reason(&sim, &xs[i]));
                 }
-                Ok::<_, ridelab::InputError>(r)
+                Ok::<_, ridelab_study::InputError>(r)
             })
             .map_err(input_err)?
         };

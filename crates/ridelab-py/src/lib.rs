@@ -7,11 +7,11 @@
 //!
 //! | Python | Rust |
 //! |---|---|
-//! | `Scenario.from_toml`, `.from_dict`, `.paper`, `.replace`, `.to_toml`, `.to_dict` | `ridelab::Scenario::{load_with, parse_with, paper, to_toml}` with `--set` overrides |
-//! | `simulate` → `Run` | `ridelab::simulate::{run, indicators_document}` |
-//! | `Evaluator`, `evaluate` | `ridelab::tune::TuningProblem` (`ridelab_moga::Problem::evaluate`) |
-//! | `tune` → `TuneResult` | `ridelab::tune::{Budget::resolve, tune_in_memory, results}` |
-//! | `robustness` → `RobustnessResult`, `frequency` | `ridelab::robustness::Study`, `ridelab::frequency::response` |
+//! | `Scenario.from_toml`, `.from_dict`, `.paper`, `.replace`, `.to_toml`, `.to_dict` | `ridelab_study::Scenario::{load_with, parse_with, paper, to_toml}` with `--set` overrides |
+//! | `simulate` → `Run` | `ridelab_study::simulate::{run, indicators_document}` |
+//! | `Evaluator`, `evaluate` | `ridelab_study::tune::TuningProblem` (`ridelab_moga::Problem::evaluate`) |
+//! | `tune` → `TuneResult` | `ridelab_study::tune::{Budget::resolve, tune_in_memory, results}` |
+//! | `robustness` → `RobustnessResult`, `frequency` | `ridelab_study::robustness::Study`, `ridelab_study::frequency::response` |
 //!
 //! Bad input raises `ScenarioError` (a `ValueError`) with the message the CLI prints
 //! after `error: `; a failed run (a diverged simulation) raises `SimulationError` (a
@@ -55,7 +55,7 @@ fn message(e: &anyhow::Error) -> String {
 
 /// `ScenarioError` for bad input (the CLI's exit status 2), else `SimulationError`.
 pub(crate) fn py_err(e: anyhow::Error) -> PyErr {
-    if ridelab::simulate::is_input_error(&e) {
+    if ridelab_study::simulate::is_input_error(&e) {
         ScenarioError::new_err(message(&e))
     } else {
         SimulationError::new_err(message(&e))
@@ -63,7 +63,7 @@ pub(crate) fn py_err(e: anyhow::Error) -> PyErr {
 }
 
 /// `ScenarioError` with the message of `e`.
-pub(crate) fn input_err(e: ridelab::InputError) -> PyErr {
+pub(crate) fn input_err(e: ridelab_study::InputError) -> PyErr {
     ScenarioError::new_err(e.0)
 }
 
@@ -222,13 +222,13 @@ fn _ridelab(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("SimulationError", py.get_type::<SimulationError>())?;
     m.add(
         "INDICATOR_NAMES",
-        PyTuple::new(py, ridelab::scenario::INDICATOR_NAMES)?,
+        PyTuple::new(py, ridelab_study::scenario::INDICATOR_NAMES)?,
     )?;
     m.add(
         "TRACE_COLUMNS",
         PyTuple::new(
             py,
-            ridelab::output::TRACE_COLUMNS
+            ridelab_study::output::TRACE_COLUMNS
                 .iter()
                 .map(|(name, unit)| (*name, *unit)),
         )?,

@@ -1,28 +1,28 @@
 //! `ridelab.robustness` and `ridelab.frequency`: the CLI's `robustness` (docs/model.md
 //! §11) and `frequency` (§13) commands in memory.
 
-use ridelab::frequency as freq;
-use ridelab::progress::Counter;
-use ridelab::robustness::{SampleResult, Study};
-use ridelab::scenario::ControllerKind;
 use ridelab_sim::comfort::Comfort;
 use ridelab_sim::Indicators;
+use ridelab_study::frequency as freq;
+use ridelab_study::progress::Counter;
+use ridelab_study::robustness::{SampleResult, Study};
+use ridelab_study::scenario::ControllerKind;
 
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyRange, PyRangeMethods};
 
 use crate::scenario::Scenario;
-use crate::tune::csv_columns;
+use crate::tune::table_dict;
 use crate::{input_err, json_to_py, py_err, threads_or_all, ScenarioError};
 
 /// A pickled row of a robustness result: the sample's index, its drawn values and, per
 /// controller, its indicators in [`Indicators::NAMES`] order (`None`: diverged).
 type Row = (usize, Vec<f64>, Vec<Option<Vec<f64>>>);
 
-/// `--controllers` of the CLI from a list of names (`None`: the scenario's controller).
+/// The controllers of a list of names (`None`: the scenario's controller).
 fn kinds(controllers: Option<Vec<String>>) -> PyResult<Option<Vec<ControllerKind>>> {
     controllers
-        .map(|c| freq::parse_kinds(&c.join(",")))
+        .map(|c| freq::kinds_named(&c, "controllers"))
         .transpose()
         .map_err(input_err)
 }
@@ -145,8 +145,7 @@ impl RobustnessResult {
     /// ``samples.csv`` as a dict of numpy arrays (``controller`` an array of str).
     #[getter]
     fn samples<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let (_, d) = csv_columns(py, &self.samples_csv()?, &["controller"])?;
-        Ok(d)
+        table_dict(py, &self.study()?.table(&self.results))
     }
 
     /// ``summary.json`` of these rows as a dict.
@@ -322,7 +321,7 @@ pub fn robustness(
     let threads = threads_or_all(threads);
     let results = py
         .detach(|| {
-            let counter = Counter::new("robustness", stop - start, true);
+            let counter = Counter::new(&(), "robustness", stop - start);
             study.run(start..stop, threads, &counter)
         })
         .map_err(py_err)?;
@@ -360,24 +359,12 @@ pub fn frequency<'py>(
         s.build_controller(spec).map_err(input_err)?;
     }
     let threads = threads_or_all(threads);
-    let files = py
-        .detach(|| {
-            let counter = Counter::new("frequency", s.frequency().points() * specs.len(), true);
-            specs
-                .iter()
-                .map(|spec| {
-                    let r = freq::response(s, spec, threads, &counter)?;
-                    let mut w = Vec::new();
-                    freq::write_csv(&mut w, &r)?;
-                    anyhow::Ok(String::from_utf8(w).expect("the csv is UTF-8"))
-                })
-                .collect::<anyhow::Result<Vec<_>>>()
-        })
+    let responses = py
+        .detach(|| freq::responses(s, &kinds, threads, &()))
         .map_err(py_err)?;
     let out = PyDict::new(py);
-    for (k, text) in kinds.iter().zip(files) {
-        let (_, d) = csv_columns(py, &text, &[])?;
-        out.set_item(k.name(), d)?;
+    for (k, r) in kinds.iter().zip(&responses) {
+        out.set_item(k.name(), table_dict(py, &r.table())?)?;
     }
     Ok(out)
 }

@@ -4,8 +4,8 @@
 use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use ridelab::output::TRACE_COLUMNS;
 use ridelab_sim::Trace;
+use ridelab_study::output::TRACE_COLUMNS;
 
 use crate::scenario::Scenario;
 use crate::{json_to_py, py_err, SimulationError};
@@ -110,9 +110,9 @@ pub fn simulate(py: Python<'_>, scenario: &Scenario) -> PyResult<Run> {
     let spec = *s.controller();
     let (run, doc) = py
         .detach(|| {
-            let run = ridelab::simulate::run(s, &spec)?;
-            let warnings = ridelab::warnings::run(s, &spec, &run.trace, &run.indicators);
-            let doc = ridelab::simulate::indicators_document(s, &run, &warnings)?;
+            let run = ridelab_study::simulate::run(s, &spec)?;
+            let warnings = ridelab_study::warnings::run(s, &spec, &run.trace, &run.indicators);
+            let doc = ridelab_study::simulate::indicators_document(s, &run, &warnings)?;
             anyhow::Ok((run, doc))
         })
         .map_err(py_err)?;

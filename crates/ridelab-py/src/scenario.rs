@@ -34,18 +34,18 @@ pub(crate) enum Origin {
 #[pyclass(module = "ridelab", frozen)]
 #[derive(Clone)]
 pub struct Scenario {
-    pub(crate) inner: ridelab::Scenario,
+    pub(crate) inner: ridelab_study::Scenario,
     origin: Origin,
     /// `TABLE.KEY=VALUE` overrides applied to the origin, in order.
     overrides: Vec<String>,
 }
 
 impl Scenario {
-    fn build(origin: Origin, overrides: Vec<String>) -> Result<Self, ridelab::InputError> {
+    fn build(origin: Origin, overrides: Vec<String>) -> Result<Self, ridelab_study::InputError> {
         let inner = match &origin {
-            Origin::Paper => ridelab::Scenario::load_with(None, &overrides)?,
+            Origin::Paper => ridelab_study::Scenario::load_with(None, &overrides)?,
             Origin::Text { text, name, dir } => {
-                ridelab::Scenario::parse_with(text, name, dir.as_deref(), &overrides)?
+                ridelab_study::Scenario::parse_with(text, name, dir.as_deref(), &overrides)?
             }
         };
         Ok(Self {
@@ -56,7 +56,10 @@ impl Scenario {
     }
 
     /// The same source with more `TABLE.KEY=VALUE` overrides (as repeated `--set`).
-    pub(crate) fn with_overrides(&self, more: &[String]) -> Result<Self, ridelab::InputError> {
+    pub(crate) fn with_overrides(
+        &self,
+        more: &[String],
+    ) -> Result<Self, ridelab_study::InputError> {
         let mut overrides = self.overrides.clone();
         overrides.extend_from_slice(more);
         Self::build(self.origin.clone(), overrides)
@@ -88,7 +91,7 @@ impl Scenario {
     fn from_toml(path: PathBuf) -> PyResult<Self> {
         let Ok(text) = std::fs::read_to_string(&path) else {
             // the CLI's message for an unreadable file
-            return Err(match ridelab::Scenario::load(&path) {
+            return Err(match ridelab_study::Scenario::load(&path) {
                 Err(e) => input_err(e),
                 Ok(_) => ScenarioError::new_err(format!(
                     "{}: cannot read the scenario file",
@@ -173,7 +176,10 @@ impl Scenario {
     /// The controller's parameters, ``{name: value}`` in their units (docs/model.md §4).
     #[getter]
     fn gains<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        crate::json_to_py(py, &ridelab::simulate::gains_json(self.inner.controller()))
+        crate::json_to_py(
+            py,
+            &ridelab_study::simulate::gains_json(self.inner.controller()),
+        )
     }
 
     /// Sample time Ts (s), docs/model.md §3.

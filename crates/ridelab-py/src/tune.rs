@@ -3,56 +3,42 @@
 use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use ridelab::scenario::ControllerKind;
-use ridelab::tune::{self as core, Budget, Target};
+use ridelab_study::scenario::ControllerKind;
+use ridelab_study::table::{Column, Table};
+use ridelab_study::tune::{self as core, Budget, Target};
 
 use crate::scenario::Scenario;
 use crate::{input_err, json_to_py, py_err, threads_or_all, ScenarioError};
 
-/// A CSV file of the CLI (numbers in shortest round-trip form, `true`/`false`, an empty
-/// field for a missing value) as a dict of numpy arrays in the file's column order; the
-/// columns `text` hold strings.
-pub(crate) fn csv_columns<'py>(
-    py: Python<'py>,
-    text: &str,
-    strings: &[&str],
-) -> PyResult<(Vec<String>, Bound<'py, PyDict>)> {
-    let bad = |e: &dyn std::fmt::Display| ScenarioError::new_err(format!("tune output: {e}"));
-    let mut r = csv::Reader::from_reader(text.as_bytes());
-    let header: Vec<String> = r
-        .headers()
-        .map_err(|e| bad(&e))?
-        .iter()
-        .map(str::to_string)
-        .collect();
-    let mut cells: Vec<Vec<String>> = vec![Vec::new(); header.len()];
-    for rec in r.records() {
-        let rec = rec.map_err(|e| bad(&e))?;
-        for (c, v) in cells.iter_mut().zip(rec.iter()) {
-            c.push(v.to_string());
-        }
-    }
+/// A table of a study's results as a dict of numpy arrays in its column order: reals as
+/// float64 (NaN where missing), counts as int64 (float64 with NaN where a count may be
+/// missing), flags as bool, names as str.
+pub(crate) fn table_dict<'py>(py: Python<'py>, table: &Table) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    for (name, column) in header.iter().zip(cells) {
-        if strings.contains(&name.as_str()) {
-            let np = py.import("numpy")?;
-            d.set_item(name, np.call_method1("array", (column,))?)?;
-        } else if !column.is_empty() && column.iter().all(|v| v == "true" || v == "false") {
-            let b: Vec<bool> = column.iter().map(|v| v == "true").collect();
-            d.set_item(name, PyArray1::from_vec(py, b))?;
-        } else {
-            let x = column
-                .iter()
-                .map(|v| match v.as_str() {
-                    "" => Ok(f64::NAN),
-                    s => s.parse::<f64>(),
-                })
-                .collect::<Result<Vec<_>, _>>()
-                .map_err(|e| bad(&format!("column {name}: {e}")))?;
-            d.set_item(name, PyArray1::from_vec(py, x))?;
+    let nan = f64::NAN;
+    for (name, column) in &table.columns {
+        match column {
+            Column::Real(v) => d.set_item(name, PyArray1::from_slice(py, v))?,
+            Column::MaybeReal(v) => d.set_item(
+                name,
+                PyArray1::from_vec(py, v.iter().map(|x| x.unwrap_or(nan)).collect()),
+            )?,
+            Column::Count(v) => d.set_item(
+                name,
+                PyArray1::from_vec(py, v.iter().map(|&c| c as i64).collect()),
+            )?,
+            Column::MaybeCount(v) => d.set_item(
+                name,
+                PyArray1::from_vec(py, v.iter().map(|c| c.map_or(nan, |c| c as f64)).collect()),
+            )?,
+            Column::Flag(v) => d.set_item(name, PyArray1::from_slice(py, v))?,
+            Column::Text(v) => {
+                let np = py.import("numpy")?;
+                d.set_item(name, np.call_method1("array", (v.clone(),))?)?
+            }
         }
     }
-    Ok((header, d))
+    Ok(d)
 }
 
 /// The result of ``tune``: what ``ridelab tune`` writes, in memory.
@@ -158,8 +144,8 @@ pub fn tune(
             anyhow::Ok((names.0, names.1, files))
         })
         .map_err(py_err)?;
-    let (_, pareto) = csv_columns(py, &files.pareto_csv, &[])?;
-    let (_, history) = csv_columns(py, &files.history_csv, &[])?;
+    let pareto = table_dict(py, &files.pareto)?;
+    let history = table_dict(py, &files.history)?;
     let np = py.import("numpy")?;
     let stack = |names: &[String]| -> PyResult<Py<PyAny>> {
         let cols = names
@@ -185,8 +171,8 @@ pub fn tune(
         pareto: pareto.unbind(),
         compromise: json_to_py(py, &files.compromise)?.unbind(),
         history: history.unbind(),
-        pareto_csv: files.pareto_csv,
-        history_csv: files.history_csv,
+        pareto_csv: files.pareto.to_csv(),
+        history_csv: files.history.to_csv(),
         compromise_json,
     })
 }

@@ -128,7 +128,8 @@ def test_robustness_errors(cli, tmp_path):
     code, msg = cli_message(cli, "robustness", "--controllers", "hosmc,pid", "--out", tmp_path)
     with pytest.raises(ridelab.ScenarioError) as e:
         ridelab.robustness(ridelab.Scenario.paper(), 3, controllers=["hosmc", "pid"])
-    assert str(e.value) == msg
+    # the same message, naming the Python argument instead of the flag
+    assert str(e.value) == msg.replace("--controllers", "controllers")
     with pytest.raises(ridelab.ScenarioError, match="step 1"):
         ridelab.robustness(ridelab.Scenario.paper(), range(0, 10, 2))
     a = ridelab.robustness(ridelab.Scenario.paper(), range(0, 2))

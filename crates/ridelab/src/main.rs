@@ -6,10 +6,21 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand, ValueEnum};
-use ridelab::scenario::{ControllerKind, InputError};
-use ridelab::tune::{self, Outcome, Target, TuneSettings, TuningProblem};
-use ridelab::{simulate, Scenario};
+use ridelab_study::scenario::{ControllerKind, InputError};
+use ridelab_study::tune::{self, Outcome, Target, TuneSettings, TuningProblem};
+use ridelab_study::{compare, reproduce, simulate, Scenario};
 use serde_json::json;
+
+mod commands;
+mod terminal;
+
+use terminal::{print_warnings, Terminal};
+
+/// Exit status of a run halted by `--halt-after` (as if interrupted).
+const HALTED: u8 = 3;
+
+/// Exit status of a run interrupted by Ctrl-C: 128 + SIGINT, as shells report it.
+const INTERRUPTED: u8 = 130;
 
 /// Design and tune sliding mode controllers for active vehicle suspensions.
 #[derive(Parser)]
@@ -206,12 +217,100 @@ enum Command {
     },
     /// Run the paper's study end to end (tune, simulate, sampling study): writes
     /// DIR/report.html, DIR/report.md with its SVG figures, and the data behind them.
-    Reproduce(ridelab::reproduce::Args),
+    Reproduce(ReproduceArgs),
     /// Compare controllers on one scenario — each with its scenario gains and, with
     /// --tune, tuned on [tuning] — and, with --samples, on plants drawn from
     /// [uncertainty]: writes DIR/report.html, DIR/report.md with its SVG figures,
     /// DIR/results.json and one scenario file per case.
-    Compare(ridelab::compare::Args),
+    Compare(CompareArgs),
+}
+
+/// `ridelab compare` arguments.
+#[derive(clap::Args, Clone, Debug)]
+struct CompareArgs {
+    /// Scenario file (TOML); without it, the embedded paper scenario.
+    scenario: Option<PathBuf>,
+    /// Output folder (created if missing).
+    #[arg(long, value_name = "DIR")]
+    out: PathBuf,
+    /// The controllers to compare, each with its scenario gains.
+    #[arg(long, value_name = "LIST", default_value = compare::DEFAULT_CONTROLLERS)]
+    controllers: String,
+    /// Also tune every tunable controller (smc, hosmc, skyhook, lqr) on the scenario's
+    /// [tuning] objectives, constraints and budget.
+    #[arg(long)]
+    tune: bool,
+    /// Population of each tuning [default: [tuning] population, else the algorithm's].
+    #[arg(long, value_name = "N", requires = "tune")]
+    pop: Option<usize>,
+    /// Generations of each tuning [default: [tuning] generations].
+    #[arg(long, value_name = "G", requires = "tune")]
+    gen: Option<u64>,
+    /// Seed of every tuning [default: [tuning] seed].
+    #[arg(long, value_name = "S", requires = "tune")]
+    seed: Option<u64>,
+    /// Also run every case on N plants drawn from [uncertainty] (docs/model.md §11).
+    #[arg(long, value_name = "N")]
+    samples: Option<usize>,
+    /// Threads; the results do not depend on it [default: all cores].
+    #[arg(long, value_name = "T")]
+    threads: Option<usize>,
+    /// Override a scenario key (repeatable), as for simulate.
+    #[arg(long = "set", value_name = "TABLE.KEY=VALUE")]
+    set: Vec<String>,
+}
+
+impl From<CompareArgs> for compare::Args {
+    fn from(a: CompareArgs) -> Self {
+        Self {
+            scenario: a.scenario,
+            out: a.out,
+            controllers: a.controllers,
+            tune: a.tune,
+            pop: a.pop,
+            gen: a.gen,
+            seed: a.seed,
+            samples: a.samples,
+            threads: a.threads,
+            set: a.set,
+        }
+    }
+}
+
+/// `ridelab reproduce` arguments.
+#[derive(clap::Args, Clone, Debug)]
+struct ReproduceArgs {
+    /// Output folder (created if missing).
+    #[arg(long, value_name = "DIR", default_value = "report")]
+    out: PathBuf,
+    /// Smoke-test budget (population 20 × 8 generations): fronts NOT converged.
+    #[arg(long)]
+    quick: bool,
+    /// Population of each tuning [default: 100; 20 with --quick].
+    #[arg(long, value_name = "N")]
+    pop: Option<usize>,
+    /// Generations of each tuning [default: 200; 8 with --quick].
+    #[arg(long, value_name = "G")]
+    gen: Option<u64>,
+    /// Seed of both tunings (ChaCha8).
+    #[arg(long, value_name = "S", default_value_t = 1)]
+    seed: u64,
+    /// Evaluation threads; the results do not depend on it [default: all cores].
+    #[arg(long, value_name = "T")]
+    threads: Option<usize>,
+}
+
+impl From<ReproduceArgs> for reproduce::Args {
+    fn from(a: ReproduceArgs) -> Self {
+        Self {
+            out: a.out,
+            quick: a.quick,
+            pop: a.pop,
+            gen: a.gen,
+            seed: a.seed,
+            threads: a.threads,
+        }
+    }
 }
 
 /// `WINDOW,TOL` of `--hv-stall`.
@@ -237,7 +336,7 @@ fn stop_on_ctrl_c() -> std::sync::Arc<std::sync::atomic::AtomicBool> {
             eprintln!(
                 "\ninterrupted again: stopping now; --resume continues from the last checkpoint"
             );
-            std::process::exit(i32::from(tune::INTERRUPTED));
+            std::process::exit(i32::from(INTERRUPTED));
         }
     });
     if let Err(e) = installed {
@@ -258,9 +357,9 @@ fn batch_inputs(
     let s = Scenario::load_with(scenario.as_deref(), set)?;
     let kinds = controllers
         .as_deref()
-        .map(ridelab::frequency::parse_kinds)
+        .map(ridelab_study::frequency::parse_kinds)
         .transpose()?;
-    Ok((s, kinds, ridelab::progress::threads(threads)))
+    Ok((s, kinds, ridelab_study::progress::threads(threads)))
 }
 
 fn main() -> ExitCode {
@@ -274,7 +373,7 @@ fn main() -> ExitCode {
             plot,
             set,
         } => {
-            let options = simulate::Options {
+            let options = commands::SimulateOptions {
                 trace_every: match (no_trace, trace_every) {
                     (true, _) => None,
                     (false, n) => Some(n.map_or(1, |n| usize::try_from(n).unwrap_or(usize::MAX))),
@@ -283,7 +382,7 @@ fn main() -> ExitCode {
             };
             Scenario::load_with(scenario.as_deref(), &set)
                 .map_err(anyhow::Error::from)
-                .and_then(|s| simulate::command_with(&s, &out, &options))
+                .and_then(|s| commands::simulate_with(&s, &out, &options))
                 .map(|_| ExitCode::SUCCESS)
         }
         Command::Check { scenario, set } => Scenario::load_with(Some(&scenario), &set)
@@ -291,10 +390,10 @@ fn main() -> ExitCode {
                 println!(
                     "# {} is valid; resolved scenario (fingerprint {}):",
                     scenario.display(),
-                    ridelab::output::scenario_fingerprint(&s)
+                    ridelab_study::output::scenario_fingerprint(&s)
                 );
                 print!("{}", s.to_toml());
-                ridelab::warnings::print(&ridelab::warnings::scenario(&s));
+                print_warnings(&ridelab_study::warnings::scenario(&s));
                 ExitCode::SUCCESS
             })
             .map_err(anyhow::Error::from),
@@ -398,18 +497,17 @@ fn main() -> ExitCode {
                 out,
                 resume,
                 halt_after,
-                progress: !quiet,
                 interrupt: Some(stop_on_ctrl_c()),
                 manifest,
             };
             print!("{}", tune::header(&settings));
             // the scenario's warnings now, those of the compromise's run at the end
             let early = match &settings.target {
-                Target::Controller(p) => ridelab::warnings::scenario(p.scenario()),
+                Target::Controller(p) => ridelab_study::warnings::scenario(p.scenario()),
                 Target::Test(_) => vec![],
             };
-            ridelab::warnings::print(&early);
-            match tune::run(&settings)? {
+            print_warnings(&early);
+            match tune::run(&settings, &Terminal::new(None, quiet))? {
                 Outcome::Finished(f) => {
                     print!("{}", tune::summary(&settings, &f));
                     let late: Vec<_> = f
@@ -418,7 +516,7 @@ fn main() -> ExitCode {
                         .filter(|w| !early.contains(w))
                         .cloned()
                         .collect();
-                    ridelab::warnings::print(&late);
+                    print_warnings(&late);
                     Ok(ExitCode::SUCCESS)
                 }
                 Outcome::Interrupted(g) => {
@@ -427,14 +525,14 @@ fn main() -> ExitCode {
                          (checkpoint in {})",
                         settings.out.display()
                     );
-                    Ok(ExitCode::from(tune::INTERRUPTED))
+                    Ok(ExitCode::from(INTERRUPTED))
                 }
                 Outcome::Halted(g) => {
                     eprintln!(
                         "halted after generation {g}; continue with --resume (checkpoint in {})",
                         settings.out.display()
                     );
-                    Ok(ExitCode::from(tune::HALTED))
+                    Ok(ExitCode::from(HALTED))
                 }
             }
         })(),
@@ -447,7 +545,7 @@ fn main() -> ExitCode {
             set,
         } => (|| -> anyhow::Result<ExitCode> {
             let (s, kinds, threads) = batch_inputs(scenario, &set, controllers, threads)?;
-            ridelab::frequency::command(&s, &out, kinds, threads, quiet)?;
+            commands::frequency(&s, &out, kinds, threads, quiet)?;
             Ok(ExitCode::SUCCESS)
         })(),
         Command::Robustness {
@@ -462,7 +560,7 @@ fn main() -> ExitCode {
             set,
         } => (|| -> anyhow::Result<ExitCode> {
             let (s, kinds, threads) = batch_inputs(scenario, &set, controllers, threads)?;
-            ridelab::robustness::command(
+            commands::robustness(
                 &s,
                 &out,
                 kinds,
@@ -473,8 +571,8 @@ fn main() -> ExitCode {
             )?;
             Ok(ExitCode::SUCCESS)
         })(),
-        Command::Reproduce(args) => ridelab::reproduce::command(&args).map(|_| ExitCode::SUCCESS),
-        Command::Compare(args) => ridelab::compare::command(&args).map(|_| ExitCode::SUCCESS),
+        Command::Reproduce(args) => commands::reproduce(&args.into()).map(|_| ExitCode::SUCCESS),
+        Command::Compare(args) => commands::compare(&args.into()).map(|_| ExitCode::SUCCESS),
     };
     match result {
         Ok(code) => code,

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::sync::OnceLock;
 
-use ridelab::report::cell;
+use ridelab_report::common::cell;
 use serde_json::Value;
 
 fn ridelab(args: &[&str]) -> Output {

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::sync::OnceLock;
 
-use ridelab::report::{cell, INDICATOR_ROWS};
+use ridelab_report::common::{cell, INDICATOR_ROWS};
 use serde_json::Value;
 
 fn ridelab(args: &[&str]) -> Output {
@@ -225,9 +225,9 @@ fn quick_report_numbers_equal_those_of_simulate() {
     // Table 1 shows the tuned gains
     let t1 = table_after(&md, "## Table 1");
     let k = simulated["smc-tuned"]["gains"]["k"].as_f64().unwrap();
-    assert_eq!(t1[1][3], ridelab::report::sig(k, 4));
+    assert_eq!(t1[1][3], ridelab_report::common::sig(k, 4));
     let k2 = simulated["hosmc-tuned"]["gains"]["k2"].as_f64().unwrap();
-    assert_eq!(t1[3][3], ridelab::report::sig(k2, 4));
+    assert_eq!(t1[3][3], ridelab_report::common::sig(k2, 4));
     // the sampling study at the scenario's own Ts = 1 ms is the same simulation
     let row = results["sampling_study"]
         .as_array()
@@ -305,7 +305,7 @@ fn the_rig_section_shows_what_simulate_gives_on_the_rig_scenarios() {
     assert_eq!(rig["ci_reduction_paper"].as_f64().unwrap(), red);
     assert!(md.contains(&format!(
         "is {} on the rig with the paper's gains",
-        ridelab::report::pct(red, false)
+        ridelab_report::common::pct(red, false)
     )));
 }
 

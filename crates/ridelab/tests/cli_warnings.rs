@@ -1,4 +1,4 @@
-//! Warnings through the binary: every class of `ridelab::warnings` fires on an input that
+//! Warnings through the binary: every class of `ridelab_study::warnings` fires on an input that
 //! provokes it (on standard error, in `indicators.json` / `compromise.json`, exit status
 //! 0), and none fires on the paper scenario with any controller.
 

@@ -1,16 +1,16 @@
 //! The text of the `ridelab compare` report: every sentence with a number is built from
 //! the [`Study`]; a ranking says what the data shows, whichever way it goes.
 
+use crate::format::and_list;
 use ridelab_moga::Problem;
-use ridelab_report::format::and_list;
 use ridelab_stats::{paired_difference, BootstrapOptions, Summary};
 
-use super::{Case, Study};
-use crate::report::{
+use crate::common::{
     cell, change, controller_label, gain_unit, gains_text, loop_text, pct, secs, short, sig, Block,
     Document, Figure, Table,
 };
-use crate::scenario::ControllerSpec;
+use ridelab_study::compare::{Case, Study};
+use ridelab_study::scenario::ControllerSpec;
 
 /// The indicators of the robustness section.
 pub const ROBUST_INDICATORS: [&str; 5] = ["aw_rms", "rci", "rhi", "ci", "max_suspension_travel"];
@@ -209,7 +209,7 @@ fn findings(c: &Ctx, b: &mut Vec<Block>) {
     ));
     let ci: Vec<(&Case, f64)> = ranked(cases, "ci")
         .into_iter()
-        .filter(|(c, _)| c.kind() != crate::scenario::ControllerKind::Passive)
+        .filter(|(c, _)| c.kind() != ridelab_study::scenario::ControllerKind::Passive)
         .collect();
     if !ci.is_empty() {
         f.push(format!(
@@ -350,7 +350,7 @@ fn controllers(c: &Ctx, b: &mut Vec<Block>) {
     if let Some(lqr) = study
         .cases
         .iter()
-        .find(|x| x.kind() == crate::scenario::ControllerKind::Lqr)
+        .find(|x| x.kind() == ridelab_study::scenario::ControllerKind::Lqr)
     {
         if let Ok(k) = s.lqr_gain(&lqr.run.controller) {
             b.push(Block::Para(format!(
@@ -432,12 +432,12 @@ fn indicators(c: &Ctx, b: &mut Vec<Block>) {
         b.push(Block::Table(t));
     }
     c.show(b, "indicators.svg");
-    let cases: Vec<(String, Vec<crate::warnings::Warning>)> = study
+    let cases: Vec<(String, Vec<ridelab_study::warnings::Warning>)> = study
         .cases
         .iter()
         .map(|x| (x.label(), x.warnings.clone()))
         .collect();
-    let items = crate::report::warning_items(&cases);
+    let items = crate::common::warning_items(&cases);
     if items.is_empty() {
         b.push(Block::Para(
             "Warnings: none — ridelab's checks of each run (the wheel leaving the road, travel of metres, sample time against the car's modes and the inputs, the sliding mode kept, saturation, blind sensors) found nothing to report.".into(),
@@ -498,7 +498,7 @@ fn fronts_verdict(study: &Study) -> Option<String> {
 
 /// Relative change of the hypervolume over the last half of the generations (each
 /// tuning's own normalisation).
-fn hv_last_half(t: &super::Tuning) -> Option<(f64, u64)> {
+fn hv_last_half(t: &ridelab_study::compare::Tuning) -> Option<(f64, u64)> {
     let h = &t.result.history;
     let last = h.last()?.hypervolume?;
     let mid = &h[(h.len() - 1) / 2];

@@ -35,13 +35,12 @@ use ridelab_moga::{decision, HvNormalization, Problem, RunResult};
 use ridelab_sim::Indicators;
 use serde_json::{json, Value};
 
-mod figures;
 pub mod rig;
-mod text;
 
+pub use crate::format::{secs, short, sig};
+pub use crate::labels::{controller_label, gains_text};
 use crate::output::{self, num};
-use crate::report::Document;
-pub use crate::report::{controller_label, gains_text, secs, short, sig};
+use crate::progress::Progress;
 use crate::scenario::{ControllerKind, ControllerSpec, InputError, Scenario};
 use crate::simulate::{self, Run};
 use crate::tune::{self, TuningProblem};
@@ -57,25 +56,19 @@ pub const PAPER_CI_REDUCTION: f64 = 0.64;
 pub const ALGORITHM: &str = "nsga2";
 
 /// `ridelab reproduce` arguments.
-#[derive(clap::Args, Clone, Debug)]
+#[derive(Clone, Debug)]
 pub struct Args {
     /// Output folder (created if missing).
-    #[arg(long, value_name = "DIR", default_value = "report")]
     pub out: PathBuf,
     /// Smoke-test budget (population 20 × 8 generations): fronts NOT converged.
-    #[arg(long)]
     pub quick: bool,
     /// Population of each tuning [default: 100; 20 with --quick].
-    #[arg(long, value_name = "N")]
     pub pop: Option<usize>,
     /// Generations of each tuning [default: 200; 8 with --quick].
-    #[arg(long, value_name = "G")]
     pub gen: Option<u64>,
     /// Seed of both tunings (ChaCha8).
-    #[arg(long, value_name = "S", default_value_t = 1)]
     pub seed: u64,
     /// Evaluation threads; the results do not depend on it [default: all cores].
-    #[arg(long, value_name = "T")]
     pub threads: Option<usize>,
 }
 
@@ -438,10 +431,6 @@ impl Study {
     }
 }
 
-fn progress(msg: &str) {
-    eprintln!("reproduce: {msg}");
-}
-
 /// Tune `kind` on `scenario` and evaluate the paper's gains on the same problem.
 pub fn tune_controller(
     scenario: &Scenario,
@@ -542,8 +531,8 @@ pub fn sampling_study(
         .collect()
 }
 
-/// Run the whole study (no files written).
-pub fn run_study(settings: &Settings) -> anyhow::Result<Study> {
+/// Run the whole study (no files written), telling `progress` what it does.
+pub fn run_study(settings: &Settings, progress: &dyn Progress) -> anyhow::Result<Study> {
     let start = Instant::now();
     let scenario = Scenario::paper();
     let b = settings.budget;
@@ -553,7 +542,7 @@ pub fn run_study(settings: &Settings) -> anyhow::Result<Study> {
         (ControllerKind::Smc, "k"),
         (ControllerKind::Hosmc, "k1, k2"),
     ] {
-        progress(&format!(
+        progress.note(&format!(
             "tuning {} ({vars}): {ALGORITHM}, population {} × {} generations, seed {}, {} thread(s)…",
             controller_label(kind),
             b.population,
@@ -562,7 +551,7 @@ pub fn run_study(settings: &Settings) -> anyhow::Result<Study> {
             settings.threads
         ));
         let t = tune_controller(&scenario, kind, settings)?;
-        progress(&format!(
+        progress.note(&format!(
             "  {} s; compromise {}",
             secs(t.seconds),
             gains_text(&t.tuned)
@@ -574,7 +563,7 @@ pub fn run_study(settings: &Settings) -> anyhow::Result<Study> {
     timings.tune_smc = smc.seconds;
     timings.tune_hosmc = hosmc.seconds;
 
-    progress("simulating passive, SMC and HOSMC with the paper's and the tuned gains…");
+    progress.note("simulating passive, SMC and HOSMC with the paper's and the tuned gains…");
     let t0 = Instant::now();
     let sim = scenario.simulator_with(true)?;
     let specs: [(&'static str, Gains, ControllerSpec); 5] = [
@@ -595,17 +584,17 @@ pub fn run_study(settings: &Settings) -> anyhow::Result<Study> {
         })
         .collect::<anyhow::Result<Vec<_>>>()?;
     timings.simulate = t0.elapsed().as_secs_f64();
-    progress(&format!("  {} s", secs(timings.simulate)));
+    progress.note(&format!("  {} s", secs(timings.simulate)));
 
-    progress(&format!(
+    progress.note(&format!(
         "the same five cases on the rig ({}: actuator lag, force limit, delay, quantised encoders)…",
         rig::RIG_FILE
     ));
     let rig = rig::run_cases(&cases)?;
     timings.rig = rig.seconds;
-    progress(&format!("  {} s", secs(timings.rig)));
+    progress.note(&format!("  {} s", secs(timings.rig)));
 
-    progress(&format!(
+    progress.note(&format!(
         "sampling study: CI at {} sample times from {} s to {} s…",
         SAMPLE_TIMES.len(),
         SAMPLE_TIMES[0],
@@ -614,9 +603,9 @@ pub fn run_study(settings: &Settings) -> anyhow::Result<Study> {
     let t0 = Instant::now();
     let sampling = sampling_study(&scenario, &smc.tuned, &hosmc.tuned)?;
     timings.sampling = t0.elapsed().as_secs_f64();
-    progress(&format!("  {} s", secs(timings.sampling)));
+    progress.note(&format!("  {} s", secs(timings.sampling)));
 
-    progress(&format!(
+    progress.note(&format!(
         "seed study: both tunings again with seeds {}…",
         (1..=settings.budget.extra_seeds)
             .map(|i| (settings.seed + i).to_string())
@@ -639,7 +628,7 @@ pub fn run_study(settings: &Settings) -> anyhow::Result<Study> {
             smc: SeedTuning::of(&tune_controller(&scenario, ControllerKind::Smc, &other)?)?,
             hosmc: SeedTuning::of(&tune_controller(&scenario, ControllerKind::Hosmc, &other)?)?,
         };
-        progress(&format!(
+        progress.note(&format!(
             "  seed {}: SMC {}; HOSMC {}",
             row.seed,
             gains_text(&row.smc.tuned),
@@ -650,7 +639,7 @@ pub fn run_study(settings: &Settings) -> anyhow::Result<Study> {
     common_hypervolume(&mut seeds.iter_mut().map(|r| &mut r.smc).collect::<Vec<_>>());
     common_hypervolume(&mut seeds.iter_mut().map(|r| &mut r.hosmc).collect::<Vec<_>>());
     timings.seeds = t0.elapsed().as_secs_f64();
-    progress(&format!("  {} s", secs(timings.seeds)));
+    progress.note(&format!("  {} s", secs(timings.seeds)));
     timings.total = start.elapsed().as_secs_f64();
     Ok(Study {
         settings: settings.clone(),
@@ -891,84 +880,9 @@ pub fn write_data(study: &Study, dir: &Path) -> anyhow::Result<Vec<String>> {
     Ok(written)
 }
 
-/// Build the figures (timed into `study.timings.figures`) and the document.
-pub fn render(study: &mut Study) -> anyhow::Result<Document> {
-    let t0 = Instant::now();
-    let figures = figures::all(study)?;
-    let dt = t0.elapsed().as_secs_f64();
-    study.timings.figures = dt;
-    study.timings.total += dt;
-    let mut doc = Document::new();
-    for f in figures {
-        doc.add_figure(f);
-    }
-    text::document(study, &mut doc);
-    Ok(doc)
-}
-
-/// `ridelab reproduce`: run the study and write the report into `settings.out`.
-pub fn command(args: &Args) -> anyhow::Result<()> {
-    let settings = Settings::from_args(args)?;
-    let dir = output::prepare_dir(&settings.out)?;
-    let mut study = run_study(&settings)?;
-    progress("rendering the figures and writing the report…");
-    let report = render(&mut study)?;
-    write_data(&study, &dir)?;
-    crate::report::write(&report, &dir)?;
-    let t = &study.timings;
-    progress(&format!(
-        "done in {} s (tuning {} + {} s, simulation {} s, rig {} s, sampling study {} s, seed study {} s, figures {} s)",
-        secs(t.total),
-        secs(t.tune_smc),
-        secs(t.tune_hosmc),
-        secs(t.simulate),
-        secs(t.rig),
-        secs(t.sampling),
-        secs(t.seeds),
-        secs(t.figures)
-    ));
-    println!(
-        "wrote {0}/report.html and {0}/report.md ({1} figures), {0}/results.json",
-        settings.out.display(),
-        report.figures.len()
-    );
-    Ok(())
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn slope_and_crossings() {
-        use text::{crossings, log_slope};
-        let p: Vec<(f64, f64)> = [1e-3, 1e-2, 1e-1]
-            .iter()
-            .map(|&x: &f64| (x, 2.0 / x))
-            .collect();
-        assert!((log_slope(&p) + 1.0).abs() < 1e-12);
-        let run = SampledRun {
-            ci: 1.0,
-            rci: 0.0,
-            cei: 0.0,
-        };
-        let row = |ts: f64, ci_hosmc: f64| SamplingRow {
-            sample_time: ts,
-            smc_paper: run,
-            hosmc_paper: SampledRun {
-                ci: ci_hosmc,
-                ..run
-            },
-            smc_tuned: run,
-            hosmc_tuned: run,
-        };
-        // reduction 0.9 at 1 ms, 0.5 at 10 ms: 0.64 is crossed at 10^(−3 + 0.26/0.4)
-        let rows = [row(1e-3, 0.1), row(1e-2, 0.5)];
-        let c = crossings(&rows, |r| 1.0 - r.ratio_paper(), 0.64);
-        assert_eq!(c.len(), 1);
-        assert!((c[0].log10() - (-3.0 + 0.26 / 0.4)).abs() < 1e-12, "{c:?}");
-        assert!(crossings(&rows, |r| 1.0 - r.ratio_paper(), 0.95).is_empty());
-    }
 
     #[test]
     fn command_line_names_what_changes_the_results() {

@@ -3,15 +3,13 @@
 //! the names, colours and symbols of the controllers, and writing a document's files
 //! atomically.
 
-use std::path::Path;
-
-pub use ridelab_report::format::{change, pct, secs, short, sig};
-pub use ridelab_report::plot::Color;
-pub use ridelab_report::{plot, Block, Document, Figure, Table};
+pub use crate::format::{change, pct, secs, short, sig};
+pub use crate::plot::Color;
+pub use crate::{plot, Block, Document, Figure, Table};
 use ridelab_sim::Indicators;
+pub use ridelab_study::labels::{controller_label, gains_text};
 
-use crate::output;
-use crate::scenario::{ControllerKind, ControllerSpec, Scenario};
+use ridelab_study::scenario::{ControllerKind, Scenario};
 
 /// The rows of the indicator tables: key, label, unit, scale from SI to the unit shown.
 pub const INDICATOR_ROWS: &[(&str, &str, &str, f64)] = &[
@@ -57,17 +55,6 @@ pub fn cell(x: f64) -> String {
     sig(x, DIGITS)
 }
 
-/// `passive`, `SMC`, `HOSMC`, `sky-hook` or `LQR`.
-pub fn controller_label(kind: ControllerKind) -> &'static str {
-    match kind {
-        ControllerKind::Passive => "passive",
-        ControllerKind::Smc => "SMC",
-        ControllerKind::Hosmc => "HOSMC",
-        ControllerKind::Skyhook => "sky-hook",
-        ControllerKind::Lqr => "LQR",
-    }
-}
-
 /// Colours of the controllers (a tuned one in a lighter shade of its family).
 pub fn controller_color(kind: ControllerKind, tuned: bool) -> Color {
     match (kind, tuned) {
@@ -103,35 +90,10 @@ pub fn gain_unit(name: &str) -> &'static str {
     }
 }
 
-/// Write the document's files into `dir`, each atomically (figures first, the reports
-/// last).
-pub fn write(doc: &Document, dir: &Path) -> anyhow::Result<()> {
-    for (name, bytes) in doc.files() {
-        output::write_atomic(&dir.join(name), &bytes)?;
-    }
-    Ok(())
-}
-
-/// `k = 0.55` or `k1 = 1.43, k2 = 9.69` (at most 4 significant digits; `α` left out, it
-/// is fixed), `none` for the passive car.
-pub fn gains_text(spec: &ControllerSpec) -> String {
-    let gains: Vec<String> = spec
-        .parameters()
-        .iter()
-        .filter(|(k, _, _)| *k != "alpha")
-        .map(|(k, v, _)| format!("{k} = {}", short(*v, 4)))
-        .collect();
-    if gains.is_empty() {
-        "none".into()
-    } else {
-        gains.join(", ")
-    }
-}
-
 /// The loop of `[actuator]` and `[sensors]` in words (docs/model.md §8–§9), e.g. "a
 /// first-order actuator with `τ = 0.005 s` and a force limit of ±39 N".
 pub fn loop_text(s: &Scenario) -> String {
-    use crate::scenario::{ActuatorKind, VelocitySource};
+    use ridelab_study::scenario::{ActuatorKind, VelocitySource};
     let a = s.actuator();
     let mut parts = Vec::new();
     match a.kind {
@@ -175,15 +137,15 @@ pub fn loop_text(s: &Scenario) -> String {
     if parts.len() == 1 && a.kind == ActuatorKind::Ideal {
         "an ideal actuator and the exact state (the paper's loop)".into()
     } else {
-        ridelab_report::format::and_list(&parts)
+        crate::format::and_list(&parts)
     }
 }
 
-/// The warnings of the cases (docs: [`crate::warnings`]) as sentences, one per distinct
+/// The warnings of the cases (docs: [`ridelab_study::warnings`]) as sentences, one per distinct
 /// warning, naming the cases it concerns ("every case" when it concerns all), with what
 /// to check; empty when there is none.
-pub fn warning_items(cases: &[(String, Vec<crate::warnings::Warning>)]) -> Vec<String> {
-    let mut seen: Vec<(&crate::warnings::Warning, Vec<&str>)> = Vec::new();
+pub fn warning_items(cases: &[(String, Vec<ridelab_study::warnings::Warning>)]) -> Vec<String> {
+    let mut seen: Vec<(&ridelab_study::warnings::Warning, Vec<&str>)> = Vec::new();
     for (label, ws) in cases {
         for w in ws {
             match seen
@@ -200,7 +162,7 @@ pub fn warning_items(cases: &[(String, Vec<crate::warnings::Warning>)]) -> Vec<S
             let who = if labels.len() == cases.len() && cases.len() > 1 {
                 "every case".to_string()
             } else {
-                ridelab_report::format::and_list(&labels)
+                crate::format::and_list(&labels)
             };
             format!(
                 "**{who}** (`{}`): {} Check: {}",

@@ -23,27 +23,25 @@
 //! The results depend on the scenario, the controllers, the budget and the seeds only,
 //! not on the number of threads.
 
-mod figures;
-mod text;
-
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use ridelab_moga::{
-    decision, Executor, Flow, GenerationView, HvNormalization, Observer, Problem, RunResult,
-    Termination,
-};
+use ridelab_moga::{decision, Executor, HvNormalization, Problem, RunResult, Termination};
 use ridelab_sim::Indicators;
 use serde_json::{json, Value};
 
+use crate::format::secs;
 use crate::frequency::{self, Response};
+use crate::labels::{controller_label, gains_text};
 use crate::output::{self, num};
-use crate::progress::{self, Counter};
-use crate::report::{controller_label, gains_text, secs, Document};
+use crate::progress::{self, Counter, GenerationObserver, Progress};
 use crate::robustness;
 use crate::scenario::{ControllerKind, ControllerSpec, InputError, Scenario};
 use crate::simulate::{self, Run};
 use crate::tune::{self, TuningProblem};
+
+/// The indicators of the robustness tables and figures.
+pub const ROBUST_INDICATORS: [&str; 5] = ["aw_rms", "rci", "rhi", "ci", "max_suspension_travel"];
 
 /// The controllers compared by default.
 pub const DEFAULT_CONTROLLERS: &str = "passive,skyhook,lqr,smc,hosmc";
@@ -51,37 +49,28 @@ pub const DEFAULT_CONTROLLERS: &str = "passive,skyhook,lqr,smc,hosmc";
 /// `ridelab compare` arguments.
 // the help texts name scenario tables in brackets, `[tuning]`, which are not doc links
 #[allow(rustdoc::broken_intra_doc_links)]
-#[derive(clap::Args, Clone, Debug)]
+#[derive(Clone, Debug)]
 pub struct Args {
     /// Scenario file (TOML); without it, the embedded paper scenario.
     pub scenario: Option<PathBuf>,
     /// Output folder (created if missing).
-    #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
     /// The controllers to compare, each with its scenario gains.
-    #[arg(long, value_name = "LIST", default_value = DEFAULT_CONTROLLERS)]
     pub controllers: String,
     /// Also tune every tunable controller (smc, hosmc, skyhook, lqr) on the scenario's
     /// [tuning] objectives, constraints and budget.
-    #[arg(long)]
     pub tune: bool,
     /// Population of each tuning [default: [tuning] population, else the algorithm's].
-    #[arg(long, value_name = "N", requires = "tune")]
     pub pop: Option<usize>,
     /// Generations of each tuning [default: [tuning] generations].
-    #[arg(long, value_name = "G", requires = "tune")]
     pub gen: Option<u64>,
     /// Seed of every tuning [default: [tuning] seed].
-    #[arg(long, value_name = "S", requires = "tune")]
     pub seed: Option<u64>,
     /// Also run every case on N plants drawn from [uncertainty] (docs/model.md §11).
-    #[arg(long, value_name = "N")]
     pub samples: Option<usize>,
     /// Threads; the results do not depend on it [default: all cores].
-    #[arg(long, value_name = "T")]
     pub threads: Option<usize>,
     /// Override a scenario key (repeatable), as for simulate.
-    #[arg(long = "set", value_name = "TABLE.KEY=VALUE")]
     pub set: Vec<String>,
 }
 
@@ -356,35 +345,6 @@ impl Study {
     }
 }
 
-fn progress(msg: &str) {
-    eprintln!("compare: {msg}");
-}
-
-/// A per-generation progress line on standard error (redrawn in place on a terminal).
-struct GenerationProgress {
-    total: u64,
-    start: Instant,
-    draw: bool,
-}
-
-impl Observer for GenerationProgress {
-    fn on_generation(&mut self, v: &GenerationView<'_>) -> Flow {
-        if self.draw {
-            let g = v.generation();
-            eprint!(
-                "\r  generation {g}/{}  front {}  {:.1} s ",
-                self.total,
-                v.front_indices().len(),
-                self.start.elapsed().as_secs_f64()
-            );
-            if g >= self.total {
-                eprintln!();
-            }
-        }
-        Flow::Continue
-    }
-}
-
 /// Coverage `C(A, B)`: the fraction of `b`'s points weakly dominated (`≤` in every
 /// objective) by a point of `a` (1 for an empty `b`).
 pub fn coverage(a: &[Vec<f64>], b: &[Vec<f64>]) -> f64 {
@@ -410,24 +370,38 @@ fn case_scenario(base: &Scenario, spec: &ControllerSpec, id: &str) -> Result<Sce
     })
 }
 
-/// Simulate `spec` as case `id` and measure its frequency response.
+/// What every case's run shares: the scenario, its simulator, the threads and the
+/// progress observer.
+struct CaseRunner<'a> {
+    base: &'a Scenario,
+    sim: &'a ridelab_sim::Simulator,
+    threads: usize,
+    progress: &'a dyn Progress,
+}
+
+/// Simulate `spec` as case `id` and measure its frequency response (its time added to
+/// `freq_seconds`).
 fn run_case(
-    base: &Scenario,
-    sim: &ridelab_sim::Simulator,
+    r: &CaseRunner,
     spec: &ControllerSpec,
     id: &str,
     tuned: bool,
-    threads: usize,
     freq_seconds: &mut f64,
 ) -> anyhow::Result<Case> {
+    let CaseRunner {
+        base,
+        sim,
+        threads,
+        progress,
+    } = *r;
     let scenario = case_scenario(base, spec, id)?;
     let run =
         simulate::run_with(&scenario, sim, spec).map_err(|e| e.context(format!("case {id}")))?;
     let t0 = Instant::now();
     let counter = Counter::new(
+        progress,
         &format!("frequency response of {id}"),
         base.frequency().frequencies().len(),
-        false,
     );
     let response = frequency::response(&scenario, spec, threads, &counter)?;
     *freq_seconds += t0.elapsed().as_secs_f64();
@@ -441,20 +415,22 @@ fn run_case(
 }
 
 /// Tune `kind` on `scenario` with the settings' budget.
-fn tune_kind(scenario: &Scenario, kind: ControllerKind, st: &Settings) -> anyhow::Result<Tuning> {
+fn tune_kind(
+    scenario: &Scenario,
+    kind: ControllerKind,
+    st: &Settings,
+    progress: &dyn Progress,
+) -> anyhow::Result<Tuning> {
     let start = Instant::now();
     let problem = TuningProblem::new(scenario, kind, st.threads)?;
-    let mut obs = GenerationProgress {
-        total: st.generations,
-        start,
-        draw: std::io::IsTerminal::is_terminal(&std::io::stderr()),
-    };
+    let mut obs = GenerationObserver::new(progress, st.generations);
     let result = Executor::new(&problem, tune::algorithm(&st.algorithm, st.population)?)
         .seed(st.seed)
         .termination(Termination::generations(st.generations))
         .observer(&mut obs)
         .run()
         .map_err(|e| InputError(format!("tune {}: {e}", kind.name())))?;
+    drop(obs);
     let objs = result.pareto_objectives();
     let compromise = decision::compromise(&objs).ok_or_else(|| {
         anyhow::anyhow!(
@@ -475,13 +451,17 @@ fn tune_kind(scenario: &Scenario, kind: ControllerKind, st: &Settings) -> anyhow
     })
 }
 
-/// Run the whole comparison (no files written).
-pub fn run_study(settings: &Settings, scenario: Scenario) -> anyhow::Result<Study> {
+/// Run the whole comparison (no files written), telling `progress` what it does.
+pub fn run_study(
+    settings: &Settings,
+    scenario: Scenario,
+    progress: &dyn Progress,
+) -> anyhow::Result<Study> {
     let start = Instant::now();
     let st = settings;
     let mut timings = Timings::default();
     let sim = scenario.simulator_with(true)?;
-    progress(&format!(
+    progress.note(&format!(
         "simulating {} with their scenario gains and measuring their frequency responses ({} frequencies)…",
         st.kinds.iter().map(|k| k.name()).collect::<Vec<_>>().join(", "),
         scenario.frequency().frequencies().len()
@@ -489,26 +469,24 @@ pub fn run_study(settings: &Settings, scenario: Scenario) -> anyhow::Result<Stud
     let t0 = Instant::now();
     let mut freq = 0.0;
     let mut cases = Vec::new();
+    let runner = CaseRunner {
+        base: &scenario,
+        sim: &sim,
+        threads: st.threads,
+        progress,
+    };
     for &kind in &st.kinds {
         let spec = frequency::spec_for(&scenario, kind);
-        cases.push(run_case(
-            &scenario,
-            &sim,
-            &spec,
-            kind.name(),
-            false,
-            st.threads,
-            &mut freq,
-        )?);
+        cases.push(run_case(&runner, &spec, kind.name(), false, &mut freq)?);
     }
     timings.simulate = t0.elapsed().as_secs_f64() - freq;
-    progress(&format!("  {} s", secs(t0.elapsed().as_secs_f64())));
+    progress.note(&format!("  {} s", secs(t0.elapsed().as_secs_f64())));
 
     let mut tunings = Vec::new();
     if st.tune {
         let t0 = Instant::now();
         for &kind in st.kinds.iter().filter(|k| k.tunable().is_some()) {
-            progress(&format!(
+            progress.note(&format!(
                 "tuning {} on {}: {}, population {} × {} generations, seed {}, {} thread(s)…",
                 kind.name(),
                 scenario.tuning().objectives().join(", "),
@@ -524,8 +502,8 @@ pub fn run_study(settings: &Settings, scenario: Scenario) -> anyhow::Result<Stud
                 st.seed,
                 st.threads
             ));
-            let t = tune_kind(&scenario, kind, st)?;
-            progress(&format!(
+            let t = tune_kind(&scenario, kind, st, progress)?;
+            progress.note(&format!(
                 "  {} s ({} simulations); compromise {}",
                 secs(t.seconds),
                 t.result.evaluations,
@@ -534,14 +512,12 @@ pub fn run_study(settings: &Settings, scenario: Scenario) -> anyhow::Result<Stud
             tunings.push(t);
         }
         timings.tune = t0.elapsed().as_secs_f64();
-        progress("simulating the tuned controllers…");
+        progress.note("simulating the tuned controllers…");
         let t0 = Instant::now();
         let f0 = freq;
         for t in &tunings {
             let id = format!("{}-tuned", t.kind.name());
-            cases.push(run_case(
-                &scenario, &sim, &t.tuned, &id, true, st.threads, &mut freq,
-            )?);
+            cases.push(run_case(&runner, &t.tuned, &id, true, &mut freq)?);
         }
         timings.simulate_tuned = t0.elapsed().as_secs_f64() - (freq - f0);
     }
@@ -551,14 +527,14 @@ pub fn run_study(settings: &Settings, scenario: Scenario) -> anyhow::Result<Stud
     let robust = match st.samples {
         None => None,
         Some(n) => {
-            progress(&format!(
+            progress.note(&format!(
                 "robustness: {} case(s) on the same {n} plants drawn from [uncertainty]…",
                 cases.len()
             ));
             let t0 = Instant::now();
-            let r = robustness_study(&scenario, &cases, n, st.threads)?;
+            let r = robustness_study(&scenario, &cases, n, st.threads, progress)?;
             timings.robustness = t0.elapsed().as_secs_f64();
-            progress(&format!("  {} s", secs(timings.robustness)));
+            progress.note(&format!("  {} s", secs(timings.robustness)));
             Some(r)
         }
     };
@@ -604,6 +580,7 @@ fn robustness_study(
     cases: &[Case],
     n: usize,
     threads: usize,
+    progress: &dyn Progress,
 ) -> anyhow::Result<Robust> {
     let mut runs = Vec::new();
     let mut values = Vec::new();
@@ -612,7 +589,7 @@ fn robustness_study(
     for c in cases {
         let s = case_scenario(scenario, &c.run.controller, &c.id)?;
         let study = robustness::Study::new(&s, &[c.kind()], None)?;
-        let counter = Counter::new(&format!("robustness of {}", c.id), n, false);
+        let counter = Counter::new(progress, &format!("robustness of {}", c.id), n);
         let results = study.run(0..n, threads, &counter)?;
         if values.is_empty() {
             values = results.iter().map(|r| r.values.clone()).collect();
@@ -695,7 +672,7 @@ pub fn results_json(study: &Study) -> Value {
             .enumerate()
             .map(|(c, case)| {
                 let mut ind = serde_json::Map::new();
-                for name in text::ROBUST_INDICATORS {
+                for name in ROBUST_INDICATORS {
                     let sm = ridelab_stats::Summary::of(&r.column(c, name));
                     ind.insert(
                         name.to_string(),
@@ -838,49 +815,6 @@ pub fn write_data(study: &Study, dir: &Path) -> anyhow::Result<()> {
         );
         put(&format!("scenarios/{}.toml", c.id), text.as_bytes())?;
     }
-    Ok(())
-}
-
-/// Build the figures (timed) and the document.
-pub fn render(study: &mut Study) -> anyhow::Result<Document> {
-    let t0 = Instant::now();
-    let figures = figures::all(study)?;
-    study.timings.figures = t0.elapsed().as_secs_f64();
-    study.timings.total += study.timings.figures;
-    let mut doc = Document::new();
-    for f in figures {
-        doc.add_figure(f);
-    }
-    text::document(study, &mut doc);
-    Ok(doc)
-}
-
-/// `ridelab compare`: run the comparison and write the report into `--out`.
-pub fn command(args: &Args) -> anyhow::Result<()> {
-    let scenario = Scenario::load_with(args.scenario.as_deref(), &args.set)?;
-    let settings = Settings::from_args(args, &scenario)?;
-    let dir = output::prepare_dir(&settings.out)?;
-    let mut study = run_study(&settings, scenario)?;
-    progress("rendering the figures and writing the report…");
-    let doc = render(&mut study)?;
-    write_data(&study, &dir)?;
-    crate::report::write(&doc, &dir)?;
-    let t = &study.timings;
-    progress(&format!(
-        "done in {} s (simulation {} s, tuning {} s, tuned simulations {} s, frequency responses {} s, robustness {} s, figures {} s)",
-        secs(t.total),
-        secs(t.simulate),
-        secs(t.tune),
-        secs(t.simulate_tuned),
-        secs(t.frequency),
-        secs(t.robustness),
-        secs(t.figures)
-    ));
-    println!(
-        "wrote {0}/report.html and {0}/report.md ({1} figures), {0}/results.json, {0}/scenarios/",
-        settings.out.display(),
-        doc.figures.len()
-    );
     Ok(())
 }
 

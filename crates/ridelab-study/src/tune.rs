@@ -19,9 +19,7 @@
 //! threads share, each taking the next bank left ([`crate::workers`]); lanes give the
 //! same bits as separate runs, so the front is identical for any thread count.
 
-use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
-use std::time::Instant;
 
 use ridelab_control::lanes::{
     Lanes, LqrLanes, PackedLanes, SkyhookLanes, SmcLanes, SuperTwistingLanes,
@@ -35,10 +33,11 @@ use ridelab_moga::{
 use ridelab_sim::{Fitness, FitnessBuffers, IndicatorLanes, Indicators, Simulator};
 use serde_json::{json, Value};
 
-use crate::output::{self, num};
+use crate::output;
 use crate::scenario::tunable::{self, Scale, Tunable, Variable};
 use crate::scenario::{ControllerKind, ControllerSpec, InputError, Scenario, TuningSpec};
 use crate::simulate;
+use crate::table::{Column, Table};
 use crate::warnings::{self, Warning};
 use crate::workers::{Jobs, Pool, Round};
 
@@ -776,8 +775,6 @@ pub struct TuneSettings {
     pub resume: bool,
     /// Testing aid: stop (as if interrupted) after this generation, leaving the checkpoint.
     pub halt_after: Option<u64>,
-    /// Show a progress bar (only on a terminal).
-    pub progress: bool,
     /// Once set (by the Ctrl-C handler), stop after the current generation with its
     /// checkpoint written: [`Outcome::Interrupted`].
     pub interrupt: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
@@ -853,51 +850,6 @@ pub fn algorithm(name: &str, population: Option<usize>) -> Result<Algorithm, Inp
     })
 }
 
-/// A one-line progress bar on standard error, redrawn in place.
-struct Progress {
-    total: u64,
-    start: Instant,
-    /// The line is drawn and not yet ended.
-    open: bool,
-}
-
-impl Progress {
-    /// End the line if the run stopped before the last generation (interrupted, halted,
-    /// another criterion), so that what follows starts on a line of its own.
-    fn close(&mut self) {
-        if self.open {
-            eprintln!();
-            self.open = false;
-        }
-    }
-}
-
-impl Observer for Progress {
-    fn on_generation(&mut self, v: &GenerationView<'_>) -> Flow {
-        let g = v.generation();
-        let width = 30;
-        let done = ((g as f64 / self.total as f64) * width as f64).round() as usize;
-        let hv = v
-            .hypervolume()
-            .map(|h| format!("{h:.4}"))
-            .unwrap_or_else(|| "-".into());
-        eprint!(
-            "\r  gen {g:>4}/{} [{}{}] evals {:>7}  front {:>4}  hv {hv}  {:.1} s ",
-            self.total,
-            "#".repeat(done.min(width)),
-            ".".repeat(width - done.min(width)),
-            v.evaluations(),
-            v.front_indices().len(),
-            self.start.elapsed().as_secs_f64()
-        );
-        self.open = true;
-        if g >= self.total {
-            self.close();
-        }
-        Flow::Continue
-    }
-}
-
 /// Stops the run once the flag is set (Ctrl-C).
 struct StopOn<'a>(Option<&'a std::sync::atomic::AtomicBool>);
 
@@ -941,12 +893,6 @@ pub fn tune_in_memory(
         .map_err(|e| InputError(format!("tune: {e}")))?;
     Ok((problem, result))
 }
-
-/// Exit status of a run halted by `--halt-after` (as if interrupted).
-pub const HALTED: u8 = 3;
-
-/// Exit status of a run interrupted by Ctrl-C: 128 + SIGINT, as shells report it.
-pub const INTERRUPTED: u8 = 130;
 
 /// Keys of the resume manifest that may change on `--resume`: they say when to stop, not
 /// how to search, so a finished run can be extended (`--gen 400` after 200).
@@ -1047,8 +993,8 @@ pub enum Outcome {
     Interrupted(u64),
 }
 
-/// Run the optimisation and write its files.
-pub fn run(settings: &TuneSettings) -> anyhow::Result<Outcome> {
+/// Run the optimisation and write its files, reporting each generation to `progress`.
+pub fn run(settings: &TuneSettings, progress: &dyn crate::Progress) -> anyhow::Result<Outcome> {
     let out = output::prepare_dir(&settings.out)?;
     let checkpoint_path = out.join("checkpoint.json");
     let manifest_path = out.join("run.json");
@@ -1119,18 +1065,11 @@ pub fn run(settings: &TuneSettings) -> anyhow::Result<Outcome> {
     executor = executor.termination(termination).defer_hypervolume(true);
 
     let mut writer = BackgroundCheckpointWriter::new(&checkpoint_path);
-    let mut progress = Progress {
-        total: settings.generations,
-        start: Instant::now(),
-        open: false,
-    };
+    let mut progress = crate::progress::GenerationObserver::new(progress, settings.generations);
     let mut halt = HaltAfter(settings.halt_after);
     let mut ctrl_c = StopOn(settings.interrupt.as_deref());
-    let show = settings.progress && std::io::stderr().is_terminal();
     let result = {
-        let mut none = ();
-        let bar: &mut dyn Observer = if show { &mut progress } else { &mut none };
-        let mut observers = ((&mut writer, (&mut halt, &mut ctrl_c)), bar);
+        let mut observers = ((&mut writer, (&mut halt, &mut ctrl_c)), &mut progress);
         executor.observer(&mut observers).run()
     };
     progress.close();
@@ -1170,23 +1109,36 @@ pub fn run(settings: &TuneSettings) -> anyhow::Result<Outcome> {
     })))
 }
 
-fn history_csv(result: &RunResult) -> String {
-    let mut s = String::from(
-        "generation,evaluations,front_size,n_feasible,hypervolume,elapsed_s,evaluation_s\n",
+/// `history.csv`: one row per generation.
+fn history_table(result: &RunResult) -> Table {
+    let h = &result.history;
+    let mut t = Table::new();
+    t.push(
+        "generation",
+        Column::Count(h.iter().map(|r| r.generation).collect()),
     );
-    for r in &result.history {
-        s.push_str(&format!(
-            "{},{},{},{},{},{},{}\n",
-            r.generation,
-            r.evaluations,
-            r.front_size,
-            r.n_feasible,
-            r.hypervolume.map(num).unwrap_or_default(),
-            num(r.elapsed_s),
-            num(r.evaluation_s)
-        ));
-    }
-    s
+    t.push(
+        "evaluations",
+        Column::Count(h.iter().map(|r| r.evaluations).collect()),
+    );
+    let count = |f: &dyn Fn(&ridelab_moga::GenerationRecord) -> usize| {
+        Column::Count(h.iter().map(|r| f(r) as u64).collect())
+    };
+    t.push("front_size", count(&|r| r.front_size));
+    t.push("n_feasible", count(&|r| r.n_feasible));
+    t.push(
+        "hypervolume",
+        Column::MaybeReal(h.iter().map(|r| r.hypervolume).collect()),
+    );
+    t.push(
+        "elapsed_s",
+        Column::Real(h.iter().map(|r| r.elapsed_s).collect()),
+    );
+    t.push(
+        "evaluation_s",
+        Column::Real(h.iter().map(|r| r.evaluation_s).collect()),
+    );
+    t
 }
 
 /// Write `pareto.csv`, `history.csv` and `compromise.json` of [`results`], side by side
@@ -1198,9 +1150,10 @@ fn history_csv(result: &RunResult) -> String {
 /// conditions), then the flags `compromise` and `knee`.
 fn write_results(r: &Results, out: &Path) -> anyhow::Result<()> {
     let compromise = serde_json::to_string_pretty(&r.compromise)? + "\n";
+    let (pareto, history) = (r.pareto.to_csv(), r.history.to_csv());
     let files = [
-        ("pareto.csv", r.pareto_csv.as_bytes()),
-        ("history.csv", r.history_csv.as_bytes()),
+        ("pareto.csv", pareto.as_bytes()),
+        ("history.csv", history.as_bytes()),
         ("compromise.json", compromise.as_bytes()),
     ];
     std::thread::scope(|s| {
@@ -1219,10 +1172,11 @@ fn write_results(r: &Results, out: &Path) -> anyhow::Result<()> {
 
 /// What a finished run writes, in memory (the Python module's `TuneResult`).
 pub struct Results {
-    /// `pareto.csv`.
-    pub pareto_csv: String,
-    /// `history.csv`.
-    pub history_csv: String,
+    /// `pareto.csv`: the final non-dominated set (see [`results`]).
+    pub pareto: Table,
+    /// `history.csv`: per generation the evaluations, the front's size, the feasible
+    /// members, the hypervolume (missing when not computed) and the times (s).
+    pub history: Table,
     /// `compromise.json`.
     pub compromise: Value,
     /// The warnings about the compromise.
@@ -1248,16 +1202,6 @@ pub fn results(
     let knee = decision::knee(&objs);
     let extra = tp.map(|p| p.extra_indicators()).unwrap_or_default();
     let has_conditions = tp.is_some_and(|p| p.scenario().stability(p.base()).is_some());
-    let mut header = vec!["id".to_string()];
-    header.extend(problem.var_names());
-    header.extend(problem.obj_names());
-    header.extend(extra.iter().map(|n| n.to_string()));
-    if has_conditions {
-        header.push("stable".into());
-    }
-    header.extend(["compromise".into(), "knee".into()]);
-    let mut csv = header.join(",");
-    csv.push('\n');
     // the front's full indicators, and one traced run of the compromise for the warnings
     // about it, run meanwhile on this thread
     let (indicators, traced) = match tp {
@@ -1270,33 +1214,44 @@ pub fn results(
         }
         None => (vec![], None),
     };
-    for (j, m) in members.iter().enumerate() {
-        let mut row = vec![j.to_string()];
-        row.extend(m.x.iter().map(|v| num(*v)));
-        for (name, v) in problem.obj_names().iter().zip(&m.objectives) {
-            row.push(match (tp, name.as_str()) {
-                (Some(_), "psi3") => format!("{}", *v as u64), // a count
-                _ => num(*v),
-            });
-        }
-        if let Some(p) = tp {
-            let i = &indicators[j];
-            for name in &extra {
-                row.push(num(i.get(name).unwrap_or(f64::NAN)));
-            }
-            if has_conditions {
-                let stable = p
-                    .scenario()
-                    .stability(&p.spec(&m.x))
-                    .is_some_and(|s| s.satisfied);
-                row.push(stable.to_string());
-            }
-        }
-        row.push((pick == Some(j)).to_string());
-        row.push((knee == Some(j)).to_string());
-        csv.push_str(&row.join(","));
-        csv.push('\n');
+    let mut pareto = Table::new();
+    pareto.push("id", Column::Count((0..members.len() as u64).collect()));
+    for (i, name) in problem.var_names().into_iter().enumerate() {
+        pareto.push(name, Column::Real(members.iter().map(|m| m.x[i]).collect()));
     }
+    for (i, name) in problem.obj_names().into_iter().enumerate() {
+        let values = members.iter().map(|m| m.objectives[i]);
+        let column = match (tp, name.as_str()) {
+            (Some(_), "psi3") => Column::Count(values.map(|v| v as u64).collect()), // a count
+            _ => Column::Real(values.collect()),
+        };
+        pareto.push(name, column);
+    }
+    if let Some(p) = tp {
+        for name in &extra {
+            pareto.push(
+                *name,
+                Column::Real(
+                    indicators
+                        .iter()
+                        .map(|i| i.get(name).unwrap_or(f64::NAN))
+                        .collect(),
+                ),
+            );
+        }
+        if has_conditions {
+            let stable = members.iter().map(|m| {
+                p.scenario()
+                    .stability(&p.spec(&m.x))
+                    .is_some_and(|s| s.satisfied)
+            });
+            pareto.push("stable", Column::Flag(stable.collect()));
+        }
+    }
+    let flag =
+        |pick: Option<usize>| Column::Flag((0..members.len()).map(|j| pick == Some(j)).collect());
+    pareto.push("compromise", flag(pick));
+    pareto.push("knee", flag(knee));
 
     let mut doc = serde_json::Map::new();
     let mut units: Vec<(String, String)> = vec![];
@@ -1442,8 +1397,8 @@ pub fn results(
     }
     doc.insert("units".into(), u);
     Ok(Results {
-        pareto_csv: csv,
-        history_csv: history_csv(result),
+        pareto,
+        history: history_table(result),
         compromise: Value::Object(doc),
         warnings,
     })

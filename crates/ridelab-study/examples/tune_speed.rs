@@ -3,8 +3,8 @@
 //! the time spent outside the simulations (the engine, its per-generation hypervolume).
 //!
 //! `cargo run --release -p ridelab --example tune_speed`
-use ridelab::scenario::ControllerKind;
-use ridelab::{tune, Scenario};
+use ridelab_study::scenario::ControllerKind;
+use ridelab_study::{tune, Scenario};
 
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);

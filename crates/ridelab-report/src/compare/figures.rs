@@ -1,13 +1,13 @@
 //! The figures of `ridelab compare`, each caption composed from what it draws.
 
-use ridelab_report::format::and_list;
-use ridelab_report::plot::{
+use crate::format::and_list;
+use crate::plot::{
     self, Axis, Bar, Cloud, Mark, Panel, Plot, Rendered, ScatterMatrix, Series, Style,
 };
 
 use super::text::{objective_name, ROBUST_INDICATORS};
-use super::{Case, Study};
-use crate::report::{controller_color, indicator, sig, Color, Figure};
+use crate::common::{controller_color, indicator, sig, Color, Figure};
+use ridelab_study::compare::{Case, Study};
 
 /// Width of the figures (px).
 const WIDE: u32 = 1150;
@@ -228,7 +228,7 @@ fn fronts(study: &Study, out: &mut Vec<Figure>) -> anyhow::Result<()> {
             .tunings
             .iter()
             .map(|t| Cloud {
-                label: format!("{} front", crate::report::controller_label(t.kind)),
+                label: format!("{} front", ridelab_study::labels::controller_label(t.kind)),
                 color: controller_color(t.kind, true),
                 points: t.result.pareto_objectives(),
             })
@@ -268,7 +268,10 @@ fn fronts(study: &Study, out: &mut Vec<Figure>) -> anyhow::Result<()> {
         .iter()
         .map(|t| {
             Bar::new(
-                &format!("{} (tuned)", crate::report::controller_label(t.kind)),
+                &format!(
+                    "{} (tuned)",
+                    ridelab_study::labels::controller_label(t.kind)
+                ),
                 controller_color(t.kind, true),
                 t.hypervolume,
                 sig(t.hypervolume, 4),

@@ -1,11 +1,9 @@
 //! `ridelab simulate`: one closed-loop run of a scenario, its trace and indicators.
 
-use std::path::Path;
-
 use ridelab_sim::{Indicators, Trace};
 use serde_json::{json, Value};
 
-use crate::output::{self, INDICATOR_UNITS};
+use crate::output;
 use crate::scenario::{ControllerSpec, InputError, Scenario};
 use crate::warnings::{self, Warning};
 
@@ -173,117 +171,6 @@ pub fn gains_line(scenario: &Scenario, spec: &ControllerSpec) -> String {
         ));
     }
     parts.join(", ")
-}
-
-/// A plain-text table of the indicators.
-pub fn indicator_table(i: &Indicators) -> String {
-    let doc = output::indicators_json(i);
-    let mut s = String::new();
-    for (key, unit, what) in INDICATOR_UNITS {
-        let v = &doc[*key];
-        let shown = match v.as_f64() {
-            Some(x) if v.is_u64() => format!("{}", x as u64),
-            Some(x) => format!("{x:.6e}"),
-            None => "n/a".into(),
-        };
-        s.push_str(&format!("  {key:<22} {shown:>14} {unit:<6} {what}\n"));
-    }
-    s
-}
-
-/// What `simulate` writes besides `indicators.json`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Options {
-    /// Write `trace.csv` with every `n`-th sample (`Some(1)`: every sample); `None`: no
-    /// trace. The indicators always come from every sample.
-    pub trace_every: Option<usize>,
-    /// Write the standard figures of the run (`plots/*.svg`, [`crate::plot`]).
-    pub plot: bool,
-}
-
-impl Default for Options {
-    fn default() -> Self {
-        Self {
-            trace_every: Some(1),
-            plot: false,
-        }
-    }
-}
-
-/// `ridelab simulate`: run and write `indicators.json` and `trace.csv` into `out`.
-pub fn command(scenario: &Scenario, out: &Path) -> anyhow::Result<()> {
-    command_with(scenario, out, &Options::default())
-}
-
-/// `ridelab simulate` with [`Options`].
-pub fn command_with(scenario: &Scenario, out: &Path, options: &Options) -> anyhow::Result<()> {
-    let dir = output::prepare_dir(out)?;
-    let spec = *scenario.controller();
-    let src = scenario
-        .source()
-        .map(|p| p.display().to_string())
-        .unwrap_or_else(|| "the embedded paper scenario".into());
-    let gains = gains_line(scenario, &spec);
-    println!(
-        "{}{} on {} ({} samples, Ts = {} s)",
-        spec.kind().name(),
-        if gains.is_empty() {
-            String::new()
-        } else {
-            format!(" ({gains})")
-        },
-        src,
-        ridelab_sim::sample_count(scenario.duration(), scenario.sample_time())
-            .map_or_else(|_| "?".into(), |n| n.to_string()),
-        scenario.sample_time()
-    );
-    let run = run(scenario, &spec)?;
-    let warnings = warnings::run(scenario, &spec, &run.trace, &run.indicators);
-    let doc = indicators_document(scenario, &run, &warnings)?;
-    let mut written = vec![format!("{}/indicators.json", out.display())];
-    match options.trace_every {
-        Some(every) => {
-            output::write_atomic_with(&dir.join("trace.csv"), |w| {
-                output::write_trace_csv_every(
-                    w,
-                    &run.trace,
-                    scenario.vehicle().tire_stiffness,
-                    every,
-                )
-            })?;
-            written.push(format!("{}/trace.csv", out.display()));
-        }
-        None => {
-            // a trace of an earlier run would look like this one's
-            let _ = std::fs::remove_file(dir.join("trace.csv"));
-        }
-    }
-    if options.plot {
-        let files = crate::plot::write_run(&dir.join("plots"), scenario, &run)?;
-        written.push(format!("{}/plots/ ({})", out.display(), files.join(", ")));
-    }
-    output::write_atomic(
-        &dir.join("indicators.json"),
-        (serde_json::to_string_pretty(&doc)? + "\n").as_bytes(),
-    )?;
-    print!("{}", indicator_table(&run.indicators));
-    let bands: Vec<&str> =
-        ridelab_model::iso2631::comfort_reactions(run.indicators.comfort.aw_rms).collect();
-    println!(
-        "  ISO 2631-1 comfort (Annex C) for aw_rms: {}",
-        bands.join("; ")
-    );
-    if let Some(s) = scenario.stability(&spec) {
-        println!(
-            "  stability conditions (D = {} N, Δ = {:.6} m/s²): {}",
-            scenario.tuning().disturbance_bound(),
-            s.delta,
-            if s.satisfied { "met" } else { "NOT met" }
-        );
-    }
-    println!("wrote {}", written.join(", "));
-    warnings::print(&warnings);
-    Ok(())
 }
 
 /// Whether `err` is bad input (exit status 2) rather than a failure while running.

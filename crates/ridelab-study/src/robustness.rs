@@ -26,18 +26,16 @@
 
 use std::io::Write;
 use std::ops::Range;
-use std::path::Path;
 
-use anyhow::Context;
-use plotters::prelude::*;
 use ridelab_sim::Indicators;
 use ridelab_stats::{paired_difference, BootstrapOptions, Summary};
 use serde_json::{json, Map, Value};
 
 use crate::frequency::spec_for;
-use crate::output::{self, num};
+use crate::output;
 use crate::progress::{self, Counter};
 use crate::scenario::{ControllerKind, ControllerSpec, Distribution, Domain, InputError, ParamKey};
+use crate::table::{Column, Table};
 use crate::{simulate, Scenario};
 
 /// The indicators drawn in `robustness.svg`.
@@ -193,41 +191,57 @@ impl Study {
 
     /// `samples.csv` of `results`.
     pub fn write_csv(&self, w: &mut dyn Write, results: &[SampleResult]) -> std::io::Result<()> {
-        let mut header = vec!["controller".to_string(), "sample".to_string()];
-        header.extend(self.keys.iter().map(|k| k.name()));
-        header.extend(Indicators::NAMES.iter().map(|s| s.to_string()));
-        header.push("diverged".into());
-        writeln!(w, "{}", header.join(","))?;
-        for r in results {
-            for (spec, run) in self.specs.iter().zip(&r.runs) {
-                let mut row = vec![spec.kind().name().to_string(), r.index.to_string()];
-                row.extend(r.values.iter().map(|v| num(*v)));
-                match run {
-                    Some(i) => {
-                        for (name, v) in i.named() {
-                            row.push(if name == "psi3" {
-                                i.psi3.to_string()
-                            } else if v.is_nan() {
-                                String::new()
-                            } else {
-                                num(v)
-                            });
-                        }
-                        row.push("false".into());
-                    }
-                    None => {
-                        row.extend(Indicators::NAMES.iter().map(|_| String::new()));
-                        row.push("true".into());
-                    }
-                }
-                writeln!(w, "{}", row.join(","))?;
-            }
+        self.table(results).write_csv(w)
+    }
+
+    /// `samples.csv` as a [`Table`]: one row per (sample, controller), sample-major.
+    pub fn table(&self, results: &[SampleResult]) -> Table {
+        let rows = || {
+            results
+                .iter()
+                .flat_map(|r| self.specs.iter().zip(&r.runs).map(move |(s, i)| (r, s, i)))
+        };
+        let mut t = Table::new();
+        t.push(
+            "controller",
+            Column::Text(
+                rows()
+                    .map(|(_, s, _)| s.kind().name().to_string())
+                    .collect(),
+            ),
+        );
+        t.push(
+            "sample",
+            Column::Count(rows().map(|(r, _, _)| r.index as u64).collect()),
+        );
+        for (k, key) in self.keys.iter().enumerate() {
+            t.push(
+                key.name(),
+                Column::Real(rows().map(|(r, _, _)| r.values[k]).collect()),
+            );
         }
-        Ok(())
+        for (n, name) in Indicators::NAMES.iter().enumerate() {
+            let column = if *name == "psi3" {
+                Column::MaybeCount(rows().map(|(_, _, i)| i.as_ref().map(|i| i.psi3)).collect())
+            } else {
+                // a value not computed (NaN) is a missing field, as a diverged run's
+                Column::MaybeReal(
+                    rows()
+                        .map(|(_, _, i)| i.as_ref().map(|i| i.named()[n].1).filter(|v| !v.is_nan()))
+                        .collect(),
+                )
+            };
+            t.push(*name, column);
+        }
+        t.push(
+            "diverged",
+            Column::Flag(rows().map(|(_, _, i)| i.is_none()).collect()),
+        );
+        t
     }
 
     /// The values of indicator `name` of controller `c` over `results` (NaN if diverged).
-    fn column(results: &[SampleResult], c: usize, name: &str) -> Vec<f64> {
+    pub fn column(results: &[SampleResult], c: usize, name: &str) -> Vec<f64> {
         results
             .iter()
             .map(|r| r.runs[c].and_then(|i| i.get(name)).unwrap_or(f64::NAN))
@@ -323,101 +337,6 @@ impl Study {
             "pairs": pairs,
         }))
     }
-
-    /// `robustness.svg`: box plots of [`HEADLINE`] per controller.
-    pub fn figure(&self, results: &[SampleResult]) -> anyhow::Result<String> {
-        let mut svg = String::new();
-        {
-            let root = SVGBackend::with_string(&mut svg, (1080, 750)).into_drawing_area();
-            root.fill(&WHITE)?;
-            let (top, body) = root.split_vertically(30);
-            top.draw(&Text::new(
-                format!(
-                    "{} plants: box p5–p95, black line the median (p50), whiskers min–max",
-                    results.len()
-                ),
-                (70, 8),
-                ("sans-serif", 15),
-            ))?;
-            let panels = body.split_evenly((2, 3));
-            let n = self.specs.len();
-            for (area, name) in panels.iter().zip(HEADLINE) {
-                let sums: Vec<Summary> = (0..n)
-                    .map(|c| Summary::of(&Self::column(results, c, name)))
-                    .collect();
-                let (lo, hi) = sums
-                    .iter()
-                    .filter(|s| s.count > 0)
-                    .fold((f64::INFINITY, 0.0f64), |(a, b), s| {
-                        (a.min(s.min), b.max(s.max))
-                    });
-                if !(lo.is_finite() && hi > 0.0) {
-                    continue;
-                }
-                let unit = output::INDICATOR_UNITS
-                    .iter()
-                    .find(|u| u.0 == name)
-                    .map_or("", |u| u.1);
-                let names: Vec<&str> = self.specs.iter().map(|s| s.kind().name()).collect();
-                let log = lo > 0.0 && hi / lo > 30.0;
-                let caption = format!("{name} ({unit}){}", if log { ", log axis" } else { "" });
-                let mut b = ChartBuilder::on(area);
-                b.caption(caption, ("sans-serif", 16))
-                    .margin(8)
-                    .x_label_area_size(28)
-                    .y_label_area_size(64);
-                let xr = -0.5f64..(n as f64 - 0.5);
-                let fmt_x = |v: &f64| {
-                    let i = v.round();
-                    if (v - i).abs() < 1e-6 && i >= 0.0 && (i as usize) < names.len() {
-                        names[i as usize].to_string()
-                    } else {
-                        String::new()
-                    }
-                };
-                macro_rules! boxes {
-                    ($chart:expr) => {{
-                        let mut chart = $chart;
-                        chart
-                            .configure_mesh()
-                            .light_line_style(TRANSPARENT)
-                            .x_labels(n)
-                            .x_label_formatter(&fmt_x)
-                            .y_label_formatter(&|v| format!("{v:.2e}"))
-                            .disable_x_mesh()
-                            .draw()?;
-                        for (c, s) in sums.iter().enumerate() {
-                            if s.count == 0 {
-                                continue;
-                            }
-                            let x = c as f64;
-                            let color = Palette99::pick(c).to_rgba();
-                            chart.draw_series(std::iter::once(Rectangle::new(
-                                [(x - 0.3, s.p5), (x + 0.3, s.p95)],
-                                color.mix(0.35).filled(),
-                            )))?;
-                            chart.draw_series(std::iter::once(PathElement::new(
-                                vec![(x - 0.3, s.p50), (x + 0.3, s.p50)],
-                                BLACK.stroke_width(2),
-                            )))?;
-                            chart.draw_series(std::iter::once(PathElement::new(
-                                vec![(x, s.min), (x, s.max)],
-                                color.stroke_width(1),
-                            )))?;
-                        }
-                    }};
-                }
-                if log {
-                    boxes!(b.build_cartesian_2d(xr, (lo / 1.2..hi * 1.2).log_scale())?);
-                } else {
-                    let pad = 0.05 * (hi - lo).max(hi.abs() * 1e-3);
-                    boxes!(b.build_cartesian_2d(xr, (lo - pad)..(hi + pad))?);
-                }
-            }
-            root.present()?;
-        }
-        Ok(svg)
-    }
 }
 
 fn fin(x: f64) -> Value {
@@ -440,88 +359,4 @@ fn summary_json(s: &Summary, diverged: usize) -> Value {
         "max": fin(s.max),
         "diverged": diverged,
     })
-}
-
-/// `ridelab robustness`.
-pub fn command(
-    scenario: &Scenario,
-    out: &Path,
-    kinds: Option<Vec<ControllerKind>>,
-    (samples, seed): (Option<usize>, Option<u64>),
-    write_scenario: Option<usize>,
-    threads: usize,
-    quiet: bool,
-) -> anyhow::Result<()> {
-    let dir = output::prepare_dir(out)?;
-    let kinds = kinds.unwrap_or_else(|| vec![scenario.controller().kind()]);
-    let study = Study::new(scenario, &kinds, seed)?;
-    let n = samples.unwrap_or(scenario.uncertainty().samples());
-    if n == 0 {
-        return Err(InputError("--samples: expected at least 1 sample".into()).into());
-    }
-    if study.keys().is_empty() {
-        eprintln!(
-            "warning: {} has no [uncertainty.*] distributions: every sample is the nominal plant",
-            scenario.file_name()
-        );
-    }
-    if let Some(i) = write_scenario {
-        let s = study.sample_scenario(i, &study.specs()[0])?;
-        let path = dir.join(format!("sample-{i}.toml"));
-        output::write_atomic(&path, s.to_toml().as_bytes())?;
-        println!(
-            "wrote {} (sample {i}, replays with ridelab simulate)",
-            path.display()
-        );
-    }
-    let counter = Counter::new("robustness", n, quiet);
-    let t0 = std::time::Instant::now();
-    let results = study.run(0..n, threads, &counter)?;
-    drop(counter);
-    let seconds = t0.elapsed().as_secs_f64();
-    output::write_atomic_with(&dir.join("samples.csv"), |w| study.write_csv(w, &results))?;
-    let summary = study.summary(&results)?;
-    output::write_atomic(
-        &dir.join("summary.json"),
-        (serde_json::to_string_pretty(&summary)? + "\n").as_bytes(),
-    )?;
-    output::write_atomic(
-        &dir.join("robustness.svg"),
-        study.figure(&results).context("robustness.svg")?.as_bytes(),
-    )?;
-    println!(
-        "robustness: {n} plants × {} controllers in {seconds:.2} s (seed {}, {} drawn parameters: {})",
-        study.specs().len(),
-        study.seed(),
-        study.keys().len(),
-        study
-            .keys()
-            .iter()
-            .map(|k| k.name())
-            .collect::<Vec<_>>()
-            .join(", ")
-    );
-    for (c, spec) in study.specs().iter().enumerate() {
-        let name = spec.kind().name();
-        let s = &summary["controllers"][name]["indicators"];
-        let q = |k: &str| {
-            format!(
-                "{k} p50 {:.4e} [p5 {:.4e}, p95 {:.4e}]",
-                s[k]["p50"].as_f64().unwrap_or(f64::NAN),
-                s[k]["p5"].as_f64().unwrap_or(f64::NAN),
-                s[k]["p95"].as_f64().unwrap_or(f64::NAN)
-            )
-        };
-        let diverged = results.iter().filter(|r| r.runs[c].is_none()).count();
-        println!(
-            "  {name:<8} {}; {}; diverged {diverged}",
-            q("rci"),
-            q("aw_rms")
-        );
-    }
-    println!(
-        "wrote {0}/samples.csv, {0}/summary.json and {0}/robustness.svg",
-        out.display()
-    );
-    Ok(())
 }

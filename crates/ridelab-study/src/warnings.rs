@@ -82,13 +82,6 @@ pub fn to_json(warnings: &[Warning]) -> Value {
     )
 }
 
-/// Print the warnings on standard error, `warning: …` and `  check: …`.
-pub fn print(warnings: &[Warning]) {
-    for w in warnings {
-        eprintln!("warning: {}\n  check: {}", w.message, w.check);
-    }
-}
-
 /// The fastest natural frequency of the plant, `max |λ(A)| / 2π` (Hz), over the
 /// eigenvalues of the state matrix of docs/model.md §1 (for the paper's car the wheel-hop
 /// mode, 9.4 Hz).

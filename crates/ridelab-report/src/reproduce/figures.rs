@@ -3,19 +3,19 @@
 //! where one is shaded, a line that the plot layer found hidden under another (and drew
 //! dashed on top) is named, a logarithmic axis is said to be one.
 
-use ridelab_model::Road;
-use ridelab_report::plot::{
+use crate::plot::{
     self, Axis, Bar, Cloud, Mark, Panel, Plot, Rendered, ScatterMatrix, Series, Style,
 };
+use ridelab_model::Road;
 
 use super::text::{disturbance_text, road_text};
-use super::{
+use crate::common::{controller_color, gain_unit, indicator, Color, Figure, INK, PURPLE};
+use ridelab_study::reproduce::{
     controller_label, gains_text, normalise, sig, Case, SamplingRow, Study, PAPER_CI_REDUCTION,
     SAMPLE_TIMES,
 };
-use crate::report::{controller_color, gain_unit, indicator, Color, Figure, INK, PURPLE};
-use crate::scenario::{ControllerKind, ControllerSpec};
-use crate::Scenario;
+use ridelab_study::scenario::{ControllerKind, ControllerSpec};
+use ridelab_study::Scenario;
 
 /// The 50 ms window where chattering shows (s).
 const CHATTER: (f64, f64) = (3.0, 3.05);
@@ -435,7 +435,7 @@ fn indicator_bars(c: &Ctx, out: &mut Vec<Figure>) -> anyhow::Result<()> {
         0 => String::new(),
         _ => format!(
             " {} on a logarithmic axis (their values span more than a factor {}); a zero is written without a bar.",
-            ridelab_report::format::and_list(&logs),
+            crate::format::and_list(&logs),
             plot::BAR_LOG_RATIO
         ),
     };
@@ -743,7 +743,7 @@ fn convergence(c: &Ctx, out: &mut Vec<Figure>) -> anyhow::Result<()> {
             };
             format!(
                 "{label}'s hypervolume falls by {} from its peak at generation {} (to generation {}): {why}.",
-                ridelab_report::format::pct(d.fraction, false),
+                crate::format::pct(d.fraction, false),
                 d.peak as u64,
                 d.at as u64
             )
@@ -908,7 +908,7 @@ fn rig(c: &Ctx, out: &mut Vec<Figure>) -> anyhow::Result<()> {
         "rig.svg",
         format!(
             "The command `ū` of SMC and HOSMC (the paper's gains) on the rig ({}): the whole run (left) and {}–{} s, each sample held until the next (right). The shaded band on the left{} is the window on the right. `max |ū|`: SMC {} N, HOSMC {} N.{}{notes}",
-            super::rig::RIG_FILE,
+            ridelab_study::reproduce::rig::RIG_FILE,
             chatter.0,
             chatter.1,
             if rendered.widened() { " (widened to be visible)" } else { "" },
@@ -936,7 +936,7 @@ fn sigma_rms(c: &Case, from: f64) -> f64 {
 }
 
 /// The zoom window around the road's event (the bump of the paper scenario).
-fn bump_window(s: &crate::Scenario) -> (f64, f64) {
+fn bump_window(s: &ridelab_study::Scenario) -> (f64, f64) {
     match s.road() {
         Road::Bump(b) => {
             let (_, start, length) = b.params();

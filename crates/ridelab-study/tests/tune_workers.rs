@@ -2,9 +2,9 @@
 //! candidates' objectives bit for bit as one thread does, call after call, and a call
 //! made while another is running (two threads sharing the problem) gets the same.
 
-use ridelab::scenario::{ControllerKind, Scenario};
-use ridelab::tune::TuningProblem;
 use ridelab_moga::{Evaluation, Problem};
+use ridelab_study::scenario::{ControllerKind, Scenario};
+use ridelab_study::tune::TuningProblem;
 
 fn candidates(n: usize, shift: f64) -> Vec<Vec<f64>> {
     (0..n)

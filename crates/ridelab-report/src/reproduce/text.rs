@@ -3,15 +3,15 @@
 
 use ridelab_moga::Problem;
 
-use super::{
+use crate::common::{cell, change, indicator, pct, Block, Document, Figure, Table, INDICATOR_ROWS};
+use ridelab_model::Road;
+use ridelab_study::reproduce::{
     controller_label, gains_text, secs, sig, Budget, SamplingRow, Settings, Study, TuningOutcome,
     PAPER_CI_REDUCTION, SAMPLE_TIMES,
 };
-use crate::report::{cell, change, indicator, pct, Block, Document, Figure, Table, INDICATOR_ROWS};
-use crate::scenario::tunable::tuned_parameter;
-use crate::scenario::{ControllerKind, ControllerSpec};
-use crate::Scenario;
-use ridelab_model::Road;
+use ridelab_study::scenario::tunable::tuned_parameter;
+use ridelab_study::scenario::{ControllerKind, ControllerSpec};
+use ridelab_study::Scenario;
 
 /// What the sections share.
 #[derive(Clone, Copy)]
@@ -494,10 +494,15 @@ fn indicators(c: &Ctx, b: &mut Vec<Block>) {
         }
     )));
     b.push(Block::Figure(fig_index(figures, "fig9-indicators.svg")));
-    let cases: Vec<(String, Vec<crate::warnings::Warning>)> = study
+    let cases: Vec<(String, Vec<ridelab_study::warnings::Warning>)> = study
         .cases
         .iter()
-        .map(|c| (c.label(), super::warnings_of(&study.scenario, &c.run)))
+        .map(|c| {
+            (
+                c.label(),
+                ridelab_study::reproduce::warnings_of(&study.scenario, &c.run),
+            )
+        })
         .collect();
     warnings_block(b, &cases);
 }
@@ -827,7 +832,7 @@ fn rig_verdict(study: &Study) -> String {
     let (it, rt) = (ideal_reduction(study, true), r.ci_reduction(true));
     format!(
         "On `{}` (actuator lag, force limit, delay, quantised encoders) HOSMC's chattering reduction relative to SMC is {} with the paper's gains (ideal loop: {}) — {} — and {} with the tuned gains (ideal loop: {}). See [the real rig](#the-real-rig).",
-        super::rig::RIG_FILE,
+        ridelab_study::reproduce::rig::RIG_FILE,
         pct(rp, false),
         pct(ip, false),
         remains(ip, rp),
@@ -837,7 +842,7 @@ fn rig_verdict(study: &Study) -> String {
 }
 
 /// RMS of the controller's `σ` (from its measurements) over `t ≥ from`, m/s.
-fn sigma_rms(run: &crate::simulate::Run, from: f64) -> f64 {
+fn sigma_rms(run: &ridelab_study::simulate::Run, from: f64) -> f64 {
     let v: Vec<f64> = run
         .trace
         .t
@@ -856,8 +861,8 @@ fn real_rig(c: &Ctx, b: &mut Vec<Block>) {
     b.push(Block::Heading(2, "The real rig".into()));
     b.push(Block::Para(format!(
         "The paper's controllers were written for the Quanser active suspension. The same five cases on `{}`, the paper scenario with the loop a bench test has: {} (docs/model.md §8–§9; the scenario file says where each number comes from and which are assumptions). The gains are those above — the paper's, and those tuned on the ideal loop, not tuned again on the rig. `scenarios/rig-*.toml` re-run each case with `ridelab simulate`.",
-        super::rig::RIG_FILE,
-        crate::report::loop_text(&r.scenario)
+        ridelab_study::reproduce::rig::RIG_FILE,
+        crate::common::loop_text(&r.scenario)
     )));
     let limit = r.scenario.actuator().force_limit;
     let mut t = Table::new(
@@ -957,20 +962,20 @@ fn real_rig(c: &Ctx, b: &mut Vec<Block>) {
         } else {
             format!(
                 "**Force limit.** {} reach{} the ±{limit} N limit: the command saturates.",
-                ridelab_report::format::and_list(&at_limit),
+                crate::format::and_list(&at_limit),
                 if at_limit.len() == 1 { "es" } else { "" }
             )
         });
     }
     b.push(Block::List(f));
     b.push(Block::Figure(fig_index(figures, "rig.svg")));
-    let cases: Vec<(String, Vec<crate::warnings::Warning>)> = r
+    let cases: Vec<(String, Vec<ridelab_study::warnings::Warning>)> = r
         .cases
         .iter()
         .map(|rc| {
             (
                 study.case(rc.id).label(),
-                super::warnings_of(&r.scenario, &rc.run),
+                ridelab_study::reproduce::warnings_of(&r.scenario, &rc.run),
             )
         })
         .collect();
@@ -979,8 +984,8 @@ fn real_rig(c: &Ctx, b: &mut Vec<Block>) {
 
 /// The warnings of `cases` (ridelab's checks of what a run cannot have meant), or that
 /// there are none.
-fn warnings_block(b: &mut Vec<Block>, cases: &[(String, Vec<crate::warnings::Warning>)]) {
-    let items = crate::report::warning_items(cases);
+fn warnings_block(b: &mut Vec<Block>, cases: &[(String, Vec<ridelab_study::warnings::Warning>)]) {
+    let items = crate::common::warning_items(cases);
     if items.is_empty() {
         b.push(Block::Para(
             "Warnings: none — ridelab's checks of each run (the wheel leaving the road, travel of metres, sample time against the car's modes and the inputs, the sliding mode kept, saturation, blind sensors) found nothing to report.".into(),
@@ -1222,7 +1227,7 @@ fn indicator_table(study: &Study, smc: &str, hosmc: &str) -> Table {
 }
 
 /// The road as a sentence (Markdown).
-pub fn road_text(s: &crate::Scenario) -> String {
+pub fn road_text(s: &ridelab_study::Scenario) -> String {
     match s.road() {
         Road::Bump(b) => {
             let (height, start, length) = b.params();
@@ -1235,7 +1240,8 @@ pub fn road_text(s: &crate::Scenario) -> String {
     }
 }
 
-pub fn disturbance_text(s: &crate::Scenario) -> String {
+/// The disturbance as a formula, e.g. `1·sin(2π·1·t) N` (`0` for none).
+pub fn disturbance_text(s: &ridelab_study::Scenario) -> String {
     match *s.disturbance() {
         ridelab_model::Disturbance::Sine {
             amplitude,
@@ -1252,7 +1258,7 @@ fn gain(spec: &ControllerSpec, name: &str) -> f64 {
 }
 
 /// The tuning bounds of parameter `name`: the scenario's, else the default.
-fn bounds_of(s: &crate::Scenario, name: &str) -> (f64, f64) {
+fn bounds_of(s: &ridelab_study::Scenario, name: &str) -> (f64, f64) {
     s.tuning()
         .bound(name)
         .or_else(|| tuned_parameter(name).and_then(|p| p.default_bounds))

@@ -19,14 +19,11 @@
 //! are expanded to steps (two points per sample) before the reduction. A series with
 //! fewer points than twice the columns is drawn point by point.
 
-use std::path::Path;
-
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 
-use crate::output;
-use crate::scenario::{ActuatorKind, ControllerSpec, Scenario};
-use crate::simulate::Run;
+use ridelab_study::scenario::{ActuatorKind, ControllerSpec, Scenario};
+use ridelab_study::simulate::Run;
 
 /// Size of every figure (px).
 pub const SIZE: (u32, u32) = (900, 380);
@@ -221,10 +218,8 @@ fn figure(
     Ok(svg)
 }
 
-/// Write the figures of `run` into `dir` (created if missing); returns the file names.
-pub fn write_run(dir: &Path, scenario: &Scenario, run: &Run) -> anyhow::Result<Vec<String>> {
-    std::fs::create_dir_all(dir)
-        .map_err(|e| anyhow::anyhow!("{}: cannot create the folder: {e}", dir.display()))?;
+/// The figures of `run` as `(file name, SVG text)`, in the order of the module table.
+pub fn run_figures(scenario: &Scenario, run: &Run) -> anyhow::Result<Vec<(&'static str, String)>> {
     let tr = &run.trace;
     let kt = scenario.vehicle().tire_stiffness;
     let travel = tr.suspension_travel();
@@ -243,7 +238,7 @@ pub fn write_run(dir: &Path, scenario: &Scenario, run: &Run) -> anyhow::Result<V
         color,
         held: false,
     };
-    let mut figures: Vec<(&str, String)> = vec![
+    let mut figures: Vec<(&'static str, String)> = vec![
         (
             "ys.svg",
             figure(
@@ -346,12 +341,7 @@ pub fn write_run(dir: &Path, scenario: &Scenario, run: &Run) -> anyhow::Result<V
             )?,
         ));
     }
-    let mut names = Vec::new();
-    for (file, svg) in figures {
-        output::write_atomic(&dir.join(file), svg.as_bytes())?;
-        names.push(file.to_string());
-    }
-    Ok(names)
+    Ok(figures)
 }
 
 #[cfg(test)]

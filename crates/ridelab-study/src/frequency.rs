@@ -1,0 +1,186 @@
+//! `ridelab frequency`: the closed loop's response to sine roads (docs/model.md §13).
+//!
+//! For every frequency of `[frequency]`'s grid, one run of the scenario's loop (vehicle,
+//! actuator, limits, delay, sensors, controller) on the road `a·sin(2πf t)`, the
+//! disturbance off unless `keep_disturbance`; the first-harmonic gain of `ys`, `ÿs`, the
+//! suspension travel, the dynamic tire force and `ū` over the measured window
+//! ([`ridelab_sim::frequency`]). The runs are independent and spread over the threads;
+//! the files do not depend on the thread count.
+//!
+//! Files: `frequency.csv` (the first controller: the scenario's, or the first of
+//! `--controllers`), `frequency-<kind>.csv` for every controller of `--controllers`, and
+//! `frequency.svg` (gains of body acceleration, suspension travel and tire force,
+//! log–log, every controller overlaid). For the passive car the csv also has the exact
+//! magnitudes of the continuous transfer functions (`*_exact`).
+
+use std::io::Write;
+
+use anyhow::Context;
+use ridelab_model::{Disturbance, QuarterCarPlant};
+use ridelab_sim::frequency::{measure, passive_response, Gains, SIGNALS};
+
+use crate::progress::{self, Counter};
+use crate::scenario::{ControllerKind, ControllerSpec, InputError, Scenario};
+use crate::table::{Column, Table};
+
+/// The measured response of one controller.
+#[derive(Clone, Debug)]
+pub struct Response {
+    /// The controller.
+    pub spec: ControllerSpec,
+    /// Frequencies (Hz).
+    pub frequencies: Vec<f64>,
+    /// Gains per frequency (see [`ridelab_sim::frequency::Gains`]).
+    pub gains: Vec<Gains>,
+    /// For the passive car: the exact `|H|` of `[ys, ÿs, travel, tire force]`.
+    pub exact: Option<Vec<[f64; 4]>>,
+}
+
+/// The controller of `kind` on `scenario`: the scenario's own when it is of that kind,
+/// else the kind's defaults (docs/model.md §4, §12).
+pub fn spec_for(scenario: &Scenario, kind: ControllerKind) -> ControllerSpec {
+    if scenario.controller().kind() == kind {
+        *scenario.controller()
+    } else {
+        ControllerSpec::default_for(kind)
+    }
+}
+
+/// Parse `--controllers a,b,c` (names as in `[controller] kind`).
+pub fn parse_kinds(list: &str) -> Result<Vec<ControllerKind>, InputError> {
+    let names: Vec<&str> = list
+        .split(',')
+        .map(str::trim)
+        .filter(|s| !s.is_empty())
+        .collect();
+    kinds_named(&names, "--controllers")
+}
+
+/// The controllers named `names` (as in `[controller] kind`), each once; `what` names the
+/// argument in the error (`--controllers`, or a Python argument's name).
+pub fn kinds_named<S: AsRef<str>>(
+    names: &[S],
+    what: &str,
+) -> Result<Vec<ControllerKind>, InputError> {
+    let mut out = Vec::new();
+    for name in names.iter().map(AsRef::as_ref) {
+        let k = ControllerKind::parse(name).ok_or_else(|| {
+            InputError(format!(
+                "{what}: unknown controller `{name}`; expected a list of {}",
+                ControllerKind::ALL.map(|k| k.name()).join(", ")
+            ))
+        })?;
+        if out.contains(&k) {
+            return Err(InputError(format!("{what}: `{name}` is listed twice")));
+        }
+        out.push(k);
+    }
+    if out.is_empty() {
+        return Err(InputError(format!(
+            "{what}: expected at least one controller"
+        )));
+    }
+    Ok(out)
+}
+
+/// Measure the response of `spec` on `scenario` on `threads` threads.
+pub fn response(
+    scenario: &Scenario,
+    spec: &ControllerSpec,
+    threads: usize,
+    counter: &Counter,
+) -> anyhow::Result<Response> {
+    let fs = scenario.frequency();
+    let frequencies = fs.frequencies();
+    let config = scenario.loop_config(false)?;
+    let car = scenario.car();
+    let disturbance = if fs.keep_disturbance() {
+        *scenario.disturbance()
+    } else {
+        Disturbance::None
+    };
+    let controller = scenario.build_controller(spec)?;
+    let ts = scenario.sample_time();
+    let a = fs.amplitude();
+    let results = progress::parallel_map(frequencies.len(), threads, counter, |j| {
+        measure(
+            car,
+            &config,
+            &disturbance,
+            &mut { controller },
+            (a, frequencies[j]),
+            ts,
+        )
+    });
+    let mut gains = Vec::with_capacity(results.len());
+    for (r, f) in results.into_iter().zip(&frequencies) {
+        gains.push(r.with_context(|| format!("{} at {f} Hz", spec.kind().name()))?);
+    }
+    let exact = (spec.kind() == ControllerKind::Passive && !fs.keep_disturbance()).then(|| {
+        let plant = QuarterCarPlant::new(car, config.actuator).expect("validated actuator");
+        frequencies
+            .iter()
+            .map(|&f| passive_response(&plant, f))
+            .collect()
+    });
+    Ok(Response {
+        spec: *spec,
+        frequencies,
+        gains,
+        exact,
+    })
+}
+
+/// `frequency.csv` of one response ([`Response::table`]).
+pub fn write_csv(w: &mut dyn Write, r: &Response) -> std::io::Result<()> {
+    r.table().write_csv(w)
+}
+
+impl Response {
+    /// The columns of `frequency.csv`: `frequency_hz`, the gains of
+    /// [`ridelab_sim::frequency::SIGNALS`], and for the passive car the exact magnitudes
+    /// (`*_exact`).
+    pub fn table(&self) -> Table {
+        let mut t = Table::new();
+        t.push("frequency_hz", Column::Real(self.frequencies.clone()));
+        for (c, name) in SIGNALS.iter().enumerate() {
+            t.push(
+                *name,
+                Column::Real(self.gains.iter().map(|g| g[c]).collect()),
+            );
+        }
+        if let Some(e) = &self.exact {
+            for (c, name) in SIGNALS[..4].iter().enumerate() {
+                t.push(
+                    format!("{name}_exact"),
+                    Column::Real(e.iter().map(|v| v[c]).collect()),
+                );
+            }
+        }
+        t
+    }
+}
+
+/// The responses of every controller of `kinds` on `scenario` (each with the scenario's
+/// gains if it is the scenario's kind, else its defaults: [`spec_for`]), in that order,
+/// on `threads` threads; every controller is checked before the first run.
+pub fn responses(
+    scenario: &Scenario,
+    kinds: &[ControllerKind],
+    threads: usize,
+    progress: &dyn crate::Progress,
+) -> anyhow::Result<Vec<Response>> {
+    let specs: Vec<ControllerSpec> = kinds.iter().map(|&k| spec_for(scenario, k)).collect();
+    for s in &specs {
+        scenario.build_controller(s)?;
+    }
+    let counter = Counter::new(
+        progress,
+        "frequency",
+        scenario.frequency().points() * specs.len(),
+    );
+    specs
+        .iter()
+        .map(|s| response(scenario, s, threads, &counter))
+        .collect()
+}

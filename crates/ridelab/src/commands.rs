@@ -1,0 +1,359 @@
+//! The commands that write files: each runs its study through `ridelab_study`, draws
+//! its figures and report through `ridelab_report`, writes the files (each atomically)
+//! and prints what it did.
+
+use std::path::Path;
+
+use anyhow::Context;
+use ridelab_report::Document;
+use ridelab_sim::Indicators;
+use ridelab_study::format::secs;
+use ridelab_study::output::{self, INDICATOR_UNITS};
+use ridelab_study::progress::Counter;
+use ridelab_study::robustness::Study;
+use ridelab_study::scenario::{ControllerKind, InputError};
+use ridelab_study::{compare, frequency, reproduce, simulate, warnings, Progress, Scenario};
+
+use crate::terminal::{print_warnings, Terminal};
+
+/// A plain-text table of the indicators.
+pub fn indicator_table(i: &Indicators) -> String {
+    let doc = output::indicators_json(i);
+    let mut s = String::new();
+    for (key, unit, what) in INDICATOR_UNITS {
+        let v = &doc[*key];
+        let shown = match v.as_f64() {
+            Some(x) if v.is_u64() => format!("{}", x as u64),
+            Some(x) => format!("{x:.6e}"),
+            None => "n/a".into(),
+        };
+        s.push_str(&format!("  {key:<22} {shown:>14} {unit:<6} {what}\n"));
+    }
+    s
+}
+
+/// What `simulate` writes besides `indicators.json`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct SimulateOptions {
+    /// Write `trace.csv` with every `n`-th sample (`Some(1)`: every sample); `None`: no
+    /// trace. The indicators always come from every sample.
+    pub trace_every: Option<usize>,
+    /// Write the standard figures of the run (`plots/*.svg`, [`ridelab_report::run_figures`]).
+    pub plot: bool,
+}
+
+impl Default for SimulateOptions {
+    fn default() -> Self {
+        Self {
+            trace_every: Some(1),
+            plot: false,
+        }
+    }
+}
+
+/// `ridelab simulate` with [`Options`].
+pub fn simulate_with(
+    scenario: &Scenario,
+    out: &Path,
+    options: &SimulateOptions,
+) -> anyhow::Result<()> {
+    let dir = output::prepare_dir(out)?;
+    let spec = *scenario.controller();
+    let src = scenario
+        .source()
+        .map(|p| p.display().to_string())
+        .unwrap_or_else(|| "the embedded paper scenario".into());
+    let gains = simulate::gains_line(scenario, &spec);
+    println!(
+        "{}{} on {} ({} samples, Ts = {} s)",
+        spec.kind().name(),
+        if gains.is_empty() {
+            String::new()
+        } else {
+            format!(" ({gains})")
+        },
+        src,
+        ridelab_sim::sample_count(scenario.duration(), scenario.sample_time())
+            .map_or_else(|_| "?".into(), |n| n.to_string()),
+        scenario.sample_time()
+    );
+    let run = simulate::run(scenario, &spec)?;
+    let warnings = warnings::run(scenario, &spec, &run.trace, &run.indicators);
+    let doc = simulate::indicators_document(scenario, &run, &warnings)?;
+    let mut written = vec![format!("{}/indicators.json", out.display())];
+    match options.trace_every {
+        Some(every) => {
+            output::write_atomic_with(&dir.join("trace.csv"), |w| {
+                output::write_trace_csv_every(
+                    w,
+                    &run.trace,
+                    scenario.vehicle().tire_stiffness,
+                    every,
+                )
+            })?;
+            written.push(format!("{}/trace.csv", out.display()));
+        }
+        None => {
+            // a trace of an earlier run would look like this one's
+            let _ = std::fs::remove_file(dir.join("trace.csv"));
+        }
+    }
+    if options.plot {
+        let plots = dir.join("plots");
+        std::fs::create_dir_all(&plots)
+            .map_err(|e| anyhow::anyhow!("{}: cannot create the folder: {e}", plots.display()))?;
+        let figures = ridelab_report::run_figures::run_figures(scenario, &run)?;
+        for (file, svg) in &figures {
+            output::write_atomic(&plots.join(file), svg.as_bytes())?;
+        }
+        let files: Vec<&str> = figures.iter().map(|f| f.0).collect();
+        written.push(format!("{}/plots/ ({})", out.display(), files.join(", ")));
+    }
+    output::write_atomic(
+        &dir.join("indicators.json"),
+        (serde_json::to_string_pretty(&doc)? + "\n").as_bytes(),
+    )?;
+    print!("{}", indicator_table(&run.indicators));
+    let bands: Vec<&str> =
+        ridelab_model::iso2631::comfort_reactions(run.indicators.comfort.aw_rms).collect();
+    println!(
+        "  ISO 2631-1 comfort (Annex C) for aw_rms: {}",
+        bands.join("; ")
+    );
+    if let Some(s) = scenario.stability(&spec) {
+        println!(
+            "  stability conditions (D = {} N, Δ = {:.6} m/s²): {}",
+            scenario.tuning().disturbance_bound(),
+            s.delta,
+            if s.satisfied { "met" } else { "NOT met" }
+        );
+    }
+    println!("wrote {}", written.join(", "));
+    print_warnings(&warnings);
+    Ok(())
+}
+
+/// `ridelab frequency`: measure and write the files into `out`.
+pub fn frequency(
+    scenario: &Scenario,
+    out: &Path,
+    kinds: Option<Vec<ControllerKind>>,
+    threads: usize,
+    quiet: bool,
+) -> anyhow::Result<()> {
+    let dir = output::prepare_dir(out)?;
+    let explicit = kinds.is_some();
+    let kinds = kinds.unwrap_or_else(|| vec![scenario.controller().kind()]);
+    let responses = frequency::responses(scenario, &kinds, threads, &Terminal::new(None, quiet))?;
+    output::write_atomic_with(&dir.join("frequency.csv"), |w| {
+        frequency::write_csv(w, &responses[0])
+    })?;
+    if explicit {
+        for r in &responses {
+            let name = format!("frequency-{}.csv", r.spec.kind().name());
+            output::write_atomic_with(&dir.join(name), |w| frequency::write_csv(w, r))?;
+        }
+    }
+    output::write_atomic(
+        &dir.join("frequency.svg"),
+        ridelab_report::frequency::figure(&responses)?.as_bytes(),
+    )?;
+    let fs = scenario.frequency();
+    println!(
+        "frequency response: {} points from {} to {} Hz, road amplitude {} m, Ts = {} s{}",
+        fs.points(),
+        fs.min(),
+        fs.max(),
+        fs.amplitude(),
+        scenario.sample_time(),
+        if fs.keep_disturbance() {
+            ", with the disturbance"
+        } else {
+            ", disturbance off"
+        }
+    );
+    for r in &responses {
+        // local maxima of |ÿs/y0| inside the grid (a rise to the grid's end is no peak)
+        let g: Vec<f64> = r.gains.iter().map(|g| g[1]).collect();
+        let peaks: Vec<String> = (1..g.len().saturating_sub(1))
+            .filter(|&j| g[j] > g[j - 1] && g[j] >= g[j + 1])
+            .map(|j| format!("{:.3} Hz ({:.4e} 1/s²)", r.frequencies[j], g[j]))
+            .collect();
+        println!(
+            "  {:<8} peaks of |ÿs/y0| on the grid: {}",
+            r.spec.kind().name(),
+            if peaks.is_empty() {
+                "none".to_string()
+            } else {
+                peaks.join(", ")
+            }
+        );
+    }
+    println!(
+        "wrote {}/frequency.csv{} and {}/frequency.svg",
+        out.display(),
+        if explicit {
+            " (and one csv per controller)"
+        } else {
+            ""
+        },
+        out.display()
+    );
+    Ok(())
+}
+
+/// `ridelab robustness`.
+pub fn robustness(
+    scenario: &Scenario,
+    out: &Path,
+    kinds: Option<Vec<ControllerKind>>,
+    (samples, seed): (Option<usize>, Option<u64>),
+    write_scenario: Option<usize>,
+    threads: usize,
+    quiet: bool,
+) -> anyhow::Result<()> {
+    let dir = output::prepare_dir(out)?;
+    let kinds = kinds.unwrap_or_else(|| vec![scenario.controller().kind()]);
+    let study = Study::new(scenario, &kinds, seed)?;
+    let n = samples.unwrap_or(scenario.uncertainty().samples());
+    if n == 0 {
+        return Err(InputError("--samples: expected at least 1 sample".into()).into());
+    }
+    if study.keys().is_empty() {
+        eprintln!(
+            "warning: {} has no [uncertainty.*] distributions: every sample is the nominal plant",
+            scenario.file_name()
+        );
+    }
+    if let Some(i) = write_scenario {
+        let s = study.sample_scenario(i, &study.specs()[0])?;
+        let path = dir.join(format!("sample-{i}.toml"));
+        output::write_atomic(&path, s.to_toml().as_bytes())?;
+        println!(
+            "wrote {} (sample {i}, replays with ridelab simulate)",
+            path.display()
+        );
+    }
+    let terminal = Terminal::new(None, quiet);
+    let counter = Counter::new(&terminal, "robustness", n);
+    let t0 = std::time::Instant::now();
+    let results = study.run(0..n, threads, &counter)?;
+    drop(counter);
+    let seconds = t0.elapsed().as_secs_f64();
+    output::write_atomic_with(&dir.join("samples.csv"), |w| study.write_csv(w, &results))?;
+    let summary = study.summary(&results)?;
+    output::write_atomic(
+        &dir.join("summary.json"),
+        (serde_json::to_string_pretty(&summary)? + "\n").as_bytes(),
+    )?;
+    output::write_atomic(
+        &dir.join("robustness.svg"),
+        ridelab_report::robustness::figure(&study, &results)
+            .context("robustness.svg")?
+            .as_bytes(),
+    )?;
+    println!(
+        "robustness: {n} plants × {} controllers in {seconds:.2} s (seed {}, {} drawn parameters: {})",
+        study.specs().len(),
+        study.seed(),
+        study.keys().len(),
+        study
+            .keys()
+            .iter()
+            .map(|k| k.name())
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    for (c, spec) in study.specs().iter().enumerate() {
+        let name = spec.kind().name();
+        let s = &summary["controllers"][name]["indicators"];
+        let q = |k: &str| {
+            format!(
+                "{k} p50 {:.4e} [p5 {:.4e}, p95 {:.4e}]",
+                s[k]["p50"].as_f64().unwrap_or(f64::NAN),
+                s[k]["p5"].as_f64().unwrap_or(f64::NAN),
+                s[k]["p95"].as_f64().unwrap_or(f64::NAN)
+            )
+        };
+        let diverged = results.iter().filter(|r| r.runs[c].is_none()).count();
+        println!(
+            "  {name:<8} {}; {}; diverged {diverged}",
+            q("rci"),
+            q("aw_rms")
+        );
+    }
+    println!(
+        "wrote {0}/samples.csv, {0}/summary.json and {0}/robustness.svg",
+        out.display()
+    );
+    Ok(())
+}
+
+/// `ridelab compare`: run the comparison and write the report into `--out`.
+pub fn compare(args: &compare::Args) -> anyhow::Result<()> {
+    let scenario = Scenario::load_with(args.scenario.as_deref(), &args.set)?;
+    let settings = compare::Settings::from_args(args, &scenario)?;
+    let dir = output::prepare_dir(&settings.out)?;
+    let terminal = Terminal::new(Some("compare"), false);
+    let mut study = compare::run_study(&settings, scenario, &terminal)?;
+    terminal.note("rendering the figures and writing the report…");
+    let doc = ridelab_report::compare::render(&mut study)?;
+    compare::write_data(&study, &dir)?;
+    write_document(&doc, &dir)?;
+    let t = &study.timings;
+    terminal.note(&format!(
+        "done in {} s (simulation {} s, tuning {} s, tuned simulations {} s, frequency responses {} s, robustness {} s, figures {} s)",
+        secs(t.total),
+        secs(t.simulate),
+        secs(t.tune),
+        secs(t.simulate_tuned),
+        secs(t.frequency),
+        secs(t.robustness),
+        secs(t.figures)
+    ));
+    println!(
+        "wrote {0}/report.html and {0}/report.md ({1} figures), {0}/results.json, {0}/scenarios/",
+        settings.out.display(),
+        doc.figures.len()
+    );
+    Ok(())
+}
+
+/// `ridelab reproduce`: run the study and write the report into `settings.out`.
+pub fn reproduce(args: &reproduce::Args) -> anyhow::Result<()> {
+    let settings = reproduce::Settings::from_args(args)?;
+    let dir = output::prepare_dir(&settings.out)?;
+    let terminal = Terminal::new(Some("reproduce"), false);
+    let mut study = reproduce::run_study(&settings, &terminal)?;
+    terminal.note("rendering the figures and writing the report…");
+    let report = ridelab_report::reproduce::render(&mut study)?;
+    reproduce::write_data(&study, &dir)?;
+    write_document(&report, &dir)?;
+    let t = &study.timings;
+    terminal.note(&format!(
+        "done in {} s (tuning {} + {} s, simulation {} s, rig {} s, sampling study {} s, seed study {} s, figures {} s)",
+        secs(t.total),
+        secs(t.tune_smc),
+        secs(t.tune_hosmc),
+        secs(t.simulate),
+        secs(t.rig),
+        secs(t.sampling),
+        secs(t.seeds),
+        secs(t.figures)
+    ));
+    println!(
+        "wrote {0}/report.html and {0}/report.md ({1} figures), {0}/results.json",
+        settings.out.display(),
+        report.figures.len()
+    );
+    Ok(())
+}
+
+/// Write the document's files into `dir`, each atomically (figures first, the reports
+/// last).
+pub fn write_document(doc: &Document, dir: &Path) -> anyhow::Result<()> {
+    for (name, bytes) in doc.files() {
+        output::write_atomic(&dir.join(name), &bytes)?;
+    }
+    Ok(())
+}
