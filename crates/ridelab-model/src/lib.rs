@@ -1,7 +1,10 @@
-//! The physical world of ridelab: the quarter-car plant, road profiles and disturbance
-//! forces. `no_std` (with `alloc` for tabulated roads), SI units throughout.
+//! The physical world of ridelab: the quarter-car and half-car plants, road profiles and
+//! disturbance forces. `no_std` (with `alloc` for tabulated roads), SI units throughout.
 //!
 //! - [`quarter_car`]: the plant of the paper's eqs. 30–34 as a linear state-space model.
+//! - [`half_car`]: the pitch-plane half car (heave, pitch, two axles; docs/model.md §14).
+//! - [`plant`]: the plant as data — `N` states, `M` held commands, exogenous channels and
+//!   output rows ([`MimoPlant`]; the quarter car's [`LinearPlant`] is `M = 1`).
 //! - [`signal`]: the [`Signal`] trait shared by roads and disturbances — a scalar function
 //!   of time that also tells its breakpoints and its closed form between them, so that a
 //!   simulator can integrate the plant exactly.
@@ -14,6 +17,7 @@
 extern crate alloc;
 
 pub mod disturbance;
+pub mod half_car;
 pub mod iso2631;
 pub mod plant;
 pub mod quarter_car;
@@ -22,7 +26,8 @@ pub mod road;
 pub mod signal;
 
 pub use disturbance::Disturbance;
-pub use plant::{ActuatorModel, Channel, LinearPlant, QuarterCarPlant};
+pub use half_car::{HalfCar, HalfCarParams, HalfCarPlant};
+pub use plant::{ActuatorModel, Channel, LinearPlant, MimoOutputRow, MimoPlant, QuarterCarPlant};
 pub use quarter_car::{LinearModel, QuarterCar, QuarterCarParams};
 pub use road::Road;
 pub use signal::{Harmonic, Piece, Signal};

@@ -25,6 +25,18 @@
 //! travel `ys − yus` and the dynamic tire force `kt(yus − y0)`; [`QuarterCarPlant::outputs`]
 //! evaluates them, and [`QuarterCarPlant::output_matrices`] gives the same map as
 //! `(C, D, F)` rows for analysis (exact augmentation by a filter, transfer functions).
+//!
+//! The general shape is [`MimoPlant`]: `N` states and `M` held commands, each command with
+//! its own input vector (the columns of `B`), the same exogenous [`Channel`]s, and output
+//! rows [`MimoOutputRow`] with one `D` entry per command:
+//!
+//! ```text
+//! ẋ = A·x + B·ū + Σ_c (e_c·w_c(t) + r_c·ẇ_c(t))       ū ∈ ℝᴹ the held commands (N)
+//! y = C·x + D·ū + F·w
+//! ```
+//!
+//! The quarter car's [`LinearPlant`] and [`OutputRow`] are its `M = 1` instance (`From`
+//! converts them); the half car ([`crate::half_car::HalfCarPlant`]) is `M = 2`.
 
 use alloc::vec::Vec;
 
@@ -48,6 +60,57 @@ pub struct LinearPlant<const N: usize> {
     pub command: [f64; N],
     /// The exogenous inputs, in the order the simulator is given their signals.
     pub inputs: Vec<Channel<N>>,
+}
+
+/// A linear time-invariant plant with `N` states and `M` held commands — the general
+/// shape of which [`LinearPlant`] is the instance `M = 1` (`From` converts it):
+///
+/// ```text
+/// ẋ = A·x + Σ_j commands_j·ū_j + Σ_c (value_c·w_c + rate_c·ẇ_c)
+/// ```
+///
+/// The half car is `M = 2` (front, rear; [`crate::half_car`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct MimoPlant<const N: usize, const M: usize> {
+    /// State matrix `A` (1/s, 1/s² entries), row-major.
+    pub a: [[f64; N]; N],
+    /// One input vector per held command `ū_j` (N): state units per N per second. These
+    /// are the columns of the `N×M` command matrix `B`.
+    pub commands: [[f64; N]; M],
+    /// The exogenous inputs, in the order the simulator is given their signals.
+    pub inputs: Vec<Channel<N>>,
+}
+
+impl<const N: usize, const M: usize> MimoPlant<N, M> {
+    /// `ẋ = A·x + B·ū + Σ_c (value_c·w_c + rate_c·ẇ_c)` for the state `x`, the held
+    /// commands `u` (N), and the exogenous inputs' values `w` and rates `w_rate`, one each
+    /// per channel in [`Self::inputs`]' order (a missing entry counts as 0).
+    pub fn derivative(&self, x: &[f64; N], u: &[f64; M], w: &[f64], w_rate: &[f64]) -> [f64; N] {
+        core::array::from_fn(|i| {
+            let mut s = 0.0;
+            for (a, xj) in self.a[i].iter().zip(x) {
+                s += a * xj;
+            }
+            for (b, uj) in self.commands.iter().zip(u) {
+                s += b[i] * uj;
+            }
+            for (c, ch) in self.inputs.iter().enumerate() {
+                s += ch.value[i] * w.get(c).copied().unwrap_or(0.0)
+                    + ch.rate[i] * w_rate.get(c).copied().unwrap_or(0.0);
+            }
+            s
+        })
+    }
+}
+
+impl<const N: usize> From<LinearPlant<N>> for MimoPlant<N, 1> {
+    fn from(p: LinearPlant<N>) -> Self {
+        Self {
+            a: p.a,
+            commands: [p.command],
+            inputs: p.inputs,
+        }
+    }
 }
 
 /// The actuator between the held command `ū` and the force on the masses
@@ -85,6 +148,50 @@ pub struct OutputRow<const N: usize> {
     pub command: f64,
     /// `f`: per unit of each exogenous input, in the plant's input order.
     pub inputs: Vec<f64>,
+}
+
+/// One row of an output map `y = c·x + D·ū + f·w` of a plant with `M` commands — the
+/// general shape of which [`OutputRow`] is the instance `M = 1` (`From` converts it).
+#[derive(Clone, Debug, PartialEq)]
+pub struct MimoOutputRow<const N: usize, const M: usize> {
+    /// Output name as in the trace.
+    pub name: &'static str,
+    /// `c`: per state.
+    pub state: [f64; N],
+    /// `D`'s row: per N of each held command.
+    pub command: [f64; M],
+    /// `f`: per unit of each exogenous input, in the plant's input order.
+    pub inputs: Vec<f64>,
+}
+
+impl<const N: usize, const M: usize> MimoOutputRow<N, M> {
+    /// `y = c·x + D·ū + f·w` for the state `x`, the held commands `u` (N) and the
+    /// exogenous inputs' values `w` (in the plant's input order; a missing entry counts
+    /// as 0), in the output's unit.
+    pub fn evaluate(&self, x: &[f64; N], u: &[f64; M], w: &[f64]) -> f64 {
+        let mut s = 0.0;
+        for (c, xi) in self.state.iter().zip(x) {
+            s += c * xi;
+        }
+        for (d, ui) in self.command.iter().zip(u) {
+            s += d * ui;
+        }
+        for (f, wi) in self.inputs.iter().zip(w) {
+            s += f * wi;
+        }
+        s
+    }
+}
+
+impl<const N: usize> From<OutputRow<N>> for MimoOutputRow<N, 1> {
+    fn from(r: OutputRow<N>) -> Self {
+        Self {
+            name: r.name,
+            state: r.state,
+            command: [r.command],
+            inputs: r.inputs,
+        }
+    }
 }
 
 /// The recorded outputs of the quarter car at one instant, for `L` lanes.
@@ -284,6 +391,39 @@ mod tests {
             }
             s
         })
+    }
+
+    /// The quarter car as the `M = 1` instance of the general plant: the same derivative
+    /// (to rounding, 1e-12 relative: the same products summed in another order) and the
+    /// same output rows.
+    #[test]
+    fn quarter_car_is_the_single_command_mimo_plant() {
+        let car = QuarterCar::new(QuarterCarParams::PAPER).unwrap();
+        let tau = 0.005;
+        let p =
+            QuarterCarPlant::new(car, ActuatorModel::FirstOrder { time_constant: tau }).unwrap();
+        let lp = p.linear::<5>().unwrap();
+        let mp = MimoPlant::from(lp.clone());
+        let x = [0.01, -0.3, 0.004, 0.7, 3.0];
+        let (u, y0, v0, d) = (1.2, 0.002, -0.05, 0.5);
+        let want = derivative(&lp, &x, u, [y0, v0, d]);
+        let got = mp.derivative(&x, &[u], &[y0, d], &[v0, 0.0]);
+        for i in 0..5 {
+            assert!(
+                (got[i] - want[i]).abs() <= 1e-12 * want[i].abs().max(1.0),
+                "row {i}"
+            );
+        }
+        for row in p.output_matrices::<5>() {
+            let mr = MimoOutputRow::from(row.clone());
+            let direct = (0..5).map(|i| row.state[i] * x[i]).sum::<f64>()
+                + row.command * u
+                + row.inputs[0] * y0
+                + row.inputs[1] * d;
+            let via = mr.evaluate(&x, &[u], &[y0, d]);
+            assert!((via - direct).abs() <= 1e-12 * direct.abs().max(1.0));
+            assert_eq!(mr.name, row.name);
+        }
     }
 
     #[test]
