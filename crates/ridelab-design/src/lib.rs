@@ -13,15 +13,21 @@
 //! - [`quarter_car_gain`]: the discrete LQR gain `K` of the nominal quarter car for the
 //!   cost `Σ zᵀWz + r·c²`, `z = [ÿs, ys − yus, yus, ẏs]` (module [`quarter_car`]), for
 //!   the law `c = −K·m` of `ridelab_control::Lqr`.
+//! - [`half_car_gain`]: the same design for the nominal half car (docs/model.md §14): two
+//!   inputs, `z = [z̈, θ̈, zbf − zf, zbr − zr, zf, zr, ż]`, `K` 2×8 (module [`half_car`]).
 //!
 //! All quantities are SI: m, s, kg, N, N/m, N·s/m.
 #![warn(missing_docs)]
 
 pub mod dare;
+pub mod half_car;
 pub mod quarter_car;
 pub mod zoh;
 
 pub use dare::{dare, dare_with, DareOptions, DareSolution};
+pub use half_car::{
+    half_car_gain, half_car_gain_with, HalfCarLqrDesign, HalfCarLqrProblem, HalfCarLqrWeights,
+};
 pub use quarter_car::{
     quarter_car_gain, quarter_car_gain_with, LqrDesign, LqrWeights, QuarterCarLqrProblem,
 };
@@ -35,7 +41,8 @@ pub enum LqrError {
     /// A cost weight is negative, NaN or infinite.
     #[error("LQR weight `{name}` = {value} must be a finite number >= 0")]
     InvalidWeight {
-        /// The weight's name (`q_acceleration`, `q_travel`, `q_tire`, `q_velocity`, `r`).
+        /// The weight's name (`q_acceleration`, `q_travel`, `q_tire`, `q_velocity`, `r`;
+        /// for the half car also `q_pitch_acceleration`).
         name: &'static str,
         /// Its value.
         value: f64,
@@ -47,6 +54,16 @@ pub enum LqrError {
          make r > 0, or q_acceleration > 0 when r = 0"
     )]
     NoInputWeight,
+    /// Half car: `r = 0` and `q_acceleration = 0` or `q_pitch_acceleration = 0`: some
+    /// combination of the two commands costs nothing.
+    #[error(
+        "the half-car LQR weights give no solution: with r = 0 the input weight \
+         R = DᵀWD is positive definite only if q_acceleration > 0 and \
+         q_pitch_acceleration > 0 (the heave acceleration sees the sum of the two \
+         commands, the pitch acceleration their moment), otherwise a combination of the \
+         commands costs nothing; make r > 0, or both acceleration weights > 0 when r = 0"
+    )]
+    HalfCarNoInputWeight,
     /// The nominal vehicle's parameters are not physical.
     #[error("LQR design model: {0}")]
     Vehicle(#[from] ModelError),
