@@ -57,6 +57,7 @@
 #![warn(missing_docs)]
 
 pub mod lanes;
+pub mod mimo;
 pub mod real;
 pub use real::Real;
 pub mod stability;

@@ -25,6 +25,7 @@ mod fitness;
 pub mod frequency;
 pub mod indicators;
 pub mod linalg;
+pub mod mimo;
 pub mod sensors;
 mod simd;
 pub mod trace;
