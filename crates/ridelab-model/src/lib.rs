@@ -7,7 +7,8 @@
 //!   output rows ([`MimoPlant`]; the quarter car's [`LinearPlant`] is `M = 1`).
 //! - [`signal`]: the [`Signal`] trait shared by roads and disturbances — a scalar function
 //!   of time that also tells its breakpoints and its closed form between them, so that a
-//!   simulator can integrate the plant exactly.
+//!   simulator can integrate the plant exactly; [`Delayed`], a signal seen a fixed time
+//!   later (the half car's rear road).
 //! - [`road`]: `flat`, `bump`, `sine`, `step`, tabulated (`csv`) and ISO 8608 random roads.
 //! - [`disturbance`]: the sinusoidal disturbance force of the paper's §IV.
 #![no_std]
@@ -30,7 +31,7 @@ pub use half_car::{HalfCar, HalfCarParams, HalfCarPlant};
 pub use plant::{ActuatorModel, Channel, LinearPlant, MimoOutputRow, MimoPlant, QuarterCarPlant};
 pub use quarter_car::{LinearModel, QuarterCar, QuarterCarParams};
 pub use road::Road;
-pub use signal::{Harmonic, Piece, Signal};
+pub use signal::{Delayed, Harmonic, Piece, Signal};
 
 /// Standard gravity `g` (m/s²), used for static loads.
 pub const GRAVITY: f64 = 9.806_65;

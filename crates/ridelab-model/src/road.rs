@@ -11,6 +11,11 @@
 //!
 //! Rates are right-continuous: on `[t_j, t_{j+1})` a table's rate is the slope of
 //! segment `j`, and 0 outside the knots' span.
+//!
+//! Every kind is defined at negative times too, by the same formulas (docs/model.md §14:
+//! the half car's rear road [`Delayed`](crate::Delayed) by `τ` evaluates `y0(t − τ)`,
+//! negative for `t < τ`): `flat` 0; a bump or a step 0 before its start; a table its first
+//! height before its first knot (with rate 0); `sine` and `iso8608` their formulas.
 
 use alloc::{format, vec::Vec};
 

@@ -12,6 +12,29 @@
 //! exactly (see `ridelab-sim`). Pieces are right-continuous: at a breakpoint the piece
 //! that starts there applies. The derivative is that of the piece, so a step has
 //! `ẏ = 0` everywhere (no impulse).
+//!
+//! # Delayed signals
+//!
+//! [`Delayed`] is a signal seen a fixed time later: `y_τ(t) = y(t − τ)`, `ẏ_τ(t) = ẏ(t − τ)`
+//! with the delay `τ` in s, finite and `≥ 0` (the half car's rear road,
+//! `yr(t) = y0(t − τ)`, `τ = (a + b)/V`, docs/model.md §14). Its breakpoints are those of
+//! `y` shifted by `τ`, `B_i = b_i + τ` (rounded to the nearest `f64`), and between two of
+//! them it is `y`'s piece with its origin moved from `t_ref` to `t_ref + τ`:
+//!
+//! ```text
+//! y_τ(t) = c0 + c1·σ + Σ_i [ a_i·cos(ω_i σ) + b_i·sin(ω_i σ) ],   σ = t − (t_ref + τ) = (t − τ) − t_ref
+//! ```
+//!
+//! — the same coefficients and frequencies (no harmonic phase changes), so the closed form
+//! stays exact. `y` is evaluated at `t − τ`, so for `t < τ` at negative times: every
+//! signal must be defined there (each road is, see [`crate::road`]).
+//!
+//! Rounding: `t − τ` and `b + τ` are rounded, so within a few ulps of a breakpoint the
+//! computed `t − τ` may fall on the other side of `b` than `t` falls of `B`. [`Delayed`]
+//! then evaluates `y` at the nearest time on the correct side (at `b` itself when
+//! `t = B`), so that it is right-continuous at its own breakpoints and consistent with
+//! [`Signal::next_breakpoint`]; elsewhere it evaluates `y` at `t − τ` exactly as
+//! rounded. A delay of 0 is the inner signal bit for bit.
 
 /// One harmonic term `a·cos(ωτ) + b·sin(ωτ)` of a [`Piece`].
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -119,6 +142,141 @@ pub trait Signal {
     /// `ẏ(t)`, right-continuous.
     fn rate(&self, t: f64) -> f64 {
         self.piece(t).derivative(t)
+    }
+}
+
+/// A shared reference to a signal is the signal (so that [`Delayed`] can borrow one).
+impl<S: Signal + ?Sized> Signal for &S {
+    #[inline]
+    fn piece(&self, t: f64) -> Piece<'_> {
+        (**self).piece(t)
+    }
+    #[inline]
+    fn next_breakpoint(&self, t: f64) -> Option<f64> {
+        (**self).next_breakpoint(t)
+    }
+    #[inline]
+    fn value(&self, t: f64) -> f64 {
+        (**self).value(t)
+    }
+    #[inline]
+    fn rate(&self, t: f64) -> f64 {
+        (**self).rate(t)
+    }
+}
+
+/// The signal `inner` delayed by `delay = τ` (s): `y_τ(t) = inner(t − τ)` (see the module
+/// docs). `S` may be a signal or a reference to one (`Delayed<&Road>`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Delayed<S> {
+    inner: S,
+    delay: f64,
+}
+
+impl<S: Signal> Delayed<S> {
+    /// `inner` delayed by `delay` (s), finite and `≥ 0` (else an error naming `delay`;
+    /// `-0.0` is taken as `0`).
+    pub fn new(inner: S, delay: f64) -> Result<Self, crate::ModelError> {
+        crate::non_negative("delay", delay)?;
+        Ok(Self {
+            inner,
+            // -0.0 + 0.0 = +0.0: a zero delay is +0.0
+            delay: delay + 0.0,
+        })
+    }
+
+    /// The delay `τ` (s).
+    pub fn delay(&self) -> f64 {
+        self.delay
+    }
+
+    /// The undelayed signal.
+    pub fn inner(&self) -> &S {
+        &self.inner
+    }
+
+    /// The undelayed signal, by value.
+    pub fn into_inner(self) -> S {
+        self.inner
+    }
+
+    /// An inner time shifted to the delayed signal's time: `b + τ` (`b` itself, with its
+    /// sign of zero, when `τ = 0`).
+    #[inline]
+    fn shift(&self, b: f64) -> f64 {
+        if self.delay == 0.0 {
+            b
+        } else {
+            b + self.delay
+        }
+    }
+
+    /// `(u, b)`: the inner time `u ≈ t − τ` at which to evaluate the inner signal for the
+    /// delayed one at `t`, and the inner breakpoint `b` whose shift is the delayed
+    /// signal's first breakpoint strictly after `t`.
+    ///
+    /// `u` is `t − τ` as rounded unless an inner breakpoint `b` lies within a few ulps of
+    /// it: then `u` is put on the side of `b` that `t` is of `b + τ` (and is `b` itself
+    /// when `t = b + τ`), so that the piece, value and rate at `t` are those of the
+    /// interval `[B_j, B_{j+1})` that contains `t`.
+    #[inline]
+    fn locate(&self, t: f64) -> (f64, Option<f64>) {
+        let d = self.delay;
+        if d == 0.0 {
+            return (t, self.inner.next_breakpoint(t));
+        }
+        let u = t - d;
+        // Outside [u − slack, u + slack] an inner breakpoint's shift b + τ is on the same
+        // side of t as b is of u: |fl(t − τ) − (t − τ)| ≤ ε(|t| + τ) and the shift's own
+        // rounding is as small (ε = 2⁻⁵³; the slack is 8ε(|t| + τ)).
+        let slack = 4.0 * f64::EPSILON * (t.abs() + d);
+        let mut next = self.inner.next_breakpoint(u - slack);
+        match next {
+            None => return (u, None),
+            Some(b) if b > u + slack => return (u, next),
+            Some(_) => {}
+        }
+        // An inner breakpoint near u: walk the breakpoints whose shift is not after t.
+        let mut prev = None;
+        while let Some(b) = next {
+            if self.shift(b) > t {
+                break;
+            }
+            prev = Some(b);
+            next = self.inner.next_breakpoint(b);
+        }
+        let u = match (prev, next) {
+            (Some(bp), _) if self.shift(bp) == t || u < bp => bp,
+            (_, Some(bn)) if u >= bn => bn.next_down(),
+            _ => u,
+        };
+        (u, next)
+    }
+}
+
+impl<S: Signal> Signal for Delayed<S> {
+    #[inline]
+    fn piece(&self, t: f64) -> Piece<'_> {
+        let p = self.inner.piece(self.locate(t).0);
+        Piece {
+            origin: self.shift(p.origin),
+            ..p
+        }
+    }
+
+    #[inline]
+    fn next_breakpoint(&self, t: f64) -> Option<f64> {
+        self.locate(t).1.map(|b| self.shift(b))
+    }
+
+    #[inline]
+    fn value(&self, t: f64) -> f64 {
+        self.inner.value(self.locate(t).0)
+    }
+
+    #[inline]
+    fn rate(&self, t: f64) -> f64 {
+        self.inner.rate(self.locate(t).0)
     }
 }
 
