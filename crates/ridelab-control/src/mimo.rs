@@ -85,12 +85,16 @@ mod tests {
     #[test]
     fn per_corner_laws_read_their_own_corner() {
         let sky = Skyhook::new(100.0, 10.0).unwrap();
-        let mut c = PerCorner { corners: [sky, sky] };
+        let mut c = PerCorner {
+            corners: [sky, sky],
+        };
         let m = [0.0, 0.5, 0.0, -0.2, 0.0, 0.25, 0.0, 0.1];
         let u = c.commands(&m, 1e-3);
         // c_k = −c_sky·żb + c_ground·żw per corner
         assert_eq!(u, [-100.0 * 0.5 + 10.0 * -0.2, -100.0 * 0.25 + 10.0 * 0.1]);
-        let mut p = PerCorner { corners: [Passive; 2] };
+        let mut p = PerCorner {
+            corners: [Passive; 2],
+        };
         assert_eq!(p.commands(&m, 1e-3), [0.0, 0.0]);
     }
 

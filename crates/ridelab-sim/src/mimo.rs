@@ -75,7 +75,9 @@ impl<const P: usize> MimoSensors<P> {
     }
 
     fn is_ideal(&self) -> bool {
-        self.noise == [0.0; P] && self.quantization == [0.0; P] && self.velocity == Velocity::Measured
+        self.noise == [0.0; P]
+            && self.quantization == [0.0; P]
+            && self.velocity == Velocity::Measured
     }
 
     /// The scaled noise `σ_i·n_{i,k}` of `n` samples (empty if every `σ_i` is 0).
@@ -179,7 +181,11 @@ impl<const N: usize, const M: usize, const P: usize> MimoSimulator<N, M, P> {
         if n == 0 || n as f64 > MAX_SAMPLES + 1.0 {
             return Err(SimError::TooManySamples(n as f64));
         }
-        assert_eq!(signals.len(), plant.inputs.len(), "one signal per input channel");
+        assert_eq!(
+            signals.len(),
+            plant.inputs.len(),
+            "one signal per input channel"
+        );
         let m = step_matrices(&plant.a, ts);
         let gamma = core::array::from_fn(|c| mv(&m.j0, &plant.commands[c]));
         let inputs: Vec<Input<'_, N>> = plant
@@ -285,7 +291,11 @@ impl<const N: usize, const M: usize, const P: usize> MimoSimulator<N, M, P> {
             if u_cmd.iter().any(|c| !c.is_finite()) {
                 return Err(Diverged { sample: k, time: t });
             }
-            let u = if ideal_path { u_cmd } else { path.apply(&u_cmd) };
+            let u = if ideal_path {
+                u_cmd
+            } else {
+                path.apply(&u_cmd)
+            };
             tr.t.push(t);
             for i in 0..N {
                 tr.x[i].push(x[i]);

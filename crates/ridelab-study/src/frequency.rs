@@ -90,6 +90,7 @@ pub fn response(
     threads: usize,
     counter: &Counter,
 ) -> anyhow::Result<Response> {
+    scenario.require_quarter_car("frequency")?;
     let fs = scenario.frequency();
     let frequencies = fs.frequencies();
     let config = scenario.loop_config(false)?;

@@ -15,6 +15,7 @@
 pub mod compare;
 pub mod format;
 pub mod frequency;
+pub mod half_car;
 pub mod labels;
 pub mod output;
 pub mod progress;

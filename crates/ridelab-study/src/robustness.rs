@@ -70,6 +70,7 @@ impl Study {
         kinds: &[ControllerKind],
         seed: Option<u64>,
     ) -> Result<Self, InputError> {
+        scenario.require_quarter_car("robustness")?;
         let u = scenario.uncertainty();
         let mut keys = Vec::new();
         let mut dists = Vec::new();

@@ -94,6 +94,31 @@ impl Table {
         self.columns.first().map_or(0, |(_, c)| c.len())
     }
 
+    /// Every `n`-th row (`k = 0, n, 2n, …`; `n ≥ 1`).
+    pub fn every(&self, n: usize) -> Self {
+        fn pick<T: Clone>(v: &[T], n: usize) -> Vec<T> {
+            v.iter().step_by(n).cloned().collect()
+        }
+        let n = n.max(1);
+        Self {
+            columns: self
+                .columns
+                .iter()
+                .map(|(name, c)| {
+                    let c = match c {
+                        Column::Real(v) => Column::Real(pick(v, n)),
+                        Column::MaybeReal(v) => Column::MaybeReal(pick(v, n)),
+                        Column::Count(v) => Column::Count(pick(v, n)),
+                        Column::MaybeCount(v) => Column::MaybeCount(pick(v, n)),
+                        Column::Flag(v) => Column::Flag(pick(v, n)),
+                        Column::Text(v) => Column::Text(pick(v, n)),
+                    };
+                    (name.clone(), c)
+                })
+                .collect(),
+        }
+    }
+
     /// Write the table as CSV (header row, then the rows; `\n` line ends).
     pub fn write_csv(&self, w: &mut dyn std::io::Write) -> std::io::Result<()> {
         let mut out = csv::WriterBuilder::new()
@@ -134,6 +159,10 @@ mod tests {
             "id,x,hv,ok,n,kind\n0,0.1,,true,3,smc\n1,NaN,2.5e-7,false,,lqr\n"
         );
         assert_eq!(t.rows(), 2);
+        assert_eq!(
+            t.every(2).to_csv(),
+            "id,x,hv,ok,n,kind\n0,0.1,,true,3,smc\n"
+        );
         assert_eq!(t.names(), ["id", "x", "hv", "ok", "n", "kind"]);
         assert_eq!(
             t.column("hv"),

@@ -211,6 +211,7 @@ impl TuningProblem {
         kind: ControllerKind,
         threads: usize,
     ) -> Result<Self, InputError> {
+        scenario.require_quarter_car("tune")?;
         let t = scenario.tuning();
         let file = scenario.file_name();
         let tunable = kind.tunable().ok_or_else(|| {

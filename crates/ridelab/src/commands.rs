@@ -12,7 +12,9 @@ use ridelab_study::output::{self, INDICATOR_UNITS};
 use ridelab_study::progress::Counter;
 use ridelab_study::robustness::Study;
 use ridelab_study::scenario::{ControllerKind, InputError};
-use ridelab_study::{compare, frequency, reproduce, simulate, warnings, Progress, Scenario};
+use ridelab_study::{
+    compare, frequency, half_car, reproduce, simulate, warnings, Progress, Scenario,
+};
 
 use crate::terminal::{print_warnings, Terminal};
 
@@ -58,6 +60,9 @@ pub fn simulate_with(
     options: &SimulateOptions,
 ) -> anyhow::Result<()> {
     let dir = output::prepare_dir(out)?;
+    if scenario.half_car().is_some() {
+        return simulate_half_car(scenario, out, &dir, options);
+    }
     let spec = *scenario.controller();
     let src = scenario
         .source()
@@ -355,5 +360,67 @@ pub fn write_document(doc: &Document, dir: &Path) -> anyhow::Result<()> {
     for (name, bytes) in doc.files() {
         output::write_atomic(&dir.join(name), &bytes)?;
     }
+    Ok(())
+}
+
+/// `ridelab simulate` of a half car (docs/model.md §14): `indicators.json` and `trace.csv`.
+fn simulate_half_car(
+    scenario: &Scenario,
+    out: &Path,
+    dir: &Path,
+    options: &SimulateOptions,
+) -> anyhow::Result<()> {
+    if options.plot {
+        return Err(InputError(
+            "--plot draws the quarter car's figures; the half car has none yet (leave out --plot)"
+                .into(),
+        )
+        .into());
+    }
+    let spec = *scenario.controller();
+    let gains = simulate::gains_line(scenario, &spec);
+    println!(
+        "half car, {}{} on {} ({} samples, Ts = {} s)",
+        spec.kind().name(),
+        if gains.is_empty() {
+            String::new()
+        } else {
+            format!(" ({gains})")
+        },
+        scenario
+            .source()
+            .map(|p| p.display().to_string())
+            .unwrap_or_else(|| "an embedded scenario".into()),
+        ridelab_sim::sample_count(scenario.duration(), scenario.sample_time())
+            .map_or_else(|_| "?".into(), |n| n.to_string()),
+        scenario.sample_time()
+    );
+    let run = half_car::simulate(scenario)?;
+    let doc = half_car::document(scenario, &run)?;
+    let mut written = vec![format!("{}/indicators.json", out.display())];
+    match options.trace_every {
+        Some(every) => {
+            let table = half_car::trace_table(&run.trace);
+            let table = if every > 1 { table.every(every) } else { table };
+            output::write_atomic_with(&dir.join("trace.csv"), |w| table.write_csv(w))?;
+            written.push(format!("{}/trace.csv", out.display()));
+        }
+        None => {
+            let _ = std::fs::remove_file(dir.join("trace.csv"));
+        }
+    }
+    output::write_atomic(
+        &dir.join("indicators.json"),
+        (serde_json::to_string_pretty(&doc)? + "\n").as_bytes(),
+    )?;
+    for (key, unit) in half_car::INDICATOR_UNITS {
+        let v = run.indicators.get(key).unwrap_or(f64::NAN);
+        if key == "psi3" {
+            println!("  {key:<28} {:>14} {unit}", v as u64);
+        } else {
+            println!("  {key:<28} {v:>14.6e} {unit}");
+        }
+    }
+    println!("wrote {}", written.join(", "));
     Ok(())
 }

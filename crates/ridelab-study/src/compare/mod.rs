@@ -104,6 +104,7 @@ pub struct Settings {
 impl Settings {
     /// Check the arguments once against `scenario`.
     pub fn from_args(a: &Args, scenario: &Scenario) -> Result<Self, InputError> {
+        scenario.require_quarter_car("compare")?;
         let kinds = frequency::parse_kinds(&a.controllers)?;
         let t = scenario.tuning();
         let population = a.pop.or(t.population());

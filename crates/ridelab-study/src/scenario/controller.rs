@@ -83,6 +83,7 @@ pub const KEY_OWNERS: &[(&str, &[&str])] = &[
     ("q_tire", &["lqr"]),
     ("q_velocity", &["lqr"]),
     ("r", &["lqr"]),
+    ("q_pitch_acceleration", &["lqr"]),
     ("nominal", &["smc", "hosmc", "lqr"]),
 ];
 

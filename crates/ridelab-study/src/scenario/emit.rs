@@ -69,6 +69,42 @@ impl Writer {
     }
 }
 
+/// The half car's keys of `[vehicle]` or `[controller.nominal]` (docs/model.md §14).
+fn half_car_keys(w: &mut Writer, p: &ridelab_model::HalfCarParams) {
+    let (kg, n_m, ns_m, m) = (
+        raw::Kg::NAME,
+        raw::NPerM::NAME,
+        raw::NsPerM::NAME,
+        raw::Metre::NAME,
+    );
+    for (key, x, unit) in [
+        ("sprung_mass", p.sprung_mass, kg),
+        ("pitch_inertia", p.pitch_inertia, raw::KgM2::NAME),
+        ("front_distance", p.front_distance, m),
+        ("rear_distance", p.rear_distance, m),
+        (
+            "front_suspension_stiffness",
+            p.front_suspension_stiffness,
+            n_m,
+        ),
+        (
+            "rear_suspension_stiffness",
+            p.rear_suspension_stiffness,
+            n_m,
+        ),
+        ("front_suspension_damping", p.front_suspension_damping, ns_m),
+        ("rear_suspension_damping", p.rear_suspension_damping, ns_m),
+        ("front_unsprung_mass", p.front_unsprung_mass, kg),
+        ("rear_unsprung_mass", p.rear_unsprung_mass, kg),
+        ("front_tire_stiffness", p.front_tire_stiffness, n_m),
+        ("rear_tire_stiffness", p.rear_tire_stiffness, n_m),
+        ("front_tire_damping", p.front_tire_damping, ns_m),
+        ("rear_tire_damping", p.rear_tire_damping, ns_m),
+    ] {
+        w.num(key, x, unit);
+    }
+}
+
 pub(super) fn to_toml(s: &Scenario) -> String {
     let mut w = Writer::default();
     let v = super::vehicle_values(&s.vehicle);
@@ -81,8 +117,16 @@ pub(super) fn to_toml(s: &Scenario) -> String {
         raw::NsPerM::NAME,
     ];
     w.table("vehicle");
-    for ((key, x), unit) in VEHICLE_KEYS.iter().zip(v).zip(vehicle_units) {
-        w.num(key, x, unit);
+    match &s.half {
+        None => {
+            for ((key, x), unit) in VEHICLE_KEYS.iter().zip(v).zip(vehicle_units) {
+                w.num(key, x, unit);
+            }
+        }
+        Some(h) => {
+            w.text("model", "half_car");
+            half_car_keys(&mut w, &h.car);
+        }
     }
 
     w.table("road");
@@ -141,6 +185,12 @@ pub(super) fn to_toml(s: &Scenario) -> String {
         }
     }
 
+    if let Some(h) = &s.half {
+        if !matches!(s.road.road(), Road::Iso8608(_)) {
+            w.num("speed", h.speed, raw::MPerS::NAME);
+        }
+    }
+
     w.table("disturbance");
     match s.disturbance {
         Disturbance::None => w.text("kind", "none"),
@@ -170,7 +220,23 @@ pub(super) fn to_toml(s: &Scenario) -> String {
         }
     }
     let overrides = s.nominal_overrides();
-    if s.controller.kind().uses_model() {
+    if let Some(h) = &s.half {
+        if s.controller.kind() == super::ControllerKind::Lqr {
+            w.num(
+                "q_pitch_acceleration",
+                h.q_pitch_acceleration,
+                raw::PerPitchAcc2::NAME,
+            );
+        }
+        if s.controller.kind().uses_model() {
+            if h.nominal == h.car {
+                w.comment("the controller's model: [vehicle] (no [controller.nominal])");
+            } else {
+                w.table("controller.nominal");
+                half_car_keys(&mut w, &h.nominal);
+            }
+        }
+    } else if s.controller.kind().uses_model() {
         if overrides.is_empty() {
             w.comment("the controller's model: [vehicle] (no [controller.nominal])");
         } else {

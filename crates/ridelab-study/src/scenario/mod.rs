@@ -121,6 +121,19 @@ impl Nominal {
     }
 }
 
+/// The half car of `[vehicle] model = "half_car"` (docs/model.md §14).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct HalfCarSpec {
+    /// The plant, `[vehicle]`.
+    pub car: ridelab_model::HalfCarParams,
+    /// The controllers' model, `[controller.nominal]` over `[vehicle]`.
+    pub nominal: ridelab_model::HalfCarParams,
+    /// `[road] speed` `V` (m/s): the rear wheel sees the road `(a + b)/V` later.
+    pub speed: f64,
+    /// `[controller] q_pitch_acceleration` of the LQR (cost·s⁴/rad²).
+    pub q_pitch_acceleration: f64,
+}
+
 /// A validated scenario. Built only by reading a file (or text) or by the `with_*`
 /// constructors, each of which checks what it changes; the getters give the resolved
 /// values.
@@ -128,6 +141,7 @@ impl Nominal {
 pub struct Scenario {
     source: Option<PathBuf>,
     vehicle: QuarterCarParams,
+    half: Option<HalfCarSpec>,
     road: RoadSpec,
     disturbance: Disturbance,
     controller: ControllerSpec,
@@ -146,6 +160,7 @@ pub struct Scenario {
 impl PartialEq for Scenario {
     fn eq(&self, o: &Self) -> bool {
         self.vehicle == o.vehicle
+            && self.half == o.half
             && self.road == o.road
             && self.disturbance == o.disturbance
             && self.controller == o.controller
@@ -240,6 +255,24 @@ impl Scenario {
     /// The plant's parameters, `[vehicle]`.
     pub fn vehicle(&self) -> &QuarterCarParams {
         &self.vehicle
+    }
+
+    /// The half car, when `[vehicle] model = "half_car"` (then the quarter-car getters,
+    /// [`Self::vehicle`] and [`Self::car`], describe no plant of this scenario).
+    pub fn half_car(&self) -> Option<&HalfCarSpec> {
+        self.half.as_ref()
+    }
+
+    /// An error for `what` (a command or a function) when this scenario is a half car,
+    /// which it does not take yet.
+    pub fn require_quarter_car(&self, what: &str) -> Result<(), InputError> {
+        match self.half {
+            None => Ok(()),
+            Some(_) => Err(InputError(format!(
+                "{}: {what} takes the quarter car; the half car ([vehicle] model = \"half_car\") runs with simulate and check (docs/model.md §14)",
+                self.file_name()
+            ))),
+        }
     }
 
     /// The plant.

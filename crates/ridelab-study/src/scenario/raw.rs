@@ -78,6 +78,10 @@ units! {
     PerVel2 = "1/(m/s)²";
     /// LQR weight of the command.
     PerN2 = "1/N²";
+    /// Moment of inertia.
+    KgM2 = "kg·m²";
+    /// LQR weight of the pitch acceleration.
+    PerPitchAcc2 = "1/(rad/s²)²";
     /// An indicator's own unit (see `indicators.json`).
     IndicatorUnit = "the indicator's unit";
 }
@@ -353,6 +357,8 @@ macro_rules! names {
 }
 
 names! {
+    /// `[vehicle] model`.
+    VehicleModels = ["quarter_car", "half_car"];
     /// `[road] kind`.
     RoadKinds = ["flat", "bump", "sine", "step", "csv", "iso8608"];
     /// `[road] class`.
@@ -394,12 +400,71 @@ pub struct RawScenario {
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields, default, expecting = "a table")]
 pub struct RawVehicle {
+    pub model: Option<Choice<VehicleModels>>,
     pub sprung_mass: Option<Num<Kg>>,
     pub unsprung_mass: Option<Num<Kg>>,
     pub suspension_stiffness: Option<Num<NPerM>>,
     pub suspension_damping: Option<Num<NsPerM>>,
     pub tire_stiffness: Option<Num<NPerM>>,
     pub tire_damping: Option<Num<NsPerM>>,
+    // the half car's (docs/model.md §14)
+    pub pitch_inertia: Option<Num<KgM2>>,
+    pub front_distance: Option<Num<Metre>>,
+    pub rear_distance: Option<Num<Metre>>,
+    pub front_suspension_stiffness: Option<Num<NPerM>>,
+    pub rear_suspension_stiffness: Option<Num<NPerM>>,
+    pub front_suspension_damping: Option<Num<NsPerM>>,
+    pub rear_suspension_damping: Option<Num<NsPerM>>,
+    pub front_unsprung_mass: Option<Num<Kg>>,
+    pub rear_unsprung_mass: Option<Num<Kg>>,
+    pub front_tire_stiffness: Option<Num<NPerM>>,
+    pub rear_tire_stiffness: Option<Num<NPerM>>,
+    pub front_tire_damping: Option<Num<NsPerM>>,
+    pub rear_tire_damping: Option<Num<NsPerM>>,
+}
+
+impl RawVehicle {
+    /// The quarter car's keys given (`sprung_mass` is both cars').
+    pub fn quarter_keys(&self) -> Vec<&'static str> {
+        given(&[
+            ("unsprung_mass", self.unsprung_mass.is_some()),
+            ("suspension_stiffness", self.suspension_stiffness.is_some()),
+            ("suspension_damping", self.suspension_damping.is_some()),
+            ("tire_stiffness", self.tire_stiffness.is_some()),
+            ("tire_damping", self.tire_damping.is_some()),
+        ])
+    }
+
+    /// The half car's own keys given.
+    pub fn half_keys(&self) -> Vec<&'static str> {
+        given(&[
+            ("pitch_inertia", self.pitch_inertia.is_some()),
+            ("front_distance", self.front_distance.is_some()),
+            ("rear_distance", self.rear_distance.is_some()),
+            (
+                "front_suspension_stiffness",
+                self.front_suspension_stiffness.is_some(),
+            ),
+            (
+                "rear_suspension_stiffness",
+                self.rear_suspension_stiffness.is_some(),
+            ),
+            (
+                "front_suspension_damping",
+                self.front_suspension_damping.is_some(),
+            ),
+            (
+                "rear_suspension_damping",
+                self.rear_suspension_damping.is_some(),
+            ),
+            ("front_unsprung_mass", self.front_unsprung_mass.is_some()),
+            ("rear_unsprung_mass", self.rear_unsprung_mass.is_some()),
+            ("front_tire_stiffness", self.front_tire_stiffness.is_some()),
+            ("rear_tire_stiffness", self.rear_tire_stiffness.is_some()),
+            ("front_tire_damping", self.front_tire_damping.is_some()),
+            ("rear_tire_damping", self.rear_tire_damping.is_some()),
+        ])
+    }
 }
 
 /// `[road]`.
@@ -484,6 +549,7 @@ pub struct RawController {
     pub q_tire: Option<Num<PerM2>>,
     pub q_velocity: Option<Num<PerVel2>>,
     pub r: Option<Num<PerN2>>,
+    pub q_pitch_acceleration: Option<Num<PerPitchAcc2>>,
     pub nominal: Option<RawVehicle>,
 }
 
@@ -504,6 +570,7 @@ impl RawController {
             ("q_tire", self.q_tire.is_some()),
             ("q_velocity", self.q_velocity.is_some()),
             ("r", self.r.is_some()),
+            ("q_pitch_acceleration", self.q_pitch_acceleration.is_some()),
             ("nominal", self.nominal.is_some()),
         ])
     }

@@ -11,7 +11,7 @@ use std::path::Path;
 
 use ridelab_control::Switching;
 use ridelab_model::road::{IsoClass, IsoSettings};
-use ridelab_model::{Disturbance, QuarterCarParams, Road};
+use ridelab_model::{Disturbance, HalfCarParams, QuarterCarParams, Road};
 
 use super::controller::{self, ControllerKind, ControllerSpec, DEFAULT_BOUNDARY_LAYER};
 use super::raw::{self, Num, RawScenario, Unit};
@@ -21,7 +21,7 @@ use super::spec::{
     TuningSpec, UncertaintySpec, VelocitySource, INDICATOR_NAMES, PAPER_OBJECTIVES,
 };
 use super::tunable::{kinds_phrase, tuned_parameter};
-use super::{InputError, Nominal, Scenario};
+use super::{HalfCarSpec, InputError, Nominal, Scenario};
 
 /// Messages about one table of one file.
 struct Ctx<'a> {
@@ -109,10 +109,90 @@ pub(super) fn scenario(
     dir: Option<&Path>,
 ) -> Result<Scenario, InputError> {
     let ctx = |table| Ctx { file, table };
-    let vehicle = vehicle(&ctx("vehicle"), raw.vehicle, &QuarterCarParams::PAPER)?;
-    let road = road(&ctx("road"), raw.road.unwrap_or_default(), dir)?;
+    let model = raw
+        .vehicle
+        .as_ref()
+        .and_then(|v| v.model)
+        .map_or("quarter_car", |c| c.0);
+    let mut raw_controller = raw.controller.unwrap_or_default();
+    let mut raw_road = raw.road.unwrap_or_default();
+    let (vehicle, half) = if model == "half_car" {
+        let vctx = ctx("vehicle");
+        let rv = raw
+            .vehicle
+            .as_ref()
+            .expect("the model was given in [vehicle]");
+        only_model_keys(&vctx, &rv.quarter_keys(), "quarter car", "half_car")?;
+        let car = half_car(&vctx, rv, &HalfCarParams::DEFAULT)?;
+        let nominal = match raw_controller.nominal.take() {
+            None => car,
+            Some(n) => {
+                let nctx = ctx("controller.nominal");
+                if n.model.is_some() {
+                    return Err(nctx.err(
+                        "model",
+                        "the controller's model is the [vehicle]'s; remove the key",
+                    ));
+                }
+                only_model_keys(&nctx, &n.quarter_keys(), "quarter car", "half_car")?;
+                if n.sprung_mass.is_none() && n.half_keys().is_empty() {
+                    car
+                } else {
+                    half_car(&nctx, &n, &car)?
+                }
+            }
+        };
+        let q_pitch_acceleration = Ctx {
+            file,
+            table: "controller",
+        }
+        .non_negative(
+            "q_pitch_acceleration",
+            raw_controller.q_pitch_acceleration,
+            1.0,
+        )?;
+        let speed = ctx("road").positive("speed", raw_road.speed, DEFAULT_SPEED)?;
+        if raw_road.kind.map_or("bump", |c| c.0) != "iso8608" {
+            // the car's speed, read here for every road kind
+            raw_road.speed = None;
+        }
+        (
+            QuarterCarParams::PAPER,
+            Some(HalfCarSpec {
+                car,
+                nominal,
+                speed,
+                q_pitch_acceleration,
+            }),
+        )
+    } else {
+        if let Some(rv) = &raw.vehicle {
+            only_model_keys(&ctx("vehicle"), &rv.half_keys(), "half car", "quarter_car")?;
+        }
+        if let Some(n) = &raw_controller.nominal {
+            let nctx = ctx("controller.nominal");
+            only_model_keys(&nctx, &n.half_keys(), "half car", "quarter_car")?;
+            if n.model.is_some() {
+                return Err(nctx.err(
+                    "model",
+                    "the controller's model is the [vehicle]'s; remove the key",
+                ));
+            }
+        }
+        if raw_controller.q_pitch_acceleration.is_some() {
+            return Err(ctx("controller").err(
+                "q_pitch_acceleration",
+                "applies to the half car's LQR ([vehicle] model = \"half_car\"); remove it",
+            ));
+        }
+        (
+            vehicle(&ctx("vehicle"), raw.vehicle, &QuarterCarParams::PAPER)?,
+            None,
+        )
+    };
+    let road = road(&ctx("road"), raw_road, dir)?;
     let disturbance = disturbance(&ctx("disturbance"), raw.disturbance.unwrap_or_default())?;
-    let (controller, nominal) = controller(file, raw.controller.unwrap_or_default(), &vehicle)?;
+    let (controller, nominal) = controller(file, raw_controller, &vehicle)?;
     let actuator = actuator(&ctx("actuator"), raw.actuator.unwrap_or_default())?;
     let sensors = sensors(&ctx("sensors"), raw.sensors.unwrap_or_default())?;
     let (duration, sample_time) =
@@ -128,6 +208,7 @@ pub(super) fn scenario(
     Ok(Scenario {
         source: None,
         vehicle,
+        half,
         road,
         disturbance,
         controller,
@@ -139,6 +220,87 @@ pub(super) fn scenario(
         tuning,
         uncertainty,
         frequency,
+    })
+}
+
+/// The half car's default speed `V` (m/s), docs/model.md §14.
+pub const DEFAULT_SPEED: f64 = 20.0;
+
+/// `given` keys of the other car's model are errors that name them.
+fn only_model_keys(ctx: &Ctx, given: &[&str], other: &str, model: &str) -> Result<(), InputError> {
+    match given.first() {
+        None => Ok(()),
+        Some(key) => Err(ctx.err(
+            key,
+            format!("is a key of the {other}, not of model = \"{model}\" (docs/model.md §1, §14)"),
+        )),
+    }
+}
+
+/// The half car's parameters of `[vehicle]` (or `[controller.nominal]`), each key given
+/// else `base`'s, checked: masses, the inertia, the distances and the stiffnesses > 0,
+/// the dampings ≥ 0, all finite.
+fn half_car(
+    ctx: &Ctx,
+    r: &raw::RawVehicle,
+    base: &HalfCarParams,
+) -> Result<HalfCarParams, InputError> {
+    let b = base;
+    Ok(HalfCarParams {
+        sprung_mass: ctx.positive("sprung_mass", r.sprung_mass, b.sprung_mass)?,
+        pitch_inertia: ctx.positive("pitch_inertia", r.pitch_inertia, b.pitch_inertia)?,
+        front_distance: ctx.positive("front_distance", r.front_distance, b.front_distance)?,
+        rear_distance: ctx.positive("rear_distance", r.rear_distance, b.rear_distance)?,
+        front_suspension_stiffness: ctx.positive(
+            "front_suspension_stiffness",
+            r.front_suspension_stiffness,
+            b.front_suspension_stiffness,
+        )?,
+        rear_suspension_stiffness: ctx.positive(
+            "rear_suspension_stiffness",
+            r.rear_suspension_stiffness,
+            b.rear_suspension_stiffness,
+        )?,
+        front_suspension_damping: ctx.non_negative(
+            "front_suspension_damping",
+            r.front_suspension_damping,
+            b.front_suspension_damping,
+        )?,
+        rear_suspension_damping: ctx.non_negative(
+            "rear_suspension_damping",
+            r.rear_suspension_damping,
+            b.rear_suspension_damping,
+        )?,
+        front_unsprung_mass: ctx.positive(
+            "front_unsprung_mass",
+            r.front_unsprung_mass,
+            b.front_unsprung_mass,
+        )?,
+        rear_unsprung_mass: ctx.positive(
+            "rear_unsprung_mass",
+            r.rear_unsprung_mass,
+            b.rear_unsprung_mass,
+        )?,
+        front_tire_stiffness: ctx.positive(
+            "front_tire_stiffness",
+            r.front_tire_stiffness,
+            b.front_tire_stiffness,
+        )?,
+        rear_tire_stiffness: ctx.positive(
+            "rear_tire_stiffness",
+            r.rear_tire_stiffness,
+            b.rear_tire_stiffness,
+        )?,
+        front_tire_damping: ctx.non_negative(
+            "front_tire_damping",
+            r.front_tire_damping,
+            b.front_tire_damping,
+        )?,
+        rear_tire_damping: ctx.non_negative(
+            "rear_tire_damping",
+            r.rear_tire_damping,
+            b.rear_tire_damping,
+        )?,
     })
 }
 

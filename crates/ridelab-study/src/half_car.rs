@@ -1,0 +1,632 @@
+//! The half car (pitch plane, docs/model.md §14) as a study: the plant of
+//! [`ridelab_model::HalfCarPlant`] in the loop of any shape
+//! ([`ridelab_sim::mimo::MimoSimulator`]), its controllers per axle or on the whole car,
+//! and the §14 indicators.
+//!
+//! | piece | definition |
+//! |---|---|
+//! | inputs | front road `yf(t) = y0(t)`, rear road `yr(t) = y0(t − τ)`, `τ = (a + b)/V`, the disturbance `d(t)` on each axle |
+//! | measured signals | the corners `[zbf, żbf, zf, żf, zbr, żbr, zr, żr]` (m, m/s), §9 per corner (draws: front's four, then rear's four, every sample) |
+//! | `passive`, `skyhook`, `smc`, `hosmc` | the quarter-car law per axle on its corner, with the corner mass `ms·b/(a+b)` (front) or `ms·a/(a+b)` (rear) and that axle's `ks`, `bs` |
+//! | `lqr` | `c = −K·x̂` with `K` the 2 × 8 discrete LQR gain of the nominal half car and `x̂` recovered from the corners |
+//! | indicators | `rci = rms(z̈)`, `pitch_rci = rms(θ̈)`, comfort on `z̈`, per axle `rhi`, `cei`, `ci`, the largest travel, their pairs `sqrt((f² + r²)/2)`, `ψ1…ψ5` on `z`, `z̈` and both commands |
+
+use ridelab_control::mimo::{MultiController, PerCorner, StateFeedback};
+use ridelab_control::{AnyController, NominalModel, Passive, Skyhook, Smc, SuperTwisting};
+use ridelab_design::{half_car_gain, HalfCarLqrWeights, LqrWeights};
+use ridelab_model::half_car::{FRONT, REAR};
+use ridelab_model::{
+    ActuatorModel, Delayed, Disturbance, HalfCar, HalfCarParams, HalfCarPlant, MimoOutputRow,
+    Signal,
+};
+use ridelab_sim::comfort::Comfort;
+use ridelab_sim::indicators::{deviation_from_mean_magnitude, max_abs, rms};
+use ridelab_sim::mimo::{MimoConfig, MimoSensors, MimoSimulator, MimoTrace};
+use ridelab_sim::{CommandPath, Diverged, LinearFilter, SimError};
+use serde::Serialize;
+
+use crate::scenario::ControllerSpec;
+use crate::table::{Column, Table};
+
+/// The recorded output rows, in the order of [`HalfCarPlant::output_matrices`].
+pub const OUTPUTS: [&str; 6] = [
+    "z_ddot",
+    "theta_ddot",
+    "travel_front",
+    "travel_rear",
+    "tire_force_front",
+    "tire_force_rear",
+];
+
+/// Everything a half-car run needs.
+#[derive(Clone, Debug, PartialEq)]
+pub struct HalfCarSetup {
+    /// The plant.
+    pub car: HalfCarParams,
+    /// The vehicle the controllers believe in (docs/model.md §11).
+    pub nominal: HalfCarParams,
+    /// The actuator of each axle.
+    pub actuator: ActuatorModel,
+    /// Limits and delay of each axle's command.
+    pub path: CommandPath,
+    /// The quarter car's sensor settings, applied to each corner.
+    pub sensors: ridelab_sim::Sensors,
+    /// The speed `V` (m/s): the rear road lags `τ = (a + b)/V`.
+    pub speed: f64,
+    /// The LQR's weight on `θ̈²` (cost·s⁴/rad²).
+    pub q_pitch_acceleration: f64,
+    /// Sample time `Ts` (s).
+    pub sample_time: f64,
+    /// Samples `n`.
+    pub samples: usize,
+}
+
+/// The §14 indicators of one run.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct HalfCarIndicators {
+    /// `rms(z̈)` (m/s²).
+    pub rci: f64,
+    /// `rms(θ̈)` (rad/s²).
+    pub pitch_rci: f64,
+    /// `sqrt((rhi_front² + rhi_rear²)/2)` (N).
+    pub rhi: f64,
+    /// `rms(ktf·(zf − yf))` (N).
+    pub rhi_front: f64,
+    /// `rms(ktr·(zr − yr))` (N).
+    pub rhi_rear: f64,
+    /// `sqrt((cei_front² + cei_rear²)/2)` (N).
+    pub cei: f64,
+    /// `rms(ūf)` (N).
+    pub cei_front: f64,
+    /// `rms(ūr)` (N).
+    pub cei_rear: f64,
+    /// `sqrt((ci_front² + ci_rear²)/2)` (N/s).
+    pub ci: f64,
+    /// `rms(u̇f)` (N/s).
+    pub ci_front: f64,
+    /// `rms(u̇r)` (N/s).
+    pub ci_rear: f64,
+    /// `Σ_k |z_k|` (m): the paper's ψ1 with `ys → z` and the zero reference.
+    pub psi1: f64,
+    /// `ci` (N/s).
+    pub psi2: f64,
+    /// Sign changes of `z̈` (–).
+    pub psi3: u64,
+    /// The mean of the axles' `mean(|ūi − mean(|ūi|)|)` (N).
+    pub psi4: f64,
+    /// `mean(|z̈ − mean(|z̈|)|)` (m/s²).
+    pub psi5: f64,
+    /// The larger of the two (m).
+    pub max_suspension_travel: f64,
+    /// `max |zbf − zf|` (m).
+    pub max_suspension_travel_front: f64,
+    /// `max |zbr − zr|` (m).
+    pub max_suspension_travel_rear: f64,
+    /// ISO 2631-1 `aw_rms` of `z̈` (m/s²).
+    pub aw_rms: f64,
+    /// Vibration dose value of `z̈` (m/s^1.75).
+    pub vdv: f64,
+    /// Maximum transient vibration value of `z̈` (m/s²).
+    pub mtvv: f64,
+    /// Crest factor of `a_w` (–).
+    pub crest_factor: f64,
+}
+
+impl HalfCarIndicators {
+    /// The indicators as `(name, value)` in the order of the struct (`psi3` as a number).
+    pub fn named(&self) -> Vec<(&'static str, f64)> {
+        vec![
+            ("rci", self.rci),
+            ("pitch_rci", self.pitch_rci),
+            ("rhi", self.rhi),
+            ("rhi_front", self.rhi_front),
+            ("rhi_rear", self.rhi_rear),
+            ("cei", self.cei),
+            ("cei_front", self.cei_front),
+            ("cei_rear", self.cei_rear),
+            ("ci", self.ci),
+            ("ci_front", self.ci_front),
+            ("ci_rear", self.ci_rear),
+            ("psi1", self.psi1),
+            ("psi2", self.psi2),
+            ("psi3", self.psi3 as f64),
+            ("psi4", self.psi4),
+            ("psi5", self.psi5),
+            ("max_suspension_travel", self.max_suspension_travel),
+            (
+                "max_suspension_travel_front",
+                self.max_suspension_travel_front,
+            ),
+            (
+                "max_suspension_travel_rear",
+                self.max_suspension_travel_rear,
+            ),
+            ("aw_rms", self.aw_rms),
+            ("vdv", self.vdv),
+            ("mtvv", self.mtvv),
+            ("crest_factor", self.crest_factor),
+        ]
+    }
+
+    /// The indicator `name`, if it is one.
+    pub fn get(&self, name: &str) -> Option<f64> {
+        self.named()
+            .into_iter()
+            .find(|(n, _)| *n == name)
+            .map(|(_, v)| v)
+    }
+}
+
+/// One half-car run: its trace and indicators.
+#[derive(Clone, Debug)]
+pub struct HalfCarRun {
+    /// Every sample.
+    pub trace: MimoTrace,
+    /// The indicators.
+    pub indicators: HalfCarIndicators,
+    /// The LQR gain `K` (rows front, rear), for an `lqr` controller.
+    pub lqr_gain: Option<[[f64; 8]; 2]>,
+}
+
+/// Why a half-car run could not be set up or finished.
+#[derive(Debug, thiserror::Error)]
+pub enum HalfCarError {
+    /// A parameter of the car, its nominal model or the speed.
+    #[error("{0}")]
+    Model(#[from] ridelab_model::ModelError),
+    /// The loop's settings.
+    #[error("{0}")]
+    Sim(#[from] SimError),
+    /// A controller's parameters.
+    #[error("[controller]: {0}")]
+    Controller(String),
+    /// The LQR design.
+    #[error("[controller] LQR design: {0}")]
+    Lqr(#[from] ridelab_design::LqrError),
+    /// The loop diverged.
+    #[error("{0}")]
+    Diverged(#[from] Diverged),
+}
+
+/// The laws of the half car's controllers, dispatched once per run.
+#[derive(Clone, Copy, Debug)]
+enum Law {
+    Corners(PerCorner<AnyController, 2>),
+    Feedback(StateFeedback<8, 8, 2>),
+}
+
+impl MultiController<8, 2> for Law {
+    #[inline]
+    fn commands(&mut self, m: &[f64; 8], dt: f64) -> [f64; 2] {
+        match self {
+            Self::Corners(c) => c.commands(m, dt),
+            Self::Feedback(f) => f.commands(m, dt),
+        }
+    }
+    fn reset(&mut self) {
+        match self {
+            Self::Corners(c) => c.reset(),
+            Self::Feedback(f) => f.reset(),
+        }
+    }
+}
+
+/// The controller of `spec` on the half car (laws per corner with the corner's nominal
+/// model, or the LQR on the whole car) and, for the LQR, its gain.
+fn law(
+    setup: &HalfCarSetup,
+    spec: &ControllerSpec,
+) -> Result<(Law, Option<[[f64; 8]; 2]>), HalfCarError> {
+    let nominal = HalfCar::new(setup.nominal)?;
+    let corner_masses = nominal.corner_masses();
+    let p = &setup.nominal;
+    let models = [
+        NominalModel {
+            sprung_mass: corner_masses[FRONT],
+            suspension_stiffness: p.front_suspension_stiffness,
+            suspension_damping: p.front_suspension_damping,
+        },
+        NominalModel {
+            sprung_mass: corner_masses[REAR],
+            suspension_stiffness: p.rear_suspension_stiffness,
+            suspension_damping: p.rear_suspension_damping,
+        },
+    ];
+    let err = |e: ridelab_control::ParamError| HalfCarError::Controller(e.to_string());
+    let corner = |m: NominalModel| -> Result<AnyController, HalfCarError> {
+        Ok(match *spec {
+            ControllerSpec::Passive => AnyController::Passive(Passive),
+            ControllerSpec::Smc {
+                alpha,
+                k,
+                switching,
+            } => AnyController::Smc(Smc::new(m, alpha, k, switching).map_err(err)?),
+            ControllerSpec::SuperTwisting { alpha, k1, k2 } => {
+                AnyController::SuperTwisting(SuperTwisting::new(m, alpha, k1, k2).map_err(err)?)
+            }
+            ControllerSpec::Skyhook { c_sky, c_ground } => {
+                AnyController::Skyhook(Skyhook::new(c_sky, c_ground).map_err(err)?)
+            }
+            ControllerSpec::Lqr { .. } => unreachable!("the LQR is not a corner law"),
+        })
+    };
+    if let ControllerSpec::Lqr {
+        q_acceleration,
+        q_travel,
+        q_tire,
+        q_velocity,
+        r,
+    } = *spec
+    {
+        let weights = HalfCarLqrWeights {
+            base: LqrWeights {
+                q_acceleration,
+                q_travel,
+                q_tire,
+                q_velocity,
+                r,
+            },
+            q_pitch_acceleration: setup.q_pitch_acceleration,
+        };
+        let design = half_car_gain(&setup.nominal, &weights, setup.sample_time)?;
+        // T: the state from the corners (docs/model.md §14), column by column
+        let recover: [[f64; 8]; 8] = {
+            let mut t = [[0.0; 8]; 8];
+            for j in 0..8 {
+                let mut m = [0.0; 8];
+                m[j] = 1.0;
+                let front = [m[0], m[1], m[2], m[3]];
+                let rear = [m[4], m[5], m[6], m[7]];
+                let x = nominal.state_from_corners(&front, &rear);
+                for i in 0..8 {
+                    t[i][j] = x[i];
+                }
+            }
+            t
+        };
+        return Ok((
+            Law::Feedback(StateFeedback {
+                recover,
+                gain: design.gain,
+            }),
+            Some(design.gain),
+        ));
+    }
+    Ok((
+        Law::Corners(PerCorner {
+            corners: [corner(models[FRONT])?, corner(models[REAR])?],
+        }),
+        None,
+    ))
+}
+
+/// `S`: the corners `[zbf, żbf, zf, żf, zbr, żbr, zr, żr]` from a state of `N` ≥ 8.
+fn measure_map<const N: usize>(car: &HalfCar) -> [[f64; N]; 8] {
+    let mut s = [[0.0; N]; 8];
+    for j in 0..8 {
+        let mut x = [0.0; 8];
+        x[j] = 1.0;
+        let [front, rear] = car.corners(&x);
+        for i in 0..4 {
+            s[i][j] = front[i];
+            s[4 + i][j] = rear[i];
+        }
+    }
+    s
+}
+
+/// Run the half car of `setup` on `road` with `disturbance` under `spec`, with the ISO
+/// 2631-1 filter on `z̈` when `comfort`.
+pub fn run(
+    setup: &HalfCarSetup,
+    road: &dyn Signal,
+    disturbance: &Disturbance,
+    spec: &ControllerSpec,
+    comfort: bool,
+) -> Result<HalfCarRun, HalfCarError> {
+    let car = HalfCar::new(setup.car)?;
+    let plant = HalfCarPlant::new(car, setup.actuator)?;
+    let rear = Delayed::new(road, car.rear_delay(setup.speed)?)?;
+    let signals: [&dyn Signal; 3] = [road, &rear, disturbance];
+    let (mut law, lqr_gain) = law(setup, spec)?;
+    let config = MimoConfig {
+        path: setup.path,
+        sensors: MimoSensors::per_corner(&setup.sensors),
+        comfort: comfort.then(|| (LinearFilter::iso2631_wk(), 0)),
+    };
+    let trace = match plant.states() {
+        8 => loop_of::<8>(&plant, &signals, &config, setup, &mut law)?,
+        _ => loop_of::<10>(&plant, &signals, &config, setup, &mut law)?,
+    };
+    let indicators = indicators(&trace, setup.sample_time, comfort);
+    Ok(HalfCarRun {
+        trace,
+        indicators,
+        lqr_gain,
+    })
+}
+
+fn loop_of<const N: usize>(
+    plant: &HalfCarPlant,
+    signals: &[&dyn Signal],
+    config: &MimoConfig<8>,
+    setup: &HalfCarSetup,
+    law: &mut Law,
+) -> Result<MimoTrace, HalfCarError> {
+    let lp = plant.linear::<N>().expect("N is the plant's state count");
+    let outputs: Vec<MimoOutputRow<N, 2>> = plant
+        .output_matrices::<N>()
+        .expect("N is the plant's state count")
+        .into();
+    let sim = MimoSimulator::<N, 2, 8>::new(
+        &lp,
+        |w| plant.rest_state::<N>(w[0], w[1]),
+        signals,
+        outputs,
+        measure_map::<N>(plant.car()),
+        config,
+        setup.sample_time,
+        setup.samples,
+    )?;
+    Ok(sim.run(law)?)
+}
+
+/// `u̇_k = (ū_k − ū_{k−1})·(1/Ts)`, `u̇_0 = 0` (N/s), as the quarter car's loop forms it.
+fn rate(u: &[f64], ts: f64) -> Vec<f64> {
+    let inv_ts = 1.0 / ts;
+    (0..u.len())
+        .map(|k| {
+            if k == 0 {
+                0.0
+            } else {
+                (u[k] - u[k - 1]) * inv_ts
+            }
+        })
+        .collect()
+}
+
+fn pair(front: f64, rear: f64) -> f64 {
+    ((front * front + rear * rear) / 2.0).sqrt()
+}
+
+/// The §14 indicators of a trace sampled every `ts` (s); comfort NaN when not computed.
+pub fn indicators(tr: &MimoTrace, ts: f64, comfort: bool) -> HalfCarIndicators {
+    let z = &tr.x[ridelab_model::half_car::Z];
+    let acc = &tr.y[0];
+    let pitch = &tr.y[1];
+    let [travel_f, travel_r] = [&tr.y[2], &tr.y[3]];
+    let [tire_f, tire_r] = [&tr.y[4], &tr.y[5]];
+    let [u_f, u_r] = [&tr.u[FRONT], &tr.u[REAR]];
+    let (ci_front, ci_rear) = (rms(&rate(u_f, ts)), rms(&rate(u_r, ts)));
+    let (cei_front, cei_rear) = (rms(u_f), rms(u_r));
+    let (rhi_front, rhi_rear) = (rms(tire_f), rms(tire_r));
+    let (mf, mr) = (max_abs(travel_f), max_abs(travel_r));
+    let psi3 = acc.windows(2).filter(|w| w[0] * w[1] < 0.0).count() as u64;
+    let c = if comfort {
+        Comfort::from_samples(&tr.a_w, ts)
+    } else {
+        Comfort::NAN
+    };
+    let ci = pair(ci_front, ci_rear);
+    HalfCarIndicators {
+        rci: rms(acc),
+        pitch_rci: rms(pitch),
+        rhi: pair(rhi_front, rhi_rear),
+        rhi_front,
+        rhi_rear,
+        cei: pair(cei_front, cei_rear),
+        cei_front,
+        cei_rear,
+        ci,
+        ci_front,
+        ci_rear,
+        psi1: z.iter().map(|v| v.abs()).sum(),
+        psi2: ci,
+        psi3,
+        psi4: (deviation_from_mean_magnitude(u_f) + deviation_from_mean_magnitude(u_r)) / 2.0,
+        psi5: deviation_from_mean_magnitude(acc),
+        max_suspension_travel: mf.max(mr),
+        max_suspension_travel_front: mf,
+        max_suspension_travel_rear: mr,
+        aw_rms: c.aw_rms,
+        vdv: c.vdv,
+        mtvv: c.mtvv,
+        crest_factor: c.crest_factor,
+    }
+}
+
+/// `trace.csv` of a half-car run (docs/model.md §14): `t, z, z_dot, theta, theta_dot, zf,
+/// zf_dot, zr, zr_dot, y_front, y_rear, u_front, u_rear, d, z_ddot, theta_ddot,
+/// travel_front, travel_rear, tire_force_front, tire_force_rear`, then `u_cmd_front,
+/// u_cmd_rear` (the controllers' outputs before the limits and delay), the actuator
+/// forces `fa_front, fa_rear` with first-order actuators, the measurements
+/// `zbf_meas, zbf_dot_meas, zf_meas, zf_dot_meas, zbr_meas, zbr_dot_meas, zr_meas,
+/// zr_dot_meas`, and `a_w` when computed. SI units: m, m/s, rad, rad/s, N, m/s², rad/s².
+pub fn trace_table(tr: &MimoTrace) -> Table {
+    let mut t = Table::new();
+    let real = |v: &Vec<f64>| Column::Real(v.clone());
+    t.push("t", real(&tr.t));
+    for (i, name) in [
+        "z",
+        "z_dot",
+        "theta",
+        "theta_dot",
+        "zf",
+        "zf_dot",
+        "zr",
+        "zr_dot",
+    ]
+    .iter()
+    .enumerate()
+    {
+        t.push(*name, real(&tr.x[i]));
+    }
+    t.push("y_front", real(&tr.w[0]));
+    t.push("y_rear", real(&tr.w[1]));
+    t.push("u_front", real(&tr.u[FRONT]));
+    t.push("u_rear", real(&tr.u[REAR]));
+    t.push("d", real(&tr.w[2]));
+    for (r, name) in OUTPUTS.iter().enumerate() {
+        t.push(*name, real(&tr.y[r]));
+    }
+    t.push("u_cmd_front", real(&tr.u_cmd[FRONT]));
+    t.push("u_cmd_rear", real(&tr.u_cmd[REAR]));
+    if tr.x.len() == 10 {
+        t.push("fa_front", real(&tr.x[8]));
+        t.push("fa_rear", real(&tr.x[9]));
+    }
+    for (i, name) in [
+        "zbf_meas",
+        "zbf_dot_meas",
+        "zf_meas",
+        "zf_dot_meas",
+        "zbr_meas",
+        "zbr_dot_meas",
+        "zr_meas",
+        "zr_dot_meas",
+    ]
+    .iter()
+    .enumerate()
+    {
+        t.push(*name, real(&tr.meas[i]));
+    }
+    if !tr.a_w.is_empty() {
+        t.push("a_w", real(&tr.a_w));
+    }
+    t
+}
+
+/// The half car of `scenario` (`[vehicle] model = "half_car"`), its loop as the scenario
+/// says: actuators, limits and delay per axle, sensors per corner, `Ts`, duration.
+pub fn setup(scenario: &crate::Scenario) -> Result<HalfCarSetup, crate::InputError> {
+    let h = scenario.half_car().ok_or_else(|| {
+        crate::InputError(format!(
+            "{}: not a half car ([vehicle] model = \"half_car\")",
+            scenario.file_name()
+        ))
+    })?;
+    let config = scenario.loop_config(false)?;
+    let samples = ridelab_sim::sample_count(scenario.duration(), scenario.sample_time())
+        .map_err(|e| crate::InputError(format!("{}: [simulation]: {e}", scenario.file_name())))?;
+    Ok(HalfCarSetup {
+        car: h.car,
+        nominal: h.nominal,
+        actuator: config.actuator,
+        path: config.path,
+        sensors: config.sensors,
+        speed: h.speed,
+        q_pitch_acceleration: h.q_pitch_acceleration,
+        sample_time: scenario.sample_time(),
+        samples,
+    })
+}
+
+/// Simulate the half car of `scenario` with its controller, `a_w` included.
+pub fn simulate(scenario: &crate::Scenario) -> anyhow::Result<HalfCarRun> {
+    let setup = setup(scenario)?;
+    let run = run(
+        &setup,
+        scenario.road_spec().road(),
+        scenario.disturbance(),
+        scenario.controller(),
+        true,
+    )
+    .map_err(|e| match e {
+        HalfCarError::Diverged(d) => anyhow::Error::new(d).context(format!(
+            "{}: the half car with {}",
+            scenario.file_name(),
+            scenario.controller().kind().name()
+        )),
+        other => crate::InputError(format!("{}: {other}", scenario.file_name())).into(),
+    })?;
+    Ok(run)
+}
+
+/// The unit of every §14 indicator (as `indicators.json` writes units).
+pub const INDICATOR_UNITS: [(&str, &str); 23] = [
+    ("rci", "m/s^2"),
+    ("pitch_rci", "rad/s^2"),
+    ("rhi", "N"),
+    ("rhi_front", "N"),
+    ("rhi_rear", "N"),
+    ("cei", "N"),
+    ("cei_front", "N"),
+    ("cei_rear", "N"),
+    ("ci", "N/s"),
+    ("ci_front", "N/s"),
+    ("ci_rear", "N/s"),
+    ("psi1", "m"),
+    ("psi2", "N/s"),
+    ("psi3", "-"),
+    ("psi4", "N"),
+    ("psi5", "m/s^2"),
+    ("max_suspension_travel", "m"),
+    ("max_suspension_travel_front", "m"),
+    ("max_suspension_travel_rear", "m"),
+    ("aw_rms", "m/s^2"),
+    ("vdv", "m/s^1.75"),
+    ("mtvv", "m/s^2"),
+    ("crest_factor", "-"),
+];
+
+/// `indicators.json` of a half-car run.
+#[derive(Serialize)]
+struct Document<'a> {
+    #[serde(flatten)]
+    provenance: serde_json::Map<String, serde_json::Value>,
+    model: &'static str,
+    controller: &'static str,
+    gains: serde_json::Value,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    lqr_gain: Option<[[f64; 8]; 2]>,
+    samples: usize,
+    sample_time: f64,
+    duration: f64,
+    speed: f64,
+    rear_delay: f64,
+    #[serde(flatten)]
+    indicators: &'a HalfCarIndicators,
+    warnings: Vec<serde_json::Value>,
+    units: std::collections::BTreeMap<&'static str, &'static str>,
+}
+
+/// `indicators.json` of `run` on `scenario`: where it came from, the controller and its
+/// gains (the LQR's `K`, rows front and rear, for `c = −K·x`), the run's size, the speed
+/// and the rear road's delay, every §14 indicator, and the units.
+pub fn document(scenario: &crate::Scenario, run: &HalfCarRun) -> anyhow::Result<serde_json::Value> {
+    let h = scenario
+        .half_car()
+        .ok_or_else(|| anyhow::anyhow!("not a half car"))?;
+    let spec = scenario.controller();
+    let mut units: std::collections::BTreeMap<&'static str, &'static str> =
+        INDICATOR_UNITS.into_iter().collect();
+    units.extend([
+        ("samples", "-"),
+        ("sample_time", "s"),
+        ("duration", "s"),
+        ("speed", "m/s"),
+        ("rear_delay", "s"),
+    ]);
+    if run.lqr_gain.is_some() {
+        units.insert(
+            "lqr_gain",
+            "N/m, N·s/m, N/rad, N·s/rad, N/m, N·s/m, N/m, N·s/m (per row: front, rear)",
+        );
+    }
+    let doc = Document {
+        provenance: crate::output::provenance(scenario)?,
+        model: "half_car",
+        controller: spec.kind().name(),
+        gains: crate::simulate::gains_json(spec),
+        lqr_gain: run.lqr_gain,
+        samples: run.trace.t.len(),
+        sample_time: scenario.sample_time(),
+        duration: scenario.duration(),
+        speed: h.speed,
+        rear_delay: HalfCar::new(h.car)?.rear_delay(h.speed)?,
+        indicators: &run.indicators,
+        warnings: vec![],
+        units,
+    };
+    Ok(serde_json::to_value(doc)?)
+}
