@@ -23,6 +23,8 @@ pub mod robustness;
 pub mod scenario;
 pub mod simulate;
 pub mod table;
+#[cfg(test)]
+mod test_support;
 pub mod tune;
 pub mod warnings;
 mod workers;

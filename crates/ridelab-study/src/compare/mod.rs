@@ -33,11 +33,12 @@ use serde_json::{json, Value};
 use crate::format::secs;
 use crate::frequency::{self, Response};
 use crate::labels::{controller_label, gains_text};
-use crate::output::{self, num};
+use crate::output;
 use crate::progress::{self, Counter, GenerationObserver, Progress};
 use crate::robustness;
 use crate::scenario::{ControllerKind, ControllerSpec, InputError, Scenario};
 use crate::simulate::{self, Run};
+use crate::table::{Column, Table};
 use crate::tune::{self, TuningProblem};
 
 /// The indicators of the robustness tables and figures.
@@ -730,23 +731,32 @@ fn fin(x: f64) -> Value {
     }
 }
 
-/// `front-<kind>.csv`: a tuning's final non-dominated set: `id`, the decision variables,
-/// the objectives, `compromise`.
-pub fn front_csv(t: &Tuning) -> String {
-    let mut s = format!(
-        "id,{},{},compromise\n",
-        t.problem.var_names().join(","),
-        t.problem.obj_names().join(",")
-    );
-    for (i, m) in t.result.pareto.iter().enumerate() {
-        let mut row = vec![i.to_string()];
-        row.extend(m.x.iter().map(|v| num(*v)));
-        row.extend(m.objectives.iter().map(|v| num(*v)));
-        row.push((i == t.compromise).to_string());
-        s += &row.join(",");
-        s.push('\n');
+/// `front-<kind>.csv`: a tuning's final non-dominated set, one row per member in the
+/// optimiser's order. Columns: `id` (the row's 0-based number, a count), the decision
+/// variables ([`Problem::var_names`], reals in their units, e.g. `k` (m/s²) for smc,
+/// `c_sky`, `c_ground` (N·s/m) for skyhook, `log10_q_*`, `log10_r` (log10 of the LQR
+/// weights) for lqr), the objectives ([`Problem::obj_names`]: the scenario's
+/// `[tuning] objectives`, each in its indicator's unit, e.g. `psi1` (m), `psi2` (N/s),
+/// `psi4` (N), `psi5` (m/s²); every objective a real, so the count `psi3` too, as in
+/// `17.0`), and the flag `compromise` (the member [`Tuning::compromise`]).
+pub fn front_table(t: &Tuning) -> Table {
+    let members = &t.result.pareto;
+    let mut table = Table::new();
+    table.push("id", Column::Count((0..members.len() as u64).collect()));
+    for (i, name) in t.problem.var_names().into_iter().enumerate() {
+        table.push(name, Column::Real(members.iter().map(|m| m.x[i]).collect()));
     }
-    s
+    for (j, name) in t.problem.obj_names().into_iter().enumerate() {
+        table.push(
+            name,
+            Column::Real(members.iter().map(|m| m.objectives[j]).collect()),
+        );
+    }
+    table.push(
+        "compromise",
+        Column::Flag((0..members.len()).map(|i| i == t.compromise).collect()),
+    );
+    table
 }
 
 /// `s` as a TOML basic string.
@@ -765,7 +775,7 @@ pub fn write_data(study: &Study, dir: &Path) -> anyhow::Result<()> {
     for t in &study.tunings {
         put(
             &format!("front-{}.csv", t.kind.name()),
-            front_csv(t).as_bytes(),
+            front_table(t).to_csv().as_bytes(),
         )?;
     }
     for c in &study.cases {
@@ -829,6 +839,32 @@ mod tests {
         assert_eq!(coverage(&a, &b), 2.0 / 3.0);
         assert_eq!(coverage(&b, &a), 1.0);
         assert_eq!(coverage(&a, &[]), 1.0);
+    }
+
+    #[test]
+    fn front_table_has_the_id_the_gains_the_objectives_and_the_compromise() {
+        use crate::test_support::{member, run_result};
+        let kind = ControllerKind::Smc;
+        let members = vec![
+            member(&[0.5], &[1.0, 2.0, 3.0, 4.0, 5.0]),
+            member(&[1.5], &[0.25, 2000.5, 17.0, 30.0, 0.125]),
+        ];
+        let t = Tuning {
+            kind,
+            problem: TuningProblem::new(&Scenario::paper(), kind, 1).unwrap(),
+            result: run_result(members),
+            compromise: 1,
+            tuned: ControllerSpec::default_for(kind),
+            hypervolume: 0.0,
+            seconds: 0.0,
+            evaluation_seconds: 0.0,
+        };
+        let csv = front_table(&t).to_csv();
+        let lines: Vec<&str> = csv.lines().collect();
+        assert_eq!(lines.len(), 3, "{csv}");
+        assert_eq!(lines[0], "id,k,psi1,psi2,psi3,psi4,psi5,compromise");
+        // every objective a real in shortest round-trip form, psi3 too
+        assert_eq!(lines[2], "1,1.5,0.25,2000.5,17.0,30.0,0.125,true");
     }
 
     #[test]

@@ -31,7 +31,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use ridelab_moga::dominance::dominates;
-use ridelab_moga::{decision, HvNormalization, Problem, RunResult};
+use ridelab_moga::{decision, GenerationRecord, HvNormalization, Problem, RunResult};
 use ridelab_sim::Indicators;
 use serde_json::{json, Value};
 
@@ -39,10 +39,11 @@ pub mod rig;
 
 pub use crate::format::{secs, short, sig};
 pub use crate::labels::{controller_label, gains_text};
-use crate::output::{self, num};
+use crate::output;
 use crate::progress::Progress;
 use crate::scenario::{ControllerKind, ControllerSpec, InputError, Scenario};
 use crate::simulate::{self, Run};
+use crate::table::{Column, Table};
 use crate::tune::{self, TuningProblem};
 
 /// The sample times of the sampling study (s); 10 s is a whole multiple of each.
@@ -774,66 +775,82 @@ pub fn results_json(study: &Study) -> Value {
     })
 }
 
-/// `pareto-<controller>.csv`: the final non-dominated set, gains then objectives, with a
-/// `compromise` flag.
-pub fn pareto_csv(t: &TuningOutcome) -> String {
-    let names = t.problem.var_names();
-    let mut s = names.join(",") + ",psi1,psi2,psi3,psi4,psi5,compromise\n";
-    for (i, m) in t.result.pareto.iter().enumerate() {
-        let mut row: Vec<String> = m.x.iter().map(|v| num(*v)).collect();
-        for (j, v) in m.objectives.iter().enumerate() {
-            row.push(if j == 2 {
-                format!("{}", *v as u64)
-            } else {
-                num(*v)
-            });
-        }
-        row.push((i == t.compromise).to_string());
-        s += &row.join(",");
-        s.push('\n');
+/// `pareto-<controller>.csv`: the final non-dominated set of the tuning of `t.kind`, one
+/// row per member in the optimiser's order. Columns: the decision variables
+/// ([`Problem::var_names`], reals in their units: `k` (m/s²) for smc; `k1` (m^½/s^1.5),
+/// `k2` (m/s³) for hosmc; `alpha` (1/s) when tuned), the objectives
+/// ([`Problem::obj_names`], docs/model.md §5: `psi1` (m), `psi2` (N/s), `psi3` (a
+/// count), `psi4` (N), `psi5` (m/s²)), and the flag `compromise` (the member
+/// [`TuningOutcome::compromise`], the report's tuned gains).
+pub fn pareto_table(t: &TuningOutcome) -> Table {
+    let members = &t.result.pareto;
+    let mut table = Table::new();
+    for (i, name) in t.problem.var_names().into_iter().enumerate() {
+        table.push(name, Column::Real(members.iter().map(|m| m.x[i]).collect()));
     }
-    s
-}
-
-/// `history-<controller>.csv`: per-generation hypervolume and front size.
-pub fn history_csv(t: &TuningOutcome) -> String {
-    let mut s = String::from("generation,evaluations,front_size,hypervolume,elapsed_s\n");
-    for r in &t.result.history {
-        s += &format!(
-            "{},{},{},{},{}\n",
-            r.generation,
-            r.evaluations,
-            r.front_size,
-            r.hypervolume.map(num).unwrap_or_default(),
-            num(r.elapsed_s)
-        );
+    for (j, name) in t.problem.obj_names().into_iter().enumerate() {
+        let values = members.iter().map(|m| m.objectives[j]);
+        let column = if name == "psi3" {
+            Column::Count(values.map(|v| v as u64).collect()) // a count
+        } else {
+            Column::Real(values.collect())
+        };
+        table.push(name, column);
     }
-    s
-}
-
-/// `sampling.csv`: the sampling study.
-pub fn sampling_csv(rows: &[SamplingRow]) -> String {
-    let mut s = String::from(
-        "sample_time_s,ci_smc_paper,ci_hosmc_paper,ci_ratio_paper,ci_smc_tuned,ci_hosmc_tuned,ci_ratio_tuned,rci_smc_paper,rci_hosmc_paper,rci_smc_tuned,rci_hosmc_tuned\n",
+    table.push(
+        "compromise",
+        Column::Flag((0..members.len()).map(|i| i == t.compromise).collect()),
     );
-    for r in rows {
-        let v = [
-            r.sample_time,
-            r.smc_paper.ci,
-            r.hosmc_paper.ci,
-            r.ratio_paper(),
-            r.smc_tuned.ci,
-            r.hosmc_tuned.ci,
-            r.ratio_tuned(),
-            r.smc_paper.rci,
-            r.hosmc_paper.rci,
-            r.smc_tuned.rci,
-            r.hosmc_tuned.rci,
-        ];
-        s += &v.iter().map(|x| num(*x)).collect::<Vec<_>>().join(",");
-        s.push('\n');
-    }
-    s
+    table
+}
+
+/// `history-<controller>.csv`: one row per generation of a tuning (`records`, the
+/// tuning's [`RunResult::history`]). Columns: `generation` (1 = the initial population)
+/// and `evaluations` (candidates evaluated so far), counts; `front_size`, the count of
+/// members of the population's feasible non-dominated set; `hypervolume` of that set
+/// (dimensionless, in the normalised objectives; empty where not computed); `elapsed_s`,
+/// the wall time since the start of the run (s).
+pub fn history_table(records: &[GenerationRecord]) -> Table {
+    let mut t = Table::new();
+    let count = |f: fn(&GenerationRecord) -> u64| Column::Count(records.iter().map(f).collect());
+    t.push("generation", count(|r| r.generation));
+    t.push("evaluations", count(|r| r.evaluations));
+    t.push("front_size", count(|r| r.front_size as u64));
+    t.push(
+        "hypervolume",
+        Column::MaybeReal(records.iter().map(|r| r.hypervolume).collect()),
+    );
+    t.push(
+        "elapsed_s",
+        Column::Real(records.iter().map(|r| r.elapsed_s).collect()),
+    );
+    t
+}
+
+/// `sampling.csv`: the sampling study, one row per sample time (`rows`, see
+/// [`sampling_study`]); every column real. Columns: `sample_time_s`, the sample time
+/// `Ts` (s); `ci_smc_paper`, `ci_hosmc_paper` (N/s), the chattering `rms(u̇)` of SMC and
+/// HOSMC with the paper's gains, and `ci_ratio_paper`, `CI_HOSMC / CI_SMC`
+/// (dimensionless); `ci_smc_tuned`, `ci_hosmc_tuned` (N/s) and `ci_ratio_tuned` the same
+/// with the tuned gains; `rci_smc_paper`, `rci_hosmc_paper`, `rci_smc_tuned`,
+/// `rci_hosmc_tuned`, the ride comfort `rms(ÿs)` (m/s²) of the four.
+pub fn sampling_table(rows: &[SamplingRow]) -> Table {
+    let mut t = Table::new();
+    let mut put = |name: &str, f: fn(&SamplingRow) -> f64| {
+        t.push(name, Column::Real(rows.iter().map(f).collect()));
+    };
+    put("sample_time_s", |r| r.sample_time);
+    put("ci_smc_paper", |r| r.smc_paper.ci);
+    put("ci_hosmc_paper", |r| r.hosmc_paper.ci);
+    put("ci_ratio_paper", SamplingRow::ratio_paper);
+    put("ci_smc_tuned", |r| r.smc_tuned.ci);
+    put("ci_hosmc_tuned", |r| r.hosmc_tuned.ci);
+    put("ci_ratio_tuned", SamplingRow::ratio_tuned);
+    put("rci_smc_paper", |r| r.smc_paper.rci);
+    put("rci_hosmc_paper", |r| r.hosmc_paper.rci);
+    put("rci_smc_tuned", |r| r.smc_tuned.rci);
+    put("rci_hosmc_tuned", |r| r.hosmc_tuned.rci);
+    t
 }
 
 /// Write the data files (everything but the report itself) into `dir`.
@@ -849,10 +866,16 @@ pub fn write_data(study: &Study, dir: &Path) -> anyhow::Result<Vec<String>> {
         serde_json::to_string_pretty(&results_json(study))? + "\n",
     )?;
     for t in [&study.smc, &study.hosmc] {
-        put(&format!("pareto-{}.csv", t.kind.name()), pareto_csv(t))?;
-        put(&format!("history-{}.csv", t.kind.name()), history_csv(t))?;
+        put(
+            &format!("pareto-{}.csv", t.kind.name()),
+            pareto_table(t).to_csv(),
+        )?;
+        put(
+            &format!("history-{}.csv", t.kind.name()),
+            history_table(&t.result.history).to_csv(),
+        )?;
     }
-    put("sampling.csv", sampling_csv(&study.sampling))?;
+    put("sampling.csv", sampling_table(&study.sampling).to_csv())?;
     std::fs::create_dir_all(dir.join("scenarios"))
         .map_err(|e| anyhow::anyhow!("{}/scenarios: cannot create: {e}", dir.display()))?;
     for c in &study.cases {
@@ -917,6 +940,77 @@ mod tests {
             .contains("--threads"));
         let bad = Args { pop: Some(2), ..a };
         assert!(Settings::from_args(&bad).unwrap_err().0.contains("--pop"));
+    }
+
+    #[test]
+    fn pareto_table_has_the_gains_the_objectives_and_the_compromise() {
+        use crate::test_support::{member, run_result};
+        let kind = ControllerKind::Smc;
+        let members = vec![
+            member(&[0.5], &[1.0, 2.0, 3.0, 4.0, 5.0]),
+            member(&[1.5], &[0.25, 2000.5, 17.0, 30.0, 0.125]),
+        ];
+        let t = TuningOutcome {
+            kind,
+            problem: TuningProblem::new(&Scenario::paper(), kind, 1).unwrap(),
+            result: run_result(members),
+            compromise: 1,
+            tuned: paper_spec(kind),
+            paper: paper_spec(kind),
+            paper_objectives: vec![],
+            paper_dominated_by: 0,
+            distance_compromise: 0.0,
+            distance_paper: 0.0,
+            seconds: 0.0,
+        };
+        let csv = pareto_table(&t).to_csv();
+        let lines: Vec<&str> = csv.lines().collect();
+        assert_eq!(lines.len(), 3, "{csv}");
+        assert_eq!(lines[0], "k,psi1,psi2,psi3,psi4,psi5,compromise");
+        // psi3 a count (no `.0`), the other numbers reals in shortest round-trip form
+        assert_eq!(lines[2], "1.5,0.25,2000.5,17,30.0,0.125,true");
+    }
+
+    #[test]
+    fn history_table_has_one_row_per_generation() {
+        let record =
+            |generation, evaluations, front_size, hypervolume, elapsed_s| GenerationRecord {
+                generation,
+                evaluations,
+                front_size,
+                n_feasible: 99,
+                hypervolume,
+                elapsed_s,
+                evaluation_s: 0.5,
+            };
+        let csv = history_table(&[
+            record(1, 20, 3, None, 0.5),
+            record(2, 40, 7, Some(0.75), 1.25),
+        ])
+        .to_csv();
+        assert_eq!(
+            csv,
+            "generation,evaluations,front_size,hypervolume,elapsed_s\n\
+             1,20,3,,0.5\n\
+             2,40,7,0.75,1.25\n"
+        );
+    }
+
+    #[test]
+    fn sampling_table_has_the_ratios() {
+        let run = |ci, rci| SampledRun { ci, rci, cei: 9.0 };
+        let row = SamplingRow {
+            sample_time: 1e-3,
+            smc_paper: run(4.0, 0.1),
+            hosmc_paper: run(1.0, 0.2),
+            smc_tuned: run(2.0, 0.3),
+            hosmc_tuned: run(3.0, 0.4),
+        };
+        assert_eq!(
+            sampling_table(&[row]).to_csv(),
+            "sample_time_s,ci_smc_paper,ci_hosmc_paper,ci_ratio_paper,ci_smc_tuned,ci_hosmc_tuned,ci_ratio_tuned,rci_smc_paper,rci_hosmc_paper,rci_smc_tuned,rci_hosmc_tuned\n\
+             0.001,4.0,1.0,0.25,2.0,3.0,1.5,0.1,0.2,0.3,0.4\n"
+        );
     }
 
     #[test]
