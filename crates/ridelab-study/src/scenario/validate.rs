@@ -116,6 +116,7 @@ pub(super) fn scenario(
         .map_or("quarter_car", |c| c.0);
     let mut raw_controller = raw.controller.unwrap_or_default();
     let mut raw_road = raw.road.unwrap_or_default();
+    let mut half_nominal_given = false;
     let (vehicle, half) = if model == "half_car" {
         let vctx = ctx("vehicle");
         let rv = raw
@@ -124,6 +125,7 @@ pub(super) fn scenario(
             .expect("the model was given in [vehicle]");
         only_model_keys(&vctx, &rv.quarter_keys(), "quarter car", "half_car")?;
         let car = half_car(&vctx, rv, &HalfCarParams::DEFAULT)?;
+        half_nominal_given = raw_controller.nominal.is_some();
         let nominal = match raw_controller.nominal.take() {
             None => car,
             Some(n) => {
@@ -193,6 +195,12 @@ pub(super) fn scenario(
     let road = road(&ctx("road"), raw_road, dir)?;
     let disturbance = disturbance(&ctx("disturbance"), raw.disturbance.unwrap_or_default())?;
     let (controller, nominal) = controller(file, raw_controller, &vehicle)?;
+    if half_nominal_given && !controller.kind().uses_model() {
+        return Err(ctx("controller.nominal").table_err(format!(
+            "the controller's model is read by smc, hosmc and lqr, not by \"{}\"; remove the table or choose one of those kinds",
+            controller.kind().name()
+        )));
+    }
     let actuator = actuator(&ctx("actuator"), raw.actuator.unwrap_or_default())?;
     let sensors = sensors(&ctx("sensors"), raw.sensors.unwrap_or_default())?;
     let (duration, sample_time) =

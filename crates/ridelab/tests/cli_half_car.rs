@@ -1,0 +1,277 @@
+//! The half car (docs/model.md §14) through the binary: `simulate` writes the §14
+//! indicators and trace columns, `check` resolves the scenario and round-trips, bad
+//! inputs are refused with the key named (exit status 2, nothing written), and the
+//! commands that take only the quarter car so far say so.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn ridelab(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_ridelab"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+fn scenarios() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// Run `simulate` on the half car of `scenarios/half-car.toml` with `set` overrides.
+fn simulate(dir: &Path, set: &[&str]) -> Output {
+    let file = scenarios().join("half-car.toml");
+    let mut args = vec![
+        "simulate",
+        file.to_str().unwrap(),
+        "--out",
+        dir.to_str().unwrap(),
+    ];
+    for s in set {
+        args.extend(["--set", s]);
+    }
+    ridelab(&args)
+}
+
+#[test]
+fn simulate_writes_the_half_car_indicators_and_trace() {
+    let d = tempfile::tempdir().unwrap();
+    let out = d.path().join("out");
+    let o = simulate(&out, &[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("indicators.json")).unwrap())
+            .unwrap();
+    assert_eq!(j["model"], "half_car");
+    for key in [
+        "rci",
+        "pitch_rci",
+        "aw_rms",
+        "vdv",
+        "mtvv",
+        "crest_factor",
+        "rhi_front",
+        "rhi_rear",
+        "cei_front",
+        "cei_rear",
+        "ci_front",
+        "ci_rear",
+        "max_suspension_travel_front",
+        "max_suspension_travel_rear",
+        "rhi",
+        "cei",
+        "ci",
+        "max_suspension_travel",
+        "psi1",
+        "psi2",
+        "psi4",
+        "psi5",
+    ] {
+        assert!(
+            j[key].as_f64().is_some_and(f64::is_finite),
+            "{key}: {}",
+            j[key]
+        );
+        assert!(j["units"][key].is_string(), "unit of {key}");
+    }
+    assert!(j["psi3"].is_u64());
+    // the pairs of §14
+    let pair = |f: f64, r: f64| ((f * f + r * r) / 2.0).sqrt();
+    let v = |k: &str| j[k].as_f64().unwrap();
+    assert!((v("rhi") - pair(v("rhi_front"), v("rhi_rear"))).abs() <= 1e-15 * v("rhi"));
+    assert_eq!(v("psi2"), v("ci"));
+    assert_eq!(
+        v("max_suspension_travel"),
+        v("max_suspension_travel_front").max(v("max_suspension_travel_rear"))
+    );
+    assert!((v("rear_delay") - 0.14).abs() < 1e-15);
+    let csv = std::fs::read_to_string(out.join("trace.csv")).unwrap();
+    let header = csv.lines().next().unwrap();
+    assert!(
+        header.starts_with(
+            "t,z,z_dot,theta,theta_dot,zf,zf_dot,zr,zr_dot,y_front,y_rear,u_front,u_rear,d,\
+             z_ddot,theta_ddot,travel_front,travel_rear,tire_force_front,tire_force_rear"
+        ),
+        "{header}"
+    );
+    assert!(header.ends_with(",a_w"), "{header}");
+    assert_eq!(csv.lines().count(), 1 + 5001);
+    // the rear wheel meets the bump 140 samples after the front one
+    let col = |name: &str| header.split(',').position(|c| c == name).unwrap();
+    let rows: Vec<Vec<f64>> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    let (yf, yr) = (col("y_front"), col("y_rear"));
+    assert_eq!(rows[1100][yf], rows[1240][yr]);
+    assert!(rows[1100][yf] > 0.0 && rows[1100][yr] == 0.0);
+}
+
+#[test]
+fn every_controller_runs_and_lqr_reports_its_gain() {
+    let d = tempfile::tempdir().unwrap();
+    // the default half car (every key of §14 at its default) over the paper's bump
+    let file = d.path().join("car.toml");
+    std::fs::write(
+        &file,
+        "[vehicle]\nmodel = \"half_car\"\n[simulation]\nduration = 3.0\n",
+    )
+    .unwrap();
+    for (kind, extra) in [
+        ("passive", vec![]),
+        ("skyhook", vec!["controller.c_sky=1500"]),
+        ("smc", vec!["controller.k=2.0"]),
+        ("hosmc", vec![]),
+        (
+            "lqr",
+            vec!["controller.q_pitch_acceleration=2.0", "controller.r=1e-6"],
+        ),
+    ] {
+        let out = d.path().join(kind);
+        let kind_set = format!("controller.kind={kind}");
+        let mut a = vec![
+            "simulate",
+            file.to_str().unwrap(),
+            "--no-trace",
+            "--out",
+            out.to_str().unwrap(),
+            "--set",
+            &kind_set,
+        ];
+        for s in &extra {
+            a.extend(["--set", s]);
+        }
+        let o = ridelab(&a);
+        assert!(o.status.success(), "{kind}: {}", stderr(&o));
+        let j: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("indicators.json")).unwrap())
+                .unwrap();
+        assert_eq!(j["controller"], kind);
+        assert!(!out.join("trace.csv").exists());
+        if kind == "lqr" {
+            let k = j["lqr_gain"].as_array().expect("the 2 × 8 gain");
+            assert_eq!(k.len(), 2);
+            assert!(k.iter().all(|r| r.as_array().unwrap().len() == 8));
+        } else {
+            assert!(j.get("lqr_gain").is_none());
+        }
+    }
+    // q_pitch_acceleration is the half car's LQR's
+    let o = ridelab(&[
+        "simulate",
+        file.to_str().unwrap(),
+        "--out",
+        d.path().join("x").to_str().unwrap(),
+        "--set",
+        "controller.q_pitch_acceleration=2",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("q_pitch_acceleration"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn check_resolves_and_round_trips_the_half_car() {
+    let file = scenarios().join("half-car.toml");
+    let o = ridelab(&["check", file.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("model = \"half_car\"") && text.contains("speed = 20.0"));
+    let d = tempfile::tempdir().unwrap();
+    let again = d.path().join("resolved.toml");
+    std::fs::write(&again, text.as_bytes()).unwrap();
+    let o2 = ridelab(&["check", again.to_str().unwrap()]);
+    assert!(o2.status.success(), "{}", stderr(&o2));
+    // the same resolved scenario: the same fingerprint
+    let fp = |s: &str| {
+        s.lines()
+            .next()
+            .unwrap()
+            .split("fingerprint ")
+            .nth(1)
+            .unwrap()
+            .to_string()
+    };
+    assert_eq!(fp(&text), fp(&String::from_utf8_lossy(&o2.stdout)));
+}
+
+#[test]
+fn bad_half_car_inputs_name_the_key() {
+    let d = tempfile::tempdir().unwrap();
+    for (set, wants) in [
+        (
+            "vehicle.tire_stiffness=1e5",
+            "[vehicle] tire_stiffness: is a key of the quarter car",
+        ),
+        ("vehicle.front_distance=0", "[vehicle] front_distance"),
+        ("vehicle.pitch_inertia=-1", "[vehicle] pitch_inertia"),
+        ("road.speed=0", "[road] speed"),
+        ("vehicle.model=\"tricycle\"", "[vehicle] model"),
+        (
+            "controller.nominal.sprung_mass=700",
+            "[controller.nominal]: the controller's model is read by smc, hosmc and lqr",
+        ),
+    ] {
+        let out = d.path().join("never");
+        let o = simulate(&out, &[set]);
+        assert_eq!(o.status.code(), Some(2), "{set}: {}", stderr(&o));
+        assert!(stderr(&o).contains(wants), "{set}: {}", stderr(&o));
+        assert!(!out.join("indicators.json").exists());
+    }
+    // a half-car key on the quarter car
+    let out = d.path().join("q");
+    let o = ridelab(&[
+        "simulate",
+        "--out",
+        out.to_str().unwrap(),
+        "--set",
+        "vehicle.pitch_inertia=10",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("[vehicle] pitch_inertia: is a key of the half car"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn quarter_car_commands_refuse_the_half_car_by_name() {
+    let d = tempfile::tempdir().unwrap();
+    let file = scenarios().join("half-car.toml");
+    let f = file.to_str().unwrap();
+    let out = d.path().join("o");
+    let o = out.to_str().unwrap();
+    for args in [
+        vec![
+            "tune",
+            f,
+            "--controller",
+            "skyhook",
+            "--out",
+            o,
+            "--gen",
+            "2",
+            "--pop",
+            "8",
+        ],
+        vec!["frequency", f, "--out", o],
+        vec!["robustness", f, "--out", o, "--samples", "2"],
+        vec!["compare", f, "--out", o],
+    ] {
+        let r = ridelab(&args);
+        assert_eq!(r.status.code(), Some(2), "{args:?}: {}", stderr(&r));
+        assert!(
+            stderr(&r).contains("takes the quarter car"),
+            "{args:?}: {}",
+            stderr(&r)
+        );
+    }
+}
