@@ -349,7 +349,9 @@ impl<const N: usize, const M: usize, const P: usize> MimoSimulator<N, M, P> {
                 next[i] = s;
             }
             let r2 = next.iter().fold(0.0, |a, v| v.mul_add(*v, a));
-            if !(r2 <= DIVERGENCE_LIMIT * DIVERGENCE_LIMIT) {
+            // NaN compares false: a non-finite state diverged too
+            let in_range = r2 <= DIVERGENCE_LIMIT * DIVERGENCE_LIMIT;
+            if !in_range {
                 return Err(Diverged {
                     sample: k + 1,
                     time: (k + 1) as f64 * self.ts,

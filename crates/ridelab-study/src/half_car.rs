@@ -189,11 +189,14 @@ pub enum HalfCarError {
 }
 
 /// The laws of the half car's controllers, dispatched once per run.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 enum Law {
     Corners(PerCorner<AnyController, 2>),
-    Feedback(StateFeedback<8, 8, 2>),
+    Feedback(Box<StateFeedback<8, 8, 2>>),
 }
+
+/// The half car's LQR gain `K`, rows front and rear.
+pub type LqrGain = [[f64; 8]; 2];
 
 impl MultiController<8, 2> for Law {
     #[inline]
@@ -216,7 +219,7 @@ impl MultiController<8, 2> for Law {
 fn law(
     setup: &HalfCarSetup,
     spec: &ControllerSpec,
-) -> Result<(Law, Option<[[f64; 8]; 2]>), HalfCarError> {
+) -> Result<(Law, Option<LqrGain>), HalfCarError> {
     let nominal = HalfCar::new(setup.nominal)?;
     let corner_masses = nominal.corner_masses();
     let p = &setup.nominal;
@@ -285,10 +288,10 @@ fn law(
             t
         };
         return Ok((
-            Law::Feedback(StateFeedback {
+            Law::Feedback(Box::new(StateFeedback {
                 recover,
                 gain: design.gain,
-            }),
+            })),
             Some(design.gain),
         ));
     }

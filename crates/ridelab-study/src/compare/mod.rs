@@ -23,7 +23,7 @@
 //! The results depend on the scenario, the controllers, the budget and the seeds only,
 //! not on the number of threads.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::time::Instant;
 
 use ridelab_moga::{decision, Executor, HvNormalization, Problem, RunResult, Termination};
@@ -765,10 +765,15 @@ fn toml_string(s: &str) -> String {
     toml::Value::String(s.to_string()).to_string()
 }
 
-/// Write the data files (everything but the report itself) into `dir`; a csv road file
-/// is copied into `scenarios/` beside the case files, which name it there.
-pub fn write_data(study: &Study, dir: &Path) -> anyhow::Result<()> {
-    let put = |name: &str, bytes: &[u8]| output::write_atomic(&dir.join(name), bytes);
+/// The data files (everything but the report itself) as `(path in the output folder,
+/// contents)`, in the order they are written; a csv road file goes into `scenarios/`
+/// beside the case files, which name it there.
+pub fn data_files(study: &Study) -> anyhow::Result<Vec<(String, Vec<u8>)>> {
+    let mut files: Vec<(String, Vec<u8>)> = Vec::new();
+    let mut put = |name: &str, bytes: &[u8]| -> anyhow::Result<()> {
+        files.push((name.to_string(), bytes.to_vec()));
+        Ok(())
+    };
     put(
         "results.json",
         (serde_json::to_string_pretty(&results_json(study))? + "\n").as_bytes(),
@@ -780,12 +785,11 @@ pub fn write_data(study: &Study, dir: &Path) -> anyhow::Result<()> {
         )?;
     }
     for c in &study.cases {
-        output::write_atomic_with(&dir.join(format!("frequency-{}.csv", c.id)), |w| {
-            frequency::write_csv(w, &c.response)
-        })?;
+        put(
+            &format!("frequency-{}.csv", c.id),
+            c.response.table().to_csv().as_bytes(),
+        )?;
     }
-    std::fs::create_dir_all(dir.join("scenarios"))
-        .map_err(|e| anyhow::anyhow!("{}/scenarios: cannot create: {e}", dir.display()))?;
     // a csv road goes beside the scenario files, which name it by its file name
     let road = match study.scenario.road_spec().csv_source() {
         Some(src) => {
@@ -826,7 +830,7 @@ pub fn write_data(study: &Study, dir: &Path) -> anyhow::Result<()> {
         );
         put(&format!("scenarios/{}.toml", c.id), text.as_bytes())?;
     }
-    Ok(())
+    Ok(files)
 }
 
 #[cfg(test)]

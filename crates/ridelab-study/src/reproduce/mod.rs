@@ -853,12 +853,13 @@ pub fn sampling_table(rows: &[SamplingRow]) -> Table {
     t
 }
 
-/// Write the data files (everything but the report itself) into `dir`.
-pub fn write_data(study: &Study, dir: &Path) -> anyhow::Result<Vec<String>> {
-    let mut written = Vec::new();
+/// The data files (everything but the report itself) as `(path in the output folder,
+/// contents)`, in the order they are written; `scenarios/` holds a replayable scenario
+/// per case.
+pub fn data_files(study: &Study) -> anyhow::Result<Vec<(String, Vec<u8>)>> {
+    let mut files = Vec::new();
     let mut put = |name: &str, text: String| -> anyhow::Result<()> {
-        output::write_atomic(&dir.join(name), text.as_bytes())?;
-        written.push(name.to_string());
+        files.push((name.to_string(), text.into_bytes()));
         Ok(())
     };
     put(
@@ -876,8 +877,6 @@ pub fn write_data(study: &Study, dir: &Path) -> anyhow::Result<Vec<String>> {
         )?;
     }
     put("sampling.csv", sampling_table(&study.sampling).to_csv())?;
-    std::fs::create_dir_all(dir.join("scenarios"))
-        .map_err(|e| anyhow::anyhow!("{}/scenarios: cannot create: {e}", dir.display()))?;
     for c in &study.cases {
         let s = study.scenario.with_controller(c.run.controller)?;
         let text = format!(
@@ -900,7 +899,7 @@ pub fn write_data(study: &Study, dir: &Path) -> anyhow::Result<Vec<String>> {
         );
         put(&format!("scenarios/rig-{}.toml", c.id), text)?;
     }
-    Ok(written)
+    Ok(files)
 }
 
 #[cfg(test)]

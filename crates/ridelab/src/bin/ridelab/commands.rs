@@ -303,7 +303,7 @@ pub fn compare(args: &compare::Args) -> anyhow::Result<()> {
     let mut study = compare::run_study(&settings, scenario, &terminal)?;
     terminal.note("rendering the figures and writing the report…");
     let doc = ridelab_report::compare::render(&mut study)?;
-    compare::write_data(&study, &dir)?;
+    write_files(&dir, compare::data_files(&study)?)?;
     write_document(&doc, &dir)?;
     let t = &study.timings;
     terminal.note(&format!(
@@ -332,7 +332,7 @@ pub fn reproduce(args: &reproduce::Args) -> anyhow::Result<()> {
     let mut study = reproduce::run_study(&settings, &terminal)?;
     terminal.note("rendering the figures and writing the report…");
     let report = ridelab_report::reproduce::render(&mut study)?;
-    reproduce::write_data(&study, &dir)?;
+    write_files(&dir, reproduce::data_files(&study)?)?;
     write_document(&report, &dir)?;
     let t = &study.timings;
     terminal.note(&format!(
@@ -422,5 +422,19 @@ fn simulate_half_car(
         }
     }
     println!("wrote {}", written.join(", "));
+    Ok(())
+}
+
+/// Write `files` (`(path in dir, contents)`) into `dir`, each atomically, creating the
+/// sub-folders they name.
+fn write_files(dir: &Path, files: Vec<(String, Vec<u8>)>) -> anyhow::Result<()> {
+    for (name, bytes) in files {
+        let path = dir.join(&name);
+        if let Some(parent) = path.parent() {
+            std::fs::create_dir_all(parent)
+                .map_err(|e| anyhow::anyhow!("{}: cannot create: {e}", parent.display()))?;
+        }
+        output::write_atomic(&path, &bytes)?;
+    }
     Ok(())
 }
