@@ -3,6 +3,7 @@
 //!
 //! - [`quarter_car`]: the plant of the paper's eqs. 30–34 as a linear state-space model.
 //! - [`half_car`]: the pitch-plane half car (heave, pitch, two axles; docs/model.md §14).
+//! - [`full_car`]: the full car (heave, pitch, roll, four corners; SPEC §16).
 //! - [`plant`]: the plant as data — `N` states, `M` held commands, exogenous channels and
 //!   output rows ([`MimoPlant`]; the quarter car's [`LinearPlant`] is `M = 1`).
 //! - [`signal`]: the [`Signal`] trait shared by roads and disturbances — a scalar function
@@ -18,6 +19,7 @@
 extern crate alloc;
 
 pub mod disturbance;
+pub mod full_car;
 pub mod half_car;
 pub mod iso2631;
 pub mod plant;
@@ -27,6 +29,7 @@ pub mod road;
 pub mod signal;
 
 pub use disturbance::Disturbance;
+pub use full_car::{FullCar, FullCarParams, FullCarPlant};
 pub use half_car::{HalfCar, HalfCarParams, HalfCarPlant};
 pub use plant::{ActuatorModel, Channel, LinearPlant, MimoOutputRow, MimoPlant, QuarterCarPlant};
 pub use quarter_car::{LinearModel, QuarterCar, QuarterCarParams};
