@@ -163,7 +163,7 @@ impl<const N: usize, const M: usize, const P: usize> MimoSimulator<N, M, P> {
     /// initial values), recording `outputs`, measuring `S·x` (`measure`, rows: signals).
     ///
     /// The comfort filter needs `N + 8` to be one of the sizes the crate instantiates
-    /// (the quarter and the half car's: `N` = 4, 5, 8, 10).
+    /// (the quarter, the half and the full car's: `N` = 4, 5, 8, 10, 14, 18).
     #[allow(clippy::too_many_arguments)]
     pub fn new(
         plant: &MimoPlant<N, M>,
@@ -210,6 +210,8 @@ impl<const N: usize, const M: usize, const P: usize> MimoSimulator<N, M, P> {
                     5 => filter_stage::<N, M, 13>(plant, out, &f, signals, ts, n),
                     8 => filter_stage::<N, M, 16>(plant, out, &f, signals, ts, n),
                     10 => filter_stage::<N, M, 18>(plant, out, &f, signals, ts, n),
+                    14 => filter_stage::<N, M, 22>(plant, out, &f, signals, ts, n),
+                    18 => filter_stage::<N, M, 26>(plant, out, &f, signals, ts, n),
                     _ => {
                         return Err(SimError::Actuator(format!(
                             "the comfort filter is not instantiated for a plant of {N} states"
