@@ -2,7 +2,7 @@
 //! the embedded paper scenario, median of 5 runs, for 1 and 2 threads, and the share of
 //! the time spent outside the simulations (the engine, its per-generation hypervolume).
 //!
-//! `cargo run --release -p ridelab --example tune_speed`
+//! `cargo run --release -p ridelab-study --example tune_speed`
 use ridelab_study::scenario::ControllerKind;
 use ridelab_study::{tune, Scenario};
 
