@@ -619,50 +619,7 @@ impl FullCarPlant {
     /// `ḟa_i = (ū_i − fa_i)/τ`, and the disturbance still enters directly
     /// (`f_i = fa_i + d`).
     pub fn linear<const N: usize>(&self) -> Option<MimoPlant<N, 4>> {
-        if N != self.states() {
-            return None;
-        }
-        let lm = self.car.linear_model();
-        let widen = |v: &[f64; 14]| -> [f64; N] {
-            core::array::from_fn(|i| v.get(i).copied().unwrap_or(0.0))
-        };
-        let mut a = [[0.0; N]; N];
-        for (row, src) in a.iter_mut().zip(&lm.a) {
-            row[..14].copy_from_slice(src);
-        }
-        let commands = match self.actuator {
-            ActuatorModel::Ideal => core::array::from_fn(|i| widen(&lm.commands[i])),
-            ActuatorModel::FirstOrder { time_constant } => {
-                for i in CORNERS {
-                    let lag = FA_FL + i;
-                    for (k, row) in a.iter_mut().enumerate().take(14) {
-                        row[lag] = lm.commands[i][k];
-                    }
-                    a[lag][lag] = -1.0 / time_constant;
-                }
-                core::array::from_fn(|i| {
-                    core::array::from_fn(|k| {
-                        if k == FA_FL + i {
-                            1.0 / time_constant
-                        } else {
-                            0.0
-                        }
-                    })
-                })
-            }
-        };
-        Some(MimoPlant {
-            a,
-            commands,
-            inputs: lm
-                .inputs
-                .iter()
-                .map(|c| Channel {
-                    value: widen(&c.value),
-                    rate: widen(&c.rate),
-                })
-                .collect(),
-        })
+        self.car.linear_model().with_actuator(self.actuator)
     }
 
     /// The static equilibrium on the road heights `y0` (m, corner order) with `N` states
@@ -680,36 +637,29 @@ impl FullCarPlant {
     /// (in `D`) for ideal actuators, the lag state (in `c`) for first-order ones; `d`
     /// enters through `f`. `None` if `N` is not [`Self::states`].
     pub fn output_matrices<const N: usize>(&self) -> Option<[MimoOutputRow<N, 4>; 11]> {
-        if N != self.states() {
-            return None;
-        }
+        let [r0, r1, r2, r3, r4, r5, r6, r7, r8, r9, r10] = self
+            .ideal_output_rows()
+            .map(|r| r.with_actuator(self.actuator));
+        Some([r0?, r1?, r2?, r3?, r4?, r5?, r6?, r7?, r8?, r9?, r10?])
+    }
+
+    /// [`Self::output_matrices`] of the car with ideal actuators (14 states).
+    fn ideal_output_rows(&self) -> [MimoOutputRow<14, 4>; 11] {
         let lm = self.car.linear_model();
-        let ideal = matches!(self.actuator, ActuatorModel::Ideal);
         let acceleration = |name, r: usize| {
-            let per_force: [f64; 4] = core::array::from_fn(|i| lm.commands[i][r]);
-            let mut state: [f64; N] =
-                core::array::from_fn(|j| lm.a[r].get(j).copied().unwrap_or(0.0));
-            let command = if ideal {
-                per_force
-            } else {
-                for i in CORNERS {
-                    state[FA_FL + i] = per_force[i];
-                }
-                [0.0; 4]
-            };
             let mut inputs = vec![0.0; 5];
             inputs[DISTURBANCE] = lm.inputs[DISTURBANCE].value[r];
             MimoOutputRow {
                 name,
-                state,
-                command,
+                state: lm.a[r],
+                command: core::array::from_fn(|i| lm.commands[i][r]),
                 inputs,
             }
         };
         let pos = self.car.corner_positions();
         let travel = |name, i: usize| {
             let (xi, yi) = pos[i];
-            let mut state = [0.0; N];
+            let mut state = [0.0; 14];
             state[Z] = 1.0;
             state[THETA] = xi;
             state[PHI] = yi;
@@ -723,7 +673,7 @@ impl FullCarPlant {
         };
         let tire = |name, i: usize| {
             let kt = self.car.corner(i).kt;
-            let mut state = [0.0; N];
+            let mut state = [0.0; 14];
             state[wheel(i)] = kt;
             let mut inputs = vec![0.0; 5];
             inputs[ROAD_FL + i] = -kt;
@@ -734,7 +684,7 @@ impl FullCarPlant {
                 inputs,
             }
         };
-        Some([
+        [
             acceleration("z_ddot", Z_DOT),
             acceleration("theta_ddot", THETA_DOT),
             acceleration("phi_ddot", PHI_DOT),
@@ -746,7 +696,7 @@ impl FullCarPlant {
             tire("tire_force_fr", FR),
             tire("tire_force_rl", RL),
             tire("tire_force_rr", RR),
-        ])
+        ]
     }
 }
 

@@ -463,44 +463,7 @@ impl HalfCarPlant {
     /// [`FA_REAR`] drive the masses as the ideal forces did, `ḟai = (ūi − fai)/τ`, and the
     /// disturbance still enters directly (`fi = fai + d`).
     pub fn linear<const N: usize>(&self) -> Option<MimoPlant<N, 2>> {
-        if N != self.states() {
-            return None;
-        }
-        let lm = self.car.linear_model();
-        let widen = |v: &[f64; 8]| -> [f64; N] {
-            core::array::from_fn(|i| v.get(i).copied().unwrap_or(0.0))
-        };
-        let mut a = [[0.0; N]; N];
-        for (row, src) in a.iter_mut().zip(&lm.a) {
-            row[..8].copy_from_slice(src);
-        }
-        let commands = match self.actuator {
-            ActuatorModel::Ideal => [widen(&lm.commands[FRONT]), widen(&lm.commands[REAR])],
-            ActuatorModel::FirstOrder { time_constant } => {
-                for (axle, lag) in [(FRONT, FA_FRONT), (REAR, FA_REAR)] {
-                    for (i, row) in a.iter_mut().enumerate().take(8) {
-                        row[lag] = lm.commands[axle][i];
-                    }
-                    a[lag][lag] = -1.0 / time_constant;
-                }
-                let lag_input = |lag: usize| {
-                    core::array::from_fn(|i| if i == lag { 1.0 / time_constant } else { 0.0 })
-                };
-                [lag_input(FA_FRONT), lag_input(FA_REAR)]
-            }
-        };
-        Some(MimoPlant {
-            a,
-            commands,
-            inputs: lm
-                .inputs
-                .iter()
-                .map(|c| Channel {
-                    value: widen(&c.value),
-                    rate: widen(&c.rate),
-                })
-                .collect(),
-        })
+        self.car.linear_model().with_actuator(self.actuator)
     }
 
     /// The static equilibrium on the road heights `yf0`, `yr0` (m) with `N` states
@@ -517,30 +480,25 @@ impl HalfCarPlant {
     /// (in `D`) for ideal actuators, the lag state (in `c`) for first-order ones; `d`
     /// enters through `f`. `None` if `N` is not [`Self::states`].
     pub fn output_matrices<const N: usize>(&self) -> Option<[MimoOutputRow<N, 2>; 6]> {
-        if N != self.states() {
-            return None;
-        }
+        let [a, b, c, d, e, f] = self
+            .ideal_output_rows()
+            .map(|r| r.with_actuator(self.actuator));
+        Some([a?, b?, c?, d?, e?, f?])
+    }
+
+    /// [`Self::output_matrices`] of the car with ideal actuators (8 states).
+    fn ideal_output_rows(&self) -> [MimoOutputRow<8, 2>; 6] {
         let p = self.car.params();
         let lm = self.car.linear_model();
         let (a, b) = (p.front_distance, p.rear_distance);
         let (ktf, ktr) = (p.front_tire_stiffness, p.rear_tire_stiffness);
-        let ideal = matches!(self.actuator, ActuatorModel::Ideal);
-        // an acceleration row of A with the force entering as the command or the lag
+        // an acceleration row of A, the force entering as the command
         let acceleration = |name, r: usize| {
             let per_force = [lm.commands[FRONT][r], lm.commands[REAR][r]];
-            let mut state: [f64; N] =
-                core::array::from_fn(|j| lm.a[r].get(j).copied().unwrap_or(0.0));
-            let command = if ideal {
-                per_force
-            } else {
-                state[FA_FRONT] = per_force[FRONT];
-                state[FA_REAR] = per_force[REAR];
-                [0.0; 2]
-            };
             MimoOutputRow {
                 name,
-                state,
-                command,
+                state: lm.a[r],
+                command: per_force,
                 inputs: vec![0.0, 0.0, per_force[FRONT] + per_force[REAR]],
             }
         };
@@ -556,7 +514,7 @@ impl HalfCarPlant {
             command: [0.0; 2],
             inputs,
         };
-        Some([
+        [
             acceleration("z_ddot", Z_DOT),
             acceleration("theta_ddot", THETA_DOT),
             row(
@@ -571,7 +529,7 @@ impl HalfCarPlant {
             ),
             row("tire_force_front", &[(ZF, ktf)], vec![-ktf, 0.0, 0.0]),
             row("tire_force_rear", &[(ZR, ktr)], vec![0.0, -ktr, 0.0]),
-        ])
+        ]
     }
 }
 

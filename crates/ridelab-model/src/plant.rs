@@ -369,6 +369,93 @@ impl From<QuarterCar> for QuarterCarPlant {
     }
 }
 
+impl<const N0: usize, const M: usize> MimoPlant<N0, M> {
+    /// This plant with `actuator` on each of its `M` commands, as a plant of `N` states
+    /// (docs/model.md §8.5): the ideal actuator gives the plant itself (`N = N0`); a
+    /// first-order one appends one lag state per command (`N = N0 + M`, lag `j` at index
+    /// `N0 + j`), which drives the states as command `j` did, `τ·ḟa_j = ū_j − fa_j`,
+    /// `fa_j(0) = 0`. The exogenous inputs enter as before (the disturbance still adds to
+    /// the force directly). `None` if `N` is not that size.
+    pub fn with_actuator<const N: usize>(
+        &self,
+        actuator: ActuatorModel,
+    ) -> Option<MimoPlant<N, M>> {
+        if N != N0 + M * actuator.states() {
+            return None;
+        }
+        let widen = |v: &[f64; N0]| -> [f64; N] {
+            core::array::from_fn(|i| v.get(i).copied().unwrap_or(0.0))
+        };
+        let mut a = [[0.0; N]; N];
+        for (row, src) in a.iter_mut().zip(&self.a) {
+            row[..N0].copy_from_slice(src);
+        }
+        let commands = match actuator {
+            ActuatorModel::Ideal => core::array::from_fn(|j| widen(&self.commands[j])),
+            ActuatorModel::FirstOrder { time_constant } => {
+                for j in 0..M {
+                    let lag = N0 + j;
+                    for (i, row) in a.iter_mut().enumerate().take(N0) {
+                        row[lag] = self.commands[j][i];
+                    }
+                    a[lag][lag] = -1.0 / time_constant;
+                }
+                core::array::from_fn(|j| {
+                    core::array::from_fn(|i| {
+                        if i == N0 + j {
+                            1.0 / time_constant
+                        } else {
+                            0.0
+                        }
+                    })
+                })
+            }
+        };
+        Some(MimoPlant {
+            a,
+            commands,
+            inputs: self
+                .inputs
+                .iter()
+                .map(|c| Channel {
+                    value: widen(&c.value),
+                    rate: widen(&c.rate),
+                })
+                .collect(),
+        })
+    }
+}
+
+impl<const N0: usize, const M: usize> MimoOutputRow<N0, M> {
+    /// This row of the plant [`MimoPlant::with_actuator`] makes: with a first-order
+    /// actuator the force acting now is the lag state, so each command's coefficient moves
+    /// onto its lag (`D` becomes 0); with the ideal one the row is unchanged. `None` if `N`
+    /// is not the plant's size.
+    pub fn with_actuator<const N: usize>(
+        &self,
+        actuator: ActuatorModel,
+    ) -> Option<MimoOutputRow<N, M>> {
+        if N != N0 + M * actuator.states() {
+            return None;
+        }
+        let mut state: [f64; N] =
+            core::array::from_fn(|i| self.state.get(i).copied().unwrap_or(0.0));
+        let command = match actuator {
+            ActuatorModel::Ideal => self.command,
+            ActuatorModel::FirstOrder { .. } => {
+                state[N0..N0 + M].copy_from_slice(&self.command);
+                [0.0; M]
+            }
+        };
+        Some(MimoOutputRow {
+            name: self.name,
+            state,
+            command,
+            inputs: self.inputs.clone(),
+        })
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
