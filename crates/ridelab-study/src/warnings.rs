@@ -84,8 +84,28 @@ pub fn to_json(warnings: &[Warning]) -> Value {
 
 /// The fastest natural frequency of the plant, `max |λ(A)| / 2π` (Hz), over the
 /// eigenvalues of the state matrix of docs/model.md §1 (for the paper's car the wheel-hop
-/// mode, 9.4 Hz).
+/// mode, 9.4 Hz), or of the half car's (§14) for a half-car scenario.
 pub fn fastest_frequency(scenario: &Scenario) -> f64 {
+    if let Some(h) = scenario.half_car() {
+        let Ok(car) = ridelab_model::HalfCar::new(h.car) else {
+            return 0.0;
+        };
+        let a = car.linear_model().a;
+        // nalgebra's Schur iteration does not converge on a zero diagonal (an undamped
+        // car): take the eigenvalues of A + σI and shift them back
+        let sigma = a
+            .iter()
+            .flatten()
+            .fold(0.0f64, |m, v| m.max(v.abs()))
+            .sqrt();
+        let m = nalgebra::DMatrix::from_fn(8, 8, |i, j| a[i][j] + if i == j { sigma } else { 0.0 });
+        return m
+            .complex_eigenvalues()
+            .iter()
+            .map(|l| (l - sigma).norm())
+            .fold(0.0, f64::max)
+            / (2.0 * std::f64::consts::PI);
+    }
     let a = scenario.car().linear_model().a;
     let m = nalgebra::Matrix4::from_fn(|i, j| a[i][j]);
     m.complex_eigenvalues()

@@ -275,3 +275,23 @@ fn quarter_car_commands_refuse_the_half_car_by_name() {
         );
     }
 }
+
+#[test]
+fn the_sampling_warning_uses_the_half_cars_own_modes() {
+    // the half car's wheel hop: about sqrt((ktf + ksf)/mf)/2π = 11.75 Hz front (the
+    // rear's is 11.18 Hz), not the paper rig's 9.4 Hz
+    let file = scenarios().join("half-car.toml");
+    let o = ridelab(&[
+        "check",
+        file.to_str().unwrap(),
+        "--set",
+        "simulation.sample_time=0.02",
+        "--set",
+        "simulation.duration=4",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let e = stderr(&o);
+    let at = e.find("fastest mode (").expect("the sampling warning") + "fastest mode (".len();
+    let f: f64 = e[at..].split(' ').next().unwrap().parse().unwrap();
+    assert!((11.0..12.0).contains(&f), "{f} Hz: {e}");
+}
