@@ -30,7 +30,7 @@ pub fn run_with(
     sim: &ridelab_sim::Simulator,
     spec: &ControllerSpec,
 ) -> anyhow::Result<Run> {
-    scenario.require_quarter_car("simulate")?;
+    scenario.require_quarter_car("the quarter car's simulation (and Python's simulate)")?;
     let mut c = scenario.build_controller(spec)?;
     let trace = match sim.trace(&mut c) {
         Ok(t) => t,
