@@ -147,3 +147,15 @@ def test_pickle_keeps_source_and_overrides():
     # replace after unpickling is still --set on the original file
     assert t.replace({"controller.k2": 5.0}) == s.replace({"controller.k2": 5.0})
     assert t.replace({"controller.k2": 5.0}).overrides == ["controller.k1=2.0", "controller.k2=5.0"]
+
+
+def test_the_half_car_is_refused_by_name_where_python_takes_only_the_quarter_car():
+    s = ridelab.Scenario.from_toml(SCENARIOS / "half-car.toml")
+    for call in (
+        lambda: ridelab.simulate(s),
+        lambda: ridelab.robustness(s, 2),
+        lambda: ridelab.frequency(s),
+        lambda: ridelab.tune(s, "skyhook", pop=8, gen=2),
+    ):
+        with pytest.raises(ridelab.ScenarioError, match="takes the quarter car so far"):
+            call()
