@@ -107,6 +107,9 @@ impl Run {
 #[pyo3(signature = (scenario))]
 pub fn simulate(py: Python<'_>, scenario: &Scenario) -> PyResult<Run> {
     let s = &scenario.inner;
+    if s.half_car().is_some() {
+        return simulate_half_car(py, s);
+    }
     let spec = *s.controller();
     let (run, doc) = py
         .detach(|| {
@@ -127,6 +130,25 @@ pub fn simulate(py: Python<'_>, scenario: &Scenario) -> PyResult<Run> {
         })?;
         trace.set_item(*name, PyArray1::from_vec(py, column))?;
     }
+    let indicators = json_to_py(py, &doc)?.cast_into::<PyDict>()?;
+    Ok(Run {
+        indicators: indicators.unbind(),
+        trace: trace.unbind(),
+    })
+}
+
+/// The half car (docs/model.md §14): `indicators.json` as a dict and `trace.csv` as arrays
+/// in its column order, as `ridelab simulate` writes them.
+fn simulate_half_car(py: Python<'_>, s: &ridelab_study::Scenario) -> PyResult<Run> {
+    use ridelab_study::half_car;
+    let (table, doc) = py
+        .detach(|| {
+            let run = half_car::simulate(s)?;
+            let doc = half_car::document(s, &run)?;
+            anyhow::Ok((half_car::trace_table(&run.trace), doc))
+        })
+        .map_err(py_err)?;
+    let trace = crate::tune::table_dict(py, &table)?;
     let indicators = json_to_py(py, &doc)?.cast_into::<PyDict>()?;
     Ok(Run {
         indicators: indicators.unbind(),

@@ -37,6 +37,18 @@ def test_simulate_equals_cli_files(cli, tmp_path, source, changes, set_args):
     assert list(df.columns) == list(run.trace) and len(df) == run.indicators["samples"]
 
 
+def test_simulate_the_half_car_equals_cli_files(cli, tmp_path):
+    path = SCENARIOS / "half-car.toml"
+    run = ridelab.simulate(ridelab.Scenario.from_toml(path))
+    cli("simulate", path, "--out", tmp_path)
+    assert run.indicators == read_json(tmp_path / "indicators.json")
+    file = read_csv(tmp_path / "trace.csv")
+    assert list(run.trace) == list(file)
+    for name, cells in file.items():
+        assert same_bits(run.trace[name], floats(cells)), name
+    assert run.indicators["model"] == "half_car" and isinstance(run.indicators["psi3"], int)
+
+
 def test_to_toml_is_what_check_prints(cli):
     path = SCENARIOS / "smc-boundary-layer.toml"
     out = cli("check", path, "--set", "controller.k=0.7").stdout

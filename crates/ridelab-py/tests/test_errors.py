@@ -150,9 +150,9 @@ def test_pickle_keeps_source_and_overrides():
 
 
 def test_the_half_car_is_refused_by_name_where_python_takes_only_the_quarter_car():
+    # simulate takes it (test_cli_equality.py); these do not yet
     s = ridelab.Scenario.from_toml(SCENARIOS / "half-car.toml")
     for call in (
-        lambda: ridelab.simulate(s),
         lambda: ridelab.robustness(s, 2),
         lambda: ridelab.frequency(s),
         lambda: ridelab.tune(s, "skyhook", pop=8, gen=2),
