@@ -131,7 +131,7 @@ use alloc::vec;
 use alloc::vec::Vec;
 
 use crate::plant::{ActuatorModel, Channel, MimoOutputRow, MimoPlant};
-use crate::{non_negative, positive, ModelError, QuarterCarParams};
+use crate::{positive, ModelError, QuarterCarParams};
 
 /// Index of the body heave `z` (m) in the state.
 pub const Z: usize = 0;
@@ -260,6 +260,27 @@ impl FullCarParams {
         front_tire_damping: 0.0,
         rear_tire_damping: 0.0,
     };
+
+    /// The keys shared with the half car (docs/model.md §14), the body and the axles as
+    /// they are (its `sprung_mass` and `pitch_inertia` are the whole body's).
+    pub fn pitch_plane(&self) -> crate::HalfCarParams {
+        crate::HalfCarParams {
+            sprung_mass: self.sprung_mass,
+            pitch_inertia: self.pitch_inertia,
+            front_distance: self.front_distance,
+            rear_distance: self.rear_distance,
+            front_suspension_stiffness: self.front_suspension_stiffness,
+            rear_suspension_stiffness: self.rear_suspension_stiffness,
+            front_suspension_damping: self.front_suspension_damping,
+            rear_suspension_damping: self.rear_suspension_damping,
+            front_unsprung_mass: self.front_unsprung_mass,
+            rear_unsprung_mass: self.rear_unsprung_mass,
+            front_tire_stiffness: self.front_tire_stiffness,
+            rear_tire_stiffness: self.rear_tire_stiffness,
+            front_tire_damping: self.front_tire_damping,
+            rear_tire_damping: self.rear_tire_damping,
+        }
+    }
 }
 
 impl Default for FullCarParams {
@@ -292,20 +313,8 @@ impl FullCar {
     /// Validate the parameters: masses, inertias, distances, tracks and stiffnesses finite
     /// and `> 0`, dampings finite and `≥ 0`; the error names the key.
     pub fn new(p: FullCarParams) -> Result<Self, ModelError> {
-        positive("sprung_mass", p.sprung_mass)?;
-        positive("pitch_inertia", p.pitch_inertia)?;
-        positive("front_distance", p.front_distance)?;
-        positive("rear_distance", p.rear_distance)?;
-        positive("front_suspension_stiffness", p.front_suspension_stiffness)?;
-        positive("rear_suspension_stiffness", p.rear_suspension_stiffness)?;
-        non_negative("front_suspension_damping", p.front_suspension_damping)?;
-        non_negative("rear_suspension_damping", p.rear_suspension_damping)?;
-        positive("front_unsprung_mass", p.front_unsprung_mass)?;
-        positive("rear_unsprung_mass", p.rear_unsprung_mass)?;
-        positive("front_tire_stiffness", p.front_tire_stiffness)?;
-        positive("rear_tire_stiffness", p.rear_tire_stiffness)?;
-        non_negative("front_tire_damping", p.front_tire_damping)?;
-        non_negative("rear_tire_damping", p.rear_tire_damping)?;
+        // the keys it shares with the half car, checked as the half car checks them
+        crate::HalfCar::new(p.pitch_plane())?;
         positive("roll_inertia", p.roll_inertia)?;
         positive("front_track", p.front_track)?;
         positive("rear_track", p.rear_track)?;
