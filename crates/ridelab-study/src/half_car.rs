@@ -113,47 +113,78 @@ pub struct HalfCarIndicators {
 }
 
 impl HalfCarIndicators {
+    /// The names of the indicators, in the order of the struct.
+    pub const NAMES: [&'static str; 23] = [
+        "rci",
+        "pitch_rci",
+        "rhi",
+        "rhi_front",
+        "rhi_rear",
+        "cei",
+        "cei_front",
+        "cei_rear",
+        "ci",
+        "ci_front",
+        "ci_rear",
+        "psi1",
+        "psi2",
+        "psi3",
+        "psi4",
+        "psi5",
+        "max_suspension_travel",
+        "max_suspension_travel_front",
+        "max_suspension_travel_rear",
+        "aw_rms",
+        "vdv",
+        "mtvv",
+        "crest_factor",
+    ];
+
     /// The indicators as `(name, value)` in the order of the struct (`psi3` as a number).
     pub fn named(&self) -> Vec<(&'static str, f64)> {
-        vec![
-            ("rci", self.rci),
-            ("pitch_rci", self.pitch_rci),
-            ("rhi", self.rhi),
-            ("rhi_front", self.rhi_front),
-            ("rhi_rear", self.rhi_rear),
-            ("cei", self.cei),
-            ("cei_front", self.cei_front),
-            ("cei_rear", self.cei_rear),
-            ("ci", self.ci),
-            ("ci_front", self.ci_front),
-            ("ci_rear", self.ci_rear),
-            ("psi1", self.psi1),
-            ("psi2", self.psi2),
-            ("psi3", self.psi3 as f64),
-            ("psi4", self.psi4),
-            ("psi5", self.psi5),
-            ("max_suspension_travel", self.max_suspension_travel),
-            (
-                "max_suspension_travel_front",
-                self.max_suspension_travel_front,
-            ),
-            (
-                "max_suspension_travel_rear",
-                self.max_suspension_travel_rear,
-            ),
-            ("aw_rms", self.aw_rms),
-            ("vdv", self.vdv),
-            ("mtvv", self.mtvv),
-            ("crest_factor", self.crest_factor),
-        ]
+        Self::NAMES
+            .iter()
+            .map(|n| (*n, self.get(n).expect("a name of NAMES")))
+            .collect()
     }
 
-    /// The indicator `name`, if it is one.
+    /// The indicator `name`, if it is one (`psi3` as a number).
     pub fn get(&self, name: &str) -> Option<f64> {
-        self.named()
-            .into_iter()
-            .find(|(n, _)| *n == name)
-            .map(|(_, v)| v)
+        Some(match name {
+            "rci" => self.rci,
+            "pitch_rci" => self.pitch_rci,
+            "rhi" => self.rhi,
+            "rhi_front" => self.rhi_front,
+            "rhi_rear" => self.rhi_rear,
+            "cei" => self.cei,
+            "cei_front" => self.cei_front,
+            "cei_rear" => self.cei_rear,
+            "ci" => self.ci,
+            "ci_front" => self.ci_front,
+            "ci_rear" => self.ci_rear,
+            "psi1" => self.psi1,
+            "psi2" => self.psi2,
+            "psi3" => self.psi3 as f64,
+            "psi4" => self.psi4,
+            "psi5" => self.psi5,
+            "max_suspension_travel" => self.max_suspension_travel,
+            "max_suspension_travel_front" => self.max_suspension_travel_front,
+            "max_suspension_travel_rear" => self.max_suspension_travel_rear,
+            "aw_rms" => self.aw_rms,
+            "vdv" => self.vdv,
+            "mtvv" => self.mtvv,
+            "crest_factor" => self.crest_factor,
+            _ => return None,
+        })
+    }
+
+    /// The indicators as `indicators.json` writes them: name → value (`null` where not
+    /// finite: the comfort ones when not computed), `psi3` an integer.
+    pub fn to_json(&self) -> serde_json::Map<String, serde_json::Value> {
+        match serde_json::to_value(self) {
+            Ok(serde_json::Value::Object(m)) => m,
+            _ => serde_json::Map::new(),
+        }
     }
 }
 
@@ -318,8 +349,83 @@ fn measure_map<const N: usize>(car: &HalfCar) -> [[f64; N]; 8] {
     s
 }
 
+/// The half car's loop for each state count (ideal or first-order actuators).
+#[derive(Clone, Debug)]
+enum Loop {
+    /// Ideal actuators: 8 states.
+    Ideal(MimoSimulator<8, 2, 8>),
+    /// First-order actuators: 10 states.
+    Lag(MimoSimulator<10, 2, 8>),
+}
+
+/// A half-car scenario ready to run: the plant discretised and the roads integrated once,
+/// for any number of controllers (a tuning's candidates, a study's controllers).
+#[derive(Clone, Debug)]
+pub struct HalfCarSim {
+    setup: HalfCarSetup,
+    sim: Loop,
+    comfort: bool,
+}
+
+impl HalfCarSim {
+    /// The half car of `setup` on `road` with `disturbance`, with the ISO 2631-1 filter on
+    /// `z̈` when `comfort`.
+    pub fn new(
+        setup: &HalfCarSetup,
+        road: &dyn Signal,
+        disturbance: &Disturbance,
+        comfort: bool,
+    ) -> Result<Self, HalfCarError> {
+        let car = HalfCar::new(setup.car)?;
+        // the nominal model is checked once here, not per controller
+        HalfCar::new(setup.nominal)?;
+        let plant = HalfCarPlant::new(car, setup.actuator)?;
+        let rear = Delayed::new(road, car.rear_delay(setup.speed)?)?;
+        let signals: [&dyn Signal; 3] = [road, &rear, disturbance];
+        let config = MimoConfig {
+            path: setup.path,
+            sensors: MimoSensors::per_corner(&setup.sensors),
+            comfort: comfort.then(|| (LinearFilter::iso2631_wk(), 0)),
+        };
+        let sim = match plant.states() {
+            8 => Loop::Ideal(loop_of::<8>(&plant, &signals, &config, setup)?),
+            _ => Loop::Lag(loop_of::<10>(&plant, &signals, &config, setup)?),
+        };
+        Ok(Self {
+            setup: setup.clone(),
+            sim,
+            comfort,
+        })
+    }
+
+    /// The setup it was built from.
+    pub fn setup(&self) -> &HalfCarSetup {
+        &self.setup
+    }
+
+    /// Whether the comfort indicators are computed.
+    pub fn computes_comfort(&self) -> bool {
+        self.comfort
+    }
+
+    /// Run the loop under `spec`: its trace and indicators.
+    pub fn run(&self, spec: &ControllerSpec) -> Result<HalfCarRun, HalfCarError> {
+        let (mut law, lqr_gain) = law(&self.setup, spec)?;
+        let trace = match &self.sim {
+            Loop::Ideal(s) => s.run(&mut law)?,
+            Loop::Lag(s) => s.run(&mut law)?,
+        };
+        let indicators = indicators(&trace, self.setup.sample_time, self.comfort);
+        Ok(HalfCarRun {
+            trace,
+            indicators,
+            lqr_gain,
+        })
+    }
+}
+
 /// Run the half car of `setup` on `road` with `disturbance` under `spec`, with the ISO
-/// 2631-1 filter on `z̈` when `comfort`.
+/// 2631-1 filter on `z̈` when `comfort` (one [`HalfCarSim`], one run).
 pub fn run(
     setup: &HalfCarSetup,
     road: &dyn Signal,
@@ -327,26 +433,7 @@ pub fn run(
     spec: &ControllerSpec,
     comfort: bool,
 ) -> Result<HalfCarRun, HalfCarError> {
-    let car = HalfCar::new(setup.car)?;
-    let plant = HalfCarPlant::new(car, setup.actuator)?;
-    let rear = Delayed::new(road, car.rear_delay(setup.speed)?)?;
-    let signals: [&dyn Signal; 3] = [road, &rear, disturbance];
-    let (mut law, lqr_gain) = law(setup, spec)?;
-    let config = MimoConfig {
-        path: setup.path,
-        sensors: MimoSensors::per_corner(&setup.sensors),
-        comfort: comfort.then(|| (LinearFilter::iso2631_wk(), 0)),
-    };
-    let trace = match plant.states() {
-        8 => loop_of::<8>(&plant, &signals, &config, setup, &mut law)?,
-        _ => loop_of::<10>(&plant, &signals, &config, setup, &mut law)?,
-    };
-    let indicators = indicators(&trace, setup.sample_time, comfort);
-    Ok(HalfCarRun {
-        trace,
-        indicators,
-        lqr_gain,
-    })
+    HalfCarSim::new(setup, road, disturbance, comfort)?.run(spec)
 }
 
 fn loop_of<const N: usize>(
@@ -354,14 +441,13 @@ fn loop_of<const N: usize>(
     signals: &[&dyn Signal],
     config: &MimoConfig<8>,
     setup: &HalfCarSetup,
-    law: &mut Law,
-) -> Result<MimoTrace, HalfCarError> {
+) -> Result<MimoSimulator<N, 2, 8>, HalfCarError> {
     let lp = plant.linear::<N>().expect("N is the plant's state count");
     let outputs: Vec<MimoOutputRow<N, 2>> = plant
         .output_matrices::<N>()
         .expect("N is the plant's state count")
         .into();
-    let sim = MimoSimulator::<N, 2, 8>::new(
+    Ok(MimoSimulator::<N, 2, 8>::new(
         &lp,
         |w| plant.rest_state::<N>(w[0], w[1]),
         signals,
@@ -370,8 +456,7 @@ fn loop_of<const N: usize>(
         config,
         setup.sample_time,
         setup.samples,
-    )?;
-    Ok(sim.run(law)?)
+    )?)
 }
 
 /// `u̇_k = (ū_k − ū_{k−1})·(1/Ts)`, `u̇_0 = 0` (N/s), as the quarter car's loop forms it.
@@ -524,6 +609,19 @@ pub fn setup(scenario: &crate::Scenario) -> Result<HalfCarSetup, crate::InputErr
     })
 }
 
+/// The half car of `scenario` ready to run any controller, with the ISO 2631-1 filter
+/// when `comfort`.
+pub fn prepare(scenario: &crate::Scenario, comfort: bool) -> Result<HalfCarSim, crate::InputError> {
+    let setup = setup(scenario)?;
+    HalfCarSim::new(
+        &setup,
+        scenario.road_spec().road(),
+        scenario.disturbance(),
+        comfort,
+    )
+    .map_err(|e| crate::InputError(format!("{}: {e}", scenario.file_name())))
+}
+
 /// Simulate the half car of `scenario` with its controller, `a_w` included.
 pub fn simulate(scenario: &crate::Scenario) -> anyhow::Result<HalfCarRun> {
     let setup = setup(scenario)?;
@@ -544,6 +642,11 @@ pub fn simulate(scenario: &crate::Scenario) -> anyhow::Result<HalfCarRun> {
     })?;
     Ok(run)
 }
+
+/// The units of the half car's LQR gain `K` (2 × 8, `c = −K·x`), column by column, for
+/// each row (front, rear).
+pub const LQR_GAIN_UNITS: &str =
+    "N/m, N·s/m, N/rad, N·s/rad, N/m, N·s/m, N/m, N·s/m (per row: front, rear)";
 
 /// The unit of every §14 indicator (as `indicators.json` writes units).
 pub const INDICATOR_UNITS: [(&str, &str); 23] = [
@@ -611,10 +714,7 @@ pub fn document(scenario: &crate::Scenario, run: &HalfCarRun) -> anyhow::Result<
         ("rear_delay", "s"),
     ]);
     if run.lqr_gain.is_some() {
-        units.insert(
-            "lqr_gain",
-            "N/m, N·s/m, N/rad, N·s/rad, N/m, N·s/m, N/m, N·s/m (per row: front, rear)",
-        );
+        units.insert("lqr_gain", LQR_GAIN_UNITS);
     }
     let doc = Document {
         provenance: crate::output::provenance(scenario)?,

@@ -33,6 +33,7 @@ use ridelab_moga::{
 use ridelab_sim::{Fitness, FitnessBuffers, IndicatorLanes, Indicators, Simulator};
 use serde_json::{json, Value};
 
+use crate::half_car::{self, HalfCarIndicators, HalfCarSim};
 use crate::output;
 use crate::scenario::tunable::{self, Scale, Tunable, Variable};
 use crate::scenario::{ControllerKind, ControllerSpec, InputError, Scenario, TuningSpec};
@@ -80,13 +81,78 @@ fn packed_lanes<B: PackedLanes<L>, const L: usize>(
 #[derive(Clone, Copy)]
 struct Measure {
     name: &'static str,
-    value: fn(&Indicators) -> f64,
+    /// The quarter car's getter (`None` on the half car, read by name).
+    quarter: Option<fn(&Indicators) -> f64>,
+}
+
+impl Measure {
+    /// Its value in `e`.
+    #[inline]
+    fn of(&self, e: &Evaluated) -> f64 {
+        match (e, self.quarter) {
+            (Evaluated::Quarter(i), Some(get)) => get(i),
+            (e, _) => e.get(self.name).unwrap_or(f64::NAN),
+        }
+    }
+}
+
+/// A candidate's indicators, of the scenario's car.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Evaluated {
+    /// The quarter car's (docs/model.md §5, §10).
+    Quarter(Indicators),
+    /// The half car's (docs/model.md §14).
+    Half(HalfCarIndicators),
+}
+
+impl Evaluated {
+    /// The indicator `name`, if it is one of this car's (`psi3` as a number).
+    pub fn get(&self, name: &str) -> Option<f64> {
+        match self {
+            Self::Quarter(i) => i.get(name),
+            Self::Half(i) => i.get(name),
+        }
+    }
+
+    /// The sign changes `psi3` (a count).
+    pub fn psi3(&self) -> u64 {
+        match self {
+            Self::Quarter(i) => i.psi3,
+            Self::Half(i) => i.psi3,
+        }
+    }
+
+    /// The indicators as `indicators.json` writes them (name → value, `null` where not
+    /// finite, `psi3` an integer).
+    pub fn to_json(&self) -> serde_json::Map<String, Value> {
+        match self {
+            Self::Quarter(i) => output::indicators_json(i),
+            Self::Half(i) => i.to_json(),
+        }
+    }
+
+    /// The quarter car's indicators, if these are.
+    pub fn quarter(&self) -> Option<&Indicators> {
+        match self {
+            Self::Quarter(i) => Some(i),
+            Self::Half(_) => None,
+        }
+    }
+}
+
+/// The simulation a tuning evaluates its candidates on.
+#[derive(Clone)]
+enum Engine {
+    /// The quarter car's lane kernels.
+    Quarter(Simulator),
+    /// The half car's loop.
+    Half(Box<HalfCarSim>),
 }
 
 /// The tuning problem of docs/model.md §6 and §12 for one controller on one scenario.
 pub struct TuningProblem {
     scenario: Scenario,
-    sim: Simulator,
+    engine: Engine,
     tunable: &'static dyn Tunable,
     /// The controller every candidate starts from (its untuned parameters).
     base: ControllerSpec,
@@ -121,7 +187,7 @@ struct Batch {
     /// The fitness-only loop where it applies (tuning), or full indicators (reports).
     fast: bool,
     banks: Vec<std::ops::Range<usize>>,
-    results: Vec<std::sync::Mutex<Vec<Option<Indicators>>>>,
+    results: Vec<std::sync::Mutex<Vec<Option<Evaluated>>>>,
     beside: Vec<std::sync::Mutex<Option<BesideJob>>>,
 }
 
@@ -148,7 +214,7 @@ impl Batch {
     }
 
     /// The indicators of every candidate, in order (once every job has run).
-    fn indicators(&self) -> Vec<Option<Indicators>> {
+    fn indicators(&self) -> Vec<Option<Evaluated>> {
         self.results
             .iter()
             .flat_map(|r| std::mem::take(&mut *r.lock().unwrap_or_else(|e| e.into_inner())))
@@ -184,7 +250,7 @@ impl TuningProblem {
     fn worker_copy(&self) -> Self {
         Self {
             scenario: self.scenario.clone(),
-            sim: self.sim.clone(),
+            engine: self.engine.clone(),
             tunable: self.tunable,
             base: self.base,
             variables: self.variables.clone(),
@@ -211,7 +277,6 @@ impl TuningProblem {
         kind: ControllerKind,
         threads: usize,
     ) -> Result<Self, InputError> {
-        scenario.require_quarter_car("tune")?;
         let t = scenario.tuning();
         let file = scenario.file_name();
         let tunable = kind.tunable().ok_or_else(|| {
@@ -235,10 +300,21 @@ impl TuningProblem {
                 kind.name()
             )));
         }
+        let half = scenario.half_car().is_some();
         let measure = |table: &str, name: &'static str| {
-            Indicators::getter(name)
-                .map(|value| Measure { name, value })
-                .ok_or_else(|| InputError(format!("{file}: [{table}] {name}: not an indicator")))
+            let known = match half {
+                true => HalfCarIndicators::NAMES.contains(&name),
+                false => Indicators::getter(name).is_some(),
+            };
+            match known {
+                true => Ok(Measure {
+                    name,
+                    quarter: (!half).then(|| Indicators::getter(name)).flatten(),
+                }),
+                false => Err(InputError(format!(
+                    "{file}: [{table}] {name}: not an indicator of this car"
+                ))),
+            }
         };
         let objectives = t
             .objectives()
@@ -259,8 +335,12 @@ impl TuningProblem {
             .iter()
             .chain(limits.iter().map(|(m, _)| m))
             .all(|m| Fitness::covers(m.name));
+        let engine = match half {
+            false => Engine::Quarter(scenario.simulator_with(comfort)?),
+            true => Engine::Half(Box::new(half_car::prepare(scenario, comfort)?)),
+        };
         Ok(Self {
-            sim: scenario.simulator_with(comfort)?,
+            engine,
             comfort,
             fitness_only,
             scenario: scenario.clone(),
@@ -275,7 +355,7 @@ impl TuningProblem {
             objectives,
             limits,
             constrained: t.stability_constraint(),
-            delta: stability::delta(t.disturbance_bound(), scenario.vehicle().sprung_mass),
+            delta: stability::delta(t.disturbance_bound(), scenario.disturbed_mass()),
             threads: threads.max(1),
             recorders: std::sync::Mutex::new(Vec::new()),
             workers: std::sync::OnceLock::new(),
@@ -321,23 +401,56 @@ impl TuningProblem {
         self.comfort
     }
 
+    /// The unit of indicator `name` of this car, as files write it (`-` if unknown).
+    pub fn indicator_unit(&self, name: &str) -> &'static str {
+        match self.engine {
+            Engine::Quarter(_) => output::INDICATOR_UNITS
+                .iter()
+                .find(|(k, _, _)| *k == name)
+                .map_or("-", |(_, u, _)| u),
+            Engine::Half(_) => half_car::INDICATOR_UNITS
+                .iter()
+                .find(|(k, _)| *k == name)
+                .map_or("-", |(_, u)| u),
+        }
+    }
+
+    /// `(prefix + name, unit)` of every indicator of this car.
+    fn indicator_units(&self, prefix: &str) -> Vec<(String, String)> {
+        match self.engine {
+            Engine::Quarter(_) => output::indicator_units(prefix),
+            Engine::Half(_) => half_car::INDICATOR_UNITS
+                .iter()
+                .map(|(k, u)| (format!("{prefix}{k}"), u.to_string()))
+                .collect(),
+        }
+    }
+
     /// The indicators written beside the objectives in `pareto.csv`: every indicator of
     /// docs/model.md §5 (and §10 when computed) that is not an objective, without `ci`
     /// when `psi2` is one (they are the same quantity, docs/model.md §5).
     pub fn extra_indicators(&self) -> Vec<&'static str> {
         let objectives = self.obj_names();
         let is_objective = |n: &str| objectives.iter().any(|o| o == n);
-        let mut names = vec![
-            "rci",
-            "rhi",
-            "cei",
-            "ci",
-            "max_suspension_travel",
-            "rms_suspension_travel",
-            "max_tire_force_ratio",
-            "max_abs_u",
-            "max_abs_ys_ddot",
-        ];
+        let mut names = match self.engine {
+            // the half car's, comfort last (docs/model.md §14)
+            Engine::Half(_) => HalfCarIndicators::NAMES
+                .iter()
+                .copied()
+                .filter(|n| !Indicators::needs_comfort(n) && !n.starts_with("psi"))
+                .collect(),
+            Engine::Quarter(_) => vec![
+                "rci",
+                "rhi",
+                "cei",
+                "ci",
+                "max_suspension_travel",
+                "rms_suspension_travel",
+                "max_tire_force_ratio",
+                "max_abs_u",
+                "max_abs_ys_ddot",
+            ],
+        };
         if self.comfort {
             names.extend(["aw_rms", "vdv", "mtvv", "crest_factor"]);
         }
@@ -395,7 +508,8 @@ impl TuningProblem {
 
     /// The objectives of indicators `i`, in the order of [`Problem::obj_names`].
     pub fn objectives_of(&self, i: &Indicators) -> Vec<f64> {
-        self.objectives.iter().map(|m| (m.value)(i)).collect()
+        let e = Evaluated::Quarter(*i);
+        self.objectives.iter().map(|m| m.of(&e)).collect()
     }
 
     /// What each constraint `g ≤ 0` of [`Problem::evaluate`] is, in order, with the bound
@@ -417,7 +531,7 @@ impl TuningProblem {
             .collect()
     }
 
-    fn constraints(&self, x: &[f64], indicators: Option<&Indicators>) -> Vec<f64> {
+    fn constraints(&self, x: &[f64], indicators: Option<&Evaluated>) -> Vec<f64> {
         let mut g = if self.constrained {
             self.tunable.constraints(&self.spec(x), self.delta)
         } else {
@@ -425,7 +539,7 @@ impl TuningProblem {
         };
         for (m, bound) in &self.limits {
             // a diverged candidate violates every bound
-            g.push(indicators.map_or(f64::INFINITY, |i| (m.value)(i) - bound));
+            g.push(indicators.map_or(f64::INFINITY, |i| m.of(i) - bound));
         }
         g
     }
@@ -433,27 +547,48 @@ impl TuningProblem {
     /// Simulate a chunk of candidates in structure-of-arrays banks, `LANES` at a time
     /// and the remainder in banks of 8, 4, 2, 1: the indicators of each, or `None` if its
     /// gains are invalid or its loop diverged.
-    fn simulate_chunk(&self, xs: &[Vec<f64>], fast: bool) -> Vec<Option<Indicators>> {
+    fn simulate_chunk(&self, xs: &[Vec<f64>], fast: bool) -> Vec<Option<Evaluated>> {
+        let sim = match &self.engine {
+            Engine::Quarter(sim) => sim,
+            Engine::Half(h) => {
+                // a candidate whose gains are invalid or whose loop diverged is `None`
+                return xs
+                    .iter()
+                    .map(|x| {
+                        h.run(&self.spec(x))
+                            .ok()
+                            .map(|r| Evaluated::Half(r.indicators))
+                    })
+                    .collect();
+            }
+        };
         let mut out = Vec::with_capacity(xs.len());
         let mut rest = xs;
         while !rest.is_empty() {
             let (bank, tail) = rest.split_at(bank_width(rest.len()));
-            out.extend(match bank.len() {
-                LANES => self.lanes::<LANES>(bank, fast),
-                8 => self.lanes::<8>(bank, fast),
-                4 => self.lanes::<4>(bank, fast),
-                2 => self.lanes::<2>(bank, fast),
-                _ => self.lanes::<1>(bank, fast),
-            });
+            let indicators = match bank.len() {
+                LANES => self.lanes::<LANES>(sim, bank, fast),
+                8 => self.lanes::<8>(sim, bank, fast),
+                4 => self.lanes::<4>(sim, bank, fast),
+                2 => self.lanes::<2>(sim, bank, fast),
+                _ => self.lanes::<1>(sim, bank, fast),
+            };
+            out.extend(indicators.into_iter().map(|i| i.map(Evaluated::Quarter)));
             rest = tail;
         }
         out
     }
 
-    fn lanes<const L: usize>(&self, xs: &[Vec<f64>], fast: bool) -> Vec<Option<Indicators>> {
+    fn lanes<const L: usize>(
+        &self,
+        sim: &Simulator,
+        xs: &[Vec<f64>],
+        fast: bool,
+    ) -> Vec<Option<Indicators>> {
         let m = self.scenario.nominal_model();
         match self.tunable.kind() {
             ControllerKind::Smc => self.lanes_of::<L, _, _, _>(
+                sim,
                 xs,
                 fast,
                 |s| match *s {
@@ -468,6 +603,7 @@ impl TuningProblem {
                 packed_lanes,
             ),
             ControllerKind::Hosmc => self.lanes_of::<L, _, _, _>(
+                sim,
                 xs,
                 fast,
                 |s| match *s {
@@ -480,6 +616,7 @@ impl TuningProblem {
                 packed_lanes,
             ),
             ControllerKind::Skyhook => self.lanes_of::<L, _, _, _>(
+                sim,
                 xs,
                 fast,
                 |s| match *s {
@@ -490,6 +627,7 @@ impl TuningProblem {
                 packed_lanes,
             ),
             ControllerKind::Lqr => self.lanes_of::<L, _, _, _>(
+                sim,
                 xs,
                 fast,
                 |s| {
@@ -505,8 +643,10 @@ impl TuningProblem {
         }
     }
 
+    #[allow(clippy::too_many_arguments)]
     fn lanes_of<const L: usize, C: Copy, B: Lanes<L> + Clone, E>(
         &self,
+        sim: &Simulator,
         xs: &[Vec<f64>],
         fast: bool,
         build: impl Fn(&ControllerSpec) -> Result<C, E>,
@@ -523,7 +663,7 @@ impl TuningProblem {
         if !(full && self.comfort) {
             let mut buffers = self.pooled(FitnessBuffers::<L>::default);
             let out = self.banks_of(xs, &build, &bank, |b| {
-                fitness(&self.sim, b, buffers.as_mut(), full)
+                fitness(sim, b, buffers.as_mut(), full)
             });
             // the buffers go back to the pool either way (the recording loop reuses them)
             self.pool(buffers);
@@ -532,19 +672,19 @@ impl TuningProblem {
             }
         }
         let mut rec = self.pooled(|| {
-            let rec = IndicatorLanes::<L>::new(self.sim.car());
+            let rec = IndicatorLanes::<L>::new(sim.car());
             // a thread that ran the fitness loop records in its buffers
             let rec = match self.take_pooled::<FitnessBuffers<L>>() {
                 Some(buffers) => rec.reusing(*buffers),
                 None => rec,
             };
             match self.comfort {
-                true => rec.with_comfort(self.sim.sample_time()),
+                true => rec.with_comfort(sim.sample_time()),
                 false => rec,
             }
         });
         let out = self.banks_of(xs, &build, &bank, |b| {
-            let results = self.sim.run_lanes(b, rec.as_mut());
+            let results = sim.run_lanes(b, rec.as_mut());
             let indicators = rec.all();
             Some(core::array::from_fn(|l| {
                 results[l].is_ok().then_some(indicators[l])
@@ -611,11 +751,11 @@ impl TuningProblem {
     }
 
     /// The objectives and constraints of `xs` from their simulations' indicators.
-    fn fill(&self, xs: &[Vec<f64>], out: &mut [Evaluation], sims: Vec<Option<Indicators>>) {
+    fn fill(&self, xs: &[Vec<f64>], out: &mut [Evaluation], sims: Vec<Option<Evaluated>>) {
         for ((x, o), i) in xs.iter().zip(out.iter_mut()).zip(sims) {
             if let Some(i) = &i {
                 for (slot, m) in o.objectives.iter_mut().zip(&self.objectives) {
-                    *slot = (m.value)(i);
+                    *slot = m.of(i);
                 }
             }
             o.constraints = self.constraints(x, i.as_ref());
@@ -626,16 +766,26 @@ impl TuningProblem {
     /// problem's threads (the tuning's workers, with their buffers); an error names the
     /// first candidate whose loop diverged.
     pub fn indicators_batch(&self, xs: &[Vec<f64>]) -> anyhow::Result<Vec<Indicators>> {
-        self.indicators_batch_after(xs, || ()).0
+        self.evaluated_batch_after(xs, || ())
+            .0?
+            .into_iter()
+            .map(|e| match e {
+                Evaluated::Quarter(i) => Ok(i),
+                Evaluated::Half(_) => Err(anyhow::anyhow!(
+                    "{}: the half car's indicators are not the quarter car's (use evaluated_batch_after)",
+                    self.scenario.file_name()
+                )),
+            })
+            .collect()
     }
 
     /// [`Self::indicators_batch`], this thread first running `first` while the workers
     /// start on the batch (see [`Self::run_batch_after`]).
-    pub fn indicators_batch_after<R>(
+    pub fn evaluated_batch_after<R>(
         &self,
         xs: &[Vec<f64>],
         first: impl FnOnce() -> R,
-    ) -> (anyhow::Result<Vec<Indicators>>, R) {
+    ) -> (anyhow::Result<Vec<Evaluated>>, R) {
         // the recording loop (what the comfort indicators need) in jobs of at most 8 lanes:
         // its fastest width, and a finer split of the work between the threads
         let widest = if self.comfort { 8 } else { LANES };
@@ -692,7 +842,35 @@ impl TuningProblem {
 
     /// Full indicators of `x` (for reports).
     pub fn indicators(&self, x: &[f64]) -> anyhow::Result<Indicators> {
-        Ok(simulate::run_with(&self.scenario, &self.sim, &self.spec(x))?.indicators)
+        match &self.engine {
+            Engine::Quarter(sim) => {
+                Ok(simulate::run_with(&self.scenario, sim, &self.spec(x))?.indicators)
+            }
+            Engine::Half(_) => Err(self
+                .scenario
+                .require_quarter_car("TuningProblem::indicators")
+                .expect_err("a half car")
+                .into()),
+        }
+    }
+
+    /// One traced run of `spec` (the compromise): the warnings about it and, for an
+    /// LQR, its gain as `compromise.json` writes it.
+    fn traced(&self, spec: &ControllerSpec) -> anyhow::Result<(Vec<Warning>, Option<Value>)> {
+        match &self.engine {
+            Engine::Quarter(sim) => {
+                let run = simulate::run_with(&self.scenario, sim, spec)?;
+                let warnings = warnings::run(&self.scenario, spec, &run.trace, &run.indicators);
+                let gain = simulate::lqr_gain(&self.scenario, spec).map(|k| json!(k));
+                Ok((warnings, gain))
+            }
+            Engine::Half(h) => {
+                let run = h
+                    .run(spec)
+                    .map_err(|e| anyhow::anyhow!("{}: {e}", self.scenario.file_name()))?;
+                Ok((vec![], run.lqr_gain.map(|k| json!(k))))
+            }
+        }
     }
 }
 
@@ -1208,9 +1386,8 @@ pub fn results(
     let (indicators, traced) = match tp {
         Some(p) => {
             let xs: Vec<Vec<f64>> = members.iter().map(|m| m.x.clone()).collect();
-            let (indicators, traced) = p.indicators_batch_after(&xs, || {
-                pick.map(|i| simulate::run_with(p.scenario(), &p.sim, &p.spec(&members[i].x)))
-            });
+            let (indicators, traced) =
+                p.evaluated_batch_after(&xs, || pick.map(|i| p.traced(&p.spec(&members[i].x))));
             (indicators?, traced)
         }
         None => (vec![], None),
@@ -1303,11 +1480,7 @@ pub fn results(
     };
     let obj_unit = |name: &str| -> String {
         match tp {
-            Some(_) => output::INDICATOR_UNITS
-                .iter()
-                .find(|(k, _, _)| *k == name)
-                .map_or("-", |(_, u, _)| u)
-                .to_string(),
+            Some(p) => p.indicator_unit(name).to_string(),
             None => "-".into(),
         }
     };
@@ -1334,20 +1507,19 @@ pub fn results(
         }
         if let Some(p) = tp {
             if o.contains_key("psi3") {
-                o.insert("psi3".into(), json!(indicators[i].psi3));
+                o.insert("psi3".into(), json!(indicators[i].psi3()));
             }
             doc.insert("objectives".into(), Value::Object(o));
             let spec = p.spec(&m.x);
             doc.insert("gains".into(), simulate::gains_json(&spec));
             units.extend(output::gain_units(&spec));
-            if let Some(k) = simulate::lqr_gain(p.scenario(), &spec) {
-                doc.insert("lqr_gain".into(), json!(k));
+            let (run_warnings, lqr_gain) =
+                traced.expect("the compromise's run when there is a compromise")?;
+            if let Some(k) = lqr_gain {
+                doc.insert("lqr_gain".into(), k);
             }
-            doc.insert(
-                "indicators".into(),
-                Value::Object(output::indicators_json(&indicators[i])),
-            );
-            units.extend(output::indicator_units("indicators."));
+            doc.insert("indicators".into(), Value::Object(indicators[i].to_json()));
+            units.extend(p.indicator_units("indicators."));
             doc.insert(
                 "stability".into(),
                 output::stability_document(
@@ -1357,8 +1529,7 @@ pub fn results(
                 ),
             );
             units.extend(output::stability_units(&spec));
-            let run = traced.expect("the compromise's run when there is a compromise")?;
-            warnings = warnings::run(p.scenario(), &spec, &run.trace, &run.indicators);
+            warnings = run_warnings;
             for (j, v) in p.variables().iter().enumerate() {
                 let (lo, hi) = v.bounds;
                 let x = m.x[j];
@@ -1394,7 +1565,10 @@ pub fn results(
     doc.insert("warnings".into(), warnings::to_json(&warnings));
     let mut u = output::units_object(units);
     if doc.contains_key("lqr_gain") {
-        u["lqr_gain"] = json!(output::LQR_GAIN_UNITS);
+        u["lqr_gain"] = match tp.and_then(|p| p.scenario().half_car()) {
+            Some(_) => json!(half_car::LQR_GAIN_UNITS),
+            None => json!(output::LQR_GAIN_UNITS),
+        };
     }
     doc.insert("units".into(), u);
     Ok(Results {

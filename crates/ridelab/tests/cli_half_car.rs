@@ -250,18 +250,6 @@ fn quarter_car_commands_refuse_the_half_car_by_name() {
     let out = d.path().join("o");
     let o = out.to_str().unwrap();
     for args in [
-        vec![
-            "tune",
-            f,
-            "--controller",
-            "skyhook",
-            "--out",
-            o,
-            "--gen",
-            "2",
-            "--pop",
-            "8",
-        ],
         vec!["frequency", f, "--out", o],
         vec!["robustness", f, "--out", o, "--samples", "2"],
         vec!["compare", f, "--out", o],
@@ -294,4 +282,122 @@ fn the_sampling_warning_uses_the_half_cars_own_modes() {
     let at = e.find("fastest mode (").expect("the sampling warning") + "fastest mode (".len();
     let f: f64 = e[at..].split(' ').next().unwrap().parse().unwrap();
     assert!((11.0..12.0).contains(&f), "{f} Hz: {e}");
+}
+
+/// `tune` on the half car with `threads`, objectives of §14 only; the folder.
+fn tune_half_car(dir: &Path, threads: &str) -> PathBuf {
+    let file = scenarios().join("half-car.toml");
+    let out = dir.join(format!("tune-{threads}"));
+    let o = ridelab(&[
+        "tune",
+        file.to_str().unwrap(),
+        "--controller",
+        "hosmc",
+        "--pop",
+        "8",
+        "--gen",
+        "3",
+        "--threads",
+        threads,
+        "--quiet",
+        "--set",
+        r#"tuning.objectives=["aw_rms", "pitch_rci", "max_suspension_travel"]"#,
+        "--set",
+        "simulation.duration=2",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    out
+}
+
+#[test]
+fn tuning_the_half_car_is_deterministic_and_its_compromise_replays_in_simulate() {
+    let d = tempfile::tempdir().unwrap();
+    let one = tune_half_car(d.path(), "1");
+    let two = tune_half_car(d.path(), "2");
+    let read = |p: &Path| std::fs::read_to_string(p).unwrap();
+    // the same front for any thread count
+    assert_eq!(read(&one.join("pareto.csv")), read(&two.join("pareto.csv")));
+    let pareto = read(&one.join("pareto.csv"));
+    let header: Vec<&str> = pareto.lines().next().unwrap().split(',').collect();
+    for col in [
+        "k1",
+        "k2",
+        "aw_rms",
+        "pitch_rci",
+        "max_suspension_travel",
+        "rhi_front",
+        "ci_rear",
+    ] {
+        assert!(header.contains(&col), "pareto.csv has {col}: {header:?}");
+    }
+    let c: serde_json::Value = serde_json::from_str(&read(&one.join("compromise.json"))).unwrap();
+    assert_eq!(c["controller"], "hosmc");
+    assert_eq!(c["units"]["indicators.pitch_rci"], "rad/s^2");
+    // the compromise's gains through `simulate` give its indicators to the last bit: the
+    // scenario with its [controller] table replaced by them
+    let gain = |k: &str| c["gains"][k].to_string();
+    let text = read(&scenarios().join("half-car.toml"));
+    let (head, tail) = text.split_once("[controller]").unwrap();
+    let rest = &tail[tail.find("\n[").unwrap()..];
+    let file = d.path().join("compromise.toml");
+    std::fs::write(
+        &file,
+        format!(
+            "{head}[controller]\nkind = \"hosmc\"\nalpha = {}\nk1 = {}\nk2 = {}\n{rest}",
+            gain("alpha"),
+            gain("k1"),
+            gain("k2")
+        ),
+    )
+    .unwrap();
+    let sim = d.path().join("sim");
+    let o = ridelab(&[
+        "simulate",
+        file.to_str().unwrap(),
+        "--set",
+        "simulation.duration=2",
+        "--no-trace",
+        "--out",
+        sim.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let j: serde_json::Value = serde_json::from_str(&read(&sim.join("indicators.json"))).unwrap();
+    let indicators = c["indicators"].as_object().unwrap();
+    assert_eq!(indicators.len(), 23);
+    for (k, v) in indicators {
+        assert_eq!(&j[k], v, "{k}");
+    }
+    // the objectives are those indicators
+    for k in ["aw_rms", "pitch_rci", "max_suspension_travel"] {
+        assert_eq!(c["objectives"][k], j[k], "{k}");
+    }
+}
+
+#[test]
+fn tuning_objectives_are_the_cars_own_indicators() {
+    let d = tempfile::tempdir().unwrap();
+    let out = d.path().join("o");
+    // a quarter-car indicator on the half car, and the reverse
+    for (file, name) in [
+        ("half-car.toml", "rms_suspension_travel"),
+        ("paper.toml", "pitch_rci"),
+    ] {
+        let f = scenarios().join(file);
+        let o = ridelab(&[
+            "tune",
+            f.to_str().unwrap(),
+            "--controller",
+            "smc",
+            "--set",
+            &format!("tuning.objectives=[\"{name}\"]"),
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+        let e = stderr(&o);
+        assert!(e.contains("[tuning] objectives") && e.contains(name), "{e}");
+        assert!(!out.join("pareto.csv").exists());
+    }
 }

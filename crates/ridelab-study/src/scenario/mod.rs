@@ -610,11 +610,29 @@ impl Scenario {
             .map_err(|e| InputError(format!("{}: [controller]: {e}", self.file_name())))
     }
 
+    /// The mass `ms` (kg) of `Δ = D/ms` in the stability conditions (docs/model.md §4): the
+    /// quarter car's sprung mass; on the half car, where `d` acts on each axle, the
+    /// lighter corner's share of the body (`ms·b/(a+b)` or `ms·a/(a+b)`, §14), whose
+    /// conditions are then the stricter.
+    pub fn disturbed_mass(&self) -> f64 {
+        match &self.half {
+            None => self.vehicle.sprung_mass,
+            Some(h) => match ridelab_model::HalfCar::new(h.car) {
+                Ok(car) => {
+                    let [front, rear] = car.corner_masses();
+                    front.min(rear)
+                }
+                // validated when read; NaN makes every condition fail rather than pass
+                Err(_) => f64::NAN,
+            },
+        }
+    }
+
     /// The stability conditions of docs/model.md §4 for `spec` with the tuning's disturbance bound
     /// (`None` for kinds without such conditions).
     pub fn stability(&self, spec: &ControllerSpec) -> Option<Stability> {
         // Δ = D/ms with the plant's mass: the disturbance acts on the real car
-        let delta = stability::delta(self.tuning.disturbance_bound, self.vehicle.sprung_mass);
+        let delta = stability::delta(self.tuning.disturbance_bound, self.disturbed_mass());
         match *spec {
             ControllerSpec::Smc { k, .. } => Some(stability::smc(k, delta)),
             ControllerSpec::SuperTwisting { k1, k2, .. } => {

@@ -205,7 +205,11 @@ pub(super) fn scenario(
     let sensors = sensors(&ctx("sensors"), raw.sensors.unwrap_or_default())?;
     let (duration, sample_time) =
         simulation(&ctx("simulation"), raw.simulation.unwrap_or_default())?;
-    let tuning = tuning(file, raw.tuning.unwrap_or_default(), &disturbance)?;
+    let names: &[&'static str] = match half {
+        Some(_) => &crate::half_car::HalfCarIndicators::NAMES,
+        None => INDICATOR_NAMES,
+    };
+    let tuning = tuning(file, raw.tuning.unwrap_or_default(), &disturbance, names)?;
     let uncertainty = uncertainty(
         file,
         raw.uncertainty.unwrap_or_default(),
@@ -602,26 +606,29 @@ pub(super) fn sample_time(file: &str, duration: f64, sample_time: f64) -> Result
     check_sampling(&ctx, duration, sample_time)
 }
 
-fn indicator_name(ctx: &Ctx, key: &str, name: &str) -> Result<&'static str, InputError> {
-    INDICATOR_NAMES
-        .iter()
-        .find(|n| **n == name)
-        .copied()
-        .ok_or_else(|| {
-            ctx.err(
-                key,
-                format!(
-                    "unknown indicator \"{name}\"; expected one of: {}",
-                    INDICATOR_NAMES.join(", ")
-                ),
-            )
-        })
+fn indicator_name(
+    ctx: &Ctx,
+    names: &[&'static str],
+    key: &str,
+    name: &str,
+) -> Result<&'static str, InputError> {
+    names.iter().find(|n| **n == name).copied().ok_or_else(|| {
+        ctx.err(
+            key,
+            format!(
+                "unknown indicator \"{name}\"; expected one of: {}",
+                names.join(", ")
+            ),
+        )
+    })
 }
 
+/// `[tuning]`; `known`: the indicators of the scenario's car (docs/model.md §5, §14).
 fn tuning(
     file: &str,
     r: raw::RawTuning,
     disturbance: &Disturbance,
+    known: &[&'static str],
 ) -> Result<TuningSpec, InputError> {
     let ctx = Ctx {
         file,
@@ -635,7 +642,7 @@ fn tuning(
             }
             let mut out: Vec<&'static str> = Vec::new();
             for n in &names {
-                let n = indicator_name(&ctx, "objectives", n)?;
+                let n = indicator_name(&ctx, known, "objectives", n)?;
                 if out.contains(&n) {
                     return Err(ctx.err("objectives", format!("\"{n}\" is listed twice")));
                 }
@@ -650,20 +657,16 @@ fn tuning(
     };
     let mut constraints = Vec::new();
     for (name, bound) in r.constraints.unwrap_or_default() {
-        let name = INDICATOR_NAMES
-            .iter()
-            .find(|n| **n == name)
-            .copied()
-            .ok_or_else(|| {
-                cctx.table_err(format!(
-                    "unknown key `{name}`; expected one of: {}",
-                    INDICATOR_NAMES.join(", ")
-                ))
-            })?;
+        let name = known.iter().find(|n| **n == name).copied().ok_or_else(|| {
+            cctx.table_err(format!(
+                "unknown key `{name}`; expected one of: {}",
+                known.join(", ")
+            ))
+        })?;
         cctx.check(spec::finite::<raw::IndicatorUnit>(name, bound.0))?;
         constraints.push((name, bound.0));
     }
-    constraints.sort_by_key(|(n, _)| INDICATOR_NAMES.iter().position(|m| m == n));
+    constraints.sort_by_key(|(n, _)| known.iter().position(|m| m == n));
     let bctx = Ctx {
         file,
         table: "tuning.bounds",
