@@ -353,9 +353,9 @@ fn measure_map<const N: usize>(car: &HalfCar) -> [[f64; N]; 8] {
 #[derive(Clone, Debug)]
 enum Loop {
     /// Ideal actuators: 8 states.
-    Ideal(MimoSimulator<8, 2, 8>),
+    Ideal(Box<MimoSimulator<8, 2, 8>>),
     /// First-order actuators: 10 states.
-    Lag(MimoSimulator<10, 2, 8>),
+    Lag(Box<MimoSimulator<10, 2, 8>>),
 }
 
 /// A half-car scenario ready to run: the plant discretised and the roads integrated once,
@@ -388,8 +388,8 @@ impl HalfCarSim {
             comfort: comfort.then(|| (LinearFilter::iso2631_wk(), 0)),
         };
         let sim = match plant.states() {
-            8 => Loop::Ideal(loop_of::<8>(&plant, &signals, &config, setup)?),
-            _ => Loop::Lag(loop_of::<10>(&plant, &signals, &config, setup)?),
+            8 => Loop::Ideal(Box::new(loop_of::<8>(&plant, &signals, &config, setup)?)),
+            _ => Loop::Lag(Box::new(loop_of::<10>(&plant, &signals, &config, setup)?)),
         };
         Ok(Self {
             setup: setup.clone(),

@@ -144,7 +144,7 @@ impl Evaluated {
 #[derive(Clone)]
 enum Engine {
     /// The quarter car's lane kernels.
-    Quarter(Simulator),
+    Quarter(Box<Simulator>),
     /// The half car's loop.
     Half(Box<HalfCarSim>),
 }
@@ -336,7 +336,7 @@ impl TuningProblem {
             .chain(limits.iter().map(|(m, _)| m))
             .all(|m| Fitness::covers(m.name));
         let engine = match half {
-            false => Engine::Quarter(scenario.simulator_with(comfort)?),
+            false => Engine::Quarter(Box::new(scenario.simulator_with(comfort)?)),
             true => Engine::Half(Box::new(half_car::prepare(scenario, comfort)?)),
         };
         Ok(Self {
