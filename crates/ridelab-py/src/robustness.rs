@@ -342,7 +342,9 @@ pub fn robustness(
 /// a dict of arrays with the columns of ``frequency.csv``: ``frequency_hz``, then the
 /// first-harmonic gains ``ys`` (–), ``ys_ddot`` (1/s²), ``suspension_travel`` (–),
 /// ``tire_force`` (N/m), ``u`` (N/m), and for the passive car the exact magnitudes
-/// ``*_exact``. Returns ``{kind: columns}`` in the controllers' order. ``threads``
+/// ``*_exact``; for the half car (docs/model.md §14) ``z``, ``z_ddot``, ``travel_front``,
+/// ``tire_force_front``, ``u_front``, ``theta_ddot``, ``travel_rear``,
+/// ``tire_force_rear``, ``u_rear``. Returns ``{kind: columns}`` in the controllers' order. ``threads``
 /// defaults to all cores; the result does not depend on it.
 #[pyfunction]
 #[pyo3(signature = (scenario, *, controllers=None, threads=None))]
@@ -354,11 +356,12 @@ pub fn frequency<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let s = &scenario.inner;
     let kinds = kinds(controllers)?.unwrap_or_else(|| vec![s.controller().kind()]);
+    let threads = threads_or_all(threads);
+    // every controller is checked before the first run (an input error)
     let specs: Vec<_> = kinds.iter().map(|&k| freq::spec_for(s, k)).collect();
     for spec in &specs {
-        s.build_controller(spec).map_err(input_err)?;
+        s.check_controller(spec).map_err(input_err)?;
     }
-    let threads = threads_or_all(threads);
     let responses = py
         .detach(|| freq::responses(s, &kinds, threads, &()))
         .map_err(py_err)?;

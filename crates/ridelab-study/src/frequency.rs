@@ -12,12 +12,16 @@
 //! `frequency.svg` (gains of body acceleration, suspension travel and tire force,
 //! log–log, every controller overlaid). For the passive car the csv also has the exact
 //! magnitudes of the continuous transfer functions (`*_exact`).
+//!
+//! The half car ([`crate::half_car::frequency`]) measures the signals of
+//! [`crate::half_car::frequency::SIGNALS`] the same way, the rear wheel on the road a
+//! wheelbase later.
 
 use std::io::Write;
 
 use anyhow::Context;
 use ridelab_model::{Disturbance, QuarterCarPlant};
-use ridelab_sim::frequency::{measure, passive_response, Gains, SIGNALS};
+use ridelab_sim::frequency::{measure, passive_response, SIGNALS};
 
 use crate::progress::{self, Counter};
 use crate::scenario::{ControllerKind, ControllerSpec, InputError, Scenario};
@@ -30,10 +34,15 @@ pub struct Response {
     pub spec: ControllerSpec,
     /// Frequencies (Hz).
     pub frequencies: Vec<f64>,
-    /// Gains per frequency (see [`ridelab_sim::frequency::Gains`]).
-    pub gains: Vec<Gains>,
-    /// For the passive car: the exact `|H|` of `[ys, ÿs, travel, tire force]`.
-    pub exact: Option<Vec<[f64; 4]>>,
+    /// The measured signals, as named in `frequency.csv`: the quarter car's
+    /// [`ridelab_sim::frequency::SIGNALS`] or the half car's
+    /// [`crate::half_car::frequency::SIGNALS`].
+    pub signals: &'static [&'static str],
+    /// Gains per frequency, one per signal (units: see the signals).
+    pub gains: Vec<Vec<f64>>,
+    /// For the passive car: the exact `|H|` per frequency and signal (`None` for a signal
+    /// without one, the commands).
+    pub exact: Option<Vec<Vec<Option<f64>>>>,
 }
 
 /// The controller of `kind` on `scenario`: the scenario's own when it is of that kind,
@@ -90,7 +99,9 @@ pub fn response(
     threads: usize,
     counter: &Counter,
 ) -> anyhow::Result<Response> {
-    scenario.require_quarter_car("frequency")?;
+    if scenario.half_car().is_some() {
+        return half_car_response(scenario, spec, threads, counter);
+    }
     let fs = scenario.frequency();
     let frequencies = fs.frequencies();
     let config = scenario.loop_config(false)?;
@@ -115,18 +126,72 @@ pub fn response(
     });
     let mut gains = Vec::with_capacity(results.len());
     for (r, f) in results.into_iter().zip(&frequencies) {
-        gains.push(r.with_context(|| format!("{} at {f} Hz", spec.kind().name()))?);
+        gains.push(
+            r.with_context(|| format!("{} at {f} Hz", spec.kind().name()))?
+                .to_vec(),
+        );
     }
     let exact = (spec.kind() == ControllerKind::Passive && !fs.keep_disturbance()).then(|| {
         let plant = QuarterCarPlant::new(car, config.actuator).expect("validated actuator");
         frequencies
             .iter()
-            .map(|&f| passive_response(&plant, f))
+            .map(|&f| {
+                let e = passive_response(&plant, f);
+                // the command has no transfer function (0 for the passive car)
+                (0..SIGNALS.len()).map(|i| e.get(i).copied()).collect()
+            })
             .collect()
     });
     Ok(Response {
         spec: *spec,
         frequencies,
+        signals: &SIGNALS,
+        gains,
+        exact,
+    })
+}
+
+/// [`response`] for the half car (docs/model.md §13, §14).
+fn half_car_response(
+    scenario: &Scenario,
+    spec: &ControllerSpec,
+    threads: usize,
+    counter: &Counter,
+) -> anyhow::Result<Response> {
+    use crate::half_car::{self, frequency as hf};
+    let fs = scenario.frequency();
+    let frequencies = fs.frequencies();
+    let setup = half_car::setup(scenario)?;
+    let disturbance = if fs.keep_disturbance() {
+        *scenario.disturbance()
+    } else {
+        Disturbance::None
+    };
+    let a = fs.amplitude();
+    let file = scenario.file_name();
+    let results = progress::parallel_map(frequencies.len(), threads, counter, |j| {
+        hf::measure(&setup, &disturbance, spec, (a, frequencies[j]))
+    });
+    let mut gains = Vec::with_capacity(results.len());
+    for (r, f) in results.into_iter().zip(&frequencies) {
+        gains.push(r.with_context(|| format!("{file}: {} at {f} Hz", spec.kind().name()))?);
+    }
+    let exact = match spec.kind() == ControllerKind::Passive && !fs.keep_disturbance() {
+        false => None,
+        true => {
+            let plant = hf::plant(&setup).map_err(|e| InputError(format!("{file}: {e}")))?;
+            let speed = scenario.half_car().map_or(f64::NAN, |h| h.speed);
+            let e: Result<Vec<_>, _> = frequencies
+                .iter()
+                .map(|&f| hf::passive_response(&plant, speed, f))
+                .collect();
+            Some(e.map_err(|e| InputError(format!("{file}: {e}")))?)
+        }
+    };
+    Ok(Response {
+        spec: *spec,
+        frequencies,
+        signals: &hf::SIGNALS,
         gains,
         exact,
     })
@@ -138,27 +203,33 @@ pub fn write_csv(w: &mut dyn Write, r: &Response) -> std::io::Result<()> {
 }
 
 impl Response {
-    /// The columns of `frequency.csv`: `frequency_hz`, the gains of
-    /// [`ridelab_sim::frequency::SIGNALS`], and for the passive car the exact magnitudes
-    /// (`*_exact`).
+    /// The columns of `frequency.csv`: `frequency_hz`, the gains of [`Response::signals`],
+    /// and for the passive car the exact magnitudes (`*_exact`) of those that have one.
     pub fn table(&self) -> Table {
         let mut t = Table::new();
         t.push("frequency_hz", Column::Real(self.frequencies.clone()));
-        for (c, name) in SIGNALS.iter().enumerate() {
+        for (c, name) in self.signals.iter().enumerate() {
             t.push(
                 *name,
                 Column::Real(self.gains.iter().map(|g| g[c]).collect()),
             );
         }
         if let Some(e) = &self.exact {
-            for (c, name) in SIGNALS[..4].iter().enumerate() {
-                t.push(
-                    format!("{name}_exact"),
-                    Column::Real(e.iter().map(|v| v[c]).collect()),
-                );
+            for (c, name) in self.signals.iter().enumerate() {
+                if e.iter().all(|v| v[c].is_some()) {
+                    t.push(
+                        format!("{name}_exact"),
+                        Column::Real(e.iter().map(|v| v[c].unwrap_or(f64::NAN)).collect()),
+                    );
+                }
             }
         }
         t
+    }
+
+    /// The index of signal `name` in [`Response::signals`].
+    pub fn signal(&self, name: &str) -> Option<usize> {
+        self.signals.iter().position(|s| *s == name)
     }
 }
 
@@ -173,7 +244,7 @@ pub fn responses(
 ) -> anyhow::Result<Vec<Response>> {
     let specs: Vec<ControllerSpec> = kinds.iter().map(|&k| spec_for(scenario, k)).collect();
     for s in &specs {
-        scenario.build_controller(s)?;
+        scenario.check_controller(s)?;
     }
     let counter = Counter::new(
         progress,

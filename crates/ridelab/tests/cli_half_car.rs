@@ -250,7 +250,6 @@ fn quarter_car_commands_refuse_the_half_car_by_name() {
     let out = d.path().join("o");
     let o = out.to_str().unwrap();
     for args in [
-        vec!["frequency", f, "--out", o],
         vec!["robustness", f, "--out", o, "--samples", "2"],
         vec!["compare", f, "--out", o],
     ] {
@@ -400,4 +399,36 @@ fn tuning_objectives_are_the_cars_own_indicators() {
         assert!(e.contains("[tuning] objectives") && e.contains(name), "{e}");
         assert!(!out.join("pareto.csv").exists());
     }
+}
+
+#[test]
+fn frequency_on_the_half_car_writes_both_axles_and_the_exact_passive_response() {
+    let d = tempfile::tempdir().unwrap();
+    let file = scenarios().join("half-car.toml");
+    let out = d.path().join("f");
+    let o = ridelab(&[
+        "frequency",
+        file.to_str().unwrap(),
+        "--controllers",
+        "passive,skyhook",
+        "--set",
+        "frequency.points=4",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let csv = std::fs::read_to_string(out.join("frequency-passive.csv")).unwrap();
+    let header = csv.lines().next().unwrap();
+    assert_eq!(
+        header,
+        "frequency_hz,z,z_ddot,travel_front,tire_force_front,u_front,theta_ddot,travel_rear,\
+         tire_force_rear,u_rear,z_exact,z_ddot_exact,travel_front_exact,tire_force_front_exact,\
+         theta_ddot_exact,travel_rear_exact,tire_force_rear_exact"
+    );
+    assert_eq!(csv.lines().count(), 5);
+    let sky = std::fs::read_to_string(out.join("frequency-skyhook.csv")).unwrap();
+    assert!(!sky.lines().next().unwrap().contains("_exact"));
+    let svg = std::fs::read_to_string(out.join("frequency.svg")).unwrap();
+    assert!(svg.contains("pitch acceleration"), "the half car's panels");
+    assert!(String::from_utf8_lossy(&o.stdout).contains("|z̈/yf|"));
 }

@@ -610,6 +610,22 @@ impl Scenario {
             .map_err(|e| InputError(format!("{}: [controller]: {e}", self.file_name())))
     }
 
+    /// Whether `spec` can run on this scenario's car: its parameters, and the LQR design
+    /// on the nominal model (the quarter car's [`Self::build_controller`], or the half
+    /// car's laws per axle and its 2 × 8 design).
+    pub fn check_controller(&self, spec: &ControllerSpec) -> Result<(), InputError> {
+        match &self.half {
+            None => self.build_controller(spec).map(|_| ()),
+            Some(_) => {
+                spec.check().map_err(|(k, what)| {
+                    InputError(format!("{}: [controller] {k}: {what}", self.file_name()))
+                })?;
+                crate::half_car::check_controller(&crate::half_car::setup(self)?, spec)
+                    .map_err(|e| InputError(format!("{}: {e}", self.file_name())))
+            }
+        }
+    }
+
     /// The mass `ms` (kg) of `Δ = D/ms` in the stability conditions (docs/model.md §4): the
     /// quarter car's sprung mass; on the half car, where `d` acts on each axle, the
     /// lighter corner's share of the body (`ms·b/(a+b)` or `ms·a/(a+b)`, §14), whose

@@ -177,15 +177,21 @@ pub fn frequency(
             ", disturbance off"
         }
     );
+    let (body, label) = match scenario.half_car() {
+        Some(_) => ("z_ddot", "|z̈/yf|"),
+        None => ("ys_ddot", "|ÿs/y0|"),
+    };
     for r in &responses {
-        // local maxima of |ÿs/y0| inside the grid (a rise to the grid's end is no peak)
-        let g: Vec<f64> = r.gains.iter().map(|g| g[1]).collect();
+        // local maxima of the body acceleration's gain inside the grid (a rise to the
+        // grid's end is no peak)
+        let i = r.signal(body).unwrap_or(1);
+        let g: Vec<f64> = r.gains.iter().map(|g| g[i]).collect();
         let peaks: Vec<String> = (1..g.len().saturating_sub(1))
             .filter(|&j| g[j] > g[j - 1] && g[j] >= g[j + 1])
             .map(|j| format!("{:.3} Hz ({:.4e} 1/s²)", r.frequencies[j], g[j]))
             .collect();
         println!(
-            "  {:<8} peaks of |ÿs/y0| on the grid: {}",
+            "  {:<8} peaks of {label} on the grid: {}",
             r.spec.kind().name(),
             if peaks.is_empty() {
                 "none".to_string()

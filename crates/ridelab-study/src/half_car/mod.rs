@@ -11,6 +11,8 @@
 //! | `lqr` | `c = −K·x̂` with `K` the 2 × 8 discrete LQR gain of the nominal half car and `x̂` recovered from the corners |
 //! | indicators | `rci = rms(z̈)`, `pitch_rci = rms(θ̈)`, comfort on `z̈`, per axle `rhi`, `cei`, `ci`, the largest travel, their pairs `sqrt((f² + r²)/2)`, `ψ1…ψ5` on `z`, `z̈` and both commands |
 
+pub mod frequency;
+
 use ridelab_control::mimo::{MultiController, PerCorner, StateFeedback};
 use ridelab_control::{AnyController, NominalModel, Passive, Skyhook, Smc, SuperTwisting};
 use ridelab_design::{half_car_gain, HalfCarLqrWeights, LqrWeights};
@@ -332,6 +334,12 @@ fn law(
         }),
         None,
     ))
+}
+
+/// Whether `spec` builds on the half car of `setup` (its laws per axle with the corner
+/// models, or the LQR design).
+pub fn check_controller(setup: &HalfCarSetup, spec: &ControllerSpec) -> Result<(), HalfCarError> {
+    law(setup, spec).map(|_| ())
 }
 
 /// `S`: the corners `[zbf, żbf, zf, żf, zbr, żbr, zr, żr]` from a state of `N` ≥ 8.
