@@ -121,19 +121,6 @@ impl Evaluator {
             .into_pyarray(py)
             .into_any()
     }
-
-    /// Why candidate `x` gave no objectives: the CLI's message for its controller.
-    fn reason(&self, sim: &ridelab_sim::Simulator, x: &[f64]) -> String {
-        let s = self.problem.scenario();
-        let spec = self.problem.spec(x);
-        if let Err(e) = s.build_controller(&spec) {
-            return e.0;
-        }
-        match ridelab_study::simulate::run_with(s, sim, &spec) {
-            Err(e) => message(&e),
-            Ok(_) => "an objective is not a number".into(),
-        }
-    }
 }
 
 #[pymethods]
@@ -194,10 +181,14 @@ impl Evaluator {
             vec![None; xs.len()]
         } else {
             py.detach(|| {
-                let sim = self.problem.scenario().simulator_with(true)?;
+                let rows: Vec<Vec<f64>> = failed.iter().map(|&i| xs[i].clone()).collect();
+                let why = self.problem.failures(&rows)?;
                 let mut r = vec![None; xs.len()];
-                for &i in &failed {
-                    r[i] = Some(self.reason(&sim, &xs[i]));
+                for (&i, e) in failed.iter().zip(why) {
+                    r[i] = Some(match e {
+                        Some(e) => message(&e),
+                        None => "an objective is not a number".into(),
+                    });
                 }
                 Ok::<_, ridelab_study::InputError>(r)
             })

@@ -95,6 +95,38 @@ def test_tune_equals_cli_files(cli, tmp_path):
     assert len(r.to_pandas()) == len(r.x)
 
 
+def test_tune_the_half_car_equals_cli_files(cli, tmp_path):
+    path = SCENARIOS / "half-car.toml"
+    objectives = ["aw_rms", "pitch_rci", "max_suspension_travel"]
+    s = ridelab.Scenario.from_toml(path).replace(
+        {"tuning.objectives": objectives, "simulation.duration": 2.0}
+    )
+    r = ridelab.tune(s, "skyhook", pop=8, gen=3, seed=2, threads=1)
+    cli("tune", path, "--controller", "skyhook", "--pop", 8, "--gen", 3, "--seed", 2,
+        "--set", 'tuning.objectives=["aw_rms", "pitch_rci", "max_suspension_travel"]',
+        "--set", "simulation.duration=2.0", "--threads", 2, "--quiet", "--out", tmp_path)
+    assert r.pareto_csv == (tmp_path / "pareto.csv").read_text()
+    assert r.compromise_json == (tmp_path / "compromise.json").read_text()
+    assert r.objectives == objectives and r.variables == ["c_sky", "c_ground"]
+    assert r.f.shape == (len(r.x), 3) and r.f.dtype == np.float64
+    # the front's objectives are those evaluate gives for its members
+    assert same_bits(ridelab.evaluate(s, r.variables, r.x, objectives), r.f)
+
+
+def test_frequency_of_the_half_car_equals_cli_files(cli, tmp_path):
+    path = SCENARIOS / "half-car.toml"
+    s = ridelab.Scenario.from_toml(path).replace({"frequency.points": 3})
+    got = ridelab.frequency(s, controllers=["passive", "skyhook"])
+    cli("frequency", path, "--set", "frequency.points=3", "--controllers", "passive,skyhook",
+        "--quiet", "--out", tmp_path)
+    for kind, columns in got.items():
+        file = read_csv(tmp_path / f"frequency-{kind}.csv")
+        assert list(columns) == list(file)
+        for c, cells in file.items():
+            assert same_bits(columns[c], floats(cells)), (kind, c)
+    assert "theta_ddot_exact" in got["passive"] and "theta_ddot_exact" not in got["skyhook"]
+
+
 def test_robustness_equals_cli_files_and_ranges_compose(cli, tmp_path):
     path = SCENARIOS / "quanser-rig-uncertain.toml"
     s = ridelab.Scenario.from_toml(path)

@@ -150,12 +150,15 @@ def test_pickle_keeps_source_and_overrides():
 
 
 def test_the_half_car_is_refused_by_name_where_python_takes_only_the_quarter_car():
-    # simulate takes it (test_cli_equality.py); these do not yet
+    # simulate, tune, evaluate and frequency take it (test_cli_equality.py); robustness
+    # does not yet
     s = ridelab.Scenario.from_toml(SCENARIOS / "half-car.toml")
-    for call in (
-        lambda: ridelab.robustness(s, 2),
-        lambda: ridelab.frequency(s),
-        lambda: ridelab.tune(s, "skyhook", pop=8, gen=2),
-    ):
+    for call in (lambda: ridelab.robustness(s, 2),):
         with pytest.raises(ridelab.ScenarioError, match="takes the quarter car so far"):
             call()
+
+
+def test_half_car_objectives_are_its_own_indicators():
+    s = ridelab.Scenario.from_toml(SCENARIOS / "half-car.toml")
+    with pytest.raises(ridelab.ScenarioError, match="rms_suspension_travel"):
+        ridelab.tune(s.replace({"tuning.objectives": ["rms_suspension_travel"]}), "skyhook", pop=8, gen=2)

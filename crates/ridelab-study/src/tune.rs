@@ -854,6 +854,33 @@ impl TuningProblem {
         }
     }
 
+    /// Why each candidate of `xs` gives no objectives: its controller's error, else its
+    /// loop's (a divergence), else `None` (an objective that is not a number). One
+    /// simulator with the comfort filter serves them all.
+    pub fn failures(&self, xs: &[Vec<f64>]) -> Result<Vec<Option<anyhow::Error>>, InputError> {
+        let quarter = match &self.engine {
+            Engine::Quarter(_) => Some(self.scenario.simulator_with(true)?),
+            Engine::Half(_) => None,
+        };
+        Ok(xs
+            .iter()
+            .map(|x| {
+                let spec = self.spec(x);
+                if let Err(e) = self.scenario.check_controller(&spec) {
+                    return Some(e.into());
+                }
+                match (&self.engine, &quarter) {
+                    (_, Some(sim)) => simulate::run_with(&self.scenario, sim, &spec).err(),
+                    (Engine::Half(h), None) => h
+                        .run(&spec)
+                        .err()
+                        .map(|e| anyhow::anyhow!("{}: {e}", self.scenario.file_name())),
+                    (Engine::Quarter(_), None) => None,
+                }
+            })
+            .collect())
+    }
+
     /// One traced run of `spec` (the compromise): the warnings about it and, for an
     /// LQR, its gain as `compromise.json` writes it.
     fn traced(&self, spec: &ControllerSpec) -> anyhow::Result<(Vec<Warning>, Option<Value>)> {
