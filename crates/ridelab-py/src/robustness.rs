@@ -4,9 +4,11 @@
 use ridelab_sim::comfort::Comfort;
 use ridelab_sim::Indicators;
 use ridelab_study::frequency as freq;
+use ridelab_study::half_car::HalfCarIndicators;
 use ridelab_study::progress::Counter;
 use ridelab_study::robustness::{SampleResult, Study};
 use ridelab_study::scenario::ControllerKind;
+use ridelab_study::tune::Evaluated;
 
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyRange, PyRangeMethods};
@@ -233,11 +235,7 @@ impl RobustnessResult {
             .results
             .iter()
             .map(|r| {
-                let runs = r
-                    .runs
-                    .iter()
-                    .map(|i| i.map(|i| i.named().iter().map(|p| p.1).collect()))
-                    .collect();
+                let runs = r.runs.iter().map(|i| i.map(|i| i.values())).collect();
                 (r.index, r.values.clone(), runs)
             })
             .collect();
@@ -267,17 +265,37 @@ impl RobustnessResult {
         rows: Vec<Row>,
     ) -> PyResult<Self> {
         let kinds = kinds(Some(controllers))?.unwrap_or_default();
-        let results = rows
-            .into_iter()
-            .map(|(index, values, runs)| SampleResult {
+        let half = scenario.inner.half_car().is_some();
+        let restore = |v: &[f64]| -> PyResult<Evaluated> {
+            let names = match half {
+                true => HalfCarIndicators::NAMES.len(),
+                false => Indicators::NAMES.len(),
+            };
+            if v.len() != names {
+                return Err(ScenarioError::new_err(format!(
+                    "a pickled RobustnessResult row has {} indicator values, expected {names}",
+                    v.len()
+                )));
+            }
+            Ok(match half {
+                true => Evaluated::Half(
+                    HalfCarIndicators::from_values(v).expect("the count was checked"),
+                ),
+                false => Evaluated::Quarter(indicators_from(v)),
+            })
+        };
+        let mut results = Vec::with_capacity(rows.len());
+        for (index, values, runs) in rows {
+            let runs = runs
+                .iter()
+                .map(|r| r.as_deref().map(restore).transpose())
+                .collect::<PyResult<Vec<_>>>()?;
+            results.push(SampleResult {
                 index,
                 values,
-                runs: runs
-                    .iter()
-                    .map(|r| r.as_deref().map(indicators_from))
-                    .collect(),
-            })
-            .collect();
+                runs,
+            });
+        }
         Ok(Self {
             scenario: scenario.clone(),
             kinds,

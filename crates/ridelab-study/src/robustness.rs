@@ -21,6 +21,9 @@
 //!   (smaller) on; the worst sample of each controller by `rci` and by `aw_rms`.
 //! - `robustness.svg`: the distribution of the headline indicators per controller (box:
 //!   p5–p95, line: p50, whiskers: min–max).
+//!
+//! The half car (docs/model.md §14) draws its own `[vehicle]` keys and records its own
+//! indicators (those of `indicators.json` for the half car).
 //! - with `--write-scenario I`: `sample-I.toml`, sample `I` as a scenario (with the first
 //!   controller) that `ridelab simulate` replays bit for bit.
 
@@ -32,10 +35,12 @@ use ridelab_stats::{paired_difference, BootstrapOptions, Summary};
 use serde_json::{json, Map, Value};
 
 use crate::frequency::spec_for;
+use crate::half_car::{self, HalfCarError, HalfCarIndicators};
 use crate::output;
 use crate::progress::{self, Counter};
 use crate::scenario::{ControllerKind, ControllerSpec, Distribution, Domain, InputError, ParamKey};
 use crate::table::{Column, Table};
+use crate::tune::Evaluated;
 use crate::{simulate, Scenario};
 
 /// The indicators drawn in `robustness.svg`.
@@ -49,7 +54,7 @@ pub struct SampleResult {
     /// The drawn values, in the order of [`Study::keys`].
     pub values: Vec<f64>,
     /// Per controller: its indicators, or `None` if its loop diverged.
-    pub runs: Vec<Option<Indicators>>,
+    pub runs: Vec<Option<Evaluated>>,
 }
 
 /// A robustness study: the base scenario, the controllers and the drawn parameters.
@@ -70,7 +75,6 @@ impl Study {
         kinds: &[ControllerKind],
         seed: Option<u64>,
     ) -> Result<Self, InputError> {
-        scenario.require_quarter_car("robustness")?;
         let u = scenario.uncertainty();
         let mut keys = Vec::new();
         let mut dists = Vec::new();
@@ -100,7 +104,7 @@ impl Study {
         }
         let specs: Vec<ControllerSpec> = kinds.iter().map(|&k| spec_for(scenario, k)).collect();
         for s in &specs {
-            scenario.build_controller(s)?;
+            scenario.check_controller(s)?;
         }
         Ok(Self {
             base: scenario.clone(),
@@ -124,6 +128,25 @@ impl Study {
     /// The seed of the draws.
     pub fn seed(&self) -> u64 {
         self.seed
+    }
+
+    /// The indicators recorded per run: the quarter car's or the half car's.
+    pub fn indicator_names(&self) -> &'static [&'static str] {
+        match self.base.half_car() {
+            Some(_) => &HalfCarIndicators::NAMES,
+            None => &Indicators::NAMES,
+        }
+    }
+
+    /// `(prefix + name, unit)` of every indicator of [`Self::indicator_names`].
+    fn indicator_units(&self, prefix: &str) -> Vec<(String, String)> {
+        match self.base.half_car() {
+            Some(_) => half_car::INDICATOR_UNITS
+                .iter()
+                .map(|(k, u)| (format!("{prefix}{k}"), u.to_string()))
+                .collect(),
+            None => output::indicator_units(prefix),
+        }
     }
 
     /// The drawn values of sample `i`.
@@ -153,6 +176,9 @@ impl Study {
     /// Run every controller on sample `i` (one simulator: the plant is the same).
     pub fn run_sample(&self, i: usize) -> anyhow::Result<SampleResult> {
         let values = self.draw(i)?;
+        if self.base.half_car().is_some() {
+            return self.run_half_car_sample(i, values);
+        }
         let sim = self
             .scenario_with(&values, &self.specs[0])?
             .simulator_with(true)?;
@@ -161,11 +187,34 @@ impl Study {
             let s = self.scenario_with(&values, spec)?;
             let run = simulate::indicators_with(&s, &sim, spec);
             runs.push(match run {
-                Ok(i) => Some(i),
+                Ok(i) => Some(Evaluated::Quarter(i)),
                 Err(e) if simulate::is_input_error(&e) => {
                     return Err(e.context(format!("sample {i}")))
                 }
                 Err(_) => None,
+            });
+        }
+        Ok(SampleResult {
+            index: i,
+            values,
+            runs,
+        })
+    }
+
+    /// [`Self::run_sample`] on the half car: one discretised plant for every controller.
+    fn run_half_car_sample(&self, i: usize, values: Vec<f64>) -> anyhow::Result<SampleResult> {
+        let s = self.scenario_with(&values, &self.specs[0])?;
+        let sim = half_car::prepare(&s, true)?;
+        let mut runs = Vec::with_capacity(self.specs.len());
+        for spec in &self.specs {
+            runs.push(match sim.run(spec) {
+                Ok(r) => Some(Evaluated::Half(r.indicators)),
+                Err(HalfCarError::Diverged(_)) => None,
+                Err(e) => {
+                    return Err(
+                        InputError(format!("{}: sample {i}: {e}", self.base.file_name())).into(),
+                    )
+                }
             });
         }
         Ok(SampleResult {
@@ -221,14 +270,20 @@ impl Study {
                 Column::Real(rows().map(|(r, _, _)| r.values[k]).collect()),
             );
         }
-        for (n, name) in Indicators::NAMES.iter().enumerate() {
+        for name in self.indicator_names() {
             let column = if *name == "psi3" {
-                Column::MaybeCount(rows().map(|(_, _, i)| i.as_ref().map(|i| i.psi3)).collect())
+                Column::MaybeCount(
+                    rows()
+                        .map(|(_, _, i)| i.as_ref().map(Evaluated::psi3))
+                        .collect(),
+                )
             } else {
                 // a value not computed (NaN) is a missing field, as a diverged run's
                 Column::MaybeReal(
                     rows()
-                        .map(|(_, _, i)| i.as_ref().map(|i| i.named()[n].1).filter(|v| !v.is_nan()))
+                        .map(|(_, _, i)| {
+                            i.as_ref().and_then(|i| i.get(name)).filter(|v| !v.is_nan())
+                        })
                         .collect(),
                 )
             };
@@ -255,7 +310,7 @@ impl Study {
         for (c, spec) in self.specs.iter().enumerate() {
             let diverged = results.iter().filter(|r| r.runs[c].is_none()).count();
             let mut ind = Map::new();
-            for name in Indicators::NAMES {
+            for name in self.indicator_names() {
                 let s = Summary::of(&Self::column(results, c, name));
                 ind.insert(name.to_string(), summary_json(&s, diverged));
             }
@@ -286,7 +341,7 @@ impl Study {
         for a in 0..self.specs.len() {
             for b in a + 1..self.specs.len() {
                 let mut ind = Map::new();
-                for name in Indicators::NAMES {
+                for name in self.indicator_names() {
                     let (x, y) = (
                         Self::column(results, a, name),
                         Self::column(results, b, name),
@@ -317,7 +372,7 @@ impl Study {
         }
         // units: every indicator (per controller, per statistic, and per paired difference,
         // which has its indicator's unit), and each drawn parameter
-        let mut units: Vec<(String, String)> = output::indicator_units("indicators.");
+        let mut units: Vec<(String, String)> = self.indicator_units("indicators.");
         units.extend(self.keys.iter().map(|k| {
             (
                 format!("parameters.{}", k.name()),

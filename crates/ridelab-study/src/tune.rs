@@ -131,6 +131,14 @@ impl Evaluated {
         }
     }
 
+    /// The values in the order of the car's names (`psi3` as a number).
+    pub fn values(&self) -> Vec<f64> {
+        match self {
+            Self::Quarter(i) => i.named().iter().map(|p| p.1).collect(),
+            Self::Half(i) => i.named().iter().map(|p| p.1).collect(),
+        }
+    }
+
     /// The quarter car's indicators, if these are.
     pub fn quarter(&self) -> Option<&Indicators> {
         match self {

@@ -249,10 +249,7 @@ fn quarter_car_commands_refuse_the_half_car_by_name() {
     let f = file.to_str().unwrap();
     let out = d.path().join("o");
     let o = out.to_str().unwrap();
-    for args in [
-        vec!["robustness", f, "--out", o, "--samples", "2"],
-        vec!["compare", f, "--out", o],
-    ] {
+    for args in [vec!["compare", f, "--out", o]] {
         let r = ridelab(&args);
         assert_eq!(r.status.code(), Some(2), "{args:?}: {}", stderr(&r));
         assert!(
@@ -431,4 +428,115 @@ fn frequency_on_the_half_car_writes_both_axles_and_the_exact_passive_response() 
     let svg = std::fs::read_to_string(out.join("frequency.svg")).unwrap();
     assert!(svg.contains("pitch acceleration"), "the half car's panels");
     assert!(String::from_utf8_lossy(&o.stdout).contains("|z̈/yf|"));
+}
+
+/// `scenarios/half-car.toml` (2 s) with `[uncertainty]` drawing half-car keys.
+fn uncertain_half_car(dir: &Path, extra: &str) -> PathBuf {
+    let text = std::fs::read_to_string(scenarios().join("half-car.toml")).unwrap();
+    let file = dir.join("uncertain.toml");
+    std::fs::write(
+        &file,
+        format!(
+            "{text}\n[uncertainty.vehicle]\nsprung_mass = {{ uniform = [600.0, 800.0] }}\n\
+             pitch_inertia = {{ normal = [1222.0, 100.0] }}\n\
+             rear_suspension_damping = {{ uniform = [800.0, 1500.0] }}\n{extra}"
+        )
+        .replace("duration = 5.0", "duration = 2.0"),
+    )
+    .unwrap();
+    file
+}
+
+#[test]
+fn robustness_on_the_half_car_draws_its_keys_and_each_sample_replays_in_simulate() {
+    let d = tempfile::tempdir().unwrap();
+    let file = uncertain_half_car(d.path(), "");
+    let f = file.to_str().unwrap();
+    let run = |threads: &str, out: &Path, more: &[&str]| {
+        let mut args = vec![
+            "robustness",
+            f,
+            "--samples",
+            "5",
+            "--controllers",
+            "skyhook,passive",
+            "--threads",
+            threads,
+            "--quiet",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        args.extend(more);
+        let o = ridelab(&args);
+        assert!(o.status.success(), "{}", stderr(&o));
+    };
+    let (one, two) = (d.path().join("one"), d.path().join("two"));
+    run("1", &one, &["--write-scenario", "3"]);
+    run("2", &two, &[]);
+    let read = |p: &Path| std::fs::read_to_string(p).unwrap();
+    assert_eq!(
+        read(&one.join("samples.csv")),
+        read(&two.join("samples.csv"))
+    );
+    let csv = read(&one.join("samples.csv"));
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    for col in [
+        "vehicle.sprung_mass",
+        "vehicle.pitch_inertia",
+        "vehicle.rear_suspension_damping",
+        "pitch_rci",
+        "rhi_rear",
+        "aw_rms",
+    ] {
+        assert!(header.contains(&col), "{col}: {header:?}");
+    }
+    assert_eq!(csv.lines().count(), 1 + 2 * 5);
+    let summary: serde_json::Value =
+        serde_json::from_str(&read(&one.join("summary.json"))).unwrap();
+    assert_eq!(summary["units"]["indicators.pitch_rci"], "rad/s^2");
+    // sample 3's skyhook row replays through simulate bit for bit
+    let row: Vec<&str> = csv
+        .lines()
+        .find(|l| l.starts_with("skyhook,3,"))
+        .unwrap()
+        .split(',')
+        .collect();
+    let sim = d.path().join("sim");
+    let o = ridelab(&[
+        "simulate",
+        one.join("sample-3.toml").to_str().unwrap(),
+        "--no-trace",
+        "--out",
+        sim.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let j: serde_json::Value = serde_json::from_str(&read(&sim.join("indicators.json"))).unwrap();
+    for (name, cell) in header.iter().zip(&row) {
+        if let Some(v) = j.get(*name).and_then(|v| v.as_f64()) {
+            assert_eq!(cell.parse::<f64>().unwrap(), v, "{name}");
+        }
+    }
+    assert_eq!(j["model"], "half_car");
+}
+
+#[test]
+fn robustness_refuses_the_quarter_cars_keys_on_a_half_car() {
+    let d = tempfile::tempdir().unwrap();
+    let file = uncertain_half_car(d.path(), "tire_stiffness = { uniform = [1.0e5, 2.0e5] }\n");
+    let out = d.path().join("o");
+    let o = ridelab(&[
+        "robustness",
+        file.to_str().unwrap(),
+        "--samples",
+        "2",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(
+        e.contains("[uncertainty.vehicle]") && e.contains("tire_stiffness"),
+        "{e}"
+    );
+    assert!(!out.join("samples.csv").exists());
 }

@@ -598,7 +598,13 @@ fn robustness_study(
             parameters = study.keys().iter().map(|k| (k.name(), k.unit())).collect();
             seed = study.seed();
         }
-        runs.push(results.into_iter().map(|r| r.runs[0]).collect());
+        // compare takes the quarter car only (checked in its settings)
+        runs.push(
+            results
+                .into_iter()
+                .map(|r| r.runs[0].and_then(|e| e.quarter().copied()))
+                .collect(),
+        );
     }
     Ok(Robust {
         parameters,

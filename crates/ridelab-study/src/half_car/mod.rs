@@ -180,6 +180,38 @@ impl HalfCarIndicators {
         })
     }
 
+    /// The indicators from their values in the order of [`Self::NAMES`] (`psi3` as a
+    /// number); `None` unless there are exactly as many.
+    pub fn from_values(v: &[f64]) -> Option<Self> {
+        let [rci, pitch_rci, rhi, rhi_front, rhi_rear, cei, cei_front, cei_rear, ci, ci_front, ci_rear, psi1, psi2, psi3, psi4, psi5, max_suspension_travel, max_suspension_travel_front, max_suspension_travel_rear, aw_rms, vdv, mtvv, crest_factor] =
+            <[f64; 23]>::try_from(v).ok()?;
+        Some(Self {
+            rci,
+            pitch_rci,
+            rhi,
+            rhi_front,
+            rhi_rear,
+            cei,
+            cei_front,
+            cei_rear,
+            ci,
+            ci_front,
+            ci_rear,
+            psi1,
+            psi2,
+            psi3: psi3 as u64,
+            psi4,
+            psi5,
+            max_suspension_travel,
+            max_suspension_travel_front,
+            max_suspension_travel_rear,
+            aw_rms,
+            vdv,
+            mtvv,
+            crest_factor,
+        })
+    }
+
     /// The indicators as `indicators.json` writes them: name → value (`null` where not
     /// finite: the comfort ones when not computed), `psi3` an integer.
     pub fn to_json(&self) -> serde_json::Map<String, serde_json::Value> {

@@ -445,6 +445,43 @@ impl Scenario {
         let (table, name) = key.parts();
         let bad =
             |what: String| InputError(format!("{}: [{table}] {name}: {what}", self.file_name()));
+        if let Some(h) = &mut s.half {
+            if table == "vehicle" {
+                if !key.of_half_car() {
+                    return Err(bad(
+                        "is a key of the quarter car, not of model = \"half_car\" (docs/model.md §1, §14)"
+                            .into(),
+                    ));
+                }
+                // the controller keeps its model: the undrawn car (or its nominal table)
+                let p = &mut h.car;
+                let field = match key {
+                    ParamKey::SprungMass => &mut p.sprung_mass,
+                    ParamKey::PitchInertia => &mut p.pitch_inertia,
+                    ParamKey::FrontDistance => &mut p.front_distance,
+                    ParamKey::RearDistance => &mut p.rear_distance,
+                    ParamKey::FrontSuspensionStiffness => &mut p.front_suspension_stiffness,
+                    ParamKey::RearSuspensionStiffness => &mut p.rear_suspension_stiffness,
+                    ParamKey::FrontSuspensionDamping => &mut p.front_suspension_damping,
+                    ParamKey::RearSuspensionDamping => &mut p.rear_suspension_damping,
+                    ParamKey::FrontUnsprungMass => &mut p.front_unsprung_mass,
+                    ParamKey::RearUnsprungMass => &mut p.rear_unsprung_mass,
+                    ParamKey::FrontTireStiffness => &mut p.front_tire_stiffness,
+                    ParamKey::RearTireStiffness => &mut p.rear_tire_stiffness,
+                    ParamKey::FrontTireDamping => &mut p.front_tire_damping,
+                    ParamKey::RearTireDamping => &mut p.rear_tire_damping,
+                    _ => return Err(bad("is not a key of the half car".into())),
+                };
+                *field = value;
+                ridelab_model::HalfCar::new(h.car).map_err(|e| bad(e.to_string()))?;
+                return Ok(s);
+            }
+        } else if table == "vehicle" && !key.of_quarter_car() {
+            return Err(bad(
+                "is a key of the half car, not of model = \"quarter_car\" (docs/model.md §1, §14)"
+                    .into(),
+            ));
+        }
         let vehicle_index = VEHICLE_KEYS.iter().position(|k| *k == name);
         match (key, vehicle_index) {
             (_, Some(i)) if table == "vehicle" => {

@@ -686,6 +686,20 @@ pub struct RawUncertainVehicle {
     pub suspension_damping: Option<RawDistribution<NsPerM>>,
     pub tire_stiffness: Option<RawDistribution<NPerM>>,
     pub tire_damping: Option<RawDistribution<NsPerM>>,
+    // the half car's (docs/model.md §14)
+    pub pitch_inertia: Option<RawDistribution<KgM2>>,
+    pub front_distance: Option<RawDistribution<Metre>>,
+    pub rear_distance: Option<RawDistribution<Metre>>,
+    pub front_suspension_stiffness: Option<RawDistribution<NPerM>>,
+    pub rear_suspension_stiffness: Option<RawDistribution<NPerM>>,
+    pub front_suspension_damping: Option<RawDistribution<NsPerM>>,
+    pub rear_suspension_damping: Option<RawDistribution<NsPerM>>,
+    pub front_unsprung_mass: Option<RawDistribution<Kg>>,
+    pub rear_unsprung_mass: Option<RawDistribution<Kg>>,
+    pub front_tire_stiffness: Option<RawDistribution<NPerM>>,
+    pub rear_tire_stiffness: Option<RawDistribution<NPerM>>,
+    pub front_tire_damping: Option<RawDistribution<NsPerM>>,
+    pub rear_tire_damping: Option<RawDistribution<NsPerM>>,
 }
 
 /// `[uncertainty.actuator]`.

@@ -171,6 +171,32 @@ pub enum ParamKey {
     TireStiffness,
     /// `vehicle.tire_damping` (N·s/m, ≥ 0).
     TireDamping,
+    /// `vehicle.pitch_inertia` of the half car (kg·m², > 0, docs/model.md §14).
+    PitchInertia,
+    /// `vehicle.front_distance` of the half car (m, > 0, docs/model.md §14).
+    FrontDistance,
+    /// `vehicle.rear_distance` of the half car (m, > 0, docs/model.md §14).
+    RearDistance,
+    /// `vehicle.front_suspension_stiffness` of the half car (N/m, > 0, docs/model.md §14).
+    FrontSuspensionStiffness,
+    /// `vehicle.rear_suspension_stiffness` of the half car (N/m, > 0, docs/model.md §14).
+    RearSuspensionStiffness,
+    /// `vehicle.front_suspension_damping` of the half car (N·s/m, ≥ 0, docs/model.md §14).
+    FrontSuspensionDamping,
+    /// `vehicle.rear_suspension_damping` of the half car (N·s/m, ≥ 0, docs/model.md §14).
+    RearSuspensionDamping,
+    /// `vehicle.front_unsprung_mass` of the half car (kg, > 0, docs/model.md §14).
+    FrontUnsprungMass,
+    /// `vehicle.rear_unsprung_mass` of the half car (kg, > 0, docs/model.md §14).
+    RearUnsprungMass,
+    /// `vehicle.front_tire_stiffness` of the half car (N/m, > 0, docs/model.md §14).
+    FrontTireStiffness,
+    /// `vehicle.rear_tire_stiffness` of the half car (N/m, > 0, docs/model.md §14).
+    RearTireStiffness,
+    /// `vehicle.front_tire_damping` of the half car (N·s/m, ≥ 0, docs/model.md §14).
+    FrontTireDamping,
+    /// `vehicle.rear_tire_damping` of the half car (N·s/m, ≥ 0, docs/model.md §14).
+    RearTireDamping,
     /// `actuator.time_constant` (s, > 0).
     ActuatorTimeConstant,
     /// `disturbance.amplitude` (N, any sign).
@@ -191,14 +217,28 @@ pub enum Domain {
 }
 
 impl ParamKey {
-    /// Every key, in the canonical order.
-    pub const ALL: [Self; 9] = [
+    /// Every key, in the canonical order (the half car's vehicle keys after the quarter
+    /// car's: `sprung_mass` is both cars').
+    pub const ALL: [Self; 22] = [
         Self::SprungMass,
         Self::UnsprungMass,
         Self::SuspensionStiffness,
         Self::SuspensionDamping,
         Self::TireStiffness,
         Self::TireDamping,
+        Self::PitchInertia,
+        Self::FrontDistance,
+        Self::RearDistance,
+        Self::FrontSuspensionStiffness,
+        Self::RearSuspensionStiffness,
+        Self::FrontSuspensionDamping,
+        Self::RearSuspensionDamping,
+        Self::FrontUnsprungMass,
+        Self::RearUnsprungMass,
+        Self::FrontTireStiffness,
+        Self::RearTireStiffness,
+        Self::FrontTireDamping,
+        Self::RearTireDamping,
         Self::ActuatorTimeConstant,
         Self::DisturbanceAmplitude,
         Self::DisturbanceFrequency,
@@ -213,6 +253,19 @@ impl ParamKey {
             Self::SuspensionDamping => ("vehicle", "suspension_damping"),
             Self::TireStiffness => ("vehicle", "tire_stiffness"),
             Self::TireDamping => ("vehicle", "tire_damping"),
+            Self::PitchInertia => ("vehicle", "pitch_inertia"),
+            Self::FrontDistance => ("vehicle", "front_distance"),
+            Self::RearDistance => ("vehicle", "rear_distance"),
+            Self::FrontSuspensionStiffness => ("vehicle", "front_suspension_stiffness"),
+            Self::RearSuspensionStiffness => ("vehicle", "rear_suspension_stiffness"),
+            Self::FrontSuspensionDamping => ("vehicle", "front_suspension_damping"),
+            Self::RearSuspensionDamping => ("vehicle", "rear_suspension_damping"),
+            Self::FrontUnsprungMass => ("vehicle", "front_unsprung_mass"),
+            Self::RearUnsprungMass => ("vehicle", "rear_unsprung_mass"),
+            Self::FrontTireStiffness => ("vehicle", "front_tire_stiffness"),
+            Self::RearTireStiffness => ("vehicle", "rear_tire_stiffness"),
+            Self::FrontTireDamping => ("vehicle", "front_tire_damping"),
+            Self::RearTireDamping => ("vehicle", "rear_tire_damping"),
             Self::ActuatorTimeConstant => ("actuator", "time_constant"),
             Self::DisturbanceAmplitude => ("disturbance", "amplitude"),
             Self::DisturbanceFrequency => ("disturbance", "frequency"),
@@ -234,6 +287,17 @@ impl ParamKey {
             Self::ActuatorTimeConstant => raw::Second::NAME,
             Self::DisturbanceAmplitude => raw::Newton::NAME,
             Self::DisturbanceFrequency => raw::Hertz::NAME,
+            Self::PitchInertia => raw::KgM2::NAME,
+            Self::FrontDistance | Self::RearDistance => raw::Metre::NAME,
+            Self::FrontSuspensionStiffness
+            | Self::RearSuspensionStiffness
+            | Self::FrontTireStiffness
+            | Self::RearTireStiffness => raw::NPerM::NAME,
+            Self::FrontSuspensionDamping
+            | Self::RearSuspensionDamping
+            | Self::FrontTireDamping
+            | Self::RearTireDamping => raw::NsPerM::NAME,
+            Self::FrontUnsprungMass | Self::RearUnsprungMass => raw::Kg::NAME,
         }
     }
 
@@ -247,7 +311,39 @@ impl ParamKey {
             | Self::TireDamping
             | Self::DisturbanceFrequency => Domain::NonNegative,
             Self::DisturbanceAmplitude => Domain::Any,
+            Self::PitchInertia
+            | Self::FrontDistance
+            | Self::RearDistance
+            | Self::FrontSuspensionStiffness
+            | Self::RearSuspensionStiffness
+            | Self::FrontUnsprungMass
+            | Self::RearUnsprungMass
+            | Self::FrontTireStiffness
+            | Self::RearTireStiffness => Domain::Positive,
+            Self::FrontSuspensionDamping
+            | Self::RearSuspensionDamping
+            | Self::FrontTireDamping
+            | Self::RearTireDamping => Domain::NonNegative,
         }
+    }
+
+    /// Whether this is a key of the half car's `[vehicle]` (docs/model.md §14);
+    /// `sprung_mass` is both cars'.
+    pub fn of_half_car(self) -> bool {
+        self == Self::SprungMass || (self.parts().0 == "vehicle" && !self.of_quarter_car())
+    }
+
+    /// Whether this is a key of the quarter car's `[vehicle]` (docs/model.md §1).
+    pub fn of_quarter_car(self) -> bool {
+        matches!(
+            self,
+            Self::SprungMass
+                | Self::UnsprungMass
+                | Self::SuspensionStiffness
+                | Self::SuspensionDamping
+                | Self::TireStiffness
+                | Self::TireDamping
+        )
     }
 }
 

@@ -215,6 +215,7 @@ pub(super) fn scenario(
         raw.uncertainty.unwrap_or_default(),
         &actuator,
         &disturbance,
+        half.is_some(),
     )?;
     let frequency = frequency(&ctx("frequency"), raw.frequency.unwrap_or_default())?;
     Ok(Scenario {
@@ -753,11 +754,13 @@ fn distribution(
     Ok(d)
 }
 
+/// `[uncertainty]`; `half`: the scenario is a half car (its `[vehicle]` keys, §14).
 fn uncertainty(
     file: &str,
     r: raw::RawUncertainty,
     actuator: &ActuatorSpec,
     disturbance: &Disturbance,
+    half: bool,
 ) -> Result<UncertaintySpec, InputError> {
     /// `(uniform, normal)` as written.
     type Given = (Option<[f64; 2]>, Option<[f64; 2]>);
@@ -779,7 +782,65 @@ fn uncertainty(
             ),
             (ParamKey::TireStiffness, v.tire_stiffness.as_ref().map(pair)),
             (ParamKey::TireDamping, v.tire_damping.as_ref().map(pair)),
+            (ParamKey::PitchInertia, v.pitch_inertia.as_ref().map(pair)),
+            (ParamKey::FrontDistance, v.front_distance.as_ref().map(pair)),
+            (ParamKey::RearDistance, v.rear_distance.as_ref().map(pair)),
+            (
+                ParamKey::FrontSuspensionStiffness,
+                v.front_suspension_stiffness.as_ref().map(pair),
+            ),
+            (
+                ParamKey::RearSuspensionStiffness,
+                v.rear_suspension_stiffness.as_ref().map(pair),
+            ),
+            (
+                ParamKey::FrontSuspensionDamping,
+                v.front_suspension_damping.as_ref().map(pair),
+            ),
+            (
+                ParamKey::RearSuspensionDamping,
+                v.rear_suspension_damping.as_ref().map(pair),
+            ),
+            (
+                ParamKey::FrontUnsprungMass,
+                v.front_unsprung_mass.as_ref().map(pair),
+            ),
+            (
+                ParamKey::RearUnsprungMass,
+                v.rear_unsprung_mass.as_ref().map(pair),
+            ),
+            (
+                ParamKey::FrontTireStiffness,
+                v.front_tire_stiffness.as_ref().map(pair),
+            ),
+            (
+                ParamKey::RearTireStiffness,
+                v.rear_tire_stiffness.as_ref().map(pair),
+            ),
+            (
+                ParamKey::FrontTireDamping,
+                v.front_tire_damping.as_ref().map(pair),
+            ),
+            (
+                ParamKey::RearTireDamping,
+                v.rear_tire_damping.as_ref().map(pair),
+            ),
         ];
+        // the other car's keys are errors that name them
+        let vctx = Ctx {
+            file,
+            table: "uncertainty.vehicle",
+        };
+        for (k, d) in &keys {
+            let (other, model) = match half {
+                true if !k.of_half_car() => ("quarter car", "half_car"),
+                false if !k.of_quarter_car() => ("half car", "quarter_car"),
+                _ => continue,
+            };
+            if d.is_some() {
+                only_model_keys(&vctx, &[k.parts().1], other, model)?;
+            }
+        }
         given.extend(keys.into_iter().filter_map(|(k, d)| d.map(|d| (k, d))));
     }
     if let Some(a) = &r.actuator {
