@@ -243,21 +243,22 @@ fn bad_half_car_inputs_name_the_key() {
 }
 
 #[test]
-fn quarter_car_commands_refuse_the_half_car_by_name() {
+fn compare_refuses_the_half_car_by_name() {
     let d = tempfile::tempdir().unwrap();
     let file = scenarios().join("half-car.toml");
-    let f = file.to_str().unwrap();
     let out = d.path().join("o");
-    let o = out.to_str().unwrap();
-    for args in [vec!["compare", f, "--out", o]] {
-        let r = ridelab(&args);
-        assert_eq!(r.status.code(), Some(2), "{args:?}: {}", stderr(&r));
-        assert!(
-            stderr(&r).contains("takes the quarter car"),
-            "{args:?}: {}",
-            stderr(&r)
-        );
-    }
+    let r = ridelab(&[
+        "compare",
+        file.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(r.status.code(), Some(2), "{}", stderr(&r));
+    assert!(
+        stderr(&r).contains("takes the quarter car"),
+        "{}",
+        stderr(&r)
+    );
 }
 
 #[test]
