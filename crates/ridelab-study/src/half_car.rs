@@ -214,45 +214,26 @@ impl MultiController<8, 2> for Law {
     }
 }
 
-/// The controller of `spec` on the half car (laws per corner with the corner's nominal
-/// model, or the LQR on the whole car) and, for the LQR, its gain.
-fn law(
-    setup: &HalfCarSetup,
-    spec: &ControllerSpec,
-) -> Result<(Law, Option<LqrGain>), HalfCarError> {
+/// What the half car's controller of a `spec` is built from (docs/model.md §14): the
+/// per-axle laws' nominal models (the corner's share of the body, that axle's `ks`, `bs`),
+/// or the LQR's state recovery `T` (`x = T·m` from the corners) and gain `K`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum LawParts {
+    /// One quarter-car law per axle, with these nominal models (front, rear).
+    Corners([NominalModel; 2]),
+    /// `c = −K·(T·m)`.
+    Feedback {
+        /// `T`, the state from the corners' measurements.
+        recover: [[f64; 8]; 8],
+        /// `K`, rows front and rear.
+        gain: LqrGain,
+    },
+}
+
+/// The [`LawParts`] of `spec` on the nominal half car of `setup` (the LQR designed at
+/// `setup.sample_time`); `ridelab export` writes them, the loop runs them.
+pub fn law_parts(setup: &HalfCarSetup, spec: &ControllerSpec) -> Result<LawParts, HalfCarError> {
     let nominal = HalfCar::new(setup.nominal)?;
-    let corner_masses = nominal.corner_masses();
-    let p = &setup.nominal;
-    let models = [
-        NominalModel {
-            sprung_mass: corner_masses[FRONT],
-            suspension_stiffness: p.front_suspension_stiffness,
-            suspension_damping: p.front_suspension_damping,
-        },
-        NominalModel {
-            sprung_mass: corner_masses[REAR],
-            suspension_stiffness: p.rear_suspension_stiffness,
-            suspension_damping: p.rear_suspension_damping,
-        },
-    ];
-    let err = |e: ridelab_control::ParamError| HalfCarError::Controller(e.to_string());
-    let corner = |m: NominalModel| -> Result<AnyController, HalfCarError> {
-        Ok(match *spec {
-            ControllerSpec::Passive => AnyController::Passive(Passive),
-            ControllerSpec::Smc {
-                alpha,
-                k,
-                switching,
-            } => AnyController::Smc(Smc::new(m, alpha, k, switching).map_err(err)?),
-            ControllerSpec::SuperTwisting { alpha, k1, k2 } => {
-                AnyController::SuperTwisting(SuperTwisting::new(m, alpha, k1, k2).map_err(err)?)
-            }
-            ControllerSpec::Skyhook { c_sky, c_ground } => {
-                AnyController::Skyhook(Skyhook::new(c_sky, c_ground).map_err(err)?)
-            }
-            ControllerSpec::Lqr { .. } => unreachable!("the LQR is not a corner law"),
-        })
-    };
     if let ControllerSpec::Lqr {
         q_acceleration,
         q_travel,
@@ -287,20 +268,63 @@ fn law(
             }
             t
         };
-        return Ok((
-            Law::Feedback(Box::new(StateFeedback {
-                recover,
-                gain: design.gain,
-            })),
-            Some(design.gain),
-        ));
+        return Ok(LawParts::Feedback {
+            recover,
+            gain: design.gain,
+        });
     }
-    Ok((
-        Law::Corners(PerCorner {
-            corners: [corner(models[FRONT])?, corner(models[REAR])?],
-        }),
-        None,
-    ))
+    let corner_masses = nominal.corner_masses();
+    let p = &setup.nominal;
+    Ok(LawParts::Corners([
+        NominalModel {
+            sprung_mass: corner_masses[FRONT],
+            suspension_stiffness: p.front_suspension_stiffness,
+            suspension_damping: p.front_suspension_damping,
+        },
+        NominalModel {
+            sprung_mass: corner_masses[REAR],
+            suspension_stiffness: p.rear_suspension_stiffness,
+            suspension_damping: p.rear_suspension_damping,
+        },
+    ]))
+}
+
+/// The controller of `spec` on the half car (laws per corner with the corner's nominal
+/// model, or the LQR on the whole car, [`law_parts`]) and, for the LQR, its gain.
+fn law(
+    setup: &HalfCarSetup,
+    spec: &ControllerSpec,
+) -> Result<(Law, Option<LqrGain>), HalfCarError> {
+    let err = |e: ridelab_control::ParamError| HalfCarError::Controller(e.to_string());
+    let corner = |m: NominalModel| -> Result<AnyController, HalfCarError> {
+        Ok(match *spec {
+            ControllerSpec::Passive => AnyController::Passive(Passive),
+            ControllerSpec::Smc {
+                alpha,
+                k,
+                switching,
+            } => AnyController::Smc(Smc::new(m, alpha, k, switching).map_err(err)?),
+            ControllerSpec::SuperTwisting { alpha, k1, k2 } => {
+                AnyController::SuperTwisting(SuperTwisting::new(m, alpha, k1, k2).map_err(err)?)
+            }
+            ControllerSpec::Skyhook { c_sky, c_ground } => {
+                AnyController::Skyhook(Skyhook::new(c_sky, c_ground).map_err(err)?)
+            }
+            ControllerSpec::Lqr { .. } => unreachable!("the LQR is not a corner law"),
+        })
+    };
+    Ok(match law_parts(setup, spec)? {
+        LawParts::Feedback { recover, gain } => (
+            Law::Feedback(Box::new(StateFeedback { recover, gain })),
+            Some(gain),
+        ),
+        LawParts::Corners(models) => (
+            Law::Corners(PerCorner {
+                corners: [corner(models[FRONT])?, corner(models[REAR])?],
+            }),
+            None,
+        ),
+    })
 }
 
 /// `S`: the corners `[zbf, żbf, zf, żf, zbr, żbr, zr, żr]` from a state of `N` ≥ 8.

@@ -13,6 +13,7 @@
 #![warn(missing_docs)]
 
 pub mod compare;
+pub mod export;
 pub mod format;
 pub mod frequency;
 pub mod half_car;

@@ -12,6 +12,7 @@ use ridelab_study::{compare, reproduce, simulate, Scenario};
 use serde_json::json;
 
 mod commands;
+mod export;
 mod terminal;
 
 use terminal::{print_warnings, Terminal};
@@ -215,6 +216,19 @@ enum Command {
         #[arg(long = "set", value_name = "TABLE.KEY=VALUE")]
         set: Vec<String>,
     },
+    /// Export the scenario's controller for use outside ridelab (docs/model.md §15): writes
+    /// DIR/ridelab_controller.h, DIR/libridelab_controller.a and .so, DIR/NAME.params,
+    /// DIR/example.c with its Makefile, and the FMI 2.0 co-simulation FMU DIR/NAME.fmu.
+    Export {
+        /// Scenario file (TOML); without it, the embedded paper scenario.
+        scenario: Option<PathBuf>,
+        /// Output folder (created if missing).
+        #[arg(long, value_name = "DIR")]
+        out: PathBuf,
+        /// Override a scenario key (repeatable), as for simulate.
+        #[arg(long = "set", value_name = "TABLE.KEY=VALUE")]
+        set: Vec<String>,
+    },
     /// Run the paper's study end to end (tune, simulate, sampling study): writes
     /// DIR/report.html, DIR/report.md with its SVG figures, and the data behind them.
     Reproduce(ReproduceArgs),
@@ -385,6 +399,10 @@ fn main() -> ExitCode {
                 .and_then(|s| commands::simulate_with(&s, &out, &options))
                 .map(|_| ExitCode::SUCCESS)
         }
+        Command::Export { scenario, out, set } => Scenario::load_with(scenario.as_deref(), &set)
+            .map_err(anyhow::Error::from)
+            .and_then(|s| export::run(&s, &out))
+            .map(|_| ExitCode::SUCCESS),
         Command::Check { scenario, set } => Scenario::load_with(Some(&scenario), &set)
             .map(|s| {
                 println!(
