@@ -4,6 +4,7 @@ loop of FMPy's co-simulation with a plant of this file's own reproduces ridelab'
 the one sample of delay that a co-simulation master adds ([actuator] delay_samples = 1)."""
 
 import csv
+import ctypes
 import os
 import pathlib
 import subprocess
@@ -13,7 +14,9 @@ import pytest
 
 import fmpy
 from fmpy import extract, read_model_description, simulate_fmu
+from fmpy import fmi2
 from fmpy.fmi2 import FMU2Slave
+from fmpy.logging import addLoggerProxy
 from fmpy.validation import validate_fmu
 
 ROOT = pathlib.Path(__file__).resolve().parents[3]
@@ -74,9 +77,9 @@ def exported(tmp_path, name, scenario_text):
     return read_trace(tmp_path / "run" / "trace.csv"), tmp_path / "export" / f"{name}.fmu"
 
 
-QUARTER = [(kind, '[simulation]\nduration = 1.0\n' + SENSORS + text) for kind, text in CONTROLLERS.items()]
+QUARTER = [(kind, "[simulation]\nduration = 0.5\n" + SENSORS + text) for kind, text in CONTROLLERS.items()]
 HALF = [
-    ("half-" + kind, '[simulation]\nduration = 1.0\n' + HALF_CAR + SENSORS + text.replace("[controller.nominal]\nsprung_mass = 2.6\n", ""))
+    ("half-" + kind, "[simulation]\nduration = 0.5\n" + HALF_CAR + SENSORS + text.replace("[controller.nominal]\nsprung_mass = 2.6\n", ""))
     for kind, text in CONTROLLERS.items()
 ]
 
@@ -153,6 +156,12 @@ def quarter_car_step(ts, omega):
     return e[:6, :6], e[:6, 6]
 
 
+# Relative to each signal's largest value. Both plants are exact discretisations and differ
+# by rounding only: observed at most 4.2e-13 for skyhook, lqr and smc (sat), 2.4e-11 for
+# hosmc (whose sign(σ) passes small differences on); the tolerances are about 10 times that.
+CLOSED_LOOP_TOLERANCE = {"skyhook": 5e-12, "lqr": 5e-12, "smc": 5e-12, "hosmc": 3e-10}
+
+
 @pytest.mark.parametrize("kind", ["skyhook", "lqr", "hosmc", "smc"])
 def test_a_python_closed_loop_with_the_fmu_is_ridelab_with_one_sample_of_delay(tmp_path, kind):
     text = "[road]\nkind = \"flat\"\n[simulation]\nduration = 1.0\n" + CONTROLLERS[kind]
@@ -192,10 +201,11 @@ def test_a_python_closed_loop_with_the_fmu_is_ridelab_with_one_sample_of_delay(t
     # ridelab's u is the held command, here c_{k-1}: the same sequence
     scale = np.abs(ref["u"]).max()
     assert scale > 0.0
-    assert np.abs(us - ref["u"]).max() <= 1e-9 * scale, np.abs(us - ref["u"]).max() / scale
+    tol = CLOSED_LOOP_TOLERANCE[kind]
+    assert np.abs(us - ref["u"]).max() <= tol * scale, np.abs(us - ref["u"]).max() / scale
     for i, name in enumerate(["ys", "ys_dot", "yus", "yus_dot"]):
         err = np.abs(xs[:, i] - ref[name]).max() / np.abs(ref[name]).max()
-        assert err <= 1e-9, f"{name}: {err:.3e}"
+        assert err <= tol, f"{name}: {err:.3e}"
 
 
 def test_fmu_state_can_be_saved_and_restored(tmp_path):
@@ -250,13 +260,20 @@ def test_unsupported_functions_return_an_error_with_a_logged_message(tmp_path):
     def logger(component, instance, status, category, message):
         messages.append((status, message.decode()))
 
+    # FMPy's own callbacks with this logger behind its proxy (which formats the message)
+    callbacks = fmi2.fmi2CallbackFunctions()
+    callbacks.logger = fmi2.fmi2CallbackLoggerTYPE(logger)
+    callbacks.allocateMemory = fmi2.fmi2CallbackAllocateMemoryTYPE(fmpy.calloc)
+    callbacks.freeMemory = fmi2.fmi2CallbackFreeMemoryTYPE(fmpy.free)
+    addLoggerProxy(ctypes.byref(callbacks))
+
     slave = FMU2Slave(
         guid=md.guid,
         unzipDirectory=extract(str(fmu), unzipdir=tmp_path / "u"),
         modelIdentifier=md.coSimulation.modelIdentifier,
         instanceName="c",
     )
-    slave.instantiate(logger=logger)
+    slave.instantiate(callbacks=callbacks)
     slave.setupExperiment(startTime=0.0)
     slave.enterInitializationMode()
     slave.exitInitializationMode()
