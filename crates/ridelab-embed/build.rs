@@ -57,15 +57,23 @@ fn main() {
         .unwrap_or_else(|| out.join("target"));
     let cargo = env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let mut cmd = Command::new(cargo);
-    cmd.args(["build", "--release", "--quiet", "-p", "ridelab-ffi", "-p", "ridelab-fmu"])
-        .arg("--manifest-path")
-        .arg(root.join("Cargo.toml"))
-        .arg("--target-dir")
-        .arg(&target_dir)
-        .env("CARGO_PROFILE_RELEASE_DEBUG", "false")
-        .env("CARGO_PROFILE_RELEASE_STRIP", "debuginfo")
-        .env("CARGO_PROFILE_RELEASE_LTO", "true")
-        .env("CARGO_PROFILE_RELEASE_CODEGEN_UNITS", "1");
+    cmd.args([
+        "build",
+        "--release",
+        "--quiet",
+        "-p",
+        "ridelab-ffi",
+        "-p",
+        "ridelab-fmu",
+    ])
+    .arg("--manifest-path")
+    .arg(root.join("Cargo.toml"))
+    .arg("--target-dir")
+    .arg(&target_dir)
+    .env("CARGO_PROFILE_RELEASE_DEBUG", "false")
+    .env("CARGO_PROFILE_RELEASE_STRIP", "debuginfo")
+    .env("CARGO_PROFILE_RELEASE_LTO", "true")
+    .env("CARGO_PROFILE_RELEASE_CODEGEN_UNITS", "1");
     for var in [
         "RUSTFLAGS",
         "CARGO_ENCODED_RUSTFLAGS",

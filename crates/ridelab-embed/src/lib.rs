@@ -10,10 +10,12 @@
 pub const HEADER: &str = include_str!("../../ridelab-ffi/include/ridelab_controller.h");
 
 /// `libridelab_controller.a` (empty when [`BUILT`] is false).
-pub static STATIC_LIBRARY: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/libridelab_controller.a"));
+pub static STATIC_LIBRARY: &[u8] =
+    include_bytes!(concat!(env!("OUT_DIR"), "/libridelab_controller.a"));
 
 /// `libridelab_controller.so` (empty when [`BUILT`] is false).
-pub static SHARED_LIBRARY: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/libridelab_controller.so"));
+pub static SHARED_LIBRARY: &[u8] =
+    include_bytes!(concat!(env!("OUT_DIR"), "/libridelab_controller.so"));
 
 /// The FMU's `binaries/linux64/ridelab_fmu.so` (empty when [`BUILT`] is false).
 pub static FMU_LIBRARY: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/ridelab_fmu.so"));

@@ -62,7 +62,10 @@ unsafe fn report(result: Result<(), Error>, message: *mut c_char, len: usize) ->
 }
 
 fn null(what: &str) -> Error {
-    Error::new(RIDELAB_ERROR_ARGUMENT, format_args!("{what} is a null pointer"))
+    Error::new(
+        RIDELAB_ERROR_ARGUMENT,
+        format_args!("{what} is a null pointer"),
+    )
 }
 
 /// Set `*params` to a passive quarter car at `Ts = 1e-3` s with every other field 0.
@@ -104,7 +107,10 @@ pub unsafe extern "C" fn ridelab_params_parse(
         }
         // SAFETY: non-null and NUL-terminated (the caller's contract)
         let text = unsafe { CStr::from_ptr(text) }.to_str().map_err(|e| {
-            Error::new(RIDELAB_ERROR_ARGUMENT, format_args!("text: not UTF-8 ({e})"))
+            Error::new(
+                RIDELAB_ERROR_ARGUMENT,
+                format_args!("text: not UTF-8 ({e})"),
+            )
         })?;
         let p = params::parse(text)?;
         // SAFETY: checked non-null
@@ -275,7 +281,8 @@ pub extern "C" fn ridelab_version() -> *const c_char {
     VERSION.as_ptr()
 }
 
-const VERSION: &CStr = match CStr::from_bytes_with_nul(concat!(env!("CARGO_PKG_VERSION"), "\0").as_bytes()) {
-    Ok(v) => v,
-    Err(_) => c"?",
-};
+const VERSION: &CStr =
+    match CStr::from_bytes_with_nul(concat!(env!("CARGO_PKG_VERSION"), "\0").as_bytes()) {
+        Ok(v) => v,
+        Err(_) => c"?",
+    };

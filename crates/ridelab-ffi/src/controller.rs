@@ -10,8 +10,8 @@
 
 use ridelab_control::mimo::{MultiController, PerCorner, StateFeedback};
 use ridelab_control::{
-    AnyController, Controller as _, Lqr, Measurement, NominalModel, ParamError, Passive,
-    Skyhook, Smc, SuperTwisting, Switching,
+    AnyController, Controller as _, Lqr, Measurement, NominalModel, ParamError, Passive, Skyhook,
+    Smc, SuperTwisting, Switching,
 };
 
 use crate::params::{
@@ -79,7 +79,9 @@ fn corner_law(p: &RidelabParams, n: NominalModel, prefix: &str) -> Result<AnyCon
         RIDELAB_KIND_HOSMC => {
             AnyController::SuperTwisting(SuperTwisting::new(n, p.alpha, p.k1, p.k2).map_err(e)?)
         }
-        RIDELAB_KIND_SKYHOOK => AnyController::Skyhook(Skyhook::new(p.c_sky, p.c_ground).map_err(e)?),
+        RIDELAB_KIND_SKYHOOK => {
+            AnyController::Skyhook(Skyhook::new(p.c_sky, p.c_ground).map_err(e)?)
+        }
         _ => {
             let [k0, k1, k2, k3, ..] = p.gain[0];
             AnyController::Lqr(Lqr::new([k0, k1, k2, k3]).map_err(e)?)
@@ -259,7 +261,12 @@ mod tests {
         let mut u = [0.0];
         for k in 0..50 {
             let t = k as f64 * 1e-3;
-            let m = [0.01 * (7.0 * t).sin(), 0.07 * (7.0 * t).cos(), 1e-3 * t, -2e-3];
+            let m = [
+                0.01 * (7.0 * t).sin(),
+                0.07 * (7.0 * t).cos(),
+                1e-3 * t,
+                -2e-3,
+            ];
             c.step(&m, &mut u).unwrap();
             let r = reference.step(&Measurement::regulate(m), 1e-3);
             assert_eq!(u[0].to_bits(), r.to_bits());
@@ -285,7 +292,8 @@ mod tests {
         p.gain[1][7] = 4.0;
         let mut c = Controller::new(&p).unwrap();
         let mut u = [0.0; 2];
-        c.step(&[1.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.5], &mut u).unwrap();
+        c.step(&[1.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.5], &mut u)
+            .unwrap();
         assert_eq!(u, [-3.0, -2.0]);
     }
 
@@ -299,7 +307,10 @@ mod tests {
         assert_eq!(e.message(), "rear_sprung_mass: expected a number > 0");
         let mut p = hosmc();
         p.k2 = -1.0;
-        assert_eq!(Controller::new(&p).unwrap_err().message(), "k2: expected a number >= 0");
+        assert_eq!(
+            Controller::new(&p).unwrap_err().message(),
+            "k2: expected a number >= 0"
+        );
         p = hosmc();
         p.sample_time = 0.0;
         assert_eq!(
@@ -320,7 +331,10 @@ mod tests {
             kind: 9,
             ..RidelabParams::default()
         };
-        assert!(Controller::new(&p).unwrap_err().message().starts_with("kind: expected"));
+        assert!(Controller::new(&p)
+            .unwrap_err()
+            .message()
+            .starts_with("kind: expected"));
     }
 
     #[test]

@@ -240,17 +240,37 @@ pub const QUARTER_MEASUREMENTS: [(&CStr, &str, &str); 4] = [
     (c"ys_meas", "m", "sprung displacement ys, measured"),
     (c"ys_dot_meas", "m/s", "sprung velocity ys_dot, measured"),
     (c"yus_meas", "m", "unsprung displacement yus, measured"),
-    (c"yus_dot_meas", "m/s", "unsprung velocity yus_dot, measured"),
+    (
+        c"yus_dot_meas",
+        "m/s",
+        "unsprung velocity yus_dot, measured",
+    ),
 ];
 
 /// The half car's measurements (front corner, then rear): name, unit, description.
 pub const HALF_MEASUREMENTS: [(&CStr, &str, &str); 8] = [
-    (c"zbf_meas", "m", "body displacement at the front axle, measured"),
-    (c"zbf_dot_meas", "m/s", "body velocity at the front axle, measured"),
+    (
+        c"zbf_meas",
+        "m",
+        "body displacement at the front axle, measured",
+    ),
+    (
+        c"zbf_dot_meas",
+        "m/s",
+        "body velocity at the front axle, measured",
+    ),
     (c"zf_meas", "m", "front wheel displacement, measured"),
     (c"zf_dot_meas", "m/s", "front wheel velocity, measured"),
-    (c"zbr_meas", "m", "body displacement at the rear axle, measured"),
-    (c"zbr_dot_meas", "m/s", "body velocity at the rear axle, measured"),
+    (
+        c"zbr_meas",
+        "m",
+        "body displacement at the rear axle, measured",
+    ),
+    (
+        c"zbr_dot_meas",
+        "m/s",
+        "body velocity at the rear axle, measured",
+    ),
     (c"zr_meas", "m", "rear wheel displacement, measured"),
     (c"zr_dot_meas", "m/s", "rear wheel velocity, measured"),
 ];
@@ -317,7 +337,13 @@ impl Table {
             &QUARTER_MEASUREMENTS
         };
         for (i, (n, unit, what)) in meas.iter().enumerate() {
-            t.push(&[text(n)], Slot::Measurement(i), Causality::Input, unit, what);
+            t.push(
+                &[text(n)],
+                Slot::Measurement(i),
+                Causality::Input,
+                unit,
+                what,
+            );
         }
         for (i, n) in COMMANDS[usize::from(half)].iter().enumerate() {
             t.push(
@@ -338,22 +364,58 @@ impl Table {
         use Causality::{Fixed, Tunable};
         match p.kind {
             RIDELAB_KIND_SMC => {
-                t.push(&["alpha"], Slot::Alpha, Tunable, "1/s", "slope alpha of the sliding surface");
+                t.push(
+                    &["alpha"],
+                    Slot::Alpha,
+                    Tunable,
+                    "1/s",
+                    "slope alpha of the sliding surface",
+                );
                 t.push(&["k"], Slot::K, Tunable, "m/s2", "switching gain k");
-                t.push(&["switching"], Slot::Switching, Fixed, "", "switching function: 0 sign, 1 sat, 2 sigmoid");
+                t.push(
+                    &["switching"],
+                    Slot::Switching,
+                    Fixed,
+                    "",
+                    "switching function: 0 sign, 1 sat, 2 sigmoid",
+                );
                 if p.switching != RIDELAB_SWITCHING_SIGN {
-                    t.push(&["boundary_layer"], Slot::BoundaryLayer, Tunable, "m/s", "boundary layer epsilon");
+                    t.push(
+                        &["boundary_layer"],
+                        Slot::BoundaryLayer,
+                        Tunable,
+                        "m/s",
+                        "boundary layer epsilon",
+                    );
                 }
             }
             RIDELAB_KIND_HOSMC => {
                 // fixed, not tunable: the integral state v would restart at 0 with new gains
-                t.push(&["alpha"], Slot::Alpha, Fixed, "1/s", "slope alpha of the sliding surface");
-                t.push(&["k1"], Slot::K1, Fixed, "m0.5/s1.5", "super-twisting gain k1");
+                t.push(
+                    &["alpha"],
+                    Slot::Alpha,
+                    Fixed,
+                    "1/s",
+                    "slope alpha of the sliding surface",
+                );
+                t.push(
+                    &["k1"],
+                    Slot::K1,
+                    Fixed,
+                    "m0.5/s1.5",
+                    "super-twisting gain k1",
+                );
                 t.push(&["k2"], Slot::K2, Fixed, "m/s3", "super-twisting gain k2");
             }
             RIDELAB_KIND_SKYHOOK => {
                 t.push(&["c_sky"], Slot::CSky, Tunable, "N.s/m", "sky-hook damping");
-                t.push(&["c_ground"], Slot::CGround, Tunable, "N.s/m", "ground-hook damping");
+                t.push(
+                    &["c_ground"],
+                    Slot::CGround,
+                    Tunable,
+                    "N.s/m",
+                    "ground-hook damping",
+                );
             }
             _ => {}
         }
@@ -376,19 +438,37 @@ impl Table {
             if half {
                 for (r, corner) in CORNERS.iter().enumerate() {
                     for (j, (state, unit, _)) in HALF_STATES.iter().enumerate() {
-                        t.push(&["K_", corner, "_", state], Slot::Gain(r, j), Tunable, unit, "LQR gain K of c = -K x");
+                        t.push(
+                            &["K_", corner, "_", state],
+                            Slot::Gain(r, j),
+                            Tunable,
+                            unit,
+                            "LQR gain K of c = -K x",
+                        );
                     }
                 }
                 for (i, (state, _, unit)) in HALF_STATES.iter().enumerate() {
                     for (j, (m, _, _)) in HALF_MEASUREMENTS.iter().enumerate() {
                         let m = text(m);
                         let m = m.strip_suffix("_meas").unwrap_or(m);
-                        t.push(&["T_", state, "_", m], Slot::Recover(i, j), Fixed, unit, "state recovery T of x = T m");
+                        t.push(
+                            &["T_", state, "_", m],
+                            Slot::Recover(i, j),
+                            Fixed,
+                            unit,
+                            "state recovery T of x = T m",
+                        );
                     }
                 }
             } else {
                 for (j, (state, unit)) in QUARTER_STATES.iter().enumerate() {
-                    t.push(&["K_", state], Slot::Gain(0, j), Tunable, unit, "LQR gain K of c = -K x");
+                    t.push(
+                        &["K_", state],
+                        Slot::Gain(0, j),
+                        Tunable,
+                        unit,
+                        "LQR gain K of c = -K x",
+                    );
                 }
             }
         }
@@ -830,7 +910,10 @@ mod tests {
             for (i, n) in names.iter().enumerate() {
                 assert!(n.len() < 31 && !n.is_empty(), "{n}");
                 assert_eq!(names.iter().position(|m| m == n), Some(i), "{n} twice");
-                assert!(n.bytes().all(|b| b.is_ascii_alphanumeric() || b == b'_'), "{n}");
+                assert!(
+                    n.bytes().all(|b| b.is_ascii_alphanumeric() || b == b'_'),
+                    "{n}"
+                );
             }
             let slots: Vec<Slot> = t.iter().map(|v| v.slot).collect();
             for (i, s) in slots.iter().enumerate() {

@@ -253,7 +253,11 @@ impl Instance {
 
     /// Whether a parameter may be set now; in step mode the controller is rebuilt with
     /// the new value (only laws without a state have tunable parameters).
-    fn set_parameter(&mut self, v: &params::Variable, apply: impl FnOnce(&mut RidelabParams)) -> fmi2Status {
+    fn set_parameter(
+        &mut self,
+        v: &params::Variable,
+        apply: impl FnOnce(&mut RidelabParams),
+    ) -> fmi2Status {
         let mut candidate = self.state.params;
         apply(&mut candidate);
         match (self.state.mode, v.causality) {
@@ -289,9 +293,10 @@ impl Instance {
                 self.state.inputs[i] = x;
                 fmi2OK
             }
-            Slot::Command(_) => {
-                self.error(format_args!("{} is an output: it cannot be set", v.name.as_str()))
-            }
+            Slot::Command(_) => self.error(format_args!(
+                "{} is an output: it cannot be set",
+                v.name.as_str()
+            )),
             Slot::Switching => self.error(format_args!(
                 "{} is an Enumeration: set it with fmi2SetInteger",
                 v.name.as_str()
@@ -308,10 +313,15 @@ impl Instance {
             Err(s) => return s,
         };
         if v.slot != Slot::Switching {
-            return self.error(format_args!("{} is a Real: set it with fmi2SetReal", v.name.as_str()));
+            return self.error(format_args!(
+                "{} is a Real: set it with fmi2SetReal",
+                v.name.as_str()
+            ));
         }
         if !(0..params::SWITCHING_NAMES.len() as fmi2Integer).contains(&x) {
-            return self.error(format_args!("switching: expected 0 sign, 1 sat or 2 sigmoid, found {x}"));
+            return self.error(format_args!(
+                "switching: expected 0 sign, 1 sat or 2 sigmoid, found {x}"
+            ));
         }
         self.set_parameter(&v, |p| p.switching = x as u32)
     }
@@ -336,7 +346,9 @@ impl Instance {
             ));
         }
         let Some(c) = self.state.controller.as_mut() else {
-            return self.error(format_args!("no controller (fmi2ExitInitializationMode failed)"));
+            return self.error(format_args!(
+                "no controller (fmi2ExitInitializationMode failed)"
+            ));
         };
         let m = c.measurements();
         let u = c.commands();
@@ -375,7 +387,11 @@ unsafe fn with(c: fmi2Component, f: impl FnOnce(&mut Instance) -> fmi2Status) ->
 }
 
 /// The value references and values of a get or set call as slices.
-unsafe fn slices<'a, T>(vr: *const fmi2ValueReference, n: usize, v: *const T) -> Option<(&'a [fmi2ValueReference], &'a [T])> {
+unsafe fn slices<'a, T>(
+    vr: *const fmi2ValueReference,
+    n: usize,
+    v: *const T,
+) -> Option<(&'a [fmi2ValueReference], &'a [T])> {
     if n == 0 {
         return Some((&[], &[]));
     }
@@ -383,7 +399,12 @@ unsafe fn slices<'a, T>(vr: *const fmi2ValueReference, n: usize, v: *const T) ->
         return None;
     }
     // SAFETY: the master gives `n` elements at each
-    Some(unsafe { (core::slice::from_raw_parts(vr, n), core::slice::from_raw_parts(v, n)) })
+    Some(unsafe {
+        (
+            core::slice::from_raw_parts(vr, n),
+            core::slice::from_raw_parts(v, n),
+        )
+    })
 }
 
 /// The folder of a `file:` URI (`file:///a/b`, `file:/a/b`, `file://localhost/a/b`),
@@ -520,11 +541,17 @@ pub unsafe extern "C" fn fmi2Instantiate(
             state: fresh_state(&RidelabParams::default()),
         };
         if fmuType != fmi2CoSimulation {
-            probe.error(format_args!("this FMU is for co-simulation only (fmuType = 1), found {fmuType}"));
+            probe.error(format_args!(
+                "this FMU is for co-simulation only (fmuType = 1), found {fmuType}"
+            ));
             return core::ptr::null_mut();
         }
-        let (Some(guid), Some(uri)) = (unsafe { text(fmuGUID) }, unsafe { text(fmuResourceLocation) }) else {
-            probe.error(format_args!("fmuGUID and fmuResourceLocation must be UTF-8 strings"));
+        let (Some(guid), Some(uri)) = (unsafe { text(fmuGUID) }, unsafe {
+            text(fmuResourceLocation)
+        }) else {
+            probe.error(format_args!(
+                "fmuGUID and fmuResourceLocation must be UTF-8 strings"
+            ));
             return core::ptr::null_mut();
         };
         let p = match load(uri, guid) {
@@ -584,7 +611,9 @@ pub unsafe extern "C" fn fmi2SetupExperiment(
                 return s;
             }
             if !startTime.is_finite() {
-                return i.error(format_args!("startTime: expected a finite time, found {startTime}"));
+                return i.error(format_args!(
+                    "startTime: expected a finite time, found {startTime}"
+                ));
             }
             i.state.start_time = startTime;
             fmi2OK
@@ -670,7 +699,11 @@ pub unsafe extern "C" fn fmi2GetReal(
                 return i.error(format_args!("fmi2GetReal: null arrays"));
             };
             // SAFETY: `nvr` writable values (checked non-null by `slices`)
-            let out = if nvr == 0 { &mut [][..] } else { core::slice::from_raw_parts_mut(value, nvr) };
+            let out = if nvr == 0 {
+                &mut [][..]
+            } else {
+                core::slice::from_raw_parts_mut(value, nvr)
+            };
             for (r, o) in refs.iter().zip(out.iter_mut()) {
                 match i.get_real(*r) {
                     Ok(x) => *o = x,
@@ -695,12 +728,21 @@ pub unsafe extern "C" fn fmi2GetInteger(
             let Some((refs, _)) = slices(vr, nvr, value.cast_const()) else {
                 return i.error(format_args!("fmi2GetInteger: null arrays"));
             };
-            let out = if nvr == 0 { &mut [][..] } else { core::slice::from_raw_parts_mut(value, nvr) };
+            let out = if nvr == 0 {
+                &mut [][..]
+            } else {
+                core::slice::from_raw_parts_mut(value, nvr)
+            };
             for (r, o) in refs.iter().zip(out.iter_mut()) {
                 match i.variable(*r) {
-                    Ok(v) if v.slot == Slot::Switching => *o = i.state.params.switching as fmi2Integer,
+                    Ok(v) if v.slot == Slot::Switching => {
+                        *o = i.state.params.switching as fmi2Integer
+                    }
                     Ok(v) => {
-                        return i.error(format_args!("{} is a Real: read it with fmi2GetReal", v.name.as_str()))
+                        return i.error(format_args!(
+                            "{} is a Real: read it with fmi2GetReal",
+                            v.name.as_str()
+                        ))
                     }
                     Err(s) => return s,
                 }
@@ -813,7 +855,10 @@ pub unsafe extern "C" fn fmi2SetString(
 
 /// A copy of the whole state (reusing `*FMUstate` when it is one already).
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetFMUstate(c: fmi2Component, FMUstate: *mut fmi2FMUstate) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetFMUstate(
+    c: fmi2Component,
+    FMUstate: *mut fmi2FMUstate,
+) -> fmi2Status {
     unsafe {
         with(c, |i| {
             if FMUstate.is_null() {
@@ -852,7 +897,10 @@ pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, FMUstate: fmi2FMUstat
 
 /// Release a state of `fmi2GetFMUstate` (and set `*FMUstate` to null).
 #[no_mangle]
-pub unsafe extern "C" fn fmi2FreeFMUstate(c: fmi2Component, FMUstate: *mut fmi2FMUstate) -> fmi2Status {
+pub unsafe extern "C" fn fmi2FreeFMUstate(
+    c: fmi2Component,
+    FMUstate: *mut fmi2FMUstate,
+) -> fmi2Status {
     unsafe {
         with(c, |i| {
             if FMUstate.is_null() || (*FMUstate).is_null() {
@@ -868,7 +916,9 @@ pub unsafe extern "C" fn fmi2FreeFMUstate(c: fmi2Component, FMUstate: *mut fmi2F
 }
 
 fn unsupported(i: &Instance, what: &str) -> fmi2Status {
-    i.error(format_args!("{what} is not supported by this FMU (see its modelDescription.xml)"))
+    i.error(format_args!(
+        "{what} is not supported by this FMU (see its modelDescription.xml)"
+    ))
 }
 
 /// Not supported (canSerializeFMUstate = false): `fmi2Error`.
@@ -949,7 +999,11 @@ pub unsafe extern "C" fn fmi2DoStep(
     communicationStepSize: fmi2Real,
     _noSetFMUStatePriorToCurrentPoint: fmi2Boolean,
 ) -> fmi2Status {
-    unsafe { with(c, |i| i.do_step(currentCommunicationPoint, communicationStepSize)) }
+    unsafe {
+        with(c, |i| {
+            i.do_step(currentCommunicationPoint, communicationStepSize)
+        })
+    }
 }
 
 /// Not supported (canRunAsynchronuously = false): `fmi2Error`.
@@ -1074,7 +1128,11 @@ mod tests {
             ("file:/tmp/x/resources/", "/tmp/x/resources/"),
             ("file://localhost/tmp/x", "/tmp/x"),
         ] {
-            assert_eq!(resource_dir(uri).unwrap(), std::path::PathBuf::from(path), "{uri}");
+            assert_eq!(
+                resource_dir(uri).unwrap(),
+                std::path::PathBuf::from(path),
+                "{uri}"
+            );
         }
         assert!(resource_dir("http://host/x").is_none());
         assert!(resource_dir("file://elsewhere/x").is_none());

@@ -40,14 +40,21 @@ fn columns(text: &str) -> Vec<(String, Vec<f64>)> {
     let mut cols: Vec<Vec<f64>> = vec![vec![]; header.len()];
     for line in lines {
         for (c, cell) in cols.iter_mut().zip(line.split(',')) {
-            c.push(cell.parse().unwrap_or_else(|_| panic!("{cell:?} is no number")));
+            c.push(
+                cell.parse()
+                    .unwrap_or_else(|_| panic!("{cell:?} is no number")),
+            );
         }
     }
     header.into_iter().zip(cols).collect()
 }
 
 fn column<'a>(cols: &'a [(String, Vec<f64>)], name: &str) -> &'a [f64] {
-    &cols.iter().find(|(n, _)| n == name).unwrap_or_else(|| panic!("no column {name}")).1
+    &cols
+        .iter()
+        .find(|(n, _)| n == name)
+        .unwrap_or_else(|| panic!("no column {name}"))
+        .1
 }
 
 const SENSORS: &str = "[sensors]\nnoise = [1e-4, 2e-3, 1e-4, 2e-3]\nquantization = [1e-5, 1e-4, 1e-5, 1e-4]\nseed = 3\n";
@@ -58,7 +65,10 @@ fn cases() -> Vec<(String, String)> {
     let kinds = [
         ("passive", "kind = \"passive\"\n"),
         ("smc", "kind = \"smc\"\nk = 0.7\n"),
-        ("smc-sat", "kind = \"smc\"\nswitching = \"sat\"\nboundary_layer = 0.05\n"),
+        (
+            "smc-sat",
+            "kind = \"smc\"\nswitching = \"sat\"\nboundary_layer = 0.05\n",
+        ),
         ("smc-sigmoid", "kind = \"smc\"\nswitching = \"sigmoid\"\n"),
         ("hosmc", "kind = \"hosmc\"\nk1 = 1.7\n"),
         ("skyhook", "kind = \"skyhook\"\nc_ground = 8.0\n"),
@@ -91,15 +101,26 @@ fn assert_same_commands(case: &str, trace: &str, printed: &str) {
     } else {
         &[("u_cmd", "u")]
     };
-    assert_eq!(p.len(), pairs.len(), "{case}: the example prints one column per command");
+    assert_eq!(
+        p.len(),
+        pairs.len(),
+        "{case}: the example prints one column per command"
+    );
     for (tc, pc) in pairs {
         let (want, got) = (column(&t, tc), column(&p, pc));
         assert_eq!(want.len(), got.len(), "{case}: one row per sample");
         for (k, (w, g)) in want.iter().zip(got).enumerate() {
-            assert_eq!(w.to_bits(), g.to_bits(), "{case}: {pc} at sample {k}: {w} vs {g}");
+            assert_eq!(
+                w.to_bits(),
+                g.to_bits(),
+                "{case}: {pc} at sample {k}: {w} vs {g}"
+            );
         }
         if !case.ends_with("passive") {
-            assert!(want.iter().any(|w| *w != 0.0), "{case}: the commands are not all zero");
+            assert!(
+                want.iter().any(|w| *w != 0.0),
+                "{case}: the commands are not all zero"
+            );
         }
     }
 }
@@ -114,14 +135,28 @@ fn the_c_example_returns_the_traces_commands_bit_for_bit_for_every_kind() {
         std::fs::write(&scenario, text).unwrap();
         let run = d.path().join(format!("{name}-run"));
         let dir = d.path().join(format!("{name}-export"));
-        ok(ridelab(&["simulate", s(&scenario), "--out", s(&run)]), "simulate");
-        ok(ridelab(&["export", s(&scenario), "--out", s(&dir)]), "export");
+        ok(
+            ridelab(&["simulate", s(&scenario), "--out", s(&run)]),
+            "simulate",
+        );
+        ok(
+            ridelab(&["export", s(&scenario), "--out", s(&dir)]),
+            "export",
+        );
         // the library is the same in every export: one build of the example per car
         // (it reads the parameter file given), each by the export's own Makefile
         let half = name.starts_with("half-");
         let slot = if half { &mut built_half } else { &mut built };
         if slot.is_none() {
-            ok(Command::new("make").arg("-s").arg("-C").arg(&dir).output().unwrap(), "make");
+            ok(
+                Command::new("make")
+                    .arg("-s")
+                    .arg("-C")
+                    .arg(&dir)
+                    .output()
+                    .unwrap(),
+                "make",
+            );
             *slot = Some(dir.join("example"));
         }
         let example = slot.as_ref().unwrap();
@@ -144,7 +179,10 @@ fn the_quanser_rig_exports_a_header_libraries_an_example_and_an_fmu() {
     let d = tempfile::tempdir().unwrap();
     let rig = repo().join("scenarios/quanser-rig.toml");
     let (run, dir) = (d.path().join("run"), d.path().join("export"));
-    ok(ridelab(&["simulate", s(&rig), "--out", s(&run)]), "simulate");
+    ok(
+        ridelab(&["simulate", s(&rig), "--out", s(&run)]),
+        "simulate",
+    );
     let o = ok(ridelab(&["export", s(&rig), "--out", s(&dir)]), "export");
     assert!(String::from_utf8_lossy(&o.stdout).contains("hosmc controller of"));
     for f in [
@@ -159,10 +197,22 @@ fn the_quanser_rig_exports_a_header_libraries_an_example_and_an_fmu() {
         assert!(dir.join(f).metadata().unwrap().len() > 0, "{f}");
     }
     // `make -C DIR` and `DIR/example TRACE.csv` as the docs say, and the shared library
-    ok(Command::new("make").args(["-s", "-C", s(&dir), "example", "example-shared"]).output().unwrap(), "make");
+    ok(
+        Command::new("make")
+            .args(["-s", "-C", s(&dir), "example", "example-shared"])
+            .output()
+            .unwrap(),
+        "make",
+    );
     let trace = std::fs::read_to_string(run.join("trace.csv")).unwrap();
     for exe in ["example", "example-shared"] {
-        let o = ok(Command::new(dir.join(exe)).arg(run.join("trace.csv")).output().unwrap(), exe);
+        let o = ok(
+            Command::new(dir.join(exe))
+                .arg(run.join("trace.csv"))
+                .output()
+                .unwrap(),
+            exe,
+        );
         assert_same_commands("quanser-rig", &trace, &String::from_utf8(o.stdout).unwrap());
     }
     // the FMU: a ZIP whose entries are the description, the library and the parameters
@@ -172,14 +222,21 @@ fn the_quanser_rig_exports_a_header_libraries_an_example_and_an_fmu() {
         "binaries/linux64/ridelab_fmu.so",
         "resources/controller.params",
     ] {
-        assert!(fmu.windows(entry.len()).any(|w| w == entry.as_bytes()), "{entry}");
+        assert!(
+            fmu.windows(entry.len()).any(|w| w == entry.as_bytes()),
+            "{entry}"
+        );
     }
     let params = std::fs::read(dir.join("quanser-rig.params")).unwrap();
-    assert!(fmu.windows(params.len()).any(|w| w == params.as_slice()), "resources/ holds the parameter file");
+    assert!(
+        fmu.windows(params.len()).any(|w| w == params.as_slice()),
+        "resources/ holds the parameter file"
+    );
     // the header is the crate's (checked against cbindgen in ridelab-ffi)
     assert_eq!(
         std::fs::read_to_string(dir.join("ridelab_controller.h")).unwrap(),
-        std::fs::read_to_string(repo().join("crates/ridelab-ffi/include/ridelab_controller.h")).unwrap()
+        std::fs::read_to_string(repo().join("crates/ridelab-ffi/include/ridelab_controller.h"))
+            .unwrap()
     );
 }
 
@@ -199,7 +256,14 @@ fn the_fmus_library_needs_only_the_c_runtime() {
     let size = u32::from_le_bytes(fmu[start + 18..start + 22].try_into().unwrap()) as usize;
     std::fs::write(&so, &fmu[at..at + size]).unwrap();
     for lib in [so, dir.join("libridelab_controller.so")] {
-        let o = ok(Command::new("readelf").arg("-d").arg(&lib).output().unwrap(), "readelf");
+        let o = ok(
+            Command::new("readelf")
+                .arg("-d")
+                .arg(&lib)
+                .output()
+                .unwrap(),
+            "readelf",
+        );
         let text = String::from_utf8_lossy(&o.stdout).into_owned();
         let needed: Vec<&str> = text
             .lines()
@@ -208,7 +272,13 @@ fn the_fmus_library_needs_only_the_c_runtime() {
             .collect();
         for n in &needed {
             assert!(
-                ["libc.so.6", "libgcc_s.so.1", "libm.so.6", "ld-linux-x86-64.so.2"].contains(n),
+                [
+                    "libc.so.6",
+                    "libgcc_s.so.1",
+                    "libm.so.6",
+                    "ld-linux-x86-64.so.2"
+                ]
+                .contains(n),
                 "{}: depends on {n} ({needed:?})",
                 lib.display()
             );
@@ -216,7 +286,14 @@ fn the_fmus_library_needs_only_the_c_runtime() {
         assert!(needed.contains(&"libc.so.6"), "{needed:?}");
         // every FMI 2.0 co-simulation function is exported by the FMU's library
         if lib.ends_with("ridelab_fmu.so") {
-            let o = ok(Command::new("nm").args(["-D", "--defined-only"]).arg(&lib).output().unwrap(), "nm");
+            let o = ok(
+                Command::new("nm")
+                    .args(["-D", "--defined-only"])
+                    .arg(&lib)
+                    .output()
+                    .unwrap(),
+                "nm",
+            );
             let symbols = String::from_utf8_lossy(&o.stdout).into_owned();
             for f in ridelab_fmu_functions() {
                 assert!(
@@ -233,11 +310,7 @@ fn ridelab_fmu_functions() -> Vec<&'static str> {
     let src = include_str!("../../ridelab-fmu/src/lib.rs");
     let list = src.split("pub const FUNCTIONS").nth(1).unwrap();
     let list = &list[..list.find("];").unwrap()];
-    let names: Vec<&str> = list
-        .split('"')
-        .skip(1)
-        .step_by(2)
-        .collect();
+    let names: Vec<&str> = list.split('"').skip(1).step_by(2).collect();
     assert_eq!(names.len(), 34);
     names
 }
@@ -253,7 +326,12 @@ fn bad_input_is_refused_with_nothing_written() {
     let err = String::from_utf8_lossy(&o.stderr).into_owned();
     assert!(err.contains("bad.toml") && err.contains("k"), "{err}");
     assert!(!dir.exists() || std::fs::read_dir(&dir).unwrap().next().is_none());
-    let o = ridelab(&["export", s(&d.path().join("missing.toml")), "--out", s(&dir)]);
+    let o = ridelab(&[
+        "export",
+        s(&d.path().join("missing.toml")),
+        "--out",
+        s(&dir),
+    ]);
     assert_eq!(o.status.code(), Some(2));
     assert!(!dir.exists() || std::fs::read_dir(&dir).unwrap().next().is_none());
 }

@@ -146,7 +146,8 @@ pub fn export(scenario: &Scenario, libraries: &Libraries<'_>) -> Result<Export, 
             "the {kind} controller of {source} ({model}), exported by ridelab {}",
             env!("CARGO_PKG_VERSION")
         ),
-        "read by ridelab_params_parse (ridelab_controller.h) and by the FMU; docs/model.md §15".into(),
+        "read by ridelab_params_parse (ridelab_controller.h) and by the FMU; docs/model.md §15"
+            .into(),
     ];
     let header: Vec<&str> = header.iter().map(String::as_str).collect();
     let params_text =
@@ -169,7 +170,10 @@ pub fn export(scenario: &Scenario, libraries: &Libraries<'_>) -> Result<Export, 
     ]);
     let makefile = makefile(&name, libraries.static_link_libs);
     let files = vec![
-        (HEADER_FILE.to_string(), libraries.header.as_bytes().to_vec()),
+        (
+            HEADER_FILE.to_string(),
+            libraries.header.as_bytes().to_vec(),
+        ),
         (STATIC_FILE.to_string(), libraries.static_library.to_vec()),
         (SHARED_FILE.to_string(), libraries.shared_library.to_vec()),
         (format!("{name}.params"), params_text.into_bytes()),
@@ -257,7 +261,13 @@ fn number(x: f64) -> String {
 /// outputs depend on no input at a communication point (the command of a step is seen
 /// after it), so `ModelStructure` lists them with empty dependencies; `DefaultExperiment`
 /// the scenario's duration with step `Ts`.
-pub fn model_description(name: &str, p: &RidelabParams, guid: &str, duration: f64, source: &str) -> String {
+pub fn model_description(
+    name: &str,
+    p: &RidelabParams,
+    guid: &str,
+    duration: f64,
+    source: &str,
+) -> String {
     let table = Table::of(p);
     let kind = p.kind_name().unwrap_or("?");
     let mut x = String::new();
@@ -341,7 +351,9 @@ pub fn model_description(name: &str, p: &RidelabParams, guid: &str, duration: f6
         if v.causality == Causality::Output {
             outputs.push(vr + 1);
         }
-        let initial = initial.map(|i| format!(r#" initial="{i}""#)).unwrap_or_default();
+        let initial = initial
+            .map(|i| format!(r#" initial="{i}""#))
+            .unwrap_or_default();
         let _ = writeln!(
             x,
             r#"    <!-- index {} -->
@@ -394,13 +406,17 @@ pub fn crc32(bytes: &[u8]) -> u32 {
     for (i, t) in table.iter_mut().enumerate() {
         let mut c = i as u32;
         for _ in 0..8 {
-            c = if c & 1 != 0 { 0xEDB8_8320 ^ (c >> 1) } else { c >> 1 };
+            c = if c & 1 != 0 {
+                0xEDB8_8320 ^ (c >> 1)
+            } else {
+                c >> 1
+            };
         }
         *t = c;
     }
-    !bytes
-        .iter()
-        .fold(!0u32, |c, &b| table[((c ^ u32::from(b)) & 0xFF) as usize] ^ (c >> 8))
+    !bytes.iter().fold(!0u32, |c, &b| {
+        table[((c ^ u32::from(b)) & 0xFF) as usize] ^ (c >> 8)
+    })
 }
 
 /// A ZIP archive of `(name, contents, executable)` entries, stored without compression
@@ -498,7 +514,10 @@ mod tests {
         let s = Scenario::paper();
         let p = params(&s).unwrap();
         assert_eq!(p.kind, params::RIDELAB_KIND_HOSMC);
-        assert_eq!((p.alpha, p.k1, p.k2, p.sample_time), (10.0, 1.43, 9.69, 1e-3));
+        assert_eq!(
+            (p.alpha, p.k1, p.k2, p.sample_time),
+            (10.0, 1.43, 9.69, 1e-3)
+        );
         assert_eq!(p.nominal[0].sprung_mass, 2.45);
         assert_eq!(name(&s), "paper");
     }
@@ -512,6 +531,8 @@ mod tests {
         assert!(x.contains(r#"<Unknown index="5" dependencies=""/>"#));
         assert!(x.contains(r#"<Unit name="m0.5/s1.5"/>"#));
         assert!(x.contains(r#"<Unit name="N"><BaseUnit kg="1" m="1" s="-2"/></Unit>"#));
-        assert!(x.contains(r#"<DefaultExperiment startTime="0" stopTime="10.0" stepSize="0.001"/>"#));
+        assert!(
+            x.contains(r#"<DefaultExperiment startTime="0" stopTime="10.0" stepSize="0.001"/>"#)
+        );
     }
 }

@@ -34,7 +34,11 @@ pub fn run(scenario: &Scenario, out: &Path) -> anyhow::Result<()> {
         "{} controller of {} ({}, Ts = {} s) exported to {}: {}",
         e.params.kind_name().unwrap_or("?"),
         scenario.file_name(),
-        if e.params.corners == 2 { "half car" } else { "quarter car" },
+        if e.params.corners == 2 {
+            "half car"
+        } else {
+            "quarter car"
+        },
         e.params.sample_time,
         out.display(),
         names.join(", ")
@@ -43,10 +47,6 @@ pub fn run(scenario: &Scenario, out: &Path) -> anyhow::Result<()> {
         "  C: make -C {0} && {0}/example TRACE.csv   (prints the commands for a trace's measurements)",
         out.display()
     );
-    println!(
-        "  FMI 2.0 co-simulation: {}/{}.fmu",
-        out.display(),
-        e.name
-    );
+    println!("  FMI 2.0 co-simulation: {}/{}.fmu", out.display(), e.name);
     Ok(())
 }
