@@ -118,6 +118,22 @@ def test_fmpy_driven_by_the_trace_gives_its_commands_one_step_later(tmp_path, na
         assert np.any(trace[column][:n] != 0.0) or name.endswith("passive")
 
 
+def started(fmu, unzipdir, callbacks=None):
+    """(model description, value references by name, an FMU2Slave in step mode at t = 0)."""
+    md = read_model_description(str(fmu))
+    slave = FMU2Slave(
+        guid=md.guid,
+        unzipDirectory=extract(str(fmu), unzipdir=unzipdir),
+        modelIdentifier=md.coSimulation.modelIdentifier,
+        instanceName="controller",
+    )
+    slave.instantiate(callbacks=callbacks)
+    slave.setupExperiment(startTime=0.0)
+    slave.enterInitializationMode()
+    slave.exitInitializationMode()
+    return md, {v.name: v.valueReference for v in md.modelVariables}, slave
+
+
 def expm(m):
     """e^M by scaling and squaring with a degree-24 Taylor series (relative error near
     the rounding of the products for ||M|| <= 0.5 after scaling)."""
@@ -169,20 +185,9 @@ def test_a_python_closed_loop_with_the_fmu_is_ridelab_with_one_sample_of_delay(t
     # ridelab's loop with the delay of a Jacobi master
     ridelab("simulate", tmp_path / f"{kind}.toml", "--set", "actuator.delay_samples=1", "--out", tmp_path / "delayed")
     ref = read_trace(tmp_path / "delayed" / "trace.csv")
-    md = read_model_description(str(fmu))
-    vr = {v.name: v.valueReference for v in md.modelVariables}
+    md, vr, slave = started(fmu, tmp_path / "unzipped")
     ts = float(md.defaultExperiment.stepSize)
     phi, gamma = quarter_car_step(ts, 2.0 * np.pi * 1.0)
-    slave = FMU2Slave(
-        guid=md.guid,
-        unzipDirectory=extract(str(fmu), unzipdir=tmp_path / "unzipped"),
-        modelIdentifier=md.coSimulation.modelIdentifier,
-        instanceName="controller",
-    )
-    slave.instantiate()
-    slave.setupExperiment(startTime=0.0)
-    slave.enterInitializationMode()
-    slave.exitInitializationMode()
     meas = [vr[n] for n in ("ys_meas", "ys_dot_meas", "yus_meas", "yus_dot_meas")]
     z = np.array([0.0, 0.0, 0.0, 0.0, 0.0, 1.0])  # at rest; w = [sin 0, cos 0]
     xs, us = [], []
@@ -210,18 +215,7 @@ def test_a_python_closed_loop_with_the_fmu_is_ridelab_with_one_sample_of_delay(t
 
 def test_fmu_state_can_be_saved_and_restored(tmp_path):
     _, fmu = exported(tmp_path, "hosmc", "[simulation]\nduration = 1.0\n" + CONTROLLERS["hosmc"])
-    md = read_model_description(str(fmu))
-    vr = {v.name: v.valueReference for v in md.modelVariables}
-    slave = FMU2Slave(
-        guid=md.guid,
-        unzipDirectory=extract(str(fmu), unzipdir=tmp_path / "u"),
-        modelIdentifier=md.coSimulation.modelIdentifier,
-        instanceName="c",
-    )
-    slave.instantiate()
-    slave.setupExperiment(startTime=0.0)
-    slave.enterInitializationMode()
-    slave.exitInitializationMode()
+    md, vr, slave = started(fmu, tmp_path / "u")
     meas = [vr[n] for n in ("ys_meas", "ys_dot_meas", "yus_meas", "yus_dot_meas")]
 
     def run(k0, n):
@@ -254,7 +248,6 @@ def test_fmu_state_can_be_saved_and_restored(tmp_path):
 
 def test_unsupported_functions_return_an_error_with_a_logged_message(tmp_path):
     _, fmu = exported(tmp_path, "skyhook", "[simulation]\nduration = 1.0\n" + CONTROLLERS["skyhook"])
-    md = read_model_description(str(fmu))
     messages = []
 
     def logger(component, instance, status, category, message):
@@ -267,21 +260,11 @@ def test_unsupported_functions_return_an_error_with_a_logged_message(tmp_path):
     callbacks.freeMemory = fmi2.fmi2CallbackFreeMemoryTYPE(fmpy.free)
     addLoggerProxy(ctypes.byref(callbacks))
 
-    slave = FMU2Slave(
-        guid=md.guid,
-        unzipDirectory=extract(str(fmu), unzipdir=tmp_path / "u"),
-        modelIdentifier=md.coSimulation.modelIdentifier,
-        instanceName="c",
-    )
-    slave.instantiate(callbacks=callbacks)
-    slave.setupExperiment(startTime=0.0)
-    slave.enterInitializationMode()
-    slave.exitInitializationMode()
+    md, vr, slave = started(fmu, tmp_path / "u", callbacks)
     with pytest.raises(Exception):
         slave.getDirectionalDerivative([0], [1], [1.0])
     assert messages and messages[-1][0] == 3 and "fmi2GetDirectionalDerivative is not supported" in messages[-1][1]
     # a tunable gain changes between steps, and the command follows
-    vr = {v.name: v.valueReference for v in md.modelVariables}
     slave.setReal([vr["ys_dot_meas"]], [0.5])
     slave.doStep(0.0, 1e-3)
     before = slave.getReal([vr["u"]])[0]
