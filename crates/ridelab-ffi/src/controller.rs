@@ -20,6 +20,8 @@ use crate::params::{
     RIDELAB_KIND_SKYHOOK, RIDELAB_KIND_SMC, RIDELAB_SWITCHING_SAT, RIDELAB_SWITCHING_SIGN,
 };
 
+// the state feedback is the largest law; the controller is allocated once, whole
+#[allow(clippy::large_enum_variant)]
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Law {
     Quarter(AnyController),
@@ -222,7 +224,7 @@ impl Controller {
     /// Whether the law carries a state from step to step (the super-twisting integral):
     /// its gains cannot then change between steps without restarting that state.
     pub fn has_state(&self) -> bool {
-        self.params.kind == RIDELAB_KIND_HOSMC
+        crate::params::law_has_state(&self.params)
     }
 }
 

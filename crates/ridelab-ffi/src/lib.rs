@@ -20,6 +20,10 @@
 //! The `ridelab-fmu` crate wraps the same [`Controller`] in an FMI 2.0 co-simulation
 //! interface, and `ridelab export` writes both with a scenario's parameters.
 
+// Errors carry their message inline (no allocation, as the controllers), so they are
+// larger than clippy likes; they are returned only when something is refused.
+#![allow(clippy::result_large_err)]
+
 pub mod capi;
 pub mod controller;
 pub mod params;

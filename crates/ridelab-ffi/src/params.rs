@@ -420,9 +420,9 @@ impl Table {
             _ => {}
         }
         if matches!(p.kind, RIDELAB_KIND_SMC | RIDELAB_KIND_HOSMC) {
-            for c in 0..p.corners as usize {
+            for (c, corner) in CORNERS.iter().enumerate().take(p.corners as usize) {
                 for (j, (key, unit)) in NOMINAL_KEYS.iter().enumerate() {
-                    let name = [CORNERS[c], "_", key];
+                    let name = [corner, "_", key];
                     let parts: &[&str] = if half { &name } else { &name[2..] };
                     t.push(
                         parts,
@@ -584,6 +584,13 @@ impl RidelabParams {
     pub fn kind_name(&self) -> Option<&'static str> {
         KIND_NAMES.get(self.kind as usize).copied()
     }
+}
+
+/// Whether the law of `p` carries a state from step to step (the super-twisting integral
+/// `v`): its gains are then fixed parameters, since new gains would restart that state, and
+/// an FMU of it cannot serialise its state (the controller takes no given `v`).
+pub fn law_has_state(p: &RidelabParams) -> bool {
+    p.kind == RIDELAB_KIND_HOSMC
 }
 
 /// Why parameters were refused, or a call failed: a status (`RIDELAB_ERROR_*`) and a

@@ -17,8 +17,10 @@
 //! sample of delay: ridelab's loop with `[actuator] delay_samples = 1`.
 //!
 //! Supported: every FMI 2.0 function of co-simulation; `fmi2GetFMUstate`,
-//! `fmi2SetFMUstate`, `fmi2FreeFMUstate` (a copy of the whole state). Not supported, each
-//! returning `fmi2Error` with a logged message: serialising a state, directional
+//! `fmi2SetFMUstate`, `fmi2FreeFMUstate` (a copy of the whole state); serialising a state
+//! for the laws without a state of their own (all but the super-twisting controller, whose
+//! integral `v` cannot be given back to it). Not supported, each returning `fmi2Error` with
+//! a logged message: serialising the super-twisting controller's state, directional
 //! derivatives, input and output derivatives, asynchronous steps (`fmi2CancelStep`,
 //! `fmi2GetStatus`). Memory comes from the master's `allocateMemory` and `freeMemory`.
 
@@ -111,11 +113,14 @@ pub struct fmi2CallbackFunctions {
 pub const MODEL_IDENTIFIER: &str = "ridelab_fmu";
 /// The resource file read at `fmi2Instantiate`.
 pub const PARAMS_FILE: &str = "controller.params";
+/// The first bytes of a serialised state.
+const SERIAL_MAGIC: &[u8; 8] = b"ridelab1";
 /// The tolerance on communication points, as a fraction of `Ts`.
 pub const TIME_TOLERANCE: f64 = 1e-6;
 
 /// Where an instance is in the FMI 2.0 co-simulation state machine.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[repr(u64)]
 enum Mode {
     Instantiated,
     Initialization,
@@ -326,6 +331,105 @@ impl Instance {
         self.set_parameter(&v, |p| p.switching = x as u32)
     }
 
+    /// A block for one `T` from the master's allocator.
+    fn allocate<T>(&self) -> Result<*mut T, fmi2Status> {
+        let Some(alloc) = self.callbacks.allocateMemory else {
+            return Err(self.error(format_args!("allocateMemory is null")));
+        };
+        // SAFETY: the master's allocator (calloc's contract)
+        let p = unsafe { alloc(1, core::mem::size_of::<T>()) }.cast::<T>();
+        if p.is_null() || !(p as usize).is_multiple_of(core::mem::align_of::<T>()) {
+            return Err(self.error(format_args!("allocateMemory gave no suitable block")));
+        }
+        Ok(p)
+    }
+
+    /// `fmi2Error` for a law with a state of its own (module docs).
+    fn can_serialize(&self) -> Result<(), fmi2Status> {
+        if params::law_has_state(&self.start) {
+            Err(self.error(format_args!(
+                "serialising the FMU state is not supported for the {} controller (canSerializeFMUstate = false): its integral state cannot be restored",
+                self.start.kind_name().unwrap_or("?")
+            )))
+        } else {
+            Ok(())
+        }
+    }
+
+    /// The parameters of the table, in order.
+    fn parameters(&self) -> impl Iterator<Item = &params::Variable> {
+        self.table
+            .iter()
+            .filter(|v| !matches!(v.causality, Causality::Input | Causality::Output))
+    }
+
+    fn serialized_len(&self) -> usize {
+        SERIAL_MAGIC.len() + 8 * (2 + 1 + 8 + 2) + 8 * self.parameters().count()
+    }
+
+    /// `s` as bytes (`out.len()` = [`Self::serialized_len`]): the magic `ridelab1`, then
+    /// little-endian the mode and the sample count (u64), the start time, the 8 inputs,
+    /// the 2 outputs and every parameter of the table (f64; `switching` as its number).
+    /// Only for laws without a state of their own, which are rebuilt from these exactly.
+    fn serialize(&self, s: &State, out: &mut [u8]) {
+        let mut at = 0;
+        let mut put = |b: &[u8]| {
+            out[at..at + b.len()].copy_from_slice(b);
+            at += b.len();
+        };
+        put(SERIAL_MAGIC);
+        put(&(s.mode as u64).to_le_bytes());
+        put(&s.k.to_le_bytes());
+        put(&s.start_time.to_le_bytes());
+        for x in s.inputs.iter().chain(&s.outputs) {
+            put(&x.to_le_bytes());
+        }
+        for v in self.parameters() {
+            put(&s.params.get(v.slot).unwrap_or(f64::NAN).to_le_bytes());
+        }
+    }
+
+    /// The state of bytes of [`Self::serialize`].
+    fn deserialize(&self, bytes: &[u8]) -> Result<State, String> {
+        if bytes.len() != self.serialized_len() || !bytes.starts_with(SERIAL_MAGIC) {
+            return Err(format!(
+                "expected {} bytes of this FMU's serialised state, found {}",
+                self.serialized_len(),
+                bytes.len()
+            ));
+        }
+        let word = |i: usize| {
+            let at = SERIAL_MAGIC.len() + 8 * i;
+            u64::from_le_bytes(bytes[at..at + 8].try_into().unwrap_or([0; 8]))
+        };
+        let mode = match word(0) {
+            0 => Mode::Instantiated,
+            1 => Mode::Initialization,
+            2 => Mode::Step,
+            3 => Mode::Terminated,
+            _ => Mode::Error,
+        };
+        let mut s = fresh_state(&self.start);
+        s.mode = mode;
+        s.k = word(1);
+        s.start_time = f64::from_bits(word(2));
+        for (j, x) in s.inputs.iter_mut().chain(s.outputs.iter_mut()).enumerate() {
+            *x = f64::from_bits(word(3 + j));
+        }
+        for (j, v) in self.parameters().enumerate() {
+            let x = f64::from_bits(word(13 + j));
+            if v.is_integer() {
+                s.params.switching = x as u32;
+            } else {
+                s.params.set(v.slot, x);
+            }
+        }
+        if matches!(mode, Mode::Step | Mode::Terminated) {
+            s.controller = Some(Controller::new(&s.params).map_err(|e| e.to_string())?);
+        }
+        Ok(s)
+    }
+
     fn do_step(&mut self, t: f64, h: f64) -> fmi2Status {
         if let Err(s) = self.require("fmi2DoStep", &[Mode::Step]) {
             return s;
@@ -333,14 +437,17 @@ impl Instance {
         let ts = self.state.params.sample_time;
         let tol = TIME_TOLERANCE * ts;
         let now = self.time();
-        if !((t - now).abs() <= tol) {
+        // (a NaN t is refused too)
+        let on_time = (t - now).abs() <= tol;
+        if !on_time {
             return self.error(format_args!(
                 "fmi2DoStep at t = {t} s: the FMU is at t = {now} s (after {} samples of Ts = {ts} s)",
                 self.state.k
             ));
         }
         let n = (h / ts).round();
-        if !(n >= 1.0 && (h - n * ts).abs() <= tol && n < 1e15) {
+        let whole = n >= 1.0 && (h - n * ts).abs() <= tol && n < 1e15;
+        if !whole {
             return self.error(format_args!(
                 "fmi2DoStep with h = {h} s: expected a whole multiple n >= 1 of Ts = {ts} s"
             ));
@@ -570,7 +677,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
         probe.state = fresh_state(&p);
         // SAFETY: the master's allocator (calloc's contract: aligned for any object)
         let mem = unsafe { alloc(1, core::mem::size_of::<Instance>()) }.cast::<Instance>();
-        if mem.is_null() || (mem as usize) % core::mem::align_of::<Instance>() != 0 {
+        if mem.is_null() || !(mem as usize).is_multiple_of(core::mem::align_of::<Instance>()) {
             probe.error(format_args!("allocateMemory gave no suitable block"));
             return core::ptr::null_mut();
         }
@@ -866,13 +973,10 @@ pub unsafe extern "C" fn fmi2GetFMUstate(
             }
             let mut target = (*FMUstate).cast::<State>();
             if target.is_null() {
-                let Some(alloc) = i.callbacks.allocateMemory else {
-                    return i.error(format_args!("allocateMemory is null"));
+                target = match i.allocate::<State>() {
+                    Ok(t) => t,
+                    Err(s) => return s,
                 };
-                target = alloc(1, core::mem::size_of::<State>()).cast();
-                if target.is_null() || (target as usize) % core::mem::align_of::<State>() != 0 {
-                    return i.error(format_args!("allocateMemory gave no suitable block"));
-                }
             }
             target.write(i.state);
             *FMUstate = target.cast();
@@ -921,36 +1025,91 @@ fn unsupported(i: &Instance, what: &str) -> fmi2Status {
     ))
 }
 
-/// Not supported (canSerializeFMUstate = false): `fmi2Error`.
+/// The size of a serialised state (laws without a state of their own; see
+/// [`Instance::serialize`]).
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
     c: fmi2Component,
-    _FMUstate: fmi2FMUstate,
-    _size: *mut usize,
+    FMUstate: fmi2FMUstate,
+    size: *mut usize,
 ) -> fmi2Status {
-    unsafe { with(c, |i| unsupported(i, "fmi2SerializedFMUstateSize")) }
+    unsafe {
+        with(c, |i| {
+            if let Err(s) = i.can_serialize() {
+                return s;
+            }
+            if FMUstate.is_null() || size.is_null() {
+                return i.error(format_args!("fmi2SerializedFMUstateSize: null pointer"));
+            }
+            *size = i.serialized_len();
+            fmi2OK
+        })
+    }
 }
 
-/// Not supported (canSerializeFMUstate = false): `fmi2Error`.
+/// Serialise a state of `fmi2GetFMUstate` into `size` bytes ([`Instance::serialize`]).
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SerializeFMUstate(
     c: fmi2Component,
-    _FMUstate: fmi2FMUstate,
-    _serializedState: *mut fmi2Byte,
-    _size: usize,
+    FMUstate: fmi2FMUstate,
+    serializedState: *mut fmi2Byte,
+    size: usize,
 ) -> fmi2Status {
-    unsafe { with(c, |i| unsupported(i, "fmi2SerializeFMUstate")) }
+    unsafe {
+        with(c, |i| {
+            if let Err(s) = i.can_serialize() {
+                return s;
+            }
+            let Some(state) = FMUstate.cast::<State>().as_ref() else {
+                return i.error(format_args!("fmi2SerializeFMUstate: FMUstate is null"));
+            };
+            if serializedState.is_null() || size != i.serialized_len() {
+                return i.error(format_args!(
+                    "fmi2SerializeFMUstate: expected a buffer of {} bytes, found {size}",
+                    i.serialized_len()
+                ));
+            }
+            let out = core::slice::from_raw_parts_mut(serializedState.cast::<u8>(), size);
+            i.serialize(state, out);
+            fmi2OK
+        })
+    }
 }
 
-/// Not supported (canSerializeFMUstate = false): `fmi2Error`.
+/// A state of `fmi2GetFMUstate` from its serialised bytes (into `*FMUstate`, reused when
+/// it is one already).
 #[no_mangle]
 pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
     c: fmi2Component,
-    _serializedState: *const fmi2Byte,
-    _size: usize,
-    _FMUstate: *mut fmi2FMUstate,
+    serializedState: *const fmi2Byte,
+    size: usize,
+    FMUstate: *mut fmi2FMUstate,
 ) -> fmi2Status {
-    unsafe { with(c, |i| unsupported(i, "fmi2DeSerializeFMUstate")) }
+    unsafe {
+        with(c, |i| {
+            if let Err(s) = i.can_serialize() {
+                return s;
+            }
+            if serializedState.is_null() || FMUstate.is_null() {
+                return i.error(format_args!("fmi2DeSerializeFMUstate: null pointer"));
+            }
+            let bytes = core::slice::from_raw_parts(serializedState.cast::<u8>(), size);
+            let state = match i.deserialize(bytes) {
+                Ok(s) => s,
+                Err(e) => return i.error(format_args!("fmi2DeSerializeFMUstate: {e}")),
+            };
+            let mut target = (*FMUstate).cast::<State>();
+            if target.is_null() {
+                target = match i.allocate::<State>() {
+                    Ok(t) => t,
+                    Err(s) => return s,
+                };
+            }
+            target.write(state);
+            *FMUstate = target.cast();
+            fmi2OK
+        })
+    }
 }
 
 /// Not supported (providesDirectionalDerivative = false): `fmi2Error`.

@@ -20,6 +20,7 @@ from fmpy.logging import addLoggerProxy
 from fmpy.validation import validate_fmu
 
 ROOT = pathlib.Path(__file__).resolve().parents[3]
+_KEEP_ALIVE = []
 
 # Sensor noise and quantisation on every signal, so the inputs are what a rig measures.
 SENSORS = """
@@ -231,6 +232,10 @@ def test_fmu_state_can_be_saved_and_restored(tmp_path):
     first = run(5, 20)
     slave.setFMUstate(state)
     again = run(5, 20)
+    # the super-twisting integral cannot be serialised (and the FMU says so)
+    assert not md.coSimulation.canSerializeFMUstate
+    with pytest.raises(Exception):
+        slave.serializeFMUstate(state)
     slave.freeFMUstate(state)
     assert np.array_equal(bits(first), bits(again))
     # the integral state moved the command (super-twisting: v changes every step)
@@ -259,6 +264,9 @@ def test_unsupported_functions_return_an_error_with_a_logged_message(tmp_path):
     callbacks.allocateMemory = fmi2.fmi2CallbackAllocateMemoryTYPE(fmpy.calloc)
     callbacks.freeMemory = fmi2.fmi2CallbackFreeMemoryTYPE(fmpy.free)
     addLoggerProxy(ctypes.byref(callbacks))
+    # FMPy's proxy keeps the Python logger in a global of its own, used by every FMU after
+    # this one: the logger must outlive the test
+    _KEEP_ALIVE.append((callbacks, logger))
 
     md, vr, slave = started(fmu, tmp_path / "u", callbacks)
     with pytest.raises(Exception):
@@ -274,5 +282,37 @@ def test_unsupported_functions_return_an_error_with_a_logged_message(tmp_path):
     with pytest.raises(Exception):
         slave.setReal([vr["c_sky"]], [-1.0])
     assert "c_sky" in messages[-1][1]
+    slave.terminate()
+    slave.freeInstance()
+
+
+@pytest.mark.parametrize("kind", ["lqr", "smc"])
+def test_a_serialised_state_of_a_law_without_state_replays_the_same_commands(tmp_path, kind):
+    _, fmu = exported(tmp_path, kind, "[simulation]\nduration = 1.0\n" + CONTROLLERS[kind])
+    md, vr, slave = started(fmu, tmp_path / "u")
+    assert md.coSimulation.canSerializeFMUstate
+    meas = [vr[n] for n in ("ys_meas", "ys_dot_meas", "yus_meas", "yus_dot_meas")]
+    tunable = next(v.name for v in md.modelVariables if v.variability == "tunable")
+
+    def run(k0, n):
+        out = []
+        for k in range(k0, k0 + n):
+            slave.setReal(meas, [0.003 * np.sin(k), -0.02, 0.001 * k, 0.04])
+            slave.doStep(currentCommunicationPoint=k * 1e-3, communicationStepSize=1e-3)
+            out.append(slave.getReal([vr["u"]])[0])
+        return out
+
+    run(0, 3)
+    # a tuned gain is part of the state
+    slave.setReal([vr[tunable]], [1.5 * slave.getReal([vr[tunable]])[0]])
+    saved = slave.serializeFMUstate(slave.getFMUstate())
+    first = run(3, 10)
+    state = slave.deSerializeFMUstate(saved)
+    slave.setFMUstate(state)
+    again = run(3, 10)
+    assert np.array_equal(bits(first), bits(again))
+    slave.freeFMUstate(state)
+    with pytest.raises(Exception):
+        slave.deSerializeFMUstate(saved[:-8])
     slave.terminate()
     slave.freeInstance()
