@@ -217,6 +217,8 @@ impl MultiController<8, 2> for Law {
 /// What the half car's controller of a `spec` is built from (docs/model.md §14): the
 /// per-axle laws' nominal models (the corner's share of the body, that axle's `ks`, `bs`),
 /// or the LQR's state recovery `T` (`x = T·m` from the corners) and gain `K`.
+// built once per run or export: the feedback's size does not matter
+#[allow(clippy::large_enum_variant)]
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum LawParts {
     /// One quarter-car law per axle, with these nominal models (front, rear).

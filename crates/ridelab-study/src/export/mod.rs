@@ -138,7 +138,13 @@ pub fn params(scenario: &Scenario) -> Result<RidelabParams, InputError> {
 pub fn export(scenario: &Scenario, libraries: &Libraries<'_>) -> Result<Export, InputError> {
     let name = name(scenario);
     let p = params(scenario)?;
-    let source = scenario.file_name();
+    // the file's name, not its path: the same scenario gives the same files (and GUID)
+    // wherever it is
+    let source = scenario
+        .source()
+        .and_then(|p| p.file_name())
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| scenario.file_name());
     let kind = p.kind_name().unwrap_or("?");
     let model = params::MODEL_NAMES[p.corners as usize - 1];
     let header = [
