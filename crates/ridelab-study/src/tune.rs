@@ -774,6 +774,13 @@ pub struct TuneSettings {
     pub out: PathBuf,
     /// Continue the interrupted run in `out`.
     pub resume: bool,
+    /// Start afresh even if `out` holds an interrupted run (which is then discarded);
+    /// without it such a folder is an error naming `--resume` and `--force`.
+    pub force: bool,
+    /// The least time between two checkpoint writes (`None`:
+    /// [`BackgroundCheckpointWriter::DEFAULT_INTERVAL`]); it decides how much work an
+    /// interruption loses, never the result.
+    pub checkpoint_interval: Option<std::time::Duration>,
     /// Testing aid: stop (as if interrupted) after this generation, leaving the checkpoint.
     pub halt_after: Option<u64>,
     /// Once set (by the Ctrl-C handler), stop after the current generation with its
@@ -1033,11 +1040,17 @@ pub fn run(settings: &TuneSettings, progress: &dyn crate::Progress) -> anyhow::R
             ))
             .into());
         }
-        let cp =
-            Checkpoint::load(&checkpoint_path).map_err(|e| InputError(format!("--resume: {e}")))?; // e names the file
-        resumed_at = Some(cp.generation);
-        let executor =
-            Executor::resume(problem, cp).map_err(|e| InputError(format!("--resume: {e}")))?;
+        let executor = if checkpoint_path.exists() {
+            let cp = Checkpoint::load(&checkpoint_path)
+                .map_err(|e| InputError(format!("--resume: {e}")))?; // e names the file
+            resumed_at = Some(cp.generation);
+            Executor::resume(problem, cp).map_err(|e| InputError(format!("--resume: {e}")))?
+        } else {
+            // stopped before its first checkpoint: nothing of it is kept but its
+            // arguments, so the same run starts again from its seed
+            resumed_at = Some(0);
+            Executor::new(problem, algorithm).seed(settings.seed)
+        };
         if recorded != settings.manifest {
             // a longer (or shorter) budget: record it
             output::write_atomic(
@@ -1047,6 +1060,14 @@ pub fn run(settings: &TuneSettings, progress: &dyn crate::Progress) -> anyhow::R
         }
         executor
     } else {
+        if let Some(found) = interrupted_run(&out).filter(|_| !settings.force) {
+            return Err(InputError(format!(
+                "{}: holds an interrupted tuning ({found}): continue it with --resume, or \
+                 discard it and start again with --force",
+                out.display()
+            ))
+            .into());
+        }
         for stale in [
             "pareto.csv",
             "compromise.json",
@@ -1065,7 +1086,12 @@ pub fn run(settings: &TuneSettings, progress: &dyn crate::Progress) -> anyhow::R
     // checkpoint, written below from the result, has every value)
     executor = executor.termination(termination).defer_hypervolume(true);
 
-    let mut writer = BackgroundCheckpointWriter::new(&checkpoint_path);
+    let mut writer = BackgroundCheckpointWriter::with_interval(
+        &checkpoint_path,
+        settings
+            .checkpoint_interval
+            .unwrap_or(BackgroundCheckpointWriter::DEFAULT_INTERVAL),
+    );
     let mut progress = crate::progress::GenerationObserver::new(progress, settings.generations);
     let mut halt = HaltAfter(settings.halt_after);
     let mut ctrl_c = StopOn(settings.interrupt.as_deref());
@@ -1108,6 +1134,21 @@ pub fn run(settings: &TuneSettings, progress: &dyn crate::Progress) -> anyhow::R
         resumed_at,
         warnings: r.warnings,
     })))
+}
+
+/// What makes `dir` hold an interrupted tuning, in words (`None`: it holds none): a
+/// `run.json` without the `compromise.json` that a finished run writes (a fresh run
+/// removes the old `compromise.json` before it records its `run.json`).
+fn interrupted_run(dir: &Path) -> Option<String> {
+    let (manifest, checkpoint) = (dir.join("run.json"), dir.join("checkpoint.json"));
+    if !manifest.exists() || dir.join("compromise.json").exists() {
+        return None;
+    }
+    Some(match Checkpoint::load(&checkpoint) {
+        Ok(cp) => format!("checkpoint.json at generation {}", cp.generation),
+        Err(_) if checkpoint.exists() => "an unreadable checkpoint.json".into(),
+        Err(_) => "run.json of a run stopped before its first checkpoint".into(),
+    })
 }
 
 /// `history.csv`: one row per generation.
@@ -1444,6 +1485,12 @@ pub fn summary(settings: &TuneSettings, finished: &Finished) -> String {
                 "resumed a finished run: it already had {g} generations, so none were run now; the files were written again from its checkpoint\n"
             );
         }
+        Some(0) => {
+            s += &format!(
+                "resumed a run stopped before its first checkpoint: ran it from its seed, generations 1 to {}\n",
+                result.generations
+            );
+        }
         Some(g) => {
             s += &format!(
                 "resumed at generation {g}: ran generations {} to {}\n",
@@ -1627,17 +1674,26 @@ pub fn test_problem(
 }
 
 /// The scenario's part of the resume manifest: its file (`path`, `null` for the embedded
-/// scenario), the resolved scenario's fingerprint, and `inputs`, every file read (the
-/// scenario file and a csv road's file) with the SHA-256 of its content, so that editing
-/// any of them makes `--resume` an error naming the file.
+/// scenario), the resolved scenario (`resolved`, every key with its default filled in, as
+/// `ridelab check` prints it) and its fingerprint, and `inputs`, every other file read (a
+/// csv road's) with the SHA-256 of its content. What the run computes on is compared, not
+/// how the file says it: a comment or a default written out does not block `--resume`, a
+/// changed value is an error naming its key, an edited csv road one naming the file.
 pub fn scenario_manifest(scenario: &Scenario) -> anyhow::Result<Value> {
+    let source = scenario.source().map(|p| p.display().to_string());
     let inputs: serde_json::Map<String, Value> = output::input_files(scenario)?
         .into_iter()
+        .filter(|(path, _)| Some(path) != source.as_ref())
         .map(|(path, sha)| (path, json!(format!("sha256:{sha}"))))
         .collect();
+    let resolved: Value = anyhow::Context::context(
+        toml::from_str(&scenario.to_toml()),
+        "the resolved scenario does not read back as TOML",
+    )?;
     Ok(json!({
-        "path": scenario.source().map(|p| p.display().to_string()),
+        "path": source,
         "fingerprint": output::scenario_fingerprint(scenario),
+        "resolved": resolved,
         "inputs": inputs,
     }))
 }

@@ -370,17 +370,30 @@ fn resume_fingerprints_the_csv_road_and_names_the_file() {
         "{e}"
     );
     assert!(!out.join("pareto.csv").exists());
-    // the scenario file too
+    // the scenario file: what it resolves to counts, not its bytes — a comment and a
+    // value written differently resume, a changed value is an error naming the key
     std::fs::write(&csv, "time_s,height_m\n0,0\n0.5,0.01\n1,0\n").unwrap();
     std::fs::write(
         &s,
-        "[road]\nkind = \"csv\"\npath = \"road.csv\"\n[simulation]\nduration = 1.0 # edited\n",
+        "# a comment\n[road]\nkind = \"csv\"\npath = \"road.csv\"\n[simulation]\nduration = 1.0 # edited\n",
+    )
+    .unwrap();
+    let o = tune(&s, &out, &["--controller", "smc", "--resume"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stdout(&o).contains("resumed at generation 2"),
+        "{}",
+        stdout(&o)
+    );
+    std::fs::write(
+        &s,
+        "[road]\nkind = \"csv\"\npath = \"road.csv\"\n[simulation]\nduration = 0.8\n",
     )
     .unwrap();
     let o = tune(&s, &out, &["--controller", "smc", "--resume"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(
-        stderr(&o).contains(&format!("{}: the file's content changed", s.display())),
+        stderr(&o).contains("target.scenario.resolved.simulation.duration: recorded 1.0, now 0.8"),
         "{}",
         stderr(&o)
     );

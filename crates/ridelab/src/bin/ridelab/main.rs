@@ -148,9 +148,14 @@ enum Command {
         /// Make the stability conditions of docs/model.md §4 constraints (else [tuning]).
         #[arg(long)]
         stability_constraint: bool,
-        /// Continue the interrupted run found in --out (same other arguments).
+        /// Continue the interrupted run found in --out (same other arguments); one
+        /// stopped before its first checkpoint starts again from its seed.
         #[arg(long)]
         resume: bool,
+        /// Start afresh in an --out that holds an interrupted run, discarding it (without
+        /// --force or --resume such a folder is an error).
+        #[arg(long, conflicts_with = "resume")]
+        force: bool,
         /// No progress bar.
         #[arg(long)]
         quiet: bool,
@@ -160,6 +165,13 @@ enum Command {
         /// Testing aid: stop after generation N as if interrupted (exit status 3).
         #[arg(long, hide = true, value_name = "N")]
         halt_after: Option<u64>,
+        /// Testing aid: after generation N, say so on standard error and wait forever
+        /// (for a test to kill the process at a known point).
+        #[arg(long, hide = true, value_name = "N")]
+        stall_after: Option<u64>,
+        /// Testing aid: the least time between two checkpoints (default 1 s).
+        #[arg(long, hide = true, value_name = "SECONDS")]
+        checkpoint_interval: Option<f64>,
     },
     /// Frequency response to sine roads (docs/model.md §13): writes DIR/frequency.csv and
     /// DIR/frequency.svg.
@@ -413,9 +425,12 @@ fn main() -> ExitCode {
             algorithm,
             stability_constraint,
             resume,
+            force,
             quiet,
             set,
             halt_after,
+            stall_after,
+            checkpoint_interval,
         } => (|| -> anyhow::Result<ExitCode> {
             let threads = threads
                 .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
@@ -496,6 +511,11 @@ fn main() -> ExitCode {
                 seed,
                 out,
                 resume,
+                force,
+                checkpoint_interval: checkpoint_interval
+                    .map(std::time::Duration::try_from_secs_f64)
+                    .transpose()
+                    .map_err(|e| InputError(format!("--checkpoint-interval: {e}")))?,
                 halt_after,
                 interrupt: Some(stop_on_ctrl_c()),
                 manifest,
@@ -507,7 +527,8 @@ fn main() -> ExitCode {
                 Target::Test(_) => vec![],
             };
             print_warnings(&early);
-            match tune::run(&settings, &Terminal::new(None, quiet))? {
+            let terminal = terminal::StallAfter(Terminal::new(None, quiet), stall_after);
+            match tune::run(&settings, &terminal)? {
                 Outcome::Finished(f) => {
                     print!("{}", tune::summary(&settings, &f));
                     let late: Vec<_> = f

@@ -100,3 +100,35 @@ pub fn print_warnings(warnings: &[Warning]) {
         eprintln!("warning: {}\n  check: {}", w.message, w.check);
     }
 }
+
+/// A [`Progress`] that after generation `N` (the hidden `tune --stall-after N`) says so on
+/// standard error and then waits forever, so that a test can kill the process at a known
+/// point of the run; otherwise the display it wraps.
+pub struct StallAfter<P>(pub P, pub Option<u64>);
+
+impl<P: Progress> Progress for StallAfter<P> {
+    fn note(&self, message: &str) {
+        self.0.note(message);
+    }
+
+    fn items(&self, label: &str, done: usize, total: usize) {
+        self.0.items(label, done, total);
+    }
+
+    fn generation(&self, status: &GenerationStatus) {
+        self.0.generation(status);
+        if self.1.is_some_and(|n| status.generation >= n) {
+            eprintln!(
+                "stalled after generation {} (--stall-after)",
+                status.generation
+            );
+            loop {
+                std::thread::park();
+            }
+        }
+    }
+
+    fn end(&self) {
+        self.0.end();
+    }
+}
