@@ -59,7 +59,7 @@ pub fn simulate_with(
     out: &Path,
     options: &SimulateOptions,
 ) -> anyhow::Result<()> {
-    let dir = output::prepare_dir(out)?;
+    let (dir, _lock) = output_folder(out)?;
     if scenario.half_car().is_some() {
         return simulate_half_car(scenario, out, &dir, options);
     }
@@ -146,7 +146,7 @@ pub fn frequency(
     threads: usize,
     quiet: bool,
 ) -> anyhow::Result<()> {
-    let dir = output::prepare_dir(out)?;
+    let (dir, _lock) = output_folder(out)?;
     let explicit = kinds.is_some();
     let kinds = kinds.unwrap_or_else(|| vec![scenario.controller().kind()]);
     let responses = frequency::responses(scenario, &kinds, threads, &Terminal::new(None, quiet))?;
@@ -217,7 +217,7 @@ pub fn robustness(
     threads: usize,
     quiet: bool,
 ) -> anyhow::Result<()> {
-    let dir = output::prepare_dir(out)?;
+    let (dir, _lock) = output_folder(out)?;
     let kinds = kinds.unwrap_or_else(|| vec![scenario.controller().kind()]);
     let study = Study::new(scenario, &kinds, seed)?;
     let n = samples.unwrap_or(scenario.uncertainty().samples());
@@ -298,7 +298,7 @@ pub fn robustness(
 pub fn compare(args: &compare::Args) -> anyhow::Result<()> {
     let scenario = Scenario::load_with(args.scenario.as_deref(), &args.set)?;
     let settings = compare::Settings::from_args(args, &scenario)?;
-    let dir = output::prepare_dir(&settings.out)?;
+    let (dir, _lock) = output_folder(&settings.out)?;
     let terminal = Terminal::new(Some("compare"), false);
     let mut study = compare::run_study(&settings, scenario, &terminal)?;
     terminal.note("rendering the figures and writing the report…");
@@ -327,7 +327,7 @@ pub fn compare(args: &compare::Args) -> anyhow::Result<()> {
 /// `ridelab reproduce`: run the study and write the report into `settings.out`.
 pub fn reproduce(args: &reproduce::Args) -> anyhow::Result<()> {
     let settings = reproduce::Settings::from_args(args)?;
-    let dir = output::prepare_dir(&settings.out)?;
+    let (dir, _lock) = output_folder(&settings.out)?;
     let terminal = Terminal::new(Some("reproduce"), false);
     let mut study = reproduce::run_study(&settings, &terminal)?;
     terminal.note("rendering the figures and writing the report…");
@@ -423,6 +423,14 @@ fn simulate_half_car(
     }
     println!("wrote {}", written.join(", "));
     Ok(())
+}
+
+/// The output folder `out`, created, checked writable and locked for this run
+/// ([`crate::lock`]); every command that writes files opens its folder through this.
+pub fn output_folder(out: &Path) -> anyhow::Result<(std::path::PathBuf, crate::lock::FolderLock)> {
+    let dir = output::prepare_dir(out)?;
+    let lock = crate::lock::lock(&dir)?;
+    Ok((dir, lock))
 }
 
 /// Write `files` (`(path in dir, contents)`) into `dir`, each atomically, creating the

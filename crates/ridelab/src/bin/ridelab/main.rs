@@ -12,6 +12,7 @@ use ridelab_study::{compare, reproduce, simulate, Scenario};
 use serde_json::json;
 
 mod commands;
+mod lock;
 mod terminal;
 
 use terminal::{print_warnings, Terminal};
@@ -520,6 +521,7 @@ fn main() -> ExitCode {
                 interrupt: Some(stop_on_ctrl_c()),
                 manifest,
             };
+            let (_, _lock) = commands::output_folder(&settings.out)?;
             print!("{}", tune::header(&settings));
             // the scenario's warnings now, those of the compromise's run at the end
             let early = match &settings.target {
