@@ -334,7 +334,7 @@ impl Evaluator {
         if let Some(on) = stability_constraint {
             s = s.with_stability_constraint(on);
         }
-        let problem = TuningProblem::new(&s, kind, threads_or_all(threads)).map_err(input_err)?;
+        let problem = TuningProblem::new(&s, kind, threads_or_all(threads)?).map_err(input_err)?;
         let vars = problem.var_names();
         let columns = plain
             .iter()

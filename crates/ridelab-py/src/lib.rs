@@ -203,11 +203,11 @@ pub(crate) fn py_dict_to_toml(d: &Bound<'_, PyDict>, at: &str) -> PyResult<toml:
     Ok(t)
 }
 
-/// The number of threads when Python gives none: all cores, as the CLI's `--threads`.
-pub(crate) fn threads_or_all(threads: Option<usize>) -> usize {
-    threads
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
-        .max(1)
+/// The number of threads of ``threads=``: all cores when Python gives none, at most the
+/// machine's cores, 0 an error — as the CLI's `--threads`
+/// ([`ridelab_study::progress::thread_count`]).
+pub(crate) fn threads_or_all(threads: Option<usize>) -> PyResult<usize> {
+    ridelab_study::progress::thread_count(threads, "threads").map_err(input_err)
 }
 
 /// ridelab: design and tune active suspension controllers (docs/model.md).

@@ -28,8 +28,11 @@ fn kinds(controllers: Option<Vec<String>>) -> PyResult<Option<Vec<ControllerKind
 }
 
 /// Indicators from their values in [`Indicators::NAMES`] order (the inverse of
-/// [`Indicators::named`]).
-fn indicators_from(v: &[f64]) -> Indicators {
+/// [`Indicators::named`]); `None` unless there is one value per name.
+fn indicators_from(v: &[f64]) -> Option<Indicators> {
+    if v.len() != Indicators::NAMES.len() {
+        return None;
+    }
     let get = |name: &str| {
         let i = Indicators::NAMES
             .iter()
@@ -37,7 +40,7 @@ fn indicators_from(v: &[f64]) -> Indicators {
             .expect("an indicator name");
         v[i]
     };
-    Indicators {
+    Some(Indicators {
         rci: get("rci"),
         rhi: get("rhi"),
         cei: get("cei"),
@@ -58,7 +61,7 @@ fn indicators_from(v: &[f64]) -> Indicators {
             mtvv: get("mtvv"),
             crest_factor: get("crest_factor"),
         },
-    }
+    })
 }
 
 /// Samples `a … b−1` of ``samples`` (an int n for 0 … n−1, a range with step 1, or None
@@ -267,17 +270,59 @@ impl RobustnessResult {
         rows: Vec<Row>,
     ) -> PyResult<Self> {
         let kinds = kinds(Some(controllers))?.unwrap_or_default();
-        let results = rows
-            .into_iter()
-            .map(|(index, values, runs)| SampleResult {
+        let keys = Study::new(&scenario.inner, &kinds, seed)
+            .map_err(input_err)?
+            .keys()
+            .len();
+        if stop < start || rows.len() != stop - start {
+            return Err(ScenarioError::new_err(format!(
+                "RobustnessResult: expected {} rows for samples range({start}, {stop}), found {}",
+                stop.saturating_sub(start),
+                rows.len()
+            )));
+        }
+        let mut results = Vec::with_capacity(rows.len());
+        for (j, (index, values, runs)) in rows.into_iter().enumerate() {
+            let bad = |what: String| {
+                ScenarioError::new_err(format!(
+                    "RobustnessResult: row {j} (sample {index}): {what}"
+                ))
+            };
+            if index != start + j {
+                return Err(bad(format!("expected sample {}", start + j)));
+            }
+            if values.len() != keys {
+                return Err(bad(format!(
+                    "expected {keys} drawn values, found {}",
+                    values.len()
+                )));
+            }
+            if runs.len() != kinds.len() {
+                return Err(bad(format!(
+                    "expected a run per controller ({}), found {}",
+                    kinds.len(),
+                    runs.len()
+                )));
+            }
+            let runs = runs
+                .iter()
+                .map(|r| match r.as_deref() {
+                    None => Ok(None),
+                    Some(v) => indicators_from(v).map(Some).ok_or_else(|| {
+                        bad(format!(
+                            "expected {} indicator values per run, found {}",
+                            Indicators::NAMES.len(),
+                            v.len()
+                        ))
+                    }),
+                })
+                .collect::<PyResult<Vec<_>>>()?;
+            results.push(SampleResult {
                 index,
                 values,
-                runs: runs
-                    .iter()
-                    .map(|r| r.as_deref().map(indicators_from))
-                    .collect(),
-            })
-            .collect();
+                runs,
+            });
+        }
         Ok(Self {
             scenario: scenario.clone(),
             kinds,
@@ -318,7 +363,7 @@ pub fn robustness(
             "--samples: expected at least 1 sample",
         ));
     }
-    let threads = threads_or_all(threads);
+    let threads = threads_or_all(threads)?;
     let results = py
         .detach(|| {
             let counter = Counter::new(&(), "robustness", stop - start);
@@ -358,7 +403,7 @@ pub fn frequency<'py>(
     for spec in &specs {
         s.build_controller(spec).map_err(input_err)?;
     }
-    let threads = threads_or_all(threads);
+    let threads = threads_or_all(threads)?;
     let responses = py
         .detach(|| freq::responses(s, &kinds, threads, &()))
         .map_err(py_err)?;

@@ -125,7 +125,7 @@ pub fn tune(
         s = s.with_stability_constraint(true);
     }
     let budget = Budget::resolve(s.tuning(), algorithm, pop, gen, seed).map_err(input_err)?;
-    let threads = threads_or_all(threads);
+    let threads = threads_or_all(threads)?;
     let (var_names, obj_names, files) = py
         .detach(|| {
             let (problem, result) = core::tune_in_memory(

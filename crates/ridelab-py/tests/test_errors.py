@@ -159,3 +159,45 @@ def test_the_half_car_is_refused_by_name_where_python_takes_only_the_quarter_car
     ):
         with pytest.raises(ridelab.ScenarioError, match="takes the quarter car so far"):
             call()
+
+
+def test_threads_are_capped_at_the_cores_and_zero_is_an_error(cli, tmp_path):
+    s = ridelab.Scenario.paper().replace({"simulation.duration": 0.5})
+    code, msg = cli_message(cli, "robustness", "--threads", 0, "--out", tmp_path)
+    assert code == 2
+    with pytest.raises(ridelab.ScenarioError) as e:
+        ridelab.robustness(s, 2, threads=0)
+    assert str(e.value) == msg.replace("--threads", "threads")
+    for call in (
+        lambda: ridelab.evaluate(s, ["k1", "k2"], [[1.43, 9.69]], threads=0),
+        lambda: ridelab.tune(s, "smc", pop=8, gen=2, threads=0),
+        lambda: ridelab.frequency(s, threads=0),
+    ):
+        with pytest.raises(ridelab.ScenarioError, match="threads: expected at least 1 thread, found 0"):
+            call()
+    # far more than the cores: capped (it once grew until the OOM killer ended it), and
+    # the same bits as one thread
+    values = np.column_stack([np.linspace(0.5, 9.0, 40), np.linspace(1.0, 40.0, 40)])
+    one = ridelab.evaluate(s, ["k1", "k2"], values, threads=1)
+    assert np.array_equal(ridelab.evaluate(s, ["k1", "k2"], values, threads=100000), one, equal_nan=True)
+    a = ridelab.robustness(s, 3, threads=1)
+    assert ridelab.robustness(s, 3, threads=100000).samples_csv == a.samples_csv
+
+
+def test_a_bad_pickled_robustness_result_is_an_error_not_a_panic():
+    s = ridelab.Scenario.from_toml(SCENARIOS / "quanser-rig-uncertain.toml").replace({"simulation.duration": 0.5})
+    r = ridelab.robustness(s, 2, controllers=["passive", "hosmc"])
+    restore, args = r.__reduce__()
+    assert restore(*args).samples_csv == r.samples_csv
+    scenario, controllers, seed, start, stop, rows = args
+    index, values, runs = rows[0]
+    bad_rows = [
+        ([(index, values, [runs[0][:3], runs[1]])] + rows[1:], "indicator values per run"),
+        ([(index, values, runs[:1])] + rows[1:], "a run per controller"),
+        ([(index, values[:1], runs)] + rows[1:], "drawn values"),
+        ([(index + 1, values, runs)] + rows[1:], "expected sample 0"),
+        (rows[:1], "expected 2 rows"),
+    ]
+    for bad, needle in bad_rows:
+        with pytest.raises(ridelab.ScenarioError, match=needle):
+            restore(scenario, controllers, seed, start, stop, bad)

@@ -6,6 +6,8 @@
 
 use std::sync::atomic::{AtomicUsize, Ordering};
 
+use crate::scenario::InputError;
+
 /// What a tuning reports after each generation.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct GenerationStatus {
@@ -81,7 +83,7 @@ pub fn parallel_map<T: Send>(
     f: impl Fn(usize) -> T + Sync,
 ) -> Vec<T> {
     let next = AtomicUsize::new(0);
-    let threads = threads.clamp(1, n.max(1));
+    let threads = at_most_cores(threads).min(n.max(1));
     let mut parts: Vec<Vec<(usize, T)>> = std::thread::scope(|s| {
         let handles: Vec<_> = (0..threads)
             .map(|_| {
@@ -111,11 +113,34 @@ pub fn parallel_map<T: Send>(
     all.into_iter().map(|p| p.1).collect()
 }
 
-/// The number of threads to use: `requested`, else every core.
-pub fn threads(requested: Option<usize>) -> usize {
-    requested
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
-        .max(1)
+/// The number of threads to use for `--threads`: see [`thread_count`].
+pub fn threads(requested: Option<usize>) -> Result<usize, InputError> {
+    thread_count(requested, "--threads")
+}
+
+/// The number of threads to use: `requested`, else every core, and never more than the
+/// machine's cores ([`std::thread::available_parallelism`]) — a thread beyond them only
+/// adds its own copy of the problem (memory) and switching, never a different result (the
+/// results do not depend on the thread count). `Some(0)` is an error naming `what` (the
+/// argument: `--threads`, `threads`).
+pub fn thread_count(requested: Option<usize>, what: &str) -> Result<usize, InputError> {
+    match requested {
+        Some(0) => Err(InputError(format!(
+            "{what}: expected at least 1 thread, found 0"
+        ))),
+        Some(n) => Ok(at_most_cores(n)),
+        None => Ok(cores()),
+    }
+}
+
+/// The machine's cores ([`std::thread::available_parallelism`], 1 if unknown).
+fn cores() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
+}
+
+/// `threads` within `1 ..= cores`: what every pool of simulation threads starts at most.
+pub fn at_most_cores(threads: usize) -> usize {
+    threads.clamp(1, cores())
 }
 
 /// A [`ridelab_moga::Observer`] that reports each generation to a [`Progress`].
@@ -165,5 +190,24 @@ impl ridelab_moga::Observer for GenerationObserver<'_> {
 impl Drop for GenerationObserver<'_> {
     fn drop(&mut self) {
         self.close();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn thread_counts_are_at_most_the_cores_and_zero_is_refused() {
+        let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+        assert_eq!(thread_count(None, "--threads").unwrap(), cores);
+        assert_eq!(thread_count(Some(1), "--threads").unwrap(), 1);
+        assert_eq!(thread_count(Some(100_000), "--threads").unwrap(), cores);
+        assert_eq!(
+            thread_count(Some(0), "threads").unwrap_err().0,
+            "threads: expected at least 1 thread, found 0"
+        );
+        assert_eq!(at_most_cores(0), 1);
+        assert_eq!(at_most_cores(usize::MAX), cores);
     }
 }

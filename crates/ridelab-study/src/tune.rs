@@ -276,7 +276,7 @@ impl TuningProblem {
             limits,
             constrained: t.stability_constraint(),
             delta: stability::delta(t.disturbance_bound(), scenario.vehicle().sprung_mass),
-            threads: threads.max(1),
+            threads: crate::progress::at_most_cores(threads),
             recorders: std::sync::Mutex::new(Vec::new()),
             workers: std::sync::OnceLock::new(),
         })
@@ -668,9 +668,12 @@ impl TuningProblem {
             return value;
         }
         let round = Round::new(batch.clone() as std::sync::Arc<dyn Jobs<TuningProblem>>);
+        // no more threads than the jobs of a batch (the first one's: a tuning's batches
+        // are its population), each worker holding a copy of the problem
+        let threads = self.threads.min(batch.count());
         let pool = self.workers.get_or_init(|| {
             std::sync::Mutex::new(Pool::start(
-                (1..self.threads).map(|_| self.worker_copy()).collect(),
+                (1..threads).map(|_| self.worker_copy()).collect(),
             ))
         });
         // one call at a time uses the workers; a concurrent one (two threads of a caller
@@ -678,7 +681,7 @@ impl TuningProblem {
         match pool.try_lock() {
             Ok(pool) => pool.run(&round, self, first),
             Err(_) => std::thread::scope(|s| {
-                for _ in 1..self.threads {
+                for _ in 1..threads {
                     crate::workers::simulation_thread()
                         .spawn_scoped(s, || round.work(self))
                         .expect("cannot start a simulation thread");

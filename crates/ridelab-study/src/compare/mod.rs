@@ -156,7 +156,7 @@ impl Settings {
             generations,
             seed: a.seed.unwrap_or(t.seed()),
             samples: a.samples,
-            threads: progress::threads(a.threads),
+            threads: progress::threads(a.threads)?,
         })
     }
 

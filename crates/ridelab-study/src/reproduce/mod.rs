@@ -139,15 +139,7 @@ impl Settings {
                 "--gen: expected at least 1 generation, found 0".into(),
             ));
         }
-        let threads = match a.threads {
-            Some(0) => {
-                return Err(InputError(
-                    "--threads: expected at least 1 thread, found 0".into(),
-                ))
-            }
-            Some(t) => t,
-            None => std::thread::available_parallelism().map_or(1, |n| n.get()),
-        };
+        let threads = crate::progress::threads(a.threads)?;
         Ok(Self {
             out: a.out.clone(),
             quick: a.quick,

@@ -140,7 +140,8 @@ enum Command {
         /// Seed of the ChaCha8 generator [default: [tuning] seed, else 1].
         #[arg(long, value_name = "S")]
         seed: Option<u64>,
-        /// Evaluation threads; results do not depend on it [default: all cores].
+        /// Evaluation threads, at most the machine's cores; results do not depend on it
+        /// [default: all cores].
         #[arg(long, value_name = "T")]
         threads: Option<usize>,
         /// The algorithm [default: [tuning] algorithm, else nsga2].
@@ -187,7 +188,8 @@ enum Command {
         /// DIR/frequency-<kind>.csv for each [default: the scenario's controller].
         #[arg(long, value_name = "LIST")]
         controllers: Option<String>,
-        /// Threads; results do not depend on it [default: all cores].
+        /// Threads, at most the machine's cores; results do not depend on it [default: all
+        /// cores].
         #[arg(long, value_name = "T")]
         threads: Option<usize>,
         /// No progress bar.
@@ -218,7 +220,8 @@ enum Command {
         /// Also write sample I as DIR/sample-I.toml (replays with ridelab simulate).
         #[arg(long, value_name = "I")]
         write_scenario: Option<usize>,
-        /// Threads; results do not depend on it [default: all cores].
+        /// Threads, at most the machine's cores; results do not depend on it [default: all
+        /// cores].
         #[arg(long, value_name = "T")]
         threads: Option<usize>,
         /// No progress bar.
@@ -265,7 +268,8 @@ struct CompareArgs {
     /// Also run every case on N plants drawn from [uncertainty] (docs/model.md §11).
     #[arg(long, value_name = "N")]
     samples: Option<usize>,
-    /// Threads; the results do not depend on it [default: all cores].
+    /// Threads, at most the machine's cores; the results do not depend on it [default:
+    /// all cores].
     #[arg(long, value_name = "T")]
     threads: Option<usize>,
     /// Override a scenario key (repeatable), as for simulate.
@@ -308,7 +312,8 @@ struct ReproduceArgs {
     /// Seed of both tunings (ChaCha8).
     #[arg(long, value_name = "S", default_value_t = 1)]
     seed: u64,
-    /// Evaluation threads; the results do not depend on it [default: all cores].
+    /// Evaluation threads, at most the machine's cores; the results do not depend on it
+    /// [default: all cores].
     #[arg(long, value_name = "T")]
     threads: Option<usize>,
 }
@@ -372,7 +377,7 @@ fn batch_inputs(
         .as_deref()
         .map(ridelab_study::frequency::parse_kinds)
         .transpose()?;
-    Ok((s, kinds, ridelab_study::progress::threads(threads)))
+    Ok((s, kinds, ridelab_study::progress::threads(threads)?))
 }
 
 fn main() -> ExitCode {
@@ -433,9 +438,7 @@ fn main() -> ExitCode {
             stall_after,
             checkpoint_interval,
         } => (|| -> anyhow::Result<ExitCode> {
-            let threads = threads
-                .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
-                .max(1);
+            let threads = ridelab_study::progress::threads(threads)?;
             let (target, tuning, what) = match (&problem, controller) {
                 (Some(name), _) => {
                     if scenario.is_some() || !set.is_empty() {
