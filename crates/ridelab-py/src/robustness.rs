@@ -30,8 +30,11 @@ fn kinds(controllers: Option<Vec<String>>) -> PyResult<Option<Vec<ControllerKind
 }
 
 /// Indicators from their values in [`Indicators::NAMES`] order (the inverse of
-/// [`Indicators::named`]).
-fn indicators_from(v: &[f64]) -> Indicators {
+/// [`Indicators::named`]); `None` unless there is one value per name.
+fn indicators_from(v: &[f64]) -> Option<Indicators> {
+    if v.len() != Indicators::NAMES.len() {
+        return None;
+    }
     let get = |name: &str| {
         let i = Indicators::NAMES
             .iter()
@@ -39,7 +42,7 @@ fn indicators_from(v: &[f64]) -> Indicators {
             .expect("an indicator name");
         v[i]
     };
-    Indicators {
+    Some(Indicators {
         rci: get("rci"),
         rhi: get("rhi"),
         cei: get("cei"),
@@ -60,7 +63,7 @@ fn indicators_from(v: &[f64]) -> Indicators {
             mtvv: get("mtvv"),
             crest_factor: get("crest_factor"),
         },
-    }
+    })
 }
 
 /// Samples `a … b−1` of ``samples`` (an int n for 0 … n−1, a range with step 1, or None
@@ -266,29 +269,61 @@ impl RobustnessResult {
     ) -> PyResult<Self> {
         let kinds = kinds(Some(controllers))?.unwrap_or_default();
         let half = scenario.inner.half_car().is_some();
-        let restore = |v: &[f64]| -> PyResult<Evaluated> {
-            let names = match half {
-                true => HalfCarIndicators::NAMES.len(),
-                false => Indicators::NAMES.len(),
+        let names = match half {
+            true => HalfCarIndicators::NAMES.len(),
+            false => Indicators::NAMES.len(),
+        };
+        let keys = Study::new(&scenario.inner, &kinds, seed)
+            .map_err(input_err)?
+            .keys()
+            .len();
+        if stop < start || rows.len() != stop - start {
+            return Err(ScenarioError::new_err(format!(
+                "RobustnessResult: expected {} rows for samples range({start}, {stop}), found {}",
+                stop.saturating_sub(start),
+                rows.len()
+            )));
+        }
+        let mut results = Vec::with_capacity(rows.len());
+        for (j, (index, values, runs)) in rows.into_iter().enumerate() {
+            let bad = |what: String| {
+                ScenarioError::new_err(format!(
+                    "RobustnessResult: row {j} (sample {index}): {what}"
+                ))
             };
-            if v.len() != names {
-                return Err(ScenarioError::new_err(format!(
-                    "a pickled RobustnessResult row has {} indicator values, expected {names}",
-                    v.len()
+            if index != start + j {
+                return Err(bad(format!("expected sample {}", start + j)));
+            }
+            if values.len() != keys {
+                return Err(bad(format!(
+                    "expected {keys} drawn values, found {}",
+                    values.len()
                 )));
             }
-            Ok(match half {
-                true => Evaluated::Half(
-                    HalfCarIndicators::from_values(v).expect("the count was checked"),
-                ),
-                false => Evaluated::Quarter(indicators_from(v)),
-            })
-        };
-        let mut results = Vec::with_capacity(rows.len());
-        for (index, values, runs) in rows {
+            if runs.len() != kinds.len() {
+                return Err(bad(format!(
+                    "expected a run per controller ({}), found {}",
+                    kinds.len(),
+                    runs.len()
+                )));
+            }
             let runs = runs
                 .iter()
-                .map(|r| r.as_deref().map(restore).transpose())
+                .map(|r| match r.as_deref() {
+                    None => Ok(None),
+                    Some(v) => match half {
+                        true => HalfCarIndicators::from_values(v).map(Evaluated::Half),
+                        false => indicators_from(v).map(Evaluated::Quarter),
+                    }
+                    .map(Some)
+                    .ok_or_else(|| {
+                        bad(format!(
+                            "expected {} indicator values per run, found {}",
+                            names,
+                            v.len()
+                        ))
+                    }),
+                })
                 .collect::<PyResult<Vec<_>>>()?;
             results.push(SampleResult {
                 index,
@@ -336,7 +371,7 @@ pub fn robustness(
             "--samples: expected at least 1 sample",
         ));
     }
-    let threads = threads_or_all(threads);
+    let threads = threads_or_all(threads)?;
     let results = py
         .detach(|| {
             let counter = Counter::new(&(), "robustness", stop - start);
@@ -374,7 +409,7 @@ pub fn frequency<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let s = &scenario.inner;
     let kinds = kinds(controllers)?.unwrap_or_else(|| vec![s.controller().kind()]);
-    let threads = threads_or_all(threads);
+    let threads = threads_or_all(threads)?;
     // every controller is checked before the first run (an input error)
     let specs: Vec<_> = kinds.iter().map(|&k| freq::spec_for(s, k)).collect();
     for spec in &specs {

@@ -13,6 +13,7 @@ use serde_json::json;
 
 mod commands;
 mod export;
+mod lock;
 mod terminal;
 
 use terminal::{print_warnings, Terminal};
@@ -140,7 +141,8 @@ enum Command {
         /// Seed of the ChaCha8 generator [default: [tuning] seed, else 1].
         #[arg(long, value_name = "S")]
         seed: Option<u64>,
-        /// Evaluation threads; results do not depend on it [default: all cores].
+        /// Evaluation threads, at most the machine's cores; results do not depend on it
+        /// [default: all cores].
         #[arg(long, value_name = "T")]
         threads: Option<usize>,
         /// The algorithm [default: [tuning] algorithm, else nsga2].
@@ -149,9 +151,14 @@ enum Command {
         /// Make the stability conditions of docs/model.md §4 constraints (else [tuning]).
         #[arg(long)]
         stability_constraint: bool,
-        /// Continue the interrupted run found in --out (same other arguments).
+        /// Continue the interrupted run found in --out (same other arguments); one
+        /// stopped before its first checkpoint starts again from its seed.
         #[arg(long)]
         resume: bool,
+        /// Start afresh in an --out that holds an interrupted run, discarding it (without
+        /// --force or --resume such a folder is an error).
+        #[arg(long, conflicts_with = "resume")]
+        force: bool,
         /// No progress bar.
         #[arg(long)]
         quiet: bool,
@@ -161,6 +168,13 @@ enum Command {
         /// Testing aid: stop after generation N as if interrupted (exit status 3).
         #[arg(long, hide = true, value_name = "N")]
         halt_after: Option<u64>,
+        /// Testing aid: after generation N, say so on standard error and wait forever
+        /// (for a test to kill the process at a known point).
+        #[arg(long, hide = true, value_name = "N")]
+        stall_after: Option<u64>,
+        /// Testing aid: the least time between two checkpoints (default 1 s).
+        #[arg(long, hide = true, value_name = "SECONDS")]
+        checkpoint_interval: Option<f64>,
     },
     /// Frequency response to sine roads (docs/model.md §13): writes DIR/frequency.csv and
     /// DIR/frequency.svg.
@@ -175,7 +189,8 @@ enum Command {
         /// DIR/frequency-<kind>.csv for each [default: the scenario's controller].
         #[arg(long, value_name = "LIST")]
         controllers: Option<String>,
-        /// Threads; results do not depend on it [default: all cores].
+        /// Threads, at most the machine's cores; results do not depend on it [default: all
+        /// cores].
         #[arg(long, value_name = "T")]
         threads: Option<usize>,
         /// No progress bar.
@@ -206,7 +221,8 @@ enum Command {
         /// Also write sample I as DIR/sample-I.toml (replays with ridelab simulate).
         #[arg(long, value_name = "I")]
         write_scenario: Option<usize>,
-        /// Threads; results do not depend on it [default: all cores].
+        /// Threads, at most the machine's cores; results do not depend on it [default: all
+        /// cores].
         #[arg(long, value_name = "T")]
         threads: Option<usize>,
         /// No progress bar.
@@ -266,7 +282,8 @@ struct CompareArgs {
     /// Also run every case on N plants drawn from [uncertainty] (docs/model.md §11).
     #[arg(long, value_name = "N")]
     samples: Option<usize>,
-    /// Threads; the results do not depend on it [default: all cores].
+    /// Threads, at most the machine's cores; the results do not depend on it [default:
+    /// all cores].
     #[arg(long, value_name = "T")]
     threads: Option<usize>,
     /// Override a scenario key (repeatable), as for simulate.
@@ -309,7 +326,8 @@ struct ReproduceArgs {
     /// Seed of both tunings (ChaCha8).
     #[arg(long, value_name = "S", default_value_t = 1)]
     seed: u64,
-    /// Evaluation threads; the results do not depend on it [default: all cores].
+    /// Evaluation threads, at most the machine's cores; the results do not depend on it
+    /// [default: all cores].
     #[arg(long, value_name = "T")]
     threads: Option<usize>,
 }
@@ -373,7 +391,7 @@ fn batch_inputs(
         .as_deref()
         .map(ridelab_study::frequency::parse_kinds)
         .transpose()?;
-    Ok((s, kinds, ridelab_study::progress::threads(threads)))
+    Ok((s, kinds, ridelab_study::progress::threads(threads)?))
 }
 
 fn main() -> ExitCode {
@@ -431,13 +449,14 @@ fn main() -> ExitCode {
             algorithm,
             stability_constraint,
             resume,
+            force,
             quiet,
             set,
             halt_after,
+            stall_after,
+            checkpoint_interval,
         } => (|| -> anyhow::Result<ExitCode> {
-            let threads = threads
-                .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
-                .max(1);
+            let threads = ridelab_study::progress::threads(threads)?;
             let (target, tuning, what) = match (&problem, controller) {
                 (Some(name), _) => {
                     if scenario.is_some() || !set.is_empty() {
@@ -514,10 +533,16 @@ fn main() -> ExitCode {
                 seed,
                 out,
                 resume,
+                force,
+                checkpoint_interval: checkpoint_interval
+                    .map(std::time::Duration::try_from_secs_f64)
+                    .transpose()
+                    .map_err(|e| InputError(format!("--checkpoint-interval: {e}")))?,
                 halt_after,
                 interrupt: Some(stop_on_ctrl_c()),
                 manifest,
             };
+            let (_, _lock) = commands::output_folder(&settings.out)?;
             print!("{}", tune::header(&settings));
             // the scenario's warnings now, those of the compromise's run at the end
             let early = match &settings.target {
@@ -525,7 +550,8 @@ fn main() -> ExitCode {
                 Target::Test(_) => vec![],
             };
             print_warnings(&early);
-            match tune::run(&settings, &Terminal::new(None, quiet))? {
+            let terminal = terminal::StallAfter(Terminal::new(None, quiet), stall_after);
+            match tune::run(&settings, &terminal)? {
                 Outcome::Finished(f) => {
                     print!("{}", tune::summary(&settings, &f));
                     let late: Vec<_> = f
