@@ -245,8 +245,12 @@ fn the_fmus_library_needs_only_the_c_runtime() {
     let d = tempfile::tempdir().unwrap();
     let dir = d.path().join("export");
     ok(ridelab(&["export", "--out", s(&dir)]), "export");
-    // the FMU's library is stored uncompressed: find it by its ELF magic after its name
     let fmu = std::fs::read(dir.join("paper.fmu")).unwrap();
+    // the same scenario gives the same FMU, byte for byte
+    let again = d.path().join("again");
+    ok(ridelab(&["export", "--out", s(&again)]), "export");
+    assert!(std::fs::read(again.join("paper.fmu")).unwrap() == fmu);
+    // the FMU's library is stored uncompressed: find it by its ELF magic after its name
     let name = b"binaries/linux64/ridelab_fmu.so";
     let at = fmu.windows(name.len()).position(|w| w == name).unwrap() + name.len();
     assert_eq!(&fmu[at..at + 4], b"\x7fELF");
