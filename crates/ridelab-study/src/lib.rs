@@ -18,6 +18,7 @@ pub mod frequency;
 pub mod half_car;
 pub mod labels;
 pub mod output;
+pub mod plausibility;
 pub mod progress;
 pub mod reproduce;
 pub mod robustness;

@@ -23,6 +23,7 @@
 //! | `force_saturated` | `\|u_cmd\| > force_limit` on at least [`SATURATED_FRACTION`] (50 %) of the samples | the command is then mostly `±force_limit`, a bang-bang controller: its gains are not what acts |
 //! | `rate_limited` | `\|u̇\|` at `rate_limit` on at least 50 % of the samples | likewise for the rate limit |
 //! | `sensor_blind` | a measured channel is 0 at every sample while its true state is not (quantisation coarser than twice the signal), or its noise's standard deviation exceeds the signal's largest magnitude | the controller then acts on quantisation or noise, not on the car |
+//! | `tire_softer_than_spring`, `wheel_heavier_than_body`, `modes_out_of_order`, `body_mode_out_of_range` | a corner's numbers look like a unit slip or its modes are in the wrong order | [`crate::plausibility`] |
 //! | `gain_on_bound` (tune) | a tuned parameter of the compromise lies on a bound of its search interval (within 0.1 % of the interval's width) | the best value may lie outside: widen `[tuning.bounds]` |
 //!
 //! A run that diverges is an error, not a warning; when the stability conditions were met,
@@ -63,7 +64,7 @@ pub struct Warning {
 }
 
 impl Warning {
-    fn new(code: &'static str, message: String, check: impl Into<String>) -> Self {
+    pub(crate) fn new(code: &'static str, message: String, check: impl Into<String>) -> Self {
         Self {
             code,
             message,
@@ -247,6 +248,9 @@ pub fn scenario(s: &Scenario) -> Vec<Warning> {
             ));
         }
     }
+
+    // the car's own numbers: units and modes (crate::plausibility)
+    w.extend(crate::plausibility::warnings(s));
 
     // the sampling against the car
     let f = fastest_frequency(s);

@@ -240,10 +240,12 @@ impl ParamKey {
     /// The values the parameter may take.
     pub fn domain(self) -> Domain {
         match self {
-            Self::SprungMass | Self::UnsprungMass | Self::ActuatorTimeConstant => Domain::Positive,
+            Self::SprungMass
+            | Self::UnsprungMass
+            | Self::TireStiffness
+            | Self::ActuatorTimeConstant => Domain::Positive,
             Self::SuspensionStiffness
             | Self::SuspensionDamping
-            | Self::TireStiffness
             | Self::TireDamping
             | Self::DisturbanceFrequency => Domain::NonNegative,
             Self::DisturbanceAmplitude => Domain::Any,

@@ -205,6 +205,7 @@ pub(super) fn scenario(
     let sensors = sensors(&ctx("sensors"), raw.sensors.unwrap_or_default())?;
     let (duration, sample_time) =
         simulation(&ctx("simulation"), raw.simulation.unwrap_or_default())?;
+    check_delay(&ctx("actuator"), &actuator, duration, sample_time)?;
     let tuning = tuning(file, raw.tuning.unwrap_or_default(), &disturbance)?;
     let uncertainty = uncertainty(
         file,
@@ -312,13 +313,14 @@ fn half_car(
     })
 }
 
-/// The first vehicle parameter out of range: masses > 0, the others ≥ 0, all finite.
+/// The first vehicle parameter out of range: masses and the tire stiffness > 0 (a tire
+/// without stiffness carries no load: no car), the others ≥ 0, all finite.
 pub(super) fn check_vehicle(p: &QuarterCarParams) -> Result<(), (&'static str, String)> {
     spec::positive::<raw::Kg>("sprung_mass", p.sprung_mass)?;
     spec::positive::<raw::Kg>("unsprung_mass", p.unsprung_mass)?;
     spec::non_negative::<raw::NPerM>("suspension_stiffness", p.suspension_stiffness)?;
     spec::non_negative::<raw::NsPerM>("suspension_damping", p.suspension_damping)?;
-    spec::non_negative::<raw::NPerM>("tire_stiffness", p.tire_stiffness)?;
+    spec::positive::<raw::NPerM>("tire_stiffness", p.tire_stiffness)?;
     spec::non_negative::<raw::NsPerM>("tire_damping", p.tire_damping)
 }
 
@@ -578,6 +580,26 @@ fn simulation(ctx: &Ctx, r: raw::RawSimulation) -> Result<(f64, f64), InputError
     let sample_time = ctx.positive("sample_time", r.sample_time, 1e-3)?;
     check_sampling(ctx, duration, sample_time)?;
     Ok((duration, sample_time))
+}
+
+/// A delay of at least the run's samples: no command ever reaches the car.
+fn check_delay(
+    ctx: &Ctx,
+    a: &ActuatorSpec,
+    duration: f64,
+    sample_time: f64,
+) -> Result<(), InputError> {
+    let samples = ridelab_sim::sample_count(duration, sample_time).unwrap_or(usize::MAX);
+    if a.delay_samples >= samples {
+        return Err(ctx.err(
+            "delay_samples",
+            format!(
+                "expected fewer samples than the run has ({samples}: [simulation] duration / sample_time), found {}: no command would reach the car",
+                a.delay_samples
+            ),
+        ));
+    }
+    Ok(())
 }
 
 fn check_sampling(ctx: &Ctx, duration: f64, sample_time: f64) -> Result<(), InputError> {
