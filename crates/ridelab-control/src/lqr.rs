@@ -60,10 +60,30 @@ pub(crate) fn law(k: &[f64; 4], x: &[f64; 4]) -> f64 {
     law_of(k, x)
 }
 
-/// [`law`] for any [`crate::Real`].
+/// [`law`] for any [`crate::Real`] and any number `N` of states:
+/// `ū = −(K1·x1 + K2·x2 + … + KN·xN)`, the products summed left to right
+/// ([`dot_of`]). The one implementation of the state-feedback law: the quarter car's
+/// ([`Lqr`], [`crate::lanes::LqrLanes`]) and each command's row of
+/// [`crate::mimo::StateFeedback`].
 #[inline(always)]
-pub fn law_of<V: crate::Real>(k: &[V; 4], x: &[V; 4]) -> V {
-    -(k[0] * x[0] + k[1] * x[1] + k[2] * x[2] + k[3] * x[3])
+pub fn law_of<V: crate::Real, const N: usize>(k: &[V; N], x: &[V; N]) -> V {
+    -dot_of(k, x)
+}
+
+/// `a1·b1 + a2·b2 + … + aN·bN`, each product rounded, then added left to right from the
+/// first (no fused multiply-add, so every implementation gives the same bits; `−0` for
+/// `N = 0`). Starting from the first product is the same, bit for bit, as starting from
+/// `−0` (`−0 + p = p` for every `p`), which is how `Iterator::sum` of `f64` starts.
+#[inline(always)]
+pub fn dot_of<V: crate::Real, const N: usize>(a: &[V; N], b: &[V; N]) -> V {
+    if N == 0 {
+        return V::splat(-0.0);
+    }
+    let mut s = a[0] * b[0];
+    for j in 1..N {
+        s = s + a[j] * b[j];
+    }
+    s
 }
 
 impl Controller for Lqr {

@@ -368,7 +368,7 @@ impl Simulator {
                         // and every fma of the step became a call
                         let mut next = [V::splat(0.0); N];
                         for i in 0..N {
-                            next[i] = crate::step_row(&phi[i], gamma[i], w[i], xs, u);
+                            next[i] = crate::step_row(&phi[i], &[gamma[i]], w[i], xs, &[u]);
                         }
                         // `in_range` of every state, on vectors, as the running maximum
                         // of |x|², compared with the limit once at the end: a state

@@ -301,22 +301,37 @@ struct Stage<const N: usize> {
 /// the state components, the vector dimension. (Stepping from `Stage`'s scalar Φ instead
 /// gives the same bits but made the 8-lane recording bank 10–15 % slower:
 /// `cargo bench -p ridelab-sim --bench simulate -- paper_scenario_soa`.)
-struct StepLanes<const N: usize, const L: usize> {
+pub(crate) struct StepLanes<const N: usize, const M: usize, const L: usize> {
     phi: [[[f64; L]; N]; N],
-    gamma: [[f64; L]; N],
+    /// `gamma[i][j]`: row `i` of `Γ_j`, the column of command `j`.
+    gamma: [[[f64; L]; M]; N],
 }
 
-impl<const N: usize, const L: usize> StepLanes<N, L> {
-    /// `x_{k+1} = Φ·x_k + Γ·ū_k + w_k` (the one formula of the step), per lane and row
-    /// `i` as `fma(Γi, ū, fma(Φi,N−1, x_N−1, … fma(Φi0, x0, wi)))`: fused multiply-adds
-    /// (one rounding each, `N + 1` operations a row), and the command enters last, so
-    /// that a single operation separates it from the next state on the loop's critical
-    /// path.
+impl<const N: usize, const M: usize, const L: usize> StepLanes<N, M, L> {
+    /// Φ and the columns `Γ_j` (`gamma[j]`) repeated across the lanes.
+    pub(crate) fn new(phi: &[[f64; N]; N], gamma: &[[f64; N]; M]) -> Self {
+        Self {
+            phi: core::array::from_fn(|i| core::array::from_fn(|j| [phi[i][j]; L])),
+            gamma: core::array::from_fn(|i| core::array::from_fn(|j| [gamma[j][i]; L])),
+        }
+    }
+
+    /// `x_{k+1} = Φ·x_k + Σ_j Γ_j·ū_{j,k} + w_k` (the one formula of the step), per lane
+    /// and row `i` as `fma(Γ_{M−1,i}, ū_{M−1}, … fma(Γ_{0,i}, ū_0, fma(Φi,N−1, x_N−1, …
+    /// fma(Φi0, x0, wi))))`: fused multiply-adds (one rounding each, `N + M` operations a
+    /// row), and the commands enter last, so that a single operation separates the last
+    /// of them from the next state on the loop's critical path.
     #[inline(always)]
-    fn advance(&self, w: &[f64; N], x: &[[f64; L]; N], u: &[f64; L]) -> [[f64; L]; N] {
+    pub(crate) fn advance(
+        &self,
+        w: &[f64; N],
+        x: &[[f64; L]; N],
+        u: &[[f64; L]; M],
+    ) -> [[f64; L]; N] {
         let mut next = [[0.0; L]; N];
         for i in 0..N {
             let r = &self.phi[i];
+            let g = &self.gamma[i];
             for l in 0..L {
                 let mut row = [0.0; N];
                 let mut column = [0.0; N];
@@ -324,7 +339,13 @@ impl<const N: usize, const L: usize> StepLanes<N, L> {
                     row[j] = r[j][l];
                     column[j] = x[j][l];
                 }
-                next[i][l] = step_row(&row, self.gamma[i][l], w[i], &column, u[l]);
+                let mut gamma = [0.0; M];
+                let mut command = [0.0; M];
+                for j in 0..M {
+                    gamma[j] = g[j][l];
+                    command[j] = u[j][l];
+                }
+                next[i][l] = step_row(&row, &gamma, w[i], &column, &command);
             }
         }
         next
@@ -332,20 +353,24 @@ impl<const N: usize, const L: usize> StepLanes<N, L> {
 }
 
 /// Row `i` of the state step (see [`StepLanes::advance`]) for any
-/// [`ridelab_control::Real`]: `phi` = `Φi·`, `gamma` = `Γi`, `w` = `wi`, the state `x`.
+/// [`ridelab_control::Real`]: `phi` = `Φi·`, `gamma[j]` = `Γ_{j,i}`, `w` = `wi`, the state
+/// `x` and the commands `u`.
 #[inline(always)]
-fn step_row<V: ridelab_control::Real, const N: usize>(
+fn step_row<V: ridelab_control::Real, const N: usize, const M: usize>(
     phi: &[V; N],
-    gamma: V,
+    gamma: &[V; M],
     w: f64,
     x: &[V; N],
-    u: V,
+    u: &[V; M],
 ) -> V {
     let mut s = phi[0].mul_add(x[0], V::splat(w));
     for j in 1..N {
         s = phi[j].mul_add(x[j], s);
     }
-    gamma.mul_add(u, s)
+    for j in 0..M {
+        s = gamma[j].mul_add(u[j], s);
+    }
+    s
 }
 
 /// The control rate `u̇_k = (ū_k − ū_{k−1})/Ts`, `u̇_0 = 0` (N/s), for any [`Real`]
@@ -362,7 +387,12 @@ fn rate_of<V: ridelab_control::Real>(k: usize, u: V, u_prev: V, inv_ts: V) -> V 
 
 /// [`rate_of`] for `L` lanes.
 #[inline(always)]
-fn rate<const L: usize>(k: usize, u: &[f64; L], u_prev: &[f64; L], inv_ts: f64) -> [f64; L] {
+pub(crate) fn rate<const L: usize>(
+    k: usize,
+    u: &[f64; L],
+    u_prev: &[f64; L],
+    inv_ts: f64,
+) -> [f64; L] {
     // a loop, not `array::from_fn`, whose closure is not always inlined (then it runs
     // outside the caller's instruction set)
     let mut r = [0.0; L];
@@ -386,7 +416,7 @@ fn norm2<V: ridelab_control::Real, const N: usize>(x: &[V; N]) -> V {
 /// Whether each lane of `x` is in the physical range: `|x|² ≤ limit²` (Euclidean norm of
 /// the whole state); false for NaN and ∞. A comparison per lane, so that it vectorises.
 #[inline(always)]
-fn in_range<const N: usize, const L: usize>(x: &[[f64; L]; N]) -> [bool; L] {
+pub(crate) fn in_range<const N: usize, const L: usize>(x: &[[f64; L]; N]) -> [bool; L] {
     let mut ok = [false; L];
     for l in 0..L {
         let mut column = [0.0; N];
@@ -425,11 +455,8 @@ pub struct Simulator {
 
 impl<const N: usize> Stage<N> {
     /// Φ and Γ with every coefficient repeated across `L` lanes, for [`StepLanes::advance`].
-    fn lanes<const L: usize>(&self) -> StepLanes<N, L> {
-        StepLanes {
-            phi: core::array::from_fn(|i| core::array::from_fn(|j| [self.phi[i][j]; L])),
-            gamma: core::array::from_fn(|i| [self.gamma[i]; L]),
-        }
+    fn lanes<const L: usize>(&self) -> StepLanes<N, 1, L> {
+        StepLanes::new(&self.phi, &[self.gamma])
     }
     fn new(
         plant: &QuarterCarPlant,
@@ -733,7 +760,12 @@ impl Simulator {
         let mut u_prev = [0.0; L];
         let ideal_sensors = self.sensors.is_ideal();
         let ideal_path = self.path.is_ideal();
-        let mut sensors = SensorLanes::<L>::new(self.sensors, &self.noise, self.ts);
+        let mut sensors = SensorLanes::<4, L>::new(
+            self.sensors.quantization,
+            self.sensors.velocity,
+            &self.noise,
+            self.ts,
+        );
         let mut path = PathLanes::<L>::new(self.path, self.ts);
         // the bank and the record live in locals during the run (see `LaneRecorder`)
         let step = stage.lanes::<L>();
@@ -746,7 +778,7 @@ impl Simulator {
             let meas: [[f64; L]; 4] = if ideal_sensors {
                 [x[0], x[1], x[2], x[3]]
             } else {
-                sensors.measure(k, &x)
+                sensors.measure(k, &[x[0], x[1], x[2], x[3]])
             };
             let reference = self.reference.get(k).copied().unwrap_or_default();
             let u_cmd = bank.commands(&meas, &reference, self.ts);
@@ -819,7 +851,7 @@ impl Simulator {
                 }
                 z = next;
             }
-            let mut next = step.advance(&stage.forcing[k], &x, &u);
+            let mut next = step.advance(&stage.forcing[k], &x, &[u]);
             let in_range = in_range(&next);
             if in_range.contains(&false) || alive.contains(&false) {
                 for l in 0..L {

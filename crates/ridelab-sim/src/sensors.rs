@@ -145,41 +145,53 @@ pub fn quantize(z: f64, q: f64) -> f64 {
     }
 }
 
-/// The per-run state of the sensors of `L` lanes.
+/// The per-run state of the sensors of `P` signals for `L` lanes: §9 on the true signals
+/// `s` (position–velocity pairs `s_{2j}`, `s_{2j+1}`), `m_i = Q_i(s_i + σ_i·n_i)`, and
+/// with differenced velocities `m_{2j+1,k} = (m_{2j,k} − m_{2j,k−1})/Ts` (`0` at `k = 0`).
+/// The one implementation of the sensors, for the quarter car (`P = 4`) and any plant.
 #[derive(Clone, Debug)]
-pub(crate) struct SensorLanes<'s, const L: usize> {
-    sensors: Sensors,
-    noise: &'s [[f64; 4]],
+pub(crate) struct SensorLanes<'s, const P: usize, const L: usize> {
+    quantization: [f64; P],
+    velocity: Velocity,
+    /// The scaled noise `σ_i·n_{i,k}` per sample (empty: none).
+    noise: &'s [[f64; P]],
     ts: f64,
-    prev: [[f64; L]; 2],
+    /// The measured positions of the previous sample, at their own index.
+    prev: [[f64; L]; P],
 }
 
-impl<'s, const L: usize> SensorLanes<'s, L> {
-    pub(crate) fn new(sensors: Sensors, noise: &'s [[f64; 4]], ts: f64) -> Self {
+impl<'s, const P: usize, const L: usize> SensorLanes<'s, P, L> {
+    pub(crate) fn new(
+        quantization: [f64; P],
+        velocity: Velocity,
+        noise: &'s [[f64; P]],
+        ts: f64,
+    ) -> Self {
         Self {
-            sensors,
+            quantization,
+            velocity,
             noise,
             ts,
-            prev: [[0.0; L]; 2],
+            prev: [[0.0; L]; P],
         }
     }
 
-    /// `m_k` of every lane from the true states `x` (rows 0–3 used).
+    /// `m_k` of every lane from the true signals `s` at sample `k`.
     #[inline(always)]
-    pub(crate) fn measure<const N: usize>(&mut self, k: usize, x: &[[f64; L]; N]) -> [[f64; L]; 4] {
-        let s = &self.sensors;
-        let mut m = [[0.0; L]; 4];
-        for i in 0..4 {
-            let q = s.quantization[i];
+    pub(crate) fn measure(&mut self, k: usize, s: &[[f64; L]; P]) -> [[f64; L]; P] {
+        let mut m = [[0.0; L]; P];
+        for i in 0..P {
+            let q = self.quantization[i];
             let n = self.noise.get(k).map_or(0.0, |w| w[i]);
             for l in 0..L {
-                m[i][l] = quantize(x[i][l] + n, q);
+                m[i][l] = quantize(s[i][l] + n, q);
             }
         }
-        if s.velocity == Velocity::Difference {
-            for (v, p) in [(1, 0), (3, 1)] {
+        if self.velocity == Velocity::Difference {
+            for v in (1..P).step_by(2) {
+                let p = v - 1;
                 for l in 0..L {
-                    let pos = m[v - 1][l];
+                    let pos = m[p][l];
                     m[v][l] = if k == 0 {
                         0.0
                     } else {
@@ -216,7 +228,7 @@ mod tests {
     #[test]
     fn differenced_velocities_by_hand() {
         let s = Sensors::new([0.0; 4], [0.25, 0.0, 0.0, 0.0], Velocity::Difference, 1).unwrap();
-        let mut lanes = SensorLanes::<1>::new(s, &[], 0.1);
+        let mut lanes = SensorLanes::<4, 1>::new(s.quantization, s.velocity, &[], 0.1);
         // ys on a 0.25 m grid: 0.1 → 0, 0.3 → 0.25, 0.4 → 0.5, 0.4 → 0.5
         let xs = [0.1, 0.3, 0.4, 0.4];
         let yus = [0.0, 0.01, 0.03, 0.06];

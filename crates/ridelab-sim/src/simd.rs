@@ -30,6 +30,8 @@ pub(crate) trait Vector: Real + From<f64> {
     fn flag_unless_at_most(self, bound: f64, flags: Self) -> Self;
     /// `flags` with `1` where `self` is not finite.
     fn flag_unless_finite(self, flags: Self) -> Self;
+    /// Whether any lane is nonzero (NaN included): whether any flag is set.
+    fn any_nonzero(self) -> bool;
 }
 
 /// The lanes of `F` vectors, lane by lane: row `l` holds lane `l` of every vector, in
@@ -73,6 +75,10 @@ impl Vector for f64 {
         } else {
             1.0
         }
+    }
+    #[inline(always)]
+    fn any_nonzero(self) -> bool {
+        self != 0.0
     }
 }
 
@@ -252,6 +258,11 @@ mod x86 {
                 F64x8(_mm512_mask_blend_pd(ok, _mm512_set1_pd(1.0), flags.0))
             }
         }
+        #[inline(always)]
+        fn any_nonzero(self) -> bool {
+            // SAFETY: see the module docs. `≠ 0` unordered: true for NaN.
+            unsafe { _mm512_cmp_pd_mask::<_CMP_NEQ_UQ>(self.0, _mm512_setzero_pd()) != 0 }
+        }
     }
 
     impl Real for F64x4 {
@@ -344,6 +355,13 @@ mod x86 {
             unsafe {
                 let ok = _mm256_cmp_pd::<_CMP_LT_OQ>(self.abs().0, _mm256_set1_pd(f64::INFINITY));
                 F64x4(_mm256_blendv_pd(_mm256_set1_pd(1.0), flags.0, ok))
+            }
+        }
+        #[inline(always)]
+        fn any_nonzero(self) -> bool {
+            // SAFETY: see the module docs. `≠ 0` unordered: true for NaN.
+            unsafe {
+                _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_NEQ_UQ>(self.0, _mm256_setzero_pd())) != 0
             }
         }
     }
