@@ -13,6 +13,10 @@
 //! (`P = 16`, `M = 4`). Each corner law regulates its corner to rest (the zero
 //! reference of docs/model.md §4).
 //!
+//! The quarter car's laws ([`crate::Smc`], [`crate::SuperTwisting`], [`crate::Skyhook`],
+//! [`crate::Passive`], [`crate::AnyController`], [`crate::Lqr`]) and their banks are also
+//! controllers of this shape, of 4 signals and 1 command, with the zero reference.
+//!
 //! Lanes: any array `[C; L]` of [`MultiController`]s is a [`MultiLanes`] bank (each lane
 //! stepped in turn); [`PerCorner`] of the quarter car's structure-of-arrays banks
 //! ([`crate::lanes::SmcLanes`], [`crate::lanes::SuperTwistingLanes`],
@@ -154,6 +158,59 @@ macro_rules! per_corner {
 
 per_corner!(2, 8);
 per_corner!(4, 16);
+
+/// A quarter car's law (or a bank of them) as a controller of any shape: its four
+/// signals `[ys, ẏs, yus, ẏus]` in, its one command out, with the zero reference of
+/// docs/model.md §4 (the bits of [`Controller::step`] with [`Measurement::regulate`], and
+/// of [`Lanes::commands`] with [`Reference::default`]).
+macro_rules! quarter_car_law {
+    ($($law:ty),*) => {$(
+        impl MultiController<4, 1> for $law {
+            #[inline]
+            fn commands(&mut self, m: &[f64; 4], dt: f64) -> [f64; 1] {
+                [Controller::step(self, &Measurement::regulate(*m), dt)]
+            }
+            fn reset(&mut self) {
+                Controller::reset(self);
+            }
+        }
+    )*};
+}
+
+quarter_car_law!(
+    crate::Passive,
+    crate::Smc,
+    crate::SuperTwisting,
+    crate::Skyhook,
+    crate::AnyController
+);
+
+macro_rules! quarter_car_bank {
+    ($($bank:ident),*) => {$(
+        impl<const L: usize> MultiLanes<4, 1, L> for crate::lanes::$bank<L> {
+            #[inline(always)]
+            fn commands(&mut self, m: &[[f64; L]; 4], dt: f64) -> [[f64; L]; 1] {
+                [Lanes::commands(self, m, &Reference::default(), dt)]
+            }
+            fn reset(&mut self) {
+                Lanes::reset(self);
+            }
+        }
+
+        impl<const L: usize> PackedMultiLanes<4, 1, L> for crate::lanes::$bank<L> {
+            type Packed<V: Real> = <Self as PackedLanes<L>>::Packed<V>;
+            fn pack<V: Real>(&self, load: impl Fn(&[f64; L]) -> V) -> Self::Packed<V> {
+                PackedLanes::pack(self, load)
+            }
+            #[inline(always)]
+            fn packed_commands<V: Real>(p: &mut Self::Packed<V>, m: &[V; 4], dt: f64) -> [V; 1] {
+                [<Self as PackedLanes<L>>::packed_commands(p, m, &Reference::default(), dt).0]
+            }
+        }
+    )*};
+}
+
+quarter_car_bank!(SmcLanes, SuperTwistingLanes, SkyhookLanes);
 
 /// Linear state feedback `c = −K·(T·m)` of `N` states from `P` signals, `M` commands.
 #[derive(Clone, Copy, Debug, PartialEq)]

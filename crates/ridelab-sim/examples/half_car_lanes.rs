@@ -15,8 +15,9 @@
 //! `PerCorner<SuperTwistingLanes>` through their lane arrays (`run_lanes`) and packed
 //! (`run_packed`), streaming to a recorder of the sums a tuning run needs (`Σy²` and
 //! `max |y|` of every output row, `Σū²`, `Σu̇²` per command, `Σa_w²`, `Σa_w⁴`, `max |a_w|`
-//! with the comfort filter) or to none; and the quarter car's fitness-only kernel
-//! (`Simulator::fitness_lanes`, 16 lanes), what its tuning runs.
+//! with the comfort filter) or to none; and the quarter car's tuning kernels, 16 lanes:
+//! the fitness-only one (`Simulator::fitness_lanes`) and, for objectives that need the
+//! comfort filter, the recording one with `IndicatorLanes` (`Simulator::run_lanes`).
 #![allow(clippy::needless_range_loop)]
 
 use std::time::Instant;
@@ -26,8 +27,10 @@ use ridelab_control::mimo::PerCorner;
 use ridelab_control::{NominalModel, SuperTwisting};
 use ridelab_model::road::Bump;
 use ridelab_model::{ActuatorModel, Disturbance, QuarterCar, QuarterCarParams, Road};
-use ridelab_sim::mimo::{MimoLaneRecorder, MimoLaneSample, MimoLayout, MimoSensors, MimoSimulator};
-use ridelab_sim::{CommandPath, FitnessBuffers, Simulator};
+use ridelab_sim::mimo::{MimoLaneRecorder, MimoLaneSample, MimoLayout, MimoSimulator};
+use ridelab_sim::{
+    CommandPath, FitnessBuffers, IndicatorLanes, LinearFilter, LoopConfig, Sensors, Simulator,
+};
 
 #[path = "../tests/common/half_car.rs"]
 mod half_car;
@@ -158,7 +161,7 @@ fn simulator(comfort: bool, n: usize) -> MimoSimulator<8, 2, 8> {
     half_car::simulator::<8>(
         ActuatorModel::Ideal,
         CommandPath::IDEAL,
-        MimoSensors::IDEAL,
+        Sensors::IDEAL,
         comfort,
         1e-3,
         n,
@@ -207,7 +210,7 @@ fn half_car_lanes<const L: usize>(comfort: bool, n: usize) -> f64 {
 
 fn main() {
     let n = 10_001;
-    let q = quarter(n);
+    let [q, q_comfort] = quarter(n);
     for comfort in [false, true] {
         println!(
             "half car, comfort filter {}:",
@@ -228,17 +231,25 @@ fn main() {
         half_car_lanes::<4>(comfort, n);
         let best = half_car_lanes::<8>(comfort, n).max(half_car_lanes::<16>(comfort, n));
         println!(
-            "  the best with the sums recorder against the quarter car's tuning kernel: {:.2}",
-            best / q
+            "  the best with the sums recorder against the quarter car's tuning kernel{}: {:.2}",
+            if comfort {
+                " with the comfort filter"
+            } else {
+                ""
+            },
+            best / if comfort { q_comfort } else { q }
         );
     }
 }
 
-/// The quarter car's tuning kernel on 16 lanes.
-fn quarter(n: usize) -> f64 {
+/// The quarter car's tuning kernels on 16 lanes: the fitness-only one (ψ1–ψ5, what its
+/// tuning runs), and the recording one with its indicator recorder and the comfort
+/// filter (what its tuning runs when an objective needs `a_w`).
+fn quarter(n: usize) -> [f64; 2] {
     let car = QuarterCar::new(QuarterCarParams::PAPER).unwrap();
     let road = Road::Bump(Bump::paper());
-    let quarter = Simulator::new(car, &road, &Disturbance::paper(), 1e-3, 10.0).unwrap();
+    let d = Disturbance::paper();
+    let quarter = Simulator::new(car, &road, &d, 1e-3, 10.0).unwrap();
     let c: [SuperTwisting; 16] = core::array::from_fn(|l| {
         SuperTwisting::new(
             NominalModel::PAPER,
@@ -251,12 +262,29 @@ fn quarter(n: usize) -> f64 {
     let b = SuperTwistingLanes::new(&c).unwrap();
     let mut buffers = FitnessBuffers::<16>::default();
     println!("quarter car:");
-    measure(
+    let fitness = measure(
         "16 lanes, fitness-only kernel (tuning)",
         (4 * n * 16) as f64,
         || {
             let f = quarter.fitness_lanes(&b, &mut buffers).unwrap();
             f[0].unwrap().psi2
         },
-    )
+    );
+    let config = LoopConfig {
+        comfort: Some(LinearFilter::iso2631_wk()),
+        ..LoopConfig::default()
+    };
+    let with_filter = Simulator::build(car, &road, &d, 1e-3, 10.0, &config).unwrap();
+    let mut rec = IndicatorLanes::<16>::new(&car).with_comfort(1e-3);
+    let mut bank = b;
+    let comfort = measure(
+        "16 lanes, recording kernel, comfort filter (tuning)",
+        (4 * n * 16) as f64,
+        || {
+            let r = with_filter.run_lanes(&mut bank, &mut rec);
+            assert!(r.iter().all(|r| r.is_ok()));
+            rec.lane(0).comfort.aw_rms
+        },
+    );
+    [fitness, comfort]
 }

@@ -1,19 +1,21 @@
 //! A linear filter driven by one continuous plant output, integrated exactly with the
-//! plant (docs/model.md §10): the ISO 2631-1 weighting of the sprung acceleration.
+//! plant (docs/model.md §10): the ISO 2631-1 weighting of a body acceleration, for a
+//! plant of any shape (`N` states, `M` held commands; the quarter car is `M = 1`).
 //!
 //! The filter `ż = A_f·z + b_f·y(t)`, `a = c_f·z`, is driven by the plant output
-//! `y = c·x + d·ū + Σ_c f_c·w_c` (for `ÿs`: the continuous acceleration, not its samples).
-//! Series connection gives one linear system of `N + M` states,
+//! `y = c·x + D·ū + Σ_c f_c·w_c` (for an acceleration: the continuous one, not its
+//! samples). Series connection gives one linear system of `N + 8` states,
 //!
 //! ```text
-//! d/dt [x; z] = [[A, 0], [b_f·c, A_f]]·[x; z] + [b; b_f·d]·ū + Σ_c [e_c; b_f·f_c]·w_c + [r_c; 0]·ẇ_c
+//! d/dt [x; z] = [[A, 0], [b_f·c, A_f]]·[x; z] + Σ_m [b_m; b_f·d_m]·ū_m + Σ_c [e_c; b_f·f_c]·w_c + [r_c; 0]·ẇ_c
 //! ```
 //!
 //! whose exact discretisation (the same block exponentials and input integrals as the
 //! plant's, [`crate::discrete`], [`crate::excitation`]) has the lower block rows
 //!
 //! ```text
-//! z_{k+1} = Φ_zz·z_k + Φ_zx·x_k + Γ_z·ū_k + w_{z,k}
+//! z_{k+1} = w_{z,k} + Σ_m Γ_{z,m}·ū_{m,k} + Φ_zz·z_k + Φ_zx·x_k        (each row summed in this order, unfused)
+//! a_w(t_k) = 0 + Σ_j c_{f,j}·z_{j,k}
 //! ```
 //!
 //! The plant's own update is untouched (its rows of the augmented system are the
@@ -23,12 +25,13 @@
 // Lane and matrix loops index several arrays by one index: clearest as index loops.
 #![allow(clippy::needless_range_loop)]
 
-use ridelab_model::plant::OutputRow;
-use ridelab_model::{LinearPlant, Signal};
+use ridelab_control::Real;
+use ridelab_model::{Channel, MimoOutputRow, MimoPlant, Signal};
 
 use crate::discrete::{step_matrices, Matrix};
 use crate::excitation::{Excitation, Input};
 use crate::linalg::mv;
+use crate::SimError;
 
 /// A strictly proper single-input single-output filter of `M` states.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -55,39 +58,66 @@ impl LinearFilter<8> {
     }
 }
 
-/// The filter's discrete update for a plant of `N` states.
+/// The discrete update of a filter of 8 states (the order of `Wk`) driven by one output
+/// row of a plant of `N` states and `M` commands.
 #[derive(Clone, Debug, PartialEq)]
 pub struct FilterStage<const N: usize, const M: usize> {
     /// `Φ_zz`.
-    pub phi_zz: [[f64; M]; M],
-    /// `Φ_zx`.
-    pub phi_zx: [[f64; N]; M],
-    /// `Γ_z`.
-    pub gamma: [f64; M],
+    pub phi_zz: [[f64; 8]; 8],
+    /// `Φ_zx` (rows: filter states).
+    pub phi_zx: [[f64; N]; 8],
+    /// `Γ_{z,m}` (one column per command).
+    pub gamma: [[f64; 8]; M],
     /// `c_f`.
-    pub c: [f64; M],
+    pub c: [f64; 8],
     /// `w_{z,k}`, `k = 0 … n−2`.
-    pub forcing: Vec<[f64; M]>,
+    pub forcing: Vec<[f64; 8]>,
 }
 
 impl<const N: usize, const M: usize> FilterStage<N, M> {
-    /// Discretise `filter` driven by `output` of `plant` whose inputs are `signals` (in
-    /// the plant's input order), at `ts` for `n` samples. `NM` must be `N + M`.
-    pub fn new<const NM: usize>(
-        plant: &LinearPlant<N>,
-        output: &OutputRow<N>,
-        filter: &LinearFilter<M>,
+    /// Discretise `filter` driven by `output` of `plant`, whose inputs are `signals` (in
+    /// the plant's input order), at `ts` (s) for `n` samples. The augmented system has
+    /// `N + 8` states, one of the sizes the crate instantiates (the quarter, the half and
+    /// the full car's: `N` = 4, 5, 8, 10, 14, 18); another is an error.
+    pub fn new(
+        plant: &MimoPlant<N, M>,
+        output: &MimoOutputRow<N, M>,
+        filter: &LinearFilter<8>,
+        signals: &[&dyn Signal],
+        ts: f64,
+        n: usize,
+    ) -> Result<Self, SimError> {
+        Ok(match N {
+            4 => Self::augmented::<12>(plant, output, filter, signals, ts, n),
+            5 => Self::augmented::<13>(plant, output, filter, signals, ts, n),
+            8 => Self::augmented::<16>(plant, output, filter, signals, ts, n),
+            10 => Self::augmented::<18>(plant, output, filter, signals, ts, n),
+            14 => Self::augmented::<22>(plant, output, filter, signals, ts, n),
+            18 => Self::augmented::<26>(plant, output, filter, signals, ts, n),
+            _ => {
+                return Err(SimError::Actuator(format!(
+                    "the comfort filter is not instantiated for a plant of {N} states"
+                )))
+            }
+        })
+    }
+
+    /// [`Self::new`] with `NM = N + 8`.
+    fn augmented<const NM: usize>(
+        plant: &MimoPlant<N, M>,
+        output: &MimoOutputRow<N, M>,
+        filter: &LinearFilter<8>,
         signals: &[&dyn Signal],
         ts: f64,
         n: usize,
     ) -> Self {
-        assert_eq!(NM, N + M, "the augmented system has N + M states");
-        assert_eq!(signals.len(), plant.inputs.len());
+        assert_eq!(NM, N + 8, "the augmented system has N + 8 states");
+        assert_eq!(signals.len(), plant.inputs.len(), "one signal per input");
         let mut a: Matrix<NM> = [[0.0; NM]; NM];
         for i in 0..N {
             a[i][..N].copy_from_slice(&plant.a[i]);
         }
-        for i in 0..M {
+        for i in 0..8 {
             for j in 0..N {
                 a[N + i][j] = filter.b[i] * output.state[j];
             }
@@ -96,7 +126,11 @@ impl<const N: usize, const M: usize> FilterStage<N, M> {
         let widen = |top: &[f64; N], low: &dyn Fn(usize) -> f64| -> [f64; NM] {
             core::array::from_fn(|i| if i < N { top[i] } else { low(i - N) })
         };
-        let command = widen(&plant.command, &|i| filter.b[i] * output.command);
+        let m = step_matrices(&a, ts);
+        let gamma: [[f64; NM]; M] = core::array::from_fn(|c| {
+            let b = widen(&plant.commands[c], &|i| filter.b[i] * output.command[c]);
+            mv(&m.j0, &b)
+        });
         let inputs: Vec<Input<'_, NM>> = plant
             .inputs
             .iter()
@@ -104,19 +138,17 @@ impl<const N: usize, const M: usize> FilterStage<N, M> {
             .zip(&output.inputs)
             .map(|((ch, &signal), &f)| Input {
                 signal,
-                channel: ridelab_model::Channel {
+                channel: Channel {
                     value: widen(&ch.value, &|i| filter.b[i] * f),
                     rate: widen(&ch.rate, &|_| 0.0),
                 },
             })
             .collect();
-        let m = step_matrices(&a, ts);
-        let gamma = mv(&m.j0, &command);
         let exc = Excitation::new(&a, &inputs, ts, n);
         Self {
             phi_zz: core::array::from_fn(|i| core::array::from_fn(|j| m.phi[N + i][N + j])),
             phi_zx: core::array::from_fn(|i| core::array::from_fn(|j| m.phi[N + i][j])),
-            gamma: core::array::from_fn(|i| gamma[N + i]),
+            gamma: core::array::from_fn(|c| core::array::from_fn(|i| gamma[c][N + i])),
             c: filter.c,
             forcing: exc
                 .forcing
@@ -124,5 +156,37 @@ impl<const N: usize, const M: usize> FilterStage<N, M> {
                 .map(|w| core::array::from_fn(|i| w[N + i]))
                 .collect(),
         }
+    }
+
+    /// `a_w = 0 + Σ_j c_j·z_j` for any [`Real`] (the one formula of the filter's output).
+    #[inline(always)]
+    pub(crate) fn output<V: Real>(&self, z: &[V; 8]) -> V {
+        let mut a = V::splat(0.0);
+        for j in 0..8 {
+            a = a + V::splat(self.c[j]) * z[j];
+        }
+        a
+    }
+
+    /// `z_{k+1} = w_{z,k} + Σ_m Γ_{z,m}·ū_m + Φ_zz·z_k + Φ_zx·x_k`, each row summed in that
+    /// order (unfused), for any [`Real`] (the one formula of the filter's update).
+    #[inline(always)]
+    pub(crate) fn advance<V: Real>(&self, k: usize, z: &[V; 8], x: &[V; N], u: &[V; M]) -> [V; 8] {
+        let wz = &self.forcing[k];
+        let mut next = [V::splat(0.0); 8];
+        for i in 0..8 {
+            let mut s = V::splat(wz[i]);
+            for j in 0..M {
+                s = s + V::splat(self.gamma[j][i]) * u[j];
+            }
+            for j in 0..8 {
+                s = s + V::splat(self.phi_zz[i][j]) * z[j];
+            }
+            for j in 0..N {
+                s = s + V::splat(self.phi_zx[i][j]) * x[j];
+            }
+            next[i] = s;
+        }
+        next
     }
 }

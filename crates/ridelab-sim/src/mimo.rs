@@ -25,7 +25,7 @@
 //!
 //! **Lanes.** [`MimoSimulator::run_lanes`] advances `L` controllers ([`MultiLanes`]) in
 //! lockstep on the same plant, inputs and sensor noise, and streams every sample to a
-//! [`MimoLaneRecorder`]. The lanes are held in SIMD vectors ([`crate::simd`]: eight per
+//! [`MimoLaneRecorder`]. The lanes are held in SIMD vectors (the crate's `simd` types: eight per
 //! AVX-512 register, four per AVX2 register, one per `f64` otherwise), several side by
 //! side, every formula written once over [`Real`] so that each lane gets the IEEE
 //! operations the scalar loop performs; the sensors, the command path and a bank that is
@@ -39,85 +39,24 @@
 //! (that sample is its last, marked dead), or at `k + 1` when the state it steps to has a
 //! Euclidean norm above [`crate::DIVERGENCE_LIMIT`] (or NaN).
 //!
-//! **Sensors** (§9) for `P` signals laid out in position–velocity pairs (`s_{2j}` a
-//! position, `s_{2j+1}` its rate: a quarter car's `[ys, ẏs, yus, ẏus]`, a half car's two
-//! corners `[zbf, żbf, zf, żf, zbr, żbr, zr, żr]`): `m_i = Q_i(s_i + σ_i·n_i)`, with `P`
-//! standard normal draws per sample from [`ridelab_model::random::Rng`] (the sensors'
-//! seed, stream 0) in signal order, sample after sample; with differenced velocities
-//! `m_{2j+1,k} = (m_{2j,k} − m_{2j,k−1})/Ts` for `k ≥ 1`, 0 at `k = 0`. For `P = 4` this
-//! is exactly [`crate::Sensors`]' sequence.
+//! **Sensors** (§9): [`Sensors`] of `P` signals (position–velocity pairs), the same
+//! stage and the same draws as the quarter car's (`P = 4`).
 
 // Matrix loops index several arrays by one index: clearest as index loops.
 #![allow(clippy::needless_range_loop)]
 
 use ridelab_control::mimo::{MultiController, MultiLanes, PackedMultiLanes};
 use ridelab_control::Real;
-use ridelab_model::random::Rng;
-use ridelab_model::{Channel, MimoOutputRow, MimoPlant, Signal};
+use ridelab_model::{MimoOutputRow, MimoPlant, Signal};
 
-use crate::augment::LinearFilter;
+use crate::augment::{FilterStage, LinearFilter};
 use crate::chain::{CommandPath, PathLanes};
 use crate::discrete::{step_matrices, Matrix};
 use crate::excitation::{Excitation, Input};
 use crate::linalg::mv;
-use crate::sensors::{SensorLanes, Velocity};
+use crate::sensors::{SensorLanes, Sensors};
 use crate::simd::Vector;
 use crate::{Diverged, SimError, MAX_SAMPLES};
-
-/// The sensors of `P` signals (see the module docs).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct MimoSensors<const P: usize> {
-    /// Noise standard deviations `σ_i` (the signal's unit), ≥ 0.
-    pub noise: [f64; P],
-    /// Quantisation steps `q_i` (the signal's unit), ≥ 0; 0: none.
-    pub quantization: [f64; P],
-    /// Where the velocities (odd signals) come from.
-    pub velocity: Velocity,
-    /// Seed of the noise.
-    pub seed: u64,
-}
-
-impl<const P: usize> MimoSensors<P> {
-    /// Exact measurements.
-    pub const IDEAL: Self = Self {
-        noise: [0.0; P],
-        quantization: [0.0; P],
-        velocity: Velocity::Measured,
-        seed: 1,
-    };
-
-    /// The quarter car's settings repeated for each of the `P/4` corners (`P` a multiple
-    /// of 4).
-    pub fn per_corner(s: &crate::Sensors) -> Self {
-        debug_assert_eq!(P % 4, 0);
-        Self {
-            noise: core::array::from_fn(|i| s.noise[i % 4]),
-            quantization: core::array::from_fn(|i| s.quantization[i % 4]),
-            velocity: s.velocity,
-            seed: s.seed,
-        }
-    }
-
-    pub(crate) fn is_ideal(&self) -> bool {
-        self.noise == [0.0; P]
-            && self.quantization == [0.0; P]
-            && self.velocity == Velocity::Measured
-    }
-
-    /// The scaled noise `σ_i·n_{i,k}` of `n` samples (empty if every `σ_i` is 0).
-    fn noise_samples(&self, n: usize) -> Vec<[f64; P]> {
-        if self.noise == [0.0; P] {
-            return Vec::new();
-        }
-        let mut rng = Rng::new(self.seed, 0);
-        (0..n)
-            .map(|_| {
-                let z: [f64; P] = core::array::from_fn(|_| rng.normal());
-                core::array::from_fn(|i| self.noise[i] * z[i])
-            })
-            .collect()
-    }
-}
 
 /// The loop's settings beyond the plant.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -125,19 +64,9 @@ pub struct MimoConfig<const P: usize> {
     /// Saturation, rate limit and delay, the same for every command.
     pub path: CommandPath,
     /// What the controller measures.
-    pub sensors: MimoSensors<P>,
+    pub sensors: Sensors<P>,
     /// The comfort filter and the output row it weights (`None`: `a_w` is not computed).
     pub comfort: Option<(LinearFilter<8>, usize)>,
-}
-
-/// The Wk filter's discrete update, driven by one output row.
-#[derive(Clone, Debug)]
-struct FilterStage<const N: usize, const M: usize> {
-    phi_zz: [[f64; 8]; 8],
-    phi_zx: [[f64; 8]; N],
-    gamma: [[f64; 8]; M],
-    c: [f64; 8],
-    forcing: Vec<[f64; 8]>,
 }
 
 /// One recorded run: every sample's time, state, inputs, commands, outputs and
@@ -356,7 +285,7 @@ pub struct MimoSimulator<const N: usize, const M: usize, const P: usize> {
     outputs: Vec<MimoOutputRow<N, M>>,
     measure: [[f64; N]; P],
     path: CommandPath,
-    sensors: MimoSensors<P>,
+    sensors: Sensors<P>,
     noise: Vec<[f64; P]>,
     filter: Option<FilterStage<N, M>>,
 }
@@ -409,19 +338,7 @@ impl<const N: usize, const M: usize, const P: usize> MimoSimulator<N, M, P> {
                 let out = outputs
                     .get(row)
                     .ok_or_else(|| SimError::Actuator(format!("no output row {row} to weight")))?;
-                Some(match N {
-                    4 => filter_stage::<N, M, 12>(plant, out, &f, signals, ts, n),
-                    5 => filter_stage::<N, M, 13>(plant, out, &f, signals, ts, n),
-                    8 => filter_stage::<N, M, 16>(plant, out, &f, signals, ts, n),
-                    10 => filter_stage::<N, M, 18>(plant, out, &f, signals, ts, n),
-                    14 => filter_stage::<N, M, 22>(plant, out, &f, signals, ts, n),
-                    18 => filter_stage::<N, M, 26>(plant, out, &f, signals, ts, n),
-                    _ => {
-                        return Err(SimError::Actuator(format!(
-                            "the comfort filter is not instantiated for a plant of {N} states"
-                        )))
-                    }
-                })
+                Some(FilterStage::new(plant, out, &f, signals, ts, n)?)
             }
         };
         Ok(Self {
@@ -659,20 +576,10 @@ impl<const N: usize, const M: usize, const P: usize> MimoSimulator<N, M, P> {
             })
             .map(|(i, j, c)| (i, j, V::splat(c)))
             .collect();
-        let rows: Vec<Row<V, N, M>> = self
-            .outputs
-            .iter()
-            .map(|r| {
-                let inputs = nonzero(&r.inputs[..r.inputs.len().min(self.inputs.len())]);
-                (splat(&r.state), splat(&r.command), inputs)
-            })
+        let rows: Vec<Row<V>> = (self.outputs.iter())
+            .map(|r| Row::new(r, self.inputs.len()))
             .collect();
-        let mut sensors = SensorLanes::<P, L>::new(
-            self.sensors.quantization,
-            self.sensors.velocity,
-            &self.noise,
-            self.ts,
-        );
+        let mut sensors = SensorLanes::<P, L>::new(&self.sensors, &self.noise, self.ts);
         let mut paths: [PathLanes<L>; M] =
             core::array::from_fn(|_| PathLanes::new(self.path, self.ts));
         // the sample's per-lane arrays
@@ -762,9 +669,10 @@ impl<const N: usize, const M: usize, const P: usize> MimoSimulator<N, M, P> {
             }
             // the output rows, the vectors side by side (their sums are chains of
             // dependent additions: independent chains overlap)
-            for (yr, (c, d, f)) in ys.iter_mut().zip(&rows) {
+            for (yr, row) in ys.iter_mut().zip(&rows) {
+                let y = row.eval(&x, &u, &w);
                 for g in 0..G {
-                    row_of(c, d, f, &x[g], &u[g], &w).store(&mut yr[at(g)..]);
+                    y[g].store(&mut yr[at(g)..]);
                 }
             }
             recorder.record(
@@ -926,34 +834,57 @@ impl<
     }
 }
 
-/// An output row in the kernel: `c` and `d` in vectors, the inputs' nonzero coefficients.
-type Row<V, const N: usize, const M: usize> = ([V; N], [V; M], Vec<(usize, f64)>);
+/// An output row `y = c·x + D·ū + F·w` in the kernel: its nonzero coefficients
+/// (`nonzero`), those of the state and the commands repeated across the lanes.
+struct Row<V> {
+    state: Vec<(usize, V)>,
+    command: Vec<(usize, V)>,
+    inputs: Vec<(usize, f64)>,
+}
 
-/// `y = 0 + Σ_j c_j·x_j + Σ_j d_j·ū_j + Σ_c f_c·w_c`, summed left to right (unfused),
-/// the inputs `w` shared by the lanes, `f` the inputs' nonzero coefficients `(c, f_c)`:
-/// [`MimoOutputRow::evaluate`] for any [`Real`] (the terms of zero input coefficients
-/// change no sum that starts at `+0`), with the coefficients `c`, `d` repeated across the
-/// lanes (and for a measured signal `S_i·x`, no `d` and no `f`).
-#[inline(always)]
-fn row_of<V: Real, const N: usize, const M: usize>(
-    c: &[V; N],
-    d: &[V; M],
-    f: &[(usize, f64)],
-    x: &[V; N],
-    u: &[V; M],
-    w: &[f64],
-) -> V {
-    let mut s = V::splat(0.0);
-    for j in 0..N {
-        s = s + c[j] * x[j];
+impl<V: Real> Row<V> {
+    /// The row `r` of a plant with `channels` inputs.
+    fn new<const N: usize, const M: usize>(r: &MimoOutputRow<N, M>, channels: usize) -> Self {
+        let splat = |v: &[f64]| -> Vec<(usize, V)> {
+            (nonzero(v).into_iter())
+                .map(|(j, c)| (j, V::splat(c)))
+                .collect()
+        };
+        Self {
+            state: splat(&r.state),
+            command: splat(&r.command),
+            inputs: nonzero(&r.inputs[..r.inputs.len().min(channels)]),
+        }
     }
-    for j in 0..M {
-        s = s + d[j] * u[j];
+
+    /// `y = 0 + Σ c·x + Σ d·ū + Σ f·w` of `G` vectors of lanes side by side, the terms in
+    /// the order of [`MimoOutputRow::evaluate`] without those whose coefficient is zero.
+    #[inline(always)]
+    fn eval<const N: usize, const M: usize, const G: usize>(
+        &self,
+        x: &[[V; N]; G],
+        u: &[[V; M]; G],
+        w: &[f64],
+    ) -> [V; G] {
+        let mut s = [V::splat(0.0); G];
+        for &(j, c) in &self.state {
+            for g in 0..G {
+                s[g] = s[g] + c * x[g][j];
+            }
+        }
+        for &(j, d) in &self.command {
+            for g in 0..G {
+                s[g] = s[g] + d * u[g][j];
+            }
+        }
+        for &(i, f) in &self.inputs {
+            let p = V::splat(f * w[i]);
+            for g in 0..G {
+                s[g] = s[g] + p;
+            }
+        }
+        s
     }
-    for &(i, fi) in f {
-        s = s + V::splat(fi * w[i]);
-    }
-    s
 }
 
 /// The measured signals `m_i = 0 + Σ_j S_ij·x_j` of `G` vectors of lanes (`m` zero on
@@ -972,8 +903,9 @@ fn measured<V: Real, const N: usize, const P: usize, const G: usize>(
 }
 
 /// The nonzero coefficients `(index, c)` of `v`, in order. Where they multiply finite
-/// values in a sum that starts at `+0` (the measured signals, the inputs' terms of an
-/// output row), the others may be left out: a zero coefficient adds `±0`, which leaves
+/// values in a sum that starts at `+0` (the measured signals and the output rows: the
+/// states, the commands of a lane still alive and the inputs are finite), the others may
+/// be left out: a zero coefficient adds `±0`, which leaves
 /// unchanged every sum that is not `−0`, and such a sum never is (in round-to-nearest only
 /// `−0 + −0` is `−0`).
 fn nonzero(v: &[f64]) -> Vec<(usize, f64)> {
@@ -984,108 +916,10 @@ fn nonzero(v: &[f64]) -> Vec<(usize, f64)> {
         .collect()
 }
 
-/// `v` in every lane, component by component.
-#[inline(always)]
-fn splat<V: Real, const K: usize>(v: &[f64; K]) -> [V; K] {
-    let mut r = [V::splat(0.0); K];
-    for i in 0..K {
-        r[i] = V::splat(v[i]);
-    }
-    r
-}
-
-impl<const N: usize, const M: usize> FilterStage<N, M> {
-    /// `a_w = 0 + Σ_j c_j·z_j`.
-    #[inline(always)]
-    fn output<V: Real>(&self, z: &[V; 8]) -> V {
-        let mut a = V::splat(0.0);
-        for j in 0..8 {
-            a = a + V::splat(self.c[j]) * z[j];
-        }
-        a
-    }
-
-    /// `z_{k+1} = w_{z,k} + Σ_m Γ_{z,m}·ū_m + Φ_zz·z_k + Φ_zx·x_k`, each row summed in that
-    /// order (unfused).
-    #[inline(always)]
-    fn advance<V: Real>(&self, k: usize, z: &[V; 8], x: &[V; N], u: &[V; M]) -> [V; 8] {
-        let wz = &self.forcing[k];
-        let mut next = [V::splat(0.0); 8];
-        for i in 0..8 {
-            let mut s = V::splat(wz[i]);
-            for j in 0..M {
-                s = s + V::splat(self.gamma[j][i]) * u[j];
-            }
-            for j in 0..8 {
-                s = s + V::splat(self.phi_zz[i][j]) * z[j];
-            }
-            for j in 0..N {
-                s = s + V::splat(self.phi_zx[j][i]) * x[j];
-            }
-            next[i] = s;
-        }
-        next
-    }
-}
-
-/// The filter driven by `output` of `plant`, augmented and discretised (`NM = N + 8`).
-fn filter_stage<const N: usize, const M: usize, const NM: usize>(
-    plant: &MimoPlant<N, M>,
-    output: &MimoOutputRow<N, M>,
-    filter: &LinearFilter<8>,
-    signals: &[&dyn Signal],
-    ts: f64,
-    n: usize,
-) -> FilterStage<N, M> {
-    assert_eq!(NM, N + 8, "the augmented system has N + 8 states");
-    let mut a: Matrix<NM> = [[0.0; NM]; NM];
-    for i in 0..N {
-        a[i][..N].copy_from_slice(&plant.a[i]);
-    }
-    for i in 0..8 {
-        for j in 0..N {
-            a[N + i][j] = filter.b[i] * output.state[j];
-        }
-        a[N + i][N..].copy_from_slice(&filter.a[i]);
-    }
-    let widen = |top: &[f64; N], low: &dyn Fn(usize) -> f64| -> [f64; NM] {
-        core::array::from_fn(|i| if i < N { top[i] } else { low(i - N) })
-    };
-    let m = step_matrices(&a, ts);
-    let gamma: [[f64; NM]; M] = core::array::from_fn(|c| {
-        let b = widen(&plant.commands[c], &|i| filter.b[i] * output.command[c]);
-        mv(&m.j0, &b)
-    });
-    let inputs: Vec<Input<'_, NM>> = plant
-        .inputs
-        .iter()
-        .zip(signals)
-        .zip(&output.inputs)
-        .map(|((ch, &signal), &f)| Input {
-            signal,
-            channel: Channel {
-                value: widen(&ch.value, &|i| filter.b[i] * f),
-                rate: widen(&ch.rate, &|_| 0.0),
-            },
-        })
-        .collect();
-    let exc = Excitation::new(&a, &inputs, ts, n);
-    FilterStage {
-        phi_zz: core::array::from_fn(|i| core::array::from_fn(|j| m.phi[N + i][N + j])),
-        phi_zx: core::array::from_fn(|j| core::array::from_fn(|i| m.phi[N + i][j])),
-        gamma: core::array::from_fn(|c| core::array::from_fn(|i| gamma[c][N + i])),
-        c: filter.c,
-        forcing: exc
-            .forcing
-            .iter()
-            .map(|w| core::array::from_fn(|i| w[N + i]))
-            .collect(),
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use ridelab_model::random::Rng;
 
     /// Values with zeros of both signs, tiny and large magnitudes, and cancellations.
     fn values(seed: u64, count: usize) -> Vec<f64> {
@@ -1102,7 +936,7 @@ mod tests {
     }
 
     #[test]
-    fn rows_without_zero_input_terms_are_evaluate_bit_for_bit() {
+    fn rows_without_zero_terms_are_evaluate_bit_for_bit() {
         for seed in 0..2000 {
             let v = values(seed, 8 + 2 + 3 + 8 + 2 + 3);
             let mut row = MimoOutputRow::<8, 2> {
@@ -1119,7 +953,7 @@ mod tests {
             let u = [v[21], v[22]];
             let w = &v[23..26];
             let want = row.evaluate(&x, &u, w);
-            let got = row_of(&row.state, &row.command, &nonzero(&row.inputs), &x, &u, w);
+            let got = Row::<f64>::new(&row, w.len()).eval(&[x], &[u], w)[0];
             assert_eq!(got.to_bits(), want.to_bits(), "seed {seed}");
             // a measured signal: the state terms alone, the zero ones left out
             let dense = MimoOutputRow::<8, 0> {

@@ -1,22 +1,25 @@
-//! The sensor stage between the plant and the controller (docs/model.md §9).
-//!
-//! For each measured quantity `i = 1…4` (`ys, ẏs, yus, ẏus`; m, m/s, m, m/s):
+//! The sensor stage between the plant and the controller (docs/model.md §9), for `P`
+//! measured signals laid out in position–velocity pairs: `s_{2j}` a position and
+//! `s_{2j+1}` its rate (the quarter car's `[ys, ẏs, yus, ẏus]`, `P = 4`; a half car's
+//! corners `[zbf, żbf, zf, żf, zbr, żbr, zr, żr]`, `P = 8`; m, m/s). For each signal
+//! `i = 1…P`:
 //!
 //! ```text
-//! m_{i,k} = Q_i(x_i(t_k) + σ_i·n_{i,k}),     Q_i(z) = q_i·round(z/q_i)   (q_i = 0: Q_i(z) = z)
+//! m_{i,k} = Q_i(s_i(t_k) + σ_i·n_{i,k}),     Q_i(z) = q_i·round(z/q_i)   (q_i = 0: Q_i(z) = z)
 //! ```
 //!
 //! `round` is half away from zero. `n_{i,k}` are standard normal draws of
 //! [`ridelab_model::random::Rng`] with the sensors' seed, stream 0, drawn in the order
-//! `n_{1,0}, n_{2,0}, n_{3,0}, n_{4,0}, n_{1,1}, …` — four per sample, always, whatever
-//! `σ` is zero, so that changing one sensor's noise leaves the others' draws alone. The
-//! noise depends on the sample only, not on the lane: every controller of a tuning batch
-//! sees the same noise sequence.
+//! `n_{1,0}, n_{2,0}, …, n_{P,0}, n_{1,1}, …` — `P` per sample, always, whatever `σ` is
+//! zero, so that changing one sensor's noise leaves the others' draws alone. The noise
+//! depends on the sample only, not on the lane: every controller of a tuning batch sees
+//! the same noise sequence.
 //!
 //! With [`Velocity::Difference`] (encoders) the velocities are backward differences of
-//! the measured positions, `m_{2,k} = (m_{1,k} − m_{1,k−1})/Ts`,
-//! `m_{4,k} = (m_{3,k} − m_{3,k−1})/Ts` for `k ≥ 1` and 0 at `k = 0`; `σ2, σ4, q2, q4`
-//! must then be 0.
+//! the measured positions, `m_{2j+1,k} = (m_{2j,k} − m_{2j,k−1})/Ts` (signals numbered from
+//! 0: the quarter car's `m_{2,k} = (m_{1,k} − m_{1,k−1})/Ts` and `m_{4,k} = (m_{3,k} −
+//! m_{3,k−1})/Ts` of §9) for `k ≥ 1` and 0 at `k = 0`; the velocities' `σ` and `q` must
+//! then be 0.
 //!
 //! Indicators are always computed from the true state.
 
@@ -35,20 +38,20 @@ pub enum Velocity {
     Difference,
 }
 
-/// The sensors' settings.
+/// The sensors' settings for `P` signals (the quarter car's are `Sensors<4>`).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Sensors {
-    /// Noise standard deviations `σ1…σ4` (m, m/s, m, m/s), ≥ 0.
-    pub noise: [f64; 4],
-    /// Quantisation steps `q1…q4` (m, m/s, m, m/s), ≥ 0 (0: none).
-    pub quantization: [f64; 4],
+pub struct Sensors<const P: usize> {
+    /// Noise standard deviations `σ_i` (the signal's unit: m, m/s), ≥ 0.
+    pub noise: [f64; P],
+    /// Quantisation steps `q_i` (the signal's unit), ≥ 0 (0: none).
+    pub quantization: [f64; P],
     /// Measured or differenced velocities.
     pub velocity: Velocity,
     /// Seed of the noise.
     pub seed: u64,
 }
 
-impl Default for Sensors {
+impl<const P: usize> Default for Sensors<P> {
     fn default() -> Self {
         Self::IDEAL
     }
@@ -72,26 +75,26 @@ pub enum SensorError {
     DifferencedVelocity {
         /// `noise` or `quantization`.
         what: &'static str,
-        /// 1 or 3.
+        /// An odd index (a velocity: 1 or 3 for the quarter car).
         index: usize,
         /// The value.
         value: f64,
     },
 }
 
-impl Sensors {
-    /// Exact measurements: the controller reads the state.
+impl<const P: usize> Sensors<P> {
+    /// Exact measurements: the controller reads the true signals.
     pub const IDEAL: Self = Self {
-        noise: [0.0; 4],
-        quantization: [0.0; 4],
+        noise: [0.0; P],
+        quantization: [0.0; P],
         velocity: Velocity::Measured,
         seed: 1,
     };
 
     /// Validate the settings.
     pub fn new(
-        noise: [f64; 4],
-        quantization: [f64; 4],
+        noise: [f64; P],
+        quantization: [f64; P],
         velocity: Velocity,
         seed: u64,
     ) -> Result<Self, SensorError> {
@@ -100,7 +103,7 @@ impl Sensors {
                 if !(value.is_finite() && value >= 0.0) {
                     return Err(SensorError::Invalid { what, index, value });
                 }
-                if velocity == Velocity::Difference && (index == 1 || index == 3) && value != 0.0 {
+                if velocity == Velocity::Difference && index % 2 == 1 && value != 0.0 {
                     return Err(SensorError::DifferencedVelocity { what, index, value });
                 }
             }
@@ -113,22 +116,36 @@ impl Sensors {
         })
     }
 
-    /// Whether the controller reads the exact state.
+    /// The settings of `Q` signals repeated for each group of `Q` of the `P` (`P` a
+    /// multiple of `Q`): a quarter car's four for each corner of a car, signal `i`
+    /// taking `s[i mod Q]`'s noise and quantisation; the velocity source and the seed
+    /// shared.
+    pub fn tiled<const Q: usize>(s: &Sensors<Q>) -> Self {
+        assert!(Q > 0 && P.is_multiple_of(Q), "{P} signals in groups of {Q}");
+        Self {
+            noise: core::array::from_fn(|i| s.noise[i % Q]),
+            quantization: core::array::from_fn(|i| s.quantization[i % Q]),
+            velocity: s.velocity,
+            seed: s.seed,
+        }
+    }
+
+    /// Whether the controller reads the true signals.
     pub fn is_ideal(&self) -> bool {
-        self.noise == [0.0; 4]
-            && self.quantization == [0.0; 4]
+        self.noise == [0.0; P]
+            && self.quantization == [0.0; P]
             && self.velocity == Velocity::Measured
     }
 
     /// The scaled noise `σ_i·n_{i,k}` of `n` samples (empty if every `σ_i` is 0).
-    pub fn noise_samples(&self, n: usize) -> Vec<[f64; 4]> {
-        if self.noise == [0.0; 4] {
+    pub fn noise_samples(&self, n: usize) -> Vec<[f64; P]> {
+        if self.noise == [0.0; P] {
             return Vec::new();
         }
         let mut rng = Rng::new(self.seed, 0);
         (0..n)
             .map(|_| {
-                let z: [f64; 4] = core::array::from_fn(|_| rng.normal());
+                let z: [f64; P] = core::array::from_fn(|_| rng.normal());
                 core::array::from_fn(|i| self.noise[i] * z[i])
             })
             .collect()
@@ -161,15 +178,12 @@ pub(crate) struct SensorLanes<'s, const P: usize, const L: usize> {
 }
 
 impl<'s, const P: usize, const L: usize> SensorLanes<'s, P, L> {
-    pub(crate) fn new(
-        quantization: [f64; P],
-        velocity: Velocity,
-        noise: &'s [[f64; P]],
-        ts: f64,
-    ) -> Self {
+    /// The sensors `sensors` with their scaled noise `noise` ([`Sensors::noise_samples`]),
+    /// sampled every `ts` (s).
+    pub(crate) fn new(sensors: &Sensors<P>, noise: &'s [[f64; P]], ts: f64) -> Self {
         Self {
-            quantization,
-            velocity,
+            quantization: sensors.quantization,
+            velocity: sensors.velocity,
             noise,
             ts,
             prev: [[0.0; L]; P],
@@ -228,7 +242,7 @@ mod tests {
     #[test]
     fn differenced_velocities_by_hand() {
         let s = Sensors::new([0.0; 4], [0.25, 0.0, 0.0, 0.0], Velocity::Difference, 1).unwrap();
-        let mut lanes = SensorLanes::<4, 1>::new(s.quantization, s.velocity, &[], 0.1);
+        let mut lanes = SensorLanes::<4, 1>::new(&s, &[], 0.1);
         // ys on a 0.25 m grid: 0.1 → 0, 0.3 → 0.25, 0.4 → 0.5, 0.4 → 0.5
         let xs = [0.1, 0.3, 0.4, 0.4];
         let yus = [0.0, 0.01, 0.03, 0.06];
@@ -246,6 +260,56 @@ mod tests {
         // yus unquantised: (0.03 − 0.01)/0.1 = 0.2, (0.06 − 0.03)/0.1 = 0.3
         assert!((got[2][3][0] - 0.2).abs() < 1e-15);
         assert!((got[3][3][0] - 0.3).abs() < 1e-15);
+    }
+
+    #[test]
+    fn any_number_of_signals_in_position_velocity_pairs() {
+        // eight signals: every odd one is a velocity
+        let mut q = [0.0; 8];
+        q[5] = 0.1;
+        let e = Sensors::new([0.0; 8], q, Velocity::Difference, 1).unwrap_err();
+        assert_eq!(
+            e,
+            SensorError::DifferencedVelocity {
+                what: "quantization",
+                index: 5,
+                value: 0.1
+            }
+        );
+        q[5] = 0.0;
+        q[4] = 0.1;
+        assert!(Sensors::new([0.0; 8], q, Velocity::Difference, 1).is_ok());
+        // a quarter car's settings for each of two corners
+        let corner = Sensors::new(
+            [1.0, 2.0, 3.0, 4.0],
+            [0.5, 0.0, 0.25, 0.0],
+            Velocity::Measured,
+            9,
+        )
+        .unwrap();
+        let car = Sensors::<8>::tiled(&corner);
+        assert_eq!(car.noise, [1.0, 2.0, 3.0, 4.0, 1.0, 2.0, 3.0, 4.0]);
+        assert_eq!(car.quantization, [0.5, 0.0, 0.25, 0.0, 0.5, 0.0, 0.25, 0.0]);
+        assert_eq!((car.velocity, car.seed), (Velocity::Measured, 9));
+        // P draws per sample in signal order: the first sample's eight draws, then the
+        // second's, from one stream
+        let n = car.noise_samples(2);
+        let mut rng = Rng::new(9, 0);
+        for w in &n {
+            for (i, v) in w.iter().enumerate() {
+                assert_eq!(*v, car.noise[i] * rng.normal());
+            }
+        }
+        // differenced velocities of the second corner from its own positions
+        let s = Sensors::new([0.0; 8], [0.0; 8], Velocity::Difference, 1).unwrap();
+        let mut lanes = SensorLanes::<8, 1>::new(&s, &[], 0.5);
+        let x = |k: f64| -> [[f64; 1]; 8] { core::array::from_fn(|i| [k * (i + 1) as f64]) };
+        assert_eq!(lanes.measure(0, &x(1.0))[5], [0.0]);
+        let m = lanes.measure(1, &x(2.0));
+        // (2·5 − 1·5)/0.5 = 10 for signal 5 (position 4 is 5·k)
+        assert_eq!(m[5], [10.0]);
+        assert_eq!(m[4], [10.0]);
+        assert_eq!(m[7], [14.0]);
     }
 
     #[test]

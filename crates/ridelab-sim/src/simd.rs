@@ -15,6 +15,8 @@
 //! the intrinsics is sound: the types are private to this crate, and their only
 //! constructors (`splat`, `load`) are called from those functions alone.
 #![allow(unsafe_code)]
+// Lane loops index several arrays by the same lane: clearest as index loops.
+#![allow(clippy::needless_range_loop)]
 
 use ridelab_control::Real;
 
@@ -79,6 +81,99 @@ impl Vector for f64 {
     #[inline(always)]
     fn any_nonzero(self) -> bool {
         self != 0.0
+    }
+}
+
+/// `L` lanes as a plain array, operated on lane by lane (a loop over the lanes per
+/// operation, which the compiler vectorises): a formula written over [`Real`] applied to
+/// whole lane arrays, each lane getting the scalar operations of `f64`.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct LaneArray<const L: usize>(pub [f64; L]);
+
+macro_rules! lanewise {
+    ($tr:ident, $f:ident, $op:tt) => {
+        impl<const L: usize> core::ops::$tr for LaneArray<L> {
+            type Output = Self;
+            #[inline(always)]
+            fn $f(self, o: Self) -> Self {
+                let mut r = [0.0; L];
+                for l in 0..L {
+                    r[l] = self.0[l] $op o.0[l];
+                }
+                Self(r)
+            }
+        }
+    };
+}
+
+lanewise!(Add, add, +);
+lanewise!(Sub, sub, -);
+lanewise!(Mul, mul, *);
+lanewise!(Div, div, /);
+
+impl<const L: usize> core::ops::Neg for LaneArray<L> {
+    type Output = Self;
+    #[inline(always)]
+    fn neg(self) -> Self {
+        self.map(|x| -x)
+    }
+}
+
+impl<const L: usize> LaneArray<L> {
+    #[inline(always)]
+    fn map(self, f: impl Fn(f64) -> f64) -> Self {
+        let mut r = [0.0; L];
+        for l in 0..L {
+            r[l] = f(self.0[l]);
+        }
+        Self(r)
+    }
+}
+
+impl<const L: usize> Real for LaneArray<L> {
+    #[inline(always)]
+    fn splat(x: f64) -> Self {
+        Self([x; L])
+    }
+    #[inline(always)]
+    fn abs(self) -> Self {
+        self.map(Real::abs)
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        self.map(Real::sqrt)
+    }
+    #[inline(always)]
+    fn mul_add(self, b: Self, c: Self) -> Self {
+        let mut r = [0.0; L];
+        for l in 0..L {
+            r[l] = Real::mul_add(self.0[l], b.0[l], c.0[l]);
+        }
+        Self(r)
+    }
+    #[inline(always)]
+    fn sign(self) -> Self {
+        self.map(Real::sign)
+    }
+    #[inline(always)]
+    fn clamp_unit(self) -> Self {
+        self.map(Real::clamp_unit)
+    }
+    #[inline(always)]
+    fn count_negative(self, count: Self) -> Self {
+        let mut r = [0.0; L];
+        for l in 0..L {
+            r[l] = self.0[l].count_negative(count.0[l]);
+        }
+        Self(r)
+    }
+    #[inline(always)]
+    fn peak(self, running: Self) -> Self {
+        let mut r = [0.0; L];
+        for l in 0..L {
+            r[l] = self.0[l].peak(running.0[l]);
+        }
+        Self(r)
     }
 }
 

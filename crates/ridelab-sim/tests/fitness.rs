@@ -268,7 +268,7 @@ fn skyhook_and_lqr_lanes() {
     check(&s, &car, &SkyhookLanes::new(&sky), &sky, "skyhook 16");
     let sky4 = [sky[0], sky[3], sky[8], sky[15]];
     check(&s, &car, &SkyhookLanes::new(&sky4), &sky4, "skyhook 4");
-    let lqr: [Lqr; 8] = std::array::from_fn(|l| {
+    let lqr: [Lqr<4>; 8] = std::array::from_fn(|l| {
         let l = l as f64;
         Lqr::new([40.0 + 10.0 * l, 30.0 + l, -20.0 * l, -2.0]).unwrap()
     });

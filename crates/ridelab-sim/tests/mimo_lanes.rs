@@ -12,8 +12,8 @@ use ridelab_control::mimo::{
 use ridelab_control::{Passive, Skyhook, Smc, SuperTwisting, Switching};
 use ridelab_design::{half_car_gain, HalfCarLqrWeights};
 use ridelab_model::{ActuatorModel, HalfCarParams};
-use ridelab_sim::mimo::{MimoSensors, MimoSimulator, MimoTrace};
-use ridelab_sim::{CommandPath, Velocity};
+use ridelab_sim::mimo::{MimoSimulator, MimoTrace};
+use ridelab_sim::{CommandPath, Sensors, Velocity};
 
 #[path = "common/half_car.rs"]
 mod half_car;
@@ -23,7 +23,7 @@ use half_car::{corner_models, recovery};
 fn simulator<const N: usize>(
     actuator: ActuatorModel,
     path: CommandPath,
-    sensors: MimoSensors<8>,
+    sensors: Sensors<8>,
     comfort: bool,
 ) -> MimoSimulator<N, 2, 8> {
     half_car::simulator::<N>(actuator, path, sensors, comfort, TS, SAMPLES)
@@ -33,14 +33,14 @@ const TS: f64 = 1e-3;
 const SAMPLES: usize = 801;
 
 /// The loops the tests run: (actuator, path, sensors, comfort).
-fn loops() -> Vec<(ActuatorModel, CommandPath, MimoSensors<8>, bool)> {
-    let noisy = MimoSensors {
+fn loops() -> Vec<(ActuatorModel, CommandPath, Sensors<8>, bool)> {
+    let noisy = Sensors {
         noise: [1e-4, 2e-3, 1e-4, 5e-3, 2e-4, 1e-3, 0.0, 4e-3],
         quantization: [1e-4, 0.0, 5e-5, 1e-3, 0.0, 2e-3, 1e-4, 0.0],
         velocity: Velocity::Measured,
         seed: 7,
     };
-    let encoders = MimoSensors {
+    let encoders = Sensors {
         noise: [1e-4, 0.0, 0.0, 0.0, 1e-4, 0.0, 2e-5, 0.0],
         quantization: [1.0 / 4096.0, 0.0, 1e-5, 0.0, 1.0 / 4096.0, 0.0, 0.0, 0.0],
         velocity: Velocity::Difference,
@@ -54,12 +54,12 @@ fn loops() -> Vec<(ActuatorModel, CommandPath, MimoSensors<8>, bool)> {
         (
             ActuatorModel::Ideal,
             CommandPath::IDEAL,
-            MimoSensors::IDEAL,
+            Sensors::IDEAL,
             false,
         ),
         (ActuatorModel::Ideal, CommandPath::IDEAL, noisy, true),
         (lag, limits, encoders, true),
-        (lag, CommandPath::IDEAL, MimoSensors::IDEAL, false),
+        (lag, CommandPath::IDEAL, Sensors::IDEAL, false),
         (ActuatorModel::Ideal, limits, noisy, false),
     ]
 }
@@ -289,7 +289,7 @@ fn state_feedback_lanes_equal_scalar_runs_one_lane_diverging() {
     let sim = simulator::<8>(
         ActuatorModel::Ideal,
         CommandPath::IDEAL,
-        MimoSensors::IDEAL,
+        Sensors::IDEAL,
         true,
     );
     let d = sim.run(&mut { laws[1] }).unwrap_err();
@@ -333,7 +333,7 @@ fn a_lane_whose_command_is_not_finite_diverges_at_that_sample() {
     let sim = simulator::<8>(
         ActuatorModel::Ideal,
         CommandPath::IDEAL,
-        MimoSensors::IDEAL,
+        Sensors::IDEAL,
         false,
     );
     let lanes = sim.traces(&mut laws.clone());

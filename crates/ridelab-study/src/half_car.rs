@@ -21,7 +21,7 @@ use ridelab_model::{
 };
 use ridelab_sim::comfort::Comfort;
 use ridelab_sim::indicators::{deviation_from_mean_magnitude, max_abs, rms};
-use ridelab_sim::mimo::{MimoConfig, MimoSensors, MimoSimulator, MimoTrace};
+use ridelab_sim::mimo::{MimoConfig, MimoSimulator, MimoTrace};
 use ridelab_sim::{CommandPath, Diverged, LinearFilter, SimError};
 use serde::Serialize;
 
@@ -50,7 +50,7 @@ pub struct HalfCarSetup {
     /// Limits and delay of each axle's command.
     pub path: CommandPath,
     /// The quarter car's sensor settings, applied to each corner.
-    pub sensors: ridelab_sim::Sensors,
+    pub sensors: ridelab_sim::Sensors<4>,
     /// The speed `V` (m/s): the rear road lags `τ = (a + b)/V`.
     pub speed: f64,
     /// The LQR's weight on `θ̈²` (cost·s⁴/rad²).
@@ -334,7 +334,7 @@ pub fn run(
     let (mut law, lqr_gain) = law(setup, spec)?;
     let config = MimoConfig {
         path: setup.path,
-        sensors: MimoSensors::per_corner(&setup.sensors),
+        sensors: ridelab_sim::Sensors::tiled(&setup.sensors),
         comfort: comfort.then(|| (LinearFilter::iso2631_wk(), 0)),
     };
     let trace = match plant.states() {

@@ -9,14 +9,14 @@ use ridelab_model::{
     ActuatorModel, Delayed, Disturbance, HalfCar, HalfCarParams, HalfCarPlant, MimoOutputRow, Road,
     Signal,
 };
-use ridelab_sim::mimo::{MimoConfig, MimoSensors, MimoSimulator};
-use ridelab_sim::{CommandPath, LinearFilter};
+use ridelab_sim::mimo::{MimoConfig, MimoSimulator};
+use ridelab_sim::{CommandPath, LinearFilter, Sensors};
 
 /// The half car's loop with `N` states (8 ideal, 10 with first-order actuators).
 pub fn simulator<const N: usize>(
     actuator: ActuatorModel,
     path: CommandPath,
-    sensors: MimoSensors<8>,
+    sensors: Sensors<8>,
     comfort: bool,
     ts: f64,
     samples: usize,

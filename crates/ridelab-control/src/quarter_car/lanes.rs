@@ -1,20 +1,28 @@
-//! Several controllers stepped in lockstep ("lanes"), for batch evaluation.
+//! The quarter car's laws stepped in lockstep ("lanes"), for batch evaluation.
 //!
 //! A tuning run simulates thousands of controllers of one kind on one scenario. Their
 //! closed loops are independent, so `L` of them can advance together: [`Lanes`] is the
-//! interface the simulator drives. Any array `[C; L]` of [`Controller`]s is one (each
-//! lane stepped in turn); [`SuperTwistingLanes`], [`SmcLanes`], [`SkyhookLanes`] and
-//! [`LqrLanes`] keep gains and states in structure-of-arrays form, so that the lane loop
-//! compiles to SIMD instructions. All of them call the same scalar law (`hosmc::law`,
-//! `smc::law`, `skyhook::law`, `lqr::law`), lane by lane, so every lane gives bit for bit
-//! the command the scalar controller gives.
+//! interface the quarter car's loop drives — its measurement `[ys, ẏs, yus, ẏus]`, a
+//! sprung-mass reference, one command per lane, and the laws' internal signals (σ, `v`,
+//! equivalent and switching parts) for its trace: the quarter car's (and each corner's)
+//! own shape. Any array `[C; L]` of [`Controller`]s is one (each lane stepped in turn);
+//! [`SuperTwistingLanes`], [`SmcLanes`], [`SkyhookLanes`] and [`LqrLanes`] keep gains and
+//! states in structure-of-arrays form, so that the lane loop compiles to SIMD
+//! instructions. All of them call the same scalar law (`hosmc::law`, `smc::law`,
+//! `skyhook::law`, `lqr::law`), lane by lane, so every lane gives bit for bit the command
+//! the scalar controller gives.
+//!
+//! In the loop of any shape the same banks are [`crate::mimo::MultiLanes`] banks of 4
+//! signals and 1 command (with the zero reference), and per corner of a car in
+//! [`crate::mimo::PerCorner`]; [`LqrLanes`] is one of `N` signals.
 
 // Lane loops index several arrays by the same lane: clearest as index loops.
 #![allow(clippy::needless_range_loop)]
 
+use super::{feedback_signals, hosmc, skyhook, smc};
 use crate::{
-    hosmc, lqr, skyhook, skyhook::feedback_signals, smc, Controller, Lqr, Measurement,
-    NominalModel, ParamError, Real, Reference, Signals, Skyhook, Smc, SuperTwisting, Switching,
+    lqr, Controller, Lqr, Measurement, NominalModel, ParamError, Real, Reference, Signals, Skyhook,
+    Smc, SuperTwisting, Switching,
 };
 
 /// `L` controllers advanced together, one command per lane per sample.
@@ -168,25 +176,42 @@ impl<const L: usize> PackedLanes<L> for SkyhookLanes<L> {
 
 /// [`LqrLanes`] packed: the gain per lane.
 #[derive(Clone, Copy, Debug)]
-pub struct PackedLqr<V> {
-    gain: [V; 4],
+pub struct PackedLqr<V, const N: usize> {
+    gain: [V; N],
 }
 
-impl<const L: usize> PackedLanes<L> for LqrLanes<L> {
-    type Packed<V: Real> = PackedLqr<V>;
-    fn pack<V: Real>(&self, load: impl Fn(&[f64; L]) -> V) -> PackedLqr<V> {
+impl<const N: usize, const L: usize> LqrLanes<N, L> {
+    fn packed<V: Real>(&self, load: impl Fn(&[f64; L]) -> V) -> PackedLqr<V, N> {
         PackedLqr {
             gain: core::array::from_fn(|i| load(&self.gain[i])),
         }
     }
+}
+
+impl<const L: usize> PackedLanes<L> for LqrLanes<4, L> {
+    type Packed<V: Real> = PackedLqr<V, 4>;
+    fn pack<V: Real>(&self, load: impl Fn(&[f64; L]) -> V) -> PackedLqr<V, 4> {
+        self.packed(load)
+    }
     #[inline(always)]
     fn packed_commands<V: Real>(
-        p: &mut PackedLqr<V>,
+        p: &mut PackedLqr<V, 4>,
         x: &[V; 4],
         _reference: &Reference,
         _dt: f64,
     ) -> (V, Option<V>) {
         (lqr::law_of(&p.gain, x), None)
+    }
+}
+
+impl<const N: usize, const L: usize> crate::mimo::PackedMultiLanes<N, 1, L> for LqrLanes<N, L> {
+    type Packed<V: Real> = PackedLqr<V, N>;
+    fn pack<V: Real>(&self, load: impl Fn(&[f64; L]) -> V) -> PackedLqr<V, N> {
+        self.packed(load)
+    }
+    #[inline(always)]
+    fn packed_commands<V: Real>(p: &mut PackedLqr<V, N>, m: &[V; N], _dt: f64) -> [V; 1] {
+        [lqr::law_of(&p.gain, m)]
     }
 }
 
@@ -418,43 +443,57 @@ impl<const L: usize> Lanes<L> for SkyhookLanes<L> {
     }
 }
 
-/// `L` state-feedback (LQR) laws `ū = −K·x`, the gains in structure-of-arrays form
-/// (`gain[i][l]`: component `i` of lane `l`'s gain).
+/// `L` state-feedback (LQR) laws `ū = −K·x` of `N` states, the gains in
+/// structure-of-arrays form (`gain[i][l]`: component `i` of lane `l`'s gain). The quarter
+/// car's bank (`N = 4`) is a [`Lanes`] bank; any is a [`crate::mimo::MultiLanes`] bank of
+/// `N` signals and one command.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct LqrLanes<const L: usize> {
-    gain: [[f64; L]; 4],
+pub struct LqrLanes<const N: usize, const L: usize> {
+    gain: [[f64; L]; N],
     last: [f64; L],
 }
 
-impl<const L: usize> LqrLanes<L> {
+impl<const N: usize, const L: usize> LqrLanes<N, L> {
     /// Gather `L` validated controllers.
-    pub fn new(lanes: &[Lqr; L]) -> Self {
+    pub fn new(lanes: &[Lqr<N>; L]) -> Self {
         Self {
             gain: core::array::from_fn(|i| lanes.map(|c| c.gain()[i])),
             last: [0.0; L],
         }
     }
+
+    /// The commands of every lane for the measurements `x[i][l]`, kept for the signals.
+    #[inline(always)]
+    fn commands_of(&mut self, x: &[[f64; L]; N]) -> [f64; L] {
+        for l in 0..L {
+            let k: [f64; N] = core::array::from_fn(|i| self.gain[i][l]);
+            let m: [f64; N] = core::array::from_fn(|i| x[i][l]);
+            self.last[l] = lqr::law(&k, &m);
+        }
+        self.last
+    }
 }
 
-impl<const L: usize> Lanes<L> for LqrLanes<L> {
+impl<const L: usize> Lanes<L> for LqrLanes<4, L> {
     fn reset(&mut self) {
         self.last = [0.0; L];
     }
     #[inline(always)]
-    fn commands(&mut self, x: &[[f64; L]; 4], reference: &Reference, _dt: f64) -> [f64; L] {
-        for l in 0..L {
-            let k = [
-                self.gain[0][l],
-                self.gain[1][l],
-                self.gain[2][l],
-                self.gain[3][l],
-            ];
-            self.last[l] = lqr::law(&k, &lane_state(x, reference, l).state);
-        }
-        self.last
+    fn commands(&mut self, x: &[[f64; L]; 4], _reference: &Reference, _dt: f64) -> [f64; L] {
+        self.commands_of(x)
     }
     fn signals(&self, lane: usize) -> Signals {
         feedback_signals(self.last[lane])
+    }
+}
+
+impl<const N: usize, const L: usize> crate::mimo::MultiLanes<N, 1, L> for LqrLanes<N, L> {
+    #[inline(always)]
+    fn commands(&mut self, m: &[[f64; L]; N], _dt: f64) -> [[f64; L]; 1] {
+        [self.commands_of(m)]
+    }
+    fn reset(&mut self) {
+        self.last = [0.0; L];
     }
 }
 
@@ -524,7 +563,7 @@ mod tests {
             Skyhook::new(120.5, 33.3).unwrap(),
             Skyhook::new(1e-3, 7.0).unwrap(),
         ];
-        let lqr: [Lqr; 4] = [
+        let lqr: [Lqr<4>; 4] = [
             Lqr::new([0.0; 4]).unwrap(),
             Lqr::new([112.3, 48.7, -950.1, 3.25]).unwrap(),
             Lqr::new([-1e4, 1e-3, 7.7e2, -0.0]).unwrap(),

@@ -30,10 +30,11 @@
 use ridelab_control::lanes::PackedLanes;
 use ridelab_control::Reference;
 
+use super::{Kernel, Simulator, Stage};
 use crate::comfort::Comfort;
 use crate::indicators::{ExtraSums, Fitness, FitnessSums, Indicators};
 use crate::simd::{lanes_of, Vector};
-use crate::{Kernel, Simulator, Stage, DIVERGENCE_LIMIT};
+use crate::DIVERGENCE_LIMIT;
 use ridelab_model::QuarterCar;
 
 /// Each lane's fitness (`None`: diverged) and sums beyond ψ1–ψ5 (zero unless asked for).

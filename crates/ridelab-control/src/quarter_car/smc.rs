@@ -14,9 +14,10 @@
 //! approximations the paper's §I cites as chattering remedies: `sat(σ/ε)` (boundary
 //! layer) or the sigmoid-like `σ/(|σ| + ε)`.
 
+use super::check_model;
 use crate::{
-    check_model, check_non_negative, check_positive, Controller, Measurement, NominalModel,
-    ParamError, Real, Reference, Signals,
+    check_non_negative, check_positive, Controller, Measurement, NominalModel, ParamError, Real,
+    Reference, Signals,
 };
 
 /// The switching function `s(σ)` of the first-order SMC.

@@ -18,9 +18,10 @@
 //! sliding variable is the super-twisting algorithm of Levant (1993, 2003); sampled, its
 //! steady accuracy is `|σ| = O(Ts²)` against `O(Ts)` for first-order SMC.
 
+use super::check_model;
 use crate::{
-    check_model, check_non_negative, check_positive, Controller, Measurement, NominalModel,
-    ParamError, Real, Reference, Signals,
+    check_non_negative, check_positive, Controller, Measurement, NominalModel, ParamError, Real,
+    Reference, Signals,
 };
 
 /// Super-twisting sliding mode controller with equivalent control (the paper's HOSMC).
