@@ -40,17 +40,21 @@ pub struct Controller {
 /// The name of a `ridelab-control` parameter error's key in the parameter table, for the
 /// corner `prefix` (`""`, `"front_"`, `"rear_"`).
 fn control_error(prefix: &str, e: ParamError) -> Error {
-    let (what, key) = match e {
-        ParamError::NotFinite(k) => ("a finite number", k),
-        ParamError::NotPositive(k) => ("a number > 0", k),
-        ParamError::Negative(k) => ("a number >= 0", k),
-        ParamError::LaneMismatch(k) => ("consistent lanes", k),
+    let (what, key, entry) = match e {
+        ParamError::NotFinite(k) => ("a finite number", k, None),
+        ParamError::NotFiniteEntry(k, i) => ("a finite number", k, Some(i)),
+        ParamError::NotPositive(k) => ("a number > 0", k, None),
+        ParamError::Negative(k) => ("a number >= 0", k, None),
+        ParamError::LaneMismatch(k) => ("consistent lanes", k, None),
     };
     let prefix = match key {
         "sprung_mass" | "suspension_stiffness" | "suspension_damping" => prefix,
         _ => "",
     };
-    param_err!("{prefix}{key}: expected {what}")
+    match entry {
+        Some(i) => param_err!("{prefix}{key}[{i}]: expected {what}"),
+        None => param_err!("{prefix}{key}: expected {what}"),
+    }
 }
 
 fn finite(name: &str, v: f64) -> Result<(), Error> {
@@ -168,7 +172,7 @@ impl Controller {
     /// Back to the state of [`Self::new`] (integral states zero).
     pub fn reset(&mut self) {
         match &mut self.law {
-            Law::Quarter(c) => c.reset(),
+            Law::Quarter(c) => ridelab_control::Controller::reset(c),
             Law::Corners(c) => c.reset(),
             Law::Feedback(c) => MultiController::reset(c),
         }

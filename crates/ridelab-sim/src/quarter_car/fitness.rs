@@ -30,10 +30,11 @@
 use ridelab_control::lanes::PackedLanes;
 use ridelab_control::Reference;
 
+use super::{Kernel, Simulator, Stage};
 use crate::comfort::Comfort;
 use crate::indicators::{ExtraSums, Fitness, FitnessSums, Indicators};
 use crate::simd::{lanes_of, Vector};
-use crate::{Kernel, Simulator, Stage, DIVERGENCE_LIMIT};
+use crate::DIVERGENCE_LIMIT;
 use ridelab_model::QuarterCar;
 
 /// Each lane's fitness (`None`: diverged) and sums beyond ψ1–ψ5 (zero unless asked for).
@@ -368,7 +369,7 @@ impl Simulator {
                         // and every fma of the step became a call
                         let mut next = [V::splat(0.0); N];
                         for i in 0..N {
-                            next[i] = crate::step_row(&phi[i], gamma[i], w[i], xs, u);
+                            next[i] = crate::step_row(&phi[i], &[gamma[i]], w[i], xs, &[u]);
                         }
                         // `in_range` of every state, on vectors, as the running maximum
                         // of |x|², compared with the limit once at the end: a state
