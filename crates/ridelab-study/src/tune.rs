@@ -560,13 +560,11 @@ impl TuningProblem {
             Engine::Quarter(sim) => sim,
             Engine::Half(h) => {
                 // a candidate whose gains are invalid or whose loop diverged is `None`
-                return xs
-                    .iter()
-                    .map(|x| {
-                        h.run(&self.spec(x))
-                            .ok()
-                            .map(|r| Evaluated::Half(r.indicators))
-                    })
+                let specs: Vec<ControllerSpec> = xs.iter().map(|x| self.spec(x)).collect();
+                return h
+                    .evaluate(&specs)
+                    .into_iter()
+                    .map(|i| i.map(Evaluated::Half))
                     .collect();
             }
         };

@@ -13,7 +13,8 @@
 
 pub mod frequency;
 
-use ridelab_control::mimo::{MultiController, PerCorner, StateFeedback};
+use ridelab_control::lanes::{SkyhookLanes, SmcLanes, SuperTwistingLanes};
+use ridelab_control::mimo::{MultiController, PerCorner, StateFeedback, StateFeedbackLanes};
 use ridelab_control::{AnyController, NominalModel, Passive, Skyhook, Smc, SuperTwisting};
 use ridelab_design::{half_car_gain, HalfCarLqrWeights, LqrWeights};
 use ridelab_model::half_car::{FRONT, REAR};
@@ -23,7 +24,9 @@ use ridelab_model::{
 };
 use ridelab_sim::comfort::Comfort;
 use ridelab_sim::indicators::{deviation_from_mean_magnitude, max_abs, rms};
-use ridelab_sim::mimo::{MimoConfig, MimoSimulator, MimoTrace};
+use ridelab_sim::mimo::{
+    MimoConfig, MimoLaneRecorder, MimoLaneSample, MimoLayout, MimoSimulator, MimoTrace,
+};
 use ridelab_sim::{CommandPath, Diverged, LinearFilter, SimError};
 use serde::Serialize;
 
@@ -488,6 +491,61 @@ impl HalfCarSim {
             lqr_gain,
         })
     }
+
+    /// The indicators under each of `specs` (`None`: its parameters are invalid or its
+    /// loop diverged), bit for bit those of [`Self::run`]: the candidates run in lockstep,
+    /// eight at a time (the rest four, two, one at a time), keeping only the signals the
+    /// indicators need.
+    pub fn evaluate(&self, specs: &[ControllerSpec]) -> Vec<Option<HalfCarIndicators>> {
+        let mut out = Vec::with_capacity(specs.len());
+        let mut rec = LaneSignals::default();
+        let mut rest = specs;
+        while !rest.is_empty() {
+            let width = match rest.len() {
+                8.. => 8,
+                4.. => 4,
+                2 | 3 => 2,
+                _ => 1,
+            };
+            let (bank, tail) = rest.split_at(width);
+            match width {
+                8 => self.evaluate_lanes::<8>(bank, &mut rec, &mut out),
+                4 => self.evaluate_lanes::<4>(bank, &mut rec, &mut out),
+                2 => self.evaluate_lanes::<2>(bank, &mut rec, &mut out),
+                _ => self.evaluate_lanes::<1>(bank, &mut rec, &mut out),
+            }
+            rest = tail;
+        }
+        out
+    }
+
+    /// [`Self::evaluate`] of `L` specs in one bank.
+    fn evaluate_lanes<const L: usize>(
+        &self,
+        specs: &[ControllerSpec],
+        rec: &mut LaneSignals,
+        out: &mut Vec<Option<HalfCarIndicators>>,
+    ) {
+        let laws: Vec<Option<Law>> = specs
+            .iter()
+            .map(|s| law(&self.setup, s).ok().map(|(law, _)| law))
+            .collect();
+        // invalid candidates' lanes run a copy of a valid one, and are dropped after
+        let Some(fill) = laws.iter().flatten().next().cloned() else {
+            out.extend(specs.iter().map(|_| None));
+            return;
+        };
+        let lanes: [Law; L] =
+            core::array::from_fn(|l| laws[l].clone().unwrap_or_else(|| fill.clone()));
+        let results = match &self.sim {
+            Loop::Ideal(s) => run_bank(s, lanes, rec),
+            Loop::Lag(s) => run_bank(s, lanes, rec),
+        };
+        let ts = self.setup.sample_time;
+        out.extend((0..specs.len()).map(|l| {
+            (laws[l].is_some() && results[l].is_ok()).then(|| rec.indicators(l, ts, self.comfort))
+        }));
+    }
 }
 
 /// Run the half car of `setup` on `road` with `disturbance` under `spec`, with the ISO
@@ -543,21 +601,52 @@ fn pair(front: f64, rear: f64) -> f64 {
     ((front * front + rear * rear) / 2.0).sqrt()
 }
 
+/// The signals the §14 indicators are computed from, one slice per signal, sample by
+/// sample: a run's trace, or what the lane recorder kept of one lane.
+struct IndicatorSignals<'a> {
+    /// `z` (m).
+    z: &'a [f64],
+    /// `z̈` (m/s²).
+    acc: &'a [f64],
+    /// `θ̈` (rad/s²).
+    pitch: &'a [f64],
+    /// Suspension travel, front and rear (m).
+    travel: [&'a [f64]; 2],
+    /// Dynamic tire force, front and rear (N).
+    tire: [&'a [f64]; 2],
+    /// The held commands, front and rear (N).
+    u: [&'a [f64]; 2],
+    /// `a_w` (m/s²); empty without the comfort filter.
+    a_w: &'a [f64],
+}
+
 /// The §14 indicators of a trace sampled every `ts` (s); comfort NaN when not computed.
 pub fn indicators(tr: &MimoTrace, ts: f64, comfort: bool) -> HalfCarIndicators {
-    let z = &tr.x[ridelab_model::half_car::Z];
-    let acc = &tr.y[0];
-    let pitch = &tr.y[1];
-    let [travel_f, travel_r] = [&tr.y[2], &tr.y[3]];
-    let [tire_f, tire_r] = [&tr.y[4], &tr.y[5]];
-    let [u_f, u_r] = [&tr.u[FRONT], &tr.u[REAR]];
+    let signals = IndicatorSignals {
+        z: &tr.x[ridelab_model::half_car::Z],
+        acc: &tr.y[0],
+        pitch: &tr.y[1],
+        travel: [&tr.y[2], &tr.y[3]],
+        tire: [&tr.y[4], &tr.y[5]],
+        u: [&tr.u[FRONT], &tr.u[REAR]],
+        a_w: &tr.a_w,
+    };
+    indicators_of(&signals, ts, comfort)
+}
+
+/// The §14 indicators of `signals` sampled every `ts` (s) — their one computation.
+fn indicators_of(s: &IndicatorSignals<'_>, ts: f64, comfort: bool) -> HalfCarIndicators {
+    let (z, acc, pitch) = (s.z, s.acc, s.pitch);
+    let [travel_f, travel_r] = s.travel;
+    let [tire_f, tire_r] = s.tire;
+    let [u_f, u_r] = s.u;
     let (ci_front, ci_rear) = (rms(&rate(u_f, ts)), rms(&rate(u_r, ts)));
     let (cei_front, cei_rear) = (rms(u_f), rms(u_r));
     let (rhi_front, rhi_rear) = (rms(tire_f), rms(tire_r));
     let (mf, mr) = (max_abs(travel_f), max_abs(travel_r));
     let psi3 = acc.windows(2).filter(|w| w[0] * w[1] < 0.0).count() as u64;
     let c = if comfort {
-        Comfort::from_samples(&tr.a_w, ts)
+        Comfort::from_samples(s.a_w, ts)
     } else {
         Comfort::NAN
     };
@@ -587,6 +676,148 @@ pub fn indicators(tr: &MimoTrace, ts: f64, comfort: bool) -> HalfCarIndicators {
         mtvv: c.mtvv,
         crest_factor: c.crest_factor,
     }
+}
+
+/// The signals [`indicators_of`] reads, kept lane by lane from a run of lanes
+/// (`cols[l][c]`: lane `l`, column `c`: `z, z̈, θ̈`, travel front and rear, tire force
+/// front and rear, `ū` front and rear, `a_w`) — nothing else of the run is stored. The
+/// buffers are reused from run to run.
+#[derive(Default)]
+struct LaneSignals {
+    cols: Vec<[Vec<f64>; 10]>,
+}
+
+impl LaneSignals {
+    /// The indicators of lane `l`, sampled every `ts` (s).
+    fn indicators(&self, l: usize, ts: f64, comfort: bool) -> HalfCarIndicators {
+        let c = &self.cols[l];
+        let signals = IndicatorSignals {
+            z: &c[0],
+            acc: &c[1],
+            pitch: &c[2],
+            travel: [&c[3], &c[4]],
+            tire: [&c[5], &c[6]],
+            u: [&c[7], &c[8]],
+            a_w: &c[9],
+        };
+        indicators_of(&signals, ts, comfort)
+    }
+}
+
+impl<const N: usize, const L: usize> MimoLaneRecorder<N, 2, 8, L> for LaneSignals {
+    type Run = ();
+
+    fn start(&mut self, layout: &MimoLayout) {
+        debug_assert_eq!(layout.outputs, OUTPUTS.len());
+        if self.cols.len() < L {
+            self.cols.resize_with(L, Default::default);
+        }
+        for lane in &mut self.cols[..L] {
+            for c in lane.iter_mut() {
+                c.clear();
+                c.reserve(layout.samples);
+            }
+        }
+    }
+
+    #[inline]
+    fn record(&mut self, _: &mut (), s: &MimoLaneSample<'_, N, 2, 8, L>) {
+        let z = &s.x[ridelab_model::half_car::Z];
+        for (l, c) in self.cols[..L].iter_mut().enumerate() {
+            if !s.alive[l] {
+                continue;
+            }
+            c[0].push(z[l]);
+            for (r, row) in s.y.iter().enumerate() {
+                c[1 + r].push(row[l]);
+            }
+            c[7].push(s.u[FRONT][l]);
+            c[8].push(s.u[REAR][l]);
+            if let Some(a_w) = s.a_w {
+                c[9].push(a_w[l]);
+            }
+        }
+    }
+
+    fn finish(&mut self, _: ()) {}
+}
+
+/// Lane `l`'s corner law of axle `k`, as picked by `pick` from every lane (`None`: some
+/// lane is not a corner law of that kind).
+fn corner_bank<C, const L: usize>(
+    lanes: &[Law; L],
+    pick: impl Fn(&AnyController) -> Option<C>,
+) -> Option<[[C; L]; 2]> {
+    let axle = |k: usize| -> Option<[C; L]> {
+        let picked: Vec<C> = lanes
+            .iter()
+            .map(|law| match law {
+                Law::Corners(pc) => pick(&pc.corners[k]),
+                Law::Feedback(_) => None,
+            })
+            .collect::<Option<_>>()?;
+        picked.try_into().ok()
+    };
+    Some([axle(FRONT)?, axle(REAR)?])
+}
+
+/// Run `lanes` in lockstep on `sim`, recording into `rec`: packed in SIMD vectors when
+/// every lane has the same kind of law (a bank of [`SmcLanes`], [`SuperTwistingLanes`],
+/// [`SkyhookLanes`] per axle, or [`StateFeedbackLanes`]), else lane by lane. Either way
+/// each lane gives the bits of its law run alone ([`MimoSimulator::run_lanes`]).
+fn run_bank<const N: usize, const L: usize>(
+    sim: &MimoSimulator<N, 2, 8>,
+    mut lanes: [Law; L],
+    rec: &mut LaneSignals,
+) -> [Result<(), Diverged>; L] {
+    if let Some(b) = corner_bank(&lanes, |c| match c {
+        AnyController::SuperTwisting(s) => Some(*s),
+        _ => None,
+    })
+    .and_then(|[f, r]| {
+        Some(PerCorner {
+            corners: [
+                SuperTwistingLanes::new(&f).ok()?,
+                SuperTwistingLanes::new(&r).ok()?,
+            ],
+        })
+    }) {
+        return sim.run_packed(&b, rec);
+    }
+    if let Some(b) = corner_bank(&lanes, |c| match c {
+        AnyController::Smc(s) => Some(*s),
+        _ => None,
+    })
+    .and_then(|[f, r]| {
+        Some(PerCorner {
+            corners: [SmcLanes::new(&f).ok()?, SmcLanes::new(&r).ok()?],
+        })
+    }) {
+        return sim.run_packed(&b, rec);
+    }
+    if let Some([f, r]) = corner_bank(&lanes, |c| match c {
+        AnyController::Skyhook(s) => Some(*s),
+        _ => None,
+    }) {
+        let b = PerCorner {
+            corners: [SkyhookLanes::new(&f), SkyhookLanes::new(&r)],
+        };
+        return sim.run_packed(&b, rec);
+    }
+    let feedback: Option<Vec<StateFeedback<8, 8, 2>>> = lanes
+        .iter()
+        .map(|law| match law {
+            Law::Feedback(f) => Some(**f),
+            Law::Corners(_) => None,
+        })
+        .collect();
+    if let Some(b) = feedback
+        .and_then(|f| <[StateFeedback<8, 8, 2>; L]>::try_from(f).ok())
+        .and_then(|f| StateFeedbackLanes::new(&f).ok())
+    {
+        return sim.run_packed(&b, rec);
+    }
+    sim.run_lanes(&mut lanes, rec)
 }
 
 /// `trace.csv` of a half-car run (docs/model.md §14): `t, z, z_dot, theta, theta_dot, zf,
