@@ -7,6 +7,11 @@
 //! loop's IEEE operations in the same order, and the lanes' indicators are computed by
 //! the same function from the same samples, so there is no tolerance: any difference is
 //! a defect.
+//!
+//! The indicators, accumulated one sample at a time, are also checked against their
+//! definitions (docs/model.md §14) evaluated by `ridelab_sim`'s slice functions on the
+//! recorded trace (`rms`, `max_abs`, `deviation_from_mean_magnitude`,
+//! `Comfort::from_samples`): the same sums in the same order, so the same bits.
 
 use ridelab_control::Switching;
 use ridelab_study::half_car::{self, HalfCarIndicators};
@@ -43,7 +48,8 @@ fn scenario(realistic: bool) -> Scenario {
 fn candidates(kind: &str, count: usize, invalid: usize) -> Vec<ControllerSpec> {
     (0..count)
         .map(|i| {
-            let f = 10f64.powf(i as f64 / count as f64 - 0.5) * if i == invalid { -1.0 } else { 1.0 };
+            let f =
+                10f64.powf(i as f64 / count as f64 - 0.5) * if i == invalid { -1.0 } else { 1.0 };
             match kind {
                 "passive" => ControllerSpec::Passive,
                 "skyhook" => ControllerSpec::Skyhook {
@@ -96,7 +102,11 @@ fn agree(realistic: bool, comfort: bool) {
             match (&alone, lane) {
                 (Some(a), Some(b)) => {
                     valid += 1;
-                    assert_eq!(bits(a), bits(b), "{kind} candidate {i} (realistic {realistic}, comfort {comfort})");
+                    assert_eq!(
+                        bits(a),
+                        bits(b),
+                        "{kind} candidate {i} (realistic {realistic}, comfort {comfort})"
+                    );
                     assert_eq!(a.aw_rms.is_nan(), !comfort);
                 }
                 (None, None) => {}
@@ -130,4 +140,70 @@ fn a_bank_of_only_invalid_candidates_gives_none_for_each() {
         .collect();
     assert_eq!(sim.evaluate(&specs), vec![None; 5]);
     assert!(sim.evaluate(&[]).is_empty());
+}
+
+#[test]
+fn indicators_are_their_definitions_on_the_trace() {
+    use ridelab_sim::comfort::Comfort;
+    use ridelab_sim::indicators::{deviation_from_mean_magnitude as dev, max_abs, rms};
+    let sim = half_car::prepare(&scenario(true), true).unwrap();
+    let spec = &candidates("hosmc", 3, 99)[1];
+    let run = sim.run(spec).unwrap();
+    let tr = &run.trace;
+    let ts = 1e-3;
+    let rate = |u: &[f64]| -> Vec<f64> {
+        (0..u.len())
+            .map(|k| {
+                if k == 0 {
+                    0.0
+                } else {
+                    (u[k] - u[k - 1]) * (1.0 / ts)
+                }
+            })
+            .collect()
+    };
+    let pair = |f: f64, r: f64| ((f * f + r * r) / 2.0).sqrt();
+    let (acc, pitch) = (&tr.y[0], &tr.y[1]);
+    let (uf, ur) = (&tr.u[0], &tr.u[1]);
+    let c = Comfort::from_samples(&tr.a_w, ts);
+    let (cif, cir) = (rms(&rate(uf)), rms(&rate(ur)));
+    let expected = [
+        ("rci", rms(acc)),
+        ("pitch_rci", rms(pitch)),
+        ("rhi", pair(rms(&tr.y[4]), rms(&tr.y[5]))),
+        ("rhi_front", rms(&tr.y[4])),
+        ("rhi_rear", rms(&tr.y[5])),
+        ("cei", pair(rms(uf), rms(ur))),
+        ("cei_front", rms(uf)),
+        ("cei_rear", rms(ur)),
+        ("ci", pair(cif, cir)),
+        ("ci_front", cif),
+        ("ci_rear", cir),
+        ("psi1", tr.x[0].iter().map(|v| v.abs()).sum::<f64>()),
+        ("psi2", pair(cif, cir)),
+        (
+            "psi3",
+            acc.windows(2).filter(|w| w[0] * w[1] < 0.0).count() as f64,
+        ),
+        ("psi4", (dev(uf) + dev(ur)) / 2.0),
+        ("psi5", dev(acc)),
+        (
+            "max_suspension_travel",
+            max_abs(&tr.y[2]).max(max_abs(&tr.y[3])),
+        ),
+        ("max_suspension_travel_front", max_abs(&tr.y[2])),
+        ("max_suspension_travel_rear", max_abs(&tr.y[3])),
+        ("aw_rms", c.aw_rms),
+        ("vdv", c.vdv),
+        ("mtvv", c.mtvv),
+        ("crest_factor", c.crest_factor),
+    ];
+    assert!(run.indicators.aw_rms > 0.0 && run.indicators.psi3 > 0);
+    for (name, v) in expected {
+        assert_eq!(
+            run.indicators.get(name).map(f64::to_bits),
+            Some(v.to_bits()),
+            "{name}"
+        );
+    }
 }

@@ -22,8 +22,8 @@ use ridelab_model::{
     ActuatorModel, Delayed, Disturbance, HalfCar, HalfCarParams, HalfCarPlant, MimoOutputRow,
     Signal,
 };
-use ridelab_sim::comfort::Comfort;
-use ridelab_sim::indicators::{deviation_from_mean_magnitude, max_abs, rms};
+use ridelab_sim::comfort::{Comfort, ComfortAccumulator};
+use ridelab_sim::indicators::deviation_lanes;
 use ridelab_sim::mimo::{
     MimoConfig, MimoLaneRecorder, MimoLaneSample, MimoLayout, MimoSimulator, MimoTrace,
 };
@@ -498,7 +498,6 @@ impl HalfCarSim {
     /// indicators need.
     pub fn evaluate(&self, specs: &[ControllerSpec]) -> Vec<Option<HalfCarIndicators>> {
         let mut out = Vec::with_capacity(specs.len());
-        let mut rec = LaneSignals::default();
         let mut rest = specs;
         while !rest.is_empty() {
             let width = match rest.len() {
@@ -509,10 +508,10 @@ impl HalfCarSim {
             };
             let (bank, tail) = rest.split_at(width);
             match width {
-                8 => self.evaluate_lanes::<8>(bank, &mut rec, &mut out),
-                4 => self.evaluate_lanes::<4>(bank, &mut rec, &mut out),
-                2 => self.evaluate_lanes::<2>(bank, &mut rec, &mut out),
-                _ => self.evaluate_lanes::<1>(bank, &mut rec, &mut out),
+                8 => self.evaluate_lanes::<8>(bank, &mut out),
+                4 => self.evaluate_lanes::<4>(bank, &mut out),
+                2 => self.evaluate_lanes::<2>(bank, &mut out),
+                _ => self.evaluate_lanes::<1>(bank, &mut out),
             }
             rest = tail;
         }
@@ -523,7 +522,6 @@ impl HalfCarSim {
     fn evaluate_lanes<const L: usize>(
         &self,
         specs: &[ControllerSpec],
-        rec: &mut LaneSignals,
         out: &mut Vec<Option<HalfCarIndicators>>,
     ) {
         let laws: Vec<Option<Law>> = specs
@@ -537,14 +535,16 @@ impl HalfCarSim {
         };
         let lanes: [Law; L] =
             core::array::from_fn(|l| laws[l].clone().unwrap_or_else(|| fill.clone()));
+        let mut rec = HalfCarSums::<L>::new(self.setup.sample_time, self.comfort);
         let results = match &self.sim {
-            Loop::Ideal(s) => run_bank(s, lanes, rec),
-            Loop::Lag(s) => run_bank(s, lanes, rec),
+            Loop::Ideal(s) => run_bank(s, lanes, &mut rec),
+            Loop::Lag(s) => run_bank(s, lanes, &mut rec),
         };
-        let ts = self.setup.sample_time;
-        out.extend((0..specs.len()).map(|l| {
-            (laws[l].is_some() && results[l].is_ok()).then(|| rec.indicators(l, ts, self.comfort))
-        }));
+        let indicators = rec.finish();
+        out.extend(
+            (0..specs.len())
+                .map(|l| (laws[l].is_some() && results[l].is_ok()).then_some(indicators[l])),
+        );
     }
 }
 
@@ -583,160 +583,193 @@ fn loop_of<const N: usize>(
     )?)
 }
 
-/// `u̇_k = (ū_k − ū_{k−1})·(1/Ts)`, `u̇_0 = 0` (N/s), as the quarter car's loop forms it.
-fn rate(u: &[f64], ts: f64) -> Vec<f64> {
-    let inv_ts = 1.0 / ts;
-    (0..u.len())
-        .map(|k| {
-            if k == 0 {
-                0.0
-            } else {
-                (u[k] - u[k - 1]) * inv_ts
-            }
-        })
-        .collect()
-}
-
 fn pair(front: f64, rear: f64) -> f64 {
     ((front * front + rear * rear) / 2.0).sqrt()
 }
 
-/// The signals the §14 indicators are computed from, one slice per signal, sample by
-/// sample: a run's trace, or what the lane recorder kept of one lane.
-struct IndicatorSignals<'a> {
-    /// `z` (m).
-    z: &'a [f64],
-    /// `z̈` (m/s²).
-    acc: &'a [f64],
-    /// `θ̈` (rad/s²).
-    pitch: &'a [f64],
-    /// Suspension travel, front and rear (m).
-    travel: [&'a [f64]; 2],
-    /// Dynamic tire force, front and rear (N).
-    tire: [&'a [f64]; 2],
-    /// The held commands, front and rear (N).
-    u: [&'a [f64]; 2],
-    /// `a_w` (m/s²); empty without the comfort filter.
-    a_w: &'a [f64],
+/// `sqrt(Σz²/n)`: `ridelab_sim::indicators::rms` of the `n` samples whose squares summed to `sum2`, in sample order.
+fn rms_of(sum2: f64, n: usize) -> f64 {
+    if n == 0 {
+        0.0
+    } else {
+        (sum2 / n as f64).sqrt()
+    }
+}
+
+/// The §14 indicators of `L` lockstep runs, accumulated one sample at a time — the one
+/// implementation of their formulas, for a recorded trace (`L = 1`) and for a tuning's
+/// lanes. Every sum is taken in sample order, as the slice functions of
+/// `ridelab_sim::indicators` take theirs, so the bits are theirs:
+///
+/// ```text
+/// rms(s) = sqrt(Σ_k s_k² / n)        for z̈, θ̈, the tire forces, the commands ū and
+///                                     the rates u̇_k = (ū_k − ū_{k−1})·(1/Ts), u̇_0 = 0
+/// max |travel|, ψ1 = Σ_k |z_k|, ψ3 = #{k ≥ 1 : z̈_{k−1}·z̈_k < 0}
+/// ψ4 = (dev(ū_f) + dev(ū_r))/2, ψ5 = dev(z̈), dev(s) = mean |s_k − mean|s||  (eqs. 41–42)
+/// ```
+///
+/// and the comfort indicators of `a_w` (`ComfortAccumulator`). The deviations need two
+/// passes: `z̈` and both commands are kept, lane by lane; nothing else of the run is.
+struct HalfCarSums<const L: usize> {
+    inv_ts: f64,
+    n: usize,
+    /// `Σs²` of `z̈, θ̈`, tire force f/r, `ū` f/r, `u̇` f/r.
+    sq: [[f64; L]; 8],
+    /// `Σ|z|`.
+    abs_z: [f64; L],
+    /// `max |travel|`, front and rear.
+    travel: [[f64; L]; 2],
+    prev_acc: [f64; L],
+    prev_u: [[f64; L]; 2],
+    crossings: [u64; L],
+    /// `z̈`, `ū` front, `ū` rear, sample by sample.
+    rows: [Vec<[f64; L]>; 3],
+    comfort: Option<Vec<ComfortAccumulator>>,
+}
+
+impl<const L: usize> HalfCarSums<L> {
+    /// Empty sums of samples every `ts` (s), with the comfort indicators when `comfort`.
+    fn new(ts: f64, comfort: bool) -> Self {
+        Self {
+            inv_ts: 1.0 / ts,
+            n: 0,
+            sq: [[0.0; L]; 8],
+            abs_z: [0.0; L],
+            travel: [[0.0; L]; 2],
+            prev_acc: [0.0; L],
+            prev_u: [[0.0; L]; 2],
+            crossings: [0; L],
+            rows: Default::default(),
+            comfort: comfort.then(|| (0..L).map(|_| ComfortAccumulator::new(ts)).collect()),
+        }
+    }
+
+    /// Forget every sample, keeping the buffers; room for `samples`.
+    fn restart(&mut self, samples: usize) {
+        self.n = 0;
+        self.sq = [[0.0; L]; 8];
+        self.abs_z = [0.0; L];
+        self.travel = [[0.0; L]; 2];
+        self.crossings = [0; L];
+        for r in &mut self.rows {
+            r.clear();
+            r.reserve(samples);
+        }
+        for c in self.comfort.iter_mut().flatten() {
+            c.reset();
+        }
+    }
+
+    /// Add sample `k = self.n`: `z`, the output rows `y` (in [`OUTPUTS`] order), the held
+    /// commands `u` and `a_w`, lane by lane.
+    #[inline(always)]
+    fn add(&mut self, z: &[f64; L], y: &[[f64; L]], u: &[[f64; L]; 2], a_w: Option<&[f64; L]>) {
+        let first = self.n == 0;
+        let (acc, pitch) = (&y[0], &y[1]);
+        for l in 0..L {
+            let rate = |j: usize| {
+                if first {
+                    0.0
+                } else {
+                    (u[j][l] - self.prev_u[j][l]) * self.inv_ts
+                }
+            };
+            let (rate_f, rate_r) = (rate(FRONT), rate(REAR));
+            let v = [
+                acc[l], pitch[l], y[4][l], y[5][l], u[0][l], u[1][l], rate_f, rate_r,
+            ];
+            for (s, v) in self.sq.iter_mut().zip(v) {
+                s[l] += v * v;
+            }
+            self.abs_z[l] += z[l].abs();
+            self.travel[FRONT][l] = self.travel[FRONT][l].max(y[2][l].abs());
+            self.travel[REAR][l] = self.travel[REAR][l].max(y[3][l].abs());
+            if !first && self.prev_acc[l] * acc[l] < 0.0 {
+                self.crossings[l] += 1;
+            }
+        }
+        self.prev_acc = *acc;
+        self.prev_u = *u;
+        self.rows[0].push(*acc);
+        self.rows[1].push(u[FRONT]);
+        self.rows[2].push(u[REAR]);
+        if let (Some(c), Some(a_w)) = (&mut self.comfort, a_w) {
+            for (c, a) in c.iter_mut().zip(a_w) {
+                c.push(*a);
+            }
+        }
+        self.n += 1;
+    }
+
+    /// The indicators of every lane (comfort NaN when not computed).
+    fn finish(&self) -> [HalfCarIndicators; L] {
+        let n = self.n;
+        let [dev_acc, dev_uf, dev_ur] = [0, 1, 2].map(|i| deviation_lanes(&self.rows[i]));
+        core::array::from_fn(|l| {
+            let [rci, pitch_rci, rhi_front, rhi_rear, cei_front, cei_rear, ci_front, ci_rear] =
+                self.sq.map(|s| rms_of(s[l], n));
+            let (mf, mr) = (self.travel[FRONT][l], self.travel[REAR][l]);
+            let c = match &self.comfort {
+                Some(c) => c[l].finish(),
+                None => Comfort::NAN,
+            };
+            let ci = pair(ci_front, ci_rear);
+            HalfCarIndicators {
+                rci,
+                pitch_rci,
+                rhi: pair(rhi_front, rhi_rear),
+                rhi_front,
+                rhi_rear,
+                cei: pair(cei_front, cei_rear),
+                cei_front,
+                cei_rear,
+                ci,
+                ci_front,
+                ci_rear,
+                psi1: self.abs_z[l],
+                psi2: ci,
+                psi3: self.crossings[l],
+                psi4: (dev_uf[l] + dev_ur[l]) / 2.0,
+                psi5: dev_acc[l],
+                max_suspension_travel: mf.max(mr),
+                max_suspension_travel_front: mf,
+                max_suspension_travel_rear: mr,
+                aw_rms: c.aw_rms,
+                vdv: c.vdv,
+                mtvv: c.mtvv,
+                crest_factor: c.crest_factor,
+            }
+        })
+    }
 }
 
 /// The §14 indicators of a trace sampled every `ts` (s); comfort NaN when not computed.
 pub fn indicators(tr: &MimoTrace, ts: f64, comfort: bool) -> HalfCarIndicators {
-    let signals = IndicatorSignals {
-        z: &tr.x[ridelab_model::half_car::Z],
-        acc: &tr.y[0],
-        pitch: &tr.y[1],
-        travel: [&tr.y[2], &tr.y[3]],
-        tire: [&tr.y[4], &tr.y[5]],
-        u: [&tr.u[FRONT], &tr.u[REAR]],
-        a_w: &tr.a_w,
-    };
-    indicators_of(&signals, ts, comfort)
-}
-
-/// The §14 indicators of `signals` sampled every `ts` (s) — their one computation.
-fn indicators_of(s: &IndicatorSignals<'_>, ts: f64, comfort: bool) -> HalfCarIndicators {
-    let (z, acc, pitch) = (s.z, s.acc, s.pitch);
-    let [travel_f, travel_r] = s.travel;
-    let [tire_f, tire_r] = s.tire;
-    let [u_f, u_r] = s.u;
-    let (ci_front, ci_rear) = (rms(&rate(u_f, ts)), rms(&rate(u_r, ts)));
-    let (cei_front, cei_rear) = (rms(u_f), rms(u_r));
-    let (rhi_front, rhi_rear) = (rms(tire_f), rms(tire_r));
-    let (mf, mr) = (max_abs(travel_f), max_abs(travel_r));
-    let psi3 = acc.windows(2).filter(|w| w[0] * w[1] < 0.0).count() as u64;
-    let c = if comfort {
-        Comfort::from_samples(s.a_w, ts)
-    } else {
-        Comfort::NAN
-    };
-    let ci = pair(ci_front, ci_rear);
-    HalfCarIndicators {
-        rci: rms(acc),
-        pitch_rci: rms(pitch),
-        rhi: pair(rhi_front, rhi_rear),
-        rhi_front,
-        rhi_rear,
-        cei: pair(cei_front, cei_rear),
-        cei_front,
-        cei_rear,
-        ci,
-        ci_front,
-        ci_rear,
-        psi1: z.iter().map(|v| v.abs()).sum(),
-        psi2: ci,
-        psi3,
-        psi4: (deviation_from_mean_magnitude(u_f) + deviation_from_mean_magnitude(u_r)) / 2.0,
-        psi5: deviation_from_mean_magnitude(acc),
-        max_suspension_travel: mf.max(mr),
-        max_suspension_travel_front: mf,
-        max_suspension_travel_rear: mr,
-        aw_rms: c.aw_rms,
-        vdv: c.vdv,
-        mtvv: c.mtvv,
-        crest_factor: c.crest_factor,
+    let mut sums = HalfCarSums::<1>::new(ts, comfort);
+    let z = &tr.x[ridelab_model::half_car::Z];
+    sums.restart(z.len());
+    for k in 0..z.len() {
+        let y: [[f64; 1]; 6] = core::array::from_fn(|r| [tr.y[r][k]]);
+        let u = [[tr.u[FRONT][k]], [tr.u[REAR][k]]];
+        sums.add(&[z[k]], &y, &u, tr.a_w.get(k).map(core::array::from_ref));
     }
+    let [i] = sums.finish();
+    i
 }
 
-/// The signals [`indicators_of`] reads, kept lane by lane from a run of lanes
-/// (`cols[l][c]`: lane `l`, column `c`: `z, z̈, θ̈`, travel front and rear, tire force
-/// front and rear, `ū` front and rear, `a_w`) — nothing else of the run is stored. The
-/// buffers are reused from run to run.
-#[derive(Default)]
-struct LaneSignals {
-    cols: Vec<[Vec<f64>; 10]>,
-}
-
-impl LaneSignals {
-    /// The indicators of lane `l`, sampled every `ts` (s).
-    fn indicators(&self, l: usize, ts: f64, comfort: bool) -> HalfCarIndicators {
-        let c = &self.cols[l];
-        let signals = IndicatorSignals {
-            z: &c[0],
-            acc: &c[1],
-            pitch: &c[2],
-            travel: [&c[3], &c[4]],
-            tire: [&c[5], &c[6]],
-            u: [&c[7], &c[8]],
-            a_w: &c[9],
-        };
-        indicators_of(&signals, ts, comfort)
-    }
-}
-
-impl<const N: usize, const L: usize> MimoLaneRecorder<N, 2, 8, L> for LaneSignals {
+/// The lanes' [`HalfCarSums`] as a recorder of the loop.
+impl<const N: usize, const L: usize> MimoLaneRecorder<N, 2, 8, L> for HalfCarSums<L> {
     type Run = ();
 
     fn start(&mut self, layout: &MimoLayout) {
         debug_assert_eq!(layout.outputs, OUTPUTS.len());
-        if self.cols.len() < L {
-            self.cols.resize_with(L, Default::default);
-        }
-        for lane in &mut self.cols[..L] {
-            for c in lane.iter_mut() {
-                c.clear();
-                c.reserve(layout.samples);
-            }
-        }
+        self.restart(layout.samples);
     }
 
-    #[inline]
+    #[inline(always)]
     fn record(&mut self, _: &mut (), s: &MimoLaneSample<'_, N, 2, 8, L>) {
-        let z = &s.x[ridelab_model::half_car::Z];
-        for (l, c) in self.cols[..L].iter_mut().enumerate() {
-            if !s.alive[l] {
-                continue;
-            }
-            c[0].push(z[l]);
-            for (r, row) in s.y.iter().enumerate() {
-                c[1 + r].push(row[l]);
-            }
-            c[7].push(s.u[FRONT][l]);
-            c[8].push(s.u[REAR][l]);
-            if let Some(a_w) = s.a_w {
-                c[9].push(a_w[l]);
-            }
-        }
+        // a dead lane's values are meaningless but harmless: its result is dropped
+        self.add(&s.x[ridelab_model::half_car::Z], s.y, s.u, s.a_w);
     }
 
     fn finish(&mut self, _: ()) {}
@@ -768,7 +801,7 @@ fn corner_bank<C, const L: usize>(
 fn run_bank<const N: usize, const L: usize>(
     sim: &MimoSimulator<N, 2, 8>,
     mut lanes: [Law; L],
-    rec: &mut LaneSignals,
+    rec: &mut HalfCarSums<L>,
 ) -> [Result<(), Diverged>; L] {
     if let Some(b) = corner_bank(&lanes, |c| match c {
         AnyController::SuperTwisting(s) => Some(*s),
