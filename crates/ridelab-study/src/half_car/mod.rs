@@ -748,10 +748,10 @@ pub fn indicators(tr: &MimoTrace, ts: f64, comfort: bool) -> HalfCarIndicators {
     let mut sums = HalfCarSums::<1>::new(ts, comfort);
     let z = &tr.x[ridelab_model::half_car::Z];
     sums.restart(z.len());
-    for k in 0..z.len() {
+    for (k, &zk) in z.iter().enumerate() {
         let y: [[f64; 1]; 6] = core::array::from_fn(|r| [tr.y[r][k]]);
         let u = [[tr.u[FRONT][k]], [tr.u[REAR][k]]];
-        sums.add(&[z[k]], &y, &u, tr.a_w.get(k).map(core::array::from_ref));
+        sums.add(&[zk], &y, &u, tr.a_w.get(k).map(core::array::from_ref));
     }
     let [i] = sums.finish();
     i
