@@ -515,9 +515,8 @@ impl TuningProblem {
     }
 
     /// The objectives of indicators `i`, in the order of [`Problem::obj_names`].
-    pub fn objectives_of(&self, i: &Indicators) -> Vec<f64> {
-        let e = Evaluated::Quarter(*i);
-        self.objectives.iter().map(|m| m.of(&e)).collect()
+    pub fn objectives_of(&self, i: &Evaluated) -> Vec<f64> {
+        self.objectives.iter().map(|m| m.of(i)).collect()
     }
 
     /// What each constraint `g ≤ 0` of [`Problem::evaluate`] is, in order, with the bound

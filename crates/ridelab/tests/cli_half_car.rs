@@ -1,7 +1,7 @@
 //! The half car (docs/model.md §14) through the binary: `simulate` writes the §14
 //! indicators and trace columns, `check` resolves the scenario and round-trips, bad
-//! inputs are refused with the key named (exit status 2, nothing written), and the
-//! commands that take only the quarter car so far say so.
+//! inputs are refused with the key named (exit status 2, nothing written), and `tune`,
+//! `frequency`, `robustness` and `compare` run it.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -242,23 +242,145 @@ fn bad_half_car_inputs_name_the_key() {
     );
 }
 
+/// `compare` on the half car, tuned and on drawn plants, with a small budget: every
+/// case's indicators in `results.json` are those `simulate` gives on the scenario file
+/// the report wrote for it, bit for bit; each tuned case runs its front's compromise
+/// (the gains in `results.json` are the compromise's decision variables); the report
+/// tables show the half car's own indicators.
 #[test]
-fn compare_refuses_the_half_car_by_name() {
+fn compare_on_the_half_car_replays_through_simulate() {
     let d = tempfile::tempdir().unwrap();
-    let file = scenarios().join("half-car.toml");
+    let base = std::fs::read_to_string(scenarios().join("half-car.toml")).unwrap();
+    let file = d.path().join("half-car-uncertain.toml");
+    std::fs::write(
+        &file,
+        format!(
+            "{base}\n[uncertainty]\nseed = 4\n\n[uncertainty.vehicle]\nsprung_mass = {{ uniform = [600.0, 780.0] }}\nrear_suspension_stiffness = {{ uniform = [20000.0, 24000.0] }}\n"
+        ),
+    )
+    .unwrap();
     let out = d.path().join("o");
     let r = ridelab(&[
         "compare",
         file.to_str().unwrap(),
         "--out",
         out.to_str().unwrap(),
+        "--controllers",
+        "passive,skyhook,lqr,hosmc",
+        "--tune",
+        "--pop",
+        "8",
+        "--gen",
+        "2",
+        "--samples",
+        "3",
+        "--set",
+        "simulation.duration=2",
+        "--set",
+        "frequency.points=4",
+        "--set",
+        "tuning.objectives=[\"aw_rms\", \"pitch_rci\", \"max_suspension_travel\"]",
     ]);
-    assert_eq!(r.status.code(), Some(2), "{}", stderr(&r));
-    assert!(
-        stderr(&r).contains("takes the quarter car"),
-        "{}",
-        stderr(&r)
+    assert!(r.status.success(), "{}", stderr(&r));
+    let results: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("results.json")).unwrap()).unwrap();
+    let cases = results["cases"].as_array().unwrap();
+    let ids: Vec<&str> = cases.iter().map(|c| c["id"].as_str().unwrap()).collect();
+    assert_eq!(
+        ids,
+        [
+            "passive",
+            "skyhook",
+            "lqr",
+            "hosmc",
+            "skyhook-tuned",
+            "lqr-tuned",
+            "hosmc-tuned"
+        ]
     );
+    for case in cases {
+        let id = case["id"].as_str().unwrap();
+        let sim_out = d.path().join("sim").join(id);
+        let o = ridelab(&[
+            "simulate",
+            out.join(case["scenario_file"].as_str().unwrap())
+                .to_str()
+                .unwrap(),
+            "--out",
+            sim_out.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{id}: {}", stderr(&o));
+        let sim: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(sim_out.join("indicators.json")).unwrap(),
+        )
+        .unwrap();
+        assert_eq!(sim["model"], "half_car", "{id}");
+        let mine = case["indicators"].as_object().unwrap();
+        // the 23 indicators of §14 and the comfort reactions
+        assert_eq!(mine.len(), 24, "{id}: {mine:?}");
+        for (key, v) in mine {
+            if key != "comfort_reactions" {
+                assert_eq!(v, &sim[key], "{id} {key}");
+            }
+        }
+        assert!(mine.contains_key("pitch_rci"), "{id}");
+        assert_eq!(case["gains"], sim["gains"], "{id}");
+        assert_eq!(case["warnings"], sim["warnings"], "{id}");
+        if id.starts_with("lqr") {
+            assert_eq!(case["lqr_gain"], sim["lqr_gain"], "{id}");
+            assert_eq!(case["lqr_gain"].as_array().unwrap().len(), 2, "{id}");
+        }
+    }
+    // each tuned case runs its tuning's compromise
+    for t in results["tunings"].as_array().unwrap() {
+        let kind = t["controller"].as_str().unwrap();
+        assert_eq!(
+            t["objectives"],
+            serde_json::json!(["aw_rms", "pitch_rci", "max_suspension_travel"])
+        );
+        let case = cases
+            .iter()
+            .find(|c| c["id"] == format!("{kind}-tuned"))
+            .unwrap();
+        let x = t["compromise_x"].as_array().unwrap();
+        let names = t["variables"].as_array().unwrap();
+        for (name, v) in names.iter().zip(x) {
+            let name = name.as_str().unwrap();
+            // lqr's variables are log10 of its weights
+            let (key, value) = match name.strip_prefix("log10_") {
+                Some(k) => (k, 10f64.powf(v.as_f64().unwrap())),
+                None => (name, v.as_f64().unwrap()),
+            };
+            let g = case["gains"][key].as_f64().unwrap();
+            assert_eq!(g.to_bits(), value.to_bits(), "{kind} {key}");
+        }
+    }
+    // the same three plants for every case
+    assert_eq!(results["robustness"]["samples"], 3);
+    assert_eq!(
+        results["robustness"]["cases"].as_array().unwrap().len(),
+        cases.len()
+    );
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    for s in [
+        "pitch RCI (rad/s²)",
+        "max travel, front (mm)",
+        "## Robustness",
+    ] {
+        assert!(md.contains(s), "report.md lacks {s}");
+    }
+    assert!(
+        !md.contains("ys − yus"),
+        "the quarter car's symbols in the half car's report"
+    );
+    for f in [
+        "time-responses.svg",
+        "frequency.svg",
+        "indicators.svg",
+        "report.html",
+    ] {
+        assert!(out.join(f).is_file(), "{f}");
+    }
 }
 
 #[test]

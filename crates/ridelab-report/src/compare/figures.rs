@@ -6,8 +6,8 @@ use crate::plot::{
 };
 
 use super::text::{objective_name, ROBUST_INDICATORS};
-use crate::common::{controller_color, indicator, sig, Color, Figure};
-use ridelab_study::compare::{Case, Study};
+use crate::common::{controller_color, sig, Color, Figure};
+use ridelab_study::compare::{Case, CaseRun, Study};
 
 /// Width of the figures (px).
 const WIDE: u32 = 1150;
@@ -50,59 +50,141 @@ pub fn all(study: &Study) -> anyhow::Result<Vec<Figure>> {
     Ok(out)
 }
 
-/// A signal of a trace at sample `k`, in the unit shown.
-type Signal = fn(&ridelab_sim::Trace, usize, f64) -> f64;
+/// One time-response panel: its title, its axis, whether the signal is a held command
+/// (drawn as steps in the window), and its samples.
+struct TimeSignal {
+    title: &'static str,
+    axis: &'static str,
+    command: bool,
+    values: Vec<f64>,
+}
 
-/// The four time signals: title, axis, value (the last argument is `kt`).
-const SIGNALS: [(&str, &str, Signal); 4] = [
-    ("sprung mass acceleration ÿs", "ÿs (m/s²)", |tr, k, _| {
-        tr.ys_ddot[k]
-    }),
-    (
-        "suspension travel ys − yus",
-        "ys − yus (mm)",
-        |tr, k, _| 1e3 * (tr.ys[k] - tr.yus[k]),
-    ),
-    (
-        "dynamic tire force kt·(yus − y0)",
-        "tire force (N)",
-        |tr, k, kt| kt * (tr.yus[k] - tr.y0[k]),
-    ),
-    ("command ū", "ū (N)", |tr, k, _| tr.u[k]),
-];
+/// The sample times (s) and the time signals of a case.
+type Timed<'a> = (&'a [f64], Vec<TimeSignal>);
 
-/// The window around the largest `|ÿs|` of the first case (1 s, or the run).
+/// The sample times and the time signals of a case: the quarter car's `ÿs`, travel, tire
+/// force and command; the half car's heave and pitch accelerations and, front and
+/// rear, its travels, tire forces and commands.
+fn time_signals(c: &Case, kt: f64) -> Timed<'_> {
+    let signal = |title, axis, command, values| TimeSignal {
+        title,
+        axis,
+        command,
+        values,
+    };
+    match &c.run {
+        CaseRun::Quarter(r) => {
+            let tr = &r.trace;
+            let n = tr.len();
+            (
+                &tr.t,
+                vec![
+                    signal(
+                        "sprung mass acceleration ÿs",
+                        "ÿs (m/s²)",
+                        false,
+                        tr.ys_ddot.clone(),
+                    ),
+                    signal(
+                        "suspension travel ys − yus",
+                        "ys − yus (mm)",
+                        false,
+                        (0..n).map(|k| 1e3 * (tr.ys[k] - tr.yus[k])).collect(),
+                    ),
+                    signal(
+                        "dynamic tire force kt·(yus − y0)",
+                        "tire force (N)",
+                        false,
+                        (0..n).map(|k| kt * (tr.yus[k] - tr.y0[k])).collect(),
+                    ),
+                    signal("command ū", "ū (N)", true, tr.u.clone()),
+                ],
+            )
+        }
+        CaseRun::Half { run, .. } => {
+            let tr = &run.trace;
+            let mm = |v: &[f64]| v.iter().map(|x| 1e3 * x).collect();
+            (
+                &tr.t,
+                vec![
+                    signal("heave acceleration z̈", "z̈ (m/s²)", false, tr.y[0].clone()),
+                    signal("pitch acceleration θ̈", "θ̈ (rad/s²)", false, tr.y[1].clone()),
+                    signal(
+                        "suspension travel, front",
+                        "travel (mm)",
+                        false,
+                        mm(&tr.y[2]),
+                    ),
+                    signal(
+                        "suspension travel, rear",
+                        "travel (mm)",
+                        false,
+                        mm(&tr.y[3]),
+                    ),
+                    signal(
+                        "dynamic tire force, front",
+                        "tire force (N)",
+                        false,
+                        tr.y[4].clone(),
+                    ),
+                    signal(
+                        "dynamic tire force, rear",
+                        "tire force (N)",
+                        false,
+                        tr.y[5].clone(),
+                    ),
+                    signal("command ū, front", "ū (N)", true, tr.u[0].clone()),
+                    signal("command ū, rear", "ū (N)", true, tr.u[1].clone()),
+                ],
+            )
+        }
+    }
+}
+
+/// The tire stiffness of the quarter car's tire-force signal (unused for the half car,
+/// whose tire forces are output rows).
+fn tire_stiffness(study: &Study) -> f64 {
+    study.scenario.vehicle().tire_stiffness
+}
+
+/// The window around the largest body acceleration (`|ÿs|`, or the half car's `|z̈|`) of
+/// the first case (1 s, or the run).
 pub fn event_window(study: &Study) -> (f64, f64) {
     let d = study.scenario.duration();
     let w = 1.0f64.min(d);
-    let c = &study.cases[0];
-    let tr = &c.run.trace;
-    let k = (0..tr.len())
-        .max_by(|a, b| tr.ys_ddot[*a].abs().total_cmp(&tr.ys_ddot[*b].abs()))
+    let (t, signals) = time_signals(&study.cases[0], tire_stiffness(study));
+    let acc = &signals[0].values;
+    let k = (0..t.len())
+        .max_by(|a, b| acc[*a].abs().total_cmp(&acc[*b].abs()))
         .unwrap_or(0);
-    let lo = (tr.t[k] - 0.25 * w).clamp(0.0, d - w);
+    let lo = (t[k] - 0.25 * w).clamp(0.0, d - w);
     (lo, lo + w)
 }
 
 fn time_panels(study: &Study, window: Option<(f64, f64)>) -> Vec<Panel> {
-    let kt = study.scenario.vehicle().tire_stiffness;
+    let kt = tire_stiffness(study);
     let (a, b) = window.unwrap_or((0.0, study.scenario.duration()));
-    SIGNALS
+    let cases: Vec<(&Case, Timed)> = study
+        .cases
         .iter()
-        .map(|(title, desc, f)| {
+        .map(|c| (c, time_signals(c, kt)))
+        .collect();
+    let panels = cases.first().map_or(0, |(_, (_, s))| s.len());
+    (0..panels)
+        .map(|i| {
+            let first = &cases[0].1 .1[i];
             let series =
-                study
-                    .cases
+                cases
                     .iter()
-                    .map(|c| {
-                        let tr = &c.run.trace;
-                        let p: Vec<(f64, f64)> = (0..tr.len())
-                            .filter(|&k| tr.t[k] >= a - 1e-12 && tr.t[k] <= b + 1e-12)
-                            .map(|k| (tr.t[k], f(tr, k, kt)))
+                    .map(|(c, (t, signals))| {
+                        let sig = &signals[i];
+                        let p: Vec<(f64, f64)> = (0..t.len())
+                            .filter(|&k| t[k] >= a - 1e-12 && t[k] <= b + 1e-12)
+                            .map(|k| (t[k], sig.values[k]))
                             .collect();
                         let s = Series::line(&c.label(), color_of(c), p)
                             .width(if window.is_some() { 1.5 } else { 1.0 });
-                        if *desc == "ū (N)" && window.is_some() {
+                        if sig.command && window.is_some() {
                             s.styled(Style::Steps)
                         } else {
                             s
@@ -110,9 +192,9 @@ fn time_panels(study: &Study, window: Option<(f64, f64)>) -> Vec<Panel> {
                     })
                     .collect();
             Panel::xy(
-                title,
+                first.title,
                 Axis::new("t (s)").range(a, b),
-                Axis::new(desc),
+                Axis::new(first.axis),
                 series,
             )
         })
@@ -122,7 +204,9 @@ fn time_panels(study: &Study, window: Option<(f64, f64)>) -> Vec<Panel> {
 /// The time responses overlaid: the whole run, and a window around the largest body
 /// acceleration.
 fn time_responses(study: &Study, out: &mut Vec<Figure>) -> anyhow::Result<()> {
-    let r = Plot::grid((WIDE, 760), 2, time_panels(study, None))
+    let panels = time_panels(study, None);
+    let height = 380 * panels.len().div_ceil(2) as u32;
+    let r = Plot::grid((WIDE, height), 2, panels)
         .shared_legend()
         .render("time-responses")?;
     fig(
@@ -137,7 +221,7 @@ fn time_responses(study: &Study, out: &mut Vec<Figure>) -> anyhow::Result<()> {
         r,
     );
     let w = event_window(study);
-    let r = Plot::grid((WIDE, 760), 2, time_panels(study, Some(w)))
+    let r = Plot::grid((WIDE, height), 2, time_panels(study, Some(w)))
         .shared_legend()
         .render("time-window")?;
     fig(
@@ -157,8 +241,25 @@ fn time_responses(study: &Study, out: &mut Vec<Figure>) -> anyhow::Result<()> {
 
 /// The headline indicators as bars.
 fn indicator_bars(study: &Study, out: &mut Vec<Figure>) -> anyhow::Result<()> {
+    let half = study.scenario.half_car().is_some();
+    let (body, effort) = if half {
+        (
+            ("ride comfort: RCI = rms(z̈)", "RCI (m/s²)", "rci", 1.0),
+            ("pitch: rms(θ̈)", "pitch_rci (rad/s²)", "pitch_rci", 1.0),
+        )
+    } else {
+        (
+            ("ride comfort: RCI = rms(ÿs)", "RCI (m/s²)", "rci", 1.0),
+            ("effort: max |ū|", "max |ū| (N)", "max_abs_u", 1.0),
+        )
+    };
+    let travel = if half {
+        "rattle space: max |zbi − zi|"
+    } else {
+        "rattle space: max |ys − yus|"
+    };
     let groups = [
-        ("ride comfort: RCI = rms(ÿs)", "RCI (m/s²)", "rci", 1.0),
+        body,
         (
             "ISO 2631-1: aw = rms(Wk ÿs)",
             "aw_rms (m/s²)",
@@ -167,13 +268,8 @@ fn indicator_bars(study: &Study, out: &mut Vec<Figure>) -> anyhow::Result<()> {
         ),
         ("road holding: RHI = rms(tire force)", "RHI (N)", "rhi", 1.0),
         ("chattering: CI = rms(u̇)", "CI (N/s)", "ci", 1.0),
-        (
-            "rattle space: max |ys − yus|",
-            "travel (mm)",
-            "max_suspension_travel",
-            1e3,
-        ),
-        ("effort: max |ū|", "max |ū| (N)", "max_abs_u", 1.0),
+        (travel, "travel (mm)", "max_suspension_travel", 1e3),
+        effort,
     ];
     let mut logs = Vec::new();
     let panels: Vec<Panel> = groups
@@ -182,7 +278,7 @@ fn indicator_bars(study: &Study, out: &mut Vec<Figure>) -> anyhow::Result<()> {
             let values: Vec<f64> = study
                 .cases
                 .iter()
-                .map(|c| scale * indicator(&c.run.indicators, key))
+                .map(|c| scale * c.run.get(key).unwrap_or(f64::NAN))
                 .collect();
             if plot::bars_log(&values) {
                 logs.push(unit.split(' ').next().unwrap_or(unit).to_string());
@@ -213,7 +309,10 @@ fn indicator_bars(study: &Study, out: &mut Vec<Figure>) -> anyhow::Result<()> {
     fig(
         out,
         "indicators.svg",
-        format!("The headline indicators of every case (docs/model.md §5, §10), each bar labelled with its value.{log_text}"),
+        format!(
+            "The headline indicators of every case (docs/model.md {}), each bar labelled with its value.{log_text}",
+            if half { "§10, §14" } else { "§5, §10" }
+        ),
         r,
     );
     Ok(())
@@ -240,7 +339,7 @@ fn fronts(study: &Study, out: &mut Vec<Figure>) -> anyhow::Result<()> {
                 marks.push(Mark {
                     label: format!("{}, scenario gains", c.label()),
                     color: controller_color(t.kind, false),
-                    point: t.problem.objectives_of(&c.run.indicators),
+                    point: t.problem.objectives_of(&c.run.indicators()),
                     cross: true,
                 });
             }
@@ -248,7 +347,11 @@ fn fronts(study: &Study, out: &mut Vec<Figure>) -> anyhow::Result<()> {
         let sm = ScatterMatrix {
             size: if m > 3 { 1100 } else { 800 },
             title: "The tuned fronts in one objective space".into(),
-            names: f.objectives.iter().map(|o| objective_name(o)).collect(),
+            names: f
+                .objectives
+                .iter()
+                .map(|o| objective_name(study.scenario.half_car().is_some(), o))
+                .collect(),
             clouds,
             marks,
         };
@@ -305,47 +408,80 @@ fn fronts(study: &Study, out: &mut Vec<Figure>) -> anyhow::Result<()> {
 
 /// The frequency responses (docs/model.md §13).
 fn frequency(study: &Study, out: &mut Vec<Figure>) -> anyhow::Result<()> {
-    let panels: Vec<Panel> = [
-        ("body transmissibility |ys/y0|", "|ys/y0| (–)", 0),
-        ("body acceleration |ÿs/y0|", "|ÿs/y0| (1/s²)", 1),
+    const QUARTER: [(&str, &str, &str); 4] = [
+        ("body transmissibility |ys/y0|", "|ys/y0| (–)", "ys"),
+        ("body acceleration |ÿs/y0|", "|ÿs/y0| (1/s²)", "ys_ddot"),
         (
             "suspension travel |(ys − yus)/y0|",
             "|(ys − yus)/y0| (–)",
-            2,
+            "suspension_travel",
         ),
         (
             "dynamic tire force |kt(yus − y0)/y0|",
             "tire force/y0 (N/m)",
-            3,
+            "tire_force",
         ),
-    ]
-    .iter()
-    .map(|(title, desc, j)| {
-        let series = study
-            .cases
-            .iter()
-            .map(|c| {
-                let p = c
-                    .response
-                    .frequencies
-                    .iter()
-                    .zip(&c.response.gains)
-                    .map(|(f, g)| (*f, g[*j]))
-                    .collect();
-                Series::line(&c.label(), color_of(c), p)
-                    .styled(Style::LinePoints(2.5))
-                    .width(1.5)
-            })
-            .collect();
-        Panel::xy(
-            title,
-            Axis::new("f (Hz)").log(),
-            Axis::new(desc).log(),
-            series,
-        )
-    })
-    .collect();
-    let r = Plot::grid((WIDE, 800), 2, panels)
+    ];
+    const HALF: [(&str, &str, &str); 6] = [
+        ("heave acceleration |z̈/yf|", "|z̈/yf| (1/s²)", "z_ddot"),
+        (
+            "pitch acceleration |θ̈/yf|",
+            "|θ̈/yf| (rad/(s²·m))",
+            "theta_ddot",
+        ),
+        (
+            "suspension travel, front |(zbf − zf)/yf|",
+            "(–)",
+            "travel_front",
+        ),
+        (
+            "suspension travel, rear |(zbr − zr)/yf|",
+            "(–)",
+            "travel_rear",
+        ),
+        (
+            "tire force, front |ktf(zf − yf)/yf|",
+            "(N/m)",
+            "tire_force_front",
+        ),
+        (
+            "tire force, rear |ktr(zr − yr)/yf|",
+            "(N/m)",
+            "tire_force_rear",
+        ),
+    ];
+    let half = study.scenario.half_car().is_some();
+    let chosen: &[(&str, &str, &str)] = if half { &HALF } else { &QUARTER };
+    let panels: Vec<Panel> = chosen
+        .iter()
+        .map(|(title, desc, name)| {
+            let series = study
+                .cases
+                .iter()
+                .map(|c| {
+                    let j = c.response.signal(name);
+                    let p = c
+                        .response
+                        .frequencies
+                        .iter()
+                        .zip(&c.response.gains)
+                        .map(|(f, g)| (*f, j.map_or(f64::NAN, |j| g[j])))
+                        .collect();
+                    Series::line(&c.label(), color_of(c), p)
+                        .styled(Style::LinePoints(2.5))
+                        .width(1.5)
+                })
+                .collect();
+            Panel::xy(
+                title,
+                Axis::new("f (Hz)").log(),
+                Axis::new(desc).log(),
+                series,
+            )
+        })
+        .collect();
+    let height = 400 * panels.len().div_ceil(2) as u32;
+    let r = Plot::grid((WIDE, height), 2, panels)
         .shared_legend()
         .render("frequency")?;
     let fs = study.scenario.frequency();

@@ -16,8 +16,23 @@ use ridelab_study::scenario::ControllerSpec;
 pub const ROBUST_INDICATORS: [&str; 5] = ["aw_rms", "rci", "rhi", "ci", "max_suspension_travel"];
 
 /// An objective (an `indicators.json` key) with its definition and unit, for axes and
-/// tables.
-pub fn objective_name(key: &str) -> String {
+/// tables: the half car's (docs/model.md §14) when `half`, else the quarter car's.
+pub fn objective_name(half: bool, key: &str) -> String {
+    if half {
+        let pair = |what: &str, unit: &str| format!("{what} = √((front² + rear²)/2) ({unit})");
+        match key {
+            "psi1" => return "ψ1 = Σₖ|zk| (m)".into(),
+            "psi3" => return "ψ3 = sign changes of z̈".into(),
+            "psi4" => return "ψ4 = the axles' mean of mean|ū − mean|ū|| (N)".into(),
+            "psi5" => return "ψ5 = mean|z̈ − mean|z̈|| (m/s²)".into(),
+            "rci" => return "RCI = rms(z̈) (m/s²)".into(),
+            "rhi" => return pair("RHI", "N"),
+            "cei" => return pair("CEI", "N"),
+            "ci" | "psi2" => return pair(&key.to_uppercase().replace("PSI2", "ψ2"), "N/s"),
+            "max_suspension_travel" => return "max |zbi − zi| over both axles (m)".into(),
+            _ => {}
+        }
+    }
     match key {
         "psi1" => "ψ1 = Σₖ|x1r − ys,k| (m)".into(),
         "psi2" => "ψ2 = rms(u̇) (N/s)".into(),
@@ -37,6 +52,7 @@ pub fn objective_name(key: &str) -> String {
         "max_tire_force_ratio" => "max tire force / static load (–)".into(),
         "max_abs_u" => "max |ū| (N)".into(),
         "max_abs_ys_ddot" => "max |ÿs| (m/s²)".into(),
+        "pitch_rci" => "pitch RCI = rms(θ̈) (rad/s²)".into(),
         other => other.to_string(),
     }
 }
@@ -142,7 +158,7 @@ fn header(c: &Ctx, b: &mut Vec<Block>) {
 fn ranked<'a>(cases: &'a [Case], key: &str) -> Vec<(&'a Case, f64)> {
     let mut v: Vec<(&Case, f64)> = cases
         .iter()
-        .map(|c| (c, c.run.indicators.get(key).unwrap_or(f64::NAN)))
+        .map(|c| (c, c.run.get(key).unwrap_or(f64::NAN)))
         .collect();
     v.sort_by(|a, b| match (a.1.is_nan(), b.1.is_nan()) {
         (false, false) => a.1.total_cmp(&b.1),
@@ -181,15 +197,12 @@ fn findings(c: &Ctx, b: &mut Vec<Block>) {
         ));
     }
     let rhi = ranked(cases, "rhi");
+    // the quarter car's indicator (the half car has none)
     let lift: Vec<String> = cases
         .iter()
-        .filter(|c| c.run.indicators.max_tire_force_ratio >= 1.0)
-        .map(|c| {
-            format!(
-                "{} ({})",
-                c.label(),
-                sig(c.run.indicators.max_tire_force_ratio, 3)
-            )
+        .filter_map(|c| {
+            let ratio = c.run.get("max_tire_force_ratio")?;
+            (ratio >= 1.0).then(|| format!("{} ({})", c.label(), sig(ratio, 3)))
         })
         .collect();
     f.push(format!(
@@ -197,7 +210,10 @@ fn findings(c: &Ctx, b: &mut Vec<Block>) {
         rhi[0].0.label(),
         sig(rhi[0].1, 3),
         ranking_text(&rhi, 1.0, 3),
-        if lift.is_empty() {
+        if study.scenario.half_car().is_some() {
+            // the half car has no tire-force ratio indicator (docs/model.md §14)
+            String::new()
+        } else if lift.is_empty() {
             " No case lifts the wheel off the road (max tire force / static load < 1 in all)."
                 .to_string()
         } else {
@@ -334,14 +350,14 @@ fn controllers(c: &Ctx, b: &mut Vec<Block>) {
         } else {
             "the kind's defaults (docs/model.md §4, §12)".into()
         };
-        let stab = match s.stability(&case.run.controller) {
+        let stab = match s.stability(case.run.controller()) {
             None => "—".into(),
             Some(x) if x.satisfied => "met".into(),
             Some(_) => "**not met** (sufficient, not necessary)".into(),
         };
         t.row(vec![
             case.label(),
-            gains_with_units(&case.run.controller),
+            gains_with_units(case.run.controller()),
             from,
             stab,
         ]);
@@ -352,7 +368,16 @@ fn controllers(c: &Ctx, b: &mut Vec<Block>) {
         .iter()
         .find(|x| x.kind() == ridelab_study::scenario::ControllerKind::Lqr)
     {
-        if let Ok(k) = s.lqr_gain(&lqr.run.controller) {
+        if let Some(k) = lqr.run.half().and_then(|r| r.lqr_gain) {
+            let row = |r: &[f64; 8]| r.iter().map(|v| sig(*v, 4)).collect::<Vec<_>>().join(", ");
+            b.push(Block::Para(format!(
+                "The LQR gain of {} (docs/model.md §14, designed on the nominal half car at `Ts`), for `c = −K·x` with `x = [z, ż, θ, θ̇, zf, żf, zr, żr]` recovered from the corners: front `[{}]`, rear `[{}]` ({}).",
+                lqr.label(),
+                row(&k[0]),
+                row(&k[1]),
+                ridelab_study::half_car::LQR_GAIN_UNITS
+            )));
+        } else if let (None, Ok(k)) = (s.half_car(), s.lqr_gain(lqr.run.controller())) {
             b.push(Block::Para(format!(
                 "The LQR gain of {} (docs/model.md §12, designed on the nominal vehicle at `Ts`), for `c = −K·m`: `K = [{}, {}, {}, {}]` (N/m, N·s/m, N/m, N·s/m).",
                 lqr.label(),
@@ -368,59 +393,91 @@ fn controllers(c: &Ctx, b: &mut Vec<Block>) {
 fn indicators(c: &Ctx, b: &mut Vec<Block>) {
     let study = c.study;
     b.push(Block::Heading(2, "Indicators".into()));
+    let (mass, sections) = match study.scenario.half_car() {
+        Some(h) => (h.car.sprung_mass, "§10 and §14"),
+        None => (study.scenario.vehicle().sprung_mass, "§5 and §10"),
+    };
     b.push(Block::Para(format!(
-        "Every case on the scenario (docs/model.md §5 and §10); the ISO 2631-1 reactions are those of its Annex C bands for `aw_rms` (an orientation for the {} kg body, not a verdict: the standard is written for people in full-size vehicles). Changes are relative to the first case, {}.",
-        study.scenario.vehicle().sprung_mass,
+        "Every case on the scenario (docs/model.md {sections}); the ISO 2631-1 reactions are those of its Annex C bands for `aw_rms` (an orientation for the {} kg body, not a verdict: the standard is written for people in full-size vehicles). Changes are relative to the first case, {}.",
+        mass,
         study.cases[0].label()
     )));
+    // (heading, indicator, scale); `None`: the comfort band of aw_rms
+    let columns: &[(&str, Option<&str>, f64)] = if study.scenario.half_car().is_some() {
+        &[
+            ("RCI (m/s²)", Some("rci"), 1.0),
+            ("pitch RCI (rad/s²)", Some("pitch_rci"), 1.0),
+            ("aw_rms (m/s²)", Some("aw_rms"), 1.0),
+            ("ISO 2631-1 comfort", None, 1.0),
+            ("VDV (m/s^1.75)", Some("vdv"), 1.0),
+            ("RHI (N)", Some("rhi"), 1.0),
+            ("CEI (N)", Some("cei"), 1.0),
+            ("CI (N/s)", Some("ci"), 1.0),
+            (
+                "max travel, front (mm)",
+                Some("max_suspension_travel_front"),
+                1e3,
+            ),
+            (
+                "max travel, rear (mm)",
+                Some("max_suspension_travel_rear"),
+                1e3,
+            ),
+        ]
+    } else {
+        &[
+            ("RCI (m/s²)", Some("rci"), 1.0),
+            ("aw_rms (m/s²)", Some("aw_rms"), 1.0),
+            ("ISO 2631-1 comfort", None, 1.0),
+            ("VDV (m/s^1.75)", Some("vdv"), 1.0),
+            ("RHI (N)", Some("rhi"), 1.0),
+            ("CEI (N)", Some("cei"), 1.0),
+            ("CI (N/s)", Some("ci"), 1.0),
+            ("max |ys − yus| (mm)", Some("max_suspension_travel"), 1e3),
+            (
+                "max tire force / static load",
+                Some("max_tire_force_ratio"),
+                1.0,
+            ),
+            ("max |ū| (N)", Some("max_abs_u"), 1.0),
+        ]
+    };
+    let value = |case: &Case, key: &str| case.run.get(key).unwrap_or(f64::NAN);
+    let mut head = vec!["case"];
+    head.extend(columns.iter().map(|c| c.0));
     let mut t = Table::new(
-        &[
-            "case",
-            "RCI (m/s²)",
-            "aw_rms (m/s²)",
-            "ISO 2631-1 comfort",
-            "VDV (m/s^1.75)",
-            "RHI (N)",
-            "CEI (N)",
-            "CI (N/s)",
-            "max |ys − yus| (mm)",
-            "max tire force / static load",
-            "max |ū| (N)",
-        ],
-        &[
-            false, true, true, false, true, true, true, true, true, true, true,
-        ],
+        &head,
+        &std::iter::once(false)
+            .chain(columns.iter().map(|c| c.1.is_some()))
+            .collect::<Vec<_>>(),
     );
     for case in &study.cases {
-        let i = &case.run.indicators;
-        t.row(vec![
-            case.label(),
-            cell(i.rci),
-            cell(i.comfort.aw_rms),
-            comfort_band(i.comfort.aw_rms),
-            cell(i.comfort.vdv),
-            cell(i.rhi),
-            cell(i.cei),
-            cell(i.ci),
-            cell(i.max_suspension_travel * 1e3),
-            cell(i.max_tire_force_ratio),
-            cell(i.max_abs_u),
-        ]);
+        let mut row = vec![case.label()];
+        row.extend(columns.iter().map(|(_, key, scale)| match key {
+            Some(key) => cell(value(case, key) * scale),
+            None => comfort_band(value(case, "aw_rms")),
+        }));
+        t.row(row);
     }
     b.push(Block::Table(t));
-    let base = &study.cases[0].run.indicators;
+    let base = &study.cases[0];
+    let travel = if study.scenario.half_car().is_some() {
+        "max travel"
+    } else {
+        "max |ys − yus|"
+    };
     let mut t = Table::new(
-        &["case", "aw_rms", "RCI", "RHI", "max |ys − yus|"],
+        &["case", "aw_rms", "RCI", "RHI", travel],
         &[false, true, true, true, true],
     );
     for case in &study.cases[1..] {
-        let i = &case.run.indicators;
+        let ch = |key: &str| change(value(case, key), value(base, key));
         t.row(vec![
             case.label(),
-            change(i.comfort.aw_rms, base.comfort.aw_rms),
-            change(i.rci, base.rci),
-            change(i.rhi, base.rhi),
-            change(i.max_suspension_travel, base.max_suspension_travel),
+            ch("aw_rms"),
+            ch("rci"),
+            ch("rhi"),
+            ch("max_suspension_travel"),
         ]);
     }
     if !study.cases[1..].is_empty() {
@@ -439,9 +496,11 @@ fn indicators(c: &Ctx, b: &mut Vec<Block>) {
         .collect();
     let items = crate::common::warning_items(&cases);
     if items.is_empty() {
-        b.push(Block::Para(
-            "Warnings: none — ridelab's checks of each run (the wheel leaving the road, travel of metres, sample time against the car's modes and the inputs, the sliding mode kept, saturation, blind sensors) found nothing to report.".into(),
-        ));
+        b.push(Block::Para(if study.scenario.half_car().is_some() {
+            "Warnings: none — ridelab's checks of the scenario (the inputs against the run and the sample time) found nothing to report; the checks of a run's signals are the quarter car's so far.".into()
+        } else {
+            "Warnings: none — ridelab's checks of each run (the wheel leaving the road, travel of metres, sample time against the car's modes and the inputs, the sliding mode kept, saturation, blind sensors) found nothing to report.".into()
+        }));
     } else {
         b.push(Block::Para(format!(
             "Warnings — ridelab's checks of each run found {} thing(s) that may not be what the scenario means:",
@@ -599,7 +658,8 @@ fn fronts(c: &Ctx, b: &mut Vec<Block>) {
     b.push(Block::Table(t));
     // the compromises in the objectives
     let mut head = vec!["case".to_string()];
-    head.extend(f.objectives.iter().map(|o| objective_name(o)));
+    let half = study.scenario.half_car().is_some();
+    head.extend(f.objectives.iter().map(|o| objective_name(half, o)));
     let mut t = Table::with_head(
         head,
         std::iter::once(false)
@@ -610,7 +670,7 @@ fn fronts(c: &Ctx, b: &mut Vec<Block>) {
         let Some(tu) = study.tuning(case.kind()) else {
             continue;
         };
-        let obj = tu.problem.objectives_of(&case.run.indicators);
+        let obj = tu.problem.objectives_of(&case.run.indicators());
         let mut row = vec![case.label()];
         row.extend(obj.iter().zip(&f.objectives).map(|(v, o)| {
             if o == "psi3" {
@@ -654,7 +714,8 @@ fn frequency(c: &Ctx, b: &mut Vec<Block>) {
         })
         .collect();
     b.push(Block::Para(format!(
-        "The closed loop's gain from a sine road to the body, the suspension travel and the tire force (docs/model.md §13; the data in `frequency-<case>.csv`). Peak body transmissibility `|ys/y0|` over the grid: {}.",
+        "The closed loop's gain from a sine road to the body, the suspension travel and the tire force (docs/model.md §13; the data in `frequency-<case>.csv`). Peak body transmissibility `{}` over the grid: {}.",
+        if study.scenario.half_car().is_some() { "|z/yf|" } else { "|ys/y0|" },
         and_list(&peaks)
     )));
     c.show(b, "frequency.svg");
@@ -720,7 +781,8 @@ fn robustness(c: &Ctx, b: &mut Vec<Block>) {
         r.seed
     )));
     let mut head = vec!["case".to_string(), "diverged".to_string()];
-    head.extend(ROBUST_INDICATORS.iter().map(|n| objective_name(n)));
+    let half = study.scenario.half_car().is_some();
+    head.extend(ROBUST_INDICATORS.iter().map(|n| objective_name(half, n)));
     let mut t = Table::with_head(
         head.iter().map(|h| h.replace(" (m)", " (mm)")).collect(),
         std::iter::once(false)

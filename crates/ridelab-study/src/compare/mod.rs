@@ -27,11 +27,12 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use ridelab_moga::{decision, Executor, HvNormalization, Problem, RunResult, Termination};
-use ridelab_sim::Indicators;
+use ridelab_sim::Simulator;
 use serde_json::{json, Value};
 
 use crate::format::secs;
 use crate::frequency::{self, Response};
+use crate::half_car::{self, HalfCarRun, HalfCarSim};
 use crate::labels::{controller_label, gains_text};
 use crate::output;
 use crate::progress::{self, Counter, GenerationObserver, Progress};
@@ -39,7 +40,7 @@ use crate::robustness;
 use crate::scenario::{ControllerKind, ControllerSpec, InputError, Scenario};
 use crate::simulate::{self, Run};
 use crate::table::{Column, Table};
-use crate::tune::{self, TuningProblem};
+use crate::tune::{self, Evaluated, TuningProblem};
 
 /// The indicators of the robustness tables and figures.
 pub const ROBUST_INDICATORS: [&str; 5] = ["aw_rms", "rci", "rhi", "ci", "max_suspension_travel"];
@@ -105,7 +106,6 @@ pub struct Settings {
 impl Settings {
     /// Check the arguments once against `scenario`.
     pub fn from_args(a: &Args, scenario: &Scenario) -> Result<Self, InputError> {
-        scenario.require_quarter_car("compare")?;
         let kinds = frequency::parse_kinds(&a.controllers)?;
         let t = scenario.tuning();
         let population = a.pop.or(t.population());
@@ -208,17 +208,70 @@ pub struct Case {
     /// Whether its gains are a tuning's compromise.
     pub tuned: bool,
     /// The run (trace and indicators).
-    pub run: Run,
+    pub run: CaseRun,
     /// Its frequency response.
     pub response: Response,
     /// What ridelab's checks found in its run ([`crate::warnings::run`]).
     pub warnings: Vec<crate::warnings::Warning>,
 }
 
+/// A case's run, on the scenario's car.
+#[derive(Clone, Debug)]
+pub enum CaseRun {
+    /// The quarter car's (docs/model.md §5, §10).
+    Quarter(Run),
+    /// The half car's (docs/model.md §14).
+    Half {
+        /// The controller that ran (the same gains on both axles).
+        controller: ControllerSpec,
+        /// Its trace, indicators and, for the LQR, its gain.
+        run: HalfCarRun,
+    },
+}
+
+impl CaseRun {
+    /// The controller that ran.
+    pub fn controller(&self) -> &ControllerSpec {
+        match self {
+            Self::Quarter(r) => &r.controller,
+            Self::Half { controller, .. } => controller,
+        }
+    }
+
+    /// The indicators.
+    pub fn indicators(&self) -> Evaluated {
+        match self {
+            Self::Quarter(r) => Evaluated::Quarter(r.indicators),
+            Self::Half { run, .. } => Evaluated::Half(run.indicators),
+        }
+    }
+
+    /// Indicator `name`, if it is one of the car's.
+    pub fn get(&self, name: &str) -> Option<f64> {
+        self.indicators().get(name)
+    }
+
+    /// The quarter car's run, if this is one.
+    pub fn quarter(&self) -> Option<&Run> {
+        match self {
+            Self::Quarter(r) => Some(r),
+            Self::Half { .. } => None,
+        }
+    }
+
+    /// The half car's run, if this is one.
+    pub fn half(&self) -> Option<&HalfCarRun> {
+        match self {
+            Self::Quarter(_) => None,
+            Self::Half { run, .. } => Some(run),
+        }
+    }
+}
+
 impl Case {
     /// The controller's kind.
     pub fn kind(&self) -> ControllerKind {
-        self.run.controller.kind()
+        self.run.controller().kind()
     }
 
     /// `LQR` or `LQR (tuned)`.
@@ -270,7 +323,7 @@ pub struct Robust {
     pub seed: u64,
     /// Per case (in [`Study::cases`] order), per sample: its indicators, `None` if the
     /// loop diverged.
-    pub runs: Vec<Vec<Option<Indicators>>>,
+    pub runs: Vec<Vec<Option<Evaluated>>>,
     /// The drawn values of every sample.
     pub values: Vec<Vec<f64>>,
 }
@@ -372,11 +425,17 @@ fn case_scenario(base: &Scenario, spec: &ControllerSpec, id: &str) -> Result<Sce
     })
 }
 
-/// What every case's run shares: the scenario, its simulator, the threads and the
+/// The scenario's car, prepared once for every case (ISO 2631 comfort on).
+enum Engine {
+    Quarter(Box<Simulator>),
+    Half(Box<HalfCarSim>),
+}
+
+/// What every case's run shares: the scenario, its prepared car, the threads and the
 /// progress observer.
 struct CaseRunner<'a> {
     base: &'a Scenario,
-    sim: &'a ridelab_sim::Simulator,
+    engine: &'a Engine,
     threads: usize,
     progress: &'a dyn Progress,
 }
@@ -392,13 +451,37 @@ fn run_case(
 ) -> anyhow::Result<Case> {
     let CaseRunner {
         base,
-        sim,
+        engine,
         threads,
         progress,
     } = *r;
     let scenario = case_scenario(base, spec, id)?;
-    let run =
-        simulate::run_with(&scenario, sim, spec).map_err(|e| e.context(format!("case {id}")))?;
+    let (run, warnings) = match engine {
+        Engine::Quarter(sim) => {
+            let run = simulate::run_with(&scenario, sim, spec)
+                .map_err(|e| e.context(format!("case {id}")))?;
+            let w = crate::warnings::run(&scenario, spec, &run.trace, &run.indicators);
+            (CaseRun::Quarter(run), w)
+        }
+        Engine::Half(sim) => {
+            let run = sim.run(spec).map_err(|e| {
+                anyhow::anyhow!(
+                    "case {id}: {}: the half car with {}: {e}",
+                    base.file_name(),
+                    spec.kind().name()
+                )
+            })?;
+            // the scenario's own checks; the run checks are the quarter car's
+            let w = crate::warnings::scenario(&scenario);
+            (
+                CaseRun::Half {
+                    controller: *spec,
+                    run,
+                },
+                w,
+            )
+        }
+    };
     let t0 = Instant::now();
     let counter = Counter::new(
         progress,
@@ -410,7 +493,7 @@ fn run_case(
     Ok(Case {
         id: id.to_string(),
         tuned,
-        warnings: crate::warnings::run(&scenario, spec, &run.trace, &run.indicators),
+        warnings,
         run,
         response,
     })
@@ -462,7 +545,10 @@ pub fn run_study(
     let start = Instant::now();
     let st = settings;
     let mut timings = Timings::default();
-    let sim = scenario.simulator_with(true)?;
+    let engine = match scenario.half_car() {
+        None => Engine::Quarter(Box::new(scenario.simulator_with(true)?)),
+        Some(_) => Engine::Half(Box::new(half_car::prepare(&scenario, true)?)),
+    };
     progress.note(&format!(
         "simulating {} with their scenario gains and measuring their frequency responses ({} frequencies)…",
         st.kinds.iter().map(|k| k.name()).collect::<Vec<_>>().join(", "),
@@ -473,7 +559,7 @@ pub fn run_study(
     let mut cases = Vec::new();
     let runner = CaseRunner {
         base: &scenario,
-        sim: &sim,
+        engine: &engine,
         threads: st.threads,
         progress,
     };
@@ -589,7 +675,7 @@ fn robustness_study(
     let mut parameters = Vec::new();
     let mut seed = 0;
     for c in cases {
-        let s = case_scenario(scenario, &c.run.controller, &c.id)?;
+        let s = case_scenario(scenario, c.run.controller(), &c.id)?;
         let study = robustness::Study::new(&s, &[c.kind()], None)?;
         let counter = Counter::new(progress, &format!("robustness of {}", c.id), n);
         let results = study.run(0..n, threads, &counter)?;
@@ -598,13 +684,7 @@ fn robustness_study(
             parameters = study.keys().iter().map(|k| (k.name(), k.unit())).collect();
             seed = study.seed();
         }
-        // compare takes the quarter car only (checked in its settings)
-        runs.push(
-            results
-                .into_iter()
-                .map(|r| r.runs[0].and_then(|e| e.quarter().copied()))
-                .collect(),
-        );
+        runs.push(results.into_iter().map(|r| r.runs[0]).collect());
     }
     Ok(Robust {
         parameters,
@@ -622,20 +702,26 @@ pub fn results_json(study: &Study) -> Value {
         .cases
         .iter()
         .map(|c| {
-            let mut ind = output::indicators_json(&c.run.indicators);
-            ind.insert("comfort_reactions".into(), output::comfort_reactions(c.run.indicators.comfort.aw_rms));
-            json!({
+            let indicators = c.run.indicators();
+            let mut ind = indicators.to_json();
+            ind.insert("comfort_reactions".into(), output::comfort_reactions(indicators.get("aw_rms").unwrap_or(f64::NAN)));
+            let mut v = json!({
                 "id": c.id,
                 "label": c.label(),
                 "controller": c.kind().name(),
                 "tuned": c.tuned,
-                "gains": simulate::gains_json(&c.run.controller),
+                "gains": simulate::gains_json(c.run.controller()),
                 "indicators": Value::Object(ind),
-                "stability": output::stability_json(&s.stability(&c.run.controller), s.tuning().disturbance_bound()),
+                "stability": output::stability_json(&s.stability(c.run.controller()), s.tuning().disturbance_bound()),
                 "scenario_file": format!("scenarios/{}.toml", c.id),
                 "warnings": crate::warnings::to_json(&c.warnings),
                 "frequency_file": format!("frequency-{}.csv", c.id),
-            })
+            });
+            // the half car's LQR: its 2 × 8 gain, rows front and rear
+            if let Some(k) = c.run.half().and_then(|r| r.lqr_gain) {
+                v["lqr_gain"] = json!(k);
+            }
+            v
         })
         .collect();
     let tunings: Vec<Value> = study
@@ -813,7 +899,7 @@ pub fn data_files(study: &Study) -> anyhow::Result<Vec<(String, Vec<u8>)>> {
         None => None,
     };
     for c in &study.cases {
-        let s = case_scenario(&study.scenario, &c.run.controller, &c.id)?;
+        let s = case_scenario(&study.scenario, c.run.controller(), &c.id)?;
         let mut toml = s.to_toml();
         if let Some((given, name)) = &road {
             toml = toml.replacen(

@@ -1022,7 +1022,7 @@ struct Document<'a> {
     rear_delay: f64,
     #[serde(flatten)]
     indicators: &'a HalfCarIndicators,
-    warnings: Vec<serde_json::Value>,
+    warnings: serde_json::Value,
     units: std::collections::BTreeMap<&'static str, &'static str>,
 }
 
@@ -1058,7 +1058,8 @@ pub fn document(scenario: &crate::Scenario, run: &HalfCarRun) -> anyhow::Result<
         speed: h.speed,
         rear_delay: HalfCar::new(h.car)?.rear_delay(h.speed)?,
         indicators: &run.indicators,
-        warnings: vec![],
+        // the scenario's own checks (the run checks are the quarter car's)
+        warnings: crate::warnings::to_json(&crate::warnings::scenario(scenario)),
         units,
     };
     Ok(serde_json::to_value(doc)?)
