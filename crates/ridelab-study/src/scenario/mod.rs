@@ -269,7 +269,7 @@ impl Scenario {
         match self.half {
             None => Ok(()),
             Some(_) => Err(InputError(format!(
-                "{}: {what} takes the quarter car so far; the half car ([vehicle] model = \"half_car\") runs with simulate, check, tune, frequency and robustness (docs/model.md §14)",
+                "{}: {what} takes the quarter car so far; the half car ([vehicle] model = \"half_car\") runs with simulate, check, tune, frequency, robustness and compare (docs/model.md §14)",
                 self.file_name()
             ))),
         }
