@@ -422,3 +422,87 @@ fn a_csv_road_travels_with_the_scenario_files() {
     let simulated = read_json(&sim.join("indicators.json"));
     assert_eq!(results["cases"][0]["indicators"]["rci"], simulated["rci"]);
 }
+
+/// A tuning that finds no feasible gains does not sink the comparison (issue 26): the
+/// report is written (exit 0), names the controller and its least-violating candidate,
+/// `results.json` lists it under `failed_tunings`, and no tuned case is made of it. The
+/// candidate's broken constraint is what `simulate` gives for its gains: `g` is its
+/// `max_suspension_travel` minus the bound, bit for bit.
+#[test]
+fn a_tuning_without_feasible_gains_is_reported_not_fatal() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("compare");
+    let scenario = repo("scenarios/quanser-rig.toml");
+    let common = [
+        "--set",
+        "simulation.duration=2",
+        "--set",
+        "tuning.constraints.max_suspension_travel=0.001",
+    ];
+    let mut args = vec![
+        "compare",
+        scenario.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--controllers",
+        "passive,skyhook",
+        "--tune",
+        "--pop",
+        "8",
+        "--gen",
+        "2",
+        "--set",
+        "frequency.points=4",
+    ];
+    args.extend(common);
+    let o = ridelab(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("no feasible gains"), "{}", stderr(&o));
+    let results = read_json(&out.join("results.json"));
+    let ids: Vec<&str> = results["cases"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c["id"].as_str().unwrap())
+        .collect();
+    assert_eq!(ids, ["passive", "skyhook"]);
+    let failed = results["failed_tunings"].as_array().unwrap();
+    assert_eq!(failed.len(), 1);
+    assert_eq!(failed[0]["controller"], "skyhook");
+    let least = &failed[0]["least_violating"];
+    let broken = least["broken"].as_array().unwrap();
+    assert_eq!(broken.len(), 1, "{least}");
+    assert_eq!(broken[0]["constraint"], "max_suspension_travel");
+    let g = broken[0]["g"].as_f64().unwrap();
+    assert!(g > 0.0);
+    let md = read(&out.join("report.md"));
+    assert!(md.contains("**No feasible gains for sky-hook.**"), "{md}");
+    // the candidate replays
+    let gains = &least["gains"];
+    let sim_out = dir.path().join("sim");
+    let c_sky = format!("controller.c_sky={}", gains["c_sky"]);
+    let c_ground = format!("controller.c_ground={}", gains["c_ground"]);
+    let mut args = vec![
+        "simulate",
+        scenario.to_str().unwrap(),
+        "--out",
+        sim_out.to_str().unwrap(),
+        "--no-trace",
+        "--set",
+        "controller.kind=skyhook",
+        "--set",
+        &c_sky,
+        "--set",
+        &c_ground,
+    ];
+    args.extend(common);
+    let o = ridelab(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let sim = read_json(&sim_out.join("indicators.json"));
+    let travel = sim["max_suspension_travel"].as_f64().unwrap();
+    assert_eq!(
+        (travel - 0.001).to_bits(),
+        g.to_bits(),
+        "{travel} − 0.001 against {g}"
+    );
+}

@@ -244,6 +244,13 @@ fn findings(c: &Ctx, b: &mut Vec<Block>) {
     if let Some(text) = fronts_verdict(study) {
         f.push(format!("**Tuned fronts.** {text}"));
     }
+    for failed in &study.failed {
+        f.push(format!(
+            "**No feasible gains for {}.** {}",
+            controller_label(failed.kind),
+            failed_text(failed)
+        ));
+    }
     if let Some(text) = robust_verdict(study) {
         f.push(format!("**Robustness.** {text}"));
     }
@@ -555,6 +562,33 @@ fn fronts_verdict(study: &Study) -> Option<String> {
     ))
 }
 
+/// What a tuning without a feasible member found: its least-violating candidate and the
+/// constraints that candidate breaks.
+fn failed_text(f: &ridelab_study::compare::FailedTuning) -> String {
+    let broken: Vec<String> = f
+        .broken()
+        .iter()
+        .map(|(name, g, bound)| match bound {
+            Some(b) => format!(
+                "`{name}` = {} against the bound {}",
+                sig(b + g, 4),
+                sig(*b, 4)
+            ),
+            None => format!("{name} (by {})", sig(*g, 4)),
+        })
+        .collect();
+    format!(
+        "Every member of its final population breaks a stability condition or a `[tuning.constraints]` bound, so it has no tuned case. Its least-violating candidate, {} (total violation {}), breaks {}. Looser bounds, wider `[tuning.bounds]` or a larger budget may find feasible gains.",
+        gains_with_units(&f.spec),
+        sig(f.least_violating.violation, 4),
+        if broken.is_empty() {
+            "no constraint by a finite amount (its run failed)".to_string()
+        } else {
+            and_list(&broken)
+        }
+    )
+}
+
 /// Relative change of the hypervolume over the last half of the generations (each
 /// tuning's own normalisation).
 fn hv_last_half(t: &ridelab_study::compare::Tuning) -> Option<(f64, u64)> {
@@ -567,10 +601,28 @@ fn hv_last_half(t: &ridelab_study::compare::Tuning) -> Option<(f64, u64)> {
 
 fn fronts(c: &Ctx, b: &mut Vec<Block>) {
     let study = c.study;
+    if !study.failed.is_empty() {
+        b.push(Block::Heading(2, "Tuned fronts".into()));
+        b.push(Block::List(
+            study
+                .failed
+                .iter()
+                .map(|x| {
+                    format!(
+                        "{}: no feasible gains. {}",
+                        controller_label(x.kind),
+                        failed_text(x)
+                    )
+                })
+                .collect(),
+        ));
+    }
     let Some(f) = &study.fronts else {
         return;
     };
-    b.push(Block::Heading(2, "Tuned fronts".into()));
+    if study.failed.is_empty() {
+        b.push(Block::Heading(2, "Tuned fronts".into()));
+    }
     let st = &study.settings;
     let tu0 = &study.tunings[0];
     b.push(Block::Para(format!(

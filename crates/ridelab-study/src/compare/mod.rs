@@ -305,6 +305,36 @@ pub struct Tuning {
     pub evaluation_seconds: f64,
 }
 
+/// A tuning whose final population has no feasible member (every candidate breaks a
+/// stability condition or a `[tuning.constraints]` bound): no tuned case for its kind.
+pub struct FailedTuning {
+    /// The kind tuned.
+    pub kind: ControllerKind,
+    /// The problem (its constraints' names and bounds).
+    pub problem: TuningProblem,
+    /// The final population's least-violating member (smallest total violation `CV`,
+    /// the first of equals).
+    pub least_violating: ridelab_moga::Individual,
+    /// Its controller.
+    pub spec: ControllerSpec,
+    /// Wall time (s).
+    pub seconds: f64,
+}
+
+impl FailedTuning {
+    /// Each constraint the least-violating member breaks: its name, its value `g` (`≤ 0`
+    /// is met) and, for an indicator's bound, the bound.
+    pub fn broken(&self) -> Vec<(String, f64, Option<f64>)> {
+        self.problem
+            .constraint_names()
+            .into_iter()
+            .zip(&self.least_violating.constraints)
+            .filter(|(_, g)| **g > 0.0)
+            .map(|((name, bound), g)| (name, *g, bound))
+            .collect()
+    }
+}
+
 /// The tuned fronts in one objective space.
 pub struct Fronts {
     /// The objective names (as in `[tuning] objectives`).
@@ -372,6 +402,8 @@ pub struct Study {
     pub cases: Vec<Case>,
     /// The tunings, in `--controllers` order.
     pub tunings: Vec<Tuning>,
+    /// The tunings that found no feasible gains, in `--controllers` order.
+    pub failed: Vec<FailedTuning>,
     /// The fronts compared (with `--tune`).
     pub fronts: Option<Fronts>,
     /// The robustness study (with `--samples`).
@@ -499,13 +531,14 @@ fn run_case(
     })
 }
 
-/// Tune `kind` on `scenario` with the settings' budget.
+/// Tune `kind` on `scenario` with the settings' budget: its tuning, or, when no member of
+/// the final population is feasible, its least-violating candidate.
 fn tune_kind(
     scenario: &Scenario,
     kind: ControllerKind,
     st: &Settings,
     progress: &dyn Progress,
-) -> anyhow::Result<Tuning> {
+) -> anyhow::Result<Result<Tuning, FailedTuning>> {
     let start = Instant::now();
     let problem = TuningProblem::new(scenario, kind, st.threads)?;
     let mut obs = GenerationObserver::new(progress, st.generations);
@@ -517,14 +550,24 @@ fn tune_kind(
         .map_err(|e| InputError(format!("tune {}: {e}", kind.name())))?;
     drop(obs);
     let objs = result.pareto_objectives();
-    let compromise = decision::compromise(&objs).ok_or_else(|| {
-        anyhow::anyhow!(
-            "tuning {}: no feasible member in the final population (the [tuning.constraints] cannot be met?)",
-            kind.name()
-        )
-    })?;
+    let Some(compromise) = decision::compromise(&objs) else {
+        let least = result
+            .population
+            .iter()
+            .enumerate()
+            .min_by(|a, b| a.1.violation.total_cmp(&b.1.violation).then(a.0.cmp(&b.0)))
+            .map(|(_, m)| m.clone())
+            .ok_or_else(|| anyhow::anyhow!("tuning {}: an empty population", kind.name()))?;
+        return Ok(Err(FailedTuning {
+            kind,
+            spec: problem.spec(&least.x),
+            problem,
+            least_violating: least,
+            seconds: start.elapsed().as_secs_f64(),
+        }));
+    };
     let tuned = problem.spec(&result.pareto[compromise].x);
-    Ok(Tuning {
+    Ok(Ok(Tuning {
         kind,
         evaluation_seconds: result.evaluation_time.as_secs_f64(),
         problem,
@@ -533,7 +576,7 @@ fn tune_kind(
         tuned,
         hypervolume: f64::NAN,
         seconds: start.elapsed().as_secs_f64(),
-    })
+    }))
 }
 
 /// Run the whole comparison (no files written), telling `progress` what it does.
@@ -571,6 +614,7 @@ pub fn run_study(
     progress.note(&format!("  {} s", secs(t0.elapsed().as_secs_f64())));
 
     let mut tunings = Vec::new();
+    let mut failed = Vec::new();
     if st.tune {
         let t0 = Instant::now();
         for &kind in st.kinds.iter().filter(|k| k.tunable().is_some()) {
@@ -590,14 +634,27 @@ pub fn run_study(
                 st.seed,
                 st.threads
             ));
-            let t = tune_kind(&scenario, kind, st, progress)?;
-            progress.note(&format!(
-                "  {} s ({} simulations); compromise {}",
-                secs(t.seconds),
-                t.result.evaluations,
-                gains_text(&t.tuned)
-            ));
-            tunings.push(t);
+            match tune_kind(&scenario, kind, st, progress)? {
+                Ok(t) => {
+                    progress.note(&format!(
+                        "  {} s ({} simulations); compromise {}",
+                        secs(t.seconds),
+                        t.result.evaluations,
+                        gains_text(&t.tuned)
+                    ));
+                    tunings.push(t);
+                }
+                Err(f) => {
+                    progress.note(&format!(
+                        "  {} s: no feasible gains (every member of the final population breaks a stability condition or a [tuning.constraints] bound); the least-violating candidate, {} (total violation {}), is in the report, and {} gets no tuned case",
+                        secs(f.seconds),
+                        gains_text(&f.spec),
+                        f.least_violating.violation,
+                        kind.name()
+                    ));
+                    failed.push(f);
+                }
+            }
         }
         timings.tune = t0.elapsed().as_secs_f64();
         progress.note("simulating the tuned controllers…");
@@ -632,6 +689,7 @@ pub fn run_study(
         scenario,
         cases,
         tunings,
+        failed,
         fronts,
         robust,
         timings,
@@ -784,8 +842,26 @@ pub fn results_json(study: &Study) -> Value {
             "cases": per_case,
         })
     });
+    let failed: Vec<Value> = study
+        .failed
+        .iter()
+        .map(|f| {
+            let m = &f.least_violating;
+            json!({
+                "controller": f.kind.name(),
+                "variables": f.problem.var_names(),
+                "least_violating": {
+                    "x": m.x,
+                    "gains": simulate::gains_json(&f.spec),
+                    "objectives": m.objectives.iter().map(|v| fin(*v)).collect::<Vec<_>>(),
+                    "violation": fin(m.violation),
+                    "broken": f.broken().iter().map(|(name, g, bound)| json!({ "constraint": name, "g": fin(*g), "bound": bound })).collect::<Vec<_>>(),
+                },
+            })
+        })
+        .collect();
     let t = &study.timings;
-    json!({
+    let mut doc = json!({
         "command": st.command_line(),
         "ridelab_version": env!("CARGO_PKG_VERSION"),
         "scenario": s.file_name(),
@@ -813,7 +889,11 @@ pub fn results_json(study: &Study) -> Value {
             "figures": t.figures,
             "total": t.total,
         },
-    })
+    });
+    if !failed.is_empty() {
+        doc["failed_tunings"] = Value::Array(failed);
+    }
+    doc
 }
 
 fn fin(x: f64) -> Value {
