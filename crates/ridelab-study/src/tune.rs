@@ -276,6 +276,32 @@ impl TuningProblem {
         }
     }
 
+    /// Whether the bounds a tuning of `kind` reads (`[tuning.bounds]` and
+    /// `[tuning.bounds.KIND]`) are all that kind's parameters: an error that names the key
+    /// and the table to move it to otherwise.
+    pub fn check_bounds(scenario: &Scenario, kind: ControllerKind) -> Result<(), InputError> {
+        match kind.tunable() {
+            Some(t) => Self::variables_of(scenario, kind, t).map(|_| ()),
+            None => Ok(()),
+        }
+    }
+
+    fn variables_of(
+        scenario: &Scenario,
+        kind: ControllerKind,
+        tunable: &dyn Tunable,
+    ) -> Result<Vec<Variable>, InputError> {
+        tunable
+            .variables(&scenario.tuning().bounds_for(kind))
+            .map_err(|e| {
+                InputError(format!(
+                    "{}: [tuning.bounds] {e} (tuning {}; a bound for another kind goes in that kind's own table [tuning.bounds.KIND], which only its tuning reads)",
+                    scenario.file_name(),
+                    kind.name()
+                ))
+            })
+    }
+
     /// The problem for `kind` on `scenario`, evaluated on `threads`: its decision
     /// variables ([`Tunable::variables`] with `[tuning.bounds]`), the objectives of
     /// `[tuning] objectives`, the stability conditions if `stability_constraint`, and the
@@ -293,12 +319,7 @@ impl TuningProblem {
                     .into(),
             )
         })?;
-        let variables = tunable.variables(t.bounds()).map_err(|e| {
-            InputError(format!(
-                "{file}: [tuning.bounds] {e} (tuning {})",
-                kind.name()
-            ))
-        })?;
+        let variables = Self::variables_of(scenario, kind, tunable)?;
         let base = tunable::tuning_base(kind, scenario.controller());
         // a controller the scenario cannot build at all is refused here, not per candidate
         scenario.build_controller(&base)?;

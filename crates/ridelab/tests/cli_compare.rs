@@ -506,3 +506,59 @@ fn a_tuning_without_feasible_gains_is_reported_not_fatal() {
         "{travel} − 0.001 against {g}"
     );
 }
+
+/// Bounds per kind (issue 26): a `[tuning.bounds]` key that one of the compared kinds
+/// does not tune is refused before anything runs (exit 2, no output folder), naming the
+/// per-kind table; in `[tuning.bounds.lqr]` it is the LQR tuning's bound and no other's.
+#[test]
+fn tuning_bounds_per_kind_are_checked_before_anything_runs() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = repo("scenarios/quanser-rig.toml");
+    let run = |out: &Path, bound: &str| {
+        ridelab(&[
+            "compare",
+            scenario.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--controllers",
+            "skyhook,lqr",
+            "--tune",
+            "--pop",
+            "8",
+            "--gen",
+            "2",
+            "--set",
+            "simulation.duration=2",
+            "--set",
+            "frequency.points=4",
+            "--set",
+            bound,
+        ])
+    };
+    let flat = dir.path().join("flat");
+    let o = run(&flat, "tuning.bounds.q_velocity=[0.1, 10]");
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("q_velocity is a parameter of kind \"lqr\", not of \"skyhook\"")
+            && stderr(&o).contains("[tuning.bounds.KIND]"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!flat.exists(), "nothing runs, nothing is written");
+    let own = dir.path().join("own");
+    let o = run(&own, "tuning.bounds.lqr.q_velocity=[0.1, 10]");
+    assert!(o.status.success(), "{}", stderr(&o));
+    let results = read_json(&own.join("results.json"));
+    let tunings = results["tunings"].as_array().unwrap();
+    let lqr = tunings.iter().find(|t| t["controller"] == "lqr").unwrap();
+    let i = lqr["variables"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .position(|v| v == "log10_q_velocity")
+        .unwrap();
+    assert_eq!(lqr["bounds"][i], serde_json::json!([-1.0, 1.0]));
+    // the case file carries the table, so simulate reads the same scenario
+    let case = read(&own.join("scenarios/lqr-tuned.toml"));
+    assert!(case.contains("[tuning.bounds.lqr]"), "{case}");
+}

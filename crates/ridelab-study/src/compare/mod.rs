@@ -143,8 +143,14 @@ impl Settings {
                 "--threads: expected at least 1 thread, found 0".into(),
             ));
         }
-        // the algorithm's name is checked now, not after the first simulations
+        // the algorithm's name and each kind's bounds are checked now, not after the
+        // first simulations
         tune::algorithm(t.algorithm(), population)?;
+        if a.tune {
+            for kind in kinds.iter().filter(|k| k.tunable().is_some()) {
+                TuningProblem::check_bounds(scenario, *kind)?;
+            }
+        }
         Ok(Self {
             scenario_file: a.scenario.clone(),
             set: a.set.clone(),

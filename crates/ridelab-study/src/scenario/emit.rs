@@ -308,7 +308,7 @@ pub(super) fn to_toml(s: &Scenario) -> String {
         let defaults: Vec<String> = tun
             .parameters()
             .iter()
-            .filter(|p| t.bound(p.name).is_none())
+            .filter(|p| !t.bounds_for(tun.kind()).iter().any(|(n, _)| *n == p.name))
             .filter_map(|p| {
                 p.default_bounds
                     .map(|(lo, hi)| format!("{} = {}", p.name, floats(&[lo, hi])))
@@ -325,6 +325,22 @@ pub(super) fn to_toml(s: &Scenario) -> String {
     for (name, (lo, hi)) in &t.bounds {
         let unit = super::tunable::tuned_parameter(name).map_or("", |p| p.unit);
         w.key(name, floats(&[*lo, *hi]), unit);
+    }
+    for tun in super::tunable::TUNABLE {
+        let kind = tun.kind();
+        let own: Vec<_> = t
+            .kind_bounds
+            .iter()
+            .filter(|(k, _, _)| *k == kind)
+            .collect();
+        if own.is_empty() {
+            continue;
+        }
+        w.table(&format!("tuning.bounds.{}", kind.name()));
+        for (_, name, (lo, hi)) in own {
+            let unit = super::tunable::tuned_parameter(name).map_or("", |p| p.unit);
+            w.key(name, floats(&[*lo, *hi]), unit);
+        }
     }
     if !t.constraints.is_empty() {
         w.table("tuning.constraints");

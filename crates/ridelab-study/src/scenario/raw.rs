@@ -620,49 +620,77 @@ pub struct RawTuning {
     pub constraints: Option<BTreeMap<String, Num<IndicatorUnit>>>,
 }
 
-/// `[tuning.bounds]`: `[lower, upper]` of every parameter some controller kind tunes.
-#[derive(Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields, default, expecting = "a table")]
-pub struct RawBounds {
-    pub k: Option<Nums<MPerS2, 2>>,
-    pub k1: Option<Nums<K1Unit, 2>>,
-    pub k2: Option<Nums<K2Unit, 2>>,
-    pub alpha: Option<Nums<PerSecond, 2>>,
-    pub c_sky: Option<Nums<NsPerM, 2>>,
-    pub c_ground: Option<Nums<NsPerM, 2>>,
-    pub q_acceleration: Option<Nums<PerAcc2, 2>>,
-    pub q_travel: Option<Nums<PerM2, 2>>,
-    pub q_tire: Option<Nums<PerM2, 2>>,
-    pub q_velocity: Option<Nums<PerVel2, 2>>,
-    pub r: Option<Nums<PerN2, 2>>,
+/// `[tuning.bounds]` and its per-kind tables `[tuning.bounds.KIND]`, with the same
+/// parameter keys (one list, so the two cannot drift).
+macro_rules! bound_tables {
+    ($($name:ident: $unit:ty),* $(,)?) => {
+        /// `[tuning.bounds]`: `[lower, upper]` of every parameter some controller kind
+        /// tunes, and `[tuning.bounds.smc]` … `[tuning.bounds.lqr]`, each kind's own.
+        #[derive(Debug, Default, Deserialize)]
+        #[serde(deny_unknown_fields, default, expecting = "a table")]
+        pub struct RawBounds {
+            $(pub $name: Option<Nums<$unit, 2>>,)*
+            pub smc: Option<RawKindBounds>,
+            pub hosmc: Option<RawKindBounds>,
+            pub skyhook: Option<RawKindBounds>,
+            pub lqr: Option<RawKindBounds>,
+        }
+
+        /// `[tuning.bounds.KIND]`: bounds read by that kind's tuning only.
+        #[derive(Debug, Default, Deserialize)]
+        #[serde(deny_unknown_fields, default, expecting = "a table")]
+        pub struct RawKindBounds {
+            $(pub $name: Option<Nums<$unit, 2>>,)*
+        }
+
+        impl RawKindBounds {
+            /// `(name, [lower, upper], unit)` of every bound given.
+            pub fn given(&self) -> Vec<(&'static str, [f64; 2], &'static str)> {
+                fn b<U: Unit>(
+                    name: &'static str,
+                    v: &Option<Nums<U, 2>>,
+                ) -> Option<(&'static str, [f64; 2], &'static str)> {
+                    v.map(|n| (name, n.0, U::NAME))
+                }
+                [$(b(stringify!($name), &self.$name)),*]
+                    .into_iter()
+                    .flatten()
+                    .collect()
+            }
+        }
+
+        impl RawBounds {
+            /// `(name, [lower, upper], unit)` of every bound given in `[tuning.bounds]`
+            /// itself.
+            pub fn given(&self) -> Vec<(&'static str, [f64; 2], &'static str)> {
+                RawKindBounds { $($name: self.$name),* }.given()
+            }
+
+            /// The per-kind tables, by kind name.
+            pub fn kinds(&self) -> [(&'static str, Option<&RawKindBounds>); 4] {
+                [
+                    ("smc", self.smc.as_ref()),
+                    ("hosmc", self.hosmc.as_ref()),
+                    ("skyhook", self.skyhook.as_ref()),
+                    ("lqr", self.lqr.as_ref()),
+                ]
+            }
+        }
+    };
 }
 
-impl RawBounds {
-    /// `(name, [lower, upper], unit)` of every bound given.
-    pub fn given(&self) -> Vec<(&'static str, [f64; 2], &'static str)> {
-        fn b<U: Unit>(
-            name: &'static str,
-            v: &Option<Nums<U, 2>>,
-        ) -> Option<(&'static str, [f64; 2], &'static str)> {
-            v.map(|n| (name, n.0, U::NAME))
-        }
-        [
-            b("k", &self.k),
-            b("k1", &self.k1),
-            b("k2", &self.k2),
-            b("alpha", &self.alpha),
-            b("c_sky", &self.c_sky),
-            b("c_ground", &self.c_ground),
-            b("q_acceleration", &self.q_acceleration),
-            b("q_travel", &self.q_travel),
-            b("q_tire", &self.q_tire),
-            b("q_velocity", &self.q_velocity),
-            b("r", &self.r),
-        ]
-        .into_iter()
-        .flatten()
-        .collect()
-    }
+bound_tables! {
+    k: MPerS2,
+    k1: K1Unit,
+    k2: K2Unit,
+    alpha: PerSecond,
+    c_sky: NsPerM,
+    c_ground: NsPerM,
+    q_acceleration: PerAcc2,
+    q_travel: PerM2,
+    q_tire: PerM2,
+    q_velocity: PerVel2,
+    r: PerN2,
 }
 
 /// `[uncertainty]` and its sub-tables.

@@ -6,6 +6,7 @@
 //! ([`TuningSpec`], [`UncertaintySpec`], [`FrequencySpec`]) keep their fields private.
 
 use super::raw::{self, Unit};
+use crate::scenario::ControllerKind;
 
 /// How the actuator turns the held command `ū` into a force (docs/model.md §8).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -479,6 +480,7 @@ pub struct TuningSpec {
     pub(super) objectives: Vec<&'static str>,
     pub(super) constraints: Vec<(&'static str, f64)>,
     pub(super) bounds: Vec<(&'static str, (f64, f64))>,
+    pub(super) kind_bounds: Vec<(ControllerKind, &'static str, (f64, f64))>,
 }
 
 impl TuningSpec {
@@ -520,6 +522,24 @@ impl TuningSpec {
     /// of the `Tunable` parameter lists; the others take their kind's defaults.
     pub fn bounds(&self) -> &[(&'static str, (f64, f64))] {
         &self.bounds
+    }
+    /// The bounds given in `[tuning.bounds.KIND]`: `(kind, name, bound)`, in the order
+    /// of the kinds and their parameter lists.
+    pub fn kind_bounds(&self) -> &[(ControllerKind, &'static str, (f64, f64))] {
+        &self.kind_bounds
+    }
+    /// The bounds a tuning of `kind` reads: `[tuning.bounds]`, each overridden by
+    /// `[tuning.bounds.KIND]`'s own for that parameter.
+    pub fn bounds_for(&self, kind: ControllerKind) -> Vec<(&'static str, (f64, f64))> {
+        let own = self.kind_bounds.iter().filter(|(k, _, _)| *k == kind);
+        let mut out: Vec<(&'static str, (f64, f64))> = self
+            .bounds
+            .iter()
+            .filter(|(n, _)| !own.clone().any(|(_, m, _)| m == n))
+            .copied()
+            .collect();
+        out.extend(own.map(|(_, n, b)| (*n, *b)));
+        out
     }
     /// The bound given for `name`, if any.
     pub fn bound(&self, name: &str) -> Option<(f64, f64)> {

@@ -577,3 +577,57 @@ fn a_csv_road_with_a_byte_order_mark() {
         "{e}"
     );
 }
+
+#[test]
+fn per_kind_bounds_are_read_by_their_kind_only_and_round_trip() {
+    let s = parse(
+        "[tuning.bounds]\nk = [0.0, 2.0]\nalpha = [1.0, 20.0]\n\n[tuning.bounds.hosmc]\nalpha = [2.0, 30.0]\n\n[tuning.bounds.lqr]\nq_velocity = [0.1, 10.0]\n",
+    );
+    let t = s.tuning();
+    assert_eq!(
+        t.bounds_for(ControllerKind::Smc),
+        [("k", (0.0, 2.0)), ("alpha", (1.0, 20.0))]
+    );
+    // the kind's own table overrides [tuning.bounds] for that kind
+    assert_eq!(
+        t.bounds_for(ControllerKind::Hosmc),
+        [("k", (0.0, 2.0)), ("alpha", (2.0, 30.0))]
+    );
+    assert_eq!(
+        t.bounds_for(ControllerKind::Lqr),
+        [
+            ("k", (0.0, 2.0)),
+            ("alpha", (1.0, 20.0)),
+            ("q_velocity", (0.1, 10.0))
+        ]
+    );
+    assert!(t.bounds_for(ControllerKind::Skyhook).len() == 2);
+    // the resolved scenario writes the tables and reads back to the same bounds
+    let again = parse(&s.to_toml());
+    for kind in [
+        ControllerKind::Smc,
+        ControllerKind::Hosmc,
+        ControllerKind::Lqr,
+    ] {
+        assert_eq!(
+            again.tuning().bounds_for(kind),
+            t.bounds_for(kind),
+            "{kind:?}"
+        );
+    }
+}
+
+#[test]
+fn a_bound_in_the_wrong_kinds_table_is_refused_by_name() {
+    let e = err("[tuning.bounds.skyhook]\nq_velocity = [0.1, 10.0]\n");
+    assert!(
+        e.contains("[tuning.bounds.skyhook] q_velocity")
+            && e.contains("not a parameter that skyhook tunes")
+            && e.contains("c_sky, c_ground"),
+        "{e}"
+    );
+    let e = err("[tuning.bounds.lqr]\nq_velocity = [10.0, 0.1]\n");
+    assert!(e.contains("[tuning.bounds.lqr] q_velocity"), "{e}");
+    let e = err("[tuning.bounds.lqr]\nqq = [0.1, 10.0]\n");
+    assert!(e.contains("unknown key `qq`"), "{e}");
+}

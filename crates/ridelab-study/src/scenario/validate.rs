@@ -695,10 +695,43 @@ fn tuning(
         table: "tuning.bounds",
     };
     let mut bounds = Vec::new();
-    for (name, [lo, hi], _) in r.bounds.map(|b| b.given()).unwrap_or_default() {
-        let p = tuned_parameter(name).expect("raw::RawBounds has the tunable parameters");
-        p.check_bounds((lo, hi)).map_err(|e| bctx.err(name, e))?;
-        bounds.push((name, (lo, hi)));
+    let mut kind_bounds = Vec::new();
+    if let Some(rb) = &r.bounds {
+        for (name, [lo, hi], _) in rb.given() {
+            let p = tuned_parameter(name).expect("raw::RawBounds has the tunable parameters");
+            p.check_bounds((lo, hi)).map_err(|e| bctx.err(name, e))?;
+            bounds.push((name, (lo, hi)));
+        }
+        for (kind, table) in rb.kinds() {
+            let Some(table) = table else { continue };
+            let tunable = super::tunable::TUNABLE
+                .iter()
+                .find(|t| t.kind().name() == kind)
+                .expect("raw::RawBounds has a table per tunable kind");
+            let kctx = Ctx {
+                file,
+                table: match kind {
+                    "smc" => "tuning.bounds.smc",
+                    "hosmc" => "tuning.bounds.hosmc",
+                    "skyhook" => "tuning.bounds.skyhook",
+                    _ => "tuning.bounds.lqr",
+                },
+            };
+            for (name, [lo, hi], _) in table.given() {
+                let Some(p) = tunable.parameters().iter().find(|p| p.name == name) else {
+                    let own: Vec<&str> = tunable.parameters().iter().map(|p| p.name).collect();
+                    return Err(kctx.err(
+                        name,
+                        format!(
+                            "is not a parameter that {kind} tunes; expected one of: {}",
+                            own.join(", ")
+                        ),
+                    ));
+                };
+                p.check_bounds((lo, hi)).map_err(|e| kctx.err(name, e))?;
+                kind_bounds.push((tunable.kind(), name, (lo, hi)));
+            }
+        }
     }
     Ok(TuningSpec {
         population: r.population.map(|i| i.0 as usize),
@@ -714,6 +747,7 @@ fn tuning(
         objectives,
         constraints,
         bounds,
+        kind_bounds,
     })
 }
 
