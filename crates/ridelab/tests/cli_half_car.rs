@@ -627,7 +627,7 @@ fn robustness_on_the_half_car_draws_its_keys_and_each_sample_replays_in_simulate
     let sim = d.path().join("sim");
     let o = ridelab(&[
         "simulate",
-        one.join("sample-3.toml").to_str().unwrap(),
+        one.join("sample-3-skyhook.toml").to_str().unwrap(),
         "--no-trace",
         "--out",
         sim.to_str().unwrap(),

@@ -71,28 +71,30 @@ fn a_written_sample_replays_bit_for_bit_through_simulate() {
         "4",
         "--quiet",
     ]);
-    let sim = d.path().join("s4");
-    ok(&[
-        "simulate",
-        out.join("sample-4.toml").to_str().unwrap(),
-        "--out",
-        sim.to_str().unwrap(),
-    ]);
-    let ind: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(sim.join("indicators.json")).unwrap())
-            .unwrap();
+    // one file per controller, each replaying that controller's row (issue 26)
+    assert!(!out.join("sample-4.toml").exists());
     let (h, rows) = table(&out.join("samples.csv"));
-    let row = rows
-        .iter()
-        .find(|r| r[0] == "hosmc" && r[1] == "4")
-        .unwrap();
-    for name in [
-        "rci", "rhi", "cei", "ci", "psi1", "psi3", "psi4", "aw_rms", "vdv", "mtvv",
-    ] {
-        let j = h.iter().position(|c| c == name).unwrap();
-        let want = &ind[name];
-        let got: f64 = row[j].parse().unwrap();
-        assert_eq!(got, want.as_f64().unwrap(), "{name}");
+    for kind in ["hosmc", "passive"] {
+        let sim = d.path().join(format!("s4-{kind}"));
+        ok(&[
+            "simulate",
+            out.join(format!("sample-4-{kind}.toml")).to_str().unwrap(),
+            "--out",
+            sim.to_str().unwrap(),
+        ]);
+        let ind: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(sim.join("indicators.json")).unwrap())
+                .unwrap();
+        assert_eq!(ind["controller"], kind);
+        let row = rows.iter().find(|r| r[0] == kind && r[1] == "4").unwrap();
+        for name in [
+            "rci", "rhi", "cei", "ci", "psi1", "psi3", "psi4", "aw_rms", "vdv", "mtvv",
+        ] {
+            let j = h.iter().position(|c| c == name).unwrap();
+            let want = &ind[name];
+            let got: f64 = row[j].parse().unwrap();
+            assert_eq!(got, want.as_f64().unwrap(), "{kind} {name}");
+        }
     }
 }
 

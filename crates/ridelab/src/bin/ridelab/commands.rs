@@ -237,13 +237,24 @@ pub fn robustness(
         );
     }
     if let Some(i) = write_scenario {
-        let s = study.sample_scenario(i, &study.specs()[0])?;
-        let path = dir.join(format!("sample-{i}.toml"));
-        output::write_atomic(&path, s.to_toml().as_bytes())?;
-        println!(
-            "wrote {} (sample {i}, replays with ridelab simulate)",
-            path.display()
-        );
+        // one file per controller: each carries its own gains and model, so that it
+        // replays that controller's row (one controller: sample-I.toml)
+        let specs = study.specs();
+        for spec in specs {
+            let s = study.sample_scenario(i, spec)?;
+            let name = if specs.len() == 1 {
+                format!("sample-{i}.toml")
+            } else {
+                format!("sample-{i}-{}.toml", spec.kind().name())
+            };
+            let path = dir.join(name);
+            output::write_atomic(&path, s.to_toml().as_bytes())?;
+            println!(
+                "wrote {} (sample {i} with {}, replays its row with ridelab simulate)",
+                path.display(),
+                spec.kind().name()
+            );
+        }
     }
     let terminal = Terminal::new(None, quiet);
     let counter = Counter::new(&terminal, "robustness", n);
