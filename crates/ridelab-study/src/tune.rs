@@ -1697,7 +1697,14 @@ pub fn header(settings: &TuneSettings) -> String {
         settings.algorithm,
         settings
             .population
-            .map_or_else(|| "from the reference directions".into(), |n| n.to_string()),
+            .map_or_else(
+                || match settings.algorithm.as_str() {
+                    "nsga3" => "from the reference directions".into(),
+                    "nsga2" | "gamultiobj" => "100 (the default)".into(),
+                    _ => "the algorithm's default".into(),
+                },
+                |n| n.to_string(),
+            ),
         settings.generations,
         settings.seed,
         if settings.resume { ", resumed" } else { "" }

@@ -255,7 +255,11 @@ fn findings(c: &Ctx, b: &mut Vec<Block>) {
         f.push(format!("**Robustness.** {text}"));
     }
     b.push(Block::List(f));
-    b.push(Block::Para("There is no single best controller without a weighting of these criteria: the rankings above are per indicator, and the tuned fronts show what each controller can trade.".into()));
+    b.push(Block::Para(if study.fronts.is_some() {
+        "There is no single best controller without a weighting of these criteria: the rankings above are per indicator, and the tuned fronts show what each controller can trade.".into()
+    } else {
+        "There is no single best controller without a weighting of these criteria: the rankings above are per indicator (`--tune` adds each controller's tuned front, which shows what it can trade).".into()
+    }));
     b.push(Block::Contents);
 }
 
