@@ -1695,16 +1695,14 @@ pub fn header(settings: &TuneSettings) -> String {
     format!(
         "{what}\n  {}, population {}, {} generations, seed {}{}\n",
         settings.algorithm,
-        settings
-            .population
-            .map_or_else(
-                || match settings.algorithm.as_str() {
-                    "nsga3" => "from the reference directions".into(),
-                    "nsga2" | "gamultiobj" => "100 (the default)".into(),
-                    _ => "the algorithm's default".into(),
-                },
-                |n| n.to_string(),
-            ),
+        settings.population.map_or_else(
+            || match settings.algorithm.as_str() {
+                "nsga3" => "from the reference directions".into(),
+                "nsga2" | "gamultiobj" => "100 (the default)".into(),
+                _ => "the algorithm's default".into(),
+            },
+            |n| n.to_string(),
+        ),
         settings.generations,
         settings.seed,
         if settings.resume { ", resumed" } else { "" }

@@ -405,6 +405,13 @@ fn a_csv_road_travels_with_the_scenario_files() {
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(out.join("scenarios/road-ramp.csv").is_file());
+    // without --tune the report points at --tune, not at fronts it does not have
+    let md = read(&out.join("report.md"));
+    assert!(!md.contains("the tuned fronts show"), "{md}");
+    assert!(
+        md.contains("`--tune` adds each controller's tuned front"),
+        "{md}"
+    );
     // simulate from elsewhere: the scenario names the copy beside it
     let sim = dir.path().join("sim");
     let o = Command::new(env!("CARGO_BIN_EXE_ridelab"))

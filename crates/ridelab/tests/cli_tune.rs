@@ -518,3 +518,31 @@ fn tuning_the_real_loop_with_sensor_noise_does_not_depend_on_threads() {
         "the noise must change the results"
     );
 }
+
+/// The header names the default population of the algorithm that runs (issue 26: it
+/// said NSGA-III's "from the reference directions" for NSGA-II).
+#[test]
+fn the_header_gives_nsga2s_default_population() {
+    let d = tempfile::tempdir().unwrap();
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_ridelab"))
+        .args([
+            "tune",
+            "--controller",
+            "smc",
+            "--gen",
+            "1",
+            "--set",
+            "simulation.duration=1.5",
+            "--out",
+        ])
+        .arg(d.path().join("t"))
+        .output()
+        .unwrap();
+    let (out, err) = (
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr),
+    );
+    assert!(o.status.success(), "{err}");
+    assert!(out.contains("nsga2, population 100 (the default)"), "{out}");
+    assert!(!out.contains("reference directions"), "{out}");
+}
