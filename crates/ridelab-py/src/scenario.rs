@@ -158,7 +158,11 @@ impl Scenario {
     /// The file it was read from, ``"<dict>"``, or None for the paper scenario.
     #[getter]
     fn source(&self) -> Option<String> {
-        self.inner.source().map(|p| p.display().to_string())
+        match self.inner.source() {
+            Some(p) => Some(p.display().to_string()),
+            // text from a dict: its name, `<dict>`
+            None => self.inner.text_name().map(str::to_string),
+        }
     }
 
     /// The ``TABLE.KEY=VALUE`` overrides applied to the source, in order.

@@ -160,3 +160,25 @@ def test_frequency_equals_cli_files(cli, tmp_path):
         assert list(columns) == list(file)
         for c, cells in file.items():
             assert same_bits(columns[c], floats(cells)), (kind, c)
+
+
+def test_scenarios_from_dicts_run_like_the_files(cli, tmp_path, monkeypatch):
+    """A scenario built from a dict simulates and tunes to the CLI's bits (issue 25: it
+    failed with "<dict>: cannot read"), and no file named after it is read or hashed."""
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "<dict>").write_text("not a scenario")
+    s = ridelab.Scenario.from_dict({"controller": {"kind": "smc", "k": 0.8}, "simulation": {"duration": 2.0}})
+    assert s.source == "<dict>"
+    run = ridelab.simulate(s)
+    cli("simulate", "--set", "controller.kind=smc", "--set", "controller.k=0.8",
+        "--set", "simulation.duration=2.0", "--out", tmp_path / "sim")
+    doc = read_json(tmp_path / "sim" / "indicators.json")
+    assert run.indicators["scenario"]["inputs"] == []
+    assert run.indicators["scenario"]["fingerprint"] == doc["scenario"]["fingerprint"]
+    for key in ("rci", "rhi", "ci", "psi1", "aw_rms"):
+        assert run.indicators[key] == doc[key], key
+    # the paper as a dict, and a replacement of it, run too
+    paper = ridelab.Scenario.from_dict(ridelab.Scenario.paper().to_dict())
+    assert ridelab.simulate(paper).indicators["rci"] == ridelab.simulate(ridelab.Scenario.paper()).indicators["rci"]
+    r = ridelab.tune(paper.replace({"simulation.duration": 2.0}), "smc", pop=8, gen=2, seed=1, threads=1)
+    assert r.x.shape[0] >= 1 and np.all(np.isfinite(r.f))

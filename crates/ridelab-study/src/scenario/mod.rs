@@ -140,6 +140,9 @@ pub struct HalfCarSpec {
 #[derive(Clone, Debug)]
 pub struct Scenario {
     source: Option<PathBuf>,
+    /// The name of scenario text that was not read from a file (`Scenario.from_dict`'s
+    /// `<dict>`), for messages.
+    text_name: Option<String>,
     vehicle: QuarterCarParams,
     half: Option<HalfCarSpec>,
     road: RoadSpec,
@@ -156,7 +159,7 @@ pub struct Scenario {
 }
 
 /// Two scenarios are equal when they describe the same runs; where they were read from
-/// ([`Scenario::source`]) is not compared.
+/// ([`Scenario::source`], [`Scenario::file_name`]) is not compared.
 impl PartialEq for Scenario {
     fn eq(&self, o: &Self) -> bool {
         self.vehicle == o.vehicle
@@ -213,12 +216,14 @@ impl Scenario {
         };
         let mut s = Self::parse_with(&text, &name, dir.as_deref(), overrides)?;
         s.source = path.map(Path::to_path_buf);
+        s.text_name = None;
         Ok(s)
     }
 
     /// As [`Self::load_with`] for scenario text that did not come from a file (the Python
-    /// module's `Scenario.from_dict`): `file` names it in messages, then and later (it is
-    /// the scenario's [`Self::source`]), and `dir` resolves a csv road's relative path.
+    /// module's `Scenario.from_dict`): `file` names it in messages, then and later
+    /// ([`Self::file_name`]; it has no [`Self::source`], so no file is read or hashed in
+    /// its name), and `dir` resolves a csv road's relative path.
     pub fn parse_with(
         text: &str,
         file: &str,
@@ -235,7 +240,7 @@ impl Scenario {
             raw::apply_override(&mut root, o)?;
         }
         let mut s = validate::scenario(raw::read(root, &name)?, &name, dir)?;
-        s.source = (file != EMBEDDED).then(|| PathBuf::from(file));
+        s.text_name = (file != EMBEDDED).then(|| file.to_string());
         Ok(s)
     }
 
@@ -250,6 +255,11 @@ impl Scenario {
     /// The file it was read from (`None`: the embedded paper scenario, or text).
     pub fn source(&self) -> Option<&Path> {
         self.source.as_deref()
+    }
+
+    /// The name of scenario text not read from a file (e.g. `<dict>`), if it is such.
+    pub fn text_name(&self) -> Option<&str> {
+        self.text_name.as_deref()
     }
 
     /// The plant's parameters, `[vehicle]`.
@@ -361,11 +371,14 @@ impl Scenario {
         &self.frequency
     }
 
-    /// The scenario's name in messages: its file, or `<embedded paper scenario>`.
+    /// The scenario's name in messages: its file, the name its text was given, or
+    /// `<embedded paper scenario>`.
     pub fn file_name(&self) -> String {
-        self.source
-            .as_ref()
-            .map_or_else(|| EMBEDDED.to_string(), |p| p.display().to_string())
+        match (&self.source, &self.text_name) {
+            (Some(p), _) => p.display().to_string(),
+            (None, Some(n)) => n.clone(),
+            (None, None) => EMBEDDED.to_string(),
+        }
     }
 
     // -- constructors of changed scenarios --------------------------------------------

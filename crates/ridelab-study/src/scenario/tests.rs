@@ -631,3 +631,20 @@ fn a_bound_in_the_wrong_kinds_table_is_refused_by_name() {
     let e = err("[tuning.bounds.lqr]\nqq = [0.1, 10.0]\n");
     assert!(e.contains("unknown key `qq`"), "{e}");
 }
+
+/// Scenario text that is not a file (Python's `Scenario.from_dict`) runs: it is named in
+/// messages but no file of that name is read or hashed (issue 25: `simulate` failed with
+/// "<dict>: cannot read").
+#[test]
+fn text_scenarios_run_and_read_no_file_of_their_name() {
+    let s = Scenario::parse_with("[simulation]\nduration = 1.5\n", "<dict>", None, &[]).unwrap();
+    assert_eq!(s.source(), None);
+    assert_eq!(s.file_name(), "<dict>");
+    let run = crate::simulate::run(&s, s.controller()).unwrap();
+    assert_eq!(run.trace.len(), 1501);
+    assert!(crate::output::input_files(&s).unwrap().is_empty());
+    let e = Scenario::parse_with("[simulation]\nduration = -1\n", "<dict>", None, &[])
+        .unwrap_err()
+        .0;
+    assert!(e.starts_with("<dict>: [simulation] duration"), "{e}");
+}

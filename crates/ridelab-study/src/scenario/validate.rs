@@ -221,6 +221,7 @@ pub(super) fn scenario(
     let frequency = frequency(&ctx("frequency"), raw.frequency.unwrap_or_default())?;
     Ok(Scenario {
         source: None,
+        text_name: None,
         vehicle,
         half,
         road,
