@@ -157,7 +157,9 @@ impl RobustnessResult {
     #[getter]
     fn summary<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let study = self.study()?;
-        let v = py.detach(|| study.summary(&self.results)).map_err(py_err)?;
+        let v = py
+            .detach(|| anyhow::Ok(serde_json::to_value(study.summary(&self.results)?)?))
+            .map_err(py_err)?;
         json_to_py(py, &v)
     }
 

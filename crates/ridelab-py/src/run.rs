@@ -116,7 +116,7 @@ pub fn simulate(py: Python<'_>, scenario: &Scenario) -> PyResult<Run> {
             let run = ridelab_study::simulate::run(s, &spec)?;
             let warnings = ridelab_study::warnings::run(s, &spec, &run.trace, &run.indicators);
             let doc = ridelab_study::simulate::indicators_document(s, &run, &warnings)?;
-            anyhow::Ok((run, doc))
+            anyhow::Ok((run, serde_json::to_value(doc)?))
         })
         .map_err(py_err)?;
     let kt = s.vehicle().tire_stiffness;

@@ -169,7 +169,12 @@ pub fn tune(
         variables: var_names,
         objectives: obj_names,
         pareto: pareto.unbind(),
-        compromise: json_to_py(py, &files.compromise)?.unbind(),
+        compromise: json_to_py(
+            py,
+            &serde_json::to_value(&files.compromise)
+                .map_err(|e| ScenarioError::new_err(e.to_string()))?,
+        )?
+        .unbind(),
         history: history.unbind(),
         pareto_csv: files.pareto.to_csv(),
         history_csv: files.history.to_csv(),

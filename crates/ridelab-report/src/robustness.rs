@@ -4,7 +4,6 @@
 
 use plotters::prelude::*;
 use ridelab_stats::Summary;
-use ridelab_study::output;
 use ridelab_study::robustness::{SampleResult, Study, HEADLINE};
 
 /// `robustness.svg`: box plots of [`HEADLINE`] per controller.
@@ -37,10 +36,7 @@ pub fn figure(study: &Study, results: &[SampleResult]) -> anyhow::Result<String>
             if !(lo.is_finite() && hi > 0.0) {
                 continue;
             }
-            let unit = output::INDICATOR_UNITS
-                .iter()
-                .find(|u| u.0 == name)
-                .map_or("", |u| u.1);
+            let unit = ridelab_study::units::indicator_unit(name).unwrap_or("");
             let names: Vec<&str> = study.specs().iter().map(|s| s.kind().name()).collect();
             let log = lo > 0.0 && hi / lo > 30.0;
             let caption = format!("{name} ({unit}){}", if log { ", log axis" } else { "" });

@@ -29,6 +29,7 @@ pub mod table;
 #[cfg(test)]
 mod test_support;
 pub mod tune;
+pub mod units;
 pub mod warnings;
 mod workers;
 

@@ -10,7 +10,8 @@ use std::path::{Path, PathBuf};
 use anyhow::Context;
 use ridelab_control::Stability;
 use ridelab_sim::{Indicators, Trace};
-use serde_json::{json, Map, Value};
+use serde::{Serialize, Serializer};
+use serde_json::{Map, Value};
 
 use crate::scenario::{ControllerSpec, InputError, Scenario};
 
@@ -102,6 +103,14 @@ pub fn write_trace_csv(
     write_trace_csv_every(w, trace, tire_stiffness, 1)
 }
 
+/// The writer of every CSV file: `,` between fields, `\n` after each record, a field
+/// quoted only when it must be ([`crate::table::Table::write_csv`] and `trace.csv`).
+pub fn csv_writer<W: Write>(w: W) -> csv::Writer<W> {
+    csv::WriterBuilder::new()
+        .terminator(csv::Terminator::Any(b'\n'))
+        .from_writer(w)
+}
+
 /// [`write_trace_csv`] with the rows of samples `k = 0, every, 2·every, …` only
 /// (`every ≥ 1`; decimation by keeping every `every`-th sample: each row is a sample
 /// as it was, `u_dot` still the rate over one sample interval).
@@ -111,10 +120,9 @@ pub fn write_trace_csv_every(
     tire_stiffness: f64,
     every: usize,
 ) -> std::io::Result<()> {
-    let header: Vec<&str> = TRACE_COLUMNS.iter().map(|c| c.0).collect();
-    writeln!(w, "{}", header.join(","))?;
+    let mut out = csv_writer(w);
+    out.write_record(TRACE_COLUMNS.iter().map(|c| c.0))?;
     let mut b = ryu::Buffer::new();
-    let mut line = String::with_capacity(400);
     for k in (0..trace.len()).step_by(every.max(1)) {
         let row = [
             trace.t[k],
@@ -142,154 +150,234 @@ pub fn write_trace_csv_every(
             trace.yus_dot_meas[k],
             trace.a_w[k],
         ];
-        line.clear();
-        for (i, v) in row.iter().enumerate() {
-            if i > 0 {
-                line.push(',');
-            }
+        for v in row {
             if v.is_finite() {
-                line.push_str(b.format_finite(*v));
+                out.write_field(b.format_finite(v))?;
             } else {
-                line.push_str(&num(*v));
+                out.write_field(num(v))?;
             }
         }
-        line.push('\n');
-        w.write_all(line.as_bytes())?;
+        out.write_record(None::<&[u8]>)?;
     }
+    out.flush()?;
     Ok(())
 }
 
-/// The indicators as a JSON object (docs/model.md §5 and §10 keys at the top level,
-/// `psi3` an integer, an indicator that was not computed `null`).
-pub fn indicators_json(i: &Indicators) -> Map<String, Value> {
-    let mut m = Map::new();
-    for (k, v) in i.named() {
-        let v = if k == "psi3" {
-            json!(i.psi3)
-        } else {
-            finite_or_null(v)
-        };
-        m.insert(k.to_string(), v);
+/// An ordered object of keys known only at run time (gains, variables, statistics per
+/// indicator): `(key, value)` serialised as a JSON object in this order.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Entries<K, V>(pub Vec<(K, V)>);
+
+impl<K, V> Default for Entries<K, V> {
+    fn default() -> Self {
+        Self(Vec::new())
     }
-    m
+}
+
+impl<K, V> FromIterator<(K, V)> for Entries<K, V> {
+    fn from_iter<I: IntoIterator<Item = (K, V)>>(iter: I) -> Self {
+        Self(iter.into_iter().collect())
+    }
+}
+
+impl<K: AsRef<str>, V> Entries<K, V> {
+    /// The value of `key`.
+    pub fn get(&self, key: &str) -> Option<&V> {
+        self.0
+            .iter()
+            .find(|(k, _)| k.as_ref() == key)
+            .map(|(_, v)| v)
+    }
+}
+
+impl<K: Serialize, V: Serialize> Serialize for Entries<K, V> {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_map(self.0.iter().map(|(k, v)| (k, v)))
+    }
+}
+
+/// A number of a document: a real (`null` when not finite) or a count.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[serde(untagged)]
+pub enum Number {
+    /// A real value.
+    Real(#[serde(serialize_with = "finite_or_null")] f64),
+    /// A count (`psi3`).
+    Count(u64),
+}
+
+impl Number {
+    /// As a real.
+    pub fn value(&self) -> f64 {
+        match *self {
+            Self::Real(x) => x,
+            Self::Count(n) => n as f64,
+        }
+    }
+}
+
+/// `x` if finite, else `None` (a `null` in JSON: not computed, or no number).
+pub fn finite(x: f64) -> Option<f64> {
+    x.is_finite().then_some(x)
+}
+
+/// Serialise an `f64` as [`finite`] does: `null` unless finite.
+pub fn finite_or_null<S: Serializer>(x: &f64, s: S) -> Result<S::Ok, S::Error> {
+    finite(*x).serialize(s)
+}
+
+/// The quarter car's indicators as `indicators.json` writes them: docs/model.md §5 and
+/// §10 keys in the order of [`Indicators::NAMES`], `psi3` an integer, an indicator that
+/// was not computed `null`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct IndicatorValues(pub Indicators);
+
+impl IndicatorValues {
+    /// `(key, value)` in order (`psi3` a count).
+    pub fn entries(&self) -> impl Iterator<Item = (&'static str, Number)> + '_ {
+        self.0.named().into_iter().map(|(k, v)| {
+            let v = match k {
+                "psi3" => Number::Count(self.0.psi3),
+                _ => Number::Real(v),
+            };
+            (k, v)
+        })
+    }
+}
+
+impl Serialize for IndicatorValues {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_map(self.entries())
+    }
+}
+
+/// The indicators as a JSON object ([`IndicatorValues`]; for the documents still built
+/// as `serde_json` values).
+pub fn indicators_json(i: &Indicators) -> Map<String, Value> {
+    object(&IndicatorValues(*i))
 }
 
 /// Every ISO 2631-1 Annex C comfort reaction whose band contains `aw_rms` (m/s²).
-pub fn comfort_reactions(aw_rms: f64) -> Value {
-    json!(ridelab_model::iso2631::comfort_reactions(aw_rms).collect::<Vec<_>>())
+pub fn comfort_reaction_list(aw_rms: f64) -> Vec<&'static str> {
+    ridelab_model::iso2631::comfort_reactions(aw_rms).collect()
 }
 
-/// The stability check as JSON with the margins as `margin_1`, `margin_2` (the form of
-/// `reproduce`'s `results.json`; `indicators.json` and `compromise.json` name them:
-/// [`stability_document`]).
-pub fn stability_json(s: &Option<Stability>, disturbance_bound: f64) -> Value {
-    match s {
-        None => Value::Null,
-        Some(s) => json!({
-            "disturbance_bound": disturbance_bound,
-            "delta": s.delta,
-            "satisfied": s.satisfied,
-            "margin_1": finite_or_null(s.margin_1),
-            "margin_2": finite_or_null(s.margin_2),
-        }),
+/// [`comfort_reaction_list`] as a JSON value, for the documents still built as
+/// `serde_json` values.
+pub fn comfort_reactions(aw_rms: f64) -> Value {
+    value(&comfort_reaction_list(aw_rms))
+}
+
+/// The stability check with the margins as `margin_1`, `margin_2` (the form of
+/// `reproduce`'s and `compare`'s `results.json`; `indicators.json` and
+/// `compromise.json` name them: [`StabilityDocument`]).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct StabilityCheck {
+    /// The disturbance bound `D` (N).
+    pub disturbance_bound: f64,
+    /// `Δ = D/ms` (m/s²).
+    pub delta: f64,
+    /// Whether the conditions are met.
+    pub satisfied: bool,
+    /// The first margin (`None`: not finite).
+    pub margin_1: Option<f64>,
+    /// The second margin (`None`: not finite).
+    pub margin_2: Option<f64>,
+}
+
+impl StabilityCheck {
+    /// The check `s` under the disturbance bound `D` (N).
+    pub fn of(s: &Stability, disturbance_bound: f64) -> Self {
+        Self {
+            disturbance_bound,
+            delta: s.delta,
+            satisfied: s.satisfied,
+            margin_1: finite(s.margin_1),
+            margin_2: finite(s.margin_2),
+        }
     }
 }
 
-/// The stability check of `spec` as JSON, each margin named after what it is
-/// (docs/model.md §4): `k_minus_delta` = `k − Δ` (SMC); `k1_minus_2delta` = `k1 − 2Δ`,
-/// `k2_bound` = `k1·Δ²/(8(k1 − 2Δ))` (`null` while `k1 ≤ 2Δ`) and `k2_minus_k2_bound`
-/// (super-twisting; `null` when not finite). `null` for kinds without conditions.
+/// [`StabilityCheck`] as a JSON value (`null` for kinds without conditions), for the
+/// documents still built as `serde_json` values.
+pub fn stability_json(s: &Option<Stability>, disturbance_bound: f64) -> Value {
+    value(&s.as_ref().map(|s| StabilityCheck::of(s, disturbance_bound)))
+}
+
+/// The stability check of a controller, each margin named after what it is
+/// (docs/model.md §4); units: [`crate::units::Units::stability`].
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct StabilityDocument {
+    /// The disturbance bound `D` (N).
+    pub disturbance_bound: f64,
+    /// `Δ = D/ms` (m/s²).
+    pub delta: f64,
+    /// Whether the conditions are met.
+    pub satisfied: bool,
+    /// The margins of the controller's conditions.
+    #[serde(flatten)]
+    pub margins: Margins,
+}
+
+/// The margins of the stability conditions (docs/model.md §4); `None` where not finite.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[serde(untagged)]
+pub enum Margins {
+    /// Super-twisting: `k1 − 2Δ`, the bound `k1·Δ²/(8(k1 − 2Δ))` on `k2` (`None` while
+    /// `k1 ≤ 2Δ`) and `k2` less that bound.
+    SuperTwisting {
+        /// `k1 − 2Δ`.
+        k1_minus_2delta: Option<f64>,
+        /// `k1·Δ²/(8(k1 − 2Δ))`.
+        k2_bound: Option<f64>,
+        /// `k2 − k2_bound`.
+        k2_minus_k2_bound: Option<f64>,
+    },
+    /// SMC: `k − Δ`.
+    Smc {
+        /// `k − Δ`.
+        k_minus_delta: Option<f64>,
+    },
+}
+
+impl StabilityDocument {
+    /// The check `s` of `spec` under the disturbance bound `D` (N).
+    pub fn of(spec: &ControllerSpec, s: &Stability, disturbance_bound: f64) -> Self {
+        let margins = match *spec {
+            ControllerSpec::SuperTwisting { k1, .. } => {
+                let bound = if s.margin_1 > 0.0 {
+                    ridelab_control::stability::super_twisting_k2_bound(k1, s.delta)
+                } else {
+                    f64::NAN
+                };
+                Margins::SuperTwisting {
+                    k1_minus_2delta: finite(s.margin_1),
+                    k2_bound: finite(bound),
+                    k2_minus_k2_bound: finite(s.margin_2),
+                }
+            }
+            _ => Margins::Smc {
+                k_minus_delta: finite(s.margin_1),
+            },
+        };
+        Self {
+            disturbance_bound,
+            delta: s.delta,
+            satisfied: s.satisfied,
+            margins,
+        }
+    }
+}
+
+/// The stability check of `spec` ([`StabilityDocument`]; `None` for kinds without
+/// conditions).
 pub fn stability_document(
     spec: &ControllerSpec,
     s: &Option<Stability>,
     disturbance_bound: f64,
-) -> Value {
-    let Some(s) = s else { return Value::Null };
-    let mut m = Map::new();
-    m.insert("disturbance_bound".into(), json!(disturbance_bound));
-    m.insert("delta".into(), json!(s.delta));
-    m.insert("satisfied".into(), json!(s.satisfied));
-    match *spec {
-        ControllerSpec::SuperTwisting { k1, .. } => {
-            m.insert("k1_minus_2delta".into(), finite_or_null(s.margin_1));
-            let bound = if s.margin_1 > 0.0 {
-                ridelab_control::stability::super_twisting_k2_bound(k1, s.delta)
-            } else {
-                f64::NAN
-            };
-            m.insert("k2_bound".into(), finite_or_null(bound));
-            m.insert("k2_minus_k2_bound".into(), finite_or_null(s.margin_2));
-        }
-        _ => {
-            m.insert("k_minus_delta".into(), finite_or_null(s.margin_1));
-        }
-    }
-    Value::Object(m)
-}
-
-/// Units of the keys of [`stability_document`] for `spec` (`stability.KEY`).
-pub fn stability_units(spec: &ControllerSpec) -> Vec<(String, String)> {
-    let mut u = vec![
-        ("stability.disturbance_bound", "N"),
-        ("stability.delta", "m/s^2"),
-        ("stability.satisfied", "-"),
-    ];
-    match spec {
-        ControllerSpec::SuperTwisting { .. } => u.extend([
-            // compared with 2Δ (m/s²) as the paper writes it: see docs/assumptions.md
-            ("stability.k1_minus_2delta", "m^0.5/s^1.5"),
-            ("stability.k2_bound", "m/s^3"),
-            ("stability.k2_minus_k2_bound", "m/s^3"),
-        ]),
-        ControllerSpec::Smc { .. } => u.push(("stability.k_minus_delta", "m/s^2")),
-        _ => return vec![],
-    }
-    u.into_iter()
-        .map(|(k, v)| (k.to_string(), v.to_string()))
-        .collect()
-}
-
-/// A unit as written in files: ASCII, `^` for powers (decimal exponents), `*` for
-/// products, `-` for dimensionless numbers and counts (`m^½/s^1.5` → `m^0.5/s^1.5`,
-/// `N·s/m` → `N*s/m`, `m/s²` → `m/s^2`).
-pub fn file_unit(unit: &str) -> String {
-    let mut s = String::with_capacity(unit.len() + 4);
-    for c in unit.chars() {
-        match c {
-            '½' => s.push_str("0.5"),
-            '²' => s.push_str("^2"),
-            '³' => s.push_str("^3"),
-            '·' => s.push('*'),
-            '–' => s.push('-'),
-            c => s.push(c),
-        }
-    }
-    s
-}
-
-/// The units of the gains of `spec` (`gains.KEY`), as written in files.
-pub fn gain_units(spec: &ControllerSpec) -> Vec<(String, String)> {
-    spec.parameters()
-        .into_iter()
-        .map(|(k, _, u)| (format!("gains.{k}"), file_unit(u)))
-        .collect()
-}
-
-/// The units of the indicators, `prefix` + key (e.g. `indicators.rci`).
-pub fn indicator_units(prefix: &str) -> Vec<(String, String)> {
-    INDICATOR_UNITS
-        .iter()
-        .map(|(k, u, _)| (format!("{prefix}{k}"), u.to_string()))
-        .collect()
-}
-
-/// The units of `lqr_gain` (`K` of `c = −K·m`), element by element.
-pub const LQR_GAIN_UNITS: [&str; 4] = ["N/m", "N*s/m", "N/m", "N*s/m"];
-
-/// A `units` object: key (a dotted path for nested keys) → unit as written in files
-/// ([`file_unit`]).
-pub fn units_object(units: Vec<(String, String)>) -> Value {
-    Value::Object(units.into_iter().map(|(k, u)| (k, json!(u))).collect())
+) -> Option<StabilityDocument> {
+    s.as_ref()
+        .map(|s| StabilityDocument::of(spec, s, disturbance_bound))
 }
 
 /// SHA-256 of `bytes`, in lowercase hexadecimal (what `sha256sum` prints).
@@ -324,65 +412,73 @@ pub fn scenario_fingerprint(scenario: &Scenario) -> String {
     format!("sha256:{}", sha256_hex(scenario.to_toml().as_bytes()))
 }
 
-/// What produced a document: `ridelab_version`, and `scenario` — the file (`path`, `null`
-/// for the embedded paper scenario), the resolved scenario's `fingerprint`, the `inputs`
-/// (every file read, with its SHA-256) — and the `road` kind.
-pub fn provenance(scenario: &Scenario) -> anyhow::Result<Map<String, Value>> {
-    let mut m = Map::new();
-    m.insert("ridelab_version".into(), json!(env!("CARGO_PKG_VERSION")));
-    let inputs: Vec<Value> = input_files(scenario)?
-        .into_iter()
-        .map(|(path, sha)| json!({ "path": path, "sha256": sha }))
-        .collect();
-    m.insert(
-        "scenario".into(),
-        json!({
-            "path": scenario.source().map(|p| p.display().to_string()),
-            "fingerprint": scenario_fingerprint(scenario),
-            "inputs": inputs,
-        }),
-    );
-    m.insert("road".into(), json!(scenario.road_spec().kind()));
-    Ok(m)
+/// What produced a document: `ridelab_version`, the `scenario` and the `road` kind.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Provenance {
+    /// The version of ridelab.
+    pub ridelab_version: &'static str,
+    /// The scenario.
+    pub scenario: ScenarioOrigin,
+    /// The road's kind (`flat`, `bump`, …).
+    pub road: &'static str,
 }
 
-fn finite_or_null(x: f64) -> Value {
-    if x.is_finite() {
-        json!(x)
-    } else {
-        Value::Null
+/// A scenario as a document records it.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ScenarioOrigin {
+    /// The file (`None` for the embedded paper scenario).
+    pub path: Option<String>,
+    /// [`scenario_fingerprint`].
+    pub fingerprint: String,
+    /// Every file read ([`input_files`]).
+    pub inputs: Vec<InputFile>,
+}
+
+/// A file read, with the SHA-256 of its content.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct InputFile {
+    /// The path as given.
+    pub path: String,
+    /// [`sha256_hex`] of its content.
+    pub sha256: String,
+}
+
+impl Provenance {
+    /// The provenance of a document about `scenario` (reads its files for their
+    /// SHA-256).
+    pub fn of(scenario: &Scenario) -> anyhow::Result<Self> {
+        Ok(Self {
+            ridelab_version: env!("CARGO_PKG_VERSION"),
+            scenario: ScenarioOrigin {
+                path: scenario.source().map(|p| p.display().to_string()),
+                fingerprint: scenario_fingerprint(scenario),
+                inputs: input_files(scenario)?
+                    .into_iter()
+                    .map(|(path, sha256)| InputFile { path, sha256 })
+                    .collect(),
+            },
+            road: scenario.road_spec().kind(),
+        })
     }
 }
 
-/// Units of the indicator keys, for tables and docs.
-pub const INDICATOR_UNITS: &[(&str, &str, &str)] = &[
-    ("rci", "m/s^2", "ride comfort, rms(ys_ddot)"),
-    ("rhi", "N", "road holding, rms(kt(yus - y0))"),
-    ("cei", "N", "control effort, rms(u)"),
-    ("ci", "N/s", "chattering, rms(u_dot)"),
-    ("psi1", "m", "sum |x1r - ys|"),
-    ("psi2", "N/s", "rms(u_dot)"),
-    ("psi3", "-", "sign changes of ys_ddot"),
-    ("psi4", "N", "mean |u - mean|u||"),
-    ("psi5", "m/s^2", "mean |ys_ddot - mean|ys_ddot||"),
-    ("max_suspension_travel", "m", "max |ys - yus|"),
-    ("rms_suspension_travel", "m", "rms(ys - yus)"),
-    (
-        "max_tire_force_ratio",
-        "-",
-        "max |kt(yus - y0)| / static load",
-    ),
-    ("max_abs_u", "N", "max |u|"),
-    ("max_abs_ys_ddot", "m/s^2", "max |ys_ddot|"),
-    ("aw_rms", "m/s^2", "ISO 2631-1 Wk-weighted rms(a_w)"),
-    (
-        "vdv",
-        "m/s^1.75",
-        "vibration dose value (Ts sum a_w^4)^(1/4)",
-    ),
-    ("mtvv", "m/s^2", "max 1 s running rms of a_w"),
-    ("crest_factor", "-", "max |a_w| / aw_rms"),
-];
+/// [`Provenance`] as a JSON object, for the documents still built as `serde_json` values.
+pub fn provenance(scenario: &Scenario) -> anyhow::Result<Map<String, Value>> {
+    Ok(object(&Provenance::of(scenario)?))
+}
+
+/// `v` as a JSON value (a value that serialises to JSON; a non-finite float is `null`).
+pub(crate) fn value(v: &impl Serialize) -> Value {
+    serde_json::to_value(v).expect("a document serialises to JSON")
+}
+
+/// `v` (which serialises to an object) as a JSON object.
+fn object(v: &impl Serialize) -> Map<String, Value> {
+    match value(v) {
+        Value::Object(m) => m,
+        _ => unreachable!("an object"),
+    }
+}
 
 #[cfg(test)]
 mod tests {

@@ -32,15 +32,16 @@ use std::ops::Range;
 
 use ridelab_sim::Indicators;
 use ridelab_stats::{paired_difference, BootstrapOptions, Summary};
-use serde_json::{json, Map, Value};
+use serde::Serialize;
 
 use crate::frequency::spec_for;
 use crate::half_car::{self, HalfCarError, HalfCarIndicators};
-use crate::output;
+use crate::output::{finite, Entries};
 use crate::progress::{self, Counter};
 use crate::scenario::{ControllerKind, ControllerSpec, Distribution, Domain, InputError, ParamKey};
 use crate::table::{Column, Table};
 use crate::tune::Evaluated;
+use crate::units::{self, Units};
 use crate::{simulate, Scenario};
 
 /// The indicators drawn in `robustness.svg`.
@@ -135,17 +136,6 @@ impl Study {
         match self.base.half_car() {
             Some(_) => &HalfCarIndicators::NAMES,
             None => &Indicators::NAMES,
-        }
-    }
-
-    /// `(prefix + name, unit)` of every indicator of [`Self::indicator_names`].
-    fn indicator_units(&self, prefix: &str) -> Vec<(String, String)> {
-        match self.base.half_car() {
-            Some(_) => half_car::INDICATOR_UNITS
-                .iter()
-                .map(|(k, u)| (format!("{prefix}{k}"), u.to_string()))
-                .collect(),
-            None => output::indicator_units(prefix),
         }
     }
 
@@ -305,33 +295,41 @@ impl Study {
     }
 
     /// `summary.json` of `results`.
-    pub fn summary(&self, results: &[SampleResult]) -> anyhow::Result<Value> {
-        let mut controllers = Map::new();
+    pub fn summary(&self, results: &[SampleResult]) -> anyhow::Result<RobustnessSummary> {
+        let mut controllers = Entries::default();
         for (c, spec) in self.specs.iter().enumerate() {
             let diverged = results.iter().filter(|r| r.runs[c].is_none()).count();
-            let mut ind = Map::new();
-            for name in self.indicator_names() {
-                let s = Summary::of(&Self::column(results, c, name));
-                ind.insert(name.to_string(), summary_json(&s, diverged));
-            }
+            let indicators = self
+                .indicator_names()
+                .iter()
+                .map(|name| {
+                    let s = Summary::of(&Self::column(results, c, name));
+                    (*name, IndicatorSummary::of(&s, diverged))
+                })
+                .collect();
             let worst = |name: &str| {
                 let col = Self::column(results, c, name);
                 col.iter()
                     .enumerate()
                     .filter(|p| p.1.is_finite())
                     .max_by(|a, b| a.1.total_cmp(b.1))
-                    .map(|(j, v)| json!({ "sample": results[j].index, "value": v }))
-                    .unwrap_or(Value::Null)
+                    .map(|(j, &value)| WorstSample {
+                        sample: results[j].index,
+                        value,
+                    })
             };
-            controllers.insert(
-                spec.kind().name().to_string(),
-                json!({
-                    "gains": simulate::gains_json(spec),
-                    "diverged": diverged,
-                    "indicators": ind,
-                    "worst": { "rci": worst("rci"), "aw_rms": worst("aw_rms") },
-                }),
-            );
+            controllers.0.push((
+                spec.kind().name(),
+                ControllerSummary {
+                    gains: simulate::gains(spec),
+                    diverged,
+                    indicators,
+                    worst: Worst {
+                        rci: worst("rci"),
+                        aw_rms: worst("aw_rms"),
+                    },
+                },
+            ));
         }
         let mut pairs = Vec::new();
         let options = BootstrapOptions {
@@ -340,79 +338,220 @@ impl Study {
         };
         for a in 0..self.specs.len() {
             for b in a + 1..self.specs.len() {
-                let mut ind = Map::new();
-                for name in self.indicator_names() {
-                    let (x, y) = (
-                        Self::column(results, a, name),
-                        Self::column(results, b, name),
-                    );
-                    let v = match paired_difference(&x, &y, &options) {
-                        Ok(d) => json!({
-                            "mean": fin(d.mean),
-                            "std": fin(d.std),
-                            "ci95_bootstrap": [fin(d.bootstrap.low), fin(d.bootstrap.high)],
-                            "ci95_t": [fin(d.t_interval.low), fin(d.t_interval.high)],
-                            "n": d.n,
-                            "excluded": d.excluded,
-                            "a_better": d.a_better,
-                            "b_better": d.b_better,
-                            "ties": d.ties,
-                        }),
-                        Err(e) => json!({ "error": e.to_string() }),
-                    };
-                    ind.insert(name.to_string(), v);
-                }
-                pairs.push(json!({
-                    "a": self.specs[a].kind().name(),
-                    "b": self.specs[b].kind().name(),
-                    "difference": "a - b (smaller is better for every indicator)",
-                    "indicators": ind,
-                }));
+                let indicators = self
+                    .indicator_names()
+                    .iter()
+                    .map(|name| {
+                        let (x, y) = (
+                            Self::column(results, a, name),
+                            Self::column(results, b, name),
+                        );
+                        let v = match paired_difference(&x, &y, &options) {
+                            Ok(d) => PairDifference::Found {
+                                mean: finite(d.mean),
+                                std: finite(d.std),
+                                ci95_bootstrap: [finite(d.bootstrap.low), finite(d.bootstrap.high)],
+                                ci95_t: [finite(d.t_interval.low), finite(d.t_interval.high)],
+                                n: d.n,
+                                excluded: d.excluded,
+                                a_better: d.a_better,
+                                b_better: d.b_better,
+                                ties: d.ties,
+                            },
+                            Err(e) => PairDifference::Error {
+                                error: e.to_string(),
+                            },
+                        };
+                        (*name, v)
+                    })
+                    .collect();
+                pairs.push(PairSummary {
+                    a: self.specs[a].kind().name(),
+                    b: self.specs[b].kind().name(),
+                    difference: "a - b (smaller is better for every indicator)",
+                    indicators,
+                });
             }
         }
         // units: every indicator (per controller, per statistic, and per paired difference,
         // which has its indicator's unit), and each drawn parameter
-        let mut units: Vec<(String, String)> = self.indicator_units("indicators.");
+        let mut units = Units::new();
+        units.indicators("indicators.", self.indicator_names());
         units.extend(self.keys.iter().map(|k| {
             (
                 format!("parameters.{}", k.name()),
-                output::file_unit(k.unit()),
+                units::file_unit(k.unit()),
             )
         }));
-        Ok(json!({
-            "units_note": "controllers.<kind>.indicators.<name>.{mean,std,min,p5,p50,p95,max} and pairs[].indicators.<name>.{mean,std,ci95_*} are in the unit of indicators.<name>; counts are plain numbers",
-            "units": output::units_object(units),
-            "samples": results.len(),
-            "seed": self.seed,
-            "parameters": self.keys.iter().zip(&self.dists).map(|(k, d)| json!({
-                "name": k.name(), "unit": k.unit(), "distribution": format!("{d:?}"),
-            })).collect::<Vec<_>>(),
-            "quantiles": "Hyndman & Fan type 7 (linear between order statistics), over the runs that did not diverge",
-            "interval": "95 % percentile bootstrap of the mean paired difference, 2000 resamples; ci95_t is the Student-t interval, a check",
-            "controllers": controllers,
-            "pairs": pairs,
-        }))
+        Ok(RobustnessSummary {
+            units_note: "controllers.<kind>.indicators.<name>.{mean,std,min,p5,p50,p95,max} and pairs[].indicators.<name>.{mean,std,ci95_*} are in the unit of indicators.<name>; counts are plain numbers",
+            units,
+            samples: results.len(),
+            seed: self.seed,
+            parameters: self
+                .keys
+                .iter()
+                .zip(&self.dists)
+                .map(|(k, d)| DrawnParameter {
+                    name: k.name(),
+                    unit: k.unit(),
+                    distribution: format!("{d:?}"),
+                })
+                .collect(),
+            quantiles: "Hyndman & Fan type 7 (linear between order statistics), over the runs that did not diverge",
+            interval: "95 % percentile bootstrap of the mean paired difference, 2000 resamples; ci95_t is the Student-t interval, a check",
+            controllers,
+            pairs,
+        })
     }
 }
 
-fn fin(x: f64) -> Value {
-    if x.is_finite() {
-        json!(x)
-    } else {
-        Value::Null
+/// `summary.json` of a robustness study (see the module docs); a statistic that is not a
+/// number (no run, or only diverged ones) is `None`.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct RobustnessSummary {
+    /// How the statistics take their indicator's unit.
+    pub units_note: &'static str,
+    /// The unit of every indicator and drawn parameter.
+    pub units: Units,
+    /// Plants drawn.
+    pub samples: usize,
+    /// The seed of the draws.
+    pub seed: u64,
+    /// The drawn parameters.
+    pub parameters: Vec<DrawnParameter>,
+    /// How the quantiles are computed.
+    pub quantiles: &'static str,
+    /// How the intervals are computed.
+    pub interval: &'static str,
+    /// Per controller (kind → its summary), in the study's order.
+    pub controllers: Entries<&'static str, ControllerSummary>,
+    /// Per pair of controllers `a` before `b` in the study's order.
+    pub pairs: Vec<PairSummary>,
+}
+
+/// A parameter drawn from `[uncertainty]`.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct DrawnParameter {
+    /// Its `table.key` name.
+    pub name: String,
+    /// Its unit.
+    pub unit: &'static str,
+    /// Its distribution.
+    pub distribution: String,
+}
+
+/// One controller over every plant.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ControllerSummary {
+    /// Its gains.
+    pub gains: simulate::Gains,
+    /// Runs that diverged.
+    pub diverged: usize,
+    /// Per indicator its statistics.
+    pub indicators: Entries<&'static str, IndicatorSummary>,
+    /// The worst plants.
+    pub worst: Worst,
+}
+
+/// The statistics of one indicator over the runs that did not diverge (in its unit).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct IndicatorSummary {
+    /// Finite values.
+    pub count: usize,
+    /// Mean.
+    pub mean: Option<f64>,
+    /// Sample standard deviation.
+    pub std: Option<f64>,
+    /// Minimum.
+    pub min: Option<f64>,
+    /// 5th percentile.
+    pub p5: Option<f64>,
+    /// Median.
+    pub p50: Option<f64>,
+    /// 95th percentile.
+    pub p95: Option<f64>,
+    /// Maximum.
+    pub max: Option<f64>,
+    /// Runs that diverged.
+    pub diverged: usize,
+}
+
+impl IndicatorSummary {
+    fn of(s: &Summary, diverged: usize) -> Self {
+        Self {
+            count: s.count,
+            mean: finite(s.mean),
+            std: finite(s.std),
+            min: finite(s.min),
+            p5: finite(s.p5),
+            p50: finite(s.p50),
+            p95: finite(s.p95),
+            max: finite(s.max),
+            diverged,
+        }
     }
 }
 
-fn summary_json(s: &Summary, diverged: usize) -> Value {
-    json!({
-        "count": s.count,
-        "mean": fin(s.mean),
-        "std": fin(s.std),
-        "min": fin(s.min),
-        "p5": fin(s.p5),
-        "p50": fin(s.p50),
-        "p95": fin(s.p95),
-        "max": fin(s.max),
-        "diverged": diverged,
-    })
+/// The worst plant of a controller by `rci` and by `aw_rms` (`None`: no finite value).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Worst {
+    /// By `rci`.
+    pub rci: Option<WorstSample>,
+    /// By `aw_rms`.
+    pub aw_rms: Option<WorstSample>,
+}
+
+/// A sample and its value.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct WorstSample {
+    /// Sample index `i`.
+    pub sample: usize,
+    /// The indicator's value.
+    pub value: f64,
+}
+
+/// Two controllers compared on the same plants.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct PairSummary {
+    /// The first.
+    pub a: &'static str,
+    /// The second.
+    pub b: &'static str,
+    /// What the differences are.
+    pub difference: &'static str,
+    /// Per indicator the paired difference.
+    pub indicators: Entries<&'static str, PairDifference>,
+}
+
+/// The paired difference `a − b` of one indicator ([`paired_difference`]).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(untagged)]
+pub enum PairDifference {
+    /// Its statistics.
+    Found {
+        /// Mean difference.
+        mean: Option<f64>,
+        /// Its sample standard deviation.
+        std: Option<f64>,
+        /// 95 % percentile-bootstrap interval of the mean.
+        ci95_bootstrap: [Option<f64>; 2],
+        /// 95 % Student-t interval of the mean.
+        ci95_t: [Option<f64>; 2],
+        /// Pairs used.
+        n: usize,
+        /// Pairs left out (a diverged run).
+        excluded: usize,
+        /// Pairs where `a` is the smaller.
+        a_better: usize,
+        /// Pairs where `b` is.
+        b_better: usize,
+        /// Equal pairs.
+        ties: usize,
+    },
+    /// Why there is none.
+    Error {
+        /// The reason.
+        error: String,
+    },
 }

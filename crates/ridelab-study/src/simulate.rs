@@ -1,10 +1,12 @@
 //! `ridelab simulate`: one closed-loop run of a scenario, its trace and indicators.
 
 use ridelab_sim::{Indicators, Trace};
-use serde_json::{json, Value};
+use serde::Serialize;
+use serde_json::Value;
 
-use crate::output;
+use crate::output::{self, Entries, IndicatorValues, Provenance, StabilityDocument};
 use crate::scenario::{ControllerSpec, InputError, Scenario};
+use crate::units::{Unit, Units, LQR_GAIN};
 use crate::warnings::{self, Warning};
 
 /// The result of one run.
@@ -79,63 +81,92 @@ pub fn indicators_with(
     Ok(rec.finish())
 }
 
-/// The gains of `spec` as JSON.
-pub fn gains_json(spec: &ControllerSpec) -> Value {
-    Value::Object(
-        spec.parameters()
-            .into_iter()
-            .map(|(k, v, _)| (k.to_string(), json!(v)))
-            .collect(),
-    )
+/// The gains of a controller: name → value in its unit, in the order of
+/// [`ControllerSpec::parameters`] (units: [`crate::units::Units::gains`]).
+pub type Gains = Entries<&'static str, f64>;
+
+/// The gains of `spec`.
+pub fn gains(spec: &ControllerSpec) -> Gains {
+    spec.parameters()
+        .into_iter()
+        .map(|(k, v, _)| (k, v))
+        .collect()
 }
 
-/// `indicators.json` for a run: what produced it ([`output::provenance`]), the
-/// controller and its gains, the sampling, the indicators at the top level, the comfort
-/// reactions, the stability conditions with named margins, the `warnings` and the
-/// `units` of every numeric key.
+/// [`gains`] as a JSON value, for the documents still built as `serde_json` values.
+pub fn gains_json(spec: &ControllerSpec) -> Value {
+    output::value(&gains(spec))
+}
+
+/// `indicators.json` of a quarter-car run ([`indicators_document`]).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct IndicatorsDocument {
+    /// What produced it.
+    #[serde(flatten)]
+    pub provenance: Provenance,
+    /// The controller's kind.
+    pub controller: &'static str,
+    /// Its gains.
+    pub gains: Gains,
+    /// For `lqr`: `K` of `c = −K·m` (N/m, N·s/m, N/m, N·s/m), docs/model.md §12.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub lqr_gain: Option<[f64; 4]>,
+    /// Samples of the run.
+    pub samples: usize,
+    /// Sample time `Ts` (s).
+    pub sample_time: f64,
+    /// Duration (s).
+    pub duration: f64,
+    /// The indicators, at the top level.
+    #[serde(flatten)]
+    pub indicators: IndicatorValues,
+    /// ISO 2631-1 Annex C reactions of `aw_rms`.
+    pub comfort_reactions: Vec<&'static str>,
+    /// The stability conditions (`None`: the kind has none).
+    pub stability: Option<StabilityDocument>,
+    /// What ridelab's checks found.
+    pub warnings: Vec<Warning>,
+    /// The unit of every numeric key.
+    pub units: Units,
+}
+
+/// `indicators.json` for a run: what produced it ([`Provenance`]), the controller and
+/// its gains, the sampling, the indicators at the top level, the comfort reactions, the
+/// stability conditions with named margins, the `warnings` and the `units` of every
+/// numeric key.
 pub fn indicators_document(
     scenario: &Scenario,
     run: &Run,
     warnings: &[Warning],
-) -> anyhow::Result<Value> {
-    let mut m = output::provenance(scenario)?;
-    m.insert("controller".into(), json!(run.controller.kind().name()));
-    m.insert("gains".into(), gains_json(&run.controller));
-    let mut units = output::gain_units(&run.controller);
-    if let Some(k) = lqr_gain(scenario, &run.controller) {
-        // K of `c = −K·m` (N/m, N·s/m, N/m, N·s/m), docs/model.md §12
-        m.insert("lqr_gain".into(), json!(k));
+) -> anyhow::Result<IndicatorsDocument> {
+    let spec = &run.controller;
+    let lqr_gain = lqr_gain(scenario, spec);
+    let mut units = Units::new();
+    units.gains(spec);
+    units.extend([("samples", "-"), ("sample_time", "s"), ("duration", "s")]);
+    units.indicators("", &Indicators::NAMES);
+    units.stability(spec);
+    if lqr_gain.is_some() {
+        units.insert("lqr_gain", Unit::Each(LQR_GAIN.map(String::from).to_vec()));
     }
-    m.insert("samples".into(), json!(run.trace.len()));
-    m.insert("sample_time".into(), json!(scenario.sample_time()));
-    m.insert("duration".into(), json!(scenario.duration()));
-    m.extend(output::indicators_json(&run.indicators));
-    m.insert(
-        "comfort_reactions".into(),
-        output::comfort_reactions(run.indicators.comfort.aw_rms),
-    );
-    m.insert(
-        "stability".into(),
-        output::stability_document(
-            &run.controller,
-            &scenario.stability(&run.controller),
+    Ok(IndicatorsDocument {
+        provenance: Provenance::of(scenario)?,
+        controller: spec.kind().name(),
+        gains: gains(spec),
+        lqr_gain,
+        samples: run.trace.len(),
+        sample_time: scenario.sample_time(),
+        duration: scenario.duration(),
+        indicators: IndicatorValues(run.indicators),
+        comfort_reactions: output::comfort_reaction_list(run.indicators.comfort.aw_rms),
+        stability: output::stability_document(
+            spec,
+            &scenario.stability(spec),
             scenario.tuning().disturbance_bound(),
         ),
-    );
-    m.insert("warnings".into(), warnings::to_json(warnings));
-    units.extend([
-        ("samples".to_string(), "-".to_string()),
-        ("sample_time".into(), "s".into()),
-        ("duration".into(), "s".into()),
-    ]);
-    units.extend(output::indicator_units(""));
-    units.extend(output::stability_units(&run.controller));
-    let mut u = output::units_object(units);
-    if m.contains_key("lqr_gain") {
-        u["lqr_gain"] = json!(output::LQR_GAIN_UNITS);
-    }
-    m.insert("units".into(), u);
-    Ok(Value::Object(m))
+        warnings: warnings.to_vec(),
+        units,
+    })
 }
 
 /// The LQR gain `K` that an `lqr` controller runs with (`None` for other kinds).

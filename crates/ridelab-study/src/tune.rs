@@ -31,14 +31,16 @@ use ridelab_moga::{
     RunResult, Termination,
 };
 use ridelab_sim::{Fitness, FitnessBuffers, IndicatorLanes, Indicators, Simulator};
-use serde_json::{json, Value};
+use serde::{Serialize, Serializer};
+use serde_json::Value;
 
 use crate::half_car::{self, HalfCarIndicators, HalfCarSim};
-use crate::output;
+use crate::output::{self, Entries, IndicatorValues, Number, Provenance, StabilityDocument};
 use crate::scenario::tunable::{self, Scale, Tunable, Variable};
 use crate::scenario::{ControllerKind, ControllerSpec, InputError, Scenario, TuningSpec};
 use crate::simulate;
 use crate::table::{Column, Table};
+use crate::units::{self, Unit, Units};
 use crate::warnings::{self, Warning};
 use crate::workers::{Jobs, Pool, Round};
 
@@ -123,11 +125,19 @@ impl Evaluated {
     }
 
     /// The indicators as `indicators.json` writes them (name → value, `null` where not
-    /// finite, `psi3` an integer).
+    /// finite, `psi3` an integer): the [`Serialize`] form as a JSON object.
     pub fn to_json(&self) -> serde_json::Map<String, Value> {
+        match output::value(self) {
+            Value::Object(m) => m,
+            _ => unreachable!("indicators serialise to an object"),
+        }
+    }
+
+    /// The names of this car's indicators, in order.
+    pub fn names(&self) -> &'static [&'static str] {
         match self {
-            Self::Quarter(i) => output::indicators_json(i),
-            Self::Half(i) => i.to_json(),
+            Self::Quarter(_) => &Indicators::NAMES,
+            Self::Half(_) => &HalfCarIndicators::NAMES,
         }
     }
 
@@ -144,6 +154,17 @@ impl Evaluated {
         match self {
             Self::Quarter(i) => Some(i),
             Self::Half(_) => None,
+        }
+    }
+}
+
+/// The indicators as `indicators.json` writes them: name → value in the car's order,
+/// `null` where not finite, `psi3` an integer.
+impl Serialize for Evaluated {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self {
+            Self::Quarter(i) => IndicatorValues(*i).serialize(s),
+            Self::Half(i) => i.serialize(s),
         }
     }
 }
@@ -409,29 +430,20 @@ impl TuningProblem {
         self.comfort
     }
 
-    /// The unit of indicator `name` of this car, as files write it (`-` if unknown).
-    pub fn indicator_unit(&self, name: &str) -> &'static str {
+    /// The names of this car's indicators, in order.
+    pub fn indicator_names(&self) -> &'static [&'static str] {
         match self.engine {
-            Engine::Quarter(_) => output::INDICATOR_UNITS
-                .iter()
-                .find(|(k, _, _)| *k == name)
-                .map_or("-", |(_, u, _)| u),
-            Engine::Half(_) => half_car::INDICATOR_UNITS
-                .iter()
-                .find(|(k, _)| *k == name)
-                .map_or("-", |(_, u)| u),
+            Engine::Quarter(_) => &Indicators::NAMES,
+            Engine::Half(_) => &HalfCarIndicators::NAMES,
         }
     }
 
-    /// `(prefix + name, unit)` of every indicator of this car.
-    fn indicator_units(&self, prefix: &str) -> Vec<(String, String)> {
-        match self.engine {
-            Engine::Quarter(_) => output::indicator_units(prefix),
-            Engine::Half(_) => half_car::INDICATOR_UNITS
-                .iter()
-                .map(|(k, u)| (format!("{prefix}{k}"), u.to_string()))
-                .collect(),
-        }
+    /// The unit of indicator `name` of this car, as files write it ([`units::INDICATORS`];
+    /// `-` if it is not one of this car's).
+    pub fn indicator_unit(&self, name: &str) -> &'static str {
+        units::indicators(self.indicator_names())
+            .find(|i| i.key == name)
+            .map_or("-", |i| i.unit)
     }
 
     /// The indicators written beside the objectives in `pareto.csv`: every indicator of
@@ -893,20 +905,20 @@ impl TuningProblem {
     }
 
     /// One traced run of `spec` (the compromise): the warnings about it and, for an
-    /// LQR, its gain as `compromise.json` writes it.
-    fn traced(&self, spec: &ControllerSpec) -> anyhow::Result<(Vec<Warning>, Option<Value>)> {
+    /// LQR, its gain.
+    fn traced(&self, spec: &ControllerSpec) -> anyhow::Result<(Vec<Warning>, Option<LqrGain>)> {
         match &self.engine {
             Engine::Quarter(sim) => {
                 let run = simulate::run_with(&self.scenario, sim, spec)?;
                 let warnings = warnings::run(&self.scenario, spec, &run.trace, &run.indicators);
-                let gain = simulate::lqr_gain(&self.scenario, spec).map(|k| json!(k));
+                let gain = simulate::lqr_gain(&self.scenario, spec).map(LqrGain::Quarter);
                 Ok((warnings, gain))
             }
             Engine::Half(h) => {
                 let run = h
                     .run(spec)
                     .map_err(|e| anyhow::anyhow!("{}: {e}", self.scenario.file_name()))?;
-                Ok((vec![], run.lqr_gain.map(|k| json!(k))))
+                Ok((vec![], run.lqr_gain.map(LqrGain::Half)))
             }
         }
     }
@@ -1002,8 +1014,67 @@ pub struct TuneSettings {
     /// Once set (by the Ctrl-C handler), stop after the current generation with its
     /// checkpoint written: [`Outcome::Interrupted`].
     pub interrupt: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
-    /// A description of the arguments that must match on `--resume`.
-    pub manifest: Value,
+    /// A description of the arguments that must match on `--resume` (`run.json`).
+    pub manifest: Manifest,
+}
+
+/// `run.json`: the arguments of a tuning that must match on `--resume` (but
+/// [`RESUMABLE_CHANGES`]).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Manifest {
+    /// What is optimised.
+    pub target: ManifestTarget,
+    /// `nsga2`, `nsga3` or `gamultiobj`.
+    pub algorithm: String,
+    /// Population size (`None`: the algorithm's default).
+    pub population: Option<usize>,
+    /// Generations.
+    pub generations: u64,
+    /// `--max-evals`.
+    pub max_evaluations: Option<u64>,
+    /// `--max-time` (s).
+    pub max_time: Option<f64>,
+    /// `--hv-stall`: window (generations) and relative tolerance.
+    pub hv_stall: Option<(usize, f64)>,
+    /// Seed.
+    pub seed: u64,
+}
+
+/// What a tuning optimises, as [`Manifest`] records it.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(untagged)]
+pub enum ManifestTarget {
+    /// A test problem (`--problem`).
+    Problem {
+        /// Its name, lowercase.
+        problem: String,
+        /// Its number of objectives.
+        objectives: usize,
+    },
+    /// A controller on a scenario.
+    Controller {
+        /// The controller's kind.
+        controller: &'static str,
+        /// The scenario ([`scenario_manifest`]).
+        scenario: ScenarioManifest,
+        /// The `--set` overrides, in order.
+        set: Vec<String>,
+        /// Whether the stability conditions are constraints.
+        stability_constraint: bool,
+    },
+}
+
+/// The scenario's part of [`Manifest`] ([`scenario_manifest`]).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ScenarioManifest {
+    /// The file (`None` for the embedded scenario).
+    pub path: Option<String>,
+    /// [`output::scenario_fingerprint`].
+    pub fingerprint: String,
+    /// The resolved scenario (every key with its default filled in), in its order.
+    pub resolved: Value,
+    /// Every other file read (a csv road's) → `sha256:` and the SHA-256 of its content.
+    pub inputs: Entries<String, String>,
 }
 
 /// The algorithm and budget of a run: the command line's values (`None`: not given) over
@@ -1235,6 +1306,7 @@ pub fn run(settings: &TuneSettings, progress: &dyn crate::Progress) -> anyhow::R
         termination = termination.hv_stall(w, tol);
     }
 
+    let manifest = output::value(&settings.manifest);
     let mut resumed_at = None;
     let mut executor = if settings.resume {
         let recorded: Value = std::fs::read_to_string(&manifest_path)
@@ -1246,7 +1318,7 @@ pub fn run(settings: &TuneSettings, progress: &dyn crate::Progress) -> anyhow::R
                     out.display()
                 ))
             })?;
-        let differences = manifest_differences(&recorded, &settings.manifest);
+        let differences = manifest_differences(&recorded, &manifest);
         if !differences.is_empty() {
             return Err(InputError(format!(
                 "--resume: the arguments differ from those of the run in {} (only --gen, \
@@ -1267,7 +1339,7 @@ pub fn run(settings: &TuneSettings, progress: &dyn crate::Progress) -> anyhow::R
             resumed_at = Some(0);
             Executor::new(problem, algorithm).seed(settings.seed)
         };
-        if recorded != settings.manifest {
+        if recorded != manifest {
             // a longer (or shorter) budget: record it
             output::write_atomic(
                 &manifest_path,
@@ -1348,7 +1420,7 @@ pub fn run(settings: &TuneSettings, progress: &dyn crate::Progress) -> anyhow::R
     Ok(Outcome::Finished(Box::new(Finished {
         result,
         resumed_at,
-        warnings: r.warnings,
+        warnings: r.compromise.warnings,
     })))
 }
 
@@ -1435,10 +1507,114 @@ pub struct Results {
     /// `history.csv`: per generation the evaluations, the front's size, the feasible
     /// members, the hypervolume (missing when not computed) and the times (s).
     pub history: Table,
-    /// `compromise.json`.
-    pub compromise: Value,
-    /// The warnings about the compromise.
+    /// `compromise.json`, with the warnings about the compromise.
+    pub compromise: Compromise,
+}
+
+/// `compromise.json`: what was optimised and how, the run's size and end, the front's
+/// hypervolumes, the compromise (docs/model.md §6) and the knee, and for a controller the
+/// compromise's gains, indicators, stability check and warnings, with the units.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Compromise {
+    /// What produced it and what was optimised.
+    #[serde(flatten)]
+    pub origin: Origin,
+    /// `nsga2`, `nsga3` or `gamultiobj`.
+    pub algorithm: String,
+    /// Seed.
+    pub seed: u64,
+    /// Generations run.
+    pub generations: u64,
+    /// Evaluations.
+    pub evaluations: u64,
+    /// Why the run stopped.
+    pub termination: String,
+    /// Members of the final non-dominated set.
+    pub front_size: usize,
+    /// The final set's hypervolume (`None`: not computed; see [`summary`]).
+    pub hypervolume: Option<f64>,
+    /// The first generation's.
+    pub hypervolume_first_generation: Option<f64>,
+    /// The compromise's row of `pareto.csv` (`None`: no feasible member).
+    pub index: Option<usize>,
+    /// The knee's row.
+    pub knee_index: Option<usize>,
+    /// The compromise, when there is one.
+    #[serde(flatten)]
+    pub chosen: Option<Chosen>,
+    /// For a test problem: the distances of the front to the known one.
+    #[serde(flatten)]
+    pub distances: Option<FrontDistances>,
+    /// What ridelab's checks found in the compromise's run.
     pub warnings: Vec<Warning>,
+    /// The unit of every numeric key.
+    pub units: Units,
+}
+
+/// What a [`Compromise`] is about.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(untagged)]
+pub enum Origin {
+    /// A controller on a scenario.
+    Controller {
+        /// The scenario.
+        #[serde(flatten)]
+        provenance: Provenance,
+        /// The controller's kind.
+        controller: &'static str,
+    },
+    /// A test problem.
+    Problem {
+        /// The version of ridelab.
+        ridelab_version: &'static str,
+        /// Its name.
+        problem: String,
+    },
+}
+
+/// The compromise member of the front.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Chosen {
+    /// Its decision variables (in their units, or their log10 on a log scale).
+    pub variables: Entries<String, f64>,
+    /// Its objectives (`psi3` a count).
+    pub objectives: Entries<String, Number>,
+    /// For a controller: its controller.
+    #[serde(flatten)]
+    pub controller: Option<ChosenController>,
+}
+
+/// The controller of the compromise.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ChosenController {
+    /// Its gains.
+    pub gains: simulate::Gains,
+    /// For `lqr`: the gain designed from its weights.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub lqr_gain: Option<LqrGain>,
+    /// Every indicator of its run.
+    pub indicators: Evaluated,
+    /// Its stability check (`None`: the kind has none).
+    pub stability: Option<StabilityDocument>,
+}
+
+/// The gain `K` an LQR runs with.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[serde(untagged)]
+pub enum LqrGain {
+    /// The quarter car's `K` of `c = −K·m` ([`units::LQR_GAIN`]).
+    Quarter([f64; 4]),
+    /// The half car's `K` (rows front, rear; [`units::HALF_CAR_LQR_GAIN`]).
+    Half([[f64; 8]; 2]),
+}
+
+/// The distances of a test problem's front to its known front.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct FrontDistances {
+    /// The inverted generational distance.
+    pub igd: f64,
+    /// IGD+.
+    pub igd_plus: f64,
 }
 
 /// The files of a finished run of `target` by `algorithm` from `seed` (see
@@ -1510,48 +1686,36 @@ pub fn results(
     pareto.push("compromise", flag(pick));
     pareto.push("knee", flag(knee));
 
-    let mut doc = serde_json::Map::new();
-    let mut units: Vec<(String, String)> = vec![];
-    let mut warnings = vec![];
-    doc.insert("ridelab_version".into(), json!(env!("CARGO_PKG_VERSION")));
-    match target {
-        Target::Controller(p) => {
-            doc.extend(output::provenance(p.scenario())?);
-            doc.insert("controller".into(), json!(p.base().kind().name()));
-        }
-        Target::Test(tp) => {
-            doc.insert("problem".into(), json!(tp.inner.name()));
-        }
-    }
     let hv: Vec<f64> = result
         .history
         .iter()
         .filter_map(|r| r.hypervolume)
         .collect();
-    doc.insert("algorithm".into(), json!(algorithm));
-    doc.insert("seed".into(), json!(seed));
-    doc.insert("generations".into(), json!(result.generations));
-    doc.insert("evaluations".into(), json!(result.evaluations));
-    doc.insert("termination".into(), json!(result.termination.to_string()));
-    doc.insert("front_size".into(), json!(members.len()));
-    doc.insert("hypervolume".into(), json!(hv.last()));
-    doc.insert("hypervolume_first_generation".into(), json!(hv.first()));
-    doc.insert("index".into(), json!(pick));
-    doc.insert("knee_index".into(), json!(knee));
+    let origin = match target {
+        Target::Controller(p) => Origin::Controller {
+            provenance: Provenance::of(p.scenario())?,
+            controller: p.base().kind().name(),
+        },
+        Target::Test(tp) => Origin::Problem {
+            ridelab_version: env!("CARGO_PKG_VERSION"),
+            problem: tp.inner.name().to_string(),
+        },
+    };
+    let mut units = Units::new();
     units.extend([
-        ("generations".into(), "-".into()),
-        ("evaluations".into(), "-".into()),
-        ("front_size".into(), "-".into()),
-        ("hypervolume".into(), "-".into()),
-        ("hypervolume_first_generation".into(), "-".into()),
+        ("generations", "-"),
+        ("evaluations", "-"),
+        ("front_size", "-"),
+        ("hypervolume", "-"),
+        ("hypervolume_first_generation", "-"),
     ]);
     let var_unit = |i: usize| -> String {
         match tp {
             Some(p) => {
                 let v = &p.variables()[i];
                 match v.parameter.scale {
-                    Scale::Linear => output::file_unit(v.parameter.unit),
-                    Scale::Log10 => format!("log10({})", output::file_unit(v.parameter.unit)),
+                    Scale::Linear => units::file_unit(v.parameter.unit),
+                    Scale::Log10 => format!("log10({})", units::file_unit(v.parameter.unit)),
                 }
             }
             None => "-".into(),
@@ -1563,99 +1727,132 @@ pub fn results(
             None => "-".into(),
         }
     };
+    let mut warnings = vec![];
+    let mut chosen = None;
     if let Some(i) = pick {
         let m = &members[i];
-        let vars: serde_json::Map<String, Value> = problem
-            .var_names()
-            .into_iter()
-            .zip(&m.x)
-            .map(|(n, v)| (n, json!(v)))
-            .collect();
+        let variables: Entries<String, f64> =
+            problem.var_names().into_iter().zip(m.x.clone()).collect();
         for (j, n) in problem.var_names().into_iter().enumerate() {
-            units.push((format!("variables.{n}"), var_unit(j)));
+            units.insert(format!("variables.{n}"), var_unit(j));
         }
-        doc.insert("variables".into(), Value::Object(vars));
-        let mut o: serde_json::Map<String, Value> = problem
+        let objectives: Entries<String, Number> = problem
             .obj_names()
             .into_iter()
             .zip(&m.objectives)
-            .map(|(n, v)| (n, json!(v)))
+            .map(|(n, &v)| {
+                let v = match (tp, n.as_str()) {
+                    (Some(_), "psi3") => Number::Count(indicators[i].psi3()),
+                    _ => Number::Real(v),
+                };
+                (n, v)
+            })
             .collect();
         for n in problem.obj_names() {
-            units.push((format!("objectives.{n}"), obj_unit(&n)));
+            units.insert(format!("objectives.{n}"), obj_unit(&n));
         }
-        if let Some(p) = tp {
-            if o.contains_key("psi3") {
-                o.insert("psi3".into(), json!(indicators[i].psi3()));
+        let controller = match tp {
+            Some(p) => {
+                let spec = p.spec(&m.x);
+                units.gains(&spec);
+                let (run_warnings, lqr_gain) =
+                    traced.expect("the compromise's run when there is a compromise")?;
+                units.indicators("indicators.", p.indicator_names());
+                units.stability(&spec);
+                warnings = run_warnings;
+                warnings.extend(gains_on_bounds(p, &m.x));
+                Some(ChosenController {
+                    gains: simulate::gains(&spec),
+                    lqr_gain,
+                    indicators: indicators[i],
+                    stability: output::stability_document(
+                        &spec,
+                        &p.scenario().stability(&spec),
+                        p.scenario().tuning().disturbance_bound(),
+                    ),
+                })
             }
-            doc.insert("objectives".into(), Value::Object(o));
-            let spec = p.spec(&m.x);
-            doc.insert("gains".into(), simulate::gains_json(&spec));
-            units.extend(output::gain_units(&spec));
-            let (run_warnings, lqr_gain) =
-                traced.expect("the compromise's run when there is a compromise")?;
-            if let Some(k) = lqr_gain {
-                doc.insert("lqr_gain".into(), k);
-            }
-            doc.insert("indicators".into(), Value::Object(indicators[i].to_json()));
-            units.extend(p.indicator_units("indicators."));
-            doc.insert(
-                "stability".into(),
-                output::stability_document(
-                    &spec,
-                    &p.scenario().stability(&spec),
-                    p.scenario().tuning().disturbance_bound(),
-                ),
-            );
-            units.extend(output::stability_units(&spec));
-            warnings = run_warnings;
-            for (j, v) in p.variables().iter().enumerate() {
-                let (lo, hi) = v.bounds;
-                let x = m.x[j];
-                let tol = 1e-3 * (hi - lo);
-                if x - lo <= tol || hi - x <= tol {
-                    warnings.push(Warning {
-                        code: "gain_on_bound",
-                        message: format!(
-                            "the compromise's {} = {} {} lies on a bound of its search interval [{}, {}]: the best value may lie outside",
-                            v.parameter.name,
-                            v.value(x),
-                            v.parameter.unit,
-                            v.value(lo),
-                            v.value(hi)
-                        ),
-                        check: format!("[tuning.bounds] {} = [lower, upper]", v.parameter.name),
-                    });
-                }
-            }
-        } else {
-            doc.insert("objectives".into(), Value::Object(o));
-        }
-    }
-    if let Target::Test(tp) = target {
-        let front = tp.inner.pareto_front(1000);
-        doc.insert("igd".into(), json!(ridelab_moga::igd(&objs, &front)));
-        doc.insert(
-            "igd_plus".into(),
-            json!(ridelab_moga::igd_plus(&objs, &front)),
-        );
-        units.extend([("igd".into(), "-".into()), ("igd_plus".into(), "-".into())]);
-    }
-    doc.insert("warnings".into(), warnings::to_json(&warnings));
-    let mut u = output::units_object(units);
-    if doc.contains_key("lqr_gain") {
-        u["lqr_gain"] = match tp.and_then(|p| p.scenario().half_car()) {
-            Some(_) => json!(half_car::LQR_GAIN_UNITS),
-            None => json!(output::LQR_GAIN_UNITS),
+            None => None,
         };
+        chosen = Some(Chosen {
+            variables,
+            objectives,
+            controller,
+        });
     }
-    doc.insert("units".into(), u);
+    let distances = match target {
+        Target::Test(tp) => {
+            let front = tp.inner.pareto_front(1000);
+            units.extend([("igd", "-"), ("igd_plus", "-")]);
+            Some(FrontDistances {
+                igd: ridelab_moga::igd(&objs, &front),
+                igd_plus: ridelab_moga::igd_plus(&objs, &front),
+            })
+        }
+        Target::Controller(_) => None,
+    };
+    if let Some(ChosenController {
+        lqr_gain: Some(k), ..
+    }) = chosen.as_ref().and_then(|c| c.controller.as_ref())
+    {
+        units.insert(
+            "lqr_gain",
+            match k {
+                LqrGain::Half(_) => Unit::from(units::HALF_CAR_LQR_GAIN),
+                LqrGain::Quarter(_) => Unit::Each(units::LQR_GAIN.map(String::from).to_vec()),
+            },
+        );
+    }
     Ok(Results {
         pareto,
         history: history_table(result),
-        compromise: Value::Object(doc),
-        warnings,
+        compromise: Compromise {
+            origin,
+            algorithm: algorithm.to_string(),
+            seed,
+            generations: result.generations,
+            evaluations: result.evaluations,
+            termination: result.termination.to_string(),
+            front_size: members.len(),
+            hypervolume: hv.last().copied(),
+            hypervolume_first_generation: hv.first().copied(),
+            index: pick,
+            knee_index: knee,
+            chosen,
+            distances,
+            warnings,
+            units,
+        },
     })
+}
+
+/// A `gain_on_bound` warning for each tuned parameter of `x` that lies on a bound of its
+/// search interval (within 0.1 % of the interval's width).
+fn gains_on_bounds(p: &TuningProblem, x: &[f64]) -> Vec<Warning> {
+    p.variables()
+        .iter()
+        .zip(x)
+        .filter(|(v, &x)| {
+            let (lo, hi) = v.bounds;
+            let tol = 1e-3 * (hi - lo);
+            x - lo <= tol || hi - x <= tol
+        })
+        .map(|(v, &x)| {
+            let (lo, hi) = v.bounds;
+            Warning {
+                code: "gain_on_bound",
+                message: format!(
+                    "the compromise's {} = {} {} lies on a bound of its search interval [{}, {}]: the best value may lie outside",
+                    v.parameter.name,
+                    v.value(x),
+                    v.parameter.unit,
+                    v.value(lo),
+                    v.value(hi)
+                ),
+                check: format!("[tuning.bounds] {} = [lower, upper]", v.parameter.name),
+            }
+        })
+        .collect()
 }
 
 /// The line printed before a run: what is optimised, with what.
@@ -1891,21 +2088,21 @@ pub fn test_problem(
 /// csv road's) with the SHA-256 of its content. What the run computes on is compared, not
 /// how the file says it: a comment or a default written out does not block `--resume`, a
 /// changed value is an error naming its key, an edited csv road one naming the file.
-pub fn scenario_manifest(scenario: &Scenario) -> anyhow::Result<Value> {
+pub fn scenario_manifest(scenario: &Scenario) -> anyhow::Result<ScenarioManifest> {
     let source = scenario.source().map(|p| p.display().to_string());
-    let inputs: serde_json::Map<String, Value> = output::input_files(scenario)?
+    let inputs = output::input_files(scenario)?
         .into_iter()
         .filter(|(path, _)| Some(path) != source.as_ref())
-        .map(|(path, sha)| (path, json!(format!("sha256:{sha}"))))
+        .map(|(path, sha)| (path, format!("sha256:{sha}")))
         .collect();
     let resolved: Value = anyhow::Context::context(
         toml::from_str(&scenario.to_toml()),
         "the resolved scenario does not read back as TOML",
     )?;
-    Ok(json!({
-        "path": source,
-        "fingerprint": output::scenario_fingerprint(scenario),
-        "resolved": resolved,
-        "inputs": inputs,
-    }))
+    Ok(ScenarioManifest {
+        path: source,
+        fingerprint: output::scenario_fingerprint(scenario),
+        resolved,
+        inputs,
+    })
 }

@@ -32,7 +32,8 @@
 use ridelab_control::Switching;
 use ridelab_model::{Disturbance, Road};
 use ridelab_sim::{Indicators, Trace};
-use serde_json::{json, Value};
+use serde::Serialize;
+use serde_json::Value;
 
 use crate::scenario::{ControllerSpec, Scenario};
 
@@ -52,8 +53,9 @@ pub const REACHED_S: f64 = 0.1;
 /// Fraction of samples at a force or rate limit from which the warning fires.
 pub const SATURATED_FRACTION: f64 = 0.5;
 
-/// One warning.
-#[derive(Clone, Debug, PartialEq)]
+/// One warning, as the `warnings` list of a document writes it (`code`, `message`,
+/// `check`).
+#[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Warning {
     /// A stable identifier of the class (the table of the module docs).
     pub code: &'static str,
@@ -73,14 +75,10 @@ impl Warning {
     }
 }
 
-/// The warnings as the `warnings` list of a JSON document.
+/// The warnings as the `warnings` list of a JSON document, for the documents still built
+/// as `serde_json` values (the typed ones hold `Vec<Warning>`).
 pub fn to_json(warnings: &[Warning]) -> Value {
-    Value::Array(
-        warnings
-            .iter()
-            .map(|w| json!({ "code": w.code, "message": w.message, "check": w.check }))
-            .collect(),
-    )
+    crate::output::value(&warnings)
 }
 
 /// The fastest natural frequency of the plant, `max |λ(A)| / 2π` (Hz), over the

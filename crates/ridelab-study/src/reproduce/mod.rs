@@ -33,18 +33,19 @@ use std::time::Instant;
 use ridelab_moga::dominance::dominates;
 use ridelab_moga::{decision, GenerationRecord, HvNormalization, Problem, RunResult};
 use ridelab_sim::Indicators;
-use serde_json::{json, Value};
+use serde::Serialize;
 
 pub mod rig;
 
 pub use crate::format::{secs, short, sig};
 pub use crate::labels::{controller_label, gains_text};
-use crate::output;
+use crate::output::{self, IndicatorValues, StabilityCheck};
 use crate::progress::Progress;
 use crate::scenario::{ControllerKind, ControllerSpec, InputError, Scenario};
 use crate::simulate::{self, Run};
 use crate::table::{Column, Table};
 use crate::tune::{self, TuningProblem};
+use crate::warnings::Warning;
 
 /// The sample times of the sampling study (s); 10 s is a whole multiple of each.
 pub const SAMPLE_TIMES: [f64; 8] = [1e-4, 2e-4, 5e-4, 1e-3, 2e-3, 5e-3, 1e-2, 2e-2];
@@ -260,7 +261,7 @@ pub struct TuningOutcome {
 }
 
 /// CI and RCI of one controller at one sample time.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct SampledRun {
     /// `rms(u̇)` (N/s).
     pub ci: f64,
@@ -361,7 +362,7 @@ fn common_hypervolume(tunings: &mut [&mut SeedTuning]) {
 }
 
 /// Wall time of each part (s).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
 pub struct Timings {
     /// Tuning SMC.
     pub tune_smc: f64,
@@ -654,117 +655,298 @@ pub fn warnings_of(s: &Scenario, run: &Run) -> Vec<crate::warnings::Warning> {
 }
 
 /// `results.json`: every number of the report, at full precision.
-pub fn results_json(study: &Study) -> Value {
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Results {
+    /// The command line that reproduces it.
+    pub command: String,
+    /// The version of ridelab.
+    pub ridelab_version: &'static str,
+    /// Whether `--quick` was given.
+    pub quick: bool,
+    /// The algorithm of both tunings.
+    pub algorithm: &'static str,
+    /// Population of each tuning.
+    pub population: usize,
+    /// Generations of each tuning.
+    pub generations: u64,
+    /// Seed of both tunings.
+    pub seed: u64,
+    /// Evaluation threads.
+    pub threads: usize,
+    /// Sample time `Ts` (s) of the paper scenario.
+    pub sample_time: f64,
+    /// Its duration (s).
+    pub duration: f64,
+    /// [`PAPER_CI_REDUCTION`].
+    pub paper_ci_reduction: f64,
+    /// The five cases.
+    pub cases: Vec<CaseResult>,
+    /// Both tunings.
+    pub tuning: Tunings,
+    /// One row per [`SAMPLE_TIMES`] entry.
+    pub sampling_study: Vec<SamplingResult>,
+    /// The five cases on the rig.
+    pub rig: RigResult,
+    /// The tunings with each seed.
+    pub seed_study: Vec<SeedResult>,
+    /// [`Timings`] (s).
+    pub timings_s: Timings,
+}
+
+/// One case of [`Results`].
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct CaseResult {
+    /// [`Case::id`].
+    pub id: &'static str,
+    /// [`Case::label`].
+    pub label: String,
+    /// The controller's kind.
+    pub controller: &'static str,
+    /// Its gains.
+    pub gains: simulate::Gains,
+    /// Its indicators.
+    pub indicators: IndicatorValues,
+    /// Its stability check (`None`: the kind has none).
+    pub stability: Option<StabilityCheck>,
+    /// The case's scenario file in the output folder.
+    pub scenario_file: String,
+    /// What ridelab's checks found in its run.
+    pub warnings: Vec<Warning>,
+}
+
+/// Both tunings of [`Results`].
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Tunings {
+    /// SMC's.
+    pub smc: TuningResult,
+    /// HOSMC's.
+    pub hosmc: TuningResult,
+}
+
+/// One tuning of [`Results`] ([`TuningOutcome`]).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct TuningResult {
+    /// The controller's kind.
+    pub controller: &'static str,
+    /// The decision variables.
+    pub variables: Vec<String>,
+    /// Their bounds.
+    pub bounds: Vec<(f64, f64)>,
+    /// Members of the final set.
+    pub front_size: usize,
+    /// Evaluations.
+    pub evaluations: u64,
+    /// Generations.
+    pub generations: u64,
+    /// The final set's hypervolume (`None`: not computed).
+    pub hypervolume: Option<f64>,
+    /// [`TuningOutcome::compromise`].
+    pub compromise_index: usize,
+    /// The compromise's decision variables.
+    pub compromise_x: Vec<f64>,
+    /// Its objectives.
+    pub compromise_objectives: Vec<f64>,
+    /// [`TuningOutcome::paper_objectives`].
+    pub paper_objectives: Vec<f64>,
+    /// [`TuningOutcome::paper_dominated_by`].
+    pub paper_dominated_by: usize,
+    /// [`TuningOutcome::distance_compromise`].
+    pub distance_to_ideal_compromise: f64,
+    /// [`TuningOutcome::distance_paper`].
+    pub distance_to_ideal_paper: f64,
+    /// Wall time (s).
+    pub seconds: f64,
+}
+
+/// One row of the sampling study in [`Results`].
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct SamplingResult {
+    /// Sample time `Ts` (s).
+    pub sample_time: f64,
+    /// SMC with the paper's gain.
+    pub smc_paper: SampledRun,
+    /// HOSMC with the paper's gains.
+    pub hosmc_paper: SampledRun,
+    /// SMC with the tuned gain.
+    pub smc_tuned: SampledRun,
+    /// HOSMC with the tuned gains.
+    pub hosmc_tuned: SampledRun,
+    /// [`SamplingRow::ratio_paper`].
+    pub ci_ratio_paper: f64,
+    /// [`SamplingRow::ratio_tuned`].
+    pub ci_ratio_tuned: f64,
+}
+
+/// The rig's part of [`Results`].
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct RigResult {
+    /// [`rig::RIG_FILE`].
+    pub scenario: &'static str,
+    /// The five cases on the rig.
+    pub cases: Vec<RigCaseResult>,
+    /// [`rig::Rig::ci_reduction`] with the paper's gains.
+    pub ci_reduction_paper: f64,
+    /// And with the tuned gains.
+    pub ci_reduction_tuned: f64,
+}
+
+/// One case on the rig in [`Results`].
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct RigCaseResult {
+    /// [`rig::RigCase::id`].
+    pub id: &'static str,
+    /// The controller's kind.
+    pub controller: &'static str,
+    /// Its gains.
+    pub gains: simulate::Gains,
+    /// Its indicators.
+    pub indicators: IndicatorValues,
+    /// ISO 2631-1 Annex C reactions of its `aw_rms`.
+    pub comfort_reactions: Vec<&'static str>,
+    /// The case's scenario file in the output folder.
+    pub scenario_file: String,
+    /// What ridelab's checks found in its run.
+    pub warnings: Vec<Warning>,
+}
+
+/// One seed of the seed study in [`Results`].
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SeedResult {
+    /// The seed.
+    pub seed: u64,
+    /// SMC's tuning.
+    pub smc: SeedTuningResult,
+    /// HOSMC's.
+    pub hosmc: SeedTuningResult,
+}
+
+/// One tuning of the seed study in [`Results`] ([`SeedTuning`]).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SeedTuningResult {
+    /// The compromise's gains.
+    pub gains: simulate::Gains,
+    /// Its indicators.
+    pub indicators: IndicatorValues,
+    /// [`SeedTuning::hypervolume`].
+    pub hypervolume_common: f64,
+}
+
+impl From<&SeedTuning> for SeedTuningResult {
+    fn from(t: &SeedTuning) -> Self {
+        Self {
+            gains: simulate::gains(&t.tuned),
+            indicators: IndicatorValues(t.indicators),
+            hypervolume_common: t.hypervolume,
+        }
+    }
+}
+
+impl From<&TuningOutcome> for TuningResult {
+    fn from(t: &TuningOutcome) -> Self {
+        let r = &t.result;
+        Self {
+            controller: t.kind.name(),
+            variables: t.problem.var_names(),
+            bounds: t.problem.bounds().to_vec(),
+            front_size: r.pareto.len(),
+            evaluations: r.evaluations,
+            generations: r.generations,
+            hypervolume: r.history.last().and_then(|h| h.hypervolume),
+            compromise_index: t.compromise,
+            compromise_x: r.pareto[t.compromise].x.clone(),
+            compromise_objectives: r.pareto[t.compromise].objectives.clone(),
+            paper_objectives: t.paper_objectives.clone(),
+            paper_dominated_by: t.paper_dominated_by,
+            distance_to_ideal_compromise: t.distance_compromise,
+            distance_to_ideal_paper: t.distance_paper,
+            seconds: t.seconds,
+        }
+    }
+}
+
+/// `results.json` of `study`.
+pub fn results(study: &Study) -> Results {
     let s = &study.settings;
-    let cases: Vec<Value> = study
+    let cases = study
         .cases
         .iter()
-        .map(|c| {
-            json!({
-                "id": c.id,
-                "label": c.label(),
-                "controller": c.run.controller.kind().name(),
-                "gains": simulate::gains_json(&c.run.controller),
-                "indicators": Value::Object(output::indicators_json(&c.run.indicators)),
-                "stability": output::stability_json(
-                    &study.scenario.stability(&c.run.controller),
-                    study.scenario.tuning().disturbance_bound(),
-                ),
-                "scenario_file": format!("scenarios/{}.toml", c.id),
-                "warnings": crate::warnings::to_json(&warnings_of(&study.scenario, &c.run)),
-            })
+        .map(|c| CaseResult {
+            id: c.id,
+            label: c.label(),
+            controller: c.run.controller.kind().name(),
+            gains: simulate::gains(&c.run.controller),
+            indicators: IndicatorValues(c.run.indicators),
+            stability: study
+                .scenario
+                .stability(&c.run.controller)
+                .map(|st| StabilityCheck::of(&st, study.scenario.tuning().disturbance_bound())),
+            scenario_file: format!("scenarios/{}.toml", c.id),
+            warnings: warnings_of(&study.scenario, &c.run),
         })
         .collect();
-    let tuning = |t: &TuningOutcome| {
-        let r = &t.result;
-        json!({
-            "controller": t.kind.name(),
-            "variables": t.problem.var_names(),
-            "bounds": t.problem.bounds(),
-            "front_size": r.pareto.len(),
-            "evaluations": r.evaluations,
-            "generations": r.generations,
-            "hypervolume": r.history.last().and_then(|h| h.hypervolume),
-            "compromise_index": t.compromise,
-            "compromise_x": r.pareto[t.compromise].x,
-            "compromise_objectives": r.pareto[t.compromise].objectives,
-            "paper_objectives": t.paper_objectives,
-            "paper_dominated_by": t.paper_dominated_by,
-            "distance_to_ideal_compromise": t.distance_compromise,
-            "distance_to_ideal_paper": t.distance_paper,
-            "seconds": t.seconds,
-        })
-    };
-    let run = |r: &SampledRun| json!({ "ci": r.ci, "rci": r.rci, "cei": r.cei });
-    let sampling: Vec<Value> = study
+    let sampling_study = study
         .sampling
         .iter()
-        .map(|row| {
-            json!({
-                "sample_time": row.sample_time,
-                "smc_paper": run(&row.smc_paper),
-                "hosmc_paper": run(&row.hosmc_paper),
-                "smc_tuned": run(&row.smc_tuned),
-                "hosmc_tuned": run(&row.hosmc_tuned),
-                "ci_ratio_paper": row.ratio_paper(),
-                "ci_ratio_tuned": row.ratio_tuned(),
-            })
+        .map(|row| SamplingResult {
+            sample_time: row.sample_time,
+            smc_paper: row.smc_paper,
+            hosmc_paper: row.hosmc_paper,
+            smc_tuned: row.smc_tuned,
+            hosmc_tuned: row.hosmc_tuned,
+            ci_ratio_paper: row.ratio_paper(),
+            ci_ratio_tuned: row.ratio_tuned(),
         })
         .collect();
-    let seed_tuning = |t: &SeedTuning| {
-        json!({
-            "gains": simulate::gains_json(&t.tuned),
-            "indicators": Value::Object(output::indicators_json(&t.indicators)),
-            "hypervolume_common": t.hypervolume,
-        })
+    let rig = RigResult {
+        scenario: rig::RIG_FILE,
+        cases: study
+            .rig
+            .cases
+            .iter()
+            .map(|c| RigCaseResult {
+                id: c.id,
+                controller: c.run.controller.kind().name(),
+                gains: simulate::gains(&c.run.controller),
+                indicators: IndicatorValues(c.run.indicators),
+                comfort_reactions: output::comfort_reaction_list(c.run.indicators.comfort.aw_rms),
+                scenario_file: format!("scenarios/rig-{}.toml", c.id),
+                warnings: warnings_of(&study.rig.scenario, &c.run),
+            })
+            .collect(),
+        ci_reduction_paper: study.rig.ci_reduction(false),
+        ci_reduction_tuned: study.rig.ci_reduction(true),
     };
-    let seeds: Vec<Value> = study
+    let seed_study = study
         .seeds
         .iter()
-        .map(|r| json!({ "seed": r.seed, "smc": seed_tuning(&r.smc), "hosmc": seed_tuning(&r.hosmc) }))
+        .map(|r| SeedResult {
+            seed: r.seed,
+            smc: (&r.smc).into(),
+            hosmc: (&r.hosmc).into(),
+        })
         .collect();
-    let t = &study.timings;
-    json!({
-        "command": s.command_line(),
-        "ridelab_version": env!("CARGO_PKG_VERSION"),
-        "quick": s.quick,
-        "algorithm": ALGORITHM,
-        "population": s.budget.population,
-        "generations": s.budget.generations,
-        "seed": s.seed,
-        "threads": s.threads,
-        "sample_time": study.scenario.sample_time(),
-        "duration": study.scenario.duration(),
-        "paper_ci_reduction": PAPER_CI_REDUCTION,
-        "cases": cases,
-        "tuning": { "smc": tuning(&study.smc), "hosmc": tuning(&study.hosmc) },
-        "sampling_study": sampling,
-        "rig": {
-            "scenario": rig::RIG_FILE,
-            "cases": study.rig.cases.iter().map(|c| json!({
-                "id": c.id,
-                "controller": c.run.controller.kind().name(),
-                "gains": simulate::gains_json(&c.run.controller),
-                "indicators": Value::Object(output::indicators_json(&c.run.indicators)),
-                "comfort_reactions": output::comfort_reactions(c.run.indicators.comfort.aw_rms),
-                "scenario_file": format!("scenarios/rig-{}.toml", c.id),
-                "warnings": crate::warnings::to_json(&warnings_of(&study.rig.scenario, &c.run)),
-            })).collect::<Vec<_>>(),
-            "ci_reduction_paper": study.rig.ci_reduction(false),
-            "ci_reduction_tuned": study.rig.ci_reduction(true),
+    Results {
+        command: s.command_line(),
+        ridelab_version: env!("CARGO_PKG_VERSION"),
+        quick: s.quick,
+        algorithm: ALGORITHM,
+        population: s.budget.population,
+        generations: s.budget.generations,
+        seed: s.seed,
+        threads: s.threads,
+        sample_time: study.scenario.sample_time(),
+        duration: study.scenario.duration(),
+        paper_ci_reduction: PAPER_CI_REDUCTION,
+        cases,
+        tuning: Tunings {
+            smc: (&study.smc).into(),
+            hosmc: (&study.hosmc).into(),
         },
-        "seed_study": seeds,
-        "timings_s": {
-            "tune_smc": t.tune_smc,
-            "tune_hosmc": t.tune_hosmc,
-            "simulate": t.simulate,
-            "sampling": t.sampling,
-            "rig": t.rig,
-            "seeds": t.seeds,
-            "figures": t.figures,
-            "total": t.total,
-        },
-    })
+        sampling_study,
+        rig,
+        seed_study,
+        timings_s: study.timings,
+    }
 }
 
 /// `pareto-<controller>.csv`: the final non-dominated set of the tuning of `t.kind`, one
@@ -856,7 +1038,7 @@ pub fn data_files(study: &Study) -> anyhow::Result<Vec<(String, Vec<u8>)>> {
     };
     put(
         "results.json",
-        serde_json::to_string_pretty(&results_json(study))? + "\n",
+        serde_json::to_string_pretty(&results(study))? + "\n",
     )?;
     for t in [&study.smc, &study.hosmc] {
         put(

@@ -179,7 +179,7 @@ pub fn parse_csv(bytes: &[u8]) -> Result<Table, String> {
         return Err(format!(
             "line {}: expected the header `time_s,height_m`, found `{}`",
             line_of(&header),
-            header.iter().collect::<Vec<_>>().join(",")
+            record_text(&header)
         ));
     }
     let (mut times, mut heights) = (Vec::new(), Vec::new());
@@ -193,7 +193,7 @@ pub fn parse_csv(bytes: &[u8]) -> Result<Table, String> {
             return Err(format!(
                 "line {line}: expected 2 comma-separated numbers, found {} fields in `{}`",
                 r.len(),
-                r.iter().collect::<Vec<_>>().join(",")
+                record_text(&r)
             ));
         }
         let num = |s: &str, what: &str| -> Result<f64, String> {
@@ -215,6 +215,19 @@ pub fn parse_csv(bytes: &[u8]) -> Result<Table, String> {
         heights.push(y);
     }
     Table::new(times, heights).map_err(|e| e.to_string())
+}
+
+/// A record as a line of the file would hold it (written by the csv crate's writer:
+/// fields quoted where they must be), for messages.
+fn record_text(r: &csv::StringRecord) -> String {
+    let mut w = crate::output::csv_writer(Vec::new());
+    let bytes = w
+        .write_record(r)
+        .ok()
+        .and_then(|()| w.into_inner().ok())
+        .unwrap_or_default();
+    let text = String::from_utf8_lossy(&bytes);
+    text.strip_suffix('\n').unwrap_or(&text).to_string()
 }
 
 fn csv_error(e: &csv::Error) -> String {

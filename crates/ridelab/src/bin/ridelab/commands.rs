@@ -8,27 +8,29 @@ use anyhow::Context;
 use ridelab_report::Document;
 use ridelab_sim::Indicators;
 use ridelab_study::format::secs;
-use ridelab_study::output::{self, INDICATOR_UNITS};
+use ridelab_study::half_car::HalfCarIndicators;
+use ridelab_study::output;
 use ridelab_study::progress::Counter;
-use ridelab_study::robustness::Study;
+use ridelab_study::robustness::{IndicatorSummary, Study};
 use ridelab_study::scenario::{ControllerKind, InputError};
 use ridelab_study::{
-    compare, frequency, half_car, reproduce, simulate, warnings, Progress, Scenario,
+    compare, frequency, half_car, reproduce, simulate, units, warnings, Progress, Scenario,
 };
 
 use crate::terminal::{print_warnings, Terminal};
 
 /// A plain-text table of the indicators.
 pub fn indicator_table(i: &Indicators) -> String {
-    let doc = output::indicators_json(i);
     let mut s = String::new();
-    for (key, unit, what) in INDICATOR_UNITS {
-        let v = &doc[*key];
-        let shown = match v.as_f64() {
-            Some(x) if v.is_u64() => format!("{}", x as u64),
-            Some(x) => format!("{x:.6e}"),
-            None => "n/a".into(),
+    for (ind, (_, v)) in
+        units::indicators(&Indicators::NAMES).zip(output::IndicatorValues(*i).entries())
+    {
+        let shown = match v {
+            output::Number::Count(n) => n.to_string(),
+            output::Number::Real(x) if x.is_finite() => format!("{x:.6e}"),
+            output::Number::Real(_) => "n/a".into(),
         };
+        let &units::Indicator { key, unit, what } = ind;
         s.push_str(&format!("  {key:<22} {shown:>14} {unit:<6} {what}\n"));
     }
     s
@@ -277,13 +279,16 @@ pub fn robustness(
     );
     for (c, spec) in study.specs().iter().enumerate() {
         let name = spec.kind().name();
-        let s = &summary["controllers"][name]["indicators"];
+        let s = summary.controllers.get(name).map(|c| &c.indicators);
         let q = |k: &str| {
+            let stat = |f: fn(&IndicatorSummary) -> Option<f64>| {
+                s.and_then(|s| s.get(k)).and_then(f).unwrap_or(f64::NAN)
+            };
             format!(
                 "{k} p50 {:.4e} [p5 {:.4e}, p95 {:.4e}]",
-                s[k]["p50"].as_f64().unwrap_or(f64::NAN),
-                s[k]["p5"].as_f64().unwrap_or(f64::NAN),
-                s[k]["p95"].as_f64().unwrap_or(f64::NAN)
+                stat(|i| i.p50),
+                stat(|i| i.p5),
+                stat(|i| i.p95)
             )
         };
         let diverged = results.iter().filter(|r| r.runs[c].is_none()).count();
@@ -419,7 +424,7 @@ fn simulate_half_car(
         &dir.join("indicators.json"),
         (serde_json::to_string_pretty(&doc)? + "\n").as_bytes(),
     )?;
-    for (key, unit) in half_car::INDICATOR_UNITS {
+    for &units::Indicator { key, unit, .. } in units::indicators(&HalfCarIndicators::NAMES) {
         let v = run.indicators.get(key).unwrap_or(f64::NAN);
         if key == "psi3" {
             println!("  {key:<28} {:>14} {unit}", v as u64);

@@ -7,9 +7,10 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand, ValueEnum};
 use ridelab_study::scenario::{ControllerKind, InputError};
-use ridelab_study::tune::{self, Outcome, Target, TuneSettings, TuningProblem};
+use ridelab_study::tune::{
+    self, Manifest, ManifestTarget, Outcome, Target, TuneSettings, TuningProblem,
+};
 use ridelab_study::{compare, reproduce, simulate, Scenario};
-use serde_json::json;
 
 mod commands;
 mod export;
@@ -470,7 +471,10 @@ fn main() -> ExitCode {
                     (
                         t,
                         Scenario::paper().tuning().clone(),
-                        json!({ "problem": name.to_ascii_lowercase(), "objectives": m }),
+                        ManifestTarget::Problem {
+                            problem: name.to_ascii_lowercase(),
+                            objectives: m,
+                        },
                     )
                 }
                 (None, Some(c)) => {
@@ -493,12 +497,12 @@ fn main() -> ExitCode {
                         TunedController::Lqr => ControllerKind::Lqr,
                     };
                     let p = TuningProblem::new(&s, kind, threads)?;
-                    let what = json!({
-                        "controller": kind.name(),
-                        "scenario": tune::scenario_manifest(&s)?,
-                        "set": set,
-                        "stability_constraint": s.tuning().stability_constraint(),
-                    });
+                    let what = ManifestTarget::Controller {
+                        controller: kind.name(),
+                        scenario: tune::scenario_manifest(&s)?,
+                        set: set.clone(),
+                        stability_constraint: s.tuning().stability_constraint(),
+                    };
                     (Target::Controller(Box::new(p)), s.tuning().clone(), what)
                 }
                 (None, None) => unreachable!("clap requires one"),
@@ -512,16 +516,16 @@ fn main() -> ExitCode {
             if let Some(t) = max_time {
                 tune::max_time(t)?;
             }
-            let manifest = json!({
-                "target": what,
-                "algorithm": algorithm,
-                "population": population,
-                "generations": generations,
-                "max_evaluations": max_evals,
-                "max_time": max_time,
-                "hv_stall": hv_stall,
-                "seed": seed,
-            });
+            let manifest = Manifest {
+                target: what,
+                algorithm: algorithm.clone(),
+                population,
+                generations,
+                max_evaluations: max_evals,
+                max_time,
+                hv_stall,
+                seed,
+            };
             let settings = TuneSettings {
                 target,
                 algorithm,
