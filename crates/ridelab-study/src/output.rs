@@ -2,7 +2,12 @@
 //! rename), so an error never leaves a half-written file that looks complete.
 //!
 //! Numbers are written in shortest round-trip form (`ryu`): parsing them back gives the
-//! same `f64` bit for bit.
+//! same `f64` bit for bit. CSV files go through the `csv` crate's writer
+//! ([`csv_writer`]); JSON documents are typed results (`#[derive(Serialize)]`, fields in
+//! the order of the file's keys) built from the pieces here — [`Provenance`],
+//! [`IndicatorValues`], [`StabilityDocument`] / [`StabilityCheck`], [`Entries`] for keys
+//! known at run time — with their units from the one table, [`crate::units`]. A number
+//! that is not finite is written `null`.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};

@@ -121,9 +121,7 @@ impl Table {
 
     /// Write the table as CSV (header row, then the rows; `\n` line ends).
     pub fn write_csv(&self, w: &mut dyn std::io::Write) -> std::io::Result<()> {
-        let mut out = csv::WriterBuilder::new()
-            .terminator(csv::Terminator::Any(b'\n'))
-            .from_writer(w);
+        let mut out = crate::output::csv_writer(w);
         out.write_record(self.columns.iter().map(|(n, _)| n.as_str()))?;
         for i in 0..self.rows() {
             out.write_record(self.columns.iter().map(|(_, c)| c.field(i)))?;

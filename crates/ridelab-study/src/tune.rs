@@ -124,23 +124,6 @@ impl Evaluated {
         }
     }
 
-    /// The indicators as `indicators.json` writes them (name → value, `null` where not
-    /// finite, `psi3` an integer): the [`Serialize`] form as a JSON object.
-    pub fn to_json(&self) -> serde_json::Map<String, Value> {
-        match output::value(self) {
-            Value::Object(m) => m,
-            _ => unreachable!("indicators serialise to an object"),
-        }
-    }
-
-    /// The names of this car's indicators, in order.
-    pub fn names(&self) -> &'static [&'static str] {
-        match self {
-            Self::Quarter(_) => &Indicators::NAMES,
-            Self::Half(_) => &HalfCarIndicators::NAMES,
-        }
-    }
-
     /// The values in the order of the car's names (`psi3` as a number).
     pub fn values(&self) -> Vec<f64> {
         match self {
