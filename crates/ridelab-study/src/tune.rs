@@ -966,21 +966,10 @@ impl Target {
 pub struct TuneSettings {
     /// What to optimise.
     pub target: Target,
-    /// `nsga2`, `nsga3` or `gamultiobj`.
-    pub algorithm: String,
-    /// Population size (`None`: NSGA-III's default for its directions).
-    pub population: Option<usize>,
-    /// Generations.
-    pub generations: u64,
-    /// Also stop after this many evaluations.
-    pub max_evaluations: Option<u64>,
-    /// Also stop after this much wall time (s); the only criterion that depends on timing.
-    pub max_time: Option<f64>,
-    /// Also stop when the hypervolume gains at most `tol` (relative) over `window`
-    /// generations.
-    pub hv_stall: Option<(usize, f64)>,
-    /// Seed.
-    pub seed: u64,
+    /// How to search and when to stop.
+    pub search: Search,
+    /// What is optimised, as `run.json` records it ([`Self::manifest`]).
+    pub recorded_target: ManifestTarget,
     /// Output folder.
     pub out: PathBuf,
     /// Continue the interrupted run in `out`.
@@ -997,30 +986,48 @@ pub struct TuneSettings {
     /// Once set (by the Ctrl-C handler), stop after the current generation with its
     /// checkpoint written: [`Outcome::Interrupted`].
     pub interrupt: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
-    /// A description of the arguments that must match on `--resume` (`run.json`).
-    pub manifest: Manifest,
+}
+
+impl TuneSettings {
+    /// The arguments that must match on `--resume` (`run.json`).
+    pub fn manifest(&self) -> Manifest<'_> {
+        Manifest {
+            target: &self.recorded_target,
+            search: &self.search,
+        }
+    }
+}
+
+/// How a tuning searches and when it stops (the budget of [`Budget`] with the stopping
+/// criteria), as `run.json` records it.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Search {
+    /// `nsga2`, `nsga3` or `gamultiobj`.
+    pub algorithm: String,
+    /// Population size (`None`: NSGA-III's default for its directions).
+    pub population: Option<usize>,
+    /// Generations.
+    pub generations: u64,
+    /// Also stop after this many evaluations.
+    pub max_evaluations: Option<u64>,
+    /// Also stop after this much wall time (s); the only criterion that depends on timing.
+    pub max_time: Option<f64>,
+    /// Also stop when the hypervolume gains at most `tol` (relative) over `window`
+    /// generations.
+    pub hv_stall: Option<(usize, f64)>,
+    /// Seed.
+    pub seed: u64,
 }
 
 /// `run.json`: the arguments of a tuning that must match on `--resume` (but
 /// [`RESUMABLE_CHANGES`]).
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct Manifest {
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Manifest<'a> {
     /// What is optimised.
-    pub target: ManifestTarget,
-    /// `nsga2`, `nsga3` or `gamultiobj`.
-    pub algorithm: String,
-    /// Population size (`None`: the algorithm's default).
-    pub population: Option<usize>,
-    /// Generations.
-    pub generations: u64,
-    /// `--max-evals`.
-    pub max_evaluations: Option<u64>,
-    /// `--max-time` (s).
-    pub max_time: Option<f64>,
-    /// `--hv-stall`: window (generations) and relative tolerance.
-    pub hv_stall: Option<(usize, f64)>,
-    /// Seed.
-    pub seed: u64,
+    pub target: &'a ManifestTarget,
+    /// How.
+    #[serde(flatten)]
+    pub search: &'a Search,
 }
 
 /// What a tuning optimises, as [`Manifest`] records it.
@@ -1277,19 +1284,19 @@ pub fn run(settings: &TuneSettings, progress: &dyn crate::Progress) -> anyhow::R
     let checkpoint_path = out.join("checkpoint.json");
     let manifest_path = out.join("run.json");
     let problem = settings.target.problem();
-    let algorithm = algorithm(&settings.algorithm, settings.population)?;
-    let mut termination = Termination::generations(settings.generations);
-    if let Some(n) = settings.max_evaluations {
+    let algorithm = algorithm(&settings.search.algorithm, settings.search.population)?;
+    let mut termination = Termination::generations(settings.search.generations);
+    if let Some(n) = settings.search.max_evaluations {
         termination = termination.max_evaluations(n);
     }
-    if let Some(t) = settings.max_time {
+    if let Some(t) = settings.search.max_time {
         termination = termination.max_time(max_time(t)?);
     }
-    if let Some((w, tol)) = settings.hv_stall {
+    if let Some((w, tol)) = settings.search.hv_stall {
         termination = termination.hv_stall(w, tol);
     }
 
-    let manifest = output::value(&settings.manifest);
+    let manifest = output::value(&settings.manifest());
     let mut resumed_at = None;
     let mut executor = if settings.resume {
         let recorded: Value = std::fs::read_to_string(&manifest_path)
@@ -1320,13 +1327,13 @@ pub fn run(settings: &TuneSettings, progress: &dyn crate::Progress) -> anyhow::R
             // stopped before its first checkpoint: nothing of it is kept but its
             // arguments, so the same run starts again from its seed
             resumed_at = Some(0);
-            Executor::new(problem, algorithm).seed(settings.seed)
+            Executor::new(problem, algorithm).seed(settings.search.seed)
         };
         if recorded != manifest {
             // a longer (or shorter) budget: record it
             output::write_atomic(
                 &manifest_path,
-                (serde_json::to_string_pretty(&settings.manifest)? + "\n").as_bytes(),
+                (serde_json::to_string_pretty(&settings.manifest())? + "\n").as_bytes(),
             )?;
         }
         executor
@@ -1349,9 +1356,9 @@ pub fn run(settings: &TuneSettings, progress: &dyn crate::Progress) -> anyhow::R
         }
         output::write_atomic(
             &manifest_path,
-            (serde_json::to_string_pretty(&settings.manifest)? + "\n").as_bytes(),
+            (serde_json::to_string_pretty(&settings.manifest())? + "\n").as_bytes(),
         )?;
-        Executor::new(problem, algorithm).seed(settings.seed)
+        Executor::new(problem, algorithm).seed(settings.search.seed)
     };
     // the history's hypervolume beside the next generation's simulations (the final
     // checkpoint, written below from the result, has every value)
@@ -1363,7 +1370,8 @@ pub fn run(settings: &TuneSettings, progress: &dyn crate::Progress) -> anyhow::R
             .checkpoint_interval
             .unwrap_or(BackgroundCheckpointWriter::DEFAULT_INTERVAL),
     );
-    let mut progress = crate::progress::GenerationObserver::new(progress, settings.generations);
+    let mut progress =
+        crate::progress::GenerationObserver::new(progress, settings.search.generations);
     let mut halt = HaltAfter(settings.halt_after);
     let mut ctrl_c = StopOn(settings.interrupt.as_deref());
     let result = {
@@ -1394,8 +1402,8 @@ pub fn run(settings: &TuneSettings, progress: &dyn crate::Progress) -> anyhow::R
     }
     let r = results(
         &settings.target,
-        &settings.algorithm,
-        settings.seed,
+        &settings.search.algorithm,
+        settings.search.seed,
         &result,
     )?;
     finish_checkpoint(writer)?;
@@ -1856,12 +1864,13 @@ pub fn header(settings: &TuneSettings) -> String {
     };
     format!(
         "{what}\n  {}, population {}, {} generations, seed {}{}\n",
-        settings.algorithm,
+        settings.search.algorithm,
         settings
+            .search
             .population
             .map_or_else(|| "from the reference directions".into(), |n| n.to_string()),
-        settings.generations,
-        settings.seed,
+        settings.search.generations,
+        settings.search.seed,
         if settings.resume { ", resumed" } else { "" }
     )
 }
@@ -1894,7 +1903,7 @@ pub fn summary(settings: &TuneSettings, finished: &Finished) -> String {
     }
     s += &format!(
         "{}: {} generations, {} evaluations; stopped: {}\n",
-        settings.algorithm, result.generations, result.evaluations, result.termination
+        settings.search.algorithm, result.generations, result.evaluations, result.termination
     );
     // times over the whole run (every session), from its history
     let wall = result.history.last().map_or(0.0, |r| r.elapsed_s);

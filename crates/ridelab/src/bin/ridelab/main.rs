@@ -7,9 +7,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand, ValueEnum};
 use ridelab_study::scenario::{ControllerKind, InputError};
-use ridelab_study::tune::{
-    self, Manifest, ManifestTarget, Outcome, Target, TuneSettings, TuningProblem,
-};
+use ridelab_study::tune::{self, ManifestTarget, Outcome, Target, TuneSettings, TuningProblem};
 use ridelab_study::{compare, reproduce, simulate, Scenario};
 
 mod commands;
@@ -516,25 +514,18 @@ fn main() -> ExitCode {
             if let Some(t) = max_time {
                 tune::max_time(t)?;
             }
-            let manifest = Manifest {
-                target: what,
-                algorithm: algorithm.clone(),
-                population,
-                generations,
-                max_evaluations: max_evals,
-                max_time,
-                hv_stall,
-                seed,
-            };
             let settings = TuneSettings {
                 target,
-                algorithm,
-                population,
-                generations,
-                max_evaluations: max_evals,
-                max_time,
-                hv_stall,
-                seed,
+                search: tune::Search {
+                    algorithm,
+                    population,
+                    generations,
+                    max_evaluations: max_evals,
+                    max_time,
+                    hv_stall,
+                    seed,
+                },
+                recorded_target: what,
                 out,
                 resume,
                 force,
@@ -544,7 +535,6 @@ fn main() -> ExitCode {
                     .map_err(|e| InputError(format!("--checkpoint-interval: {e}")))?,
                 halt_after,
                 interrupt: Some(stop_on_ctrl_c()),
-                manifest,
             };
             let (_, _lock) = commands::output_folder(&settings.out)?;
             print!("{}", tune::header(&settings));
