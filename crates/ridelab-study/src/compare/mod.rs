@@ -767,7 +767,11 @@ pub fn results_json(study: &Study) -> Value {
         .iter()
         .map(|c| {
             let indicators = c.run.indicators();
-            let mut ind = indicators.to_json();
+            // a map of numbers: serialising it cannot fail
+            let mut ind = match serde_json::to_value(indicators) {
+                Ok(Value::Object(m)) => m,
+                _ => serde_json::Map::new(),
+            };
             ind.insert("comfort_reactions".into(), output::comfort_reactions(indicators.get("aw_rms").unwrap_or(f64::NAN)));
             let mut v = json!({
                 "id": c.id,

@@ -7,9 +7,8 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand, ValueEnum};
 use ridelab_study::scenario::{ControllerKind, InputError};
-use ridelab_study::tune::{self, Outcome, Target, TuneSettings, TuningProblem};
+use ridelab_study::tune::{self, ManifestTarget, Outcome, Target, TuneSettings, TuningProblem};
 use ridelab_study::{compare, reproduce, simulate, Scenario};
-use serde_json::json;
 
 mod commands;
 mod export;
@@ -470,7 +469,10 @@ fn main() -> ExitCode {
                     (
                         t,
                         Scenario::paper().tuning().clone(),
-                        json!({ "problem": name.to_ascii_lowercase(), "objectives": m }),
+                        ManifestTarget::Problem {
+                            problem: name.to_ascii_lowercase(),
+                            objectives: m,
+                        },
                     )
                 }
                 (None, Some(c)) => {
@@ -493,12 +495,12 @@ fn main() -> ExitCode {
                         TunedController::Lqr => ControllerKind::Lqr,
                     };
                     let p = TuningProblem::new(&s, kind, threads)?;
-                    let what = json!({
-                        "controller": kind.name(),
-                        "scenario": tune::scenario_manifest(&s)?,
-                        "set": set,
-                        "stability_constraint": s.tuning().stability_constraint(),
-                    });
+                    let what = ManifestTarget::Controller {
+                        controller: kind.name(),
+                        scenario: tune::scenario_manifest(&s)?,
+                        set: set.clone(),
+                        stability_constraint: s.tuning().stability_constraint(),
+                    };
                     (Target::Controller(Box::new(p)), s.tuning().clone(), what)
                 }
                 (None, None) => unreachable!("clap requires one"),
@@ -512,25 +514,18 @@ fn main() -> ExitCode {
             if let Some(t) = max_time {
                 tune::max_time(t)?;
             }
-            let manifest = json!({
-                "target": what,
-                "algorithm": algorithm,
-                "population": population,
-                "generations": generations,
-                "max_evaluations": max_evals,
-                "max_time": max_time,
-                "hv_stall": hv_stall,
-                "seed": seed,
-            });
             let settings = TuneSettings {
                 target,
-                algorithm,
-                population,
-                generations,
-                max_evaluations: max_evals,
-                max_time,
-                hv_stall,
-                seed,
+                search: tune::Search {
+                    algorithm,
+                    population,
+                    generations,
+                    max_evaluations: max_evals,
+                    max_time,
+                    hv_stall,
+                    seed,
+                },
+                recorded_target: what,
                 out,
                 resume,
                 force,
@@ -540,7 +535,6 @@ fn main() -> ExitCode {
                     .map_err(|e| InputError(format!("--checkpoint-interval: {e}")))?,
                 halt_after,
                 interrupt: Some(stop_on_ctrl_c()),
-                manifest,
             };
             let (_, _lock) = commands::output_folder(&settings.out)?;
             print!("{}", tune::header(&settings));
