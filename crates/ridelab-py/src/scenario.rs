@@ -8,6 +8,9 @@ use pyo3::types::{PyDict, PyTuple};
 
 use crate::{input_err, py_dict_to_toml, py_to_toml, toml_table_to_py, ScenarioError};
 
+/// The name of a scenario built from a dict, in messages and as its `source`.
+const DICT: &str = "<dict>";
+
 /// Where a scenario's text came from.
 #[derive(Clone, Debug, PartialEq)]
 pub(crate) enum Origin {
@@ -44,8 +47,13 @@ impl Scenario {
     fn build(origin: Origin, overrides: Vec<String>) -> Result<Self, ridelab_study::InputError> {
         let inner = match &origin {
             Origin::Paper => ridelab_study::Scenario::load_with(None, &overrides)?,
-            Origin::Text { text, name, dir } => {
+            // text from a dict
+            Origin::Text { text, name, dir } if name == DICT => {
                 ridelab_study::Scenario::parse_with(text, name, dir.as_deref(), &overrides)?
+            }
+            // text read from the file `name`
+            Origin::Text { text, name, .. } => {
+                ridelab_study::Scenario::parse_file(text, Path::new(name), &overrides)?
             }
         };
         Ok(Self {
@@ -119,7 +127,7 @@ impl Scenario {
             toml::to_string(&table).map_err(|e| ScenarioError::new_err(format!("<dict>: {e}")))?;
         let origin = Origin::Text {
             text,
-            name: "<dict>".into(),
+            name: DICT.into(),
             dir: None,
         };
         Self::build(origin, vec![]).map_err(input_err)
@@ -220,7 +228,7 @@ impl Scenario {
     fn __repr__(&self) -> String {
         let src = match &self.origin {
             Origin::Paper => "Scenario.paper()".to_string(),
-            Origin::Text { name, .. } if name == "<dict>" => "Scenario.from_dict(...)".into(),
+            Origin::Text { name, .. } if name == DICT => "Scenario.from_dict(...)".into(),
             Origin::Text { name, .. } => format!("Scenario.from_toml({name:?})"),
         };
         let mut s = src;

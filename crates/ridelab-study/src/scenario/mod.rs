@@ -200,22 +200,27 @@ impl Scenario {
     /// `table.key=VALUE` (`VALUE` in TOML syntax; a bare word is taken as a string), applied
     /// before validation, so they are checked like the file's own keys.
     pub fn load_with(path: Option<&Path>, overrides: &[String]) -> Result<Self, InputError> {
-        let (text, name, dir) = match path {
+        match path {
             Some(p) => {
-                let name = p.display().to_string();
                 let text = std::fs::read_to_string(p).map_err(|e| {
-                    InputError(format!("{name}: cannot read the scenario file: {e}"))
+                    InputError(format!(
+                        "{}: cannot read the scenario file: {e}",
+                        p.display()
+                    ))
                 })?;
-                (
-                    text,
-                    name,
-                    Some(p.parent().map(Path::to_path_buf).unwrap_or_default()),
-                )
+                Self::parse_file(&text, p, overrides)
             }
-            None => (String::new(), EMBEDDED.to_string(), None),
-        };
-        let mut s = Self::parse_with(&text, &name, dir.as_deref(), overrides)?;
-        s.source = path.map(Path::to_path_buf);
+            None => Self::parse_with("", EMBEDDED, None, overrides),
+        }
+    }
+
+    /// As [`Self::load_with`] for the text already read from the file `path` (the Python
+    /// module's `Scenario.from_toml`, and its pickles): `path` is its [`Self::source`],
+    /// and a csv road's relative path is taken from `path`'s folder as given.
+    pub fn parse_file(text: &str, path: &Path, overrides: &[String]) -> Result<Self, InputError> {
+        let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+        let mut s = Self::parse_with(text, &path.display().to_string(), Some(&dir), overrides)?;
+        s.source = Some(path.to_path_buf());
         s.text_name = None;
         Ok(s)
     }
