@@ -244,18 +244,11 @@ mod tests {
     }
 
     #[test]
-    fn the_half_cars_own_list_agrees_with_the_table() {
-        // `half_car::INDICATOR_UNITS` and `half_car::LQR_GAIN_UNITS` remain until the half
-        // car reads this table
-        for (k, u) in crate::half_car::INDICATOR_UNITS {
-            assert_eq!(indicator_unit(k), Some(u), "{k}");
-        }
-        let listed: Vec<&str> = crate::half_car::INDICATOR_UNITS
-            .iter()
-            .map(|p| p.0)
+    fn the_table_has_every_half_car_indicator() {
+        let listed: Vec<&str> = indicators(&HalfCarIndicators::NAMES)
+            .map(|i| i.key)
             .collect();
         assert_eq!(listed, HalfCarIndicators::NAMES);
-        assert_eq!(crate::half_car::LQR_GAIN_UNITS, HALF_CAR_LQR_GAIN);
     }
 
     #[test]

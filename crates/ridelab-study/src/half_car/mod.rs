@@ -973,37 +973,8 @@ pub fn simulate(scenario: &crate::Scenario) -> anyhow::Result<HalfCarRun> {
     Ok(run)
 }
 
-/// The units of the half car's LQR gain `K` (2 × 8, `c = −K·x`), column by column, for
-/// each row (front, rear).
-pub const LQR_GAIN_UNITS: &str =
-    "N/m, N·s/m, N/rad, N·s/rad, N/m, N·s/m, N/m, N·s/m (per row: front, rear)";
-
-/// The unit of every §14 indicator (as `indicators.json` writes units).
-pub const INDICATOR_UNITS: [(&str, &str); 23] = [
-    ("rci", "m/s^2"),
-    ("pitch_rci", "rad/s^2"),
-    ("rhi", "N"),
-    ("rhi_front", "N"),
-    ("rhi_rear", "N"),
-    ("cei", "N"),
-    ("cei_front", "N"),
-    ("cei_rear", "N"),
-    ("ci", "N/s"),
-    ("ci_front", "N/s"),
-    ("ci_rear", "N/s"),
-    ("psi1", "m"),
-    ("psi2", "N/s"),
-    ("psi3", "-"),
-    ("psi4", "N"),
-    ("psi5", "m/s^2"),
-    ("max_suspension_travel", "m"),
-    ("max_suspension_travel_front", "m"),
-    ("max_suspension_travel_rear", "m"),
-    ("aw_rms", "m/s^2"),
-    ("vdv", "m/s^1.75"),
-    ("mtvv", "m/s^2"),
-    ("crest_factor", "-"),
-];
+/// The units of the half car's LQR gain `K` (see [`crate::units::HALF_CAR_LQR_GAIN`]).
+pub const LQR_GAIN_UNITS: &str = crate::units::HALF_CAR_LQR_GAIN;
 
 /// `indicators.json` of a half-car run.
 #[derive(Serialize)]
@@ -1034,8 +1005,11 @@ pub fn document(scenario: &crate::Scenario, run: &HalfCarRun) -> anyhow::Result<
         .half_car()
         .ok_or_else(|| anyhow::anyhow!("not a half car"))?;
     let spec = scenario.controller();
+    // the indicators' units from the one table, in the file's (alphabetical) order
     let mut units: std::collections::BTreeMap<&'static str, &'static str> =
-        INDICATOR_UNITS.into_iter().collect();
+        crate::units::indicators(&HalfCarIndicators::NAMES)
+            .map(|i| (i.key, i.unit))
+            .collect();
     units.extend([
         ("samples", "-"),
         ("sample_time", "s"),
