@@ -395,7 +395,7 @@ impl Study {
                 .map(|(k, d)| DrawnParameter {
                     name: k.name(),
                     unit: k.unit(),
-                    distribution: format!("{d:?}"),
+                    distribution: DistributionDoc::of(d),
                 })
                 .collect(),
             quantiles: "Hyndman & Fan type 7 (linear between order statistics), over the runs that did not diverge",
@@ -437,8 +437,31 @@ pub struct DrawnParameter {
     pub name: String,
     /// Its unit.
     pub unit: &'static str,
-    /// Its distribution.
-    pub distribution: String,
+    /// Its distribution, as `[uncertainty]` spells it.
+    pub distribution: DistributionDoc,
+}
+
+/// A distribution as `[uncertainty]` spells it: `{"uniform": [low, high]}` or
+/// `{"normal": [mean, std]}` (truncated to positive values or not by the parameter,
+/// docs/model.md §11), in the parameter's unit.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum DistributionDoc {
+    /// `[low, high]`.
+    Uniform([f64; 2]),
+    /// `[mean, std]`.
+    Normal([f64; 2]),
+}
+
+impl DistributionDoc {
+    /// The spelling of `d`.
+    pub fn of(d: &ridelab_stats::Distribution) -> Self {
+        use ridelab_stats::Distribution as D;
+        match *d {
+            D::Uniform { low, high } => Self::Uniform([low, high]),
+            D::Normal { mean, std } | D::NormalAnySign { mean, std } => Self::Normal([mean, std]),
+        }
+    }
 }
 
 /// One controller over every plant.

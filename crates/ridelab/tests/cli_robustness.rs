@@ -212,6 +212,12 @@ fn every_controller_runs_on_the_same_plants() {
         .chunks(2)
         .filter(|p| p[0][j].parse::<f64>().unwrap() < p[1][j].parse::<f64>().unwrap())
         .count();
+    // the drawn parameters as [uncertainty] spells them (issue 26: it was a Rust
+    // debug string)
+    assert_eq!(
+        summary["parameters"][0]["distribution"],
+        serde_json::json!({ "uniform": [2.0, 3.0] })
+    );
     let pair = &summary["pairs"][0];
     assert_eq!(pair["a"], "passive");
     assert_eq!(
