@@ -28,7 +28,7 @@ use std::time::Instant;
 
 use ridelab_moga::{decision, Executor, HvNormalization, Problem, RunResult, Termination};
 use ridelab_sim::Simulator;
-use serde_json::{json, Value};
+use serde::Serialize;
 
 use crate::format::secs;
 use crate::frequency::{self, Response};
@@ -380,7 +380,7 @@ impl Robust {
 }
 
 /// Wall time of each part (s).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
 pub struct Timings {
     /// Simulating the cases with their scenario gains.
     pub simulate: f64,
@@ -758,159 +758,402 @@ fn robustness_study(
     })
 }
 
-/// `results.json`: every number of the report at full precision.
-pub fn results_json(study: &Study) -> Value {
+/// `results.json`: every number of the report at full precision ([`results`]).
+#[derive(Serialize)]
+pub struct Results<'a> {
+    /// The command line that reproduces it.
+    pub command: String,
+    /// The ridelab that wrote it.
+    pub ridelab_version: &'static str,
+    /// The scenario's name.
+    pub scenario: String,
+    /// The `--set` overrides.
+    pub set: &'a [String],
+    /// The controllers compared.
+    pub controllers: Vec<&'static str>,
+    /// Whether they were tuned.
+    pub tune: bool,
+    /// The tuning algorithm.
+    pub algorithm: &'a str,
+    /// The tunings' population (0 without tunings).
+    pub population: usize,
+    /// The tunings' generations.
+    pub generations: u64,
+    /// The tunings' seed.
+    pub seed: u64,
+    /// The plants of the robustness study.
+    pub samples: Option<usize>,
+    /// Threads.
+    pub threads: usize,
+    /// `Ts` (s).
+    pub sample_time: f64,
+    /// The run's duration (s).
+    pub duration: f64,
+    /// Every case.
+    pub cases: Vec<CaseResult<'a>>,
+    /// Every tuning with a feasible front.
+    pub tunings: Vec<TuningResult<'a>>,
+    /// The fronts in one objective space.
+    pub fronts: Option<FrontsResult<'a>>,
+    /// The robustness study.
+    pub robustness: Option<RobustResult<'a>>,
+    /// Wall times (s).
+    pub timings_s: Timings,
+    /// The tunings without feasible gains (absent when there are none).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub failed_tunings: Vec<FailedResult<'a>>,
+}
+
+/// A case in `results.json`.
+#[derive(Serialize)]
+pub struct CaseResult<'a> {
+    /// See [`Case::id`].
+    pub id: &'a str,
+    /// See [`Case::label`].
+    pub label: String,
+    /// The controller's kind.
+    pub controller: &'static str,
+    /// Whether its gains are a tuning's compromise.
+    pub tuned: bool,
+    /// Its gains.
+    pub gains: simulate::Gains,
+    /// Its indicators and the ISO 2631-1 comfort reactions of its `aw_rms`.
+    pub indicators: CaseIndicators,
+    /// Its stability conditions (docs/model.md §4), if its kind has any.
+    pub stability: Option<output::StabilityCheck>,
+    /// Its scenario file, in the output folder.
+    pub scenario_file: String,
+    /// What ridelab's checks found.
+    pub warnings: &'a [crate::warnings::Warning],
+    /// Its frequency response's file.
+    pub frequency_file: String,
+    /// The half car's LQR gain `K` (rows front, rear).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub lqr_gain: Option<half_car::LqrGain>,
+}
+
+/// A case's indicators (either car's) and the comfort reactions of its `aw_rms`.
+#[derive(Serialize)]
+pub struct CaseIndicators {
+    /// The indicators.
+    #[serde(flatten)]
+    pub values: Evaluated,
+    /// ISO 2631-1 Annex C.
+    pub comfort_reactions: Vec<&'static str>,
+}
+
+/// A tuning in `results.json`.
+#[derive(Serialize)]
+pub struct TuningResult<'a> {
+    /// The kind tuned.
+    pub controller: &'static str,
+    /// The decision variables.
+    pub variables: Vec<String>,
+    /// Their bounds.
+    pub bounds: &'a [(f64, f64)],
+    /// The objectives.
+    pub objectives: Vec<String>,
+    /// Members of the final front.
+    pub front_size: usize,
+    /// Candidates evaluated.
+    pub evaluations: u64,
+    /// Generations run.
+    pub generations: u64,
+    /// Hypervolume under the common normalisation.
+    pub hypervolume_common: f64,
+    /// The tuning's own last hypervolume.
+    pub hypervolume_own_last: Option<f64>,
+    /// The compromise's index in the front.
+    pub compromise_index: usize,
+    /// Its decision vector.
+    pub compromise_x: &'a [f64],
+    /// Its objectives.
+    pub compromise_objectives: &'a [f64],
+    /// The front's file.
+    pub front_file: String,
+    /// Wall time (s).
+    pub seconds: f64,
+    /// Of which simulating candidates (s).
+    pub evaluation_seconds: f64,
+}
+
+/// The fronts in `results.json`.
+#[derive(Serialize)]
+pub struct FrontsResult<'a> {
+    /// The objectives.
+    pub objectives: &'a [String],
+    /// The common normalisation.
+    pub normalization: NormalizationResult<'a>,
+    /// The coverage matrix.
+    pub coverage: CoverageResult,
+}
+
+/// The common normalisation of the fronts.
+#[derive(Serialize)]
+pub struct NormalizationResult<'a> {
+    /// Ideal point.
+    pub ideal: &'a [f64],
+    /// Nadir point.
+    pub nadir: &'a [f64],
+    /// Reference point in each normalised objective.
+    pub reference: f64,
+}
+
+/// `C(A, B)` of every pair of fronts.
+#[derive(Serialize)]
+pub struct CoverageResult {
+    /// What the matrix holds.
+    pub definition: &'static str,
+    /// The kinds, in the order of the rows and columns.
+    pub order: Vec<&'static str>,
+    /// `matrix[a][b]` = C(A, B).
+    pub matrix: Vec<Vec<f64>>,
+}
+
+/// The robustness study in `results.json`.
+#[derive(Serialize)]
+pub struct RobustResult<'a> {
+    /// Plants drawn.
+    pub samples: usize,
+    /// The seed of the draws.
+    pub seed: u64,
+    /// The drawn parameters.
+    pub parameters: Vec<ParameterResult<'a>>,
+    /// How the quantiles are computed.
+    pub quantiles: &'static str,
+    /// Per case.
+    pub cases: Vec<RobustCase<'a>>,
+}
+
+/// A drawn parameter.
+#[derive(Serialize)]
+pub struct ParameterResult<'a> {
+    /// `table.key`.
+    pub name: &'a str,
+    /// Its unit.
+    pub unit: &'static str,
+}
+
+/// A case over the drawn plants.
+#[derive(Serialize)]
+pub struct RobustCase<'a> {
+    /// The case.
+    pub id: &'a str,
+    /// Plants on which its loop diverged.
+    pub diverged: usize,
+    /// The statistics of each indicator of [`ROBUST_INDICATORS`].
+    pub indicators: output::Entries<&'static str, Statistics>,
+}
+
+/// Summary statistics over the runs that did not diverge (`None`: not a number).
+#[derive(Serialize)]
+pub struct Statistics {
+    /// Mean.
+    pub mean: Option<f64>,
+    /// Standard deviation.
+    pub std: Option<f64>,
+    /// Minimum.
+    pub min: Option<f64>,
+    /// 5th percentile.
+    pub p5: Option<f64>,
+    /// Median.
+    pub p50: Option<f64>,
+    /// 95th percentile.
+    pub p95: Option<f64>,
+    /// Maximum.
+    pub max: Option<f64>,
+}
+
+/// A tuning without feasible gains in `results.json`.
+#[derive(Serialize)]
+pub struct FailedResult<'a> {
+    /// The kind.
+    pub controller: &'static str,
+    /// The decision variables.
+    pub variables: Vec<String>,
+    /// Its least-violating candidate.
+    pub least_violating: LeastViolating<'a>,
+}
+
+/// The least-violating candidate of a tuning without feasible gains.
+#[derive(Serialize)]
+pub struct LeastViolating<'a> {
+    /// Its decision vector.
+    pub x: &'a [f64],
+    /// Its gains.
+    pub gains: simulate::Gains,
+    /// Its objectives.
+    pub objectives: Vec<Option<f64>>,
+    /// Its total violation `CV`.
+    pub violation: Option<f64>,
+    /// The constraints it breaks.
+    pub broken: Vec<Broken>,
+}
+
+/// A broken constraint: `g > 0`, and the bound of an indicator's.
+#[derive(Serialize)]
+pub struct Broken {
+    /// The constraint.
+    pub constraint: String,
+    /// Its value `g` (`≤ 0` is met).
+    pub g: Option<f64>,
+    /// The indicator's bound.
+    pub bound: Option<f64>,
+}
+
+/// `results.json` of `study`.
+pub fn results(study: &Study) -> Results<'_> {
     let st = &study.settings;
     let s = &study.scenario;
-    let cases: Vec<Value> = study
+    let fin = output::finite;
+    let cases = study
         .cases
         .iter()
         .map(|c| {
-            let indicators = c.run.indicators();
-            // a map of numbers: serialising it cannot fail
-            let mut ind = match serde_json::to_value(indicators) {
-                Ok(Value::Object(m)) => m,
-                _ => serde_json::Map::new(),
-            };
-            ind.insert("comfort_reactions".into(), output::comfort_reactions(indicators.get("aw_rms").unwrap_or(f64::NAN)));
-            let mut v = json!({
-                "id": c.id,
-                "label": c.label(),
-                "controller": c.kind().name(),
-                "tuned": c.tuned,
-                "gains": simulate::gains_json(c.run.controller()),
-                "indicators": Value::Object(ind),
-                "stability": output::stability_json(&s.stability(c.run.controller()), s.tuning().disturbance_bound()),
-                "scenario_file": format!("scenarios/{}.toml", c.id),
-                "warnings": crate::warnings::to_json(&c.warnings),
-                "frequency_file": format!("frequency-{}.csv", c.id),
-            });
-            // the half car's LQR: its 2 × 8 gain, rows front and rear
-            if let Some(k) = c.run.half().and_then(|r| r.lqr_gain) {
-                v["lqr_gain"] = json!(k);
+            let values = c.run.indicators();
+            CaseResult {
+                id: &c.id,
+                label: c.label(),
+                controller: c.kind().name(),
+                tuned: c.tuned,
+                gains: simulate::gains(c.run.controller()),
+                indicators: CaseIndicators {
+                    comfort_reactions: output::comfort_reaction_list(
+                        values.get("aw_rms").unwrap_or(f64::NAN),
+                    ),
+                    values,
+                },
+                stability: s
+                    .stability(c.run.controller())
+                    .map(|x| output::StabilityCheck::of(&x, s.tuning().disturbance_bound())),
+                scenario_file: format!("scenarios/{}.toml", c.id),
+                warnings: &c.warnings,
+                frequency_file: format!("frequency-{}.csv", c.id),
+                lqr_gain: c.run.half().and_then(|r| r.lqr_gain),
             }
-            v
         })
         .collect();
-    let tunings: Vec<Value> = study
+    let tunings = study
         .tunings
         .iter()
         .map(|t| {
             let r = &t.result;
-            json!({
-                "controller": t.kind.name(),
-                "variables": t.problem.var_names(),
-                "bounds": t.problem.bounds(),
-                "objectives": t.problem.obj_names(),
-                "front_size": r.pareto.len(),
-                "evaluations": r.evaluations,
-                "generations": r.generations,
-                "hypervolume_common": t.hypervolume,
-                "hypervolume_own_last": r.history.last().and_then(|h| h.hypervolume),
-                "compromise_index": t.compromise,
-                "compromise_x": r.pareto[t.compromise].x,
-                "compromise_objectives": r.pareto[t.compromise].objectives,
-                "front_file": format!("front-{}.csv", t.kind.name()),
-                "seconds": t.seconds,
-                "evaluation_seconds": t.evaluation_seconds,
-            })
+            TuningResult {
+                controller: t.kind.name(),
+                variables: t.problem.var_names(),
+                bounds: t.problem.bounds(),
+                objectives: t.problem.obj_names(),
+                front_size: r.pareto.len(),
+                evaluations: r.evaluations,
+                generations: r.generations,
+                hypervolume_common: t.hypervolume,
+                hypervolume_own_last: r.history.last().and_then(|h| h.hypervolume),
+                compromise_index: t.compromise,
+                compromise_x: &r.pareto[t.compromise].x,
+                compromise_objectives: &r.pareto[t.compromise].objectives,
+                front_file: format!("front-{}.csv", t.kind.name()),
+                seconds: t.seconds,
+                evaluation_seconds: t.evaluation_seconds,
+            }
         })
         .collect();
-    let fronts = study.fronts.as_ref().map(|f| {
-        json!({
-            "objectives": f.objectives,
-            "normalization": { "ideal": f.normalization.ideal, "nadir": f.normalization.nadir, "reference": HvNormalization::REFERENCE },
-            "coverage": {
-                "definition": "coverage[a][b] = C(A, B): the fraction of B's members weakly dominated by a member of A",
-                "order": study.tunings.iter().map(|t| t.kind.name()).collect::<Vec<_>>(),
-                "matrix": f.coverage,
-            },
-        })
+    let fronts = study.fronts.as_ref().map(|f| FrontsResult {
+        objectives: &f.objectives,
+        normalization: NormalizationResult {
+            ideal: &f.normalization.ideal,
+            nadir: &f.normalization.nadir,
+            reference: HvNormalization::REFERENCE,
+        },
+        coverage: CoverageResult {
+            definition: "coverage[a][b] = C(A, B): the fraction of B's members weakly dominated by a member of A",
+            order: study.tunings.iter().map(|t| t.kind.name()).collect(),
+            matrix: f.coverage.clone(),
+        },
     });
-    let robust = study.robust.as_ref().map(|r| {
-        let per_case: Vec<Value> = study
+    let robustness = study.robust.as_ref().map(|r| RobustResult {
+        samples: r.values.len(),
+        seed: r.seed,
+        parameters: r
+            .parameters
+            .iter()
+            .map(|(name, unit)| ParameterResult { name, unit })
+            .collect(),
+        quantiles: "Hyndman & Fan type 7, over the runs that did not diverge",
+        cases: study
             .cases
             .iter()
             .enumerate()
-            .map(|(c, case)| {
-                let mut ind = serde_json::Map::new();
-                for name in ROBUST_INDICATORS {
-                    let sm = ridelab_stats::Summary::of(&r.column(c, name));
-                    ind.insert(
-                        name.to_string(),
-                        json!({ "mean": fin(sm.mean), "std": fin(sm.std), "min": fin(sm.min), "p5": fin(sm.p5), "p50": fin(sm.p50), "p95": fin(sm.p95), "max": fin(sm.max) }),
-                    );
-                }
-                json!({ "id": case.id, "diverged": r.diverged(c), "indicators": ind })
+            .map(|(c, case)| RobustCase {
+                id: &case.id,
+                diverged: r.diverged(c),
+                indicators: output::Entries(
+                    ROBUST_INDICATORS
+                        .iter()
+                        .map(|name| {
+                            let sm = ridelab_stats::Summary::of(&r.column(c, name));
+                            let stats = Statistics {
+                                mean: fin(sm.mean),
+                                std: fin(sm.std),
+                                min: fin(sm.min),
+                                p5: fin(sm.p5),
+                                p50: fin(sm.p50),
+                                p95: fin(sm.p95),
+                                max: fin(sm.max),
+                            };
+                            (*name, stats)
+                        })
+                        .collect(),
+                ),
             })
-            .collect();
-        json!({
-            "samples": r.values.len(),
-            "seed": r.seed,
-            "parameters": r.parameters.iter().map(|(n, u)| json!({ "name": n, "unit": u })).collect::<Vec<_>>(),
-            "quantiles": "Hyndman & Fan type 7, over the runs that did not diverge",
-            "cases": per_case,
-        })
+            .collect(),
     });
-    let failed: Vec<Value> = study
+    let failed_tunings = study
         .failed
         .iter()
         .map(|f| {
             let m = &f.least_violating;
-            json!({
-                "controller": f.kind.name(),
-                "variables": f.problem.var_names(),
-                "least_violating": {
-                    "x": m.x,
-                    "gains": simulate::gains_json(&f.spec),
-                    "objectives": m.objectives.iter().map(|v| fin(*v)).collect::<Vec<_>>(),
-                    "violation": fin(m.violation),
-                    "broken": f.broken().iter().map(|(name, g, bound)| json!({ "constraint": name, "g": fin(*g), "bound": bound })).collect::<Vec<_>>(),
+            FailedResult {
+                controller: f.kind.name(),
+                variables: f.problem.var_names(),
+                least_violating: LeastViolating {
+                    x: &m.x,
+                    gains: simulate::gains(&f.spec),
+                    objectives: m.objectives.iter().map(|v| fin(*v)).collect(),
+                    violation: fin(m.violation),
+                    broken: f
+                        .broken()
+                        .into_iter()
+                        .map(|(constraint, g, bound)| Broken {
+                            constraint,
+                            g: fin(g),
+                            bound,
+                        })
+                        .collect(),
                 },
-            })
+            }
         })
         .collect();
-    let t = &study.timings;
-    let mut doc = json!({
-        "command": st.command_line(),
-        "ridelab_version": env!("CARGO_PKG_VERSION"),
-        "scenario": s.file_name(),
-        "set": st.set,
-        "controllers": st.kinds.iter().map(|k| k.name()).collect::<Vec<_>>(),
-        "tune": st.tune,
-        "algorithm": st.algorithm,
-        "population": study.population(),
-        "generations": st.generations,
-        "seed": st.seed,
-        "samples": st.samples,
-        "threads": st.threads,
-        "sample_time": s.sample_time(),
-        "duration": s.duration(),
-        "cases": cases,
-        "tunings": tunings,
-        "fronts": fronts,
-        "robustness": robust,
-        "timings_s": {
-            "simulate": t.simulate,
-            "tune": t.tune,
-            "simulate_tuned": t.simulate_tuned,
-            "frequency": t.frequency,
-            "robustness": t.robustness,
-            "figures": t.figures,
-            "total": t.total,
-        },
-    });
-    if !failed.is_empty() {
-        doc["failed_tunings"] = Value::Array(failed);
-    }
-    doc
-}
-
-fn fin(x: f64) -> Value {
-    if x.is_finite() {
-        json!(x)
-    } else {
-        Value::Null
+    Results {
+        command: st.command_line(),
+        ridelab_version: env!("CARGO_PKG_VERSION"),
+        scenario: s.file_name(),
+        set: &st.set,
+        controllers: st.kinds.iter().map(|k| k.name()).collect(),
+        tune: st.tune,
+        algorithm: &st.algorithm,
+        population: study.population(),
+        generations: st.generations,
+        seed: st.seed,
+        samples: st.samples,
+        threads: st.threads,
+        sample_time: s.sample_time(),
+        duration: s.duration(),
+        cases,
+        tunings,
+        fronts,
+        robustness,
+        timings_s: study.timings,
+        failed_tunings,
     }
 }
 
@@ -958,7 +1201,7 @@ pub fn data_files(study: &Study) -> anyhow::Result<Vec<(String, Vec<u8>)>> {
     };
     put(
         "results.json",
-        (serde_json::to_string_pretty(&results_json(study))? + "\n").as_bytes(),
+        (serde_json::to_string_pretty(&results(study))? + "\n").as_bytes(),
     )?;
     for t in &study.tunings {
         put(
