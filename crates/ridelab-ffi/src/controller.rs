@@ -225,6 +225,25 @@ impl Controller {
         }
     }
 
+    /// Give the super-twisting laws the integral states `v` (m/s², one per corner, as
+    /// [`Self::integrals`] gives them) for their next step; the other laws have none.
+    pub fn set_integrals(&mut self, v: [f64; 2]) -> Result<(), Error> {
+        let set = |c: &mut AnyController, v: f64| -> Result<(), Error> {
+            if let AnyController::SuperTwisting(s) = c {
+                *s = s.with_integral(v).map_err(|e| control_error("", e))?;
+            }
+            Ok(())
+        };
+        match &mut self.law {
+            Law::Quarter(c) => set(c, v[0]),
+            Law::Corners(c) => {
+                set(&mut c.corners[0], v[0])?;
+                set(&mut c.corners[1], v[1])
+            }
+            Law::Feedback(_) => Ok(()),
+        }
+    }
+
     /// Whether the law carries a state from step to step (the super-twisting integral):
     /// its gains cannot then change between steps without restarting that state.
     pub fn has_state(&self) -> bool {
@@ -280,6 +299,51 @@ mod tests {
         }
         c.reset();
         assert_eq!(c.integrals(), [0.0; 2]);
+    }
+
+    /// A controller given another's integral state goes on exactly as that one does, and
+    /// with new gains the state carries over: the next integral is
+    /// `v_{k+1} = v_k − k2·sign(σ_k)·Ts` (eq. 36 sampled) with the new `k2`, where
+    /// `σ = −α·ys − ẏs` (the zero reference).
+    #[test]
+    fn integral_states_carry_over_to_a_rebuilt_controller() {
+        let ts = 1e-3;
+        let m = |k: usize| {
+            let t = k as f64 * ts;
+            [
+                0.01 * (7.0 * t).sin(),
+                0.07 * (7.0 * t).cos(),
+                1e-3 * t,
+                -2e-3,
+            ]
+        };
+        let mut a = Controller::new(&hosmc()).unwrap();
+        let (mut ua, mut ub) = ([0.0], [0.0]);
+        for k in 0..20 {
+            a.step(&m(k), &mut ua).unwrap();
+        }
+        let v = a.integrals();
+        assert!(v[0] != 0.0);
+        let mut b = Controller::new(&hosmc()).unwrap();
+        b.set_integrals(v).unwrap();
+        for k in 20..40 {
+            a.step(&m(k), &mut ua).unwrap();
+            b.step(&m(k), &mut ub).unwrap();
+            assert_eq!(ua[0].to_bits(), ub[0].to_bits(), "step {k}");
+        }
+        // new gains, the same state
+        let mut p = hosmc();
+        p.k2 = 20.0;
+        let mut c = Controller::new(&p).unwrap();
+        let before = a.integrals()[0];
+        c.set_integrals(a.integrals()).unwrap();
+        let x = m(40);
+        c.step(&x, &mut ub).unwrap();
+        let sigma: f64 = -10.0 * x[0] - x[1];
+        assert_eq!(c.integrals()[0], before - sigma.signum() * (20.0 * ts));
+        // a non-finite state is refused by name
+        let e = c.set_integrals([f64::NAN, 0.0]).err().unwrap();
+        assert!(e.message().contains('v'), "{}", e.message());
     }
 
     #[test]

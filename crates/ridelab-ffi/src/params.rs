@@ -390,22 +390,22 @@ impl Table {
                 }
             }
             RIDELAB_KIND_HOSMC => {
-                // fixed, not tunable: the integral state v would restart at 0 with new gains
+                // tunable: a new gain keeps the integral state v (Controller::set_integrals)
                 t.push(
                     &["alpha"],
                     Slot::Alpha,
-                    Fixed,
+                    Tunable,
                     "1/s",
                     "slope alpha of the sliding surface",
                 );
                 t.push(
                     &["k1"],
                     Slot::K1,
-                    Fixed,
+                    Tunable,
                     "m0.5/s1.5",
                     "super-twisting gain k1",
                 );
-                t.push(&["k2"], Slot::K2, Fixed, "m/s3", "super-twisting gain k2");
+                t.push(&["k2"], Slot::K2, Tunable, "m/s3", "super-twisting gain k2");
             }
             RIDELAB_KIND_SKYHOOK => {
                 t.push(&["c_sky"], Slot::CSky, Tunable, "N.s/m", "sky-hook damping");
@@ -587,8 +587,8 @@ impl RidelabParams {
 }
 
 /// Whether the law of `p` carries a state from step to step (the super-twisting integral
-/// `v`): its gains are then fixed parameters, since new gains would restart that state, and
-/// an FMU of it cannot serialise its state (the controller takes no given `v`).
+/// `v`): a change of its gains carries that state over, and a saved or serialised FMU
+/// state holds it.
 pub fn law_has_state(p: &RidelabParams) -> bool {
     p.kind == RIDELAB_KIND_HOSMC
 }

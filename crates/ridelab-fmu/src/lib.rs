@@ -6,8 +6,8 @@
 //!
 //! Variables: value reference `i` is the `i`-th variable of
 //! [`ridelab_controller::params::Table`] (inputs: the measurements `m_k`; outputs: the
-//! commands; parameters: `sample_time` fixed, the gains tunable where the law has no state,
-//! the nominal model and the state recovery fixed).
+//! commands; parameters: `sample_time` fixed, the gains tunable (a change keeps the
+//! super-twisting integral state), the nominal model and the state recovery fixed).
 //!
 //! Stepping: with `t_k = t_start + k·Ts` the FMU's time after `k` samples,
 //! `fmi2DoStep(t_k, h)` with `h = n·Ts` (`n ≥ 1`, both to `10⁻⁶·Ts`) runs the controller
@@ -18,9 +18,8 @@
 //!
 //! Supported: every FMI 2.0 function of co-simulation; `fmi2GetFMUstate`,
 //! `fmi2SetFMUstate`, `fmi2FreeFMUstate` (a copy of the whole state); serialising a state
-//! for the laws without a state of their own (all but the super-twisting controller, whose
-//! integral `v` cannot be given back to it). Not supported, each returning `fmi2Error` with
-//! a logged message: serialising the super-twisting controller's state, directional
+//! to bytes and back, for every law (the super-twisting controller's integral `v` is part
+//! of it). Not supported, each returning `fmi2Error` with a logged message: directional
 //! derivatives, input and output derivatives, asynchronous steps (`fmi2CancelStep`,
 //! `fmi2GetStatus`). Memory comes from the master's `allocateMemory` and `freeMemory`.
 
@@ -270,14 +269,22 @@ impl Instance {
                 self.state.params = candidate;
                 fmi2OK
             }
-            (Mode::Step, Causality::Tunable) => match Controller::new(&candidate) {
-                Ok(c) => {
-                    self.state.params = candidate;
-                    self.state.controller = Some(c);
-                    fmi2OK
+            (Mode::Step, Causality::Tunable) => {
+                // the new gains take over the integral states (super-twisting)
+                let integrals = self.state.controller.as_ref().map(Controller::integrals);
+                let built = match (Controller::new(&candidate), integrals) {
+                    (Ok(mut c), Some(v)) => c.set_integrals(v).map(|()| c),
+                    (built, _) => built,
+                };
+                match built {
+                    Ok(c) => {
+                        self.state.params = candidate;
+                        self.state.controller = Some(c);
+                        fmi2OK
+                    }
+                    Err(e) => self.error(format_args!("{} refused: {e}", v.name.as_str())),
                 }
-                Err(e) => self.error(format_args!("{} refused: {e}", v.name.as_str())),
-            },
+            }
             _ => self.error(format_args!(
                 "{} is a fixed parameter: set it before fmi2ExitInitializationMode",
                 v.name.as_str()
@@ -344,18 +351,6 @@ impl Instance {
         Ok(p)
     }
 
-    /// `fmi2Error` for a law with a state of its own (module docs).
-    fn can_serialize(&self) -> Result<(), fmi2Status> {
-        if params::law_has_state(&self.start) {
-            Err(self.error(format_args!(
-                "serialising the FMU state is not supported for the {} controller (canSerializeFMUstate = false): its integral state cannot be restored",
-                self.start.kind_name().unwrap_or("?")
-            )))
-        } else {
-            Ok(())
-        }
-    }
-
     /// The parameters of the table, in order.
     fn parameters(&self) -> impl Iterator<Item = &params::Variable> {
         self.table
@@ -364,13 +359,14 @@ impl Instance {
     }
 
     fn serialized_len(&self) -> usize {
-        SERIAL_MAGIC.len() + 8 * (2 + 1 + 8 + 2) + 8 * self.parameters().count()
+        SERIAL_MAGIC.len() + 8 * (2 + 1 + 8 + 2) + 8 * self.parameters().count() + 8 * 2
     }
 
     /// `s` as bytes (`out.len()` = [`Self::serialized_len`]): the magic `ridelab1`, then
     /// little-endian the mode and the sample count (u64), the start time, the 8 inputs,
-    /// the 2 outputs and every parameter of the table (f64; `switching` as its number).
-    /// Only for laws without a state of their own, which are rebuilt from these exactly.
+    /// the 2 outputs, every parameter of the table (f64; `switching` as its number) and
+    /// the law's 2 integral states (f64, zeros for the laws without one): the law is
+    /// rebuilt from these exactly.
     fn serialize(&self, s: &State, out: &mut [u8]) {
         let mut at = 0;
         let mut put = |b: &[u8]| {
@@ -386,6 +382,13 @@ impl Instance {
         }
         for v in self.parameters() {
             put(&s.params.get(v.slot).unwrap_or(f64::NAN).to_le_bytes());
+        }
+        let integrals = s
+            .controller
+            .as_ref()
+            .map_or([0.0; 2], Controller::integrals);
+        for v in integrals {
+            put(&v.to_le_bytes());
         }
     }
 
@@ -416,6 +419,7 @@ impl Instance {
         for (j, x) in s.inputs.iter_mut().chain(s.outputs.iter_mut()).enumerate() {
             *x = f64::from_bits(word(3 + j));
         }
+        let count = self.parameters().count();
         for (j, v) in self.parameters().enumerate() {
             let x = f64::from_bits(word(13 + j));
             if v.is_integer() {
@@ -424,8 +428,11 @@ impl Instance {
                 s.params.set(v.slot, x);
             }
         }
+        let integrals = [0, 1].map(|i| f64::from_bits(word(13 + count + i)));
         if matches!(mode, Mode::Step | Mode::Terminated) {
-            s.controller = Some(Controller::new(&s.params).map_err(|e| e.to_string())?);
+            let mut c = Controller::new(&s.params).map_err(|e| e.to_string())?;
+            c.set_integrals(integrals).map_err(|e| e.to_string())?;
+            s.controller = Some(c);
         }
         Ok(s)
     }
@@ -1035,9 +1042,6 @@ pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
 ) -> fmi2Status {
     unsafe {
         with(c, |i| {
-            if let Err(s) = i.can_serialize() {
-                return s;
-            }
             if FMUstate.is_null() || size.is_null() {
                 return i.error(format_args!("fmi2SerializedFMUstateSize: null pointer"));
             }
@@ -1057,9 +1061,6 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
 ) -> fmi2Status {
     unsafe {
         with(c, |i| {
-            if let Err(s) = i.can_serialize() {
-                return s;
-            }
             let Some(state) = FMUstate.cast::<State>().as_ref() else {
                 return i.error(format_args!("fmi2SerializeFMUstate: FMUstate is null"));
             };
@@ -1087,9 +1088,6 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
 ) -> fmi2Status {
     unsafe {
         with(c, |i| {
-            if let Err(s) = i.can_serialize() {
-                return s;
-            }
             if serializedState.is_null() || FMUstate.is_null() {
                 return i.error(format_args!("fmi2DeSerializeFMUstate: null pointer"));
             }

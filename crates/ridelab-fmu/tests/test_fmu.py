@@ -232,21 +232,35 @@ def test_fmu_state_can_be_saved_and_restored(tmp_path):
     first = run(5, 20)
     slave.setFMUstate(state)
     again = run(5, 20)
-    # the super-twisting integral cannot be serialised (and the FMU says so)
-    assert not md.coSimulation.canSerializeFMUstate
-    with pytest.raises(Exception):
-        slave.serializeFMUstate(state)
+    # the super-twisting integral is part of a serialised state
+    assert md.coSimulation.canSerializeFMUstate
+    saved = slave.serializeFMUstate(state)
     slave.freeFMUstate(state)
     assert np.array_equal(bits(first), bits(again))
+    state = slave.deSerializeFMUstate(saved)
+    slave.setFMUstate(state)
+    slave.freeFMUstate(state)
+    assert np.array_equal(bits(run(5, 20)), bits(first))
     # the integral state moved the command (super-twisting: v changes every step)
     assert len(set(first)) > 1
-    # a fixed gain cannot change while stepping; a communication point off the grid is refused
+    # a gain is tunable while stepping and the command follows (the integral state
+    # carries over: crates/ridelab-ffi's integral_states_carry_over_to_a_rebuilt_controller)
+    assert next(v for v in md.modelVariables if v.name == "k1").variability == "tunable"
+    at = slave.getFMUstate()
+    same_gain = run(25, 1)
+    slave.setFMUstate(at)
+    slave.setReal([vr["k1"]], [2.0])
+    new_gain = run(25, 1)
+    slave.freeFMUstate(at)
+    assert new_gain != same_gain
+    # a fixed parameter cannot change while stepping; a communication point off the grid
+    # is refused
     with pytest.raises(Exception):
-        slave.setReal([vr["k1"]], [2.0])
+        slave.setReal([vr["sample_time"]], [2e-3])
     with pytest.raises(Exception):
         slave.doStep(currentCommunicationPoint=0.5, communicationStepSize=1e-3)
     with pytest.raises(Exception):
-        slave.doStep(currentCommunicationPoint=25e-3, communicationStepSize=1.5e-3)
+        slave.doStep(currentCommunicationPoint=26e-3, communicationStepSize=1.5e-3)
     slave.terminate()
     slave.freeInstance()
 
@@ -286,8 +300,8 @@ def test_unsupported_functions_return_an_error_with_a_logged_message(tmp_path):
     slave.freeInstance()
 
 
-@pytest.mark.parametrize("kind", ["lqr", "smc"])
-def test_a_serialised_state_of_a_law_without_state_replays_the_same_commands(tmp_path, kind):
+@pytest.mark.parametrize("kind", ["lqr", "smc", "hosmc"])
+def test_a_serialised_state_replays_the_same_commands(tmp_path, kind):
     _, fmu = exported(tmp_path, kind, "[simulation]\nduration = 1.0\n" + CONTROLLERS[kind])
     md, vr, slave = started(fmu, tmp_path / "u")
     assert md.coSimulation.canSerializeFMUstate

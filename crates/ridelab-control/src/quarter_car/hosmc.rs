@@ -62,6 +62,17 @@ impl SuperTwisting {
     pub fn integral(&self) -> f64 {
         self.v
     }
+
+    /// The same controller with the integral state `v` (m/s², finite) for its next step:
+    /// to carry the state across a change of gains, or to restore a saved one (the
+    /// recorded signals of the last step are not part of the state).
+    pub fn with_integral(mut self, v: f64) -> Result<Self, ParamError> {
+        if !v.is_finite() {
+            return Err(ParamError::NotFinite("v"));
+        }
+        self.v = v;
+        Ok(self)
+    }
 }
 
 /// One sample of the super-twisting law (eqs. 35–37): returns `(σ, ū_eq, ū_sw)` for
