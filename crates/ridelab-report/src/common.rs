@@ -55,18 +55,28 @@ pub fn cell(x: f64) -> String {
     sig(x, DIGITS)
 }
 
-/// Colours of the controllers (a tuned one in a lighter shade of its family).
+/// Colours of the controllers' families, in the order of [`ControllerKind::ALL`]: the
+/// paper's or default gains, then the tuned ones in a lighter shade; kinds beyond the palette
+/// reuse it from the start.
+const FAMILIES: [(Color, Color); 5] = [
+    (Color(120, 120, 120), Color(120, 120, 120)),
+    (Color(214, 39, 40), Color(255, 127, 14)),
+    (Color(31, 119, 180), Color(44, 160, 44)),
+    (Color(148, 103, 189), Color(197, 148, 229)),
+    (Color(140, 86, 75), Color(227, 119, 194)),
+];
+
+/// The colour of a controller (a tuned one in a lighter shade of its family).
 pub fn controller_color(kind: ControllerKind, tuned: bool) -> Color {
-    match (kind, tuned) {
-        (ControllerKind::Passive, _) => Color(120, 120, 120),
-        (ControllerKind::Smc, false) => Color(214, 39, 40),
-        (ControllerKind::Smc, true) => Color(255, 127, 14),
-        (ControllerKind::Hosmc, false) => Color(31, 119, 180),
-        (ControllerKind::Hosmc, true) => Color(44, 160, 44),
-        (ControllerKind::Skyhook, false) => Color(148, 103, 189),
-        (ControllerKind::Skyhook, true) => Color(197, 148, 229),
-        (ControllerKind::Lqr, false) => Color(140, 86, 75),
-        (ControllerKind::Lqr, true) => Color(227, 119, 194),
+    let index = ControllerKind::ALL
+        .iter()
+        .position(|&k| k == kind)
+        .unwrap_or(0);
+    let (plain, light) = FAMILIES[index % FAMILIES.len()];
+    if tuned {
+        light
+    } else {
+        plain
     }
 }
 

@@ -22,7 +22,7 @@
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 
-use ridelab_study::scenario::{ActuatorKind, ControllerSpec, Scenario};
+use ridelab_study::scenario::{ActuatorKind, Scenario};
 use ridelab_study::simulate::Run;
 
 /// Size of every figure (px).
@@ -326,10 +326,7 @@ pub fn run_figures(scenario: &Scenario, run: &Run) -> anyhow::Result<Vec<(&'stat
             )?,
         ));
     }
-    if matches!(
-        run.controller,
-        ControllerSpec::Smc { .. } | ControllerSpec::SuperTwisting { .. }
-    ) {
+    if run.controller.kind().sliding() {
         figures.push((
             "sigma.svg",
             figure(

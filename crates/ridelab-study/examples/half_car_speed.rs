@@ -11,7 +11,7 @@ use ridelab_model::road::Bump;
 use ridelab_model::{ActuatorModel, Disturbance, HalfCarParams, Road};
 use ridelab_sim::{CommandPath, Sensors};
 use ridelab_study::half_car::{self, HalfCarSetup};
-use ridelab_study::scenario::ControllerSpec;
+use ridelab_study::scenario::{ControllerSpec, HosmcSpec};
 use ridelab_study::Scenario;
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -21,11 +21,11 @@ fn median(mut v: Vec<f64>) -> f64 {
 
 fn main() -> anyhow::Result<()> {
     let n = 10_001;
-    let spec = ControllerSpec::SuperTwisting {
+    let spec = ControllerSpec::Hosmc(HosmcSpec {
         alpha: 10.0,
         k1: 1.43,
         k2: 9.69,
-    };
+    });
     let road = Road::Bump(Bump::paper());
     let d = Disturbance::paper();
     let setup = HalfCarSetup {

@@ -76,7 +76,7 @@ pub fn kinds_named<S: AsRef<str>>(
         let k = ControllerKind::parse(name).ok_or_else(|| {
             InputError(format!(
                 "{what}: unknown controller `{name}`; expected a list of {}",
-                ControllerKind::ALL.map(|k| k.name()).join(", ")
+                ControllerKind::names().join(", ")
             ))
         })?;
         if out.contains(&k) {

@@ -3,15 +3,9 @@
 use crate::format::short;
 use crate::scenario::{ControllerKind, ControllerSpec};
 
-/// `passive`, `SMC`, `HOSMC`, `sky-hook` or `LQR`.
+/// `passive`, `SMC`, `HOSMC`, `sky-hook` or `LQR`: [`ControllerKind::label`].
 pub fn controller_label(kind: ControllerKind) -> &'static str {
-    match kind {
-        ControllerKind::Passive => "passive",
-        ControllerKind::Smc => "SMC",
-        ControllerKind::Hosmc => "HOSMC",
-        ControllerKind::Skyhook => "sky-hook",
-        ControllerKind::Lqr => "LQR",
-    }
+    kind.label()
 }
 
 /// `k = 0.55` or `k1 = 1.43, k2 = 9.69` (at most 4 significant digits; `α` left out, it

@@ -348,23 +348,9 @@ pub enum Margins {
 impl StabilityDocument {
     /// The check `s` of `spec` under the disturbance bound `D` (N).
     pub fn of(spec: &ControllerSpec, s: &Stability, disturbance_bound: f64) -> Self {
-        let margins = match *spec {
-            ControllerSpec::SuperTwisting { k1, .. } => {
-                let bound = if s.margin_1 > 0.0 {
-                    ridelab_control::stability::super_twisting_k2_bound(k1, s.delta)
-                } else {
-                    f64::NAN
-                };
-                Margins::SuperTwisting {
-                    k1_minus_2delta: finite(s.margin_1),
-                    k2_bound: finite(bound),
-                    k2_minus_k2_bound: finite(s.margin_2),
-                }
-            }
-            _ => Margins::Smc {
-                k_minus_delta: finite(s.margin_1),
-            },
-        };
+        let margins = spec.margins(s).unwrap_or(Margins::Smc {
+            k_minus_delta: finite(s.margin_1),
+        });
         Self {
             disturbance_bound,
             delta: s.delta,

@@ -5,7 +5,8 @@ use serde::Serialize;
 use serde_json::Value;
 
 use crate::output::{self, Entries, IndicatorValues, Provenance, StabilityDocument};
-use crate::scenario::{ControllerSpec, InputError, Scenario};
+use crate::scenario::controller::KeyValue;
+use crate::scenario::{ControllerSpec, InputError, LqrSpec, Scenario};
 use crate::units::{Unit, Units, LQR_GAIN};
 use crate::warnings::{self, Warning};
 
@@ -171,31 +172,21 @@ pub fn indicators_document(
 
 /// The LQR gain `K` that an `lqr` controller runs with (`None` for other kinds).
 pub fn lqr_gain(scenario: &Scenario, spec: &ControllerSpec) -> Option<[f64; 4]> {
-    match spec {
-        ControllerSpec::Lqr { .. } => scenario.lqr_gain(spec).ok(),
-        _ => None,
-    }
+    spec.as_kind::<LqrSpec>()
+        .and_then(|_| scenario.lqr_gain(spec).ok())
 }
 
 /// The gains of `spec` as one line: `key = value unit, …` (with the switching function of
 /// an SMC, and for `lqr` the gain `K` designed from the weights).
 pub fn gains_line(scenario: &Scenario, spec: &ControllerSpec) -> String {
     let mut parts: Vec<String> = spec
-        .parameters()
-        .iter()
-        .map(|(k, v, unit)| format!("{k} = {v} {unit}"))
+        .keys()
+        .into_iter()
+        .map(|(k, v)| match v {
+            KeyValue::Num(v, unit) => format!("{k} = {v} {unit}"),
+            KeyValue::Text(t) => format!("{k} = {t}"),
+        })
         .collect();
-    if let ControllerSpec::Smc { switching, .. } = spec {
-        parts.push(match switching {
-            ridelab_control::Switching::Sign => "switching = sign".to_string(),
-            ridelab_control::Switching::Saturation { boundary_layer } => {
-                format!("switching = sat, boundary_layer = {boundary_layer} m/s")
-            }
-            ridelab_control::Switching::Sigmoid { boundary_layer } => {
-                format!("switching = sigmoid, boundary_layer = {boundary_layer} m/s")
-            }
-        });
-    }
     if let Some(k) = lqr_gain(scenario, spec) {
         parts.push(format!(
             "K = [{} N/m, {} N·s/m, {} N/m, {} N·s/m] for c = −K·m",

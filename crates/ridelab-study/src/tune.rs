@@ -21,10 +21,8 @@
 
 use std::path::{Path, PathBuf};
 
-use ridelab_control::lanes::{
-    Lanes, LqrLanes, PackedLanes, SkyhookLanes, SmcLanes, SuperTwistingLanes,
-};
-use ridelab_control::{stability, Lqr, ParamError, Skyhook, Smc, SuperTwisting};
+use ridelab_control::lanes::{Lanes, PackedLanes};
+use ridelab_control::{stability, ParamError};
 use ridelab_moga::{
     decision, problems, Algorithm, BackgroundCheckpointWriter, BesideJob, Checkpoint, Evaluation,
     Executor, Flow, GenerationView, Individual, Nsga2, Nsga3, Observer, Parallel, Problem,
@@ -36,8 +34,9 @@ use serde_json::Value;
 
 use crate::half_car::{self, HalfCarIndicators, HalfCarSim};
 use crate::output::{self, Entries, IndicatorValues, Number, Provenance, StabilityDocument};
+use crate::scenario::controller::{KeyValue, KindVisitor, LawModel};
 use crate::scenario::tunable::{self, Scale, Tunable, Variable};
-use crate::scenario::{ControllerKind, ControllerSpec, InputError, Scenario, TuningSpec};
+use crate::scenario::{ControllerKind, ControllerSpec, InputError, Kind, Scenario, TuningSpec};
 use crate::simulate;
 use crate::table::{Column, Table};
 use crate::units::{self, Unit, Units};
@@ -165,7 +164,7 @@ enum Engine {
 pub struct TuningProblem {
     scenario: Scenario,
     engine: Engine,
-    tunable: &'static dyn Tunable,
+    tunable: Tunable,
     /// The controller every candidate starts from (its untuned parameters).
     base: ControllerSpec,
     variables: Vec<Variable>,
@@ -293,7 +292,7 @@ impl TuningProblem {
     fn variables_of(
         scenario: &Scenario,
         kind: ControllerKind,
-        tunable: &dyn Tunable,
+        tunable: Tunable,
     ) -> Result<Vec<Variable>, InputError> {
         tunable
             .variables(&scenario.tuning().bounds_for(kind))
@@ -318,13 +317,16 @@ impl TuningProblem {
         let t = scenario.tuning();
         let file = scenario.file_name();
         let tunable = kind.tunable().ok_or_else(|| {
-            InputError(
-                "--controller: the passive car has no gains to tune; expected smc, hosmc, skyhook or lqr"
-                    .into(),
-            )
+            let kinds: Vec<&str> = tunable::tunable_kinds().map(|t| t.kind().name()).collect();
+            let (last, init) = kinds.split_last().expect("some kind is tunable");
+            InputError(format!(
+                "--controller: kind \"{}\" has no gains to tune; expected {} or {last}",
+                kind.name(),
+                init.join(", ")
+            ))
         })?;
         let variables = Self::variables_of(scenario, kind, tunable)?;
-        let base = tunable::tuning_base(kind, scenario.controller());
+        let base = kind.tuning_base(scenario.controller());
         // a controller the scenario cannot build at all is refused here, not per candidate
         scenario.build_controller(&base)?;
         if t.stability_constraint() && tunable.constraint_count() == 0 {
@@ -505,24 +507,16 @@ impl TuningProblem {
                 )
             })
             .collect();
-        let mut fixed: Vec<String> = self
+        let fixed: Vec<String> = self
             .base
-            .parameters()
+            .keys()
             .into_iter()
-            .filter(|(k, _, _)| !self.variables.iter().any(|v| v.parameter.name == *k))
-            .map(|(k, v, u)| format!("{k} = {v} {u}"))
+            .filter(|(k, _)| !self.variables.iter().any(|v| v.parameter.name == *k))
+            .map(|(k, v)| match v {
+                KeyValue::Num(v, u) => format!("{k} = {v} {u}"),
+                KeyValue::Text(t) => format!("{k} = {t}"),
+            })
             .collect();
-        if let ControllerSpec::Smc { switching, .. } = self.base {
-            fixed.push(match switching {
-                ridelab_control::Switching::Sign => "switching = sign".into(),
-                ridelab_control::Switching::Saturation { boundary_layer } => {
-                    format!("switching = sat (boundary_layer = {boundary_layer} m/s)")
-                }
-                ridelab_control::Switching::Sigmoid { boundary_layer } => {
-                    format!("switching = sigmoid (boundary_layer = {boundary_layer} m/s)")
-                }
-            });
-        }
         let mut s = tuned.join(", ");
         if !fixed.is_empty() {
             s += &format!("; fixed: {}", fixed.join(", "));
@@ -606,62 +600,42 @@ impl TuningProblem {
         xs: &[Vec<f64>],
         fast: bool,
     ) -> Vec<Option<Indicators>> {
-        let m = self.scenario.nominal_model();
-        match self.tunable.kind() {
-            ControllerKind::Smc => self.lanes_of::<L, _, _, _>(
-                sim,
-                xs,
-                fast,
-                |s| match *s {
-                    ControllerSpec::Smc {
-                        alpha,
-                        k,
-                        switching,
-                    } => Smc::new(m, alpha, k, switching),
-                    ref other => unreachable!("an smc tuning built {other:?}"),
-                },
-                SmcLanes::new,
-                packed_lanes,
-            ),
-            ControllerKind::Hosmc => self.lanes_of::<L, _, _, _>(
-                sim,
-                xs,
-                fast,
-                |s| match *s {
-                    ControllerSpec::SuperTwisting { alpha, k1, k2 } => {
-                        SuperTwisting::new(m, alpha, k1, k2)
-                    }
-                    ref other => unreachable!("a hosmc tuning built {other:?}"),
-                },
-                SuperTwistingLanes::new,
-                packed_lanes,
-            ),
-            ControllerKind::Skyhook => self.lanes_of::<L, _, _, _>(
-                sim,
-                xs,
-                fast,
-                |s| match *s {
-                    ControllerSpec::Skyhook { c_sky, c_ground } => Skyhook::new(c_sky, c_ground),
-                    ref other => unreachable!("a skyhook tuning built {other:?}"),
-                },
-                |c| Ok(SkyhookLanes::new(c)),
-                packed_lanes,
-            ),
-            ControllerKind::Lqr => self.lanes_of::<L, _, _, _>(
-                sim,
-                xs,
-                fast,
-                |s| {
-                    // a design that fails (no stabilising solution) makes the candidate
-                    // infeasible, like a diverged loop
-                    let gain = self.scenario.lqr_gain(s).map_err(|_| ())?;
-                    Lqr::new(gain).map_err(|_| ())
-                },
-                |c| Ok(LqrLanes::new(c)),
-                packed_lanes,
-            ),
-            ControllerKind::Passive => unreachable!("the passive car is not tunable"),
+        struct Bank<'a, const L: usize> {
+            problem: &'a TuningProblem,
+            sim: &'a Simulator,
+            xs: &'a [Vec<f64>],
+            fast: bool,
         }
+        impl<const L: usize> KindVisitor for Bank<'_, L> {
+            type Out = Vec<Option<Indicators>>;
+            fn visit<K: Kind>(self) -> Self::Out {
+                let s = &self.problem.scenario;
+                let vehicle = s.nominal_vehicle();
+                let on = LawModel {
+                    model: s.nominal_model(),
+                    quarter_car: Some((&vehicle, s.sample_time())),
+                };
+                // a candidate whose law cannot be built (an LQR design without a
+                // stabilising solution) is infeasible, like a diverged loop
+                self.problem.lanes_of::<L, K::Law, K::Bank<L>, String>(
+                    self.sim,
+                    self.xs,
+                    self.fast,
+                    |spec| {
+                        let k = spec.as_kind::<K>().ok_or("a tuning builds its own kind")?;
+                        k.law(&on)
+                    },
+                    K::bank,
+                    packed_lanes,
+                )
+            }
+        }
+        self.tunable.kind().visit(Bank::<L> {
+            problem: self,
+            sim,
+            xs,
+            fast,
+        })
     }
 
     #[allow(clippy::too_many_arguments)]

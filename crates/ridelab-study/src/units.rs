@@ -192,16 +192,10 @@ impl Units {
     /// The units of the keys of [`crate::output::StabilityDocument`] for `spec`
     /// (`stability.KEY`; none for kinds without stability conditions).
     pub fn stability(&mut self, spec: &ControllerSpec) {
-        let margins: &[(&str, &str)] = match spec {
-            ControllerSpec::SuperTwisting { .. } => &[
-                // compared with 2Δ (m/s²) as the paper writes it: see docs/assumptions.md
-                ("stability.k1_minus_2delta", "m^0.5/s^1.5"),
-                ("stability.k2_bound", "m/s^3"),
-                ("stability.k2_minus_k2_bound", "m/s^3"),
-            ],
-            ControllerSpec::Smc { .. } => &[("stability.k_minus_delta", "m/s^2")],
-            _ => return,
-        };
+        let margins = spec.kind().stability_units();
+        if margins.is_empty() {
+            return;
+        }
         self.extend([
             ("stability.disturbance_bound", "N"),
             ("stability.delta", "m/s^2"),

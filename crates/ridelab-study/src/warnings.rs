@@ -29,7 +29,6 @@
 //! A run that diverges is an error, not a warning; when the stability conditions were met,
 //! its message says that they do not cover the sampled loop ([`diverged_note`]).
 
-use ridelab_control::Switching;
 use ridelab_model::{Disturbance, Road};
 use ridelab_sim::{Indicators, Trace};
 use serde::Serialize;
@@ -308,27 +307,7 @@ pub fn sliding_band(
     disturbance_hz: f64,
     ts: f64,
 ) -> Option<f64> {
-    match *spec {
-        ControllerSpec::Smc { k, switching, .. } => {
-            let sample = (k + delta) * ts;
-            Some(match switching {
-                Switching::Sign => sample,
-                Switching::Saturation { boundary_layer } => {
-                    boundary_layer * delta / k.max(f64::MIN_POSITIVE) + sample
-                }
-                Switching::Sigmoid { boundary_layer } => {
-                    boundary_layer * delta / (k - delta).max(f64::MIN_POSITIVE) + sample
-                }
-            })
-        }
-        ControllerSpec::SuperTwisting { k1, k2, .. } => {
-            let rate = k2 + 2.0 * std::f64::consts::PI * disturbance_hz * delta;
-            Some(2.0 * rate * ts * ts + (rate * ts / k1.max(f64::MIN_POSITIVE)).powi(2))
-        }
-        ControllerSpec::Passive | ControllerSpec::Skyhook { .. } | ControllerSpec::Lqr { .. } => {
-            None
-        }
-    }
+    spec.sliding_band(delta, disturbance_hz, ts)
 }
 
 /// Warnings about one run of `spec` on `scenario`: [`scenario`]'s, then those of the
@@ -510,12 +489,9 @@ pub fn of_run(s: &Scenario, spec: &ControllerSpec, trace: &Trace, i: &Indicators
 /// they are continuous-time sufficient conditions and say nothing of the sampled loop.
 pub fn diverged_note(s: &Scenario, spec: &ControllerSpec) -> Option<String> {
     let st = s.stability(spec).filter(|st| st.satisfied)?;
-    let alpha_ts = match *spec {
-        ControllerSpec::Smc { alpha, .. } | ControllerSpec::SuperTwisting { alpha, .. } => {
-            alpha * s.sample_time()
-        }
-        _ => f64::NAN,
-    };
+    let alpha_ts = spec
+        .alpha()
+        .map_or(f64::NAN, |alpha| alpha * s.sample_time());
     Some(format!(
         "the stability conditions (docs/model.md §4, Δ = {:.6} m/s²) are met, yet the sampled loop diverged: they are sufficient conditions for the continuous-time loop and say nothing about sampling at Ts = {} s; check α·Ts (= {alpha_ts:.3}), Ts against the car's fastest mode ({:.3} Hz), [actuator] and [controller.nominal]",
         st.delta,

@@ -72,7 +72,7 @@ fn check_units(doc: &Value, skip: &[&str]) {
 #[test]
 fn indicators_json_gives_every_number_a_unit_of_the_table() {
     let paper = Scenario::paper();
-    for kind in ControllerKind::ALL {
+    for &kind in ControllerKind::ALL {
         let spec = ControllerSpec::default_for(kind);
         let s = paper.with_controller(spec).unwrap();
         let run = simulate::run(&s, &spec).unwrap();

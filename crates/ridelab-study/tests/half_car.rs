@@ -18,7 +18,7 @@ use ridelab_model::{
 };
 use ridelab_sim::{CommandPath, LoopConfig, Sensors, Simulator, Trace};
 use ridelab_study::half_car::{self, HalfCarSetup};
-use ridelab_study::scenario::ControllerSpec;
+use ridelab_study::scenario::{ControllerSpec, HosmcSpec, LqrSpec, PassiveSpec, SkyhookSpec};
 
 const TS: f64 = 1e-3;
 const N: usize = 3001;
@@ -150,17 +150,17 @@ fn decoupled_half_car_is_two_quarter_cars_passive_and_skyhook() {
         },
     ] {
         check(
-            ControllerSpec::Passive,
+            ControllerSpec::Passive(PassiveSpec),
             [AnyController::Passive(Passive); 2],
             act,
             1e-10,
         );
         let sky = Skyhook::new(2000.0, 300.0).unwrap();
         check(
-            ControllerSpec::Skyhook {
+            ControllerSpec::Skyhook(SkyhookSpec {
                 c_sky: 2000.0,
                 c_ground: 300.0,
-            },
+            }),
             [AnyController::Skyhook(sky); 2],
             act,
             1e-10,
@@ -176,7 +176,7 @@ fn decoupled_half_car_is_two_quarter_cars_super_twisting() {
         AnyController::SuperTwisting(SuperTwisting::new(nominal(&c), alpha, k1, k2).unwrap())
     });
     check(
-        ControllerSpec::SuperTwisting { alpha, k1, k2 },
+        ControllerSpec::Hosmc(HosmcSpec { alpha, k1, k2 }),
         laws,
         ActuatorModel::Ideal,
         1e-10,
@@ -192,7 +192,7 @@ fn indicators_follow_their_definitions() {
         &setup(p, ActuatorModel::Ideal),
         &road,
         &d,
-        &ControllerSpec::Passive,
+        &ControllerSpec::Passive(PassiveSpec),
         true,
     )
     .unwrap();
@@ -271,15 +271,16 @@ fn lqr_runs_on_the_whole_car_and_beats_passive_on_comfort() {
     let road = Road::Bump(Bump::paper());
     let d = Disturbance::None;
     let s = setup(p, ActuatorModel::Ideal);
-    let lqr = ControllerSpec::Lqr {
+    let lqr = ControllerSpec::Lqr(LqrSpec {
         q_acceleration: 1.0,
         q_travel: 1e4,
         q_tire: 2.5e4,
         q_velocity: 0.0,
         r: 1e-6,
-    };
+    });
     let run = half_car::run(&s, &road, &d, &lqr, false).unwrap();
-    let passive = half_car::run(&s, &road, &d, &ControllerSpec::Passive, false).unwrap();
+    let passive =
+        half_car::run(&s, &road, &d, &ControllerSpec::Passive(PassiveSpec), false).unwrap();
     let k = run.lqr_gain.expect("the gain is reported");
     // c = −K·x at every sample (the state recovered exactly from ideal corners)
     for j in [0, 1500, 2999] {

@@ -22,7 +22,7 @@ use ridelab_sim::frequency::{grid, passive_response as quarter_response};
 use ridelab_sim::{CommandPath, Sensors};
 use ridelab_study::half_car::frequency::{self, SIGNALS};
 use ridelab_study::half_car::HalfCarSetup;
-use ridelab_study::scenario::ControllerSpec;
+use ridelab_study::scenario::{ControllerSpec, PassiveSpec};
 
 fn setup(p: HalfCarParams, speed: f64) -> HalfCarSetup {
     HalfCarSetup {
@@ -113,8 +113,13 @@ fn sampled_passive_gains_equal_the_exact_response() {
     let s = setup(HalfCarParams::DEFAULT, 20.0);
     let plant = frequency::plant(&s).unwrap();
     for f in grid(0.5, 20.0, 8) {
-        let g = frequency::measure(&s, &Disturbance::None, &ControllerSpec::Passive, (0.005, f))
-            .unwrap();
+        let g = frequency::measure(
+            &s,
+            &Disturbance::None,
+            &ControllerSpec::Passive(PassiveSpec),
+            (0.005, f),
+        )
+        .unwrap();
         let h = frequency::passive_response(&plant, 20.0, f).unwrap();
         for (i, name) in SIGNALS.iter().enumerate() {
             match h[i] {

@@ -15,7 +15,9 @@
 
 use ridelab_control::Switching;
 use ridelab_study::half_car::{self, HalfCarIndicators};
-use ridelab_study::scenario::ControllerSpec;
+use ridelab_study::scenario::{
+    ControllerSpec, HosmcSpec, LqrSpec, PassiveSpec, SkyhookSpec, SmcSpec,
+};
 use ridelab_study::Scenario;
 
 const CAR: &str = include_str!("../../../scenarios/half-car.toml");
@@ -51,12 +53,12 @@ fn candidates(kind: &str, count: usize, invalid: usize) -> Vec<ControllerSpec> {
             let f =
                 10f64.powf(i as f64 / count as f64 - 0.5) * if i == invalid { -1.0 } else { 1.0 };
             match kind {
-                "passive" => ControllerSpec::Passive,
-                "skyhook" => ControllerSpec::Skyhook {
+                "passive" => ControllerSpec::Passive(PassiveSpec),
+                "skyhook" => ControllerSpec::Skyhook(SkyhookSpec {
                     c_sky: 1500.0 * f,
                     c_ground: 100.0 * f.abs(),
-                },
-                "smc" => ControllerSpec::Smc {
+                }),
+                "smc" => ControllerSpec::Smc(SmcSpec {
                     alpha: 5.0 * f,
                     k: 0.5,
                     switching: if i % 2 == 0 {
@@ -66,19 +68,19 @@ fn candidates(kind: &str, count: usize, invalid: usize) -> Vec<ControllerSpec> {
                             boundary_layer: 0.05,
                         }
                     },
-                },
-                "hosmc" => ControllerSpec::SuperTwisting {
+                }),
+                "hosmc" => ControllerSpec::Hosmc(HosmcSpec {
                     alpha: 5.0,
                     k1: 2.0 * f,
                     k2: 1.0,
-                },
-                _ => ControllerSpec::Lqr {
+                }),
+                _ => ControllerSpec::Lqr(LqrSpec {
                     q_acceleration: 1.0,
                     q_travel: 1e4 * f.abs(),
                     q_tire: 1.0,
                     q_velocity: 1.0,
                     r: 1e-6 * f,
-                },
+                }),
             }
         })
         .collect()
@@ -133,9 +135,11 @@ fn lanes_equal_single_runs_on_the_realistic_loop_with_comfort() {
 fn a_bank_of_only_invalid_candidates_gives_none_for_each() {
     let sim = half_car::prepare(&scenario(false), false).unwrap();
     let specs: Vec<_> = (0..5)
-        .map(|i| ControllerSpec::Skyhook {
-            c_sky: -1.0 - i as f64,
-            c_ground: 0.0,
+        .map(|i| {
+            ControllerSpec::Skyhook(SkyhookSpec {
+                c_sky: -1.0 - i as f64,
+                c_ground: 0.0,
+            })
         })
         .collect();
     assert_eq!(sim.evaluate(&specs), vec![None; 5]);

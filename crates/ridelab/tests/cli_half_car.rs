@@ -216,7 +216,7 @@ fn bad_half_car_inputs_name_the_key() {
         ("vehicle.model=\"tricycle\"", "[vehicle] model"),
         (
             "controller.nominal.sprung_mass=700",
-            "[controller.nominal]: the controller's model is read by smc, hosmc and lqr",
+            "[controller.nominal]: the controller's model is read by kinds \"smc\", \"hosmc\" and \"lqr\"",
         ),
     ] {
         let out = d.path().join("never");

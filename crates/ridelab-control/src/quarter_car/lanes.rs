@@ -21,8 +21,8 @@
 
 use super::{feedback_signals, hosmc, skyhook, smc};
 use crate::{
-    lqr, Controller, Lqr, Measurement, NominalModel, ParamError, Real, Reference, Signals, Skyhook,
-    Smc, SuperTwisting, Switching,
+    lqr, Controller, Lqr, Measurement, NominalModel, ParamError, Passive, Real, Reference, Signals,
+    Skyhook, Smc, SuperTwisting, Switching,
 };
 
 /// `L` controllers advanced together, one command per lane per sample.
@@ -402,6 +402,38 @@ impl<const L: usize> Lanes<L> for SmcLanes<L> {
     }
     fn signals(&self, lane: usize) -> Signals {
         self.last.get(lane)
+    }
+}
+
+/// `L` passive cars: every command is 0 N, as [`Passive`]'s (so that every kind has a
+/// bank).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PassiveLanes<const L: usize>;
+
+impl<const L: usize> PassiveLanes<L> {
+    /// Gather `L` passive cars.
+    pub fn new(_: &[Passive; L]) -> Self {
+        Self
+    }
+}
+
+impl<const L: usize> Lanes<L> for PassiveLanes<L> {
+    fn reset(&mut self) {}
+    #[inline(always)]
+    fn commands(&mut self, _: &[[f64; L]; 4], _: &Reference, _: f64) -> [f64; L] {
+        [0.0; L]
+    }
+    fn signals(&self, _: usize) -> Signals {
+        Signals::default()
+    }
+}
+
+impl<const L: usize> PackedLanes<L> for PassiveLanes<L> {
+    type Packed<V: Real> = ();
+    fn pack<V: Real>(&self, _: impl Fn(&[f64; L]) -> V) {}
+    #[inline(always)]
+    fn packed_commands<V: Real>(_: &mut (), _: &[V; 4], _: &Reference, _: f64) -> (V, Option<V>) {
+        (V::splat(0.0), None)
     }
 }
 

@@ -17,7 +17,7 @@ use ridelab_controller::params::{self, Causality, RidelabNominal, RidelabParams,
 use ridelab_controller::Controller;
 
 use crate::half_car::{self, LawParts};
-use crate::scenario::{ControllerSpec, InputError, Scenario};
+use crate::scenario::{InputError, Scenario};
 
 /// The files that the caller carries (`ridelab-embed` for the binary).
 #[derive(Clone, Copy, Debug)]
@@ -79,41 +79,11 @@ pub fn params(scenario: &Scenario) -> Result<RidelabParams, InputError> {
     let spec = *scenario.controller();
     let bad = |e: &dyn std::fmt::Display| InputError(format!("{}: {e}", scenario.file_name()));
     let mut p = RidelabParams {
-        kind: match spec {
-            ControllerSpec::Passive => params::RIDELAB_KIND_PASSIVE,
-            ControllerSpec::Smc { .. } => params::RIDELAB_KIND_SMC,
-            ControllerSpec::SuperTwisting { .. } => params::RIDELAB_KIND_HOSMC,
-            ControllerSpec::Skyhook { .. } => params::RIDELAB_KIND_SKYHOOK,
-            ControllerSpec::Lqr { .. } => params::RIDELAB_KIND_LQR,
-        },
         corners: if scenario.half_car().is_some() { 2 } else { 1 },
         sample_time: scenario.sample_time(),
         ..RidelabParams::default()
     };
-    match spec {
-        ControllerSpec::Passive | ControllerSpec::Lqr { .. } => {}
-        ControllerSpec::Smc {
-            alpha,
-            k,
-            switching,
-        } => {
-            p.alpha = alpha;
-            p.k = k;
-            (p.switching, p.boundary_layer) = match switching {
-                ridelab_control::Switching::Sign => (params::RIDELAB_SWITCHING_SIGN, 0.0),
-                ridelab_control::Switching::Saturation { boundary_layer } => {
-                    (params::RIDELAB_SWITCHING_SAT, boundary_layer)
-                }
-                ridelab_control::Switching::Sigmoid { boundary_layer } => {
-                    (params::RIDELAB_SWITCHING_SIGMOID, boundary_layer)
-                }
-            };
-        }
-        ControllerSpec::SuperTwisting { alpha, k1, k2 } => {
-            (p.alpha, p.k1, p.k2) = (alpha, k1, k2);
-        }
-        ControllerSpec::Skyhook { c_sky, c_ground } => (p.c_sky, p.c_ground) = (c_sky, c_ground),
-    }
+    spec.export(&mut p);
     if scenario.half_car().is_some() {
         let setup = half_car::setup(scenario)?;
         match half_car::law_parts(&setup, &spec).map_err(|e| bad(&e))? {
@@ -125,7 +95,8 @@ pub fn params(scenario: &Scenario) -> Result<RidelabParams, InputError> {
         }
     } else {
         p.nominal[0] = nominal(&scenario.nominal_model());
-        if let ControllerSpec::Lqr { .. } = spec {
+        // a law designed on the whole car carries its gain
+        if spec.whole_car_weights().is_some() {
             let k = scenario.lqr_gain(&spec)?;
             p.gain[0][..4].copy_from_slice(&k);
         }

@@ -13,10 +13,9 @@
 
 pub mod frequency;
 
-use ridelab_control::lanes::{SkyhookLanes, SmcLanes, SuperTwistingLanes};
 use ridelab_control::mimo::{MultiController, PerCorner, StateFeedback, StateFeedbackLanes};
-use ridelab_control::{AnyController, NominalModel, Passive, Skyhook, Smc, SuperTwisting};
-use ridelab_design::{half_car_gain, HalfCarLqrWeights, LqrWeights};
+use ridelab_control::{AnyController, NominalModel};
+use ridelab_design::{half_car_gain, HalfCarLqrWeights};
 use ridelab_model::half_car::{FRONT, REAR};
 use ridelab_model::{
     ActuatorModel, Delayed, Disturbance, HalfCar, HalfCarParams, HalfCarPlant, MimoOutputRow,
@@ -30,7 +29,8 @@ use ridelab_sim::mimo::{
 use ridelab_sim::{CommandPath, Diverged, LinearFilter, SimError};
 use serde::Serialize;
 
-use crate::scenario::ControllerSpec;
+use crate::scenario::controller::{KindVisitor, LawModel};
+use crate::scenario::{ControllerKind, ControllerSpec, Kind};
 use crate::table::{Column, Table};
 
 /// The recorded output rows, in the order of [`HalfCarPlant::output_matrices`].
@@ -304,22 +304,9 @@ pub enum LawParts {
 /// `setup.sample_time`); `ridelab export` writes them, the loop runs them.
 pub fn law_parts(setup: &HalfCarSetup, spec: &ControllerSpec) -> Result<LawParts, HalfCarError> {
     let nominal = HalfCar::new(setup.nominal)?;
-    if let ControllerSpec::Lqr {
-        q_acceleration,
-        q_travel,
-        q_tire,
-        q_velocity,
-        r,
-    } = *spec
-    {
+    if let Some(base) = spec.whole_car_weights() {
         let weights = HalfCarLqrWeights {
-            base: LqrWeights {
-                q_acceleration,
-                q_travel,
-                q_tire,
-                q_velocity,
-                r,
-            },
+            base,
             q_pitch_acceleration: setup.q_pitch_acceleration,
         };
         let design = half_car_gain(&setup.nominal, &weights, setup.sample_time)?;
@@ -365,23 +352,12 @@ fn law(
     setup: &HalfCarSetup,
     spec: &ControllerSpec,
 ) -> Result<(Law, Option<LqrGain>), HalfCarError> {
-    let err = |e: ridelab_control::ParamError| HalfCarError::Controller(e.to_string());
-    let corner = |m: NominalModel| -> Result<AnyController, HalfCarError> {
-        Ok(match *spec {
-            ControllerSpec::Passive => AnyController::Passive(Passive),
-            ControllerSpec::Smc {
-                alpha,
-                k,
-                switching,
-            } => AnyController::Smc(Smc::new(m, alpha, k, switching).map_err(err)?),
-            ControllerSpec::SuperTwisting { alpha, k1, k2 } => {
-                AnyController::SuperTwisting(SuperTwisting::new(m, alpha, k1, k2).map_err(err)?)
-            }
-            ControllerSpec::Skyhook { c_sky, c_ground } => {
-                AnyController::Skyhook(Skyhook::new(c_sky, c_ground).map_err(err)?)
-            }
-            ControllerSpec::Lqr { .. } => unreachable!("the LQR is not a corner law"),
+    let corner = |model: NominalModel| -> Result<AnyController, HalfCarError> {
+        spec.law(&LawModel {
+            model,
+            quarter_car: None,
         })
+        .map_err(HalfCarError::Controller)
     };
     Ok(match law_parts(setup, spec)? {
         LawParts::Feedback { recover, gain } => (
@@ -795,47 +771,40 @@ fn corner_bank<C, const L: usize>(
 }
 
 /// Run `lanes` in lockstep on `sim`, recording into `rec`: packed in SIMD vectors when
-/// every lane has the same kind of law (a bank of [`SmcLanes`], [`SuperTwistingLanes`],
-/// [`SkyhookLanes`] per axle, or [`StateFeedbackLanes`]), else lane by lane. Either way
+/// every lane has the same kind of law (the kind's bank, [`Kind::bank`], per axle, or
+/// [`StateFeedbackLanes`]), else lane by lane. Either way
 /// each lane gives the bits of its law run alone ([`MimoSimulator::run_lanes`]).
 fn run_bank<const N: usize, const L: usize>(
     sim: &MimoSimulator<N, 2, 8>,
     mut lanes: [Law; L],
     rec: &mut HalfCarSums<L>,
 ) -> [Result<(), Diverged>; L] {
-    if let Some(b) = corner_bank(&lanes, |c| match c {
-        AnyController::SuperTwisting(s) => Some(*s),
-        _ => None,
-    })
-    .and_then(|[f, r]| {
-        Some(PerCorner {
-            corners: [
-                SuperTwistingLanes::new(&f).ok()?,
-                SuperTwistingLanes::new(&r).ok()?,
-            ],
-        })
-    }) {
-        return sim.run_packed(&b, rec);
+    // a bank of corner laws of one kind (a lane of another kind ends that kind's try at
+    // once)
+    struct Packed<'a, const N: usize, const L: usize> {
+        sim: &'a MimoSimulator<N, 2, 8>,
+        lanes: &'a [Law; L],
+        rec: &'a mut HalfCarSums<L>,
     }
-    if let Some(b) = corner_bank(&lanes, |c| match c {
-        AnyController::Smc(s) => Some(*s),
-        _ => None,
-    })
-    .and_then(|[f, r]| {
-        Some(PerCorner {
-            corners: [SmcLanes::new(&f).ok()?, SmcLanes::new(&r).ok()?],
-        })
-    }) {
-        return sim.run_packed(&b, rec);
+    impl<const N: usize, const L: usize> KindVisitor for Packed<'_, N, L> {
+        type Out = Option<[Result<(), Diverged>; L]>;
+        fn visit<K: Kind>(self) -> Self::Out {
+            let [f, r] = corner_bank(self.lanes, K::of_any)?;
+            let b = PerCorner {
+                corners: [K::bank(&f).ok()?, K::bank(&r).ok()?],
+            };
+            Some(self.sim.run_packed(&b, self.rec))
+        }
     }
-    if let Some([f, r]) = corner_bank(&lanes, |c| match c {
-        AnyController::Skyhook(s) => Some(*s),
-        _ => None,
-    }) {
-        let b = PerCorner {
-            corners: [SkyhookLanes::new(&f), SkyhookLanes::new(&r)],
+    for kind in ControllerKind::ALL {
+        let packed = Packed {
+            sim,
+            lanes: &lanes,
+            rec: &mut *rec,
         };
-        return sim.run_packed(&b, rec);
+        if let Some(out) = kind.visit(packed) {
+            return out;
+        }
     }
     let feedback: Option<Vec<StateFeedback<8, 8, 2>>> = lanes
         .iter()

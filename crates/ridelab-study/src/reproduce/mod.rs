@@ -41,7 +41,7 @@ pub use crate::format::{secs, short, sig};
 pub use crate::labels::{controller_label, gains_text};
 use crate::output::{self, IndicatorValues, StabilityCheck};
 use crate::progress::Progress;
-use crate::scenario::{ControllerKind, ControllerSpec, InputError, Scenario};
+use crate::scenario::{ControllerKind, ControllerSpec, InputError, PassiveSpec, Scenario};
 use crate::simulate::{self, Run};
 use crate::table::{Column, Table};
 use crate::tune::{self, TuningProblem};
@@ -561,7 +561,7 @@ pub fn run_study(settings: &Settings, progress: &dyn Progress) -> anyhow::Result
     let t0 = Instant::now();
     let sim = scenario.simulator_with(true)?;
     let specs: [(&'static str, Gains, ControllerSpec); 5] = [
-        ("passive", Gains::None, ControllerSpec::Passive),
+        ("passive", Gains::None, ControllerSpec::Passive(PassiveSpec)),
         ("smc-paper", Gains::Paper, smc.paper),
         ("hosmc-paper", Gains::Paper, hosmc.paper),
         ("smc-tuned", Gains::Tuned, smc.tuned),

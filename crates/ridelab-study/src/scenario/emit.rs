@@ -7,13 +7,12 @@
 //! writing them would pin them), and `[tuning.bounds]` only the bounds given (the defaults
 //! depend on the kind tuned; those of the scenario's own kind are written as a comment).
 
-use ridelab_control::Switching;
 use ridelab_model::{Disturbance, Road};
 
-use super::controller::switching_name;
+use super::controller::KeyValue;
 use super::raw::{self, Unit};
 use super::spec::{ActuatorKind, Distribution};
-use super::{ControllerSpec, Scenario, VEHICLE_KEYS};
+use super::{Scenario, VEHICLE_KEYS};
 
 /// A TOML float: shortest round-trip digits, exponent for very large or small magnitudes.
 fn float(x: f64) -> String {
@@ -207,16 +206,10 @@ pub(super) fn to_toml(s: &Scenario) -> String {
 
     w.table("controller");
     w.text("kind", s.controller.kind().name());
-    for (key, x, unit) in s.controller.parameters() {
-        w.num(key, x, unit);
-    }
-    if let ControllerSpec::Smc { switching, .. } = s.controller {
-        w.text("switching", switching_name(&switching));
-        match switching {
-            Switching::Sign => {}
-            Switching::Saturation { boundary_layer } | Switching::Sigmoid { boundary_layer } => {
-                w.num("boundary_layer", boundary_layer, raw::MPerS::NAME)
-            }
+    for (key, value) in s.controller.keys() {
+        match value {
+            KeyValue::Num(x, unit) => w.num(key, x, unit),
+            KeyValue::Text(t) => w.text(key, t),
         }
     }
     let overrides = s.nominal_overrides();
@@ -326,7 +319,7 @@ pub(super) fn to_toml(s: &Scenario) -> String {
         let unit = super::tunable::tuned_parameter(name).map_or("", |p| p.unit);
         w.key(name, floats(&[*lo, *hi]), unit);
     }
-    for tun in super::tunable::TUNABLE {
+    for tun in super::tunable::tunable_kinds() {
         let kind = tun.kind();
         let own: Vec<_> = t
             .kind_bounds

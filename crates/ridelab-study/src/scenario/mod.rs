@@ -46,9 +46,7 @@
 use std::fmt;
 use std::path::{Path, PathBuf};
 
-use ridelab_control::{
-    stability, AnyController, Lqr, NominalModel, Passive, Skyhook, Smc, Stability, SuperTwisting,
-};
+use ridelab_control::{stability, AnyController, NominalModel, Stability};
 use ridelab_model::{ActuatorModel, Disturbance, QuarterCar, QuarterCarParams, Road};
 use ridelab_sim::{CommandPath, LinearFilter, LoopConfig, Sensors, Simulator, Velocity};
 
@@ -60,13 +58,16 @@ pub mod spec;
 pub mod tunable;
 mod validate;
 
-pub use controller::{ControllerKind, ControllerSpec, DEFAULT_BOUNDARY_LAYER};
+pub use controller::{
+    ControllerKind, ControllerSpec, HosmcSpec, Kind, LqrSpec, PassiveSpec, SkyhookSpec, SmcSpec,
+    DEFAULT_BOUNDARY_LAYER,
+};
 pub use road::{CsvSource, RoadSpec};
 pub use spec::{
     ActuatorKind, ActuatorSpec, Distribution, Domain, FrequencySpec, ParamKey, SensorSpec,
     TuningSpec, UncertaintySpec, VelocitySource, INDICATOR_NAMES, PAPER_OBJECTIVES,
 };
-pub use tunable::{Scale, Tunable, TunedParameter, Variable};
+pub use tunable::{tunable_kinds, Scale, Tunable, TunedParameter, Variable};
 
 /// Bad input: the message names the file, the key and what was expected.
 #[derive(Debug)]
@@ -617,51 +618,25 @@ impl Scenario {
         spec.check().map_err(|(k, what)| {
             InputError(format!("{}: [controller] {k}: {what}", self.file_name()))
         })?;
-        let m = self.nominal_model();
-        let c = match *spec {
-            ControllerSpec::Passive => Ok(AnyController::Passive(Passive)),
-            ControllerSpec::Smc {
-                alpha,
-                k,
-                switching,
-            } => Smc::new(m, alpha, k, switching).map(AnyController::Smc),
-            ControllerSpec::SuperTwisting { alpha, k1, k2 } => {
-                SuperTwisting::new(m, alpha, k1, k2).map(AnyController::SuperTwisting)
-            }
-            ControllerSpec::Skyhook { c_sky, c_ground } => {
-                Skyhook::new(c_sky, c_ground).map(AnyController::Skyhook)
-            }
-            ControllerSpec::Lqr { .. } => Lqr::new(self.lqr_gain(spec)?).map(AnyController::Lqr),
-        };
-        c.map_err(|e| InputError(format!("{}: [controller]: {e}", self.file_name())))
+        let vehicle = self.nominal_vehicle();
+        spec.law(&controller::LawModel {
+            model: self.nominal_model(),
+            quarter_car: Some((&vehicle, self.sample_time)),
+        })
+        .map_err(|e| InputError(format!("{}: [controller]: {e}", self.file_name())))
     }
 
     /// The LQR gain `K` (for `c = −K·m`: N/m, N·s/m, N/m, N·s/m) of an `lqr` `spec`:
     /// the discrete LQR design of docs/model.md §12 on [`Self::nominal_vehicle`] at
     /// [`Self::sample_time`]. Another kind is an error.
     pub fn lqr_gain(&self, spec: &ControllerSpec) -> Result<[f64; 4], InputError> {
-        let ControllerSpec::Lqr {
-            q_acceleration,
-            q_travel,
-            q_tire,
-            q_velocity,
-            r,
-        } = *spec
-        else {
+        let Some(lqr) = spec.as_kind::<controller::LqrSpec>() else {
             return Err(InputError(format!(
                 "kind \"{}\" has no LQR gain",
                 spec.kind().name()
             )));
         };
-        let weights = ridelab_design::LqrWeights {
-            q_acceleration,
-            q_travel,
-            q_tire,
-            q_velocity,
-            r,
-        };
-        ridelab_design::quarter_car_gain(&self.nominal_vehicle(), &weights, self.sample_time)
-            .map(|d| d.gain)
+        lqr.gain(&self.nominal_vehicle(), self.sample_time)
             .map_err(|e| InputError(format!("{}: [controller]: {e}", self.file_name())))
     }
 
@@ -704,15 +679,7 @@ impl Scenario {
     pub fn stability(&self, spec: &ControllerSpec) -> Option<Stability> {
         // Δ = D/ms with the plant's mass: the disturbance acts on the real car
         let delta = stability::delta(self.tuning.disturbance_bound, self.disturbed_mass());
-        match *spec {
-            ControllerSpec::Smc { k, .. } => Some(stability::smc(k, delta)),
-            ControllerSpec::SuperTwisting { k1, k2, .. } => {
-                Some(stability::super_twisting(k1, k2, delta))
-            }
-            ControllerSpec::Passive
-            | ControllerSpec::Skyhook { .. }
-            | ControllerSpec::Lqr { .. } => None,
-        }
+        spec.stability(delta)
     }
 
     /// The scenario with every default filled in, as TOML that reads back to an equal

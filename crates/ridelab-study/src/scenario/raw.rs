@@ -202,12 +202,12 @@ impl<'de> Deserialize<'de> for Text {
 /// A closed set of names (a `kind`, a switching function, …).
 pub trait Names {
     /// The accepted names, in the order they are listed in messages.
-    const NAMES: &'static [&'static str];
+    fn names() -> &'static [&'static str];
 }
 
 /// `"a" | "b" | "c"`: the names of `N` as a message lists them.
 pub fn choices<N: Names>() -> String {
-    N::NAMES
+    N::names()
         .iter()
         .map(|n| format!("\"{n}\""))
         .collect::<Vec<_>>()
@@ -238,7 +238,7 @@ impl<'de, N: Names> Deserialize<'de> for Choice<N> {
                 f.write_str(&choices::<N>())
             }
             fn visit_str<E: de::Error>(self, v: &str) -> Result<&'static str, E> {
-                N::NAMES
+                N::names()
                     .iter()
                     .find(|n| **n == v)
                     .copied()
@@ -352,7 +352,7 @@ impl<'de> Deserialize<'de> for TextList {
 macro_rules! names {
     ($($(#[$doc:meta])* $t:ident = [$($n:literal),*];)*) => {
         $( $(#[$doc])* #[derive(Clone, Copy, Debug)] pub struct $t;
-           impl Names for $t { const NAMES: &'static [&'static str] = &[$($n),*]; } )*
+           impl Names for $t { fn names() -> &'static [&'static str] { &[$($n),*] } } )*
     };
 }
 
@@ -365,8 +365,6 @@ names! {
     IsoClasses = ["A", "B", "C", "D", "E", "F", "G", "H"];
     /// `[disturbance] kind`.
     DisturbanceKinds = ["sine", "none"];
-    /// `[controller] kind`.
-    ControllerKinds = ["passive", "smc", "hosmc", "skyhook", "lqr"];
     /// `[controller] switching`.
     SwitchingNames = ["sign", "sat", "sigmoid"];
     /// `[actuator] kind`.
@@ -375,6 +373,17 @@ names! {
     VelocityNames = ["measured", "difference"];
     /// `[tuning] algorithm`.
     Algorithms = ["nsga2", "nsga3", "gamultiobj"];
+}
+
+/// `[controller] kind`: the names of [`super::ControllerKind::ALL`].
+#[derive(Clone, Copy, Debug)]
+pub struct ControllerKinds;
+
+impl Names for ControllerKinds {
+    fn names() -> &'static [&'static str] {
+        static NAMES: std::sync::OnceLock<Vec<&'static str>> = std::sync::OnceLock::new();
+        NAMES.get_or_init(super::ControllerKind::names)
+    }
 }
 
 // ---------------------------------------------------------------------------------------
@@ -531,49 +540,100 @@ impl RawDisturbance {
     }
 }
 
-/// `[controller]`, with its sub-table `[controller.nominal]`.
-#[derive(Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields, default, expecting = "a table")]
+/// `[controller]`, with its sub-table `[controller.nominal]`: the keys every kind
+/// shares, and the kind's own (read by its module, [`super::controller::Kind::Raw`]).
+#[derive(Debug, Default)]
 pub struct RawController {
     pub kind: Option<Choice<ControllerKinds>>,
-    pub alpha: Option<Num<PerSecond>>,
-    pub k: Option<Num<MPerS2>>,
-    pub switching: Option<Choice<SwitchingNames>>,
-    pub boundary_layer: Option<Num<MPerS>>,
-    pub k1: Option<Num<K1Unit>>,
-    pub k2: Option<Num<K2Unit>>,
-    pub c_sky: Option<Num<NsPerM>>,
-    pub c_ground: Option<Num<NsPerM>>,
-    pub q_acceleration: Option<Num<PerAcc2>>,
-    pub q_travel: Option<Num<PerM2>>,
-    pub q_tire: Option<Num<PerM2>>,
-    pub q_velocity: Option<Num<PerVel2>>,
-    pub r: Option<Num<PerN2>>,
+    /// The half car's LQR weight on the pitch acceleration (docs/model.md §14).
     pub q_pitch_acceleration: Option<Num<PerPitchAcc2>>,
     pub nominal: Option<RawVehicle>,
+    /// The other keys, for the kind to read.
+    pub keys: toml::Table,
+}
+
+impl<'de> Deserialize<'de> for RawController {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        #[derive(Deserialize)]
+        #[serde(expecting = "a table")]
+        struct Shared {
+            #[serde(default)]
+            kind: Option<Choice<ControllerKinds>>,
+            #[serde(default)]
+            q_pitch_acceleration: Option<Num<PerPitchAcc2>>,
+            #[serde(default)]
+            nominal: Option<RawVehicle>,
+            #[serde(flatten)]
+            keys: toml::Table,
+        }
+        let s = Shared::deserialize(d)?;
+        Ok(Self {
+            kind: s.kind,
+            q_pitch_acceleration: s.q_pitch_acceleration,
+            nominal: s.nominal,
+            keys: s.keys,
+        })
+    }
 }
 
 impl RawController {
     /// The keys given, besides `kind`.
-    pub fn given(&self) -> Vec<&'static str> {
-        given(&[
-            ("alpha", self.alpha.is_some()),
-            ("k", self.k.is_some()),
-            ("switching", self.switching.is_some()),
-            ("boundary_layer", self.boundary_layer.is_some()),
-            ("k1", self.k1.is_some()),
-            ("k2", self.k2.is_some()),
-            ("c_sky", self.c_sky.is_some()),
-            ("c_ground", self.c_ground.is_some()),
-            ("q_acceleration", self.q_acceleration.is_some()),
-            ("q_travel", self.q_travel.is_some()),
-            ("q_tire", self.q_tire.is_some()),
-            ("q_velocity", self.q_velocity.is_some()),
-            ("r", self.r.is_some()),
-            ("q_pitch_acceleration", self.q_pitch_acceleration.is_some()),
-            ("nominal", self.nominal.is_some()),
-        ])
+    pub fn given(&self) -> Vec<&str> {
+        let mut out: Vec<&str> = self.keys.keys().map(String::as_str).collect();
+        if self.q_pitch_acceleration.is_some() {
+            out.push("q_pitch_acceleration");
+        }
+        if self.nominal.is_some() {
+            out.push("nominal");
+        }
+        out
     }
+}
+
+/// The keys of the `#[derive(Deserialize)]` table `T` (the names serde gives
+/// `deserialize_struct`).
+pub fn keys_of<'de, T: Deserialize<'de>>() -> &'static [&'static str] {
+    struct Fields<'a>(&'a mut &'static [&'static str]);
+    impl<'de> Deserializer<'de> for Fields<'_> {
+        type Error = de::value::Error;
+        fn deserialize_any<V: Visitor<'de>>(self, _: V) -> Result<V::Value, Self::Error> {
+            Err(de::Error::custom("not a struct"))
+        }
+        fn deserialize_struct<V: Visitor<'de>>(
+            self,
+            _: &'static str,
+            fields: &'static [&'static str],
+            _: V,
+        ) -> Result<V::Value, Self::Error> {
+            *self.0 = fields;
+            Err(de::Error::custom("fields read"))
+        }
+        serde::forward_to_deserialize_any! {
+            bool i8 i16 i32 i64 i128 u8 u16 u32 u64 u128 f32 f64 char str string bytes
+            byte_buf option unit unit_struct newtype_struct seq tuple tuple_struct map enum
+            identifier ignored_any
+        }
+    }
+    let mut fields: &'static [&'static str] = &[];
+    let _ = T::deserialize(Fields(&mut fields));
+    fields
+}
+
+/// Read the table `value` at `path` (its table names, e.g. `["controller"]`) of `file`
+/// as `T`, with the messages of [`read`].
+pub fn read_at<T: serde::de::DeserializeOwned>(
+    value: Value,
+    file: &str,
+    path: &[&str],
+) -> Result<T, InputError> {
+    serde_path_to_error::deserialize(De(value)).map_err(|e| {
+        let segments: Vec<String> = path
+            .iter()
+            .map(|s| s.to_string())
+            .chain(e.path().iter().map(segment))
+            .collect();
+        describe(file, &segments, e.inner())
+    })
 }
 
 /// `[actuator]`.
@@ -935,18 +995,18 @@ pub fn parse_toml(text: &str, file: &str) -> Result<toml::Table, InputError> {
 /// Deserialize the tree; a failure names the file, the table and the key.
 pub fn read(root: toml::Table, file: &str) -> Result<RawScenario, InputError> {
     serde_path_to_error::deserialize(De(Value::Table(root))).map_err(|e| {
-        let segments: Vec<String> = e
-            .path()
-            .iter()
-            .map(|s| match s {
-                serde_path_to_error::Segment::Seq { index } => format!("[{index}]"),
-                serde_path_to_error::Segment::Map { key } => key.clone(),
-                serde_path_to_error::Segment::Enum { variant } => variant.clone(),
-                serde_path_to_error::Segment::Unknown => "?".into(),
-            })
-            .collect();
+        let segments: Vec<String> = e.path().iter().map(segment).collect();
         describe(file, &segments, e.inner())
     })
+}
+
+fn segment(s: &serde_path_to_error::Segment) -> String {
+    match s {
+        serde_path_to_error::Segment::Seq { index } => format!("[{index}]"),
+        serde_path_to_error::Segment::Map { key } => key.clone(),
+        serde_path_to_error::Segment::Enum { variant } => variant.clone(),
+        serde_path_to_error::Segment::Unknown => "?".into(),
+    }
 }
 
 /// The message for an error at `path` (table keys, then `[i]` for array elements).

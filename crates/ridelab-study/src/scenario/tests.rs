@@ -134,21 +134,21 @@ fn new_tables_are_typed() {
     let s = parse("[controller]\nkind = \"skyhook\"\n");
     assert_eq!(
         s.controller(),
-        &ControllerSpec::Skyhook {
+        &ControllerSpec::Skyhook(SkyhookSpec {
             c_sky: 60.0,
             c_ground: 0.0
-        }
+        })
     );
     let s = parse("[controller]\nkind = \"lqr\"\nq_tire = 1e5\n");
     assert_eq!(
         s.controller(),
-        &ControllerSpec::Lqr {
+        &ControllerSpec::Lqr(LqrSpec {
             q_acceleration: 1.0,
             q_travel: 1e4,
             q_tire: 1e5,
             q_velocity: 0.0,
             r: 1e-2
-        }
+        })
     );
     s.build_controller(s.controller()).unwrap();
     assert!(s
@@ -156,7 +156,7 @@ fn new_tables_are_typed() {
         .unwrap()
         .iter()
         .all(|k| k.is_finite()));
-    assert!(s.lqr_gain(&ControllerSpec::Passive).is_err());
+    assert!(s.lqr_gain(&ControllerSpec::Passive(PassiveSpec)).is_err());
 }
 
 #[test]
@@ -174,11 +174,11 @@ fn overrides_are_validated_like_the_file() {
     assert_eq!(s.controller().kind(), ControllerKind::Smc);
     assert_eq!(
         s.controller(),
-        &ControllerSpec::Smc {
+        &ControllerSpec::Smc(SmcSpec {
             alpha: 10.0,
             k: 0.8,
             switching: Switching::Sign
-        }
+        })
     );
     assert_eq!(s.sample_time(), 2e-3);
     assert_eq!(s.tuning().bound("k"), Some((0.0, 2.0)));
@@ -498,11 +498,11 @@ fn with_constructors_check_what_they_change() {
         .unwrap();
     assert_eq!(smc.controller().kind(), ControllerKind::Smc);
     let e = s
-        .with_controller(ControllerSpec::Smc {
+        .with_controller(ControllerSpec::Smc(SmcSpec {
             alpha: -1.0,
             k: 1.0,
             switching: Switching::Sign,
-        })
+        }))
         .unwrap_err()
         .0;
     assert!(e.contains("[controller] alpha") && e.contains("> 0"), "{e}");
@@ -533,7 +533,9 @@ fn with_constructors_check_what_they_change() {
     // a kind without a model drops [controller.nominal] with the old controller, and
     // the result is a valid scenario again (no nominal table for a passive car)
     let nominal = parse("[controller.nominal]\nsprung_mass = 2\n");
-    let passive = nominal.with_controller(ControllerSpec::Passive).unwrap();
+    let passive = nominal
+        .with_controller(ControllerSpec::Passive(PassiveSpec))
+        .unwrap();
     assert!(passive.nominal_overrides().is_empty());
     round_trip(&passive, None);
     let back = passive

@@ -17,8 +17,6 @@
 //! velocity weight as strong as the travel's). `alpha` is a decision variable of `smc`
 //! and `hosmc` only when `[tuning.bounds] alpha` is given, and comes last.
 
-use ridelab_control::{stability, Switching};
-
 use super::controller::{ControllerKind, ControllerSpec};
 use super::raw::{self, Unit};
 
@@ -48,7 +46,8 @@ pub struct TunedParameter {
 }
 
 impl TunedParameter {
-    const fn gain(name: &'static str, unit: &'static str, hi: f64) -> Self {
+    /// A gain searched on `[0, hi]`, linearly.
+    pub const fn gain(name: &'static str, unit: &'static str, hi: f64) -> Self {
         Self {
             name,
             unit,
@@ -57,7 +56,8 @@ impl TunedParameter {
             zero_allowed: true,
         }
     }
-    const fn weight(name: &'static str, unit: &'static str, lo: f64, hi: f64) -> Self {
+    /// A weight searched on `[lo, hi]` on a log10 scale.
+    pub const fn weight(name: &'static str, unit: &'static str, lo: f64, hi: f64) -> Self {
         Self {
             name,
             unit,
@@ -66,7 +66,8 @@ impl TunedParameter {
             zero_allowed: false,
         }
     }
-    const ALPHA: Self = Self {
+    /// The sliding surface's slope `α` (1/s): tuned only when `[tuning.bounds]` names it.
+    pub const ALPHA: Self = Self {
         name: "alpha",
         unit: raw::PerSecond::NAME,
         default_bounds: None,
@@ -125,31 +126,60 @@ impl Variable {
     }
 }
 
-/// A controller kind with parameters to tune.
-pub trait Tunable: Sync {
+/// A controller kind with parameters to tune (its [`ControllerKind::tuned_parameters`]
+/// are not empty): the decision vector and its constraints.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Tunable {
+    kind: ControllerKind,
+}
+
+impl ControllerKind {
+    /// The kind's [`Tunable`], `None` for a kind without parameters to tune (the passive
+    /// car).
+    pub fn tunable(self) -> Option<Tunable> {
+        (!self.tuned_parameters().is_empty()).then_some(Tunable { kind: self })
+    }
+}
+
+/// Every tunable kind, in order.
+pub fn tunable_kinds() -> impl Iterator<Item = Tunable> {
+    ControllerKind::ALL.iter().filter_map(|k| k.tunable())
+}
+
+impl Tunable {
     /// The kind.
-    fn kind(&self) -> ControllerKind;
+    pub fn kind(&self) -> ControllerKind {
+        self.kind
+    }
 
     /// The parameters, in the decision vector's order (optional ones last).
-    fn parameters(&self) -> &'static [TunedParameter];
+    pub fn parameters(&self) -> &'static [TunedParameter] {
+        self.kind.tuned_parameters()
+    }
 
     /// `spec` (of this kind) with parameter `name` set to `value`.
-    fn set(&self, spec: ControllerSpec, name: &str, value: f64) -> ControllerSpec;
+    pub fn set(&self, spec: ControllerSpec, name: &str, value: f64) -> ControllerSpec {
+        debug_assert_eq!(spec.kind(), self.kind);
+        spec.with(name, value)
+    }
 
     /// Number of stability constraints (docs/model.md §4); 0 for a kind without conditions.
-    fn constraint_count(&self) -> usize;
+    pub fn constraint_count(&self) -> usize {
+        self.kind.constraint_count()
+    }
 
     /// The stability constraints `g ≤ 0` of `spec` for `Δ = D/ms` (m/s²).
-    fn constraints(&self, spec: &ControllerSpec, delta: f64) -> Vec<f64>;
+    pub fn constraints(&self, spec: &ControllerSpec, delta: f64) -> Vec<f64> {
+        spec.constraints(delta)
+    }
 
     /// The decision variables with `given` bounds (from `[tuning.bounds]`, in the
     /// parameters' units) over the defaults; a bound of a parameter this kind does not
     /// tune is an error naming the kinds that do.
-    fn variables(&self, given: &[(&'static str, (f64, f64))]) -> Result<Vec<Variable>, String> {
+    pub fn variables(&self, given: &[(&'static str, (f64, f64))]) -> Result<Vec<Variable>, String> {
         for (name, _) in given {
             if !self.parameters().iter().any(|p| p.name == *name) {
-                let owners: Vec<&str> = TUNABLE
-                    .iter()
+                let owners: Vec<&str> = tunable_kinds()
                     .filter(|t| t.parameters().iter().any(|p| p.name == *name))
                     .map(|t| t.kind().name())
                     .collect();
@@ -180,7 +210,7 @@ pub trait Tunable: Sync {
 
     /// The controller at decision vector `x`: `base` (of this kind) with each variable's
     /// parameter set.
-    fn build(&self, base: ControllerSpec, variables: &[Variable], x: &[f64]) -> ControllerSpec {
+    pub fn build(&self, base: ControllerSpec, variables: &[Variable], x: &[f64]) -> ControllerSpec {
         variables.iter().zip(x).fold(base, |s, (v, &xi)| {
             self.set(s, v.parameter.name, v.value(xi))
         })
@@ -197,288 +227,71 @@ pub fn kinds_phrase(kinds: &[&str]) -> String {
     }
 }
 
-/// `smc`.
-pub struct SmcTuning;
-/// `hosmc`.
-pub struct HosmcTuning;
-/// `skyhook`.
-pub struct SkyhookTuning;
-/// `lqr`.
-pub struct LqrTuning;
-
-/// Every tunable kind.
-pub const TUNABLE: [&dyn Tunable; 4] = [&SmcTuning, &HosmcTuning, &SkyhookTuning, &LqrTuning];
-
-impl ControllerKind {
-    /// The kind's [`Tunable`], `None` for the passive car.
-    pub fn tunable(self) -> Option<&'static dyn Tunable> {
-        match self {
-            Self::Passive => None,
-            Self::Smc => Some(&SmcTuning),
-            Self::Hosmc => Some(&HosmcTuning),
-            Self::Skyhook => Some(&SkyhookTuning),
-            Self::Lqr => Some(&LqrTuning),
-        }
-    }
-}
-
 /// The parameter `name` of any tunable kind.
 pub fn tuned_parameter(name: &str) -> Option<TunedParameter> {
-    TUNABLE
-        .iter()
+    tunable_kinds()
         .flat_map(|t| t.parameters().iter())
         .find(|p| p.name == name)
         .copied()
 }
 
-impl Tunable for SmcTuning {
-    fn kind(&self) -> ControllerKind {
-        ControllerKind::Smc
-    }
-    fn parameters(&self) -> &'static [TunedParameter] {
-        const P: &[TunedParameter] = &[
-            TunedParameter::gain("k", raw::MPerS2::NAME, 5.0),
-            TunedParameter::ALPHA,
-        ];
-        P
-    }
-    fn set(&self, spec: ControllerSpec, name: &str, value: f64) -> ControllerSpec {
-        match (spec, name) {
-            (
-                ControllerSpec::Smc {
-                    alpha, switching, ..
-                },
-                "k",
-            ) => ControllerSpec::Smc {
-                alpha,
-                k: value,
-                switching,
-            },
-            (ControllerSpec::Smc { k, switching, .. }, "alpha") => ControllerSpec::Smc {
-                alpha: value,
-                k,
-                switching,
-            },
-            (s, n) => unreachable!("smc has no parameter {n} ({s:?})"),
-        }
-    }
-    fn constraint_count(&self) -> usize {
-        1
-    }
-    fn constraints(&self, spec: &ControllerSpec, delta: f64) -> Vec<f64> {
-        match *spec {
-            ControllerSpec::Smc { k, .. } => vec![delta - k],
-            ref s => unreachable!("not an smc: {s:?}"),
-        }
-    }
-}
-
-impl Tunable for HosmcTuning {
-    fn kind(&self) -> ControllerKind {
-        ControllerKind::Hosmc
-    }
-    fn parameters(&self) -> &'static [TunedParameter] {
-        const P: &[TunedParameter] = &[
-            TunedParameter::gain("k1", raw::K1Unit::NAME, 10.0),
-            TunedParameter::gain("k2", raw::K2Unit::NAME, 50.0),
-            TunedParameter::ALPHA,
-        ];
-        P
-    }
-    fn set(&self, spec: ControllerSpec, name: &str, value: f64) -> ControllerSpec {
-        let ControllerSpec::SuperTwisting {
-            mut alpha,
-            mut k1,
-            mut k2,
-        } = spec
-        else {
-            unreachable!("not a hosmc: {spec:?}")
-        };
-        match name {
-            "k1" => k1 = value,
-            "k2" => k2 = value,
-            "alpha" => alpha = value,
-            n => unreachable!("hosmc has no parameter {n}"),
-        }
-        ControllerSpec::SuperTwisting { alpha, k1, k2 }
-    }
-    fn constraint_count(&self) -> usize {
-        2
-    }
-    fn constraints(&self, spec: &ControllerSpec, d: f64) -> Vec<f64> {
-        let ControllerSpec::SuperTwisting { k1, k2, .. } = *spec else {
-            unreachable!("not a hosmc: {spec:?}")
-        };
-        let g2 = if k1 > 2.0 * d {
-            stability::super_twisting_k2_bound(k1, d) - k2
-        } else {
-            0.0
-        };
-        vec![2.0 * d - k1, g2]
-    }
-}
-
-impl Tunable for SkyhookTuning {
-    fn kind(&self) -> ControllerKind {
-        ControllerKind::Skyhook
-    }
-    fn parameters(&self) -> &'static [TunedParameter] {
-        const P: &[TunedParameter] = &[
-            TunedParameter::gain("c_sky", raw::NsPerM::NAME, 2000.0),
-            TunedParameter::gain("c_ground", raw::NsPerM::NAME, 2000.0),
-        ];
-        P
-    }
-    fn set(&self, spec: ControllerSpec, name: &str, value: f64) -> ControllerSpec {
-        let ControllerSpec::Skyhook {
-            mut c_sky,
-            mut c_ground,
-        } = spec
-        else {
-            unreachable!("not a skyhook: {spec:?}")
-        };
-        match name {
-            "c_sky" => c_sky = value,
-            "c_ground" => c_ground = value,
-            n => unreachable!("skyhook has no parameter {n}"),
-        }
-        ControllerSpec::Skyhook { c_sky, c_ground }
-    }
-    fn constraint_count(&self) -> usize {
-        0
-    }
-    fn constraints(&self, _: &ControllerSpec, _: f64) -> Vec<f64> {
-        vec![]
-    }
-}
-
-impl Tunable for LqrTuning {
-    fn kind(&self) -> ControllerKind {
-        ControllerKind::Lqr
-    }
-    fn parameters(&self) -> &'static [TunedParameter] {
-        const P: &[TunedParameter] = &[
-            TunedParameter::weight("q_acceleration", raw::PerAcc2::NAME, 1e-2, 1e2),
-            TunedParameter::weight("q_travel", raw::PerM2::NAME, 1e2, 1e6),
-            TunedParameter::weight("q_tire", raw::PerM2::NAME, 1e2, 1e6),
-            TunedParameter::weight("q_velocity", raw::PerVel2::NAME, 1e-2, 1e4),
-            TunedParameter::weight("r", raw::PerN2::NAME, 1e-4, 1.0),
-        ];
-        P
-    }
-    fn set(&self, spec: ControllerSpec, name: &str, value: f64) -> ControllerSpec {
-        let ControllerSpec::Lqr {
-            mut q_acceleration,
-            mut q_travel,
-            mut q_tire,
-            mut q_velocity,
-            mut r,
-        } = spec
-        else {
-            unreachable!("not an lqr: {spec:?}")
-        };
-        match name {
-            "q_acceleration" => q_acceleration = value,
-            "q_travel" => q_travel = value,
-            "q_tire" => q_tire = value,
-            "q_velocity" => q_velocity = value,
-            "r" => r = value,
-            n => unreachable!("lqr has no parameter {n}"),
-        }
-        ControllerSpec::Lqr {
-            q_acceleration,
-            q_travel,
-            q_tire,
-            q_velocity,
-            r,
-        }
-    }
-    fn constraint_count(&self) -> usize {
-        0
-    }
-    fn constraints(&self, _: &ControllerSpec, _: f64) -> Vec<f64> {
-        vec![]
-    }
-}
-
-/// The controller a tuning of `kind` starts from: the kind's defaults, with `α` and the
-/// switching function of `current` (the scenario's controller) where it has them.
-pub fn tuning_base(kind: ControllerKind, current: &ControllerSpec) -> ControllerSpec {
-    let alpha = match *current {
-        ControllerSpec::Smc { alpha, .. } | ControllerSpec::SuperTwisting { alpha, .. } => alpha,
-        ControllerSpec::Passive | ControllerSpec::Skyhook { .. } | ControllerSpec::Lqr { .. } => {
-            ControllerSpec::DEFAULT_ALPHA
-        }
-    };
-    match ControllerSpec::default_for(kind) {
-        ControllerSpec::Smc { k, .. } => ControllerSpec::Smc {
-            alpha,
-            k,
-            switching: match *current {
-                ControllerSpec::Smc { switching, .. } => switching,
-                _ => Switching::Sign,
-            },
-        },
-        ControllerSpec::SuperTwisting { k1, k2, .. } => {
-            ControllerSpec::SuperTwisting { alpha, k1, k2 }
-        }
-        other @ (ControllerSpec::Passive
-        | ControllerSpec::Skyhook { .. }
-        | ControllerSpec::Lqr { .. }) => {
-            if current.kind() == kind {
-                *current
-            } else {
-                other
-            }
-        }
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::scenario::controller::{HosmcSpec, LqrSpec, SmcSpec};
+    use ridelab_control::Switching;
+
+    fn smc() -> Tunable {
+        ControllerKind::Smc.tunable().unwrap()
+    }
+    fn hosmc() -> Tunable {
+        ControllerKind::Hosmc.tunable().unwrap()
+    }
+    fn lqr() -> Tunable {
+        ControllerKind::Lqr.tunable().unwrap()
+    }
 
     #[test]
     fn smc_and_hosmc_keep_their_decision_vectors() {
-        let v = SmcTuning.variables(&[]).unwrap();
+        let v = smc().variables(&[]).unwrap();
         assert_eq!(v.len(), 1);
         assert_eq!((v[0].parameter.name, v[0].bounds), ("k", (0.0, 5.0)));
-        let v = SmcTuning
+        let v = smc()
             .variables(&[("alpha", (2.0, 20.0)), ("k", (0.0, 2.0))])
             .unwrap();
         let names: Vec<String> = v.iter().map(|v| v.parameter.variable_name()).collect();
         assert_eq!(names, ["k", "alpha"]);
         let base = ControllerSpec::default_for(ControllerKind::Smc);
         assert_eq!(
-            SmcTuning.build(base, &v, &[0.7, 3.0]),
-            ControllerSpec::Smc {
+            smc().build(base, &v, &[0.7, 3.0]),
+            ControllerSpec::Smc(SmcSpec {
                 alpha: 3.0,
                 k: 0.7,
                 switching: Switching::Sign
-            }
+            })
         );
-        let v = HosmcTuning.variables(&[]).unwrap();
+        let v = hosmc().variables(&[]).unwrap();
         assert_eq!(
             v.iter().map(|v| v.bounds).collect::<Vec<_>>(),
             [(0.0, 10.0), (0.0, 50.0)]
         );
-        let s = HosmcTuning.build(ControllerSpec::default(), &v, &[2.0, 3.0]);
+        let s = hosmc().build(ControllerSpec::default(), &v, &[2.0, 3.0]);
         assert_eq!(
             s,
-            ControllerSpec::SuperTwisting {
+            ControllerSpec::Hosmc(HosmcSpec {
                 alpha: 10.0,
                 k1: 2.0,
                 k2: 3.0
-            }
+            })
         );
-        assert_eq!(HosmcTuning.constraints(&s, 0.5)[0], -1.0);
+        assert_eq!(hosmc().constraints(&s, 0.5)[0], -1.0);
     }
 
     #[test]
     fn bounds_of_another_kind_are_named() {
-        let e = SmcTuning.variables(&[("k1", (0.0, 1.0))]).unwrap_err();
+        let e = smc().variables(&[("k1", (0.0, 1.0))]).unwrap_err();
         assert_eq!(e, "k1 is a parameter of kind \"hosmc\", not of \"smc\"");
-        let e = LqrTuning.variables(&[("alpha", (1.0, 2.0))]).unwrap_err();
+        let e = lqr().variables(&[("alpha", (1.0, 2.0))]).unwrap_err();
         assert_eq!(
             e,
             "alpha is a parameter of kinds \"smc\" and \"hosmc\", not of \"lqr\""
@@ -487,16 +300,16 @@ mod tests {
 
     #[test]
     fn lqr_weights_on_a_log_scale() {
-        let v = LqrTuning.variables(&[("r", (1e-3, 1e-1))]).unwrap();
+        let v = lqr().variables(&[("r", (1e-3, 1e-1))]).unwrap();
         assert_eq!(v.len(), 5);
         assert_eq!(v[4].bounds, (-3.0, -1.0));
         assert_eq!(v[0].parameter.variable_name(), "log10_q_acceleration");
-        let s = LqrTuning.build(
+        let s = lqr().build(
             ControllerSpec::default_for(ControllerKind::Lqr),
             &v,
             &[0.0, 4.0, 2.0, -2.0, -2.0],
         );
-        let ControllerSpec::Lqr { q_travel, r, .. } = s else {
+        let ControllerSpec::Lqr(LqrSpec { q_travel, r, .. }) = s else {
             panic!()
         };
         assert_eq!((q_travel, r), (1e4, 1e-2));
@@ -514,8 +327,7 @@ mod tests {
 
     #[test]
     fn every_tunable_parameter_has_a_bounds_key() {
-        let t: toml::Table = TUNABLE
-            .iter()
+        let t: toml::Table = tunable_kinds()
             .flat_map(|t| t.parameters())
             .map(|p| {
                 (

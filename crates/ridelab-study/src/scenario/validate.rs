@@ -9,11 +9,10 @@
 use std::fmt;
 use std::path::Path;
 
-use ridelab_control::Switching;
 use ridelab_model::road::{IsoClass, IsoSettings};
 use ridelab_model::{Disturbance, HalfCarParams, QuarterCarParams, Road};
 
-use super::controller::{self, ControllerKind, ControllerSpec, DEFAULT_BOUNDARY_LAYER};
+use super::controller::{self, ControllerKind, ControllerSpec};
 use super::raw::{self, Num, RawScenario, Unit};
 use super::road::{self, CsvError, RoadSpec};
 use super::spec::{
@@ -26,7 +25,7 @@ use super::{HalfCarSpec, InputError, Nominal, Scenario};
 /// Messages about one table of one file.
 struct Ctx<'a> {
     file: &'a str,
-    table: &'static str,
+    table: &'a str,
 }
 
 impl Ctx<'_> {
@@ -100,6 +99,16 @@ impl Ctx<'_> {
             kinds_phrase(kinds)
         ))
     }
+}
+
+/// `kinds "smc", "hosmc" and "lqr"`: the kinds whose law reads a model of the car.
+fn model_users() -> String {
+    let users: Vec<&str> = ControllerKind::ALL
+        .iter()
+        .filter(|k| k.uses_model())
+        .map(|k| k.name())
+        .collect();
+    kinds_phrase(&users)
 }
 
 /// Validate a raw scenario; `dir` resolves a csv road's relative path.
@@ -197,7 +206,8 @@ pub(super) fn scenario(
     let (controller, nominal) = controller(file, raw_controller, &vehicle)?;
     if half_nominal_given && !controller.kind().uses_model() {
         return Err(ctx("controller.nominal").table_err(format!(
-            "the controller's model is read by smc, hosmc and lqr, not by \"{}\"; remove the table or choose one of those kinds",
+            "the controller's model is read by {}, not by \"{}\"; remove the table or choose one of those kinds",
+            model_users(),
             controller.kind().name()
         )));
     }
@@ -463,57 +473,37 @@ fn controller(
     };
     let kind = ControllerKind::parse(r.kind.map_or("hosmc", |c| c.0))
         .expect("the names of raw::ControllerKinds parse");
-    let given: Vec<&str> = r.given().into_iter().filter(|k| *k != "nominal").collect();
-    ctx.applies(kind.name(), &given, controller::KEY_OWNERS)?;
-    // each key given, else the kind's default (exhaustive over the kinds)
-    fn or<U>(given: Option<Num<U>>, default: f64) -> f64 {
-        given.map_or(default, |n| n.0)
+    if r.nominal.is_some() && !kind.uses_model() {
+        return Err(Ctx {
+            file,
+            table: "controller.nominal",
+        }
+        .table_err(format!(
+            "the controller's model is read by {}, not by \"{}\"; remove the table or choose one of those kinds",
+            model_users(),
+            kind.name()
+        )));
     }
-    let spec = match ControllerSpec::default_for(kind) {
-        ControllerSpec::Passive => ControllerSpec::Passive,
-        ControllerSpec::Smc { alpha, k, .. } => {
-            let sw = r.switching.map_or("sign", |c| c.0);
-            if r.boundary_layer.is_some() && sw == "sign" {
-                return Err(ctx.err(
-                    "boundary_layer",
-                    "only applies with switching = \"sat\" or \"sigmoid\", not with \"sign\"; remove it or choose one of those",
-                ));
-            }
-            let boundary_layer = or(r.boundary_layer, DEFAULT_BOUNDARY_LAYER);
-            ControllerSpec::Smc {
-                alpha: or(r.alpha, alpha),
-                k: or(r.k, k),
-                switching: match sw {
-                    "sign" => Switching::Sign,
-                    "sat" => Switching::Saturation { boundary_layer },
-                    "sigmoid" => Switching::Sigmoid { boundary_layer },
-                    other => unreachable!("raw::SwitchingNames has no {other}"),
-                },
+    // a key of another kind names that kind; a key of none is unknown
+    let owners = controller::key_owners();
+    for key in r.given() {
+        match owners.iter().find(|(k, _)| *k == key) {
+            Some((_, kinds)) if kinds.contains(&kind.name()) => {}
+            Some((_, kinds)) => return Err(ctx.not_of(key, kinds, kind.name())),
+            None => {
+                let mut expected: Vec<&str> = vec!["kind"];
+                expected.extend(owners.iter().map(|(k, _)| *k));
+                return Err(ctx.table_err(format!(
+                    "unknown key `{key}`; expected one of: {}",
+                    expected.join(", ")
+                )));
             }
         }
-        ControllerSpec::SuperTwisting { alpha, k1, k2 } => ControllerSpec::SuperTwisting {
-            alpha: or(r.alpha, alpha),
-            k1: or(r.k1, k1),
-            k2: or(r.k2, k2),
-        },
-        ControllerSpec::Skyhook { c_sky, c_ground } => ControllerSpec::Skyhook {
-            c_sky: or(r.c_sky, c_sky),
-            c_ground: or(r.c_ground, c_ground),
-        },
-        ControllerSpec::Lqr {
-            q_acceleration,
-            q_travel,
-            q_tire,
-            q_velocity,
-            r: weight,
-        } => ControllerSpec::Lqr {
-            q_acceleration: or(r.q_acceleration, q_acceleration),
-            q_travel: or(r.q_travel, q_travel),
-            q_tire: or(r.q_tire, q_tire),
-            q_velocity: or(r.q_velocity, q_velocity),
-            r: or(r.r, weight),
-        },
-    };
+    }
+    let spec = kind.read(file, r.keys).map_err(|e| match e {
+        controller::ReadError::Input(e) => e,
+        controller::ReadError::Value(key, what) => ctx.err(key, what),
+    })?;
     ctx.check(spec.check())?;
     let nominal = match r.nominal {
         None => Nominal::default(),
@@ -522,18 +512,6 @@ fn controller(
                 file,
                 table: "controller.nominal",
             };
-            if !kind.uses_model() {
-                let users: Vec<&str> = ControllerKind::ALL
-                    .iter()
-                    .filter(|k| k.uses_model())
-                    .map(|k| k.name())
-                    .collect();
-                return Err(nctx.table_err(format!(
-                    "the controller's model is read by {}, not by \"{}\"; remove the table or choose one of those kinds",
-                    kinds_phrase(&users),
-                    kind.name()
-                )));
-            }
             let n = raw_vehicle_values(&n);
             nctx.check(check_vehicle(&n.apply(vehicle)))?;
             n
@@ -705,18 +683,13 @@ fn tuning(
         }
         for (kind, table) in rb.kinds() {
             let Some(table) = table else { continue };
-            let tunable = super::tunable::TUNABLE
-                .iter()
+            let tunable = super::tunable::tunable_kinds()
                 .find(|t| t.kind().name() == kind)
                 .expect("raw::RawBounds has a table per tunable kind");
+            let table_name = format!("tuning.bounds.{kind}");
             let kctx = Ctx {
                 file,
-                table: match kind {
-                    "smc" => "tuning.bounds.smc",
-                    "hosmc" => "tuning.bounds.hosmc",
-                    "skyhook" => "tuning.bounds.skyhook",
-                    _ => "tuning.bounds.lqr",
-                },
+                table: &table_name,
             };
             for (name, [lo, hi], _) in table.given() {
                 let Some(p) = tunable.parameters().iter().find(|p| p.name == name) else {

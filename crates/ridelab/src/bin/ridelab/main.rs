@@ -5,8 +5,9 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+use clap::builder::TypedValueParser;
 use clap::{Parser, Subcommand, ValueEnum};
-use ridelab_study::scenario::{ControllerKind, InputError};
+use ridelab_study::scenario::{tunable_kinds, ControllerKind, InputError};
 use ridelab_study::tune::{self, ManifestTarget, Outcome, Target, TuneSettings, TuningProblem};
 use ridelab_study::{compare, reproduce, simulate, Scenario};
 
@@ -31,16 +32,30 @@ struct Cli {
     command: Command,
 }
 
-#[derive(Clone, Copy, ValueEnum)]
-enum TunedController {
-    /// First-order sliding mode control: tunes k (and alpha if bounded).
-    Smc,
-    /// Super-twisting control: tunes k1, k2 (and alpha if bounded).
-    Hosmc,
-    /// Sky-hook damping: tunes c_sky, c_ground.
-    Skyhook,
-    /// LQR: tunes the five weights on a log10 scale.
-    Lqr,
+/// `--controller`: a tunable kind, with the parameters it tunes as its help.
+fn tunable_controller() -> impl TypedValueParser<Value = ControllerKind> {
+    let values = tunable_kinds().map(|t| {
+        let kind = t.kind();
+        let always: Vec<_> = kind
+            .tuned_parameters()
+            .iter()
+            .filter(|p| p.default_bounds.is_some())
+            .map(|p| p.name)
+            .collect();
+        let optional: Vec<_> = kind
+            .tuned_parameters()
+            .iter()
+            .filter(|p| p.default_bounds.is_none())
+            .map(|p| p.name)
+            .collect();
+        let mut help = format!("{}: tunes {}", kind.label(), always.join(", "));
+        if !optional.is_empty() {
+            help += &format!(" (and {} if bounded)", optional.join(", "));
+        }
+        clap::builder::PossibleValue::new(kind.name()).help(help)
+    });
+    clap::builder::PossibleValuesParser::new(values)
+        .map(|name| ControllerKind::parse(&name).expect("clap accepts only the kinds' names"))
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -104,11 +119,11 @@ enum Command {
         /// The controller to tune.
         #[arg(
             long,
-            value_enum,
+            value_parser = tunable_controller(),
             required_unless_present = "problem",
             conflicts_with = "problem"
         )]
-        controller: Option<TunedController>,
+        controller: Option<ControllerKind>,
         /// A test problem with a known front instead: zdt1..4, zdt6, dtlz1..4.
         #[arg(long)]
         problem: Option<String>,
@@ -488,12 +503,7 @@ fn main() -> ExitCode {
                     if stability_constraint {
                         s = s.with_stability_constraint(true);
                     }
-                    let kind = match c {
-                        TunedController::Smc => ControllerKind::Smc,
-                        TunedController::Hosmc => ControllerKind::Hosmc,
-                        TunedController::Skyhook => ControllerKind::Skyhook,
-                        TunedController::Lqr => ControllerKind::Lqr,
-                    };
+                    let kind = c;
                     let p = TuningProblem::new(&s, kind, threads)?;
                     let what = ManifestTarget::Controller {
                         controller: kind.name(),

@@ -1,0 +1,92 @@
+//! `skyhook`: sky-hook and ground-hook damping, `c = −c_sky·ẏs + c_ground·ẏus` on the
+//! measured velocities (docs/model.md §12). No model, no stability conditions.
+
+use ridelab_control::lanes::SkyhookLanes;
+use ridelab_control::{AnyController, ParamError, Skyhook};
+use ridelab_controller::params::{self, RidelabParams};
+use serde::Deserialize;
+
+use super::{ControllerKind, Kind, LawModel};
+use crate::scenario::raw::{self, NsPerM, Num, Unit};
+use crate::scenario::spec::non_negative;
+use crate::scenario::tunable::TunedParameter;
+
+/// `skyhook`'s parameters.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SkyhookSpec {
+    /// Sky-hook damping `c_sky` (N·s/m), ≥ 0.
+    pub c_sky: f64,
+    /// Ground-hook damping `c_ground` (N·s/m), ≥ 0.
+    pub c_ground: f64,
+}
+
+/// `[controller]` keys of `kind = "skyhook"`.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields, default, expecting = "a table")]
+pub struct Raw {
+    c_sky: Option<Num<NsPerM>>,
+    c_ground: Option<Num<NsPerM>>,
+}
+
+impl Kind for SkyhookSpec {
+    const KIND: ControllerKind = ControllerKind::Skyhook;
+    const NAME: &'static str = "skyhook";
+    const LABEL: &'static str = "sky-hook";
+    const USES_MODEL: bool = false;
+    const TUNED: &'static [TunedParameter] = &[
+        TunedParameter::gain("c_sky", raw::NsPerM::NAME, 2000.0),
+        TunedParameter::gain("c_ground", raw::NsPerM::NAME, 2000.0),
+    ];
+    type Raw = Raw;
+    type Law = Skyhook;
+    type Bank<const L: usize> = SkyhookLanes<L>;
+
+    fn defaults() -> Self {
+        Self {
+            c_sky: 60.0,
+            c_ground: 0.0,
+        }
+    }
+    fn from_raw(r: Raw, d: Self) -> Result<Self, (&'static str, String)> {
+        Ok(Self {
+            c_sky: r.c_sky.map_or(d.c_sky, |n| n.0),
+            c_ground: r.c_ground.map_or(d.c_ground, |n| n.0),
+        })
+    }
+    fn parameters(&self) -> Vec<(&'static str, f64, &'static str)> {
+        vec![
+            ("c_sky", self.c_sky, raw::NsPerM::NAME),
+            ("c_ground", self.c_ground, raw::NsPerM::NAME),
+        ]
+    }
+    fn check(&self) -> Result<(), (&'static str, String)> {
+        non_negative::<raw::NsPerM>("c_sky", self.c_sky)?;
+        non_negative::<raw::NsPerM>("c_ground", self.c_ground)
+    }
+    fn set(&mut self, name: &str, value: f64) {
+        match name {
+            "c_sky" => self.c_sky = value,
+            "c_ground" => self.c_ground = value,
+            other => debug_assert!(false, "skyhook tunes no {other}"),
+        }
+    }
+    fn law(&self, _: &LawModel<'_>) -> Result<Skyhook, String> {
+        Skyhook::new(self.c_sky, self.c_ground).map_err(|e| e.to_string())
+    }
+    fn any(law: Skyhook) -> AnyController {
+        AnyController::Skyhook(law)
+    }
+    fn of_any(c: &AnyController) -> Option<Skyhook> {
+        match c {
+            AnyController::Skyhook(s) => Some(*s),
+            _ => None,
+        }
+    }
+    fn bank<const L: usize>(laws: &[Skyhook; L]) -> Result<SkyhookLanes<L>, ParamError> {
+        Ok(SkyhookLanes::new(laws))
+    }
+    fn export(&self, p: &mut RidelabParams) {
+        p.kind = params::RIDELAB_KIND_SKYHOOK;
+        (p.c_sky, p.c_ground) = (self.c_sky, self.c_ground);
+    }
+}
