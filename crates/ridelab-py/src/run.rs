@@ -144,7 +144,8 @@ fn simulate_half_car(py: Python<'_>, s: &ridelab_study::Scenario) -> PyResult<Ru
     let (table, doc) = py
         .detach(|| {
             let run = half_car::simulate(s)?;
-            let doc = half_car::document(s, &run)?;
+            let warnings = ridelab_study::warnings::half_car_run(s, &run);
+            let doc = half_car::document(s, &run, &warnings)?;
             anyhow::Ok((half_car::trace_table(&run.trace), doc))
         })
         .map_err(py_err)?;

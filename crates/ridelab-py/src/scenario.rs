@@ -188,10 +188,9 @@ impl Scenario {
     /// The controller's parameters, ``{name: value}`` in their units (docs/model.md §4).
     #[getter]
     fn gains<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        crate::json_to_py(
-            py,
-            &ridelab_study::simulate::gains_json(self.inner.controller()),
-        )
+        let gains = ridelab_study::simulate::gains(self.inner.controller());
+        let gains = serde_json::to_value(gains).expect("gains serialise to JSON");
+        crate::json_to_py(py, &gains)
     }
 
     /// Sample time Ts (s), docs/model.md §3.

@@ -112,14 +112,19 @@ pub fn tune(
     algorithm: Option<&str>,
     stability_constraint: bool,
 ) -> PyResult<TuneResult> {
+    let expected = ridelab_study::scenario::tunable_names();
     let kind = match controller {
         None => scenario.inner.controller().kind(),
         Some(name) => ControllerKind::parse(name).ok_or_else(|| {
-            ScenarioError::new_err(format!(
-                "controller: expected smc, hosmc, skyhook or lqr, found {name:?}"
-            ))
+            ScenarioError::new_err(format!("controller: expected {expected}, found {name:?}"))
         })?,
     };
+    if kind.tunable().is_none() {
+        return Err(ScenarioError::new_err(format!(
+            "controller: kind \"{}\" has no gains to tune; expected {expected}",
+            kind.name()
+        )));
+    }
     let mut s = scenario.inner.clone();
     if stability_constraint {
         s = s.with_stability_constraint(true);

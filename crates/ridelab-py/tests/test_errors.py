@@ -118,7 +118,7 @@ def test_tune_errors_have_the_cli_messages(cli, tmp_path):
     with pytest.raises(ridelab.ScenarioError) as e:
         ridelab.tune(ridelab.Scenario.paper(), "hosmc", gen=0)
     assert str(e.value) == msg
-    with pytest.raises(ridelab.ScenarioError, match="passive car has no gains"):
+    with pytest.raises(ridelab.ScenarioError, match='controller: kind "passive" has no gains to tune; expected smc, hosmc, skyhook or lqr'):
         ridelab.tune(ridelab.Scenario.paper(), "passive")
     with pytest.raises(ridelab.ScenarioError, match="expected smc, hosmc"):
         ridelab.tune(ridelab.Scenario.paper(), "pid")

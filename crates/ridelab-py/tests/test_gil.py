@@ -70,7 +70,7 @@ def test_two_threads_overlap(evaluator):
         assert all(np.array_equal(r, expected, equal_nan=True) for r in results)
 
     serial, python, rust = [], [], []
-    for _ in range(3):  # interleaved, so that drift hits all three alike
+    for _ in range(7):  # interleaved, so that drift hits all three alike
         serial.append(timed(lambda: (evaluator(VALUES), evaluator(VALUES))))
         python.append(timed(two_python_threads))
         rust.append(timed(lambda: both(joined)))

@@ -16,7 +16,7 @@ use anyhow::Context;
 use ridelab_control::Stability;
 use ridelab_sim::{Indicators, Trace};
 use serde::{Serialize, Serializer};
-use serde_json::{Map, Value};
+use serde_json::Value;
 
 use crate::scenario::{ControllerSpec, InputError, Scenario};
 
@@ -256,21 +256,9 @@ impl Serialize for IndicatorValues {
     }
 }
 
-/// The indicators as a JSON object ([`IndicatorValues`]; for the documents still built
-/// as `serde_json` values).
-pub fn indicators_json(i: &Indicators) -> Map<String, Value> {
-    object(&IndicatorValues(*i))
-}
-
 /// Every ISO 2631-1 Annex C comfort reaction whose band contains `aw_rms` (m/s²).
 pub fn comfort_reaction_list(aw_rms: f64) -> Vec<&'static str> {
     ridelab_model::iso2631::comfort_reactions(aw_rms).collect()
-}
-
-/// [`comfort_reaction_list`] as a JSON value, for the documents still built as
-/// `serde_json` values.
-pub fn comfort_reactions(aw_rms: f64) -> Value {
-    value(&comfort_reaction_list(aw_rms))
 }
 
 /// The stability check with the margins as `margin_1`, `margin_2` (the form of
@@ -301,12 +289,6 @@ impl StabilityCheck {
             margin_2: finite(s.margin_2),
         }
     }
-}
-
-/// [`StabilityCheck`] as a JSON value (`null` for kinds without conditions), for the
-/// documents still built as `serde_json` values.
-pub fn stability_json(s: &Option<Stability>, disturbance_bound: f64) -> Value {
-    value(&s.as_ref().map(|s| StabilityCheck::of(s, disturbance_bound)))
 }
 
 /// The stability check of a controller, each margin named after what it is
@@ -453,22 +435,9 @@ impl Provenance {
     }
 }
 
-/// [`Provenance`] as a JSON object, for the documents still built as `serde_json` values.
-pub fn provenance(scenario: &Scenario) -> anyhow::Result<Map<String, Value>> {
-    Ok(object(&Provenance::of(scenario)?))
-}
-
 /// `v` as a JSON value (a value that serialises to JSON; a non-finite float is `null`).
 pub(crate) fn value(v: &impl Serialize) -> Value {
     serde_json::to_value(v).expect("a document serialises to JSON")
-}
-
-/// `v` (which serialises to an object) as a JSON object.
-fn object(v: &impl Serialize) -> Map<String, Value> {
-    match value(v) {
-        Value::Object(m) => m,
-        _ => unreachable!("an object"),
-    }
 }
 
 #[cfg(test)]

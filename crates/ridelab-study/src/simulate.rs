@@ -2,7 +2,6 @@
 
 use ridelab_sim::{Indicators, Trace};
 use serde::Serialize;
-use serde_json::Value;
 
 use crate::output::{self, Entries, IndicatorValues, Provenance, StabilityDocument};
 use crate::scenario::controller::KeyValue;
@@ -92,11 +91,6 @@ pub fn gains(spec: &ControllerSpec) -> Gains {
         .into_iter()
         .map(|(k, v, _)| (k, v))
         .collect()
-}
-
-/// [`gains`] as a JSON value, for the documents still built as `serde_json` values.
-pub fn gains_json(spec: &ControllerSpec) -> Value {
-    output::value(&gains(spec))
 }
 
 /// `indicators.json` of a quarter-car run ([`indicators_document`]).

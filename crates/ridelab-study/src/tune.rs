@@ -317,12 +317,10 @@ impl TuningProblem {
         let t = scenario.tuning();
         let file = scenario.file_name();
         let tunable = kind.tunable().ok_or_else(|| {
-            let kinds: Vec<&str> = tunable::tunable_kinds().map(|t| t.kind().name()).collect();
-            let (last, init) = kinds.split_last().expect("some kind is tunable");
             InputError(format!(
-                "--controller: kind \"{}\" has no gains to tune; expected {} or {last}",
+                "--controller: kind \"{}\" has no gains to tune; expected {}",
                 kind.name(),
-                init.join(", ")
+                tunable::tunable_names()
             ))
         })?;
         let variables = Self::variables_of(scenario, kind, tunable)?;

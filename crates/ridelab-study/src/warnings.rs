@@ -29,10 +29,10 @@
 //! A run that diverges is an error, not a warning; when the stability conditions were met,
 //! its message says that they do not cover the sampled loop ([`diverged_note`]).
 
+use ridelab_model::half_car::{FRONT, REAR};
 use ridelab_model::{Disturbance, Road};
 use ridelab_sim::{Indicators, Trace};
 use serde::Serialize;
-use serde_json::Value;
 
 use crate::scenario::{ControllerSpec, Scenario};
 
@@ -72,12 +72,6 @@ impl Warning {
             check: check.into(),
         }
     }
-}
-
-/// The warnings as the `warnings` list of a JSON document, for the documents still built
-/// as `serde_json` values (the typed ones hold `Vec<Warning>`).
-pub fn to_json(warnings: &[Warning]) -> Value {
-    crate::output::value(&warnings)
 }
 
 /// The fastest natural frequency of the plant, `max |λ(A)| / 2π` (Hz), over the
@@ -323,38 +317,9 @@ pub fn of_run(s: &Scenario, spec: &ControllerSpec, trace: &Trace, i: &Indicators
     let mut w = Vec::new();
     let n = trace.len().max(1) as f64;
     let pct = |count: usize| 100.0 * count as f64 / n;
-    if i.max_tire_force_ratio > 1.0 {
-        w.push(Warning::new(
-            "wheel_leaves_road",
-            format!(
-                "the dynamic tire force reaches {:.3} times the static load (max_tire_force_ratio > 1): the wheel would leave the road, which the linear tire model (docs/model.md §1) does not represent — it pulls the wheel down instead, so the results after the first lift are not physical",
-                i.max_tire_force_ratio
-            ),
-            "the road's roughness and speed ([road]), the tire stiffness and the masses ([vehicle]), or a controller with better road holding (rhi)",
-        ));
-    }
-    if i.max_suspension_travel > MAX_TRAVEL {
-        w.push(Warning::new(
-            "travel_of_metres",
-            format!(
-                "the suspension travels up to {:.4} m (max_suspension_travel > {MAX_TRAVEL} m): no suspension has a stroke that long",
-                i.max_suspension_travel
-            ),
-            "the road's unit (heights in m, not mm), the controller's gains, and [actuator] force_limit",
-        ));
-    }
-    if matches!(s.road(), Road::Iso8608(_)) {
-        let peak = trace.y0.iter().fold(0.0f64, |m, y| m.max(y.abs()));
-        if peak > MAX_ROAD_HEIGHT {
-            w.push(Warning::new(
-                "road_of_metres",
-                format!(
-                    "the iso8608 road reaches {peak:.4} m (more than {MAX_ROAD_HEIGHT} m): not a road's unevenness"
-                ),
-                "[road] class, speed and min_spatial_frequency",
-            ));
-        }
-    }
+    wheel_leaves_road(&mut w, "", i.max_tire_force_ratio);
+    travel_of_metres(&mut w, i.max_suspension_travel);
+    iso_road_of_metres(&mut w, s, [trace.y0.as_slice()]);
 
     // the sliding mode the stability conditions promise
     if let Some(st) = s.stability(spec).filter(|st| st.satisfied) {
@@ -411,26 +376,7 @@ pub fn of_run(s: &Scenario, spec: &ControllerSpec, trace: &Trace, i: &Indicators
 
     // limits that act all the time
     let a = s.actuator();
-    if a.force_limit.is_finite() {
-        let count = trace
-            .u_cmd
-            .iter()
-            .filter(|c| c.abs() > a.force_limit)
-            .count();
-        if count as f64 >= SATURATED_FRACTION * n {
-            w.push(Warning::new(
-                "force_saturated",
-                format!(
-                    "the controller's output exceeds [actuator] force_limit = {} N on {count} of {} samples ({:.1} %): the car is driven by ±force_limit, not by the gains (largest |u_cmd| {:.4e} N)",
-                    a.force_limit,
-                    trace.len(),
-                    pct(count),
-                    trace.u_cmd.iter().fold(0.0f64, |m, c| m.max(c.abs()))
-                ),
-                "the gains (smaller ones, or tune them with this limit) or the force limit",
-            ));
-        }
-    }
+    force_saturated(&mut w, s, [trace.u_cmd.as_slice()]);
     if a.rate_limit.is_finite() {
         let at = a.rate_limit * (1.0 - 1e-9);
         let count = trace.u_dot.iter().filter(|r| r.abs() >= at).count();
@@ -482,6 +428,117 @@ pub fn of_run(s: &Scenario, spec: &ControllerSpec, trace: &Trace, i: &Indicators
             ));
         }
     }
+    w
+}
+
+/// `wheel_leaves_road` when the dynamic tire force exceeds the static load (`ratio > 1`);
+/// `axle` is `""` for the quarter car, `" front"` or `" rear"` for a half car's axle.
+fn wheel_leaves_road(w: &mut Vec<Warning>, axle: &str, ratio: f64) {
+    if ratio > 1.0 {
+        w.push(Warning::new(
+            "wheel_leaves_road",
+            format!(
+                "the dynamic tire force{axle} reaches {ratio:.3} times the static load (max_tire_force_ratio > 1): the wheel would leave the road, which the linear tire model (docs/model.md §1) does not represent — it pulls the wheel down instead, so the results after the first lift are not physical"
+            ),
+            "the road's roughness and speed ([road]), the tire stiffness and the masses ([vehicle]), or a controller with better road holding (rhi)",
+        ));
+    }
+}
+
+/// `travel_of_metres` when the largest suspension travel (m) exceeds [`MAX_TRAVEL`].
+fn travel_of_metres(w: &mut Vec<Warning>, travel: f64) {
+    if travel > MAX_TRAVEL {
+        w.push(Warning::new(
+            "travel_of_metres",
+            format!(
+                "the suspension travels up to {travel:.4} m (max_suspension_travel > {MAX_TRAVEL} m): no suspension has a stroke that long"
+            ),
+            "the road's unit (heights in m, not mm), the controller's gains, and [actuator] force_limit",
+        ));
+    }
+}
+
+/// `road_of_metres` for an iso8608 road whose sampled heights (m, one slice per wheel
+/// path) exceed [`MAX_ROAD_HEIGHT`] (the other roads are checked from the scenario).
+fn iso_road_of_metres<'a>(
+    w: &mut Vec<Warning>,
+    s: &Scenario,
+    heights: impl IntoIterator<Item = &'a [f64]>,
+) {
+    if matches!(s.road(), Road::Iso8608(_)) {
+        let peak = heights
+            .into_iter()
+            .flatten()
+            .fold(0.0f64, |m, y| m.max(y.abs()));
+        if peak > MAX_ROAD_HEIGHT {
+            w.push(Warning::new(
+                "road_of_metres",
+                format!(
+                    "the iso8608 road reaches {peak:.4} m (more than {MAX_ROAD_HEIGHT} m): not a road's unevenness"
+                ),
+                "[road] class, speed and min_spatial_frequency",
+            ));
+        }
+    }
+}
+
+/// `force_saturated` when a command (N, one slice per actuator, sample by sample) exceeds
+/// `[actuator] force_limit` on at least [`SATURATED_FRACTION`] of the samples (a sample
+/// counts when any actuator's does).
+fn force_saturated<const M: usize>(w: &mut Vec<Warning>, s: &Scenario, commands: [&[f64]; M]) {
+    let a = s.actuator();
+    let len = commands.first().map_or(0, |c| c.len());
+    if !a.force_limit.is_finite() || len == 0 {
+        return;
+    }
+    let count = (0..len)
+        .filter(|&k| commands.iter().any(|c| c[k].abs() > a.force_limit))
+        .count();
+    if count as f64 >= SATURATED_FRACTION * len as f64 {
+        let largest = commands
+            .iter()
+            .flat_map(|c| c.iter())
+            .fold(0.0f64, |m, c| m.max(c.abs()));
+        w.push(Warning::new(
+            "force_saturated",
+            format!(
+                "the controller's output exceeds [actuator] force_limit = {} N on {count} of {len} samples ({:.1} %): the car is driven by ±force_limit, not by the gains (largest |u_cmd| {largest:.4e} N)",
+                a.force_limit,
+                100.0 * count as f64 / len as f64
+            ),
+            "the gains (smaller ones, or tune them with this limit) or the force limit",
+        ));
+    }
+}
+
+/// Warnings about one half-car run (docs/model.md §14): [`scenario`]'s, then the run's —
+/// a wheel that leaves the road (per axle: the dynamic tire force against the axle's
+/// static load `(ms·b/(a+b) + mus_f)·g`, `(ms·a/(a+b) + mus_r)·g`), travel of metres,
+/// an iso8608 road of metres and a saturated force. The quarter car's sliding-band and
+/// sensor checks read its one sliding variable and four states; the half car's laws are
+/// per axle, and these checks are not made for it yet.
+pub fn half_car_run(s: &Scenario, run: &crate::half_car::HalfCarRun) -> Vec<Warning> {
+    let mut w = scenario(s);
+    let tr = &run.trace;
+    if let Some(h) = s.half_car() {
+        if let Ok(car) = ridelab_model::HalfCar::new(h.car) {
+            let corners = car.corner_quarter_cars();
+            for (axle, (name, p)) in [" front", " rear"].iter().zip(corners).enumerate() {
+                let Some(force) = crate::half_car::OUTPUTS
+                    .iter()
+                    .position(|o| *o == ["tire_force_front", "tire_force_rear"][axle])
+                else {
+                    continue;
+                };
+                let load = (p.sprung_mass + p.unsprung_mass) * ridelab_model::GRAVITY;
+                let peak = tr.y[force].iter().fold(0.0f64, |m, f| m.max(f.abs()));
+                wheel_leaves_road(&mut w, name, peak / load);
+            }
+        }
+    }
+    travel_of_metres(&mut w, run.indicators.max_suspension_travel);
+    iso_road_of_metres(&mut w, s, [tr.w[0].as_slice(), tr.w[1].as_slice()]);
+    force_saturated(&mut w, s, [FRONT, REAR].map(|c| tr.u_cmd[c].as_slice()));
     w
 }
 

@@ -300,3 +300,57 @@ fn lqr_runs_on_the_whole_car_and_beats_passive_on_comfort() {
     }
     assert!(run.indicators.rci < passive.indicators.rci);
 }
+
+/// The run warnings of a half car (docs/model.md §14): a wheel leaves the road exactly
+/// when its axle's dynamic tire force exceeds the axle's static load, and a force limit
+/// that holds the commands most of the time is named.
+#[test]
+fn half_car_run_warnings_follow_their_definitions() {
+    let file = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios/half-car.toml");
+    let codes = |sets: &[&str]| {
+        let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+        let s =
+            ridelab_study::Scenario::load_with(Some(std::path::Path::new(file)), &sets).unwrap();
+        let run = half_car::simulate(&s).unwrap();
+        let w = ridelab_study::warnings::half_car_run(&s, &run);
+        // the definition, computed here from the trace and the model
+        let h = s.half_car().unwrap();
+        let corners = ridelab_model::HalfCar::new(h.car)
+            .unwrap()
+            .corner_quarter_cars();
+        let lifts: Vec<bool> = ["tire_force_front", "tire_force_rear"]
+            .iter()
+            .zip(corners)
+            .map(|(name, p)| {
+                let r = half_car::OUTPUTS.iter().position(|o| o == name).unwrap();
+                let load = (p.sprung_mass + p.unsprung_mass) * ridelab_model::GRAVITY;
+                run.trace.y[r].iter().any(|f| f.abs() > load)
+            })
+            .collect();
+        let lifted: Vec<bool> = [" front ", " rear "]
+            .iter()
+            .map(|axle| {
+                w.iter().any(|x| {
+                    x.code == "wheel_leaves_road"
+                        && x.message.contains(&format!("tire force{axle}"))
+                })
+            })
+            .collect();
+        assert_eq!(lifted, lifts, "{sets:?}");
+        let mut codes: Vec<&str> = w.iter().map(|x| x.code).collect();
+        codes.dedup();
+        (codes, lifts)
+    };
+    // the shipped car on a 2 cm bump: nothing to say
+    let (c, lifts) = codes(&[]);
+    assert!(c.is_empty(), "{c:?}");
+    assert_eq!(lifts, [false, false]);
+    // a 20 cm bump at 20 m/s lifts both wheels
+    let (c, lifts) = codes(&["road.height=0.2"]);
+    assert_eq!(lifts, [true, true]);
+    assert!(c.contains(&"wheel_leaves_road"), "{c:?}");
+    // a stiff sky-hook behind a 1 mN force limit: its commands exceed the limit on most
+    // samples (the body moves from the disturbance's first sample)
+    let (c, _) = codes(&["actuator.force_limit=1e-3", "controller.c_sky=1e5"]);
+    assert!(c.contains(&"force_saturated"), "{c:?}");
+}

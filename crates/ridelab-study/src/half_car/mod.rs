@@ -949,10 +949,10 @@ pub const LQR_GAIN_UNITS: &str = crate::units::HALF_CAR_LQR_GAIN;
 #[derive(Serialize)]
 struct Document<'a> {
     #[serde(flatten)]
-    provenance: serde_json::Map<String, serde_json::Value>,
+    provenance: crate::output::Provenance,
     model: &'static str,
     controller: &'static str,
-    gains: serde_json::Value,
+    gains: crate::simulate::Gains,
     #[serde(skip_serializing_if = "Option::is_none")]
     lqr_gain: Option<[[f64; 8]; 2]>,
     samples: usize,
@@ -962,14 +962,19 @@ struct Document<'a> {
     rear_delay: f64,
     #[serde(flatten)]
     indicators: &'a HalfCarIndicators,
-    warnings: serde_json::Value,
+    warnings: Vec<crate::warnings::Warning>,
     units: std::collections::BTreeMap<&'static str, &'static str>,
 }
 
 /// `indicators.json` of `run` on `scenario`: where it came from, the controller and its
 /// gains (the LQR's `K`, rows front and rear, for `c = −K·x`), the run's size, the speed
-/// and the rear road's delay, every §14 indicator, and the units.
-pub fn document(scenario: &crate::Scenario, run: &HalfCarRun) -> anyhow::Result<serde_json::Value> {
+/// and the rear road's delay, every §14 indicator, the `warnings`
+/// ([`crate::warnings::half_car_run`]) and the units.
+pub fn document(
+    scenario: &crate::Scenario,
+    run: &HalfCarRun,
+    warnings: &[crate::warnings::Warning],
+) -> anyhow::Result<serde_json::Value> {
     let h = scenario
         .half_car()
         .ok_or_else(|| anyhow::anyhow!("not a half car"))?;
@@ -990,10 +995,10 @@ pub fn document(scenario: &crate::Scenario, run: &HalfCarRun) -> anyhow::Result<
         units.insert("lqr_gain", LQR_GAIN_UNITS);
     }
     let doc = Document {
-        provenance: crate::output::provenance(scenario)?,
+        provenance: crate::output::Provenance::of(scenario)?,
         model: "half_car",
         controller: spec.kind().name(),
-        gains: crate::simulate::gains_json(spec),
+        gains: crate::simulate::gains(spec),
         lqr_gain: run.lqr_gain,
         samples: run.trace.t.len(),
         sample_time: scenario.sample_time(),
@@ -1001,8 +1006,7 @@ pub fn document(scenario: &crate::Scenario, run: &HalfCarRun) -> anyhow::Result<
         speed: h.speed,
         rear_delay: HalfCar::new(h.car)?.rear_delay(h.speed)?,
         indicators: &run.indicators,
-        // the scenario's own checks (the run checks are the quarter car's)
-        warnings: crate::warnings::to_json(&crate::warnings::scenario(scenario)),
+        warnings: warnings.to_vec(),
         units,
     };
     Ok(serde_json::to_value(doc)?)

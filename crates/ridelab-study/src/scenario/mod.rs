@@ -67,7 +67,7 @@ pub use spec::{
     ActuatorKind, ActuatorSpec, Distribution, Domain, FrequencySpec, ParamKey, SensorSpec,
     TuningSpec, UncertaintySpec, VelocitySource, INDICATOR_NAMES, PAPER_OBJECTIVES,
 };
-pub use tunable::{tunable_kinds, Scale, Tunable, TunedParameter, Variable};
+pub use tunable::{tunable_kinds, tunable_names, Scale, Tunable, TunedParameter, Variable};
 
 /// Bad input: the message names the file, the key and what was expected.
 #[derive(Debug)]

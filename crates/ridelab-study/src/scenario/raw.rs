@@ -16,7 +16,7 @@ use std::fmt;
 use std::marker::PhantomData;
 
 use serde::de::value::{MapDeserializer, SeqDeserializer};
-use serde::de::{self, Deserializer, IntoDeserializer, Unexpected, Visitor};
+use serde::de::{self, DeserializeSeed, Deserializer, IntoDeserializer, Unexpected, Visitor};
 use serde::Deserialize;
 use toml::Value;
 
@@ -267,33 +267,71 @@ impl<U, const N: usize> fmt::Debug for Nums<U, N> {
 
 impl<'de, U: Unit, const N: usize> Deserialize<'de> for Nums<U, N> {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        struct V<U, const N: usize>(PhantomData<U>);
-        impl<'de, U: Unit, const N: usize> Visitor<'de> for V<U, N> {
-            type Value = [f64; N];
-            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-                if N == 2 {
-                    write!(f, "[lower, upper], two numbers ({})", U::NAME)
-                } else {
-                    write!(f, "an array of {N} numbers ({})", U::NAME)
-                }
+        d.deserialize_any(NumsVisitor::<N>(U::NAME))
+            .map(|a| Nums(a, PhantomData))
+    }
+}
+
+/// `[x1, …, xN]` in the unit named by the field.
+struct NumsVisitor<const N: usize>(&'static str);
+
+impl<'de, const N: usize> Visitor<'de> for NumsVisitor<N> {
+    type Value = [f64; N];
+    fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if N == 2 {
+            write!(f, "[lower, upper], two numbers ({})", self.0)
+        } else {
+            write!(f, "an array of {N} numbers ({})", self.0)
+        }
+    }
+    fn visit_seq<A: de::SeqAccess<'de>>(self, mut seq: A) -> Result<[f64; N], A::Error> {
+        let mut out = [0.0; N];
+        let mut n = 0;
+        while let Some(x) = seq.next_element::<AnyNumber>()? {
+            if n < N {
+                out[n] = x.0;
             }
-            fn visit_seq<A: de::SeqAccess<'de>>(self, mut seq: A) -> Result<[f64; N], A::Error> {
-                let mut out = [0.0; N];
-                let mut n = 0;
-                while let Some(x) = seq.next_element::<AnyNumber>()? {
-                    if n < N {
-                        out[n] = x.0;
-                    }
-                    n += 1;
+            n += 1;
+        }
+        if n != N {
+            return Err(de::Error::invalid_length(n, &self));
+        }
+        Ok(out)
+    }
+}
+
+/// `[lower, upper]` in a unit known only at run time (a tuned parameter's): the seed of
+/// [`read_seed_at`].
+pub struct Pair(pub &'static str);
+
+impl<'de> DeserializeSeed<'de> for Pair {
+    type Value = [f64; 2];
+    fn deserialize<D: Deserializer<'de>>(self, d: D) -> Result<[f64; 2], D::Error> {
+        d.deserialize_any(NumsVisitor::<2>(self.0))
+    }
+}
+
+/// A table whose keys are read later, one by one ([`read_seed_at`]).
+#[derive(Debug, Default)]
+pub struct Table(pub toml::Table);
+
+impl<'de> Deserialize<'de> for Table {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = toml::Table;
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str("a table")
+            }
+            fn visit_map<A: de::MapAccess<'de>>(self, mut map: A) -> Result<toml::Table, A::Error> {
+                let mut t = toml::Table::new();
+                while let Some((k, v)) = map.next_entry::<String, Value>()? {
+                    t.insert(k, v);
                 }
-                if n != N {
-                    return Err(de::Error::invalid_length(n, &self));
-                }
-                Ok(out)
+                Ok(t)
             }
         }
-        d.deserialize_any(V::<U, N>(PhantomData))
-            .map(|a| Nums(a, PhantomData))
+        d.deserialize_any(V).map(Table)
     }
 }
 
@@ -626,13 +664,28 @@ pub fn read_at<T: serde::de::DeserializeOwned>(
     file: &str,
     path: &[&str],
 ) -> Result<T, InputError> {
-    serde_path_to_error::deserialize(De(value)).map_err(|e| {
+    read_seed_at(PhantomData::<T>, value, file, path)
+}
+
+/// [`read_at`] with a seed (a reader that carries run-time data, e.g. [`Pair`]'s unit).
+pub fn read_seed_at<'de, S: DeserializeSeed<'de>>(
+    seed: S,
+    value: Value,
+    file: &str,
+    path: &[&str],
+) -> Result<S::Value, InputError> {
+    let mut track = serde_path_to_error::Track::new();
+    seed.deserialize(serde_path_to_error::Deserializer::new(
+        De(value),
+        &mut track,
+    ))
+    .map_err(|e| {
         let segments: Vec<String> = path
             .iter()
             .map(|s| s.to_string())
-            .chain(e.path().iter().map(segment))
+            .chain(track.path().iter().map(segment))
             .collect();
-        describe(file, &segments, e.inner())
+        describe(file, &segments, &e)
     })
 }
 
@@ -676,81 +729,10 @@ pub struct RawTuning {
     pub disturbance_bound: Option<Num<Newton>>,
     pub algorithm: Option<Choice<Algorithms>>,
     pub objectives: Option<TextList>,
-    pub bounds: Option<RawBounds>,
+    /// `[tuning.bounds]`: bounds of tuned parameters and per-kind tables, read key by key
+    /// against the tunable kinds (`validate::tuning`).
+    pub bounds: Option<Table>,
     pub constraints: Option<BTreeMap<String, Num<IndicatorUnit>>>,
-}
-
-/// `[tuning.bounds]` and its per-kind tables `[tuning.bounds.KIND]`, with the same
-/// parameter keys (one list, so the two cannot drift).
-macro_rules! bound_tables {
-    ($($name:ident: $unit:ty),* $(,)?) => {
-        /// `[tuning.bounds]`: `[lower, upper]` of every parameter some controller kind
-        /// tunes, and `[tuning.bounds.smc]` … `[tuning.bounds.lqr]`, each kind's own.
-        #[derive(Debug, Default, Deserialize)]
-        #[serde(deny_unknown_fields, default, expecting = "a table")]
-        pub struct RawBounds {
-            $(pub $name: Option<Nums<$unit, 2>>,)*
-            pub smc: Option<RawKindBounds>,
-            pub hosmc: Option<RawKindBounds>,
-            pub skyhook: Option<RawKindBounds>,
-            pub lqr: Option<RawKindBounds>,
-        }
-
-        /// `[tuning.bounds.KIND]`: bounds read by that kind's tuning only.
-        #[derive(Debug, Default, Deserialize)]
-        #[serde(deny_unknown_fields, default, expecting = "a table")]
-        pub struct RawKindBounds {
-            $(pub $name: Option<Nums<$unit, 2>>,)*
-        }
-
-        impl RawKindBounds {
-            /// `(name, [lower, upper], unit)` of every bound given.
-            pub fn given(&self) -> Vec<(&'static str, [f64; 2], &'static str)> {
-                fn b<U: Unit>(
-                    name: &'static str,
-                    v: &Option<Nums<U, 2>>,
-                ) -> Option<(&'static str, [f64; 2], &'static str)> {
-                    v.map(|n| (name, n.0, U::NAME))
-                }
-                [$(b(stringify!($name), &self.$name)),*]
-                    .into_iter()
-                    .flatten()
-                    .collect()
-            }
-        }
-
-        impl RawBounds {
-            /// `(name, [lower, upper], unit)` of every bound given in `[tuning.bounds]`
-            /// itself.
-            pub fn given(&self) -> Vec<(&'static str, [f64; 2], &'static str)> {
-                RawKindBounds { $($name: self.$name),* }.given()
-            }
-
-            /// The per-kind tables, by kind name.
-            pub fn kinds(&self) -> [(&'static str, Option<&RawKindBounds>); 4] {
-                [
-                    ("smc", self.smc.as_ref()),
-                    ("hosmc", self.hosmc.as_ref()),
-                    ("skyhook", self.skyhook.as_ref()),
-                    ("lqr", self.lqr.as_ref()),
-                ]
-            }
-        }
-    };
-}
-
-bound_tables! {
-    k: MPerS2,
-    k1: K1Unit,
-    k2: K2Unit,
-    alpha: PerSecond,
-    c_sky: NsPerM,
-    c_ground: NsPerM,
-    q_acceleration: PerAcc2,
-    q_travel: PerM2,
-    q_tire: PerM2,
-    q_velocity: PerVel2,
-    r: PerN2,
 }
 
 /// `[uncertainty]` and its sub-tables.
@@ -1171,11 +1153,6 @@ mod tests {
             e.starts_with(
                 "f.toml: unknown top-level key `wheels`; expected the tables [vehicle], [road]"
             ),
-            "{e}"
-        );
-        let e = err("[tuning.bounds]\nkk = [0, 1]\n");
-        assert!(
-            e.starts_with("f.toml: [tuning.bounds]: unknown key `kk`"),
             "{e}"
         );
     }

@@ -631,7 +631,18 @@ fn a_bound_in_the_wrong_kinds_table_is_refused_by_name() {
     let e = err("[tuning.bounds.lqr]\nq_velocity = [10.0, 0.1]\n");
     assert!(e.contains("[tuning.bounds.lqr] q_velocity"), "{e}");
     let e = err("[tuning.bounds.lqr]\nqq = [0.1, 10.0]\n");
-    assert!(e.contains("unknown key `qq`"), "{e}");
+    assert!(e.contains("[tuning.bounds.lqr]: unknown key `qq`"), "{e}");
+    // `[tuning.bounds]` lists every tuned parameter and the kinds' tables
+    let e = err("[tuning.bounds]\nkk = [0, 1]\n");
+    assert!(
+        e.contains(
+            "[tuning.bounds]: unknown key `kk`; expected one of: k, alpha, k1, k2, c_sky, \
+             c_ground, q_acceleration, q_travel, q_tire, q_velocity, r, smc, hosmc, skyhook, lqr"
+        ),
+        "{e}"
+    );
+    let e = err("[tuning.bounds]\npassive = { k = [0, 1] }\n");
+    assert!(e.contains("[tuning.bounds]: unknown key `passive`"), "{e}");
 }
 
 /// Scenario text that is not a file (Python's `Scenario.from_dict`) runs: it is named in

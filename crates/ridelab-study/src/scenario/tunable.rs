@@ -146,6 +146,16 @@ pub fn tunable_kinds() -> impl Iterator<Item = Tunable> {
     ControllerKind::ALL.iter().filter_map(|k| k.tunable())
 }
 
+/// The tunable kinds' names for a message: `smc, hosmc, skyhook or lqr`.
+pub fn tunable_names() -> String {
+    let kinds: Vec<&str> = tunable_kinds().map(|t| t.kind().name()).collect();
+    match kinds.split_last() {
+        Some((last, [])) => (*last).to_string(),
+        Some((last, init)) => format!("{} or {last}", init.join(", ")),
+        None => "no kind".into(),
+    }
+}
+
 impl Tunable {
     /// The kind.
     pub fn kind(&self) -> ControllerKind {
@@ -326,30 +336,32 @@ mod tests {
     }
 
     #[test]
-    fn every_tunable_parameter_has_a_bounds_key() {
-        let t: toml::Table = tunable_kinds()
-            .flat_map(|t| t.parameters())
-            .map(|p| {
-                (
-                    p.name.to_string(),
-                    toml::Value::Array(vec![1.into(), 2.into()]),
-                )
-            })
-            .collect();
-        let mut root = toml::Table::new();
-        root.insert(
-            "tuning".into(),
-            toml::Value::Table(
-                [("bounds".to_string(), toml::Value::Table(t))]
-                    .into_iter()
-                    .collect(),
-            ),
-        );
-        let raw = super::super::raw::read(root, "t").unwrap();
-        let given = raw.tuning.unwrap().bounds.unwrap().given();
-        assert_eq!(given.len(), 11);
-        for (name, _, unit) in given {
-            assert_eq!(tuned_parameter(name).unwrap().unit, unit, "{name}");
+    fn every_tuned_parameter_is_a_bounds_key_of_its_own_table_and_of_its_kind() {
+        let mut text = String::from("[tuning.bounds]\n");
+        let mut names: Vec<&str> = Vec::new();
+        for p in tunable_kinds().flat_map(|t| t.parameters()) {
+            if !names.contains(&p.name) {
+                names.push(p.name);
+                text += &format!("{} = [1, 2]\n", p.name);
+            }
+        }
+        for t in tunable_kinds() {
+            text += &format!("[tuning.bounds.{}]\n", t.kind().name());
+            for p in t.parameters() {
+                text += &format!("{} = [3, 4]\n", p.name);
+            }
+        }
+        let s = crate::scenario::Scenario::parse(&text, "t.toml", None).unwrap();
+        let shared: Vec<&str> = s.tuning().bounds().iter().map(|(n, _)| *n).collect();
+        assert_eq!(shared, names);
+        assert!(s.tuning().bounds().iter().all(|(_, b)| *b == (1.0, 2.0)));
+        for t in tunable_kinds() {
+            let own: Vec<&str> = t.parameters().iter().map(|p| p.name).collect();
+            let got = s.tuning().bounds_for(t.kind());
+            for name in own {
+                let b = got.iter().find(|(n, _)| *n == name).map(|(_, b)| *b);
+                assert_eq!(b, Some((3.0, 4.0)), "{} {name}", t.kind().name());
+            }
         }
     }
 }

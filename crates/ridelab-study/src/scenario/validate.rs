@@ -669,44 +669,7 @@ fn tuning(
         constraints.push((name, bound.0));
     }
     constraints.sort_by_key(|(n, _)| known.iter().position(|m| m == n));
-    let bctx = Ctx {
-        file,
-        table: "tuning.bounds",
-    };
-    let mut bounds = Vec::new();
-    let mut kind_bounds = Vec::new();
-    if let Some(rb) = &r.bounds {
-        for (name, [lo, hi], _) in rb.given() {
-            let p = tuned_parameter(name).expect("raw::RawBounds has the tunable parameters");
-            p.check_bounds((lo, hi)).map_err(|e| bctx.err(name, e))?;
-            bounds.push((name, (lo, hi)));
-        }
-        for (kind, table) in rb.kinds() {
-            let Some(table) = table else { continue };
-            let tunable = super::tunable::tunable_kinds()
-                .find(|t| t.kind().name() == kind)
-                .expect("raw::RawBounds has a table per tunable kind");
-            let table_name = format!("tuning.bounds.{kind}");
-            let kctx = Ctx {
-                file,
-                table: &table_name,
-            };
-            for (name, [lo, hi], _) in table.given() {
-                let Some(p) = tunable.parameters().iter().find(|p| p.name == name) else {
-                    let own: Vec<&str> = tunable.parameters().iter().map(|p| p.name).collect();
-                    return Err(kctx.err(
-                        name,
-                        format!(
-                            "is not a parameter that {kind} tunes; expected one of: {}",
-                            own.join(", ")
-                        ),
-                    ));
-                };
-                p.check_bounds((lo, hi)).map_err(|e| kctx.err(name, e))?;
-                kind_bounds.push((tunable.kind(), name, (lo, hi)));
-            }
-        }
-    }
+    let (bounds, kind_bounds) = tuning_bounds(file, r.bounds.unwrap_or_default().0)?;
     Ok(TuningSpec {
         population: r.population.map(|i| i.0 as usize),
         generations: r.generations.map_or(100, |i| i.0 as usize),
@@ -723,6 +686,93 @@ fn tuning(
         bounds,
         kind_bounds,
     })
+}
+
+/// `[tuning.bounds]`: `name = [lower, upper]` for a parameter some kind tunes (read by every
+/// kind that tunes it), and `[tuning.bounds.KIND]` tables read by that kind only. Both are
+/// checked against the tunable kinds here, before anything runs.
+#[allow(clippy::type_complexity)]
+fn tuning_bounds(
+    file: &str,
+    table: toml::Table,
+) -> Result<
+    (
+        Vec<(&'static str, (f64, f64))>,
+        Vec<(ControllerKind, &'static str, (f64, f64))>,
+    ),
+    InputError,
+> {
+    let bctx = Ctx {
+        file,
+        table: "tuning.bounds",
+    };
+    let read = |ctx: &Ctx, p: &super::TunedParameter, value| {
+        let path: Vec<&str> = ctx.table.split('.').chain([p.name]).collect();
+        let [lo, hi] = raw::read_seed_at(raw::Pair(p.unit), value, file, &path)?;
+        p.check_bounds((lo, hi)).map_err(|e| ctx.err(p.name, e))?;
+        Ok::<_, InputError>((lo, hi))
+    };
+    let mut bounds = Vec::new();
+    let mut kind_bounds = Vec::new();
+    for (key, value) in table {
+        if let Some(tunable) = super::tunable::tunable_kinds().find(|t| t.kind().name() == key) {
+            let kind = tunable.kind();
+            let table_name = format!("tuning.bounds.{key}");
+            let raw::Table(entries) = raw::read_at(value, file, &["tuning", "bounds", &key])?;
+            let kctx = Ctx {
+                file,
+                table: &table_name,
+            };
+            for (name, value) in entries {
+                let Some(p) = tunable.parameters().iter().find(|p| p.name == name) else {
+                    let own: Vec<&str> = tunable.parameters().iter().map(|p| p.name).collect();
+                    if tuned_parameter(&name).is_none() {
+                        return Err(kctx.table_err(format!(
+                            "unknown key `{name}`; expected one of: {}",
+                            own.join(", ")
+                        )));
+                    }
+                    return Err(kctx.err(
+                        &name,
+                        format!(
+                            "is not a parameter that {key} tunes; expected one of: {}",
+                            own.join(", ")
+                        ),
+                    ));
+                };
+                kind_bounds.push((kind, p.name, read(&kctx, p, value)?));
+            }
+        } else if let Some(p) = tuned_parameter(&key) {
+            bounds.push((p.name, read(&bctx, &p, value)?));
+        } else {
+            let mut expected: Vec<&str> = Vec::new();
+            for t in super::tunable::tunable_kinds() {
+                for p in t.parameters() {
+                    if !expected.contains(&p.name) {
+                        expected.push(p.name);
+                    }
+                }
+            }
+            expected.extend(super::tunable::tunable_kinds().map(|t| t.kind().name()));
+            return Err(bctx.table_err(format!(
+                "unknown key `{key}`; expected one of: {}",
+                expected.join(", ")
+            )));
+        }
+    }
+    let order = |name: &str| {
+        super::tunable::tunable_kinds()
+            .flat_map(|t| t.parameters().iter())
+            .position(|p| p.name == name)
+    };
+    bounds.sort_by_key(|(name, _)| order(name));
+    kind_bounds.sort_by_key(|(kind, name, _)| {
+        (
+            ControllerKind::ALL.iter().position(|k| k == kind),
+            order(name),
+        )
+    });
+    Ok((bounds, kind_bounds))
 }
 
 fn distribution(

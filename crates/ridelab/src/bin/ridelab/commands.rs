@@ -418,7 +418,8 @@ fn simulate_half_car(
         scenario.sample_time()
     );
     let run = half_car::simulate(scenario)?;
-    let doc = half_car::document(scenario, &run)?;
+    let warnings = warnings::half_car_run(scenario, &run);
+    let doc = half_car::document(scenario, &run, &warnings)?;
     let mut written = vec![format!("{}/indicators.json", out.display())];
     match options.trace_every {
         Some(every) => {
@@ -444,6 +445,7 @@ fn simulate_half_car(
         }
     }
     println!("wrote {}", written.join(", "));
+    print_warnings(&warnings);
     Ok(())
 }
 
