@@ -26,6 +26,11 @@
 //! | `tire_softer_than_spring`, `wheel_heavier_than_body`, `modes_out_of_order`, `body_mode_out_of_range` | a corner's numbers look like a unit slip or its modes are in the wrong order | [`crate::plausibility`] |
 //! | `gain_on_bound` (tune) | a tuned parameter of the compromise lies on a bound of its search interval (within 0.1 % of the interval's width) | the best value may lie outside: widen `[tuning.bounds]` |
 //!
+//! A half car's run ([`half_car_run`]) is checked for `wheel_leaves_road` per axle (the
+//! axle's dynamic tire force against its static load `(ms·b/(a+b) + mus_f)·g`,
+//! `(ms·a/(a+b) + mus_r)·g`), `travel_of_metres`, `road_of_metres` and `force_saturated`
+//! (a sample counts when either axle's command exceeds the limit).
+//!
 //! A run that diverges is an error, not a warning; when the stability conditions were met,
 //! its message says that they do not cover the sampled loop ([`diverged_note`]).
 
