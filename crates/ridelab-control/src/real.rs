@@ -29,6 +29,9 @@ pub trait Real:
     fn sign(self) -> Self;
     /// `−1` where `x < −1`, `1` where `x > 1`, else `x` (NaN stays NaN): `f64::clamp(x, −1, 1)`.
     fn clamp_unit(self) -> Self;
+    /// `−l` where `x < −l`, `l` where `x > l`, else `x`, for `l = limit > 0` (NaN stays
+    /// NaN): `f64::clamp(x, −l, l)`, the actuator's saturation.
+    fn clamp_sym(self, limit: Self) -> Self;
     /// `count + 1` where `x < 0`, else `count` (also for NaN): counts, exact up to 2⁵³.
     fn count_negative(self, count: Self) -> Self;
     /// The running maximum: `running` where `running > x`, else `x` — so a NaN `x`
@@ -60,6 +63,16 @@ impl Real for f64 {
     #[inline(always)]
     fn clamp_unit(self) -> Self {
         self.clamp(-1.0, 1.0)
+    }
+    #[inline(always)]
+    fn clamp_sym(self, limit: Self) -> Self {
+        if self < -limit {
+            -limit
+        } else if self > limit {
+            limit
+        } else {
+            self
+        }
     }
     #[inline(always)]
     fn count_negative(self, count: Self) -> Self {

@@ -160,6 +160,14 @@ impl<const L: usize> Real for LaneArray<L> {
         self.map(Real::clamp_unit)
     }
     #[inline(always)]
+    fn clamp_sym(self, limit: Self) -> Self {
+        let mut r = [0.0; L];
+        for l in 0..L {
+            r[l] = self.0[l].clamp_sym(limit.0[l]);
+        }
+        Self(r)
+    }
+    #[inline(always)]
     fn count_negative(self, count: Self) -> Self {
         let mut r = [0.0; L];
         for l in 0..L {
@@ -300,6 +308,18 @@ mod x86 {
             }
         }
         #[inline(always)]
+        fn clamp_sym(self, limit: Self) -> Self {
+            // SAFETY: see the module docs. `x < −l` then `x > l`, as `f64::clamp_sym`.
+            unsafe {
+                let hi = limit.0;
+                let lo = _mm512_sub_pd(_mm512_setzero_pd(), hi);
+                let below = _mm512_cmp_pd_mask::<_CMP_LT_OQ>(self.0, lo);
+                let above = _mm512_cmp_pd_mask::<_CMP_GT_OQ>(self.0, hi);
+                let r = _mm512_mask_blend_pd(below, self.0, lo);
+                F64x8(_mm512_mask_blend_pd(above, r, hi))
+            }
+        }
+        #[inline(always)]
         fn count_negative(self, count: Self) -> Self {
             // SAFETY: see the module docs (`x < 0` ordered: false for NaN; one masked
             // addition)
@@ -398,6 +418,18 @@ mod x86 {
             unsafe {
                 let lo = _mm256_set1_pd(-1.0);
                 let hi = _mm256_set1_pd(1.0);
+                let below = _mm256_cmp_pd::<_CMP_LT_OQ>(self.0, lo);
+                let above = _mm256_cmp_pd::<_CMP_GT_OQ>(self.0, hi);
+                let r = _mm256_blendv_pd(self.0, lo, below);
+                F64x4(_mm256_blendv_pd(r, hi, above))
+            }
+        }
+        #[inline(always)]
+        fn clamp_sym(self, limit: Self) -> Self {
+            // SAFETY: see the module docs. `x < −l` then `x > l`, as `f64::clamp_sym`.
+            unsafe {
+                let hi = limit.0;
+                let lo = _mm256_sub_pd(_mm256_setzero_pd(), hi);
                 let below = _mm256_cmp_pd::<_CMP_LT_OQ>(self.0, lo);
                 let above = _mm256_cmp_pd::<_CMP_GT_OQ>(self.0, hi);
                 let r = _mm256_blendv_pd(self.0, lo, below);

@@ -110,3 +110,39 @@ fn eight_lanes_give_the_scalar_indicators_bit_for_bit() {
         assert_eq!(rec.lane(l), one.finish(), "lane {l}");
     }
 }
+
+/// The conditioned super-twisting law (anti-windup) runs in the packed kernels with the
+/// scalar law's bits, saturated or not.
+#[test]
+fn eight_anti_windup_lanes_give_the_scalar_indicators_bit_for_bit() {
+    use ridelab_control::lanes::SuperTwistingLanes;
+    use ridelab_sim::{IndicatorLanes, IndicatorRecorder};
+    let (car, sim) = paper_sim(1e-3, 2.0);
+    let m = NominalModel::PAPER;
+    let st: [SuperTwisting; 8] = std::array::from_fn(|l| {
+        SuperTwisting::new(m, 5.0 + l as f64, 0.3 * l as f64, 6.0 * l as f64)
+            .unwrap()
+            .with_anti_windup(0.5)
+            .unwrap()
+    });
+    let mut bank = SuperTwistingLanes::conditioned(&st).unwrap();
+    let mut rec = IndicatorLanes::<8>::new(&car);
+    assert!(sim.run_lanes(&mut bank, &mut rec).iter().all(|r| r.is_ok()));
+    for (l, c) in st.iter().enumerate() {
+        let mut one = IndicatorRecorder::new(&car);
+        sim.run(&mut { *c }, &mut one).unwrap();
+        assert_eq!(rec.lane(l), one.finish(), "lane {l}");
+    }
+    // the limit acts: the plain law gives other indicators where it saturates
+    let plain = SuperTwisting::new(m, 12.0, 2.1, 42.0).unwrap();
+    let (mut a, mut b) = (IndicatorRecorder::new(&car), IndicatorRecorder::new(&car));
+    sim.run(&mut { plain }, &mut a).unwrap();
+    sim.run(&mut plain.with_anti_windup(0.5).unwrap(), &mut b)
+        .unwrap();
+    assert_ne!(a.finish(), b.finish());
+    // one law per bank type
+    let mixed = [st[0], SuperTwisting::new(m, 5.0, 0.3, 6.0).unwrap()];
+    assert!(SuperTwistingLanes::conditioned(&mixed).is_err());
+    assert!(SuperTwistingLanes::new(&mixed).is_err());
+    assert!(SuperTwistingLanes::<8>::new(&st).is_err());
+}

@@ -25,6 +25,7 @@ fn main() -> anyhow::Result<()> {
         alpha: 10.0,
         k1: 1.43,
         k2: 9.69,
+        anti_windup: false,
     });
     let road = Road::Bump(Bump::paper());
     let d = Disturbance::paper();

@@ -179,6 +179,7 @@ pub fn gains_line(scenario: &Scenario, spec: &ControllerSpec) -> String {
         .map(|(k, v)| match v {
             KeyValue::Num(v, unit) => format!("{k} = {v} {unit}"),
             KeyValue::Text(t) => format!("{k} = {t}"),
+            KeyValue::Flag(b) => format!("{k} = {b}"),
         })
         .collect();
     if let Some(k) = lqr_gain(scenario, spec) {

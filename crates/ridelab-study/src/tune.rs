@@ -34,7 +34,7 @@ use serde_json::Value;
 
 use crate::half_car::{self, HalfCarIndicators, HalfCarSim};
 use crate::output::{self, Entries, IndicatorValues, Number, Provenance, StabilityDocument};
-use crate::scenario::controller::{KeyValue, KindVisitor, LawModel};
+use crate::scenario::controller::{BankRun, KeyValue, KindVisitor, LawModel};
 use crate::scenario::tunable::{self, Scale, Tunable, Variable};
 use crate::scenario::{ControllerKind, ControllerSpec, InputError, Kind, Scenario, TuningSpec};
 use crate::simulate;
@@ -513,6 +513,7 @@ impl TuningProblem {
             .map(|(k, v)| match v {
                 KeyValue::Num(v, u) => format!("{k} = {v} {u}"),
                 KeyValue::Text(t) => format!("{k} = {t}"),
+                KeyValue::Flag(b) => format!("{k} = {b}"),
             })
             .collect();
         let mut s = tuned.join(", ");
@@ -612,20 +613,50 @@ impl TuningProblem {
                 let on = LawModel {
                     model: s.nominal_model(),
                     quarter_car: Some((&vehicle, s.sample_time())),
+                    force_limit: s.actuator().force_limit,
                 };
-                // a candidate whose law cannot be built (an LQR design without a
-                // stabilising solution) is infeasible, like a diverged loop
-                self.problem.lanes_of::<L, K::Law, K::Bank<L>, String>(
-                    self.sim,
-                    self.xs,
-                    self.fast,
-                    |spec| {
-                        let k = spec.as_kind::<K>().ok_or("a tuning builds its own kind")?;
-                        k.law(&on)
-                    },
-                    K::bank,
-                    packed_lanes,
-                )
+                // the bank type of the candidates' law (one variant per tuning: what is
+                // not tuned is the base's)
+                struct Run<'a, 'b, K: Kind, const L: usize> {
+                    visit: Bank<'a, L>,
+                    on: LawModel<'b>,
+                    _kind: std::marker::PhantomData<K>,
+                }
+                impl<K: Kind, const L: usize> BankRun<L, K::Law> for Run<'_, '_, K, L> {
+                    type Out = Vec<Option<Indicators>>;
+                    fn with<B: PackedLanes<L> + Clone>(
+                        self,
+                        bank: fn(&[K::Law; L]) -> Result<B, ParamError>,
+                    ) -> Self::Out {
+                        let on = self.on;
+                        // a candidate whose law cannot be built (an LQR design without a
+                        // stabilising solution) is infeasible, like a diverged loop
+                        self.visit.problem.lanes_of::<L, K::Law, B, String>(
+                            self.visit.sim,
+                            self.visit.xs,
+                            self.visit.fast,
+                            |spec| {
+                                let k =
+                                    spec.as_kind::<K>().ok_or("a tuning builds its own kind")?;
+                                k.law(&on)
+                            },
+                            bank,
+                            packed_lanes,
+                        )
+                    }
+                }
+                let Some(base) = self
+                    .xs
+                    .first()
+                    .and_then(|x| self.problem.spec(x).as_kind::<K>())
+                else {
+                    return Vec::new();
+                };
+                base.with_bank(Run::<K, L> {
+                    visit: self,
+                    on,
+                    _kind: std::marker::PhantomData,
+                })
             }
         }
         self.tunable.kind().visit(Bank::<L> {

@@ -176,7 +176,12 @@ fn decoupled_half_car_is_two_quarter_cars_super_twisting() {
         AnyController::SuperTwisting(SuperTwisting::new(nominal(&c), alpha, k1, k2).unwrap())
     });
     check(
-        ControllerSpec::Hosmc(HosmcSpec { alpha, k1, k2 }),
+        ControllerSpec::Hosmc(HosmcSpec {
+            alpha,
+            k1,
+            k2,
+            anti_windup: false,
+        }),
         laws,
         ActuatorModel::Ideal,
         1e-10,

@@ -73,6 +73,7 @@ fn candidates(kind: &str, count: usize, invalid: usize) -> Vec<ControllerSpec> {
                     alpha: 5.0,
                     k1: 2.0 * f,
                     k2: 1.0,
+                    anti_windup: false,
                 }),
                 _ => ControllerSpec::Lqr(LqrSpec {
                     q_acceleration: 1.0,

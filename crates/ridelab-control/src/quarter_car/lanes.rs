@@ -64,42 +64,44 @@ pub trait PackedLanes<const L: usize>: Lanes<L> {
     }
 }
 
-/// [`SuperTwistingLanes`] packed: gains and the integral state `v` per lane.
+/// [`SuperTwistingLanes`] packed: gains and the integral state `v` per lane (and the
+/// force limit of the conditioned integrator where `AW`).
 #[derive(Clone, Copy, Debug)]
-pub struct PackedSuperTwisting<V> {
+pub struct PackedSuperTwisting<V, const AW: bool = false> {
     model: NominalModel,
     alpha: V,
     k1: V,
     k2: V,
+    limit: V,
     v: V,
 }
 
-impl<const L: usize> PackedLanes<L> for SuperTwistingLanes<L> {
-    type Packed<V: Real> = PackedSuperTwisting<V>;
-    fn pack<V: Real>(&self, load: impl Fn(&[f64; L]) -> V) -> PackedSuperTwisting<V> {
+impl<const L: usize, const AW: bool> PackedLanes<L> for SuperTwistingLanes<L, AW> {
+    type Packed<V: Real> = PackedSuperTwisting<V, AW>;
+    fn pack<V: Real>(&self, load: impl Fn(&[f64; L]) -> V) -> PackedSuperTwisting<V, AW> {
         PackedSuperTwisting {
             model: self.model,
             alpha: load(&self.alpha),
             k1: load(&self.k1),
             k2: load(&self.k2),
+            limit: V::splat(self.limit),
             v: V::splat(0.0),
         }
     }
     #[inline(always)]
     fn packed_commands<V: Real>(
-        p: &mut PackedSuperTwisting<V>,
+        p: &mut PackedSuperTwisting<V, AW>,
         x: &[V; 4],
         reference: &Reference,
         dt: f64,
     ) -> (V, Option<V>) {
-        let (_, e, w, suspension) = hosmc::law_and_suspension_of(
-            &p.model,
-            (p.alpha, p.k1, p.k2),
-            &mut p.v,
-            x,
-            reference,
-            dt,
-        );
+        let gains = (p.alpha, p.k1, p.k2);
+        // `AW` is a constant: each bank type has one law in its loop
+        let (_, e, w, suspension) = if AW {
+            hosmc::conditioned_law_of(&p.model, gains, &mut p.v, x, reference, dt, p.limit)
+        } else {
+            hosmc::law_and_suspension_of(&p.model, gains, &mut p.v, x, reference, dt)
+        };
         (e + w, Some(suspension))
     }
     fn nominal(&self) -> Option<NominalModel> {
@@ -274,34 +276,63 @@ fn same_model(models: impl Iterator<Item = NominalModel>) -> Result<NominalModel
     Ok(first)
 }
 
-/// `L` super-twisting controllers sharing one nominal model.
+/// `L` super-twisting controllers sharing one nominal model: the plain law, or with
+/// `AW = true` the conditioned one (anti-windup, [`SuperTwisting::with_anti_windup`]) with
+/// one force limit for the bank. The law is the bank's type, so its loop has no branch.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct SuperTwistingLanes<const L: usize> {
+pub struct SuperTwistingLanes<const L: usize, const AW: bool = false> {
     model: NominalModel,
     alpha: [f64; L],
     k1: [f64; L],
     k2: [f64; L],
+    /// The conditioned integrator's force limit (N; unused, `∞`, unless `AW`).
+    limit: f64,
     v: [f64; L],
     last: SignalLanes<L>,
 }
 
 impl<const L: usize> SuperTwistingLanes<L> {
-    /// Gather `L` validated controllers (they must share one nominal model).
+    /// Gather `L` validated controllers of the plain law (they must share one nominal
+    /// model).
     pub fn new(lanes: &[SuperTwisting; L]) -> Result<Self, ParamError> {
+        Self::gather(lanes)
+    }
+}
+
+impl<const L: usize> SuperTwistingLanes<L, true> {
+    /// Gather `L` validated controllers of the conditioned law (one nominal model and one
+    /// anti-windup force limit).
+    pub fn conditioned(lanes: &[SuperTwisting; L]) -> Result<Self, ParamError> {
+        Self::gather(lanes)
+    }
+}
+
+impl<const L: usize, const AW: bool> SuperTwistingLanes<L, AW> {
+    fn gather(lanes: &[SuperTwisting; L]) -> Result<Self, ParamError> {
         let model = same_model(lanes.iter().map(|c| c.parts().0))?;
         let p: [(NominalModel, f64, f64, f64); L] = core::array::from_fn(|l| lanes[l].parts());
+        let first = lanes[0].anti_windup();
+        if lanes.iter().any(|c| c.anti_windup() != first) || first.is_some() != AW {
+            return Err(ParamError::LaneMismatch(if AW {
+                "the controllers must share one anti-windup force limit"
+            } else {
+                "the plain bank takes controllers without anti-windup"
+            }));
+        }
+        let limit = first.unwrap_or(f64::INFINITY);
         Ok(Self {
             model,
             alpha: p.map(|p| p.1),
             k1: p.map(|p| p.2),
             k2: p.map(|p| p.3),
+            limit,
             v: [0.0; L],
             last: SignalLanes::ZERO,
         })
     }
 }
 
-impl<const L: usize> Lanes<L> for SuperTwistingLanes<L> {
+impl<const L: usize, const AW: bool> Lanes<L> for SuperTwistingLanes<L, AW> {
     fn reset(&mut self) {
         self.v = [0.0; L];
         self.last = SignalLanes::ZERO;
@@ -311,13 +342,22 @@ impl<const L: usize> Lanes<L> for SuperTwistingLanes<L> {
         let mut u = [0.0; L];
         for l in 0..L {
             self.last.integral[l] = self.v[l];
-            let (s, e, w) = hosmc::law(
-                &self.model,
-                (self.alpha[l], self.k1[l], self.k2[l]),
-                &mut self.v[l],
-                &lane_state(x, reference, l),
-                dt,
-            );
+            let gains = (self.alpha[l], self.k1[l], self.k2[l]);
+            let m = lane_state(x, reference, l);
+            let (s, e, w) = if AW {
+                let (s, e, w, _) = hosmc::conditioned_law_of(
+                    &self.model,
+                    gains,
+                    &mut self.v[l],
+                    &m.state,
+                    &m.reference,
+                    dt,
+                    self.limit,
+                );
+                (s, e, w)
+            } else {
+                hosmc::law(&self.model, gains, &mut self.v[l], &m, dt)
+            };
             self.last.sigma[l] = s;
             self.last.equivalent[l] = e;
             self.last.switching[l] = w;

@@ -83,7 +83,8 @@ pub fn params(scenario: &Scenario) -> Result<RidelabParams, InputError> {
         sample_time: scenario.sample_time(),
         ..RidelabParams::default()
     };
-    spec.export(&mut p);
+    spec.export(&mut p)
+        .map_err(|e| InputError(format!("{}: [controller]: {e}", scenario.file_name())))?;
     if scenario.half_car().is_some() {
         let setup = half_car::setup(scenario)?;
         match half_car::law_parts(&setup, &spec).map_err(|e| bad(&e))? {

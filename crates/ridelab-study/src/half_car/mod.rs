@@ -256,8 +256,10 @@ pub enum HalfCarError {
     Diverged(#[from] Diverged),
 }
 
-/// The laws of the half car's controllers, dispatched once per run.
+/// The laws of the half car's controllers, dispatched once per run. One value per run:
+/// the corners' laws stay inline (stepped every sample), the feedback's matrices boxed.
 #[derive(Clone, Debug)]
+#[allow(clippy::large_enum_variant)]
 enum Law {
     Corners(PerCorner<AnyController, 2>),
     Feedback(Box<StateFeedback<8, 8, 2>>),
@@ -356,6 +358,7 @@ fn law(
         spec.law(&LawModel {
             model,
             quarter_car: None,
+            force_limit: setup.path.force_limit,
         })
         .map_err(HalfCarError::Controller)
     };

@@ -210,6 +210,7 @@ pub(super) fn to_toml(s: &Scenario) -> String {
         match value {
             KeyValue::Num(x, unit) => w.num(key, x, unit),
             KeyValue::Text(t) => w.text(key, t),
+            KeyValue::Flag(b) => w.key(key, b.to_string(), ""),
         }
     }
     let overrides = s.nominal_overrides();

@@ -622,6 +622,7 @@ impl Scenario {
         spec.law(&controller::LawModel {
             model: self.nominal_model(),
             quarter_car: Some((&vehicle, self.sample_time)),
+            force_limit: self.actuator.force_limit,
         })
         .map_err(|e| InputError(format!("{}: [controller]: {e}", self.file_name())))
     }

@@ -291,7 +291,8 @@ mod tests {
             ControllerSpec::Hosmc(HosmcSpec {
                 alpha: 10.0,
                 k1: 2.0,
-                k2: 3.0
+                k2: 3.0,
+                anti_windup: false,
             })
         );
         assert_eq!(hosmc().constraints(&s, 0.5)[0], -1.0);

@@ -212,6 +212,7 @@ pub(super) fn scenario(
         )));
     }
     let actuator = actuator(&ctx("actuator"), raw.actuator.unwrap_or_default())?;
+    ctx("controller").check(controller.check_with(&actuator))?;
     let sensors = sensors(&ctx("sensors"), raw.sensors.unwrap_or_default())?;
     let (duration, sample_time) =
         simulation(&ctx("simulation"), raw.simulation.unwrap_or_default())?;

@@ -1,17 +1,22 @@
 //! `hosmc`: super-twisting sliding mode control with equivalent control (eqs. 35–37),
 //! `ū = ms·φ + ms·k1·|σ|^½·sign σ − ms·v`, `v_{k+1} = v_k − k2·sign(σ_k)·Ts`
 //! (docs/model.md §4). Stability: `k1 > 2Δ` and `k2 > k1·Δ²/(8(k1 − 2Δ))`, `Δ = D/ms`.
+//! `anti_windup = true` conditions the integrator on `[actuator] force_limit`
+//! (the conditioned super-twisting algorithm, docs/model.md §4).
 
 use ridelab_control::lanes::SuperTwistingLanes;
 use ridelab_control::{stability, AnyController, ParamError, Stability, SuperTwisting};
 use ridelab_controller::params::{self, RidelabParams};
 use serde::Deserialize;
 
-use super::{ControllerKind, Kind, LawModel};
+use super::{BankRun, ControllerKind, KeyValue, Kind, LawModel};
 use crate::output::{finite, Margins};
 use crate::scenario::raw::{self, K1Unit, K2Unit, Num, PerSecond, Unit};
-use crate::scenario::spec::{non_negative, positive};
+use crate::scenario::spec::{non_negative, positive, ActuatorSpec};
 use crate::scenario::tunable::TunedParameter;
+
+/// Why `anti_windup = true` needs a force limit.
+const NEEDS_LIMIT: &str = "conditions the integrator on [actuator] force_limit, which is not set (inf); set force_limit (N) or remove anti_windup";
 
 /// Default `α` (1/s) of `smc` and `hosmc`.
 pub const DEFAULT_ALPHA: f64 = 10.0;
@@ -25,6 +30,8 @@ pub struct HosmcSpec {
     pub k1: f64,
     /// Gain `k2` (m/s³), ≥ 0.
     pub k2: f64,
+    /// Whether the integrator is conditioned on the actuator's force limit (anti-windup).
+    pub anti_windup: bool,
 }
 
 impl Default for HosmcSpec {
@@ -41,6 +48,7 @@ pub struct Raw {
     alpha: Option<Num<PerSecond>>,
     k1: Option<Num<K1Unit>>,
     k2: Option<Num<K2Unit>>,
+    anti_windup: Option<raw::Flag>,
 }
 
 impl Kind for HosmcSpec {
@@ -70,6 +78,7 @@ impl Kind for HosmcSpec {
             alpha: DEFAULT_ALPHA,
             k1: 1.43,
             k2: 9.69,
+            anti_windup: false,
         }
     }
     fn from_raw(r: Raw, d: Self) -> Result<Self, (&'static str, String)> {
@@ -77,6 +86,7 @@ impl Kind for HosmcSpec {
             alpha: r.alpha.map_or(d.alpha, |n| n.0),
             k1: r.k1.map_or(d.k1, |n| n.0),
             k2: r.k2.map_or(d.k2, |n| n.0),
+            anti_windup: r.anti_windup.map_or(d.anti_windup, |f| f.0),
         })
     }
     fn parameters(&self) -> Vec<(&'static str, f64, &'static str)> {
@@ -85,6 +95,15 @@ impl Kind for HosmcSpec {
             ("k1", self.k1, raw::K1Unit::NAME),
             ("k2", self.k2, raw::K2Unit::NAME),
         ]
+    }
+    /// The gains, then `anti_windup = true` where it is on (the plain law writes nothing
+    /// more, so the paper's files stay as they are).
+    fn keys(&self) -> Vec<(&'static str, KeyValue)> {
+        let mut keys = super::numeric_keys(self.parameters());
+        if self.anti_windup {
+            keys.push(("anti_windup", KeyValue::Flag(true)));
+        }
+        keys
     }
     fn check(&self) -> Result<(), (&'static str, String)> {
         positive::<raw::PerSecond>("alpha", self.alpha)?;
@@ -131,16 +150,34 @@ impl Kind for HosmcSpec {
     fn alpha(&self) -> Option<f64> {
         Some(self.alpha)
     }
-    /// The defaults with the scenario's `α`.
+    /// The defaults with the scenario's `α` and `anti_windup`.
     fn tuning_base(current: &super::ControllerSpec) -> Self {
         let d = Self::defaults();
         Self {
             alpha: current.alpha().unwrap_or(d.alpha),
+            anti_windup: current
+                .as_kind::<Self>()
+                .map_or(d.anti_windup, |c| c.anti_windup),
             ..d
         }
     }
+    fn check_with(&self, actuator: &ActuatorSpec) -> Result<(), (&'static str, String)> {
+        if self.anti_windup && !actuator.force_limit.is_finite() {
+            return Err(("anti_windup", NEEDS_LIMIT.into()));
+        }
+        Ok(())
+    }
     fn law(&self, on: &LawModel<'_>) -> Result<SuperTwisting, String> {
-        SuperTwisting::new(on.model, self.alpha, self.k1, self.k2).map_err(|e| e.to_string())
+        let law = SuperTwisting::new(on.model, self.alpha, self.k1, self.k2)
+            .map_err(|e| e.to_string())?;
+        if !self.anti_windup {
+            return Ok(law);
+        }
+        if !on.force_limit.is_finite() {
+            return Err(format!("anti_windup: {NEEDS_LIMIT}"));
+        }
+        law.with_anti_windup(on.force_limit)
+            .map_err(|e| e.to_string())
     }
     fn any(law: SuperTwisting) -> AnyController {
         AnyController::SuperTwisting(law)
@@ -156,8 +193,26 @@ impl Kind for HosmcSpec {
     ) -> Result<SuperTwistingLanes<L>, ParamError> {
         SuperTwistingLanes::new(laws)
     }
+    /// The conditioned law's bank for `anti_windup = true`.
+    fn with_bank<const L: usize, R: BankRun<L, SuperTwisting>>(&self, run: R) -> R::Out {
+        if self.anti_windup {
+            run.with(SuperTwistingLanes::<L, true>::conditioned)
+        } else {
+            run.with(Self::bank::<L>)
+        }
+    }
     fn export(&self, p: &mut RidelabParams) {
         p.kind = params::RIDELAB_KIND_HOSMC;
         (p.alpha, p.k1, p.k2) = (self.alpha, self.k1, self.k2);
+    }
+    fn exportable(&self) -> Result<(), String> {
+        if self.anti_windup {
+            return Err(
+                "the C library and the FMU carry the plain super-twisting law; \
+                        export of anti_windup = true is not supported yet"
+                    .into(),
+            );
+        }
+        Ok(())
     }
 }

@@ -30,6 +30,7 @@ use ridelab_design::LqrWeights;
 use ridelab_model::QuarterCarParams;
 use serde::de::DeserializeOwned;
 
+use super::spec::ActuatorSpec;
 use super::tunable::TunedParameter;
 use super::{raw, InputError};
 use crate::output::Margins;
@@ -56,6 +57,8 @@ pub enum KeyValue {
     Num(f64, &'static str),
     /// A name (`switching = "sat"`).
     Text(&'static str),
+    /// A switch (`anti_windup = true`).
+    Flag(bool),
 }
 
 /// What a law is built on: the nominal model it computes with (docs/model.md §11) and,
@@ -67,6 +70,9 @@ pub struct LawModel<'a> {
     /// The nominal quarter car and `Ts` (s), for a design on the whole car; `None` for
     /// a corner of a larger car.
     pub quarter_car: Option<(&'a QuarterCarParams, f64)>,
+    /// The actuator's force limit `F` (N, `∞` for none, docs/model.md §8), for a law that
+    /// conditions its integrator on it (`hosmc`'s `anti_windup`).
+    pub force_limit: f64,
 }
 
 /// One controller kind: its parameters (`Self`), their scenario keys, checks, tuning, law
@@ -109,10 +115,7 @@ pub trait Kind:
     fn parameters(&self) -> Vec<(&'static str, f64, &'static str)>;
     /// Every key as files write it (the parameters, then any named choice).
     fn keys(&self) -> Vec<(&'static str, KeyValue)> {
-        self.parameters()
-            .into_iter()
-            .map(|(k, v, u)| (k, KeyValue::Num(v, u)))
-            .collect()
+        numeric_keys(self.parameters())
     }
     /// The first key whose value is not allowed, and what it takes.
     fn check(&self) -> Result<(), (&'static str, String)>;
@@ -167,8 +170,44 @@ pub trait Kind:
     fn of_any(c: &AnyController) -> Option<Self::Law>;
     /// `L` laws as one bank.
     fn bank<const L: usize>(laws: &[Self::Law; L]) -> Result<Self::Bank<L>, ParamError>;
+    /// `run` with the bank type of this controller's laws: [`Self::Bank`] unless a variant
+    /// of the law has a bank type of its own (`hosmc`'s anti-windup), chosen once per run so
+    /// that no loop step branches on it.
+    fn with_bank<const L: usize, R: BankRun<L, Self::Law>>(&self, run: R) -> R::Out {
+        run.with(Self::bank::<L>)
+    }
     /// The C library's kind and gains (docs/model.md §15) into `p`.
     fn export(&self, p: &mut RidelabParams);
+    /// The first key that the scenario's actuator (docs/model.md §8) does not allow, and
+    /// why (a law that needs the actuator's force limit).
+    fn check_with(&self, _actuator: &ActuatorSpec) -> Result<(), (&'static str, String)> {
+        Ok(())
+    }
+    /// Why this controller cannot be exported (a variant the C library lacks), if so.
+    fn exportable(&self) -> Result<(), String> {
+        Ok(())
+    }
+}
+
+/// The numeric parameters `(name, value, unit)` as keys.
+pub fn numeric_keys(
+    parameters: Vec<(&'static str, f64, &'static str)>,
+) -> Vec<(&'static str, KeyValue)> {
+    parameters
+        .into_iter()
+        .map(|(k, v, u)| (k, KeyValue::Num(v, u)))
+        .collect()
+}
+
+/// Something done with a bank type of laws `C` ([`Kind::with_bank`]).
+pub trait BankRun<const L: usize, C> {
+    /// What it gives.
+    type Out;
+    /// Do it with banks made by `bank`.
+    fn with<B: PackedLanes<L> + Clone>(
+        self,
+        bank: fn(&[C; L]) -> Result<B, ParamError>,
+    ) -> Self::Out;
 }
 
 /// Something done with one kind's type (a generic function over [`Kind`], called by
@@ -470,6 +509,18 @@ impl ControllerSpec {
         spec_fn!(self, Result<(), (&'static str, String)>, |s| s.check())
     }
 
+    /// [`Kind::check_with`]: the first key that `actuator` does not allow.
+    pub fn check_with(&self, actuator: &ActuatorSpec) -> Result<(), (&'static str, String)> {
+        struct V<'a>(&'a ActuatorSpec);
+        impl SpecVisitor for V<'_> {
+            type Out = Result<(), (&'static str, String)>;
+            fn visit<K: Kind>(self, s: &K) -> Self::Out {
+                s.check_with(self.0)
+            }
+        }
+        self.visit(V(actuator))
+    }
+
     /// The stability conditions of docs/model.md §4 for `Δ = D/ms` (m/s²), if the kind
     /// has them.
     pub fn stability(&self, delta: f64) -> Option<Stability> {
@@ -529,13 +580,15 @@ impl ControllerSpec {
         self.visit(V(on))
     }
 
-    /// The C library's kind and gains into `p`.
-    pub fn export(&self, p: &mut RidelabParams) {
+    /// The C library's kind and gains into `p`, or why this controller cannot be exported.
+    pub fn export(&self, p: &mut RidelabParams) -> Result<(), String> {
         struct V<'a>(&'a mut RidelabParams);
         impl SpecVisitor for V<'_> {
-            type Out = ();
-            fn visit<K: Kind>(self, s: &K) {
-                s.export(self.0)
+            type Out = Result<(), String>;
+            fn visit<K: Kind>(self, s: &K) -> Result<(), String> {
+                s.exportable()?;
+                s.export(self.0);
+                Ok(())
             }
         }
         self.visit(V(p))

@@ -85,11 +85,7 @@ impl Kind for SmcSpec {
         ]
     }
     fn keys(&self) -> Vec<(&'static str, KeyValue)> {
-        let mut keys: Vec<(&'static str, KeyValue)> = self
-            .parameters()
-            .into_iter()
-            .map(|(k, v, u)| (k, KeyValue::Num(v, u)))
-            .collect();
+        let mut keys = super::numeric_keys(self.parameters());
         keys.push(("switching", KeyValue::Text(switching_name(&self.switching))));
         match self.switching {
             Switching::Sign => {}
