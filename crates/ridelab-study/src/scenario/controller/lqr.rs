@@ -139,6 +139,20 @@ impl Kind for LqrSpec {
     }
     /// The design on the nominal quarter car; a corner of a larger car has none (the
     /// LQR is designed on the whole car).
+    /// `max(|K_ys|, |K_yus|)/ks` and `max(|K_ẏs|, |K_ẏus|)/(2·√(ks·ms))`, the larger,
+    /// for `K` designed on `nominal`.
+    fn feedback_scale(
+        &self,
+        car: &QuarterCarParams,
+        nominal: &QuarterCarParams,
+        ts: f64,
+    ) -> Option<f64> {
+        let (ks, critical) = super::suspension_scale(car)?;
+        let k = self.gain(nominal, ts).ok()?;
+        let position = k[0].abs().max(k[2].abs()) / ks;
+        let velocity = k[1].abs().max(k[3].abs()) / critical;
+        Some(position.max(velocity))
+    }
     fn law(&self, on: &LawModel<'_>) -> Result<Lqr<4>, String> {
         let (vehicle, ts) = on
             .quarter_car

@@ -183,10 +183,30 @@ pub trait Kind:
     fn check_with(&self, _actuator: &ActuatorSpec) -> Result<(), (&'static str, String)> {
         Ok(())
     }
+    /// The controller's largest feedback coefficient relative to the car's own
+    /// suspension (–): position gains over `ks`, velocity gains over the body's critical
+    /// damping `2·√(ks·ms)`, on the plant `car`, for a law designed on `nominal` at `ts`
+    /// (s). `None` for a law whose gains scale with the car by construction (per unit of
+    /// mass: `smc`, `hosmc`) or that has none.
+    fn feedback_scale(
+        &self,
+        _car: &QuarterCarParams,
+        _nominal: &QuarterCarParams,
+        _ts: f64,
+    ) -> Option<f64> {
+        None
+    }
     /// Why this controller cannot be exported (a variant the C library lacks), if so.
     fn exportable(&self) -> Result<(), String> {
         Ok(())
     }
+}
+
+/// The scale of a car's own suspension: `(ks, 2·√(ks·ms))` (N/m, N·s/m), `None` without
+/// a spring.
+pub fn suspension_scale(car: &QuarterCarParams) -> Option<(f64, f64)> {
+    let ks = car.suspension_stiffness;
+    (ks > 0.0 && car.sprung_mass > 0.0).then(|| (ks, 2.0 * (ks * car.sprung_mass).sqrt()))
 }
 
 /// The numeric parameters `(name, value, unit)` as keys.
@@ -507,6 +527,23 @@ impl ControllerSpec {
     /// The first key whose value is not allowed, and what it takes.
     pub fn check(&self) -> Result<(), (&'static str, String)> {
         spec_fn!(self, Result<(), (&'static str, String)>, |s| s.check())
+    }
+
+    /// [`Kind::feedback_scale`].
+    pub fn feedback_scale(
+        &self,
+        car: &QuarterCarParams,
+        nominal: &QuarterCarParams,
+        ts: f64,
+    ) -> Option<f64> {
+        struct V<'a>(&'a QuarterCarParams, &'a QuarterCarParams, f64);
+        impl SpecVisitor for V<'_> {
+            type Out = Option<f64>;
+            fn visit<K: Kind>(self, s: &K) -> Self::Out {
+                s.feedback_scale(self.0, self.1, self.2)
+            }
+        }
+        self.visit(V(car, nominal, ts))
     }
 
     /// [`Kind::check_with`]: the first key that `actuator` does not allow.

@@ -4,6 +4,7 @@
 use ridelab_control::lanes::SkyhookLanes;
 use ridelab_control::{AnyController, ParamError, Skyhook};
 use ridelab_controller::params::{self, RidelabParams};
+use ridelab_model::QuarterCarParams;
 use serde::Deserialize;
 
 use super::{ControllerKind, Kind, LawModel};
@@ -69,6 +70,16 @@ impl Kind for SkyhookSpec {
             "c_ground" => self.c_ground = value,
             other => debug_assert!(false, "skyhook tunes no {other}"),
         }
+    }
+    /// `max(c_sky, c_ground) / (2·√(ks·ms))`.
+    fn feedback_scale(
+        &self,
+        car: &QuarterCarParams,
+        _nominal: &QuarterCarParams,
+        _ts: f64,
+    ) -> Option<f64> {
+        let (_, critical) = super::suspension_scale(car)?;
+        Some(self.c_sky.max(self.c_ground) / critical)
     }
     fn law(&self, _: &LawModel<'_>) -> Result<Skyhook, String> {
         Skyhook::new(self.c_sky, self.c_ground).map_err(|e| e.to_string())
