@@ -43,6 +43,30 @@ pyo3::create_exception!(
      the message is the CLI's, with its `caused by:` lines."
 );
 
+pyo3::create_exception!(
+    ridelab,
+    RidelabWarning,
+    pyo3::exceptions::PyUserWarning,
+    "What ridelab accepts but that cannot be what was meant (README's warnings table): a \
+     wheel that leaves the road, travel of metres, gains sized for another car, samples \
+     that are all the nominal plant. The message starts with the warning's code \
+     (`wheel_leaves_road: …`) and ends with what to check; the same warnings stay in the \
+     results (`indicators[\"warnings\"]`). Filter them with the `warnings` module."
+);
+
+/// Emit `warnings` as [`RidelabWarning`]s (`CODE: message (check: …)`), at the caller's
+/// line.
+fn emit_warnings(py: Python<'_>, warnings: &[ridelab_study::warnings::Warning]) -> PyResult<()> {
+    let category = py.get_type::<RidelabWarning>();
+    for w in warnings {
+        let text = format!("{}: {} (check: {})", w.code, w.message, w.check);
+        let text =
+            std::ffi::CString::new(text.replace('\0', " ")).expect("no NUL left in the message");
+        PyErr::warn(py, category.as_any(), &text, 1)?;
+    }
+    Ok(())
+}
+
 /// The CLI's message for `e`: the error, then one `  caused by: …` line per cause.
 fn message(e: &anyhow::Error) -> String {
     let mut s = e.to_string();
@@ -220,6 +244,7 @@ fn _ridelab(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("ScenarioError", py.get_type::<ScenarioError>())?;
     m.add("SimulationError", py.get_type::<SimulationError>())?;
+    m.add("RidelabWarning", py.get_type::<RidelabWarning>())?;
     m.add(
         "INDICATOR_NAMES",
         PyTuple::new(py, ridelab_study::scenario::INDICATOR_NAMES)?,

@@ -374,6 +374,11 @@ pub fn robustness(
         ));
     }
     let threads = threads_or_all(threads)?;
+    let mut warnings = ridelab_study::warnings::scenario(&scenario.inner);
+    if study.keys().is_empty() {
+        warnings.push(ridelab_study::warnings::nominal_samples(&scenario.inner));
+    }
+    crate::emit_warnings(py, &warnings)?;
     let results = py
         .detach(|| {
             let counter = Counter::new(&(), "robustness", stop - start);

@@ -111,14 +111,15 @@ pub fn simulate(py: Python<'_>, scenario: &Scenario) -> PyResult<Run> {
         return simulate_half_car(py, s);
     }
     let spec = *s.controller();
-    let (run, doc) = py
+    let (run, doc, warnings) = py
         .detach(|| {
             let run = ridelab_study::simulate::run(s, &spec)?;
             let warnings = ridelab_study::warnings::run(s, &spec, &run.trace, &run.indicators);
             let doc = ridelab_study::simulate::indicators_document(s, &run, &warnings)?;
-            anyhow::Ok((run, serde_json::to_value(doc)?))
+            anyhow::Ok((run, serde_json::to_value(doc)?, warnings))
         })
         .map_err(py_err)?;
+    crate::emit_warnings(py, &warnings)?;
     let kt = s.vehicle().tire_stiffness;
     let trace = PyDict::new(py);
     for (name, _unit) in TRACE_COLUMNS {
@@ -141,14 +142,15 @@ pub fn simulate(py: Python<'_>, scenario: &Scenario) -> PyResult<Run> {
 /// in its column order, as `ridelab simulate` writes them.
 fn simulate_half_car(py: Python<'_>, s: &ridelab_study::Scenario) -> PyResult<Run> {
     use ridelab_study::half_car;
-    let (table, doc) = py
+    let (table, doc, warnings) = py
         .detach(|| {
             let run = half_car::simulate(s)?;
             let warnings = ridelab_study::warnings::half_car_run(s, &run);
             let doc = half_car::document(s, &run, &warnings)?;
-            anyhow::Ok((half_car::trace_table(&run.trace), doc))
+            anyhow::Ok((half_car::trace_table(&run.trace), doc, warnings))
         })
         .map_err(py_err)?;
+    crate::emit_warnings(py, &warnings)?;
     let trace = crate::tune::table_dict(py, &table)?;
     let indicators = json_to_py(py, &doc)?.cast_into::<PyDict>()?;
     Ok(Run {

@@ -130,6 +130,8 @@ pub fn tune(
         s = s.with_stability_constraint(true);
     }
     let budget = Budget::resolve(s.tuning(), algorithm, pop, gen, seed).map_err(input_err)?;
+    // the scenario's warnings, as `ridelab tune` prints them before it runs
+    crate::emit_warnings(py, &ridelab_study::warnings::scenario(&s))?;
     let threads = threads_or_all(threads)?;
     let (var_names, obj_names, files) = py
         .detach(|| {

@@ -335,6 +335,19 @@ pub fn sliding_band(
     spec.sliding_band(delta, disturbance_hz, ts)
 }
 
+/// `nominal_samples`: a robustness study of a scenario without `[uncertainty.*]`
+/// distributions, whose every sample is the nominal plant.
+pub fn nominal_samples(s: &Scenario) -> Warning {
+    Warning::new(
+        "nominal_samples",
+        format!(
+            "{} has no [uncertainty.*] distributions: every sample is the nominal plant",
+            s.file_name()
+        ),
+        "[uncertainty.vehicle], [uncertainty.actuator] or [uncertainty.disturbance] (docs/model.md §11)",
+    )
+}
+
 /// Warnings about one run of `spec` on `scenario`: [`scenario`]'s, then those of the
 /// indicators and of the trace.
 pub fn run(s: &Scenario, spec: &ControllerSpec, trace: &Trace, i: &Indicators) -> Vec<Warning> {

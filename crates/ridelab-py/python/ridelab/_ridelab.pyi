@@ -24,6 +24,10 @@ class ScenarioError(ValueError):
 class SimulationError(RuntimeError):
     """A run that failed on valid input (a diverged simulation, §3), with the CLI's message."""
 
+class RidelabWarning(UserWarning):
+    """What ridelab accepts but that cannot be what was meant (README's warnings table),
+    emitted by ``simulate``, ``tune`` and ``robustness`` as ``CODE: message (check: …)``."""
+
 class Scenario:
     """A validated scenario (§7), every key defaulted to the paper scenario (§2). Immutable."""
 

@@ -233,10 +233,7 @@ pub fn robustness(
         return Err(InputError("--samples: expected at least 1 sample".into()).into());
     }
     if study.keys().is_empty() {
-        eprintln!(
-            "warning: {} has no [uncertainty.*] distributions: every sample is the nominal plant",
-            scenario.file_name()
-        );
+        print_warnings(&[warnings::nominal_samples(scenario)]);
     }
     if let Some(i) = write_scenario {
         // one file per controller: each carries its own gains and model, so that it
