@@ -3,7 +3,7 @@
 //! `ridelab tune` optimises (docs/model.md §6, §12).
 
 use numpy::ndarray::Array2;
-use numpy::{AllowTypeChange, IntoPyArray, PyArray1, PyArrayLike2};
+use numpy::{AllowTypeChange, IntoPyArray, PyArray1, PyArrayLike1, PyArrayLike2};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use ridelab_moga::Problem;
@@ -71,11 +71,25 @@ impl Evaluation {
 }
 
 impl Evaluator {
-    fn decision_vectors(
-        &self,
-        values: &PyArrayLike2<'_, f64, AllowTypeChange>,
-    ) -> PyResult<Vec<Vec<f64>>> {
-        let v = values.as_array();
+    /// The candidates of `values`: an m × n array, or one candidate as a 1-D array of n.
+    fn decision_vectors(&self, values: &Bound<'_, PyAny>) -> PyResult<Vec<Vec<f64>>> {
+        let v: numpy::ndarray::Array2<f64> =
+            if let Ok(a) = values.extract::<PyArrayLike2<'_, f64, AllowTypeChange>>() {
+                a.as_array().to_owned()
+            } else if let Ok(a) = values.extract::<PyArrayLike1<'_, f64, AllowTypeChange>>() {
+                let row = a.as_array().to_owned();
+                let n = row.len();
+                row.into_shape_with_order((1, n))
+                    .expect("a row of n is a 1 × n array")
+            } else {
+                return Err(ScenarioError::new_err(format!(
+                    "values: expected an m × {} array of numbers (one row per candidate, one \
+                     column per name {:?}) or one candidate as a 1-D array, found {}",
+                    self.names.len(),
+                    self.names,
+                    values.get_type().name()?
+                )));
+            };
         if v.ncols() != self.names.len() {
             return Err(ScenarioError::new_err(format!(
                 "values: expected an m × {} array (one column per name {:?}), found shape {:?}",
@@ -132,11 +146,12 @@ impl Evaluator {
         py: Python<'_>,
         scenario: &Scenario,
         names: Vec<String>,
-        objectives: Option<Vec<String>>,
+        objectives: Option<&Bound<'_, PyAny>>,
         constraints: Option<&Bound<'_, PyDict>>,
         stability_constraint: Option<bool>,
-        threads: Option<usize>,
+        threads: Option<i64>,
     ) -> PyResult<Self> {
+        let objectives = crate::names_arg(objectives, "objectives")?;
         Self::build(
             py,
             scenario,
@@ -153,7 +168,7 @@ impl Evaluator {
     fn __call__<'py>(
         &self,
         py: Python<'py>,
-        values: PyArrayLike2<'py, f64, AllowTypeChange>,
+        values: Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let xs = self.decision_vectors(&values)?;
         let out = self.run(py, &xs);
@@ -162,11 +177,7 @@ impl Evaluator {
 
     /// Objectives, constraints and, for rows that could not be simulated, the reason:
     /// an ``Evaluation``.
-    fn evaluate<'py>(
-        &self,
-        py: Python<'py>,
-        values: PyArrayLike2<'py, f64, AllowTypeChange>,
-    ) -> PyResult<Evaluation> {
+    fn evaluate<'py>(&self, py: Python<'py>, values: Bound<'py, PyAny>) -> PyResult<Evaluation> {
         let xs = self.decision_vectors(&values)?;
         let out = self.run(py, &xs);
         let q = self.problem.n_constr();
@@ -262,7 +273,7 @@ impl Evaluator {
         objectives: Option<Vec<String>>,
         constraints: Option<&Bound<'_, PyDict>>,
         stability_constraint: Option<bool>,
-        threads: Option<usize>,
+        threads: Option<i64>,
     ) -> PyResult<Self> {
         let kind = scenario.inner.controller().kind();
         let tunable = kind.tunable().ok_or_else(|| {
@@ -373,11 +384,12 @@ pub fn evaluate<'py>(
     py: Python<'py>,
     scenario: &Scenario,
     names: Vec<String>,
-    values: PyArrayLike2<'py, f64, AllowTypeChange>,
-    objectives: Option<Vec<String>>,
-    threads: Option<usize>,
+    values: Bound<'py, PyAny>,
+    objectives: Option<Bound<'py, PyAny>>,
+    threads: Option<i64>,
     reasons: bool,
 ) -> PyResult<Bound<'py, PyAny>> {
+    let objectives = crate::names_arg(objectives.as_ref(), "objectives")?;
     let e = Evaluator::build(py, scenario, names, objectives, None, None, threads)?;
     if reasons {
         let r = e.evaluate(py, values)?;

@@ -230,8 +230,38 @@ pub(crate) fn py_dict_to_toml(d: &Bound<'_, PyDict>, at: &str) -> PyResult<toml:
 /// The number of threads of ``threads=``: all cores when Python gives none, at most the
 /// machine's cores, 0 an error — as the CLI's `--threads`
 /// ([`ridelab_study::progress::thread_count`]).
-pub(crate) fn threads_or_all(threads: Option<usize>) -> PyResult<usize> {
+pub(crate) fn threads_or_all(threads: Option<i64>) -> PyResult<usize> {
+    let threads = match threads {
+        Some(n) if n < 0 => {
+            return Err(ScenarioError::new_err(format!(
+                "threads: expected a number of threads ≥ 1 (None for every core), found {n}"
+            )))
+        }
+        Some(n) => Some(usize::try_from(n).unwrap_or(usize::MAX)),
+        None => None,
+    };
     ridelab_study::progress::thread_count(threads, "threads").map_err(input_err)
+}
+
+/// A list of names (`objectives`, `controllers`): a list or tuple of str, or one str.
+pub(crate) fn names_arg(
+    value: Option<&Bound<'_, PyAny>>,
+    what: &str,
+) -> PyResult<Option<Vec<String>>> {
+    let Some(v) = value.filter(|v| !v.is_none()) else {
+        return Ok(None);
+    };
+    if let Ok(one) = v.extract::<String>() {
+        return Ok(Some(vec![one]));
+    }
+    v.extract::<Vec<String>>().map(Some).map_err(|_| {
+        ScenarioError::new_err(format!(
+            "{what}: expected a list of names (or one name), found {}",
+            v.get_type()
+                .name()
+                .map_or_else(|_| "?".into(), |n| n.to_string())
+        ))
+    })
 }
 
 /// ridelab: design and tune active suspension controllers (docs/model.md).

@@ -361,16 +361,17 @@ pub fn robustness(
     py: Python<'_>,
     scenario: &Scenario,
     samples: Option<&Bound<'_, PyAny>>,
-    controllers: Option<Vec<String>>,
+    controllers: Option<&Bound<'_, PyAny>>,
     seed: Option<u64>,
-    threads: Option<usize>,
+    threads: Option<i64>,
 ) -> PyResult<RobustnessResult> {
-    let kinds = kinds(controllers)?.unwrap_or_else(|| vec![scenario.inner.controller().kind()]);
+    let kinds = kinds(crate::names_arg(controllers, "controllers")?)?
+        .unwrap_or_else(|| vec![scenario.inner.controller().kind()]);
     let study = Study::new(&scenario.inner, &kinds, seed).map_err(input_err)?;
     let (start, stop) = sample_range(scenario, samples)?;
     if stop == start {
         return Err(ScenarioError::new_err(
-            "--samples: expected at least 1 sample",
+            "samples: expected at least 1 sample",
         ));
     }
     let threads = threads_or_all(threads)?;
@@ -411,11 +412,12 @@ pub fn robustness(
 pub fn frequency<'py>(
     py: Python<'py>,
     scenario: &Scenario,
-    controllers: Option<Vec<String>>,
-    threads: Option<usize>,
+    controllers: Option<&Bound<'py, PyAny>>,
+    threads: Option<i64>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let s = &scenario.inner;
-    let kinds = kinds(controllers)?.unwrap_or_else(|| vec![s.controller().kind()]);
+    let kinds = kinds(crate::names_arg(controllers, "controllers")?)?
+        .unwrap_or_else(|| vec![s.controller().kind()]);
     let threads = threads_or_all(threads)?;
     // every controller is checked before the first run (an input error)
     let specs: Vec<_> = kinds.iter().map(|&k| freq::spec_for(s, k)).collect();

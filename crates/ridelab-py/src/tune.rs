@@ -108,7 +108,7 @@ pub fn tune(
     pop: Option<usize>,
     gen: Option<u64>,
     seed: Option<u64>,
-    threads: Option<usize>,
+    threads: Option<i64>,
     algorithm: Option<&str>,
     stability_constraint: bool,
 ) -> PyResult<TuneResult> {

@@ -113,7 +113,7 @@ class Evaluator:
         self,
         scenario: Scenario,
         names: Sequence[str],
-        objectives: Optional[Sequence[str]] = None,
+        objectives: Union[str, Sequence[str], None] = None,
         constraints: Optional[Mapping[str, float]] = None,
         stability_constraint: Optional[bool] = None,
         threads: Optional[int] = None,
@@ -142,7 +142,7 @@ def evaluate(
     scenario: Scenario,
     names: Sequence[str],
     values: ArrayLike2,
-    objectives: Optional[Sequence[str]] = None,
+    objectives: Union[str, Sequence[str], None] = None,
     *,
     threads: Optional[int] = None,
     reasons: bool = False,
@@ -152,7 +152,7 @@ def evaluate(
     scenario: Scenario,
     names: Sequence[str],
     values: ArrayLike2,
-    objectives: Optional[Sequence[str]] = None,
+    objectives: Union[str, Sequence[str], None] = None,
     *,
     threads: Optional[int] = None,
     reasons: bool = True,
@@ -216,7 +216,7 @@ def robustness(
     scenario: Scenario,
     samples: Union[int, range, None] = None,
     *,
-    controllers: Optional[Sequence[str]] = None,
+    controllers: Union[str, Sequence[str], None] = None,
     seed: Optional[int] = None,
     threads: Optional[int] = None,
 ) -> RobustnessResult:
@@ -226,7 +226,7 @@ def robustness(
 def frequency(
     scenario: Scenario,
     *,
-    controllers: Optional[Sequence[str]] = None,
+    controllers: Union[str, Sequence[str], None] = None,
     threads: Optional[int] = None,
 ) -> Dict[str, Dict[str, np.ndarray]]:
     """``ridelab frequency`` in memory (§13): per controller, the columns of frequency.csv."""
