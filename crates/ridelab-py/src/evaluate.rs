@@ -38,6 +38,9 @@ pub struct Evaluator {
     fill: Vec<f64>,
     objective_names: Vec<String>,
     constraint_names: Vec<String>,
+    /// What it was built from, `(scenario, names, objectives, constraints,
+    /// stability_constraint, threads)`, for pickling (`None` where built by `evaluate`).
+    args: Option<Py<pyo3::types::PyTuple>>,
 }
 
 /// What an evaluation gives for each candidate (row).
@@ -60,6 +63,49 @@ pub struct Evaluation {
 
 #[pymethods]
 impl Evaluation {
+    /// Pickling (for Dask): its arrays and names.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyAny>> {
+        let py = slf.py();
+        let e = slf.get();
+        let restore = py
+            .import("ridelab._ridelab")?
+            .getattr("Evaluation")?
+            .getattr("_restore")?;
+        let args = (
+            e.f.clone_ref(py),
+            e.g.clone_ref(py),
+            e.ok.clone_ref(py),
+            e.feasible.clone_ref(py),
+            e.reasons.clone_ref(py),
+            e.objective_names.clone(),
+            e.constraint_names.clone(),
+        );
+        (restore, args).into_pyobject(py).map(|t| t.into_any())
+    }
+
+    /// Rebuild a pickled evaluation (see ``__reduce__``).
+    #[staticmethod]
+    #[allow(clippy::too_many_arguments)]
+    fn _restore(
+        f: Py<PyAny>,
+        g: Py<PyAny>,
+        ok: Py<PyAny>,
+        feasible: Py<PyAny>,
+        reasons: Py<PyList>,
+        objective_names: Vec<String>,
+        constraint_names: Vec<String>,
+    ) -> Self {
+        Self {
+            f,
+            g,
+            ok,
+            feasible,
+            reasons,
+            objective_names,
+            constraint_names,
+        }
+    }
+
     fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
         let n = self.reasons.bind(py).len();
         let ok: usize = self.ok.bind(py).call_method0("sum")?.extract()?;
@@ -151,8 +197,18 @@ impl Evaluator {
         stability_constraint: Option<bool>,
         threads: Option<i64>,
     ) -> PyResult<Self> {
+        let args = (
+            Bound::new(py, scenario.clone())?,
+            names.clone(),
+            objectives.map(|o| o.clone().unbind()),
+            constraints.map(|c| c.clone().unbind()),
+            stability_constraint,
+            threads,
+        )
+            .into_pyobject(py)?
+            .unbind();
         let objectives = crate::names_arg(objectives, "objectives")?;
-        Self::build(
+        let mut e = Self::build(
             py,
             scenario,
             names,
@@ -160,7 +216,20 @@ impl Evaluator {
             constraints,
             stability_constraint,
             threads,
-        )
+        )?;
+        e.args = Some(args);
+        Ok(e)
+    }
+
+    /// Pickling (for Dask): built again from its arguments on unpickling.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyAny>> {
+        let py = slf.py();
+        let args = slf.get().args.as_ref().ok_or_else(|| {
+            crate::SimulationError::new_err("this Evaluator has no constructor arguments to pickle")
+        })?;
+        (py.get_type::<Self>(), args.clone_ref(py))
+            .into_pyobject(py)
+            .map(|t| t.into_any())
     }
 
     /// Objectives of each candidate: an m × p float64 array, one row per row of
@@ -360,6 +429,7 @@ impl Evaluator {
             names: plain,
             columns,
             fill,
+            args: None,
         })
     }
 }

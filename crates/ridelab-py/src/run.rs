@@ -58,6 +58,24 @@ pub struct Run {
 
 #[pymethods]
 impl Run {
+    /// Pickling (for Dask): its indicators and trace.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyAny>> {
+        let py = slf.py();
+        let r = slf.get();
+        let restore = py
+            .import("ridelab._ridelab")?
+            .getattr("Run")?
+            .getattr("_restore")?;
+        let args = (r.indicators.clone_ref(py), r.trace.clone_ref(py));
+        (restore, args).into_pyobject(py).map(|t| t.into_any())
+    }
+
+    /// Rebuild a pickled run (see ``__reduce__``).
+    #[staticmethod]
+    fn _restore(indicators: Py<PyDict>, trace: Py<PyDict>) -> Self {
+        Self { indicators, trace }
+    }
+
     /// ``indicators.json`` as a dict.
     #[getter]
     fn indicators(&self, py: Python<'_>) -> Py<PyDict> {

@@ -69,6 +69,58 @@ pub struct TuneResult {
 
 #[pymethods]
 impl TuneResult {
+    /// Pickling (for Dask): every field.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyAny>> {
+        let py = slf.py();
+        let t = slf.get();
+        let restore = py
+            .import("ridelab._ridelab")?
+            .getattr("TuneResult")?
+            .getattr("_restore")?;
+        let args = (
+            t.variables.clone(),
+            t.objectives.clone(),
+            t.pareto.clone_ref(py),
+            t.x.clone_ref(py),
+            t.f.clone_ref(py),
+            t.compromise.clone_ref(py),
+            t.history.clone_ref(py),
+            t.pareto_csv.clone(),
+            t.history_csv.clone(),
+            t.compromise_json.clone(),
+        );
+        (restore, args).into_pyobject(py).map(|t| t.into_any())
+    }
+
+    /// Rebuild a pickled result (see ``__reduce__``).
+    #[staticmethod]
+    #[allow(clippy::too_many_arguments)]
+    fn _restore(
+        variables: Vec<String>,
+        objectives: Vec<String>,
+        pareto: Py<PyDict>,
+        x: Py<PyAny>,
+        f: Py<PyAny>,
+        compromise: Py<PyAny>,
+        history: Py<PyDict>,
+        pareto_csv: String,
+        history_csv: String,
+        compromise_json: String,
+    ) -> Self {
+        Self {
+            variables,
+            objectives,
+            pareto,
+            x,
+            f,
+            compromise,
+            history,
+            pareto_csv,
+            history_csv,
+            compromise_json,
+        }
+    }
+
     /// ``pareto.csv`` as a ``pandas.DataFrame``; needs pandas.
     fn to_pandas<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         py.import("pandas")?

@@ -5,19 +5,9 @@ import numpy as np
 import pytest
 
 import ridelab
+from helpers import same
 
 NAMES = ["controller.k1", "controller.k2"]
-
-
-def same(a, b):
-    """Equal, recursively through dicts and lists, arrays element by element."""
-    if isinstance(a, dict):
-        return isinstance(b, dict) and a.keys() == b.keys() and all(same(a[k], b[k]) for k in a)
-    if isinstance(a, (list, tuple)):
-        return len(a) == len(b) and all(same(x, y) for x, y in zip(a, b))
-    if isinstance(a, np.ndarray):
-        return np.array_equal(a, b, equal_nan=a.dtype.kind == "f")
-    return a == b
 
 
 def test_one_candidate_as_a_1d_array_is_one_row():
