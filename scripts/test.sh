@@ -6,8 +6,8 @@
 #     scripts/test.sh            # from anywhere in the repository
 #
 # Python: a virtual environment in .venv (or $RIDELAB_VENV), created if missing with
-# python3 (>= 3.9), with maturin, pytest, numpy, pandas, pymoo, dask[distributed], numba
-# and fmpy (0.3.32, the FMI 2.0 master the FMU's tests run) from PyPI, and the package
+# python3 (>= 3.9), with maturin, pytest, numpy, pandas, pymoo, dask[distributed], numba,
+# fmpy (0.3.32, the FMI 2.0 master the FMU's tests run) and mypy (the stubs' test) from PyPI, and the package
 # itself (`pip install ./crates/ridelab-py`, a release build by maturin into target/). The Python results are compared with the files of the
 # ridelab binary that `cargo test` has just built (target/debug/ridelab).
 set -euo pipefail
@@ -29,7 +29,7 @@ pip="$venv/bin/python -m pip"
 t0=$(date +%s)
 $pip install --quiet --disable-pip-version-check \
     "maturin>=1.9.4,<2" pytest numpy pandas "pymoo>=0.6.1" "dask[distributed]" numba \
-    "fmpy==0.3.32"
+    "fmpy==0.3.32" mypy
 echo "   (PyPI packages ready in $(( $(date +%s) - t0 )) s)"
 echo "== pip install ./crates/ridelab-py"
 t0=$(date +%s)

@@ -4,7 +4,7 @@ Units are SI (m, s, kg, N, N/m, N·s/m, m/s²); "§n" is docs/model.md §n of th
 """
 
 from os import PathLike
-from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union, overload
+from typing import Any, Dict, List, Literal, Mapping, Optional, Sequence, Tuple, Union, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -145,7 +145,7 @@ def evaluate(
     objectives: Union[str, Sequence[str], None] = None,
     *,
     threads: Optional[int] = None,
-    reasons: bool = False,
+    reasons: Literal[False] = False,
 ) -> np.ndarray: ...
 @overload
 def evaluate(
@@ -155,7 +155,7 @@ def evaluate(
     objectives: Union[str, Sequence[str], None] = None,
     *,
     threads: Optional[int] = None,
-    reasons: bool = True,
+    reasons: Literal[True],
 ) -> Tuple[np.ndarray, List[Optional[str]]]: ...
 
 class TuneResult:
