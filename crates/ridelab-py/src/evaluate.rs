@@ -43,6 +43,10 @@ pub struct Evaluator {
     args: Option<Py<pyo3::types::PyTuple>>,
 }
 
+/// Candidates per stretch of work between two checks for Ctrl-C: about 0.1 s of the
+/// paper's loop on one core (a multiple of the lane count).
+const CHUNK: usize = 4096;
+
 /// What an evaluation gives for each candidate (row).
 ///
 /// ``f``: the objectives, m × p (NaN rows for candidates that could not be simulated).
@@ -157,13 +161,20 @@ impl Evaluator {
     }
 
     /// Evaluate with the GIL released: objectives and constraints per candidate.
-    fn run(&self, py: Python<'_>, xs: &[Vec<f64>]) -> Vec<ridelab_moga::Evaluation> {
+    /// Evaluate with the GIL released, [`CHUNK`] candidates at a time, checking for
+    /// Ctrl-C (and any other signal handler) between chunks: an interrupted call raises
+    /// ``KeyboardInterrupt`` within one chunk. Each candidate's result does not depend on
+    /// the chunks (lanes give each lane its own run's bits).
+    fn run(&self, py: Python<'_>, xs: &[Vec<f64>]) -> PyResult<Vec<ridelab_moga::Evaluation>> {
         let p = &self.problem;
         let mut out: Vec<ridelab_moga::Evaluation> = (0..xs.len())
             .map(|_| ridelab_moga::Evaluation::unset(p.n_obj(), p.n_constr()))
             .collect();
-        py.detach(|| p.evaluate(xs, &mut out));
-        out
+        for (x, o) in xs.chunks(CHUNK).zip(out.chunks_mut(CHUNK)) {
+            py.detach(|| p.evaluate(x, o));
+            py.check_signals()?;
+        }
+        Ok(out)
     }
 
     fn objectives_array<'py>(
@@ -240,7 +251,7 @@ impl Evaluator {
         values: Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let xs = self.decision_vectors(&values)?;
-        let out = self.run(py, &xs);
+        let out = self.run(py, &xs)?;
         Ok(self.objectives_array(py, &out))
     }
 
@@ -248,7 +259,7 @@ impl Evaluator {
     /// an ``Evaluation``.
     fn evaluate<'py>(&self, py: Python<'py>, values: Bound<'py, PyAny>) -> PyResult<Evaluation> {
         let xs = self.decision_vectors(&values)?;
-        let out = self.run(py, &xs);
+        let out = self.run(py, &xs)?;
         let q = self.problem.n_constr();
         let ok: Vec<bool> = out
             .iter()

@@ -271,6 +271,9 @@ pub(crate) fn names_arg(
 #[pymodule]
 fn _ridelab(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
+    // load NumPy's C API now, not inside the first call (a Ctrl-C there left the capsule
+    // half-read and every later array call panicking)
+    let _ = numpy::PyArray1::<f64>::zeros(py, 0, false);
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("ScenarioError", py.get_type::<ScenarioError>())?;
     m.add("SimulationError", py.get_type::<SimulationError>())?;

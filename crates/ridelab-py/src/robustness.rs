@@ -22,6 +22,9 @@ use crate::{input_err, json_to_py, py_err, threads_or_all, ScenarioError};
 type Row = (usize, Vec<f64>, Vec<Option<Vec<f64>>>);
 
 /// The controllers of a list of names (`None`: the scenario's controller).
+/// Robustness samples between two checks for Ctrl-C (a few milliseconds each).
+const SAMPLES_PER_CHECK: usize = 64;
+
 fn kinds(controllers: Option<Vec<String>>) -> PyResult<Option<Vec<ControllerKind>>> {
     controllers
         .map(|c| freq::kinds_named(&c, "controllers"))
@@ -380,12 +383,18 @@ pub fn robustness(
         warnings.push(ridelab_study::warnings::nominal_samples(&scenario.inner));
     }
     crate::emit_warnings(py, &warnings)?;
-    let results = py
-        .detach(|| {
-            let counter = Counter::new(&(), "robustness", stop - start);
-            study.run(start..stop, threads, &counter)
-        })
-        .map_err(py_err)?;
+    // samples in stretches, checking for Ctrl-C between them (each sample's row depends on
+    // its index only, so the stretches do not change the rows)
+    let counter = Counter::new(&(), "robustness", stop - start);
+    let mut results = Vec::with_capacity(stop - start);
+    for first in (start..stop).step_by(SAMPLES_PER_CHECK) {
+        let last = (first + SAMPLES_PER_CHECK).min(stop);
+        let part = py
+            .detach(|| study.run(first..last, threads, &counter))
+            .map_err(py_err)?;
+        results.extend(part);
+        py.check_signals()?;
+    }
     Ok(RobustnessResult {
         scenario: scenario.clone(),
         kinds,
