@@ -477,11 +477,10 @@ pub struct ControllerSummary {
     pub worst: Worst,
 }
 
-/// The statistics of one indicator over the runs that did not diverge (in its unit).
+/// The spread of one indicator over the runs that did not diverge (in its unit; `None`
+/// where not a number): the figures `summary.json` and `compare`'s `results.json` give.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
-pub struct IndicatorSummary {
-    /// Finite values.
-    pub count: usize,
+pub struct Spread {
     /// Mean.
     pub mean: Option<f64>,
     /// Sample standard deviation.
@@ -496,6 +495,31 @@ pub struct IndicatorSummary {
     pub p95: Option<f64>,
     /// Maximum.
     pub max: Option<f64>,
+}
+
+impl Spread {
+    /// The spread of the summary `s`.
+    pub fn of(s: &Summary) -> Self {
+        Self {
+            mean: finite(s.mean),
+            std: finite(s.std),
+            min: finite(s.min),
+            p5: finite(s.p5),
+            p50: finite(s.p50),
+            p95: finite(s.p95),
+            max: finite(s.max),
+        }
+    }
+}
+
+/// The statistics of one indicator over the runs that did not diverge (in its unit).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct IndicatorSummary {
+    /// Finite values.
+    pub count: usize,
+    /// Their spread.
+    #[serde(flatten)]
+    pub spread: Spread,
     /// Runs that diverged.
     pub diverged: usize,
 }
@@ -504,13 +528,7 @@ impl IndicatorSummary {
     fn of(s: &Summary, diverged: usize) -> Self {
         Self {
             count: s.count,
-            mean: finite(s.mean),
-            std: finite(s.std),
-            min: finite(s.min),
-            p5: finite(s.p5),
-            p50: finite(s.p50),
-            p95: finite(s.p95),
-            max: finite(s.max),
+            spread: Spread::of(s),
             diverged,
         }
     }

@@ -942,26 +942,7 @@ pub struct RobustCase<'a> {
     /// Plants on which its loop diverged.
     pub diverged: usize,
     /// The statistics of each indicator of [`ROBUST_INDICATORS`].
-    pub indicators: output::Entries<&'static str, Statistics>,
-}
-
-/// Summary statistics over the runs that did not diverge (`None`: not a number).
-#[derive(Serialize)]
-pub struct Statistics {
-    /// Mean.
-    pub mean: Option<f64>,
-    /// Standard deviation.
-    pub std: Option<f64>,
-    /// Minimum.
-    pub min: Option<f64>,
-    /// 5th percentile.
-    pub p5: Option<f64>,
-    /// Median.
-    pub p50: Option<f64>,
-    /// 95th percentile.
-    pub p95: Option<f64>,
-    /// Maximum.
-    pub max: Option<f64>,
+    pub indicators: output::Entries<&'static str, crate::robustness::Spread>,
 }
 
 /// A tuning without feasible gains in `results.json`.
@@ -1091,16 +1072,7 @@ pub fn results(study: &Study) -> Results<'_> {
                         .iter()
                         .map(|name| {
                             let sm = ridelab_stats::Summary::of(&r.column(c, name));
-                            let stats = Statistics {
-                                mean: fin(sm.mean),
-                                std: fin(sm.std),
-                                min: fin(sm.min),
-                                p5: fin(sm.p5),
-                                p50: fin(sm.p50),
-                                p95: fin(sm.p95),
-                                max: fin(sm.max),
-                            };
-                            (*name, stats)
+                            (*name, crate::robustness::Spread::of(&sm))
                         })
                         .collect(),
                 ),

@@ -294,9 +294,9 @@ pub fn robustness(
             };
             format!(
                 "{k} p50 {:.4e} [p5 {:.4e}, p95 {:.4e}]",
-                stat(|i| i.p50),
-                stat(|i| i.p5),
-                stat(|i| i.p95)
+                stat(|i| i.spread.p50),
+                stat(|i| i.spread.p5),
+                stat(|i| i.spread.p95)
             )
         };
         let diverged = results.iter().filter(|r| r.runs[c].is_none()).count();
