@@ -10,6 +10,8 @@
 //!   commands out ([`mimo::MultiController`]), and their lane banks
 //!   ([`mimo::MultiLanes`], [`mimo::PackedMultiLanes`]): the quarter car's laws per
 //!   corner, state feedback through a state recovery.
+//! - [`estimator`]: a steady-state Kalman filter of `N` states on `P` measured signals
+//!   ([`Kalman`], current-estimate form), for laws that run on what a car measures.
 //! - [`real`]: the numbers the laws are written for (`f64`, or lanes packed in SIMD
 //!   registers), so that every lane of a bank gets the bits of the scalar law.
 //!
@@ -18,11 +20,13 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+pub mod estimator;
 pub mod lqr;
 pub mod mimo;
 pub mod quarter_car;
 pub mod real;
 
+pub use estimator::Kalman;
 pub use lqr::Lqr;
 pub use quarter_car::{
     lanes, sliding_and_equivalent, sliding_and_equivalent_of, sliding_equivalent_and_suspension_of,

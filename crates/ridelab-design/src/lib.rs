@@ -15,18 +15,28 @@
 //!   the law `c = −K·m` of `ridelab_control::Lqr`.
 //! - [`half_car_gain`]: the same design for the nominal half car (docs/model.md §14): two
 //!   inputs, `z = [z̈, θ̈, zbf − zf, zbr − zr, zf, zr, ż]`, `K` 2×8 (module [`half_car`]).
+//! - [`steady_state_kalman`]: the steady-state Kalman filter of the quarter car in the
+//!   road-relative frame, designed on the signals a car measures
+//!   ([`quarter_car_estimator_model`]: accelerometers, velocities, suspension travel; the
+//!   road rate as white noise, `Qd` by Van Loan), for `ridelab_control::Kalman`
+//!   (docs/model.md §16, module [`kalman`]).
 //!
 //! All quantities are SI: m, s, kg, N, N/m, N·s/m.
 #![warn(missing_docs)]
 
 pub mod dare;
 pub mod half_car;
+pub mod kalman;
 pub mod quarter_car;
 pub mod zoh;
 
 pub use dare::{dare, dare_with, DareOptions, DareSolution};
 pub use half_car::{
     half_car_gain, half_car_gain_with, HalfCarLqrDesign, HalfCarLqrProblem, HalfCarLqrWeights,
+};
+pub use kalman::{
+    quarter_car_estimator_model, road_velocity_intensity, steady_state_kalman, CarSignal,
+    EstimatorModel, KalmanArrays, KalmanDesign, KalmanError,
 };
 pub use quarter_car::{
     quarter_car_gain, quarter_car_gain_with, LqrDesign, LqrWeights, QuarterCarLqrProblem,

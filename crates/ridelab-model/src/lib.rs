@@ -12,12 +12,14 @@
 //!   later (the half car's rear road).
 //! - [`road`]: `flat`, `bump`, `sine`, `step`, tabulated (`csv`) and ISO 8608 random roads.
 //! - [`disturbance`]: the sinusoidal disturbance force of the paper's §IV.
+//! - [`car_signal`]: the signals a car can measure ([`CarSignal`]), for an estimator.
 #![no_std]
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
 extern crate alloc;
 
+pub mod car_signal;
 pub mod disturbance;
 pub mod full_car;
 pub mod half_car;
@@ -28,6 +30,7 @@ pub mod random;
 pub mod road;
 pub mod signal;
 
+pub use car_signal::CarSignal;
 pub use disturbance::Disturbance;
 pub use full_car::{FullCar, FullCarParams, FullCarPlant};
 pub use half_car::{HalfCar, HalfCarParams, HalfCarPlant};
