@@ -111,6 +111,12 @@ pub fn loop_text(s: &Scenario) -> String {
             "a first-order actuator with `τ = {time_constant} s`"
         )),
         ActuatorKind::Ideal => parts.push("an ideal actuator".into()),
+        ActuatorKind::SemiActive {
+            damping_min,
+            damping_max,
+        } => parts.push(format!(
+            "a semi-active damper set between {damping_min} and {damping_max} N·s/m"
+        )),
     }
     if a.force_limit.is_finite() {
         parts.push(format!("a force limit of ±{} N", a.force_limit));

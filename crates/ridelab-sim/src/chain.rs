@@ -9,6 +9,13 @@
 //!
 //! With `F_max = R = ∞` and `D = 0` (the defaults) `ū_k = c_k` exactly, and the stage
 //! is skipped altogether.
+//!
+//! A semi-active damper ([`SemiActive`], docs/model.md §8.5) then maps the delayed command
+//! to the nearest force it can give at the sample's relative velocity `v = ẏs − ẏus`:
+//!
+//! ```text
+//! ū_k ← clamp(ū_k, min(a, b), max(a, b)),   a = −(c_min − bs)·v,   b = −(c_max − bs)·v
+//! ```
 
 // Lane and matrix loops index several arrays by one index: clearest as index loops.
 #![allow(clippy::needless_range_loop)]
@@ -71,6 +78,87 @@ impl CommandPath {
     /// Whether the path changes anything.
     pub fn is_ideal(&self) -> bool {
         *self == Self::IDEAL
+    }
+}
+
+/// A semi-active damper (docs/model.md §8.5): the suspension's damper, whose coefficient
+/// the controller sets anywhere in `[c_min, c_max]` (N·s/m), the plant's `bs` being the
+/// setting a zero command holds (`c_min ≤ bs ≤ c_max`). The command is a force beyond the
+/// passive suspension's, as for an active actuator; the damper gives the achievable one
+/// nearest to it, `−(c − bs)·v` for the relative velocity `v = ẏs − ẏus` (m/s) at the
+/// sample, so the whole damper force `−c·v` only ever dissipates at the sample instants.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SemiActive {
+    /// `c_min − bs` (N·s/m), ≤ 0.
+    below: f64,
+    /// `c_max − bs` (N·s/m), ≥ 0.
+    above: f64,
+}
+
+/// Why a semi-active damper was rejected.
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+pub enum SemiActiveError {
+    /// A coefficient is negative, NaN or infinite.
+    #[error("damping_min and damping_max must be finite numbers >= 0 N·s/m, got {0} and {1}")]
+    NotFinite(f64, f64),
+    /// The passive setting `bs` lies outside `[c_min, c_max]`.
+    #[error(
+        "suspension_damping = {bs} N·s/m must lie in [damping_min, damping_max] = [{min}, {max}] \
+         N·s/m: it is the setting a zero command holds (the passive car)"
+    )]
+    PassiveOutside {
+        /// `bs` (N·s/m).
+        bs: f64,
+        /// `c_min` (N·s/m).
+        min: f64,
+        /// `c_max` (N·s/m).
+        max: f64,
+    },
+}
+
+impl SemiActive {
+    /// The damper with coefficients in `[damping_min, damping_max]` (N·s/m) on a suspension
+    /// whose passive damping is `bs` (N·s/m).
+    pub fn new(damping_min: f64, damping_max: f64, bs: f64) -> Result<Self, SemiActiveError> {
+        let ok = |c: f64| c.is_finite() && c >= 0.0;
+        if !(ok(damping_min) && ok(damping_max)) {
+            return Err(SemiActiveError::NotFinite(damping_min, damping_max));
+        }
+        if !(damping_min <= bs && bs <= damping_max) {
+            return Err(SemiActiveError::PassiveOutside {
+                bs,
+                min: damping_min,
+                max: damping_max,
+            });
+        }
+        Ok(Self {
+            below: damping_min - bs,
+            above: damping_max - bs,
+        })
+    }
+
+    /// The achievable force nearest to the command `u` (N) at relative velocity `v` (m/s).
+    #[inline(always)]
+    pub fn force(&self, u: f64, v: f64) -> f64 {
+        let (a, b) = (-self.below * v, -self.above * v);
+        let (lo, hi) = if a <= b { (a, b) } else { (b, a) };
+        // `max`/`min`, not `clamp` (which panics on NaN bounds: a diverged lane's v)
+        u.max(lo).min(hi)
+    }
+
+    /// [`Self::force`] per lane, `v = ẏs − ẏus` from the state's velocities.
+    #[inline(always)]
+    pub(crate) fn apply<const L: usize>(
+        &self,
+        u: &[f64; L],
+        ys_dot: &[f64; L],
+        yus_dot: &[f64; L],
+    ) -> [f64; L] {
+        let mut f = [0.0; L];
+        for l in 0..L {
+            f[l] = self.force(u[l], ys_dot[l] - yus_dot[l]);
+        }
+        f
     }
 }
 
@@ -177,6 +265,64 @@ mod tests {
                 assert_eq!(u[k], if k < d { 0.0 } else { c[k - d] }, "D={d} k={k}");
             }
         }
+    }
+
+    /// Karnopp's clipped sky-hook, written from its definition (the semi-active damper's
+    /// whole force `F_d = −c·v`): the sky-hook force `−c_sky·ẏs` when it dissipates and is
+    /// within reach, else the nearest setting's, `c_min` when the wanted force would push.
+    fn clipped_skyhook(c_sky: f64, ys_dot: f64, v: f64, cmin: f64, cmax: f64) -> f64 {
+        if ys_dot * v > 0.0 {
+            let c = (c_sky * ys_dot / v).clamp(cmin, cmax);
+            -c * v
+        } else {
+            -cmin * v
+        }
+    }
+
+    #[test]
+    fn semi_active_gives_clipped_skyhook() {
+        // the whole damper force is −bs·v + ū; a law commanding −c_sky·ẏs + bs·v (sky-hook
+        // in place of the passive damper) must get Karnopp's clipped sky-hook
+        let (bs, cmin, cmax) = (1500.0, 300.0, 4000.0);
+        let d = SemiActive::new(cmin, cmax, bs).unwrap();
+        let c_sky = 2500.0;
+        for &ys_dot in &[-0.7, -0.1, 0.0, 0.05, 0.4] {
+            for &yus_dot in &[-1.2, -0.3, 0.0, 0.02, 0.1, 0.9] {
+                let v: f64 = ys_dot - yus_dot;
+                let whole = -bs * v + d.force(-c_sky * ys_dot + bs * v, v);
+                let want = clipped_skyhook(c_sky, ys_dot, v, cmin, cmax);
+                assert!(
+                    (whole - want).abs() <= 1e-12 * (1.0 + want.abs()),
+                    "ẏs {ys_dot} ẏus {yus_dot}: {whole} vs {want}"
+                );
+                // and it dissipates
+                assert!(whole * v <= 0.0);
+            }
+        }
+    }
+
+    #[test]
+    fn semi_active_zero_command_is_the_passive_car() {
+        let d = SemiActive::new(300.0, 4000.0, 1500.0).unwrap();
+        for &v in &[-2.0, -1e-9, 0.0, 1e-9, 3.0] {
+            assert_eq!(d.force(0.0, v), 0.0);
+        }
+        // at v = 0 no force is achievable
+        assert_eq!(d.force(123.0, 0.0), 0.0);
+        // the extremes: c_max and c_min
+        assert_eq!(d.force(-1e9, 1.0), -2500.0);
+        assert_eq!(d.force(1e9, 1.0), 1200.0);
+    }
+
+    #[test]
+    fn semi_active_rejects_a_passive_setting_out_of_range() {
+        assert!(matches!(
+            SemiActive::new(300.0, 1000.0, 1500.0),
+            Err(SemiActiveError::PassiveOutside { .. })
+        ));
+        assert!(SemiActive::new(-1.0, 1000.0, 0.0).is_err());
+        assert!(SemiActive::new(0.0, f64::INFINITY, 0.0).is_err());
+        assert!(SemiActive::new(1500.0, 1500.0, 1500.0).is_ok());
     }
 
     #[test]

@@ -37,7 +37,7 @@ pub mod sensors;
 mod simd;
 
 pub use augment::{FilterStage, LinearFilter};
-pub use chain::{CommandPath, CommandPathError};
+pub use chain::{CommandPath, CommandPathError, SemiActive, SemiActiveError};
 pub use excitation::{Excitation, Input};
 pub use quarter_car::indicators::{
     ExtraSums, Fitness, FitnessSums, IndicatorLanes, IndicatorRecorder, Indicators,

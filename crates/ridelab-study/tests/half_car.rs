@@ -160,6 +160,7 @@ fn decoupled_half_car_is_two_quarter_cars_passive_and_skyhook() {
             ControllerSpec::Skyhook(SkyhookSpec {
                 c_sky: 2000.0,
                 c_ground: 300.0,
+                replace_passive: false,
             }),
             [AnyController::Skyhook(sky); 2],
             act,

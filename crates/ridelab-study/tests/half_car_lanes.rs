@@ -57,6 +57,7 @@ fn candidates(kind: &str, count: usize, invalid: usize) -> Vec<ControllerSpec> {
                 "skyhook" => ControllerSpec::Skyhook(SkyhookSpec {
                     c_sky: 1500.0 * f,
                     c_ground: 100.0 * f.abs(),
+                    replace_passive: false,
                 }),
                 "smc" => ControllerSpec::Smc(SmcSpec {
                     alpha: 5.0 * f,
@@ -140,6 +141,7 @@ fn a_bank_of_only_invalid_candidates_gives_none_for_each() {
             ControllerSpec::Skyhook(SkyhookSpec {
                 c_sky: -1.0 - i as f64,
                 c_ground: 0.0,
+                replace_passive: false,
             })
         })
         .collect();

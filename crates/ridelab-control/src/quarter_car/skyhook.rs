@@ -52,7 +52,26 @@ impl Skyhook {
         })
     }
 
-    /// The dampings `(c_sky, c_ground)` (N·s/m).
+    /// The law in place of the passive damper `bs` (N·s/m, ≥ 0): the command gives the
+    /// damper's force back, `ū = −c_sky·ẏs + c_ground·ẏus + bs·(ẏs − ẏus)`, so the
+    /// suspension's whole damping force is the sky-hook's and ground-hook's (docs/model.md
+    /// §12). It is computed as the plain law with the gains `(c_sky − bs, c_ground − bs)`,
+    /// which may be negative. On a semi-active damper (docs/model.md §8.5) this is
+    /// Karnopp's clipped sky-hook.
+    pub fn replacing(c_sky: f64, c_ground: f64, bs: f64) -> Result<Self, ParamError> {
+        check_non_negative("c_sky", c_sky)?;
+        check_non_negative("c_ground", c_ground)?;
+        check_non_negative("bs", bs)?;
+        Ok(Self {
+            c_sky: c_sky - bs,
+            c_ground: c_ground - bs,
+            last: 0.0,
+        })
+    }
+
+    /// The gains `(c_sky, c_ground)` of the law `ū = −c_sky·ẏs + c_ground·ẏus` (N·s/m):
+    /// those given to [`Skyhook::new`], or less the passive damping for
+    /// [`Skyhook::replacing`].
     pub fn gains(&self) -> (f64, f64) {
         (self.c_sky, self.c_ground)
     }
@@ -130,6 +149,18 @@ mod tests {
         assert_eq!((s.sigma, s.integral, s.equivalent), (0.0, 0.0, 0.0));
         c.reset();
         assert_eq!(c.signals(), Signals::default());
+    }
+
+    #[test]
+    fn replacing_the_passive_damper_gives_its_force_back() {
+        // ū = −c_sky·ẏs + c_ground·ẏus + bs·(ẏs − ẏus), within rounding of the form
+        let (c_sky, c_ground, bs) = (3000.0, 200.0, 1500.0);
+        let mut c = Skyhook::replacing(c_sky, c_ground, bs).unwrap();
+        assert_eq!(c.gains(), (1500.0, -1300.0));
+        let m = Measurement::regulate([0.01, -0.2, 0.003, 0.1]);
+        let want = -c_sky * -0.2 + c_ground * 0.1 + bs * (-0.2 - 0.1);
+        assert!((c.step(&m, 1e-3) - want).abs() < 1e-12);
+        assert!(Skyhook::replacing(1.0, 1.0, -1.0).is_err());
     }
 
     #[test]

@@ -23,7 +23,7 @@
 //! ψ1–ψ5.
 //!
 //! It covers the loops whose measurement is the state and whose command is applied as
-//! computed (ideal sensors and command path, any actuator, with or without a
+//! computed (ideal sensors and command path, any force actuator, with or without a
 //! reference); for the others [`Simulator::fitness_lanes`] returns `None` and the
 //! caller uses the recording loop.
 
@@ -98,7 +98,7 @@ impl Simulator {
         controllers: &C,
         buffers: &mut FitnessBuffers<L>,
     ) -> Option<Lanes<L>> {
-        if !(self.sensors.is_ideal() && self.path.is_ideal()) {
+        if !(self.sensors.is_ideal() && self.path.is_ideal() && self.damper.is_none()) {
             return None;
         }
         if buffers.u.len() < self.n {

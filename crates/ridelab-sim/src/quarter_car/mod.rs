@@ -36,7 +36,7 @@ use ridelab_control::{Controller, Reference, Signals};
 use ridelab_model::{ActuatorModel, Disturbance, QuarterCar, QuarterCarPlant, Road, Signal};
 
 use crate::augment::{FilterStage, LinearFilter};
-use crate::chain::{CommandPath, PathLanes};
+use crate::chain::{CommandPath, PathLanes, SemiActive};
 use crate::excitation::{Excitation, Input};
 use crate::sensors::{SensorLanes, Sensors};
 use crate::simd::LaneArray;
@@ -202,6 +202,10 @@ pub struct LoopConfig {
     pub actuator: ActuatorModel,
     /// Saturation, rate limit and delay of the command.
     pub path: CommandPath,
+    /// A semi-active damper in place of a force actuator (docs/model.md §8.5): the
+    /// command, after the path, becomes the nearest force it can give; `actuator` is then
+    /// [`ActuatorModel::Ideal`].
+    pub damper: Option<SemiActive>,
     /// What the controller measures.
     pub sensors: Sensors<4>,
     /// A filter of the continuous sprung acceleration whose output is recorded as `a_w`
@@ -326,6 +330,7 @@ pub struct Simulator {
     disturbance: Vec<f64>,
     kernel: Kernel,
     path: CommandPath,
+    damper: Option<SemiActive>,
     sensors: Sensors<4>,
     noise: Vec<[f64; 4]>,
     /// The sprung-mass reference per sample (empty: the zero reference of docs/model.md §4).
@@ -426,6 +431,11 @@ impl Simulator {
         if n == 0 || n as f64 > MAX_SAMPLES + 1.0 {
             return Err(SimError::TooManySamples(n as f64));
         }
+        if config.damper.is_some() && config.actuator != ActuatorModel::Ideal {
+            return Err(SimError::Actuator(
+                "a semi-active damper gives its force directly: the actuator must be ideal".into(),
+            ));
+        }
         let plant = QuarterCarPlant::new(car, config.actuator)
             .map_err(|e| SimError::Actuator(e.to_string()))?;
         let signals: [&dyn Signal; 2] = [road, disturbance];
@@ -450,6 +460,7 @@ impl Simulator {
             disturbance,
             kernel,
             path: config.path,
+            damper: config.damper,
             sensors: config.sensors,
             noise: config.sensors.noise_samples(n),
             reference: Vec::new(),
@@ -642,11 +653,14 @@ impl Simulator {
             };
             let reference = self.reference.get(k).copied().unwrap_or_default();
             let u_cmd = bank.commands(&meas, &reference, self.ts);
-            let u = if ideal_path {
+            let mut u = if ideal_path {
                 u_cmd
             } else {
                 path.apply(&u_cmd)
             };
+            if let Some(damper) = &self.damper {
+                u = damper.apply(&u, &x[1], &x[3]);
+            }
             let out = self.plant.outputs(&x, &u, d);
             let u_dot = rate(k, &u, &u_prev, inv_ts);
             let a_w: [f64; L] = match &stage.filter {

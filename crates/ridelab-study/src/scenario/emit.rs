@@ -248,8 +248,18 @@ pub(super) fn to_toml(s: &Scenario) -> String {
     w.table("actuator");
     let a = &s.actuator;
     w.text("kind", a.kind_name());
-    if let ActuatorKind::FirstOrder { time_constant } = a.kind {
-        w.num("time_constant", time_constant, raw::Second::NAME);
+    match a.kind {
+        ActuatorKind::Ideal => {}
+        ActuatorKind::FirstOrder { time_constant } => {
+            w.num("time_constant", time_constant, raw::Second::NAME);
+        }
+        ActuatorKind::SemiActive {
+            damping_min,
+            damping_max,
+        } => {
+            w.num("damping_min", damping_min, raw::NsPerM::NAME);
+            w.num("damping_max", damping_max, raw::NsPerM::NAME);
+        }
     }
     w.num("force_limit", a.force_limit, raw::Newton::NAME);
     w.num("rate_limit", a.rate_limit, raw::NPerS::NAME);

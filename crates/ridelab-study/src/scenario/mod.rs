@@ -14,7 +14,8 @@
 //!                # q_velocity, r)
 //! [controller.nominal]  # the vehicle the controller believes in (smc, hosmc, lqr): keys of
 //!                # [vehicle], each defaulting to [vehicle]'s
-//! [actuator]     # kind = "ideal" | "first_order" (time_constant s), force_limit N,
+//! [actuator]     # kind = "ideal" | "first_order" (time_constant s) | "semi_active"
+//!                # (damping_min, damping_max N·s/m), force_limit N,
 //!                # rate_limit N/s, delay_samples
 //! [sensors]      # noise, quantization = [ys m, ẏs m/s, yus m, ẏus m/s], velocity =
 //!                # "measured" | "difference", seed
@@ -48,7 +49,9 @@ use std::path::{Path, PathBuf};
 
 use ridelab_control::{stability, AnyController, NominalModel, Stability};
 use ridelab_model::{ActuatorModel, Disturbance, QuarterCar, QuarterCarParams, Road};
-use ridelab_sim::{CommandPath, LinearFilter, LoopConfig, Sensors, Simulator, Velocity};
+use ridelab_sim::{
+    CommandPath, LinearFilter, LoopConfig, SemiActive, Sensors, Simulator, Velocity,
+};
 
 pub mod controller;
 mod emit;
@@ -518,6 +521,9 @@ impl Scenario {
                     tire_damping: v[5],
                 };
                 validate::check_vehicle(&s.vehicle).map_err(|(_, w)| bad(w))?;
+                s.actuator
+                    .check_with_damping(s.vehicle.suspension_damping)
+                    .map_err(|(_, w)| bad(w))?;
             }
             (ParamKey::ActuatorTimeConstant, _) => match s.actuator.kind {
                 ActuatorKind::FirstOrder { .. } => {
@@ -526,10 +532,11 @@ impl Scenario {
                     };
                     s.actuator.check().map_err(|(_, w)| bad(w))?;
                 }
-                ActuatorKind::Ideal => {
-                    return Err(bad(
-                        "the actuator is \"ideal\"; it has no time constant".into()
-                    ))
+                ActuatorKind::Ideal | ActuatorKind::SemiActive { .. } => {
+                    return Err(bad(format!(
+                        "the actuator is \"{}\"; it has no time constant",
+                        s.actuator.kind_name()
+                    )))
                 }
             },
             (ParamKey::DisturbanceAmplitude | ParamKey::DisturbanceFrequency, _) => {
@@ -591,13 +598,23 @@ impl Scenario {
         let se = &self.sensors;
         Ok(LoopConfig {
             actuator: match a.kind {
-                ActuatorKind::Ideal => ActuatorModel::Ideal,
+                ActuatorKind::Ideal | ActuatorKind::SemiActive { .. } => ActuatorModel::Ideal,
                 ActuatorKind::FirstOrder { time_constant } => {
                     ActuatorModel::FirstOrder { time_constant }
                 }
             },
             path: CommandPath::new(a.force_limit, a.rate_limit, a.delay_samples)
                 .map_err(|e| bad("actuator", &e))?,
+            damper: match a.kind {
+                ActuatorKind::SemiActive {
+                    damping_min,
+                    damping_max,
+                } => Some(
+                    SemiActive::new(damping_min, damping_max, self.vehicle.suspension_damping)
+                        .map_err(|e| bad("actuator", &e))?,
+                ),
+                _ => None,
+            },
             sensors: Sensors::new(
                 se.noise,
                 se.quantization,

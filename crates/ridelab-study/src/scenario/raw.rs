@@ -406,7 +406,7 @@ names! {
     /// `[controller] switching`.
     SwitchingNames = ["sign", "sat", "sigmoid"];
     /// `[actuator] kind`.
-    ActuatorKinds = ["ideal", "first_order"];
+    ActuatorKinds = ["ideal", "first_order", "semi_active"];
     /// `[sensors] velocity`.
     VelocityNames = ["measured", "difference"];
     /// `[tuning] algorithm`.
@@ -695,6 +695,8 @@ pub fn read_seed_at<'de, S: DeserializeSeed<'de>>(
 pub struct RawActuator {
     pub kind: Option<Choice<ActuatorKinds>>,
     pub time_constant: Option<Num<Second>>,
+    pub damping_min: Option<Num<NsPerM>>,
+    pub damping_max: Option<Num<NsPerM>>,
     pub force_limit: Option<Num<Newton>>,
     pub rate_limit: Option<Num<NPerS>>,
     pub delay_samples: Option<Int<0>>,

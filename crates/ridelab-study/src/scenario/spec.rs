@@ -18,6 +18,15 @@ pub enum ActuatorKind {
         /// Time constant `τ` (s), > 0; default [`ActuatorSpec::DEFAULT_TIME_CONSTANT`].
         time_constant: f64,
     },
+    /// A semi-active damper (docs/model.md §8.5): the command becomes the nearest force
+    /// `−(c − bs)·(ẏs − ẏus)` with `damping_min ≤ c ≤ damping_max`, the vehicle's `bs`
+    /// being the setting a zero command holds.
+    SemiActive {
+        /// `c_min` (N·s/m), ≥ 0 and ≤ the vehicle's `suspension_damping`.
+        damping_min: f64,
+        /// `c_max` (N·s/m), finite and ≥ the vehicle's `suspension_damping`.
+        damping_max: f64,
+    },
 }
 
 /// `[actuator]` (docs/model.md §8): saturation, rate limit and delay of the command, then the
@@ -46,11 +55,12 @@ impl ActuatorSpec {
         delay_samples: 0,
     };
 
-    /// `"ideal"` or `"first_order"`.
+    /// `"ideal"`, `"first_order"` or `"semi_active"`.
     pub fn kind_name(&self) -> &'static str {
         match self.kind {
             ActuatorKind::Ideal => "ideal",
             ActuatorKind::FirstOrder { .. } => "first_order",
+            ActuatorKind::SemiActive { .. } => "semi_active",
         }
     }
 
@@ -59,10 +69,55 @@ impl ActuatorSpec {
         *self == Self::IDEAL
     }
 
+    /// For a semi-active damper, whether the passive damping `bs` (N·s/m) of the car it
+    /// is built into is one of its settings (the first key that says otherwise, and why).
+    pub fn check_with_damping(&self, bs: f64) -> Result<(), (&'static str, String)> {
+        if let ActuatorKind::SemiActive {
+            damping_min,
+            damping_max,
+        } = self.kind
+        {
+            if !(damping_min <= bs && bs <= damping_max) {
+                let key = if bs < damping_min {
+                    "damping_min"
+                } else {
+                    "damping_max"
+                };
+                return Err((
+                    key,
+                    format!(
+                        "the damper's range [{damping_min}, {damping_max}] N·s/m must contain \
+                         [vehicle] suspension_damping = {bs} N·s/m, the setting a zero command \
+                         holds (the passive car)"
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+
     /// The first key whose value is not allowed, and what it takes.
     pub fn check(&self) -> Result<(), (&'static str, String)> {
-        if let ActuatorKind::FirstOrder { time_constant } = self.kind {
-            positive::<raw::Second>("time_constant", time_constant)?;
+        match self.kind {
+            ActuatorKind::Ideal => {}
+            ActuatorKind::FirstOrder { time_constant } => {
+                positive::<raw::Second>("time_constant", time_constant)?;
+            }
+            ActuatorKind::SemiActive {
+                damping_min,
+                damping_max,
+            } => {
+                non_negative::<raw::NsPerM>("damping_min", damping_min)?;
+                non_negative::<raw::NsPerM>("damping_max", damping_max)?;
+                if damping_max < damping_min {
+                    return Err((
+                        "damping_max",
+                        format!(
+                            "expected a number >= damping_min = {damping_min} (N·s/m), found {damping_max}"
+                        ),
+                    ));
+                }
+            }
         }
         limit::<raw::Newton>("force_limit", self.force_limit)?;
         limit::<raw::NPerS>("rate_limit", self.rate_limit)?;

@@ -136,7 +136,8 @@ fn new_tables_are_typed() {
         s.controller(),
         &ControllerSpec::Skyhook(SkyhookSpec {
             c_sky: 60.0,
-            c_ground: 0.0
+            c_ground: 0.0,
+            replace_passive: false,
         })
     );
     let s = parse("[controller]\nkind = \"lqr\"\nq_tire = 1e5\n");

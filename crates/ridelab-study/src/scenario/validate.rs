@@ -212,6 +212,14 @@ pub(super) fn scenario(
         )));
     }
     let actuator = actuator(&ctx("actuator"), raw.actuator.unwrap_or_default())?;
+    if half.is_some() && matches!(actuator.kind, ActuatorKind::SemiActive { .. }) {
+        return Err(ctx("actuator").err(
+            "kind",
+            "\"semi_active\" is a damper of the quarter car so far; the half car's \
+             actuators are \"ideal\" or \"first_order\"",
+        ));
+    }
+    ctx("actuator").check(actuator.check_with_damping(vehicle.suspension_damping))?;
     ctx("controller").check(controller.check_with(&actuator))?;
     let sensors = sensors(&ctx("sensors"), raw.sensors.unwrap_or_default())?;
     let (duration, sample_time) =
@@ -523,9 +531,33 @@ fn controller(
 
 fn actuator(ctx: &Ctx, r: raw::RawActuator) -> Result<ActuatorSpec, InputError> {
     let kind = r.kind.map_or("ideal", |c| c.0);
-    let given: Vec<&str> = r.time_constant.iter().map(|_| "time_constant").collect();
-    ctx.applies(kind, &given, &[("time_constant", &["first_order"])])?;
+    let given: Vec<&str> = [
+        ("time_constant", r.time_constant.is_some()),
+        ("damping_min", r.damping_min.is_some()),
+        ("damping_max", r.damping_max.is_some()),
+    ]
+    .into_iter()
+    .filter_map(|(k, g)| g.then_some(k))
+    .collect();
+    ctx.applies(
+        kind,
+        &given,
+        &[
+            ("time_constant", &["first_order"]),
+            ("damping_min", &["semi_active"]),
+            ("damping_max", &["semi_active"]),
+        ],
+    )?;
     let d = ActuatorSpec::IDEAL;
+    let needed = |key: &str, n: Option<raw::Num<raw::NsPerM>>| {
+        n.map(|n| n.0).ok_or_else(|| {
+            ctx.err(
+                key,
+                "is needed by kind = \"semi_active\": the damper's range of coefficients \
+                 (N·s/m), which contains [vehicle] suspension_damping (docs/model.md §8.5)",
+            )
+        })
+    };
     let a = ActuatorSpec {
         kind: match kind {
             "ideal" => ActuatorKind::Ideal,
@@ -533,6 +565,10 @@ fn actuator(ctx: &Ctx, r: raw::RawActuator) -> Result<ActuatorSpec, InputError> 
                 time_constant: r
                     .time_constant
                     .map_or(ActuatorSpec::DEFAULT_TIME_CONSTANT, |n| n.0),
+            },
+            "semi_active" => ActuatorKind::SemiActive {
+                damping_min: needed("damping_min", r.damping_min)?,
+                damping_max: needed("damping_max", r.damping_max)?,
             },
             other => unreachable!("raw::ActuatorKinds has no {other}"),
         },
@@ -930,7 +966,7 @@ fn uncertainty(
                 file,
                 table: "uncertainty.actuator",
             };
-            if let ActuatorKind::Ideal = actuator.kind {
+            if !matches!(actuator.kind, ActuatorKind::FirstOrder { .. }) {
                 return Err(ctx.not_of("time_constant", &["first_order"], actuator.kind_name()));
             }
             given.push((ParamKey::ActuatorTimeConstant, pair(d)));
