@@ -12,6 +12,7 @@
 //!   corner, state feedback through a state recovery.
 //! - [`estimator`]: a steady-state Kalman filter of `N` states on `P` measured signals
 //!   ([`Kalman`], current-estimate form), for laws that run on what a car measures.
+//! - [`reference_model`]: a sky-hook body for the sliding-mode laws to track (docs/model.md §17).
 //! - [`real`]: the numbers the laws are written for (`f64`, or lanes packed in SIMD
 //!   registers), so that every lane of a bank gets the bits of the scalar law.
 //!
@@ -25,6 +26,7 @@ pub mod lqr;
 pub mod mimo;
 pub mod quarter_car;
 pub mod real;
+pub mod reference_model;
 
 pub use estimator::Kalman;
 pub use lqr::Lqr;
@@ -35,6 +37,7 @@ pub use quarter_car::{
     Switching,
 };
 pub use real::Real;
+pub use reference_model::SkyhookReference;
 
 /// Correctly rounded `√x` (IEEE 754): `std`'s intrinsic when available (it vectorises),
 /// else `libm`'s; both give the same bits.

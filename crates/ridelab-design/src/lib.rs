@@ -20,6 +20,7 @@
 //!   ([`quarter_car_estimator_model`]: accelerometers, velocities, suspension travel; the
 //!   road rate as white noise, `Qd` by Van Loan), for `ridelab_control::Kalman`
 //!   (docs/model.md §16, module [`kalman`]).
+//! - [`skyhook_reference`]: `Φr`, `Γr` of the sky-hook reference body (docs/model.md §17).
 //!
 //! All quantities are SI: m, s, kg, N, N/m, N·s/m.
 #![warn(missing_docs)]
@@ -28,6 +29,7 @@ pub mod dare;
 pub mod half_car;
 pub mod kalman;
 pub mod quarter_car;
+pub mod reference_model;
 pub mod zoh;
 
 pub use dare::{dare, dare_with, DareOptions, DareSolution};
@@ -41,6 +43,7 @@ pub use kalman::{
 pub use quarter_car::{
     quarter_car_gain, quarter_car_gain_with, LqrDesign, LqrWeights, QuarterCarLqrProblem,
 };
+pub use reference_model::{skyhook_reference, ReferenceModelError, SkyhookReferenceDesign};
 pub use zoh::zoh;
 
 use ridelab_model::ModelError;

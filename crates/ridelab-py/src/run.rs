@@ -5,7 +5,7 @@ use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use ridelab_sim::Trace;
-use ridelab_study::output::TRACE_COLUMNS;
+use ridelab_study::output::trace_columns;
 
 use crate::scenario::Scenario;
 use crate::{json_to_py, py_err, SimulationError};
@@ -33,12 +33,17 @@ fn trace_column(t: &Trace, kt: f64, name: &str) -> Option<Vec<f64>> {
         "u_sw" => t.u_switching.clone(),
         "u_cmd" => t.u_cmd.clone(),
         "f_act" => t.f_act.clone(),
-        "ys_meas" => t.ys_meas.clone(),
-        "ys_dot_meas" => t.ys_dot_meas.clone(),
-        "yus_meas" => t.yus_meas.clone(),
-        "yus_dot_meas" => t.yus_dot_meas.clone(),
+        "ys_meas" | "ys_hat" => t.ys_meas.clone(),
+        "ys_dot_meas" | "ys_dot_hat" => t.ys_dot_meas.clone(),
+        "yus_meas" | "yus_hat" => t.yus_meas.clone(),
+        "yus_dot_meas" | "yus_dot_hat" => t.yus_dot_meas.clone(),
         "a_w" => t.a_w.clone(),
-        _ => return None,
+        other => {
+            // a car's measured signal (docs/model.md §16)
+            let signal = other.strip_suffix("_meas")?;
+            let j = t.car_signals.iter().position(|s| s.name() == signal)?;
+            t.car_meas.iter().map(|m| m[j]).collect()
+        }
     })
 }
 
@@ -140,14 +145,14 @@ pub fn simulate(py: Python<'_>, scenario: &Scenario) -> PyResult<Run> {
     crate::emit_warnings(py, &warnings)?;
     let kt = s.vehicle().tire_stiffness;
     let trace = PyDict::new(py);
-    for (name, _unit) in TRACE_COLUMNS {
-        let column = trace_column(&run.trace, kt, name).ok_or_else(|| {
+    for (name, _unit) in trace_columns(&run.trace) {
+        let column = trace_column(&run.trace, kt, &name).ok_or_else(|| {
             SimulationError::new_err(format!(
                 "trace.csv has a column {name} that this ridelab module does not know \
                  (rebuild the module from the same sources as the binary)"
             ))
         })?;
-        trace.set_item(*name, PyArray1::from_vec(py, column))?;
+        trace.set_item(name, PyArray1::from_vec(py, column))?;
     }
     let indicators = json_to_py(py, &doc)?.cast_into::<PyDict>()?;
     Ok(Run {

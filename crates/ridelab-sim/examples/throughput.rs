@@ -111,6 +111,7 @@ fn main() {
         },
         path: CommandPath::new(39.0, f64::INFINITY, 1).unwrap(),
         damper: None,
+        sensing: None,
         sensors: Sensors::new(
             [1e-4, 0.0, 1e-4, 0.0],
             [1.0 / 1024.0, 0.0, 1.0 / 1024.0, 0.0],

@@ -43,8 +43,8 @@ pub use quarter_car::indicators::{
     ExtraSums, Fitness, FitnessSums, IndicatorLanes, IndicatorRecorder, Indicators,
 };
 pub use quarter_car::{
-    frequency, trace, FitnessBuffers, LaneRecorder, LaneSample, LoopConfig, Recorder, Sample,
-    Simulator, Trace,
+    frequency, sensing, trace, CarSensing, EstimatorMatrices, FitnessBuffers, LaneRecorder,
+    LaneSample, LoopConfig, Recorder, Sample, SensingError, Simulator, Trace, MAX_SIGNALS,
 };
 pub use sensors::{SensorError, Sensors, Velocity};
 
@@ -85,6 +85,9 @@ pub enum SimError {
     /// The actuator's parameters are invalid.
     #[error("[actuator] {0}")]
     Actuator(String),
+    /// The sensors' settings do not go together.
+    #[error("[sensors] {0}")]
+    Sensors(String),
     /// Too many samples for memory.
     #[error("duration/sample_time is {0}; at most 1e7 sample intervals are allowed (a longer sample_time or a shorter duration)")]
     TooManySamples(f64),

@@ -219,6 +219,7 @@ fn sensors_limits_delay_and_a_first_order_actuator() {
             sensors: encoders,
             path: CommandPath::new(39.0, f64::INFINITY, 1).unwrap(),
             damper: None,
+            sensing: None,
             comfort: Some(LinearFilter::iso2631_wk()),
         },
         "encoders, first order",

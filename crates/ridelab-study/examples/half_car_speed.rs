@@ -25,7 +25,7 @@ fn main() -> anyhow::Result<()> {
         alpha: 10.0,
         k1: 1.43,
         k2: 9.69,
-        anti_windup: false,
+        ..HosmcSpec::default()
     });
     let road = Road::Bump(Bump::paper());
     let d = Disturbance::paper();

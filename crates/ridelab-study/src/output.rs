@@ -98,7 +98,34 @@ pub const TRACE_COLUMNS: &[(&str, &str)] = &[
     ("a_w", "m/s^2"),
 ];
 
-/// `trace.csv`: a header row, then one row per sample (see [`TRACE_COLUMNS`]), streamed
+/// The columns of `trace.csv` for `trace`, with units, in order: [`TRACE_COLUMNS`], and
+/// when a car's sensors and an estimator fed the law (docs/model.md §16) the four
+/// `*_meas` columns named `ys_hat, ys_dot_hat, yus_hat, yus_dot_hat` (the estimate of
+/// `[ys − y0, ẏs, yus − y0, ẏus]`) followed by one `<signal>_meas` column per signal.
+pub fn trace_columns(trace: &Trace) -> Vec<(String, &'static str)> {
+    let estimated = !trace.car_signals.is_empty();
+    let mut columns: Vec<(String, &'static str)> = TRACE_COLUMNS
+        .iter()
+        .map(|&(name, unit)| match name.strip_suffix("_meas") {
+            Some(state) if estimated => (format!("{state}_hat"), unit),
+            _ => (name.to_string(), unit),
+        })
+        .collect();
+    for s in &trace.car_signals {
+        columns.push((format!("{}_meas", s.name()), ascii_unit(s.unit())));
+    }
+    columns
+}
+
+/// A signal's unit as the files write units (ASCII: `m/s^2` for `m/s²`).
+fn ascii_unit(unit: &'static str) -> &'static str {
+    match unit {
+        "m/s²" => "m/s^2",
+        other => other,
+    }
+}
+
+/// `trace.csv`: a header row, then one row per sample (see [`trace_columns`]), streamed
 /// into `w`.
 pub fn write_trace_csv(
     w: &mut dyn Write,
@@ -126,7 +153,8 @@ pub fn write_trace_csv_every(
     every: usize,
 ) -> std::io::Result<()> {
     let mut out = csv_writer(w);
-    out.write_record(TRACE_COLUMNS.iter().map(|c| c.0))?;
+    out.write_record(trace_columns(trace).iter().map(|c| c.0.as_str()))?;
+    let signals = trace.car_signals.len();
     let mut b = ryu::Buffer::new();
     for k in (0..trace.len()).step_by(every.max(1)) {
         let row = [
@@ -155,7 +183,8 @@ pub fn write_trace_csv_every(
             trace.yus_dot_meas[k],
             trace.a_w[k],
         ];
-        for v in row {
+        let car = trace.car_meas.get(k).map_or(&[][..], |m| &m[..signals]);
+        for &v in row.iter().chain(car) {
             if v.is_finite() {
                 out.write_field(b.format_finite(v))?;
             } else {

@@ -22,7 +22,7 @@
 use std::path::{Path, PathBuf};
 
 use ridelab_control::lanes::{Lanes, PackedLanes};
-use ridelab_control::{stability, ParamError};
+use ridelab_control::{stability, Controller, ParamError};
 use ridelab_moga::{
     decision, problems, Algorithm, BackgroundCheckpointWriter, BesideJob, Checkpoint, Evaluation,
     Executor, Flow, GenerationView, Individual, Nsga2, Nsga3, Observer, Parallel, Problem,
@@ -643,6 +643,28 @@ impl TuningProblem {
                             bank,
                             packed_lanes,
                         )
+                    }
+                    fn with_scalar_lanes(self) -> Self::Out
+                    where
+                        K::Law: Controller + Clone,
+                    {
+                        let on = self.on;
+                        self.visit
+                            .problem
+                            .lanes_of::<L, K::Law, [K::Law; L], String>(
+                                self.visit.sim,
+                                self.visit.xs,
+                                self.visit.fast,
+                                |spec| {
+                                    let k = spec
+                                        .as_kind::<K>()
+                                        .ok_or("a tuning builds its own kind")?;
+                                    k.law(&on)
+                                },
+                                |laws| Ok(*laws),
+                                // no packed form: the recording loop
+                                |_, _, _, _| None,
+                            )
                     }
                 }
                 let Some(base) = self

@@ -39,6 +39,7 @@ fn tuning_lanes_give_each_candidates_own_run() {
             k1: x[0],
             k2: x[1],
             anti_windup: true,
+            ..HosmcSpec::default()
         });
         let run = simulate::run(&s, &spec).unwrap();
         let want = run.indicators.objectives();

@@ -181,7 +181,7 @@ fn decoupled_half_car_is_two_quarter_cars_super_twisting() {
             alpha,
             k1,
             k2,
-            anti_windup: false,
+            ..HosmcSpec::default()
         }),
         laws,
         ActuatorModel::Ideal,

@@ -16,7 +16,7 @@
 use ridelab_control::Switching;
 use ridelab_study::half_car::{self, HalfCarIndicators};
 use ridelab_study::scenario::{
-    ControllerSpec, HosmcSpec, LqrSpec, PassiveSpec, SkyhookSpec, SmcSpec,
+    ControllerSpec, HosmcSpec, LqrSpec, PassiveSpec, ReferenceSpec, SkyhookSpec, SmcSpec,
 };
 use ridelab_study::Scenario;
 
@@ -69,12 +69,14 @@ fn candidates(kind: &str, count: usize, invalid: usize) -> Vec<ControllerSpec> {
                             boundary_layer: 0.05,
                         }
                     },
+                    reference: ReferenceSpec::Zero,
                 }),
                 "hosmc" => ControllerSpec::Hosmc(HosmcSpec {
                     alpha: 5.0,
                     k1: 2.0 * f,
                     k2: 1.0,
                     anti_windup: false,
+                    reference: ReferenceSpec::Zero,
                 }),
                 _ => ControllerSpec::Lqr(LqrSpec {
                     q_acceleration: 1.0,

@@ -5,24 +5,19 @@
 use ridelab_study::scenario::Scenario;
 use ridelab_study::simulate;
 
-/// A passenger car's quarter on a class C road at 20 m/s with a damper set between 300 and
-/// 4000 N·s/m (passive setting 1500).
-const CAR: [&str; 11] = [
-    "vehicle.sprung_mass=400",
-    "vehicle.unsprung_mass=40",
-    "vehicle.suspension_stiffness=20000",
-    "vehicle.suspension_damping=1500",
-    "vehicle.tire_stiffness=180000",
-    "vehicle.tire_damping=0",
-    "road.kind=\"iso8608\"",
-    "road.speed=20",
-    "disturbance.kind=\"none\"",
-    "simulation.duration=4",
-    "actuator.kind=\"semi_active\"",
-];
+mod common;
+
+/// [`common::PASSENGER_CAR`] for 4 s with a damper set between 300 and 4000 N·s/m
+/// (passive setting 1500).
+const CAR: [&str; 2] = ["simulation.duration=4", "actuator.kind=\"semi_active\""];
 
 fn scenario(extra: &[&str]) -> anyhow::Result<Scenario> {
-    let sets: Vec<String> = CAR.iter().chain(extra).map(|s| s.to_string()).collect();
+    let sets: Vec<String> = common::PASSENGER_CAR
+        .iter()
+        .chain(&CAR)
+        .chain(extra)
+        .map(|s| s.to_string())
+        .collect();
     Ok(Scenario::load_with(None, &sets)?)
 }
 

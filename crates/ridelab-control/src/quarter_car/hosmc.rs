@@ -39,6 +39,8 @@
 //! With `k1 = 0` the realisable error is 0 while unsaturated and `v` holds.
 
 use super::check_model;
+use crate::reference_model::{advance, tracked};
+use crate::SkyhookReference;
 use crate::{
     check_non_negative, check_positive, Controller, Measurement, NominalModel, ParamError, Real,
     Reference, Signals,
@@ -53,6 +55,8 @@ pub struct SuperTwisting {
     k2: f64,
     /// The force limit `F` (N) of the conditioned law; `None`: the plain law.
     limit: Option<f64>,
+    /// The reference body it tracks (docs/model.md §17), if any.
+    reference_model: Option<SkyhookReference>,
     v: f64,
     last: Signals,
 }
@@ -71,9 +75,22 @@ impl SuperTwisting {
             k1,
             k2,
             limit: None,
+            reference_model: None,
             v: 0.0,
             last: Signals::default(),
         })
+    }
+
+    /// The same law tracking the reference body `model` (docs/model.md §17) instead of
+    /// the reference a measurement carries.
+    pub fn with_reference_model(mut self, model: SkyhookReference) -> Self {
+        self.reference_model = Some(model);
+        self
+    }
+
+    /// The reference body it tracks, if any (its state is the one the next step uses).
+    pub fn reference_model(&self) -> Option<&SkyhookReference> {
+        self.reference_model.as_ref()
     }
 
     /// The same controller with the conditioned integrator (module docs) for the
@@ -232,6 +249,7 @@ impl SuperTwisting {
 impl Controller for SuperTwisting {
     #[inline]
     fn step(&mut self, m: &Measurement, dt: f64) -> f64 {
+        let m = &tracked(&self.reference_model, m);
         let integral = self.v;
         let gains = (self.alpha, self.k1, self.k2);
         let (sigma, equivalent, switching) = match self.limit {
@@ -249,6 +267,7 @@ impl Controller for SuperTwisting {
                 (s, e, w)
             }
         };
+        advance(&mut self.reference_model, m);
         let command = equivalent + switching;
         self.last = Signals {
             sigma,
@@ -262,6 +281,9 @@ impl Controller for SuperTwisting {
 
     fn reset(&mut self) {
         self.v = 0.0;
+        if let Some(r) = &mut self.reference_model {
+            r.reset();
+        }
         self.last = Signals::default();
     }
 

@@ -291,6 +291,11 @@ pub struct SuperTwistingLanes<const L: usize, const AW: bool = false> {
     last: SignalLanes<L>,
 }
 
+/// The banks' laws share one reference per sample; a law with a reference model (each
+/// lane its own reference, docs/model.md §17) runs as an array of scalar laws instead.
+const NO_REFERENCE_MODEL: &str =
+    "a law with a reference model runs as scalar laws ([C; L]), not in a bank";
+
 impl<const L: usize> SuperTwistingLanes<L> {
     /// Gather `L` validated controllers of the plain law (they must share one nominal
     /// model).
@@ -309,6 +314,9 @@ impl<const L: usize> SuperTwistingLanes<L, true> {
 
 impl<const L: usize, const AW: bool> SuperTwistingLanes<L, AW> {
     fn gather(lanes: &[SuperTwisting; L]) -> Result<Self, ParamError> {
+        if lanes.iter().any(|c| c.reference_model().is_some()) {
+            return Err(ParamError::LaneMismatch(NO_REFERENCE_MODEL));
+        }
         let model = same_model(lanes.iter().map(|c| c.parts().0))?;
         let p: [(NominalModel, f64, f64, f64); L] = core::array::from_fn(|l| lanes[l].parts());
         let first = lanes[0].anti_windup();
@@ -383,6 +391,9 @@ pub struct SmcLanes<const L: usize> {
 impl<const L: usize> SmcLanes<L> {
     /// Gather `L` validated controllers (one nominal model and one switching function).
     pub fn new(lanes: &[Smc; L]) -> Result<Self, ParamError> {
+        if lanes.iter().any(|c| c.reference_model().is_some()) {
+            return Err(ParamError::LaneMismatch(NO_REFERENCE_MODEL));
+        }
         let model = same_model(lanes.iter().map(|c| c.parts().0))?;
         let p: [(NominalModel, Switching, f64, f64); L] =
             core::array::from_fn(|l| lanes[l].parts());

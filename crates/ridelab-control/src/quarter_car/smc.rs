@@ -15,6 +15,8 @@
 //! layer) or the sigmoid-like `σ/(|σ| + ε)`.
 
 use super::check_model;
+use crate::reference_model::{advance, tracked};
+use crate::SkyhookReference;
 use crate::{
     check_non_negative, check_positive, Controller, Measurement, NominalModel, ParamError, Real,
     Reference, Signals,
@@ -62,6 +64,8 @@ pub struct Smc {
     alpha: f64,
     k: f64,
     switching: Switching,
+    /// The reference body it tracks (docs/model.md §17), if any.
+    reference_model: Option<SkyhookReference>,
     last: Signals,
 }
 
@@ -88,8 +92,21 @@ impl Smc {
             alpha,
             k,
             switching,
+            reference_model: None,
             last: Signals::default(),
         })
+    }
+
+    /// The same law tracking the reference body `model` (docs/model.md §17) instead of
+    /// the reference a measurement carries.
+    pub fn with_reference_model(mut self, model: SkyhookReference) -> Self {
+        self.reference_model = Some(model);
+        self
+    }
+
+    /// The reference body it tracks, if any (its state is the one the next step uses).
+    pub fn reference_model(&self) -> Option<&SkyhookReference> {
+        self.reference_model.as_ref()
     }
 
     /// The switching gain `k` (m/s²).
@@ -140,12 +157,14 @@ impl Smc {
 impl Controller for Smc {
     #[inline]
     fn step(&mut self, m: &Measurement, _dt: f64) -> f64 {
+        let m = &tracked(&self.reference_model, m);
         let (sigma, equivalent, switching) = law(
             &self.model,
             |x| self.switching.eval(x),
             (self.alpha, self.k),
             m,
         );
+        advance(&mut self.reference_model, m);
         let command = equivalent + switching;
         self.last = Signals {
             sigma,
@@ -158,6 +177,9 @@ impl Controller for Smc {
     }
 
     fn reset(&mut self) {
+        if let Some(r) = &mut self.reference_model {
+            r.reset();
+        }
         self.last = Signals::default();
     }
 

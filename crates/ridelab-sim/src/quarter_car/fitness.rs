@@ -98,7 +98,11 @@ impl Simulator {
         controllers: &C,
         buffers: &mut FitnessBuffers<L>,
     ) -> Option<Lanes<L>> {
-        if !(self.sensors.is_ideal() && self.path.is_ideal() && self.damper.is_none()) {
+        if !(self.sensors.is_ideal()
+            && self.sensing.is_none()
+            && self.path.is_ideal()
+            && self.damper.is_none())
+        {
             return None;
         }
         if buffers.u.len() < self.n {

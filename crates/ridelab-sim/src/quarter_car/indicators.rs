@@ -157,6 +157,7 @@ impl Indicators {
                     ys_ddot: trace.ys_ddot[k],
                     u_dot: trace.u_dot[k],
                     meas: [0.0; 4],
+                    car_meas: [0.0; super::MAX_SIGNALS],
                     a_w: trace.a_w.get(k).copied().unwrap_or(0.0),
                     signals: Default::default(),
                 },
@@ -626,6 +627,7 @@ impl Recorder for IndicatorLanes<1> {
             ys_ddot: [s.ys_ddot],
             u_dot: [s.u_dot],
             meas: s.meas.map(|v| [v]),
+            car_meas: s.car_meas.map(|v| [v]),
             a_w: [s.a_w],
             alive: [true],
         });
@@ -764,6 +766,7 @@ mod tests {
             ys_ddot: a,
             u_dot: 0.0,
             meas: [0.0; 4],
+            car_meas: [0.0; crate::quarter_car::MAX_SIGNALS],
             a_w: 0.0,
             signals: Default::default(),
         };

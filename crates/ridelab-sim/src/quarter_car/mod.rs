@@ -29,6 +29,7 @@
 mod fitness;
 pub mod frequency;
 pub mod indicators;
+pub mod sensing;
 pub mod trace;
 
 use ridelab_control::lanes::Lanes;
@@ -44,8 +45,10 @@ use crate::{
     discrete, linalg, norm2, rate_of, sample_count, step_row, Diverged, SimError, DIVERGENCE_LIMIT,
     MAX_SAMPLES,
 };
+use sensing::SensingLanes;
 
 pub use fitness::FitnessBuffers;
+pub use sensing::{CarSensing, EstimatorMatrices, SensingError, MAX_SIGNALS};
 pub use trace::Trace;
 
 /// Everything known at one sample instant `t_k`, handed to a [`Recorder`].
@@ -75,8 +78,13 @@ pub struct Sample {
     pub ys_ddot: f64,
     /// Control rate `u̇_k = (ū_k − ū_{k−1})/Ts`, `u̇_0 = 0` (N/s).
     pub u_dot: f64,
-    /// What the controller measured, `m_k = [ys, ẏs, yus, ẏus]` (m, m/s) (docs/model.md §9).
+    /// What the controller's law read: the measurement `m_k = [ys, ẏs, yus, ẏus]` (m,
+    /// m/s) (docs/model.md §9), or with a car's sensors the estimate `x̂_k = [ys − y0, ẏs,
+    /// yus − y0, ẏus]` (§16).
     pub meas: [f64; 4],
+    /// With a car's sensors (§16), the measured signals in their order (their units),
+    /// zeros beyond them; zeros without.
+    pub car_meas: [f64; MAX_SIGNALS],
     /// ISO 2631-1 weighted sprung acceleration `a_w(t_k)` (m/s²); 0 when the simulator
     /// was built without the comfort filter.
     pub a_w: f64,
@@ -135,8 +143,10 @@ pub struct LaneSample<const L: usize> {
     pub ys_ddot: [f64; L],
     /// Control rates `u̇_k` (N/s).
     pub u_dot: [f64; L],
-    /// Measurements (m, m/s), `meas[i][l]`.
+    /// What the laws read (m, m/s), `meas[i][l]`: measurements, or estimates (§16).
     pub meas: [[f64; L]; 4],
+    /// A car's measured signals, `car_meas[j][l]` (see [`Sample::car_meas`]).
+    pub car_meas: [[f64; L]; MAX_SIGNALS],
     /// Weighted accelerations `a_w(t_k)` (m/s²); zeros without the comfort filter.
     pub a_w: [f64; L],
     /// Lanes still in the physical range; values of the others are meaningless.
@@ -185,6 +195,7 @@ impl<R: Recorder, const L: usize> LaneRecorder<L> for [R; L] {
                     ys_ddot: s.ys_ddot[l],
                     u_dot: s.u_dot[l],
                     meas: [s.meas[0][l], s.meas[1][l], s.meas[2][l], s.meas[3][l]],
+                    car_meas: core::array::from_fn(|j| s.car_meas[j][l]),
                     a_w: s.a_w[l],
                     signals: controllers.signals(l),
                 });
@@ -208,9 +219,21 @@ pub struct LoopConfig {
     pub damper: Option<SemiActive>,
     /// What the controller measures.
     pub sensors: Sensors<4>,
+    /// The sensors of a car and the estimator on them (docs/model.md §16), in place of
+    /// `sensors`, which must then be ideal.
+    pub sensing: Option<CarSensing>,
     /// A filter of the continuous sprung acceleration whose output is recorded as `a_w`
     /// (the ISO 2631-1 `Wk` weighting); `None`: `a_w` is not computed (it reads 0).
     pub comfort: Option<LinearFilter<8>>,
+}
+
+/// A car's sensors with what a run reads: their noise and the road's rate per sample.
+#[derive(Clone, Debug)]
+struct Sensing {
+    sensing: CarSensing,
+    noise: Vec<[f64; MAX_SIGNALS]>,
+    /// `ẏ0(t_k)` (m/s), right-continuous.
+    road_rate: Vec<f64>,
 }
 
 /// The discretised plant of `N` states.
@@ -333,6 +356,7 @@ pub struct Simulator {
     damper: Option<SemiActive>,
     sensors: Sensors<4>,
     noise: Vec<[f64; 4]>,
+    sensing: Option<Sensing>,
     /// The sprung-mass reference per sample (empty: the zero reference of docs/model.md §4).
     reference: Vec<Reference>,
 }
@@ -431,6 +455,13 @@ impl Simulator {
         if n == 0 || n as f64 > MAX_SAMPLES + 1.0 {
             return Err(SimError::TooManySamples(n as f64));
         }
+        if config.sensing.is_some() && !config.sensors.is_ideal() {
+            return Err(SimError::Sensors(
+                "a car's sensors replace the state's: [sensors] noise and quantization of the \
+                 state must be zero"
+                    .into(),
+            ));
+        }
         if config.damper.is_some() && config.actuator != ActuatorModel::Ideal {
             return Err(SimError::Actuator(
                 "a semi-active damper gives its force directly: the actuator must be ideal".into(),
@@ -438,6 +469,13 @@ impl Simulator {
         }
         let plant = QuarterCarPlant::new(car, config.actuator)
             .map_err(|e| SimError::Actuator(e.to_string()))?;
+        // ẏ0(t_k), the piece after a breakpoint within 1e-9·Ts of t_k (as for y0, §3)
+        let road_rate: Vec<f64> = match config.sensing {
+            Some(_) => (0..n)
+                .map(|k| road.rate(k as f64 * sample_time + 1e-9 * sample_time))
+                .collect(),
+            None => Vec::new(),
+        };
         let signals: [&dyn Signal; 2] = [road, disturbance];
         let comfort = config.comfort.as_ref();
         let (kernel, mut samples) = match plant.states() {
@@ -463,6 +501,11 @@ impl Simulator {
             damper: config.damper,
             sensors: config.sensors,
             noise: config.sensors.noise_samples(n),
+            sensing: config.sensing.map(|sensing| Sensing {
+                noise: sensing.sensors().noise_samples(n),
+                road_rate,
+                sensing,
+            }),
             reference: Vec::new(),
         })
     }
@@ -508,6 +551,11 @@ impl Simulator {
     /// Disturbance forces `d(t_k)` (N).
     pub fn disturbance(&self) -> &[f64] {
         &self.disturbance
+    }
+
+    /// The sensors of a car and their estimator, if the controller runs on them (§16).
+    pub fn sensing(&self) -> Option<&CarSensing> {
+        self.sensing.as_ref().map(|s| &s.sensing)
     }
 
     /// Whether `a_w` is computed.
@@ -637,6 +685,10 @@ impl Simulator {
         let ideal_sensors = self.sensors.is_ideal();
         let ideal_path = self.path.is_ideal();
         let mut sensors = SensorLanes::<4, L>::new(&self.sensors, &self.noise, self.ts);
+        let mut sensing = self
+            .sensing
+            .as_ref()
+            .map(|s| SensingLanes::<L>::new(&s.sensing, &s.noise, self.ts));
         let mut path = PathLanes::<L>::new(self.path, self.ts);
         // the bank and the record live in locals during the run (see `LaneRecorder`)
         let step = stage.lanes::<L>();
@@ -646,7 +698,16 @@ impl Simulator {
         for k in 0..self.n {
             let t = k as f64 * self.ts;
             let d = self.disturbance[k];
-            let meas: [[f64; L]; 4] = if ideal_sensors {
+            let meas: [[f64; L]; 4] = if let Some(car) = &mut sensing {
+                // the force between the masses just before t_k: the previous interval's
+                let mut force = if N > 4 { x[4] } else { u_prev };
+                for f in force.iter_mut() {
+                    *f += d;
+                }
+                let road_rate = self.sensing.as_ref().map_or(0.0, |s| s.road_rate[k]);
+                let x4 = [x[0], x[1], x[2], x[3]];
+                car.estimate(k, self.plant.car(), &x4, &force, self.road[k], road_rate)
+            } else if ideal_sensors {
                 [x[0], x[1], x[2], x[3]]
             } else {
                 sensors.measure(k, &[x[0], x[1], x[2], x[3]])
@@ -660,6 +721,9 @@ impl Simulator {
             };
             if let Some(damper) = &self.damper {
                 u = damper.apply(&u, &x[1], &x[3]);
+            }
+            if let Some(car) = &mut sensing {
+                car.applied(&u);
             }
             let out = self.plant.outputs(&x, &u, d);
             let u_dot = rate(k, &u, &u_prev, inv_ts);
@@ -693,6 +757,9 @@ impl Simulator {
                     ys_ddot: out.ys_ddot,
                     u_dot,
                     meas,
+                    car_meas: sensing
+                        .as_ref()
+                        .map_or([[0.0; L]; MAX_SIGNALS], |c| c.measured),
                     a_w,
                     alive,
                 },
@@ -736,7 +803,13 @@ impl Simulator {
 
     /// Run and return the full trace.
     pub fn trace<C: Controller + Clone>(&self, controller: &mut C) -> Result<Trace, Diverged> {
-        let mut tr = Trace::default();
+        let mut tr = Trace {
+            car_signals: self
+                .sensing
+                .as_ref()
+                .map_or_else(Vec::new, |s| s.sensing.signals().to_vec()),
+            ..Trace::default()
+        };
         self.run(controller, &mut tr)?;
         Ok(tr)
     }

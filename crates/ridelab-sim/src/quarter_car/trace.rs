@@ -1,6 +1,8 @@
 //! The recorded signals of a run, one entry per sample `t_k = k·Ts`.
 
-use crate::{Recorder, Sample};
+use ridelab_model::CarSignal;
+
+use crate::{Recorder, Sample, MAX_SIGNALS};
 
 /// Columns of a recorded run (SI units; see each field).
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -29,7 +31,8 @@ pub struct Trace {
     pub ys_ddot: Vec<f64>,
     /// Control rate `u̇` (N/s).
     pub u_dot: Vec<f64>,
-    /// Measured `ys` (m).
+    /// What the law read as `ys` (m): the measured `ys`, or with a car's sensors the
+    /// estimate of `ys − y0` (docs/model.md §16); likewise the next three.
     pub ys_meas: Vec<f64>,
     /// Measured `ẏs` (m/s).
     pub ys_dot_meas: Vec<f64>,
@@ -47,6 +50,12 @@ pub struct Trace {
     pub u_equivalent: Vec<f64>,
     /// Switching part of the command (N).
     pub u_switching: Vec<f64>,
+    /// The signals a car's sensors read (§16), in order; empty when the controller reads
+    /// the state. Set before the run: a sample's [`Sample::car_meas`] is recorded only
+    /// then.
+    pub car_signals: Vec<CarSignal>,
+    /// Their measured values per sample, the first `car_signals.len()` entries.
+    pub car_meas: Vec<[f64; MAX_SIGNALS]>,
 }
 
 impl Trace {
@@ -103,6 +112,10 @@ impl Recorder for Trace {
             c.clear();
             c.reserve(n);
         }
+        self.car_meas.clear();
+        if !self.car_signals.is_empty() {
+            self.car_meas.reserve(n);
+        }
     }
 
     #[inline]
@@ -128,5 +141,8 @@ impl Recorder for Trace {
         self.integral.push(s.signals.integral);
         self.u_equivalent.push(s.signals.equivalent);
         self.u_switching.push(s.signals.switching);
+        if !self.car_signals.is_empty() {
+            self.car_meas.push(s.car_meas);
+        }
     }
 }

@@ -267,14 +267,39 @@ pub(super) fn to_toml(s: &Scenario) -> String {
 
     w.table("sensors");
     let se = &s.sensors;
-    w.key("noise", floats(&se.noise), raw::StateUnits::NAME);
-    w.key(
-        "quantization",
-        floats(&se.quantization),
-        raw::StateUnits::NAME,
-    );
-    w.text("velocity", se.velocity.name());
-    w.int("seed", se.seed);
+    match (&s.car_sensors, &s.estimator) {
+        (Some(car), Some(est)) => {
+            let names: Vec<String> = car
+                .signals
+                .iter()
+                .map(|g| format!("\"{}\"", g.name()))
+                .collect();
+            let units: Vec<&str> = car.signals.iter().map(|g| g.unit()).collect();
+            let units = units.join(", ");
+            w.key("signals", format!("[{}]", names.join(", ")), "");
+            w.key("noise", floats(&car.noise), &units);
+            w.key("quantization", floats(&car.quantization), &units);
+            w.int("seed", se.seed);
+            w.table("estimator");
+            w.text("kind", "kalman");
+            w.num(
+                "road_intensity",
+                est.road_intensity,
+                raw::RoadIntensity::NAME,
+            );
+            w.key("noise", floats(&est.noise), &units);
+        }
+        _ => {
+            w.key("noise", floats(&se.noise), raw::StateUnits::NAME);
+            w.key(
+                "quantization",
+                floats(&se.quantization),
+                raw::StateUnits::NAME,
+            );
+            w.text("velocity", se.velocity.name());
+            w.int("seed", se.seed);
+        }
+    }
 
     w.table("simulation");
     w.num("duration", s.duration, raw::Second::NAME);

@@ -50,7 +50,8 @@ use std::path::{Path, PathBuf};
 use ridelab_control::{stability, AnyController, NominalModel, Stability};
 use ridelab_model::{ActuatorModel, Disturbance, QuarterCar, QuarterCarParams, Road};
 use ridelab_sim::{
-    CommandPath, LinearFilter, LoopConfig, SemiActive, Sensors, Simulator, Velocity,
+    CarSensing, CommandPath, EstimatorMatrices, LinearFilter, LoopConfig, SemiActive, Sensors,
+    Simulator, Velocity,
 };
 
 pub mod controller;
@@ -62,13 +63,14 @@ pub mod tunable;
 mod validate;
 
 pub use controller::{
-    ControllerKind, ControllerSpec, HosmcSpec, Kind, LqrSpec, PassiveSpec, SkyhookSpec, SmcSpec,
-    DEFAULT_BOUNDARY_LAYER,
+    ControllerKind, ControllerSpec, HosmcSpec, Kind, LqrSpec, PassiveSpec, ReferenceSpec,
+    SkyhookSpec, SmcSpec, DEFAULT_BOUNDARY_LAYER,
 };
 pub use road::{CsvSource, RoadSpec};
 pub use spec::{
-    ActuatorKind, ActuatorSpec, Distribution, Domain, FrequencySpec, ParamKey, SensorSpec,
-    TuningSpec, UncertaintySpec, VelocitySource, INDICATOR_NAMES, PAPER_OBJECTIVES,
+    ActuatorKind, ActuatorSpec, CarSensorSpec, Distribution, Domain, EstimatorSpec, FrequencySpec,
+    ParamKey, SensorSpec, TuningSpec, UncertaintySpec, VelocitySource, INDICATOR_NAMES,
+    PAPER_OBJECTIVES,
 };
 pub use tunable::{tunable_kinds, tunable_names, Scale, Tunable, TunedParameter, Variable};
 
@@ -155,6 +157,9 @@ pub struct Scenario {
     nominal: Nominal,
     actuator: ActuatorSpec,
     sensors: SensorSpec,
+    /// A car's sensors in place of the state's (docs/model.md §16), with `estimator`.
+    car_sensors: Option<CarSensorSpec>,
+    estimator: Option<EstimatorSpec>,
     duration: f64,
     sample_time: f64,
     tuning: TuningSpec,
@@ -174,6 +179,8 @@ impl PartialEq for Scenario {
             && self.nominal == o.nominal
             && self.actuator == o.actuator
             && self.sensors == o.sensors
+            && self.car_sensors == o.car_sensors
+            && self.estimator == o.estimator
             && self.duration == o.duration
             && self.sample_time == o.sample_time
             && self.tuning == o.tuning
@@ -625,8 +632,71 @@ impl Scenario {
                 se.seed,
             )
             .map_err(|e| bad("sensors", &e))?,
+            sensing: self.car_sensing()?,
             comfort: comfort.then(LinearFilter::iso2631_wk),
         })
+    }
+
+    /// A car's sensors of `[sensors] signals` and the Kalman filter of `[estimator]` on
+    /// them, designed on the controller's nominal model at this sample time
+    /// (docs/model.md §16); `None` when the controller reads the state.
+    pub fn car_sensing(&self) -> Result<Option<CarSensing>, InputError> {
+        let (Some(car), Some(est)) = (&self.car_sensors, &self.estimator) else {
+            return Ok(None);
+        };
+        let bad =
+            |e: &dyn fmt::Display| InputError(format!("{}: [estimator]: {e}", self.file_name()));
+        let design = self.estimator_design(car, est).map_err(|e| bad(&e))?;
+        let rows = |m: &nalgebra::DMatrix<f64>| -> Vec<[f64; 4]> {
+            (0..m.nrows())
+                .map(|j| core::array::from_fn(|i| m[(j, i)]))
+                .collect()
+        };
+        let matrices = EstimatorMatrices {
+            phi: core::array::from_fn(|i| core::array::from_fn(|j| design.phi[(i, j)])),
+            gamma: core::array::from_fn(|i| design.gamma[(i, 0)]),
+            c: rows(&design.c),
+            d: design.d.iter().copied().collect(),
+            gain: rows(&design.gain.transpose()),
+        };
+        CarSensing::new(
+            &car.signals,
+            &car.noise,
+            &car.quantization,
+            self.sensors.seed,
+            &matrices,
+        )
+        .map(Some)
+        .map_err(|e| bad(&e))
+    }
+
+    /// The steady-state Kalman filter of `[estimator]` (docs/model.md §16).
+    fn estimator_design(
+        &self,
+        car: &CarSensorSpec,
+        est: &EstimatorSpec,
+    ) -> Result<ridelab_design::kalman::KalmanDesign, ridelab_design::kalman::KalmanError> {
+        let nominal = QuarterCar::new(self.nominal_vehicle())
+            .expect("[controller.nominal] is checked by every constructor");
+        let model = ridelab_design::quarter_car_estimator_model(
+            &nominal,
+            &car.signals,
+            &est.noise,
+            est.road_intensity,
+            self.sample_time,
+        )?;
+        ridelab_design::steady_state_kalman(&model)
+    }
+
+    /// The signals a car's sensors read and their noise and quantisation, when the
+    /// controller runs on them (docs/model.md §16).
+    pub fn car_sensors(&self) -> Option<&CarSensorSpec> {
+        self.car_sensors.as_ref()
+    }
+
+    /// `[estimator]` (docs/model.md §16), with [`Self::car_sensors`].
+    pub fn estimator(&self) -> Option<&EstimatorSpec> {
+        self.estimator.as_ref()
     }
 
     /// Build the controller `spec` on this scenario's nominal model (for `lqr`: its gain

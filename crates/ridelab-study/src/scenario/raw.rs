@@ -70,6 +70,10 @@ units! {
     CyclePerM = "cycle/m";
     /// The four measured states `ys, ẏs, yus, ẏus`.
     StateUnits = "m, m/s, m, m/s";
+    /// A ratio (dimensionless).
+    Ratio = "-";
+    /// The intensity of a white road rate, `E[ẏ0(t)ẏ0(s)] = W·δ(t − s)`.
+    RoadIntensity = "m²/s";
     /// LQR weight of the sprung acceleration.
     PerAcc2 = "1/(m/s²)²";
     /// LQR weight of a displacement.
@@ -360,6 +364,31 @@ impl<'de> Deserialize<'de> for AnyNumber {
     }
 }
 
+/// An array of numbers of any length (each in the unit of its place, known only once a
+/// sibling key is read: `[sensors] noise` after `signals`).
+#[derive(Clone, Debug)]
+pub struct NumList(pub Vec<f64>);
+
+impl<'de> Deserialize<'de> for NumList {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = Vec<f64>;
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str("an array of numbers")
+            }
+            fn visit_seq<A: de::SeqAccess<'de>>(self, mut seq: A) -> Result<Vec<f64>, A::Error> {
+                let mut out = Vec::new();
+                while let Some(AnyNumber(x)) = seq.next_element::<AnyNumber>()? {
+                    out.push(x);
+                }
+                Ok(out)
+            }
+        }
+        d.deserialize_any(V).map(NumList)
+    }
+}
+
 /// An array of strings.
 #[derive(Clone, Debug)]
 pub struct TextList(pub Vec<String>);
@@ -405,10 +434,14 @@ names! {
     DisturbanceKinds = ["sine", "none"];
     /// `[controller] switching`.
     SwitchingNames = ["sign", "sat", "sigmoid"];
+    /// `[controller] reference` of `smc` and `hosmc`.
+    ReferenceNames = ["zero", "skyhook"];
     /// `[actuator] kind`.
     ActuatorKinds = ["ideal", "first_order", "semi_active"];
     /// `[sensors] velocity`.
     VelocityNames = ["measured", "difference"];
+    /// `[estimator] kind`.
+    EstimatorKinds = ["none", "kalman"];
     /// `[tuning] algorithm`.
     Algorithms = ["nsga2", "nsga3", "gamultiobj"];
 }
@@ -437,6 +470,7 @@ pub struct RawScenario {
     pub controller: Option<RawController>,
     pub actuator: Option<RawActuator>,
     pub sensors: Option<RawSensors>,
+    pub estimator: Option<RawEstimator>,
     pub simulation: Option<RawSimulation>,
     pub tuning: Option<RawTuning>,
     pub uncertainty: Option<RawUncertainty>,
@@ -702,12 +736,22 @@ pub struct RawActuator {
     pub delay_samples: Option<Int<0>>,
 }
 
+/// `[estimator]`.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields, default, expecting = "a table")]
+pub struct RawEstimator {
+    pub kind: Option<Choice<EstimatorKinds>>,
+    pub road_intensity: Option<Num<RoadIntensity>>,
+    pub noise: Option<NumList>,
+}
+
 /// `[sensors]`.
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields, default, expecting = "a table")]
 pub struct RawSensors {
-    pub noise: Option<Nums<StateUnits, 4>>,
-    pub quantization: Option<Nums<StateUnits, 4>>,
+    pub signals: Option<TextList>,
+    pub noise: Option<NumList>,
+    pub quantization: Option<NumList>,
     pub velocity: Option<Choice<VelocityNames>>,
     pub seed: Option<Int<0>>,
 }
@@ -1114,10 +1158,8 @@ mod tests {
             err("[controller]\nkind = \"pid\"\n"),
             "f.toml: [controller] kind: expected \"passive\" | \"smc\" | \"hosmc\" | \"skyhook\" | \"lqr\", found \"pid\""
         );
-        assert_eq!(
-            err("[sensors]\nnoise = [1, 2]\n"),
-            "f.toml: [sensors] noise: expected an array of 4 numbers (m, m/s, m, m/s), found an array of 2"
-        );
+        // `[sensors] noise` has as many entries as signals: its length is checked with
+        // them (scenario::tests::sensor_arrays_have_one_entry_per_signal)
         assert_eq!(
             err("[sensors]\nnoise = [1, 2, \"x\", 3]\n"),
             "f.toml: [sensors] noise[2]: expected a number, found a string"

@@ -7,6 +7,7 @@
 
 use super::raw::{self, Unit};
 use crate::scenario::ControllerKind;
+use ridelab_model::CarSignal;
 
 /// How the actuator turns the held command `ū` into a force (docs/model.md §8).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -202,6 +203,29 @@ impl SensorSpec {
         }
         Ok(())
     }
+}
+
+/// `[sensors] signals` other than the state (docs/model.md §16): the signals a car's
+/// sensors read, each with the noise and quantisation of §9.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CarSensorSpec {
+    /// The signals, in order, each once.
+    pub signals: Vec<CarSignal>,
+    /// Noise standard deviations `σ_i` (each signal's unit), ≥ 0.
+    pub noise: Vec<f64>,
+    /// Quantisation steps `q_i` (each signal's unit), ≥ 0; 0 for none.
+    pub quantization: Vec<f64>,
+}
+
+/// `[estimator]` (docs/model.md §16): the steady-state Kalman filter that gives the laws
+/// the state from a car's signals, designed on the controller's nominal model.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EstimatorSpec {
+    /// The intensity `W` of the white road rate the filter assumes (m²/s), > 0.
+    pub road_intensity: f64,
+    /// The noise standard deviations the filter assumes, one per signal (their units),
+    /// > 0; by default the sensors' own.
+    pub noise: Vec<f64>,
 }
 
 impl Default for SensorSpec {

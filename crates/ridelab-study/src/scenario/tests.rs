@@ -178,7 +178,8 @@ fn overrides_are_validated_like_the_file() {
         &ControllerSpec::Smc(SmcSpec {
             alpha: 10.0,
             k: 0.8,
-            switching: Switching::Sign
+            switching: Switching::Sign,
+            reference: ReferenceSpec::Zero,
         })
     );
     assert_eq!(s.sample_time(), 2e-3);
@@ -503,6 +504,7 @@ fn with_constructors_check_what_they_change() {
             alpha: -1.0,
             k: 1.0,
             switching: Switching::Sign,
+            reference: ReferenceSpec::Zero,
         }))
         .unwrap_err()
         .0;
@@ -661,4 +663,17 @@ fn text_scenarios_run_and_read_no_file_of_their_name() {
         .unwrap_err()
         .0;
     assert!(e.starts_with("<dict>: [simulation] duration"), "{e}");
+}
+
+#[test]
+fn sensor_arrays_have_one_entry_per_signal() {
+    let err = |text: &str| Scenario::parse(text, "f.toml", None).unwrap_err().0;
+    assert_eq!(
+        err("[sensors]\nnoise = [1, 2]\n"),
+        "f.toml: [sensors] noise: expected an array of 4 numbers (m, m/s, m, m/s), found an array of 2"
+    );
+    assert_eq!(
+        err("[sensors]\nsignals = [\"ys_ddot\", \"suspension_travel\"]\nquantization = [0]\n[estimator]\nkind = \"kalman\"\n"),
+        "f.toml: [sensors] quantization: expected an array of 2 numbers, one per signal (m/s², m), found an array of 1"
+    );
 }

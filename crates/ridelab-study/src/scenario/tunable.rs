@@ -248,7 +248,7 @@ pub fn tuned_parameter(name: &str) -> Option<TunedParameter> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scenario::controller::{HosmcSpec, LqrSpec, SmcSpec};
+    use crate::scenario::controller::{HosmcSpec, LqrSpec, ReferenceSpec, SmcSpec};
     use ridelab_control::Switching;
 
     fn smc() -> Tunable {
@@ -277,7 +277,8 @@ mod tests {
             ControllerSpec::Smc(SmcSpec {
                 alpha: 3.0,
                 k: 0.7,
-                switching: Switching::Sign
+                switching: Switching::Sign,
+                reference: ReferenceSpec::Zero,
             })
         );
         let v = hosmc().variables(&[]).unwrap();
@@ -293,6 +294,7 @@ mod tests {
                 k1: 2.0,
                 k2: 3.0,
                 anti_windup: false,
+                reference: ReferenceSpec::Zero,
             })
         );
         assert_eq!(hosmc().constraints(&s, 0.5)[0], -1.0);

@@ -10,14 +10,15 @@ use std::fmt;
 use std::path::Path;
 
 use ridelab_model::road::{IsoClass, IsoSettings};
-use ridelab_model::{Disturbance, HalfCarParams, QuarterCarParams, Road};
+use ridelab_model::{CarSignal, Disturbance, HalfCarParams, QuarterCarParams, Road};
 
 use super::controller::{self, ControllerKind, ControllerSpec};
 use super::raw::{self, Num, RawScenario, Unit};
 use super::road::{self, CsvError, RoadSpec};
 use super::spec::{
-    self, ActuatorKind, ActuatorSpec, Distribution, Domain, FrequencySpec, ParamKey, SensorSpec,
-    TuningSpec, UncertaintySpec, VelocitySource, INDICATOR_NAMES, PAPER_OBJECTIVES,
+    self, ActuatorKind, ActuatorSpec, CarSensorSpec, Distribution, Domain, EstimatorSpec,
+    FrequencySpec, ParamKey, SensorSpec, TuningSpec, UncertaintySpec, VelocitySource,
+    INDICATOR_NAMES, PAPER_OBJECTIVES,
 };
 use super::tunable::{kinds_phrase, tuned_parameter};
 use super::{HalfCarSpec, InputError, Nominal, Scenario};
@@ -212,6 +213,12 @@ pub(super) fn scenario(
         )));
     }
     let actuator = actuator(&ctx("actuator"), raw.actuator.unwrap_or_default())?;
+    if half.is_some() && controller.reference() != controller::ReferenceSpec::Zero {
+        return Err(ctx("controller").err(
+            "reference",
+            "\"skyhook\" is the quarter car's so far; the half car's corners track x1r = 0",
+        ));
+    }
     if half.is_some() && matches!(actuator.kind, ActuatorKind::SemiActive { .. }) {
         return Err(ctx("actuator").err(
             "kind",
@@ -221,7 +228,20 @@ pub(super) fn scenario(
     }
     ctx("actuator").check(actuator.check_with_damping(vehicle.suspension_damping))?;
     ctx("controller").check(controller.check_with(&actuator))?;
-    let sensors = sensors(&ctx("sensors"), raw.sensors.unwrap_or_default())?;
+    let (sensors, car_sensors) = sensors(&ctx("sensors"), raw.sensors.unwrap_or_default())?;
+    if half.is_some() && car_sensors.is_some() {
+        return Err(ctx("sensors").err(
+            "signals",
+            "a car's signals and their estimator are the quarter car's so far; the half car's \
+             controllers read the corners' states",
+        ));
+    }
+    let estimator = estimator(
+        &ctx("estimator"),
+        raw.estimator,
+        car_sensors.as_ref(),
+        road.road(),
+    )?;
     let (duration, sample_time) =
         simulation(&ctx("simulation"), raw.simulation.unwrap_or_default())?;
     check_delay(&ctx("actuator"), &actuator, duration, sample_time)?;
@@ -238,7 +258,7 @@ pub(super) fn scenario(
         half.is_some(),
     )?;
     let frequency = frequency(&ctx("frequency"), raw.frequency.unwrap_or_default())?;
-    Ok(Scenario {
+    let s = Scenario {
         source: None,
         text_name: None,
         vehicle,
@@ -249,12 +269,17 @@ pub(super) fn scenario(
         nominal,
         actuator,
         sensors,
+        car_sensors,
+        estimator,
         duration,
         sample_time,
         tuning,
         uncertainty,
         frequency,
-    })
+    };
+    // the estimator's design can fail (signals that do not see the state): before any run
+    s.car_sensing()?;
+    Ok(s)
 }
 
 /// The half car's default speed `V` (m/s), docs/model.md §14.
@@ -580,20 +605,247 @@ fn actuator(ctx: &Ctx, r: raw::RawActuator) -> Result<ActuatorSpec, InputError> 
     Ok(a)
 }
 
-fn sensors(ctx: &Ctx, r: raw::RawSensors) -> Result<SensorSpec, InputError> {
+/// The names `[sensors] signals` takes: the state's (today's loop), then a car's.
+const STATE_SIGNALS: [&str; 4] = ["ys", "ys_dot", "yus", "yus_dot"];
+
+fn sensors(
+    ctx: &Ctx,
+    r: raw::RawSensors,
+) -> Result<(SensorSpec, Option<CarSensorSpec>), InputError> {
     let d = SensorSpec::IDEAL;
-    let s = SensorSpec {
-        noise: r.noise.map_or(d.noise, |n| n.0),
-        quantization: r.quantization.map_or(d.quantization, |n| n.0),
-        velocity: match r.velocity.map_or("measured", |c| c.0) {
-            "measured" => VelocitySource::Measured,
-            "difference" => VelocitySource::Difference,
-            other => unreachable!("raw::VelocityNames has no {other}"),
-        },
-        seed: r.seed.map_or(d.seed, |i| i.0 as u64),
+    let velocity = match r.velocity.map_or("measured", |c| c.0) {
+        "measured" => VelocitySource::Measured,
+        "difference" => VelocitySource::Difference,
+        other => unreachable!("raw::VelocityNames has no {other}"),
     };
-    ctx.check(s.check())?;
-    Ok(s)
+    let seed = r.seed.map_or(d.seed, |i| i.0 as u64);
+    let names = r.signals.map(|l| l.0);
+    let state = names
+        .as_ref()
+        .is_none_or(|n| n.iter().map(String::as_str).eq(STATE_SIGNALS));
+    if state {
+        let four = |key: &str, v: Option<raw::NumList>| -> Result<[f64; 4], InputError> {
+            match v {
+                None => Ok([0.0; 4]),
+                Some(raw::NumList(v)) => v.as_slice().try_into().map_err(|_| {
+                    ctx.err(
+                        key,
+                        format!(
+                            "expected an array of 4 numbers ({}), found an array of {}",
+                            raw::StateUnits::NAME,
+                            v.len()
+                        ),
+                    )
+                }),
+            }
+        };
+        let s = SensorSpec {
+            noise: four("noise", r.noise)?,
+            quantization: four("quantization", r.quantization)?,
+            velocity,
+            seed,
+        };
+        ctx.check(s.check())?;
+        return Ok((s, None));
+    }
+    let names = names.unwrap_or_default();
+    let mut signals = Vec::new();
+    for name in &names {
+        let signal = CarSignal::parse(name).ok_or_else(|| {
+            let why = if STATE_SIGNALS.contains(&name.as_str()) {
+                format!(
+                    "\"{name}\" is an absolute position, which a car cannot measure: the \
+                     estimator works over the road; a car's signals are {}, or the four \
+                     states [\"ys\", \"ys_dot\", \"yus\", \"yus_dot\"] alone (docs/model.md §16)",
+                    car_signal_names()
+                )
+            } else {
+                format!(
+                    "unknown signal \"{name}\"; expected {} (docs/model.md §16)",
+                    car_signal_names()
+                )
+            };
+            ctx.err("signals", why)
+        })?;
+        if signals.contains(&signal) {
+            return Err(ctx.err("signals", format!("\"{name}\" is listed twice")));
+        }
+        signals.push(signal);
+    }
+    if signals.is_empty() {
+        return Err(ctx.err(
+            "signals",
+            format!("expected at least one of {}", car_signal_names()),
+        ));
+    }
+    if velocity == VelocitySource::Difference {
+        return Err(ctx.err(
+            "velocity",
+            "\"difference\" differences the state's measured positions; with a car's signals \
+             the velocities are the estimator's: remove it",
+        ));
+    }
+    let units = signal_units(&signals);
+    let per_signal = |key: &str, v: Option<raw::NumList>| -> Result<Vec<f64>, InputError> {
+        let v = v.map_or_else(|| vec![0.0; signals.len()], |l| l.0);
+        if v.len() != signals.len() {
+            return Err(ctx.err(
+                key,
+                format!(
+                    "expected an array of {} numbers, one per signal ({units}), found an array of {}",
+                    signals.len(),
+                    v.len()
+                ),
+            ));
+        }
+        if let Some(x) = v.iter().find(|x| !(x.is_finite() && **x >= 0.0)) {
+            return Err(ctx.err(
+                key,
+                format!("expected finite numbers >= 0 ({units}), found {x}"),
+            ));
+        }
+        Ok(v)
+    };
+    let car = CarSensorSpec {
+        noise: per_signal("noise", r.noise)?,
+        quantization: per_signal("quantization", r.quantization)?,
+        signals,
+    };
+    Ok((
+        SensorSpec {
+            seed,
+            ..SensorSpec::IDEAL
+        },
+        Some(car),
+    ))
+}
+
+/// `"ys_dot", "yus_dot", …`: the names of a car's signals.
+fn car_signal_names() -> String {
+    CarSignal::ALL
+        .iter()
+        .map(|s| format!("\"{}\"", s.name()))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// `m/s², m` for `[ys_ddot, suspension_travel]`.
+fn signal_units(signals: &[CarSignal]) -> String {
+    signals
+        .iter()
+        .map(|s| s.unit())
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// `[estimator]` on the sensors `car` (required with them, refused without), the road
+/// intensity by default from an ISO 8608 `road`.
+fn estimator(
+    ctx: &Ctx,
+    r: Option<raw::RawEstimator>,
+    car: Option<&CarSensorSpec>,
+    road: &Road,
+) -> Result<Option<EstimatorSpec>, InputError> {
+    let kind = r.as_ref().and_then(|r| r.kind).map_or("none", |c| c.0);
+    let car = match (kind, car) {
+        ("none", None) => {
+            if let Some(r) = &r {
+                let given = [
+                    ("road_intensity", r.road_intensity.is_some()),
+                    ("noise", r.noise.is_some()),
+                ];
+                if let Some((key, _)) = given.iter().find(|(_, g)| *g) {
+                    return Err(ctx.err(
+                        key,
+                        "is a key of kind = \"kalman\", not of \"none\"; remove it or choose that kind",
+                    ));
+                }
+            }
+            return Ok(None);
+        }
+        ("none", Some(car)) => {
+            return Err(ctx.table_err(format!(
+                "[sensors] signals = [{}] are not the state the laws read: add [estimator] \
+                 kind = \"kalman\" to estimate it (docs/model.md §16)",
+                car.signals
+                    .iter()
+                    .map(|s| format!("\"{}\"", s.name()))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )))
+        }
+        ("kalman", None) => {
+            return Err(ctx.err(
+                "kind",
+                "\"kalman\" estimates the state from a car's signals: list them in [sensors] \
+                 signals (e.g. [\"ys_ddot\", \"suspension_travel\"]); with the state measured \
+                 the laws need no estimator",
+            ))
+        }
+        ("kalman", Some(car)) => car,
+        (other, _) => unreachable!("raw::EstimatorKinds has no {other}"),
+    };
+    let r = r.unwrap_or_default();
+    let road_intensity = match (r.road_intensity, road) {
+        (Some(w), _) => w.0,
+        (None, Road::Iso8608(iso)) => {
+            let s = iso.settings();
+            ridelab_design::road_velocity_intensity(s.class.gd_n0(), s.speed)
+        }
+        (None, _) => {
+            return Err(ctx.err(
+                "road_intensity",
+                "is needed unless [road] kind = \"iso8608\" (whose class and speed give it): \
+                 the intensity W (m²/s) of the white road rate the filter assumes, e.g. \
+                 1.0e-3 for class C at 20 m/s (docs/model.md §16)",
+            ))
+        }
+    };
+    ctx.check(spec::positive::<raw::RoadIntensity>(
+        "road_intensity",
+        road_intensity,
+    ))?;
+    let units = signal_units(&car.signals);
+    let given_noise = r.noise.is_some();
+    let noise = match r.noise {
+        Some(raw::NumList(v)) => {
+            if v.len() != car.signals.len() {
+                return Err(ctx.err(
+                    "noise",
+                    format!(
+                        "expected an array of {} numbers, one per signal of [sensors] signals ({units}), found an array of {}",
+                        car.signals.len(),
+                        v.len()
+                    ),
+                ));
+            }
+            v
+        }
+        None => car.noise.clone(),
+    };
+    if let Some((i, x)) = noise
+        .iter()
+        .enumerate()
+        .find(|(_, x)| !(x.is_finite() && **x > 0.0))
+    {
+        let whence = if given_noise {
+            "".to_string()
+        } else {
+            " (the sensors' own, [sensors] noise)".to_string()
+        };
+        return Err(ctx.err(
+            "noise",
+            format!(
+                "the filter needs each signal's noise > 0: {} has {x}{whence}; give the sensors' \
+                 real noise in [sensors] noise, or the filter's in [estimator] noise ({units})",
+                car.signals[i].name()
+            ),
+        ));
+    }
+    Ok(Some(EstimatorSpec {
+        road_intensity,
+        noise,
+    }))
 }
 
 fn simulation(ctx: &Ctx, r: raw::RawSimulation) -> Result<(f64, f64), InputError> {

@@ -9,7 +9,7 @@ use ridelab_control::{stability, AnyController, ParamError, Stability, SuperTwis
 use ridelab_controller::params::{self, RidelabParams};
 use serde::Deserialize;
 
-use super::{BankRun, ControllerKind, KeyValue, Kind, LawModel};
+use super::{BankRun, ControllerKind, KeyValue, Kind, LawModel, ReferenceSpec};
 use crate::output::{finite, Margins};
 use crate::scenario::raw::{self, K1Unit, K2Unit, Num, PerSecond, Unit};
 use crate::scenario::spec::{non_negative, positive, ActuatorSpec};
@@ -32,6 +32,8 @@ pub struct HosmcSpec {
     pub k2: f64,
     /// Whether the integrator is conditioned on the actuator's force limit (anti-windup).
     pub anti_windup: bool,
+    /// The reference the law tracks.
+    pub reference: ReferenceSpec,
 }
 
 impl Default for HosmcSpec {
@@ -49,6 +51,8 @@ pub struct Raw {
     k1: Option<Num<K1Unit>>,
     k2: Option<Num<K2Unit>>,
     anti_windup: Option<raw::Flag>,
+    reference: Option<raw::Choice<raw::ReferenceNames>>,
+    reference_damping_ratio: Option<Num<raw::Ratio>>,
 }
 
 impl Kind for HosmcSpec {
@@ -79,6 +83,7 @@ impl Kind for HosmcSpec {
             k1: 1.43,
             k2: 9.69,
             anti_windup: false,
+            reference: ReferenceSpec::Zero,
         }
     }
     fn from_raw(r: Raw, d: Self) -> Result<Self, (&'static str, String)> {
@@ -87,6 +92,7 @@ impl Kind for HosmcSpec {
             k1: r.k1.map_or(d.k1, |n| n.0),
             k2: r.k2.map_or(d.k2, |n| n.0),
             anti_windup: r.anti_windup.map_or(d.anti_windup, |f| f.0),
+            reference: ReferenceSpec::from_raw(r.reference, r.reference_damping_ratio)?,
         })
     }
     fn parameters(&self) -> Vec<(&'static str, f64, &'static str)> {
@@ -103,12 +109,14 @@ impl Kind for HosmcSpec {
         if self.anti_windup {
             keys.push(("anti_windup", KeyValue::Flag(true)));
         }
+        self.reference.keys(&mut keys);
         keys
     }
     fn check(&self) -> Result<(), (&'static str, String)> {
         positive::<raw::PerSecond>("alpha", self.alpha)?;
         non_negative::<raw::K1Unit>("k1", self.k1)?;
-        non_negative::<raw::K2Unit>("k2", self.k2)
+        non_negative::<raw::K2Unit>("k2", self.k2)?;
+        self.reference.check()
     }
     fn set(&mut self, name: &str, value: f64) {
         match name {
@@ -150,6 +158,9 @@ impl Kind for HosmcSpec {
     fn alpha(&self) -> Option<f64> {
         Some(self.alpha)
     }
+    fn reference(&self) -> ReferenceSpec {
+        self.reference
+    }
     /// The defaults with the scenario's `α` and `anti_windup`.
     fn tuning_base(current: &super::ControllerSpec) -> Self {
         let d = Self::defaults();
@@ -158,6 +169,7 @@ impl Kind for HosmcSpec {
             anti_windup: current
                 .as_kind::<Self>()
                 .map_or(d.anti_windup, |c| c.anti_windup),
+            reference: current.reference(),
             ..d
         }
     }
@@ -168,8 +180,11 @@ impl Kind for HosmcSpec {
         Ok(())
     }
     fn law(&self, on: &LawModel<'_>) -> Result<SuperTwisting, String> {
-        let law = SuperTwisting::new(on.model, self.alpha, self.k1, self.k2)
+        let mut law = SuperTwisting::new(on.model, self.alpha, self.k1, self.k2)
             .map_err(|e| e.to_string())?;
+        if let Some(model) = self.reference.model(on)? {
+            law = law.with_reference_model(model);
+        }
         if !self.anti_windup {
             return Ok(law);
         }
@@ -195,7 +210,10 @@ impl Kind for HosmcSpec {
     }
     /// The conditioned law's bank for `anti_windup = true`.
     fn with_bank<const L: usize, R: BankRun<L, SuperTwisting>>(&self, run: R) -> R::Out {
-        if self.anti_windup {
+        if let ReferenceSpec::Skyhook { .. } = self.reference {
+            // a law with a reference model runs as scalar laws in lanes (§17)
+            run.with_scalar_lanes()
+        } else if self.anti_windup {
             run.with(SuperTwistingLanes::<L, true>::conditioned)
         } else {
             run.with(Self::bank::<L>)
@@ -206,6 +224,7 @@ impl Kind for HosmcSpec {
         (p.alpha, p.k1, p.k2) = (self.alpha, self.k1, self.k2);
     }
     fn exportable(&self) -> Result<(), String> {
+        super::reference_exportable(&self.reference)?;
         if self.anti_windup {
             return Err(
                 "the C library and the FMU carry the plain super-twisting law; \

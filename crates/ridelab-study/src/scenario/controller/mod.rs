@@ -30,9 +30,10 @@ use ridelab_design::LqrWeights;
 use ridelab_model::QuarterCarParams;
 use serde::de::DeserializeOwned;
 
+use super::raw::{self, Unit};
 use super::spec::ActuatorSpec;
 use super::tunable::TunedParameter;
-use super::{raw, InputError};
+use super::InputError;
 use crate::output::Margins;
 
 pub mod hosmc;
@@ -149,6 +150,11 @@ pub trait Kind:
     fn alpha(&self) -> Option<f64> {
         None
     }
+    /// The reference a sliding-mode law tracks (docs/model.md §17); the zero reference
+    /// for the others.
+    fn reference(&self) -> ReferenceSpec {
+        ReferenceSpec::Zero
+    }
     /// The controller a tuning of this kind starts from, given the scenario's: the
     /// defaults, with what the scenario's controller says of the surface (its `α`, its
     /// switching function) where it has it; the scenario's own if of this kind.
@@ -228,6 +234,12 @@ pub trait BankRun<const L: usize, C> {
         self,
         bank: fn(&[C; L]) -> Result<B, ParamError>,
     ) -> Self::Out;
+    /// Do it with the laws themselves as the bank, one scalar law per lane (a variant whose
+    /// lanes have no packed form: a law with a reference model, docs/model.md §17), in the
+    /// recording loop only.
+    fn with_scalar_lanes(self) -> Self::Out
+    where
+        C: ridelab_control::Controller + Clone;
 }
 
 /// Something done with one kind's type (a generic function over [`Kind`], called by
@@ -600,6 +612,11 @@ impl ControllerSpec {
         spec_fn!(self, Option<f64>, |s| s.alpha())
     }
 
+    /// The reference the law tracks (the zero reference for a law without one).
+    pub fn reference(&self) -> ReferenceSpec {
+        spec_fn!(self, ReferenceSpec, |s| s.reference())
+    }
+
     /// The weights of a law designed on the whole car (the LQR).
     pub fn whole_car_weights(&self) -> Option<LqrWeights> {
         spec_fn!(self, Option<LqrWeights>, |s| s.whole_car_weights())
@@ -658,6 +675,101 @@ impl ControllerSpec {
     }
 }
 
+/// The sprung-mass reference the sliding-mode laws track (`[controller] reference` of
+/// `smc` and `hosmc`, docs/model.md §4, §17).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ReferenceSpec {
+    /// `x1r = 0`: the paper's regulation of the body's height (default).
+    Zero,
+    /// The ideal sky-hook body on the measured wheel, with sky damping
+    /// `c_sky = 2·ζ·√(ks·ms)` of the controller's nominal model.
+    Skyhook {
+        /// The sky-hook damping ratio `ζ` (–), ≥ 0 (`reference_damping_ratio`).
+        damping_ratio: f64,
+    },
+}
+
+impl ReferenceSpec {
+    /// The default `reference_damping_ratio` (–): the damping ratio of the sky-hook body.
+    pub const DEFAULT_DAMPING_RATIO: f64 = 0.7;
+
+    /// From the keys `reference` and `reference_damping_ratio`.
+    pub(super) fn from_raw(
+        reference: Option<raw::Choice<raw::ReferenceNames>>,
+        ratio: Option<raw::Num<raw::Ratio>>,
+    ) -> Result<Self, (&'static str, String)> {
+        match reference.map_or("zero", |c| c.0) {
+            "zero" => match ratio {
+                Some(_) => Err((
+                    "reference_damping_ratio",
+                    "only applies with reference = \"skyhook\", not with \"zero\"; remove it or choose that reference".into(),
+                )),
+                None => Ok(Self::Zero),
+            },
+            _ => Ok(Self::Skyhook {
+                damping_ratio: ratio.map_or(Self::DEFAULT_DAMPING_RATIO, |n| n.0),
+            }),
+        }
+    }
+
+    /// The keys files write for it (nothing for the default).
+    pub(super) fn keys(&self, keys: &mut Vec<(&'static str, KeyValue)>) {
+        if let Self::Skyhook { damping_ratio } = self {
+            keys.push(("reference", KeyValue::Text("skyhook")));
+            keys.push((
+                "reference_damping_ratio",
+                KeyValue::Num(*damping_ratio, raw::Ratio::NAME),
+            ));
+        }
+    }
+
+    /// The first key whose value is not allowed, and what it takes.
+    pub(super) fn check(&self) -> Result<(), (&'static str, String)> {
+        match self {
+            Self::Zero => Ok(()),
+            Self::Skyhook { damping_ratio } => {
+                super::spec::non_negative::<raw::Ratio>("reference_damping_ratio", *damping_ratio)
+            }
+        }
+    }
+
+    /// The reference model of the law on `on` (docs/model.md §17): the sky-hook body of the
+    /// nominal model discretised at the loop's `Ts`; `None` for the zero reference.
+    pub(super) fn model(
+        &self,
+        on: &LawModel<'_>,
+    ) -> Result<Option<ridelab_control::SkyhookReference>, String> {
+        let Self::Skyhook { damping_ratio } = *self else {
+            return Ok(None);
+        };
+        let Some((_, ts)) = on.quarter_car else {
+            return Err("reference = \"skyhook\" is the quarter car's so far; the half car's corners track x1r = 0".into());
+        };
+        let m = on.model;
+        let c_sky = 2.0 * damping_ratio * (m.suspension_stiffness * m.sprung_mass).sqrt();
+        ridelab_design::skyhook_reference(
+            m.sprung_mass,
+            m.suspension_stiffness,
+            m.suspension_damping,
+            c_sky,
+            ts,
+        )
+        .map(|d| Some(d.model()))
+        .map_err(|e| e.to_string())
+    }
+}
+
+/// Why a law with `reference` cannot be exported, if so: the C library and the FMU carry
+/// the zero reference.
+fn reference_exportable(reference: &ReferenceSpec) -> Result<(), String> {
+    match reference {
+        ReferenceSpec::Zero => Ok(()),
+        ReferenceSpec::Skyhook { .. } => Err("the C library and the FMU carry the laws with \
+             x1r = 0; export of reference = \"skyhook\" is not supported yet"
+            .into()),
+    }
+}
+
 /// The name of a switching function in files.
 pub fn switching_name(s: &Switching) -> &'static str {
     match s {
@@ -707,6 +819,7 @@ mod tests {
             switching: Switching::Sigmoid {
                 boundary_layer: 0.0,
             },
+            reference: ReferenceSpec::Zero,
         });
         assert_eq!(s.check().unwrap_err().0, "boundary_layer");
         let s = ControllerSpec::Lqr(LqrSpec {

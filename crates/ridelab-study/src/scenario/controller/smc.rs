@@ -8,7 +8,10 @@ use ridelab_control::{stability, AnyController, ParamError, Smc, Stability, Swit
 use ridelab_controller::params::{self, RidelabParams};
 use serde::Deserialize;
 
-use super::{switching_name, ControllerKind, KeyValue, Kind, LawModel, DEFAULT_BOUNDARY_LAYER};
+use super::{
+    switching_name, BankRun, ControllerKind, KeyValue, Kind, LawModel, ReferenceSpec,
+    DEFAULT_BOUNDARY_LAYER,
+};
 use crate::output::Margins;
 use crate::scenario::raw::{self, Choice, MPerS, MPerS2, Num, PerSecond, SwitchingNames, Unit};
 use crate::scenario::spec::{non_negative, positive};
@@ -23,6 +26,8 @@ pub struct SmcSpec {
     pub k: f64,
     /// Switching function `s`.
     pub switching: Switching,
+    /// The reference the law tracks.
+    pub reference: ReferenceSpec,
 }
 
 /// `[controller]` keys of `kind = "smc"`.
@@ -33,6 +38,8 @@ pub struct Raw {
     k: Option<Num<MPerS2>>,
     switching: Option<Choice<SwitchingNames>>,
     boundary_layer: Option<Num<MPerS>>,
+    reference: Option<Choice<raw::ReferenceNames>>,
+    reference_damping_ratio: Option<Num<raw::Ratio>>,
 }
 
 impl Kind for SmcSpec {
@@ -57,6 +64,7 @@ impl Kind for SmcSpec {
             alpha: super::hosmc::DEFAULT_ALPHA,
             k: 0.55,
             switching: Switching::Sign,
+            reference: ReferenceSpec::Zero,
         }
     }
     fn from_raw(r: Raw, d: Self) -> Result<Self, (&'static str, String)> {
@@ -76,6 +84,7 @@ impl Kind for SmcSpec {
                 "sigmoid" => Switching::Sigmoid { boundary_layer },
                 _ => Switching::Sign,
             },
+            reference: ReferenceSpec::from_raw(r.reference, r.reference_damping_ratio)?,
         })
     }
     fn parameters(&self) -> Vec<(&'static str, f64, &'static str)> {
@@ -96,11 +105,13 @@ impl Kind for SmcSpec {
                 ));
             }
         }
+        self.reference.keys(&mut keys);
         keys
     }
     fn check(&self) -> Result<(), (&'static str, String)> {
         positive::<raw::PerSecond>("alpha", self.alpha)?;
         non_negative::<raw::MPerS2>("k", self.k)?;
+        self.reference.check()?;
         match self.switching {
             Switching::Sign => Ok(()),
             Switching::Saturation { boundary_layer } | Switching::Sigmoid { boundary_layer } => {
@@ -144,6 +155,9 @@ impl Kind for SmcSpec {
     fn alpha(&self) -> Option<f64> {
         Some(self.alpha)
     }
+    fn reference(&self) -> ReferenceSpec {
+        self.reference
+    }
     /// The defaults with the scenario's `α` and, from an `smc`, its switching function.
     fn tuning_base(current: &super::ControllerSpec) -> Self {
         let d = Self::defaults();
@@ -153,10 +167,16 @@ impl Kind for SmcSpec {
             switching: current
                 .as_kind::<Self>()
                 .map_or(Switching::Sign, |s| s.switching),
+            reference: current.reference(),
         }
     }
     fn law(&self, on: &LawModel<'_>) -> Result<Smc, String> {
-        Smc::new(on.model, self.alpha, self.k, self.switching).map_err(|e| e.to_string())
+        let law =
+            Smc::new(on.model, self.alpha, self.k, self.switching).map_err(|e| e.to_string())?;
+        Ok(match self.reference.model(on)? {
+            Some(model) => law.with_reference_model(model),
+            None => law,
+        })
     }
     fn any(law: Smc) -> AnyController {
         AnyController::Smc(law)
@@ -169,6 +189,16 @@ impl Kind for SmcSpec {
     }
     fn bank<const L: usize>(laws: &[Smc; L]) -> Result<SmcLanes<L>, ParamError> {
         SmcLanes::new(laws)
+    }
+    /// A law with a reference model runs as scalar laws in lanes (docs/model.md §17).
+    fn with_bank<const L: usize, R: BankRun<L, Smc>>(&self, run: R) -> R::Out {
+        match self.reference {
+            ReferenceSpec::Zero => run.with(Self::bank::<L>),
+            ReferenceSpec::Skyhook { .. } => run.with_scalar_lanes(),
+        }
+    }
+    fn exportable(&self) -> Result<(), String> {
+        super::reference_exportable(&self.reference)
     }
     fn export(&self, p: &mut RidelabParams) {
         p.kind = params::RIDELAB_KIND_SMC;
