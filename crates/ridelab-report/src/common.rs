@@ -150,7 +150,18 @@ pub fn loop_text(s: &Scenario) -> String {
     if se.noise.iter().any(|n| *n > 0.0) {
         parts.push("additive sensor noise".into());
     }
-    if parts.len() == 1 && a.kind == ActuatorKind::Ideal {
+    if let Some(car) = s.car_sensors() {
+        let signals: Vec<String> = car
+            .signals
+            .iter()
+            .map(|g| format!("`{}`", g.name()))
+            .collect();
+        parts.push(format!(
+            "the controller on a Kalman filter's estimate of the state from {} (docs/model.md §16)",
+            crate::format::and_list(&signals)
+        ));
+    }
+    if parts.len() == 1 && a.kind == ActuatorKind::Ideal && s.car_sensors().is_none() {
         "an ideal actuator and the exact state (the paper's loop)".into()
     } else {
         crate::format::and_list(&parts)

@@ -83,6 +83,16 @@ pub fn params(scenario: &Scenario) -> Result<RidelabParams, InputError> {
         sample_time: scenario.sample_time(),
         ..RidelabParams::default()
     };
+    if let Some(car) = scenario.car_sensors() {
+        let names: Vec<&str> = car.signals.iter().map(|g| g.name()).collect();
+        return Err(InputError(format!(
+            "{}: [estimator]: the C library and the FMU take the state's four measurements; \
+             this controller reads [{}] through the Kalman filter (docs/model.md §16), \
+             whose export is not supported yet",
+            scenario.file_name(),
+            names.join(", ")
+        )));
+    }
     spec.export(&mut p)
         .map_err(|e| InputError(format!("{}: [controller]: {e}", scenario.file_name())))?;
     if scenario.half_car().is_some() {
@@ -512,5 +522,44 @@ mod tests {
         assert!(
             x.contains(r#"<DefaultExperiment startTime="0" stopTime="10.0" stepSize="0.001"/>"#)
         );
+    }
+
+    #[test]
+    fn a_controller_on_a_cars_sensors_is_refused_by_name() {
+        let sets: Vec<String> = [
+            "road.kind=\"iso8608\"",
+            "sensors.signals=[\"ys_ddot\", \"suspension_travel\"]",
+            "sensors.noise=[0.05, 0.0005]",
+            "estimator.kind=\"kalman\"",
+            "controller.kind=\"lqr\"",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+        let s = Scenario::load_with(None, &sets).unwrap();
+        let e = params(&s).unwrap_err().0;
+        assert!(
+            e.contains("[estimator]") && e.contains("ys_ddot, suspension_travel"),
+            "{e}"
+        );
+        // the reference model and replace_passive name their keys
+        for (kind, key) in [
+            ("hosmc", "reference"),
+            ("smc", "reference"),
+            ("skyhook", "replace_passive"),
+        ] {
+            let value = if key == "reference" {
+                "\"skyhook\""
+            } else {
+                "true"
+            };
+            let sets = vec![
+                format!("controller.kind=\"{kind}\""),
+                format!("controller.{key}={value}"),
+            ];
+            let s = Scenario::load_with(None, &sets).unwrap();
+            let e = params(&s).unwrap_err().0;
+            assert!(e.contains(key), "{kind}: {e}");
+        }
     }
 }
