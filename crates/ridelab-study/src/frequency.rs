@@ -46,12 +46,12 @@ pub struct Response {
 }
 
 /// The controller of `kind` on `scenario`: the scenario's own when it is of that kind,
-/// else the kind's defaults (docs/model.md §4, §12).
+/// else the kind's defaults on the scenario's car (docs/model.md §4, §12).
 pub fn spec_for(scenario: &Scenario, kind: ControllerKind) -> ControllerSpec {
     if scenario.controller().kind() == kind {
         *scenario.controller()
     } else {
-        ControllerSpec::default_for(kind)
+        kind.defaults_for(scenario.vehicle())
     }
 }
 

@@ -295,7 +295,7 @@ impl TuningProblem {
         tunable: Tunable,
     ) -> Result<Vec<Variable>, InputError> {
         tunable
-            .variables(&scenario.tuning().bounds_for(kind))
+            .variables(&scenario.tuning().bounds_for(kind), scenario.vehicle())
             .map_err(|e| {
                 InputError(format!(
                     "{}: [tuning.bounds] {e} (tuning {}; a bound for another kind goes in that kind's own table [tuning.bounds.KIND], which only its tuning reads)",
@@ -324,7 +324,7 @@ impl TuningProblem {
             ))
         })?;
         let variables = Self::variables_of(scenario, kind, tunable)?;
-        let base = kind.tuning_base(scenario.controller());
+        let base = kind.tuning_base(scenario.controller(), scenario.vehicle());
         // a controller the scenario cannot build at all is refused here, not per candidate
         scenario.build_controller(&base)?;
         if t.stability_constraint() && tunable.constraint_count() == 0 {

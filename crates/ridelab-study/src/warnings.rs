@@ -23,7 +23,7 @@
 //! | `force_saturated` | `\|u_cmd\| > force_limit` on at least [`SATURATED_FRACTION`] (50 %) of the samples | the command is then mostly `±force_limit`, a bang-bang controller: its gains are not what acts |
 //! | `rate_limited` | `\|u̇\|` at `rate_limit` on at least 50 % of the samples | likewise for the rate limit |
 //! | `sensor_blind` | a measured channel is 0 at every sample while its true state is not (quantisation coarser than twice the signal), or its noise's standard deviation exceeds the signal's largest magnitude | the controller then acts on quantisation or noise, not on the car |
-//! | `gains_for_another_car` | a `skyhook` or `lqr` controller's largest feedback coefficient is below 5 % or above 100 times the car's own suspension ([`FEEDBACK_SCALE`]: position gains over `ks`, velocity gains over the body's critical damping `2·√(ks·ms)`; the LQR's `K` as designed) | below, the controller is the passive car in effect (the defaults on the paper's rig give 64 % for sky-hook and 82 % for LQR, on a 400 kg car with `ks` = 20 kN/m 1.1 % and 0.14 %: `tests/car_scale.rs`); above, it dwarfs the suspension it acts beside. SMC and HOSMC gains are per unit of mass and scale with the car |
+//! | `gains_for_another_car` | a `skyhook` or `lqr` controller's largest feedback coefficient is below 5 % or above 100 times the car's own suspension ([`FEEDBACK_SCALE`]: position gains over `ks`, velocity gains over the body's critical damping `2·√(ks·ms)`; the LQR's `K` as designed) | below, the controller is the passive car in effect (the defaults on the paper's rig give 64 % for sky-hook and 82 % for LQR, and scale with the car, docs/model.md §12; the rig's gains written out on a 400 kg car with `ks` = 20 kN/m give 1.1 % and 0.14 %: `tests/car_scale.rs`); above, it dwarfs the suspension it acts beside. SMC and HOSMC gains are per unit of mass and scale with the car |
 //! | `tire_softer_than_spring`, `wheel_heavier_than_body`, `modes_out_of_order`, `body_mode_out_of_range` | a corner's numbers look like a unit slip or its modes are in the wrong order | [`crate::plausibility`] |
 //! | `gain_on_bound` (tune) | a tuned parameter of the compromise lies on a bound of its search interval (within 0.1 % of the interval's width) | the best value may lie outside: widen `[tuning.bounds]` |
 //!
@@ -268,7 +268,7 @@ pub fn scenario(s: &Scenario) -> Vec<Warning> {
                     format!(
                         "{file}: the {kind} controller's largest feedback is {r:.3e} of the car's own suspension (position gains over ks, velocity gains over the critical damping 2·√(ks·ms)): it {what}; its gains look sized for {size}"
                     ),
-                    format!("the [controller] gains (their defaults are sized for the paper's 2.45 kg rig), or tune them: ridelab tune --controller {kind}"),
+                    format!("the [controller] gains (leave them out for defaults scaled to this car, docs/model.md §12), or tune them: ridelab tune --controller {kind}"),
                 ));
             }
         }

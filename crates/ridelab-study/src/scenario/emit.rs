@@ -339,7 +339,7 @@ pub(super) fn to_toml(s: &Scenario) -> String {
             .iter()
             .filter(|p| !t.bounds_for(tun.kind()).iter().any(|(n, _)| *n == p.name))
             .filter_map(|p| {
-                p.default_bounds
+                tun.default_bounds(p, &s.vehicle)
                     .map(|(lo, hi)| format!("{} = {}", p.name, floats(&[lo, hi])))
             })
             .collect();

@@ -19,6 +19,7 @@
 
 use super::controller::{ControllerKind, ControllerSpec};
 use super::raw::{self, Unit};
+use ridelab_model::QuarterCarParams;
 
 /// How a parameter maps to its decision variable.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -184,9 +185,14 @@ impl Tunable {
     }
 
     /// The decision variables with `given` bounds (from `[tuning.bounds]`, in the
-    /// parameters' units) over the defaults; a bound of a parameter this kind does not
-    /// tune is an error naming the kinds that do.
-    pub fn variables(&self, given: &[(&'static str, (f64, f64))]) -> Result<Vec<Variable>, String> {
+    /// parameters' units) over the defaults on `car` (docs/model.md §12: those of a
+    /// parameter that scales with the car multiplied by its factor); a bound of a
+    /// parameter this kind does not tune is an error naming the kinds that do.
+    pub fn variables(
+        &self,
+        given: &[(&'static str, (f64, f64))],
+        car: &QuarterCarParams,
+    ) -> Result<Vec<Variable>, String> {
         for (name, _) in given {
             if !self.parameters().iter().any(|p| p.name == *name) {
                 let owners: Vec<&str> = tunable_kinds()
@@ -203,7 +209,7 @@ impl Tunable {
         let mut out = Vec::new();
         for p in self.parameters() {
             let given = given.iter().find(|(n, _)| *n == p.name).map(|(_, b)| *b);
-            let Some((lo, hi)) = given.or(p.default_bounds) else {
+            let Some((lo, hi)) = given.or(self.default_bounds(p, car)) else {
                 continue;
             };
             let bounds = match p.scale {
@@ -216,6 +222,13 @@ impl Tunable {
             });
         }
         Ok(out)
+    }
+
+    /// The default bounds of `p` on `car`: the rig's multiplied by the parameter's factor
+    /// ([`ControllerKind::car_scale`]).
+    pub fn default_bounds(&self, p: &TunedParameter, car: &QuarterCarParams) -> Option<(f64, f64)> {
+        let f = self.kind.car_scale(p.name, car);
+        p.default_bounds.map(|(lo, hi)| (lo * f, hi * f))
     }
 
     /// The controller at decision vector `x`: `base` (of this kind) with each variable's
@@ -263,11 +276,14 @@ mod tests {
 
     #[test]
     fn smc_and_hosmc_keep_their_decision_vectors() {
-        let v = smc().variables(&[]).unwrap();
+        let v = smc().variables(&[], &QuarterCarParams::PAPER).unwrap();
         assert_eq!(v.len(), 1);
         assert_eq!((v[0].parameter.name, v[0].bounds), ("k", (0.0, 5.0)));
         let v = smc()
-            .variables(&[("alpha", (2.0, 20.0)), ("k", (0.0, 2.0))])
+            .variables(
+                &[("alpha", (2.0, 20.0)), ("k", (0.0, 2.0))],
+                &QuarterCarParams::PAPER,
+            )
             .unwrap();
         let names: Vec<String> = v.iter().map(|v| v.parameter.variable_name()).collect();
         assert_eq!(names, ["k", "alpha"]);
@@ -281,7 +297,7 @@ mod tests {
                 reference: ReferenceSpec::Zero,
             })
         );
-        let v = hosmc().variables(&[]).unwrap();
+        let v = hosmc().variables(&[], &QuarterCarParams::PAPER).unwrap();
         assert_eq!(
             v.iter().map(|v| v.bounds).collect::<Vec<_>>(),
             [(0.0, 10.0), (0.0, 50.0)]
@@ -302,9 +318,13 @@ mod tests {
 
     #[test]
     fn bounds_of_another_kind_are_named() {
-        let e = smc().variables(&[("k1", (0.0, 1.0))]).unwrap_err();
+        let e = smc()
+            .variables(&[("k1", (0.0, 1.0))], &QuarterCarParams::PAPER)
+            .unwrap_err();
         assert_eq!(e, "k1 is a parameter of kind \"hosmc\", not of \"smc\"");
-        let e = lqr().variables(&[("alpha", (1.0, 2.0))]).unwrap_err();
+        let e = lqr()
+            .variables(&[("alpha", (1.0, 2.0))], &QuarterCarParams::PAPER)
+            .unwrap_err();
         assert_eq!(
             e,
             "alpha is a parameter of kinds \"smc\" and \"hosmc\", not of \"lqr\""
@@ -313,7 +333,9 @@ mod tests {
 
     #[test]
     fn lqr_weights_on_a_log_scale() {
-        let v = lqr().variables(&[("r", (1e-3, 1e-1))]).unwrap();
+        let v = lqr()
+            .variables(&[("r", (1e-3, 1e-1))], &QuarterCarParams::PAPER)
+            .unwrap();
         assert_eq!(v.len(), 5);
         assert_eq!(v[4].bounds, (-3.0, -1.0));
         assert_eq!(v[0].parameter.variable_name(), "log10_q_acceleration");

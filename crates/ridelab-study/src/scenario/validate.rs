@@ -534,7 +534,7 @@ fn controller(
             }
         }
     }
-    let spec = kind.read(file, r.keys).map_err(|e| match e {
+    let spec = kind.read(file, r.keys, vehicle).map_err(|e| match e {
         controller::ReadError::Input(e) => e,
         controller::ReadError::Value(key, what) => ctx.err(key, what),
     })?;

@@ -162,7 +162,10 @@ impl Kind for HosmcSpec {
         self.reference
     }
     /// The defaults with the scenario's `α` and `anti_windup`.
-    fn tuning_base(current: &super::ControllerSpec) -> Self {
+    fn tuning_base(
+        current: &super::ControllerSpec,
+        _car: &ridelab_model::QuarterCarParams,
+    ) -> Self {
         let d = Self::defaults();
         Self {
             alpha: current.alpha().unwrap_or(d.alpha),

@@ -110,6 +110,23 @@ impl Kind for LqrSpec {
             ("r", self.r, raw::PerN2::NAME),
         ]
     }
+    /// The weights keep the cost's balance against `q_acceleration·ÿs²`: a weight on a
+    /// quantity that a rate of the car turns into an acceleration scales with that rate
+    /// squared (`q_travel` with `(ks/ms)²`, `q_tire` with `(kt/ms)²`, `q_velocity` with
+    /// `(bs/ms)²`, relative to the rig's), and `r` with `(1/ms)²` (a force per unit of mass
+    /// is an acceleration).
+    fn car_scale(name: &str, car: &QuarterCarParams) -> Option<f64> {
+        let rig = QuarterCarParams::PAPER;
+        let (ms, rig_ms) = (car.sprung_mass, rig.sprung_mass);
+        let rate = |x: f64, rig_x: f64| super::squared_ratio(x / ms, rig_x / rig_ms);
+        match name {
+            "q_travel" => Some(rate(car.suspension_stiffness, rig.suspension_stiffness)),
+            "q_tire" => Some(rate(car.tire_stiffness, rig.tire_stiffness)),
+            "q_velocity" => Some(rate(car.suspension_damping, rig.suspension_damping)),
+            "r" => Some(super::squared_ratio(rig_ms, ms)),
+            _ => None,
+        }
+    }
     fn check(&self) -> Result<(), (&'static str, String)> {
         non_negative::<raw::PerAcc2>("q_acceleration", self.q_acceleration)?;
         non_negative::<raw::PerM2>("q_travel", self.q_travel)?;

@@ -156,13 +156,21 @@ pub trait Kind:
         ReferenceSpec::Zero
     }
     /// The controller a tuning of this kind starts from, given the scenario's: the
-    /// defaults, with what the scenario's controller says of the surface (its `α`, its
-    /// switching function) where it has it; the scenario's own if of this kind.
-    fn tuning_base(current: &ControllerSpec) -> Self {
+    /// defaults on `car` ([`defaults_for`]), with what the scenario's controller says of the
+    /// surface (its `α`, its switching function, its reference) where it has it; the
+    /// scenario's own if of this kind.
+    fn tuning_base(current: &ControllerSpec, car: &QuarterCarParams) -> Self {
         match current.as_kind::<Self>() {
             Some(s) => s,
-            None => Self::defaults(),
+            None => defaults_for::<Self>(car),
         }
+    }
+    /// The factor (–) by which the default of parameter `name` (docs/model.md, sized for the
+    /// paper's rig) and its default tuning bounds are multiplied on `car`: `None` for a
+    /// parameter that does not scale with the car (the sliding-mode gains are per unit of
+    /// mass already). See [`defaults_for`].
+    fn car_scale(_name: &str, _car: &QuarterCarParams) -> Option<f64> {
+        None
     }
     /// The weights of a law designed on the whole car's model (the LQR), not per corner.
     fn whole_car_weights(&self) -> Option<LqrWeights> {
@@ -405,7 +413,7 @@ impl ControllerKind {
         self.visit(V)
     }
 
-    /// The kind's defaults.
+    /// The kind's defaults (docs/model.md: the rig's).
     pub fn defaults(self) -> ControllerSpec {
         struct V;
         impl KindVisitor for V {
@@ -417,16 +425,41 @@ impl ControllerKind {
         self.visit(V)
     }
 
-    /// The controller a tuning of this kind starts from ([`Kind::tuning_base`]).
-    pub fn tuning_base(self, current: &ControllerSpec) -> ControllerSpec {
-        struct V<'a>(&'a ControllerSpec);
+    /// The kind's defaults on `car` ([`defaults_for`]).
+    pub fn defaults_for(self, car: &QuarterCarParams) -> ControllerSpec {
+        struct V<'a>(&'a QuarterCarParams);
         impl KindVisitor for V<'_> {
             type Out = ControllerSpec;
             fn visit<K: Kind>(self) -> ControllerSpec {
-                K::tuning_base(self.0).into()
+                defaults_for::<K>(self.0).into()
             }
         }
-        self.visit(V(current))
+        self.visit(V(car))
+    }
+
+    /// The factor of parameter `name`'s default and default bounds on `car`
+    /// ([`Kind::car_scale`]), 1 for one that does not scale.
+    pub fn car_scale(self, name: &str, car: &QuarterCarParams) -> f64 {
+        struct V<'a>(&'a str, &'a QuarterCarParams);
+        impl KindVisitor for V<'_> {
+            type Out = f64;
+            fn visit<K: Kind>(self) -> f64 {
+                car_factor::<K>(self.0, self.1).unwrap_or(1.0)
+            }
+        }
+        self.visit(V(name, car))
+    }
+
+    /// The controller a tuning of this kind on `car` starts from ([`Kind::tuning_base`]).
+    pub fn tuning_base(self, current: &ControllerSpec, car: &QuarterCarParams) -> ControllerSpec {
+        struct V<'a>(&'a ControllerSpec, &'a QuarterCarParams);
+        impl KindVisitor for V<'_> {
+            type Out = ControllerSpec;
+            fn visit<K: Kind>(self) -> ControllerSpec {
+                K::tuning_base(self.0, self.1).into()
+            }
+        }
+        self.visit(V(current, car))
     }
 }
 
@@ -441,20 +474,25 @@ pub enum ReadError {
 
 impl ControllerKind {
     /// The kind's parameters from its `[controller]` keys `keys` of `file` (the kind's
-    /// defaults for the keys not given).
-    pub fn read(self, file: &str, keys: toml::Table) -> Result<ControllerSpec, ReadError> {
-        struct V<'a>(&'a str, toml::Table);
+    /// defaults on `car` for the keys not given).
+    pub fn read(
+        self,
+        file: &str,
+        keys: toml::Table,
+        car: &QuarterCarParams,
+    ) -> Result<ControllerSpec, ReadError> {
+        struct V<'a>(&'a str, toml::Table, &'a QuarterCarParams);
         impl KindVisitor for V<'_> {
             type Out = Result<ControllerSpec, ReadError>;
             fn visit<K: Kind>(self) -> Self::Out {
                 let raw: K::Raw = raw::read_at(toml::Value::Table(self.1), self.0, &["controller"])
                     .map_err(ReadError::Input)?;
-                K::from_raw(raw, K::defaults())
+                K::from_raw(raw, defaults_for::<K>(self.2))
                     .map(Into::into)
                     .map_err(|(k, what)| ReadError::Value(k, what))
             }
         }
-        self.visit(V(file, keys))
+        self.visit(V(file, keys, car))
     }
 }
 
@@ -757,6 +795,32 @@ impl ReferenceSpec {
         .map(|d| Some(d.model()))
         .map_err(|e| e.to_string())
     }
+}
+
+/// The defaults of kind `K` on `car`: those of docs/model.md (the rig's), each parameter
+/// that scales with the car ([`Kind::car_scale`]) multiplied by its factor. On the rig
+/// itself every factor is exactly 1.
+pub fn defaults_for<K: Kind>(car: &QuarterCarParams) -> K {
+    let mut d = K::defaults();
+    for (name, value, _) in d.parameters() {
+        if let Some(f) = car_factor::<K>(name, car) {
+            d.set(name, value * f);
+        }
+    }
+    d
+}
+
+/// [`Kind::car_scale`] where it is a positive finite number (a car without a spring or a
+/// damper keeps the rig's defaults).
+pub(crate) fn car_factor<K: Kind>(name: &str, car: &QuarterCarParams) -> Option<f64> {
+    K::car_scale(name, car).filter(|f| f.is_finite() && *f > 0.0)
+}
+
+/// `(x/x_rig)²`, `x` a rate of the car (`ks/ms`, …) and `x_rig` the paper rig's: how an LQR
+/// weight of a quantity that `x` turns into an acceleration scales.
+pub(crate) fn squared_ratio(x: f64, rig: f64) -> f64 {
+    let r = x / rig;
+    r * r
 }
 
 /// Why a law with `reference` cannot be exported, if so: the C library and the FMU carry

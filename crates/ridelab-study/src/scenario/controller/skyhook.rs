@@ -87,6 +87,15 @@ impl Kind for SkyhookSpec {
             other => debug_assert!(false, "skyhook tunes no {other}"),
         }
     }
+    /// Both dampings scale with the body's critical damping `2·√(ks·ms)`: the rig's 60 N·s/m
+    /// is 0.64 of it (the bound 2000 N·s/m, 21 times).
+    fn car_scale(_name: &str, car: &QuarterCarParams) -> Option<f64> {
+        let rig = QuarterCarParams::PAPER;
+        Some(
+            (car.suspension_stiffness * car.sprung_mass).sqrt()
+                / (rig.suspension_stiffness * rig.sprung_mass).sqrt(),
+        )
+    }
     /// `max(c_sky, c_ground) / (2·√(ks·ms))`.
     fn feedback_scale(
         &self,

@@ -159,7 +159,10 @@ impl Kind for SmcSpec {
         self.reference
     }
     /// The defaults with the scenario's `α` and, from an `smc`, its switching function.
-    fn tuning_base(current: &super::ControllerSpec) -> Self {
+    fn tuning_base(
+        current: &super::ControllerSpec,
+        _car: &ridelab_model::QuarterCarParams,
+    ) -> Self {
         let d = Self::defaults();
         Self {
             alpha: current.alpha().unwrap_or(d.alpha),
