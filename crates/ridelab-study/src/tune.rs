@@ -1090,6 +1090,9 @@ pub enum ManifestTarget {
         controller: &'static str,
         /// The scenario ([`scenario_manifest`]).
         scenario: ScenarioManifest,
+        /// The `--unset` keys, in order (left out when none).
+        #[serde(skip_serializing_if = "Vec::is_empty")]
+        unset: Vec<String>,
         /// The `--set` overrides, in order.
         set: Vec<String>,
         /// Whether the stability conditions are constraints.

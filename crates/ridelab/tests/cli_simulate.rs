@@ -525,3 +525,39 @@ fn a_csv_road_saved_by_excel_with_a_byte_order_mark() {
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
 }
+
+#[test]
+fn unset_removes_a_key_so_that_set_can_change_the_kind() {
+    let car = scenarios().join("car.toml");
+    let car = car.to_str().unwrap();
+    // the file's hosmc keys stand in the way of another kind, and the message says how
+    let o = ridelab(&["check", car, "--set", "controller.kind=lqr"]);
+    assert_eq!(o.status.code(), Some(2));
+    let e = stderr(&o);
+    assert!(e.contains("--unset controller.alpha"), "{e}");
+    // removed first, then set: the kind changes, its own defaults fill in
+    let keys: Vec<String> = ["alpha", "k1", "k2", "reference", "reference_damping_ratio"]
+        .iter()
+        .map(|k| format!("controller.{k}"))
+        .collect();
+    let mut args = vec!["check", car];
+    for key in &keys {
+        args.extend(["--unset", key.as_str()]);
+    }
+    args.extend(["--set", "controller.kind=lqr"]);
+    let o = ridelab(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = String::from_utf8_lossy(&o.stdout).into_owned();
+    assert!(text.contains("kind = \"lqr\""), "{text}");
+    // a key that is not there is a typo, not a no-op
+    let o = ridelab(&["check", car, "--unset", "controller.alfa"]);
+    assert_eq!(o.status.code(), Some(2));
+    let e = stderr(&o);
+    assert!(
+        e.contains("--unset controller.alfa") && e.contains("no key alfa"),
+        "{e}"
+    );
+    let o = ridelab(&["check", car, "--unset", "controller"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("TABLE.KEY"), "{}", stderr(&o));
+}

@@ -72,6 +72,8 @@ pub struct Args {
     pub samples: Option<usize>,
     /// Threads; the results do not depend on it [default: all cores].
     pub threads: Option<usize>,
+    /// Remove a scenario key (repeatable), before the `set`s, as for simulate.
+    pub unset: Vec<String>,
     /// Override a scenario key (repeatable), as for simulate.
     pub set: Vec<String>,
 }
@@ -81,6 +83,8 @@ pub struct Args {
 pub struct Settings {
     /// The scenario file (`None`: the embedded paper scenario).
     pub scenario_file: Option<PathBuf>,
+    /// `--unset` keys.
+    pub unset: Vec<String>,
     /// `--set` overrides.
     pub set: Vec<String>,
     /// Output folder.
@@ -153,6 +157,7 @@ impl Settings {
         }
         Ok(Self {
             scenario_file: a.scenario.clone(),
+            unset: a.unset.clone(),
             set: a.set.clone(),
             out: a.out.clone(),
             kinds,
@@ -187,6 +192,9 @@ impl Settings {
         }
         if let Some(n) = self.samples {
             s += &format!(" --samples {n}");
+        }
+        for o in &self.unset {
+            s += &format!(" --unset {}", shell_word(o));
         }
         for o in &self.set {
             s += &format!(" --set {}", shell_word(o));
@@ -767,6 +775,8 @@ pub struct Results<'a> {
     pub ridelab_version: &'static str,
     /// The scenario's name.
     pub scenario: String,
+    /// The `--unset` keys.
+    pub unset: &'a [String],
     /// The `--set` overrides.
     pub set: &'a [String],
     /// The controllers compared.
@@ -1109,6 +1119,7 @@ pub fn results(study: &Study) -> Results<'_> {
         command: st.command_line(),
         ridelab_version: env!("CARGO_PKG_VERSION"),
         scenario: s.file_name(),
+        unset: &st.unset,
         set: &st.set,
         controllers: st.kinds.iter().map(|k| k.name()).collect(),
         tune: st.tune,
@@ -1282,6 +1293,7 @@ mod tests {
             seed: Some(3),
             samples: None,
             threads: Some(1),
+            unset: vec![],
             set: vec![],
         };
         let st = Settings::from_args(&args, &s).unwrap();

@@ -191,6 +191,14 @@ impl PartialEq for Scenario {
 
 const EMBEDDED: &str = "<embedded paper scenario>";
 
+/// The command line's changes to a scenario: keys removed (`--unset`), then keys set
+/// (`--set`).
+#[derive(Clone, Copy)]
+struct Changes<'a> {
+    unset: &'a [String],
+    set: &'a [String],
+}
+
 impl Scenario {
     /// The embedded paper scenario (docs/model.md §2): an empty file.
     pub fn paper() -> Self {
@@ -211,6 +219,20 @@ impl Scenario {
     /// `table.key=VALUE` (`VALUE` in TOML syntax; a bare word is taken as a string), applied
     /// before validation, so they are checked like the file's own keys.
     pub fn load_with(path: Option<&Path>, overrides: &[String]) -> Result<Self, InputError> {
+        Self::load_changed(path, &[], overrides)
+    }
+
+    /// As [`Self::load_with`], first removing the keys `unset` (each `table.key`, which the
+    /// file or the embedded scenario must have: `--unset`), then applying `overrides`.
+    pub fn load_changed(
+        path: Option<&Path>,
+        unset: &[String],
+        overrides: &[String],
+    ) -> Result<Self, InputError> {
+        let changes = Changes {
+            unset,
+            set: overrides,
+        };
         match path {
             Some(p) => {
                 let text = std::fs::read_to_string(p).map_err(|e| {
@@ -219,9 +241,9 @@ impl Scenario {
                         p.display()
                     ))
                 })?;
-                Self::parse_file(&text, p, overrides)
+                Self::parse_file_changed(&text, p, changes)
             }
-            None => Self::parse_with("", EMBEDDED, None, overrides),
+            None => Self::parse_changed("", EMBEDDED, None, changes),
         }
     }
 
@@ -229,8 +251,23 @@ impl Scenario {
     /// module's `Scenario.from_toml`, and its pickles): `path` is its [`Self::source`],
     /// and a csv road's relative path is taken from `path`'s folder as given.
     pub fn parse_file(text: &str, path: &Path, overrides: &[String]) -> Result<Self, InputError> {
+        Self::parse_file_changed(
+            text,
+            path,
+            Changes {
+                unset: &[],
+                set: overrides,
+            },
+        )
+    }
+
+    fn parse_file_changed(
+        text: &str,
+        path: &Path,
+        changes: Changes<'_>,
+    ) -> Result<Self, InputError> {
         let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
-        let mut s = Self::parse_with(text, &path.display().to_string(), Some(&dir), overrides)?;
+        let mut s = Self::parse_changed(text, &path.display().to_string(), Some(&dir), changes)?;
         s.source = Some(path.to_path_buf());
         s.text_name = None;
         Ok(s)
@@ -246,13 +283,34 @@ impl Scenario {
         dir: Option<&Path>,
         overrides: &[String],
     ) -> Result<Self, InputError> {
+        Self::parse_changed(
+            text,
+            file,
+            dir,
+            Changes {
+                unset: &[],
+                set: overrides,
+            },
+        )
+    }
+
+    fn parse_changed(
+        text: &str,
+        file: &str,
+        dir: Option<&Path>,
+        changes: Changes<'_>,
+    ) -> Result<Self, InputError> {
         let mut root = raw::parse_toml(text, file)?;
-        let name = if overrides.is_empty() {
-            file.to_string()
-        } else {
-            format!("{file} (with --set)")
+        let name = match (changes.unset.is_empty(), changes.set.is_empty()) {
+            (true, true) => file.to_string(),
+            (true, false) => format!("{file} (with --set)"),
+            (false, true) => format!("{file} (with --unset)"),
+            (false, false) => format!("{file} (with --unset and --set)"),
         };
-        for o in overrides {
+        for o in changes.unset {
+            raw::apply_unset(&mut root, o)?;
+        }
+        for o in changes.set {
             raw::apply_override(&mut root, o)?;
         }
         let mut s = validate::scenario(raw::read(root, &name)?, &name, dir)?;

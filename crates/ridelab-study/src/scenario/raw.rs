@@ -1116,6 +1116,37 @@ pub fn apply_override(root: &mut toml::Table, o: &str) -> Result<(), InputError>
     Ok(())
 }
 
+/// Apply one `--unset TABLE.KEY`: remove the key from the tree (before any `--set`), so
+/// that a key of one kind can go when `--set` changes the kind. A key that is not there is
+/// an error: an `--unset` that removes nothing is a typo.
+pub fn apply_unset(root: &mut toml::Table, o: &str) -> Result<(), InputError> {
+    let bad = |why: &str| InputError(format!("--unset {o}: {why}"));
+    let keys: Vec<&str> = o.trim().split('.').map(str::trim).collect();
+    if keys.len() < 2 || keys.iter().any(|k| k.is_empty()) {
+        return Err(bad("expected TABLE.KEY, e.g. controller.alpha"));
+    }
+    let (key, tables) = keys.split_last().expect("two keys or more");
+    let mut table = root;
+    for k in tables {
+        table = match table.get_mut(*k) {
+            Some(Value::Table(t)) => t,
+            _ => {
+                return Err(bad(&format!(
+                    "the scenario has no table [{}]",
+                    tables.join(".")
+                )))
+            }
+        };
+    }
+    match table.remove(*key) {
+        Some(_) => Ok(()),
+        None => Err(bad(&format!(
+            "[{}] has no key {key} to remove",
+            tables.join(".")
+        ))),
+    }
+}
+
 /// Whether `s` reads as a decimal number (so that failing to parse it as TOML means it
 /// is out of range).
 fn looks_numeric(s: &str) -> bool {

@@ -94,10 +94,11 @@ impl Ctx<'_> {
 
     fn not_of(&self, key: &str, kinds: &[&str], kind: &str) -> InputError {
         InputError(format!(
-            "{}: [{}] {key} is a parameter of {}, not of \"{kind}\"; remove it or choose that kind",
+            "{}: [{}] {key} is a parameter of {}, not of \"{kind}\"; remove it (on the command line: --unset {}.{key}) or choose that kind",
             self.file,
             self.table,
-            kinds_phrase(kinds)
+            kinds_phrase(kinds),
+            self.table
         ))
     }
 }

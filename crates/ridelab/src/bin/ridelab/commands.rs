@@ -315,7 +315,7 @@ pub fn robustness(
 
 /// `ridelab compare`: run the comparison and write the report into `--out`.
 pub fn compare(args: &compare::Args) -> anyhow::Result<()> {
-    let scenario = Scenario::load_with(args.scenario.as_deref(), &args.set)?;
+    let scenario = Scenario::load_changed(args.scenario.as_deref(), &args.unset, &args.set)?;
     let settings = compare::Settings::from_args(args, &scenario)?;
     let (dir, _lock) = output_folder(&settings.out)?;
     let terminal = Terminal::new(Some("compare"), false);

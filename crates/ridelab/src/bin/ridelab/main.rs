@@ -100,6 +100,10 @@ enum Command {
         plot: bool,
         /// Override a scenario key, e.g. --set controller.kind=smc --set controller.k=0.8
         /// (repeatable; checked like the file's own keys).
+        /// Remove a scenario key before the --set's (repeatable), e.g. --unset
+        /// controller.alpha to leave it out when --set changes the kind.
+        #[arg(long = "unset", value_name = "TABLE.KEY")]
+        unset: Vec<String>,
         #[arg(long = "set", value_name = "TABLE.KEY=VALUE")]
         set: Vec<String>,
     },
@@ -108,6 +112,10 @@ enum Command {
         /// Scenario file (TOML).
         scenario: PathBuf,
         /// Override a scenario key (repeatable), as for simulate.
+        /// Remove a scenario key before the --set's (repeatable), e.g. --unset
+        /// controller.alpha to leave it out when --set changes the kind.
+        #[arg(long = "unset", value_name = "TABLE.KEY")]
+        unset: Vec<String>,
         #[arg(long = "set", value_name = "TABLE.KEY=VALUE")]
         set: Vec<String>,
     },
@@ -177,6 +185,10 @@ enum Command {
         #[arg(long)]
         quiet: bool,
         /// Override a scenario key (repeatable), as for simulate.
+        /// Remove a scenario key before the --set's (repeatable), e.g. --unset
+        /// controller.alpha to leave it out when --set changes the kind.
+        #[arg(long = "unset", value_name = "TABLE.KEY")]
+        unset: Vec<String>,
         #[arg(long = "set", value_name = "TABLE.KEY=VALUE")]
         set: Vec<String>,
         /// Testing aid: stop after generation N as if interrupted (exit status 3).
@@ -211,6 +223,10 @@ enum Command {
         #[arg(long)]
         quiet: bool,
         /// Override a scenario key (repeatable), as for simulate.
+        /// Remove a scenario key before the --set's (repeatable), e.g. --unset
+        /// controller.alpha to leave it out when --set changes the kind.
+        #[arg(long = "unset", value_name = "TABLE.KEY")]
+        unset: Vec<String>,
         #[arg(long = "set", value_name = "TABLE.KEY=VALUE")]
         set: Vec<String>,
     },
@@ -243,6 +259,10 @@ enum Command {
         #[arg(long)]
         quiet: bool,
         /// Override a scenario key (repeatable), as for simulate.
+        /// Remove a scenario key before the --set's (repeatable), e.g. --unset
+        /// controller.alpha to leave it out when --set changes the kind.
+        #[arg(long = "unset", value_name = "TABLE.KEY")]
+        unset: Vec<String>,
         #[arg(long = "set", value_name = "TABLE.KEY=VALUE")]
         set: Vec<String>,
     },
@@ -256,6 +276,10 @@ enum Command {
         #[arg(long, value_name = "DIR")]
         out: PathBuf,
         /// Override a scenario key (repeatable), as for simulate.
+        /// Remove a scenario key before the --set's (repeatable), e.g. --unset
+        /// controller.alpha to leave it out when --set changes the kind.
+        #[arg(long = "unset", value_name = "TABLE.KEY")]
+        unset: Vec<String>,
         #[arg(long = "set", value_name = "TABLE.KEY=VALUE")]
         set: Vec<String>,
     },
@@ -300,6 +324,9 @@ struct CompareArgs {
     /// all cores].
     #[arg(long, value_name = "T")]
     threads: Option<usize>,
+    /// Remove a scenario key before the --set's (repeatable), as for simulate.
+    #[arg(long = "unset", value_name = "TABLE.KEY")]
+    unset: Vec<String>,
     /// Override a scenario key (repeatable), as for simulate.
     #[arg(long = "set", value_name = "TABLE.KEY=VALUE")]
     set: Vec<String>,
@@ -317,6 +344,7 @@ impl From<CompareArgs> for compare::Args {
             seed: a.seed,
             samples: a.samples,
             threads: a.threads,
+            unset: a.unset,
             set: a.set,
         }
     }
@@ -396,11 +424,11 @@ fn stop_on_ctrl_c() -> std::sync::Arc<std::sync::atomic::AtomicBool> {
 /// batch commands (`frequency`, `robustness`).
 fn batch_inputs(
     scenario: Option<PathBuf>,
-    set: &[String],
+    (unset, set): (&[String], &[String]),
     controllers: Option<String>,
     threads: Option<usize>,
 ) -> anyhow::Result<(Scenario, Option<Vec<ControllerKind>>, usize)> {
-    let s = Scenario::load_with(scenario.as_deref(), set)?;
+    let s = Scenario::load_changed(scenario.as_deref(), unset, set)?;
     let kinds = controllers
         .as_deref()
         .map(ridelab_study::frequency::parse_kinds)
@@ -417,6 +445,7 @@ fn main() -> ExitCode {
             no_trace,
             trace_every,
             plot,
+            unset,
             set,
         } => {
             let options = commands::SimulateOptions {
@@ -426,16 +455,25 @@ fn main() -> ExitCode {
                 },
                 plot,
             };
-            Scenario::load_with(scenario.as_deref(), &set)
+            Scenario::load_changed(scenario.as_deref(), &unset, &set)
                 .map_err(anyhow::Error::from)
                 .and_then(|s| commands::simulate_with(&s, &out, &options))
                 .map(|_| ExitCode::SUCCESS)
         }
-        Command::Export { scenario, out, set } => Scenario::load_with(scenario.as_deref(), &set)
+        Command::Export {
+            scenario,
+            out,
+            unset,
+            set,
+        } => Scenario::load_changed(scenario.as_deref(), &unset, &set)
             .map_err(anyhow::Error::from)
             .and_then(|s| export::run(&s, &out))
             .map(|_| ExitCode::SUCCESS),
-        Command::Check { scenario, set } => Scenario::load_with(Some(&scenario), &set)
+        Command::Check {
+            scenario,
+            unset,
+            set,
+        } => Scenario::load_changed(Some(&scenario), &unset, &set)
             .map(|s| {
                 println!(
                     "# {} is valid; resolved scenario (fingerprint {}):",
@@ -465,6 +503,7 @@ fn main() -> ExitCode {
             resume,
             force,
             quiet,
+            unset,
             set,
             halt_after,
             stall_after,
@@ -499,7 +538,7 @@ fn main() -> ExitCode {
                         )
                         .into());
                     }
-                    let mut s = Scenario::load_with(scenario.as_deref(), &set)?;
+                    let mut s = Scenario::load_changed(scenario.as_deref(), &unset, &set)?;
                     if stability_constraint {
                         s = s.with_stability_constraint(true);
                     }
@@ -508,6 +547,7 @@ fn main() -> ExitCode {
                     let what = ManifestTarget::Controller {
                         controller: kind.name(),
                         scenario: tune::scenario_manifest(&s)?,
+                        unset: unset.clone(),
                         set: set.clone(),
                         stability_constraint: s.tuning().stability_constraint(),
                     };
@@ -590,9 +630,10 @@ fn main() -> ExitCode {
             controllers,
             threads,
             quiet,
+            unset,
             set,
         } => (|| -> anyhow::Result<ExitCode> {
-            let (s, kinds, threads) = batch_inputs(scenario, &set, controllers, threads)?;
+            let (s, kinds, threads) = batch_inputs(scenario, (&unset, &set), controllers, threads)?;
             commands::frequency(&s, &out, kinds, threads, quiet)?;
             Ok(ExitCode::SUCCESS)
         })(),
@@ -605,9 +646,10 @@ fn main() -> ExitCode {
             write_scenario,
             threads,
             quiet,
+            unset,
             set,
         } => (|| -> anyhow::Result<ExitCode> {
-            let (s, kinds, threads) = batch_inputs(scenario, &set, controllers, threads)?;
+            let (s, kinds, threads) = batch_inputs(scenario, (&unset, &set), controllers, threads)?;
             commands::robustness(
                 &s,
                 &out,
