@@ -37,31 +37,30 @@ def test_simulate_equals_cli_files(cli, tmp_path, source, changes, set_args):
     assert list(df.columns) == list(run.trace) and len(df) == run.indicators["samples"]
 
 
+def simulate_both(cli, tmp_path, path):
+    """``ridelab.simulate`` and ``ridelab simulate`` of the file ``path``: the run, after
+    checking that it equals the CLI's files bit for bit; and the CLI's trace columns."""
+    run = ridelab.simulate(ridelab.Scenario.from_toml(path))
+    cli("simulate", path, "--out", tmp_path)
+    assert run.indicators == read_json(tmp_path / "indicators.json")
+    file = read_csv(tmp_path / "trace.csv")
+    assert list(run.trace) == list(file)
+    for name, cells in file.items():
+        assert same_bits(run.trace[name], floats(cells)), name
+    return run, list(file)
+
+
 @pytest.mark.parametrize("source", ["car.toml", "car-semi-active.toml"])
 def test_a_car_on_its_sensors_equals_cli_files(cli, tmp_path, source):
     # a car's sensors and the Kalman filter (docs/model.md §16): the trace names the law's
     # inputs *_hat and adds the measured signals, as trace.csv does
-    path = SCENARIOS / source
-    run = ridelab.simulate(ridelab.Scenario.from_toml(path))
-    cli("simulate", path, "--out", tmp_path)
-    assert run.indicators == read_json(tmp_path / "indicators.json")
-    file = read_csv(tmp_path / "trace.csv")
-    assert list(run.trace) == list(file)
-    for name, cells in file.items():
-        assert same_bits(run.trace[name], floats(cells)), name
-    assert "ys_hat" in file and "ys_meas" not in file
-    assert list(file)[-2:] == ["ys_ddot_meas", "suspension_travel_meas"]
+    _, columns = simulate_both(cli, tmp_path, SCENARIOS / source)
+    assert "ys_hat" in columns and "ys_meas" not in columns
+    assert columns[-2:] == ["ys_ddot_meas", "suspension_travel_meas"]
 
 
 def test_simulate_the_half_car_equals_cli_files(cli, tmp_path):
-    path = SCENARIOS / "half-car.toml"
-    run = ridelab.simulate(ridelab.Scenario.from_toml(path))
-    cli("simulate", path, "--out", tmp_path)
-    assert run.indicators == read_json(tmp_path / "indicators.json")
-    file = read_csv(tmp_path / "trace.csv")
-    assert list(run.trace) == list(file)
-    for name, cells in file.items():
-        assert same_bits(run.trace[name], floats(cells)), name
+    run, _ = simulate_both(cli, tmp_path, SCENARIOS / "half-car.toml")
     assert run.indicators["model"] == "half_car" and isinstance(run.indicators["psi3"], int)
 
 
