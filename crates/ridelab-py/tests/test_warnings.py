@@ -44,6 +44,8 @@ def test_tune_warns_about_the_scenario_before_it_runs():
         "vehicle.tire_stiffness": 180000.0,
         "vehicle.suspension_damping": 1500.0,
         "controller.kind": "skyhook",
+        # the rig's gain written out (the defaults scale with the car, docs/model.md §12)
+        "controller.c_sky": 60.0,
     })
     with pytest.warns(ridelab.RidelabWarning, match="^gains_for_another_car: "):
         ridelab.tune(s, "skyhook", pop=8, gen=1)
