@@ -34,7 +34,7 @@ def main():
     t_start = time.perf_counter() - t0
 
     t0 = time.perf_counter()
-    many = ridelab.dask.robustness(s, samples, client, chunk=a.chunk)
+    many = ridelab.dask.robustness(s, samples, client=client, chunk=a.chunk)
     t_dask = time.perf_counter() - t0
     client.close()
     cluster.close()

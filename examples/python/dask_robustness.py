@@ -1,7 +1,7 @@
 """A robustness study on a Dask cluster: every controller on a population of plants.
 
 The scenario's ``[uncertainty]`` draws the plant (docs/model.md §11: here the Quanser rig
-with a ±20 % sprung mass and a 5 % spread of the spring); each chunk of samples is one
+with a ±20 % sprung mass and a ±10 % spring, both uniform); each chunk of samples is one
 Dask task, and the gathered result is the single-process one bit for bit, because sample
 i's draws depend only on the seed and i. Without ``--scheduler`` it starts a
 ``LocalCluster``; with one it runs unchanged on that cluster (every worker needs the
@@ -45,7 +45,7 @@ if __name__ == "__main__":
     controllers = a.controllers.split(",")
 
     t0 = time.perf_counter()
-    study = ridelab.dask.robustness(scenario, range(0, a.samples), client, chunk=a.chunk,
+    study = ridelab.dask.robustness(scenario, range(0, a.samples), client=client, chunk=a.chunk,
                                     controllers=controllers)
     t_dask = time.perf_counter() - t0
     print(f"{a.samples} plants × {len(controllers)} controllers on Dask: {t_dask:.2f} s")

@@ -40,7 +40,10 @@ def test_evaluate_in_chunks_equals_one_process(client):
 def test_robustness_in_chunks_equals_one_process(client):
     s = ridelab.Scenario.from_toml(SCENARIOS / "quanser-rig-uncertain.toml")
     one = ridelab.robustness(s, range(5, 125), controllers=["passive", "hosmc"])
-    many = ridelab.dask.robustness(s, range(5, 125), client, chunk=23, controllers=["passive", "hosmc"])
+    many = ridelab.dask.robustness(s, range(5, 125), client=client, chunk=23, controllers=["passive", "hosmc"])
     assert (many.start, many.stop) == (5, 125)
     assert many.samples_csv == one.samples_csv
     assert many.summary_json == one.summary_json
+    # the client is keyword-only, as in ridelab.dask.evaluate
+    with pytest.raises(TypeError):
+        ridelab.dask.robustness(s, range(5, 10), client)

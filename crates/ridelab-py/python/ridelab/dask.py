@@ -7,7 +7,7 @@
     F = ridelab.dask.evaluate(ridelab.Scenario.paper(), ["controller.k1", "controller.k2"],
                               values, client=client, chunk=2000)
 
-    study = ridelab.dask.robustness(scenario, range(0, 100_000), client, chunk=5000)
+    study = ridelab.dask.robustness(scenario, range(0, 100_000), client=client, chunk=5000)
 
 Each chunk of candidates (or of samples) is one task; the results are gathered in order and equal the
 single-process ``ridelab.evaluate`` bit for bit (every candidate is its own simulation:
@@ -92,8 +92,8 @@ def _robustness_chunk(scenario, samples, controllers, seed, threads):
 def robustness(
     scenario: Scenario,
     samples=None,
-    client=None,
     *,
+    client,
     chunk: int = 1000,
     controllers: Optional[Sequence[str]] = None,
     seed: Optional[int] = None,
@@ -106,7 +106,7 @@ def robustness(
     draws depend only on the seed and i (docs/model.md §11), so the gathered rows, joined
     in order with ``RobustnessResult.concat``, are the single-process result bit for bit
     (``samples``, ``samples_csv``, ``summary``). ``client`` is a
-    ``dask.distributed.Client``.
+    ``dask.distributed.Client``, keyword-only as in ``evaluate``.
     """
     if client is None:
         raise ValueError("client: expected a dask.distributed.Client")
