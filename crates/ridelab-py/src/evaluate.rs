@@ -342,6 +342,23 @@ impl Evaluator {
     fn scenario(&self) -> String {
         self.problem.scenario().to_toml()
     }
+
+    /// ``Evaluator(hosmc on FILE: [k1, k2] -> [psi1, …], constraints [...])``.
+    fn __repr__(&self) -> String {
+        let s = self.problem.scenario();
+        let constraints = if self.constraint_names.is_empty() {
+            String::new()
+        } else {
+            format!(", constraints [{}]", self.constraint_names.join(", "))
+        };
+        format!(
+            "Evaluator({} on {}: [{}] -> [{}]{constraints})",
+            s.controller().kind().name(),
+            s.file_name(),
+            self.names.join(", "),
+            self.objective_names.join(", "),
+        )
+    }
 }
 
 impl Evaluator {

@@ -42,3 +42,13 @@ def test_errors_name_the_python_argument():
         ridelab.robustness(s, 2, threads=0)
     with pytest.raises(ridelab.ScenarioError, match=r"^samples: expected range\(a, b\)"):
         ridelab.robustness(s, range(3, 3))
+
+
+def test_an_evaluator_says_what_it_evaluates():
+    s = ridelab.Scenario.paper()
+    e = ridelab.Evaluator(s, NAMES, objectives=["rci", "rhi"], constraints={"max_suspension_travel": 0.03})
+    r = repr(e)
+    assert r.startswith("Evaluator(hosmc on <embedded paper scenario>: [") and "] -> [rci, rhi]" in r, r
+    assert all(n in r for n in e.names) and all(c in r for c in e.constraint_names), r
+    assert ", constraints [" in r and "default" not in r.lower(), r
+    assert ", constraints" not in repr(ridelab.Evaluator(s, NAMES)), repr(ridelab.Evaluator(s, NAMES))

@@ -136,6 +136,7 @@ class Evaluator:
     @property
     def scenario(self) -> str:
         """The scenario with the evaluator's objectives and constraints, as TOML."""
+    def __repr__(self) -> str: ...
 
 @overload
 def evaluate(
