@@ -6,6 +6,8 @@
 
 use std::path::Path;
 
+mod common;
+
 use ridelab_sim::Indicators;
 use ridelab_study::scenario::{ControllerSpec, Kind, LqrSpec, PassiveSpec, Scenario};
 use ridelab_study::simulate;
@@ -52,19 +54,7 @@ fn on_the_car_lqg_rides_better_and_reference_hosmc_is_no_worse_than_passive() {
     rides_better("LQG", &run(&s, &lqg), &passive);
     // the scenario's own controller: super-twisting on the sky-hook reference body
     let h = run(&s, s.controller());
-    for (name, x, y) in [
-        ("rci", h.rci, passive.rci),
-        ("aw_rms", h.comfort.aw_rms, passive.comfort.aw_rms),
-        ("vdv", h.comfort.vdv, passive.comfort.vdv),
-        (
-            "max_suspension_travel",
-            h.max_suspension_travel,
-            passive.max_suspension_travel,
-        ),
-    ] {
-        assert!(x <= y, "HOSMC {name}: {x} vs passive {y}");
-    }
-    assert!(h.rhi <= 1.1 * passive.rhi, "{} vs {}", h.rhi, passive.rhi);
+    common::assert_no_worse_than_passive("HOSMC", &h, &passive);
 }
 
 #[test]

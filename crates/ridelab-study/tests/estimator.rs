@@ -201,3 +201,17 @@ fn a_written_car_scenario_reads_back_the_same() {
         "{text}"
     );
 }
+
+#[test]
+fn the_filter_is_designed_once_per_sample_time() {
+    use ridelab_study::scenario::ParamKey;
+    let s = scenario(&["sensors.noise=[0.05, 0.0005]"]).unwrap();
+    let designed = *s.car_sensing().unwrap();
+    // a drawn plant keeps the controller's model, so its filter
+    let plant = s.with_parameter(ParamKey::SprungMass, 450.0).unwrap();
+    assert_eq!(plant.car_sensing(), Some(&designed));
+    assert_eq!(plant.loop_config(false).unwrap().sensing, Some(designed));
+    // another sample time is another filter
+    let slower = s.with_sample_time(2e-3).unwrap();
+    assert!(slower.car_sensing().is_some_and(|c| *c != designed));
+}

@@ -114,19 +114,7 @@ fn reference_model_hosmc_is_no_worse_than_passive_on_the_car() {
     let p = simulate::run(&passive, passive.controller())
         .unwrap()
         .indicators;
-    for (name, x, y) in [
-        ("rci", a.rci, p.rci),
-        ("aw_rms", a.comfort.aw_rms, p.comfort.aw_rms),
-        ("vdv", a.comfort.vdv, p.comfort.vdv),
-        (
-            "max_suspension_travel",
-            a.max_suspension_travel,
-            p.max_suspension_travel,
-        ),
-    ] {
-        assert!(x <= y, "{name}: {x} vs passive {y}");
-    }
-    assert!(a.rhi <= 1.1 * p.rhi, "rhi {} vs passive {}", a.rhi, p.rhi);
+    common::assert_no_worse_than_passive("HOSMC", &a, &p);
     // the paper's zero reference fights the road: the body's height over the ground is
     // held, the wheel lifts (tire force far beyond passive's)
     let zero = scenario(&["controller.kind=\"hosmc\""]);

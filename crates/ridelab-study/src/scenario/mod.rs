@@ -160,6 +160,9 @@ pub struct Scenario {
     /// A car's sensors in place of the state's (docs/model.md §16), with `estimator`.
     car_sensors: Option<CarSensorSpec>,
     estimator: Option<EstimatorSpec>,
+    /// Their filter, designed once ([`Self::design_sensing`]): it depends on the signals,
+    /// the nominal model and `Ts`, which a plant drawn for robustness does not change.
+    sensing: Option<CarSensing>,
     duration: f64,
     sample_time: f64,
     tuning: TuningSpec,
@@ -481,10 +484,12 @@ impl Scenario {
     /// multiple of it.
     pub fn with_sample_time(&self, sample_time: f64) -> Result<Self, InputError> {
         validate::sample_time(&self.file_name(), self.duration, sample_time)?;
-        Ok(Self {
+        let mut s = Self {
             sample_time,
             ..self.clone()
-        })
+        };
+        s.sensing = s.design_sensing()?;
+        Ok(s)
     }
 
     /// The same scenario with the stability conditions as tuning constraints (or not).
@@ -690,7 +695,7 @@ impl Scenario {
                 se.seed,
             )
             .map_err(|e| bad("sensors", &e))?,
-            sensing: self.car_sensing()?,
+            sensing: self.sensing,
             comfort: comfort.then(LinearFilter::iso2631_wk),
         })
     }
@@ -698,7 +703,12 @@ impl Scenario {
     /// A car's sensors of `[sensors] signals` and the Kalman filter of `[estimator]` on
     /// them, designed on the controller's nominal model at this sample time
     /// (docs/model.md §16); `None` when the controller reads the state.
-    pub fn car_sensing(&self) -> Result<Option<CarSensing>, InputError> {
+    pub fn car_sensing(&self) -> Option<&CarSensing> {
+        self.sensing.as_ref()
+    }
+
+    /// [`Self::car_sensing`] designed: by every constructor that sets what it depends on.
+    pub(super) fn design_sensing(&self) -> Result<Option<CarSensing>, InputError> {
         let (Some(car), Some(est)) = (&self.car_sensors, &self.estimator) else {
             return Ok(None);
         };

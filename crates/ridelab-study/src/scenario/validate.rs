@@ -259,7 +259,7 @@ pub(super) fn scenario(
         half.is_some(),
     )?;
     let frequency = frequency(&ctx("frequency"), raw.frequency.unwrap_or_default())?;
-    let s = Scenario {
+    let mut s = Scenario {
         source: None,
         text_name: None,
         vehicle,
@@ -272,6 +272,7 @@ pub(super) fn scenario(
         sensors,
         car_sensors,
         estimator,
+        sensing: None,
         duration,
         sample_time,
         tuning,
@@ -279,7 +280,7 @@ pub(super) fn scenario(
         frequency,
     };
     // the estimator's design can fail (signals that do not see the state): before any run
-    s.car_sensing()?;
+    s.sensing = s.design_sensing()?;
     Ok(s)
 }
 
