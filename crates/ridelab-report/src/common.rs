@@ -66,6 +66,24 @@ const FAMILIES: [(Color, Color); 5] = [
     (Color(140, 86, 75), Color(227, 119, 194)),
 ];
 
+/// Colours of `compare`'s `[compare.cases]`, in the order of their names, as
+/// [`FAMILIES`]; cases beyond the palette reuse it from the start.
+const CASE_FAMILIES: [(Color, Color); 3] = [
+    (Color(23, 190, 207), Color(158, 218, 229)),
+    (Color(188, 189, 34), Color(219, 219, 141)),
+    (Color(0, 0, 0), Color(127, 127, 127)),
+];
+
+/// The colour of the `i`-th `[compare.cases]` case (a tuned one lighter).
+pub fn case_color(i: usize, tuned: bool) -> Color {
+    let (plain, light) = CASE_FAMILIES[i % CASE_FAMILIES.len()];
+    if tuned {
+        light
+    } else {
+        plain
+    }
+}
+
 /// The colour of a controller (a tuned one in a lighter shade of its family).
 pub fn controller_color(kind: ControllerKind, tuned: bool) -> Color {
     let index = ControllerKind::ALL

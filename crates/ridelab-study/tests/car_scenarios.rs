@@ -70,3 +70,27 @@ fn on_the_semi_active_car_clipped_skyhook_rides_better() {
         sky.max_tire_force_ratio
     );
 }
+
+#[test]
+fn the_cars_semi_active_case_is_the_shipped_semi_active_car() {
+    // `ridelab compare scenarios/car.toml` runs the semi-active car in the same report
+    // (docs/model.md §18); the standalone file must stay the same car, damper and law
+    let car = shipped("car.toml");
+    let case = car.compare().case("semi-active").unwrap();
+    assert_eq!(case.tables, ["controller", "actuator"]);
+    let alone = shipped("car-semi-active.toml");
+    let s = &case.scenario;
+    assert_eq!(s.vehicle(), alone.vehicle());
+    assert_eq!(s.road_spec(), alone.road_spec());
+    assert_eq!(s.controller(), alone.controller());
+    assert_eq!(s.actuator(), alone.actuator());
+    assert_eq!(s.sensors(), alone.sensors());
+    assert_eq!(s.car_sensors(), alone.car_sensors());
+    assert_eq!(s.estimator(), alone.estimator());
+    assert_eq!(
+        (s.duration(), s.sample_time()),
+        (alone.duration(), alone.sample_time())
+    );
+    let listed = car.compare().controllers.clone().unwrap();
+    assert_eq!(listed, ["passive", "semi-active", "lqr", "hosmc"]);
+}

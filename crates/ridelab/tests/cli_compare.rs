@@ -118,40 +118,20 @@ fn table_after(md: &str, heading: &str) -> Vec<Vec<String>> {
         .collect()
 }
 
-#[test]
-fn the_report_shows_what_simulate_gives_on_the_written_scenarios() {
-    let r = small();
-    assert!(r.stderr.contains("compare: tuning hosmc"), "{}", r.stderr);
-    assert!(r.stderr.contains("compare: done in"), "{}", r.stderr);
-    let results = read_json(&r.out.join("results.json"));
-    let md = read(&r.out.join("report.md"));
+/// Every case of `results` (the `compare` output in `out`), re-run by `ridelab simulate`
+/// on its written scenario, gives its indicators, gains and warnings bit for bit, and the
+/// indicator table's `rows` show them.
+fn resimulated_bit_for_bit(out_dir: &Path, results: &Value, rows: &[Vec<String>]) {
     let cases = results["cases"].as_array().unwrap();
-    let ids: Vec<&str> = cases.iter().map(|c| c["id"].as_str().unwrap()).collect();
-    assert_eq!(
-        ids,
-        [
-            "passive",
-            "skyhook",
-            "lqr",
-            "smc",
-            "hosmc",
-            "skyhook-tuned",
-            "lqr-tuned",
-            "smc-tuned",
-            "hosmc-tuned"
-        ]
-    );
-    let table = table_after(&md, "## Indicators");
-    assert_eq!(table[0][0], "case");
-    assert_eq!(table.len(), cases.len() + 1);
-    let work = r.out.parent().unwrap().join("simulate");
-    for (case, row) in cases.iter().zip(&table[1..]) {
+    assert_eq!(rows.len(), cases.len());
+    let work = out_dir.parent().unwrap().join("simulate");
+    for (case, row) in cases.iter().zip(rows) {
         let id = case["id"].as_str().unwrap();
         let sim = {
             let out = work.join(id);
             let o = ridelab(&[
                 "simulate",
-                r.out
+                out_dir
                     .join(case["scenario_file"].as_str().unwrap())
                     .to_str()
                     .unwrap(),
@@ -186,6 +166,35 @@ fn the_report_shows_what_simulate_gives_on_the_written_scenarios() {
         assert_eq!(row[8], v("max_suspension_travel", 1e3), "{id} travel");
         assert_eq!(row[10], v("max_abs_u", 1.0), "{id} max |u|");
     }
+}
+
+#[test]
+fn the_report_shows_what_simulate_gives_on_the_written_scenarios() {
+    let r = small();
+    assert!(r.stderr.contains("compare: tuning hosmc"), "{}", r.stderr);
+    assert!(r.stderr.contains("compare: done in"), "{}", r.stderr);
+    let results = read_json(&r.out.join("results.json"));
+    let md = read(&r.out.join("report.md"));
+    let cases = results["cases"].as_array().unwrap();
+    let ids: Vec<&str> = cases.iter().map(|c| c["id"].as_str().unwrap()).collect();
+    assert_eq!(
+        ids,
+        [
+            "passive",
+            "skyhook",
+            "lqr",
+            "smc",
+            "hosmc",
+            "skyhook-tuned",
+            "lqr-tuned",
+            "smc-tuned",
+            "hosmc-tuned"
+        ]
+    );
+    let table = table_after(&md, "## Indicators");
+    assert_eq!(table[0][0], "case");
+    assert_eq!(table.len(), cases.len() + 1);
+    resimulated_bit_for_bit(&r.out, &results, &table[1..]);
     // the tuned cases run the compromise of their fronts
     for t in results["tunings"].as_array().unwrap() {
         let kind = t["controller"].as_str().unwrap();
@@ -568,4 +577,112 @@ fn tuning_bounds_per_kind_are_checked_before_anything_runs() {
     // the case file carries the table, so simulate reads the same scenario
     let case = read(&own.join("scenarios/lqr-tuned.toml"));
     assert!(case.contains("[tuning.bounds.lqr]"), "{case}");
+}
+
+#[test]
+fn one_report_compares_the_car_on_an_actuator_and_on_a_semi_active_damper() {
+    // scenarios/car.toml's [compare]: passive, the case `semi-active` (its own controller
+    // and actuator, docs/model.md §18), LQR on the estimate and the reference-model HOSMC
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("car");
+    let car = repo("scenarios/car.toml");
+    let budget = [
+        "--tune",
+        "--pop",
+        "8",
+        "--gen",
+        "2",
+        "--set",
+        "simulation.duration=2",
+        "--set",
+        "frequency.points=4",
+    ];
+    let mut args = vec![
+        "compare",
+        car.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    args.extend_from_slice(&budget);
+    let o = ridelab(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let results = read_json(&out.join("results.json"));
+    let cases = results["cases"].as_array().unwrap();
+    let ids: Vec<&str> = cases.iter().map(|c| c["id"].as_str().unwrap()).collect();
+    assert_eq!(
+        ids,
+        [
+            "passive",
+            "semi-active",
+            "lqr",
+            "hosmc",
+            "semi-active-tuned",
+            "lqr-tuned",
+            "hosmc-tuned"
+        ]
+    );
+    assert_eq!(cases[1]["controller"], "skyhook");
+    assert_eq!(cases[1]["label"], "sky-hook [semi-active]");
+    // the default list is the scenario's, so the command line does not name it
+    assert!(
+        !results["command"]
+            .as_str()
+            .unwrap()
+            .contains("--controllers"),
+        "{}",
+        results["command"]
+    );
+    let md = read(&out.join("report.md"));
+    resimulated_bit_for_bit(&out, &results, &table_after(&md, "## Indicators")[1..]);
+    // the case is the shipped semi-active car: its run is that file's, bit for bit
+    let alone = dir.path().join("alone");
+    let o = ridelab(&[
+        "simulate",
+        repo("scenarios/car-semi-active.toml").to_str().unwrap(),
+        "--out",
+        alone.to_str().unwrap(),
+        "--set",
+        "simulation.duration=2",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let sim = read_json(&alone.join("indicators.json"));
+    for (key, v) in cases[1]["indicators"].as_object().unwrap() {
+        assert_eq!(v, &sim[key], "semi-active {key}");
+    }
+    // its tuning is the case's: its own front file, its row of the coverage matrix
+    let tunings = results["tunings"].as_array().unwrap();
+    assert_eq!(tunings[0]["case"], "semi-active");
+    assert_eq!(tunings[0]["controller"], "skyhook");
+    assert_eq!(tunings[0]["front_file"], "front-semi-active.csv");
+    assert!(out.join("front-semi-active.csv").is_file());
+    assert_eq!(
+        results["fronts"]["coverage"]["order"],
+        serde_json::json!(["semi-active", "lqr", "hosmc"])
+    );
+    // the tuned semi-active case kept its damper: it never pushes
+    let tuned = read(&out.join("scenarios/semi-active-tuned.toml"));
+    assert!(tuned.contains("kind = \"semi_active\""), "{tuned}");
+    assert!(!tuned.contains("[compare"), "{tuned}");
+    assert!(
+        md.contains(
+            "The case `semi-active` is this scenario with its own `[controller]` and `[actuator]`"
+        ),
+        "{md}"
+    );
+    // a list may name the case; a name that is neither a kind nor a case says which are
+    let o = ridelab(&[
+        "compare",
+        car.to_str().unwrap(),
+        "--out",
+        dir.path().join("bad").to_str().unwrap(),
+        "--controllers",
+        "passive,semiactive",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    let e = stderr(&o);
+    assert!(
+        e.contains("`semiactive`") && e.contains("(the cases: semi-active)"),
+        "{e}"
+    );
+    assert!(!dir.path().join("bad").exists());
 }

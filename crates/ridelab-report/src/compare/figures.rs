@@ -6,15 +6,35 @@ use crate::plot::{
 };
 
 use super::text::{objective_name, ROBUST_INDICATORS};
-use crate::common::{controller_color, sig, Color, Figure};
-use ridelab_study::compare::{Case, CaseRun, Study};
+use crate::common::{case_color, controller_color, sig, Color, Figure};
+use ridelab_study::compare::{Case, CaseRun, Study, Tuning};
+use ridelab_study::scenario::ControllerKind;
 
 /// Width of the figures (px).
 const WIDE: u32 = 1150;
 
-/// The colour of a case.
-pub fn color_of(c: &Case) -> Color {
-    controller_color(c.kind(), c.tuned)
+/// The colour of a case: its kind's, or its `[compare.cases]` case's.
+pub fn color_of(study: &Study, c: &Case) -> Color {
+    id_color(study, c.kind(), c.choice_id(), c.tuned)
+}
+
+/// The colour of the case `id` of kind `kind` (a tuned one lighter).
+fn id_color(study: &Study, kind: ControllerKind, id: &str, tuned: bool) -> Color {
+    match study
+        .scenario
+        .compare()
+        .cases
+        .iter()
+        .position(|c| c.name == id)
+    {
+        Some(i) => case_color(i, tuned),
+        None => controller_color(kind, tuned),
+    }
+}
+
+/// The colour of a tuning's case.
+fn tuning_color(study: &Study, t: &Tuning, tuned: bool) -> Color {
+    id_color(study, t.kind, &t.case, tuned)
 }
 
 fn fig(out: &mut Vec<Figure>, name: &str, caption: String, r: Rendered) {
@@ -173,24 +193,23 @@ fn time_panels(study: &Study, window: Option<(f64, f64)>) -> Vec<Panel> {
     (0..panels)
         .map(|i| {
             let first = &cases[0].1 .1[i];
-            let series =
-                cases
-                    .iter()
-                    .map(|(c, (t, signals))| {
-                        let sig = &signals[i];
-                        let p: Vec<(f64, f64)> = (0..t.len())
-                            .filter(|&k| t[k] >= a - 1e-12 && t[k] <= b + 1e-12)
-                            .map(|k| (t[k], sig.values[k]))
-                            .collect();
-                        let s = Series::line(&c.label(), color_of(c), p)
-                            .width(if window.is_some() { 1.5 } else { 1.0 });
-                        if sig.command && window.is_some() {
-                            s.styled(Style::Steps)
-                        } else {
-                            s
-                        }
-                    })
-                    .collect();
+            let series = cases
+                .iter()
+                .map(|(c, (t, signals))| {
+                    let sig = &signals[i];
+                    let p: Vec<(f64, f64)> = (0..t.len())
+                        .filter(|&k| t[k] >= a - 1e-12 && t[k] <= b + 1e-12)
+                        .map(|k| (t[k], sig.values[k]))
+                        .collect();
+                    let s = Series::line(&c.label(), color_of(study, c), p)
+                        .width(if window.is_some() { 1.5 } else { 1.0 });
+                    if sig.command && window.is_some() {
+                        s.styled(Style::Steps)
+                    } else {
+                        s
+                    }
+                })
+                .collect();
             Panel::xy(
                 first.title,
                 Axis::new("t (s)").range(a, b),
@@ -290,7 +309,7 @@ fn indicator_bars(study: &Study, out: &mut Vec<Figure>) -> anyhow::Result<()> {
                     .cases
                     .iter()
                     .zip(&values)
-                    .map(|(c, v)| Bar::new(&c.label(), color_of(c), *v, sig(*v, 3)))
+                    .map(|(c, v)| Bar::new(&c.label(), color_of(study, c), *v, sig(*v, 3)))
                     .collect(),
             )
         })
@@ -327,18 +346,18 @@ fn fronts(study: &Study, out: &mut Vec<Figure>) -> anyhow::Result<()> {
             .tunings
             .iter()
             .map(|t| Cloud {
-                label: format!("{} front", ridelab_study::labels::controller_label(t.kind)),
-                color: controller_color(t.kind, true),
+                label: format!("{} front", t.label()),
+                color: tuning_color(study, t, true),
                 points: t.result.pareto_objectives(),
             })
             .collect();
         let mut marks: Vec<Mark> = Vec::new();
         for t in &study.tunings {
-            let untuned = study.case(t.kind.name());
+            let untuned = study.case(&t.case);
             if let Some(c) = untuned {
                 marks.push(Mark {
                     label: format!("{}, scenario gains", c.label()),
-                    color: controller_color(t.kind, false),
+                    color: tuning_color(study, t, false),
                     point: t.problem.objectives_of(&c.run.indicators()),
                     cross: true,
                 });
@@ -371,11 +390,8 @@ fn fronts(study: &Study, out: &mut Vec<Figure>) -> anyhow::Result<()> {
         .iter()
         .map(|t| {
             Bar::new(
-                &format!(
-                    "{} (tuned)",
-                    ridelab_study::labels::controller_label(t.kind)
-                ),
-                controller_color(t.kind, true),
+                &format!("{} (tuned)", t.label()),
+                tuning_color(study, t, true),
                 t.hypervolume,
                 sig(t.hypervolume, 4),
             )
@@ -467,7 +483,7 @@ fn frequency(study: &Study, out: &mut Vec<Figure>) -> anyhow::Result<()> {
                         .zip(&c.response.gains)
                         .map(|(f, g)| (*f, j.map_or(f64::NAN, |j| g[j])))
                         .collect();
-                    Series::line(&c.label(), color_of(c), p)
+                    Series::line(&c.label(), color_of(study, c), p)
                         .styled(Style::LinePoints(2.5))
                         .width(1.5)
                 })
@@ -524,7 +540,7 @@ fn robustness(study: &Study, out: &mut Vec<Figure>) -> anyhow::Result<()> {
                     let s = ridelab_stats::Summary::of(&r.column(c, name));
                     Bar::new(
                         &case.label(),
-                        color_of(case),
+                        color_of(study, case),
                         scale * s.p50,
                         sig(scale * s.p50, 3),
                     )

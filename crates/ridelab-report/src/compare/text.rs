@@ -6,10 +6,10 @@ use ridelab_moga::Problem;
 use ridelab_stats::{paired_difference, BootstrapOptions, Summary};
 
 use crate::common::{
-    cell, change, controller_label, gain_unit, gains_text, loop_text, pct, secs, short, sig, Block,
-    Document, Figure, Table,
+    cell, change, gain_unit, gains_text, loop_text, pct, secs, short, sig, Block, Document, Figure,
+    Table,
 };
-use ridelab_study::compare::{Case, Study};
+use ridelab_study::compare::{Case, Choice, Study};
 use ridelab_study::scenario::ControllerSpec;
 
 /// The indicators of the robustness section.
@@ -123,7 +123,13 @@ fn header(c: &Ctx, b: &mut Vec<Block>) {
             }
         ),
     ));
-    let kinds: Vec<&str> = st.kinds.iter().map(|k| controller_label(*k)).collect();
+    let kinds: Vec<String> = c
+        .study
+        .cases
+        .iter()
+        .filter(|x| !x.tuned)
+        .map(|x| x.label())
+        .collect();
     let mut list = and_list(&kinds);
     if let Some(c) = list.get_mut(..1) {
         c.make_ascii_uppercase();
@@ -247,7 +253,7 @@ fn findings(c: &Ctx, b: &mut Vec<Block>) {
     for failed in &study.failed {
         f.push(format!(
             "**No feasible gains for {}.** {}",
-            controller_label(failed.kind),
+            failed.label(),
             failed_text(failed)
         ));
     }
@@ -284,6 +290,7 @@ fn scenario(c: &Ctx, b: &mut Vec<Block>) {
         "disturbance",
         "actuator",
         "sensors",
+        "estimator",
         "simulation",
     ];
     if c.study.settings.tune {
@@ -292,7 +299,30 @@ fn scenario(c: &Ctx, b: &mut Vec<Block>) {
     if c.study.settings.samples.is_some() {
         tables.push("uncertainty");
     }
+    let named: Vec<&ridelab_study::scenario::NamedCase> = c
+        .study
+        .settings
+        .choices
+        .iter()
+        .filter_map(|ch| match ch {
+            Choice::Named(n) => s.compare().case(n),
+            Choice::Kind(_) => None,
+        })
+        .collect();
+    if !named.is_empty() {
+        tables.push("compare");
+    }
     b.push(Block::Code(toml_tables(&s.to_toml(), &tables)));
+    for case in named {
+        let replaced: Vec<String> = case.tables.iter().map(|t| format!("`[{t}]`")).collect();
+        b.push(Block::Para(format!(
+            "The case `{}` is this scenario with its own {} (`[compare.cases.{}]`, docs/model.md §18): {}.",
+            case.name,
+            and_list(&replaced),
+            case.name,
+            loop_text(&case.scenario)
+        )));
+    }
 }
 
 /// The named tables (and their sub-tables) of a TOML text, in the text's order.
@@ -351,11 +381,15 @@ fn controllers(c: &Ctx, b: &mut Vec<Block>) {
     );
     for case in &study.cases {
         let from = if case.tuned {
-            let tu = study.tuning(case.kind()).expect("tuned case has a tuning");
+            let tu = study
+                .tuning(case.choice_id())
+                .expect("tuned case has a tuning");
             format!(
                 "compromise (docs/model.md §6) of the tuning's {}-member front",
                 tu.result.pareto.len()
             )
+        } else if let Some(n) = &case.named {
+            format!("`[compare.cases.{n}]`")
         } else if s.controller().kind() == case.kind() {
             "the scenario's `[controller]`".into()
         } else {
@@ -532,7 +566,7 @@ fn fronts_verdict(study: &Study) -> Option<String> {
     let f = study.fronts.as_ref()?;
     let t = &study.tunings;
     let best = (0..t.len()).max_by(|a, b| t[*a].hypervolume.total_cmp(&t[*b].hypervolume))?;
-    let name = |i: usize| controller_label(t[i].kind);
+    let name = |i: usize| t[i].label();
     let others: Vec<String> = (0..t.len())
         .filter(|&j| j != best)
         .map(|j| {
@@ -611,13 +645,7 @@ fn fronts(c: &Ctx, b: &mut Vec<Block>) {
             study
                 .failed
                 .iter()
-                .map(|x| {
-                    format!(
-                        "{}: no feasible gains. {}",
-                        controller_label(x.kind),
-                        failed_text(x)
-                    )
-                })
+                .map(|x| format!("{}: no feasible gains. {}", x.label(), failed_text(x)))
                 .collect(),
         ));
     }
@@ -666,7 +694,7 @@ fn fronts(c: &Ctx, b: &mut Vec<Block>) {
             .map(|(n, (lo, hi))| format!("{n} ∈ [{}, {}]", short(*lo, 4), short(*hi, 4)))
             .collect();
         t.row(vec![
-            controller_label(tu.kind).into(),
+            tu.label(),
             vars.join(", "),
             tu.result.pareto.len().to_string(),
             tu.result.evaluations.to_string(),
@@ -686,11 +714,7 @@ fn fronts(c: &Ctx, b: &mut Vec<Block>) {
         f.normalization.nadir.iter().map(|v| sig(*v, 3)).collect::<Vec<_>>().join(", ")
     )));
     // coverage
-    let names: Vec<String> = study
-        .tunings
-        .iter()
-        .map(|t| controller_label(t.kind).to_string())
-        .collect();
+    let names: Vec<String> = study.tunings.iter().map(|t| t.label()).collect();
     let mut head = vec!["C(A, B): A covers B".to_string()];
     head.extend(names.iter().map(|n| format!("B = {n}")));
     let mut t = Table::with_head(
@@ -723,7 +747,7 @@ fn fronts(c: &Ctx, b: &mut Vec<Block>) {
             .collect(),
     );
     for case in &study.cases {
-        let Some(tu) = study.tuning(case.kind()) else {
+        let Some(tu) = study.tuning(case.choice_id()) else {
             continue;
         };
         let obj = tu.problem.objectives_of(&case.run.indicators());
@@ -879,7 +903,7 @@ fn reproduce(c: &Ctx, b: &mut Vec<Block>) {
     t.row(vec![
         format!(
             "simulating the {} case(s) with scenario gains",
-            st.kinds.len()
+            st.choices.len()
         ),
         secs(tm.simulate),
     ]);
@@ -887,7 +911,7 @@ fn reproduce(c: &Ctx, b: &mut Vec<Block>) {
         t.row(vec![
             format!(
                 "tuning {} ({} simulations, of which simulating {} s)",
-                controller_label(tu.kind),
+                tu.label(),
                 tu.result.evaluations,
                 secs(tu.evaluation_seconds)
             ),

@@ -1,11 +1,14 @@
 //! `ridelab compare`: which controller for this scenario, tuned how, and how sure.
 //!
-//! 1. **Cases.** Every controller of `--controllers` with its scenario gains: the
-//!    scenario's own `[controller]` for its kind, the kind's defaults for the others
-//!    ([`crate::frequency::spec_for`]). With `--tune`, each tunable one (`smc`, `hosmc`,
-//!    `skyhook`, `lqr`) is also tuned on the scenario's `[tuning]` — the same objectives,
-//!    constraints, algorithm and budget for all ([`TuningProblem`]) — and its front's
-//!    compromise (docs/model.md §6) is the case `<kind>-tuned`.
+//! 1. **Cases.** Every entry of `--controllers` (default: the scenario's `[compare]
+//!    controllers`): a controller kind with its scenario gains — the scenario's own
+//!    `[controller]` for its kind, the kind's defaults for the others
+//!    ([`crate::frequency::spec_for`]) — or a case of `[compare.cases]`, the scenario
+//!    with its own controller, actuator, sensors or estimator (docs/model.md §18). With
+//!    `--tune`, each tunable one (`smc`, `hosmc`, `skyhook`, `lqr`) is also tuned on the
+//!    scenario's `[tuning]` — the same objectives, constraints, algorithm and budget for
+//!    all ([`TuningProblem`]), on its own loop — and its front's compromise
+//!    (docs/model.md §6) is the case `<id>-tuned`.
 //! 2. **Runs.** Every case through [`simulate::run_with`] (the function behind `ridelab
 //!    simulate`, ISO 2631 comfort on) and its frequency response (docs/model.md §13,
 //!    [`crate::frequency::response`]); with `--samples N`, every case on the same `N`
@@ -57,8 +60,10 @@ pub struct Args {
     pub scenario: Option<PathBuf>,
     /// Output folder (created if missing).
     pub out: PathBuf,
-    /// The controllers to compare, each with its scenario gains.
-    pub controllers: String,
+    /// The controllers to compare, each with its scenario gains, and the scenario's
+    /// `[compare.cases]` by name [default: the scenario's `[compare] controllers`, else
+    /// passive,skyhook,lqr,smc,hosmc and the scenario's cases].
+    pub controllers: Option<String>,
     /// Also tune every tunable controller (smc, hosmc, skyhook, lqr) on the scenario's
     /// [tuning] objectives, constraints and budget.
     pub tune: bool,
@@ -89,8 +94,10 @@ pub struct Settings {
     pub set: Vec<String>,
     /// Output folder.
     pub out: PathBuf,
-    /// The controllers, in the order given.
-    pub kinds: Vec<ControllerKind>,
+    /// The cases, in the order given.
+    pub choices: Vec<Choice>,
+    /// Whether they are not the scenario's default list (the command line names them).
+    pub listed: bool,
     /// Whether to tune.
     pub tune: bool,
     /// The tuning algorithm (`[tuning] algorithm`).
@@ -110,7 +117,12 @@ pub struct Settings {
 impl Settings {
     /// Check the arguments once against `scenario`.
     pub fn from_args(a: &Args, scenario: &Scenario) -> Result<Self, InputError> {
-        let kinds = frequency::parse_kinds(&a.controllers)?;
+        let default = default_list(scenario);
+        let choices = match &a.controllers {
+            Some(list) => parse_choices(list, scenario)?,
+            None => parse_choices(&default, scenario)?,
+        };
+        let listed = ids(&choices) != default;
         let t = scenario.tuning();
         let population = a.pop.or(t.population());
         if let Some(n) = population {
@@ -125,7 +137,7 @@ impl Settings {
         if generations == 0 {
             return Err(InputError("--gen: expected at least 1 generation".into()));
         }
-        if a.tune && !kinds.iter().any(|k| k.tunable().is_some()) {
+        if a.tune && !choices.iter().any(|c| c.kind(scenario).tunable().is_some()) {
             return Err(InputError(
                 "--tune: none of --controllers has gains to tune (smc, hosmc, skyhook or lqr)"
                     .into(),
@@ -151,8 +163,11 @@ impl Settings {
         // first simulations
         tune::algorithm(t.algorithm(), population)?;
         if a.tune {
-            for kind in kinds.iter().filter(|k| k.tunable().is_some()) {
-                TuningProblem::check_bounds(scenario, *kind)?;
+            for c in &choices {
+                let kind = c.kind(scenario);
+                if kind.tunable().is_some() {
+                    TuningProblem::check_bounds(c.scenario(scenario), kind)?;
+                }
             }
         }
         Ok(Self {
@@ -160,7 +175,8 @@ impl Settings {
             unset: a.unset.clone(),
             set: a.set.clone(),
             out: a.out.clone(),
-            kinds,
+            choices,
+            listed,
             tune: a.tune,
             algorithm: t.algorithm().to_string(),
             population,
@@ -179,9 +195,8 @@ impl Settings {
             s += &format!(" {}", shell_word(&p.display().to_string()));
         }
         s += &format!(" --out {}", shell_word(&self.out.display().to_string()));
-        let list: Vec<&str> = self.kinds.iter().map(|k| k.name()).collect();
-        if list.join(",") != DEFAULT_CONTROLLERS {
-            s += &format!(" --controllers {}", list.join(","));
+        if self.listed {
+            s += &format!(" --controllers {}", shell_word(&ids(&self.choices)));
         }
         if self.tune {
             s += " --tune";
@@ -203,6 +218,96 @@ impl Settings {
     }
 }
 
+/// A case of `--controllers`: a controller kind on the scenario, or a case of its
+/// `[compare.cases]` (docs/model.md §18).
+#[derive(Clone, Debug, PartialEq)]
+pub enum Choice {
+    /// The kind, with the scenario's gains for its kind, else the kind's defaults.
+    Kind(ControllerKind),
+    /// The case of this name.
+    Named(String),
+}
+
+impl Choice {
+    /// The case's id: the kind's name, or the case's.
+    pub fn id(&self) -> &str {
+        match self {
+            Self::Kind(k) => k.name(),
+            Self::Named(n) => n,
+        }
+    }
+
+    /// The scenario it runs on: `base`, or the case's.
+    pub fn scenario<'a>(&self, base: &'a Scenario) -> &'a Scenario {
+        match self {
+            Self::Kind(_) => base,
+            Self::Named(n) => base.compare().case(n).map_or(base, |c| &*c.scenario),
+        }
+    }
+
+    /// Its controller with its gains.
+    pub fn spec(&self, base: &Scenario) -> ControllerSpec {
+        match self {
+            Self::Kind(k) => frequency::spec_for(base, *k),
+            Self::Named(_) => *self.scenario(base).controller(),
+        }
+    }
+
+    /// Its controller's kind.
+    pub fn kind(&self, base: &Scenario) -> ControllerKind {
+        self.spec(base).kind()
+    }
+}
+
+/// `a,b,c`.
+fn ids(choices: &[Choice]) -> String {
+    choices.iter().map(Choice::id).collect::<Vec<_>>().join(",")
+}
+
+/// The scenario's default `--controllers`: its `[compare] controllers`, else the five
+/// kinds and then its cases.
+pub fn default_list(scenario: &Scenario) -> String {
+    let c = scenario.compare();
+    match &c.controllers {
+        Some(list) => list.join(","),
+        None => std::iter::once(DEFAULT_CONTROLLERS)
+            .chain(c.cases.iter().map(|x| x.name.as_str()))
+            .collect::<Vec<_>>()
+            .join(","),
+    }
+}
+
+/// The entries of `list` (comma-separated kinds and case names), each once.
+pub fn parse_choices(list: &str, scenario: &Scenario) -> Result<Vec<Choice>, InputError> {
+    let cases = &scenario.compare().cases;
+    let mut out: Vec<Choice> = Vec::new();
+    for name in list.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+        let c = match ControllerKind::parse(name) {
+            Some(k) => Choice::Kind(k),
+            None if cases.iter().any(|c| c.name == name) => Choice::Named(name.to_string()),
+            None => {
+                return Err(InputError(format!(
+                    "--controllers: unknown controller `{name}`; expected a list of {} or of the scenario's [compare.cases]{}",
+                    ControllerKind::names().join(", "),
+                    crate::scenario::cases::case_list(cases)
+                )))
+            }
+        };
+        if out.contains(&c) {
+            return Err(InputError(format!(
+                "--controllers: `{name}` is listed twice"
+            )));
+        }
+        out.push(c);
+    }
+    if out.is_empty() {
+        return Err(InputError(
+            "--controllers: expected at least one controller".into(),
+        ));
+    }
+    Ok(out)
+}
+
 fn shell_word(s: &str) -> String {
     if !s.is_empty()
         && s.chars()
@@ -217,10 +322,15 @@ fn shell_word(s: &str) -> String {
 /// One compared case.
 #[derive(Clone, Debug)]
 pub struct Case {
-    /// `<kind>` (scenario gains) or `<kind>-tuned`; also its scenario file's name.
+    /// `<id>` (scenario gains) or `<id>-tuned`, with `<id>` a kind or a case's name
+    /// ([`Choice::id`]); also its scenario file's name.
     pub id: String,
+    /// The case of `[compare.cases]` it is (or the tuning of), if it is one.
+    pub named: Option<String>,
     /// Whether its gains are a tuning's compromise.
     pub tuned: bool,
+    /// Its scenario, with the controller that ran (no `[compare]`).
+    pub scenario: Scenario,
     /// The run (trace and indicators).
     pub run: CaseRun,
     /// Its frequency response.
@@ -288,19 +398,41 @@ impl Case {
         self.run.controller().kind()
     }
 
-    /// `LQR` or `LQR (tuned)`.
+    /// `LQR` or `LQR (tuned)`; a case of `[compare.cases]` with its name,
+    /// `sky-hook [semi-active]`.
     pub fn label(&self) -> String {
-        let name = controller_label(self.kind());
+        let name = case_label(self.kind(), self.choice_id());
         if self.tuned {
             format!("{name} (tuned)")
         } else {
-            name.to_string()
+            name
         }
+    }
+
+    /// The id of the case it is or was tuned from ([`Choice::id`]).
+    pub fn choice_id(&self) -> &str {
+        self.id
+            .strip_suffix("-tuned")
+            .filter(|_| self.tuned)
+            .unwrap_or(&self.id)
+    }
+}
+
+/// The label of the case `id` of controller `kind`: `LQR`, or with a `[compare.cases]`
+/// case's name, `sky-hook [semi-active]`.
+pub fn case_label(kind: ControllerKind, id: &str) -> String {
+    let name = controller_label(kind);
+    if id == kind.name() {
+        name.to_string()
+    } else {
+        format!("{name} [{id}]")
     }
 }
 
 /// One controller's tuning.
 pub struct Tuning {
+    /// The id of the case tuned ([`Choice::id`]).
+    pub case: String,
     /// The kind tuned.
     pub kind: ControllerKind,
     /// The problem (objective names, bounds, variables).
@@ -319,9 +451,18 @@ pub struct Tuning {
     pub evaluation_seconds: f64,
 }
 
+impl Tuning {
+    /// Its case's label ([`case_label`]).
+    pub fn label(&self) -> String {
+        case_label(self.kind, &self.case)
+    }
+}
+
 /// A tuning whose final population has no feasible member (every candidate breaks a
 /// stability condition or a `[tuning.constraints]` bound): no tuned case for its kind.
 pub struct FailedTuning {
+    /// The id of the case tuned ([`Choice::id`]).
+    pub case: String,
     /// The kind tuned.
     pub kind: ControllerKind,
     /// The problem (its constraints' names and bounds).
@@ -336,6 +477,11 @@ pub struct FailedTuning {
 }
 
 impl FailedTuning {
+    /// Its case's label ([`case_label`]).
+    pub fn label(&self) -> String {
+        case_label(self.kind, &self.case)
+    }
+
     /// Each constraint the least-violating member breaks: its name, its value `g` (`≤ 0`
     /// is met) and, for an indicator's bound, the bound.
     pub fn broken(&self) -> Vec<(String, f64, Option<f64>)> {
@@ -440,9 +586,9 @@ impl Study {
             .map_or(0, |t| t.result.population.len())
     }
 
-    /// The tuning of `kind`.
-    pub fn tuning(&self, kind: ControllerKind) -> Option<&Tuning> {
-        self.tunings.iter().find(|t| t.kind == kind)
+    /// The tuning of the case `id` ([`Choice::id`]).
+    pub fn tuning(&self, id: &str) -> Option<&Tuning> {
+        self.tunings.iter().find(|t| t.case == id)
     }
 }
 
@@ -462,9 +608,10 @@ pub fn coverage(a: &[Vec<f64>], b: &[Vec<f64>]) -> f64 {
     covered as f64 / b.len() as f64
 }
 
-/// The scenario of a case: the base with the case's controller.
+/// The scenario of a case: its loop (the base's, or a `[compare.cases]` case's) with the
+/// case's controller, without `[compare]`.
 fn case_scenario(base: &Scenario, spec: &ControllerSpec, id: &str) -> Result<Scenario, InputError> {
-    base.with_controller(*spec).map_err(|e| {
+    base.without_compare().with_controller(*spec).map_err(|e| {
         InputError(format!(
             "compare: case {id}: {e}; leave the controller out with --controllers"
         ))
@@ -477,30 +624,62 @@ enum Engine {
     Half(Box<HalfCarSim>),
 }
 
-/// What every case's run shares: the scenario, its prepared car, the threads and the
-/// progress observer.
+impl Engine {
+    fn prepare(scenario: &Scenario) -> anyhow::Result<Self> {
+        Ok(match scenario.half_car() {
+            None => Self::Quarter(Box::new(scenario.simulator_with(true)?)),
+            Some(_) => Self::Half(Box::new(half_car::prepare(scenario, true)?)),
+        })
+    }
+}
+
+/// What every case's run shares: the scenario's prepared car (and each named case's), the
+/// threads and the progress observer.
 struct CaseRunner<'a> {
     base: &'a Scenario,
     engine: &'a Engine,
+    /// The prepared car of each `[compare.cases]` case run, by name.
+    named: Vec<(String, Engine)>,
     threads: usize,
     progress: &'a dyn Progress,
 }
 
-/// Simulate `spec` as case `id` and measure its frequency response (its time added to
-/// `freq_seconds`).
+impl CaseRunner<'_> {
+    /// The loop of `choice` and its prepared car (prepared on first use).
+    fn engine(&mut self, choice: &Choice) -> anyhow::Result<(&Scenario, &Engine)> {
+        let Choice::Named(name) = choice else {
+            return Ok((self.base, self.engine));
+        };
+        let scenario = choice.scenario(self.base);
+        let i = match self.named.iter().position(|(n, _)| n == name) {
+            Some(i) => i,
+            None => {
+                let e = Engine::prepare(scenario).map_err(|e| e.context(format!("case {name}")))?;
+                self.named.push((name.clone(), e));
+                self.named.len() - 1
+            }
+        };
+        Ok((scenario, &self.named[i].1))
+    }
+}
+
+/// Simulate `spec` as case `id` of `choice` and measure its frequency response (its time
+/// added to `freq_seconds`).
 fn run_case(
-    r: &CaseRunner,
+    r: &mut CaseRunner,
+    choice: &Choice,
     spec: &ControllerSpec,
-    id: &str,
     tuned: bool,
     freq_seconds: &mut f64,
 ) -> anyhow::Result<Case> {
-    let CaseRunner {
-        base,
-        engine,
-        threads,
-        progress,
-    } = *r;
+    let (threads, progress) = (r.threads, r.progress);
+    let id = if tuned {
+        format!("{}-tuned", choice.id())
+    } else {
+        choice.id().to_string()
+    };
+    let id = id.as_str();
+    let (base, engine) = r.engine(choice)?;
     let scenario = case_scenario(base, spec, id)?;
     let (run, warnings) = match engine {
         Engine::Quarter(sim) => {
@@ -538,17 +717,24 @@ fn run_case(
     *freq_seconds += t0.elapsed().as_secs_f64();
     Ok(Case {
         id: id.to_string(),
+        named: match choice {
+            Choice::Named(n) => Some(n.clone()),
+            Choice::Kind(_) => None,
+        },
         tuned,
+        scenario,
         warnings,
         run,
         response,
     })
 }
 
-/// Tune `kind` on `scenario` with the settings' budget: its tuning, or, when no member of
-/// the final population is feasible, its least-violating candidate.
-fn tune_kind(
+/// Tune the case `case` (of controller `kind` on `scenario`, its loop) with the settings'
+/// budget: its tuning, or, when no member of the final population is feasible, its
+/// least-violating candidate.
+fn tune_case(
     scenario: &Scenario,
+    case: &str,
     kind: ControllerKind,
     st: &Settings,
     progress: &dyn Progress,
@@ -561,7 +747,7 @@ fn tune_kind(
         .termination(Termination::generations(st.generations))
         .observer(&mut obs)
         .run()
-        .map_err(|e| InputError(format!("tune {}: {e}", kind.name())))?;
+        .map_err(|e| InputError(format!("tune {case}: {e}")))?;
     drop(obs);
     let objs = result.pareto_objectives();
     let Some(compromise) = decision::compromise(&objs) else {
@@ -571,8 +757,9 @@ fn tune_kind(
             .enumerate()
             .min_by(|a, b| a.1.violation.total_cmp(&b.1.violation).then(a.0.cmp(&b.0)))
             .map(|(_, m)| m.clone())
-            .ok_or_else(|| anyhow::anyhow!("tuning {}: an empty population", kind.name()))?;
+            .ok_or_else(|| anyhow::anyhow!("tuning {case}: an empty population"))?;
         return Ok(Err(FailedTuning {
+            case: case.to_string(),
             kind,
             spec: problem.spec(&least.x),
             problem,
@@ -582,6 +769,7 @@ fn tune_kind(
     };
     let tuned = problem.spec(&result.pareto[compromise].x);
     Ok(Ok(Tuning {
+        case: case.to_string(),
         kind,
         evaluation_seconds: result.evaluation_time.as_secs_f64(),
         problem,
@@ -602,27 +790,25 @@ pub fn run_study(
     let start = Instant::now();
     let st = settings;
     let mut timings = Timings::default();
-    let engine = match scenario.half_car() {
-        None => Engine::Quarter(Box::new(scenario.simulator_with(true)?)),
-        Some(_) => Engine::Half(Box::new(half_car::prepare(&scenario, true)?)),
-    };
+    let engine = Engine::prepare(&scenario)?;
     progress.note(&format!(
         "simulating {} with their scenario gains and measuring their frequency responses ({} frequencies)…",
-        st.kinds.iter().map(|k| k.name()).collect::<Vec<_>>().join(", "),
+        st.choices.iter().map(Choice::id).collect::<Vec<_>>().join(", "),
         scenario.frequency().frequencies().len()
     ));
     let t0 = Instant::now();
     let mut freq = 0.0;
     let mut cases = Vec::new();
-    let runner = CaseRunner {
+    let mut runner = CaseRunner {
         base: &scenario,
         engine: &engine,
+        named: Vec::new(),
         threads: st.threads,
         progress,
     };
-    for &kind in &st.kinds {
-        let spec = frequency::spec_for(&scenario, kind);
-        cases.push(run_case(&runner, &spec, kind.name(), false, &mut freq)?);
+    for choice in &st.choices {
+        let spec = choice.spec(&scenario);
+        cases.push(run_case(&mut runner, choice, &spec, false, &mut freq)?);
     }
     timings.simulate = t0.elapsed().as_secs_f64() - freq;
     progress.note(&format!("  {} s", secs(t0.elapsed().as_secs_f64())));
@@ -631,10 +817,14 @@ pub fn run_study(
     let mut failed = Vec::new();
     if st.tune {
         let t0 = Instant::now();
-        for &kind in st.kinds.iter().filter(|k| k.tunable().is_some()) {
+        for choice in &st.choices {
+            let kind = choice.kind(&scenario);
+            if kind.tunable().is_none() {
+                continue;
+            }
             progress.note(&format!(
                 "tuning {} on {}: {}, population {} × {} generations, seed {}, {} thread(s)…",
-                kind.name(),
+                choice.id(),
                 scenario.tuning().objectives().join(", "),
                 st.algorithm,
                 st.population.map_or_else(
@@ -648,7 +838,7 @@ pub fn run_study(
                 st.seed,
                 st.threads
             ));
-            match tune_kind(&scenario, kind, st, progress)? {
+            match tune_case(choice.scenario(&scenario), choice.id(), kind, st, progress)? {
                 Ok(t) => {
                     progress.note(&format!(
                         "  {} s ({} simulations); compromise {}",
@@ -664,7 +854,7 @@ pub fn run_study(
                         secs(f.seconds),
                         gains_text(&f.spec),
                         f.least_violating.violation,
-                        kind.name()
+                        choice.id()
                     ));
                     failed.push(f);
                 }
@@ -675,8 +865,12 @@ pub fn run_study(
         let t0 = Instant::now();
         let f0 = freq;
         for t in &tunings {
-            let id = format!("{}-tuned", t.kind.name());
-            cases.push(run_case(&runner, &t.tuned, &id, true, &mut freq)?);
+            let choice = st
+                .choices
+                .iter()
+                .find(|c| c.id() == t.case)
+                .ok_or_else(|| anyhow::anyhow!("tuning {}: not a case", t.case))?;
+            cases.push(run_case(&mut runner, choice, &t.tuned, true, &mut freq)?);
         }
         timings.simulate_tuned = t0.elapsed().as_secs_f64() - (freq - f0);
     }
@@ -691,7 +885,7 @@ pub fn run_study(
                 cases.len()
             ));
             let t0 = Instant::now();
-            let r = robustness_study(&scenario, &cases, n, st.threads, progress)?;
+            let r = robustness_study(&cases, n, st.threads, progress)?;
             timings.robustness = t0.elapsed().as_secs_f64();
             progress.note(&format!("  {} s", secs(timings.robustness)));
             Some(r)
@@ -736,7 +930,6 @@ fn compare_fronts(tunings: &mut [Tuning]) -> Fronts {
 /// Every case on the same `n` plants: one [`robustness::Study`] per case (a study draws
 /// sample `i` from the seed and `i` alone, so the plants are the same in each).
 fn robustness_study(
-    scenario: &Scenario,
     cases: &[Case],
     n: usize,
     threads: usize,
@@ -747,8 +940,7 @@ fn robustness_study(
     let mut parameters = Vec::new();
     let mut seed = 0;
     for c in cases {
-        let s = case_scenario(scenario, c.run.controller(), &c.id)?;
-        let study = robustness::Study::new(&s, &[c.kind()], None)?;
+        let study = robustness::Study::new(&c.scenario, &[c.kind()], None)?;
         let counter = Counter::new(progress, &format!("robustness of {}", c.id), n);
         let results = study.run(0..n, threads, &counter)?;
         if values.is_empty() {
@@ -779,8 +971,8 @@ pub struct Results<'a> {
     pub unset: &'a [String],
     /// The `--set` overrides.
     pub set: &'a [String],
-    /// The controllers compared.
-    pub controllers: Vec<&'static str>,
+    /// The cases compared (`--controllers`): kinds and `[compare.cases]` names.
+    pub controllers: Vec<&'a str>,
     /// Whether they were tuned.
     pub tune: bool,
     /// The tuning algorithm.
@@ -855,6 +1047,8 @@ pub struct CaseIndicators {
 /// A tuning in `results.json`.
 #[derive(Serialize)]
 pub struct TuningResult<'a> {
+    /// The case tuned (a kind's name, or a `[compare.cases]` case's).
+    pub case: &'a str,
     /// The kind tuned.
     pub controller: &'static str,
     /// The decision variables.
@@ -895,7 +1089,7 @@ pub struct FrontsResult<'a> {
     /// The common normalisation.
     pub normalization: NormalizationResult<'a>,
     /// The coverage matrix.
-    pub coverage: CoverageResult,
+    pub coverage: CoverageResult<'a>,
 }
 
 /// The common normalisation of the fronts.
@@ -911,11 +1105,11 @@ pub struct NormalizationResult<'a> {
 
 /// `C(A, B)` of every pair of fronts.
 #[derive(Serialize)]
-pub struct CoverageResult {
+pub struct CoverageResult<'a> {
     /// What the matrix holds.
     pub definition: &'static str,
-    /// The kinds, in the order of the rows and columns.
-    pub order: Vec<&'static str>,
+    /// The cases tuned, in the order of the rows and columns.
+    pub order: Vec<&'a str>,
     /// `matrix[a][b]` = C(A, B).
     pub matrix: Vec<Vec<f64>>,
 }
@@ -958,6 +1152,8 @@ pub struct RobustCase<'a> {
 /// A tuning without feasible gains in `results.json`.
 #[derive(Serialize)]
 pub struct FailedResult<'a> {
+    /// The case tuned.
+    pub case: &'a str,
     /// The kind.
     pub controller: &'static str,
     /// The decision variables.
@@ -1030,6 +1226,7 @@ pub fn results(study: &Study) -> Results<'_> {
         .map(|t| {
             let r = &t.result;
             TuningResult {
+                case: &t.case,
                 controller: t.kind.name(),
                 variables: t.problem.var_names(),
                 bounds: t.problem.bounds(),
@@ -1042,7 +1239,7 @@ pub fn results(study: &Study) -> Results<'_> {
                 compromise_index: t.compromise,
                 compromise_x: &r.pareto[t.compromise].x,
                 compromise_objectives: &r.pareto[t.compromise].objectives,
-                front_file: format!("front-{}.csv", t.kind.name()),
+                front_file: format!("front-{}.csv", t.case),
                 seconds: t.seconds,
                 evaluation_seconds: t.evaluation_seconds,
             }
@@ -1057,7 +1254,7 @@ pub fn results(study: &Study) -> Results<'_> {
         },
         coverage: CoverageResult {
             definition: "coverage[a][b] = C(A, B): the fraction of B's members weakly dominated by a member of A",
-            order: study.tunings.iter().map(|t| t.kind.name()).collect(),
+            order: study.tunings.iter().map(|t| t.case.as_str()).collect(),
             matrix: f.coverage.clone(),
         },
     });
@@ -1095,6 +1292,7 @@ pub fn results(study: &Study) -> Results<'_> {
         .map(|f| {
             let m = &f.least_violating;
             FailedResult {
+                case: &f.case,
                 controller: f.kind.name(),
                 variables: f.problem.var_names(),
                 least_violating: LeastViolating {
@@ -1121,7 +1319,7 @@ pub fn results(study: &Study) -> Results<'_> {
         scenario: s.file_name(),
         unset: &st.unset,
         set: &st.set,
-        controllers: st.kinds.iter().map(|k| k.name()).collect(),
+        controllers: st.choices.iter().map(Choice::id).collect(),
         tune: st.tune,
         algorithm: &st.algorithm,
         population: study.population(),
@@ -1188,7 +1386,7 @@ pub fn data_files(study: &Study) -> anyhow::Result<Vec<(String, Vec<u8>)>> {
     )?;
     for t in &study.tunings {
         put(
-            &format!("front-{}.csv", t.kind.name()),
+            &format!("front-{}.csv", t.case),
             front_table(t).to_csv().as_bytes(),
         )?;
     }
@@ -1215,8 +1413,7 @@ pub fn data_files(study: &Study) -> anyhow::Result<Vec<(String, Vec<u8>)>> {
         None => None,
     };
     for c in &study.cases {
-        let s = case_scenario(&study.scenario, c.run.controller(), &c.id)?;
-        let mut toml = s.to_toml();
+        let mut toml = c.scenario.to_toml();
         if let Some((given, name)) = &road {
             toml = toml.replacen(
                 &format!("path = {}", toml_string(given)),
@@ -1263,6 +1460,7 @@ mod tests {
             member(&[1.5], &[0.25, 2000.5, 17.0, 30.0, 0.125]),
         ];
         let t = Tuning {
+            case: kind.name().into(),
             kind,
             problem: TuningProblem::new(&Scenario::paper(), kind, 1).unwrap(),
             result: run_result(members),
@@ -1286,7 +1484,7 @@ mod tests {
         let args = Args {
             scenario: None,
             out: PathBuf::from("out dir"),
-            controllers: "lqr,smc".into(),
+            controllers: Some("lqr,smc".into()),
             tune: true,
             pop: Some(8),
             gen: Some(2),
@@ -1297,7 +1495,13 @@ mod tests {
             set: vec![],
         };
         let st = Settings::from_args(&args, &s).unwrap();
-        assert_eq!(st.kinds, [ControllerKind::Lqr, ControllerKind::Smc]);
+        assert_eq!(
+            st.choices,
+            [
+                Choice::Kind(ControllerKind::Lqr),
+                Choice::Kind(ControllerKind::Smc)
+            ]
+        );
         assert_eq!(
             st.command_line(),
             "ridelab compare --out 'out dir' --controllers lqr,smc --tune --pop 8 --gen 2 --seed 3"
@@ -1309,7 +1513,7 @@ mod tests {
         })
         .contains("--pop"));
         assert!(bad(Args {
-            controllers: "passive".into(),
+            controllers: Some("passive".into()),
             ..args.clone()
         })
         .contains("--tune"));
@@ -1319,7 +1523,7 @@ mod tests {
         })
         .contains("[uncertainty]"));
         assert!(bad(Args {
-            controllers: "smc,smc".into(),
+            controllers: Some("smc,smc".into()),
             ..args.clone()
         })
         .contains("twice"));

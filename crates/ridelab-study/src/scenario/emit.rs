@@ -36,15 +36,17 @@ fn floats(xs: &[f64]) -> String {
     )
 }
 
+/// The text, and the prefix of the table names written (`compare.cases.NAME.` for a
+/// case's tables).
 #[derive(Default)]
-struct Writer(String);
+struct Writer(String, String);
 
 impl Writer {
     fn table(&mut self, name: &str) {
         if !self.0.is_empty() {
             self.0.push('\n');
         }
-        self.0 += &format!("[{name}]\n");
+        self.0 += &format!("[{}{name}]\n", self.1);
     }
     fn key(&mut self, key: &str, value: String, comment: &str) {
         let line = format!("{key} = {value}");
@@ -104,21 +106,23 @@ fn half_car_keys(w: &mut Writer, p: &ridelab_model::HalfCarParams) {
     }
 }
 
+/// The units of [`VEHICLE_KEYS`].
+const VEHICLE_UNITS: [&str; 6] = [
+    raw::Kg::NAME,
+    raw::Kg::NAME,
+    raw::NPerM::NAME,
+    raw::NsPerM::NAME,
+    raw::NPerM::NAME,
+    raw::NsPerM::NAME,
+];
+
 pub(super) fn to_toml(s: &Scenario) -> String {
     let mut w = Writer::default();
     let v = super::vehicle_values(&s.vehicle);
-    let vehicle_units = [
-        raw::Kg::NAME,
-        raw::Kg::NAME,
-        raw::NPerM::NAME,
-        raw::NsPerM::NAME,
-        raw::NPerM::NAME,
-        raw::NsPerM::NAME,
-    ];
     w.table("vehicle");
     match &s.half {
         None => {
-            for ((key, x), unit) in VEHICLE_KEYS.iter().zip(v).zip(vehicle_units) {
+            for ((key, x), unit) in VEHICLE_KEYS.iter().zip(v).zip(VEHICLE_UNITS) {
                 w.num(key, x, unit);
             }
         }
@@ -204,102 +208,10 @@ pub(super) fn to_toml(s: &Scenario) -> String {
         }
     }
 
-    w.table("controller");
-    w.text("kind", s.controller.kind().name());
-    for (key, value) in s.controller.keys() {
-        match value {
-            KeyValue::Num(x, unit) => w.num(key, x, unit),
-            KeyValue::Text(t) => w.text(key, t),
-            KeyValue::Flag(b) => w.key(key, b.to_string(), ""),
-        }
-    }
-    let overrides = s.nominal_overrides();
-    if let Some(h) = &s.half {
-        if s.controller.kind() == super::ControllerKind::Lqr {
-            w.num(
-                "q_pitch_acceleration",
-                h.q_pitch_acceleration,
-                raw::PerPitchAcc2::NAME,
-            );
-        }
-        if s.controller.kind().uses_model() {
-            if h.nominal == h.car {
-                w.comment("the controller's model: [vehicle] (no [controller.nominal])");
-            } else {
-                w.table("controller.nominal");
-                half_car_keys(&mut w, &h.nominal);
-            }
-        }
-    } else if s.controller.kind().uses_model() {
-        if overrides.is_empty() {
-            w.comment("the controller's model: [vehicle] (no [controller.nominal])");
-        } else {
-            w.table("controller.nominal");
-            w.comment("the controller's model; keys not given follow [vehicle]");
-            for (i, key) in VEHICLE_KEYS.iter().enumerate() {
-                match overrides.iter().find(|(k, _)| k == key) {
-                    Some((_, x)) => w.num(key, *x, vehicle_units[i]),
-                    None => w.comment(&format!("{key} follows [vehicle]: {}", float(v[i]))),
-                }
-            }
-        }
-    }
-
-    w.table("actuator");
-    let a = &s.actuator;
-    w.text("kind", a.kind_name());
-    match a.kind {
-        ActuatorKind::Ideal => {}
-        ActuatorKind::FirstOrder { time_constant } => {
-            w.num("time_constant", time_constant, raw::Second::NAME);
-        }
-        ActuatorKind::SemiActive {
-            damping_min,
-            damping_max,
-        } => {
-            w.num("damping_min", damping_min, raw::NsPerM::NAME);
-            w.num("damping_max", damping_max, raw::NsPerM::NAME);
-        }
-    }
-    w.num("force_limit", a.force_limit, raw::Newton::NAME);
-    w.num("rate_limit", a.rate_limit, raw::NPerS::NAME);
-    w.int("delay_samples", a.delay_samples);
-
-    w.table("sensors");
-    let se = &s.sensors;
-    match (&s.car_sensors, &s.estimator) {
-        (Some(car), Some(est)) => {
-            let names: Vec<String> = car
-                .signals
-                .iter()
-                .map(|g| format!("\"{}\"", g.name()))
-                .collect();
-            let units: Vec<&str> = car.signals.iter().map(|g| g.unit()).collect();
-            let units = units.join(", ");
-            w.key("signals", format!("[{}]", names.join(", ")), "");
-            w.key("noise", floats(&car.noise), &units);
-            w.key("quantization", floats(&car.quantization), &units);
-            w.int("seed", se.seed);
-            w.table("estimator");
-            w.text("kind", "kalman");
-            w.num(
-                "road_intensity",
-                est.road_intensity,
-                raw::RoadIntensity::NAME,
-            );
-            w.key("noise", floats(&est.noise), &units);
-        }
-        _ => {
-            w.key("noise", floats(&se.noise), raw::StateUnits::NAME);
-            w.key(
-                "quantization",
-                floats(&se.quantization),
-                raw::StateUnits::NAME,
-            );
-            w.text("velocity", se.velocity.name());
-            w.int("seed", se.seed);
-        }
-    }
+    controller_tables(&mut w, s);
+    actuator_table(&mut w, s);
+    sensors_table(&mut w, s);
+    estimator_table(&mut w, s, false);
 
     w.table("simulation");
     w.num("duration", s.duration, raw::Second::NAME);
@@ -412,5 +324,153 @@ pub(super) fn to_toml(s: &Scenario) -> String {
     w.num("max", f.max, raw::Hertz::NAME);
     w.int("points", f.points);
     w.key("keep_disturbance", f.keep_disturbance.to_string(), "");
+    compare_tables(&mut w, s);
     w.0
+}
+
+/// `[estimator]`: the filter of a car's signals; with `always`, also `kind = "none"`
+/// when there is none (a case that replaces the table says so).
+fn estimator_table(w: &mut Writer, s: &Scenario, always: bool) {
+    match (&s.car_sensors, &s.estimator) {
+        (Some(car), Some(est)) => {
+            w.table("estimator");
+            w.text("kind", "kalman");
+            w.num(
+                "road_intensity",
+                est.road_intensity,
+                raw::RoadIntensity::NAME,
+            );
+            w.key("noise", floats(&est.noise), &signal_units(car));
+        }
+        _ if always => {
+            w.table("estimator");
+            w.text("kind", "none");
+        }
+        _ => {}
+    }
+}
+
+fn signal_units(car: &super::spec::CarSensorSpec) -> String {
+    let units: Vec<&str> = car.signals.iter().map(|g| g.unit()).collect();
+    units.join(", ")
+}
+
+/// `[controller]` and `[controller.nominal]`.
+fn controller_tables(w: &mut Writer, s: &Scenario) {
+    w.table("controller");
+    w.text("kind", s.controller.kind().name());
+    for (key, value) in s.controller.keys() {
+        match value {
+            KeyValue::Num(x, unit) => w.num(key, x, unit),
+            KeyValue::Text(t) => w.text(key, t),
+            KeyValue::Flag(b) => w.key(key, b.to_string(), ""),
+        }
+    }
+    let v = super::vehicle_values(&s.vehicle);
+    let overrides = s.nominal_overrides();
+    if let Some(h) = &s.half {
+        if s.controller.kind() == super::ControllerKind::Lqr {
+            w.num(
+                "q_pitch_acceleration",
+                h.q_pitch_acceleration,
+                raw::PerPitchAcc2::NAME,
+            );
+        }
+        if s.controller.kind().uses_model() {
+            if h.nominal == h.car {
+                w.comment("the controller's model: [vehicle] (no [controller.nominal])");
+            } else {
+                w.table("controller.nominal");
+                half_car_keys(w, &h.nominal);
+            }
+        }
+    } else if s.controller.kind().uses_model() {
+        if overrides.is_empty() {
+            w.comment("the controller's model: [vehicle] (no [controller.nominal])");
+        } else {
+            w.table("controller.nominal");
+            w.comment("the controller's model; keys not given follow [vehicle]");
+            for (i, key) in VEHICLE_KEYS.iter().enumerate() {
+                match overrides.iter().find(|(k, _)| k == key) {
+                    Some((_, x)) => w.num(key, *x, VEHICLE_UNITS[i]),
+                    None => w.comment(&format!("{key} follows [vehicle]: {}", float(v[i]))),
+                }
+            }
+        }
+    }
+}
+
+/// `[actuator]`.
+fn actuator_table(w: &mut Writer, s: &Scenario) {
+    w.table("actuator");
+    let a = &s.actuator;
+    w.text("kind", a.kind_name());
+    match a.kind {
+        ActuatorKind::Ideal => {}
+        ActuatorKind::FirstOrder { time_constant } => {
+            w.num("time_constant", time_constant, raw::Second::NAME);
+        }
+        ActuatorKind::SemiActive {
+            damping_min,
+            damping_max,
+        } => {
+            w.num("damping_min", damping_min, raw::NsPerM::NAME);
+            w.num("damping_max", damping_max, raw::NsPerM::NAME);
+        }
+    }
+    w.num("force_limit", a.force_limit, raw::Newton::NAME);
+    w.num("rate_limit", a.rate_limit, raw::NPerS::NAME);
+    w.int("delay_samples", a.delay_samples);
+}
+
+/// `[sensors]`.
+fn sensors_table(w: &mut Writer, s: &Scenario) {
+    w.table("sensors");
+    let se = &s.sensors;
+    match &s.car_sensors {
+        Some(car) => {
+            let names: Vec<String> = car
+                .signals
+                .iter()
+                .map(|g| format!("\"{}\"", g.name()))
+                .collect();
+            let units = signal_units(car);
+            w.key("signals", format!("[{}]", names.join(", ")), "");
+            w.key("noise", floats(&car.noise), &units);
+            w.key("quantization", floats(&car.quantization), &units);
+            w.int("seed", se.seed);
+        }
+        None => {
+            w.key("noise", floats(&se.noise), raw::StateUnits::NAME);
+            w.key(
+                "quantization",
+                floats(&se.quantization),
+                raw::StateUnits::NAME,
+            );
+            w.text("velocity", se.velocity.name());
+            w.int("seed", se.seed);
+        }
+    }
+}
+
+/// `[compare]`: its list, and each case's tables as the case's scenario resolved them.
+fn compare_tables(w: &mut Writer, s: &Scenario) {
+    let c = &s.compare;
+    if let Some(list) = &c.controllers {
+        w.table("compare");
+        let names: Vec<String> = list.iter().map(|n| string(n)).collect();
+        w.key("controllers", format!("[{}]", names.join(", ")), "");
+    }
+    for case in &c.cases {
+        w.1 = format!("compare.cases.{}.", case.name);
+        for t in &case.tables {
+            match *t {
+                "controller" => controller_tables(w, &case.scenario),
+                "actuator" => actuator_table(w, &case.scenario),
+                "sensors" => sensors_table(w, &case.scenario),
+                _ => estimator_table(w, &case.scenario, true),
+            }
+        }
+        w.1.clear();
+    }
 }

@@ -28,6 +28,8 @@
 //!                # [uncertainty.actuator] (time_constant), [uncertainty.disturbance]
 //!                # (amplitude, frequency): { uniform = [lo, hi] } | { normal = [mean, std] }
 //! [frequency]    # amplitude (m), min (Hz), max (Hz), points, keep_disturbance
+//! [compare]      # controllers = [kinds and case names]; [compare.cases.NAME] replaces
+//!                # controller, actuator, sensors, estimator (docs/model.md §18)
 //! ```
 //!
 //! Reading is strict: an unknown key, a wrong type, a non-finite or non-physical value, or
@@ -43,6 +45,7 @@
 //! | [`road`] | the road, stored once, and the csv road reader |
 //! | [`spec`] | the other validated tables |
 //! | `emit` | the resolved scenario as TOML ([`Scenario::to_toml`]) |
+//! | [`cases`] | `[compare]`'s cases, each a scenario with its own loop |
 
 use std::fmt;
 use std::path::{Path, PathBuf};
@@ -54,6 +57,7 @@ use ridelab_sim::{
     Simulator, Velocity,
 };
 
+pub mod cases;
 pub mod controller;
 mod emit;
 mod raw;
@@ -62,6 +66,7 @@ pub mod spec;
 pub mod tunable;
 mod validate;
 
+pub use cases::{CompareSpec, NamedCase};
 pub use controller::{
     ControllerKind, ControllerSpec, HosmcSpec, Kind, LqrSpec, PassiveSpec, ReferenceSpec,
     SkyhookSpec, SmcSpec, DEFAULT_BOUNDARY_LAYER,
@@ -168,6 +173,8 @@ pub struct Scenario {
     tuning: TuningSpec,
     uncertainty: UncertaintySpec,
     frequency: FrequencySpec,
+    /// `[compare]`'s list and cases (docs/model.md §18).
+    compare: CompareSpec,
 }
 
 /// Two scenarios are equal when they describe the same runs; where they were read from
@@ -189,6 +196,7 @@ impl PartialEq for Scenario {
             && self.tuning == o.tuning
             && self.uncertainty == o.uncertainty
             && self.frequency == o.frequency
+            && self.compare == o.compare
     }
 }
 
@@ -316,15 +324,28 @@ impl Scenario {
         for o in changes.set {
             raw::apply_override(&mut root, o)?;
         }
-        let mut s = validate::scenario(raw::read(root, &name)?, &name, dir)?;
+        let mut s = Self::build(root, &name, dir)?;
         s.text_name = (file != EMBEDDED).then(|| file.to_string());
+        Ok(s)
+    }
+
+    /// The tree `root` of `file` read, validated, and its `[compare]` cases built.
+    fn build(root: toml::Table, file: &str, dir: Option<&Path>) -> Result<Self, InputError> {
+        // the cases are built from the tree, after the scenario's own tables pass
+        let tree = root.contains_key("compare").then(|| root.clone());
+        let mut raw = raw::read(root, file)?;
+        let compare = raw.compare.take();
+        let mut s = validate::scenario(raw, file, dir)?;
+        if let (Some(tree), Some(c)) = (tree, compare) {
+            s.compare = cases::read(&tree, c, file, dir)?;
+        }
         Ok(s)
     }
 
     /// Parse scenario text; `file` names it in messages, `dir` resolves a csv road's
     /// relative path.
     pub fn parse(text: &str, file: &str, dir: Option<&Path>) -> Result<Self, InputError> {
-        validate::scenario(raw::read(raw::parse_toml(text, file)?, file)?, file, dir)
+        Self::build(raw::parse_toml(text, file)?, file, dir)
     }
 
     // -- getters ----------------------------------------------------------------------
@@ -443,6 +464,11 @@ impl Scenario {
         &self.uncertainty
     }
 
+    /// `[compare]`: compare's default list and its cases (docs/model.md §18).
+    pub fn compare(&self) -> &CompareSpec {
+        &self.compare
+    }
+
     /// `[frequency]` (docs/model.md §13).
     pub fn frequency(&self) -> &FrequencySpec {
         &self.frequency
@@ -478,6 +504,15 @@ impl Scenario {
             nominal,
             ..self.clone()
         })
+    }
+
+    /// The same scenario without `[compare]` (a case's file, which `ridelab simulate`
+    /// re-runs, has no cases of its own).
+    pub fn without_compare(&self) -> Self {
+        Self {
+            compare: CompareSpec::default(),
+            ..self.clone()
+        }
     }
 
     /// The same scenario sampled every `sample_time` (s); `duration` must stay a whole

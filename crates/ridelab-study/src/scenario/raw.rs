@@ -475,6 +475,25 @@ pub struct RawScenario {
     pub tuning: Option<RawTuning>,
     pub uncertainty: Option<RawUncertainty>,
     pub frequency: Option<RawFrequency>,
+    pub compare: Option<RawCompare>,
+}
+
+/// `[compare]` (read into cases by `super::cases`).
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields, default, expecting = "a table")]
+pub struct RawCompare {
+    pub controllers: Option<TextList>,
+    pub cases: Option<BTreeMap<String, RawCase>>,
+}
+
+/// `[compare.cases.NAME]`: the tables it replaces, each read with the case's scenario.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields, default, expecting = "a table")]
+pub struct RawCase {
+    pub controller: Option<Table>,
+    pub actuator: Option<Table>,
+    pub sensors: Option<Table>,
+    pub estimator: Option<Table>,
 }
 
 /// `[vehicle]` and `[controller.nominal]`.
@@ -940,9 +959,14 @@ impl de::Error for RawError {
         Self::Message(msg.to_string())
     }
     fn invalid_type(unexp: Unexpected<'_>, exp: &dyn de::Expected) -> Self {
+        // serde's maps (`[tuning.constraints]`, `[compare.cases]`) are TOML's tables
+        let expected = match exp.to_string() {
+            e if e == "a map" => "a table".to_string(),
+            e => e,
+        };
         Self::WrongType {
             found: type_name(&unexp),
-            expected: exp.to_string(),
+            expected,
         }
     }
     fn invalid_value(unexp: Unexpected<'_>, exp: &dyn de::Expected) -> Self {

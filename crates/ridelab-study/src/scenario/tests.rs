@@ -677,3 +677,86 @@ fn sensor_arrays_have_one_entry_per_signal() {
         "f.toml: [sensors] quantization: expected an array of 2 numbers, one per signal (m/s², m), found an array of 1"
     );
 }
+
+#[test]
+fn compare_cases_replace_whole_tables_and_keep_the_controllers_model() {
+    let base = "[controller]\nkind = \"lqr\"\nr = 1e-3\n[controller.nominal]\nsprung_mass = 2.5\n\
+                [actuator]\nkind = \"first_order\"\ntime_constant = 0.005\nforce_limit = 40.0\n";
+    let s = parse(&format!(
+        "{base}[compare]\ncontrollers = [\"sky\", \"lqr\", \"ideal-smc\"]\n\
+         [compare.cases.sky]\ncontroller = {{ kind = \"skyhook\", c_sky = 80.0 }}\n\
+         [compare.cases.ideal-smc.controller]\nkind = \"smc\"\n\
+         [compare.cases.ideal-smc.actuator]\nkind = \"ideal\"\n"
+    ));
+    let alone = parse(base);
+    let c = s.compare();
+    assert_eq!(
+        c.controllers.as_deref(),
+        Some(&["sky".to_string(), "lqr".into(), "ideal-smc".into()][..])
+    );
+    let names: Vec<&str> = c.cases.iter().map(|x| x.name.as_str()).collect();
+    assert_eq!(names, ["ideal-smc", "sky"]);
+    // the scenario itself is the file without [compare]
+    assert_eq!(s.without_compare(), alone);
+    // a controller without a model drops the scenario's; the actuator stays
+    let sky = c.case("sky").unwrap();
+    assert_eq!(sky.tables, ["controller"]);
+    assert_eq!(sky.scenario.controller().parameter("c_sky"), Some(80.0));
+    assert_eq!(sky.scenario.actuator(), alone.actuator());
+    assert_eq!(sky.scenario.nominal_vehicle(), *alone.vehicle());
+    assert_eq!(
+        *sky.scenario,
+        alone.with_controller(*sky.scenario.controller()).unwrap()
+    );
+    // one with a model inherits the scenario's [controller.nominal]
+    let smc = c.case("ideal-smc").unwrap();
+    assert_eq!(smc.tables, ["controller", "actuator"]);
+    assert_eq!(smc.scenario.nominal_vehicle().sprung_mass, 2.5);
+    assert_eq!(smc.scenario.actuator(), &ActuatorSpec::IDEAL);
+    assert_eq!(smc.scenario.vehicle(), alone.vehicle());
+    assert_eq!(smc.scenario.compare(), &CompareSpec::default());
+    round_trip(&s, None);
+}
+
+#[test]
+fn compare_cases_are_checked_as_scenarios_and_named_like_files() {
+    let case = |name: &str, body: &str| err(&format!("[compare.cases.{name}]\n{body}"));
+    let e = case("smc", "actuator = { kind = \"ideal\" }\n");
+    assert!(
+        e.contains("[compare.cases.smc]") && e.contains("controller kind"),
+        "{e}"
+    );
+    let e = case("Fast", "actuator = { kind = \"ideal\" }\n");
+    assert!(e.contains("lowercase"), "{e}");
+    let e = case("x-tuned", "actuator = { kind = \"ideal\" }\n");
+    assert!(e.contains("-tuned"), "{e}");
+    let e = case("x", "");
+    assert!(e.contains("at least one of the tables"), "{e}");
+    let e = case("x", "vehicle = { sprung_mass = 3.0 }\n");
+    assert!(
+        e.contains("[compare.cases.x]") && e.contains("`vehicle`"),
+        "{e}"
+    );
+    let e = case(
+        "x",
+        "actuator = { kind = \"ideal\", time_constant = 0.1 }\n",
+    );
+    assert!(
+        e.starts_with("s.toml [compare.cases.x]: [actuator] time_constant"),
+        "{e}"
+    );
+    let e = err("[compare]\ncontrollers = [\"lqr\", \"y\"]\n");
+    assert!(
+        e.contains("controllers[1]") && e.contains("`y`") && e.contains("(it has none)"),
+        "{e}"
+    );
+    let e = err("[compare]\ncontrollers = [\"lqr\", \"lqr\"]\n");
+    assert!(e.contains("twice"), "{e}");
+    let e = err("[compare]\ncontrollers = []\n");
+    assert!(e.contains("at least one"), "{e}");
+    let e = err("[compare]\ncases = 3\n");
+    assert_eq!(
+        e,
+        "s.toml: `compare.cases` must be a table, found an integer"
+    );
+}

@@ -278,6 +278,7 @@ pub(super) fn scenario(
         tuning,
         uncertainty,
         frequency,
+        compare: Default::default(),
     };
     // the estimator's design can fail (signals that do not see the state): before any run
     s.sensing = s.design_sensing()?;

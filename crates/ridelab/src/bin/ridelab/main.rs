@@ -301,9 +301,11 @@ struct CompareArgs {
     /// Output folder (created if missing).
     #[arg(long, value_name = "DIR")]
     out: PathBuf,
-    /// The controllers to compare, each with its scenario gains.
-    #[arg(long, value_name = "LIST", default_value = compare::DEFAULT_CONTROLLERS)]
-    controllers: String,
+    /// The controllers to compare, each with its scenario gains, and cases of the
+    /// scenario's [compare.cases] by name [default: its [compare] controllers, else
+    /// passive,skyhook,lqr,smc,hosmc and its cases].
+    #[arg(long, value_name = "LIST")]
+    controllers: Option<String>,
     /// Also tune every tunable controller (smc, hosmc, skyhook, lqr) on the scenario's
     /// [tuning] objectives, constraints and budget.
     #[arg(long)]
