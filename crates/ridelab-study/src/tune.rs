@@ -1395,6 +1395,7 @@ pub fn run(settings: &TuneSettings, progress: &dyn crate::Progress) -> anyhow::R
         for stale in [
             "pareto.csv",
             "compromise.json",
+            COMPROMISE_SCENARIO,
             "history.csv",
             "checkpoint.json",
         ] {
@@ -1518,11 +1519,14 @@ fn history_table(result: &RunResult) -> Table {
 fn write_results(r: &Results, out: &Path) -> anyhow::Result<()> {
     let compromise = serde_json::to_string_pretty(&r.compromise)? + "\n";
     let (pareto, history) = (r.pareto.to_csv(), r.history.to_csv());
-    let files = [
+    let mut files = vec![
         ("pareto.csv", pareto.as_bytes()),
         ("history.csv", history.as_bytes()),
         ("compromise.json", compromise.as_bytes()),
     ];
+    if let Some(text) = &r.scenario {
+        files.push((COMPROMISE_SCENARIO, text.as_bytes()));
+    }
     std::thread::scope(|s| {
         let writes: Vec<_> = files
             .iter()
@@ -1537,6 +1541,33 @@ fn write_results(r: &Results, out: &Path) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// The file of [`Results::scenario`].
+pub const COMPROMISE_SCENARIO: &str = "compromise.toml";
+
+/// `compromise.toml`: `scenario` with the compromise's controller `spec`, every default
+/// written out, a csv road named by its absolute path (the file is not beside the road).
+fn compromise_scenario(scenario: &Scenario, spec: &ControllerSpec) -> anyhow::Result<String> {
+    let s = scenario.with_controller(*spec)?;
+    let mut text = s.to_toml();
+    if let Some(src) = s.road_spec().csv_source() {
+        let abs = std::fs::canonicalize(&src.resolved).map_err(|e| {
+            anyhow::anyhow!("{}: cannot read the road file: {e}", src.resolved.display())
+        })?;
+        let quoted = |p: &str| toml::Value::String(p.to_string()).to_string();
+        text = text.replacen(
+            &format!("path = {}", quoted(&src.path)),
+            &format!("path = {}", quoted(&abs.display().to_string())),
+            1,
+        );
+    }
+    Ok(format!(
+        "# ridelab tune: {} with the gains of the compromise in compromise.json.\n\
+         # `ridelab simulate compromise.toml --out DIR` gives its indicators; `ridelab export\n\
+         # compromise.toml --out DIR` exports the controller.\n{text}",
+        scenario.file_name()
+    ))
+}
+
 /// What a finished run writes, in memory (the Python module's `TuneResult`).
 pub struct Results {
     /// `pareto.csv`: the final non-dominated set (see [`results`]).
@@ -1546,6 +1577,10 @@ pub struct Results {
     pub history: Table,
     /// `compromise.json`, with the warnings about the compromise.
     pub compromise: Compromise,
+    /// `compromise.toml`: the tuned scenario with the compromise's controller, which
+    /// `ridelab simulate` re-runs to its indicators (`None`: no controller, or no
+    /// compromise).
+    pub scenario: Option<String>,
 }
 
 /// `compromise.json`: what was optimised and how, the run's size and end, the front's
@@ -1766,6 +1801,7 @@ pub fn results(
     };
     let mut warnings = vec![];
     let mut chosen = None;
+    let mut scenario = None;
     if let Some(i) = pick {
         let m = &members[i];
         let variables: Entries<String, f64> =
@@ -1791,6 +1827,7 @@ pub fn results(
         let controller = match tp {
             Some(p) => {
                 let spec = p.spec(&m.x);
+                scenario = Some(compromise_scenario(p.scenario(), &spec)?);
                 units.gains(&spec);
                 let (run_warnings, lqr_gain) =
                     traced.expect("the compromise's run when there is a compromise")?;
@@ -1860,6 +1897,7 @@ pub fn results(
             warnings,
             units,
         },
+        scenario,
     })
 }
 

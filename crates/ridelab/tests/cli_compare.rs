@@ -195,6 +195,38 @@ fn the_report_shows_what_simulate_gives_on_the_written_scenarios() {
     assert_eq!(table[0][0], "case");
     assert_eq!(table.len(), cases.len() + 1);
     resimulated_bit_for_bit(&r.out, &results, &table[1..]);
+    // on the paper's objectives the report says which tuned cases ride worse than their
+    // scenario gains, and only those
+    let aw = |id: &str| {
+        cases.iter().find(|c| c["id"] == id).unwrap()["indicators"]["aw_rms"]
+            .as_f64()
+            .unwrap()
+    };
+    let worse: Vec<&str> = ids
+        .iter()
+        .filter_map(|id| id.strip_suffix("-tuned"))
+        .filter(|base| aw(&format!("{base}-tuned")) > aw(base))
+        .collect();
+    let finding = md
+        .lines()
+        .find(|l| l.contains("**Tuning cost comfort.**"))
+        .unwrap_or("");
+    assert_eq!(finding.is_empty(), worse.is_empty(), "{worse:?}: {finding}");
+    for base in &worse {
+        let label = cases
+            .iter()
+            .find(|c| c["id"] == format!("{base}-tuned"))
+            .unwrap()["label"]
+            .as_str()
+            .unwrap();
+        assert!(finding.contains(label), "{label}: {finding}");
+    }
+    if !worse.is_empty() {
+        assert!(
+            finding.contains("--set tuning.objectives=comfort"),
+            "{finding}"
+        );
+    }
     // the tuned cases run the compromise of their fronts
     for t in results["tunings"].as_array().unwrap() {
         let kind = t["controller"].as_str().unwrap();

@@ -122,6 +122,29 @@ fn writes_pareto_compromise_history_and_checkpoint() {
     assert!(hist.starts_with("generation,evaluations,front_size,n_feasible,hypervolume,elapsed_s"));
     assert_eq!(hist.lines().count(), 1 + 6);
     assert!(out.join("checkpoint.json").exists());
+    // compromise.toml is the scenario with the compromise's gains: simulate re-runs it to
+    // compromise.json's indicators and gains, bit for bit
+    let sim = d.path().join("sim");
+    let o = ridelab(&[
+        "simulate",
+        out.join("compromise.toml").to_str().unwrap(),
+        "--out",
+        sim.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let i: serde_json::Value = serde_json::from_str(&read(&sim.join("indicators.json"))).unwrap();
+    assert_eq!(i["gains"], c["gains"]);
+    // (the comfort indicators, not computed in this tuning, are null there)
+    let mine: Vec<_> = c["indicators"]
+        .as_object()
+        .unwrap()
+        .iter()
+        .filter(|(_, v)| !v.is_null())
+        .collect();
+    assert!(mine.len() >= 14, "{mine:?}");
+    for (key, v) in mine {
+        assert_eq!(v, &i[key], "{key}");
+    }
 }
 
 #[test]

@@ -173,6 +173,57 @@ fn ranked<'a>(cases: &'a [Case], key: &str) -> Vec<(&'a Case, f64)> {
     v
 }
 
+/// The tuned cases that ride worse (`aw_rms`) than their case with the scenario gains,
+/// `(tuned, untuned aw_rms, tuned aw_rms)`, in the cases' order.
+fn comfort_losses(study: &Study) -> Vec<(&Case, f64, f64)> {
+    study
+        .cases
+        .iter()
+        .filter(|c| c.tuned)
+        .filter_map(|t| {
+            let before = study.case(t.choice_id())?.run.get("aw_rms")?;
+            let after = t.run.get("aw_rms")?;
+            (after > before).then_some((t, before, after))
+        })
+        .collect()
+}
+
+/// What [`comfort_losses`] means for a tuning that did not minimise a comfort indicator,
+/// and the preset that does.
+fn comfort_lost(study: &Study) -> Option<String> {
+    let objectives = study.scenario.tuning().objectives();
+    let comfort = ["aw_rms", "vdv", "mtvv", "rci"];
+    if objectives.iter().any(|o| comfort.contains(o)) {
+        return None;
+    }
+    let lost = comfort_losses(study);
+    if lost.is_empty() {
+        return None;
+    }
+    let items: Vec<String> = lost
+        .iter()
+        .map(|(t, before, after)| {
+            format!(
+                "{} (`aw_rms` {} against {} m/s²)",
+                t.label(),
+                sig(*after, 3),
+                sig(*before, 3)
+            )
+        })
+        .collect();
+    Some(format!(
+        "{} {} worse than with the scenario gains: the objectives ({}) minimise no comfort indicator{}. For a comfort-first tuning use the preset `[tuning] objectives = \"comfort\"` (`aw_rms`, `rhi`, `max_suspension_travel`; docs/model.md §12), e.g. `--set tuning.objectives=comfort`.",
+        and_list(&items),
+        if lost.len() == 1 { "rides" } else { "ride" },
+        objectives.join(", "),
+        if objectives.iter().any(|o| *o == "psi2" || *o == "psi4") {
+            ", and ψ2 and ψ4 reward a small, smooth force, which a softer controller gives"
+        } else {
+            ""
+        }
+    ))
+}
+
 /// `A 0.12 < B 0.34 < …` with `digits` significant digits.
 fn ranking_text(r: &[(&Case, f64)], scale: f64, digits: usize) -> String {
     r.iter()
@@ -249,6 +300,9 @@ fn findings(c: &Ctx, b: &mut Vec<Block>) {
     ));
     if let Some(text) = fronts_verdict(study) {
         f.push(format!("**Tuned fronts.** {text}"));
+    }
+    if let Some(text) = comfort_lost(study) {
+        f.push(format!("**Tuning cost comfort.** {text}"));
     }
     for failed in &study.failed {
         f.push(format!(

@@ -74,8 +74,8 @@ pub use controller::{
 pub use road::{CsvSource, RoadSpec};
 pub use spec::{
     ActuatorKind, ActuatorSpec, CarSensorSpec, Distribution, Domain, EstimatorSpec, FrequencySpec,
-    ParamKey, SensorSpec, TuningSpec, UncertaintySpec, VelocitySource, INDICATOR_NAMES,
-    PAPER_OBJECTIVES,
+    ParamKey, SensorSpec, TuningSpec, UncertaintySpec, VelocitySource, COMFORT_OBJECTIVES,
+    INDICATOR_NAMES, PAPER_OBJECTIVES,
 };
 pub use tunable::{tunable_kinds, tunable_names, Scale, Tunable, TunedParameter, Variable};
 

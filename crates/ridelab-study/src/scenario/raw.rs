@@ -413,6 +413,35 @@ impl<'de> Deserialize<'de> for TextList {
     }
 }
 
+/// `[tuning] objectives`: a preset's name or an array of indicator names.
+#[derive(Clone, Debug)]
+pub enum Objectives {
+    /// `"paper"` or `"comfort"`.
+    Preset(String),
+    /// The indicators.
+    List(Vec<String>),
+}
+
+impl<'de> Deserialize<'de> for Objectives {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = Objectives;
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str("\"paper\", \"comfort\" or an array of indicator names")
+            }
+            fn visit_str<E: de::Error>(self, v: &str) -> Result<Objectives, E> {
+                Ok(Objectives::Preset(v.to_string()))
+            }
+            fn visit_seq<A: de::SeqAccess<'de>>(self, seq: A) -> Result<Objectives, A::Error> {
+                TextList::deserialize(de::value::SeqAccessDeserializer::new(seq))
+                    .map(|l| Objectives::List(l.0))
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
 // ---------------------------------------------------------------------------------------
 // Name sets.
 
@@ -793,7 +822,7 @@ pub struct RawTuning {
     pub stability_constraint: Option<Flag>,
     pub disturbance_bound: Option<Num<Newton>>,
     pub algorithm: Option<Choice<Algorithms>>,
-    pub objectives: Option<TextList>,
+    pub objectives: Option<Objectives>,
     /// `[tuning.bounds]`: bounds of tuned parameters and per-kind tables, read key by key
     /// against the tunable kinds (`validate::tuning`).
     pub bounds: Option<Table>,

@@ -547,6 +547,11 @@ pub const INDICATOR_NAMES: &[&str] = &ridelab_sim::Indicators::NAMES;
 /// The paper's objectives (docs/model.md §6), the default of `[tuning] objectives`.
 pub const PAPER_OBJECTIVES: &[&str] = &["psi1", "psi2", "psi3", "psi4", "psi5"];
 
+/// `[tuning] objectives = "comfort"` (docs/model.md §12): the suspension's classic
+/// trade-off — ride comfort (ISO 2631 `aw_rms`), road holding (`rhi`) and rattle space
+/// (`max_suspension_travel`) — with no reward for low control effort.
+pub const COMFORT_OBJECTIVES: &[&str] = &["aw_rms", "rhi", "max_suspension_travel"];
+
 /// `[tuning]` (docs/model.md §6, §12).
 #[derive(Clone, Debug, PartialEq)]
 pub struct TuningSpec {

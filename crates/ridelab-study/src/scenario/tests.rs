@@ -760,3 +760,32 @@ fn compare_cases_are_checked_as_scenarios_and_named_like_files() {
         "s.toml: `compare.cases` must be a table, found an integer"
     );
 }
+
+#[test]
+fn objective_presets_name_the_paper_and_the_comfort_sets() {
+    let s = parse("[tuning]\nobjectives = \"comfort\"\n");
+    assert_eq!(
+        s.tuning().objectives(),
+        ["aw_rms", "rhi", "max_suspension_travel"]
+    );
+    round_trip(&s, None);
+    let p = parse("[tuning]\nobjectives = \"paper\"\n");
+    assert_eq!(p.tuning().objectives(), PAPER_OBJECTIVES);
+    assert_eq!(p, Scenario::paper());
+    // the half car has the same three indicators
+    let h = parse("[vehicle]\nmodel = \"half_car\"\n[tuning]\nobjectives = \"comfort\"\n");
+    assert_eq!(h.tuning().objectives(), COMFORT_OBJECTIVES);
+    let e = err("[tuning]\nobjectives = \"comfy\"\n");
+    assert!(
+        e.starts_with("s.toml: [tuning] objectives: unknown preset \"comfy\"")
+            && e.contains("\"comfort\" (aw_rms, rhi, max_suspension_travel)"),
+        "{e}"
+    );
+    let e = err("[tuning]\nobjectives = 3\n");
+    assert!(
+        e.contains("\"paper\", \"comfort\" or an array of indicator names"),
+        "{e}"
+    );
+    let e = err("[tuning]\nobjectives = [\"aw_rms\", 3]\n");
+    assert!(e.contains("objectives[1]"), "{e}");
+}

@@ -930,7 +930,20 @@ fn tuning(
     };
     let objectives = match r.objectives {
         None => PAPER_OBJECTIVES.to_vec(),
-        Some(raw::TextList(names)) => {
+        Some(raw::Objectives::Preset(p)) => match p.as_str() {
+            "paper" => PAPER_OBJECTIVES.to_vec(),
+            "comfort" => spec::COMFORT_OBJECTIVES.to_vec(),
+            _ => {
+                return Err(ctx.err(
+                    "objectives",
+                    format!(
+                        "unknown preset \"{p}\"; expected \"paper\" (psi1 … psi5), \"comfort\" ({}) or an array of indicator names",
+                        spec::COMFORT_OBJECTIVES.join(", ")
+                    ),
+                ))
+            }
+        },
+        Some(raw::Objectives::List(names)) => {
             if names.is_empty() {
                 return Err(ctx.err("objectives", "expected at least one indicator to minimise"));
             }

@@ -120,7 +120,8 @@ enum Command {
         set: Vec<String>,
     },
     /// Tune a controller's gains on psi1..psi5 (or run a test problem): writes
-    /// DIR/pareto.csv, DIR/compromise.json, DIR/history.csv and a checkpoint.
+    /// DIR/pareto.csv, DIR/compromise.json, DIR/compromise.toml, DIR/history.csv and a
+    /// checkpoint.
     Tune {
         /// Scenario file (TOML); without it, the embedded paper scenario.
         scenario: Option<PathBuf>,
