@@ -320,11 +320,15 @@ fn every_figure_is_valid_svg_referenced_and_inlined() {
 /// box, no texts overlap, no legend covers data. Skipped (with a note) without Chromium.
 #[test]
 fn report_texts_fit_in_chromium() {
-    let r = small();
+    texts_fit_in_chromium(&small().out);
+}
+
+/// `scripts/check-report.sh` passes on the report in `out` (skipped without Chromium).
+fn texts_fit_in_chromium(out: &Path) {
     let o = Command::new("bash")
         .arg(repo("scripts/check-report.sh"))
         .arg("--no-install")
-        .arg(&r.out)
+        .arg(out)
         .output()
         .expect("bash runs");
     match o.status.code() {
@@ -666,6 +670,8 @@ fn one_report_compares_the_car_on_an_actuator_and_on_a_semi_active_damper() {
     );
     let md = read(&out.join("report.md"));
     resimulated_bit_for_bit(&out, &results, &table_after(&md, "## Indicators")[1..]);
+    // two objectives: the fronts' scatter matrix has a name and three ranges per axis
+    texts_fit_in_chromium(&out);
     // the case is the shipped semi-active car: its run is that file's, bit for bit
     let alone = dir.path().join("alone");
     let o = ridelab(&[

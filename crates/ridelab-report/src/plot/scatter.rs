@@ -213,11 +213,20 @@ impl ScatterMatrix {
     fn diagonal(&self, over: &mut Svg, (x, y, w, h): (f64, f64, f64, f64), d: usize) {
         over.rect((x, y, w, h), Some((Color(245, 245, 245), 1.0)), None, None);
         let name = super::wrap2(&self.names[d], w - 10.0, 14.0);
-        let lines = name.len() + self.clouds.len();
-        let mut cy = y + h / 2.0 - 0.5 * (lines as f64 - 1.0) * LINE * 13.0;
+        // centre to centre: a name line to the next 14·LINE, the name to the first range
+        // (14 px over 11 px text, whose boxes reach 1.16× their size) 13.5·LINE, a range
+        // to the next 12·LINE; the block centred in the cell
+        let (name_step, first_step, range_step) = (LINE * 14.0, LINE * 13.5, LINE * 12.0);
+        let height = (name.len() as f64 - 1.0) * name_step
+            + if self.clouds.is_empty() {
+                0.0
+            } else {
+                first_step + (self.clouds.len() as f64 - 1.0) * range_step
+            };
+        let mut cy = y + h / 2.0 - height / 2.0;
         for (k, part) in name.iter().enumerate() {
             if k > 0 {
-                cy += LINE * 14.0;
+                cy += name_step;
             }
             let nsize = fit(part, 14.0, w - 10.0, false);
             over.text(
@@ -230,14 +239,14 @@ impl ScatterMatrix {
                 false,
             );
         }
-        for c in &self.clouds {
+        for (i, c) in self.clouds.iter().enumerate() {
             let lo = c.points.iter().map(|p| p[d]).fold(f64::INFINITY, f64::min);
             let hi = c
                 .points
                 .iter()
                 .map(|p| p[d])
                 .fold(f64::NEG_INFINITY, f64::max);
-            cy += LINE * 12.0;
+            cy += if i == 0 { first_step } else { range_step };
             let text = if self.clouds.len() == 1 {
                 format!("{}: {} … {}", c.label, short(lo, 4), short(hi, 4))
             } else {
