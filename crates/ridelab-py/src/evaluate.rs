@@ -31,6 +31,8 @@ use crate::{input_err, message, threads_or_all, ScenarioError};
 #[pyclass(module = "ridelab", frozen)]
 pub struct Evaluator {
     problem: TuningProblem,
+    /// The scenario with its objectives and constraints written in (the problem's).
+    scenario: Scenario,
     names: Vec<String>,
     /// The problem's variable index of each name.
     columns: Vec<usize>,
@@ -337,10 +339,11 @@ impl Evaluator {
         self.columns.iter().map(|&c| b[c]).collect()
     }
 
-    /// The scenario with the evaluator's objectives and constraints written in.
+    /// The scenario with the evaluator's objectives, constraints and stability
+    /// constraint written in: ``Evaluator(e.scenario, e.names)`` evaluates the same.
     #[getter]
-    fn scenario(&self) -> String {
-        self.problem.scenario().to_toml()
+    fn scenario(&self) -> Scenario {
+        self.scenario.clone()
     }
 
     /// ``Evaluator(hosmc on FILE: [k1, k2] -> [psi1, …], constraints [...])``.
@@ -424,15 +427,15 @@ impl Evaluator {
                 more.push(format!("tuning.bounds.{}=[1e-300, 1e300]", p.name));
             }
         }
-        let mut s = if more.is_empty() {
+        if let Some(on) = stability_constraint {
+            more.push(format!("tuning.stability_constraint={on}"));
+        }
+        let written = if more.is_empty() {
             scenario.clone()
         } else {
             scenario.with_overrides(&more).map_err(input_err)?
-        }
-        .inner;
-        if let Some(on) = stability_constraint {
-            s = s.with_stability_constraint(on);
-        }
+        };
+        let s = written.inner.clone();
         let problem = TuningProblem::new(&s, kind, threads_or_all(threads)?).map_err(input_err)?;
         let vars = problem.var_names();
         let columns = plain
@@ -454,6 +457,7 @@ impl Evaluator {
             objective_names: problem.obj_names(),
             constraint_names,
             problem,
+            scenario: written,
             names: plain,
             columns,
             fill,
@@ -475,12 +479,15 @@ impl Evaluator {
 /// Returns an m × p float64 array; a row is NaN when its candidate could not be
 /// simulated (gains the controller refuses, or a loop that diverged, docs/model.md §3).
 /// With ``reasons=True`` returns ``(array, reasons)``, ``reasons[i]`` the CLI's message
-/// for row i or None. ``Evaluator(...).evaluate(values)`` also gives constraints.
+/// for row i or None. ``scenario`` may also be a sequence of k scenarios (a grid built
+/// with ``replace``, as ``ridelab.dask.evaluate`` takes), each evaluated on every row:
+/// then a k × m × p array (and k lists of reasons). ``Evaluator(...).evaluate(values)``
+/// also gives constraints.
 #[pyfunction]
 #[pyo3(signature = (scenario, names, values, objectives=None, *, threads=None, reasons=false))]
 pub fn evaluate<'py>(
     py: Python<'py>,
-    scenario: &Scenario,
+    scenario: Bound<'py, PyAny>,
     names: Vec<String>,
     values: Bound<'py, PyAny>,
     objectives: Option<Bound<'py, PyAny>>,
@@ -488,11 +495,75 @@ pub fn evaluate<'py>(
     reasons: bool,
 ) -> PyResult<Bound<'py, PyAny>> {
     let objectives = crate::names_arg(objectives.as_ref(), "objectives")?;
-    let e = Evaluator::build(py, scenario, names, objectives, None, None, threads)?;
-    if reasons {
-        let r = e.evaluate(py, values)?;
-        Ok((r.f, r.reasons).into_pyobject(py)?.into_any())
-    } else {
-        e.__call__(py, values)
+    let one = |s: &Scenario| -> PyResult<(Bound<'py, PyAny>, Py<PyAny>)> {
+        let e = Evaluator::build(
+            py,
+            s,
+            names.clone(),
+            objectives.clone(),
+            None,
+            None,
+            threads,
+        )?;
+        if reasons {
+            let r = e.evaluate(py, values.clone())?;
+            Ok((r.f.into_bound(py), r.reasons.into()))
+        } else {
+            Ok((e.__call__(py, values.clone())?, py.None()))
+        }
+    };
+    if let Ok(s) = scenario.cast::<Scenario>() {
+        let (f, why) = one(&s.get().clone())?;
+        return Ok(if reasons {
+            (f, why).into_pyobject(py)?.into_any()
+        } else {
+            f
+        });
     }
+    let expected = || {
+        pyo3::exceptions::PyTypeError::new_err(format!(
+            "scenario: expected a Scenario or a sequence of Scenarios, found {}",
+            scenario
+                .get_type()
+                .name()
+                .map(|n| n.to_string())
+                .unwrap_or_default()
+        ))
+    };
+    if scenario.is_instance_of::<pyo3::types::PyString>() {
+        return Err(expected());
+    }
+    let items = scenario.try_iter().map_err(|_| expected())?;
+    let mut fs = Vec::new();
+    let mut whys = Vec::new();
+    for (i, item) in items.enumerate() {
+        let item = item?;
+        let s = item.cast::<Scenario>().map_err(|_| {
+            pyo3::exceptions::PyTypeError::new_err(format!(
+                "scenario[{i}]: expected a Scenario, found {}",
+                item.get_type()
+                    .name()
+                    .map(|n| n.to_string())
+                    .unwrap_or_default()
+            ))
+        })?;
+        let (f, why) = one(&s.get().clone())?;
+        fs.push(f);
+        whys.push(why);
+    }
+    if fs.is_empty() {
+        return Err(pyo3::exceptions::PyValueError::new_err(
+            "scenario: expected at least one Scenario",
+        ));
+    }
+    let stacked = py
+        .import("numpy")?
+        .call_method1("stack", (PyList::new(py, fs)?,))?;
+    Ok(if reasons {
+        (stacked, PyList::new(py, whys)?)
+            .into_pyobject(py)?
+            .into_any()
+    } else {
+        stacked
+    })
 }

@@ -119,16 +119,21 @@ impl Scenario {
     /// A scenario from a dict of tables, as a TOML file would hold them, e.g.
     /// ``{"controller": {"kind": "smc", "k": 0.8}, "simulation": {"duration": 5.0}}``;
     /// missing tables and keys take the paper's defaults. Messages name the source
-    /// ``<dict>``; a csv road's relative path is taken from the working directory.
+    /// ``<dict>``; a csv road's relative path is taken from the working directory of this
+    /// call, once: the scenario and its copies (``replace``, pickles) keep reading that file
+    /// when the working directory changes.
     #[staticmethod]
     fn from_dict(d: &Bound<'_, PyDict>) -> PyResult<Self> {
         let table = py_dict_to_toml(d, "")?;
         let text =
             toml::to_string(&table).map_err(|e| ScenarioError::new_err(format!("<dict>: {e}")))?;
+        let dir = std::env::current_dir().map_err(|e| {
+            ScenarioError::new_err(format!("<dict>: cannot read the working directory: {e}"))
+        })?;
         let origin = Origin::Text {
             text,
             name: DICT.into(),
-            dir: None,
+            dir: Some(dir),
         };
         Self::build(origin, vec![]).map_err(input_err)
     }

@@ -142,16 +142,98 @@ impl TuneResult {
     }
 }
 
+/// Each generation: Ctrl-C (and any other signal handler) and the `progress` callable,
+/// with the GIL; the first error stops the run and is raised.
+struct PyObserver {
+    progress: Option<Py<PyAny>>,
+    generations: u64,
+    error: Option<PyErr>,
+}
+
+impl ridelab_moga::Observer for PyObserver {
+    fn on_generation(&mut self, view: &ridelab_moga::GenerationView<'_>) -> ridelab_moga::Flow {
+        let r = Python::attach(|py| -> PyResult<()> {
+            py.check_signals()?;
+            if let Some(f) = &self.progress {
+                f.call1(py, (view.generation(), self.generations))?;
+            }
+            Ok(())
+        });
+        match r {
+            Ok(()) => ridelab_moga::Flow::Continue,
+            Err(e) => {
+                self.error = Some(e);
+                ridelab_moga::Flow::Stop
+            }
+        }
+    }
+}
+
+/// The `TABLE.KEY=VALUE` overrides of `tune`'s ``objectives``, ``constraints`` and
+/// ``bounds`` (of `kind`'s parameters).
+fn tuning_overrides(
+    kind: ControllerKind,
+    objectives: Option<&Bound<'_, PyAny>>,
+    constraints: Option<&Bound<'_, PyDict>>,
+    bounds: Option<&Bound<'_, PyDict>>,
+) -> PyResult<Vec<String>> {
+    let mut out = Vec::new();
+    if let Some(o) = objectives {
+        if !o.is_instance_of::<pyo3::types::PyString>()
+            && !o.is_instance_of::<pyo3::types::PyList>()
+            && !o.is_instance_of::<pyo3::types::PyTuple>()
+        {
+            return Err(pyo3::exceptions::PyTypeError::new_err(format!(
+                "objectives: expected \"paper\", \"comfort\" or a list of indicator names, found {}",
+                o.get_type().name()?
+            )));
+        }
+        out.push(crate::scenario::override_string("tuning.objectives", o)?);
+    }
+    for (k, v) in constraints.into_iter().flat_map(|d| d.iter()) {
+        let name: String = k.extract().map_err(|_| {
+            pyo3::exceptions::PyTypeError::new_err("constraints: expected {indicator: upper bound}")
+        })?;
+        out.push(crate::scenario::override_string(
+            &format!("tuning.constraints.{name}"),
+            &v,
+        )?);
+    }
+    for (k, v) in bounds.into_iter().flat_map(|d| d.iter()) {
+        let name: String = k.extract().map_err(|_| {
+            pyo3::exceptions::PyTypeError::new_err("bounds: expected {parameter: (lower, upper)}")
+        })?;
+        let pair: (f64, f64) = v.extract().map_err(|_| {
+            pyo3::exceptions::PyTypeError::new_err(format!(
+                "bounds[{name:?}]: expected (lower, upper), two numbers"
+            ))
+        })?;
+        out.push(format!(
+            "tuning.bounds.{}.{name}=[{:?}, {:?}]",
+            kind.name(),
+            pair.0,
+            pair.1
+        ));
+    }
+    Ok(out)
+}
+
 /// Tune a controller's parameters: ``ridelab tune`` in memory (docs/model.md §6, §12).
 ///
 /// ``controller`` is smc, hosmc, skyhook or lqr (default: the scenario's kind); ``pop``,
 /// ``gen``, ``seed`` and ``algorithm`` (nsga2, nsga3, gamultiobj) default to the
 /// scenario's ``[tuning]`` (100, 100, 1, nsga2); ``threads`` to all cores (the result does
-/// not depend on it); ``stability_constraint`` is ``--stability-constraint``. The same
-/// arguments give the same front, compromise and history as ``ridelab tune`` bit for bit
-/// (all but the wall times). The GIL is released while it runs.
+/// not depend on it); ``stability_constraint`` is ``--stability-constraint``.
+/// ``objectives`` (``"paper"``, ``"comfort"`` or a list of indicator names),
+/// ``constraints`` (``{indicator: upper bound}``, added to the scenario's) and ``bounds``
+/// (``{parameter: (lower, upper)}`` of the tuned kind) change the scenario's ``[tuning]``
+/// as its keys would; ``max_evals`` and ``max_time`` (s) also stop the run (``--max-evals``,
+/// ``--max-time``). ``progress(generation, generations)`` is called after each generation.
+/// The same arguments give the same front, compromise and history as ``ridelab tune`` bit
+/// for bit (all but the wall times). The GIL is released while it runs; Ctrl-C stops it
+/// within a generation with ``KeyboardInterrupt``.
 #[pyfunction]
-#[pyo3(signature = (scenario, controller=None, *, pop=None, gen=None, seed=None, threads=None, algorithm=None, stability_constraint=false))]
+#[pyo3(signature = (scenario, controller=None, *, pop=None, gen=None, seed=None, threads=None, algorithm=None, stability_constraint=false, objectives=None, constraints=None, bounds=None, max_evals=None, max_time=None, progress=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn tune(
     py: Python<'_>,
@@ -163,6 +245,12 @@ pub fn tune(
     threads: Option<i64>,
     algorithm: Option<&str>,
     stability_constraint: bool,
+    objectives: Option<&Bound<'_, PyAny>>,
+    constraints: Option<&Bound<'_, PyDict>>,
+    bounds: Option<&Bound<'_, PyDict>>,
+    max_evals: Option<u64>,
+    max_time: Option<f64>,
+    progress: Option<Py<PyAny>>,
 ) -> PyResult<TuneResult> {
     let expected = ridelab_study::scenario::tunable_names();
     let kind = match controller {
@@ -177,25 +265,65 @@ pub fn tune(
             kind.name()
         )));
     }
-    let mut s = scenario.inner.clone();
+    let changes = tuning_overrides(kind, objectives, constraints, bounds)?;
+    let mut s = if changes.is_empty() {
+        scenario.inner.clone()
+    } else {
+        scenario
+            .with_overrides(&changes)
+            .map_err(|e| {
+                ScenarioError::new_err(format!("tune(objectives, constraints, bounds): {}", e.0))
+            })?
+            .inner
+    };
     if stability_constraint {
         s = s.with_stability_constraint(true);
+    }
+    if let Some(p) = &progress {
+        if !p.bind(py).is_callable() {
+            return Err(pyo3::exceptions::PyTypeError::new_err(
+                "progress: expected a callable progress(generation, generations)",
+            ));
+        }
+    }
+    if max_evals == Some(0) {
+        return Err(ScenarioError::new_err(
+            "max_evals: expected at least 1 evaluation",
+        ));
+    }
+    if let Some(t) = max_time {
+        core::max_time(t).map_err(|_| {
+            ScenarioError::new_err(format!(
+                "max_time: expected seconds > 0 and at most {:e}, found {t}",
+                core::MAX_TIME_S
+            ))
+        })?;
     }
     let budget = Budget::resolve(s.tuning(), algorithm, pop, gen, seed).map_err(input_err)?;
     // the scenario's warnings, as `ridelab tune` prints them before it runs
     crate::emit_warnings(py, &ridelab_study::warnings::scenario(&s))?;
     let threads = threads_or_all(threads)?;
+    let mut observer = PyObserver {
+        progress,
+        generations: budget.generations,
+        error: None,
+    };
+    let search = core::Search {
+        algorithm: budget.algorithm.clone(),
+        population: budget.population,
+        generations: budget.generations,
+        max_evaluations: max_evals,
+        max_time,
+        hv_stall: None,
+        seed: budget.seed,
+    };
+    let run = py.detach(|| core::tune_search(&s, kind, &search, threads, Some(&mut observer)));
+    if let Some(e) = observer.error.take() {
+        return Err(e);
+    }
     let (var_names, obj_names, files) = py
         .detach(|| {
-            let (problem, result) = core::tune_in_memory(
-                &s,
-                kind,
-                &budget.algorithm,
-                budget.population,
-                budget.generations,
-                budget.seed,
-                threads,
-            )?;
+            let (problem, result) = run?;
             use ridelab_moga::Problem;
             let names = (problem.var_names(), problem.obj_names());
             let target = Target::Controller(Box::new(problem));

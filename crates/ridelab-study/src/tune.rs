@@ -1062,6 +1062,23 @@ pub struct Search {
     pub seed: u64,
 }
 
+impl Search {
+    /// Its stopping rules: the generations, and any of the others given.
+    pub fn termination(&self) -> Result<Termination, InputError> {
+        let mut t = Termination::generations(self.generations);
+        if let Some(n) = self.max_evaluations {
+            t = t.max_evaluations(n);
+        }
+        if let Some(s) = self.max_time {
+            t = t.max_time(max_time(s)?);
+        }
+        if let Some((w, tol)) = self.hv_stall {
+            t = t.hv_stall(w, tol);
+        }
+        Ok(t)
+    }
+}
+
 /// `run.json`: the arguments of a tuning that must match on `--resume` (but
 /// [`RESUMABLE_CHANGES`]).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
@@ -1216,10 +1233,35 @@ pub fn tune_in_memory(
     seed: u64,
     threads: usize,
 ) -> anyhow::Result<(TuningProblem, RunResult)> {
+    let search = Search {
+        algorithm: algorithm_name.to_string(),
+        population,
+        generations,
+        max_evaluations: None,
+        max_time: None,
+        hv_stall: None,
+        seed,
+    };
+    tune_search(scenario, kind, &search, threads, None)
+}
+
+/// As [`tune_in_memory`] with every stopping rule of `search`, each generation reported
+/// to `observer` (which may stop the run).
+pub fn tune_search(
+    scenario: &Scenario,
+    kind: ControllerKind,
+    search: &Search,
+    threads: usize,
+    observer: Option<&mut dyn ridelab_moga::Observer>,
+) -> anyhow::Result<(TuningProblem, RunResult)> {
     let problem = TuningProblem::new(scenario, kind, threads)?;
-    let result = Executor::new(&problem, algorithm(algorithm_name, population)?)
-        .seed(seed)
-        .termination(Termination::generations(generations))
+    let mut executor = Executor::new(&problem, algorithm(&search.algorithm, search.population)?)
+        .seed(search.seed)
+        .termination(search.termination()?);
+    if let Some(o) = observer {
+        executor = executor.observer(o);
+    }
+    let result = executor
         .run()
         .map_err(|e| InputError(format!("tune: {e}")))?;
     Ok((problem, result))
@@ -1331,16 +1373,7 @@ pub fn run(settings: &TuneSettings, progress: &dyn crate::Progress) -> anyhow::R
     let manifest_path = out.join("run.json");
     let problem = settings.target.problem();
     let algorithm = algorithm(&settings.search.algorithm, settings.search.population)?;
-    let mut termination = Termination::generations(settings.search.generations);
-    if let Some(n) = settings.search.max_evaluations {
-        termination = termination.max_evaluations(n);
-    }
-    if let Some(t) = settings.search.max_time {
-        termination = termination.max_time(max_time(t)?);
-    }
-    if let Some((w, tol)) = settings.search.hv_stall {
-        termination = termination.hv_stall(w, tol);
-    }
+    let termination = settings.search.termination()?;
 
     let manifest = output::value(&settings.manifest());
     let mut resumed_at = None;

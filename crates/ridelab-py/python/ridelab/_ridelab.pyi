@@ -4,7 +4,7 @@ Units are SI (m, s, kg, N, N/m, N·s/m, m/s²); "§n" is docs/model.md §n of th
 """
 
 from os import PathLike
-from typing import Any, Dict, List, Literal, Mapping, Optional, Sequence, Tuple, Union, overload
+from typing import Any, Callable, Dict, List, Literal, Mapping, Optional, Sequence, Tuple, Union, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -134,8 +134,9 @@ class Evaluator:
     def bounds(self) -> List[Tuple[float, float]]:
         """``[tuning.bounds]`` of the named variables, in their decision units."""
     @property
-    def scenario(self) -> str:
-        """The scenario with the evaluator's objectives and constraints, as TOML."""
+    def scenario(self) -> Scenario:
+        """The scenario with the evaluator's objectives, constraints and stability constraint
+        written in: ``Evaluator(e.scenario, e.names)`` evaluates the same."""
     def __repr__(self) -> str: ...
 
 @overload
@@ -158,6 +159,27 @@ def evaluate(
     threads: Optional[int] = None,
     reasons: Literal[True],
 ) -> Tuple[np.ndarray, List[Optional[str]]]: ...
+@overload
+def evaluate(
+    scenario: Sequence[Scenario],
+    names: Sequence[str],
+    values: ArrayLike2,
+    objectives: Union[str, Sequence[str], None] = None,
+    *,
+    threads: Optional[int] = None,
+    reasons: Literal[False] = False,
+) -> np.ndarray:
+    """Each of k scenarios on every row: a k × m × p array."""
+@overload
+def evaluate(
+    scenario: Sequence[Scenario],
+    names: Sequence[str],
+    values: ArrayLike2,
+    objectives: Union[str, Sequence[str], None] = None,
+    *,
+    threads: Optional[int] = None,
+    reasons: Literal[True],
+) -> Tuple[np.ndarray, List[List[Optional[str]]]]: ...
 
 class TuneResult:
     """What ``ridelab tune`` writes: ``pareto`` (pareto.csv columns), ``x``/``f`` (decision
@@ -186,9 +208,17 @@ def tune(
     threads: Optional[int] = None,
     algorithm: Optional[str] = None,
     stability_constraint: bool = False,
+    objectives: Union[str, Sequence[str], None] = None,
+    constraints: Optional[Mapping[str, float]] = None,
+    bounds: Optional[Mapping[str, Tuple[float, float]]] = None,
+    max_evals: Optional[int] = None,
+    max_time: Optional[float] = None,
+    progress: Optional[Callable[[int, int], object]] = None,
 ) -> TuneResult:
     """``ridelab tune --controller CONTROLLER`` in memory (§6, §12): the same front,
-    compromise and history for the same arguments."""
+    compromise and history for the same arguments; ``objectives`` (``"paper"``,
+    ``"comfort"`` or indicator names), ``constraints`` and ``bounds`` change ``[tuning]``;
+    ``progress(generation, generations)`` after each generation; Ctrl-C stops it."""
 
 class RobustnessResult:
     """Rows ``start … stop−1`` of a robustness study (§11): ``samples`` (samples.csv columns),
