@@ -56,7 +56,8 @@ const CHUNK: usize = 4096;
 /// ``ok``: whether each candidate was simulated (its gains valid, its loop not diverged).
 /// ``feasible``: ``ok`` and every g ≤ 0. ``reasons``: for each row that is not ok, the
 /// message the CLI gives for that controller (invalid gains, divergence), else None.
-#[pyclass(module = "ridelab", frozen, get_all)]
+/// Immutable: the arrays are read-only, ``reasons`` a fresh list on each access.
+#[pyclass(module = "ridelab", frozen)]
 pub struct Evaluation {
     f: Py<PyAny>,
     g: Py<PyAny>,
@@ -65,6 +66,16 @@ pub struct Evaluation {
     reasons: Py<PyList>,
     objective_names: Vec<String>,
     constraint_names: Vec<String>,
+}
+
+impl Evaluation {
+    /// The evaluation with its arrays made read-only.
+    fn frozen(self, py: Python<'_>) -> PyResult<Self> {
+        for a in [&self.f, &self.g, &self.ok, &self.feasible] {
+            crate::freeze(a.bind(py))?;
+        }
+        Ok(self)
+    }
 }
 
 #[pymethods]
@@ -93,6 +104,7 @@ impl Evaluation {
     #[staticmethod]
     #[allow(clippy::too_many_arguments)]
     fn _restore(
+        py: Python<'_>,
         f: Py<PyAny>,
         g: Py<PyAny>,
         ok: Py<PyAny>,
@@ -100,7 +112,7 @@ impl Evaluation {
         reasons: Py<PyList>,
         objective_names: Vec<String>,
         constraint_names: Vec<String>,
-    ) -> Self {
+    ) -> PyResult<Self> {
         Self {
             f,
             g,
@@ -110,6 +122,49 @@ impl Evaluation {
             objective_names,
             constraint_names,
         }
+        .frozen(py)
+    }
+
+    /// The objectives, m × p (read-only).
+    #[getter]
+    fn f(&self, py: Python<'_>) -> Py<PyAny> {
+        self.f.clone_ref(py)
+    }
+
+    /// The constraints g ≤ 0, m × q (read-only).
+    #[getter]
+    fn g(&self, py: Python<'_>) -> Py<PyAny> {
+        self.g.clone_ref(py)
+    }
+
+    /// Whether each candidate was simulated (read-only).
+    #[getter]
+    fn ok(&self, py: Python<'_>) -> Py<PyAny> {
+        self.ok.clone_ref(py)
+    }
+
+    /// ``ok`` and every g ≤ 0 (read-only).
+    #[getter]
+    fn feasible(&self, py: Python<'_>) -> Py<PyAny> {
+        self.feasible.clone_ref(py)
+    }
+
+    /// Each row's reason it could not be simulated, or None (a fresh list).
+    #[getter]
+    fn reasons<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        PyList::new(py, self.reasons.bind(py).iter())
+    }
+
+    /// The objectives' names.
+    #[getter]
+    fn objective_names(&self) -> Vec<String> {
+        self.objective_names.clone()
+    }
+
+    /// The constraints' names.
+    #[getter]
+    fn constraint_names(&self) -> Vec<String> {
+        self.constraint_names.clone()
     }
 
     fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
@@ -294,7 +349,7 @@ impl Evaluator {
         let g = Array2::from_shape_vec((xs.len(), q), g_flat)
             .expect("every evaluation has n_constr constraints")
             .into_pyarray(py);
-        Ok(Evaluation {
+        Evaluation {
             f: self.objectives_array(py, &out).unbind(),
             g: g.into_any().unbind(),
             ok: PyArray1::from_vec(py, ok).into_any().unbind(),
@@ -302,7 +357,8 @@ impl Evaluator {
             reasons: PyList::new(py, reasons)?.unbind(),
             objective_names: self.objective_names.clone(),
             constraint_names: self.constraint_names.clone(),
-        })
+        }
+        .frozen(py)
     }
 
     /// The decision variables as given (without the ``controller.`` prefix).

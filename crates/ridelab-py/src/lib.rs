@@ -87,6 +87,31 @@ pub(crate) fn py_err(e: anyhow::Error) -> PyErr {
 }
 
 /// `ScenarioError` with the message of `e`.
+/// Make the numpy array `a` read-only (anything else is left as it is): results are
+/// immutable, so an array handed out twice cannot be changed behind the other's back.
+pub(crate) fn freeze(a: &Bound<'_, PyAny>) -> PyResult<()> {
+    if a.hasattr("setflags")? {
+        let kw = PyDict::new(a.py());
+        kw.set_item("write", false)?;
+        a.call_method("setflags", (), Some(&kw))?;
+    }
+    Ok(())
+}
+
+/// [`freeze`] every value of `d`.
+pub(crate) fn freeze_values(d: &Bound<'_, PyDict>) -> PyResult<()> {
+    for (_, v) in d.iter() {
+        freeze(&v)?;
+    }
+    Ok(())
+}
+
+/// A fresh deep copy of a stored JSON-like result (dicts, lists, numbers, strings), so
+/// that changing what a getter returned does not change the result.
+pub(crate) fn fresh<'py>(py: Python<'py>, v: &Py<PyAny>) -> PyResult<Bound<'py, PyAny>> {
+    py.import("copy")?.call_method1("deepcopy", (v.bind(py),))
+}
+
 pub(crate) fn input_err(e: ridelab_study::InputError) -> PyErr {
     ScenarioError::new_err(e.0)
 }

@@ -357,9 +357,11 @@ impl RobustnessResult {
 /// kinds to compare on the same plants, e.g. ``["passive", "hosmc"]`` (each with the
 /// scenario's gains if it is the scenario's kind, else its defaults; default the
 /// scenario's controller). ``seed`` replaces ``[uncertainty] seed``. ``threads`` defaults
-/// to all cores; the result does not depend on it. The GIL is released while it runs.
+/// to all cores; the result does not depend on it. ``progress(done, total)`` is called
+/// after each stretch of samples (and at the end, ``done == total``). The GIL is released
+/// while it runs; Ctrl-C stops it within a stretch.
 #[pyfunction]
-#[pyo3(signature = (scenario, samples=None, *, controllers=None, seed=None, threads=None))]
+#[pyo3(signature = (scenario, samples=None, *, controllers=None, seed=None, threads=None, progress=None))]
 pub fn robustness(
     py: Python<'_>,
     scenario: &Scenario,
@@ -367,7 +369,15 @@ pub fn robustness(
     controllers: Option<&Bound<'_, PyAny>>,
     seed: Option<u64>,
     threads: Option<i64>,
+    progress: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<RobustnessResult> {
+    if let Some(p) = progress {
+        if !p.is_callable() {
+            return Err(pyo3::exceptions::PyTypeError::new_err(
+                "progress: expected a callable progress(done, total)",
+            ));
+        }
+    }
     let kinds = kinds(crate::names_arg(controllers, "controllers")?)?
         .unwrap_or_else(|| vec![scenario.inner.controller().kind()]);
     let study = Study::new(&scenario.inner, &kinds, seed).map_err(input_err)?;
@@ -394,6 +404,9 @@ pub fn robustness(
             .map_err(py_err)?;
         results.extend(part);
         py.check_signals()?;
+        if let Some(p) = progress {
+            p.call1((last - start, stop - start))?;
+        }
     }
     Ok(RobustnessResult {
         scenario: scenario.clone(),

@@ -54,11 +54,20 @@ fn trace_column(t: &Trace, kt: f64, name: &str) -> Option<Vec<f64>> {
 /// stability check, the warnings about the run, samples, sample_time, duration). ``trace`` is ``trace.csv`` as a dict
 /// of 1-D float64 arrays, one per column in the file's order (t in s, ys, yus in m, u in
 /// N, ys_ddot in m/s², …; ``ridelab.TRACE_COLUMNS`` lists names and units), bit for bit
-/// the values of the file.
+/// the values of the file. A run is immutable: ``indicators`` is a fresh copy on each
+/// access and the trace's arrays are read-only.
 #[pyclass(module = "ridelab", frozen)]
 pub struct Run {
     indicators: Py<PyDict>,
     trace: Py<PyDict>,
+}
+
+impl Run {
+    /// A run of these results, its arrays made read-only.
+    fn new(py: Python<'_>, indicators: Py<PyDict>, trace: Py<PyDict>) -> PyResult<Self> {
+        crate::freeze_values(trace.bind(py))?;
+        Ok(Self { indicators, trace })
+    }
 }
 
 #[pymethods]
@@ -77,20 +86,20 @@ impl Run {
 
     /// Rebuild a pickled run (see ``__reduce__``).
     #[staticmethod]
-    fn _restore(indicators: Py<PyDict>, trace: Py<PyDict>) -> Self {
-        Self { indicators, trace }
+    fn _restore(py: Python<'_>, indicators: Py<PyDict>, trace: Py<PyDict>) -> PyResult<Self> {
+        Self::new(py, indicators, trace)
     }
 
-    /// ``indicators.json`` as a dict.
+    /// ``indicators.json`` as a dict (a fresh copy).
     #[getter]
-    fn indicators(&self, py: Python<'_>) -> Py<PyDict> {
-        self.indicators.clone_ref(py)
+    fn indicators<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        crate::fresh(py, self.indicators.as_any())
     }
 
-    /// ``trace.csv`` as a dict of numpy arrays, in the file's column order.
+    /// ``trace.csv`` as a dict of read-only numpy arrays, in the file's column order.
     #[getter]
-    fn trace(&self, py: Python<'_>) -> Py<PyDict> {
-        self.trace.clone_ref(py)
+    fn trace<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        self.trace.bind(py).copy()
     }
 
     /// The trace as a ``pandas.DataFrame`` (columns as ``trace.csv``); needs pandas.
@@ -155,10 +164,7 @@ pub fn simulate(py: Python<'_>, scenario: &Scenario) -> PyResult<Run> {
         trace.set_item(name, PyArray1::from_vec(py, column))?;
     }
     let indicators = json_to_py(py, &doc)?.cast_into::<PyDict>()?;
-    Ok(Run {
-        indicators: indicators.unbind(),
-        trace: trace.unbind(),
-    })
+    Run::new(py, indicators.unbind(), trace.unbind())
 }
 
 /// The half car (docs/model.md §14): `indicators.json` as a dict and `trace.csv` as arrays
@@ -176,8 +182,5 @@ fn simulate_half_car(py: Python<'_>, s: &ridelab_study::Scenario) -> PyResult<Ru
     crate::emit_warnings(py, &warnings)?;
     let trace = crate::tune::table_dict(py, &table)?;
     let indicators = json_to_py(py, &doc)?.cast_into::<PyDict>()?;
-    Ok(Run {
-        indicators: indicators.unbind(),
-        trace: trace.unbind(),
-    })
+    Run::new(py, indicators.unbind(), trace.unbind())
 }

@@ -52,8 +52,9 @@ pub(crate) fn table_dict<'py>(py: Python<'py>, table: &Table) -> PyResult<Bound<
 /// objectives, indicators, stability check, the knee's index, hypervolume, termination).
 /// ``history``: ``history.csv`` as a dict of arrays (generation, evaluations, front_size,
 /// n_feasible, hypervolume, elapsed_s, evaluation_s). ``pareto_csv``, ``history_csv`` and
-/// ``compromise_json`` are the files' exact text.
-#[pyclass(module = "ridelab", frozen, get_all)]
+/// ``compromise_json`` are the files' exact text. A result is immutable: its arrays are
+/// read-only and ``compromise`` is a fresh copy on each access.
+#[pyclass(module = "ridelab", frozen)]
 pub struct TuneResult {
     variables: Vec<String>,
     objectives: Vec<String>,
@@ -65,6 +66,17 @@ pub struct TuneResult {
     pareto_csv: String,
     history_csv: String,
     compromise_json: String,
+}
+
+impl TuneResult {
+    /// The result with its arrays made read-only.
+    fn frozen(self, py: Python<'_>) -> PyResult<Self> {
+        crate::freeze_values(self.pareto.bind(py))?;
+        crate::freeze_values(self.history.bind(py))?;
+        crate::freeze(self.x.bind(py))?;
+        crate::freeze(self.f.bind(py))?;
+        Ok(self)
+    }
 }
 
 #[pymethods]
@@ -96,6 +108,7 @@ impl TuneResult {
     #[staticmethod]
     #[allow(clippy::too_many_arguments)]
     fn _restore(
+        py: Python<'_>,
         variables: Vec<String>,
         objectives: Vec<String>,
         pareto: Py<PyDict>,
@@ -106,7 +119,7 @@ impl TuneResult {
         pareto_csv: String,
         history_csv: String,
         compromise_json: String,
-    ) -> Self {
+    ) -> PyResult<Self> {
         Self {
             variables,
             objectives,
@@ -119,6 +132,67 @@ impl TuneResult {
             history_csv,
             compromise_json,
         }
+        .frozen(py)
+    }
+
+    /// The decision variables' names.
+    #[getter]
+    fn variables(&self) -> Vec<String> {
+        self.variables.clone()
+    }
+
+    /// The objectives' names.
+    #[getter]
+    fn objectives(&self) -> Vec<String> {
+        self.objectives.clone()
+    }
+
+    /// ``pareto.csv`` as a dict of read-only arrays.
+    #[getter]
+    fn pareto<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        self.pareto.bind(py).copy()
+    }
+
+    /// The front's decision variables, n × len(variables) (read-only).
+    #[getter]
+    fn x(&self, py: Python<'_>) -> Py<PyAny> {
+        self.x.clone_ref(py)
+    }
+
+    /// The front's objectives, n × len(objectives) (read-only).
+    #[getter]
+    fn f(&self, py: Python<'_>) -> Py<PyAny> {
+        self.f.clone_ref(py)
+    }
+
+    /// ``compromise.json`` as a dict (a fresh copy).
+    #[getter]
+    fn compromise<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        crate::fresh(py, &self.compromise)
+    }
+
+    /// ``history.csv`` as a dict of read-only arrays.
+    #[getter]
+    fn history<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        self.history.bind(py).copy()
+    }
+
+    /// ``pareto.csv``'s text.
+    #[getter]
+    fn pareto_csv(&self) -> String {
+        self.pareto_csv.clone()
+    }
+
+    /// ``history.csv``'s text.
+    #[getter]
+    fn history_csv(&self) -> String {
+        self.history_csv.clone()
+    }
+
+    /// ``compromise.json``'s text.
+    #[getter]
+    fn compromise_json(&self) -> String {
+        self.compromise_json.clone()
     }
 
     /// ``pareto.csv`` as a ``pandas.DataFrame``; needs pandas.
@@ -350,7 +424,7 @@ pub fn tune(
     let compromise_json = serde_json::to_string_pretty(&files.compromise)
         .map_err(|e| ScenarioError::new_err(e.to_string()))?
         + "\n";
-    Ok(TuneResult {
+    TuneResult {
         x,
         f,
         variables: var_names,
@@ -366,5 +440,6 @@ pub fn tune(
         pareto_csv: files.pareto.to_csv(),
         history_csv: files.history.to_csv(),
         compromise_json,
-    })
+    }
+    .frozen(py)
 }

@@ -38,3 +38,15 @@ def test_mypy_accepts_documented_calls(tmp_path):
     )
     assert out.returncode == 0, out.stdout + out.stderr
     assert out.stdout == ""
+
+
+def test_stubtest_finds_the_stubs_equal_to_the_module(tmp_path):
+    """mypy's stubtest compares the stubs with the compiled module: every name, signature
+    (``Evaluator.__new__``), property and ``@final`` class as at run time."""
+    out = subprocess.run(
+        [sys.executable, "-m", "mypy.stubtest", "ridelab._ridelab"],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+    )
+    assert out.returncode == 0, out.stdout + out.stderr

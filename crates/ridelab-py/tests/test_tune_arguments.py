@@ -85,3 +85,17 @@ def test_tune_stops_on_ctrl_c():
     finally:
         timer.cancel()
     assert time.perf_counter() - t0 < 5.0
+
+
+def test_robustness_reports_progress_in_stretches():
+    s = ridelab.Scenario.from_toml(SCENARIOS / "quanser-rig-uncertain.toml").replace(
+        {"simulation.duration": 0.5, "road.start": 0.1}
+    )
+    seen = []
+    r = ridelab.robustness(s, range(3, 9), threads=1, progress=lambda done, n: seen.append((done, n)))
+    assert seen and seen[-1] == (6, 6)
+    assert [d for d, _ in seen] == sorted(d for d, _ in seen) and all(n == 6 for _, n in seen)
+    # the rows do not depend on it
+    assert r.samples_csv == ridelab.robustness(s, range(3, 9), threads=1).samples_csv
+    with pytest.raises(TypeError, match="progress"):
+        ridelab.robustness(s, 2, progress="yes")

@@ -4,19 +4,40 @@ Units are SI (m, s, kg, N, N/m, N·s/m, m/s²); "§n" is docs/model.md §n of th
 """
 
 from os import PathLike
-from typing import Any, Callable, Dict, List, Literal, Mapping, Optional, Sequence, Tuple, Union, overload
+from typing import (
+    Any, Callable, Dict, List, Literal, Mapping, Optional, Sequence, Tuple, Union, final, overload,
+)
 
 import numpy as np
 import numpy.typing as npt
 
 __version__: str
+__all__ = [
+    "Evaluation",
+    "Evaluator",
+    "INDICATOR_NAMES",
+    "RidelabWarning",
+    "RobustnessResult",
+    "Run",
+    "Scenario",
+    "ScenarioError",
+    "SimulationError",
+    "TRACE_COLUMNS",
+    "TuneResult",
+    "__version__",
+    "evaluate",
+    "frequency",
+    "robustness",
+    "simulate",
+    "tune",
+]
 
 #: Every indicator name of ``indicators.json`` usable as an objective or constraint (§5, §10).
 INDICATOR_NAMES: Tuple[str, ...]
 #: The columns of ``trace.csv`` as (name, unit), in the file's order (§7).
 TRACE_COLUMNS: Tuple[Tuple[str, str], ...]
 
-ArrayLike2 = Union[npt.ArrayLike, Sequence[Sequence[float]]]
+_ArrayLike2 = Union[npt.ArrayLike, Sequence[Sequence[float]]]
 
 class ScenarioError(ValueError):
     """Bad input; the message is the one ``ridelab`` prints after ``error: ``."""
@@ -28,6 +49,7 @@ class RidelabWarning(UserWarning):
     """What ridelab accepts but that cannot be what was meant (README's warnings table),
     emitted by ``simulate``, ``tune`` and ``robustness`` as ``CODE: message (check: …)``."""
 
+@final
 class Scenario:
     """A validated scenario (§7), every key defaulted to the paper scenario (§2). Immutable."""
 
@@ -68,9 +90,10 @@ class Scenario:
     @property
     def samples(self) -> int:
         """Number of samples n = duration/Ts + 1 (§3)."""
-    def __eq__(self, other: object) -> bool: ...
+    def __eq__(self, value: object, /) -> bool: ...
     def __hash__(self) -> int: ...
 
+@final
 class Run:
     """One simulation: what ``ridelab simulate`` writes."""
 
@@ -87,19 +110,29 @@ def simulate(scenario: Scenario) -> Run:
     """Simulate the scenario's controller once (§3–§5): ``ridelab simulate`` in memory.
     Raises SimulationError if the loop diverges."""
 
+@final
 class Evaluation:
     """Per candidate (row): objectives ``f`` (m × p, NaN rows when not simulated),
     constraints ``g`` (m × q, feasible when ≤ 0), ``ok`` (simulated), ``feasible`` and
-    ``reasons`` (the CLI's message for rows that are not ok, else None)."""
+    ``reasons`` (the CLI's message for rows that are not ok, else None). Immutable: the
+    arrays are read-only."""
 
-    f: np.ndarray
-    g: np.ndarray
-    ok: np.ndarray
-    feasible: np.ndarray
-    reasons: List[Optional[str]]
-    objective_names: List[str]
-    constraint_names: List[str]
+    @property
+    def f(self) -> np.ndarray: ...
+    @property
+    def g(self) -> np.ndarray: ...
+    @property
+    def ok(self) -> np.ndarray: ...
+    @property
+    def feasible(self) -> np.ndarray: ...
+    @property
+    def reasons(self) -> List[Optional[str]]: ...
+    @property
+    def objective_names(self) -> List[str]: ...
+    @property
+    def constraint_names(self) -> List[str]: ...
 
+@final
 class Evaluator:
     """The tuning problem of ``ridelab tune`` (§6, §12) for the scenario's controller,
     evaluating batches in lanes on ``threads`` threads with the GIL released.
@@ -109,18 +142,18 @@ class Evaluator:
     log10_q_travel, log10_q_tire, log10_q_velocity, log10_r (lqr). Unnamed variables
     keep the scenario's values."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         scenario: Scenario,
         names: Sequence[str],
         objectives: Union[str, Sequence[str], None] = None,
         constraints: Optional[Mapping[str, float]] = None,
         stability_constraint: Optional[bool] = None,
         threads: Optional[int] = None,
-    ) -> None: ...
-    def __call__(self, values: ArrayLike2) -> np.ndarray:
+    ) -> Evaluator: ...
+    def __call__(self, values: _ArrayLike2) -> np.ndarray:
         """Objectives of each row of ``values`` (m × len(names)): an m × p array."""
-    def evaluate(self, values: ArrayLike2) -> Evaluation:
+    def evaluate(self, values: _ArrayLike2) -> Evaluation:
         """Objectives, constraints and reasons."""
     @property
     def names(self) -> List[str]: ...
@@ -143,7 +176,7 @@ class Evaluator:
 def evaluate(
     scenario: Scenario,
     names: Sequence[str],
-    values: ArrayLike2,
+    values: _ArrayLike2,
     objectives: Union[str, Sequence[str], None] = None,
     *,
     threads: Optional[int] = None,
@@ -153,7 +186,7 @@ def evaluate(
 def evaluate(
     scenario: Scenario,
     names: Sequence[str],
-    values: ArrayLike2,
+    values: _ArrayLike2,
     objectives: Union[str, Sequence[str], None] = None,
     *,
     threads: Optional[int] = None,
@@ -163,7 +196,7 @@ def evaluate(
 def evaluate(
     scenario: Sequence[Scenario],
     names: Sequence[str],
-    values: ArrayLike2,
+    values: _ArrayLike2,
     objectives: Union[str, Sequence[str], None] = None,
     *,
     threads: Optional[int] = None,
@@ -174,28 +207,40 @@ def evaluate(
 def evaluate(
     scenario: Sequence[Scenario],
     names: Sequence[str],
-    values: ArrayLike2,
+    values: _ArrayLike2,
     objectives: Union[str, Sequence[str], None] = None,
     *,
     threads: Optional[int] = None,
     reasons: Literal[True],
 ) -> Tuple[np.ndarray, List[List[Optional[str]]]]: ...
 
+@final
 class TuneResult:
     """What ``ridelab tune`` writes: ``pareto`` (pareto.csv columns), ``x``/``f`` (decision
     variables and objectives of the front), ``compromise`` (compromise.json), ``history``
-    (history.csv columns) and the files' text."""
+    (history.csv columns) and the files' text. Immutable: the arrays are read-only and
+    ``compromise`` is a fresh copy on each access."""
 
-    variables: List[str]
-    objectives: List[str]
-    pareto: Dict[str, np.ndarray]
-    x: np.ndarray
-    f: np.ndarray
-    compromise: Dict[str, Any]
-    history: Dict[str, np.ndarray]
-    pareto_csv: str
-    history_csv: str
-    compromise_json: str
+    @property
+    def variables(self) -> List[str]: ...
+    @property
+    def objectives(self) -> List[str]: ...
+    @property
+    def pareto(self) -> Dict[str, np.ndarray]: ...
+    @property
+    def x(self) -> np.ndarray: ...
+    @property
+    def f(self) -> np.ndarray: ...
+    @property
+    def compromise(self) -> Dict[str, Any]: ...
+    @property
+    def history(self) -> Dict[str, np.ndarray]: ...
+    @property
+    def pareto_csv(self) -> str: ...
+    @property
+    def history_csv(self) -> str: ...
+    @property
+    def compromise_json(self) -> str: ...
     def to_pandas(self) -> Any: ...
 
 def tune(
@@ -220,6 +265,7 @@ def tune(
     ``"comfort"`` or indicator names), ``constraints`` and ``bounds`` change ``[tuning]``;
     ``progress(generation, generations)`` after each generation; Ctrl-C stops it."""
 
+@final
 class RobustnessResult:
     """Rows ``start … stop−1`` of a robustness study (§11): ``samples`` (samples.csv columns),
     ``summary`` (summary.json), the files' text; ``concat`` joins adjacent ranges."""
@@ -250,6 +296,7 @@ def robustness(
     controllers: Union[str, Sequence[str], None] = None,
     seed: Optional[int] = None,
     threads: Optional[int] = None,
+    progress: Optional[Callable[[int, int], object]] = None,
 ) -> RobustnessResult:
     """``ridelab robustness`` in memory (§11); ``samples=range(a, b)`` gives exactly rows
     a … b−1 of the full run."""

@@ -103,8 +103,7 @@ class TuningProblem(Problem):
     def _evaluate(self, x, out, *args, **kwargs):
         e = self.evaluator.evaluate(np.asarray(x, dtype=float))
         failed = ~e.ok
-        f = e.f
-        f[failed] = np.inf
+        f = np.where(failed[:, None], np.inf, e.f)  # a new array: e.f is read-only
         simulated = np.where(failed, np.inf, 0.0)[:, None]
         out["F"] = f
         out["G"] = np.hstack([e.g, simulated])
