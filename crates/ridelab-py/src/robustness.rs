@@ -177,10 +177,30 @@ impl RobustnessResult {
         )
     }
 
-    /// ``samples`` as a ``pandas.DataFrame``; needs pandas.
+    /// ``samples`` as a ``pandas.DataFrame`` indexed by ``(controller, sample)`` — a row
+    /// per controller and plant, a column per drawn parameter and indicator (and
+    /// ``diverged``) — with each column's unit in ``df.attrs["units"]``
+    /// (``df.reset_index()`` gives ``samples.csv``'s flat table); needs pandas.
     fn to_pandas<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let d = self.samples(py)?;
-        py.import("pandas")?.getattr("DataFrame")?.call1((d,))
+        let units = PyDict::new(py);
+        for k in self.study()?.keys() {
+            units.set_item(k.name(), ridelab_study::units::file_unit(k.unit()))?;
+        }
+        for (name, _) in d.iter() {
+            let name: String = name.extract()?;
+            if let Some(u) = ridelab_study::units::indicator_unit(&name) {
+                units.set_item(&name, ridelab_study::units::file_unit(u))?;
+            }
+        }
+        units.set_item("diverged", "-")?;
+        let df = py
+            .import("pandas")?
+            .getattr("DataFrame")?
+            .call1((d,))?
+            .call_method1("set_index", (vec!["controller", "sample"],))?;
+        df.getattr("attrs")?.set_item("units", units)?;
+        Ok(df)
     }
 
     /// The result of adjacent ranges of one study, in order: the same as one run over

@@ -16,6 +16,8 @@ threads with the GIL released, and the tune command (§6, §12), and the robustn
 ``ridelab.dask`` spreads batches over a ``dask.distributed.Client``.
 """
 
+from typing import Any, Dict, Optional, Sequence, Union
+
 from ._ridelab import (
     INDICATOR_NAMES,
     TRACE_COLUMNS,
@@ -30,13 +32,39 @@ from ._ridelab import (
     TuneResult,
     __version__,
     evaluate,
-    frequency,
     robustness,
     simulate,
     tune,
 )
+from ._ridelab import frequency as _frequency
+
+
+class FrequencyResult(Dict[str, Dict[str, Any]]):
+    """``frequency``'s result: ``{controller: {column: array}}`` in the controllers' order
+    (the columns of ``frequency.csv``), and ``to_pandas()``."""
+
+    def to_pandas(self) -> Any:
+        """One ``pandas.DataFrame`` indexed by ``(controller, frequency_hz)``, a column per
+        gain (the passive car's exact magnitudes ``*_exact`` NaN for the others)."""
+        import pandas as pd
+
+        frames = {k: pd.DataFrame(v).set_index("frequency_hz") for k, v in self.items()}
+        return pd.concat(frames, names=["controller"])
+
+
+def frequency(
+    scenario: Scenario,
+    *,
+    controllers: Union[str, Sequence[str], None] = None,
+    threads: Optional[int] = None,
+) -> FrequencyResult:
+    return FrequencyResult(_frequency(scenario, controllers=controllers, threads=threads))
+
+
+frequency.__doc__ = _frequency.__doc__
 
 __all__ = [
+    "FrequencyResult",
     "INDICATOR_NAMES",
     "TRACE_COLUMNS",
     "Evaluation",
