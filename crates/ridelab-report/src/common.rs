@@ -50,6 +50,33 @@ pub fn indicator(i: &Indicators, key: &str) -> f64 {
         .unwrap_or_else(|| panic!("no indicator {key}"))
 }
 
+/// An axis tick label: up to four significant digits, plain between 10⁻³ and 10⁴
+/// (`0.0125`, `30`, `4000`), else the shortest exponent form (`1e5`, `2.5e-5`) — never
+/// `1.0e2` on a log axis's decade.
+pub fn axis_tick(v: f64) -> String {
+    let a = v.abs();
+    if a == 0.0 || a < 1e-12 {
+        return "0".into();
+    }
+    if (1e-3..1e4).contains(&a) {
+        let decimals = (3 - a.log10().floor() as i32).max(0) as usize;
+        let s = format!("{v:.decimals$}");
+        return if s.contains('.') {
+            s.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            s
+        };
+    }
+    let s = format!("{v:.3e}");
+    let (m, e) = s.split_once('e').unwrap_or((&s, "0"));
+    let m = if m.contains('.') {
+        m.trim_end_matches('0').trim_end_matches('.')
+    } else {
+        m
+    };
+    format!("{m}e{e}")
+}
+
 /// A value as the reports' tables show it ([`DIGITS`] significant digits).
 pub fn cell(x: f64) -> String {
     sig(x, DIGITS)
@@ -226,5 +253,24 @@ fn end(s: &str) -> String {
         t.to_string()
     } else {
         format!("{t}.")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn axis_ticks_are_short() {
+        assert_eq!(axis_tick(30.0), "30");
+        assert_eq!(axis_tick(-2.5), "-2.5");
+        assert_eq!(axis_tick(0.0125), "0.0125");
+        assert_eq!(axis_tick(4000.0), "4000");
+        assert_eq!(axis_tick(100.0), "100");
+        assert_eq!(axis_tick(1e-5), "1e-5");
+        assert_eq!(axis_tick(2.5e-5), "2.5e-5");
+        assert_eq!(axis_tick(1e5), "1e5");
+        assert_eq!(axis_tick(1.25e6), "1.25e6");
+        assert_eq!(axis_tick(0.0), "0");
     }
 }

@@ -89,7 +89,7 @@ pub fn figure(responses: &[Response]) -> anyhow::Result<String> {
                 .light_line_style(TRANSPARENT)
                 .x_desc("frequency (Hz)")
                 .x_label_formatter(&|v| format!("{v}"))
-                .y_label_formatter(&|v| format!("{v:.1e}"))
+                .y_label_formatter(&|v| crate::common::axis_tick(*v))
                 .draw()?;
             for (i, r) in responses.iter().enumerate() {
                 let color = Palette99::pick(i).to_rgba();

@@ -62,7 +62,7 @@ pub fn figure(study: &Study, results: &[SampleResult]) -> anyhow::Result<String>
                         .light_line_style(TRANSPARENT)
                         .x_labels(n)
                         .x_label_formatter(&fmt_x)
-                        .y_label_formatter(&|v| format!("{v:.2e}"))
+                        .y_label_formatter(&|v| crate::common::axis_tick(*v))
                         .disable_x_mesh()
                         .draw()?;
                     for (c, s) in sums.iter().enumerate() {

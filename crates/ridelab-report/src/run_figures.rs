@@ -6,7 +6,7 @@
 //! |---|---|
 //! | `ys.svg` | body displacement `ys` and road height `y0` (m) |
 //! | `ys_ddot.svg` | body acceleration `ÿs` (m/s²) |
-//! | `suspension_travel.svg` | `ys − yus` (m) |
+//! | `suspension_travel.svg` | `ys − yus` (mm) |
 //! | `tire_force.svg` | dynamic tire force `kt(yus − y0)` (N), with `±(ms + mus)·g`, the static load, dashed: beyond it the wheel would lift |
 //! | `u.svg` | the command `ū` and the controller's output `u_cmd` (N), as steps (held on `[t_k, t_{k+1})`); the actuator force `f_act` too with a first-order actuator |
 //! | `a_w.svg` | the ISO 2631-1 weighted acceleration `a_w` (m/s²) |
@@ -18,12 +18,18 @@
 //! chattering signal keeps its full band and no sample's extreme is skipped. Held signals
 //! are expanded to steps (two points per sample) before the reduction. A series with
 //! fewer points than twice the columns is drawn point by point.
+//!
+//! **Legend.** The legend sits in the plot's upper right corner, in a band above every
+//! curve and dashed line: the y range grows upwards by the legend's height
+//! ([`legend_headroom`]), so no line runs under it.
 
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 
 use ridelab_study::scenario::{ActuatorKind, Scenario};
 use ridelab_study::simulate::Run;
+
+use crate::common::axis_tick;
 
 /// Size of every figure (px).
 pub const SIZE: (u32, u32) = (900, 380);
@@ -116,24 +122,25 @@ fn y_range<'a>(series: impl Iterator<Item = &'a f64>, extra: &'a [f64]) -> (f64,
     (lo - pad, hi + pad)
 }
 
-/// A tick label: up to four significant digits, plain between 10⁻³ and 10⁴, else in
-/// exponent form.
-fn tick(v: f64) -> String {
-    let a = v.abs();
-    if a == 0.0 || a < 1e-12 {
-        return "0".into();
+/// Height of the plot area (px): the figure less the caption, the margins and the x
+/// labels (a lower bound: plotters' caption takes a little less).
+const PLOT_HEIGHT: f64 = SIZE.1 as f64 - 2.0 * 12.0 - 42.0 - 30.0;
+
+/// The legend's height (px) for `entries` rows (12 px text: 10 px of borders and
+/// padding plus about 18 px a row).
+fn legend_height(entries: usize) -> f64 {
+    10.0 + 18.0 * entries as f64
+}
+
+/// `(lo, hi)` with `hi` raised so that the band of the legend of `entries` rows (and
+/// 6 px) at the top of the plot is above `hi` as given: the data end at
+/// `1 − (legend + 6)/PLOT_HEIGHT` of the axis.
+fn legend_headroom((lo, hi): (f64, f64), entries: usize) -> (f64, f64) {
+    if entries == 0 {
+        return (lo, hi);
     }
-    if (1e-3..1e4).contains(&a) {
-        let decimals = (3 - a.log10().floor() as i32).max(0) as usize;
-        let s = format!("{v:.decimals$}");
-        let s = if s.contains('.') {
-            s.trim_end_matches('0').trim_end_matches('.').to_string()
-        } else {
-            s
-        };
-        return s;
-    }
-    format!("{v:.2e}")
+    let free = 1.0 - (legend_height(entries) + 6.0) / PLOT_HEIGHT;
+    (lo, lo + (hi - lo) / free)
 }
 
 fn err<E: std::fmt::Display>(e: E) -> anyhow::Error {
@@ -155,7 +162,15 @@ fn figure(
         let t0 = t.first().copied().unwrap_or(0.0);
         let t1 = t.last().copied().unwrap_or(1.0).max(t0 + f64::MIN_POSITIVE);
         let level_values: Vec<f64> = levels.iter().map(|l| l.0).collect();
-        let (lo, hi) = y_range(series.iter().flat_map(|s| s.values.iter()), &level_values);
+        // one legend row per series and per distinct level label
+        let rows = series.len()
+            + (0..levels.len())
+                .filter(|&i| !levels[..i].iter().any(|l| l.1 == levels[i].1))
+                .count();
+        let (lo, hi) = legend_headroom(
+            y_range(series.iter().flat_map(|s| s.values.iter()), &level_values),
+            rows,
+        );
         let mut chart = ChartBuilder::on(&root)
             .caption(title, (FONT, 17))
             .margin(12)
@@ -169,7 +184,7 @@ fn figure(
             .y_desc(y_label)
             .x_labels(10)
             .y_labels(8)
-            .y_label_formatter(&|v| tick(*v))
+            .y_label_formatter(&|v| axis_tick(*v))
             .label_style((FONT, 12))
             .axis_desc_style((FONT, 13))
             .light_line_style(RGBColor(238, 238, 238))
@@ -222,7 +237,7 @@ fn figure(
 pub fn run_figures(scenario: &Scenario, run: &Run) -> anyhow::Result<Vec<(&'static str, String)>> {
     let tr = &run.trace;
     let kt = scenario.vehicle().tire_stiffness;
-    let travel = tr.suspension_travel();
+    let travel_mm: Vec<f64> = tr.suspension_travel().iter().map(|x| x * 1e3).collect();
     let tire: Vec<f64> = tr
         .yus
         .iter()
@@ -266,9 +281,9 @@ pub fn run_figures(scenario: &Scenario, run: &Run) -> anyhow::Result<Vec<(&'stat
             "suspension_travel.svg",
             figure(
                 &title("suspension travel"),
-                "ys - yus (m)",
+                "ys - yus (mm)",
                 &tr.t,
-                &[line("ys - yus", &travel, BLUE)],
+                &[line("ys - yus", &travel_mm, BLUE)],
                 &[],
             )?,
         ),
@@ -362,13 +377,78 @@ mod tests {
         assert!(e.iter().filter(|p| p.1 == 1.0).count() >= 99);
     }
 
+    /// The `(x, y)` points of every `<polyline>` of `svg` drawn in `stroke`, one list per
+    /// polyline.
+    fn polylines(svg: &str, stroke: &str) -> Vec<Vec<(f64, f64)>> {
+        svg.lines()
+            .filter(|l| l.starts_with("<polyline") && l.contains(&format!("stroke=\"{stroke}\"")))
+            .map(|l| {
+                let pts = l
+                    .split("points=\"")
+                    .nth(1)
+                    .unwrap()
+                    .split('"')
+                    .next()
+                    .unwrap();
+                pts.split_whitespace()
+                    .map(|p| {
+                        let (x, y) = p.split_once(',').unwrap();
+                        (x.parse().unwrap(), y.parse().unwrap())
+                    })
+                    .collect()
+            })
+            .collect()
+    }
+
     #[test]
-    fn ticks_are_short() {
-        assert_eq!(tick(30.0), "30");
-        assert_eq!(tick(-2.5), "-2.5");
-        assert_eq!(tick(0.0125), "0.0125");
-        assert_eq!(tick(1e-5), "1.00e-5");
-        assert_eq!(tick(0.0), "0");
+    fn the_legend_sits_above_every_curve_and_dashed_line() {
+        // a series that reaches the top of its range and dashed levels beyond it, as the
+        // tire force and its static load
+        let t: Vec<f64> = (0..2000).map(|k| k as f64 * 1e-3).collect();
+        let y: Vec<f64> = t.iter().map(|x| 2000.0 * (40.0 * x).sin()).collect();
+        let series = [Series {
+            label: "kt (yus - y0)",
+            values: &y,
+            color: BLUE,
+            held: false,
+        }];
+        let label = "± static load (beyond: the wheel lifts)";
+        let svg = figure("f", "N", &t, &series, &[(4300.0, label), (-4300.0, label)]).unwrap();
+        let rect = svg
+            .lines()
+            .find(|l| l.starts_with("<rect") && l.contains("opacity=\"0.85\""))
+            .expect("the legend's box");
+        let attr = |name: &str| -> f64 {
+            rect.split(&format!(" {name}=\""))
+                .nth(1)
+                .unwrap()
+                .split('"')
+                .next()
+                .unwrap()
+                .parse()
+                .unwrap()
+        };
+        let (left, bottom) = (attr("x"), attr("y") + attr("height"));
+        // the data curve (the one long polyline) and the dashed levels' dashes left of the
+        // legend (its own sample dash is inside it)
+        let curve: Vec<(f64, f64)> = polylines(&svg, "#1F77B4")
+            .into_iter()
+            .filter(|p| p.len() > 2)
+            .flatten()
+            .collect();
+        assert!(curve.len() > 100);
+        let dashes: Vec<(f64, f64)> = polylines(&svg, "#828282")
+            .into_iter()
+            .flatten()
+            .filter(|p| p.0 < left)
+            .collect();
+        assert!(!dashes.is_empty());
+        for (x, y) in curve.iter().chain(&dashes) {
+            assert!(
+                *y > bottom,
+                "({x}, {y}) is under the legend (bottom {bottom})"
+            );
+        }
     }
 
     #[test]
