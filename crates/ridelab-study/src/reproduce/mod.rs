@@ -22,10 +22,9 @@
 //!    behind them (`results.json`, CSV files, one scenario file per case).
 //!
 //! The budget: [`Budget::DEFAULT`] (population 100 × 200 generations, 4 more seeds)
-//! gives converged fronts — the normalised hypervolume stops growing within about 25
-//! generations and then fluctuates by tenths of a percent (docs/reproduce.md), and the
-//! five seeds' fronts have hypervolumes within 1 % of each other; [`Budget::QUICK`] is a
-//! smoke test whose fronts are not converged. The seed fixes the results for any number of threads (docs/model.md §6).
+//! is meant to give converged fronts — the report's convergence figure and seed table
+//! show whether the hypervolume still grows and how far the five seeds' fronts differ;
+//! [`Budget::QUICK`] is a smoke test whose fronts are not converged. The seed fixes the results for any number of threads (docs/model.md §6).
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -86,8 +85,8 @@ pub struct Budget {
 }
 
 impl Budget {
-    /// The documented default: converged fronts (module docs); measured times are in
-    /// docs/reproduce.md (about 20 s on the shared 2-vCPU machine).
+    /// The documented default: converged fronts (module docs); the run prints its own
+    /// wall time per phase.
     pub const DEFAULT: Budget = Budget {
         population: 100,
         generations: 200,
