@@ -281,6 +281,10 @@ impl Scenario {
         let mut s = Self::parse_changed(text, &path.display().to_string(), Some(&dir), changes)?;
         s.source = Some(path.to_path_buf());
         s.text_name = None;
+        // a [compare.cases] case comes from the same file (its inputs are the file's)
+        for c in &mut s.compare.cases {
+            c.scenario.source = s.source.clone();
+        }
         Ok(s)
     }
 
