@@ -463,7 +463,11 @@ fn non_physical_values_in_the_new_tables() {
         ),
         (
             "[tuning]\nobjectives = \"rci\"\n",
-            &["[tuning] objectives", "unknown preset \"rci\"", "an array of indicator names"],
+            &[
+                "[tuning] objectives",
+                "unknown preset \"rci\"",
+                "an array of indicator names",
+            ],
         ),
         (
             "[tuning.constraints]\ntravel = 0.03\n",
