@@ -349,6 +349,27 @@ fn check_shape(
     Ok(())
 }
 
+/// The largest `‖M‖₁` whose exponential [`expm`] takes. nalgebra's Padé method
+/// estimates the norms of powers of `M` up to `M¹⁰`, which overflow past about 1e30; its
+/// scaling `2^s` then has `s = log2(∞)` and squares `2⁶⁴` times (a hang). A car's
+/// `‖A·Ts‖₁` is of order 1–100.
+const EXPM_NORM_LIMIT: f64 = 1e30;
+
+/// `e^M` (nalgebra's Padé scaling and squaring) of `m`, called `name` in errors: its
+/// entries finite and `‖m‖₁ ≤ 1e30` ([`EXPM_NORM_LIMIT`]).
+pub(crate) fn expm(name: &'static str, m: &DMatrix<f64>) -> Result<DMatrix<f64>, LqrError> {
+    check_finite(name, m)?;
+    let norm = m
+        .column_iter()
+        .map(|c| c.iter().map(|v| v.abs()).sum::<f64>())
+        .fold(0.0, f64::max);
+    // the entries are finite, so the norm is a number (∞ at most)
+    if norm > EXPM_NORM_LIMIT {
+        return Err(LqrError::ExponentTooLarge { name, norm });
+    }
+    Ok(m.exp())
+}
+
 pub(crate) fn check_finite(name: &'static str, m: &DMatrix<f64>) -> Result<(), LqrError> {
     if all_finite(m) {
         Ok(())

@@ -345,7 +345,7 @@ fn van_loan_qd(a: &DMatrix<f64>, g: &DMatrix<f64>, ts: f64) -> Result<DMatrix<f6
     block
         .view_mut((n, n), (n, n))
         .copy_from(&(a.transpose() * ts));
-    let f = block.exp();
+    let f = crate::dare::expm("the Van Loan block of Qd", &block)?;
     let f12 = f.view((0, n), (n, n));
     let f22 = f.view((n, n), (n, n));
     let qd = f22.transpose() * f12;

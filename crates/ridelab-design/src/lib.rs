@@ -89,6 +89,18 @@ pub enum LqrError {
     /// A matrix holds NaN or infinity.
     #[error("{0} holds a NaN or infinite entry")]
     NotFinite(&'static str),
+    /// The exponent of a matrix exponential is too large to take (its norm estimates
+    /// would overflow).
+    #[error(
+        "{name} is too large for the matrix exponential (‖·‖₁ = {norm:e}, at most 1e30): \
+         the model's rates times Ts are not those of a car"
+    )]
+    ExponentTooLarge {
+        /// The matrix.
+        name: &'static str,
+        /// Its norm `‖·‖₁`.
+        norm: f64,
+    },
     /// `Q` or `R` is not symmetric.
     #[error("{0} must be symmetric")]
     NotSymmetric(&'static str),

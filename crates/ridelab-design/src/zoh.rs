@@ -62,7 +62,7 @@ pub fn zoh(
     let mut block = DMatrix::<f64>::zeros(n + m, n + m);
     block.view_mut((0, 0), (n, n)).copy_from(&(a * sample_time));
     block.view_mut((0, n), (n, m)).copy_from(&(b * sample_time));
-    let e = block.exp();
+    let e = crate::dare::expm("[A·Ts, B·Ts]", &block)?;
     let phi = e.view((0, 0), (n, n)).into_owned();
     let gamma = e.view((0, n), (n, m)).into_owned();
     crate::dare::check_finite("e^{A·Ts}", &phi)?;
@@ -89,6 +89,27 @@ mod tests {
         assert!((phi[(0, 0)] - e).abs() <= 1e-14 * e);
         let g = b * (e - 1.0) / a;
         assert!((gamma[(0, 0)] - g).abs() <= 1e-14 * g.abs());
+    }
+
+    /// A plant whose `A·Ts` is too large for the exponential is an error, at once (it
+    /// was a hang: nalgebra's scaling of an overflowing norm).
+    #[test]
+    fn huge_exponent_is_an_error() {
+        for a in [1e40, 1e300, f64::MAX] {
+            let e = zoh(
+                &DMatrix::from_element(2, 2, a),
+                &DMatrix::from_element(2, 1, 1.0),
+                0.5,
+            )
+            .unwrap_err();
+            assert!(
+                matches!(
+                    e,
+                    LqrError::ExponentTooLarge { .. } | LqrError::NotFinite(_)
+                ),
+                "{a}: {e}"
+            );
+        }
     }
 
     /// Double integrator `ẍ = u`: `Φ = [[1, Ts], [0, 1]]`, `Γ = [Ts²/2, Ts]` (A singular:

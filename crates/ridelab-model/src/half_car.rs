@@ -202,7 +202,27 @@ impl HalfCar {
         positive("rear_tire_stiffness", p.rear_tire_stiffness)?;
         non_negative("front_tire_damping", p.front_tire_damping)?;
         non_negative("rear_tire_damping", p.rear_tire_damping)?;
-        Ok(Self { p })
+        let car = Self { p };
+        // the rows of z̈, θ̈, z̈f and z̈r: the forces (and moments) over their mass (inertia)
+        let m = car.linear_model();
+        for (i, mass) in [
+            (Z_DOT, "sprung_mass"),
+            (THETA_DOT, "pitch_inertia"),
+            (ZF_DOT, "front_unsprung_mass"),
+            (ZR_DOT, "rear_unsprung_mass"),
+        ] {
+            let mut row = m.a[i]
+                .iter()
+                .chain(m.commands.iter().map(|c| &c[i]))
+                .chain(m.inputs.iter().flat_map(|c| [&c.value[i], &c.rate[i]]));
+            if !row.all(|v| v.is_finite()) {
+                return Err(ModelError::Overflow(mass));
+            }
+        }
+        if !car.wheelbase().is_finite() {
+            return Err(ModelError::NotFinite("front_distance + rear_distance"));
+        }
+        Ok(car)
     }
 
     /// The parameters.

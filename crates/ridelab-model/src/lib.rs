@@ -57,6 +57,13 @@ pub enum ModelError {
     /// A tabulated road is malformed.
     #[error("{0}")]
     Table(alloc::string::String),
+    /// The equations of motion overflow: a coefficient of the row of this mass (or
+    /// inertia), a stiffness, damping or lever arm divided by it, is not a finite number.
+    #[error(
+        "the equations of motion overflow: a stiffness, damping or lever arm divided by \
+         `{0}` is not a finite number (`{0}` too small for them, or they too large)"
+    )]
+    Overflow(&'static str),
 }
 
 pub(crate) fn positive(name: &'static str, v: f64) -> Result<f64, ModelError> {

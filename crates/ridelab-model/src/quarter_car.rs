@@ -91,7 +91,18 @@ impl QuarterCar {
         non_negative("suspension_damping", p.suspension_damping)?;
         non_negative("tire_stiffness", p.tire_stiffness)?;
         non_negative("tire_damping", p.tire_damping)?;
-        Ok(Self { p })
+        let car = Self { p };
+        // the rows of ÿs and ÿus: the forces over ms and mus
+        let m = car.linear_model();
+        for (i, mass) in [(1, "sprung_mass"), (3, "unsprung_mass")] {
+            let mut row = m.a[i]
+                .iter()
+                .chain([&m.b_force[i], &m.e_height[i], &m.e_rate[i]]);
+            if !row.all(|v| v.is_finite()) {
+                return Err(ModelError::Overflow(mass));
+            }
+        }
+        Ok(car)
     }
 
     /// The parameters.

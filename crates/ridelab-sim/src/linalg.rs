@@ -5,6 +5,11 @@
 //! series summed to 20 terms, whose truncation error is below `(1/4)^21/21! ≈ 4·10⁻³³`
 //! relative — far below rounding. Rounding grows at most like `2^s·ε` through the
 //! squarings; for the plants here (`‖A·Ts‖₁` of order 1–100) that is ≤ 10⁻¹³.
+//!
+//! A matrix with a non-finite entry (NaN or ±∞), or whose norm overflows, has no
+//! exponential here: the result is NaN everywhere, which the loop reports as diverged at
+//! its first step. (Scaling by `2^s` with `s = log2(∞)` would square the matrix
+//! `u32::MAX` times: a hang.)
 
 /// A dense square matrix, row-major.
 #[derive(Clone, Debug, PartialEq)]
@@ -74,12 +79,25 @@ impl Mat {
         core::array::from_fn(|i| core::array::from_fn(|j| self[(i0 + i, j0 + j)]))
     }
 
-    /// `exp(self)`.
+    /// `exp(self)`; NaN everywhere if an entry or `‖self‖₁` is not finite (module docs).
     pub fn exp(&self) -> Mat {
         let norm = self.norm1();
+        if !(norm.is_finite() && self.a.iter().all(|v| v.is_finite())) {
+            return Mat {
+                n: self.n,
+                a: vec![f64::NAN; self.n * self.n],
+            };
+        }
         let mut s = 0u32;
         if norm > 0.25 {
-            s = (norm / 0.25).log2().ceil() as u32;
+            // past f64::MAX/4, norm/0.25 overflows (and s = log2(∞) would be u32::MAX
+            // squarings): log2(norm) + 2 there, so s ≤ 1026
+            let log2 = if norm <= f64::MAX / 4.0 {
+                (norm / 0.25).log2()
+            } else {
+                norm.log2() + 2.0
+            };
+            s = log2.ceil() as u32;
         }
         let m = self.scaled(0.5f64.powi(s as i32));
         // Taylor: E = I + M + M²/2! + … + M^20/20!, Horner-free accumulation
@@ -139,6 +157,24 @@ pub fn axpy<const N: usize>(a: &mut [f64; N], s: f64, b: &[f64; N]) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn exp_of_a_non_finite_matrix_is_nan_at_once() {
+        for bad in [f64::INFINITY, f64::NEG_INFINITY, f64::NAN] {
+            let mut m = Mat::identity(3);
+            m[(1, 2)] = bad;
+            assert!(m.exp().a.iter().all(|v| v.is_nan()), "{bad}");
+        }
+        // finite entries whose column sum overflows
+        let mut m = Mat::identity(2);
+        m[(0, 1)] = f64::MAX;
+        m[(1, 1)] = f64::MAX;
+        assert!(m.exp().a.iter().all(|v| v.is_nan()));
+        // finite but huge: a bounded number of squarings (1026), whatever it overflows to
+        // (norm/0.25 = ∞ once gave u32::MAX of them)
+        m[(1, 1)] = 0.0;
+        let _ = m.exp();
+    }
 
     #[test]
     fn exp_of_rotation_generator_is_rotation() {

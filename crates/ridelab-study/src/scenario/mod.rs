@@ -349,7 +349,7 @@ impl Scenario {
     /// Parse scenario text; `file` names it in messages, `dir` resolves a csv road's
     /// relative path.
     pub fn parse(text: &str, file: &str, dir: Option<&Path>) -> Result<Self, InputError> {
-        Self::build(raw::parse_toml(text, file)?, file, dir)
+        Self::parse_with(text, file, dir, &[])
     }
 
     // -- getters ----------------------------------------------------------------------

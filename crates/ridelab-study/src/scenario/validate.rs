@@ -10,7 +10,9 @@ use std::fmt;
 use std::path::Path;
 
 use ridelab_model::road::{IsoClass, IsoSettings};
-use ridelab_model::{CarSignal, Disturbance, HalfCarParams, QuarterCarParams, Road};
+use ridelab_model::{
+    CarSignal, Disturbance, HalfCar, HalfCarParams, ModelError, QuarterCar, QuarterCarParams, Road,
+};
 
 use super::controller::{self, ControllerKind, ControllerSpec};
 use super::raw::{self, Num, RawScenario, Unit};
@@ -261,7 +263,9 @@ pub(super) fn scenario(
     let frequency = frequency(&ctx("frequency"), raw.frequency.unwrap_or_default())?;
     let mut s = Scenario {
         source: None,
-        text_name: None,
+        // named so in the messages of what it builds (the estimator's design below);
+        // the readers then set where it came from
+        text_name: Some(file.to_string()),
         vehicle,
         half,
         road,
@@ -308,7 +312,7 @@ fn half_car(
     base: &HalfCarParams,
 ) -> Result<HalfCarParams, InputError> {
     let b = base;
-    Ok(HalfCarParams {
+    let p = HalfCarParams {
         sprung_mass: ctx.positive("sprung_mass", r.sprung_mass, b.sprung_mass)?,
         pitch_inertia: ctx.positive("pitch_inertia", r.pitch_inertia, b.pitch_inertia)?,
         front_distance: ctx.positive("front_distance", r.front_distance, b.front_distance)?,
@@ -363,8 +367,19 @@ fn half_car(
             r.rear_tire_damping,
             b.rear_tire_damping,
         )?,
-    })
+    };
+    // each in range, they may still make equations of motion that overflow
+    HalfCar::new(p).map_err(|e| match e {
+        ModelError::Overflow(key) => ctx.err(key, OVERFLOW),
+        e => ctx.table_err(e),
+    })?;
+    Ok(p)
 }
+
+/// The message of a car whose equations overflow, after `[TABLE] MASS: `.
+const OVERFLOW: &str = "the car's equations of motion overflow: a stiffness, damping or lever arm \
+                        divided by it is not a finite number (it is too small for them, or they \
+                        too large)";
 
 /// The first vehicle parameter out of range: masses and the tire stiffness > 0 (a tire
 /// without stiffness carries no load: no car), the others ≥ 0, all finite.
@@ -374,7 +389,13 @@ pub(super) fn check_vehicle(p: &QuarterCarParams) -> Result<(), (&'static str, S
     spec::non_negative::<raw::NPerM>("suspension_stiffness", p.suspension_stiffness)?;
     spec::non_negative::<raw::NsPerM>("suspension_damping", p.suspension_damping)?;
     spec::positive::<raw::NPerM>("tire_stiffness", p.tire_stiffness)?;
-    spec::non_negative::<raw::NsPerM>("tire_damping", p.tire_damping)
+    spec::non_negative::<raw::NsPerM>("tire_damping", p.tire_damping)?;
+    // each in range, they may still make equations of motion that overflow
+    match QuarterCar::new(*p) {
+        Ok(_) => Ok(()),
+        Err(ModelError::Overflow(key)) => Err((key, OVERFLOW.to_string())),
+        Err(e) => Err(("sprung_mass", e.to_string())),
+    }
 }
 
 fn raw_vehicle_values(v: &raw::RawVehicle) -> Nominal {
