@@ -263,5 +263,16 @@ mod tests {
             QuarterCar::new(p),
             Err(ModelError::Negative("suspension_stiffness"))
         );
+        // each in range, but the equations overflow: 900 N/m over 1e-307 kg
+        p = QuarterCarParams::PAPER;
+        p.sprung_mass = 1e-307;
+        assert_eq!(QuarterCar::new(p), Err(ModelError::Overflow("sprung_mass")));
+        p = QuarterCarParams::PAPER;
+        p.tire_stiffness = f64::MAX;
+        p.suspension_stiffness = f64::MAX;
+        assert_eq!(
+            QuarterCar::new(p),
+            Err(ModelError::Overflow("unsprung_mass"))
+        );
     }
 }

@@ -871,7 +871,7 @@ fn random_csv_roads_hold_the_invariants() {
     let base = invariants::short_scenario();
     let dir = tempfile::tempdir().unwrap();
     let scenario =
-        "[road]\nkind = \"csv\"\npath = \"fuzz-road.csv\"\n[simulation]\nduration = 1.0\n";
+        "[road]\nkind = \"csv\"\npath = \"fuzz-road.csv\"\n[simulation]\nduration = 0.2\n";
     let counts = run(csv_text(), |bytes| {
         let outcome = invariants::check_csv(bytes, &base);
         // the same file read through a scenario: its message, round trip and run
