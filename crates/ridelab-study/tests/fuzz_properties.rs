@@ -23,7 +23,9 @@ use proptest::test_runner::{Config, RngAlgorithm, RngSeed, TestRunner};
 /// The cases of each property and the seed they are drawn from.
 fn config() -> Config {
     Config {
-        cases: 256,
+        // 128 cases: about 8 s of the debug test build on two cores; the fuzz targets
+        // (fuzz/README.md) are where millions of inputs run
+        cases: 128,
         rng_algorithm: RngAlgorithm::ChaCha,
         rng_seed: RngSeed::Fixed(0x2614),
         // the inputs worth keeping are kept below, as code
@@ -862,8 +864,8 @@ fn random_scenarios_hold_the_invariants() {
     eprintln!("scenario outcomes: {counts:?}");
     let n = |o: Outcome| counts.get(&o).copied().unwrap_or(0);
     // the texts are worth their time only if they reach every outcome that matters
-    assert!(n(Outcome::Rejected) >= 25, "{counts:?}");
-    assert!(n(Outcome::Simulated) >= 40, "{counts:?}");
+    assert!(n(Outcome::Rejected) >= 20, "{counts:?}");
+    assert!(n(Outcome::Simulated) >= 20, "{counts:?}");
 }
 
 #[test]
@@ -887,8 +889,8 @@ fn random_csv_roads_hold_the_invariants() {
     });
     eprintln!("csv road outcomes: {counts:?}");
     let n = |o: Outcome| counts.get(&o).copied().unwrap_or(0);
-    assert!(n(Outcome::Rejected) >= 25, "{counts:?}");
-    assert!(n(Outcome::Simulated) >= 40, "{counts:?}");
+    assert!(n(Outcome::Rejected) >= 20, "{counts:?}");
+    assert!(n(Outcome::Simulated) >= 20, "{counts:?}");
 }
 
 /// The fuzzer's seed corpus: every shipped scenario holds the invariants (shortened).
