@@ -29,7 +29,7 @@ pip="$venv/bin/python -m pip"
 t0=$(date +%s)
 $pip install --quiet --disable-pip-version-check \
     "maturin>=1.9.4,<2" pytest numpy pandas "pymoo>=0.6.1" "dask[distributed]" numba \
-    "fmpy==0.3.32" "mypy==2.5.0"
+    "fmpy==0.3.32" "mypy==2.5.0" matplotlib
 echo "   (PyPI packages ready in $(( $(date +%s) - t0 )) s)"
 echo "== pip install ./crates/ridelab-py"
 t0=$(date +%s)

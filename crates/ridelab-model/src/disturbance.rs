@@ -71,6 +71,10 @@ impl Signal for Disturbance {
     fn next_breakpoint(&self, _t: f64) -> Option<f64> {
         None
     }
+
+    fn to_owned_signal(&self) -> Option<alloc::boxed::Box<dyn Signal + Send + Sync>> {
+        Some(alloc::boxed::Box::new(*self))
+    }
 }
 
 #[cfg(test)]

@@ -395,6 +395,10 @@ impl Signal for Road {
             _ => self.piece(t).value(t),
         }
     }
+
+    fn to_owned_signal(&self) -> Option<alloc::boxed::Box<dyn Signal + Send + Sync>> {
+        Some(alloc::boxed::Box::new(self.clone()))
+    }
 }
 
 #[cfg(test)]

@@ -143,6 +143,14 @@ pub trait Signal {
     fn rate(&self, t: f64) -> f64 {
         self.piece(t).derivative(t)
     }
+    /// An owned copy of this signal, the same function of time to the bit, that can be
+    /// kept and shared across threads — for a consumer that must evaluate the signal
+    /// again later (ridelab-sim regenerates a long run's inputs block by block). `None`
+    /// (the default) when the signal cannot make one: the consumer then evaluates it
+    /// once, while it is borrowed.
+    fn to_owned_signal(&self) -> Option<alloc::boxed::Box<dyn Signal + Send + Sync>> {
+        None
+    }
 }
 
 /// A shared reference to a signal is the signal (so that [`Delayed`] can borrow one).
@@ -162,6 +170,9 @@ impl<S: Signal + ?Sized> Signal for &S {
     #[inline]
     fn rate(&self, t: f64) -> f64 {
         (**self).rate(t)
+    }
+    fn to_owned_signal(&self) -> Option<alloc::boxed::Box<dyn Signal + Send + Sync>> {
+        (**self).to_owned_signal()
     }
 }
 

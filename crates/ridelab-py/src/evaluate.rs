@@ -180,6 +180,7 @@ impl Evaluation {
 impl Evaluator {
     /// The candidates of `values`: an m × n array, or one candidate as a 1-D array of n.
     fn decision_vectors(&self, values: &Bound<'_, PyAny>) -> PyResult<Vec<Vec<f64>>> {
+        let values = &crate::aligned(values)?;
         let v: numpy::ndarray::Array2<f64> =
             if let Ok(a) = values.extract::<PyArrayLike2<'_, f64, AllowTypeChange>>() {
                 a.as_array().to_owned()

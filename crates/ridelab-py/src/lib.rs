@@ -181,6 +181,89 @@ pub(crate) fn toml_table_to_py<'py>(
     Ok(d)
 }
 
+/// `v`, or when it is a numpy array whose data is not aligned for its type (as an array
+/// unpickled from a byte buffer can be: Dask's transfers) an aligned copy: Rust reads a
+/// numpy array's memory in place, which needs the alignment.
+pub(crate) fn aligned<'py>(v: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+    let numpy = v.py().import("numpy")?;
+    if v.is_instance(&numpy.getattr("ndarray")?)?
+        && !v.getattr("flags")?.getattr("aligned")?.extract::<bool>()?
+    {
+        return v.call_method0("copy");
+    }
+    Ok(v.clone())
+}
+
+/// The `progress=` of a long call: `None`/`False` (none), a callable `progress(done,
+/// total)`, or `True` for a progress bar (`ridelab._progress.Bar`: tqdm's, a widget in a
+/// notebook), closed when the call ends, however it ends.
+pub(crate) struct Progress {
+    callable: Option<Py<PyAny>>,
+    bar: bool,
+}
+
+impl Progress {
+    /// Read `progress=` of a call whose callable is `signature` (for the message); the
+    /// bar says `desc` and counts `unit`s.
+    pub(crate) fn new(
+        py: Python<'_>,
+        v: Option<&Bound<'_, PyAny>>,
+        signature: &str,
+        desc: &str,
+        unit: &str,
+    ) -> PyResult<Self> {
+        let none = Self {
+            callable: None,
+            bar: false,
+        };
+        let Some(v) = v.filter(|v| !v.is_none()) else {
+            return Ok(none);
+        };
+        if let Ok(b) = v.cast::<PyBool>() {
+            if !b.is_true() {
+                return Ok(none);
+            }
+            let bar = py
+                .import("ridelab._progress")?
+                .getattr("Bar")?
+                .call1((desc, unit))?;
+            return Ok(Self {
+                callable: Some(bar.unbind()),
+                bar: true,
+            });
+        }
+        if !v.is_callable() {
+            return Err(pyo3::exceptions::PyTypeError::new_err(format!(
+                "progress: expected a callable {signature}, True for a progress bar, or None"
+            )));
+        }
+        Ok(Self {
+            callable: Some(v.clone().unbind()),
+            bar: false,
+        })
+    }
+
+    /// Report `done` of `total`.
+    pub(crate) fn call(&self, py: Python<'_>, done: u64, total: u64) -> PyResult<()> {
+        if let Some(f) = &self.callable {
+            f.call1(py, (done, total))?;
+        }
+        Ok(())
+    }
+}
+
+impl Drop for Progress {
+    fn drop(&mut self) {
+        if let (true, Some(bar)) = (self.bar, &self.callable) {
+            Python::attach(|py| {
+                if let Err(e) = bar.call_method0(py, "close") {
+                    e.write_unraisable(py, None);
+                }
+            });
+        }
+    }
+}
+
 /// A Python value as TOML: bool, int, float, str, a list or tuple (or anything with
 /// `tolist()`, e.g. a numpy array) and a dict with str keys; numpy scalars through
 /// `__index__` or `__float__`. `at` names the value in the error.

@@ -378,7 +378,8 @@ impl RobustnessResult {
 /// scenario's gains if it is the scenario's kind, else its defaults; default the
 /// scenario's controller). ``seed`` replaces ``[uncertainty] seed``. ``threads`` defaults
 /// to all cores; the result does not depend on it. ``progress(done, total)`` is called
-/// after each stretch of samples (and at the end, ``done == total``). The GIL is released
+/// after each stretch of samples (and at the end, ``done == total``); ``progress=True``
+/// draws a tqdm progress bar instead (a widget in a notebook). The GIL is released
 /// while it runs; Ctrl-C stops it within a stretch.
 #[pyfunction]
 #[pyo3(signature = (scenario, samples=None, *, controllers=None, seed=None, threads=None, progress=None))]
@@ -391,13 +392,13 @@ pub fn robustness(
     threads: Option<i64>,
     progress: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<RobustnessResult> {
-    if let Some(p) = progress {
-        if !p.is_callable() {
-            return Err(pyo3::exceptions::PyTypeError::new_err(
-                "progress: expected a callable progress(done, total)",
-            ));
-        }
-    }
+    let progress = crate::Progress::new(
+        py,
+        progress,
+        "progress(done, total)",
+        "robustness",
+        "sample",
+    )?;
     let kinds = kinds(crate::names_arg(controllers, "controllers")?)?
         .unwrap_or_else(|| vec![scenario.inner.controller().kind()]);
     let study = Study::new(&scenario.inner, &kinds, seed).map_err(input_err)?;
@@ -424,9 +425,7 @@ pub fn robustness(
             .map_err(py_err)?;
         results.extend(part);
         py.check_signals()?;
-        if let Some(p) = progress {
-            p.call1((last - start, stop - start))?;
-        }
+        progress.call(py, (last - start) as u64, (stop - start) as u64)?;
     }
     Ok(RobustnessResult {
         scenario: scenario.clone(),

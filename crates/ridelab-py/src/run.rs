@@ -60,14 +60,28 @@ fn trace_column(t: &Trace, kt: f64, name: &str) -> Option<Vec<f64>> {
 pub struct Run {
     indicators: Py<PyDict>,
     trace: Py<PyDict>,
+    /// `indicators.json` as the CLI writes it (its bytes, for `to_files`).
+    indicators_json: String,
 }
 
 impl Run {
-    /// A run of these results, its arrays made read-only.
-    fn new(py: Python<'_>, indicators: Py<PyDict>, trace: Py<PyDict>) -> PyResult<Self> {
+    /// A run of these results (`indicators.json`'s text), its arrays made read-only.
+    fn new(py: Python<'_>, indicators_json: String, trace: Py<PyDict>) -> PyResult<Self> {
         crate::freeze_values(trace.bind(py))?;
-        Ok(Self { indicators, trace })
+        let value: serde_json::Value = serde_json::from_str(&indicators_json)
+            .map_err(|e| SimulationError::new_err(format!("indicators.json: {e}")))?;
+        let indicators = json_to_py(py, &value)?.cast_into::<PyDict>()?.unbind();
+        Ok(Self {
+            indicators,
+            trace,
+            indicators_json,
+        })
     }
+}
+
+/// `indicators.json`'s text as `ridelab simulate` writes it.
+fn document_text(doc: &impl serde::Serialize) -> anyhow::Result<String> {
+    Ok(serde_json::to_string_pretty(doc)? + "\n")
 }
 
 #[pymethods]
@@ -80,14 +94,58 @@ impl Run {
             .import("ridelab._ridelab")?
             .getattr("Run")?
             .getattr("_restore")?;
-        let args = (r.indicators.clone_ref(py), r.trace.clone_ref(py));
+        let args = (r.indicators_json.clone(), r.trace.clone_ref(py));
         (restore, args).into_pyobject(py).map(|t| t.into_any())
     }
 
     /// Rebuild a pickled run (see ``__reduce__``).
     #[staticmethod]
-    fn _restore(py: Python<'_>, indicators: Py<PyDict>, trace: Py<PyDict>) -> PyResult<Self> {
-        Self::new(py, indicators, trace)
+    fn _restore(py: Python<'_>, indicators_json: String, trace: Py<PyDict>) -> PyResult<Self> {
+        Self::new(py, indicators_json, trace)
+    }
+
+    /// Write the files ``ridelab simulate --out DIR`` writes, byte for byte:
+    /// ``DIR/indicators.json`` and ``DIR/trace.csv`` (``DIR`` is created if need be; each
+    /// file is written whole or not at all). Returns the paths written.
+    fn to_files(
+        &self,
+        py: Python<'_>,
+        dir: std::path::PathBuf,
+    ) -> PyResult<Vec<std::path::PathBuf>> {
+        let trace = self.trace.bind(py);
+        let mut names = Vec::with_capacity(trace.len());
+        let mut arrays = Vec::with_capacity(trace.len());
+        for (k, v) in trace.iter() {
+            names.push(k.extract::<String>()?);
+            arrays.push(crate::aligned(&v)?.extract::<numpy::PyReadonlyArray1<'_, f64>>()?);
+        }
+        let columns = arrays
+            .iter()
+            .map(|a| a.as_slice())
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(|e| SimulationError::new_err(format!("trace: {e}")))?;
+        let (json, csv) = (dir.join("indicators.json"), dir.join("trace.csv"));
+        let text = &self.indicators_json;
+        py.detach(|| {
+            std::fs::create_dir_all(&dir)
+                .map_err(|e| anyhow::anyhow!("{}: cannot create the folder: {e}", dir.display()))?;
+            ridelab_study::output::write_atomic_with(&csv, |w| {
+                ridelab_study::output::write_columns_csv(w, &names, &columns)
+            })?;
+            ridelab_study::output::write_atomic(&json, text.as_bytes())
+        })
+        .map_err(py_err)?;
+        Ok(vec![json, csv])
+    }
+
+    /// The figures of ``ridelab simulate --plot`` with matplotlib (``ridelab.plot.run``):
+    /// one panel per signal over time; returns the ``matplotlib.figure.Figure``. Needs
+    /// matplotlib.
+    fn plot<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyAny>> {
+        slf.py()
+            .import("ridelab.plot")?
+            .getattr("run")?
+            .call1((slf,))
     }
 
     /// ``indicators.json`` as a dict (a fresh copy).
@@ -146,9 +204,15 @@ pub fn simulate(py: Python<'_>, scenario: &Scenario) -> PyResult<Run> {
     let (run, doc, warnings) = py
         .detach(|| {
             let run = ridelab_study::simulate::run(s, &spec)?;
-            let warnings = ridelab_study::warnings::run(s, &spec, &run.trace, &run.indicators);
-            let doc = ridelab_study::simulate::indicators_document(s, &run, &warnings)?;
-            anyhow::Ok((run, serde_json::to_value(doc)?, warnings))
+            let warnings = ridelab_study::warnings::run(s, &run.checks, &run.indicators);
+            let doc = ridelab_study::simulate::indicators_document(
+                s,
+                &spec,
+                &run.indicators,
+                run.trace.len(),
+                &warnings,
+            )?;
+            anyhow::Ok((run, document_text(&doc)?, warnings))
         })
         .map_err(py_err)?;
     crate::emit_warnings(py, &warnings)?;
@@ -163,8 +227,7 @@ pub fn simulate(py: Python<'_>, scenario: &Scenario) -> PyResult<Run> {
         })?;
         trace.set_item(name, PyArray1::from_vec(py, column))?;
     }
-    let indicators = json_to_py(py, &doc)?.cast_into::<PyDict>()?;
-    Run::new(py, indicators.unbind(), trace.unbind())
+    Run::new(py, doc, trace.unbind())
 }
 
 /// The half car (docs/model.md §14): `indicators.json` as a dict and `trace.csv` as arrays
@@ -175,12 +238,11 @@ fn simulate_half_car(py: Python<'_>, s: &ridelab_study::Scenario) -> PyResult<Ru
         .detach(|| {
             let run = half_car::simulate(s)?;
             let warnings = ridelab_study::warnings::half_car_run(s, &run);
-            let doc = half_car::document(s, &run, &warnings)?;
+            let doc = document_text(&half_car::document(s, &run, &warnings)?)?;
             anyhow::Ok((half_car::trace_table(&run.trace), doc, warnings))
         })
         .map_err(py_err)?;
     crate::emit_warnings(py, &warnings)?;
     let trace = crate::tune::table_dict(py, &table)?;
-    let indicators = json_to_py(py, &doc)?.cast_into::<PyDict>()?;
-    Run::new(py, indicators.unbind(), trace.unbind())
+    Run::new(py, doc, trace.unbind())
 }

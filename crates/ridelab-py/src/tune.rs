@@ -219,7 +219,7 @@ impl TuneResult {
 /// Each generation: Ctrl-C (and any other signal handler) and the `progress` callable,
 /// with the GIL; the first error stops the run and is raised.
 struct PyObserver {
-    progress: Option<Py<PyAny>>,
+    progress: crate::Progress,
     generations: u64,
     error: Option<PyErr>,
 }
@@ -228,10 +228,7 @@ impl ridelab_moga::Observer for PyObserver {
     fn on_generation(&mut self, view: &ridelab_moga::GenerationView<'_>) -> ridelab_moga::Flow {
         let r = Python::attach(|py| -> PyResult<()> {
             py.check_signals()?;
-            if let Some(f) = &self.progress {
-                f.call1(py, (view.generation(), self.generations))?;
-            }
-            Ok(())
+            self.progress.call(py, view.generation(), self.generations)
         });
         match r {
             Ok(()) => ridelab_moga::Flow::Continue,
@@ -302,7 +299,8 @@ fn tuning_overrides(
 /// ``constraints`` (``{indicator: upper bound}``, added to the scenario's) and ``bounds``
 /// (``{parameter: (lower, upper)}`` of the tuned kind) change the scenario's ``[tuning]``
 /// as its keys would; ``max_evals`` and ``max_time`` (s) also stop the run (``--max-evals``,
-/// ``--max-time``). ``progress(generation, generations)`` is called after each generation.
+/// ``--max-time``). ``progress(generation, generations)`` is called after each generation;
+/// ``progress=True`` draws a tqdm progress bar instead (a widget in a notebook).
 /// The same arguments give the same front, compromise and history as ``ridelab tune`` bit
 /// for bit (all but the wall times). The GIL is released while it runs; Ctrl-C stops it
 /// within a generation with ``KeyboardInterrupt``.
@@ -353,13 +351,6 @@ pub fn tune(
     if stability_constraint {
         s = s.with_stability_constraint(true);
     }
-    if let Some(p) = &progress {
-        if !p.bind(py).is_callable() {
-            return Err(pyo3::exceptions::PyTypeError::new_err(
-                "progress: expected a callable progress(generation, generations)",
-            ));
-        }
-    }
     if max_evals == Some(0) {
         return Err(ScenarioError::new_err(
             "max_evals: expected at least 1 evaluation",
@@ -378,7 +369,13 @@ pub fn tune(
     crate::emit_warnings(py, &ridelab_study::warnings::scenario(&s))?;
     let threads = threads_or_all(threads)?;
     let mut observer = PyObserver {
-        progress,
+        progress: crate::Progress::new(
+            py,
+            progress.as_ref().map(|p| p.bind(py)),
+            "progress(generation, generations)",
+            "tune",
+            "generation",
+        )?,
         generations: budget.generations,
         error: None,
     };

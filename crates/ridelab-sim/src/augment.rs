@@ -21,6 +21,11 @@
 //! The plant's own update is untouched (its rows of the augmented system are the
 //! plant's, but computed separately so that the plant's bits do not depend on whether a
 //! filter is attached). The filter starts at rest, `z_0 = 0`.
+//!
+//! The forcing `w_{z,k}` is the lower rows of the augmented system's excitation,
+//! generated in chunks of a few thousand samples (so that the `N + 8` states per sample
+//! are a bounded transient), for all the samples at once ([`FilterStage::new`]) or block
+//! by block during a long run of the quarter car: the same generator, the same bits.
 
 // Lane and matrix loops index several arrays by one index: clearest as index loops.
 #![allow(clippy::needless_range_loop)]
@@ -29,7 +34,7 @@ use ridelab_control::Real;
 use ridelab_model::{Channel, MimoOutputRow, MimoPlant, Signal};
 
 use crate::discrete::{step_matrices, Matrix};
-use crate::excitation::{Excitation, Input};
+use crate::excitation::{ExcitationStream, Input};
 use crate::linalg::mv;
 use crate::SimError;
 
@@ -74,6 +79,86 @@ pub struct FilterStage<const N: usize, const M: usize> {
     pub forcing: Vec<[f64; 8]>,
 }
 
+/// What regenerates a filter's forcing `w_{z,k}`: the augmented system of `N + 8` states
+/// and its inputs' channels ([`FilterStage::streamed`]).
+pub(crate) trait FilterForcing: Send + Sync + core::fmt::Debug {
+    /// The generator of `w_{z,k}` on `signals` (in the plant's input order) at `ts` (s)
+    /// for `n` samples, at sample 0.
+    fn stream<'s>(
+        &'s self,
+        signals: &[&'s dyn Signal],
+        ts: f64,
+        n: usize,
+    ) -> Box<dyn FilterForcingStream + 's>;
+}
+
+/// A generator of a filter's forcing (see [`FilterForcing`]).
+pub(crate) trait FilterForcingStream {
+    /// Append `w_{z,k}` of the next `len` samples (none for the run's last sample).
+    fn fill(&mut self, forcing: &mut Vec<[f64; 8]>, len: usize);
+}
+
+/// The augmented system of a filter on a plant of `N` states (`NM = N + 8`).
+#[derive(Debug)]
+struct Augmented<const N: usize, const NM: usize> {
+    a: Matrix<NM>,
+    channels: Vec<Channel<NM>>,
+}
+
+/// The augmented system's excitation, generated in chunks of at most this many samples
+/// (the transient of `N + 8` states per sample stays small).
+const CHUNK: usize = 4096;
+
+struct AugmentedStream<'s, const N: usize, const NM: usize> {
+    exc: ExcitationStream<'s, NM>,
+    samples: Vec<Vec<f64>>,
+    forcing: Vec<[f64; NM]>,
+}
+
+impl<const N: usize, const NM: usize> FilterForcing for Augmented<N, NM> {
+    fn stream<'s>(
+        &'s self,
+        signals: &[&'s dyn Signal],
+        ts: f64,
+        n: usize,
+    ) -> Box<dyn FilterForcingStream + 's> {
+        assert_eq!(signals.len(), self.channels.len(), "one signal per input");
+        let inputs: Vec<Input<'s, NM>> = self
+            .channels
+            .iter()
+            .zip(signals)
+            .map(|(&channel, &signal)| Input { signal, channel })
+            .collect();
+        Box::new(AugmentedStream::<'s, N, NM> {
+            exc: ExcitationStream::new(&self.a, &inputs, ts, n),
+            samples: vec![Vec::new(); inputs.len()],
+            forcing: Vec::new(),
+        })
+    }
+}
+
+impl<const N: usize, const NM: usize> FilterForcingStream for AugmentedStream<'_, N, NM> {
+    fn fill(&mut self, forcing: &mut Vec<[f64; 8]>, len: usize) {
+        let mut left = len;
+        while left > 0 {
+            let chunk = left.min(CHUNK);
+            self.samples.iter_mut().for_each(Vec::clear);
+            self.forcing.clear();
+            let before = self.exc.position();
+            self.exc.fill(&mut self.samples, &mut self.forcing, chunk);
+            forcing.extend(
+                self.forcing
+                    .iter()
+                    .map(|w| core::array::from_fn::<f64, 8, _>(|i| w[N + i])),
+            );
+            if self.exc.position() == before {
+                break;
+            }
+            left -= chunk;
+        }
+    }
+}
+
 impl<const N: usize, const M: usize> FilterStage<N, M> {
     /// Discretise `filter` driven by `output` of `plant`, whose inputs are `signals` (in
     /// the plant's input order), at `ts` (s) for `n` samples. The augmented system has
@@ -87,13 +172,28 @@ impl<const N: usize, const M: usize> FilterStage<N, M> {
         ts: f64,
         n: usize,
     ) -> Result<Self, SimError> {
+        let (mut stage, forcing) = Self::streamed(plant, output, filter, ts)?;
+        stage.forcing.reserve_exact(n.saturating_sub(1));
+        forcing.stream(signals, ts, n).fill(&mut stage.forcing, n);
+        Ok(stage)
+    }
+
+    /// [`Self::new`] without the forcing (`forcing` empty), and what generates it: the
+    /// forcing of [`Self::new`] is `stream(signals, ts, n)` run over the `n` samples, in
+    /// one block or several (the same bits).
+    pub(crate) fn streamed(
+        plant: &MimoPlant<N, M>,
+        output: &MimoOutputRow<N, M>,
+        filter: &LinearFilter<8>,
+        ts: f64,
+    ) -> Result<(Self, std::sync::Arc<dyn FilterForcing>), SimError> {
         Ok(match N {
-            4 => Self::augmented::<12>(plant, output, filter, signals, ts, n),
-            5 => Self::augmented::<13>(plant, output, filter, signals, ts, n),
-            8 => Self::augmented::<16>(plant, output, filter, signals, ts, n),
-            10 => Self::augmented::<18>(plant, output, filter, signals, ts, n),
-            14 => Self::augmented::<22>(plant, output, filter, signals, ts, n),
-            18 => Self::augmented::<26>(plant, output, filter, signals, ts, n),
+            4 => Self::augmented::<12>(plant, output, filter, ts),
+            5 => Self::augmented::<13>(plant, output, filter, ts),
+            8 => Self::augmented::<16>(plant, output, filter, ts),
+            10 => Self::augmented::<18>(plant, output, filter, ts),
+            14 => Self::augmented::<22>(plant, output, filter, ts),
+            18 => Self::augmented::<26>(plant, output, filter, ts),
             _ => {
                 return Err(SimError::Actuator(format!(
                     "the comfort filter is not instantiated for a plant of {N} states"
@@ -102,17 +202,14 @@ impl<const N: usize, const M: usize> FilterStage<N, M> {
         })
     }
 
-    /// [`Self::new`] with `NM = N + 8`.
+    /// [`Self::streamed`] with `NM = N + 8`.
     fn augmented<const NM: usize>(
         plant: &MimoPlant<N, M>,
         output: &MimoOutputRow<N, M>,
         filter: &LinearFilter<8>,
-        signals: &[&dyn Signal],
         ts: f64,
-        n: usize,
-    ) -> Self {
+    ) -> (Self, std::sync::Arc<dyn FilterForcing>) {
         assert_eq!(NM, N + 8, "the augmented system has N + 8 states");
-        assert_eq!(signals.len(), plant.inputs.len(), "one signal per input");
         let mut a: Matrix<NM> = [[0.0; NM]; NM];
         for i in 0..N {
             a[i][..N].copy_from_slice(&plant.a[i]);
@@ -131,31 +228,25 @@ impl<const N: usize, const M: usize> FilterStage<N, M> {
             let b = widen(&plant.commands[c], &|i| filter.b[i] * output.command[c]);
             mv(&m.j0, &b)
         });
-        let inputs: Vec<Input<'_, NM>> = plant
+        let channels: Vec<Channel<NM>> = plant
             .inputs
             .iter()
-            .zip(signals)
             .zip(&output.inputs)
-            .map(|((ch, &signal), &f)| Input {
-                signal,
-                channel: Channel {
-                    value: widen(&ch.value, &|i| filter.b[i] * f),
-                    rate: widen(&ch.rate, &|_| 0.0),
-                },
+            .map(|(ch, &f)| Channel {
+                value: widen(&ch.value, &|i| filter.b[i] * f),
+                rate: widen(&ch.rate, &|_| 0.0),
             })
             .collect();
-        let exc = Excitation::new(&a, &inputs, ts, n);
-        Self {
-            phi_zz: core::array::from_fn(|i| core::array::from_fn(|j| m.phi[N + i][N + j])),
-            phi_zx: core::array::from_fn(|i| core::array::from_fn(|j| m.phi[N + i][j])),
-            gamma: core::array::from_fn(|c| core::array::from_fn(|i| gamma[c][N + i])),
-            c: filter.c,
-            forcing: exc
-                .forcing
-                .iter()
-                .map(|w| core::array::from_fn(|i| w[N + i]))
-                .collect(),
-        }
+        (
+            Self {
+                phi_zz: core::array::from_fn(|i| core::array::from_fn(|j| m.phi[N + i][N + j])),
+                phi_zx: core::array::from_fn(|i| core::array::from_fn(|j| m.phi[N + i][j])),
+                gamma: core::array::from_fn(|c| core::array::from_fn(|i| gamma[c][N + i])),
+                c: filter.c,
+                forcing: Vec::new(),
+            },
+            std::sync::Arc::new(Augmented::<N, NM> { a, channels }),
+        )
     }
 
     /// `a_w = 0 + Σ_j c_j·z_j` for any [`Real`] (the one formula of the filter's output).
@@ -172,7 +263,19 @@ impl<const N: usize, const M: usize> FilterStage<N, M> {
     /// order (unfused), for any [`Real`] (the one formula of the filter's update).
     #[inline(always)]
     pub(crate) fn advance<V: Real>(&self, k: usize, z: &[V; 8], x: &[V; N], u: &[V; M]) -> [V; 8] {
-        let wz = &self.forcing[k];
+        self.advance_with(&self.forcing[k], z, x, u)
+    }
+
+    /// [`Self::advance`] with `w_{z,k}` given (a run whose forcing is generated block by
+    /// block).
+    #[inline(always)]
+    pub(crate) fn advance_with<V: Real>(
+        &self,
+        wz: &[f64; 8],
+        z: &[V; 8],
+        x: &[V; N],
+        u: &[V; M],
+    ) -> [V; 8] {
         let mut next = [V::splat(0.0); 8];
         for i in 0..8 {
             let mut s = V::splat(wz[i]);

@@ -17,6 +17,10 @@
 //! `e^{A(t_{k+1}−b)}`; no formula is used across a breakpoint. A breakpoint within
 //! `10⁻⁹·Ts` of a sample instant counts as on it: it does not split an interval, and the
 //! sampled value at that instant is the one after the breakpoint.
+//!
+//! [`ExcitationStream`] generates the same samples and forcing a block at a time (the
+//! quarter car's long runs, [`crate::quarter_car`]); [`Excitation::new`] is that generator
+//! run over all the samples, so both give the same bits.
 
 use std::collections::HashMap;
 use std::hash::{BuildHasherDefault, Hasher};
@@ -284,66 +288,130 @@ fn sample(signal: &dyn Signal, t: f64, tol: f64) -> f64 {
     }
 }
 
+/// [`Excitation`] generated sample by sample: its caches and the next sample `k`, so
+/// that a long run's inputs can be produced a block at a time ([`Self::fill`]) into
+/// buffers of the block's size. [`Excitation::new`] is this generator run over all `n`
+/// samples at once: both give the same bits (the same operations in the same order,
+/// whatever the blocks).
+pub struct ExcitationStream<'s, const N: usize> {
+    a: &'s Matrix<N>,
+    inputs: Vec<Input<'s, N>>,
+    ts: f64,
+    tol: f64,
+    n: usize,
+    /// The next sample.
+    k: usize,
+    caches: Vec<ChannelCache<'s, N>>,
+    cuts: Vec<f64>,
+}
+
+impl<'s, const N: usize> ExcitationStream<'s, N> {
+    /// The generator of [`Excitation::new`]`(a, inputs, ts, n)`, at sample 0.
+    pub fn new(a: &'s Matrix<N>, inputs: &[Input<'s, N>], ts: f64, n: usize) -> Self {
+        let full = step_matrices(a, ts);
+        Self {
+            a,
+            caches: inputs
+                .iter()
+                .map(|i| ChannelCache::new(a, ts, &full, i.channel))
+                .collect(),
+            inputs: inputs.to_vec(),
+            ts,
+            tol: BREAKPOINT_TOLERANCE * ts,
+            n,
+            k: 0,
+            cuts: Vec::new(),
+        }
+    }
+
+    /// The next sample `k` (`n` when every sample was generated).
+    pub fn position(&self) -> usize {
+        self.k
+    }
+
+    /// Append the next `len` samples (fewer at the end of the run), `samples[c]` for
+    /// input `c`, and their forcing `w_k` to `forcing` (none for the last sample
+    /// `k = n−1`, which no interval follows).
+    pub fn fill(&mut self, samples: &mut [Vec<f64>], forcing: &mut Vec<[f64; N]>, len: usize) {
+        assert_eq!(
+            samples.len(),
+            self.inputs.len(),
+            "one sample buffer per input"
+        );
+        let end = self.k.saturating_add(len).min(self.n);
+        while self.k < end {
+            let k = self.k;
+            if k + 1 < self.n {
+                forcing.push(self.interval(k, samples));
+            } else {
+                let t = k as f64 * self.ts;
+                for (input, out) in self.inputs.iter().zip(samples.iter_mut()) {
+                    out.push(sample(input.signal, t, self.tol));
+                }
+            }
+            self.k += 1;
+        }
+    }
+
+    /// `w_k` of interval `k`, pushing `y(t_k)` of each input to `samples`.
+    fn interval(&mut self, k: usize, samples: &mut [Vec<f64>]) -> [f64; N] {
+        let (a, ts, tol) = (self.a, self.ts, self.tol);
+        let time = |k: usize| k as f64 * ts;
+        let (t0, t1) = (time(k), time(k + 1));
+        let cuts = &mut self.cuts;
+        cuts.clear();
+        cuts.push(t0);
+        let mut s = t0 + tol;
+        while let Some(b) = next_breakpoint(&self.inputs, s) {
+            if b >= t1 - tol {
+                break;
+            }
+            cuts.push(b);
+            s = b + tol;
+        }
+        cuts.push(t1);
+        let mut w = [0.0; N];
+        let whole = cuts.len() == 2;
+        for (j, seg) in cuts.windows(2).enumerate() {
+            let (a0, b) = (seg[0], seg[1]);
+            let (h, part_m) = if whole {
+                (ts, None)
+            } else {
+                (b - a0, Some(step_matrices(a, b - a0)))
+            };
+            // the piece after any breakpoint within tol of a0: that of the midpoint
+            let mid = 0.5 * (a0 + b);
+            let mut part = [0.0; N];
+            for ((input, cache), out) in self
+                .inputs
+                .iter()
+                .zip(&mut self.caches)
+                .zip(samples.iter_mut())
+            {
+                let piece = input.signal.piece(mid);
+                let y = cache.add_piece(&mut part, part_m.as_ref(), k, &piece, a0, h);
+                if j == 0 {
+                    // y(t_k) on the piece that starts at (or within tol of) t_k
+                    out.push(y);
+                }
+            }
+            if b < t1 {
+                part = mv(&transition(a, t1 - b), &part);
+            }
+            axpy(&mut w, 1.0, &part);
+        }
+        w
+    }
+}
+
 impl<const N: usize> Excitation<N> {
     /// Sample and integrate `inputs` for the plant `ẋ = a·x + Σ (value·y + rate·ẏ)` on
     /// `t_k = k·ts`, `k = 0 … n−1`. The inputs' contributions are added in the order
-    /// given.
+    /// given. ([`ExcitationStream`] over all `n` samples.)
     pub fn new(a: &Matrix<N>, inputs: &[Input<'_, N>], ts: f64, n: usize) -> Self {
-        let tol = BREAKPOINT_TOLERANCE * ts;
-        let full = step_matrices(a, ts);
-        let mut caches: Vec<ChannelCache<'_, N>> = inputs
-            .iter()
-            .map(|i| ChannelCache::new(a, ts, &full, i.channel))
-            .collect();
-        let time = |k: usize| k as f64 * ts;
         let mut samples: Vec<Vec<f64>> = inputs.iter().map(|_| Vec::with_capacity(n)).collect();
         let mut forcing = Vec::with_capacity(n.saturating_sub(1));
-        let mut cuts: Vec<f64> = Vec::new();
-        for k in 0..n.saturating_sub(1) {
-            let (t0, t1) = (time(k), time(k + 1));
-            cuts.clear();
-            cuts.push(t0);
-            let mut s = t0 + tol;
-            while let Some(b) = next_breakpoint(inputs, s) {
-                if b >= t1 - tol {
-                    break;
-                }
-                cuts.push(b);
-                s = b + tol;
-            }
-            cuts.push(t1);
-            let mut w = [0.0; N];
-            let whole = cuts.len() == 2;
-            for (j, seg) in cuts.windows(2).enumerate() {
-                let (a0, b) = (seg[0], seg[1]);
-                let (h, part_m) = if whole {
-                    (ts, None)
-                } else {
-                    (b - a0, Some(step_matrices(a, b - a0)))
-                };
-                // the piece after any breakpoint within tol of a0: that of the midpoint
-                let mid = 0.5 * (a0 + b);
-                let mut part = [0.0; N];
-                for ((input, cache), out) in inputs.iter().zip(&mut caches).zip(&mut samples) {
-                    let piece = input.signal.piece(mid);
-                    let y = cache.add_piece(&mut part, part_m.as_ref(), k, &piece, a0, h);
-                    if j == 0 {
-                        // y(t_k) on the piece that starts at (or within tol of) t_k
-                        out.push(y);
-                    }
-                }
-                if b < t1 {
-                    part = mv(&transition(a, t1 - b), &part);
-                }
-                axpy(&mut w, 1.0, &part);
-            }
-            forcing.push(w);
-        }
-        if n > 0 {
-            for (input, out) in inputs.iter().zip(&mut samples) {
-                out.push(sample(input.signal, time(n - 1), tol));
-            }
-        }
+        ExcitationStream::new(a, inputs, ts, n).fill(&mut samples, &mut forcing, n);
         Self { samples, forcing }
     }
 }

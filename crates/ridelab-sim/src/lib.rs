@@ -49,8 +49,9 @@ pub use quarter_car::{
 pub use sensors::{SensorError, Sensors, Velocity};
 
 /// The most sample intervals a run may have, `duration/Ts ≤ 10⁷` (so at most 10⁷ + 1
-/// samples: 10 s at 1 µs). A trace of that many samples
-/// takes 1.1 GB in memory and about 3 GB as CSV.
+/// samples: 10 s at 1 µs). A run of that many samples keeps about 16 B per sample (the
+/// indicators' two-pass state) when streamed, `ridelab simulate` without `--plot`; a
+/// [`Trace`] of it takes about 2 GB in memory, and `trace.csv` about 4 GB.
 pub const MAX_SAMPLES: f64 = 1e7;
 
 /// A state whose Euclidean norm exceeds this (in SI units of its components: m, m/s,

@@ -137,18 +137,53 @@ impl<const P: usize> Sensors<P> {
             && self.velocity == Velocity::Measured
     }
 
-    /// The scaled noise `σ_i·n_{i,k}` of `n` samples (empty if every `σ_i` is 0).
+    /// The scaled noise `σ_i·n_{i,k}` of `n` samples (empty if every `σ_i` is 0):
+    /// [`NoiseStream`] over all `n` samples.
     pub fn noise_samples(&self, n: usize) -> Vec<[f64; P]> {
-        if self.noise == [0.0; P] {
-            return Vec::new();
+        let mut out = Vec::new();
+        let mut stream = NoiseStream::new(self);
+        if stream.is_active() {
+            out.reserve_exact(n);
+            stream.fill(&mut out, n);
         }
-        let mut rng = Rng::new(self.seed, 0);
-        (0..n)
-            .map(|_| {
-                let z: [f64; P] = core::array::from_fn(|_| rng.normal());
-                core::array::from_fn(|i| self.noise[i] * z[i])
-            })
-            .collect()
+        out
+    }
+}
+
+/// The noise of [`Sensors::noise_samples`] generated a block at a time: the random
+/// stream continues across blocks, so that blocks of any lengths give the same numbers
+/// in the same order as one block of all the samples.
+#[derive(Clone, Debug)]
+pub struct NoiseStream<const P: usize> {
+    noise: [f64; P],
+    rng: Rng,
+}
+
+impl<const P: usize> NoiseStream<P> {
+    /// The noise of `sensors`, at sample 0.
+    pub fn new(sensors: &Sensors<P>) -> Self {
+        Self {
+            noise: sensors.noise,
+            rng: Rng::new(sensors.seed, 0),
+        }
+    }
+
+    /// Whether there is noise (some `σ_i > 0`); without, [`Self::fill`] adds nothing.
+    pub fn is_active(&self) -> bool {
+        self.noise != [0.0; P]
+    }
+
+    /// Append the scaled noise of the next `len` samples to `out` (nothing without noise).
+    pub fn fill(&mut self, out: &mut Vec<[f64; P]>, len: usize) {
+        if !self.is_active() {
+            return;
+        }
+        let rng = &mut self.rng;
+        let noise = self.noise;
+        out.extend((0..len).map(|_| {
+            let z: [f64; P] = core::array::from_fn(|_| rng.normal());
+            core::array::from_fn(|i| noise[i] * z[i])
+        }));
     }
 }
 
@@ -193,10 +228,23 @@ impl<'s, const P: usize, const L: usize> SensorLanes<'s, P, L> {
     /// `m_k` of every lane from the true signals `s` at sample `k`.
     #[inline(always)]
     pub(crate) fn measure(&mut self, k: usize, s: &[[f64; L]; P]) -> [[f64; L]; P] {
+        let noise = self.noise.get(k);
+        self.measure_with(k, s, noise)
+    }
+
+    /// [`Self::measure`] with the scaled noise of sample `k` given (`None`: none), for a
+    /// run whose noise is generated block by block.
+    #[inline(always)]
+    pub(crate) fn measure_with(
+        &mut self,
+        k: usize,
+        s: &[[f64; L]; P],
+        noise: Option<&[f64; P]>,
+    ) -> [[f64; L]; P] {
         let mut m = [[0.0; L]; P];
         for i in 0..P {
             let q = self.quantization[i];
-            let n = self.noise.get(k).map_or(0.0, |w| w[i]);
+            let n = noise.map_or(0.0, |w| w[i]);
             for l in 0..L {
                 m[i][l] = quantize(s[i][l] + n, q);
             }

@@ -14,7 +14,8 @@ use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 use ridelab_control::Stability;
-use ridelab_sim::{Indicators, Trace};
+use ridelab_model::CarSignal;
+use ridelab_sim::{Indicators, Recorder, Sample, Trace};
 use serde::{Serialize, Serializer};
 use serde_json::Value;
 
@@ -98,12 +99,17 @@ pub const TRACE_COLUMNS: &[(&str, &str)] = &[
     ("a_w", "m/s^2"),
 ];
 
-/// The columns of `trace.csv` for `trace`, with units, in order: [`TRACE_COLUMNS`], and
-/// when a car's sensors and an estimator fed the law (docs/model.md §16) the four
+/// The columns of `trace.csv` for `trace` ([`trace_columns_for`] its car's signals).
+pub fn trace_columns(trace: &Trace) -> Vec<(String, &'static str)> {
+    trace_columns_for(&trace.car_signals)
+}
+
+/// The columns of `trace.csv`, with units, in order: [`TRACE_COLUMNS`], and when a car's
+/// sensors (`car_signals`) and an estimator fed the law (docs/model.md §16) the four
 /// `*_meas` columns named `ys_hat, ys_dot_hat, yus_hat, yus_dot_hat` (the estimate of
 /// `[ys − y0, ẏs, yus − y0, ẏus]`) followed by one `<signal>_meas` column per signal.
-pub fn trace_columns(trace: &Trace) -> Vec<(String, &'static str)> {
-    let estimated = !trace.car_signals.is_empty();
+pub fn trace_columns_for(car_signals: &[CarSignal]) -> Vec<(String, &'static str)> {
+    let estimated = !car_signals.is_empty();
     let mut columns: Vec<(String, &'static str)> = TRACE_COLUMNS
         .iter()
         .map(|&(name, unit)| match name.strip_suffix("_meas") {
@@ -111,7 +117,7 @@ pub fn trace_columns(trace: &Trace) -> Vec<(String, &'static str)> {
             _ => (name.to_string(), unit),
         })
         .collect();
-    for s in &trace.car_signals {
+    for s in car_signals {
         columns.push((format!("{}_meas", s.name()), ascii_unit(s.unit())));
     }
     columns
@@ -125,16 +131,6 @@ fn ascii_unit(unit: &'static str) -> &'static str {
     }
 }
 
-/// `trace.csv`: a header row, then one row per sample (see [`trace_columns`]), streamed
-/// into `w`.
-pub fn write_trace_csv(
-    w: &mut dyn Write,
-    trace: &Trace,
-    tire_stiffness: f64,
-) -> std::io::Result<()> {
-    write_trace_csv_every(w, trace, tire_stiffness, 1)
-}
-
 /// The writer of every CSV file: `,` between fields, `\n` after each record, a field
 /// quoted only when it must be ([`crate::table::Table::write_csv`] and `trace.csv`).
 pub fn csv_writer<W: Write>(w: W) -> csv::Writer<W> {
@@ -143,58 +139,130 @@ pub fn csv_writer<W: Write>(w: W) -> csv::Writer<W> {
         .from_writer(w)
 }
 
-/// [`write_trace_csv`] with the rows of samples `k = 0, every, 2·every, …` only
-/// (`every ≥ 1`; decimation by keeping every `every`-th sample: each row is a sample
-/// as it was, `u_dot` still the rate over one sample interval).
-pub fn write_trace_csv_every(
-    w: &mut dyn Write,
-    trace: &Trace,
+/// `trace.csv` written as the run goes (a [`Recorder`]): a header row
+/// ([`trace_columns_for`]), then the rows of samples `k = 0, every, 2·every, …`
+/// (`every ≥ 1`; decimation by keeping every `every`-th sample: each row is a sample as
+/// it was, `u_dot` still the rate over one sample interval). The first write error is
+/// kept, the later rows skipped, and [`TraceCsv::finish`] returns it.
+pub struct TraceCsv<'w> {
+    out: csv::Writer<&'w mut dyn Write>,
     tire_stiffness: f64,
     every: usize,
-) -> std::io::Result<()> {
-    let mut out = csv_writer(w);
-    out.write_record(trace_columns(trace).iter().map(|c| c.0.as_str()))?;
-    let signals = trace.car_signals.len();
-    let mut b = ryu::Buffer::new();
-    for k in (0..trace.len()).step_by(every.max(1)) {
+    signals: usize,
+    buffer: ryu::Buffer,
+    error: Option<std::io::Error>,
+}
+
+impl<'w> TraceCsv<'w> {
+    /// A trace of a run whose car measures `car_signals` (none: the state's sensors),
+    /// on a tire of `tire_stiffness` (N/m, for the dynamic tire force), into `w`; writes
+    /// the header.
+    pub fn new(
+        w: &'w mut dyn Write,
+        car_signals: &[CarSignal],
+        tire_stiffness: f64,
+        every: usize,
+    ) -> std::io::Result<Self> {
+        let mut out = csv_writer(w);
+        out.write_record(trace_columns_for(car_signals).iter().map(|c| c.0.as_str()))?;
+        Ok(Self {
+            out,
+            tire_stiffness,
+            every: every.max(1),
+            signals: car_signals.len(),
+            buffer: ryu::Buffer::new(),
+            error: None,
+        })
+    }
+
+    fn row(&mut self, s: &Sample) -> std::io::Result<()> {
+        let [ys, ys_dot, yus, yus_dot] = s.x;
         let row = [
-            trace.t[k],
-            trace.ys[k],
-            trace.ys_dot[k],
-            trace.yus[k],
-            trace.yus_dot[k],
-            trace.y0[k],
-            trace.u[k],
-            trace.d[k],
-            trace.ys_ddot[k],
-            trace.u_dot[k],
-            trace.ys[k] - trace.yus[k],
-            trace.yus[k] - trace.y0[k],
-            tire_stiffness * (trace.yus[k] - trace.y0[k]),
-            trace.sigma[k],
-            trace.integral[k],
-            trace.u_equivalent[k],
-            trace.u_switching[k],
-            trace.u_cmd[k],
-            trace.f_act[k],
-            trace.ys_meas[k],
-            trace.ys_dot_meas[k],
-            trace.yus_meas[k],
-            trace.yus_dot_meas[k],
-            trace.a_w[k],
+            s.t,
+            ys,
+            ys_dot,
+            yus,
+            yus_dot,
+            s.y0,
+            s.u,
+            s.d,
+            s.ys_ddot,
+            s.u_dot,
+            ys - yus,
+            yus - s.y0,
+            self.tire_stiffness * (yus - s.y0),
+            s.signals.sigma,
+            s.signals.integral,
+            s.signals.equivalent,
+            s.signals.switching,
+            s.u_cmd,
+            s.f_act,
+            s.meas[0],
+            s.meas[1],
+            s.meas[2],
+            s.meas[3],
+            s.a_w,
         ];
-        let car = trace.car_meas.get(k).map_or(&[][..], |m| &m[..signals]);
-        for &v in row.iter().chain(car) {
-            if v.is_finite() {
-                out.write_field(b.format_finite(v))?;
-            } else {
-                out.write_field(num(v))?;
-            }
+        for &v in row.iter().chain(&s.car_meas[..self.signals]) {
+            field(&mut self.out, &mut self.buffer, v)?;
+        }
+        self.out.write_record(None::<&[u8]>)?;
+        Ok(())
+    }
+
+    /// Flush the rows; the first error of any write.
+    pub fn finish(mut self) -> std::io::Result<()> {
+        if let Some(e) = self.error.take() {
+            return Err(e);
+        }
+        self.out.flush()
+    }
+}
+
+/// One number of a csv row: its shortest round-trip form, `NaN`, `inf` or `-inf`.
+fn field<W: Write>(out: &mut csv::Writer<W>, b: &mut ryu::Buffer, v: f64) -> csv::Result<()> {
+    if v.is_finite() {
+        out.write_field(b.format_finite(v))
+    } else {
+        out.write_field(num(v))
+    }
+}
+
+/// A csv file of columns of numbers: a header of `names`, then row `k` of every column
+/// (each as long as the first), written as `trace.csv` writes its numbers
+/// ([`TraceCsv`]): the bytes `ridelab simulate` writes for the same columns.
+pub fn write_columns_csv(
+    w: &mut dyn Write,
+    names: &[String],
+    columns: &[&[f64]],
+) -> std::io::Result<()> {
+    let n = columns.first().map_or(0, |c| c.len());
+    if let Some((name, c)) = names.iter().zip(columns).find(|(_, c)| c.len() != n) {
+        return Err(std::io::Error::other(format!(
+            "column {name} has {} values, the first column {n}",
+            c.len()
+        )));
+    }
+    let mut out = csv_writer(w);
+    out.write_record(names)?;
+    let mut b = ryu::Buffer::new();
+    for k in 0..n {
+        for c in columns {
+            field(&mut out, &mut b, c[k])?;
         }
         out.write_record(None::<&[u8]>)?;
     }
-    out.flush()?;
-    Ok(())
+    out.flush()
+}
+
+impl Recorder for TraceCsv<'_> {
+    fn record(&mut self, s: &Sample) {
+        if self.error.is_none() && s.k.is_multiple_of(self.every) {
+            if let Err(e) = self.row(s) {
+                self.error = Some(e);
+            }
+        }
+    }
 }
 
 /// An ordered object of keys known only at run time (gains, variables, statistics per

@@ -1,13 +1,13 @@
 //! `ridelab simulate`: one closed-loop run of a scenario, its trace and indicators.
 
-use ridelab_sim::{Indicators, Trace};
+use ridelab_sim::{IndicatorRecorder, Indicators, Recorder, Trace};
 use serde::Serialize;
 
 use crate::output::{self, Entries, IndicatorValues, Provenance, StabilityDocument};
 use crate::scenario::controller::KeyValue;
 use crate::scenario::{ControllerSpec, InputError, LqrSpec, Scenario};
 use crate::units::{Unit, Units, LQR_GAIN};
-use crate::warnings::{self, Warning};
+use crate::warnings::{self, RunChecks, Warning};
 
 /// The result of one run.
 #[derive(Clone, Debug)]
@@ -18,6 +18,17 @@ pub struct Run {
     pub trace: Trace,
     /// The indicators.
     pub indicators: Indicators,
+    /// What the run's warnings check ([`warnings::run`]).
+    pub checks: RunChecks,
+}
+
+/// What a run leaves besides its samples ([`stream`]).
+#[derive(Clone, Debug)]
+pub struct Streamed {
+    /// The indicators.
+    pub indicators: Indicators,
+    /// What the run's warnings check ([`warnings::run`]).
+    pub checks: RunChecks,
 }
 
 /// Simulate `scenario` with `spec`.
@@ -26,32 +37,55 @@ pub fn run(scenario: &Scenario, spec: &ControllerSpec) -> anyhow::Result<Run> {
     run_with(scenario, &sim, spec)
 }
 
-/// Simulate with a prepared simulator of `scenario`.
+/// Simulate with a prepared simulator of `scenario`, keeping every sample.
 pub fn run_with(
     scenario: &Scenario,
     sim: &ridelab_sim::Simulator,
     spec: &ControllerSpec,
 ) -> anyhow::Result<Run> {
-    scenario.require_quarter_car("the quarter car's simulation (and Python's simulate)")?;
-    let mut c = scenario.build_controller(spec)?;
-    let trace = match sim.trace(&mut c) {
-        Ok(t) => t,
-        Err(e) => {
-            let note = warnings::diverged_note(scenario, spec)
-                .map(|n| format!("; {n}"))
-                .unwrap_or_default();
-            return Err(
-                anyhow::Error::new(e).context(format!("{} controller{note}", spec.kind().name()))
-            );
-        }
-    };
-    let comfort = sim.has_comfort_filter().then_some(sim.sample_time());
-    let indicators = Indicators::from_trace(&trace, sim.car(), comfort);
+    let mut trace = sim.empty_trace();
+    let Streamed { indicators, checks } = stream(scenario, sim, spec, &mut trace)?;
     Ok(Run {
         controller: *spec,
         trace,
         indicators,
+        checks,
     })
+}
+
+/// Simulate with a prepared simulator of `scenario`, handing every sample to `samples`
+/// as it is computed (a trace written as the run goes, or nothing: `&mut ()`). The
+/// indicators and the warnings' checks are gathered on the way, so that a run keeps no
+/// more than the indicators' state: `16 B` per sample for the two-pass mean magnitude
+/// deviations ψ4 and ψ5 (docs/model.md §5) and the MTVV window of the comfort filter's
+/// `a_w` (§10), with the simulator's inputs generated in blocks for a long run.
+pub fn stream<R: Recorder>(
+    scenario: &Scenario,
+    sim: &ridelab_sim::Simulator,
+    spec: &ControllerSpec,
+    samples: &mut R,
+) -> anyhow::Result<Streamed> {
+    scenario.require_quarter_car("the quarter car's simulation (and Python's simulate)")?;
+    let mut c = scenario.build_controller(spec)?;
+    let mut indicators = indicator_recorder(sim);
+    let mut checks = RunChecks::new(scenario, spec);
+    sim.run(&mut c, &mut (&mut indicators, (&mut checks, samples)))
+        .map_err(|e| diverged(scenario, spec, e))?;
+    Ok(Streamed {
+        indicators: indicators.finish(),
+        checks,
+    })
+}
+
+/// The recorder of the indicators of a run on `sim` (the comfort indicators when it
+/// has the comfort filter).
+fn indicator_recorder(sim: &ridelab_sim::Simulator) -> IndicatorRecorder {
+    let rec = IndicatorRecorder::new(sim.car());
+    if sim.has_comfort_filter() {
+        rec.with_comfort(sim.sample_time())
+    } else {
+        rec
+    }
 }
 
 /// The error of a run of `spec` that diverged: names the controller, and when the
@@ -65,17 +99,15 @@ fn diverged(scenario: &Scenario, spec: &ControllerSpec, e: ridelab_sim::Diverged
 }
 
 /// The indicators of `spec` on a prepared simulator of `scenario`, recorded as the run
-/// goes (no trace: what `robustness` needs). The same bits as [`run_with`]'s.
+/// goes (no trace, no warnings' checks: what `robustness` needs). The same bits as
+/// [`run_with`]'s.
 pub fn indicators_with(
     scenario: &Scenario,
     sim: &ridelab_sim::Simulator,
     spec: &ControllerSpec,
 ) -> anyhow::Result<Indicators> {
     let mut c = scenario.build_controller(spec)?;
-    let mut rec = ridelab_sim::IndicatorRecorder::new(sim.car());
-    if sim.has_comfort_filter() {
-        rec = rec.with_comfort(sim.sample_time());
-    }
+    let mut rec = indicator_recorder(sim);
     sim.run(&mut c, &mut rec)
         .map_err(|e| diverged(scenario, spec, e))?;
     Ok(rec.finish())
@@ -125,16 +157,17 @@ pub struct IndicatorsDocument {
     pub units: Units,
 }
 
-/// `indicators.json` for a run: what produced it ([`Provenance`]), the controller and
+/// `indicators.json` for a run of `spec` of `samples` samples: what produced it ([`Provenance`]), the controller and
 /// its gains, the sampling, the indicators at the top level, the comfort reactions, the
 /// stability conditions with named margins, the `warnings` and the `units` of every
 /// numeric key.
 pub fn indicators_document(
     scenario: &Scenario,
-    run: &Run,
+    spec: &ControllerSpec,
+    indicators: &Indicators,
+    samples: usize,
     warnings: &[Warning],
 ) -> anyhow::Result<IndicatorsDocument> {
-    let spec = &run.controller;
     let lqr_gain = lqr_gain(scenario, spec);
     let mut units = Units::new();
     units.gains(spec);
@@ -149,11 +182,11 @@ pub fn indicators_document(
         controller: spec.kind().name(),
         gains: gains(spec),
         lqr_gain,
-        samples: run.trace.len(),
+        samples,
         sample_time: scenario.sample_time(),
         duration: scenario.duration(),
-        indicators: IndicatorValues(run.indicators),
-        comfort_reactions: output::comfort_reaction_list(run.indicators.comfort.aw_rms),
+        indicators: IndicatorValues(*indicators),
+        comfort_reactions: output::comfort_reaction_list(indicators.comfort.aw_rms),
         stability: output::stability_document(
             spec,
             &scenario.stability(spec),

@@ -936,7 +936,7 @@ impl TuningProblem {
         match &self.engine {
             Engine::Quarter(sim) => {
                 let run = simulate::run_with(&self.scenario, sim, spec)?;
-                let warnings = warnings::run(&self.scenario, spec, &run.trace, &run.indicators);
+                let warnings = warnings::run(&self.scenario, &run.checks, &run.indicators);
                 let gain = simulate::lqr_gain(&self.scenario, spec).map(LqrGain::Quarter);
                 Ok((warnings, gain))
             }

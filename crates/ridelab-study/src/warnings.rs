@@ -37,7 +37,7 @@
 
 use ridelab_model::half_car::{FRONT, REAR};
 use ridelab_model::{Disturbance, Road};
-use ridelab_sim::{Indicators, Trace};
+use ridelab_sim::{Indicators, Recorder, Sample};
 use serde::Serialize;
 
 use crate::scenario::{ControllerSpec, Scenario};
@@ -348,131 +348,304 @@ pub fn nominal_samples(s: &Scenario) -> Warning {
     )
 }
 
-/// Warnings about one run of `spec` on `scenario`: [`scenario`]'s, then those of the
-/// indicators and of the trace.
-pub fn run(s: &Scenario, spec: &ControllerSpec, trace: &Trace, i: &Indicators) -> Vec<Warning> {
+/// Warnings about one run on `scenario`: [`scenario`]'s, then those of the indicators
+/// and of the samples ([`RunChecks`] of the run's controller, recorded during the run).
+pub fn run(s: &Scenario, checks: &RunChecks, i: &Indicators) -> Vec<Warning> {
     let mut w = scenario(s);
-    w.extend(of_run(s, spec, trace, i));
+    w.extend(of_run(s, checks, i));
     w
 }
 
 /// The warnings of a run only (not [`scenario`]'s).
-pub fn of_run(s: &Scenario, spec: &ControllerSpec, trace: &Trace, i: &Indicators) -> Vec<Warning> {
+pub fn of_run(s: &Scenario, c: &RunChecks, i: &Indicators) -> Vec<Warning> {
     let mut w = Vec::new();
-    let n = trace.len().max(1) as f64;
+    let n = c.samples.max(1) as f64;
     let pct = |count: usize| 100.0 * count as f64 / n;
     wheel_leaves_road(&mut w, "", i.max_tire_force_ratio);
     travel_of_metres(&mut w, i.max_suspension_travel);
-    iso_road_of_metres(&mut w, s, [trace.y0.as_slice()]);
+    iso_road_of_metres(&mut w, s, c.road_peak);
 
     // the sliding mode the stability conditions promise
-    if let Some(st) = s.stability(spec).filter(|st| st.satisfied) {
-        let f_d = match s.disturbance() {
-            Disturbance::Sine { frequency, .. } => *frequency,
-            Disturbance::None => 0.0,
+    if let Some(band) = &c.band {
+        let (b, limit) = (band.band, band.limit);
+        let problem = match band.reached() {
+            None => Some(format!(
+                "|σ| never stays within {BAND_FACTOR} times the band ({limit:.3e} m/s) for {REACHED_S} s (largest |σ| {:.3e} m/s)",
+                band.peak
+            )),
+            Some(after) => (after.out as f64 > BAND_FRACTION * after.len as f64).then(|| {
+                format!(
+                    "after settling within {BAND_FACTOR} times the band ({limit:.3e} m/s) at t = {} s, |σ| leaves it on {} of {} samples ({:.1} %; largest |σ| then {:.3e} m/s)",
+                    after.t,
+                    after.out,
+                    after.len,
+                    100.0 * after.out as f64 / after.len as f64,
+                    after.peak
+                )
+            }),
         };
-        if let Some(b) = sliding_band(spec, st.delta, f_d, s.sample_time()) {
-            let limit = BAND_FACTOR * b;
-            let inside = |x: &f64| x.abs() <= limit;
-            // reached: the first sample from which |σ| stays inside for REACHED_S (a
-            // super-twisting reaching phase spirals through σ = 0 before it settles)
-            let hold = ((REACHED_S / s.sample_time()).round() as usize).max(10);
-            let mut run_len = 0;
-            let mut reached = None;
-            for (k, x) in trace.sigma.iter().enumerate() {
-                run_len = if inside(x) { run_len + 1 } else { 0 };
-                if run_len >= hold || (run_len > 0 && k + 1 == trace.len()) {
-                    reached = Some(k + 1 - run_len);
-                    break;
-                }
-            }
-            let problem = match reached {
-                None => Some(format!(
-                    "|σ| never stays within {BAND_FACTOR} times the band ({limit:.3e} m/s) for {REACHED_S} s (largest |σ| {:.3e} m/s)",
-                    trace.sigma.iter().fold(0.0f64, |m, x| m.max(x.abs()))
-                )),
-                Some(k0) => {
-                    let after = &trace.sigma[k0..];
-                    let out = after.iter().filter(|x| !inside(x)).count();
-                    let peak = after.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-                    (out as f64 > BAND_FRACTION * after.len() as f64).then(|| {
-                        format!(
-                            "after settling within {BAND_FACTOR} times the band ({limit:.3e} m/s) at t = {} s, |σ| leaves it on {out} of {} samples ({:.1} %; largest |σ| then {peak:.3e} m/s)",
-                            trace.t[k0],
-                            after.len(),
-                            100.0 * out as f64 / after.len() as f64
-                        )
-                    })
-                }
-            };
-            if let Some(p) = problem {
-                w.push(Warning::new(
-                    "sliding_not_kept",
-                    format!(
-                        "the stability conditions (docs/model.md §4) are met, but the sampled loop does not keep the sliding mode: {p}, where b = {b:.3e} m/s is the quasi-sliding band of an ideal sampled loop at Ts = {} s",
-                        s.sample_time()
-                    ),
-                    "the conditions are continuous-time and assume an exact model, an ideal actuator and no delay: check Ts, [actuator] (time_constant, limits, delay_samples), [controller.nominal], the sensors, and the road's roughness",
-                ));
-            }
+        if let Some(p) = problem {
+            w.push(Warning::new(
+                "sliding_not_kept",
+                format!(
+                    "the stability conditions (docs/model.md §4) are met, but the sampled loop does not keep the sliding mode: {p}, where b = {b:.3e} m/s is the quasi-sliding band of an ideal sampled loop at Ts = {} s",
+                    s.sample_time()
+                ),
+                "the conditions are continuous-time and assume an exact model, an ideal actuator and no delay: check Ts, [actuator] (time_constant, limits, delay_samples), [controller.nominal], the sensors, and the road's roughness",
+            ));
         }
     }
 
     // limits that act all the time
+    c.force.warn(&mut w, s);
     let a = s.actuator();
-    force_saturated(&mut w, s, [trace.u_cmd.as_slice()]);
-    if a.rate_limit.is_finite() {
-        let at = a.rate_limit * (1.0 - 1e-9);
-        let count = trace.u_dot.iter().filter(|r| r.abs() >= at).count();
-        if count as f64 >= SATURATED_FRACTION * n {
-            w.push(Warning::new(
-                "rate_limited",
-                format!(
-                    "the command moves at [actuator] rate_limit = {} N/s on {count} of {} samples ({:.1} %): the rate limit, not the gains, shapes the command",
-                    a.rate_limit,
-                    trace.len(),
-                    pct(count)
-                ),
-                "the gains or the rate limit",
-            ));
-        }
+    if a.rate_limit.is_finite() && c.rate_limited as f64 >= SATURATED_FRACTION * n {
+        w.push(Warning::new(
+            "rate_limited",
+            format!(
+                "the command moves at [actuator] rate_limit = {} N/s on {} of {} samples ({:.1} %): the rate limit, not the gains, shapes the command",
+                a.rate_limit,
+                c.rate_limited,
+                c.samples,
+                pct(c.rate_limited)
+            ),
+            "the gains or the rate limit",
+        ));
     }
 
     // sensors that see nothing of the car
     let se = s.sensors();
     let names = ["ys", "ys_dot", "yus", "yus_dot"];
-    let channels: [(&[f64], &[f64]); 4] = [
-        (&trace.ys, &trace.ys_meas),
-        (&trace.ys_dot, &trace.ys_dot_meas),
-        (&trace.yus, &trace.yus_meas),
-        (&trace.yus_dot, &trace.yus_dot_meas),
-    ];
-    for (c, (truth, meas)) in channels.iter().enumerate() {
-        let peak = truth.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    for (ch, name) in names.iter().enumerate() {
+        let peak = c.state_peak[ch];
         if peak == 0.0 {
             continue;
         }
-        if se.quantization[c] > 0.0 && meas.iter().all(|m| *m == 0.0) {
+        if se.quantization[ch] > 0.0 && c.read_zero[ch] {
             w.push(Warning::new(
                 "sensor_blind",
                 format!(
-                    "[sensors] quantization of {} ({}) is coarser than twice its largest magnitude ({peak:.4e}): the controller read 0 at every sample",
-                    names[c], se.quantization[c]
+                    "[sensors] quantization of {name} ({}) is coarser than twice its largest magnitude ({peak:.4e}): the controller read 0 at every sample",
+                    se.quantization[ch]
                 ),
                 "[sensors] quantization (same units as the state: m, m/s, m, m/s)",
             ));
-        } else if se.noise[c] > peak {
+        } else if se.noise[ch] > peak {
             w.push(Warning::new(
                 "sensor_blind",
                 format!(
-                    "[sensors] noise of {} (standard deviation {}) exceeds its largest magnitude ({peak:.4e}): the controller mostly acts on noise",
-                    names[c], se.noise[c]
+                    "[sensors] noise of {name} (standard deviation {}) exceeds its largest magnitude ({peak:.4e}): the controller mostly acts on noise",
+                    se.noise[ch]
                 ),
                 "[sensors] noise (same units as the state: m, m/s, m, m/s)",
             ));
         }
     }
     w
+}
+
+/// What [`of_run`] checks of a quarter-car run, gathered sample by sample as the run goes
+/// (a [`Recorder`]: no trace is kept, so a run of any length checks in constant memory).
+#[derive(Clone, Debug)]
+pub struct RunChecks {
+    /// Samples recorded.
+    samples: usize,
+    /// Largest `|y0|` (m) (`road_of_metres` of an iso8608 road).
+    road_peak: f64,
+    /// The sliding band's check, when the stability conditions are met and the kind has a
+    /// band.
+    band: Option<BandCheck>,
+    /// `|u_cmd|` against the force limit.
+    force: Saturation,
+    /// `|u̇|` at the rate limit (to a relative 10⁻⁹).
+    rate_at: f64,
+    /// Samples with `|u̇| ≥ rate_at`.
+    rate_limited: usize,
+    /// Largest `|x_i|` of each state.
+    state_peak: [f64; 4],
+    /// Whether the law read 0 for state `i` at every sample.
+    read_zero: [bool; 4],
+}
+
+impl RunChecks {
+    /// The checks of a run of `spec` on `s`.
+    pub fn new(s: &Scenario, spec: &ControllerSpec) -> Self {
+        let band = s.stability(spec).filter(|st| st.satisfied).and_then(|st| {
+            let f_d = match s.disturbance() {
+                Disturbance::Sine { frequency, .. } => *frequency,
+                Disturbance::None => 0.0,
+            };
+            sliding_band(spec, st.delta, f_d, s.sample_time()).map(|b| BandCheck {
+                band: b,
+                limit: BAND_FACTOR * b,
+                // reached: the first sample from which |σ| stays inside for REACHED_S (a
+                // super-twisting reaching phase spirals through σ = 0 before it settles)
+                hold: ((REACHED_S / s.sample_time()).round() as usize).max(10),
+                ..BandCheck::default()
+            })
+        });
+        let rate_limit = s.actuator().rate_limit;
+        Self {
+            samples: 0,
+            road_peak: 0.0,
+            band,
+            force: Saturation::new(s.actuator().force_limit),
+            rate_at: if rate_limit.is_finite() {
+                rate_limit * (1.0 - 1e-9)
+            } else {
+                f64::INFINITY
+            },
+            rate_limited: 0,
+            state_peak: [0.0; 4],
+            read_zero: [true; 4],
+        }
+    }
+
+    /// Samples recorded.
+    pub fn samples(&self) -> usize {
+        self.samples
+    }
+}
+
+impl Recorder for RunChecks {
+    fn record(&mut self, s: &Sample) {
+        self.samples += 1;
+        self.road_peak = self.road_peak.max(s.y0.abs());
+        if let Some(b) = &mut self.band {
+            b.record(s.t, s.signals.sigma);
+        }
+        self.force.add([s.u_cmd]);
+        if s.u_dot.abs() >= self.rate_at {
+            self.rate_limited += 1;
+        }
+        for i in 0..4 {
+            self.state_peak[i] = self.state_peak[i].max(s.x[i].abs());
+            self.read_zero[i] &= s.meas[i] == 0.0;
+        }
+    }
+}
+
+/// The sliding band's check, sample by sample: `|σ| ≤ limit` counts as inside; the band
+/// is reached at the first sample from which `|σ|` stays inside for `hold` samples (or
+/// until the run ends); after that, the samples outside are counted.
+#[derive(Clone, Debug, Default)]
+struct BandCheck {
+    /// The quasi-sliding band `b` ([`sliding_band`], m/s).
+    band: f64,
+    /// [`BAND_FACTOR`] times the band (m/s).
+    limit: f64,
+    /// Samples `|σ|` must stay inside to count as reached.
+    hold: usize,
+    /// The current stretch of samples inside: its length, start time (s) and largest `|σ|`.
+    stretch: usize,
+    stretch_t: f64,
+    stretch_peak: f64,
+    /// Largest `|σ|` of the run (m/s).
+    peak: f64,
+    /// From the sample the band was reached on.
+    after: Option<After>,
+}
+
+/// The samples from the one where the band was reached.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct After {
+    /// `t` of that sample (s).
+    t: f64,
+    /// Samples from it on, and of them outside the band.
+    len: usize,
+    out: usize,
+    /// Largest `|σ|` from it on (m/s).
+    peak: f64,
+}
+
+impl BandCheck {
+    fn record(&mut self, t: f64, sigma: f64) {
+        let x = sigma.abs();
+        self.peak = self.peak.max(x);
+        let inside = x <= self.limit;
+        if let Some(a) = &mut self.after {
+            a.len += 1;
+            a.out += usize::from(!inside);
+            a.peak = a.peak.max(x);
+            return;
+        }
+        if inside {
+            if self.stretch == 0 {
+                self.stretch_t = t;
+                self.stretch_peak = 0.0;
+            }
+            self.stretch += 1;
+            self.stretch_peak = self.stretch_peak.max(x);
+            if self.stretch >= self.hold {
+                self.after = Some(self.stretch_after());
+            }
+        } else {
+            self.stretch = 0;
+        }
+    }
+
+    /// The current stretch as the samples after reaching the band (all inside).
+    fn stretch_after(&self) -> After {
+        After {
+            t: self.stretch_t,
+            len: self.stretch,
+            out: 0,
+            peak: self.stretch_peak,
+        }
+    }
+
+    /// The samples from where the band was reached: a stretch of `hold` inside, or the
+    /// stretch the run ended in.
+    fn reached(&self) -> Option<After> {
+        self.after
+            .or_else(|| (self.stretch > 0).then(|| self.stretch_after()))
+    }
+}
+
+/// Commands (N) counted against the force limit, sample by sample: a sample counts when
+/// any of its commands exceeds the limit (`force_saturated`).
+#[derive(Clone, Copy, Debug)]
+struct Saturation {
+    limit: f64,
+    samples: usize,
+    over: usize,
+    largest: f64,
+}
+
+impl Saturation {
+    fn new(limit: f64) -> Self {
+        Self {
+            limit,
+            samples: 0,
+            over: 0,
+            largest: 0.0,
+        }
+    }
+
+    fn add<const M: usize>(&mut self, commands: [f64; M]) {
+        self.samples += 1;
+        self.over += usize::from(commands.iter().any(|c| c.abs() > self.limit));
+        self.largest = commands.iter().fold(self.largest, |m, c| m.max(c.abs()));
+    }
+
+    /// `force_saturated` when a command exceeds `[actuator] force_limit` on at least
+    /// [`SATURATED_FRACTION`] of the samples.
+    fn warn(&self, w: &mut Vec<Warning>, s: &Scenario) {
+        let (count, len) = (self.over, self.samples);
+        if !self.limit.is_finite() || len == 0 || (count as f64) < SATURATED_FRACTION * len as f64 {
+            return;
+        }
+        w.push(Warning::new(
+            "force_saturated",
+            format!(
+                "the controller's output exceeds [actuator] force_limit = {} N on {count} of {len} samples ({:.1} %): the car is driven by ±force_limit, not by the gains (largest |u_cmd| {:.4e} N)",
+                s.actuator().force_limit,
+                100.0 * count as f64 / len as f64,
+                self.largest
+            ),
+            "the gains (smaller ones, or tune them with this limit) or the force limit",
+        ));
+    }
 }
 
 /// `wheel_leaves_road` when the dynamic tire force exceeds the static load (`ratio > 1`);
@@ -502,55 +675,17 @@ fn travel_of_metres(w: &mut Vec<Warning>, travel: f64) {
     }
 }
 
-/// `road_of_metres` for an iso8608 road whose sampled heights (m, one slice per wheel
-/// path) exceed [`MAX_ROAD_HEIGHT`] (the other roads are checked from the scenario).
-fn iso_road_of_metres<'a>(
-    w: &mut Vec<Warning>,
-    s: &Scenario,
-    heights: impl IntoIterator<Item = &'a [f64]>,
-) {
-    if matches!(s.road(), Road::Iso8608(_)) {
-        let peak = heights
-            .into_iter()
-            .flatten()
-            .fold(0.0f64, |m, y| m.max(y.abs()));
-        if peak > MAX_ROAD_HEIGHT {
-            w.push(Warning::new(
-                "road_of_metres",
-                format!(
-                    "the iso8608 road reaches {peak:.4} m (more than {MAX_ROAD_HEIGHT} m): not a road's unevenness"
-                ),
-                "[road] class, speed and min_spatial_frequency",
-            ));
-        }
-    }
-}
-
-/// `force_saturated` when a command (N, one slice per actuator, sample by sample) exceeds
-/// `[actuator] force_limit` on at least [`SATURATED_FRACTION`] of the samples (a sample
-/// counts when any actuator's does).
-fn force_saturated<const M: usize>(w: &mut Vec<Warning>, s: &Scenario, commands: [&[f64]; M]) {
-    let a = s.actuator();
-    let len = commands.first().map_or(0, |c| c.len());
-    if !a.force_limit.is_finite() || len == 0 {
-        return;
-    }
-    let count = (0..len)
-        .filter(|&k| commands.iter().any(|c| c[k].abs() > a.force_limit))
-        .count();
-    if count as f64 >= SATURATED_FRACTION * len as f64 {
-        let largest = commands
-            .iter()
-            .flat_map(|c| c.iter())
-            .fold(0.0f64, |m, c| m.max(c.abs()));
+/// `road_of_metres` for an iso8608 road whose largest sampled `|y0|` (m, over every
+/// wheel path) exceeds [`MAX_ROAD_HEIGHT`] (the other roads are checked from the
+/// scenario).
+fn iso_road_of_metres(w: &mut Vec<Warning>, s: &Scenario, peak: f64) {
+    if matches!(s.road(), Road::Iso8608(_)) && peak > MAX_ROAD_HEIGHT {
         w.push(Warning::new(
-            "force_saturated",
+            "road_of_metres",
             format!(
-                "the controller's output exceeds [actuator] force_limit = {} N on {count} of {len} samples ({:.1} %): the car is driven by ±force_limit, not by the gains (largest |u_cmd| {largest:.4e} N)",
-                a.force_limit,
-                100.0 * count as f64 / len as f64
+                "the iso8608 road reaches {peak:.4} m (more than {MAX_ROAD_HEIGHT} m): not a road's unevenness"
             ),
-            "the gains (smaller ones, or tune them with this limit) or the force limit",
+            "[road] class, speed and min_spatial_frequency",
         ));
     }
 }
@@ -581,8 +716,16 @@ pub fn half_car_run(s: &Scenario, run: &crate::half_car::HalfCarRun) -> Vec<Warn
         }
     }
     travel_of_metres(&mut w, run.indicators.max_suspension_travel);
-    iso_road_of_metres(&mut w, s, [tr.w[0].as_slice(), tr.w[1].as_slice()]);
-    force_saturated(&mut w, s, [FRONT, REAR].map(|c| tr.u_cmd[c].as_slice()));
+    let road_peak = tr.w[0]
+        .iter()
+        .chain(&tr.w[1])
+        .fold(0.0f64, |m, y| m.max(y.abs()));
+    iso_road_of_metres(&mut w, s, road_peak);
+    let mut force = Saturation::new(s.actuator().force_limit);
+    for k in 0..tr.u_cmd[FRONT].len() {
+        force.add([tr.u_cmd[FRONT][k], tr.u_cmd[REAR][k]]);
+    }
+    force.warn(&mut w, s);
     w
 }
 

@@ -76,8 +76,17 @@ fn indicators_json_gives_every_number_a_unit_of_the_table() {
         let spec = ControllerSpec::default_for(kind);
         let s = paper.with_controller(spec).unwrap();
         let run = simulate::run(&s, &spec).unwrap();
-        let doc =
-            serde_json::to_value(simulate::indicators_document(&s, &run, &[]).unwrap()).unwrap();
+        let doc = serde_json::to_value(
+            simulate::indicators_document(
+                &s,
+                &run.controller,
+                &run.indicators,
+                run.trace.len(),
+                &[],
+            )
+            .unwrap(),
+        )
+        .unwrap();
         check_units(&doc, &["units", "scenario"]);
         for name in ridelab_sim::Indicators::NAMES {
             assert_eq!(

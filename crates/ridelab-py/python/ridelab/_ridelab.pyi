@@ -4,6 +4,7 @@ Units are SI (m, s, kg, N, N/m, N·s/m, m/s²); "§n" is docs/model.md §n of th
 """
 
 from os import PathLike
+from pathlib import Path
 from typing import (
     Any, Callable, Dict, List, Literal, Mapping, Optional, Sequence, Tuple, Union, final, overload,
 )
@@ -105,6 +106,12 @@ class Run:
         """``trace.csv`` as float64 arrays, one per column in the file's order (§7)."""
     def to_pandas(self) -> Any:
         """The trace as a ``pandas.DataFrame``."""
+    def to_files(self, dir: Union[str, "PathLike[str]"]) -> List[Path]:
+        """Write ``indicators.json`` and ``trace.csv`` into ``dir`` as ``ridelab simulate
+        --out dir`` does, byte for byte; returns their paths."""
+    def plot(self) -> Any:
+        """The figures of ``ridelab simulate --plot`` with matplotlib: a
+        ``matplotlib.figure.Figure`` (``ridelab.plot.run``)."""
 
 def simulate(scenario: Scenario) -> Run:
     """Simulate the scenario's controller once (§3–§5): ``ridelab simulate`` in memory.
@@ -258,12 +265,13 @@ def tune(
     bounds: Optional[Mapping[str, Tuple[float, float]]] = None,
     max_evals: Optional[int] = None,
     max_time: Optional[float] = None,
-    progress: Optional[Callable[[int, int], object]] = None,
+    progress: Union[Callable[[int, int], object], bool, None] = None,
 ) -> TuneResult:
     """``ridelab tune --controller CONTROLLER`` in memory (§6, §12): the same front,
     compromise and history for the same arguments; ``objectives`` (``"paper"``,
     ``"comfort"`` or indicator names), ``constraints`` and ``bounds`` change ``[tuning]``;
-    ``progress(generation, generations)`` after each generation; Ctrl-C stops it."""
+    ``progress(generation, generations)`` after each generation (``progress=True``: a
+    tqdm progress bar, a widget in a notebook); Ctrl-C stops it."""
 
 @final
 class RobustnessResult:
@@ -296,10 +304,11 @@ def robustness(
     controllers: Union[str, Sequence[str], None] = None,
     seed: Optional[int] = None,
     threads: Optional[int] = None,
-    progress: Optional[Callable[[int, int], object]] = None,
+    progress: Union[Callable[[int, int], object], bool, None] = None,
 ) -> RobustnessResult:
     """``ridelab robustness`` in memory (§11); ``samples=range(a, b)`` gives exactly rows
-    a … b−1 of the full run."""
+    a … b−1 of the full run; ``progress(done, total)`` after each stretch of samples
+    (``progress=True``: a tqdm progress bar)."""
 
 def frequency(
     scenario: Scenario,

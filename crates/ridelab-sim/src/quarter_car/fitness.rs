@@ -292,6 +292,12 @@ impl Simulator {
         flags_out: &mut [f64; L],
     ) -> usize {
         let n = self.n;
+        // the whole run's inputs at once (computed on demand for a run whose inputs are
+        // otherwise generated block by block: see `Simulator::whole`)
+        let inputs = self.whole(stage);
+        let road = &inputs.samples[ridelab_model::plant::ROAD][..];
+        let disturbance = &inputs.samples[ridelab_model::plant::DISTURBANCE][..];
+        let forcing = &inputs.forcing[..];
         let at = |g: usize| first + g * V::W;
         let car = self.plant.car();
         let inv_ts = V::splat(1.0 / self.ts);
@@ -348,7 +354,7 @@ impl Simulator {
             let k1 = (k0 + BLOCK).min(n);
             for k in k0..k1 {
                 let r = reference(k);
-                let d = V::splat(self.disturbance[k]);
+                let d = V::splat(disturbance[k]);
                 for g in 0..G {
                     let xs = &x[g];
                     let meas = [xs[0], xs[1], xs[2], xs[3]];
@@ -368,7 +374,7 @@ impl Simulator {
                     a.store(&mut acc_record[k][at(g)..]);
                     if k + 1 < n {
                         // the state step of `StepLanes::advance`, on vectors
-                        let w = &stage.forcing[k];
+                        let w = &forcing[k];
                         // a loop, not `array::from_fn`: its closure was not inlined,
                         // and every fma of the step became a call
                         let mut next = [V::splat(0.0); N];
@@ -398,7 +404,7 @@ impl Simulator {
                     let u_dot = crate::rate_of(k, u, u_prev[g], inv_ts);
                     sums[g].add(x1r, ys_block[k - k0][g], u, u_dot, a);
                     if EXTRA {
-                        let y0 = V::splat(self.road[k]);
+                        let y0 = V::splat(road[k]);
                         let (ys, yus) = (ys_block[k - k0][g], yus_block[k - k0][g]);
                         extra[g].add(kt, ys, yus, y0, u, a);
                     }

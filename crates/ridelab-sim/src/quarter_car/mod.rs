@@ -18,6 +18,22 @@
 //! fitness-only tuning kernel ([`Simulator::fitness_lanes`]) whose tricks (the law's suspension force
 //! shared with `ÿs`) are the quarter car's.
 //!
+//! **Inputs in blocks.** The per-sample inputs — road and disturbance samples, the
+//! plant's and the comfort filter's forcing ([`crate::excitation`], [`crate::augment`]),
+//! the sensors' noise and, with a car's sensors, their noise and the road's rate — are
+//! precomputed at construction for runs of at most `STREAM_THRESHOLD` = 2¹⁶ samples
+//! (tuning and robustness run one simulator thousands of times). A longer run keeps only
+//! what generates them (the signals, owned through [`Signal::to_owned_signal`], the
+//! discretised matrices, the noise seeds) and each run generates them block by block,
+//! `STREAM_BLOCK` = 2¹² samples at a time, into buffers of one block: the simulator's
+//! memory does not grow with the run's length. The generators are the ones that
+//! precompute (one implementation, the random streams continuing across blocks), so
+//! both give the same bits (tested, `stream_tests`). The methods that need the whole
+//! run's inputs at once — [`Simulator::road`], [`Simulator::disturbance`] and the
+//! fitness-only loop — compute them on their first call and keep them; a signal that
+//! cannot be owned keeps the inputs precomputed. The reference of
+//! [`Simulator::with_reference`] is the caller's per-sample vector, kept as given.
+//!
 //! - [`Simulator`]: the loop, generic over the [`Controller`] (or a [`Lanes`] bank) and the
 //!   [`Recorder`] ([`LaneRecorder`]).
 //! - [`trace`]: the recorded signals; [`indicators`]: RCI, RHI, CEI, CI and ψ1–ψ5;
@@ -30,16 +46,24 @@ mod fitness;
 pub mod frequency;
 pub mod indicators;
 pub mod sensing;
+#[cfg(test)]
+mod stream_tests;
 pub mod trace;
 
 use ridelab_control::lanes::Lanes;
 use ridelab_control::{Controller, Reference, Signals};
 use ridelab_model::{ActuatorModel, Disturbance, QuarterCar, QuarterCarPlant, Road, Signal};
 
-use crate::augment::{FilterStage, LinearFilter};
+use std::sync::{Arc, OnceLock};
+
+use ridelab_model::plant::{DISTURBANCE, ROAD};
+use ridelab_model::Channel;
+
+use crate::augment::{FilterForcing, FilterForcingStream, FilterStage, LinearFilter};
 use crate::chain::{CommandPath, PathLanes, SemiActive};
-use crate::excitation::{Excitation, Input};
-use crate::sensors::{SensorLanes, Sensors};
+use crate::discrete::Matrix;
+use crate::excitation::{ExcitationStream, Input};
+use crate::sensors::{NoiseStream, SensorLanes, Sensors};
 use crate::simd::LaneArray;
 use crate::{
     discrete, linalg, norm2, rate_of, sample_count, step_row, Diverged, SimError, DIVERGENCE_LIMIT,
@@ -103,6 +127,31 @@ pub trait Recorder {
 impl Recorder for () {
     #[inline]
     fn record(&mut self, _: &Sample) {}
+}
+
+impl<R: Recorder + ?Sized> Recorder for &mut R {
+    fn start(&mut self, n: usize) {
+        (**self).start(n);
+    }
+    #[inline]
+    fn record(&mut self, s: &Sample) {
+        (**self).record(s);
+    }
+}
+
+/// `None` records nothing.
+impl<R: Recorder> Recorder for Option<R> {
+    fn start(&mut self, n: usize) {
+        if let Some(r) = self {
+            r.start(n);
+        }
+    }
+    #[inline]
+    fn record(&mut self, s: &Sample) {
+        if let Some(r) = self {
+            r.record(s);
+        }
+    }
 }
 
 impl<A: Recorder, B: Recorder> Recorder for (A, B) {
@@ -227,13 +276,109 @@ pub struct LoopConfig {
     pub comfort: Option<LinearFilter<8>>,
 }
 
-/// A car's sensors with what a run reads: their noise and the road's rate per sample.
-#[derive(Clone, Debug)]
-struct Sensing {
-    sensing: CarSensing,
-    noise: Vec<[f64; MAX_SIGNALS]>,
-    /// `ẏ0(t_k)` (m/s), right-continuous.
+/// Runs of more samples than this generate their per-sample inputs block by block
+/// during each run (see the module docs); runs of at most this many precompute them.
+pub(crate) const STREAM_THRESHOLD: usize = 1 << 16;
+
+/// The block length (samples) of a run whose inputs are generated block by block.
+pub(crate) const STREAM_BLOCK: usize = 1 << 12;
+
+/// The per-sample inputs of the samples `k0 … k0 + len − 1` of a run (one block),
+/// indexed from the block's first sample: of the whole run when precomputed.
+#[derive(Clone, Debug, Default)]
+struct Inputs<const N: usize> {
+    /// `samples[ROAD]`: `y0(t_k)` (m); `samples[DISTURBANCE]`: `d(t_k)` (N).
+    samples: Vec<Vec<f64>>,
+    /// The plant's forcing `w_k` (one fewer in the run's last block: none for `k = n−1`).
+    forcing: Vec<[f64; N]>,
+    /// The comfort filter's forcing `w_{z,k}` (like `forcing`; empty without the filter).
+    filter: Vec<[f64; 8]>,
+    /// The state sensors' scaled noise (empty without noise).
+    noise: Vec<[f64; 4]>,
+    /// A car's sensors' scaled noise (empty without a car's sensors or their noise).
+    car_noise: Vec<[f64; MAX_SIGNALS]>,
+    /// `ẏ0(t_k)` (m/s), right-continuous (empty without a car's sensors).
     road_rate: Vec<f64>,
+}
+
+impl<const N: usize> Inputs<N> {
+    fn clear(&mut self) {
+        self.samples.resize_with(2, Vec::new);
+        self.samples.iter_mut().for_each(Vec::clear);
+        self.forcing.clear();
+        self.filter.clear();
+        self.noise.clear();
+        self.car_noise.clear();
+        self.road_rate.clear();
+    }
+}
+
+/// The generator of a run's [`Inputs`], block after block: the excitation, the comfort
+/// filter's forcing, the noises (their random streams continuing across blocks) and the
+/// road's rate. The one implementation of the inputs, for precomputed runs (one block
+/// of all the samples) and for runs that generate them block by block.
+struct InputStream<'s, const N: usize> {
+    excitation: ExcitationStream<'s, N>,
+    filter: Option<Box<dyn FilterForcingStream + 's>>,
+    noise: NoiseStream<4>,
+    car_noise: Option<NoiseStream<MAX_SIGNALS>>,
+    road: &'s dyn Signal,
+    ts: f64,
+    n: usize,
+    k: usize,
+}
+
+impl<'s, const N: usize> InputStream<'s, N> {
+    /// The inputs of `stage` on `signals` (road, disturbance) with the state `sensors`
+    /// and a car's `sensing`, at `ts` (s) for `n` samples, at sample 0.
+    fn new(
+        stage: &'s Stage<N>,
+        signals: [&'s dyn Signal; 2],
+        sensors: &Sensors<4>,
+        sensing: Option<&CarSensing>,
+        ts: f64,
+        n: usize,
+    ) -> Self {
+        let inputs: [Input<'s, N>; 2] = core::array::from_fn(|c| Input {
+            signal: signals[c],
+            channel: stage.channels[c],
+        });
+        Self {
+            excitation: ExcitationStream::new(&stage.a, &inputs, ts, n),
+            filter: stage
+                .filter_forcing
+                .as_ref()
+                .map(|f| f.stream(&signals, ts, n)),
+            noise: NoiseStream::new(sensors),
+            car_noise: sensing.map(|s| NoiseStream::new(s.sensors())),
+            road: signals[ROAD],
+            ts,
+            n,
+            k: 0,
+        }
+    }
+
+    /// The inputs of the next `len` samples (fewer at the run's end) into `out`, cleared
+    /// first.
+    fn fill(&mut self, out: &mut Inputs<N>, len: usize) {
+        out.clear();
+        let end = self.k.saturating_add(len).min(self.n);
+        let len = end - self.k;
+        self.excitation
+            .fill(&mut out.samples, &mut out.forcing, len);
+        if let Some(f) = &mut self.filter {
+            f.fill(&mut out.filter, len);
+        }
+        self.noise.fill(&mut out.noise, len);
+        if let Some(car) = &mut self.car_noise {
+            car.fill(&mut out.car_noise, len);
+            // ẏ0(t_k), the piece after a breakpoint within 1e-9·Ts of t_k (as for y0, §3)
+            let (road, ts) = (self.road, self.ts);
+            out.road_rate
+                .extend((self.k..end).map(|k| road.rate(k as f64 * ts + 1e-9 * ts)));
+        }
+        self.k = end;
+    }
 }
 
 /// The discretised plant of `N` states.
@@ -242,8 +387,39 @@ struct Stage<const N: usize> {
     phi: [[f64; N]; N],
     gamma: [f64; N],
     x0: [f64; N],
-    forcing: Vec<[f64; N]>,
+    /// The continuous plant's `A` and its inputs' channels (road, disturbance), from
+    /// which the forcing is generated.
+    a: Matrix<N>,
+    channels: [Channel<N>; 2],
+    /// The comfort filter (its `forcing` empty: it is in [`Inputs::filter`]) and what
+    /// generates its forcing.
     filter: Option<FilterStage<N, 1>>,
+    filter_forcing: Option<Arc<dyn FilterForcing>>,
+    /// The inputs of the whole run: set at construction for a precomputed run; for one
+    /// generated block by block, only on demand by the methods that need them all at
+    /// once ([`Simulator::whole`]).
+    whole: OnceLock<Inputs<N>>,
+}
+
+/// The inputs of a run that generates them block by block: the signals, owned.
+#[derive(Clone)]
+struct Streamed {
+    signals: [Arc<dyn Signal + Send + Sync>; 2],
+    block: usize,
+}
+
+impl std::fmt::Debug for Streamed {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Streamed")
+            .field("block", &self.block)
+            .finish_non_exhaustive()
+    }
+}
+
+impl Streamed {
+    fn signals(&self) -> [&dyn Signal; 2] {
+        [&*self.signals[ROAD], &*self.signals[DISTURBANCE]]
+    }
 }
 
 /// The state step of `L` lanes: Φ and Γ with each coefficient repeated across the lanes,
@@ -335,6 +511,8 @@ pub(crate) fn in_range<const N: usize, const L: usize>(x: &[[f64; L]; N]) -> [bo
 }
 
 /// The plant's size, a type-level fact inside: one monomorphised kernel per size.
+// one per simulator, matched once per run: the sizes' difference is not worth a box
+#[allow(clippy::large_enum_variant)]
 #[derive(Clone, Debug)]
 enum Kernel {
     /// Ideal actuator: `[ys, ẏs, yus, ẏus]`.
@@ -349,14 +527,14 @@ pub struct Simulator {
     plant: QuarterCarPlant,
     ts: f64,
     n: usize,
-    road: Vec<f64>,
-    disturbance: Vec<f64>,
     kernel: Kernel,
     path: CommandPath,
     damper: Option<SemiActive>,
     sensors: Sensors<4>,
-    noise: Vec<[f64; 4]>,
-    sensing: Option<Sensing>,
+    sensing: Option<CarSensing>,
+    /// `Some` for a run that generates its inputs block by block (more than
+    /// [`STREAM_THRESHOLD`] samples); `None`: they are precomputed ([`Stage::whole`]).
+    stream: Option<Streamed>,
     /// The sprung-mass reference per sample (empty: the zero reference of docs/model.md §4).
     reference: Vec<Reference>,
 }
@@ -366,42 +544,57 @@ impl<const N: usize> Stage<N> {
     fn lanes<const L: usize>(&self) -> StepLanes<N, 1, L> {
         StepLanes::new(&self.phi, &[self.gamma])
     }
-    fn new(
-        plant: &QuarterCarPlant,
-        signals: [&dyn Signal; 2],
-        comfort: Option<&LinearFilter<8>>,
-        ts: f64,
-        n: usize,
-    ) -> (Self, Vec<Vec<f64>>) {
+    /// The discretised plant and comfort filter, without their inputs (`whole` unset) and
+    /// with `x0` still to be set.
+    fn new(plant: &QuarterCarPlant, comfort: Option<&LinearFilter<8>>, ts: f64) -> Self {
         let lp = plant.linear::<N>().expect("N is the plant's state count");
         let m = discrete::step_matrices(&lp.a, ts);
         let gamma = linalg::mv(&m.j0, &lp.command);
-        let inputs: Vec<Input<'_, N>> = lp
-            .inputs
-            .iter()
-            .zip(signals)
-            .map(|(c, signal)| Input {
-                signal,
-                channel: *c,
-            })
-            .collect();
-        let exc = Excitation::new(&lp.a, &inputs, ts, n);
-        let y00 = exc.samples[ridelab_model::plant::ROAD][0];
-        let filter = comfort.map(|f| {
-            let acc = plant.output_matrices::<N>()[0].clone().into();
-            FilterStage::new(&lp.clone().into(), &acc, f, &signals, ts, n)
-                .expect("the filter is instantiated for the quarter car's 4 and 5 states")
-        });
-        (
-            Self {
-                phi: m.phi,
-                gamma,
-                x0: plant.rest_state(y00),
-                forcing: exc.forcing,
-                filter,
-            },
-            exc.samples,
-        )
+        let (filter, filter_forcing) = match comfort {
+            Some(f) => {
+                let acc = plant.output_matrices::<N>()[0].clone().into();
+                let (stage, forcing) = FilterStage::streamed(&lp.clone().into(), &acc, f, ts)
+                    .expect("the filter is instantiated for the quarter car's 4 and 5 states");
+                (Some(stage), Some(forcing))
+            }
+            None => (None, None),
+        };
+        Self {
+            phi: m.phi,
+            gamma,
+            x0: [0.0; N],
+            a: lp.a,
+            channels: [lp.inputs[ROAD], lp.inputs[DISTURBANCE]],
+            filter,
+            filter_forcing,
+            whole: OnceLock::new(),
+        }
+    }
+
+    /// Set the inputs up on `signals` for `n` samples: all of them precomputed
+    /// (`block` `None`), else only the initial state's road height.
+    fn prepare(
+        &mut self,
+        plant: &QuarterCarPlant,
+        signals: [&dyn Signal; 2],
+        (sensors, sensing): (&Sensors<4>, Option<&CarSensing>),
+        ts: f64,
+        (n, precompute): (usize, bool),
+    ) {
+        let mut inputs = Inputs::default();
+        let len = if precompute { n } else { 1 };
+        if precompute {
+            inputs.samples = (0..2).map(|_| Vec::with_capacity(n)).collect();
+            inputs.forcing.reserve_exact(n.saturating_sub(1));
+            if self.filter.is_some() {
+                inputs.filter.reserve_exact(n.saturating_sub(1));
+            }
+        }
+        InputStream::new(self, signals, sensors, sensing, ts, n).fill(&mut inputs, len);
+        self.x0 = plant.rest_state(inputs.samples[ROAD][0]);
+        if precompute {
+            self.whole = OnceLock::from(inputs);
+        }
     }
 }
 
@@ -469,44 +662,85 @@ impl Simulator {
         }
         let plant = QuarterCarPlant::new(car, config.actuator)
             .map_err(|e| SimError::Actuator(e.to_string()))?;
-        // ẏ0(t_k), the piece after a breakpoint within 1e-9·Ts of t_k (as for y0, §3)
-        let road_rate: Vec<f64> = match config.sensing {
-            Some(_) => (0..n)
-                .map(|k| road.rate(k as f64 * sample_time + 1e-9 * sample_time))
-                .collect(),
-            None => Vec::new(),
-        };
-        let signals: [&dyn Signal; 2] = [road, disturbance];
+        let block = (n > STREAM_THRESHOLD).then_some(STREAM_BLOCK);
+        Ok(Self::assemble(
+            plant,
+            [road, disturbance],
+            sample_time,
+            n,
+            config,
+            block,
+        ))
+    }
+
+    /// [`Self::with_signals`] of a valid setup, the inputs precomputed (`block` `None`) or
+    /// generated block by block in blocks of `block` samples during each run (when the
+    /// signals can be owned, [`Signal::to_owned_signal`]; else precomputed).
+    pub(crate) fn assemble(
+        plant: QuarterCarPlant,
+        signals: [&dyn Signal; 2],
+        sample_time: f64,
+        n: usize,
+        config: &LoopConfig,
+        block: Option<usize>,
+    ) -> Self {
+        let stream = block.and_then(|block| {
+            let [road, disturbance] = signals.map(|s| s.to_owned_signal().map(Arc::from));
+            Some(Streamed {
+                signals: [road?, disturbance?],
+                block: block.max(1),
+            })
+        });
         let comfort = config.comfort.as_ref();
-        let (kernel, mut samples) = match plant.states() {
+        let setup = (&config.sensors, config.sensing.as_ref());
+        let count = (n, stream.is_none());
+        let kernel = match plant.states() {
             4 => {
-                let (s, x) = Stage::<4>::new(&plant, signals, comfort, sample_time, n);
-                (Kernel::Four(s), x)
+                let mut s = Stage::<4>::new(&plant, comfort, sample_time);
+                s.prepare(&plant, signals, setup, sample_time, count);
+                Kernel::Four(s)
             }
             _ => {
-                let (s, x) = Stage::<5>::new(&plant, signals, comfort, sample_time, n);
-                (Kernel::Five(s), x)
+                let mut s = Stage::<5>::new(&plant, comfort, sample_time);
+                s.prepare(&plant, signals, setup, sample_time, count);
+                Kernel::Five(s)
             }
         };
-        let disturbance = std::mem::take(&mut samples[ridelab_model::plant::DISTURBANCE]);
-        let road = std::mem::take(&mut samples[ridelab_model::plant::ROAD]);
-        Ok(Self {
+        Self {
             plant,
             ts: sample_time,
             n,
-            road,
-            disturbance,
             kernel,
             path: config.path,
             damper: config.damper,
             sensors: config.sensors,
-            noise: config.sensors.noise_samples(n),
-            sensing: config.sensing.map(|sensing| Sensing {
-                noise: sensing.sensors().noise_samples(n),
-                road_rate,
-                sensing,
-            }),
+            sensing: config.sensing,
+            stream,
             reference: Vec::new(),
+        }
+    }
+
+    /// The generator of this simulator's inputs for `stage`, at sample 0 (on the owned
+    /// signals: only for a simulator that generates its inputs block by block).
+    fn input_stream<'s, const N: usize>(&'s self, stage: &'s Stage<N>) -> InputStream<'s, N> {
+        let signals = self
+            .stream
+            .as_ref()
+            .expect("a simulator without precomputed inputs owns its signals")
+            .signals();
+        let sensing = self.sensing.as_ref();
+        InputStream::new(stage, signals, &self.sensors, sensing, self.ts, self.n)
+    }
+
+    /// The inputs of the whole run: precomputed, or (for a simulator that generates them
+    /// block by block) computed on the first call and kept — for the methods that need
+    /// them all at once: [`Self::road`], [`Self::disturbance`] and the fitness-only loop
+    /// ([`Self::fitness_lanes`], [`Self::indicator_lanes`]).
+    fn whole<'s, const N: usize>(&'s self, stage: &'s Stage<N>) -> &'s Inputs<N> {
+        stage.whole.get_or_init(|| {
+            let mut inputs = Inputs::default();
+            self.input_stream(stage).fill(&mut inputs, self.n);
+            inputs
         })
     }
 
@@ -543,19 +777,28 @@ impl Simulator {
         self.n
     }
 
-    /// Road heights `y0(t_k)` (m).
+    /// Road heights `y0(t_k)` (m). (For a run of more than [`STREAM_THRESHOLD`]
+    /// samples, whose inputs are generated block by block during a run, the first call
+    /// computes the whole run's inputs and the simulator keeps them.)
     pub fn road(&self) -> &[f64] {
-        &self.road
+        self.input_samples(ROAD)
     }
 
-    /// Disturbance forces `d(t_k)` (N).
+    /// Disturbance forces `d(t_k)` (N) (see [`Self::road`] for long runs).
     pub fn disturbance(&self) -> &[f64] {
-        &self.disturbance
+        self.input_samples(DISTURBANCE)
+    }
+
+    fn input_samples(&self, c: usize) -> &[f64] {
+        match &self.kernel {
+            Kernel::Four(s) => &self.whole(s).samples[c],
+            Kernel::Five(s) => &self.whole(s).samples[c],
+        }
     }
 
     /// The sensors of a car and their estimator, if the controller runs on them (§16).
     pub fn sensing(&self) -> Option<&CarSensing> {
-        self.sensing.as_ref().map(|s| &s.sensing)
+        self.sensing.as_ref()
     }
 
     /// Whether `a_w` is computed.
@@ -684,117 +927,155 @@ impl Simulator {
         let mut u_prev = [0.0; L];
         let ideal_sensors = self.sensors.is_ideal();
         let ideal_path = self.path.is_ideal();
-        let mut sensors = SensorLanes::<4, L>::new(&self.sensors, &self.noise, self.ts);
+        let mut sensors = SensorLanes::<4, L>::new(&self.sensors, &[], self.ts);
         let mut sensing = self
             .sensing
             .as_ref()
-            .map(|s| SensingLanes::<L>::new(&s.sensing, &s.noise, self.ts));
+            .map(|s| SensingLanes::<L>::new(s, self.ts));
         let mut path = PathLanes::<L>::new(self.path, self.ts);
         // the bank and the record live in locals during the run (see `LaneRecorder`)
         let step = stage.lanes::<L>();
         let mut bank = controllers.clone();
         bank.reset();
         let mut run = recorders.start(self.n);
-        for k in 0..self.n {
-            let t = k as f64 * self.ts;
-            let d = self.disturbance[k];
-            let meas: [[f64; L]; 4] = if let Some(car) = &mut sensing {
-                // the force between the masses just before t_k: the previous interval's
-                let mut force = if N > 4 { x[4] } else { u_prev };
-                for f in force.iter_mut() {
-                    *f += d;
+        // The inputs: precomputed, one block of the whole run borrowed; else generated
+        // block by block into buffers of one block, allocated once per run.
+        let whole = stage.whole.get();
+        let (block, mut generator) = match whole {
+            Some(_) => (self.n, None),
+            None => {
+                let block = self.stream.as_ref().map_or(self.n, |s| s.block);
+                (block, Some((self.input_stream(stage), Inputs::default())))
+            }
+        };
+        let mut k0 = 0;
+        while k0 < self.n {
+            let len = block.min(self.n - k0);
+            let inputs: &Inputs<N> = match (&mut generator, whole) {
+                (Some((g, buffer)), _) => {
+                    g.fill(buffer, len);
+                    buffer
                 }
-                let road_rate = self.sensing.as_ref().map_or(0.0, |s| s.road_rate[k]);
-                let x4 = [x[0], x[1], x[2], x[3]];
-                car.estimate(k, self.plant.car(), &x4, &force, self.road[k], road_rate)
-            } else if ideal_sensors {
-                [x[0], x[1], x[2], x[3]]
-            } else {
-                sensors.measure(k, &[x[0], x[1], x[2], x[3]])
+                (None, Some(w)) => w,
+                (None, None) => unreachable!("the inputs are precomputed or generated"),
             };
-            let reference = self.reference.get(k).copied().unwrap_or_default();
-            let u_cmd = bank.commands(&meas, &reference, self.ts);
-            let mut u = if ideal_path {
-                u_cmd
-            } else {
-                path.apply(&u_cmd)
-            };
-            if let Some(damper) = &self.damper {
-                u = damper.apply(&u, &x[1], &x[3]);
-            }
-            if let Some(car) = &mut sensing {
-                car.applied(&u);
-            }
-            let out = self.plant.outputs(&x, &u, d);
-            let u_dot = rate(k, &u, &u_prev, inv_ts);
-            let a_w: [f64; L] = match &stage.filter {
-                Some(f) => f.output(&z.map(LaneArray)).0,
-                None => [0.0; L],
-            };
-            // a comparison per lane that vectorises; the branch is
-            // taken only when some lane went wrong
-            let finite: [bool; L] = core::array::from_fn(|l| u_cmd[l].is_finite());
-            if finite.contains(&false) {
-                for l in 0..L {
-                    if alive[l] && !finite[l] {
-                        alive[l] = false;
-                        result[l] = Err(Diverged { sample: k, time: t });
+            let (road, disturbance) = (&inputs.samples[ROAD][..], &inputs.samples[DISTURBANCE][..]);
+            let (forcing, filter_forcing) = (&inputs.forcing[..], &inputs.filter[..]);
+            let (noise, car_noise) = (&inputs.noise[..], &inputs.car_noise[..]);
+            let road_rate = &inputs.road_rate[..];
+            // sample k = k0 + j
+            for j in 0..len {
+                let k = k0 + j;
+                let t = k as f64 * self.ts;
+                let d = disturbance[j];
+                let meas: [[f64; L]; 4] = if let Some(car) = &mut sensing {
+                    // the force between the masses just before t_k: the previous interval's
+                    let mut force = if N > 4 { x[4] } else { u_prev };
+                    for f in force.iter_mut() {
+                        *f += d;
                     }
+                    let x4 = [x[0], x[1], x[2], x[3]];
+                    let car_noise = car_noise.get(j);
+                    car.estimate(
+                        k,
+                        self.plant.car(),
+                        &x4,
+                        &force,
+                        road[j],
+                        road_rate[j],
+                        car_noise,
+                    )
+                } else if ideal_sensors {
+                    [x[0], x[1], x[2], x[3]]
+                } else {
+                    sensors.measure_with(k, &[x[0], x[1], x[2], x[3]], noise.get(j))
+                };
+                let reference = self.reference.get(k).copied().unwrap_or_default();
+                let u_cmd = bank.commands(&meas, &reference, self.ts);
+                let mut u = if ideal_path {
+                    u_cmd
+                } else {
+                    path.apply(&u_cmd)
+                };
+                if let Some(damper) = &self.damper {
+                    u = damper.apply(&u, &x[1], &x[3]);
                 }
-            }
-            recorders.record(
-                &mut run,
-                &LaneSample {
-                    k,
-                    t,
-                    x: [x[0], x[1], x[2], x[3]],
-                    y0: self.road[k],
-                    x1r: reference.position,
-                    d,
-                    u,
-                    u_cmd,
-                    f_act: out.force,
-                    ys_ddot: out.ys_ddot,
-                    u_dot,
-                    meas,
-                    car_meas: sensing
-                        .as_ref()
-                        .map_or([[0.0; L]; MAX_SIGNALS], |c| c.measured),
-                    a_w,
-                    alive,
-                },
-                &bank,
-            );
-            u_prev = u;
-            if k + 1 == self.n {
-                break;
-            }
-            if let Some(f) = &stage.filter {
-                let next = f.advance(k, &z.map(LaneArray), &x.map(LaneArray), &[LaneArray(u)]);
-                z = next.map(|v| v.0);
-            }
-            let mut next = step.advance(&stage.forcing[k], &x, &[u]);
-            let in_range = in_range(&next);
-            if in_range.contains(&false) || alive.contains(&false) {
-                for l in 0..L {
-                    if alive[l] && !in_range[l] {
-                        alive[l] = false;
-                        result[l] = Err(Diverged {
-                            sample: k + 1,
-                            time: (k + 1) as f64 * self.ts,
-                        });
-                    }
-                    if !alive[l] {
-                        for row in next.iter_mut() {
-                            row[l] = 0.0;
-                        }
-                        for row in z.iter_mut() {
-                            row[l] = 0.0;
+                if let Some(car) = &mut sensing {
+                    car.applied(&u);
+                }
+                let out = self.plant.outputs(&x, &u, d);
+                let u_dot = rate(k, &u, &u_prev, inv_ts);
+                let a_w: [f64; L] = match &stage.filter {
+                    Some(f) => f.output(&z.map(LaneArray)).0,
+                    None => [0.0; L],
+                };
+                // a comparison per lane that vectorises; the branch is
+                // taken only when some lane went wrong
+                let finite: [bool; L] = core::array::from_fn(|l| u_cmd[l].is_finite());
+                if finite.contains(&false) {
+                    for l in 0..L {
+                        if alive[l] && !finite[l] {
+                            alive[l] = false;
+                            result[l] = Err(Diverged { sample: k, time: t });
                         }
                     }
                 }
+                recorders.record(
+                    &mut run,
+                    &LaneSample {
+                        k,
+                        t,
+                        x: [x[0], x[1], x[2], x[3]],
+                        y0: road[j],
+                        x1r: reference.position,
+                        d,
+                        u,
+                        u_cmd,
+                        f_act: out.force,
+                        ys_ddot: out.ys_ddot,
+                        u_dot,
+                        meas,
+                        car_meas: sensing
+                            .as_ref()
+                            .map_or([[0.0; L]; MAX_SIGNALS], |c| c.measured),
+                        a_w,
+                        alive,
+                    },
+                    &bank,
+                );
+                u_prev = u;
+                if k + 1 == self.n {
+                    break;
+                }
+                if let Some(f) = &stage.filter {
+                    let (zl, xl) = (&z.map(LaneArray), &x.map(LaneArray));
+                    let next = f.advance_with(&filter_forcing[j], zl, xl, &[LaneArray(u)]);
+                    z = next.map(|v| v.0);
+                }
+                let mut next = step.advance(&forcing[j], &x, &[u]);
+                let in_range = in_range(&next);
+                if in_range.contains(&false) || alive.contains(&false) {
+                    for l in 0..L {
+                        if alive[l] && !in_range[l] {
+                            alive[l] = false;
+                            result[l] = Err(Diverged {
+                                sample: k + 1,
+                                time: (k + 1) as f64 * self.ts,
+                            });
+                        }
+                        if !alive[l] {
+                            for row in next.iter_mut() {
+                                row[l] = 0.0;
+                            }
+                            for row in z.iter_mut() {
+                                row[l] = 0.0;
+                            }
+                        }
+                    }
+                }
+                x = next;
             }
-            x = next;
+            k0 += len;
         }
         recorders.finish(run);
         *controllers = bank;
@@ -803,14 +1084,23 @@ impl Simulator {
 
     /// Run and return the full trace.
     pub fn trace<C: Controller + Clone>(&self, controller: &mut C) -> Result<Trace, Diverged> {
-        let mut tr = Trace {
-            car_signals: self
-                .sensing
-                .as_ref()
-                .map_or_else(Vec::new, |s| s.sensing.signals().to_vec()),
-            ..Trace::default()
-        };
+        let mut tr = self.empty_trace();
         self.run(controller, &mut tr)?;
         Ok(tr)
+    }
+
+    /// A trace to record this simulator's runs into: no samples yet, and the car's
+    /// measured signals named ([`Trace::car_signals`]).
+    pub fn empty_trace(&self) -> Trace {
+        Trace {
+            car_signals: self.car_signals().to_vec(),
+            ..Trace::default()
+        }
+    }
+
+    /// A car's measured signals, in the order of [`Sample::car_meas`] (none without a
+    /// car's sensors).
+    pub fn car_signals(&self) -> &[ridelab_model::CarSignal] {
+        self.sensing.as_ref().map_or(&[], |s| s.signals())
     }
 }

@@ -164,13 +164,13 @@ pub(crate) struct SensingLanes<'s, const L: usize> {
 }
 
 impl<'s, const L: usize> SensingLanes<'s, L> {
-    /// Fresh filters; `noise` is [`Sensors::noise_samples`] of the sensing's sensors.
-    pub(crate) fn new(sensing: &'s CarSensing, noise: &'s [[f64; MAX_SIGNALS]], ts: f64) -> Self {
+    /// Fresh filters; the noise is given per sample to [`Self::estimate`].
+    pub(crate) fn new(sensing: &'s CarSensing, ts: f64) -> Self {
         let mut filter = sensing.estimator;
         filter.reset();
         Self {
             sensing,
-            sensors: SensorLanes::new(&sensing.sensors, noise, ts),
+            sensors: SensorLanes::new(&sensing.sensors, &[], ts),
             filters: [filter; L],
             measured: [[0.0; L]; MAX_SIGNALS],
         }
@@ -178,8 +178,11 @@ impl<'s, const L: usize> SensingLanes<'s, L> {
 
     /// `x̂_k` of every lane (`[state][lane]`) from the true state `x` at sample `k`, the
     /// force between the masses just before `t_k` (`force`, N, the disturbance
-    /// included) and the road's height `y0` (m) and rate `y0_rate` (m/s).
+    /// included), the road's height `y0` (m) and rate `y0_rate` (m/s), and the sensors'
+    /// scaled noise of sample `k` (`None`: none; [`Sensors::noise_samples`] of the
+    /// sensing's sensors).
     #[inline]
+    #[allow(clippy::too_many_arguments)]
     pub(crate) fn estimate(
         &mut self,
         k: usize,
@@ -188,6 +191,7 @@ impl<'s, const L: usize> SensingLanes<'s, L> {
         force: &[f64; L],
         y0: f64,
         y0_rate: f64,
+        noise: Option<&[f64; MAX_SIGNALS]>,
     ) -> [[f64; L]; 4] {
         let mut truth = [[0.0; L]; MAX_SIGNALS];
         for (j, s) in self.sensing.signals().iter().enumerate() {
@@ -196,7 +200,7 @@ impl<'s, const L: usize> SensingLanes<'s, L> {
                 truth[j][l] = s.value(car, &xl, force[l], y0, y0_rate);
             }
         }
-        self.measured = self.sensors.measure(k, &truth);
+        self.measured = self.sensors.measure_with(k, &truth, noise);
         let mut estimate = [[0.0; L]; 4];
         for l in 0..L {
             let y = core::array::from_fn(|j| self.measured[j][l]);

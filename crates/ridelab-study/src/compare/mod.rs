@@ -343,13 +343,13 @@ pub struct Case {
 #[derive(Clone, Debug)]
 pub enum CaseRun {
     /// The quarter car's (docs/model.md §5, §10).
-    Quarter(Run),
+    Quarter(Box<Run>),
     /// The half car's (docs/model.md §14).
     Half {
         /// The controller that ran (the same gains on both axles).
         controller: ControllerSpec,
         /// Its trace, indicators and, for the LQR, its gain.
-        run: HalfCarRun,
+        run: Box<HalfCarRun>,
     },
 }
 
@@ -685,8 +685,8 @@ fn run_case(
         Engine::Quarter(sim) => {
             let run = simulate::run_with(&scenario, sim, spec)
                 .map_err(|e| e.context(format!("case {id}")))?;
-            let w = crate::warnings::run(&scenario, spec, &run.trace, &run.indicators);
-            (CaseRun::Quarter(run), w)
+            let w = crate::warnings::run(&scenario, &run.checks, &run.indicators);
+            (CaseRun::Quarter(Box::new(run)), w)
         }
         Engine::Half(sim) => {
             let run = sim.run(spec).map_err(|e| {
@@ -701,7 +701,7 @@ fn run_case(
             (
                 CaseRun::Half {
                     controller: *spec,
-                    run,
+                    run: Box::new(run),
                 },
                 w,
             )

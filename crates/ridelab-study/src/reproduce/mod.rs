@@ -650,7 +650,7 @@ pub fn run_study(settings: &Settings, progress: &dyn Progress) -> anyhow::Result
 /// The warnings of a run on scenario `s` ([`crate::warnings::run`], as `simulate` gives
 /// them).
 pub fn warnings_of(s: &Scenario, run: &Run) -> Vec<crate::warnings::Warning> {
-    crate::warnings::run(s, &run.controller, &run.trace, &run.indicators)
+    crate::warnings::run(s, &run.checks, &run.indicators)
 }
 
 /// `results.json`: every number of the report, at full precision.

@@ -164,10 +164,10 @@ pub(super) fn to_toml(s: &Scenario) -> String {
                     c.resolved.display()
                 ),
             ),
-            None => w.comment(&format!(
-                "a table of {} knots given in code, not from a file: no path to write",
-                t.times().len()
-            )),
+            None => {
+                w.key("time_s", floats(t.times()), raw::Second::NAME);
+                w.key("height_m", floats(t.heights()), raw::Metre::NAME);
+            }
         },
         Road::Iso8608(r) => {
             let i = r.settings();

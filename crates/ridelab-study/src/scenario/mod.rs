@@ -5,8 +5,9 @@
 //! [vehicle]      # sprung_mass (kg), unsprung_mass (kg), suspension_stiffness (N/m),
 //!                # suspension_damping (N·s/m), tire_stiffness (N/m), tire_damping (N·s/m)
 //! [road]         # kind = "bump" (height m, start s, length s) | "flat" | "sine" (amplitude m,
-//!                # frequency Hz) | "step" (height m, start s) | "csv" (path) | "iso8608"
-//!                # (class, speed m/s, seed, harmonics, min/max_spatial_frequency cycle/m)
+//!                # frequency Hz) | "step" (height m, start s) | "csv" (path) | "table"
+//!                # (time_s s, height_m m: arrays of knots) | "iso8608" (class, speed m/s,
+//!                # seed, harmonics, min/max_spatial_frequency cycle/m)
 //! [disturbance]  # kind = "sine" (amplitude N, frequency Hz) | "none"
 //! [controller]   # kind = "passive" | "smc" (alpha 1/s, k m/s², switching = "sign" | "sat" |
 //!                # "sigmoid", boundary_layer m/s) | "hosmc" (alpha, k1, k2) | "skyhook"

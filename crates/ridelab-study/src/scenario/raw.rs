@@ -456,7 +456,7 @@ names! {
     /// `[vehicle] model`.
     VehicleModels = ["quarter_car", "half_car"];
     /// `[road] kind`.
-    RoadKinds = ["flat", "bump", "sine", "step", "csv", "iso8608"];
+    RoadKinds = ["flat", "bump", "sine", "step", "csv", "table", "iso8608"];
     /// `[road] class`.
     IsoClasses = ["A", "B", "C", "D", "E", "F", "G", "H"];
     /// `[disturbance] kind`.
@@ -607,6 +607,8 @@ pub struct RawRoad {
     pub amplitude: Option<Num<Metre>>,
     pub frequency: Option<Num<Hertz>>,
     pub path: Option<Text>,
+    pub time_s: Option<NumList>,
+    pub height_m: Option<NumList>,
     pub class: Option<Choice<IsoClasses>>,
     pub speed: Option<Num<MPerS>>,
     pub seed: Option<Int<0>>,
@@ -625,6 +627,8 @@ impl RawRoad {
             ("amplitude", self.amplitude.is_some()),
             ("frequency", self.frequency.is_some()),
             ("path", self.path.is_some()),
+            ("time_s", self.time_s.is_some()),
+            ("height_m", self.height_m.is_some()),
             ("class", self.class.is_some()),
             ("speed", self.speed.is_some()),
             ("seed", self.seed.is_some()),

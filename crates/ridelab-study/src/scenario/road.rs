@@ -78,6 +78,12 @@ impl RoadSpec {
         })
     }
 
+    /// `kind = "table"`: the knots `(t_j, y_j)` (s, m) given in the scenario, read as a
+    /// `csv` road's rows are.
+    pub fn table(times: Vec<f64>, heights: Vec<f64>) -> Result<Self, ModelError> {
+        Table::new(times, heights).map(|t| Self::from(Road::Table(t)))
+    }
+
     /// The road.
     pub fn road(&self) -> &Road {
         &self.road
@@ -95,15 +101,16 @@ impl RoadSpec {
             Road::Bump(_) => "bump",
             Road::Sine { .. } => "sine",
             Road::Step { .. } => "step",
-            Road::Table(_) => "csv",
+            Road::Table(_) if self.csv.is_some() => "csv",
+            Road::Table(_) => "table",
             Road::Iso8608(_) => "iso8608",
         }
     }
 }
 
 impl From<Road> for RoadSpec {
-    /// A road given in code; a tabulated one has no file (and is printed as its knots'
-    /// count only, see [`super::Scenario::to_toml`]).
+    /// A road given in code; a tabulated one has no file: it is a `table` road, whose
+    /// knots the scenario's text holds ([`super::Scenario::to_toml`]).
     fn from(road: Road) -> Self {
         Self { road, csv: None }
     }
@@ -117,6 +124,8 @@ pub const KEY_OWNERS: &[(&str, &[&str])] = &[
     ("amplitude", &["sine"]),
     ("frequency", &["sine"]),
     ("path", &["csv"]),
+    ("time_s", &["table"]),
+    ("height_m", &["table"]),
     ("class", &["iso8608"]),
     ("speed", &["iso8608"]),
     ("seed", &["iso8608"]),

@@ -587,6 +587,81 @@ fn a_csv_road_with_a_byte_order_mark() {
     );
 }
 
+/// A `table` road is the `csv` road of the same knots: the same model road, so the
+/// same run bit for bit (the road file's reader and the arrays meet in one `Table`); it
+/// round-trips, and a road built in code is written as one.
+#[test]
+fn a_table_road_is_the_csv_road_of_its_knots() {
+    let d = tempfile::tempdir().unwrap();
+    std::fs::write(
+        d.path().join("r.csv"),
+        "time_s,height_m\n0.5,0\n0.6,0.03\n1.2,0.03\n1.3,0\n",
+    )
+    .unwrap();
+    let csv = Scenario::parse(
+        "[road]\nkind = \"csv\"\npath = \"r.csv\"\n[simulation]\nduration = 2.0\n",
+        "c.toml",
+        Some(d.path()),
+    )
+    .unwrap();
+    let table = parse(
+        "[road]\nkind = \"table\"\ntime_s = [0.5, 0.6, 1.2, 1.3]\nheight_m = [0, 0.03, 0.03, 0]\n[simulation]\nduration = 2.0\n",
+    );
+    assert_eq!(table.road_spec().kind(), "table");
+    assert_eq!(table.road(), csv.road());
+    let a = crate::simulate::run(&csv, csv.controller()).unwrap();
+    let b = crate::simulate::run(&table, table.controller()).unwrap();
+    assert_eq!(a.trace, b.trace);
+    assert_eq!(a.indicators, b.indicators);
+    round_trip(&table, None);
+    // a tabulated road given in code has no file: its knots are written
+    let mut coded = Scenario::paper();
+    coded.road = RoadSpec::from(csv.road().clone());
+    let text = coded.to_toml();
+    assert!(text.contains("kind = \"table\""), "{text}");
+    round_trip(&coded, None);
+}
+
+#[test]
+fn a_table_road_names_what_is_wrong_with_its_knots() {
+    for (text, expected) in [
+        (
+            "[road]\nkind = \"table\"\nheight_m = [0, 1]\n",
+            "[road] time_s: missing; expected an array",
+        ),
+        (
+            "[road]\nkind = \"table\"\ntime_s = [0, 1]\n",
+            "[road] height_m: missing",
+        ),
+        (
+            "[road]\nkind = \"table\"\ntime_s = [0, 1, 2]\nheight_m = [0, 1]\n",
+            "[road] height_m: has 2 heights for the 3 times of time_s",
+        ),
+        (
+            "[road]\nkind = \"table\"\ntime_s = [0, 2, 1]\nheight_m = [0, 1, 0]\n",
+            "[road] time_s: row 3: time 1 is not greater than the previous time 2",
+        ),
+        (
+            "[road]\nkind = \"table\"\ntime_s = [0]\nheight_m = [0]\n",
+            "at least two rows",
+        ),
+        (
+            "[road]\nkind = \"table\"\ntime_s = [0, \"1\"]\nheight_m = [0, 0]\n",
+            "time_s",
+        ),
+        (
+            "[road]\ntime_s = [0, 1]\nheight_m = [0, 0]\n",
+            "time_s is a parameter of kind \"table\", not of \"bump\"",
+        ),
+    ] {
+        let e = err(text);
+        assert!(
+            e.contains(expected) && e.starts_with("s.toml"),
+            "{text}: {e}"
+        );
+    }
+}
+
 #[test]
 fn per_kind_bounds_are_read_by_their_kind_only_and_round_trip() {
     let s = parse(

@@ -465,6 +465,38 @@ fn road(ctx: &Ctx, r: raw::RawRoad, dir: Option<&Path>) -> Result<RoadSpec, Inpu
                 )),
             })?
         }
+        "table" => {
+            let knots = |key: &'static str, v: Option<raw::NumList>, what: &str| {
+                v.map(|l| l.0).ok_or_else(|| {
+                    ctx.err(
+                        key,
+                        format!(
+                            "missing; expected an array of the knots' {what}, as many as in \
+                             the other of time_s and height_m"
+                        ),
+                    )
+                })
+            };
+            let times = knots("time_s", r.time_s, "times (s), strictly increasing")?;
+            let heights = knots("height_m", r.height_m, "heights (m)")?;
+            if times.len() != heights.len() {
+                return Err(ctx.err(
+                    "height_m",
+                    format!(
+                        "has {} heights for the {} times of time_s; expected one per time",
+                        heights.len(),
+                        times.len()
+                    ),
+                ));
+            }
+            RoadSpec::table(times, heights).map_err(|e| match e {
+                ridelab_model::ModelError::Table(why) => ctx.err(
+                    "time_s",
+                    format!("{why} (the knots time_s[j], height_m[j] as rows j = 1, 2, …)"),
+                ),
+                e => model(e),
+            })?
+        }
         "iso8608" => {
             let d = IsoSettings::default();
             let class = r

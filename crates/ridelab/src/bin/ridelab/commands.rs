@@ -84,31 +84,53 @@ pub fn simulate_with(
             .map_or_else(|_| "?".into(), |n| n.to_string()),
         scenario.sample_time()
     );
-    let run = simulate::run(scenario, &spec)?;
-    let warnings = warnings::run(scenario, &spec, &run.trace, &run.indicators);
-    let doc = simulate::indicators_document(scenario, &run, &warnings)?;
+    // the samples go to trace.csv as they are computed; only --plot keeps them
+    let sim = scenario.simulator_with(true)?;
+    let mut trace = options.plot.then(|| sim.empty_trace());
+    let trace_csv = dir.join("trace.csv");
     let mut written = vec![format!("{}/indicators.json", out.display())];
-    match options.trace_every {
+    let streamed = match options.trace_every {
         Some(every) => {
-            output::write_atomic_with(&dir.join("trace.csv"), |w| {
-                output::write_trace_csv_every(
-                    w,
-                    &run.trace,
-                    scenario.vehicle().tire_stiffness,
-                    every,
-                )
-            })?;
+            let mut ran = None;
+            let wrote = output::write_atomic_with(&trace_csv, |w| {
+                let kt = scenario.vehicle().tire_stiffness;
+                let mut csv = output::TraceCsv::new(w, sim.car_signals(), kt, every)?;
+                let run = simulate::stream(scenario, &sim, &spec, &mut (&mut csv, trace.as_mut()));
+                let ok = run.is_ok();
+                ran = Some(run);
+                if ok {
+                    csv.finish()
+                } else {
+                    Err(std::io::Error::other("the run failed"))
+                }
+            });
+            // the run's own error first (the file is then not written)
+            let streamed = ran.transpose()?;
+            wrote?;
             written.push(format!("{}/trace.csv", out.display()));
+            streamed
+                .ok_or_else(|| anyhow::anyhow!("{}: the run did not start", trace_csv.display()))?
         }
         None => {
             // a trace of an earlier run would look like this one's
-            let _ = std::fs::remove_file(dir.join("trace.csv"));
+            let _ = std::fs::remove_file(&trace_csv);
+            simulate::stream(scenario, &sim, &spec, &mut trace.as_mut())?
         }
-    }
-    if options.plot {
+    };
+    let warnings = warnings::run(scenario, &streamed.checks, &streamed.indicators);
+    let samples = streamed.checks.samples();
+    let doc =
+        simulate::indicators_document(scenario, &spec, &streamed.indicators, samples, &warnings)?;
+    if let Some(trace) = trace {
         let plots = dir.join("plots");
         std::fs::create_dir_all(&plots)
             .map_err(|e| anyhow::anyhow!("{}: cannot create the folder: {e}", plots.display()))?;
+        let run = simulate::Run {
+            controller: spec,
+            trace,
+            indicators: streamed.indicators,
+            checks: streamed.checks.clone(),
+        };
         let figures = ridelab_report::run_figures::run_figures(scenario, &run)?;
         for (file, svg) in &figures {
             output::write_atomic(&plots.join(file), svg.as_bytes())?;
@@ -120,9 +142,9 @@ pub fn simulate_with(
         &dir.join("indicators.json"),
         (serde_json::to_string_pretty(&doc)? + "\n").as_bytes(),
     )?;
-    print!("{}", indicator_table(&run.indicators));
+    print!("{}", indicator_table(&streamed.indicators));
     let bands: Vec<&str> =
-        ridelab_model::iso2631::comfort_reactions(run.indicators.comfort.aw_rms).collect();
+        ridelab_model::iso2631::comfort_reactions(streamed.indicators.comfort.aw_rms).collect();
     println!(
         "  ISO 2631-1 comfort (Annex C) for aw_rms: {}",
         bands.join("; ")
