@@ -490,7 +490,7 @@ impl Evaluator {
         let written = if more.is_empty() {
             scenario.clone()
         } else {
-            scenario.with_overrides(&more).map_err(input_err)?
+            scenario.with_overrides(&more).map_err(crate::replace_err)?
         };
         let s = written.inner.clone();
         let problem = TuningProblem::new(&s, kind, threads_or_all(threads)?).map_err(input_err)?;

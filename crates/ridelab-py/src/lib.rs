@@ -68,7 +68,7 @@ fn emit_warnings(py: Python<'_>, warnings: &[ridelab_study::warnings::Warning]) 
 }
 
 /// The CLI's message for `e`: the error, then one `  caused by: …` line per cause.
-fn message(e: &anyhow::Error) -> String {
+pub(crate) fn message(e: &anyhow::Error) -> String {
     let mut s = e.to_string();
     for cause in e.chain().skip(1) {
         s.push_str("\n  caused by: ");
@@ -114,6 +114,46 @@ pub(crate) fn fresh<'py>(py: Python<'py>, v: &Py<PyAny>) -> PyResult<Bound<'py, 
 
 pub(crate) fn input_err(e: ridelab_study::InputError) -> PyErr {
     ScenarioError::new_err(e.0)
+}
+
+/// An error of `Scenario.replace` (the CLI's `--set` underneath) in Python's words: the
+/// changed scenario is "(with replace)", a bad entry is `replace: KEY=VALUE: …`.
+pub(crate) fn replace_err(e: ridelab_study::InputError) -> PyErr {
+    let m =
+        e.0.replace(" (with --unset and --set)", " (with replace)")
+            .replace(" (with --set)", " (with replace)")
+            .replace(
+                "expected TABLE.KEY=VALUE, e.g. controller.k=0.8",
+                "expected a key \"TABLE.KEY\" (e.g. {\"controller.k\": 0.8}) or a table's dict \
+             (e.g. {\"controller\": {\"k\": 0.8}})",
+            );
+    ScenarioError::new_err(match m.strip_prefix("--set ") {
+        Some(rest) => format!("replace: {rest}"),
+        None => m,
+    })
+}
+
+/// An error of the tuning budget's arguments in Python's words (`pop`, `gen`,
+/// `algorithm`, `seed` for the CLI's `--pop`, `--gen`, `--algorithm`, `--seed`).
+pub(crate) fn budget_err(e: ridelab_study::InputError) -> PyErr {
+    let mut m = e.0;
+    for flag in ["pop", "gen", "algorithm", "seed"] {
+        m = m.replace(&format!("--{flag}"), flag);
+    }
+    ScenarioError::new_err(m)
+}
+
+/// A seed argument: an integer from 0 to 2⁶⁴ − 1.
+pub(crate) fn seed_arg(v: Option<&Bound<'_, PyAny>>) -> PyResult<Option<u64>> {
+    match v.filter(|v| !v.is_none()) {
+        None => Ok(None),
+        Some(v) => v.extract::<u64>().map(Some).map_err(|_| {
+            ScenarioError::new_err(format!(
+                "seed: expected an integer from 0 to 18446744073709551615, found {}",
+                v.repr().map_or_else(|_| "?".into(), |r| r.to_string())
+            ))
+        }),
+    }
 }
 
 /// A JSON value (an `indicators.json` or `compromise.json` document) as Python objects.

@@ -388,10 +388,11 @@ pub fn robustness(
     scenario: &Scenario,
     samples: Option<&Bound<'_, PyAny>>,
     controllers: Option<&Bound<'_, PyAny>>,
-    seed: Option<u64>,
+    seed: Option<&Bound<'_, PyAny>>,
     threads: Option<i64>,
     progress: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<RobustnessResult> {
+    let seed = crate::seed_arg(seed)?;
     let progress = crate::Progress::new(
         py,
         progress,

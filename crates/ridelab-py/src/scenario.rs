@@ -80,6 +80,23 @@ pub(crate) fn override_string(key: &str, value: &Bound<'_, PyAny>) -> PyResult<S
     Ok(format!("{key}={v}"))
 }
 
+/// `replace`'s changes as `TABLE.KEY=VALUE` overrides, in order: a dict under a key is
+/// that table's keys (`{"controller": {"k": 0.8}}` is `controller.k=0.8`).
+fn flatten_changes(
+    changes: &Bound<'_, PyDict>,
+    prefix: &str,
+    out: &mut Vec<String>,
+) -> PyResult<()> {
+    for (k, v) in changes.iter() {
+        let key = format!("{prefix}{}", k.extract::<String>()?);
+        match v.cast::<PyDict>() {
+            Ok(table) => flatten_changes(table, &format!("{key}."), out)?,
+            Err(_) => out.push(override_string(&key, &v)?),
+        }
+    }
+    Ok(())
+}
+
 #[pymethods]
 impl Scenario {
     /// The embedded paper scenario (docs/model.md §2): the default bump over 10 s, the
@@ -142,13 +159,12 @@ impl Scenario {
     /// the earlier replacements and checked like the file's own keys: the CLI's
     /// ``--set TABLE.KEY=VALUE`` (values written in TOML syntax from Python's bool, int,
     /// float, str, list and dict). E.g. ``s.replace({"controller.kind": "smc",
-    /// "controller.k": 0.8})``.
+    /// "controller.k": 0.8})``; a table's dict is its keys, ``{"controller": {"kind":
+    /// "smc", "k": 0.8}}`` the same.
     fn replace(&self, changes: &Bound<'_, PyDict>) -> PyResult<Self> {
-        let more = changes
-            .iter()
-            .map(|(k, v)| override_string(&k.extract::<String>()?, &v))
-            .collect::<PyResult<Vec<_>>>()?;
-        self.with_overrides(&more).map_err(input_err)
+        let mut more = Vec::new();
+        flatten_changes(changes, "", &mut more)?;
+        self.with_overrides(&more).map_err(crate::replace_err)
     }
 
     /// The scenario with every default filled in, as TOML that reads back to an equal

@@ -8,7 +8,7 @@ use ridelab_study::table::{Column, Table};
 use ridelab_study::tune::{self as core, Budget, Target};
 
 use crate::scenario::Scenario;
-use crate::{input_err, json_to_py, py_err, threads_or_all, ScenarioError};
+use crate::{json_to_py, py_err, threads_or_all, ScenarioError};
 
 /// A table of a study's results as a dict of numpy arrays in its column order: reals as
 /// float64 (NaN where missing), counts as int64 (float64 with NaN where a count may be
@@ -311,9 +311,9 @@ pub fn tune(
     py: Python<'_>,
     scenario: &Scenario,
     controller: Option<&str>,
-    pop: Option<usize>,
-    gen: Option<u64>,
-    seed: Option<u64>,
+    pop: Option<i64>,
+    gen: Option<i64>,
+    seed: Option<Py<PyAny>>,
     threads: Option<i64>,
     algorithm: Option<&str>,
     stability_constraint: bool,
@@ -364,7 +364,20 @@ pub fn tune(
             ))
         })?;
     }
-    let budget = Budget::resolve(s.tuning(), algorithm, pop, gen, seed).map_err(input_err)?;
+    if let Some(p) = pop.filter(|&p| p < 2) {
+        return Err(ScenarioError::new_err(format!(
+            "pop: expected a population of at least 2, found {p}"
+        )));
+    }
+    if let Some(g) = gen.filter(|&g| g < 1) {
+        return Err(ScenarioError::new_err(format!(
+            "gen: expected at least 1 generation, found {g}"
+        )));
+    }
+    let (pop, gen) = (pop.map(|p| p as usize), gen.map(|g| g as u64));
+    let seed = crate::seed_arg(seed.as_ref().map(|v| v.bind(py)))?;
+    let budget =
+        Budget::resolve(s.tuning(), algorithm, pop, gen, seed).map_err(crate::budget_err)?;
     // the scenario's warnings, as `ridelab tune` prints them before it runs
     crate::emit_warnings(py, &ridelab_study::warnings::scenario(&s))?;
     let threads = threads_or_all(threads)?;
@@ -392,9 +405,16 @@ pub fn tune(
     if let Some(e) = observer.error.take() {
         return Err(e);
     }
+    // the algorithm's name is checked when the search starts
+    let (problem, result) = run.map_err(|e| {
+        if ridelab_study::simulate::is_input_error(&e) {
+            crate::budget_err(ridelab_study::InputError(crate::message(&e)))
+        } else {
+            py_err(e)
+        }
+    })?;
     let (var_names, obj_names, files) = py
         .detach(|| {
-            let (problem, result) = run?;
             use ridelab_moga::Problem;
             let names = (problem.var_names(), problem.obj_names());
             let target = Target::Controller(Box::new(problem));

@@ -46,14 +46,51 @@ def test_bad_file_has_the_cli_message(cli, tmp_path):
         ({"vehicle": 3}, ["vehicle=3"]),
     ],
 )
-def test_replace_has_the_cli_set_message(cli, tmp_path, changes, sets):
+def test_replace_has_the_cli_set_message_in_pythons_words(cli, tmp_path, changes, sets):
     path = SCENARIOS / "paper.toml"
     args = ["check", path] + [a for s in sets for a in ("--set", s)]
     code, msg = cli_message(cli, *args)
     assert code == 2
     with pytest.raises(ridelab.ScenarioError) as e:
         ridelab.Scenario.from_toml(path).replace(changes)
-    assert str(e.value) == msg
+    # the CLI's message, naming replace where the CLI names --set (issue 25 item 5)
+    python = msg.replace(" (with --set)", " (with replace)").replace(
+        "expected TABLE.KEY=VALUE, e.g. controller.k=0.8",
+        'expected a key "TABLE.KEY" (e.g. {"controller.k": 0.8}) or a table\'s dict '
+        '(e.g. {"controller": {"k": 0.8}})',
+    )
+    if python.startswith("--set "):
+        python = "replace: " + python[len("--set "):]
+    assert str(e.value) == python and "--set" not in str(e.value)
+
+
+def test_replace_takes_a_tables_dict():
+    paper = ridelab.Scenario.paper()
+    nested = paper.replace({"controller": {"kind": "smc", "k": 0.8}, "vehicle": {"sprung_mass": 3.0}})
+    flat = paper.replace({"controller.kind": "smc", "controller.k": 0.8, "vehicle.sprung_mass": 3.0})
+    assert nested == flat and nested.overrides == flat.overrides
+    deep = paper.replace({"controller": {"kind": "lqr", "nominal": {"sprung_mass": 2.0}}})
+    assert deep.overrides == ["controller.kind=\"lqr\"", "controller.nominal.sprung_mass=2.0"]
+    with pytest.raises(ridelab.ScenarioError, match=r"^<embedded paper scenario> \(with replace\): \[vehicle\] sprung_mass"):
+        paper.replace({"vehicle": {"sprung_mass": -1.0}})
+
+
+def test_tunes_arguments_are_named_as_python_names_them():
+    s = ridelab.Scenario.paper().replace({"simulation.duration": 0.5})
+    for kwargs, message in [
+        ({"pop": 0}, "pop: expected a population of at least 2, found 0"),
+        ({"pop": -1}, "pop: expected a population of at least 2, found -1"),
+        ({"gen": 0}, "gen: expected at least 1 generation, found 0"),
+        ({"gen": -5}, "gen: expected at least 1 generation, found -5"),
+        ({"algorithm": "nsga9"}, "algorithm: expected nsga2 | nsga3 | gamultiobj, found nsga9"),
+        ({"seed": -1}, "seed: expected an integer from 0 to 18446744073709551615, found -1"),
+        ({"seed": 2**64}, "seed: expected an integer from 0 to 18446744073709551615, found 18446744073709551616"),
+    ]:
+        with pytest.raises(ridelab.ScenarioError) as e:
+            ridelab.tune(s, "hosmc", **kwargs)
+        assert str(e.value) == message, kwargs
+    with pytest.raises(ridelab.ScenarioError, match="^seed: expected an integer from 0"):
+        ridelab.robustness(s, 2, seed=-3)
 
 
 def test_from_dict_names_the_dict():
@@ -109,15 +146,12 @@ def test_evaluator_errors_and_constraints():
     assert np.array_equal(r.f[0], ridelab.evaluate(s, ["k1", "k2"], [[1.43, 9.69]], ["rci", "psi3"])[0])
 
 
-def test_tune_errors_have_the_cli_messages(cli, tmp_path):
+def test_tune_errors_have_the_cli_messages_naming_the_arguments(cli, tmp_path):
     code, msg = cli_message(cli, "tune", "--controller", "hosmc", "--pop", 100001, "--out", tmp_path)
     with pytest.raises(ridelab.ScenarioError) as e:
         ridelab.tune(ridelab.Scenario.paper(), "hosmc", pop=100001)
-    assert str(e.value) == msg
-    code, msg = cli_message(cli, "tune", "--controller", "hosmc", "--gen", 0, "--out", tmp_path)
-    with pytest.raises(ridelab.ScenarioError) as e:
-        ridelab.tune(ridelab.Scenario.paper(), "hosmc", gen=0)
-    assert str(e.value) == msg
+    assert "(--pop or [tuning] population)" in msg
+    assert str(e.value) == msg.replace("--pop", "pop") and "--" not in str(e.value)
     with pytest.raises(ridelab.ScenarioError, match='controller: kind "passive" has no gains to tune; expected smc, hosmc, skyhook or lqr'):
         ridelab.tune(ridelab.Scenario.paper(), "passive")
     with pytest.raises(ridelab.ScenarioError, match="expected smc, hosmc"):

@@ -65,7 +65,8 @@ class Scenario:
     def from_dict(d: Mapping[str, Any]) -> Scenario:
         """A scenario from a dict of tables (as the TOML file holds them); messages name ``<dict>``."""
     def replace(self, changes: Mapping[str, Any]) -> Scenario:
-        """A copy with ``{"TABLE.KEY": value}`` applied: the CLI's ``--set TABLE.KEY=VALUE``."""
+        """A copy with ``{"TABLE.KEY": value}`` applied (a table's dict, ``{"TABLE": {"KEY":
+        value}}``, the same): the CLI's ``--set TABLE.KEY=VALUE``."""
     def to_toml(self) -> str:
         """Every key resolved, as TOML that reads back to an equal scenario (``ridelab check``)."""
     def to_dict(self) -> Dict[str, Any]:
