@@ -81,7 +81,7 @@ impl Run {
 
 /// `indicators.json`'s text as `ridelab simulate` writes it.
 fn document_text(doc: &impl serde::Serialize) -> anyhow::Result<String> {
-    Ok(serde_json::to_string_pretty(doc)? + "\n")
+    Ok(ridelab_study::output::json_document(doc)?)
 }
 
 #[pymethods]

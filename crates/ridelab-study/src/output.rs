@@ -57,6 +57,13 @@ pub fn write_atomic_with(
         .with_context(|| format!("{}: cannot write", path.display()))
 }
 
+/// The text of a JSON document as the files hold it (`indicators.json`, …): pretty-printed,
+/// with a final newline. One definition, so that Python's `Run.to_files` writes the
+/// CLI's bytes.
+pub fn json_document(doc: &impl Serialize) -> serde_json::Result<String> {
+    Ok(serde_json::to_string_pretty(doc)? + "\n")
+}
+
 /// Shortest round-trip decimal form of `x` (`NaN`, `inf`, `-inf` for non-finite values).
 pub fn num(x: f64) -> String {
     if x.is_finite() {

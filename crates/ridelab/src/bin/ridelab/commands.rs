@@ -129,7 +129,7 @@ pub fn simulate_with(
             controller: spec,
             trace,
             indicators: streamed.indicators,
-            checks: streamed.checks.clone(),
+            checks: streamed.checks,
         };
         let figures = ridelab_report::run_figures::run_figures(scenario, &run)?;
         for (file, svg) in &figures {
@@ -140,7 +140,7 @@ pub fn simulate_with(
     }
     output::write_atomic(
         &dir.join("indicators.json"),
-        (serde_json::to_string_pretty(&doc)? + "\n").as_bytes(),
+        output::json_document(&doc)?.as_bytes(),
     )?;
     print!("{}", indicator_table(&streamed.indicators));
     let bands: Vec<&str> =
@@ -453,7 +453,7 @@ fn simulate_half_car(
     }
     output::write_atomic(
         &dir.join("indicators.json"),
-        (serde_json::to_string_pretty(&doc)? + "\n").as_bytes(),
+        output::json_document(&doc)?.as_bytes(),
     )?;
     for &units::Indicator { key, unit, .. } in units::indicators(&HalfCarIndicators::NAMES) {
         let v = run.indicators.get(key).unwrap_or(f64::NAN);
