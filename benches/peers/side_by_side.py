@@ -19,8 +19,20 @@ whole process with 5, 10, 15, … generations until its final front's hypervolum
 same normalisation reaches the target, and the time of that run is reported beside the
 peer's.
 
+With ``--robustness`` it times instead, in turn (A B A B …, ``--repeats`` times), the
+Monte Carlo of ``scenarios/quanser-rig-uncertain.toml`` (docs/model.md §11):
+
+- A: the robustness peer (peer_robustness.py) on ``--samples`` plants, numba on
+     ``--threads`` threads: draws, scipy's expm per plant, then one ``prange`` over the
+     plants (JIT compiled before timing, not counted);
+- B: ``ridelab robustness scenarios/quanser-rig-uncertain.toml --samples N --controllers
+     hosmc --threads T --out TMPDIR`` as a whole process;
+
+and prints each median, the ratio peer/ridelab and the CPU model.
+
     python benches/peers/side_by_side.py --ridelab target/release/ridelab [--seeds 1 2 3]
     python benches/peers/side_by_side.py --ridelab target/release/ridelab --to-target
+    python benches/peers/side_by_side.py --ridelab target/release/ridelab --robustness [--repeats 5]
 """
 
 import argparse
@@ -34,6 +46,7 @@ import tempfile
 import time
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+ROOT = pathlib.Path(__file__).resolve().parents[2]
 
 
 def cpu_model():
@@ -54,9 +67,15 @@ def main():
     ap.add_argument("--no-pymoo-ridelab", action="store_true")
     ap.add_argument("--to-target", action="store_true",
                     help="time for ridelab to reach the peer's final hypervolume")
+    ap.add_argument("--robustness", action="store_true",
+                    help="time the robustness Monte Carlo instead (peer_robustness.py)")
+    ap.add_argument("--samples", type=int, default=1000, help="plants (--robustness)")
+    ap.add_argument("--repeats", type=int, default=5, help="timings of each (--robustness)")
     a = ap.parse_args()
 
     os.environ.setdefault("NUMBA_NUM_THREADS", str(a.threads))
+    if a.robustness:
+        return robustness(a)
     import numba
 
     import peer_tune
@@ -108,6 +127,43 @@ def main():
     peer_name = next(iter(runners))
     for k in list(runners)[1:]:
         print(f"  {peer_name} / {k}: {med[peer_name] / med[k]:.2f}×")
+
+
+def robustness(a):
+    """The robustness Monte Carlo: the peer and ``ridelab robustness``, in turn."""
+    import numba
+
+    import peer_robustness  # sets one BLAS thread before numpy loads (see there)
+
+    numba.set_num_threads(a.threads)
+    peer_robustness.warm_up(peer_robustness.inputs())
+    scenario = ROOT / "scenarios" / "quanser-rig-uncertain.toml"
+
+    def peer():
+        return peer_robustness.timed(a.samples, 1)[0]
+
+    def ridelab_process():
+        with tempfile.TemporaryDirectory() as out:
+            t0 = time.perf_counter()
+            subprocess.run([a.ridelab, "robustness", str(scenario), "--samples", str(a.samples),
+                            "--controllers", "hosmc", "--threads", str(a.threads), "--out", out],
+                           check=True, capture_output=True)
+            return time.perf_counter() - t0
+
+    runners = {"numpy/scipy expm + numba (peer)": peer, "ridelab robustness (whole process)": ridelab_process}
+    times = {k: [] for k in runners}
+    for _ in range(a.repeats):
+        for name, run in runners.items():
+            times[name].append(run())
+    n = int(round(peer_robustness.DURATION / peer_robustness.TS)) + 1
+    print(f"{cpu_model()}, {os.cpu_count()} logical CPUs; robustness of {scenario.name}, hosmc, "
+          f"{a.samples} plants × {n} samples, {a.repeats} repeats, {a.threads} threads each")
+    med = {k: statistics.median(v) for k, v in times.items()}
+    for k, v in times.items():
+        print(f"  {k:40s} median {med[k]:7.3f} s   ({', '.join(f'{x:.3f}' for x in v)}); "
+              f"{a.samples * (n - 1) / med[k]:.3e} state updates/s")
+    peer_name, ridelab_name = runners
+    print(f"  {peer_name} / {ridelab_name}: {med[peer_name] / med[ridelab_name]:.2f}×")
 
 
 def front_of(pareto_csv):

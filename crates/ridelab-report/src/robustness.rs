@@ -4,10 +4,10 @@
 
 use plotters::prelude::*;
 use ridelab_stats::Summary;
-use ridelab_study::robustness::{SampleResult, Study, HEADLINE};
+use ridelab_study::robustness::{Columns, Study, HEADLINE};
 
 /// `robustness.svg`: box plots of [`HEADLINE`] per controller.
-pub fn figure(study: &Study, results: &[SampleResult]) -> anyhow::Result<String> {
+pub fn figure(study: &Study, results: &Columns) -> anyhow::Result<String> {
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, (1080, 750)).into_drawing_area();
@@ -25,7 +25,7 @@ pub fn figure(study: &Study, results: &[SampleResult]) -> anyhow::Result<String>
         let n = study.specs().len();
         for (area, name) in panels.iter().zip(HEADLINE) {
             let sums: Vec<Summary> = (0..n)
-                .map(|c| Summary::of(&Study::column(results, c, name)))
+                .map(|c| Summary::of(results.column(c, name)))
                 .collect();
             let (lo, hi) = sums
                 .iter()

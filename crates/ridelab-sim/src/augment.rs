@@ -33,7 +33,7 @@
 use ridelab_control::Real;
 use ridelab_model::{Channel, MimoOutputRow, MimoPlant, Signal};
 
-use crate::discrete::{step_matrices, Matrix};
+use crate::discrete::{step_matrices, Matrix, StepMatrices};
 use crate::excitation::{ExcitationStream, Input};
 use crate::linalg::mv;
 use crate::SimError;
@@ -102,6 +102,9 @@ pub(crate) trait FilterForcingStream {
 #[derive(Debug)]
 struct Augmented<const N: usize, const NM: usize> {
     a: Matrix<NM>,
+    /// [`step_matrices`]`(a, ts)`.
+    step: StepMatrices<NM>,
+    ts: f64,
     channels: Vec<Channel<NM>>,
 }
 
@@ -130,7 +133,11 @@ impl<const N: usize, const NM: usize> FilterForcing for Augmented<N, NM> {
             .map(|(&channel, &signal)| Input { signal, channel })
             .collect();
         Box::new(AugmentedStream::<'s, N, NM> {
-            exc: ExcitationStream::new(&self.a, &inputs, ts, n),
+            exc: if ts.to_bits() == self.ts.to_bits() {
+                ExcitationStream::with_step(&self.a, &self.step, &inputs, ts, n)
+            } else {
+                ExcitationStream::new(&self.a, &inputs, ts, n)
+            },
             samples: vec![Vec::new(); inputs.len()],
             forcing: Vec::new(),
         })
@@ -245,7 +252,12 @@ impl<const N: usize, const M: usize> FilterStage<N, M> {
                 c: filter.c,
                 forcing: Vec::new(),
             },
-            std::sync::Arc::new(Augmented::<N, NM> { a, channels }),
+            std::sync::Arc::new(Augmented::<N, NM> {
+                a,
+                step: m,
+                ts,
+                channels,
+            }),
         )
     }
 

@@ -227,12 +227,17 @@ impl<'m, const N: usize> ChannelCache<'m, N> {
     /// `e_val·y(a + s) + e_rate·ẏ(a + s)`, `s ∈ [0, h]`, with `y` given by `piece`, and
     /// return `y(a)`. `poly` is `None` for full interval `k` (cached responses, phases
     /// by rotation), else the partial interval's matrices.
+    /// `full` holds the full-step responses of the piece's harmonics, in their order
+    /// (resolved once per span, [`Span`]); `None` looks them up (a partial interval's
+    /// are computed afresh).
+    #[allow(clippy::too_many_arguments)]
     fn add_piece(
         &mut self,
         acc: &mut [f64; N],
         poly: Option<&StepMatrices<N>>,
         k: usize,
         piece: &Piece<'_>,
+        full: Option<&[HarmonicResponse<N>]>,
         a: f64,
         h: f64,
     ) -> f64 {
@@ -257,12 +262,16 @@ impl<'m, const N: usize> ChannelCache<'m, N> {
         let full_k = poly.is_none().then_some(k);
         let ctx = (self.a, self.ts, &self.channel);
         let now = self.phases.at(piece, tau, full_k, self.ts);
-        for (hm, &(s, c)) in piece.harmonics.iter().zip(now) {
+        debug_assert!(full.is_none_or(|r| r.len() == piece.harmonics.len()));
+        for (i, (hm, &(s, c))) in piece.harmonics.iter().zip(now).enumerate() {
             let alpha = hm.cos * c + hm.sin * s;
             let beta = hm.sin * c - hm.cos * s;
             y += alpha;
             // y: α cos + β sin ;  ẏ: ω(β cos − α sin)
-            let r = harmonic_response(&mut self.harmonics, ctx, hm.omega, h);
+            let r = match full {
+                Some(r) => r[i],
+                None => harmonic_response(&mut self.harmonics, ctx, hm.omega, h),
+            };
             axpy(acc, alpha, &r.cv);
             axpy(acc, hm.omega * beta, &r.cr);
             axpy(acc, beta, &r.sv);
@@ -288,6 +297,26 @@ fn sample(signal: &dyn Signal, t: f64, tol: f64) -> f64 {
     }
 }
 
+/// The pieces of every input on a span of time without a breakpoint of any input: from
+/// the midpoint `from` of the whole interval where they were taken up to `until`, the
+/// first breakpoint after it. Every whole interval whose midpoint lies in
+/// `[from, until)` has these pieces (a piece holds up to the next breakpoint,
+/// [`Signal::piece`]), so they and their harmonics' full-step responses are looked up
+/// once per span rather than once per sample.
+struct Span<'s, const N: usize> {
+    from: f64,
+    until: Option<f64>,
+    pieces: Vec<Piece<'s>>,
+    /// Per input, the full-step responses of its piece's harmonics.
+    responses: Vec<Vec<HarmonicResponse<N>>>,
+}
+
+impl<const N: usize> Span<'_, N> {
+    fn holds_at(&self, mid: f64) -> bool {
+        self.from <= mid && self.until.is_none_or(|u| mid < u)
+    }
+}
+
 /// [`Excitation`] generated sample by sample: its caches and the next sample `k`, so
 /// that a long run's inputs can be produced a block at a time ([`Self::fill`]) into
 /// buffers of the block's size. [`Excitation::new`] is this generator run over all `n`
@@ -303,17 +332,36 @@ pub struct ExcitationStream<'s, const N: usize> {
     k: usize,
     caches: Vec<ChannelCache<'s, N>>,
     cuts: Vec<f64>,
+    /// `next_breakpoint(inputs, at)` for the last `at` asked: `(at, result)`. It is
+    /// also the answer for any later `t < result` (no breakpoint lies in between).
+    next: Option<(f64, Option<f64>)>,
+    span: Option<Span<'s, N>>,
+    /// Whole intervals from their span (always, but in the tests that compare it with
+    /// the general path, which looks the pieces up afresh).
+    spans: bool,
 }
 
 impl<'s, const N: usize> ExcitationStream<'s, N> {
     /// The generator of [`Excitation::new`]`(a, inputs, ts, n)`, at sample 0.
     pub fn new(a: &'s Matrix<N>, inputs: &[Input<'s, N>], ts: f64, n: usize) -> Self {
-        let full = step_matrices(a, ts);
+        Self::with_step(a, &step_matrices(a, ts), inputs, ts, n)
+    }
+
+    /// [`Self::new`] given `full`, the [`step_matrices`]`(a, ts)` that the caller has
+    /// already computed (for the plant's Φ and Γ): the same generator, one block
+    /// exponential fewer.
+    pub fn with_step(
+        a: &'s Matrix<N>,
+        full: &StepMatrices<N>,
+        inputs: &[Input<'s, N>],
+        ts: f64,
+        n: usize,
+    ) -> Self {
         Self {
             a,
             caches: inputs
                 .iter()
-                .map(|i| ChannelCache::new(a, ts, &full, i.channel))
+                .map(|i| ChannelCache::new(a, ts, full, i.channel))
                 .collect(),
             inputs: inputs.to_vec(),
             ts,
@@ -321,7 +369,50 @@ impl<'s, const N: usize> ExcitationStream<'s, N> {
             n,
             k: 0,
             cuts: Vec::new(),
+            next: None,
+            span: None,
+            spans: true,
         }
+    }
+
+    /// `next_breakpoint(inputs, t)`, from the last answer while it still holds.
+    fn next_breakpoint(&mut self, t: f64) -> Option<f64> {
+        match self.next {
+            Some((at, b)) if at <= t && b.is_none_or(|b| t < b) => b,
+            _ => {
+                let b = next_breakpoint(&self.inputs, t);
+                self.next = Some((t, b));
+                b
+            }
+        }
+    }
+
+    /// The span of the whole interval with midpoint `mid` (made afresh when the last
+    /// one does not hold there).
+    fn span_at(&mut self, mid: f64) -> &Span<'s, N> {
+        if !self.span.as_ref().is_some_and(|s| s.holds_at(mid)) {
+            let pieces: Vec<Piece<'s>> = self.inputs.iter().map(|i| i.signal.piece(mid)).collect();
+            let (a, ts) = (self.a, self.ts);
+            let responses = pieces
+                .iter()
+                .zip(&mut self.caches)
+                .map(|(p, cache)| {
+                    let ctx = (a, ts, &cache.channel);
+                    p.harmonics
+                        .iter()
+                        .map(|hm| harmonic_response(&mut cache.harmonics, ctx, hm.omega, ts))
+                        .collect()
+                })
+                .collect();
+            let until = next_breakpoint(&self.inputs, mid);
+            self.span = Some(Span {
+                from: mid,
+                until,
+                pieces,
+                responses,
+            });
+        }
+        self.span.as_ref().expect("set just above")
     }
 
     /// The next sample `k` (`n` when every sample was generated).
@@ -358,11 +449,11 @@ impl<'s, const N: usize> ExcitationStream<'s, N> {
         let (a, ts, tol) = (self.a, self.ts, self.tol);
         let time = |k: usize| k as f64 * ts;
         let (t0, t1) = (time(k), time(k + 1));
-        let cuts = &mut self.cuts;
+        let mut cuts = std::mem::take(&mut self.cuts);
         cuts.clear();
         cuts.push(t0);
         let mut s = t0 + tol;
-        while let Some(b) = next_breakpoint(&self.inputs, s) {
+        while let Some(b) = self.next_breakpoint(s) {
             if b >= t1 - tol {
                 break;
             }
@@ -370,8 +461,30 @@ impl<'s, const N: usize> ExcitationStream<'s, N> {
             s = b + tol;
         }
         cuts.push(t1);
-        let mut w = [0.0; N];
         let whole = cuts.len() == 2;
+        if whole && self.spans {
+            // the common case: one piece per input over the whole interval, those of
+            // the span it lies in
+            self.cuts = cuts;
+            let mid = 0.5 * (t0 + t1);
+            self.span_at(mid);
+            let span = self.span.as_ref().expect("set by span_at");
+            let mut part = [0.0; N];
+            for (((piece, full), cache), out) in span
+                .pieces
+                .iter()
+                .zip(&span.responses)
+                .zip(&mut self.caches)
+                .zip(samples.iter_mut())
+            {
+                out.push(cache.add_piece(&mut part, None, k, piece, Some(full), t0, ts));
+            }
+            // as the pieces' sum below: `0 + part`, which makes a −0 a +0
+            let mut w = [0.0; N];
+            axpy(&mut w, 1.0, &part);
+            return w;
+        }
+        let mut w = [0.0; N];
         for (j, seg) in cuts.windows(2).enumerate() {
             let (a0, b) = (seg[0], seg[1]);
             let (h, part_m) = if whole {
@@ -389,7 +502,7 @@ impl<'s, const N: usize> ExcitationStream<'s, N> {
                 .zip(samples.iter_mut())
             {
                 let piece = input.signal.piece(mid);
-                let y = cache.add_piece(&mut part, part_m.as_ref(), k, &piece, a0, h);
+                let y = cache.add_piece(&mut part, part_m.as_ref(), k, &piece, None, a0, h);
                 if j == 0 {
                     // y(t_k) on the piece that starts at (or within tol of) t_k
                     out.push(y);
@@ -400,6 +513,7 @@ impl<'s, const N: usize> ExcitationStream<'s, N> {
             }
             axpy(&mut w, 1.0, &part);
         }
+        self.cuts = cuts;
         w
     }
 }
@@ -413,5 +527,76 @@ impl<const N: usize> Excitation<N> {
         let mut forcing = Vec::with_capacity(n.saturating_sub(1));
         ExcitationStream::new(a, inputs, ts, n).fill(&mut samples, &mut forcing, n);
         Self { samples, forcing }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use ridelab_model::road::{Bump, Table};
+    use ridelab_model::{
+        Delayed, Disturbance, QuarterCar, QuarterCarParams, QuarterCarPlant, Road,
+    };
+
+    /// Whole intervals taken from their span give the bits of the general path, which
+    /// looks every piece and every harmonic response up afresh: on roads with
+    /// breakpoints on and off the sample instants, harmonics, a table's knots, a delayed
+    /// road, and the disturbance's sine; for the plant and for the plant with the lag.
+    #[test]
+    fn spans_give_the_general_paths_bits() {
+        let table = Road::Table(
+            Table::new(
+                vec![0.0, 0.0123, 0.05, 0.0505, 0.1, 0.2337],
+                vec![0.0, 0.01, -0.004, 0.002, 0.0, 0.003],
+            )
+            .unwrap(),
+        );
+        let roads = [
+            Road::Bump(Bump::new(0.02, 0.0314, 0.0717).unwrap()),
+            Road::Bump(Bump::new(0.02, 0.05, 0.1).unwrap()),
+            Road::sine(0.01, 7.0).unwrap(),
+            Road::step(0.01, 0.0421).unwrap(),
+            table.clone(),
+        ];
+        let delayed = Delayed::new(&table, 0.0137).unwrap();
+        let dist = Disturbance::sine(1.0, 3.0).unwrap();
+        let plant = QuarterCarPlant::new(
+            QuarterCar::new(QuarterCarParams::PAPER).unwrap(),
+            ridelab_model::ActuatorModel::Ideal,
+        )
+        .unwrap();
+        let lp = plant.linear::<4>().unwrap();
+        let (ts, n) = (1e-3, 300);
+        let mut signals: Vec<[&dyn Signal; 2]> =
+            roads.iter().map(|r| [r as &dyn Signal, &dist]).collect();
+        signals.push([&delayed, &dist]);
+        for [road, d] in signals {
+            let inputs = [
+                Input {
+                    signal: road,
+                    channel: lp.inputs[0],
+                },
+                Input {
+                    signal: d,
+                    channel: lp.inputs[1],
+                },
+            ];
+            let run = |spans: bool| {
+                let mut g = ExcitationStream::new(&lp.a, &inputs, ts, n);
+                g.spans = spans;
+                let (mut samples, mut forcing) = (vec![Vec::new(), Vec::new()], Vec::new());
+                g.fill(&mut samples, &mut forcing, n);
+                (samples, forcing)
+            };
+            let (fast, general) = (run(true), run(false));
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            for c in 0..2 {
+                assert_eq!(bits(&fast.0[c]), bits(&general.0[c]));
+            }
+            assert_eq!(fast.1.len(), n - 1);
+            for (a, b) in fast.1.iter().zip(&general.1) {
+                assert_eq!(bits(a), bits(b));
+            }
+        }
     }
 }

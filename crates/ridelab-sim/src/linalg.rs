@@ -46,12 +46,33 @@ impl Mat {
         let n = self.n;
         assert_eq!(n, other.n);
         let mut c = Mat::zeros(n);
-        for i in 0..n {
-            for k in 0..n {
-                let aik = self.a[i * n + k];
+        if n == 0 {
+            return c;
+        }
+        // Row i of c += a_ik · row k of other, for k ascending: each entry is summed in
+        // the order k = 0, 1, … (the order of a dot product). Rows are slices, so that
+        // the inner loop has no bounds checks and is vectorised across j; and only the
+        // columns from a row's first to its last nonzero are added — the exponentials'
+        // block matrices are mostly zeros. Leaving out `a_ik · 0` changes no entry: a
+        // sum that starts at +0 never becomes −0, and adding ±0 leaves it as it is (for a
+        // finite `a_ik`; an infinite one, in a product that has overflowed already,
+        // would have made NaN of an entry this leaves as it is).
+        let ranges: Vec<(usize, usize)> = other
+            .a
+            .chunks_exact(n)
+            .map(|row| match row.iter().position(|v| *v != 0.0) {
+                Some(first) => (
+                    first,
+                    n - row.iter().rev().position(|v| *v != 0.0).unwrap_or(0),
+                ),
+                None => (0, 0),
+            })
+            .collect();
+        for (crow, arow) in c.a.chunks_exact_mut(n).zip(self.a.chunks_exact(n)) {
+            for ((&aik, brow), &(j0, j1)) in arow.iter().zip(other.a.chunks_exact(n)).zip(&ranges) {
                 if aik != 0.0 {
-                    for j in 0..n {
-                        c.a[i * n + j] += aik * other.a[k * n + j];
+                    for (cij, &bkj) in crow[j0..j1].iter_mut().zip(&brow[j0..j1]) {
+                        *cij += aik * bkj;
                     }
                 }
             }
@@ -157,6 +178,52 @@ pub fn axpy<const N: usize>(a: &mut [f64; N], s: f64, b: &[f64; N]) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The product by its definition: `c_ij = Σ_k a_ik·b_kj`, summed for k = 0, 1, …
+    /// from +0 — what `mul` computes, bit for bit, while it skips zero rows and columns.
+    #[test]
+    fn mul_is_the_definitions_sum_bit_for_bit() {
+        // a generator of values with zeros, zero rows and zero columns, negative zeros
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            seed
+        };
+        for n in [1, 2, 5, 13, 39] {
+            for _ in 0..20 {
+                let mut m = || {
+                    let mut a = Mat::zeros(n);
+                    let (zero_row, zero_col) =
+                        (next() as usize % (n + 1), next() as usize % (n + 1));
+                    for i in 0..n {
+                        for j in 0..n {
+                            let r = next();
+                            a.a[i * n + j] = match r % 5 {
+                                _ if i == zero_row || j == zero_col => 0.0,
+                                0 => 0.0,
+                                1 => -0.0,
+                                _ => (r >> 11) as f64 / (1u64 << 53) as f64 - 0.5,
+                            };
+                        }
+                    }
+                    a
+                };
+                let (a, b) = (m(), m());
+                let c = a.mul(&b);
+                for i in 0..n {
+                    for j in 0..n {
+                        let mut s = 0.0;
+                        for k in 0..n {
+                            s += a[(i, k)] * b[(k, j)];
+                        }
+                        assert_eq!(c[(i, j)].to_bits(), s.to_bits(), "n {n}, ({i}, {j})");
+                    }
+                }
+            }
+        }
+    }
 
     #[test]
     fn exp_of_a_non_finite_matrix_is_nan_at_once() {

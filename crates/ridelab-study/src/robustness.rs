@@ -229,9 +229,42 @@ impl Study {
         .collect()
     }
 
+    /// [`Self::run`] handing the results to `sink` in index order, `chunk` samples at a
+    /// time (the CLI: [`CHUNK`]), instead of keeping them: what a study of many plants
+    /// keeps is what `sink` keeps (the CLI: the rows of `samples.csv` written as they
+    /// come, and the [`Columns`] of the summary). The same results as [`Self::run`],
+    /// whatever the threads and the chunks. The first error (of a sample, or of `sink`)
+    /// stops the study.
+    pub fn run_chunks(
+        &self,
+        range: Range<usize>,
+        (threads, chunk): (usize, usize),
+        counter: &Counter,
+        mut sink: impl FnMut(&[SampleResult]) -> anyhow::Result<()>,
+    ) -> anyhow::Result<()> {
+        let mut start = range.start;
+        while start < range.end {
+            let end = range.end.min(start.saturating_add(chunk.max(1)));
+            sink(&self.run(start..end, threads, counter)?)?;
+            start = end;
+        }
+        Ok(())
+    }
+
     /// `samples.csv` of `results`.
     pub fn write_csv(&self, w: &mut dyn Write, results: &[SampleResult]) -> std::io::Result<()> {
         self.table(results).write_csv(w)
+    }
+
+    /// The rows of `samples.csv` for `results`, after the header when `header`: the
+    /// file of [`Self::write_csv`] written in pieces (chunks of [`Self::run_chunks`]).
+    pub fn write_csv_rows(
+        &self,
+        w: &mut dyn Write,
+        results: &[SampleResult],
+        header: bool,
+    ) -> std::io::Result<()> {
+        self.table(results).write_csv_rows(w, header)
     }
 
     /// `samples.csv` as a [`Table`]: one row per (sample, controller), sample-major.
@@ -296,25 +329,30 @@ impl Study {
 
     /// `summary.json` of `results`.
     pub fn summary(&self, results: &[SampleResult]) -> anyhow::Result<RobustnessSummary> {
+        self.summary_of(&Columns::of(self, results))
+    }
+
+    /// `summary.json` of the results held in `columns`.
+    pub fn summary_of(&self, columns: &Columns) -> anyhow::Result<RobustnessSummary> {
         let mut controllers = Entries::default();
         for (c, spec) in self.specs.iter().enumerate() {
-            let diverged = results.iter().filter(|r| r.runs[c].is_none()).count();
+            let diverged = columns.diverged(c);
             let indicators = self
                 .indicator_names()
                 .iter()
                 .map(|name| {
-                    let s = Summary::of(&Self::column(results, c, name));
+                    let s = Summary::of(columns.column(c, name));
                     (*name, IndicatorSummary::of(&s, diverged))
                 })
                 .collect();
             let worst = |name: &str| {
-                let col = Self::column(results, c, name);
+                let col = columns.column(c, name);
                 col.iter()
                     .enumerate()
                     .filter(|p| p.1.is_finite())
                     .max_by(|a, b| a.1.total_cmp(b.1))
                     .map(|(j, &value)| WorstSample {
-                        sample: results[j].index,
+                        sample: columns.indices[j],
                         value,
                     })
             };
@@ -342,11 +380,8 @@ impl Study {
                     .indicator_names()
                     .iter()
                     .map(|name| {
-                        let (x, y) = (
-                            Self::column(results, a, name),
-                            Self::column(results, b, name),
-                        );
-                        let v = match paired_difference(&x, &y, &options) {
+                        let (x, y) = (columns.column(a, name), columns.column(b, name));
+                        let v = match paired_difference(x, y, &options) {
                             Ok(d) => PairDifference::Found {
                                 mean: finite(d.mean),
                                 std: finite(d.std),
@@ -386,7 +421,7 @@ impl Study {
         Ok(RobustnessSummary {
             units_note: "controllers.<kind>.indicators.<name>.{mean,std,min,p5,p50,p95,max} and pairs[].indicators.<name>.{mean,std,ci95_*} are in the unit of indicators.<name>; counts are plain numbers",
             units,
-            samples: results.len(),
+            samples: columns.len(),
             seed: self.seed,
             parameters: self
                 .keys
@@ -403,6 +438,81 @@ impl Study {
             controllers,
             pairs,
         })
+    }
+}
+
+/// The samples a streamed study hands to its sink at a time ([`Study::run_chunks`]).
+pub const CHUNK: usize = 1024;
+
+/// What `summary.json` and `robustness.svg` read of a study's results: per controller
+/// and indicator the value of every sample (NaN: diverged, or not computed), 8 bytes a
+/// value, and each sample's index — without the drawn values and the per-run records of
+/// [`SampleResult`], so that a study of many plants keeps a fraction of its results
+/// ([`Study::run_chunks`]).
+#[derive(Clone, Debug)]
+pub struct Columns {
+    names: &'static [&'static str],
+    indices: Vec<usize>,
+    /// `values[c][j][s]`: controller `c`, indicator `names[j]`, `s`-th sample pushed.
+    values: Vec<Vec<Vec<f64>>>,
+    diverged: Vec<usize>,
+}
+
+impl Columns {
+    /// No samples yet, for the controllers and indicators of `study`.
+    pub fn new(study: &Study) -> Self {
+        let names = study.indicator_names();
+        let controllers = study.specs().len();
+        Self {
+            names,
+            indices: Vec::new(),
+            values: vec![vec![Vec::new(); names.len()]; controllers],
+            diverged: vec![0; controllers],
+        }
+    }
+
+    /// The columns of `results`.
+    pub fn of(study: &Study, results: &[SampleResult]) -> Self {
+        let mut c = Self::new(study);
+        c.extend(results);
+        c
+    }
+
+    /// Add `results` (each with a run per controller of the study), in order.
+    pub fn extend(&mut self, results: &[SampleResult]) {
+        for r in results {
+            self.indices.push(r.index);
+            for (c, run) in r.runs.iter().enumerate() {
+                self.diverged[c] += usize::from(run.is_none());
+                for (j, name) in self.names.iter().enumerate() {
+                    self.values[c][j].push(run.and_then(|i| i.get(name)).unwrap_or(f64::NAN));
+                }
+            }
+        }
+    }
+
+    /// Samples held.
+    pub fn len(&self) -> usize {
+        self.indices.len()
+    }
+
+    /// Whether no sample is held.
+    pub fn is_empty(&self) -> bool {
+        self.indices.is_empty()
+    }
+
+    /// The values of indicator `name` of controller `c` ([`Study::column`]; empty for a
+    /// name the study does not record).
+    pub fn column(&self, c: usize, name: &str) -> &[f64] {
+        match self.names.iter().position(|n| *n == name) {
+            Some(j) => &self.values[c][j],
+            None => &[],
+        }
+    }
+
+    /// The runs of controller `c` that diverged.
+    pub fn diverged(&self, c: usize) -> usize {
+        self.diverged[c]
     }
 }
 
@@ -595,4 +705,78 @@ pub enum PairDifference {
         /// The reason.
         error: String,
     },
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::progress::Counter;
+
+    const SCENARIO: &str = r#"
+[simulation]
+duration = 0.3
+
+[uncertainty]
+seed = 5
+
+[uncertainty.vehicle]
+sprung_mass = { uniform = [2.0, 3.0] }
+tire_stiffness = { normal = [2500.0, 100.0] }
+"#;
+
+    /// A study streamed in chunks writes the file and the summary of the study run at
+    /// once, whatever the chunk and the threads: the rows are those of the whole table
+    /// and the columns those of the whole results.
+    #[test]
+    fn chunks_give_the_whole_studys_files() {
+        let s = Scenario::parse_with(SCENARIO, "u.toml", None, &[]).unwrap();
+        let kinds = [ControllerKind::Hosmc, ControllerKind::Passive];
+        let study = Study::new(&s, &kinds, None).unwrap();
+        let n = 7;
+        let whole = study.run(0..n, 1, &Counter::new(&(), "", n)).unwrap();
+        let mut csv = Vec::new();
+        study.write_csv(&mut csv, &whole).unwrap();
+        let summary = study.summary(&whole).unwrap();
+        for (threads, chunk) in [(1, 1), (2, 3), (2, 7), (1, 100)] {
+            let mut out = Vec::new();
+            let mut columns = Columns::new(&study);
+            let mut chunks = 0;
+            study
+                .run_chunks(0..n, (threads, chunk), &Counter::new(&(), "", n), |c| {
+                    assert!(c.len() <= chunk);
+                    study.write_csv_rows(&mut out, c, columns.is_empty())?;
+                    columns.extend(c);
+                    chunks += 1;
+                    Ok(())
+                })
+                .unwrap();
+            assert_eq!(chunks, n.div_ceil(chunk), "chunk {chunk}");
+            assert_eq!(
+                String::from_utf8(out).unwrap(),
+                String::from_utf8(csv.clone()).unwrap()
+            );
+            assert_eq!(columns.len(), n);
+            assert_eq!(study.summary_of(&columns).unwrap(), summary);
+        }
+        // the column of a diverged run or an unknown name
+        let columns = Columns::of(&study, &whole);
+        assert_eq!(columns.column(0, "rci"), Study::column(&whole, 0, "rci"));
+        assert!(columns.column(0, "no_such_indicator").is_empty());
+    }
+
+    /// The sink's error stops the study and is the study's error.
+    #[test]
+    fn a_sinks_error_stops_the_study() {
+        let s = Scenario::parse_with(SCENARIO, "u.toml", None, &[]).unwrap();
+        let study = Study::new(&s, &[ControllerKind::Passive], None).unwrap();
+        let mut calls = 0;
+        let e = study
+            .run_chunks(0..5, (1, 2), &Counter::new(&(), "", 5), |_| {
+                calls += 1;
+                anyhow::bail!("disk full")
+            })
+            .unwrap_err();
+        assert_eq!(e.to_string(), "disk full");
+        assert_eq!(calls, 1);
+    }
 }

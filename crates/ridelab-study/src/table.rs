@@ -121,8 +121,17 @@ impl Table {
 
     /// Write the table as CSV (header row, then the rows; `\n` line ends).
     pub fn write_csv(&self, w: &mut dyn std::io::Write) -> std::io::Result<()> {
+        self.write_csv_rows(w, true)
+    }
+
+    /// The rows of [`Self::write_csv`], after the header row when `header`: a file
+    /// written in pieces, tables of the same columns one after the other, is the CSV of
+    /// the tables' rows in one table.
+    pub fn write_csv_rows(&self, w: &mut dyn std::io::Write, header: bool) -> std::io::Result<()> {
         let mut out = crate::output::csv_writer(w);
-        out.write_record(self.columns.iter().map(|(n, _)| n.as_str()))?;
+        if header {
+            out.write_record(self.columns.iter().map(|(n, _)| n.as_str()))?;
+        }
         for i in 0..self.rows() {
             out.write_record(self.columns.iter().map(|(_, c)| c.field(i)))?;
         }

@@ -344,7 +344,7 @@ impl<'s, const N: usize> InputStream<'s, N> {
             channel: stage.channels[c],
         });
         Self {
-            excitation: ExcitationStream::new(&stage.a, &inputs, ts, n),
+            excitation: ExcitationStream::with_step(&stage.a, &stage.step, &inputs, ts, n),
             filter: stage
                 .filter_forcing
                 .as_ref()
@@ -390,6 +390,8 @@ struct Stage<const N: usize> {
     /// The continuous plant's `A` and its inputs' channels (road, disturbance), from
     /// which the forcing is generated.
     a: Matrix<N>,
+    /// [`discrete::step_matrices`]`(a, Ts)`, of which `phi` and `gamma` are made.
+    step: discrete::StepMatrices<N>,
     channels: [Channel<N>; 2],
     /// The comfort filter (its `forcing` empty: it is in [`Inputs::filter`]) and what
     /// generates its forcing.
@@ -564,6 +566,7 @@ impl<const N: usize> Stage<N> {
             gamma,
             x0: [0.0; N],
             a: lp.a,
+            step: m,
             channels: [lp.inputs[ROAD], lp.inputs[DISTURBANCE]],
             filter,
             filter_forcing,

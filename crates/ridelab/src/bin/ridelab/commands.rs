@@ -11,7 +11,7 @@ use ridelab_study::format::secs;
 use ridelab_study::half_car::HalfCarIndicators;
 use ridelab_study::output;
 use ridelab_study::progress::Counter;
-use ridelab_study::robustness::{IndicatorSummary, Study};
+use ridelab_study::robustness::{self, Columns, IndicatorSummary, Study};
 use ridelab_study::scenario::{ControllerKind, InputError};
 use ridelab_study::{
     compare, frequency, half_car, reproduce, simulate, units, warnings, Progress, Scenario,
@@ -280,18 +280,38 @@ pub fn robustness(
     let terminal = Terminal::new(None, quiet);
     let counter = Counter::new(&terminal, "robustness", n);
     let t0 = std::time::Instant::now();
-    let results = study.run(0..n, threads, &counter)?;
+    // samples.csv written as the samples come (a chunk at a time), keeping only the
+    // summary's columns; a study that stops leaves no samples.csv
+    let mut columns = Columns::new(&study);
+    let mut failed = None;
+    let samples_csv = dir.join("samples.csv");
+    let written = output::write_atomic_with(&samples_csv, |w| {
+        let run = study.run_chunks(0..n, (threads, robustness::CHUNK), &counter, |chunk| {
+            study
+                .write_csv_rows(w, chunk, columns.is_empty())
+                .with_context(|| format!("{}: cannot write", samples_csv.display()))?;
+            columns.extend(chunk);
+            Ok(())
+        });
+        run.map_err(|e| {
+            failed = Some(e);
+            std::io::Error::other("the study stopped")
+        })
+    });
     drop(counter);
+    if let Some(e) = failed {
+        return Err(e);
+    }
+    written?;
     let seconds = t0.elapsed().as_secs_f64();
-    output::write_atomic_with(&dir.join("samples.csv"), |w| study.write_csv(w, &results))?;
-    let summary = study.summary(&results)?;
+    let summary = study.summary_of(&columns)?;
     output::write_atomic(
         &dir.join("summary.json"),
         (serde_json::to_string_pretty(&summary)? + "\n").as_bytes(),
     )?;
     output::write_atomic(
         &dir.join("robustness.svg"),
-        ridelab_report::robustness::figure(&study, &results)
+        ridelab_report::robustness::figure(&study, &columns)
             .context("robustness.svg")?
             .as_bytes(),
     )?;
@@ -321,7 +341,7 @@ pub fn robustness(
                 stat(|i| i.spread.p95)
             )
         };
-        let diverged = results.iter().filter(|r| r.runs[c].is_none()).count();
+        let diverged = columns.diverged(c);
         println!(
             "  {name:<8} {}; {}; diverged {diverged}",
             q("rci"),
