@@ -231,6 +231,7 @@ impl<'m, const N: usize> ChannelCache<'m, N> {
     /// (resolved once per span, [`Span`]); `None` looks them up (a partial interval's
     /// are computed afresh).
     #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
     fn add_piece(
         &mut self,
         acc: &mut [f64; N],
@@ -424,6 +425,25 @@ impl<'s, const N: usize> ExcitationStream<'s, N> {
     /// input `c`, and their forcing `w_k` to `forcing` (none for the last sample
     /// `k = n−1`, which no interval follows).
     pub fn fill(&mut self, samples: &mut [Vec<f64>], forcing: &mut Vec<[f64; N]>, len: usize) {
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx2") {
+            // SAFETY: the processor supports AVX2, checked just above.
+            return unsafe { self.fill_avx2(samples, forcing, len) };
+        }
+        self.fill_portable(samples, forcing, len)
+    }
+
+    /// [`Self::fill_portable`] compiled for AVX2: the axpys of the responses in 256-bit
+    /// registers. The same IEEE operations (no fused multiply-add is formed: none is
+    /// asked for), so the same bits as the portable build.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn fill_avx2(&mut self, samples: &mut [Vec<f64>], forcing: &mut Vec<[f64; N]>, len: usize) {
+        self.fill_portable(samples, forcing, len)
+    }
+
+    #[inline(always)]
+    fn fill_portable(&mut self, samples: &mut [Vec<f64>], forcing: &mut Vec<[f64; N]>, len: usize) {
         assert_eq!(
             samples.len(),
             self.inputs.len(),
@@ -445,6 +465,7 @@ impl<'s, const N: usize> ExcitationStream<'s, N> {
     }
 
     /// `w_k` of interval `k`, pushing `y(t_k)` of each input to `samples`.
+    #[inline(always)]
     fn interval(&mut self, k: usize, samples: &mut [Vec<f64>]) -> [f64; N] {
         let (a, ts, tol) = (self.a, self.ts, self.tol);
         let time = |k: usize| k as f64 * ts;

@@ -43,6 +43,24 @@ impl Mat {
 
     /// `self · other`.
     pub fn mul(&self, other: &Mat) -> Mat {
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx2") {
+            // SAFETY: the processor supports AVX2, checked just above.
+            return unsafe { self.mul_avx2(other) };
+        }
+        self.mul_portable(other)
+    }
+
+    /// [`Self::mul_portable`] compiled for AVX2 (four columns a register; the same
+    /// unfused operations, so the same bits).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn mul_avx2(&self, other: &Mat) -> Mat {
+        self.mul_portable(other)
+    }
+
+    #[inline(always)]
+    fn mul_portable(&self, other: &Mat) -> Mat {
         let n = self.n;
         assert_eq!(n, other.n);
         let mut c = Mat::zeros(n);
