@@ -143,7 +143,10 @@ impl Mat {
         let mut e = Mat::identity(self.n);
         let mut term = Mat::identity(self.n);
         for k in 1..=20 {
-            term = term.mul(&m).scaled(1.0 / k as f64);
+            // `term·m` scaled in place (the products of `scaled`, without a copy)
+            term = term.mul(&m);
+            let s = 1.0 / k as f64;
+            term.a.iter_mut().for_each(|v| *v *= s);
             for (ei, ti) in e.a.iter_mut().zip(&term.a) {
                 *ei += ti;
             }
