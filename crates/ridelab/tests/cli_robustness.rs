@@ -246,3 +246,29 @@ fn bad_input_is_refused() {
         assert!(String::from_utf8_lossy(&o.stderr).contains(want));
     }
 }
+
+/// A study killed while it streams samples.csv leaves the atomic writer's hidden
+/// temporary file; the next run into the folder removes it (the folder's lock says no
+/// other run is writing there) and writes its files.
+#[test]
+fn a_killed_runs_temporary_file_is_removed_by_the_next_run() {
+    let d = tempfile::tempdir().unwrap();
+    let s = setup(d.path(), SCENARIO);
+    let out = d.path().join("r");
+    std::fs::create_dir_all(&out).unwrap();
+    let stale = out.join(".ridelab-AbC123.tmp");
+    std::fs::write(&stale, "controller,sample\nhosmc,0\n").unwrap();
+    let keep = out.join(".ridelab-notes.txt");
+    std::fs::write(&keep, "not ours to remove").unwrap();
+    ok(&[
+        "robustness",
+        s.to_str().unwrap(),
+        "--samples",
+        "3",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(!stale.exists(), "the dead run's temporary file is removed");
+    assert!(keep.exists(), "only the writer's temporaries");
+    assert_eq!(table(&out.join("samples.csv")).1.len(), 3);
+}

@@ -493,7 +493,26 @@ fn simulate_half_car(
 pub fn output_folder(out: &Path) -> anyhow::Result<(std::path::PathBuf, crate::lock::FolderLock)> {
     let dir = output::prepare_dir(out)?;
     let lock = crate::lock::lock(&dir)?;
+    remove_stale_temporaries(&dir);
     Ok((dir, lock))
+}
+
+/// Remove the `.ridelab-*.tmp` files of `dir`: the half-written files of the atomic
+/// writer (`output::write_atomic_with`) that a run killed while writing leaves behind —
+/// a study streams `samples.csv` into one while it runs. With the folder's lock held no
+/// other run writes there, so any such file is a dead run's. (Best effort: a file that
+/// cannot be removed stays, hidden, and is never read.)
+fn remove_stale_temporaries(dir: &Path) {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
+    for e in entries.flatten() {
+        let name = e.file_name();
+        let name = name.to_string_lossy();
+        if name.starts_with(".ridelab-") && name.ends_with(".tmp") {
+            let _ = std::fs::remove_file(e.path());
+        }
+    }
 }
 
 /// Write `files` (`(path in dir, contents)`) into `dir`, each atomically, creating the
