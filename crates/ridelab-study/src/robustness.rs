@@ -319,14 +319,6 @@ impl Study {
         t
     }
 
-    /// The values of indicator `name` of controller `c` over `results` (NaN if diverged).
-    pub fn column(results: &[SampleResult], c: usize, name: &str) -> Vec<f64> {
-        results
-            .iter()
-            .map(|r| r.runs[c].and_then(|i| i.get(name)).unwrap_or(f64::NAN))
-            .collect()
-    }
-
     /// `summary.json` of `results`.
     pub fn summary(&self, results: &[SampleResult]) -> anyhow::Result<RobustnessSummary> {
         self.summary_of(&Columns::of(self, results))
@@ -501,8 +493,9 @@ impl Columns {
         self.indices.is_empty()
     }
 
-    /// The values of indicator `name` of controller `c` ([`Study::column`]; empty for a
-    /// name the study does not record).
+    /// The values of indicator `name` of controller `c`, sample by sample (NaN if the run
+    /// diverged or the value is not computed; empty for a name the study does not
+    /// record).
     pub fn column(&self, c: usize, name: &str) -> &[f64] {
         match self.names.iter().position(|n| *n == name) {
             Some(j) => &self.values[c][j],
@@ -758,9 +751,13 @@ tire_stiffness = { normal = [2500.0, 100.0] }
             assert_eq!(columns.len(), n);
             assert_eq!(study.summary_of(&columns).unwrap(), summary);
         }
-        // the column of a diverged run or an unknown name
+        // a column is its indicator's values in sample order; an unknown name has none
         let columns = Columns::of(&study, &whole);
-        assert_eq!(columns.column(0, "rci"), Study::column(&whole, 0, "rci"));
+        let rci: Vec<f64> = whole
+            .iter()
+            .map(|r| r.runs[0].unwrap().get("rci").unwrap())
+            .collect();
+        assert_eq!(columns.column(0, "rci"), &rci[..]);
         assert!(columns.column(0, "no_such_indicator").is_empty());
     }
 
