@@ -36,7 +36,11 @@
 //! squares as the suffix values stop being needed (offset `j` frees slot `j`).
 //!
 //! The slice functions and [`ComfortAccumulator`] share this code and the order of every
-//! sum, so they give the same values bit for bit.
+//! sum, so they give the same values bit for bit. [`ComfortLanes`] is the same
+//! accumulator for the lanes of a SIMD vector (the fitness-only loop's), every lane
+//! doing the scalar operations in the scalar order: the same bits again (tested).
+
+use crate::simd::{lanes_of, Vector};
 
 /// `N_w = round(1 s / Ts)`, at least 1: the number of samples in the one-second MTVV
 /// window for the sample time `ts` (s).
@@ -212,17 +216,108 @@ impl ComfortAccumulator {
 
     /// The indicators of the samples pushed so far (the accumulator can go on).
     pub fn finish(&self) -> Comfort {
-        let rms = rms_of(self.sum2, self.n);
+        let w = &self.window;
+        Comfort::of_sums(
+            self.ts,
+            self.n,
+            w.nw,
+            [self.sum2, self.sum4, self.peak, w.max],
+        )
+    }
+}
+
+impl Comfort {
+    /// The indicators from `n` samples' sums, every `ts` (s): `[Σa², Σa⁴, max|a|, the
+    /// largest sum over `nw` samples]` (the last read only if `n ≥ nw`).
+    fn of_sums(ts: f64, n: usize, nw: usize, [sum2, sum4, peak, max]: [f64; 4]) -> Self {
+        let rms = rms_of(sum2, n);
         Comfort {
             aw_rms: rms,
-            vdv: fourth_root(self.ts * self.sum4),
-            mtvv: if self.n < self.window.nw {
-                rms
-            } else {
-                self.window.mtvv()
-            },
-            crest_factor: crest_of(self.peak, rms),
+            vdv: fourth_root(ts * sum4),
+            mtvv: if n < nw { rms } else { mtvv_of(max, nw) },
+            crest_factor: crest_of(peak, rms),
         }
+    }
+}
+
+/// [`ComfortAccumulator`] for the `V::W` lanes of a vector: each lane's sums, window
+/// sums and maximum, with the window's bookkeeping (`j`, whether a block was seen)
+/// shared by the lanes, which take their samples together. Its window buffer is the
+/// caller's (`N_w` rows of `L` lanes, the vector's lanes at one offset of them), so that
+/// a run allocates nothing.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct ComfortLanes<V> {
+    n: usize,
+    nw: usize,
+    j: usize,
+    primed: bool,
+    sum2: V,
+    sum4: V,
+    peak: V,
+    prefix: V,
+    max: V,
+}
+
+impl<V: Vector> ComfortLanes<V> {
+    /// An empty accumulator with windows of `nw` samples ([`window_len`]).
+    #[inline(always)]
+    pub(crate) fn new(nw: usize) -> Self {
+        let zero = V::splat(0.0);
+        Self {
+            n: 0,
+            nw,
+            j: 0,
+            primed: false,
+            sum2: zero,
+            sum4: zero,
+            peak: zero,
+            prefix: zero,
+            max: V::splat(f64::NEG_INFINITY),
+        }
+    }
+
+    /// Add the next samples `a` (m/s²) of the lanes `lane … lane + V::W` of `window` (at
+    /// least `nw` rows): [`ComfortAccumulator::push`] and `WindowSums::push`, lane by lane.
+    #[inline(always)]
+    pub(crate) fn push<const L: usize>(&mut self, a: V, window: &mut [[f64; L]], lane: usize) {
+        let a2 = a * a;
+        self.n += 1;
+        self.sum2 = self.sum2 + a2;
+        self.sum4 = self.sum4 + a2 * a2;
+        // `f64::max(peak, |a|)`, for the finite `a` where the two differ from `peak`'s
+        // maxpd only for a NaN `a` (whose sum of squares is NaN, and so every indicator)
+        self.peak = a.abs().peak(self.peak);
+        let j = self.j;
+        self.prefix = self.prefix + a2;
+        let sum = if j + 1 == self.nw {
+            Some(self.prefix)
+        } else if self.primed {
+            Some(V::load(&window[j + 1][lane..]) + self.prefix)
+        } else {
+            None
+        };
+        a2.store(&mut window[j][lane..]);
+        if let Some(s) = sum {
+            self.max = s.larger_or_nan(self.max);
+        }
+        self.j += 1;
+        if self.j == self.nw {
+            // the block is complete: its squares become suffix sums, in place
+            for i in (0..self.nw - 1).rev() {
+                let v = V::load(&window[i][lane..]) + V::load(&window[i + 1][lane..]);
+                v.store(&mut window[i][lane..]);
+            }
+            self.j = 0;
+            self.prefix = V::splat(0.0);
+            self.primed = true;
+        }
+    }
+
+    /// Each lane's indicators of the samples pushed, taken every `ts` (s).
+    #[inline(always)]
+    pub(crate) fn finish(&self, ts: f64) -> [Comfort; 16] {
+        let sums = lanes_of([self.sum2, self.sum4, self.peak, self.max]);
+        sums.map(|s| Comfort::of_sums(ts, self.n, self.nw, s))
     }
 }
 
@@ -232,6 +327,11 @@ fn rms_of(sum2: f64, n: usize) -> f64 {
     } else {
         (sum2 / n as f64).sqrt()
     }
+}
+
+/// `sqrt(max / nw)`: the MTVV of the largest window sum `max` of `nw` samples.
+fn mtvv_of(max: f64, nw: usize) -> f64 {
+    (max / nw as f64).sqrt()
 }
 
 fn fourth_root(x: f64) -> f64 {
@@ -330,7 +430,7 @@ impl WindowSums {
 
     /// `sqrt(max window sum / nw)`; meaningful once `nw` samples were pushed.
     fn mtvv(&self) -> f64 {
-        (self.max / self.nw as f64).sqrt()
+        mtvv_of(self.max, self.nw)
     }
 }
 
@@ -522,6 +622,39 @@ mod tests {
             }
             let got = got.unwrap();
             assert!(rel(got, exact) < 1e-13, "k {k}: {got} vs {exact}");
+        }
+    }
+
+    #[test]
+    fn lanes_are_the_accumulators_bit_for_bit() {
+        // one lane (`f64`) of a window buffer of three lanes, at its middle lane: the
+        // other lanes' values are left alone
+        for (n, ts, seed) in [
+            (0, 1e-3, 1),
+            (999, 1e-3, 3),
+            (1000, 1e-3, 4),
+            (2501, 1e-3, 6),
+            (333, 0.1, 7),
+            (7, 2.0, 8),
+        ] {
+            let mut a: Vec<f64> = noise(n, seed).iter().map(|v| 3.0 * v).collect();
+            if n > 1500 {
+                // a burst, and a NaN only at the very end (it takes over every indicator)
+                a[1200] = 40.0;
+            }
+            let mut acc = ComfortAccumulator::new(ts);
+            let nw = window_len(ts);
+            let mut window = vec![[7.0; 3]; nw];
+            let mut lanes = ComfortLanes::<f64>::new(nw);
+            for &v in &a {
+                acc.push(v);
+                lanes.push(v, &mut window, 1);
+            }
+            assert_eq!(lanes.finish(ts)[0], acc.finish(), "n {n}");
+            assert!(window.iter().all(|w| w[0] == 7.0 && w[2] == 7.0));
+            acc.push(f64::NAN);
+            lanes.push(f64::NAN, &mut window, 1);
+            assert_eq!(lanes.finish(ts)[0], acc.finish(), "n {n} and a NaN");
         }
     }
 

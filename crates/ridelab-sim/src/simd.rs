@@ -34,6 +34,16 @@ pub(crate) trait Vector: Real + From<f64> {
     fn flag_unless_finite(self, flags: Self) -> Self;
     /// Whether any lane is nonzero (NaN included): whether any flag is set.
     fn any_nonzero(self) -> bool;
+    /// `f64::round`: the nearest integer, halves away from zero (NaN and ±∞ kept, the
+    /// sign of a zero result kept) — the sensors' quantiser (docs/model.md §9).
+    fn round(self) -> Self;
+    /// `lo` where `self < lo`, else `hi` where `self > hi`, else `self` (ordered
+    /// comparisons: a NaN `self` stays NaN, NaN bounds are ignored) — the command path's
+    /// rate limit (docs/model.md §8).
+    fn clamp_between(self, lo: Self, hi: Self) -> Self;
+    /// `self` where `self > running` or `self` is NaN, else `running`: a running maximum
+    /// that a NaN takes over and keeps (the comfort window's, `WindowSums::push`).
+    fn larger_or_nan(self, running: Self) -> Self;
 }
 
 /// The lanes of `F` vectors, lane by lane: row `l` holds lane `l` of every vector, in
@@ -81,6 +91,28 @@ impl Vector for f64 {
     #[inline(always)]
     fn any_nonzero(self) -> bool {
         self != 0.0
+    }
+    #[inline(always)]
+    fn round(self) -> Self {
+        f64::round(self)
+    }
+    #[inline(always)]
+    fn clamp_between(self, lo: Self, hi: Self) -> Self {
+        if self < lo {
+            lo
+        } else if self > hi {
+            hi
+        } else {
+            self
+        }
+    }
+    #[inline(always)]
+    fn larger_or_nan(self, running: Self) -> Self {
+        if self > running || self.is_nan() {
+            self
+        } else {
+            running
+        }
     }
 }
 
@@ -378,6 +410,39 @@ mod x86 {
             // SAFETY: see the module docs. `≠ 0` unordered: true for NaN.
             unsafe { _mm512_cmp_pd_mask::<_CMP_NEQ_UQ>(self.0, _mm512_setzero_pd()) != 0 }
         }
+        #[inline(always)]
+        fn round(self) -> Self {
+            // SAFETY: see the module docs. `t = trunc(x)` (keeps NaN, ±∞ and the sign
+            // of a zero), `x − t` is exact, and `t ± 1` (|t| < 2⁵² there) too: `t`, or
+            // `t` moved one away from zero where `|x − t| ≥ ½` (false for NaN).
+            unsafe {
+                let t = _mm512_roundscale_pd::<{ _MM_FROUND_TO_ZERO | _MM_FROUND_NO_EXC }>(self.0);
+                let d = _mm512_abs_pd(_mm512_sub_pd(self.0, t));
+                let up = _mm512_cmp_pd_mask::<_CMP_GE_OQ>(d, _mm512_set1_pd(0.5));
+                let neg = _mm512_cmp_pd_mask::<_CMP_LT_OQ>(self.0, _mm512_setzero_pd());
+                let one = _mm512_mask_blend_pd(neg, _mm512_set1_pd(1.0), _mm512_set1_pd(-1.0));
+                F64x8(_mm512_mask_blend_pd(up, t, _mm512_add_pd(t, one)))
+            }
+        }
+        #[inline(always)]
+        fn clamp_between(self, lo: Self, hi: Self) -> Self {
+            // SAFETY: see the module docs. `x < lo` first, then `x > hi` (ordered).
+            unsafe {
+                let below = _mm512_cmp_pd_mask::<_CMP_LT_OQ>(self.0, lo.0);
+                let above = _mm512_cmp_pd_mask::<_CMP_GT_OQ>(self.0, hi.0);
+                let r = _mm512_mask_blend_pd(above, self.0, hi.0);
+                F64x8(_mm512_mask_blend_pd(below, r, lo.0))
+            }
+        }
+        #[inline(always)]
+        fn larger_or_nan(self, running: Self) -> Self {
+            // SAFETY: see the module docs. `x > r` ordered, or `x` unordered with itself.
+            unsafe {
+                let take = _mm512_cmp_pd_mask::<_CMP_GT_OQ>(self.0, running.0)
+                    | _mm512_cmp_pd_mask::<_CMP_UNORD_Q>(self.0, self.0);
+                F64x8(_mm512_mask_blend_pd(take, running.0, self.0))
+            }
+        }
     }
 
     impl Real for F64x4 {
@@ -491,5 +556,164 @@ mod x86 {
                 _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_NEQ_UQ>(self.0, _mm256_setzero_pd())) != 0
             }
         }
+        #[inline(always)]
+        fn round(self) -> Self {
+            // SAFETY: see the module docs; the method of `F64x8::round`.
+            unsafe {
+                let t = _mm256_round_pd::<{ _MM_FROUND_TO_ZERO | _MM_FROUND_NO_EXC }>(self.0);
+                let d = F64x4(_mm256_sub_pd(self.0, t)).abs().0;
+                let up = _mm256_cmp_pd::<_CMP_GE_OQ>(d, _mm256_set1_pd(0.5));
+                let neg = _mm256_cmp_pd::<_CMP_LT_OQ>(self.0, _mm256_setzero_pd());
+                let one = _mm256_blendv_pd(_mm256_set1_pd(1.0), _mm256_set1_pd(-1.0), neg);
+                F64x4(_mm256_blendv_pd(t, _mm256_add_pd(t, one), up))
+            }
+        }
+        #[inline(always)]
+        fn clamp_between(self, lo: Self, hi: Self) -> Self {
+            // SAFETY: see the module docs. `x < lo` first, then `x > hi` (ordered).
+            unsafe {
+                let below = _mm256_cmp_pd::<_CMP_LT_OQ>(self.0, lo.0);
+                let above = _mm256_cmp_pd::<_CMP_GT_OQ>(self.0, hi.0);
+                let r = _mm256_blendv_pd(self.0, hi.0, above);
+                F64x4(_mm256_blendv_pd(r, lo.0, below))
+            }
+        }
+        #[inline(always)]
+        fn larger_or_nan(self, running: Self) -> Self {
+            // SAFETY: see the module docs. `x > r` ordered, or `x` unordered with itself.
+            unsafe {
+                let take = _mm256_or_pd(
+                    _mm256_cmp_pd::<_CMP_GT_OQ>(self.0, running.0),
+                    _mm256_cmp_pd::<_CMP_UNORD_Q>(self.0, self.0),
+                );
+                F64x4(_mm256_blendv_pd(running.0, self.0, take))
+            }
+        }
+    }
+}
+
+#[cfg(all(test, target_arch = "x86_64"))]
+mod tests {
+    use super::*;
+
+    /// Halves, their neighbours, zeros of both signs, large values (where every double
+    /// is an integer, and just below: 2⁵¹ + ½), ±∞, NaN, and a spread of others.
+    fn values() -> Vec<f64> {
+        let mut v = vec![
+            0.0,
+            -0.0,
+            0.5,
+            -0.5,
+            1.5,
+            -1.5,
+            2.5,
+            -2.5,
+            0.49999999999999994,
+            -0.49999999999999994,
+            0.5000000000000001,
+            1.0 - f64::EPSILON / 2.0,
+            4503599627370495.5,
+            -4503599627370495.5,
+            2251799813685247.5,
+            4503599627370497.0,
+            9007199254740993.0,
+            1e300,
+            -1e300,
+            f64::MIN_POSITIVE,
+            -5e-324,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+        ];
+        // a deterministic spread over many scales
+        let mut x: u64 = 0x9e37_79b9_7f4a_7c15;
+        for _ in 0..4000 {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            let m = (x >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
+            let e = ((x & 63) as i32) - 20;
+            v.push(m * 2f64.powi(e));
+        }
+        while !v.len().is_multiple_of(8) {
+            v.push(0.25);
+        }
+        v
+    }
+
+    #[target_feature(enable = "avx512f")]
+    fn avx512(x: &[f64], lo: &[f64], hi: &[f64]) -> ([f64; 8], [f64; 8], [f64; 8]) {
+        let (mut r, mut c, mut m) = ([0.0; 8], [0.0; 8], [0.0; 8]);
+        let v = F64x8::load(x);
+        v.round().store(&mut r);
+        v.clamp_between(F64x8::load(lo), F64x8::load(hi))
+            .store(&mut c);
+        v.larger_or_nan(F64x8::load(lo)).store(&mut m);
+        (r, c, m)
+    }
+
+    #[target_feature(enable = "avx2,fma")]
+    fn avx2(x: &[f64], lo: &[f64], hi: &[f64]) -> ([f64; 4], [f64; 4], [f64; 4]) {
+        let (mut r, mut c, mut m) = ([0.0; 4], [0.0; 4], [0.0; 4]);
+        let v = F64x4::load(x);
+        v.round().store(&mut r);
+        v.clamp_between(F64x4::load(lo), F64x4::load(hi))
+            .store(&mut c);
+        v.larger_or_nan(F64x4::load(lo)).store(&mut m);
+        (r, c, m)
+    }
+
+    #[test]
+    fn vector_round_clamp_and_maximum_are_the_scalar_ones_bit_for_bit() {
+        let x = values();
+        // bounds around the values, some NaN and infinite, as a rate limit's are
+        let lo: Vec<f64> = (0..x.len())
+            .map(|i| match i % 5 {
+                0 => f64::NEG_INFINITY,
+                1 => f64::NAN,
+                _ => x[(i * 7) % x.len()] - 0.5,
+            })
+            .collect();
+        let hi: Vec<f64> = (0..x.len())
+            .map(|i| match i % 7 {
+                0 => f64::INFINITY,
+                1 => f64::NAN,
+                _ => lo[i] + 1.0,
+            })
+            .collect();
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        let want_round: Vec<f64> = x.iter().map(|v| Vector::round(*v)).collect();
+        let want_clamp: Vec<f64> = (0..x.len())
+            .map(|i| x[i].clamp_between(lo[i], hi[i]))
+            .collect();
+        let want_max: Vec<f64> = (0..x.len()).map(|i| x[i].larger_or_nan(lo[i])).collect();
+        // the scalar forms are f64::round and the path's if-chain
+        assert_eq!(Vector::round(-0.3f64).to_bits(), (-0.0f64).to_bits());
+        assert_eq!(Vector::round(2.5f64), 3.0);
+        let mut checked = 0usize;
+        for i in (0..x.len()).step_by(8) {
+            let s = i..i + 8;
+            if std::is_x86_feature_detected!("avx512f") {
+                // SAFETY: the processor supports AVX-512F, checked just above.
+                let (r, c, m) = unsafe { avx512(&x[s.clone()], &lo[s.clone()], &hi[s.clone()]) };
+                assert_eq!(bits(&r), bits(&want_round[s.clone()]), "round at {i}");
+                assert_eq!(bits(&c), bits(&want_clamp[s.clone()]), "clamp at {i}");
+                assert_eq!(bits(&m), bits(&want_max[s.clone()]), "maximum at {i}");
+                checked += 1;
+            }
+            if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+                for h in [i, i + 4] {
+                    let s = h..h + 4;
+                    // SAFETY: the processor supports AVX2 and FMA, checked just above.
+                    let (r, c, m) = unsafe { avx2(&x[s.clone()], &lo[s.clone()], &hi[s.clone()]) };
+                    assert_eq!(bits(&r), bits(&want_round[s.clone()]), "round at {h}");
+                    assert_eq!(bits(&c), bits(&want_clamp[s.clone()]), "clamp at {h}");
+                    assert_eq!(bits(&m), bits(&want_max[s.clone()]), "maximum at {h}");
+                }
+                checked += 1;
+            }
+        }
+        // (a processor without either checks the scalar forms above only)
+        let _ = checked;
     }
 }

@@ -4,7 +4,9 @@
 //! the portable scalar lanes (2, 1, 3); with the ideal and the first-order actuator, the
 //! zero reference and a moving one, and every switching function. Its variant with the
 //! indicators beyond ψ1–ψ5 (`Simulator::indicator_lanes`) gives every indicator of the
-//! recording loop, bit for bit, on the same cases.
+//! recording loop, bit for bit, on the same cases — and on realistic loops: sensors
+//! (noise, quantisation, differenced velocities), the command path (saturation, rate
+//! limit, delay) and the comfort filter's ISO 2631 indicators.
 
 use ridelab_control::lanes::{LqrLanes, PackedLanes, SkyhookLanes, SmcLanes, SuperTwistingLanes};
 use ridelab_control::{
@@ -12,7 +14,10 @@ use ridelab_control::{
 };
 use ridelab_model::road::Bump;
 use ridelab_model::{ActuatorModel, Disturbance, QuarterCar, QuarterCarParams, Road};
-use ridelab_sim::{FitnessBuffers, IndicatorRecorder, LoopConfig, Simulator};
+use ridelab_sim::{
+    CommandPath, FitnessBuffers, IndicatorRecorder, LinearFilter, LoopConfig, SemiActive, Sensors,
+    Simulator, Velocity,
+};
 
 fn sim(ts: f64, duration: f64, actuator: ActuatorModel) -> (QuarterCar, Simulator) {
     let car = QuarterCar::new(QuarterCarParams::PAPER).unwrap();
@@ -41,9 +46,19 @@ fn check<B: PackedLanes<L>, C: Controller + Clone, const L: usize>(
     assert_eq!(sim.fitness_lanes(bank, &mut buffers).unwrap(), fast);
     let full = sim
         .indicator_lanes(bank, &mut buffers)
-        .expect("the ideal loop without the comfort filter");
+        .expect("a loop the fitness loop covers");
+    // again: the comfort accumulators start afresh
+    let again = sim.indicator_lanes(bank, &mut buffers).unwrap();
+    assert_eq!(
+        format!("{again:?}"),
+        format!("{full:?}"),
+        "{what}: a second run"
+    );
     for (l, c) in cs.iter().enumerate() {
         let mut one = IndicatorRecorder::new(car);
+        if sim.has_comfort_filter() {
+            one = one.with_comfort(sim.sample_time());
+        }
         match sim.run(&mut c.clone(), &mut one) {
             Ok(()) => {
                 let i = one.finish();
@@ -230,13 +245,11 @@ fn the_verdict_holds_at_every_stage_of_a_blow_up() {
 }
 
 #[test]
-fn loops_beyond_the_ideal_one_are_declined() {
+fn a_semi_active_damper_is_declined() {
     let car = QuarterCar::new(QuarterCarParams::PAPER).unwrap();
+    let bs = car.params().suspension_damping;
     let config = LoopConfig {
-        path: ridelab_sim::CommandPath {
-            delay_samples: 1,
-            ..Default::default()
-        },
+        damper: Some(SemiActive::new(0.5 * bs, 4.0 * bs, bs).unwrap()),
         ..LoopConfig::default()
     };
     let road = Road::Bump(Bump::paper());
@@ -246,18 +259,133 @@ fn loops_beyond_the_ideal_one_are_declined() {
     assert!(s
         .fitness_lanes(&bank, &mut FitnessBuffers::default())
         .is_none());
-    // the comfort filter's state is not advanced by the fitness-only loop
-    let config = LoopConfig {
-        comfort: Some(ridelab_sim::LinearFilter::iso2631_wk()),
-        ..LoopConfig::default()
-    };
-    let s = Simulator::build(car, &road, &Disturbance::paper(), 1e-3, 1.0, &config).unwrap();
-    assert!(s
-        .fitness_lanes(&bank, &mut FitnessBuffers::default())
-        .is_some());
     assert!(s
         .indicator_lanes(&bank, &mut FitnessBuffers::default())
         .is_none());
+}
+
+/// The realistic loops of the check below: the Quanser rig's (encoders of 0.94 mm,
+/// differenced velocities, a 39 N actuator of 5 ms lag, one sample of delay, the comfort
+/// filter), noisy measured sensors with a rate limit and a delay of three samples, a
+/// saturation that binds most of the time, and the comfort filter alone.
+fn realistic_loops() -> Vec<(&'static str, LoopConfig)> {
+    let wk = Some(LinearFilter::iso2631_wk());
+    vec![
+        (
+            "rig",
+            LoopConfig {
+                actuator: ActuatorModel::FirstOrder {
+                    time_constant: 0.005,
+                },
+                path: CommandPath::new(39.0, f64::INFINITY, 1).unwrap(),
+                sensors: Sensors::new(
+                    [0.0; 4],
+                    [0.00094, 0.0, 0.00094, 0.0],
+                    Velocity::Difference,
+                    1,
+                )
+                .unwrap(),
+                comfort: wk,
+                ..LoopConfig::default()
+            },
+        ),
+        (
+            "noise, rate limit, delay 3",
+            LoopConfig {
+                path: CommandPath::new(f64::INFINITY, 2000.0, 3).unwrap(),
+                sensors: Sensors::new(
+                    [2e-4, 5e-3, 1e-4, 2e-3],
+                    [1e-4, 0.0, 0.0, 1e-3],
+                    Velocity::Measured,
+                    7,
+                )
+                .unwrap(),
+                comfort: wk,
+                ..LoopConfig::default()
+            },
+        ),
+        (
+            "saturated",
+            LoopConfig {
+                path: CommandPath::new(2.0, f64::INFINITY, 0).unwrap(),
+                ..LoopConfig::default()
+            },
+        ),
+        (
+            "comfort filter",
+            LoopConfig {
+                actuator: ActuatorModel::FirstOrder {
+                    time_constant: 0.004,
+                },
+                comfort: wk,
+                ..LoopConfig::default()
+            },
+        ),
+    ]
+}
+
+#[test]
+fn realistic_loops_are_the_recording_loops_bit_for_bit() {
+    let car = QuarterCar::new(QuarterCarParams::PAPER).unwrap();
+    let road = Road::Bump(Bump::paper());
+    for (what, config) in realistic_loops() {
+        let s = Simulator::build(car, &road, &Disturbance::paper(), 1e-3, 2.0, &config).unwrap();
+        let c16 = super_twisting::<16>();
+        let b16 = SuperTwistingLanes::new(&c16).unwrap();
+        check(&s, &car, &b16, &c16, what);
+        let c4 = super_twisting::<4>();
+        check(&s, &car, &SuperTwistingLanes::new(&c4).unwrap(), &c4, what);
+        let c3 = super_twisting::<3>();
+        check(&s, &car, &SuperTwistingLanes::new(&c3).unwrap(), &c3, what);
+        let m = NominalModel::PAPER;
+        let smc: [Smc; 8] = std::array::from_fn(|l| {
+            Smc::new(m, 5.0 + l as f64, 0.4 * l as f64, Switching::Sign).unwrap()
+        });
+        check(&s, &car, &SmcLanes::new(&smc).unwrap(), &smc, what);
+        let lqr: [Lqr<4>; 8] = std::array::from_fn(|l| {
+            let l = l as f64;
+            Lqr::new([40.0 + 10.0 * l, 30.0 + l, -20.0 * l, -2.0]).unwrap()
+        });
+        check(&s, &car, &LqrLanes::new(&lqr), &lqr, what);
+        // the conditioned law (anti-windup) against the path's saturation, where it has one
+        let limit = config.path.force_limit;
+        if limit.is_finite() {
+            let aw = c16.map(|c| c.with_anti_windup(limit).unwrap());
+            let bank = SuperTwistingLanes::conditioned(&aw).unwrap();
+            check(&s, &car, &bank, &aw, what);
+        }
+        // the comfort indicators are there, and only with the filter
+        let got = s
+            .indicator_lanes(&b16, &mut FitnessBuffers::default())
+            .unwrap();
+        let aw = got[0].expect("a stable lane").comfort.aw_rms;
+        assert_eq!(aw.is_finite(), config.comfort.is_some(), "{what}: {aw}");
+    }
+}
+
+#[test]
+fn realistic_loops_that_diverge_are_found() {
+    // Ts = 20 ms with α = 1000 1/s (as above) behind each realistic loop's parts
+    let car = QuarterCar::new(QuarterCarParams::PAPER).unwrap();
+    let road = Road::Bump(Bump::paper());
+    let m = NominalModel::PAPER;
+    let cs: [Smc; 16] = std::array::from_fn(|l| {
+        let alpha = if l % 3 == 1 { 1000.0 } else { 10.0 };
+        Smc::new(m, alpha, 0.55, Switching::Sign).unwrap()
+    });
+    let mut diverged = 0;
+    for (what, config) in realistic_loops() {
+        for duration in [0.3, 10.0] {
+            let s = Simulator::build(car, &road, &Disturbance::paper(), 2e-2, duration, &config)
+                .unwrap();
+            let bank = SmcLanes::new(&cs).unwrap();
+            check(&s, &car, &bank, &cs, what);
+            let f = s.fitness_lanes(&bank, &mut FitnessBuffers::default());
+            diverged += f.unwrap().iter().filter(|f| f.is_none()).count();
+        }
+    }
+    // some loops diverged (the check saw both verdicts)
+    assert!(diverged > 0);
 }
 
 #[test]

@@ -63,7 +63,8 @@ fn bank_width(left: usize) -> usize {
 type FastLanes<const L: usize> = Option<[Option<Indicators>; L]>;
 
 /// The fitness-only loop on `bank`: only ψ1–ψ5 ([`Simulator::fitness_lanes`]), or with
-/// `full` every indicator but the comfort ones ([`Simulator::indicator_lanes`]).
+/// `full` every indicator, the comfort ones with the simulator's comfort filter
+/// ([`Simulator::indicator_lanes`]).
 fn packed_lanes<B: PackedLanes<L>, const L: usize>(
     sim: &Simulator,
     bank: &B,
@@ -702,20 +703,18 @@ impl TuningProblem {
         if xs.is_empty() {
             return vec![];
         }
-        // the fitness-only loop, with the indicators beyond ψ1–ψ5 when they are wanted
-        // (the same bits as the recording loop's); the comfort ones need the recording
-        // loop
+        // the fitness-only loop, with the indicators beyond ψ1–ψ5 (and the comfort ones,
+        // of a simulator with the comfort filter) when they are wanted: the same bits as
+        // the recording loop's
         let full = !(fast && self.fitness_only);
-        if !(full && self.comfort) {
-            let mut buffers = self.pooled(FitnessBuffers::<L>::default);
-            let out = self.banks_of(xs, &build, &bank, |b| {
-                fitness(sim, b, buffers.as_mut(), full)
-            });
-            // the buffers go back to the pool either way (the recording loop reuses them)
-            self.pool(buffers);
-            if let Some(out) = out {
-                return out;
-            }
+        let mut buffers = self.pooled(FitnessBuffers::<L>::default);
+        let out = self.banks_of(xs, &build, &bank, |b| {
+            fitness(sim, b, buffers.as_mut(), full)
+        });
+        // the buffers go back to the pool either way (the recording loop reuses them)
+        self.pool(buffers);
+        if let Some(out) = out {
+            return out;
         }
         let mut rec = self.pooled(|| {
             let rec = IndicatorLanes::<L>::new(sim.car());

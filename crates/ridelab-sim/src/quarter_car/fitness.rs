@@ -22,30 +22,50 @@
 //! loop's verdict, without the sample at which it happened), and every indicator beyond
 //! ψ1–ψ5.
 //!
-//! It covers the loops whose measurement is the state and whose command is applied as
-//! computed (ideal sensors and command path, any force actuator, with or without a
-//! reference); for the others [`Simulator::fitness_lanes`] returns `None` and the
-//! caller uses the recording loop.
+//! It covers the loops with any force actuator, with or without a reference, and with
+//! the realistic loop's parts written over the same vectors (docs/model.md §8–§10): the
+//! sensors' noise, quantisation and differenced velocities, the command path's
+//! saturation, rate limit and delay, and the comfort filter with the ISO 2631 indicators
+//! of its `a_w` (`ComfortLanes`). For the loops it does not cover (a car's
+//! sensors and estimator, a semi-active damper) [`Simulator::fitness_lanes`] returns
+//! `None` and the caller uses the recording loop.
+//!
+//! The realistic parts are one more instance of the kernel (`REAL`), taken when the loop
+//! has any of them, so that the ideal loop's instance stays as it was. In it:
+//! - the law reads the sensors' measurement `m_k` ([`crate::sensors`]), and `ÿs` is
+//!   formed from the true state (the law's suspension force is then not shared);
+//! - the command `c_k` goes through the path ([`crate::chain`]): the rate-limited value
+//!   `r_k` is written straight into the record of the applied commands at `k + D`, and
+//!   `ū_k` is read back from it (zero for `k < D`), so the delay line is the record
+//!   itself;
+//! - a lane is diverged as soon as its `c_k` is not finite (the recording loop's verdict:
+//!   a saturated infinite command would otherwise go unseen);
+//! - the comfort filter's state `z` (which never feeds back into the loop) is advanced
+//!   in the second loop over each block, from the block's states and commands, and its
+//!   `a_w` goes to the lanes' comfort sums there.
 
 use ridelab_control::lanes::PackedLanes;
 use ridelab_control::Reference;
 
 use super::{Kernel, Simulator, Stage};
-use crate::comfort::Comfort;
+use crate::comfort::{window_len, Comfort, ComfortLanes};
 use crate::indicators::{ExtraSums, Fitness, FitnessSums, Indicators};
 use crate::simd::{lanes_of, Vector};
-use crate::DIVERGENCE_LIMIT;
+use crate::{Velocity, DIVERGENCE_LIMIT};
 use ridelab_model::QuarterCar;
 
-/// Each lane's fitness (`None`: diverged) and sums beyond ψ1–ψ5 (zero unless asked for).
-type Lanes<const L: usize> = ([Option<Fitness>; L], [ExtraSums<f64>; L]);
+/// Each lane's fitness (`None`: diverged), sums beyond ψ1–ψ5 (zero unless asked for)
+/// and comfort indicators ([`Comfort::NAN`] unless asked for).
+type Lanes<const L: usize> = ([Option<Fitness>; L], [ExtraSums<f64>; L], [Comfort; L]);
 
-/// The per-sample commands and accelerations that ψ4 and ψ5 need (`n·L` of each),
-/// kept between runs so that a tuning run allocates them once per thread.
+/// The per-sample commands and accelerations that ψ4 and ψ5 need (`n·L` of each), and
+/// with the comfort filter the MTVV window's buffer (`N_w·L`), kept between runs so that
+/// a tuning run allocates them once per thread.
 #[derive(Clone, Debug, Default)]
 pub struct FitnessBuffers<const L: usize> {
     u: Vec<[f64; L]>,
     acc: Vec<[f64; L]>,
+    window: Vec<[f64; L]>,
 }
 
 impl<const L: usize> FitnessBuffers<L> {
@@ -68,67 +88,90 @@ impl Simulator {
         buffers: &mut FitnessBuffers<L>,
     ) -> Option<[Option<Fitness>; L]> {
         self.sums_lanes::<C, L, false>(controllers, buffers)
-            .map(|(fitness, _)| fitness)
+            .map(|(fitness, _, _)| fitness)
     }
 
-    /// Every [`Indicators`] of `L` closed loops but the comfort ones (NaN), bit for bit
-    /// those of the recording loop with an [`crate::IndicatorLanes`]: the fitness-only
-    /// loop also adding [`ExtraSums`] from its block of samples. `None` when the loop is
-    /// not one the fitness-only loop covers, or has the comfort filter (whose state the
-    /// loop does not advance); a lane whose loop diverged is `None`.
+    /// Every [`Indicators`] of `L` closed loops, bit for bit those of the recording loop
+    /// with an [`crate::IndicatorLanes`] (with its comfort accumulators when this
+    /// simulator has the comfort filter; NaN comfort without): the fitness-only loop also
+    /// adding [`ExtraSums`] from its block of samples. `None` when the loop is not one
+    /// the fitness-only loop covers; a lane whose loop diverged is `None`.
     pub fn indicator_lanes<C: PackedLanes<L>, const L: usize>(
         &self,
         controllers: &C,
         buffers: &mut FitnessBuffers<L>,
     ) -> Option<[Option<Indicators>; L]> {
-        if self.has_comfort_filter() {
-            return None;
-        }
         let static_load = self.plant.car().static_tire_load();
         self.sums_lanes::<C, L, true>(controllers, buffers)
-            .map(|(fitness, extra)| {
+            .map(|(fitness, extra, comfort)| {
                 core::array::from_fn(|l| {
-                    fitness[l].map(|f| extra[l].indicators(f, self.n, static_load, Comfort::NAN))
+                    fitness[l].map(|f| extra[l].indicators(f, self.n, static_load, comfort[l]))
                 })
             })
     }
 
+    /// The fitness-only loop's sums, with the [`ExtraSums`] (`EXTRA`) and the comfort
+    /// indicators (`EXTRA` and the comfort filter); `None` for a loop it does not cover.
     fn sums_lanes<C: PackedLanes<L>, const L: usize, const EXTRA: bool>(
         &self,
         controllers: &C,
         buffers: &mut FitnessBuffers<L>,
     ) -> Option<Lanes<L>> {
-        if !(self.sensors.is_ideal()
-            && self.sensing.is_none()
-            && self.path.is_ideal()
-            && self.damper.is_none())
-        {
+        if self.sensing.is_some() || self.damper.is_some() {
             return None;
         }
+        let comfort = EXTRA && self.has_comfort_filter();
+        let real = comfort || !(self.sensors.is_ideal() && self.path.is_ideal());
         if buffers.u.len() < self.n {
             buffers.u.resize(self.n, [0.0; L]);
             buffers.acc.resize(self.n, [0.0; L]);
         }
-        let (u, acc) = (&mut buffers.u[..self.n], &mut buffers.acc[..self.n]);
-        Some(match &self.kernel {
-            Kernel::Four(s) => self.fitness_dispatch::<C, 4, L, EXTRA>(s, controllers, u, acc),
-            Kernel::Five(s) => self.fitness_dispatch::<C, 5, L, EXTRA>(s, controllers, u, acc),
+        let nw = if comfort { window_len(self.ts) } else { 0 };
+        if buffers.window.len() < nw {
+            buffers.window.resize(nw, [0.0; L]);
+        }
+        let n = self.n;
+        let records = Records {
+            u: &mut buffers.u[..n],
+            acc: &mut buffers.acc[..n],
+            window: &mut buffers.window[..nw],
+        };
+        // the realistic loop's instance has the extra sums whatever `EXTRA` (one instance
+        // for both; they cost little beside its other parts)
+        Some(match (&self.kernel, real) {
+            (Kernel::Four(s), false) => {
+                self.fitness_dispatch::<C, 4, L, EXTRA, false>(s, controllers, records)
+            }
+            (Kernel::Five(s), false) => {
+                self.fitness_dispatch::<C, 5, L, EXTRA, false>(s, controllers, records)
+            }
+            (Kernel::Four(s), true) => {
+                self.fitness_dispatch::<C, 4, L, true, true>(s, controllers, records)
+            }
+            (Kernel::Five(s), true) => {
+                self.fitness_dispatch::<C, 5, L, true, true>(s, controllers, records)
+            }
         })
     }
 
-    fn fitness_dispatch<C: PackedLanes<L>, const N: usize, const L: usize, const EXTRA: bool>(
+    fn fitness_dispatch<
+        C: PackedLanes<L>,
+        const N: usize,
+        const L: usize,
+        const EXTRA: bool,
+        const REAL: bool,
+    >(
         &self,
         stage: &Stage<N>,
         controllers: &C,
-        u: &mut [[f64; L]],
-        acc: &mut [[f64; L]],
+        records: Records<'_, L>,
     ) -> Lanes<L> {
         #[cfg(target_arch = "x86_64")]
         {
             if L.is_multiple_of(8) && std::is_x86_feature_detected!("avx512f") {
                 // SAFETY: the processor supports AVX-512F, checked just above.
                 return unsafe {
-                    self.fitness_avx512::<C, N, L, EXTRA>(stage, controllers, u, acc)
+                    self.fitness_avx512::<C, N, L, EXTRA, REAL>(stage, controllers, records)
                 };
             }
             if L.is_multiple_of(4)
@@ -136,36 +179,48 @@ impl Simulator {
                 && std::is_x86_feature_detected!("fma")
             {
                 // SAFETY: the processor supports AVX2 and FMA, checked just above.
-                return unsafe { self.fitness_avx2::<C, N, L, EXTRA>(stage, controllers, u, acc) };
+                return unsafe {
+                    self.fitness_avx2::<C, N, L, EXTRA, REAL>(stage, controllers, records)
+                };
             }
         }
-        self.fitness_kernel::<f64, C, N, L, EXTRA>(stage, controllers, u, acc)
+        self.fitness_kernel::<f64, C, N, L, EXTRA, REAL>(stage, controllers, records)
     }
 
     /// [`Self::fitness_kernel`] on eight lanes per AVX-512 register.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx512f,fma")]
-    fn fitness_avx512<C: PackedLanes<L>, const N: usize, const L: usize, const EXTRA: bool>(
+    fn fitness_avx512<
+        C: PackedLanes<L>,
+        const N: usize,
+        const L: usize,
+        const EXTRA: bool,
+        const REAL: bool,
+    >(
         &self,
         stage: &Stage<N>,
         controllers: &C,
-        u: &mut [[f64; L]],
-        acc: &mut [[f64; L]],
+        records: Records<'_, L>,
     ) -> Lanes<L> {
-        self.fitness_kernel::<crate::simd::F64x8, C, N, L, EXTRA>(stage, controllers, u, acc)
+        self.fitness_kernel::<crate::simd::F64x8, C, N, L, EXTRA, REAL>(stage, controllers, records)
     }
 
     /// [`Self::fitness_kernel`] on four lanes per AVX2 register.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
-    fn fitness_avx2<C: PackedLanes<L>, const N: usize, const L: usize, const EXTRA: bool>(
+    fn fitness_avx2<
+        C: PackedLanes<L>,
+        const N: usize,
+        const L: usize,
+        const EXTRA: bool,
+        const REAL: bool,
+    >(
         &self,
         stage: &Stage<N>,
         controllers: &C,
-        u: &mut [[f64; L]],
-        acc: &mut [[f64; L]],
+        records: Records<'_, L>,
     ) -> Lanes<L> {
-        self.fitness_kernel::<crate::simd::F64x4, C, N, L, EXTRA>(stage, controllers, u, acc)
+        self.fitness_kernel::<crate::simd::F64x4, C, N, L, EXTRA, REAL>(stage, controllers, records)
     }
 
     #[inline(always)]
@@ -175,31 +230,43 @@ impl Simulator {
         const N: usize,
         const L: usize,
         const EXTRA: bool,
+        const REAL: bool,
     >(
         &self,
         stage: &Stage<N>,
         bank: &C,
-        u_record: &mut [[f64; L]],
-        acc_record: &mut [[f64; L]],
+        records: Records<'_, L>,
     ) -> Lanes<L> {
         // the zero reference as a constant: its operations fold away; and the law's
         // nominal suspension force is the plant's when the nominal model has the plant's
         // bs and ks (the same operations on the same values): then computed once. (Two
-        // instances for the zero reference, where tuning spends its time, one otherwise.)
+        // instances for the zero reference, where tuning spends its time, one otherwise;
+        // the realistic loop's law reads measurements, not the state: never shared.)
         let car = self.plant.car().params();
         let shared = bank.nominal().is_some_and(|m| {
             m.suspension_damping.to_bits() == car.suspension_damping.to_bits()
                 && m.suspension_stiffness.to_bits() == car.suspension_stiffness.to_bits()
         });
-        match (self.reference.is_empty(), shared) {
-            (true, true) => self
-                .fitness_passes::<V, C, N, L, true, true, EXTRA>(stage, bank, u_record, acc_record),
-            (true, false) => self.fitness_passes::<V, C, N, L, true, false, EXTRA>(
-                stage, bank, u_record, acc_record,
-            ),
-            (false, _) => self.fitness_passes::<V, C, N, L, false, false, EXTRA>(
-                stage, bank, u_record, acc_record,
-            ),
+        let zref = self.reference.is_empty();
+        if REAL {
+            return match zref {
+                true => {
+                    self.fitness_passes::<V, C, N, L, true, false, true, true>(stage, bank, records)
+                }
+                false => self
+                    .fitness_passes::<V, C, N, L, false, false, true, true>(stage, bank, records),
+            };
+        }
+        match (zref, shared) {
+            (true, true) => {
+                self.fitness_passes::<V, C, N, L, true, true, EXTRA, false>(stage, bank, records)
+            }
+            (true, false) => {
+                self.fitness_passes::<V, C, N, L, true, false, EXTRA, false>(stage, bank, records)
+            }
+            (false, _) => {
+                self.fitness_passes::<V, C, N, L, false, false, EXTRA, false>(stage, bank, records)
+            }
         }
     }
 
@@ -212,17 +279,24 @@ impl Simulator {
         const ZREF: bool,
         const SHARED: bool,
         const EXTRA: bool,
+        const REAL: bool,
     >(
         &self,
         stage: &Stage<N>,
         bank: &C,
-        u_record: &mut [[f64; L]],
-        acc_record: &mut [[f64; L]],
+        records: Records<'_, L>,
     ) -> Lanes<L> {
-        let mut flags = [0.0f64; L];
-        let mut sums = [FitnessSums::<f64>::zero(); L];
-        let mut extra = [ExtraSums::<f64>::zero(); L];
-        let mut deviations = [[0.0f64; 2]; L];
+        let Records { u, acc, window } = records;
+        let mut out = Out {
+            u_record: u,
+            acc_record: acc,
+            window,
+            comfort: [Comfort::NAN; L],
+            sums: [FitnessSums::<f64>::zero(); L],
+            extra: [ExtraSums::<f64>::zero(); L],
+            deviations: [[0.0f64; 2]; L],
+            flags: [0.0f64; L],
+        };
         // vectors of 8 lanes side by side, at most 16 lanes per pass (more would not
         // fit the registers)
         let per_pass = (16 / V::W).max(1) * V::W;
@@ -230,16 +304,8 @@ impl Simulator {
         // one pass of `G` vectors of type `T` from lane `first`
         macro_rules! pass {
             ($t:ty, $g:literal) => {
-                self.fitness_pass::<$t, C, N, L, $g, ZREF, SHARED, EXTRA>(
-                    stage,
-                    bank,
-                    first,
-                    u_record,
-                    acc_record,
-                    &mut sums,
-                    &mut extra,
-                    &mut deviations,
-                    &mut flags,
+                self.fitness_pass::<$t, C, N, L, $g, ZREF, SHARED, EXTRA, REAL>(
+                    stage, bank, first, &mut out,
                 )
             };
         }
@@ -256,10 +322,12 @@ impl Simulator {
             };
             first += done;
         }
-        let psi = FitnessSums::finish_with(&sums, self.n, deviations);
+        let psi = FitnessSums::finish_with(&out.sums, self.n, out.deviations);
+        let flags = out.flags;
         (
             core::array::from_fn(|l| (flags[l] == 0.0).then_some(psi[l])),
-            extra,
+            out.extra,
+            out.comfort,
         )
     }
 
@@ -269,7 +337,6 @@ impl Simulator {
     /// an unoptimised kernel's frame stays small (build.rs).
     #[cfg_attr(not(unoptimized), inline(always))]
     #[cfg_attr(unoptimized, inline(never))]
-    #[allow(clippy::too_many_arguments)]
     fn fitness_pass<
         V: Vector,
         C: PackedLanes<L>,
@@ -279,17 +346,13 @@ impl Simulator {
         const ZREF: bool,
         const SHARED: bool,
         const EXTRA: bool,
+        const REAL: bool,
     >(
         &self,
         stage: &Stage<N>,
         bank: &C,
         first: usize,
-        u_record: &mut [[f64; L]],
-        acc_record: &mut [[f64; L]],
-        sums_out: &mut [FitnessSums<f64>; L],
-        extra_out: &mut [ExtraSums<f64>; L],
-        deviations_out: &mut [[f64; 2]; L],
-        flags_out: &mut [f64; L],
+        out: &mut Out<'_, L>,
     ) -> usize {
         let n = self.n;
         // the whole run's inputs at once (computed on demand for a run whose inputs are
@@ -311,6 +374,12 @@ impl Simulator {
             stage.gamma.iter().any(|g| *g != 0.0),
             "the command moves the state"
         );
+        let Out {
+            u_record,
+            acc_record,
+            window,
+            ..
+        } = out;
         let mut packed: [C::Packed<V>; G] =
             core::array::from_fn(|g| bank.pack(|a: &[f64; L]| V::load(&a[at(g)..])));
         let mut x: [[V; N]; G] = [core::array::from_fn(|i| V::splat(stage.x0[i])); G];
@@ -340,35 +409,122 @@ impl Simulator {
                 self.reference[k]
             }
         };
+        // The realistic loop (`REAL`): the sensors (docs/model.md §9: `m_i = Q_i(s_i +
+        // σ_i·n_i)`, differenced velocities from the previous measured positions), the
+        // command path (§8: saturation, rate limit from `r_{k−1}`, delay `D` through the
+        // record of `ū`) and the comfort filter (§10), each as its scalar stage does it
+        // (`SensorLanes::measure_with`, `PathLanes::apply`, `FilterStage`), on vectors.
+        let sensors = &self.sensors;
+        let ideal_sensors = sensors.is_ideal();
+        let difference = sensors.velocity == Velocity::Difference;
+        let noise = &inputs.noise[..];
+        let quantization = sensors.quantization;
+        let ts = V::splat(self.ts);
+        let mut positions = [[V::splat(0.0); 2]; G];
+        let ideal_path = self.path.is_ideal();
+        let force_limit = V::splat(self.path.force_limit);
+        let rate_step = V::splat(self.path.rate_limit * self.ts);
+        let delay = self.path.delay_samples;
+        let mut r_prev = [V::splat(0.0); G];
+        if REAL && !ideal_path {
+            // `ū_k = 0` for `k < D`: those records are read before any is written
+            for row in u_record.iter_mut().take(delay.min(n)) {
+                for g in 0..G {
+                    V::splat(0.0).store(&mut row[at(g)..]);
+                }
+            }
+        }
+        let filter = match &stage.filter {
+            Some(f) if REAL && !window.is_empty() => Some(f),
+            _ => None,
+        };
+        let filter_forcing = &inputs.filter[..];
+        let mut z = [[V::splat(0.0); 8]; G];
+        let mut comfort = [ComfortLanes::<V>::new(window.len()); G];
         // Blocks of samples: the loop proper keeps only what the dependency chain needs
         // in registers (states, controller states, flags) and writes `ū`, `ÿs` and `ys`
         // out; a second loop then adds the block to the sums, reading it back from L1.
         // (All in one loop, the sums of two vectors side by side crowd the states out of
-        // the registers, and every step then waits on reloading them.)
+        // the registers, and every step then waits on reloading them.) The realistic
+        // loop also keeps the block's states, for its comfort filter: its blocks are
+        // shorter, so that they stay in L1.
         const BLOCK: usize = 64;
+        const REAL_BLOCK: usize = 32;
+        let block = if REAL { REAL_BLOCK } else { BLOCK };
         let mut ys_block = [[V::splat(0.0); G]; BLOCK];
         // `yus` too when the indicators beyond ψ1–ψ5 are wanted
         let mut yus_block = [[V::splat(0.0); G]; BLOCK];
+        let mut x_block = [[[V::splat(0.0); N]; G]; REAL_BLOCK];
         let mut k0 = 0;
         while k0 < n {
-            let k1 = (k0 + BLOCK).min(n);
+            let k1 = (k0 + block).min(n);
             for k in k0..k1 {
                 let r = reference(k);
                 let d = V::splat(disturbance[k]);
                 for g in 0..G {
                     let xs = &x[g];
-                    let meas = [xs[0], xs[1], xs[2], xs[3]];
-                    let (u, law_suspension) =
+                    let state = [xs[0], xs[1], xs[2], xs[3]];
+                    let meas = if REAL && !ideal_sensors {
+                        let mut m = [V::splat(0.0); 4];
+                        for i in 0..4 {
+                            // `+ n` also without noise (`+ 0`), as the scalar stage: it
+                            // turns a −0 into +0
+                            let w = V::splat(noise.get(k).map_or(0.0, |w| w[i]));
+                            let s = state[i] + w;
+                            let q = quantization[i];
+                            m[i] = if q > 0.0 {
+                                let q = V::splat(q);
+                                q * (s / q).round()
+                            } else {
+                                s
+                            };
+                        }
+                        if difference {
+                            for (j, p) in [0, 2].into_iter().enumerate() {
+                                let pos = m[p];
+                                m[p + 1] = if k == 0 {
+                                    V::splat(0.0)
+                                } else {
+                                    (pos - positions[g][j]) / ts
+                                };
+                                positions[g][j] = pos;
+                            }
+                        }
+                        m
+                    } else {
+                        state
+                    };
+                    let (command, law_suspension) =
                         C::packed_commands(&mut packed[g], &meas, &r, self.ts);
+                    let u = if REAL && !ideal_path {
+                        // the recording loop's verdict on the controller's own output
+                        flags[g] = command.flag_unless_finite(flags[g]);
+                        let s = command.clamp_sym(force_limit);
+                        let r = s.clamp_between(r_prev[g] - rate_step, r_prev[g] + rate_step);
+                        r_prev[g] = r;
+                        if delay == 0 {
+                            r
+                        } else {
+                            if k + delay < n {
+                                r.store(&mut u_record[k + delay][at(g)..]);
+                            }
+                            V::load(&u_record[k][at(g)..])
+                        }
+                    } else {
+                        command
+                    };
                     let force = if N > 4 { xs[4] } else { u };
                     let suspension = match law_suspension {
                         Some(s) if SHARED => s,
-                        _ => car.suspension_force_of(meas),
+                        _ => car.suspension_force_of(state),
                     };
                     let a = QuarterCar::sprung_acceleration_given(suspension, force, d, inv_ms);
                     ys_block[k - k0][g] = xs[0];
                     if EXTRA {
                         yus_block[k - k0][g] = xs[2];
+                    }
+                    if REAL {
+                        x_block[k - k0][g] = *xs;
                     }
                     u.store(&mut u_record[k][at(g)..]);
                     a.store(&mut acc_record[k][at(g)..]);
@@ -408,6 +564,14 @@ impl Simulator {
                         let (ys, yus) = (ys_block[k - k0][g], yus_block[k - k0][g]);
                         extra[g].add(kt, ys, yus, y0, u, a);
                     }
+                    if let Some(f) = filter {
+                        // `a_w(t_k)` from `z_k`, then `z_{k+1}` from `z_k`, `x_k`, `ū_k`
+                        comfort[g].push(f.output(&z[g]), window, at(g));
+                        if k + 1 < n {
+                            let xs = &x_block[k - k0][g];
+                            z[g] = f.advance_with(&filter_forcing[k], &z[g], xs, &[u]);
+                        }
+                    }
                     u_prev[g] = u;
                 }
             }
@@ -419,8 +583,8 @@ impl Simulator {
         let centres: [[V; 2]; G] = core::array::from_fn(|g| sums[g].mean_magnitudes(n));
         let [dev_u, dev_acc] = crate::indicators::deviation_sums::<V, L, G, 2>(
             [
-                (u_record, centres.map(|c| c[0])),
-                (acc_record, centres.map(|c| c[1])),
+                (&**u_record, centres.map(|c| c[0])),
+                (&**acc_record, centres.map(|c| c[1])),
             ],
             first,
         );
@@ -431,16 +595,41 @@ impl Simulator {
             if EXTRA {
                 let extra_lanes = lanes_of(extra[g].fields());
                 for l in 0..V::W {
-                    extra_out[at(g) + l] = ExtraSums::from_fields(extra_lanes[l]);
+                    out.extra[at(g) + l] = ExtraSums::from_fields(extra_lanes[l]);
                 }
+            }
+            if filter.is_some() {
+                let c = comfort[g].finish(self.ts);
+                out.comfort[at(g)..at(g) + V::W].copy_from_slice(&c[..V::W]);
             }
             for l in 0..V::W {
                 let [du, da, flag] = other[l];
-                sums_out[at(g) + l] = FitnessSums::from_fields(sums_lanes[l]);
-                deviations_out[at(g) + l] = [du, da];
-                flags_out[at(g) + l] = flag;
+                out.sums[at(g) + l] = FitnessSums::from_fields(sums_lanes[l]);
+                out.deviations[at(g) + l] = [du, da];
+                out.flags[at(g) + l] = flag;
             }
         }
         G * V::W
     }
+}
+
+/// A kernel's per-sample records, `n` long — the applied commands `ū` and the
+/// accelerations `ÿs` (ψ4, ψ5) — and the MTVV window's buffer, `N_w` long (empty: the
+/// comfort filter is not run).
+struct Records<'r, const L: usize> {
+    u: &'r mut [[f64; L]],
+    acc: &'r mut [[f64; L]],
+    window: &'r mut [[f64; L]],
+}
+
+/// What the passes over a bank's lanes fill in: the records and each lane's sums.
+struct Out<'r, const L: usize> {
+    u_record: &'r mut [[f64; L]],
+    acc_record: &'r mut [[f64; L]],
+    window: &'r mut [[f64; L]],
+    comfort: [Comfort; L],
+    sums: [FitnessSums<f64>; L],
+    extra: [ExtraSums<f64>; L],
+    deviations: [[f64; 2]; L],
+    flags: [f64; L],
 }
