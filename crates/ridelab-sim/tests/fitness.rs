@@ -8,6 +8,10 @@
 //! (noise, quantisation, differenced velocities), the command path (saturation, rate
 //! limit, delay) and the comfort filter's ISO 2631 indicators.
 
+#[path = "common/quanser_rig.rs"]
+mod rig;
+use rig::quanser_rig;
+
 use ridelab_control::lanes::{LqrLanes, PackedLanes, SkyhookLanes, SmcLanes, SuperTwistingLanes};
 use ridelab_control::{
     Controller, Lqr, NominalModel, Reference, Skyhook, Smc, SuperTwisting, Switching,
@@ -271,24 +275,7 @@ fn a_semi_active_damper_is_declined() {
 fn realistic_loops() -> Vec<(&'static str, LoopConfig)> {
     let wk = Some(LinearFilter::iso2631_wk());
     vec![
-        (
-            "rig",
-            LoopConfig {
-                actuator: ActuatorModel::FirstOrder {
-                    time_constant: 0.005,
-                },
-                path: CommandPath::new(39.0, f64::INFINITY, 1).unwrap(),
-                sensors: Sensors::new(
-                    [0.0; 4],
-                    [0.00094, 0.0, 0.00094, 0.0],
-                    Velocity::Difference,
-                    1,
-                )
-                .unwrap(),
-                comfort: wk,
-                ..LoopConfig::default()
-            },
-        ),
+        ("rig", quanser_rig(true)),
         (
             "noise, rate limit, delay 3",
             LoopConfig {

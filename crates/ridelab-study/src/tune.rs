@@ -831,8 +831,9 @@ impl TuningProblem {
         xs: &[Vec<f64>],
         first: impl FnOnce() -> R,
     ) -> (anyhow::Result<Vec<Evaluated>>, R) {
-        // the recording loop (what the comfort indicators need) in jobs of at most 8 lanes:
-        // its fastest width, and a finer split of the work between the threads
+        // with the comfort indicators, jobs of at most 8 lanes: a finer split of the work
+        // between the threads, and the recording loop's fastest width (where it runs: the
+        // half car, laws without a packed form, loops the fitness-only loop does not cover)
         let widest = if self.comfort { 8 } else { LANES };
         let batch = std::sync::Arc::new(Batch::new(xs, false, widest, vec![]));
         let value = self.run_batch_after(&batch, first);

@@ -168,13 +168,15 @@ impl Simulator {
     ) -> Lanes<L> {
         #[cfg(target_arch = "x86_64")]
         {
-            if L.is_multiple_of(8) && std::is_x86_feature_detected!("avx512f") {
+            // (`Can::…::BANK` first: the instruction set's kernel is compiled only for
+            // banks of its whole vectors)
+            if Can::<crate::simd::F64x8, 1, L>::BANK && std::is_x86_feature_detected!("avx512f") {
                 // SAFETY: the processor supports AVX-512F, checked just above.
                 return unsafe {
                     self.fitness_avx512::<C, N, L, EXTRA, REAL>(stage, controllers, records)
                 };
             }
-            if L.is_multiple_of(4)
+            if Can::<crate::simd::F64x4, 1, L>::BANK
                 && std::is_x86_feature_detected!("avx2")
                 && std::is_x86_feature_detected!("fma")
             {
@@ -311,14 +313,23 @@ impl Simulator {
         }
         while first < L {
             let width = per_pass.min(L - first);
-            let done = match width / V::W {
-                16 => pass!(V, 16),
-                8 => pass!(V, 8),
-                4 => pass!(V, 4),
-                2 => pass!(V, 2),
+            // (each test of `Can` first: a pass that cannot occur is not compiled)
+            let g = width / V::W;
+            let done = if Can::<V, 16, L>::PASS && g == 16 {
+                pass!(V, 16)
+            } else if Can::<V, 8, L>::PASS && g == 8 {
+                pass!(V, 8)
+            } else if Can::<V, 4, L>::PASS && g == 4 {
+                pass!(V, 4)
+            } else if Can::<V, 2, L>::PASS && g == 2 {
+                pass!(V, 2)
+            } else if Can::<V, 1, L>::PASS && L - first >= V::W {
                 // one vector at a time for what is left, then lane by lane
-                _ if L - first >= V::W => pass!(V, 1),
-                _ => pass!(f64, 1),
+                pass!(V, 1)
+            } else if Can::<V, 1, L>::TAIL {
+                pass!(f64, 1)
+            } else {
+                unreachable!("a bank of whole vectors has no tail")
             };
             first += done;
         }
@@ -611,6 +622,21 @@ impl Simulator {
         }
         G * V::W
     }
+}
+
+/// Which kernels and passes a bank of `L` lanes can take with vectors of `V`, as
+/// constants: a branch on one is decided when the kernel is instantiated, so that what
+/// cannot run is not compiled (most of the instances' code).
+struct Can<V, const G: usize, const L: usize>(core::marker::PhantomData<V>);
+
+impl<V: Vector, const G: usize, const L: usize> Can<V, G, L> {
+    /// The bank is whole vectors of `V` (the instruction set's kernel runs it).
+    const BANK: bool = L.is_multiple_of(V::W);
+    /// A pass of `G` vectors side by side: at most 16 lanes (`fitness_passes`), and at
+    /// most the bank.
+    const PASS: bool = G * V::W <= 16 && G * V::W <= L;
+    /// Lanes left over after the whole vectors, run one by one.
+    const TAIL: bool = !Self::BANK;
 }
 
 /// A kernel's per-sample records, `n` long — the applied commands `ū` and the
