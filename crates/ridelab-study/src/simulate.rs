@@ -98,10 +98,27 @@ fn diverged(scenario: &Scenario, spec: &ControllerSpec, e: ridelab_sim::Diverged
     anyhow::Error::new(e).context(format!("{} controller{note}", spec.kind().name()))
 }
 
-/// The indicators of `spec` on a prepared simulator of `scenario`, recorded as the run
-/// goes (no trace, no warnings' checks: what `robustness` needs). The same bits as
-/// [`run_with`]'s.
+/// The indicators of `spec` on a prepared simulator of `scenario` (no trace, no
+/// warnings' checks: what `robustness` needs). The same bits as [`run_with`]'s: from the
+/// fitness-only loop of one lane where it covers the loop
+/// ([`ridelab_sim::Simulator::indicator_lanes`]; about a third of the recording loop's
+/// time), else recorded as the run goes. A run that diverges is run again in the
+/// recording loop, for its error.
 pub fn indicators_with(
+    scenario: &Scenario,
+    sim: &ridelab_sim::Simulator,
+    spec: &ControllerSpec,
+) -> anyhow::Result<Indicators> {
+    if spec.check().is_ok() {
+        if let Some(i) = packed_indicators(scenario, sim, spec) {
+            return Ok(i);
+        }
+    }
+    recorded_indicators(scenario, sim, spec)
+}
+
+/// [`indicators_with`] in the recording loop.
+fn recorded_indicators(
     scenario: &Scenario,
     sim: &ridelab_sim::Simulator,
     spec: &ControllerSpec,
@@ -111,6 +128,62 @@ pub fn indicators_with(
     sim.run(&mut c, &mut rec)
         .map_err(|e| diverged(scenario, spec, e))?;
     Ok(rec.finish())
+}
+
+/// The indicators of a valid `spec` on `sim` from the fitness-only loop of one lane
+/// (its buffers one per thread), or `None`: the law cannot be built, the loop is one
+/// that it does not cover (a car's sensors, a semi-active damper, a law with a
+/// reference model, inputs generated block by block during the run) or it diverged.
+fn packed_indicators(
+    scenario: &Scenario,
+    sim: &ridelab_sim::Simulator,
+    spec: &ControllerSpec,
+) -> Option<Indicators> {
+    use ridelab_control::lanes::PackedLanes;
+    use ridelab_control::{Controller, ParamError};
+    use ridelab_sim::{FitnessBuffers, Simulator};
+
+    use crate::scenario::controller::{BankRun, Kind, SpecVisitor};
+
+    thread_local! {
+        static BUFFERS: std::cell::RefCell<FitnessBuffers<1>> = Default::default();
+    }
+    struct Lane<'a, C> {
+        sim: &'a Simulator,
+        law: C,
+    }
+    impl<C: Copy> BankRun<1, C> for Lane<'_, C> {
+        type Out = Option<Indicators>;
+        fn with<B: PackedLanes<1> + Clone>(
+            self,
+            bank: fn(&[C; 1]) -> Result<B, ParamError>,
+        ) -> Self::Out {
+            let bank = bank(&[self.law]).ok()?;
+            BUFFERS.with_borrow_mut(|buffers| self.sim.indicator_lanes(&bank, buffers))?[0]
+        }
+        fn with_scalar_lanes(self) -> Self::Out
+        where
+            C: Controller + Clone,
+        {
+            None
+        }
+    }
+    struct Law<'a> {
+        scenario: &'a Scenario,
+        sim: &'a Simulator,
+    }
+    impl SpecVisitor for Law<'_> {
+        type Out = Option<Indicators>;
+        fn visit<K: Kind>(self, spec: &K) -> Self::Out {
+            let law = self.scenario.with_law_model(|on| spec.law(on)).ok()?;
+            spec.with_bank(Lane { sim: self.sim, law })
+        }
+    }
+    if !sim.precomputes_inputs() {
+        // (the fitness-only loop would compute and keep the whole run's inputs)
+        return None;
+    }
+    spec.visit(Law { scenario, sim })
 }
 
 /// The gains of a controller: name → value in its unit, in the order of
@@ -227,4 +300,83 @@ pub fn gains_line(scenario: &Scenario, spec: &ControllerSpec) -> String {
 /// Whether `err` is bad input (exit status 2) rather than a failure while running.
 pub fn is_input_error(err: &anyhow::Error) -> bool {
     err.chain().any(|c| c.is::<InputError>())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scenario::ControllerKind;
+
+    /// The indicators' bits (NaN, where one is not computed, equals NaN).
+    fn bits(i: &Indicators) -> Vec<u64> {
+        i.named().iter().map(|(_, v)| v.to_bits()).collect()
+    }
+
+    /// On every shipped quarter-car scenario (2 s of it), with and without the comfort
+    /// filter, for its own controller and every kind's defaults on its car:
+    /// [`indicators_with`] is the recording loop's result bit for bit, and a divergence
+    /// the same error. The fitness-only loop must have run in most cases, and declined
+    /// the loops it does not cover (a car's sensors, the semi-active damper).
+    #[test]
+    fn indicators_are_the_recording_loops_bit_for_bit() {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios");
+        let (mut packed, mut declined, mut diverged) = (0, 0, 0);
+        let mut paths: Vec<_> = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+            .collect();
+        paths.sort();
+        for p in &paths {
+            let s = Scenario::load_with(Some(p), &["simulation.duration=2".into()]).unwrap();
+            if s.half_car().is_some() {
+                continue;
+            }
+            let car = s.nominal_vehicle();
+            let mut specs = vec![*s.controller()];
+            specs.extend(
+                ControllerKind::names()
+                    .into_iter()
+                    .map(|n| ControllerKind::parse(n).unwrap().defaults_for(&car)),
+            );
+            // gains far beyond the sampled loop's stability: a divergence
+            specs.push(ControllerKind::Hosmc.defaults_for(&car).with("k1", 1e9));
+            for comfort in [false, true] {
+                let sim = s.simulator_with(comfort).unwrap();
+                for spec in &specs {
+                    let what = format!("{} {} comfort {comfort}", p.display(), spec.kind().name());
+                    let fast = packed_indicators(&s, &sim, spec);
+                    let got = indicators_with(&s, &sim, spec);
+                    match recorded_indicators(&s, &sim, spec) {
+                        Ok(want) => {
+                            assert_eq!(bits(&got.unwrap()), bits(&want), "{what}");
+                            match fast {
+                                Some(f) => {
+                                    assert_eq!(bits(&f), bits(&want), "{what}");
+                                    packed += 1;
+                                }
+                                None => declined += 1,
+                            }
+                        }
+                        Err(e) => {
+                            let got = got.expect_err(&what);
+                            assert_eq!(format!("{got:#}"), format!("{e:#}"), "{what}");
+                            assert!(fast.is_none(), "{what}");
+                            diverged += 1;
+                        }
+                    }
+                }
+            }
+            if p.ends_with("car.toml") || p.ends_with("car-semi-active.toml") {
+                let sim = s.simulator_with(true).unwrap();
+                assert!(
+                    packed_indicators(&s, &sim, s.controller()).is_none(),
+                    "{p:?}"
+                );
+            }
+        }
+        assert!(packed >= 100, "{packed} runs in the fitness-only loop");
+        assert!(declined >= 10, "{declined} runs declined");
+        assert!(diverged >= 10, "{diverged} runs diverged");
+    }
 }

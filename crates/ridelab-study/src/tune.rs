@@ -609,13 +609,6 @@ impl TuningProblem {
         impl<const L: usize> KindVisitor for Bank<'_, L> {
             type Out = Vec<Option<Indicators>>;
             fn visit<K: Kind>(self) -> Self::Out {
-                let s = &self.problem.scenario;
-                let vehicle = s.nominal_vehicle();
-                let on = LawModel {
-                    model: s.nominal_model(),
-                    quarter_car: Some((&vehicle, s.sample_time())),
-                    force_limit: s.actuator().force_limit,
-                };
                 // the bank type of the candidates' law (one variant per tuning: what is
                 // not tuned is the base's)
                 struct Run<'a, 'b, K: Kind, const L: usize> {
@@ -675,10 +668,13 @@ impl TuningProblem {
                 else {
                     return Vec::new();
                 };
-                base.with_bank(Run::<K, L> {
-                    visit: self,
-                    on,
-                    _kind: std::marker::PhantomData,
+                let scenario = &self.problem.scenario;
+                scenario.with_law_model(|&on| {
+                    base.with_bank(Run::<K, L> {
+                        visit: self,
+                        on,
+                        _kind: std::marker::PhantomData,
+                    })
                 })
             }
         }

@@ -176,13 +176,18 @@ impl Simulator {
                     self.fitness_avx512::<C, N, L, EXTRA, REAL>(stage, controllers, records)
                 };
             }
-            if Can::<crate::simd::F64x4, 1, L>::BANK
-                && std::is_x86_feature_detected!("avx2")
-                && std::is_x86_feature_detected!("fma")
-            {
+            if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
                 // SAFETY: the processor supports AVX2 and FMA, checked just above.
                 return unsafe {
-                    self.fitness_avx2::<C, N, L, EXTRA, REAL>(stage, controllers, records)
+                    if Can::<crate::simd::F64x4, 1, L>::BANK {
+                        self.fitness_avx2::<crate::simd::F64x4, C, N, L, EXTRA, REAL>(
+                            stage,
+                            controllers,
+                            records,
+                        )
+                    } else {
+                        self.fitness_avx2::<f64, C, N, L, EXTRA, REAL>(stage, controllers, records)
+                    }
                 };
             }
         }
@@ -207,10 +212,15 @@ impl Simulator {
         self.fitness_kernel::<crate::simd::F64x8, C, N, L, EXTRA, REAL>(stage, controllers, records)
     }
 
-    /// [`Self::fitness_kernel`] on four lanes per AVX2 register.
+    /// [`Self::fitness_kernel`] compiled for AVX2 and FMA: on four lanes per register
+    /// (`V` = `F64x4`), or lane by lane (`f64`: a bank that is not whole vectors, of 1, 2
+    /// or 3 lanes) with its fused multiply-adds as single instructions — the portable
+    /// build calls the C library's `fma` for each (twice a one-lane run's time,
+    /// measured). The same bits.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
     fn fitness_avx2<
+        V: Vector,
         C: PackedLanes<L>,
         const N: usize,
         const L: usize,
@@ -222,7 +232,7 @@ impl Simulator {
         controllers: &C,
         records: Records<'_, L>,
     ) -> Lanes<L> {
-        self.fitness_kernel::<crate::simd::F64x4, C, N, L, EXTRA, REAL>(stage, controllers, records)
+        self.fitness_kernel::<V, C, N, L, EXTRA, REAL>(stage, controllers, records)
     }
 
     #[inline(always)]

@@ -780,6 +780,15 @@ impl Simulator {
         self.n
     }
 
+    /// Whether the whole run's inputs are precomputed (a run of at most
+    /// [`STREAM_THRESHOLD`] samples), rather than generated block by block during each
+    /// run: the fitness-only loop ([`Self::indicator_lanes`]) needs them all at once, and
+    /// on a simulator that streams them it computes and keeps them (`48 B` a sample and
+    /// more).
+    pub fn precomputes_inputs(&self) -> bool {
+        self.stream.is_none()
+    }
+
     /// Road heights `y0(t_k)` (m). (For a run of more than [`STREAM_THRESHOLD`]
     /// samples, whose inputs are generated block by block during a run, the first call
     /// computes the whole run's inputs and the simulator keeps them.)

@@ -813,13 +813,19 @@ impl Scenario {
         spec.check().map_err(|(k, what)| {
             InputError(format!("{}: [controller] {k}: {what}", self.file_name()))
         })?;
+        self.with_law_model(|on| spec.law(on))
+            .map_err(|e| InputError(format!("{}: [controller]: {e}", self.file_name())))
+    }
+
+    /// `f` of what a quarter car's law is built on: the controller's nominal model, the
+    /// nominal vehicle at this sample time (an LQR design), the actuator's force limit.
+    pub fn with_law_model<R>(&self, f: impl FnOnce(&controller::LawModel<'_>) -> R) -> R {
         let vehicle = self.nominal_vehicle();
-        spec.law(&controller::LawModel {
+        f(&controller::LawModel {
             model: self.nominal_model(),
             quarter_car: Some((&vehicle, self.sample_time)),
             force_limit: self.actuator.force_limit,
         })
-        .map_err(|e| InputError(format!("{}: [controller]: {e}", self.file_name())))
     }
 
     /// The LQR gain `K` (for `c = −K·m`: N/m, N·s/m, N/m, N·s/m) of an `lqr` `spec`:
