@@ -211,12 +211,12 @@ impl ComfortAccumulator {
 
     /// `N_w`, the MTVV window (samples).
     pub fn window_len(&self) -> usize {
-        self.window.nw
+        self.window.state.nw
     }
 
     /// The indicators of the samples pushed so far (the accumulator can go on).
     pub fn finish(&self) -> Comfort {
-        let w = &self.window;
+        let w = &self.window.state;
         Comfort::of_sums(
             self.ts,
             self.n,
@@ -248,14 +248,10 @@ impl Comfort {
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct ComfortLanes<V> {
     n: usize,
-    nw: usize,
-    j: usize,
-    primed: bool,
     sum2: V,
     sum4: V,
     peak: V,
-    prefix: V,
-    max: V,
+    window: WindowState<V>,
 }
 
 impl<V: Vector> ComfortLanes<V> {
@@ -265,19 +261,15 @@ impl<V: Vector> ComfortLanes<V> {
         let zero = V::splat(0.0);
         Self {
             n: 0,
-            nw,
-            j: 0,
-            primed: false,
             sum2: zero,
             sum4: zero,
             peak: zero,
-            prefix: zero,
-            max: V::splat(f64::NEG_INFINITY),
+            window: WindowState::new(nw),
         }
     }
 
     /// Add the next samples `a` (m/s²) of the lanes `lane … lane + V::W` of `window` (at
-    /// least `nw` rows): [`ComfortAccumulator::push`] and `WindowSums::push`, lane by lane.
+    /// least `nw` rows): [`ComfortAccumulator::push`], lane by lane.
     #[inline(always)]
     pub(crate) fn push<const L: usize>(&mut self, a: V, window: &mut [[f64; L]], lane: usize) {
         let a2 = a * a;
@@ -287,37 +279,15 @@ impl<V: Vector> ComfortLanes<V> {
         // `f64::max(peak, |a|)`, for the finite `a` where the two differ from `peak`'s
         // maxpd only for a NaN `a` (whose sum of squares is NaN, and so every indicator)
         self.peak = a.abs().peak(self.peak);
-        let j = self.j;
-        self.prefix = self.prefix + a2;
-        let sum = if j + 1 == self.nw {
-            Some(self.prefix)
-        } else if self.primed {
-            Some(V::load(&window[j + 1][lane..]) + self.prefix)
-        } else {
-            None
-        };
-        a2.store(&mut window[j][lane..]);
-        if let Some(s) = sum {
-            self.max = s.larger_or_nan(self.max);
-        }
-        self.j += 1;
-        if self.j == self.nw {
-            // the block is complete: its squares become suffix sums, in place
-            for i in (0..self.nw - 1).rev() {
-                let v = V::load(&window[i][lane..]) + V::load(&window[i + 1][lane..]);
-                v.store(&mut window[i][lane..]);
-            }
-            self.j = 0;
-            self.prefix = V::splat(0.0);
-            self.primed = true;
-        }
+        self.window.push(a2, &mut Rows { rows: window, lane });
     }
 
     /// Each lane's indicators of the samples pushed, taken every `ts` (s).
     #[inline(always)]
     pub(crate) fn finish(&self, ts: f64) -> [Comfort; 16] {
-        let sums = lanes_of([self.sum2, self.sum4, self.peak, self.max]);
-        sums.map(|s| Comfort::of_sums(ts, self.n, self.nw, s))
+        let w = &self.window;
+        let sums = lanes_of([self.sum2, self.sum4, self.peak, w.max]);
+        sums.map(|s| Comfort::of_sums(ts, self.n, w.nw, s))
     }
 }
 
@@ -346,91 +316,156 @@ fn crest_of(peak: f64, rms: f64) -> f64 {
     }
 }
 
+/// The block algorithm of the window sums (module docs) for the lanes of `V`, which
+/// take their samples together: the bookkeeping (`j`, whether a block was seen) and,
+/// per lane, the current block's prefix sum and the largest window sum. The buffer is
+/// apart ([`WindowSlots`]): the scalar accumulator's own, or rows of a bank's.
+#[derive(Clone, Copy, Debug)]
+struct WindowState<V> {
+    nw: usize,
+    /// Offset of the next sample in its block.
+    j: usize,
+    /// Sum of the current block's squares so far.
+    prefix: V,
+    /// Whether a whole block has been seen (windows can start in the previous block).
+    primed: bool,
+    /// Largest window sum so far (NaN once a window is NaN); −∞ before the first.
+    max: V,
+}
+
+/// The `nw` slots of a window buffer: slots `> j` the previous block's suffix sums,
+/// slots `< j` the current block's squares.
+trait WindowSlots<V> {
+    fn get(&self, i: usize) -> V;
+    /// Slot `i` set to `v`; in the first block, `i` is the number of slots set so far.
+    fn set(&mut self, i: usize, v: V);
+}
+
+impl<V: Vector> WindowState<V> {
+    #[inline(always)]
+    fn new(nw: usize) -> Self {
+        Self {
+            nw,
+            j: 0,
+            prefix: V::splat(0.0),
+            primed: false,
+            max: V::splat(f64::NEG_INFINITY),
+        }
+    }
+
+    /// Add the next squares; returns the sums over the `nw` samples ending here, once
+    /// there are `nw` samples.
+    #[inline(always)]
+    fn push(&mut self, a2: V, buf: &mut impl WindowSlots<V>) -> Option<V> {
+        let j = self.j;
+        self.prefix = self.prefix + a2;
+        let sum = if j + 1 == self.nw {
+            Some(self.prefix)
+        } else if self.primed {
+            Some(buf.get(j + 1) + self.prefix)
+        } else {
+            None
+        };
+        // (suffix sum j was last needed by offset j − 1)
+        buf.set(j, a2);
+        if let Some(s) = sum {
+            self.max = s.larger_or_nan(self.max);
+        }
+        self.j += 1;
+        if self.j == self.nw {
+            // the block is complete: its squares become suffix sums, in place
+            for i in (0..self.nw - 1).rev() {
+                let v = buf.get(i) + buf.get(i + 1);
+                buf.set(i, v);
+            }
+            self.j = 0;
+            self.prefix = V::splat(0.0);
+            self.primed = true;
+        }
+        sum
+    }
+}
+
+/// The scalar accumulator's buffer: filled during the first block, growing
+/// geometrically, never beyond `nw`.
+#[derive(Clone, Debug)]
+struct Grown {
+    buf: Vec<f64>,
+    nw: usize,
+}
+
+impl WindowSlots<f64> for Grown {
+    #[inline]
+    fn get(&self, i: usize) -> f64 {
+        self.buf[i]
+    }
+    #[inline]
+    fn set(&mut self, i: usize, v: f64) {
+        if i < self.buf.len() {
+            self.buf[i] = v;
+        } else {
+            // first block: buf.len() == i
+            if self.buf.len() == self.buf.capacity() {
+                let len = self.buf.len();
+                self.buf.reserve_exact(len.max(256).min(self.nw - len));
+            }
+            self.buf.push(v);
+        }
+    }
+}
+
+/// Lanes `lane … lane + V::W` of a bank's window rows.
+struct Rows<'w, const L: usize> {
+    rows: &'w mut [[f64; L]],
+    lane: usize,
+}
+
+impl<V: Vector, const L: usize> WindowSlots<V> for Rows<'_, L> {
+    #[inline(always)]
+    fn get(&self, i: usize) -> V {
+        V::load(&self.rows[i][self.lane..])
+    }
+    #[inline(always)]
+    fn set(&mut self, i: usize, v: V) {
+        v.store(&mut self.rows[i][self.lane..]);
+    }
+}
+
 /// Sums of squares over every window of `nw` consecutive samples, by blocks (module
 /// docs), and their maximum.
 #[derive(Clone, Debug)]
 struct WindowSums {
-    nw: usize,
-    /// Slots `> j`: suffix sums of the previous block; slots `< j`: squares of the
-    /// current block. Filled by `push` during the first block, then `nw` long.
-    buf: Vec<f64>,
-    /// Offset of the next sample in its block.
-    j: usize,
-    /// Sum of the current block's squares so far.
-    prefix: f64,
-    /// Whether a whole block has been seen (windows can start in the previous block).
-    primed: bool,
-    /// Largest window sum so far (NaN once a window is NaN); −∞ before the first.
-    max: f64,
+    state: WindowState<f64>,
+    buf: Grown,
 }
 
 impl WindowSums {
     /// Window of `nw` samples, memory reserved for `capacity` of them (≤ `nw`).
     fn new(nw: usize, capacity: usize) -> Self {
         Self {
-            nw,
-            buf: Vec::with_capacity(capacity.min(nw)),
-            j: 0,
-            prefix: 0.0,
-            primed: false,
-            max: f64::NEG_INFINITY,
+            state: WindowState::new(nw),
+            buf: Grown {
+                buf: Vec::with_capacity(capacity.min(nw)),
+                nw,
+            },
         }
     }
 
     fn reset(&mut self) {
-        self.buf.clear();
-        self.j = 0;
-        self.prefix = 0.0;
-        self.primed = false;
-        self.max = f64::NEG_INFINITY;
+        self.buf.buf.clear();
+        self.state = WindowState::new(self.state.nw);
     }
 
     /// Add the next square; returns the sum over the `nw` samples ending here, once there
     /// are `nw` samples.
     #[inline]
     fn push(&mut self, a2: f64) -> Option<f64> {
-        let j = self.j;
-        self.prefix += a2;
-        let sum = if j + 1 == self.nw {
-            Some(self.prefix)
-        } else if self.primed {
-            Some(self.buf[j + 1] + self.prefix)
-        } else {
-            None
-        };
-        if self.primed {
-            // suffix sum j was last needed by offset j − 1
-            self.buf[j] = a2;
-        } else {
-            // first block: buf.len() == j; grow geometrically, never beyond nw
-            if self.buf.len() == self.buf.capacity() {
-                let len = self.buf.len();
-                self.buf.reserve_exact(len.max(256).min(self.nw - len));
-            }
-            self.buf.push(a2);
-        }
-        if let Some(s) = sum {
-            // `s > max` is false for NaN: take NaN explicitly; a NaN max then stays
-            if s > self.max || s.is_nan() {
-                self.max = s;
-            }
-        }
-        self.j += 1;
-        if self.j == self.nw {
-            // the block is complete: its squares become suffix sums, in place
-            for i in (0..self.nw - 1).rev() {
-                self.buf[i] += self.buf[i + 1];
-            }
-            self.j = 0;
-            self.prefix = 0.0;
-            self.primed = true;
-        }
-        sum
+        self.state.push(a2, &mut self.buf)
     }
 
     /// `sqrt(max window sum / nw)`; meaningful once `nw` samples were pushed.
     fn mtvv(&self) -> f64 {
-        mtvv_of(self.max, self.nw)
+        mtvv_of(self.state.max, self.state.nw)
     }
 }
 
@@ -700,7 +735,7 @@ mod tests {
         assert_eq!(acc.window_len(), 1_000_000_000);
         let a = [0.3, -0.1, 0.2, 0.0, 0.5, -0.4, 0.1, 0.2, -0.3, 0.6];
         a.iter().for_each(|&v| acc.push(v));
-        assert!(acc.window.buf.capacity() <= 256);
+        assert!(acc.window.buf.buf.capacity() <= 256);
         assert_eq!(acc.finish(), Comfort::from_samples(&a, 1e-9));
         assert_eq!(acc.finish().mtvv, aw_rms(&a));
     }

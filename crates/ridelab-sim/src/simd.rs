@@ -42,7 +42,7 @@ pub(crate) trait Vector: Real + From<f64> {
     /// rate limit (docs/model.md §8).
     fn clamp_between(self, lo: Self, hi: Self) -> Self;
     /// `self` where `self > running` or `self` is NaN, else `running`: a running maximum
-    /// that a NaN takes over and keeps (the comfort window's, `WindowSums::push`).
+    /// that a NaN takes over and keeps (the comfort window's, `WindowState::push`).
     fn larger_or_nan(self, running: Self) -> Self;
 }
 

@@ -214,9 +214,8 @@ impl Simulator {
 
     /// [`Self::fitness_kernel`] compiled for AVX2 and FMA: on four lanes per register
     /// (`V` = `F64x4`), or lane by lane (`f64`: a bank that is not whole vectors, of 1, 2
-    /// or 3 lanes) with its fused multiply-adds as single instructions — the portable
-    /// build calls the C library's `fma` for each (twice a one-lane run's time,
-    /// measured). The same bits.
+    /// or 3 lanes) with its fused multiply-adds as single instructions, where the
+    /// portable build calls the C library's `fma` for each. The same bits.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
     fn fitness_avx2<
