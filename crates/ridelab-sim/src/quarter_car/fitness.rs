@@ -463,7 +463,9 @@ impl Simulator {
         let mut comfort = [ComfortLanes::<V>::new(window.len()); G];
         // Blocks of samples: the loop proper keeps only what the dependency chain needs
         // in registers (states, controller states, flags) and writes `ū`, `ÿs` and `ys`
-        // out; a second loop then adds the block to the sums, reading it back from L1.
+        // out; a second loop then adds the block to the sums, reading it back from L1,
+        // one vector at a time over the whole block, so that its sums and its comfort
+        // filter's states stay in registers (the same additions in the same order).
         // (All in one loop, the sums of two vectors side by side crowd the states out of
         // the registers, and every step then waits on reloading them.) The realistic
         // loop also keeps the block's states, for its comfort filter: its blocks are
@@ -572,9 +574,9 @@ impl Simulator {
                     }
                 }
             }
-            for k in k0..k1 {
-                let x1r = (!ZREF).then(|| self.reference[k].position);
-                for g in 0..G {
+            for g in 0..G {
+                for k in k0..k1 {
+                    let x1r = (!ZREF).then(|| self.reference[k].position);
                     let u = V::load(&u_record[k][at(g)..]);
                     let a = V::load(&acc_record[k][at(g)..]);
                     let u_dot = crate::rate_of(k, u, u_prev[g], inv_ts);
