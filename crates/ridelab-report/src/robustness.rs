@@ -24,9 +24,9 @@ pub fn figure(study: &Study, results: &Columns) -> anyhow::Result<String> {
         let panels = body.split_evenly((2, 3));
         let n = study.specs().len();
         for (area, name) in panels.iter().zip(HEADLINE) {
-            let sums: Vec<Summary> = (0..n)
-                .map(|c| Summary::of(results.column(c, name)))
-                .collect();
+            let sums = (0..n)
+                .map(|c| results.column(c, name).map(|col| Summary::of(&col)))
+                .collect::<std::io::Result<Vec<Summary>>>()?;
             let (lo, hi) = sums
                 .iter()
                 .filter(|s| s.count > 0)

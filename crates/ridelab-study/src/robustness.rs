@@ -324,79 +324,99 @@ impl Study {
         self.summary_of(&Columns::of(self, results))
     }
 
-    /// `summary.json` of the results held in `columns`.
+    /// `summary.json` of the results held in `columns`, read an indicator at a time (the
+    /// values of every controller for it: a spilled study's memory, [`Columns::spill_to`]).
     pub fn summary_of(&self, columns: &Columns) -> anyhow::Result<RobustnessSummary> {
-        let mut controllers = Entries::default();
-        for (c, spec) in self.specs.iter().enumerate() {
-            let diverged = columns.diverged(c);
-            let indicators = self
-                .indicator_names()
-                .iter()
-                .map(|name| {
-                    let s = Summary::of(columns.column(c, name));
-                    (*name, IndicatorSummary::of(&s, diverged))
-                })
-                .collect();
-            let worst = |name: &str| {
-                let col = columns.column(c, name);
-                col.iter()
-                    .enumerate()
-                    .filter(|p| p.1.is_finite())
-                    .max_by(|a, b| a.1.total_cmp(b.1))
-                    .map(|(j, &value)| WorstSample {
-                        sample: columns.indices[j],
-                        value,
-                    })
-            };
-            controllers.0.push((
-                spec.kind().name(),
-                ControllerSummary {
-                    gains: simulate::gains(spec),
-                    diverged,
-                    indicators,
-                    worst: Worst {
-                        rci: worst("rci"),
-                        aw_rms: worst("aw_rms"),
-                    },
-                },
-            ));
-        }
-        let mut pairs = Vec::new();
+        let names = self.indicator_names();
+        let specs = self.specs.len();
         let options = BootstrapOptions {
             seed: self.seed,
             ..BootstrapOptions::default()
         };
-        for a in 0..self.specs.len() {
-            for b in a + 1..self.specs.len() {
-                let indicators = self
-                    .indicator_names()
-                    .iter()
-                    .map(|name| {
-                        let (x, y) = (columns.column(a, name), columns.column(b, name));
-                        let v = match paired_difference(x, y, &options) {
-                            Ok(d) => PairDifference::Found {
-                                mean: finite(d.mean),
-                                std: finite(d.std),
-                                ci95_bootstrap: [finite(d.bootstrap.low), finite(d.bootstrap.high)],
-                                ci95_t: [finite(d.t_interval.low), finite(d.t_interval.high)],
-                                n: d.n,
-                                excluded: d.excluded,
-                                a_better: d.a_better,
-                                b_better: d.b_better,
-                                ties: d.ties,
-                            },
-                            Err(e) => PairDifference::Error {
-                                error: e.to_string(),
-                            },
-                        };
-                        (*name, v)
-                    })
-                    .collect();
+        // per controller, per indicator; per pair (a < b in order), per indicator
+        let mut indicators: Vec<Vec<(&'static str, IndicatorSummary)>> = vec![vec![]; specs];
+        let mut worst = vec![
+            Worst {
+                rci: None,
+                aw_rms: None
+            };
+            specs
+        ];
+        let mut differences: Vec<Vec<(&'static str, PairDifference)>> = vec![];
+        for name in names {
+            let cols = (0..specs)
+                .map(|c| columns.column(c, name))
+                .collect::<std::io::Result<Vec<_>>>()
+                .map_err(|e| {
+                    anyhow::anyhow!("robustness: cannot read back the spilled results: {e}")
+                })?;
+            for (c, col) in cols.iter().enumerate() {
+                let s = Summary::of(col);
+                indicators[c].push((name, IndicatorSummary::of(&s, columns.diverged(c))));
+                let w = || {
+                    col.iter()
+                        .enumerate()
+                        .filter(|p| p.1.is_finite())
+                        .max_by(|a, b| a.1.total_cmp(b.1))
+                        .map(|(j, &value)| WorstSample {
+                            sample: columns.index(j),
+                            value,
+                        })
+                };
+                match *name {
+                    "rci" => worst[c].rci = w(),
+                    "aw_rms" => worst[c].aw_rms = w(),
+                    _ => {}
+                }
+            }
+            let mut pair = 0;
+            for a in 0..specs {
+                for b in a + 1..specs {
+                    let v = match paired_difference(&cols[a], &cols[b], &options) {
+                        Ok(d) => PairDifference::Found {
+                            mean: finite(d.mean),
+                            std: finite(d.std),
+                            ci95_bootstrap: [finite(d.bootstrap.low), finite(d.bootstrap.high)],
+                            ci95_t: [finite(d.t_interval.low), finite(d.t_interval.high)],
+                            n: d.n,
+                            excluded: d.excluded,
+                            a_better: d.a_better,
+                            b_better: d.b_better,
+                            ties: d.ties,
+                        },
+                        Err(e) => PairDifference::Error {
+                            error: e.to_string(),
+                        },
+                    };
+                    if differences.len() == pair {
+                        differences.push(vec![]);
+                    }
+                    differences[pair].push((name, v));
+                    pair += 1;
+                }
+            }
+        }
+        let mut controllers = Entries::default();
+        for (c, (spec, indicators)) in self.specs.iter().zip(indicators).enumerate() {
+            controllers.0.push((
+                spec.kind().name(),
+                ControllerSummary {
+                    gains: simulate::gains(spec),
+                    diverged: columns.diverged(c),
+                    indicators: Entries(indicators),
+                    worst: worst[c],
+                },
+            ));
+        }
+        let mut pairs = Vec::new();
+        let mut differences = differences.into_iter();
+        for a in 0..specs {
+            for b in a + 1..specs {
                 pairs.push(PairSummary {
                     a: self.specs[a].kind().name(),
                     b: self.specs[b].kind().name(),
                     difference: "a - b (smaller is better for every indicator)",
-                    indicators,
+                    indicators: Entries(differences.next().unwrap_or_default()),
                 });
             }
         }
@@ -436,18 +456,45 @@ impl Study {
 /// The samples a streamed study hands to its sink at a time ([`Study::run_chunks`]).
 pub const CHUNK: usize = 1024;
 
+/// The samples the CLI's [`Columns`] hold in memory before they spill to a file
+/// ([`Columns::spill_to`]): 16 chunks, about 2.4 MB a controller of the quarter car's
+/// 18 indicators.
+pub const SPILL_AFTER: usize = 16 * CHUNK;
+
 /// What `summary.json` and `robustness.svg` read of a study's results: per controller
 /// and indicator the value of every sample (NaN: diverged, or not computed), 8 bytes a
 /// value, and each sample's index — without the drawn values and the per-run records of
 /// [`SampleResult`], so that a study of many plants keeps a fraction of its results
-/// ([`Study::run_chunks`]).
-#[derive(Clone, Debug)]
+/// ([`Study::run_chunks`]). Held in memory, or, past a number of samples, in a file
+/// ([`Self::spill_to`]): then the memory the study's results take does not grow with the
+/// samples beyond one indicator's values of every controller while the summary reads
+/// it. (The indices are kept as runs of consecutive ones: one run for a study's range.)
+#[derive(Debug)]
 pub struct Columns {
     names: &'static [&'static str],
-    indices: Vec<usize>,
-    /// `values[c][j][s]`: controller `c`, indicator `names[j]`, `s`-th sample pushed.
+    /// The samples' indices in order, as runs `(first, count)` of consecutive ones.
+    indices: Vec<(usize, usize)>,
+    /// Samples held.
+    len: usize,
+    /// `values[c][j][s]`: controller `c`, indicator `names[j]`, `s`-th sample held in
+    /// memory.
     values: Vec<Vec<Vec<f64>>>,
     diverged: Vec<usize>,
+    spill: Option<Spill>,
+}
+
+/// Where [`Columns`] spill: an unnamed file (removed by the system when closed, so that
+/// none is left behind) that takes the samples in memory as a block once there are
+/// `after` of them. A block of `m` samples is every controller's every indicator, `m`
+/// values each, `(c, j)` major, little-endian.
+#[derive(Debug)]
+struct Spill {
+    dir: std::path::PathBuf,
+    after: usize,
+    file: Option<std::fs::File>,
+    /// Each block's offset in the file (bytes) and samples.
+    blocks: Vec<(u64, usize)>,
+    end: u64,
 }
 
 impl Columns {
@@ -458,22 +505,44 @@ impl Columns {
         Self {
             names,
             indices: Vec::new(),
+            len: 0,
             values: vec![vec![Vec::new(); names.len()]; controllers],
             diverged: vec![0; controllers],
+            spill: None,
         }
     }
 
     /// The columns of `results`.
     pub fn of(study: &Study, results: &[SampleResult]) -> Self {
         let mut c = Self::new(study);
-        c.extend(results);
+        c.extend(results)
+            .expect("columns held in memory do not write");
         c
     }
 
-    /// Add `results` (each with a run per controller of the study), in order.
-    pub fn extend(&mut self, results: &[SampleResult]) {
+    /// Keep the values in an unnamed file in `dir` whenever `after` samples (at least 1)
+    /// are held in memory: the memory then stays at most `after` samples' values. The
+    /// same columns, the same summary.
+    pub fn spill_to(mut self, dir: &std::path::Path, after: usize) -> Self {
+        self.spill = Some(Spill {
+            dir: dir.to_path_buf(),
+            after: after.max(1),
+            file: None,
+            blocks: Vec::new(),
+            end: 0,
+        });
+        self
+    }
+
+    /// Add `results` (each with a run per controller of the study), in order. An error:
+    /// the spill file could not be made or written.
+    pub fn extend(&mut self, results: &[SampleResult]) -> std::io::Result<()> {
         for r in results {
-            self.indices.push(r.index);
+            match self.indices.last_mut() {
+                Some((first, count)) if first.checked_add(*count) == Some(r.index) => *count += 1,
+                _ => self.indices.push((r.index, 1)),
+            }
+            self.len += 1;
             for (c, run) in r.runs.iter().enumerate() {
                 self.diverged[c] += usize::from(run.is_none());
                 for (j, name) in self.names.iter().enumerate() {
@@ -481,31 +550,136 @@ impl Columns {
                 }
             }
         }
+        let held = self
+            .values
+            .first()
+            .and_then(|v| v.first())
+            .map_or(0, Vec::len);
+        match &mut self.spill {
+            Some(spill) if held >= spill.after => spill.write(&mut self.values),
+            _ => Ok(()),
+        }
     }
 
     /// Samples held.
     pub fn len(&self) -> usize {
-        self.indices.len()
+        self.len
+    }
+
+    /// The index of the `s`-th sample held (`s < len`).
+    fn index(&self, mut s: usize) -> usize {
+        for &(first, count) in &self.indices {
+            if s < count {
+                return first + s;
+            }
+            s -= count;
+        }
+        unreachable!("sample {s} beyond the columns")
     }
 
     /// Whether no sample is held.
     pub fn is_empty(&self) -> bool {
-        self.indices.is_empty()
+        self.len == 0
     }
 
     /// The values of indicator `name` of controller `c`, sample by sample (NaN if the run
     /// diverged or the value is not computed; empty for a name the study does not
-    /// record).
-    pub fn column(&self, c: usize, name: &str) -> &[f64] {
-        match self.names.iter().position(|n| *n == name) {
-            Some(j) => &self.values[c][j],
-            None => &[],
-        }
+    /// record); an error: the spill file could not be read.
+    pub fn column(&self, c: usize, name: &str) -> std::io::Result<std::borrow::Cow<'_, [f64]>> {
+        let Some(j) = self.names.iter().position(|n| *n == name) else {
+            return Ok(std::borrow::Cow::Borrowed(&[]));
+        };
+        let held = &self.values[c][j];
+        let spilled = match &self.spill {
+            Some(s) if !s.blocks.is_empty() => s,
+            _ => return Ok(std::borrow::Cow::Borrowed(held)),
+        };
+        let mut out = Vec::with_capacity(self.len());
+        spilled.read(c * self.names.len() + j, &mut out)?;
+        out.extend_from_slice(held);
+        Ok(std::borrow::Cow::Owned(out))
     }
 
     /// The runs of controller `c` that diverged.
     pub fn diverged(&self, c: usize) -> usize {
         self.diverged[c]
+    }
+}
+
+impl Spill {
+    /// Move the values in memory to the end of the file, as one block.
+    fn write(&mut self, values: &mut [Vec<Vec<f64>>]) -> std::io::Result<()> {
+        use std::io::{Seek, SeekFrom};
+        let m = values.first().and_then(|v| v.first()).map_or(0, Vec::len);
+        if m == 0 {
+            return Ok(());
+        }
+        let file = match &mut self.file {
+            Some(f) => f,
+            None => self.file.insert(tempfile::tempfile_in(&self.dir)?),
+        };
+        file.seek(SeekFrom::Start(self.end))?;
+        let mut w = std::io::BufWriter::new(&mut *file);
+        for column in values.iter_mut().flatten() {
+            for v in column.iter() {
+                w.write_all(&v.to_le_bytes())?;
+            }
+            column.clear();
+        }
+        w.flush()?;
+        self.blocks.push((self.end, m));
+        self.end += (m * values.iter().map(Vec::len).sum::<usize>() * 8) as u64;
+        Ok(())
+    }
+
+    /// Column `k` (`c·J + j`) of every block, in order, onto `out`.
+    fn read(&self, k: usize, out: &mut Vec<f64>) -> std::io::Result<()> {
+        let Some(file) = &self.file else {
+            return Ok(());
+        };
+        let mut bytes = Vec::new();
+        for &(offset, m) in &self.blocks {
+            bytes.resize(m * 8, 0);
+            read_exact_at(file, &mut bytes, offset + (k * m * 8) as u64)?;
+            out.extend(
+                bytes
+                    .chunks_exact(8)
+                    .map(|b| f64::from_le_bytes(b.try_into().expect("8 bytes"))),
+            );
+        }
+        Ok(())
+    }
+}
+
+/// `buf.len()` bytes of `file` from `offset`, without moving a shared cursor (the
+/// columns are read through `&self`).
+fn read_exact_at(file: &std::fs::File, buf: &mut [u8], offset: u64) -> std::io::Result<()> {
+    #[cfg(unix)]
+    {
+        std::os::unix::fs::FileExt::read_exact_at(file, buf, offset)
+    }
+    #[cfg(windows)]
+    {
+        let mut done = 0;
+        while done < buf.len() {
+            let n = std::os::windows::fs::FileExt::seek_read(
+                file,
+                &mut buf[done..],
+                offset + done as u64,
+            )?;
+            if n == 0 {
+                return Err(std::io::ErrorKind::UnexpectedEof.into());
+            }
+            done += n;
+        }
+        Ok(())
+    }
+    #[cfg(not(any(unix, windows)))]
+    {
+        use std::io::{Read, Seek, SeekFrom};
+        let mut f = file.try_clone()?;
+        f.seek(SeekFrom::Start(offset))?;
+        f.read_exact(buf)
     }
 }
 
@@ -738,7 +912,7 @@ tire_stiffness = { normal = [2500.0, 100.0] }
                 .run_chunks(0..n, (threads, chunk), &Counter::new(&(), "", n), |c| {
                     assert!(c.len() <= chunk);
                     study.write_csv_rows(&mut out, c, columns.is_empty())?;
-                    columns.extend(c);
+                    columns.extend(c)?;
                     chunks += 1;
                     Ok(())
                 })
@@ -757,8 +931,69 @@ tire_stiffness = { normal = [2500.0, 100.0] }
             .iter()
             .map(|r| r.runs[0].unwrap().get("rci").unwrap())
             .collect();
-        assert_eq!(columns.column(0, "rci"), &rci[..]);
-        assert!(columns.column(0, "no_such_indicator").is_empty());
+        assert_eq!(&*columns.column(0, "rci").unwrap(), &rci[..]);
+        assert!(columns.column(0, "no_such_indicator").unwrap().is_empty());
+    }
+
+    /// Columns that spill to a file, every `after` samples, are the columns held in
+    /// memory: the same values in sample order, the same summary (bit for bit), with
+    /// blocks of every size against the chunks (a block of one sample, blocks that end
+    /// within a chunk, a rest left in memory, no block at all).
+    #[test]
+    fn spilled_columns_are_the_columns_in_memory() {
+        let s = Scenario::parse_with(SCENARIO, "u.toml", None, &[]).unwrap();
+        let kinds = [ControllerKind::Hosmc, ControllerKind::Passive];
+        let study = Study::new(&s, &kinds, None).unwrap();
+        let n = 7;
+        let whole = study.run(0..n, 2, &Counter::new(&(), "", n)).unwrap();
+        let held = Columns::of(&study, &whole);
+        let summary = study.summary_of(&held).unwrap();
+        let dir = tempfile::tempdir().unwrap();
+        for (after, chunk) in [(1, 1), (1, 3), (2, 3), (4, 3), (7, 2), (8, 3)] {
+            let mut columns = Columns::new(&study).spill_to(dir.path(), after);
+            for c in whole.chunks(chunk) {
+                columns.extend(c).unwrap();
+            }
+            let spilled = columns.spill.as_ref().unwrap().blocks.len();
+            assert_eq!(spilled > 0, after <= n, "after {after}");
+            for c in 0..kinds.len() {
+                for name in study.indicator_names() {
+                    let (a, b) = (
+                        columns.column(c, name).unwrap(),
+                        held.column(c, name).unwrap(),
+                    );
+                    assert_eq!(a.len(), n);
+                    // NaN (a diverged run, a value not computed) included
+                    assert!(a
+                        .iter()
+                        .zip(b.iter())
+                        .all(|(x, y)| x.to_bits() == y.to_bits()));
+                }
+            }
+            assert_eq!(
+                study.summary_of(&columns).unwrap(),
+                summary,
+                "after {after}"
+            );
+        }
+        // samples out of order (shards gathered so): the worst plant is named by its
+        // own index, found in the runs of the indices
+        let mut shuffled = whole[4..].to_vec();
+        shuffled.extend_from_slice(&whole[..4]);
+        let columns = Columns::of(&study, &shuffled);
+        let worst = study.summary_of(&columns).unwrap().controllers.0[0]
+            .1
+            .worst
+            .rci;
+        let expected = whole
+            .iter()
+            .filter_map(|r| r.runs[0].and_then(|e| e.get("rci")).map(|v| (r.index, v)))
+            .max_by(|a, b| a.1.total_cmp(&b.1))
+            .unwrap();
+        assert_eq!(worst.map(|w| (w.sample, w.value)), Some(expected));
+        assert_eq!(columns.indices, [(4, 3), (0, 4)]);
+        // the spill file has no name: nothing is left in the folder
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
     }
 
     /// The sink's error stops the study and is the study's error.

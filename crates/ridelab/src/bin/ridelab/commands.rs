@@ -282,7 +282,7 @@ pub fn robustness(
     let t0 = std::time::Instant::now();
     // samples.csv written as the samples come (a chunk at a time), keeping only the
     // summary's columns; a study that stops leaves no samples.csv
-    let mut columns = Columns::new(&study);
+    let mut columns = Columns::new(&study).spill_to(&dir, robustness::SPILL_AFTER);
     let mut failed = None;
     let samples_csv = dir.join("samples.csv");
     let written = output::write_atomic_with(&samples_csv, |w| {
@@ -290,7 +290,9 @@ pub fn robustness(
             study
                 .write_csv_rows(w, chunk, columns.is_empty())
                 .with_context(|| format!("{}: cannot write", samples_csv.display()))?;
-            columns.extend(chunk);
+            columns
+                .extend(chunk)
+                .with_context(|| format!("{}: cannot keep the summary's columns", dir.display()))?;
             Ok(())
         });
         run.map_err(|e| {
