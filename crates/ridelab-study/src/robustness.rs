@@ -634,13 +634,17 @@ impl Spill {
 
     /// Column `k` (`c·J + j`) of every block, in order, onto `out`.
     fn read(&self, k: usize, out: &mut Vec<f64>) -> std::io::Result<()> {
+        use std::io::{Read, Seek, SeekFrom};
         let Some(file) = &self.file else {
             return Ok(());
         };
         let mut bytes = Vec::new();
         for &(offset, m) in &self.blocks {
             bytes.resize(m * 8, 0);
-            read_exact_at(file, &mut bytes, offset + (k * m * 8) as u64)?;
+            // (through `&File`: the cursor moves, and `write` seeks to the end first)
+            let mut f = file;
+            f.seek(SeekFrom::Start(offset + (k * m * 8) as u64))?;
+            f.read_exact(&mut bytes)?;
             out.extend(
                 bytes
                     .chunks_exact(8)
@@ -648,38 +652,6 @@ impl Spill {
             );
         }
         Ok(())
-    }
-}
-
-/// `buf.len()` bytes of `file` from `offset`, without moving a shared cursor (the
-/// columns are read through `&self`).
-fn read_exact_at(file: &std::fs::File, buf: &mut [u8], offset: u64) -> std::io::Result<()> {
-    #[cfg(unix)]
-    {
-        std::os::unix::fs::FileExt::read_exact_at(file, buf, offset)
-    }
-    #[cfg(windows)]
-    {
-        let mut done = 0;
-        while done < buf.len() {
-            let n = std::os::windows::fs::FileExt::seek_read(
-                file,
-                &mut buf[done..],
-                offset + done as u64,
-            )?;
-            if n == 0 {
-                return Err(std::io::ErrorKind::UnexpectedEof.into());
-            }
-            done += n;
-        }
-        Ok(())
-    }
-    #[cfg(not(any(unix, windows)))]
-    {
-        use std::io::{Read, Seek, SeekFrom};
-        let mut f = file.try_clone()?;
-        f.seek(SeekFrom::Start(offset))?;
-        f.read_exact(buf)
     }
 }
 

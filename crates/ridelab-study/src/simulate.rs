@@ -101,8 +101,8 @@ fn diverged(scenario: &Scenario, spec: &ControllerSpec, e: ridelab_sim::Diverged
 /// The indicators of `spec` on a prepared simulator of `scenario` (no trace, no
 /// warnings' checks: what `robustness` needs). The same bits as [`run_with`]'s: from the
 /// fitness-only loop of one lane where it covers the loop
-/// ([`ridelab_sim::Simulator::indicator_lanes`]), else recorded as the run goes. A run that diverges is run again in the
-/// recording loop, for its error.
+/// ([`ridelab_sim::Simulator::indicator_lanes`]), else recorded as the run goes. A run
+/// that diverges is run again in the recording loop, for its error.
 pub fn indicators_with(
     scenario: &Scenario,
     sim: &ridelab_sim::Simulator,
