@@ -34,7 +34,7 @@ use ridelab_control::Real;
 use ridelab_model::{Channel, MimoOutputRow, MimoPlant, Signal};
 
 use crate::discrete::{step_matrices, Matrix, StepMatrices};
-use crate::excitation::{ExcitationStream, Input};
+use crate::excitation::{ExcitationPlan, ExcitationStream, Input};
 use crate::linalg::mv;
 use crate::SimError;
 
@@ -90,6 +90,10 @@ pub(crate) trait FilterForcing: Send + Sync + core::fmt::Debug {
         ts: f64,
         n: usize,
     ) -> Box<dyn FilterForcingStream + 's>;
+
+    /// Append `w_{z,k}` of the whole run of `plan` to `out` (the bits of
+    /// [`Self::stream`] on the plan's signals, at its sample time and samples).
+    fn planned(&self, plan: &ExcitationPlan, out: &mut Vec<[f64; 8]>);
 }
 
 /// A generator of a filter's forcing (see [`FilterForcing`]).
@@ -141,6 +145,15 @@ impl<const N: usize, const NM: usize> FilterForcing for Augmented<N, NM> {
             samples: vec![Vec::new(); inputs.len()],
             forcing: Vec::new(),
         })
+    }
+
+    fn planned(&self, plan: &ExcitationPlan, out: &mut Vec<[f64; 8]>) {
+        if plan.sample_time().to_bits() == self.ts.to_bits() {
+            plan.forcing((&self.a, &self.step), &self.channels, N, out);
+        } else {
+            let step = step_matrices(&self.a, plan.sample_time());
+            plan.forcing((&self.a, &step), &self.channels, N, out);
+        }
     }
 }
 

@@ -24,6 +24,7 @@
 
 use std::collections::HashMap;
 use std::hash::{BuildHasherDefault, Hasher};
+use std::sync::Arc;
 
 use ridelab_model::{Channel, Piece, Signal};
 
@@ -230,6 +231,8 @@ impl<'m, const N: usize> ChannelCache<'m, N> {
     /// `full` holds the full-step responses of the piece's harmonics, in their order
     /// (resolved once per span, [`Span`]); `None` looks them up (a partial interval's
     /// are computed afresh).
+    /// `note(coefficient, response)` is told each axpy of a full interval, in order (a
+    /// [`ExcitationPlan`]'s recording; else a no-op).
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     fn add_piece(
@@ -239,8 +242,8 @@ impl<'m, const N: usize> ChannelCache<'m, N> {
         k: usize,
         piece: &Piece<'_>,
         full: Option<&[HarmonicResponse<N>]>,
-        a: f64,
-        h: f64,
+        (a, h): (f64, f64),
+        note: &mut impl FnMut(f64, Response),
     ) -> f64 {
         // Local expansion around a: y(a + s) = q0 + q1·s + Σ [α cos ωs + β sin ωs],
         // so the input is e_val·q0 + e_rate·q1 + e_val·q1·s + Σ [...], and y(a) = q0 + Σα
@@ -255,6 +258,9 @@ impl<'m, const N: usize> ChannelCache<'m, N> {
             axpy(acc, q0, &p.j0v);
             axpy(acc, q1, &p.j0r);
             axpy(acc, q1, &p.j1v);
+            note(q0, Response::J0Value);
+            note(q1, Response::J0Rate);
+            note(q1, Response::J1Value);
         }
         let mut y = q0;
         if piece.harmonics.is_empty() {
@@ -269,14 +275,24 @@ impl<'m, const N: usize> ChannelCache<'m, N> {
             let beta = hm.sin * c - hm.cos * s;
             y += alpha;
             // y: α cos + β sin ;  ẏ: ω(β cos − α sin)
+            let fresh;
             let r = match full {
-                Some(r) => r[i],
-                None => harmonic_response(&mut self.harmonics, ctx, hm.omega, h),
+                Some(r) => &r[i],
+                None => {
+                    fresh = harmonic_response(&mut self.harmonics, ctx, hm.omega, h);
+                    &fresh
+                }
             };
+            let (cr, sr) = (hm.omega * beta, -hm.omega * alpha);
             axpy(acc, alpha, &r.cv);
-            axpy(acc, hm.omega * beta, &r.cr);
+            axpy(acc, cr, &r.cr);
             axpy(acc, beta, &r.sv);
-            axpy(acc, -hm.omega * alpha, &r.sr);
+            axpy(acc, sr, &r.sr);
+            let w = hm.omega.to_bits();
+            note(alpha, Response::CosValue(w));
+            note(cr, Response::CosRate(w));
+            note(beta, Response::SinValue(w));
+            note(sr, Response::SinRate(w));
         }
         y
     }
@@ -340,6 +356,8 @@ pub struct ExcitationStream<'s, const N: usize> {
     /// Whole intervals from their span (always, but in the tests that compare it with
     /// the general path, which looks the pieces up afresh).
     spans: bool,
+    /// The coefficients being recorded for an [`ExcitationPlan`] (`None`: not recording).
+    recording: Option<Recording>,
 }
 
 impl<'s, const N: usize> ExcitationStream<'s, N> {
@@ -373,6 +391,7 @@ impl<'s, const N: usize> ExcitationStream<'s, N> {
             next: None,
             span: None,
             spans: true,
+            recording: None,
         }
     }
 
@@ -491,19 +510,41 @@ impl<'s, const N: usize> ExcitationStream<'s, N> {
             self.span_at(mid);
             let span = self.span.as_ref().expect("set by span_at");
             let mut part = [0.0; N];
-            for (((piece, full), cache), out) in span
+            let rec = &mut self.recording;
+            for (c, (((piece, full), cache), out)) in span
                 .pieces
                 .iter()
                 .zip(&span.responses)
                 .zip(&mut self.caches)
                 .zip(samples.iter_mut())
+                .enumerate()
             {
-                out.push(cache.add_piece(&mut part, None, k, piece, Some(full), t0, ts));
+                let mut note = |coef, response| {
+                    if let Some(r) = rec.as_mut() {
+                        r.note(c, coef, response);
+                    }
+                };
+                out.push(cache.add_piece(
+                    &mut part,
+                    None,
+                    k,
+                    piece,
+                    Some(full),
+                    (t0, ts),
+                    &mut note,
+                ));
+            }
+            if let Some(r) = rec.as_mut() {
+                r.ends.push(r.coefficients.len() as u32);
             }
             // as the pieces' sum below: `0 + part`, which makes a −0 a +0
             let mut w = [0.0; N];
             axpy(&mut w, 1.0, &part);
             return w;
+        }
+        if let Some(r) = self.recording.as_mut() {
+            r.splits.push(k);
+            r.ends.push(r.coefficients.len() as u32);
         }
         let mut w = [0.0; N];
         for (j, seg) in cuts.windows(2).enumerate() {
@@ -523,7 +564,15 @@ impl<'s, const N: usize> ExcitationStream<'s, N> {
                 .zip(samples.iter_mut())
             {
                 let piece = input.signal.piece(mid);
-                let y = cache.add_piece(&mut part, part_m.as_ref(), k, &piece, None, a0, h);
+                let y = cache.add_piece(
+                    &mut part,
+                    part_m.as_ref(),
+                    k,
+                    &piece,
+                    None,
+                    (a0, h),
+                    &mut |_, _| {},
+                );
                 if j == 0 {
                     // y(t_k) on the piece that starts at (or within tol of) t_k
                     out.push(y);
@@ -536,6 +585,274 @@ impl<'s, const N: usize> ExcitationStream<'s, N> {
         }
         self.cuts = cuts;
         w
+    }
+}
+
+/// Which full-step response of an input a coefficient of a whole interval multiplies:
+/// `J0·e_val`, `J0·e_rate`, `J1·e_val`, or a harmonic's `Jc·e_val`, `Jc·e_rate`,
+/// `Js·e_val`, `Js·e_rate` (its `ω` (rad/s) by its bits).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Response {
+    J0Value,
+    J0Rate,
+    J1Value,
+    CosValue(u64),
+    CosRate(u64),
+    SinValue(u64),
+    SinRate(u64),
+}
+
+/// The coefficients of an [`ExcitationPlan`], as a generator records them.
+#[derive(Default)]
+struct Recording {
+    /// The responses noted, `(input, response)`, each once.
+    slots: Vec<(usize, Response)>,
+    coefficients: Vec<f64>,
+    /// `coefficients[j]` multiplies `slots[which[j]]`.
+    which: Vec<u16>,
+    /// The end in `coefficients` of interval `k`'s (`ends[k]`).
+    ends: Vec<u32>,
+    /// The intervals that a breakpoint splits, ascending.
+    splits: Vec<usize>,
+}
+
+impl Recording {
+    fn note(&mut self, input: usize, coefficient: f64, response: Response) {
+        let slot = (input, response);
+        let at = match self.slots.iter().position(|s| *s == slot) {
+            Some(at) => at,
+            None => {
+                self.slots.push(slot);
+                self.slots.len() - 1
+            }
+        };
+        self.coefficients.push(coefficient);
+        self.which
+            .push(u16::try_from(at).expect("fewer than 65536 responses"));
+    }
+}
+
+/// The plant-independent part of an excitation, for many plants on the same inputs (a
+/// robustness study's samples): the inputs' samples `y_c(t_k)` and, for every whole
+/// interval, the coefficients of the input responses whose sum is `w_k`,
+///
+/// ```text
+/// w_k = 0 + Σ_j c_{k,j}·r_j          (r_j: J0·e_val, J0·e_rate, J1·e_val, Jc·e_val, …)
+/// ```
+///
+/// in the order the generator adds them — so that a plant's forcing is that sum over its
+/// own responses `r_j` ([`Self::forcing`]): the bits of [`ExcitationStream`], without
+/// looking pieces up, advancing phases and finding breakpoints again for every plant.
+/// The few intervals that a breakpoint splits are integrated per plant as the generator
+/// does (their pieces' matrices depend on the plant).
+pub struct ExcitationPlan {
+    signals: Vec<Arc<dyn Signal + Send + Sync>>,
+    ts: f64,
+    n: usize,
+    samples: Vec<Vec<f64>>,
+    slots: Vec<(usize, Response)>,
+    coefficients: Vec<f64>,
+    which: Vec<u16>,
+    ends: Vec<u32>,
+    splits: Vec<usize>,
+}
+
+impl std::fmt::Debug for ExcitationPlan {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ExcitationPlan")
+            .field("inputs", &self.signals.len())
+            .field("ts", &self.ts)
+            .field("n", &self.n)
+            .field("coefficients", &self.coefficients.len())
+            .field("splits", &self.splits.len())
+            .finish_non_exhaustive()
+    }
+}
+
+impl ExcitationPlan {
+    /// The plan of `signals` sampled on `t_k = k·ts` (s), `k = 0 … n−1`; `None` when a
+    /// signal cannot be owned ([`Signal::to_owned_signal`]).
+    pub fn new(signals: &[&dyn Signal], ts: f64, n: usize) -> Option<Self> {
+        let signals: Vec<Arc<dyn Signal + Send + Sync>> = signals
+            .iter()
+            .map(|s| s.to_owned_signal().map(Arc::from))
+            .collect::<Option<_>>()?;
+        // The coefficients and samples do not depend on the plant: any plant records
+        // them (one state, the cheapest).
+        let a = [[-1.0]];
+        let inputs: Vec<Input<'_, 1>> = signals
+            .iter()
+            .map(|s| Input {
+                signal: s.as_ref(),
+                channel: Channel {
+                    value: [1.0],
+                    rate: [1.0],
+                },
+            })
+            .collect();
+        let mut g = ExcitationStream::new(&a, &inputs, ts, n);
+        g.recording = Some(Recording::default());
+        let mut samples: Vec<Vec<f64>> = inputs.iter().map(|_| Vec::with_capacity(n)).collect();
+        g.fill(
+            &mut samples,
+            &mut Vec::with_capacity(n.saturating_sub(1)),
+            n,
+        );
+        let r = g.recording.take().expect("set above");
+        drop(g);
+        drop(inputs);
+        Some(Self {
+            signals,
+            ts,
+            n,
+            samples,
+            slots: r.slots,
+            coefficients: r.coefficients,
+            which: r.which,
+            ends: r.ends,
+            splits: r.splits,
+        })
+    }
+
+    /// The sample time (s).
+    pub fn sample_time(&self) -> f64 {
+        self.ts
+    }
+
+    /// The number of samples `n`.
+    pub fn samples(&self) -> usize {
+        self.n
+    }
+
+    /// The signals, owned.
+    pub fn signals(&self) -> Vec<&dyn Signal> {
+        self.signals
+            .iter()
+            .map(|s| s.as_ref() as &dyn Signal)
+            .collect()
+    }
+
+    /// `y_c(t_k)` of input `c`, `k = 0 … n−1` (as [`Excitation::samples`]).
+    pub fn input_samples(&self, c: usize) -> &[f64] {
+        &self.samples[c]
+    }
+
+    /// Append to `out` the rows `row0 … row0 + R − 1` of the forcing `w_k`, `k = 0 …
+    /// n−2`, of the plant `ẋ = a·x + Σ_c (value_c·y_c + rate_c·ẏ_c)` with `full` =
+    /// [`step_matrices`]`(a, ts)`: the bits of [`ExcitationStream::with_step`] on the
+    /// plan's signals with these `channels` (rows are independent sums).
+    pub fn forcing<const N: usize, const R: usize>(
+        &self,
+        (a, full): (&Matrix<N>, &StepMatrices<N>),
+        channels: &[Channel<N>],
+        row0: usize,
+        out: &mut Vec<[f64; R]>,
+    ) {
+        assert_eq!(channels.len(), self.signals.len(), "one channel per input");
+        assert!(row0 + R <= N, "rows of the state");
+        let rows = |v: &[f64; N]| -> [f64; R] { core::array::from_fn(|i| v[row0 + i]) };
+        let poly: Vec<PolyResponse<N>> = channels
+            .iter()
+            .map(|c| PolyResponse::new(full, c))
+            .collect();
+        let mut harmonics: Vec<(u64, HarmonicMatrices<N>)> = Vec::new();
+        let responses: Vec<[f64; R]> = self
+            .slots
+            .iter()
+            .map(|&(c, r)| {
+                let mut harmonic = |w: u64| {
+                    let m = match harmonics.iter().find(|(b, _)| *b == w) {
+                        Some((_, m)) => *m,
+                        None => {
+                            let m = harmonic_matrices(a, f64::from_bits(w), self.ts);
+                            harmonics.push((w, m));
+                            m
+                        }
+                    };
+                    HarmonicResponse::new(&m, &channels[c])
+                };
+                rows(&match r {
+                    Response::J0Value => poly[c].j0v,
+                    Response::J0Rate => poly[c].j0r,
+                    Response::J1Value => poly[c].j1v,
+                    Response::CosValue(w) => harmonic(w).cv,
+                    Response::CosRate(w) => harmonic(w).cr,
+                    Response::SinValue(w) => harmonic(w).sv,
+                    Response::SinRate(w) => harmonic(w).sr,
+                })
+            })
+            .collect();
+        // the split intervals, by the generator itself (its general path keeps nothing
+        // from one interval to the next that changes a result)
+        let inputs: Vec<Input<'_, N>> = self
+            .signals
+            .iter()
+            .zip(channels)
+            .map(|(s, &channel)| Input {
+                signal: s.as_ref(),
+                channel,
+            })
+            .collect();
+        let mut general = (!self.splits.is_empty())
+            .then(|| ExcitationStream::with_step(a, full, &inputs, self.ts, self.n));
+        let mut scratch: Vec<Vec<f64>> = inputs.iter().map(|_| Vec::new()).collect();
+        let mut split = |k: usize| {
+            let g = general.as_mut().expect("made when an interval is split");
+            scratch.iter_mut().for_each(Vec::clear);
+            rows(&g.interval(k, &mut scratch))
+        };
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx2") {
+            // SAFETY: the processor supports AVX2, checked just above.
+            return unsafe { self.sums_avx2(&responses, &mut split, out) };
+        }
+        self.sums_portable(&responses, &mut split, out)
+    }
+
+    /// [`Self::sums_portable`] compiled for AVX2 (the same unfused operations, so the
+    /// same bits).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn sums_avx2<const R: usize>(
+        &self,
+        responses: &[[f64; R]],
+        split: &mut impl FnMut(usize) -> [f64; R],
+        out: &mut Vec<[f64; R]>,
+    ) {
+        self.sums_portable(responses, split, out)
+    }
+
+    /// `w_k = 0 + Σ_j c_{k,j}·r_j` of every whole interval, `split(k)` of the others,
+    /// appended to `out`.
+    #[inline(always)]
+    fn sums_portable<const R: usize>(
+        &self,
+        responses: &[[f64; R]],
+        split: &mut impl FnMut(usize) -> [f64; R],
+        out: &mut Vec<[f64; R]>,
+    ) {
+        let mut splits = self.splits.iter().peekable();
+        out.reserve(self.ends.len());
+        let mut start = 0;
+        for (k, &end) in self.ends.iter().enumerate() {
+            let end = end as usize;
+            if splits.next_if_eq(&&k).is_some() {
+                out.push(split(k));
+            } else {
+                let mut part = [0.0; R];
+                for (&c, &j) in self.coefficients[start..end]
+                    .iter()
+                    .zip(&self.which[start..end])
+                {
+                    axpy(&mut part, c, &responses[j as usize]);
+                }
+                // `0 + part`, as the generator (a −0 becomes a +0)
+                let mut w = [0.0; R];
+                axpy(&mut w, 1.0, &part);
+                out.push(w);
+            }
+            start = end;
+        }
     }
 }
 

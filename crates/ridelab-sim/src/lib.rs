@@ -38,7 +38,7 @@ mod simd;
 
 pub use augment::{FilterStage, LinearFilter};
 pub use chain::{CommandPath, CommandPathError, SemiActive, SemiActiveError};
-pub use excitation::{Excitation, Input};
+pub use excitation::{Excitation, ExcitationPlan, Input};
 pub use quarter_car::indicators::{
     ExtraSums, Fitness, FitnessSums, IndicatorLanes, IndicatorRecorder, Indicators,
 };

@@ -65,6 +65,9 @@ pub struct Study {
     keys: Vec<ParamKey>,
     dists: Vec<ridelab_stats::Distribution>,
     seed: u64,
+    /// The plan of the base scenario's road and disturbance, which every sample shares
+    /// (`None`: a half car, a drawn disturbance, or a run too long to precompute).
+    plan: Option<ridelab_sim::ExcitationPlan>,
 }
 
 impl Study {
@@ -107,12 +110,21 @@ impl Study {
         for s in &specs {
             scenario.check_controller(s)?;
         }
+        let shared = scenario.half_car().is_none()
+            && keys
+                .iter()
+                .all(|k| k.parts().0 == "vehicle" || k.parts().0 == "actuator");
         Ok(Self {
             base: scenario.clone(),
             specs,
             keys,
             dists,
             seed: seed.unwrap_or(u.seed()),
+            plan: if shared {
+                scenario.excitation_plan()
+            } else {
+                None
+            },
         })
     }
 
@@ -171,7 +183,7 @@ impl Study {
         }
         let sim = self
             .scenario_with(&values, &self.specs[0])?
-            .simulator_with(true)?;
+            .simulator_planned(true, self.plan.as_ref())?;
         let mut runs = Vec::with_capacity(self.specs.len());
         for spec in &self.specs {
             let s = self.scenario_with(&values, spec)?;

@@ -62,7 +62,7 @@ use ridelab_model::Channel;
 use crate::augment::{FilterForcing, FilterForcingStream, FilterStage, LinearFilter};
 use crate::chain::{CommandPath, PathLanes, SemiActive};
 use crate::discrete::Matrix;
-use crate::excitation::{ExcitationStream, Input};
+use crate::excitation::{ExcitationPlan, ExcitationStream, Input};
 use crate::sensors::{NoiseStream, SensorLanes, Sensors};
 use crate::simd::LaneArray;
 use crate::{
@@ -369,6 +369,33 @@ impl<'s, const N: usize> InputStream<'s, N> {
         if let Some(f) = &mut self.filter {
             f.fill(&mut out.filter, len);
         }
+        self.fill_noise(out, end);
+    }
+
+    /// The inputs of the whole run into `out`, cleared first, with the excitation's
+    /// (the samples, the plant's and the filter's forcing) from `plan` (made on this
+    /// stream's signals, at its `ts` and `n`): the same bits as [`Self::fill`].
+    fn fill_planned(
+        &mut self,
+        out: &mut Inputs<N>,
+        plan: &ExcitationPlan,
+        (stage, plant): (&Stage<N>, (&Matrix<N>, &discrete::StepMatrices<N>)),
+    ) {
+        assert_eq!(self.k, 0, "a plan gives the whole run");
+        out.clear();
+        for (c, samples) in out.samples.iter_mut().enumerate() {
+            samples.extend_from_slice(plan.input_samples(c));
+        }
+        plan.forcing(plant, &stage.channels, 0, &mut out.forcing);
+        if let Some(f) = &stage.filter_forcing {
+            f.planned(plan, &mut out.filter);
+        }
+        self.fill_noise(out, self.n);
+    }
+
+    /// The noises and the road's rate of the samples up to `end`.
+    fn fill_noise(&mut self, out: &mut Inputs<N>, end: usize) {
+        let len = end - self.k;
         self.noise.fill(&mut out.noise, len);
         if let Some(car) = &mut self.car_noise {
             car.fill(&mut out.car_noise, len);
@@ -579,7 +606,7 @@ impl<const N: usize> Stage<N> {
     fn prepare(
         &mut self,
         plant: &QuarterCarPlant,
-        signals: [&dyn Signal; 2],
+        (signals, plan): ([&dyn Signal; 2], Option<&ExcitationPlan>),
         (sensors, sensing): (&Sensors<4>, Option<&CarSensing>),
         ts: f64,
         (n, precompute): (usize, bool),
@@ -593,7 +620,14 @@ impl<const N: usize> Stage<N> {
                 inputs.filter.reserve_exact(n.saturating_sub(1));
             }
         }
-        InputStream::new(self, signals, sensors, sensing, ts, n).fill(&mut inputs, len);
+        let mut stream = InputStream::new(self, signals, sensors, sensing, ts, n);
+        match plan {
+            Some(plan) if precompute => {
+                stream.fill_planned(&mut inputs, plan, (self, (&self.a, &self.step)))
+            }
+            _ => stream.fill(&mut inputs, len),
+        }
+        drop(stream);
         self.x0 = plant.rest_state(inputs.samples[ROAD][0]);
         if precompute {
             self.whole = OnceLock::from(inputs);
@@ -645,6 +679,18 @@ impl Simulator {
         n: usize,
         config: &LoopConfig,
     ) -> Result<Self, SimError> {
+        Self::set_up(car, ([road, disturbance], None), sample_time, n, config)
+    }
+
+    /// [`Self::with_signals`], the excitation from `plan` if there is one (made on
+    /// `signals` at `sample_time` for `n` samples: [`Self::with_plan`]).
+    fn set_up(
+        car: QuarterCar,
+        (signals, plan): ([&dyn Signal; 2], Option<&ExcitationPlan>),
+        sample_time: f64,
+        n: usize,
+        config: &LoopConfig,
+    ) -> Result<Self, SimError> {
         if !(sample_time.is_finite() && sample_time > 0.0) {
             return Err(SimError::SampleTime(sample_time));
         }
@@ -668,7 +714,7 @@ impl Simulator {
         let block = (n > STREAM_THRESHOLD).then_some(STREAM_BLOCK);
         Ok(Self::assemble(
             plant,
-            [road, disturbance],
+            (signals, plan),
             sample_time,
             n,
             config,
@@ -676,12 +722,44 @@ impl Simulator {
         ))
     }
 
+    /// The [`ExcitationPlan`] of `road` and `disturbance` sampled every `sample_time` (s)
+    /// for `n` samples, for [`Self::with_plan`]; `None` where a plan would not be used (a
+    /// run of more than 2¹⁶ samples, whose inputs are generated during each run) or
+    /// cannot be made (a signal that cannot be owned).
+    pub fn plan(
+        road: &dyn Signal,
+        disturbance: &dyn Signal,
+        sample_time: f64,
+        n: usize,
+    ) -> Option<ExcitationPlan> {
+        if n > STREAM_THRESHOLD || n == 0 || !(sample_time.is_finite() && sample_time > 0.0) {
+            return None;
+        }
+        ExcitationPlan::new(&[road, disturbance], sample_time, n)
+    }
+
+    /// [`Self::with_signals`] on the road and disturbance of `plan` (in that order), at
+    /// its sample time and for its samples: the same simulator, its excitation summed
+    /// from the plan's coefficients instead of generated afresh (for many plants on the
+    /// same inputs: [`ExcitationPlan`]). A plan of more than the samples that are
+    /// precomputed (2¹⁶) is not used: the inputs are then generated during each run.
+    pub fn with_plan(
+        car: QuarterCar,
+        plan: &ExcitationPlan,
+        config: &LoopConfig,
+    ) -> Result<Self, SimError> {
+        let [road, disturbance] = <[&dyn Signal; 2]>::try_from(plan.signals())
+            .map_err(|_| SimError::Actuator("a quarter car's plan has two inputs".into()))?;
+        let (ts, n) = (plan.sample_time(), plan.samples());
+        Self::set_up(car, ([road, disturbance], Some(plan)), ts, n, config)
+    }
+
     /// [`Self::with_signals`] of a valid setup, the inputs precomputed (`block` `None`) or
     /// generated block by block in blocks of `block` samples during each run (when the
     /// signals can be owned, [`Signal::to_owned_signal`]; else precomputed).
     pub(crate) fn assemble(
         plant: QuarterCarPlant,
-        signals: [&dyn Signal; 2],
+        (signals, plan): ([&dyn Signal; 2], Option<&ExcitationPlan>),
         sample_time: f64,
         n: usize,
         config: &LoopConfig,
@@ -700,12 +778,12 @@ impl Simulator {
         let kernel = match plant.states() {
             4 => {
                 let mut s = Stage::<4>::new(&plant, comfort, sample_time);
-                s.prepare(&plant, signals, setup, sample_time, count);
+                s.prepare(&plant, (signals, plan), setup, sample_time, count);
                 Kernel::Four(s)
             }
             _ => {
                 let mut s = Stage::<5>::new(&plant, comfort, sample_time);
-                s.prepare(&plant, signals, setup, sample_time, count);
+                s.prepare(&plant, (signals, plan), setup, sample_time, count);
                 Kernel::Five(s)
             }
         };

@@ -48,7 +48,7 @@ fn simulator(
     block: Option<usize>,
 ) -> Simulator {
     let plant = QuarterCarPlant::new(car(), config.actuator).unwrap();
-    let sim = Simulator::assemble(plant, [road, dist], TS, n, config, block);
+    let sim = Simulator::assemble(plant, ([road, dist], None), TS, n, config, block);
     assert_eq!(sim.stream.is_some(), block.is_some(), "the mode asked for");
     sim
 }
@@ -408,4 +408,57 @@ fn long_runs_generate_their_inputs_in_blocks_through_the_public_constructor() {
     assert_eq!(x.0.len(), n);
     assert!(bits(&x.0) == bits(&y.0), "streamed and precomputed differ");
     assert!(!whole_is_set(&long));
+}
+
+/// A simulator built on an [`ExcitationPlan`] has bit for bit the inputs of one that
+/// generates them: the samples, the plant's forcing and the comfort filter's, on roads
+/// whose breakpoints split intervals (a table's knots off the samples), lie on samples (the paper's bump) or do not exist (a sine, an ISO road of many
+/// harmonics, re-anchored every 64 intervals); for the plant of 4 and of 5 states, with
+/// and without the filter, and one plan for plants of several parameters.
+#[test]
+fn a_plan_gives_the_generators_bits() {
+    use crate::excitation::ExcitationPlan;
+    let roads: [(&str, &dyn Signal); 4] = [
+        ("bump", &Road::Bump(Bump::paper())),
+        ("table", &table_road()),
+        ("sine", &Road::sine(0.01, 7.0).unwrap()),
+        ("iso", &iso_road()),
+    ];
+    let configs = [
+        LoopConfig::default(),
+        LoopConfig {
+            comfort: Some(LinearFilter::iso2631_wk()),
+            ..LoopConfig::default()
+        },
+        LoopConfig {
+            actuator: lag(),
+            comfort: Some(LinearFilter::iso2631_wk()),
+            sensors: noisy(),
+            ..LoopConfig::default()
+        },
+    ];
+    let n = 1501;
+    let inputs = |sim: &Simulator| match &sim.kernel {
+        Kernel::Four(s) => format!("{:?}", s.whole.get().expect("precomputed")),
+        Kernel::Five(s) => format!("{:?}", s.whole.get().expect("precomputed")),
+    };
+    for (what, road) in roads {
+        let dist = Disturbance::paper();
+        let plan = ExcitationPlan::new(&[road, &dist], TS, n).expect("owned signals");
+        for (c, config) in configs.iter().enumerate() {
+            for scale in [1.0, 0.8, 1.25] {
+                let mut p = QuarterCarParams::PAPER;
+                p.sprung_mass *= scale;
+                p.suspension_stiffness /= scale;
+                let car = QuarterCar::new(p).unwrap();
+                let want = Simulator::with_signals(car, road, &dist, TS, n, config).unwrap();
+                let got = Simulator::with_plan(car, &plan, config).unwrap();
+                assert!(
+                    inputs(&got) == inputs(&want),
+                    "{what}, config {c}, scale {scale}"
+                );
+                assert_eq!(got.road(), want.road());
+            }
+        }
+    }
 }

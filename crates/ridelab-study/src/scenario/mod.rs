@@ -686,15 +686,36 @@ impl Scenario {
     ///
     /// The one place that builds a [`Simulator`].
     pub fn simulator_with(&self, comfort: bool) -> Result<Simulator, InputError> {
+        self.simulator_planned(comfort, None)
+    }
+
+    /// The plan of this scenario's road and disturbance for many vehicles
+    /// ([`Simulator::plan`]; `None` where it would not be used).
+    pub fn excitation_plan(&self) -> Option<ridelab_sim::ExcitationPlan> {
+        let n = ridelab_sim::sample_count(self.duration, self.sample_time).ok()?;
+        Simulator::plan(self.road(), &self.disturbance, self.sample_time, n)
+    }
+
+    /// [`Self::simulator_with`], its excitation from `plan` when given: the plan of this
+    /// scenario's road, disturbance and sampling ([`Self::excitation_plan`], of a
+    /// scenario that differs from this one at most in its vehicle and actuator).
+    pub fn simulator_planned(
+        &self,
+        comfort: bool,
+        plan: Option<&ridelab_sim::ExcitationPlan>,
+    ) -> Result<Simulator, InputError> {
         let config = self.loop_config(comfort)?;
-        Simulator::build(
-            self.car(),
-            self.road(),
-            &self.disturbance,
-            self.sample_time,
-            self.duration,
-            &config,
-        )
+        match plan {
+            Some(plan) => Simulator::with_plan(self.car(), plan, &config),
+            None => Simulator::build(
+                self.car(),
+                self.road(),
+                &self.disturbance,
+                self.sample_time,
+                self.duration,
+                &config,
+            ),
+        }
         .map_err(|e| InputError(format!("{}: [simulation]: {e}", self.file_name())))
     }
 
