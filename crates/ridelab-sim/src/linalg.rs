@@ -43,40 +43,16 @@ impl Mat {
 
     /// `self · other`.
     pub fn mul(&self, other: &Mat) -> Mat {
-        #[cfg(target_arch = "x86_64")]
-        if std::is_x86_feature_detected!("avx2") {
-            // SAFETY: the processor supports AVX2, checked just above.
-            return unsafe { self.mul_avx2(other) };
-        }
-        self.mul_portable(other)
+        self.mul_ranged(other, &other.row_ranges())
     }
 
-    /// [`Self::mul_portable`] compiled for AVX2 (four columns a register; the same
-    /// unfused operations, so the same bits).
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
-    fn mul_avx2(&self, other: &Mat) -> Mat {
-        self.mul_portable(other)
-    }
-
-    #[inline(always)]
-    fn mul_portable(&self, other: &Mat) -> Mat {
+    /// Per row, the columns from its first to past its last nonzero (`(0, 0)`: none).
+    fn row_ranges(&self) -> Vec<(usize, usize)> {
         let n = self.n;
-        assert_eq!(n, other.n);
-        let mut c = Mat::zeros(n);
         if n == 0 {
-            return c;
+            return Vec::new();
         }
-        // Row i of c += a_ik · row k of other, for k ascending: each entry is summed in
-        // the order k = 0, 1, … (the order of a dot product). Rows are slices, so that
-        // the inner loop has no bounds checks and is vectorised across j; and only the
-        // columns from a row's first to its last nonzero are added — the exponentials'
-        // block matrices are mostly zeros. Leaving out `a_ik · 0` changes no entry: a
-        // sum that starts at +0 never becomes −0, and adding ±0 leaves it as it is (for a
-        // finite `a_ik`; an infinite one, in a product that has overflowed already,
-        // would have made NaN of an entry this leaves as it is).
-        let ranges: Vec<(usize, usize)> = other
-            .a
+        self.a
             .chunks_exact(n)
             .map(|row| match row.iter().position(|v| *v != 0.0) {
                 Some(first) => (
@@ -85,9 +61,47 @@ impl Mat {
                 ),
                 None => (0, 0),
             })
-            .collect();
+            .collect()
+    }
+
+    /// `self · other`, given `other`'s [`Self::row_ranges`] (for the exponential's
+    /// series, which multiplies by one matrix twenty times).
+    fn mul_ranged(&self, other: &Mat, ranges: &[(usize, usize)]) -> Mat {
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx2") {
+            // SAFETY: the processor supports AVX2, checked just above.
+            return unsafe { self.mul_avx2(other, ranges) };
+        }
+        self.mul_portable(other, ranges)
+    }
+
+    /// [`Self::mul_portable`] compiled for AVX2 (four columns a register; the same
+    /// unfused operations, so the same bits).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn mul_avx2(&self, other: &Mat, ranges: &[(usize, usize)]) -> Mat {
+        self.mul_portable(other, ranges)
+    }
+
+    #[inline(always)]
+    fn mul_portable(&self, other: &Mat, ranges: &[(usize, usize)]) -> Mat {
+        let n = self.n;
+        assert_eq!(n, other.n);
+        let mut c = Mat::zeros(n);
+        if n == 0 {
+            return c;
+        }
+        assert_eq!(ranges.len(), n, "one range per row of `other`");
+        // Row i of c += a_ik · row k of other, for k ascending: each entry is summed in
+        // the order k = 0, 1, … (the order of a dot product). Rows are slices, so that
+        // the inner loop has no bounds checks and is vectorised across j; and only the
+        // columns from a row's first to its last nonzero are added — the exponentials'
+        // block matrices are mostly zeros. Leaving out `a_ik · 0` changes no entry: a
+        // sum that starts at +0 never becomes −0, and adding ±0 leaves it as it is (for a
+        // finite `a_ik`; an infinite one, in a product that has overflowed already,
+        // would have made NaN of an entry this leaves as it is).
         for (crow, arow) in c.a.chunks_exact_mut(n).zip(self.a.chunks_exact(n)) {
-            for ((&aik, brow), &(j0, j1)) in arow.iter().zip(other.a.chunks_exact(n)).zip(&ranges) {
+            for ((&aik, brow), &(j0, j1)) in arow.iter().zip(other.a.chunks_exact(n)).zip(ranges) {
                 if aik != 0.0 {
                     for (cij, &bkj) in crow[j0..j1].iter_mut().zip(&brow[j0..j1]) {
                         *cij += aik * bkj;
@@ -142,9 +156,10 @@ impl Mat {
         // Taylor: E = I + M + M²/2! + … + M^20/20!, Horner-free accumulation
         let mut e = Mat::identity(self.n);
         let mut term = Mat::identity(self.n);
+        let ranges = m.row_ranges();
         for k in 1..=20 {
             // `term·m` scaled in place (the products of `scaled`, without a copy)
-            term = term.mul(&m);
+            term = term.mul_ranged(&m, &ranges);
             let s = 1.0 / k as f64;
             term.a.iter_mut().for_each(|v| *v *= s);
             for (ei, ti) in e.a.iter_mut().zip(&term.a) {
