@@ -162,8 +162,26 @@ impl QuarterCar {
             + core::ops::Mul<Output = T>,
     {
         let p = &self.p;
-        T::from(p.suspension_damping) * (x[1] - x[3])
-            + T::from(p.suspension_stiffness) * (x[0] - x[2])
+        Self::suspension_force_given(
+            (
+                T::from(p.suspension_damping),
+                T::from(p.suspension_stiffness),
+            ),
+            x,
+        )
+    }
+
+    /// [`Self::suspension_force_of`] given `(bs, ks)` in the number type (one vector of
+    /// several cars' coefficients, say): the one formula of the suspension force.
+    #[inline(always)]
+    pub fn suspension_force_given<T>((bs, ks): (T, T), x: [T; 4]) -> T
+    where
+        T: Copy
+            + core::ops::Add<Output = T>
+            + core::ops::Sub<Output = T>
+            + core::ops::Mul<Output = T>,
+    {
+        bs * (x[1] - x[3]) + ks * (x[0] - x[2])
     }
 
     /// `ÿs = (−suspension + f + d)·(1/ms)` (m/s²) from the suspension force (N), the

@@ -301,20 +301,68 @@ impl<const N: usize, const M: usize> FilterStage<N, M> {
         x: &[V; N],
         u: &[V; M],
     ) -> [V; 8] {
-        let mut next = [V::splat(0.0); 8];
-        for i in 0..8 {
-            let mut s = V::splat(wz[i]);
-            for j in 0..M {
-                s = s + V::splat(self.gamma[j][i]) * u[j];
-            }
-            for j in 0..8 {
-                s = s + V::splat(self.phi_zz[i][j]) * z[j];
-            }
-            for j in 0..N {
-                s = s + V::splat(self.phi_zx[i][j]) * x[j];
-            }
-            next[i] = s;
-        }
-        next
+        filter_step(
+            (
+                |i| V::splat(wz[i]),
+                |j, i| V::splat(self.gamma[j][i]),
+                |i, j| V::splat(self.phi_zz[i][j]),
+                |i, j| V::splat(self.phi_zx[i][j]),
+            ),
+            z,
+            x,
+            u,
+        )
     }
+
+    /// `Φ_zz`, `Φ_zx` and `Γ_z` on vectors: lane `l` of each entry that of `stages[l]`'s.
+    pub(crate) fn lanes<V: crate::simd::Vector>(stages: &[&Self]) -> FilterLanes<V, N, M> {
+        let lanes = |f: &dyn Fn(&Self) -> f64| {
+            let mut a = [0.0; 16];
+            for (l, s) in stages.iter().enumerate() {
+                a[l] = f(s);
+            }
+            V::load(&a[..])
+        };
+        (
+            core::array::from_fn(|i| core::array::from_fn(|j| lanes(&|s| s.phi_zz[i][j]))),
+            core::array::from_fn(|i| core::array::from_fn(|j| lanes(&|s| s.phi_zx[i][j]))),
+            core::array::from_fn(|m| core::array::from_fn(|i| lanes(&|s| s.gamma[m][i]))),
+        )
+    }
+}
+
+/// A filter's `Φ_zz`, `Φ_zx` and `Γ_z` on vectors ([`FilterStage::lanes`]).
+pub(crate) type FilterLanes<V, const N: usize, const M: usize> =
+    ([[V; 8]; 8], [[V; N]; 8], [[V; 8]; M]);
+
+/// `z_{k+1} = w_{z,k} + Σ_m Γ_{z,m}·ū_m + Φ_zz·z_k + Φ_zx·x_k`, each row summed in that
+/// order (unfused), with the coefficients `(w_z(i), Γ_z(m, i), Φ_zz(i, j), Φ_zx(i, j))`
+/// given as vectors: the one formula of the filter's update.
+#[inline(always)]
+pub(crate) fn filter_step<V: Real, const N: usize, const M: usize>(
+    (wz, gamma, phi_zz, phi_zx): (
+        impl Fn(usize) -> V,
+        impl Fn(usize, usize) -> V,
+        impl Fn(usize, usize) -> V,
+        impl Fn(usize, usize) -> V,
+    ),
+    z: &[V; 8],
+    x: &[V; N],
+    u: &[V; M],
+) -> [V; 8] {
+    let mut next = [V::splat(0.0); 8];
+    for i in 0..8 {
+        let mut s = wz(i);
+        for j in 0..M {
+            s = s + gamma(j, i) * u[j];
+        }
+        for j in 0..8 {
+            s = s + phi_zz(i, j) * z[j];
+        }
+        for j in 0..N {
+            s = s + phi_zx(i, j) * x[j];
+        }
+        next[i] = s;
+    }
+    next
 }

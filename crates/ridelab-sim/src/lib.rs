@@ -135,11 +135,11 @@ pub fn sample_count(duration: f64, sample_time: f64) -> Result<usize, SimError> 
 pub(crate) fn step_row<V: ridelab_control::Real, const N: usize, const M: usize>(
     phi: &[V; N],
     gamma: &[V; M],
-    w: f64,
+    w: V,
     x: &[V; N],
     u: &[V; M],
 ) -> V {
-    let mut s = phi[0].mul_add(x[0], V::splat(w));
+    let mut s = phi[0].mul_add(x[0], w);
     for j in 1..N {
         s = phi[j].mul_add(x[j], s);
     }

@@ -703,7 +703,8 @@ impl<const N: usize, const M: usize, const P: usize> MimoSimulator<N, M, P> {
                 // it runs outside the caller's instruction set)
                 let mut next = [V::splat(0.0); N];
                 for i in 0..N {
-                    next[i] = crate::step_row(&phi[i], &gamma[i], forcing[i], &x[g], &u[g]);
+                    next[i] =
+                        crate::step_row(&phi[i], &gamma[i], V::splat(forcing[i]), &x[g], &u[g]);
                 }
                 // a state out of the physical range (or NaN) ends its lane at k + 1
                 let flags = crate::norm2(&next).flag_unless_at_most(lim2, V::splat(0.0));

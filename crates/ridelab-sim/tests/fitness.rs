@@ -389,3 +389,67 @@ fn skyhook_and_lqr_lanes() {
     });
     check(&s, &car, &LqrLanes::new(&lqr), &lqr, "lqr 8");
 }
+
+/// Lanes on plants of their own (`Simulator::indicator_plants`, robustness's batches)
+/// give each lane bit for bit the indicators of its plant run alone
+/// (`indicator_lanes` with one lane): on the ideal loop (4 states) and every realistic
+/// loop (5 states with the lag; the comfort filter's own Φ_zz, Φ_zx, Γ_z per plant),
+/// with 16 lanes (two AVX-512 vectors, four AVX2), 8 and 3 (scalar lanes), each plant's
+/// masses, stiffnesses and damping drawn apart, sharing one `ExcitationPlan`; and
+/// simulators that differ in more than their plant are declined.
+#[test]
+fn lanes_on_plants_of_their_own_are_each_plant_alone() {
+    let road = Road::Bump(Bump::paper());
+    let dist = Disturbance::paper();
+    let (ts, duration) = (1e-3, 2.0);
+    let n = ridelab_sim::sample_count(duration, ts).unwrap();
+    let plan = Simulator::plan(&road, &dist, ts, n).unwrap();
+    let car = |l: usize| {
+        let f = l as f64 / 16.0;
+        let mut p = QuarterCarParams::PAPER;
+        p.sprung_mass *= 0.8 + 0.4 * f;
+        p.unsprung_mass *= 1.1 - 0.2 * f;
+        p.suspension_stiffness *= 1.1 - 0.2 * f;
+        p.suspension_damping *= 0.7 + 0.6 * f;
+        p.tire_stiffness *= 0.9 + 0.2 * f;
+        QuarterCar::new(p).unwrap()
+    };
+    fn run<const L: usize>(sims: &[Simulator], what: &str) {
+        let laws = super_twisting::<L>();
+        let refs: [&Simulator; L] = std::array::from_fn(|l| &sims[l]);
+        let bank = SuperTwistingLanes::new(&laws).unwrap();
+        let got = Simulator::indicator_plants(&refs, &bank, &mut FitnessBuffers::default())
+            .expect("a loop the fitness-only loop covers");
+        for l in 0..L {
+            let one = SuperTwistingLanes::new(&[laws[l]]).unwrap();
+            let [want] = sims[l]
+                .indicator_lanes(&one, &mut FitnessBuffers::default())
+                .unwrap();
+            let want = want.expect("a stable plant");
+            let got = got[l].expect("a stable plant");
+            assert_eq!(
+                format!("{got:?}"),
+                format!("{want:?}"),
+                "{what}, {L} lanes: lane {l}"
+            );
+        }
+    }
+    let mut loops = vec![("ideal", LoopConfig::default())];
+    loops.extend(realistic_loops());
+    for (what, config) in loops {
+        let sims: Vec<Simulator> = (0..16)
+            .map(|l| Simulator::with_plan(car(l), &plan, &config).unwrap())
+            .collect();
+        run::<16>(&sims, what);
+        run::<8>(&sims[3..], what);
+        run::<3>(&sims[5..], what);
+    }
+    // another road is declined
+    let config = quanser_rig(true);
+    let a = Simulator::with_plan(car(0), &plan, &config).unwrap();
+    let other = Road::Bump(Bump::new(0.01, 0.5, 0.25).unwrap());
+    let b = Simulator::build(car(1), &other, &dist, ts, duration, &config).unwrap();
+    let bank = SuperTwistingLanes::new(&super_twisting::<2>()).unwrap();
+    let got = Simulator::indicator_plants(&[&a, &b], &bank, &mut FitnessBuffers::default());
+    assert!(got.is_none(), "two roads in one bank");
+}

@@ -60,7 +60,12 @@ impl<'a> Counter<'a> {
 
     /// One more item finished (callable from any thread).
     pub fn tick(&self) {
-        let done = self.done.fetch_add(1, Ordering::SeqCst) + 1;
+        self.tick_by(1);
+    }
+
+    /// `k` more items finished (callable from any thread).
+    pub fn tick_by(&self, k: usize) {
+        let done = self.done.fetch_add(k, Ordering::SeqCst) + k;
         self.progress.items(&self.label, done, self.total);
     }
 }
@@ -82,6 +87,17 @@ pub fn parallel_map<T: Send>(
     counter: &Counter,
     f: impl Fn(usize) -> T + Sync,
 ) -> Vec<T> {
+    parallel_map_weighted(n, threads, (counter, |_| 1), f)
+}
+
+/// [`parallel_map`] whose item `i` counts as `weight(i)` of the counter's items (a
+/// batch of several samples).
+pub fn parallel_map_weighted<T: Send>(
+    n: usize,
+    threads: usize,
+    (counter, weight): (&Counter, impl Fn(usize) -> usize + Sync),
+    f: impl Fn(usize) -> T + Sync,
+) -> Vec<T> {
     let next = AtomicUsize::new(0);
     let threads = at_most_cores(threads).min(n.max(1));
     let mut parts: Vec<Vec<(usize, T)>> = std::thread::scope(|s| {
@@ -96,7 +112,7 @@ pub fn parallel_map<T: Send>(
                                 break;
                             }
                             out.push((i, f(i)));
-                            counter.tick();
+                            counter.tick_by(weight(i));
                         }
                         out
                     })

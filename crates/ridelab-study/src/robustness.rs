@@ -44,6 +44,10 @@ use crate::tune::Evaluated;
 use crate::units::{self, Units};
 use crate::{simulate, Scenario};
 
+/// The samples whose plants run side by side in one bank's lanes (a quarter car's
+/// fitness-only loop on plants of their own: [`Study::run`]).
+pub const BATCH: usize = 8;
+
 /// The indicators drawn in `robustness.svg`.
 pub const HEADLINE: [&str; 6] = ["rci", "aw_rms", "rhi", "cei", "ci", "max_suspension_travel"];
 
@@ -65,9 +69,12 @@ pub struct Study {
     keys: Vec<ParamKey>,
     dists: Vec<ridelab_stats::Distribution>,
     seed: u64,
-    /// The plan of the base scenario's road and disturbance, which every sample shares
-    /// (`None`: a half car, a drawn disturbance, or a run too long to precompute).
-    plan: Option<ridelab_sim::ExcitationPlan>,
+    /// Whether every sample has the base scenario's road, disturbance and sampling (a
+    /// quarter car whose drawn parameters are all its vehicle's or actuator's).
+    shared_inputs: bool,
+    /// Their plan, which every sample shares, made when the first sample is run (`None`:
+    /// not shared, or a run too long to precompute).
+    plan: std::sync::OnceLock<Option<ridelab_sim::ExcitationPlan>>,
 }
 
 impl Study {
@@ -110,7 +117,7 @@ impl Study {
         for s in &specs {
             scenario.check_controller(s)?;
         }
-        let shared = scenario.half_car().is_none()
+        let shared_inputs = scenario.half_car().is_none()
             && keys
                 .iter()
                 .all(|k| k.parts().0 == "vehicle" || k.parts().0 == "actuator");
@@ -120,11 +127,8 @@ impl Study {
             keys,
             dists,
             seed: seed.unwrap_or(u.seed()),
-            plan: if shared {
-                scenario.excitation_plan()
-            } else {
-                None
-            },
+            shared_inputs,
+            plan: std::sync::OnceLock::new(),
         })
     }
 
@@ -175,6 +179,17 @@ impl Study {
         Ok(s)
     }
 
+    /// The plan of the inputs that every sample shares, if they do.
+    fn plan(&self) -> Option<&ridelab_sim::ExcitationPlan> {
+        self.plan
+            .get_or_init(|| {
+                self.shared_inputs
+                    .then(|| self.base.excitation_plan())
+                    .flatten()
+            })
+            .as_ref()
+    }
+
     /// Run every controller on sample `i` (one simulator: the plant is the same).
     pub fn run_sample(&self, i: usize) -> anyhow::Result<SampleResult> {
         let values = self.draw(i)?;
@@ -183,7 +198,7 @@ impl Study {
         }
         let sim = self
             .scenario_with(&values, &self.specs[0])?
-            .simulator_planned(true, self.plan.as_ref())?;
+            .simulator_planned(true, self.plan())?;
         let mut runs = Vec::with_capacity(self.specs.len());
         for spec in &self.specs {
             let s = self.scenario_with(&values, spec)?;
@@ -226,19 +241,89 @@ impl Study {
         })
     }
 
-    /// Samples `range` on `threads` threads, in index order.
+    /// Samples `range` on `threads` threads, in index order: in batches of [`BATCH`]
+    /// consecutive samples, whose plants a quarter car's fitness-only loop runs side by
+    /// side, one per lane ([`simulate::packed_on_plants`]: each sample's result bit for
+    /// bit that of [`Self::run_sample`]).
     pub fn run(
         &self,
         range: Range<usize>,
         threads: usize,
         counter: &Counter,
     ) -> anyhow::Result<Vec<SampleResult>> {
-        let start = range.start;
-        progress::parallel_map(range.len(), threads, counter, |j| {
-            self.run_sample(start + j)
-        })
-        .into_iter()
-        .collect()
+        let batch = |b: usize| {
+            let lo = range.start + b * BATCH;
+            lo..(lo + BATCH).min(range.end)
+        };
+        let batches = range.len().div_ceil(BATCH);
+        let weight = |b: usize| batch(b).len();
+        let mut out = Vec::with_capacity(range.len());
+        for r in progress::parallel_map_weighted(batches, threads, (counter, weight), |b| {
+            self.run_batch(batch(b))
+        }) {
+            out.extend(r?);
+        }
+        Ok(out)
+    }
+
+    /// Samples `range` (at most [`BATCH`]): a whole batch of a quarter car whose inputs
+    /// every sample shares, each controller's laws in the lanes of one bank on the
+    /// batch's plants; any other, and any lane that is not run so (its loop diverged,
+    /// or it is not one the fitness-only loop covers), sample by sample.
+    fn run_batch(&self, range: Range<usize>) -> anyhow::Result<Vec<SampleResult>> {
+        if range.len() != BATCH || self.plan().is_none() {
+            return range.map(|i| self.run_sample(i)).collect();
+        }
+        let values: Vec<Vec<f64>> = range
+            .clone()
+            .map(|i| self.draw(i))
+            .collect::<Result<_, _>>()?;
+        let mut sims = Vec::with_capacity(BATCH);
+        for v in &values {
+            sims.push(
+                self.scenario_with(v, &self.specs[0])?
+                    .simulator_planned(true, self.plan())?,
+            );
+        }
+        let sim_refs: [&ridelab_sim::Simulator; BATCH] = core::array::from_fn(|l| &sims[l]);
+        let mut runs: Vec<Vec<Option<Evaluated>>> = (0..BATCH)
+            .map(|_| Vec::with_capacity(self.specs.len()))
+            .collect();
+        for spec in &self.specs {
+            let scenarios = values
+                .iter()
+                .map(|v| self.scenario_with(v, spec))
+                .collect::<Result<Vec<_>, _>>()?;
+            let refs: [&Scenario; BATCH] = core::array::from_fn(|l| &scenarios[l]);
+            let packed = if spec.check().is_ok() {
+                simulate::packed_on_plants(&refs, &sim_refs, spec)
+            } else {
+                None
+            };
+            for (l, (i, s)) in range.clone().zip(&scenarios).enumerate() {
+                let run = match packed.as_ref().and_then(|p| p[l]) {
+                    Some(ind) => Ok(ind),
+                    None => simulate::indicators_with(s, &sims[l], spec),
+                };
+                runs[l].push(match run {
+                    Ok(ind) => Some(Evaluated::Quarter(ind)),
+                    Err(e) if simulate::is_input_error(&e) => {
+                        return Err(e.context(format!("sample {i}")))
+                    }
+                    Err(_) => None,
+                });
+            }
+        }
+        Ok(values
+            .into_iter()
+            .zip(runs)
+            .zip(range)
+            .map(|((values, runs), index)| SampleResult {
+                index,
+                values,
+                runs,
+            })
+            .collect())
     }
 
     /// [`Self::run`] handing the results to `sink` in index order, `chunk` samples at a
@@ -874,6 +959,45 @@ seed = 5
 sprung_mass = { uniform = [2.0, 3.0] }
 tire_stiffness = { normal = [2500.0, 100.0] }
 "#;
+
+    /// Samples run in batches, their plants side by side in one bank's lanes, give each
+    /// sample bit for bit what it gives alone (`run_sample`): on the ideal loop and the
+    /// Quanser rig's (lag, delay, encoders, the comfort filter), with every packed kind
+    /// and the passive car, whole batches and a partial one; and a study that draws the
+    /// disturbance (no shared inputs) the same.
+    #[test]
+    fn batches_give_each_samples_own_result() {
+        let rig = "[actuator]\nkind = \"first_order\"\ntime_constant = 0.005\n\
+                   force_limit = 39.0\ndelay_samples = 1\n\
+                   [sensors]\nquantization = [0.00094, 0.0, 0.00094, 0.0]\n\
+                   velocity = \"difference\"\n";
+        let drawn = "[uncertainty.disturbance]\namplitude = { uniform = [0.5, 1.5] }\n";
+        let kinds = [
+            ControllerKind::Hosmc,
+            ControllerKind::Smc,
+            ControllerKind::Skyhook,
+            ControllerKind::Lqr,
+            ControllerKind::Passive,
+        ];
+        for (what, extra) in [("ideal", ""), ("rig", rig), ("drawn disturbance", drawn)] {
+            let text = format!("{SCENARIO}{extra}");
+            let s = Scenario::parse_with(&text, "u.toml", None, &[]).unwrap();
+            let study = Study::new(&s, &kinds, None).unwrap();
+            assert_eq!(
+                study.plan().is_some(),
+                what != "drawn disturbance",
+                "{what}"
+            );
+            let n = 2 * BATCH + 3;
+            let got = study.run(0..n, 2, &Counter::new(&(), "", n)).unwrap();
+            assert_eq!(got.len(), n);
+            for (i, g) in got.iter().enumerate() {
+                let want = study.run_sample(i).unwrap();
+                assert_eq!(g.index, i);
+                assert_eq!(format!("{g:?}"), format!("{want:?}"), "{what}: sample {i}");
+            }
+        }
+    }
 
     /// A study streamed in chunks writes the file and the summary of the study run at
     /// once, whatever the chunk and the threads: the rows are those of the whole table

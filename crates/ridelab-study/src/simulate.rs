@@ -138,6 +138,19 @@ fn packed_indicators(
     sim: &ridelab_sim::Simulator,
     spec: &ControllerSpec,
 ) -> Option<Indicators> {
+    packed_on_plants(&[scenario], &[sim], spec)?[0]
+}
+
+/// The indicators of a valid `spec` on `L` plants at once, lane `l` on `sims[l]` with
+/// the law of `scenarios[l]` ([`ridelab_sim::Simulator::indicator_plants`]: bit for bit
+/// each run alone), or `None` where [`packed_indicators`] would be `None` for any of
+/// them; a lane whose loop diverged is `None`. (One lane: the loop of one simulator,
+/// [`ridelab_sim::Simulator::indicator_lanes`].)
+pub(crate) fn packed_on_plants<const L: usize>(
+    scenarios: &[&Scenario; L],
+    sims: &[&ridelab_sim::Simulator; L],
+    spec: &ControllerSpec,
+) -> Option<[Option<Indicators>; L]> {
     use ridelab_control::lanes::PackedLanes;
     use ridelab_control::{Controller, ParamError};
     use ridelab_sim::{FitnessBuffers, Simulator};
@@ -145,20 +158,34 @@ fn packed_indicators(
     use crate::scenario::controller::{BankRun, Kind, SpecVisitor};
 
     thread_local! {
-        static BUFFERS: std::cell::RefCell<FitnessBuffers<1>> = Default::default();
+        static ONE: std::cell::RefCell<FitnessBuffers<1>> = Default::default();
+        static EIGHT: std::cell::RefCell<FitnessBuffers<8>> = Default::default();
     }
-    struct Lane<'a, C> {
-        sim: &'a Simulator,
-        law: C,
+    struct Lanes<'a, C, const L: usize> {
+        sims: &'a [&'a Simulator; L],
+        laws: [C; L],
     }
-    impl<C: Copy> BankRun<1, C> for Lane<'_, C> {
-        type Out = Option<Indicators>;
-        fn with<B: PackedLanes<1> + Clone>(
+    impl<C: Copy, const L: usize> BankRun<L, C> for Lanes<'_, C, L> {
+        type Out = Option<[Option<Indicators>; L]>;
+        fn with<B: PackedLanes<L> + Clone>(
             self,
-            bank: fn(&[C; 1]) -> Result<B, ParamError>,
+            bank: fn(&[C; L]) -> Result<B, ParamError>,
         ) -> Self::Out {
-            let bank = bank(&[self.law]).ok()?;
-            BUFFERS.with_borrow_mut(|buffers| self.sim.indicator_lanes(&bank, buffers))?[0]
+            let bank = bank(&self.laws).ok()?;
+            // the thread's buffers for the lane counts that are run (one plant, a batch of
+            // robustness's), fresh ones for another
+            let any: &mut dyn FnMut(&mut dyn std::any::Any) -> Self::Out = &mut |b| {
+                let b = b.downcast_mut::<FitnessBuffers<L>>()?;
+                match L {
+                    1 => self.sims[0].indicator_lanes(&bank, b),
+                    _ => Simulator::indicator_plants(self.sims, &bank, b),
+                }
+            };
+            match L {
+                1 => ONE.with_borrow_mut(|b| any(b)),
+                8 => EIGHT.with_borrow_mut(|b| any(b)),
+                _ => any(&mut FitnessBuffers::<L>::default()),
+            }
         }
         fn with_scalar_lanes(self) -> Self::Out
         where
@@ -167,22 +194,29 @@ fn packed_indicators(
             None
         }
     }
-    struct Law<'a> {
-        scenario: &'a Scenario,
-        sim: &'a Simulator,
+    struct Law<'a, const L: usize> {
+        scenarios: &'a [&'a Scenario; L],
+        sims: &'a [&'a Simulator; L],
     }
-    impl SpecVisitor for Law<'_> {
-        type Out = Option<Indicators>;
+    impl<const L: usize> SpecVisitor for Law<'_, L> {
+        type Out = Option<[Option<Indicators>; L]>;
         fn visit<K: Kind>(self, spec: &K) -> Self::Out {
-            let law = self.scenario.with_law_model(|on| spec.law(on)).ok()?;
-            spec.with_bank(Lane { sim: self.sim, law })
+            let mut laws = Vec::with_capacity(L);
+            for s in self.scenarios {
+                laws.push(s.with_law_model(|on| spec.law(on)).ok()?);
+            }
+            let laws: [K::Law; L] = laws.try_into().ok()?;
+            spec.with_bank(Lanes {
+                sims: self.sims,
+                laws,
+            })
         }
     }
-    if !sim.precomputes_inputs() {
+    if !sims.iter().all(|s| s.precomputes_inputs()) {
         // (the fitness-only loop would compute and keep the whole run's inputs)
         return None;
     }
-    spec.visit(Law { scenario, sim })
+    spec.visit(Law { scenarios, sims })
 }
 
 /// The gains of a controller: name → value in its unit, in the order of

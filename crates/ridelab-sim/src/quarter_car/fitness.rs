@@ -47,7 +47,7 @@
 use ridelab_control::lanes::PackedLanes;
 use ridelab_control::Reference;
 
-use super::{Kernel, Simulator, Stage};
+use super::{Inputs, Kernel, Simulator, Stage};
 use crate::comfort::{window_len, Comfort, ComfortLanes};
 use crate::indicators::{ExtraSums, Fitness, FitnessSums, Indicators};
 use crate::simd::{lanes_of, Vector};
@@ -87,7 +87,7 @@ impl Simulator {
         controllers: &C,
         buffers: &mut FitnessBuffers<L>,
     ) -> Option<[Option<Fitness>; L]> {
-        self.sums_lanes::<C, L, false>(controllers, buffers)
+        self.sums_lanes::<C, L, false, false>(&[self; L], controllers, buffers)
             .map(|(fitness, _, _)| fitness)
     }
 
@@ -102,7 +102,7 @@ impl Simulator {
         buffers: &mut FitnessBuffers<L>,
     ) -> Option<[Option<Indicators>; L]> {
         let static_load = self.plant.car().static_tire_load();
-        self.sums_lanes::<C, L, true>(controllers, buffers)
+        self.sums_lanes::<C, L, true, false>(&[self; L], controllers, buffers)
             .map(|(fitness, extra, comfort)| {
                 core::array::from_fn(|l| {
                     fitness[l].map(|f| extra[l].indicators(f, self.n, static_load, comfort[l]))
@@ -110,10 +110,50 @@ impl Simulator {
             })
     }
 
+    /// [`Self::indicator_lanes`] with every lane on its own plant: lane `l` is lane `l`
+    /// of `controllers` on `plants[l]`, bit for bit that lane run alone on
+    /// `plants[l].indicator_lanes` (the same operations on its own Φ, Γ, forcing, car and
+    /// comfort filter, loaded lane by lane). `None` when the loop is not one the
+    /// fitness-only loop covers, or the simulators differ in more than their plant's
+    /// parameters: the samples, sample time, road and disturbance samples, sensors,
+    /// command path, comfort filter and state count must be the same, with no reference
+    /// and the inputs precomputed (robustness's plants: [`Self::with_plan`]).
+    pub fn indicator_plants<C: PackedLanes<L>, const L: usize>(
+        plants: &[&Simulator; L],
+        controllers: &C,
+        buffers: &mut FitnessBuffers<L>,
+    ) -> Option<[Option<Indicators>; L]> {
+        let first = plants.first()?;
+        let same = |s: &Simulator| {
+            s.n == first.n
+                && s.ts.to_bits() == first.ts.to_bits()
+                && s.reference.is_empty()
+                && s.plant.states() == first.plant.states()
+                && s.sensors == first.sensors
+                && s.path == first.path
+                && s.has_comfort_filter() == first.has_comfort_filter()
+                && s.stream.is_none()
+                && s.road() == first.road()
+                && s.disturbance() == first.disturbance()
+        };
+        if !plants.iter().all(|s| same(s)) {
+            return None;
+        }
+        first
+            .sums_lanes::<C, L, true, true>(plants, controllers, buffers)
+            .map(|(fitness, extra, comfort)| {
+                core::array::from_fn(|l| {
+                    let static_load = plants[l].plant.car().static_tire_load();
+                    fitness[l].map(|f| extra[l].indicators(f, first.n, static_load, comfort[l]))
+                })
+            })
+    }
+
     /// The fitness-only loop's sums, with the [`ExtraSums`] (`EXTRA`) and the comfort
     /// indicators (`EXTRA` and the comfort filter); `None` for a loop it does not cover.
-    fn sums_lanes<C: PackedLanes<L>, const L: usize, const EXTRA: bool>(
+    fn sums_lanes<C: PackedLanes<L>, const L: usize, const EXTRA: bool, const PLANTS: bool>(
         &self,
+        plants: &[&Simulator; L],
         controllers: &C,
         buffers: &mut FitnessBuffers<L>,
     ) -> Option<Lanes<L>> {
@@ -139,18 +179,30 @@ impl Simulator {
         // the realistic loop's instance has the extra sums whatever `EXTRA` (one instance
         // for both; they cost little beside its other parts)
         Some(match (&self.kernel, real) {
-            (Kernel::Four(s), false) => {
-                self.fitness_dispatch::<C, 4, L, EXTRA, false>(s, controllers, records)
-            }
-            (Kernel::Five(s), false) => {
-                self.fitness_dispatch::<C, 5, L, EXTRA, false>(s, controllers, records)
-            }
-            (Kernel::Four(s), true) => {
-                self.fitness_dispatch::<C, 4, L, true, true>(s, controllers, records)
-            }
-            (Kernel::Five(s), true) => {
-                self.fitness_dispatch::<C, 5, L, true, true>(s, controllers, records)
-            }
+            (Kernel::Four(s), false) => self.fitness_dispatch::<C, 4, L, EXTRA, false, PLANTS>(
+                s,
+                plants,
+                controllers,
+                records,
+            ),
+            (Kernel::Five(s), false) => self.fitness_dispatch::<C, 5, L, EXTRA, false, PLANTS>(
+                s,
+                plants,
+                controllers,
+                records,
+            ),
+            (Kernel::Four(s), true) => self.fitness_dispatch::<C, 4, L, true, true, PLANTS>(
+                s,
+                plants,
+                controllers,
+                records,
+            ),
+            (Kernel::Five(s), true) => self.fitness_dispatch::<C, 5, L, true, true, PLANTS>(
+                s,
+                plants,
+                controllers,
+                records,
+            ),
         })
     }
 
@@ -160,9 +212,11 @@ impl Simulator {
         const L: usize,
         const EXTRA: bool,
         const REAL: bool,
+        const PLANTS: bool,
     >(
         &self,
         stage: &Stage<N>,
+        plants: &[&Simulator; L],
         controllers: &C,
         records: Records<'_, L>,
     ) -> Lanes<L> {
@@ -173,25 +227,41 @@ impl Simulator {
             if Can::<crate::simd::F64x8, 1, L>::BANK && std::is_x86_feature_detected!("avx512f") {
                 // SAFETY: the processor supports AVX-512F, checked just above.
                 return unsafe {
-                    self.fitness_avx512::<C, N, L, EXTRA, REAL>(stage, controllers, records)
+                    self.fitness_avx512::<C, N, L, EXTRA, REAL, PLANTS>(
+                        stage,
+                        plants,
+                        controllers,
+                        records,
+                    )
                 };
             }
             if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
                 // SAFETY: the processor supports AVX2 and FMA, checked just above.
                 return unsafe {
                     if Can::<crate::simd::F64x4, 1, L>::BANK {
-                        self.fitness_avx2::<crate::simd::F64x4, C, N, L, EXTRA, REAL>(
+                        self.fitness_avx2::<crate::simd::F64x4, C, N, L, EXTRA, REAL, PLANTS>(
                             stage,
+                            plants,
                             controllers,
                             records,
                         )
                     } else {
-                        self.fitness_avx2::<f64, C, N, L, EXTRA, REAL>(stage, controllers, records)
+                        self.fitness_avx2::<f64, C, N, L, EXTRA, REAL, PLANTS>(
+                            stage,
+                            plants,
+                            controllers,
+                            records,
+                        )
                     }
                 };
             }
         }
-        self.fitness_kernel::<f64, C, N, L, EXTRA, REAL>(stage, controllers, records)
+        self.fitness_kernel::<f64, C, N, L, EXTRA, REAL, PLANTS>(
+            stage,
+            plants,
+            controllers,
+            records,
+        )
     }
 
     /// [`Self::fitness_kernel`] on eight lanes per AVX-512 register.
@@ -203,13 +273,20 @@ impl Simulator {
         const L: usize,
         const EXTRA: bool,
         const REAL: bool,
+        const PLANTS: bool,
     >(
         &self,
         stage: &Stage<N>,
+        plants: &[&Simulator; L],
         controllers: &C,
         records: Records<'_, L>,
     ) -> Lanes<L> {
-        self.fitness_kernel::<crate::simd::F64x8, C, N, L, EXTRA, REAL>(stage, controllers, records)
+        self.fitness_kernel::<crate::simd::F64x8, C, N, L, EXTRA, REAL, PLANTS>(
+            stage,
+            plants,
+            controllers,
+            records,
+        )
     }
 
     /// [`Self::fitness_kernel`] compiled for AVX2 and FMA: on four lanes per register
@@ -225,13 +302,15 @@ impl Simulator {
         const L: usize,
         const EXTRA: bool,
         const REAL: bool,
+        const PLANTS: bool,
     >(
         &self,
         stage: &Stage<N>,
+        plants: &[&Simulator; L],
         controllers: &C,
         records: Records<'_, L>,
     ) -> Lanes<L> {
-        self.fitness_kernel::<V, C, N, L, EXTRA, REAL>(stage, controllers, records)
+        self.fitness_kernel::<V, C, N, L, EXTRA, REAL, PLANTS>(stage, plants, controllers, records)
     }
 
     #[inline(always)]
@@ -242,9 +321,11 @@ impl Simulator {
         const L: usize,
         const EXTRA: bool,
         const REAL: bool,
+        const PLANTS: bool,
     >(
         &self,
         stage: &Stage<N>,
+        plants: &[&Simulator; L],
         bank: &C,
         records: Records<'_, L>,
     ) -> Lanes<L> {
@@ -254,30 +335,33 @@ impl Simulator {
         // instances for the zero reference, where tuning spends its time, one otherwise;
         // the realistic loop's law reads measurements, not the state: never shared.)
         let car = self.plant.car().params();
-        let shared = bank.nominal().is_some_and(|m| {
-            m.suspension_damping.to_bits() == car.suspension_damping.to_bits()
-                && m.suspension_stiffness.to_bits() == car.suspension_stiffness.to_bits()
-        });
+        // (lanes on plants of their own: never, whatever the first plant's)
+        let shared = !PLANTS
+            && bank.nominal().is_some_and(|m| {
+                m.suspension_damping.to_bits() == car.suspension_damping.to_bits()
+                    && m.suspension_stiffness.to_bits() == car.suspension_stiffness.to_bits()
+            });
         let zref = self.reference.is_empty();
         if REAL {
             return match zref {
-                true => {
-                    self.fitness_passes::<V, C, N, L, true, false, true, true>(stage, bank, records)
-                }
-                false => self
-                    .fitness_passes::<V, C, N, L, false, false, true, true>(stage, bank, records),
+                true => self.fitness_passes::<V, C, N, L, true, false, true, true, PLANTS>(
+                    stage, plants, bank, records,
+                ),
+                false => self.fitness_passes::<V, C, N, L, false, false, true, true, PLANTS>(
+                    stage, plants, bank, records,
+                ),
             };
         }
         match (zref, shared) {
-            (true, true) => {
-                self.fitness_passes::<V, C, N, L, true, true, EXTRA, false>(stage, bank, records)
-            }
-            (true, false) => {
-                self.fitness_passes::<V, C, N, L, true, false, EXTRA, false>(stage, bank, records)
-            }
-            (false, _) => {
-                self.fitness_passes::<V, C, N, L, false, false, EXTRA, false>(stage, bank, records)
-            }
+            (true, true) => self.fitness_passes::<V, C, N, L, true, true, EXTRA, false, PLANTS>(
+                stage, plants, bank, records,
+            ),
+            (true, false) => self.fitness_passes::<V, C, N, L, true, false, EXTRA, false, PLANTS>(
+                stage, plants, bank, records,
+            ),
+            (false, _) => self.fitness_passes::<V, C, N, L, false, false, EXTRA, false, PLANTS>(
+                stage, plants, bank, records,
+            ),
         }
     }
 
@@ -291,9 +375,11 @@ impl Simulator {
         const SHARED: bool,
         const EXTRA: bool,
         const REAL: bool,
+        const PLANTS: bool,
     >(
         &self,
         stage: &Stage<N>,
+        plants: &[&Simulator; L],
         bank: &C,
         records: Records<'_, L>,
     ) -> Lanes<L> {
@@ -315,8 +401,8 @@ impl Simulator {
         // one pass of `G` vectors of type `T` from lane `first`
         macro_rules! pass {
             ($t:ty, $g:literal) => {
-                self.fitness_pass::<$t, C, N, L, $g, ZREF, SHARED, EXTRA, REAL>(
-                    stage, bank, first, &mut out,
+                self.fitness_pass::<$t, C, N, L, $g, ZREF, SHARED, EXTRA, REAL, PLANTS>(
+                    stage, plants, bank, first, &mut out,
                 )
             };
         }
@@ -367,9 +453,11 @@ impl Simulator {
         const SHARED: bool,
         const EXTRA: bool,
         const REAL: bool,
+        const PLANTS: bool,
     >(
         &self,
         stage: &Stage<N>,
+        plants: &[&Simulator; L],
         bank: &C,
         first: usize,
         out: &mut Out<'_, L>,
@@ -389,9 +477,77 @@ impl Simulator {
         let phi: [[V; N]; N] =
             core::array::from_fn(|i| core::array::from_fn(|j| V::splat(stage.phi[i][j])));
         let gamma: [V; N] = core::array::from_fn(|i| V::splat(stage.gamma[i]));
+        // Lanes on plants of their own (`PLANTS`): lane `first + j`'s simulator, stage
+        // and inputs (this simulator's in every lane otherwise), and per vector `g` its
+        // lanes' Φ, Γ, x0, 1/ms, (bs, ks), kt and comfort filter, loaded lane by lane.
+        let lane_sim = |j: usize| {
+            if PLANTS && first + j < L {
+                plants[first + j]
+            } else {
+                self
+            }
+        };
+        let lane_stage = |j: usize| -> &Stage<N> {
+            if PLANTS {
+                lane_sim(j)
+                    .stage_of::<N>()
+                    .expect("plants of one state count")
+            } else {
+                stage
+            }
+        };
+        let lane_inputs: [&Inputs<N>; 16] = core::array::from_fn(|j| {
+            if PLANTS {
+                lane_sim(j).whole(lane_stage(j))
+            } else {
+                inputs
+            }
+        });
+        let per_lane = |g: usize, f: &dyn Fn(&Simulator, &Stage<N>) -> f64| -> V {
+            let mut a = [0.0; 16];
+            for (l, v) in a.iter_mut().enumerate().take(V::W) {
+                let j = g * V::W + l;
+                *v = f(lane_sim(j), lane_stage(j));
+            }
+            V::load(&a[..])
+        };
+        let (plant_phi, plant_gamma): ([[[V; N]; N]; G], [[V; N]; G]) = if PLANTS {
+            (
+                core::array::from_fn(|g| {
+                    core::array::from_fn(|i| {
+                        core::array::from_fn(|j| per_lane(g, &|_, s| s.phi[i][j]))
+                    })
+                }),
+                core::array::from_fn(|g| core::array::from_fn(|i| per_lane(g, &|_, s| s.gamma[i]))),
+            )
+        } else {
+            ([phi; G], [gamma; G])
+        };
+        let plant_car: [(V, (V, V), V); G] = core::array::from_fn(|g| {
+            if PLANTS {
+                let p = |f: fn(&ridelab_model::QuarterCarParams) -> f64| {
+                    per_lane(g, &|s, _| f(s.plant.car().params()))
+                };
+                (
+                    per_lane(g, &|s, _| s.plant.inv_sprung_mass()),
+                    (p(|c| c.suspension_damping), p(|c| c.suspension_stiffness)),
+                    p(|c| c.tire_stiffness),
+                )
+            } else {
+                let c = car.params();
+                (
+                    inv_ms,
+                    (
+                        V::splat(c.suspension_damping),
+                        V::splat(c.suspension_stiffness),
+                    ),
+                    V::splat(c.tire_stiffness),
+                )
+            }
+        });
         // a non-finite command is found through the state it makes non-finite
         assert!(
-            stage.gamma.iter().any(|g| *g != 0.0),
+            (0..G * V::W).all(|j| lane_stage(j).gamma.iter().any(|g| *g != 0.0)),
             "the command moves the state"
         );
         let Out {
@@ -402,11 +558,11 @@ impl Simulator {
         } = out;
         let mut packed: [C::Packed<V>; G] =
             core::array::from_fn(|g| bank.pack(|a: &[f64; L]| V::load(&a[at(g)..])));
-        let mut x: [[V; N]; G] = [core::array::from_fn(|i| V::splat(stage.x0[i])); G];
+        let mut x: [[V; N]; G] =
+            core::array::from_fn(|g| core::array::from_fn(|i| per_lane(g, &|_, s| s.x0[i])));
         let mut u_prev = [V::splat(0.0); G];
         let mut sums = [FitnessSums::<V>::zero(); G];
         let mut extra = [ExtraSums::<V>::zero(); G];
-        let kt = V::splat(car.params().tire_stiffness);
         let mut flags = [V::splat(0.0); G];
         // the largest |x|² so far, per lane
         let mut peaks = [V::splat(0.0); G];
@@ -459,6 +615,20 @@ impl Simulator {
             _ => None,
         };
         let filter_forcing = &inputs.filter[..];
+        // each lane's filter, by vector (`PLANTS`)
+        let plant_filter: [Option<crate::augment::FilterLanes<V, N, 1>>; G] =
+            core::array::from_fn(|g| {
+                (PLANTS && filter.is_some()).then(|| {
+                    let stages: [&crate::FilterStage<N, 1>; 16] = core::array::from_fn(|l| {
+                        let j = (g * V::W + l).min(G * V::W - 1);
+                        lane_stage(j)
+                            .filter
+                            .as_ref()
+                            .expect("plants with the filter")
+                    });
+                    crate::FilterStage::lanes::<V>(&stages[..V::W])
+                })
+            });
         let mut z = [[V::splat(0.0); 8]; G];
         let mut comfort = [ComfortLanes::<V>::new(window.len()); G];
         // Blocks of samples: the loop proper keeps only what the dependency chain needs
@@ -536,8 +706,10 @@ impl Simulator {
                         command
                     };
                     let force = if N > 4 { xs[4] } else { u };
+                    let (inv_ms, coefficients, _) = plant_car[g];
                     let suspension = match law_suspension {
                         Some(s) if SHARED => s,
+                        _ if PLANTS => QuarterCar::suspension_force_given(coefficients, state),
                         _ => car.suspension_force_of(state),
                     };
                     let a = QuarterCar::sprung_acceleration_given(suspension, force, d, inv_ms);
@@ -553,11 +725,21 @@ impl Simulator {
                     if k + 1 < n {
                         // the state step of `StepLanes::advance`, on vectors
                         let w = &forcing[k];
+                        let (phi, gamma) = (&plant_phi[g], &plant_gamma[g]);
                         // a loop, not `array::from_fn`: its closure was not inlined,
                         // and every fma of the step became a call
                         let mut next = [V::splat(0.0); N];
                         for i in 0..N {
-                            next[i] = crate::step_row(&phi[i], &[gamma[i]], w[i], xs, &[u]);
+                            let w = if PLANTS {
+                                let mut a = [0.0; 16];
+                                for (l, v) in a.iter_mut().enumerate().take(V::W) {
+                                    *v = lane_inputs[g * V::W + l].forcing[k][i];
+                                }
+                                V::load(&a[..])
+                            } else {
+                                V::splat(w[i])
+                            };
+                            next[i] = crate::step_row(&phi[i], &[gamma[i]], w, xs, &[u]);
                         }
                         // `in_range` of every state, on vectors, as the running maximum
                         // of |x|², compared with the limit once at the end: a state
@@ -584,14 +766,36 @@ impl Simulator {
                     if EXTRA {
                         let y0 = V::splat(road[k]);
                         let (ys, yus) = (ys_block[k - k0][g], yus_block[k - k0][g]);
-                        extra[g].add(kt, ys, yus, y0, u, a);
+                        extra[g].add(plant_car[g].2, ys, yus, y0, u, a);
                     }
                     if let Some(f) = filter {
                         // `a_w(t_k)` from `z_k`, then `z_{k+1}` from `z_k`, `x_k`, `ū_k`
                         comfort[g].push(f.output(&z[g]), window, at(g));
                         if k + 1 < n {
                             let xs = &x_block[k - k0][g];
-                            z[g] = f.advance_with(&filter_forcing[k], &z[g], xs, &[u]);
+                            z[g] = match &plant_filter[g] {
+                                Some((phi_zz, phi_zx, gamma_z)) => {
+                                    let mut wz = [[0.0; 16]; 8];
+                                    for l in 0..V::W {
+                                        let w = &lane_inputs[g * V::W + l].filter[k];
+                                        for i in 0..8 {
+                                            wz[i][l] = w[i];
+                                        }
+                                    }
+                                    crate::augment::filter_step(
+                                        (
+                                            |i| V::load(&wz[i][..]),
+                                            |m, i| gamma_z[m][i],
+                                            |i, j| phi_zz[i][j],
+                                            |i, j| phi_zx[i][j],
+                                        ),
+                                        &z[g],
+                                        xs,
+                                        &[u],
+                                    )
+                                }
+                                None => f.advance_with(&filter_forcing[k], &z[g], xs, &[u]),
+                            };
                         }
                     }
                     u_prev[g] = u;

@@ -801,6 +801,15 @@ impl Simulator {
         }
     }
 
+    /// The stage of `N` states (`None`: the plant has the other count).
+    fn stage_of<const N: usize>(&self) -> Option<&Stage<N>> {
+        let s: &dyn core::any::Any = match &self.kernel {
+            Kernel::Four(s) => s,
+            Kernel::Five(s) => s,
+        };
+        s.downcast_ref()
+    }
+
     /// The generator of this simulator's inputs for `stage`, at sample 0 (on the owned
     /// signals: only for a simulator that generates its inputs block by block).
     fn input_stream<'s, const N: usize>(&'s self, stage: &'s Stage<N>) -> InputStream<'s, N> {
