@@ -521,7 +521,8 @@ impl Simulator {
                 core::array::from_fn(|g| core::array::from_fn(|i| per_lane(g, &|_, s| s.gamma[i]))),
             )
         } else {
-            ([phi; G], [gamma; G])
+            // (unused: this simulator's Φ and Γ are read directly)
+            ([[[V::splat(0.0); N]; N]; G], [[V::splat(0.0); N]; G])
         };
         let plant_car: [(V, (V, V), V); G] = core::array::from_fn(|g| {
             if PLANTS {
@@ -725,7 +726,11 @@ impl Simulator {
                     if k + 1 < n {
                         // the state step of `StepLanes::advance`, on vectors
                         let w = &forcing[k];
-                        let (phi, gamma) = (&plant_phi[g], &plant_gamma[g]);
+                        let (phi, gamma) = if PLANTS {
+                            (&plant_phi[g], &plant_gamma[g])
+                        } else {
+                            (&phi, &gamma)
+                        };
                         // a loop, not `array::from_fn`: its closure was not inlined,
                         // and every fma of the step became a call
                         let mut next = [V::splat(0.0); N];
