@@ -43,6 +43,16 @@
 //! - the comfort filter's state `z` (which never feeds back into the loop) is advanced
 //!   in the second loop over each block, from the block's states and commands, and its
 //!   `a_w` goes to the lanes' comfort sums there.
+//!
+//! **Lanes on plants of their own** ([`Simulator::indicator_plants`], `PLANTS`: a
+//! robustness study's batch of plants, one per lane, on one loop). Each vector's lanes
+//! take their plant's Φ, Γ, `x0`, `1/ms`, `bs`, `ks`, `kt` and comfort filter
+//! (`Φ_zz`, `Φ_zx`, `Γ_z`) loaded lane by lane once, and its forcing `w_k` and filter
+//! forcing `w_{z,k}` gathered lane by lane at each step; what the plants share (the road
+//! and disturbance samples, the sensors' noise, the command path, the law's nominal
+//! model) is read as for one plant. Every lane then does its own plant's operations in
+//! the one-plant order, so it is bit for bit that plant run alone; the law's suspension
+//! force is never shared (the same value: see above).
 
 use ridelab_control::lanes::PackedLanes;
 use ridelab_control::Reference;
