@@ -25,7 +25,21 @@
 //! ```
 //!
 //! (the second and third block rows generate `(1, s)` and `(cos ωs, sin ωs)`). The
-//! zero-order-held command enters as `Γ·ū` with `Γ = J0·b`. This is exact up to the
+//! zero-order-held command enters as `Γ·ū` with `Γ = J0·b`.
+//!
+//! A harmonic input only ever enters along a few vectors `v` (a channel's value and
+//! rate vectors), so its responses `Jc·v`, `Js·v` are read off a smaller block instead,
+//! with one oscillator per vector ([`harmonic_responses`]): for `K` vectors,
+//!
+//! ```text
+//! exp([[A, v_1·e_1ᵀ, …, v_K·e_1ᵀ], [0, Ω, …, 0], …, [0, …, 0, Ω]]·h),   Ω = [[0, −ω], [ω, 0]],
+//! ```
+//!
+//! of `N + 2K` rows, whose top-right columns are `Jc·v_j` and `−Js·v_j` (the oscillator
+//! started at `(1, 0)` runs `(cos ωs, sin ωs)`, started at `(0, 1)` runs
+//! `(−sin ωs, cos ωs)`, and the plant sees its first component). For the augmented
+//! quarter car (`N = 13`, `K = 2`) that is 17 rows instead of 39, about 12× fewer
+//! operations per exponential. This is exact up to the
 //! rounding of the exponential (≈ 10⁻¹⁵ relative), so the simulator meets docs/model.md
 //! §3's `10⁻⁶` by orders of magnitude (≤ 3.1·10⁻¹³ in `tests/closed_form.rs`), for any `Ts` and at one matrix–vector
 //! product per sample.
@@ -47,15 +61,6 @@ pub struct StepMatrices<const N: usize> {
     pub j0: Matrix<N>,
     /// `J1 = ∫₀ʰ e^{A(h−s)}·s ds` (s²).
     pub j1: Matrix<N>,
-}
-
-/// The harmonic-input matrices of a step of length `h` (s) at `ω` (rad/s).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct HarmonicMatrices<const N: usize> {
-    /// `Jc = ∫₀ʰ e^{A(h−s)} cos(ωs) ds` (s).
-    pub jc: Matrix<N>,
-    /// `Js = ∫₀ʰ e^{A(h−s)} sin(ωs) ds` (s).
-    pub js: Matrix<N>,
 }
 
 fn block_exp<const N: usize>(a: &Matrix<N>, h: f64, lower: impl Fn(&mut Mat)) -> Mat {
@@ -95,19 +100,82 @@ pub fn transition<const N: usize>(a: &Matrix<N>, h: f64) -> Matrix<N> {
     m.exp().block(0, 0)
 }
 
-/// `Jc`, `Js` for step length `h` (s) and angular frequency `omega` (rad/s).
-pub fn harmonic_matrices<const N: usize>(a: &Matrix<N>, omega: f64, h: f64) -> HarmonicMatrices<N> {
-    let e = block_exp(a, h, |m| {
-        for i in 0..N {
-            m[(N + i, 2 * N + i)] = -omega * h;
-            m[(2 * N + i, N + i)] = omega * h;
-        }
-    });
-    let mjs: Matrix<N> = e.block(0, 2 * N);
-    HarmonicMatrices {
-        jc: e.block(0, N),
-        js: mjs.map(|row| row.map(|v| -v)),
+/// `[Jc·v, Js·v]` for each `v` of `vs`, for step length `h` (s) and angular frequency
+/// `omega` (rad/s), from one block exponential of `N + 2K'` rows (module docs), `K'`
+/// the number of nonzero vectors; a zero vector's responses are `+0`.
+///
+/// Each vector is scaled by a power of two (exactly) to `‖v‖∞ ∈ [½, 1)` in the block and
+/// its responses scaled back, so that the block's norm — and the exponential's scaling —
+/// is set by `A·h` and `ω·h` alone.
+pub fn harmonic_responses<const N: usize, const K: usize>(
+    a: &Matrix<N>,
+    omega: f64,
+    h: f64,
+    vs: &[[f64; N]; K],
+) -> [[[f64; N]; 2]; K] {
+    let mut out = [[[0.0; N]; 2]; K];
+    let live: Vec<(usize, i32)> = vs
+        .iter()
+        .enumerate()
+        .filter_map(|(j, v)| {
+            let top = v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+            (top != 0.0).then(|| (j, exponent_of(top)))
+        })
+        .collect();
+    if live.is_empty() {
+        return out;
     }
+    let n = N + 2 * live.len();
+    let mut m = Mat::zeros(n);
+    for i in 0..N {
+        for j in 0..N {
+            m[(i, j)] = a[i][j] * h;
+        }
+    }
+    for (q, &(j, e)) in live.iter().enumerate() {
+        let (c, s) = (N + 2 * q, N + 2 * q + 1);
+        let scale = 2f64.powi(-e);
+        for i in 0..N {
+            m[(i, c)] = vs[j][i] * scale * h;
+        }
+        m[(c, s)] = -omega * h;
+        m[(s, c)] = omega * h;
+    }
+    let e = m.exp();
+    for (q, &(j, ex)) in live.iter().enumerate() {
+        let (c, s) = (N + 2 * q, N + 2 * q + 1);
+        let back = 2f64.powi(ex);
+        for i in 0..N {
+            out[j][0][i] = e[(i, c)] * back;
+            out[j][1][i] = -e[(i, s)] * back;
+        }
+    }
+    out
+}
+
+/// `e` with `2^{e−1} ≤ x < 2^e` for a finite `x > 0` (NaN and infinities: 0, so that
+/// they reach the exponential unscaled, which then gives NaN).
+fn exponent_of(x: f64) -> i32 {
+    if !x.is_finite() {
+        return 0;
+    }
+    // clamped so that 2^±e stays finite and normal: a vector of subnormals is scaled
+    // up by 2^1000 only, still exactly
+    frexp_exponent(x).clamp(-1000, 1000)
+}
+
+fn frexp_exponent(x: f64) -> i32 {
+    let (mut e, mut y) = (0i32, x);
+    // frexp by halving and doubling: exact, and at most ~2100 steps for any finite f64
+    while y >= 1.0 {
+        y *= 0.5;
+        e += 1;
+    }
+    while y < 0.5 {
+        y *= 2.0;
+        e -= 1;
+    }
+    e
 }
 
 #[cfg(test)]
@@ -135,13 +203,117 @@ mod tests {
         assert_eq!(s.j0[0][1], 0.0);
         // Jc = ∫ e^{λ(h−s)} cos ωs ds = [λ(e^{λh} − cos ωh) + ω sin ωh]/(λ² + ω²)... derive:
         // ∫₀ʰ e^{λ(h−s)} e^{iωs} ds = (e^{iωh} − e^{λh})/(iω − λ)
-        let hm = harmonic_matrices(&scalar(l), w, h);
         let (c, sn) = ((w * h).cos(), (w * h).sin());
         // (c − e + i sn)/(−λ + iω) = (c − e + i sn)(−λ − iω)/(λ² + ω²)
         let den = l * l + w * w;
         let re = (-(c - e) * l + sn * w) / den;
         let im = (-(c - e) * w - sn * l) / den;
-        assert!((hm.jc[0][0] - re).abs() < 1e-16, "{} {}", hm.jc[0][0], re);
-        assert!((hm.js[0][0] - im).abs() < 1e-16, "{} {}", hm.js[0][0], im);
+        // along 3·e_0 (a scale that is not a power of two), e_2 and a zero vector;
+        // the values are O(h) = O(0.05), so 1e-16 is a few ulps
+        let vs = [[3.0, 0.0, 0.0, 0.0], [0.0; 4], [0.0, 0.0, 1.0, 0.0]];
+        let r = harmonic_responses(&scalar(l), w, h, &vs);
+        assert!(
+            (r[0][0][0] - 3.0 * re).abs() < 3e-16,
+            "{} {}",
+            r[0][0][0],
+            re
+        );
+        assert!(
+            (r[0][1][0] - 3.0 * im).abs() < 3e-16,
+            "{} {}",
+            r[0][1][0],
+            im
+        );
+        assert!((r[2][0][2] - re).abs() < 1e-16, "{} {}", r[2][0][2], re);
+        assert!((r[2][1][2] - im).abs() < 1e-16, "{} {}", r[2][1][2], im);
+        for (j, i) in [(0, 1), (0, 2), (2, 0), (2, 3)] {
+            assert_eq!(r[j][0][i], 0.0);
+            assert_eq!(r[j][1][i], 0.0);
+        }
+        assert!(r[1].iter().flatten().all(|v| v.to_bits() == 0));
+    }
+
+    /// Gauss–Legendre nodes and weights on [−1, 1] (Newton on `P_n`).
+    fn gauss_legendre(n: usize) -> Vec<(f64, f64)> {
+        (0..n)
+            .map(|i| {
+                let mut x = (std::f64::consts::PI * (i as f64 + 0.75) / (n as f64 + 0.5)).cos();
+                loop {
+                    let (mut p0, mut p1) = (1.0, x);
+                    for k in 2..=n {
+                        let p2 = ((2 * k - 1) as f64 * x * p1 - (k - 1) as f64 * p0) / k as f64;
+                        (p0, p1) = (p1, p2);
+                    }
+                    let dp = n as f64 * (x * p1 - p0) / (x * x - 1.0);
+                    let dx = p1 / dp;
+                    x -= dx;
+                    if dx.abs() < 1e-16 {
+                        return (x, 2.0 / ((1.0 - x * x) * dp * dp));
+                    }
+                }
+            })
+            .collect()
+    }
+
+    /// The responses of a 13-state plant with ‖A·h‖ ≈ 1 (the augmented quarter car's
+    /// size) against Gauss–Legendre quadrature of their defining integrals, 40 nodes on
+    /// an entire integrand (converged to rounding), with `e^{A(h−s)}` by [`transition`].
+    /// Observed: ≤ 1.1e-15 relative to the largest entry (AMD EPYC); asserted 1e-14.
+    #[test]
+    fn harmonic_responses_are_their_integrals() {
+        const N: usize = 13;
+        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let h = 1e-3;
+        let mut a = [[0.0; N]; N];
+        for (i, row) in a.iter_mut().enumerate() {
+            for v in row.iter_mut() {
+                *v = 300.0 * next();
+            }
+            row[i] -= 400.0;
+        }
+        let vs = [
+            core::array::from_fn(|i| 2500.0 * next() * (i % 3) as f64),
+            core::array::from_fn(|_| 7.0 * next()),
+        ];
+        for omega in [0.0, 6.283, 25.13, 2000.0] {
+            let r = harmonic_responses(&a, omega, h, &vs);
+            let nodes = gauss_legendre(40);
+            for (j, v) in vs.iter().enumerate() {
+                let (mut c, mut s) = ([0.0; N], [0.0; N]);
+                for &(x, wt) in &nodes {
+                    let t = 0.5 * h * (x + 1.0);
+                    let p = transition(&a, h - t);
+                    let pv = crate::linalg::mv(&p, v);
+                    for i in 0..N {
+                        c[i] += 0.5 * h * wt * pv[i] * (omega * t).cos();
+                        s[i] += 0.5 * h * wt * pv[i] * (omega * t).sin();
+                    }
+                }
+                let scale = c.iter().chain(&s).fold(0.0f64, |m, x| m.max(x.abs()));
+                for i in 0..N {
+                    let (ec, es) = ((r[j][0][i] - c[i]).abs(), (r[j][1][i] - s[i]).abs());
+                    assert!(
+                        ec.max(es) <= 1e-14 * scale,
+                        "ω {omega}, v{j}, row {i}: {ec:e} {es:e} of {scale:e}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn exponents_bracket_the_value() {
+        for x in [1.0, 0.5, 0.75, 3.0, 1e-300, 1e300, f64::MAX] {
+            let e = frexp_exponent(x);
+            assert!(2f64.powi(e - 1) <= x && x < 2f64.powi(e), "{x}: {e}");
+        }
+        assert_eq!(exponent_of(5e-324), -1000);
+        assert_eq!(exponent_of(f64::NAN), 0);
     }
 }

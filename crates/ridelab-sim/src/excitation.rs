@@ -28,9 +28,7 @@ use std::sync::Arc;
 
 use ridelab_model::{Channel, Piece, Signal};
 
-use crate::discrete::{
-    harmonic_matrices, step_matrices, transition, HarmonicMatrices, Matrix, StepMatrices,
-};
+use crate::discrete::{harmonic_responses, step_matrices, transition, Matrix, StepMatrices};
 use crate::linalg::{axpy, mv};
 
 /// Sampled and integrated exogenous inputs of one scenario, for a plant of `N` states.
@@ -85,13 +83,11 @@ struct HarmonicResponse<const N: usize> {
 }
 
 impl<const N: usize> HarmonicResponse<N> {
-    fn new(m: &HarmonicMatrices<N>, c: &Channel<N>) -> Self {
-        Self {
-            cv: mv(&m.jc, &c.value),
-            cr: mv(&m.jc, &c.rate),
-            sv: mv(&m.js, &c.value),
-            sr: mv(&m.js, &c.rate),
-        }
+    /// Over a step `h` (s) at `omega` (rad/s) of the plant `a`
+    /// ([`harmonic_responses`]).
+    fn new(a: &Matrix<N>, omega: f64, h: f64, c: &Channel<N>) -> Self {
+        let [[cv, sv], [cr, sr]] = harmonic_responses(a, omega, h, &[c.value, c.rate]);
+        Self { cv, cr, sv, sr }
     }
 }
 
@@ -196,9 +192,9 @@ fn harmonic_response<const N: usize>(
     if h == ts {
         *cache
             .entry(omega.to_bits())
-            .or_insert_with(|| HarmonicResponse::new(&harmonic_matrices(a, omega, h), channel))
+            .or_insert_with(|| HarmonicResponse::new(a, omega, h, channel))
     } else {
-        HarmonicResponse::new(&harmonic_matrices(a, omega, h), channel)
+        HarmonicResponse::new(a, omega, h, channel)
     }
 }
 
@@ -755,21 +751,18 @@ impl ExcitationPlan {
             .iter()
             .map(|c| PolyResponse::new(full, c))
             .collect();
-        let mut harmonics: Vec<(u64, HarmonicMatrices<N>)> = Vec::new();
+        let mut harmonics: Vec<((u64, usize), HarmonicResponse<N>)> = Vec::new();
         let responses: Vec<[f64; R]> = self
             .slots
             .iter()
             .map(|&(c, r)| {
-                let mut harmonic = |w: u64| {
-                    let m = match harmonics.iter().find(|(b, _)| *b == w) {
-                        Some((_, m)) => *m,
-                        None => {
-                            let m = harmonic_matrices(a, f64::from_bits(w), self.ts);
-                            harmonics.push((w, m));
-                            m
-                        }
-                    };
-                    HarmonicResponse::new(&m, &channels[c])
+                let mut harmonic = |w: u64| match harmonics.iter().find(|(k, _)| *k == (w, c)) {
+                    Some((_, m)) => *m,
+                    None => {
+                        let m = HarmonicResponse::new(a, f64::from_bits(w), self.ts, &channels[c]);
+                        harmonics.push(((w, c), m));
+                        m
+                    }
                 };
                 rows(&match r {
                     Response::J0Value => poly[c].j0v,
