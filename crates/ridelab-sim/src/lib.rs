@@ -44,7 +44,7 @@ pub use quarter_car::indicators::{
 };
 pub use quarter_car::{
     frequency, sensing, trace, CarSensing, EstimatorMatrices, FitnessBuffers, LaneRecorder,
-    LaneSample, LoopConfig, Recorder, Sample, SensingError, Simulator, Trace, MAX_SIGNALS,
+    LaneSample, LoopConfig, Recorder, Sample, SensingError, Simulator, Spares, Trace, MAX_SIGNALS,
 };
 pub use sensors::{SensorError, Sensors, Velocity};
 

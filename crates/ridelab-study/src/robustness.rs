@@ -278,13 +278,21 @@ impl Study {
             .clone()
             .map(|i| self.draw(i))
             .collect::<Result<_, _>>()?;
-        let mut sims = Vec::with_capacity(BATCH);
-        for v in &values {
-            sims.push(
-                self.scenario_with(v, &self.specs[0])?
-                    .simulator_planned(true, self.plan())?,
-            );
+        thread_local! {
+            // the inputs of this thread's last batch, for the next one's
+            static SPARES: std::cell::RefCell<ridelab_sim::Spares> = Default::default();
         }
+        let plan = self.plan().expect("checked above");
+        let mut sims = Vec::with_capacity(BATCH);
+        SPARES.with_borrow_mut(|spares| {
+            for v in &values {
+                sims.push(
+                    self.scenario_with(v, &self.specs[0])?
+                        .simulator_reusing(true, plan, spares)?,
+                );
+            }
+            Ok::<_, anyhow::Error>(())
+        })?;
         let sim_refs: [&ridelab_sim::Simulator; BATCH] = core::array::from_fn(|l| &sims[l]);
         let mut runs: Vec<Vec<Option<Evaluated>>> = (0..BATCH)
             .map(|_| Vec::with_capacity(self.specs.len()))
@@ -314,6 +322,7 @@ impl Study {
                 });
             }
         }
+        SPARES.with_borrow_mut(|spares| sims.into_iter().for_each(|s| s.recycle(spares)));
         Ok(values
             .into_iter()
             .zip(runs)

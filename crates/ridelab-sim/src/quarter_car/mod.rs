@@ -301,6 +301,47 @@ struct Inputs<const N: usize> {
     road_rate: Vec<f64>,
 }
 
+/// The input buffers of simulators that are done with, for the next ones to fill
+/// instead of allocating their own ([`Simulator::recycle`],
+/// [`Simulator::with_plan_reusing`]): a study of many plants, one after another on each
+/// thread, then allocates its inputs' megabyte or so per plant once per thread rather
+/// than once per plant (and the allocator does not hand the pages back and fault them
+/// in again each time).
+#[derive(Debug, Default)]
+pub struct Spares {
+    four: Vec<Inputs<4>>,
+    five: Vec<Inputs<5>>,
+}
+
+impl Spares {
+    /// The number of buffers kept.
+    pub fn len(&self) -> usize {
+        self.four.len() + self.five.len()
+    }
+
+    /// Whether none are kept.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+}
+
+/// The plant sizes whose inputs a [`Spares`] keeps.
+trait SpareOf: Sized {
+    fn spares(spares: &mut Spares) -> &mut Vec<Self>;
+}
+
+impl SpareOf for Inputs<4> {
+    fn spares(spares: &mut Spares) -> &mut Vec<Self> {
+        &mut spares.four
+    }
+}
+
+impl SpareOf for Inputs<5> {
+    fn spares(spares: &mut Spares) -> &mut Vec<Self> {
+        &mut spares.five
+    }
+}
+
 impl<const N: usize> Inputs<N> {
     fn clear(&mut self) {
         self.samples.resize_with(2, Vec::new);
@@ -610,11 +651,13 @@ impl<const N: usize> Stage<N> {
         (sensors, sensing): (&Sensors<4>, Option<&CarSensing>),
         ts: f64,
         (n, precompute): (usize, bool),
+        spare: Option<Inputs<N>>,
     ) {
-        let mut inputs = Inputs::default();
+        let mut inputs = spare.unwrap_or_default();
+        inputs.clear();
         let len = if precompute { n } else { 1 };
         if precompute {
-            inputs.samples = (0..2).map(|_| Vec::with_capacity(n)).collect();
+            inputs.samples.iter_mut().for_each(|v| v.reserve_exact(n));
             inputs.forcing.reserve_exact(n.saturating_sub(1));
             if self.filter.is_some() {
                 inputs.filter.reserve_exact(n.saturating_sub(1));
@@ -679,7 +722,14 @@ impl Simulator {
         n: usize,
         config: &LoopConfig,
     ) -> Result<Self, SimError> {
-        Self::set_up(car, ([road, disturbance], None), sample_time, n, config)
+        Self::set_up(
+            car,
+            ([road, disturbance], None),
+            sample_time,
+            n,
+            config,
+            None,
+        )
     }
 
     /// [`Self::with_signals`], the excitation from `plan` if there is one (made on
@@ -690,6 +740,7 @@ impl Simulator {
         sample_time: f64,
         n: usize,
         config: &LoopConfig,
+        spares: Option<&mut Spares>,
     ) -> Result<Self, SimError> {
         if !(sample_time.is_finite() && sample_time > 0.0) {
             return Err(SimError::SampleTime(sample_time));
@@ -718,7 +769,7 @@ impl Simulator {
             sample_time,
             n,
             config,
-            block,
+            (block, spares),
         ))
     }
 
@@ -748,10 +799,47 @@ impl Simulator {
         plan: &ExcitationPlan,
         config: &LoopConfig,
     ) -> Result<Self, SimError> {
+        Self::planned(car, plan, config, None)
+    }
+
+    /// [`Self::with_plan`], its inputs written into buffers of `spares` where it keeps
+    /// some of the plant's size (the same simulator, the same bits: only the memory is
+    /// not fresh).
+    pub fn with_plan_reusing(
+        car: QuarterCar,
+        plan: &ExcitationPlan,
+        config: &LoopConfig,
+        spares: &mut Spares,
+    ) -> Result<Self, SimError> {
+        Self::planned(car, plan, config, Some(spares))
+    }
+
+    /// Give this simulator's input buffers to `spares` (for
+    /// [`Self::with_plan_reusing`]); the simulator is consumed.
+    pub fn recycle(self, spares: &mut Spares) {
+        match self.kernel {
+            Kernel::Four(mut s) => s.whole.take().into_iter().for_each(|i| spares.four.push(i)),
+            Kernel::Five(mut s) => s.whole.take().into_iter().for_each(|i| spares.five.push(i)),
+        }
+    }
+
+    fn planned(
+        car: QuarterCar,
+        plan: &ExcitationPlan,
+        config: &LoopConfig,
+        spares: Option<&mut Spares>,
+    ) -> Result<Self, SimError> {
         let [road, disturbance] = <[&dyn Signal; 2]>::try_from(plan.signals())
             .map_err(|_| SimError::Actuator("a quarter car's plan has two inputs".into()))?;
         let (ts, n) = (plan.sample_time(), plan.samples());
-        Self::set_up(car, ([road, disturbance], Some(plan)), ts, n, config)
+        Self::set_up(
+            car,
+            ([road, disturbance], Some(plan)),
+            ts,
+            n,
+            config,
+            spares,
+        )
     }
 
     /// [`Self::with_signals`] of a valid setup, the inputs precomputed (`block` `None`) or
@@ -763,7 +851,7 @@ impl Simulator {
         sample_time: f64,
         n: usize,
         config: &LoopConfig,
-        block: Option<usize>,
+        (block, mut spares): (Option<usize>, Option<&mut Spares>),
     ) -> Self {
         let stream = block.and_then(|block| {
             let [road, disturbance] = signals.map(|s| s.to_owned_signal().map(Arc::from));
@@ -775,15 +863,20 @@ impl Simulator {
         let comfort = config.comfort.as_ref();
         let setup = (&config.sensors, config.sensing.as_ref());
         let count = (n, stream.is_none());
+        fn spare<I: SpareOf>(spares: &mut Option<&mut Spares>) -> Option<I> {
+            spares.as_mut().and_then(|s| I::spares(s).pop())
+        }
         let kernel = match plant.states() {
             4 => {
                 let mut s = Stage::<4>::new(&plant, comfort, sample_time);
-                s.prepare(&plant, (signals, plan), setup, sample_time, count);
+                let spare = spare(&mut spares);
+                s.prepare(&plant, (signals, plan), setup, sample_time, count, spare);
                 Kernel::Four(s)
             }
             _ => {
                 let mut s = Stage::<5>::new(&plant, comfort, sample_time);
-                s.prepare(&plant, (signals, plan), setup, sample_time, count);
+                let spare = spare(&mut spares);
+                s.prepare(&plant, (signals, plan), setup, sample_time, count, spare);
                 Kernel::Five(s)
             }
         };

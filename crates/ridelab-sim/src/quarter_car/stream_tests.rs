@@ -48,7 +48,7 @@ fn simulator(
     block: Option<usize>,
 ) -> Simulator {
     let plant = QuarterCarPlant::new(car(), config.actuator).unwrap();
-    let sim = Simulator::assemble(plant, ([road, dist], None), TS, n, config, block);
+    let sim = Simulator::assemble(plant, ([road, dist], None), TS, n, config, (block, None));
     assert_eq!(sim.stream.is_some(), block.is_some(), "the mode asked for");
     sim
 }
@@ -442,6 +442,10 @@ fn a_plan_gives_the_generators_bits() {
         Kernel::Four(s) => format!("{:?}", s.whole.get().expect("precomputed")),
         Kernel::Five(s) => format!("{:?}", s.whole.get().expect("precomputed")),
     };
+    // one set of spare buffers through every road, loop and plant: a simulator on
+    // recycled buffers (last filled with another plant's, another loop's or another
+    // road's inputs) has the bits of one on fresh buffers
+    let mut spares = crate::Spares::default();
     for (what, road) in roads {
         let dist = Disturbance::paper();
         let plan = ExcitationPlan::new(&[road, &dist], TS, n).expect("owned signals");
@@ -458,6 +462,13 @@ fn a_plan_gives_the_generators_bits() {
                     "{what}, config {c}, scale {scale}"
                 );
                 assert_eq!(got.road(), want.road());
+                let reused = Simulator::with_plan_reusing(car, &plan, config, &mut spares).unwrap();
+                assert!(
+                    inputs(&reused) == inputs(&want),
+                    "{what}, config {c}, scale {scale}: reused buffers"
+                );
+                reused.recycle(&mut spares);
+                assert!(spares.len() <= 2, "one buffer per plant size comes back");
             }
         }
     }

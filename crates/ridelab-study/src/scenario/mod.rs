@@ -716,7 +716,24 @@ impl Scenario {
                 &config,
             ),
         }
-        .map_err(|e| InputError(format!("{}: [simulation]: {e}", self.file_name())))
+        .map_err(|e| self.simulation_error(e))
+    }
+
+    /// [`Self::simulator_planned`] on `plan`, its inputs written into buffers of
+    /// `spares` ([`Simulator::with_plan_reusing`]; the same simulator).
+    pub fn simulator_reusing(
+        &self,
+        comfort: bool,
+        plan: &ridelab_sim::ExcitationPlan,
+        spares: &mut ridelab_sim::Spares,
+    ) -> Result<Simulator, InputError> {
+        let config = self.loop_config(comfort)?;
+        Simulator::with_plan_reusing(self.car(), plan, &config, spares)
+            .map_err(|e| self.simulation_error(e))
+    }
+
+    fn simulation_error(&self, e: ridelab_sim::SimError) -> InputError {
+        InputError(format!("{}: [simulation]: {e}", self.file_name()))
     }
 
     /// The loop of `[actuator]` and `[sensors]` (docs/model.md §8, §9), with the
