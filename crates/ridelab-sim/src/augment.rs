@@ -10,8 +10,10 @@
 //! d/dt [x; z] = [[A, 0], [b_f·c, A_f]]·[x; z] + Σ_m [b_m; b_f·d_m]·ū_m + Σ_c [e_c; b_f·f_c]·w_c + [r_c; 0]·ẇ_c
 //! ```
 //!
-//! whose exact discretisation (the same block exponentials and input integrals as the
-//! plant's, [`crate::discrete`], [`crate::excitation`]) has the lower block rows
+//! whose exact discretisation (the input integrals of [`crate::excitation`]; `Φ`, `Γ`
+//! and the inputs' responses along their vectors from one block of
+//! [`crate::discrete::step_responses`], a few states per vector rather than the `3·(N +
+//! 8)` of the full `J0`, `J1`) has the lower block rows
 //!
 //! ```text
 //! z_{k+1} = w_{z,k} + Σ_m Γ_{z,m}·ū_{m,k} + Φ_zz·z_k + Φ_zx·x_k        (each row summed in this order, unfused)
@@ -33,9 +35,8 @@
 use ridelab_control::Real;
 use ridelab_model::{Channel, MimoOutputRow, MimoPlant, Signal};
 
-use crate::discrete::{step_matrices, Matrix, StepMatrices};
-use crate::excitation::{ExcitationPlan, ExcitationStream, Input};
-use crate::linalg::mv;
+use crate::discrete::{step_responses, Matrix};
+use crate::excitation::{ExcitationPlan, ExcitationStream, Input, PolyResponse};
 use crate::SimError;
 
 /// A strictly proper single-input single-output filter of `M` states.
@@ -106,10 +107,36 @@ pub(crate) trait FilterForcingStream {
 #[derive(Debug)]
 struct Augmented<const N: usize, const NM: usize> {
     a: Matrix<NM>,
-    /// [`step_matrices`]`(a, ts)`.
-    step: StepMatrices<NM>,
+    /// The channels' full-step responses at `ts` ([`responses`]).
+    poly: Vec<PolyResponse<NM>>,
     ts: f64,
     channels: Vec<Channel<NM>>,
+}
+
+/// `Φ`, the full-step responses of `channels` and `J0·b` for each of `commands`, over a
+/// step `ts` (s) of the augmented system `a`: one block of [`step_responses`] (19 rows
+/// for the quarter car with the lag, not the 39 of the full `J0`, `J1`).
+fn responses<const NM: usize>(
+    a: &Matrix<NM>,
+    ts: f64,
+    channels: &[Channel<NM>],
+    commands: &[[f64; NM]],
+) -> (Matrix<NM>, Vec<PolyResponse<NM>>, Vec<[f64; NM]>) {
+    let values: Vec<[f64; NM]> = channels.iter().map(|c| c.value).collect();
+    let rates: Vec<[f64; NM]> = channels
+        .iter()
+        .map(|c| c.rate)
+        .chain(commands.iter().copied())
+        .collect();
+    let r = step_responses(a, ts, &values, &rates);
+    let (phi, flat) = (r.phi, r.rates);
+    let poly = r
+        .values
+        .iter()
+        .zip(&flat)
+        .map(|(&[j0v, j1v], &j0r)| PolyResponse { j0v, j0r, j1v })
+        .collect();
+    (phi, poly, flat[channels.len()..].to_vec())
 }
 
 /// The augmented system's excitation, generated in chunks of at most this many samples
@@ -138,9 +165,10 @@ impl<const N: usize, const NM: usize> FilterForcing for Augmented<N, NM> {
             .collect();
         Box::new(AugmentedStream::<'s, N, NM> {
             exc: if ts.to_bits() == self.ts.to_bits() {
-                ExcitationStream::with_step(&self.a, &self.step, &inputs, ts, n)
+                ExcitationStream::with_responses(&self.a, &self.poly, &inputs, ts, n)
             } else {
-                ExcitationStream::new(&self.a, &inputs, ts, n)
+                let (_, poly, _) = responses(&self.a, ts, &self.channels, &[]);
+                ExcitationStream::with_responses(&self.a, &poly, &inputs, ts, n)
             },
             samples: vec![Vec::new(); inputs.len()],
             forcing: Vec::new(),
@@ -149,10 +177,10 @@ impl<const N: usize, const NM: usize> FilterForcing for Augmented<N, NM> {
 
     fn planned(&self, plan: &ExcitationPlan, out: &mut Vec<[f64; 8]>) {
         if plan.sample_time().to_bits() == self.ts.to_bits() {
-            plan.forcing((&self.a, &self.step), &self.channels, N, out);
+            plan.forcing((&self.a, &self.poly), &self.channels, N, out);
         } else {
-            let step = step_matrices(&self.a, plan.sample_time());
-            plan.forcing((&self.a, &step), &self.channels, N, out);
+            let (_, poly, _) = responses(&self.a, plan.sample_time(), &self.channels, &[]);
+            plan.forcing((&self.a, &poly), &self.channels, N, out);
         }
     }
 }
@@ -243,10 +271,8 @@ impl<const N: usize, const M: usize> FilterStage<N, M> {
         let widen = |top: &[f64; N], low: &dyn Fn(usize) -> f64| -> [f64; NM] {
             core::array::from_fn(|i| if i < N { top[i] } else { low(i - N) })
         };
-        let m = step_matrices(&a, ts);
-        let gamma: [[f64; NM]; M] = core::array::from_fn(|c| {
-            let b = widen(&plant.commands[c], &|i| filter.b[i] * output.command[c]);
-            mv(&m.j0, &b)
+        let commands: [[f64; NM]; M] = core::array::from_fn(|c| {
+            widen(&plant.commands[c], &|i| filter.b[i] * output.command[c])
         });
         let channels: Vec<Channel<NM>> = plant
             .inputs
@@ -257,17 +283,18 @@ impl<const N: usize, const M: usize> FilterStage<N, M> {
                 rate: widen(&ch.rate, &|_| 0.0),
             })
             .collect();
+        let (phi, poly, gamma) = responses(&a, ts, &channels, &commands);
         (
             Self {
-                phi_zz: core::array::from_fn(|i| core::array::from_fn(|j| m.phi[N + i][N + j])),
-                phi_zx: core::array::from_fn(|i| core::array::from_fn(|j| m.phi[N + i][j])),
+                phi_zz: core::array::from_fn(|i| core::array::from_fn(|j| phi[N + i][N + j])),
+                phi_zx: core::array::from_fn(|i| core::array::from_fn(|j| phi[N + i][j])),
                 gamma: core::array::from_fn(|c| core::array::from_fn(|i| gamma[c][N + i])),
                 c: filter.c,
                 forcing: Vec::new(),
             },
             std::sync::Arc::new(Augmented::<N, NM> {
                 a,
-                step: m,
+                poly,
                 ts,
                 channels,
             }),

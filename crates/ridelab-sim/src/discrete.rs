@@ -100,6 +100,84 @@ pub fn transition<const N: usize>(a: &Matrix<N>, h: f64) -> Matrix<N> {
     m.exp().block(0, 0)
 }
 
+/// `Φ = e^{Ah}` with `J0·v`, `J1·v` for each `v` of `values` and `J0·r` for each `r` of
+/// `rates`, for step length `h` (s), from one block exponential of `N + 2K + K'` rows
+/// (`K`, `K'` the nonzero vectors), the same construction as [`harmonic_responses`]:
+/// a value vector drives the plant through a state pair `(p, q)`, `ṗ = q`, `q̇ = 0`
+/// (started at `(1, 0)` it is `1`, at `(0, 1)` it is `s`: the columns of `J0·v` and
+/// `J1·v`), a rate vector through a constant state. A zero vector's responses are `+0`;
+/// each vector is scaled by a power of two in the block and its responses scaled back.
+/// For the augmented quarter car (`N = 13`, two value and two rate vectors with the
+/// command's) that is 19 rows instead of [`step_matrices`]' 39.
+pub fn step_responses<const N: usize>(
+    a: &Matrix<N>,
+    h: f64,
+    values: &[[f64; N]],
+    rates: &[[f64; N]],
+) -> StepResponses<N> {
+    let live = |vs: &[[f64; N]]| -> Vec<(usize, i32)> {
+        vs.iter()
+            .enumerate()
+            .filter_map(|(j, v)| {
+                let top = v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+                (top != 0.0).then(|| (j, exponent_of(top)))
+            })
+            .collect()
+    };
+    let (lv, lr) = (live(values), live(rates));
+    let n = N + 2 * lv.len() + lr.len();
+    let mut m = Mat::zeros(n);
+    for i in 0..N {
+        for j in 0..N {
+            m[(i, j)] = a[i][j] * h;
+        }
+    }
+    let couple = |m: &mut Mat, col: usize, v: &[f64; N], e: i32| {
+        let scale = 2f64.powi(-e);
+        for i in 0..N {
+            m[(i, col)] = v[i] * scale * h;
+        }
+    };
+    for (q, &(j, e)) in lv.iter().enumerate() {
+        let p = N + 2 * q;
+        couple(&mut m, p, &values[j], e);
+        m[(p, p + 1)] = h;
+    }
+    let r0 = N + 2 * lv.len();
+    for (q, &(j, e)) in lr.iter().enumerate() {
+        couple(&mut m, r0 + q, &rates[j], e);
+    }
+    let e = m.exp();
+    let column = |col: usize, ex: i32| -> [f64; N] {
+        let back = 2f64.powi(ex);
+        core::array::from_fn(|i| e[(i, col)] * back)
+    };
+    let mut poly = vec![[[0.0; N]; 2]; values.len()];
+    for (q, &(j, ex)) in lv.iter().enumerate() {
+        poly[j] = [column(N + 2 * q, ex), column(N + 2 * q + 1, ex)];
+    }
+    let mut flat = vec![[0.0; N]; rates.len()];
+    for (q, &(j, ex)) in lr.iter().enumerate() {
+        flat[j] = column(r0 + q, ex);
+    }
+    StepResponses {
+        phi: e.block(0, 0),
+        values: poly,
+        rates: flat,
+    }
+}
+
+/// What [`step_responses`] gives.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StepResponses<const N: usize> {
+    /// `Φ = e^{Ah}` (dimensionless).
+    pub phi: Matrix<N>,
+    /// `[J0·v, J1·v]` (s, s²: times the vector's unit) for each value vector `v`.
+    pub values: Vec<[[f64; N]; 2]>,
+    /// `J0·r` (s: times the vector's unit) for each rate vector `r`.
+    pub rates: Vec<[f64; N]>,
+}
+
 /// `[Jc·v, Js·v]` for each `v` of `vs`, for step length `h` (s) and angular frequency
 /// `omega` (rad/s), from one block exponential of `N + 2K'` rows (module docs), `K'`
 /// the number of nonzero vectors; a zero vector's responses are `+0`.
@@ -281,7 +359,7 @@ mod tests {
             core::array::from_fn(|i| 2500.0 * next() * (i % 3) as f64),
             core::array::from_fn(|_| 7.0 * next()),
         ];
-        for omega in [0.0, 6.283, 25.13, 2000.0] {
+        for omega in [0.0, 6.0, 25.0, 2000.0] {
             let r = harmonic_responses(&a, omega, h, &vs);
             let nodes = gauss_legendre(40);
             for (j, v) in vs.iter().enumerate() {
@@ -304,6 +382,80 @@ mod tests {
                     );
                 }
             }
+        }
+    }
+
+    /// [`step_responses`] against the closed forms of the scalar plant (a value and a
+    /// rate vector, scales that are not powers of two, a zero vector) and against
+    /// [`step_matrices`]' full `J0`, `J1` on a 13-state plant. Observed: within 7e-16
+    /// of the largest entry of each (AMD EPYC); asserted 1e-14.
+    #[test]
+    fn step_responses_are_the_step_matrices_along_vectors() {
+        let (l, h) = (-7.0f64, 0.05f64);
+        let e = (l * h).exp();
+        let (j0, j1) = ((e - 1.0) / l, (e - 1.0 - l * h) / (l * l));
+        let values = [[3.0, 0.0, 0.0, 0.0], [0.0; 4]];
+        let rates = [[0.0, 0.0, 0.3, 0.0]];
+        let StepResponses {
+            phi,
+            values: poly,
+            rates: flat,
+        } = step_responses(&scalar(l), h, &values, &rates);
+        assert!((phi[0][0] - e).abs() < 1e-15 && (phi[3][3] - e).abs() < 1e-15);
+        assert!(
+            (poly[0][0][0] - 3.0 * j0).abs() < 3e-16,
+            "{}",
+            poly[0][0][0]
+        );
+        assert!(
+            (poly[0][1][0] - 3.0 * j1).abs() < 3e-17,
+            "{}",
+            poly[0][1][0]
+        );
+        assert!((flat[0][2] - 0.3 * j0).abs() < 3e-17, "{}", flat[0][2]);
+        assert!(poly[1].iter().flatten().all(|v| v.to_bits() == 0));
+        assert_eq!((poly[0][0][1], flat[0][0]), (0.0, 0.0));
+
+        const N: usize = 13;
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let mut a = [[0.0; N]; N];
+        for (i, row) in a.iter_mut().enumerate() {
+            for v in row.iter_mut() {
+                *v = 300.0 * next();
+            }
+            row[i] -= 400.0;
+        }
+        let v: [[f64; N]; 2] = [
+            core::array::from_fn(|_| 2500.0 * next()),
+            core::array::from_fn(|_| next()),
+        ];
+        let r: [[f64; N]; 2] = [core::array::from_fn(|_| 5.0 * next()), [0.0; N]];
+        let full = step_matrices(&a, 1e-3);
+        let StepResponses {
+            phi,
+            values: poly,
+            rates: flat,
+        } = step_responses(&a, 1e-3, &v, &r);
+        let close = |got: &[f64; N], want: &[f64; N], what: &str| {
+            let scale = want.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+            for i in 0..N {
+                let d = (got[i] - want[i]).abs();
+                assert!(d <= 1e-14 * scale, "{what} row {i}: {d:e} of {scale:e}");
+            }
+        };
+        for i in 0..N {
+            close(&phi[i], &full.phi[i], "Φ");
+        }
+        for j in 0..2 {
+            close(&poly[j][0], &crate::linalg::mv(&full.j0, &v[j]), "J0·v");
+            close(&poly[j][1], &crate::linalg::mv(&full.j1, &v[j]), "J1·v");
+            close(&flat[j], &crate::linalg::mv(&full.j0, &r[j]), "J0·r");
         }
     }
 

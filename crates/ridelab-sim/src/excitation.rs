@@ -55,11 +55,11 @@ pub const BREAKPOINT_TOLERANCE: f64 = 1e-9;
 
 /// A channel's response at the end of a step of length `h` to `1` and `s`:
 /// `J0·e_val`, `J0·e_rate`, `J1·e_val`.
-#[derive(Clone, Copy)]
-struct PolyResponse<const N: usize> {
-    j0v: [f64; N],
-    j0r: [f64; N],
-    j1v: [f64; N],
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct PolyResponse<const N: usize> {
+    pub(crate) j0v: [f64; N],
+    pub(crate) j0r: [f64; N],
+    pub(crate) j1v: [f64; N],
 }
 
 impl<const N: usize> PolyResponse<N> {
@@ -69,6 +69,11 @@ impl<const N: usize> PolyResponse<N> {
             j0r: mv(&m.j0, &c.rate),
             j1v: mv(&m.j1, &c.value),
         }
+    }
+
+    /// The full-step responses of each of `channels` from the [`step_matrices`] `m`.
+    pub(crate) fn of_channels(m: &StepMatrices<N>, channels: &[Channel<N>]) -> Vec<Self> {
+        channels.iter().map(|c| Self::new(m, c)).collect()
     }
 }
 
@@ -209,12 +214,12 @@ struct ChannelCache<'m, const N: usize> {
 }
 
 impl<'m, const N: usize> ChannelCache<'m, N> {
-    fn new(a: &'m Matrix<N>, ts: f64, full: &StepMatrices<N>, channel: Channel<N>) -> Self {
+    fn new(a: &'m Matrix<N>, ts: f64, full: PolyResponse<N>, channel: Channel<N>) -> Self {
         Self {
             a,
             ts,
             channel,
-            full: PolyResponse::new(full, &channel),
+            full,
             harmonics: HashMap::default(),
             phases: Phases::default(),
         }
@@ -372,11 +377,32 @@ impl<'s, const N: usize> ExcitationStream<'s, N> {
         ts: f64,
         n: usize,
     ) -> Self {
+        let channels: Vec<Channel<N>> = inputs.iter().map(|i| i.channel).collect();
+        Self::with_responses(
+            a,
+            &PolyResponse::of_channels(full, &channels),
+            inputs,
+            ts,
+            n,
+        )
+    }
+
+    /// [`Self::new`] given the full-step responses `poly` of each input's channel to
+    /// `1` and `s` (`J0·e_val`, `J0·e_rate`, `J1·e_val`), however computed.
+    pub(crate) fn with_responses(
+        a: &'s Matrix<N>,
+        poly: &[PolyResponse<N>],
+        inputs: &[Input<'s, N>],
+        ts: f64,
+        n: usize,
+    ) -> Self {
+        assert_eq!(poly.len(), inputs.len(), "one response per input");
         Self {
             a,
             caches: inputs
                 .iter()
-                .map(|i| ChannelCache::new(a, ts, full, i.channel))
+                .zip(poly)
+                .map(|(i, &p)| ChannelCache::new(a, ts, p, i.channel))
                 .collect(),
             inputs: inputs.to_vec(),
             ts,
@@ -734,12 +760,12 @@ impl ExcitationPlan {
     }
 
     /// Append to `out` the rows `row0 … row0 + R − 1` of the forcing `w_k`, `k = 0 …
-    /// n−2`, of the plant `ẋ = a·x + Σ_c (value_c·y_c + rate_c·ẏ_c)` with `full` =
-    /// [`step_matrices`]`(a, ts)`: the bits of [`ExcitationStream::with_step`] on the
-    /// plan's signals with these `channels` (rows are independent sums).
-    pub fn forcing<const N: usize, const R: usize>(
+    /// n−2`, of the plant `ẋ = a·x + Σ_c (value_c·y_c + rate_c·ẏ_c)` with `poly` the
+    /// channels' full-step responses: the bits of [`ExcitationStream::with_responses`]
+    /// on the plan's signals with these `channels` (rows are independent sums).
+    pub(crate) fn forcing<const N: usize, const R: usize>(
         &self,
-        (a, full): (&Matrix<N>, &StepMatrices<N>),
+        (a, poly): (&Matrix<N>, &[PolyResponse<N>]),
         channels: &[Channel<N>],
         row0: usize,
         out: &mut Vec<[f64; R]>,
@@ -747,10 +773,7 @@ impl ExcitationPlan {
         assert_eq!(channels.len(), self.signals.len(), "one channel per input");
         assert!(row0 + R <= N, "rows of the state");
         let rows = |v: &[f64; N]| -> [f64; R] { core::array::from_fn(|i| v[row0 + i]) };
-        let poly: Vec<PolyResponse<N>> = channels
-            .iter()
-            .map(|c| PolyResponse::new(full, c))
-            .collect();
+        assert_eq!(poly.len(), channels.len(), "one response per channel");
         let mut harmonics: Vec<((u64, usize), HarmonicResponse<N>)> = Vec::new();
         let responses: Vec<[f64; R]> = self
             .slots
@@ -787,7 +810,7 @@ impl ExcitationPlan {
             })
             .collect();
         let mut general = (!self.splits.is_empty())
-            .then(|| ExcitationStream::with_step(a, full, &inputs, self.ts, self.n));
+            .then(|| ExcitationStream::with_responses(a, poly, &inputs, self.ts, self.n));
         let mut scratch: Vec<Vec<f64>> = inputs.iter().map(|_| Vec::new()).collect();
         let mut split = |k: usize| {
             let g = general.as_mut().expect("made when an interval is split");

@@ -427,7 +427,9 @@ impl<'s, const N: usize> InputStream<'s, N> {
         for (c, samples) in out.samples.iter_mut().enumerate() {
             samples.extend_from_slice(plan.input_samples(c));
         }
-        plan.forcing(plant, &stage.channels, 0, &mut out.forcing);
+        let (a, full) = plant;
+        let poly = crate::excitation::PolyResponse::of_channels(full, &stage.channels);
+        plan.forcing((a, &poly), &stage.channels, 0, &mut out.forcing);
         if let Some(f) = &stage.filter_forcing {
             f.planned(plan, &mut out.filter);
         }
