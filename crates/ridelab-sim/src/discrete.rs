@@ -115,37 +115,16 @@ pub fn step_responses<const N: usize>(
     values: &[[f64; N]],
     rates: &[[f64; N]],
 ) -> StepResponses<N> {
-    let live = |vs: &[[f64; N]]| -> Vec<(usize, i32)> {
-        vs.iter()
-            .enumerate()
-            .filter_map(|(j, v)| {
-                let top = v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-                (top != 0.0).then(|| (j, exponent_of(top)))
-            })
-            .collect()
-    };
-    let (lv, lr) = (live(values), live(rates));
-    let n = N + 2 * lv.len() + lr.len();
-    let mut m = Mat::zeros(n);
-    for i in 0..N {
-        for j in 0..N {
-            m[(i, j)] = a[i][j] * h;
-        }
-    }
-    let couple = |m: &mut Mat, col: usize, v: &[f64; N], e: i32| {
-        let scale = 2f64.powi(-e);
-        for i in 0..N {
-            m[(i, col)] = v[i] * scale * h;
-        }
-    };
+    let (lv, lr) = (nonzero(values), nonzero(rates));
+    let mut m = scaled_block(a, h, N + 2 * lv.len() + lr.len());
     for (q, &(j, e)) in lv.iter().enumerate() {
         let p = N + 2 * q;
-        couple(&mut m, p, &values[j], e);
+        couple(&mut m, p, (&values[j], e), h);
         m[(p, p + 1)] = h;
     }
     let r0 = N + 2 * lv.len();
     for (q, &(j, e)) in lr.iter().enumerate() {
-        couple(&mut m, r0 + q, &rates[j], e);
+        couple(&mut m, r0 + q, (&rates[j], e), h);
     }
     let e = m.exp();
     let column = |col: usize, ex: i32| -> [f64; N] {
@@ -192,30 +171,14 @@ pub fn harmonic_responses<const N: usize, const K: usize>(
     vs: &[[f64; N]; K],
 ) -> [[[f64; N]; 2]; K] {
     let mut out = [[[0.0; N]; 2]; K];
-    let live: Vec<(usize, i32)> = vs
-        .iter()
-        .enumerate()
-        .filter_map(|(j, v)| {
-            let top = v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-            (top != 0.0).then(|| (j, exponent_of(top)))
-        })
-        .collect();
+    let live = nonzero(vs);
     if live.is_empty() {
         return out;
     }
-    let n = N + 2 * live.len();
-    let mut m = Mat::zeros(n);
-    for i in 0..N {
-        for j in 0..N {
-            m[(i, j)] = a[i][j] * h;
-        }
-    }
+    let mut m = scaled_block(a, h, N + 2 * live.len());
     for (q, &(j, e)) in live.iter().enumerate() {
         let (c, s) = (N + 2 * q, N + 2 * q + 1);
-        let scale = 2f64.powi(-e);
-        for i in 0..N {
-            m[(i, c)] = vs[j][i] * scale * h;
-        }
+        couple(&mut m, c, (&vs[j], e), h);
         m[(c, s)] = -omega * h;
         m[(s, c)] = omega * h;
     }
@@ -229,6 +192,37 @@ pub fn harmonic_responses<const N: usize, const K: usize>(
         }
     }
     out
+}
+
+/// The indices of the nonzero vectors of `vs`, each with the exponent that scales it to
+/// `‖v‖∞ ∈ [½, 1)` ([`exponent_of`]).
+fn nonzero<const N: usize>(vs: &[[f64; N]]) -> Vec<(usize, i32)> {
+    vs.iter()
+        .enumerate()
+        .filter_map(|(j, v)| {
+            let top = v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+            (top != 0.0).then(|| (j, exponent_of(top)))
+        })
+        .collect()
+}
+
+/// A block of `n` rows, zero but for `A·h` in its top-left corner.
+fn scaled_block<const N: usize>(a: &Matrix<N>, h: f64, n: usize) -> Mat {
+    let mut m = Mat::zeros(n);
+    for i in 0..N {
+        for j in 0..N {
+            m[(i, j)] = a[i][j] * h;
+        }
+    }
+    m
+}
+
+/// Column `col` of the block's first `N` rows: `v·2^{−e}·h`.
+fn couple<const N: usize>(m: &mut Mat, col: usize, (v, e): (&[f64; N], i32), h: f64) {
+    let scale = 2f64.powi(-e);
+    for i in 0..N {
+        m[(i, col)] = v[i] * scale * h;
+    }
 }
 
 /// `e` with `2^{e−1} ≤ x < 2^e` for a finite `x > 0` (NaN and infinities: 0, so that
@@ -311,6 +305,29 @@ mod tests {
         assert!(r[1].iter().flatten().all(|v| v.to_bits() == 0));
     }
 
+    /// Uniform on [−½, ½) (xorshift64).
+    fn uniform(mut seed: u64) -> impl FnMut() -> f64 {
+        move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        }
+    }
+
+    /// A stable-looking 13-state plant with ‖A·h‖ ≈ 1 at h = 1 ms (entries ±150 1/s,
+    /// −400 1/s on the diagonal).
+    fn plant13(next: &mut impl FnMut() -> f64) -> Matrix<13> {
+        let mut a = [[0.0; 13]; 13];
+        for (i, row) in a.iter_mut().enumerate() {
+            for v in row.iter_mut() {
+                *v = 300.0 * next();
+            }
+            row[i] -= 400.0;
+        }
+        a
+    }
+
     /// Gauss–Legendre nodes and weights on [−1, 1] (Newton on `P_n`).
     fn gauss_legendre(n: usize) -> Vec<(f64, f64)> {
         (0..n)
@@ -340,21 +357,9 @@ mod tests {
     #[test]
     fn harmonic_responses_are_their_integrals() {
         const N: usize = 13;
-        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
-        let mut next = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
+        let mut next = uniform(0x9e37_79b9_7f4a_7c15);
         let h = 1e-3;
-        let mut a = [[0.0; N]; N];
-        for (i, row) in a.iter_mut().enumerate() {
-            for v in row.iter_mut() {
-                *v = 300.0 * next();
-            }
-            row[i] -= 400.0;
-        }
+        let a = plant13(&mut next);
         let vs = [
             core::array::from_fn(|i| 2500.0 * next() * (i % 3) as f64),
             core::array::from_fn(|_| 7.0 * next()),
@@ -417,20 +422,8 @@ mod tests {
         assert_eq!((poly[0][0][1], flat[0][0]), (0.0, 0.0));
 
         const N: usize = 13;
-        let mut seed = 0x2545_f491_4f6c_dd1du64;
-        let mut next = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
-        let mut a = [[0.0; N]; N];
-        for (i, row) in a.iter_mut().enumerate() {
-            for v in row.iter_mut() {
-                *v = 300.0 * next();
-            }
-            row[i] -= 400.0;
-        }
+        let mut next = uniform(0x2545_f491_4f6c_dd1d);
+        let a = plant13(&mut next);
         let v: [[f64; N]; 2] = [
             core::array::from_fn(|_| 2500.0 * next()),
             core::array::from_fn(|_| next()),
