@@ -377,19 +377,27 @@ pub(crate) fn filter_step<V: Real, const N: usize, const M: usize>(
     x: &[V; N],
     u: &[V; M],
 ) -> [V; 8] {
-    let mut next = [V::splat(0.0); 8];
-    for i in 0..8 {
-        let mut s = wz(i);
-        for j in 0..M {
-            s = s + gamma(j, i) * u[j];
+    // Column by column: each row's sum takes its terms in the order above, so each row
+    // is the same sequence of operations as summed on its own, but the eight rows'
+    // additions of one term are independent and issue together. Row by row, each row is
+    // a chain of `M + 8 + N` dependent additions, and the processor's scheduler fills
+    // with the waiting ones long before it has eight rows in flight: the update ran at
+    // about a third of its throughput (it is the realistic loop's largest part).
+    let mut s: [V; 8] = core::array::from_fn(|i| wz(i));
+    for j in 0..M {
+        for i in 0..8 {
+            s[i] = s[i] + gamma(j, i) * u[j];
         }
-        for j in 0..8 {
-            s = s + phi_zz(i, j) * z[j];
-        }
-        for j in 0..N {
-            s = s + phi_zx(i, j) * x[j];
-        }
-        next[i] = s;
     }
-    next
+    for j in 0..8 {
+        for i in 0..8 {
+            s[i] = s[i] + phi_zz(i, j) * z[j];
+        }
+    }
+    for j in 0..N {
+        for i in 0..8 {
+            s[i] = s[i] + phi_zx(i, j) * x[j];
+        }
+    }
+    s
 }

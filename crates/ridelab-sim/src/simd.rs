@@ -234,6 +234,34 @@ mod x86 {
     #[derive(Clone, Copy, Debug)]
     pub(crate) struct F64x4(__m256d);
 
+    /// `_mm256_blendv_pd(a, b, mask)` (`b` where the mask's sign bit is set, else `a`) as
+    /// an instruction the optimiser cannot see through. Where the result goes back to
+    /// where `a` was loaded from (a running flag or maximum kept in memory between
+    /// samples), LLVM turns the plain intrinsic's select into a masked store
+    /// (`vmaskmovpd`), which AMD's processors execute slowly and whose value a later load
+    /// of the same address cannot take from the store buffer: a stall of tens of cycles
+    /// on a chain that runs every sample. The same operation, so the same bits.
+    ///
+    /// # Safety
+    /// The processor supports AVX (see the module docs).
+    #[target_feature(enable = "avx")]
+    #[inline]
+    unsafe fn blendv_opaque(a: __m256d, b: __m256d, mask: __m256d) -> __m256d {
+        let r: __m256d;
+        // SAFETY: a register-only instruction of AVX, which the caller guarantees
+        unsafe {
+            core::arch::asm!(
+                "vblendvpd {r}, {a}, {b}, {m}",
+                r = lateout(ymm_reg) r,
+                a = in(ymm_reg) a,
+                b = in(ymm_reg) b,
+                m = in(ymm_reg) mask,
+                options(pure, nomem, nostack, preserves_flags),
+            );
+        }
+        r
+    }
+
     macro_rules! binary {
         ($t:ident, $tr:ident, $f:ident, $op:ident) => {
             impl $tr for $t {
@@ -538,7 +566,7 @@ mod x86 {
             // SAFETY: see the module docs. `≤` ordered: false for NaN.
             unsafe {
                 let ok = _mm256_cmp_pd::<_CMP_LE_OQ>(self.0, _mm256_set1_pd(bound));
-                F64x4(_mm256_blendv_pd(_mm256_set1_pd(1.0), flags.0, ok))
+                F64x4(blendv_opaque(_mm256_set1_pd(1.0), flags.0, ok))
             }
         }
         #[inline(always)]
@@ -546,7 +574,7 @@ mod x86 {
             // SAFETY: see the module docs. |x| < ∞ ordered: false for ±∞ and NaN.
             unsafe {
                 let ok = _mm256_cmp_pd::<_CMP_LT_OQ>(self.abs().0, _mm256_set1_pd(f64::INFINITY));
-                F64x4(_mm256_blendv_pd(_mm256_set1_pd(1.0), flags.0, ok))
+                F64x4(blendv_opaque(_mm256_set1_pd(1.0), flags.0, ok))
             }
         }
         #[inline(always)]
@@ -586,7 +614,7 @@ mod x86 {
                     _mm256_cmp_pd::<_CMP_GT_OQ>(self.0, running.0),
                     _mm256_cmp_pd::<_CMP_UNORD_Q>(self.0, self.0),
                 );
-                F64x4(_mm256_blendv_pd(running.0, self.0, take))
+                F64x4(blendv_opaque(running.0, self.0, take))
             }
         }
     }
