@@ -246,6 +246,58 @@ impl WkFilter {
         }
     }
 
+    /// The same transfer function in parallel form: `Wk(s) = Σ_i (p_i·s + q_i) / D_i(s)`
+    /// over the sections' monic denominators `D_i(s) = s² + (ω_i/Q_i)·s + ω_i²`, each
+    /// term realised as its section is (module docs: `A_i`, `b_i = [0, 1]`, `c_i = [q_i/ω_i,
+    /// p_i]`), so that `A` is block diagonal: the blocks `A_i` and exact zeros elsewhere.
+    /// A simulation's update of `z` then takes 2 of each row's 8 terms in `A`'s
+    /// exponential, where the series form's is block lower triangular (20 of 64 zero).
+    ///
+    /// The partial fractions exist because `Wk` is strictly proper and its four pole pairs
+    /// are distinct and complex (every `Q_i > ½`): with `λ_i` the root of `D_i` of
+    /// positive imaginary part, `p_i·λ_i + q_i = N(λ_i) / Π_{m≠i} D_m(λ_i)`, `N` the
+    /// product of the sections' numerators, which fixes the real `p_i` and `q_i`.
+    pub fn parallel() -> Self {
+        let sections = wk_sections();
+        let at = |c: [f64; 3], s: Cx| {
+            Cx::new(c[0], 0.0)
+                .add(Cx::new(c[1], 0.0).mul(s))
+                .add(Cx::new(c[2], 0.0).mul(s.mul(s)))
+        };
+        let den = |sec: &SecondOrderSection| [sec.omega * sec.omega, sec.omega / sec.q, 1.0];
+        let mut a = [[0.0; WK_STATES]; WK_STATES];
+        let mut b = [0.0; WK_STATES];
+        let mut c = [0.0; WK_STATES];
+        for (i, sec) in sections.iter().enumerate() {
+            debug_assert!(sec.q > 0.5, "complex poles");
+            let (w, q) = (sec.omega, sec.q);
+            let root = Cx::new(-w / (2.0 * q), w * (1.0 - 1.0 / (4.0 * q * q)).sqrt());
+            let mut r = Cx::new(1.0, 0.0);
+            for (m, other) in sections.iter().enumerate() {
+                r = r.mul(at(other.num, root));
+                if m != i {
+                    r = r.div(at(den(other), root));
+                }
+            }
+            let p = r.im / root.im;
+            let q0 = r.re - p * root.re;
+            let (ai, bi, _, _) = SecondOrderSection {
+                omega: w,
+                q,
+                num: [q0, p, 0.0],
+            }
+            .realisation();
+            let o = 2 * i;
+            for row in 0..2 {
+                a[o + row][o..o + 2].copy_from_slice(&ai[row]);
+                b[o + row] = bi[row];
+            }
+            c[o] = q0 / w;
+            c[o + 1] = p;
+        }
+        Self { a, b, c, d: 0.0 }
+    }
+
     /// `ż = A_w·z + b_w·a` for the state `z` and the input acceleration `a` (m/s²).
     #[inline]
     pub fn derivative(&self, z: &[f64; WK_STATES], a: f64) -> [f64; WK_STATES] {
@@ -279,6 +331,9 @@ struct Cx {
 impl Cx {
     const fn new(re: f64, im: f64) -> Self {
         Self { re, im }
+    }
+    fn add(self, o: Self) -> Self {
+        Self::new(self.re + o.re, self.im + o.im)
     }
     fn mul(self, o: Self) -> Self {
         Self::new(
@@ -553,6 +608,45 @@ mod tests {
                 "{f_hz} Hz: state space {ss:?}, rational {h:?}, error {err:e}"
             );
         }
+    }
+
+    #[test]
+    fn parallel_form_is_block_diagonal_and_the_same_filter() {
+        let f = WkFilter::parallel();
+        for i in 0..8 {
+            for j in 0..8 {
+                if i / 2 != j / 2 {
+                    assert_eq!(f.a[i][j].to_bits(), 0, "A[{i}][{j}] exactly +0");
+                }
+            }
+        }
+        assert_eq!(f.b, [0.0, 1.0, 0.0, 1.0, 0.0, 1.0, 0.0, 1.0]);
+        assert_eq!(f.d, 0.0);
+        let series = WkFilter::new();
+        let mut freqs: Vec<f64> = TABLE3.iter().map(|&(f, _)| f).collect();
+        freqs.extend([0.01, 0.1, 0.4, 2.37, 3.35, 100.0, 250.0, 1000.0]);
+        // Absolute errors, |Wk| being at most 1.06 (its peak, near 6 Hz): where |Wk| is
+        // small (1e-4 at 0.01 Hz) the four terms cancel, and the relative error of the sum
+        // grows as 1/|Wk| (2.6e-12 there) while the absolute one stays at rounding, which
+        // is what a simulated `a_w` sees (docs/model.md §10: accuracy relative to
+        // max |a_w|). Observed ≤ 1e-15; asserted 1e-14.
+        let mut worst: f64 = 0.0;
+        for f_hz in freqs {
+            let h = wk_response(f_hz);
+            let pf = state_space_response(&f, f_hz);
+            let err = cabs(csub(pf, h));
+            worst = worst.max(err);
+            assert!(
+                err <= 1e-14,
+                "{f_hz} Hz: parallel {pf:?}, rational {h:?}, {err:e}"
+            );
+            let se = state_space_response(&series, f_hz);
+            assert!(
+                cabs(csub(pf, se)) <= 1e-14,
+                "{f_hz} Hz: against the series form"
+            );
+        }
+        assert!(worst > 0.0, "the comparison ran");
     }
 
     #[test]

@@ -16,7 +16,7 @@
 //! 8)` of the full `J0`, `J1`) has the lower block rows
 //!
 //! ```text
-//! z_{k+1} = w_{z,k} + Σ_m Γ_{z,m}·ū_{m,k} + Φ_zz·z_k + Φ_zx·x_k        (each row summed in this order, unfused)
+//! z_{k+1} = w_{z,k} + Σ_m Γ_{z,m}·ū_{m,k} + Φ_zx·x_k + Φ_zz·z_k        (each row summed in this order, unfused)
 //! a_w(t_k) = 0 + Σ_j c_{f,j}·z_{j,k}
 //! ```
 //!
@@ -51,10 +51,12 @@ pub struct LinearFilter<const M: usize> {
 }
 
 impl LinearFilter<8> {
-    /// The ISO 2631-1 vertical weighting `Wk` ([`ridelab_model::iso2631::WkFilter`],
-    /// strictly proper).
+    /// The ISO 2631-1 vertical weighting `Wk` (strictly proper), in the parallel form of
+    /// [`ridelab_model::iso2631::WkFilter::parallel`]: its state matrix is block diagonal,
+    /// and so is its exponential `Φ_zz` (exactly: the exponential's Taylor terms keep
+    /// the zeros), which the update then skips ([`FilterStage`]).
     pub fn iso2631_wk() -> Self {
-        let w = ridelab_model::iso2631::WkFilter::new();
+        let w = ridelab_model::iso2631::WkFilter::parallel();
         debug_assert_eq!(w.d, 0.0, "Wk is strictly proper");
         Self {
             a: w.a,
@@ -78,6 +80,10 @@ pub struct FilterStage<const N: usize, const M: usize> {
     pub c: [f64; 8],
     /// `w_{z,k}`, `k = 0 … n−2`.
     pub forcing: Vec<[f64; 8]>,
+    /// Whether `Φ_zz` is zero outside its 2 × 2 diagonal blocks (a filter of second-order
+    /// sections in parallel, as [`LinearFilter::iso2631_wk`]): the update then takes only
+    /// each row's two terms of its block.
+    pub(crate) blocks: bool,
 }
 
 /// What regenerates a filter's forcing `w_{z,k}`: the augmented system of `N + 8` states
@@ -284,13 +290,17 @@ impl<const N: usize, const M: usize> FilterStage<N, M> {
             })
             .collect();
         let (phi, poly, gamma) = responses(&a, ts, &channels, &commands);
+        let phi_zz: [[f64; 8]; 8] =
+            core::array::from_fn(|i| core::array::from_fn(|j| phi[N + i][N + j]));
+        let blocks = (0..8).all(|i| (0..8).all(|j| i / 2 == j / 2 || phi_zz[i][j] == 0.0));
         (
             Self {
-                phi_zz: core::array::from_fn(|i| core::array::from_fn(|j| phi[N + i][N + j])),
+                phi_zz,
                 phi_zx: core::array::from_fn(|i| core::array::from_fn(|j| phi[N + i][j])),
                 gamma: core::array::from_fn(|c| core::array::from_fn(|i| gamma[c][N + i])),
                 c: filter.c,
                 forcing: Vec::new(),
+                blocks,
             },
             std::sync::Arc::new(Augmented::<N, NM> {
                 a,
@@ -311,8 +321,9 @@ impl<const N: usize, const M: usize> FilterStage<N, M> {
         a
     }
 
-    /// `z_{k+1} = w_{z,k} + Σ_m Γ_{z,m}·ū_m + Φ_zz·z_k + Φ_zx·x_k`, each row summed in that
-    /// order (unfused), for any [`Real`] (the one formula of the filter's update).
+    /// `z_{k+1} = w_{z,k} + Σ_m Γ_{z,m}·ū_m + Φ_zx·x_k + Φ_zz·z_k`, each row summed in that
+    /// order (unfused), for any [`Real`] (the one formula of the filter's update:
+    /// [`filter_step`]).
     #[inline(always)]
     pub(crate) fn advance<V: Real>(&self, k: usize, z: &[V; 8], x: &[V; N], u: &[V; M]) -> [V; 8] {
         self.advance_with(&self.forcing[k], z, x, u)
@@ -335,6 +346,7 @@ impl<const N: usize, const M: usize> FilterStage<N, M> {
                 |i, j| V::splat(self.phi_zz[i][j]),
                 |i, j| V::splat(self.phi_zx[i][j]),
             ),
+            self.blocks,
             z,
             x,
             u,
@@ -362,9 +374,15 @@ impl<const N: usize, const M: usize> FilterStage<N, M> {
 pub(crate) type FilterLanes<V, const N: usize, const M: usize> =
     ([[V; 8]; 8], [[V; N]; 8], [[V; 8]; M]);
 
-/// `z_{k+1} = w_{z,k} + Σ_m Γ_{z,m}·ū_m + Φ_zz·z_k + Φ_zx·x_k`, each row summed in that
+/// `z_{k+1} = w_{z,k} + Σ_m Γ_{z,m}·ū_m + Φ_zx·x_k + Φ_zz·z_k`, each row summed in that
 /// order (unfused), with the coefficients `(w_z(i), Γ_z(m, i), Φ_zz(i, j), Φ_zx(i, j))`
-/// given as vectors: the one formula of the filter's update.
+/// given as vectors: the one formula of the filter's update. With `blocks` (`Φ_zz` zero
+/// outside its 2 × 2 diagonal blocks, [`FilterStage`]) each row takes only its block's two
+/// terms of `Φ_zz·z_k`: the zeros' products would add only zeros.
+///
+/// The order keeps the chain from `z_k` to `z_{k+1}`, which sets the pace of a run (the
+/// filter never feeds back into the loop, so nothing else waits on it), to the last
+/// terms: a multiplication and two additions with `blocks`.
 #[inline(always)]
 pub(crate) fn filter_step<V: Real, const N: usize, const M: usize>(
     (wz, gamma, phi_zz, phi_zx): (
@@ -373,6 +391,7 @@ pub(crate) fn filter_step<V: Real, const N: usize, const M: usize>(
         impl Fn(usize, usize) -> V,
         impl Fn(usize, usize) -> V,
     ),
+    blocks: bool,
     z: &[V; 8],
     x: &[V; N],
     u: &[V; M],
@@ -380,23 +399,31 @@ pub(crate) fn filter_step<V: Real, const N: usize, const M: usize>(
     // Column by column: each row's sum takes its terms in the order above, so each row
     // is the same sequence of operations as summed on its own, but the eight rows'
     // additions of one term are independent and issue together. Row by row, each row is
-    // a chain of `M + 8 + N` dependent additions, and the processor's scheduler fills
-    // with the waiting ones long before it has eight rows in flight: the update ran at
-    // about a third of its throughput (it is the realistic loop's largest part).
+    // a chain of dependent additions, and the processor's scheduler fills with the
+    // waiting ones long before it has eight rows in flight.
     let mut s: [V; 8] = core::array::from_fn(|i| wz(i));
     for j in 0..M {
         for i in 0..8 {
             s[i] = s[i] + gamma(j, i) * u[j];
         }
     }
-    for j in 0..8 {
-        for i in 0..8 {
-            s[i] = s[i] + phi_zz(i, j) * z[j];
-        }
-    }
     for j in 0..N {
         for i in 0..8 {
             s[i] = s[i] + phi_zx(i, j) * x[j];
+        }
+    }
+    if blocks {
+        for c in 0..2 {
+            for i in 0..8 {
+                let j = (i & !1) + c;
+                s[i] = s[i] + phi_zz(i, j) * z[j];
+            }
+        }
+    } else {
+        for j in 0..8 {
+            for i in 0..8 {
+                s[i] = s[i] + phi_zz(i, j) * z[j];
+            }
         }
     }
     s

@@ -640,6 +640,9 @@ impl Simulator {
                     crate::FilterStage::lanes::<V>(&stages[..V::W])
                 })
             });
+        // (every lane's `Φ_zz` block diagonal, or the full update for all)
+        let plant_blocks = PLANTS
+            && (0..G * V::W).all(|j| lane_stage(j).filter.as_ref().is_some_and(|f| f.blocks));
         let mut z = [[V::splat(0.0); 8]; G];
         let mut comfort = [ComfortLanes::<V>::new(window.len()); G];
         // Blocks of samples: the loop proper keeps only what the dependency chain needs
@@ -804,6 +807,7 @@ impl Simulator {
                                             |i, j| phi_zz[i][j],
                                             |i, j| phi_zx[i][j],
                                         ),
+                                        plant_blocks,
                                         &z[g],
                                         xs,
                                         &[u],
