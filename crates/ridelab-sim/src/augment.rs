@@ -249,8 +249,8 @@ impl<const N: usize, const M: usize> FilterStage<N, M> {
             14 => Self::augmented::<22>(plant, output, filter, ts),
             18 => Self::augmented::<26>(plant, output, filter, ts),
             _ => {
-                return Err(SimError::Actuator(format!(
-                    "the comfort filter is not instantiated for a plant of {N} states"
+                return Err(SimError::Comfort(format!(
+                    "not instantiated for a plant of {N} states (4, 5, 8, 10, 14 or 18)"
                 )))
             }
         })

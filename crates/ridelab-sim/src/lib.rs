@@ -89,6 +89,12 @@ pub enum SimError {
     /// The sensors' settings do not go together.
     #[error("[sensors] {0}")]
     Sensors(String),
+    /// An excitation plan that does not fit the plant (its inputs are not the plant's).
+    #[error("excitation plan: {0}")]
+    Plan(String),
+    /// A comfort filter that cannot be attached to the plant.
+    #[error("comfort filter: {0}")]
+    Comfort(String),
     /// Too many samples for memory.
     #[error("duration/sample_time is {0}; at most 1e7 sample intervals are allowed (a longer sample_time or a shorter duration)")]
     TooManySamples(f64),

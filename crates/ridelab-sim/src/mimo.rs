@@ -335,9 +335,12 @@ impl<const N: usize, const M: usize, const P: usize> MimoSimulator<N, M, P> {
         let filter = match config.comfort {
             None => None,
             Some((f, row)) => {
-                let out = outputs
-                    .get(row)
-                    .ok_or_else(|| SimError::Actuator(format!("no output row {row} to weight")))?;
+                let out = outputs.get(row).ok_or_else(|| {
+                    SimError::Comfort(format!(
+                        "no output row {row} to weight (the plant has {})",
+                        outputs.len()
+                    ))
+                })?;
                 Some(FilterStage::new(plant, out, &f, signals, ts, n)?)
             }
         };

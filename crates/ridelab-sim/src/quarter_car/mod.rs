@@ -831,8 +831,12 @@ impl Simulator {
         config: &LoopConfig,
         spares: Option<&mut Spares>,
     ) -> Result<Self, SimError> {
-        let [road, disturbance] = <[&dyn Signal; 2]>::try_from(plan.signals())
-            .map_err(|_| SimError::Actuator("a quarter car's plan has two inputs".into()))?;
+        let [road, disturbance] = <[&dyn Signal; 2]>::try_from(plan.signals()).map_err(|_| {
+            SimError::Plan(format!(
+                "a quarter car has two inputs (road, disturbance), the plan {}",
+                plan.signals().len()
+            ))
+        })?;
         let (ts, n) = (plan.sample_time(), plan.samples());
         Self::set_up(
             car,

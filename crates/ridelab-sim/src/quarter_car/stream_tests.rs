@@ -17,6 +17,7 @@ use super::{
 };
 use crate::augment::LinearFilter;
 use crate::sensors::{Sensors, Velocity};
+use crate::SimError;
 
 const TS: f64 = 1e-3;
 
@@ -471,5 +472,25 @@ fn a_plan_gives_the_generators_bits() {
                 assert!(spares.len() <= 2, "one buffer per plant size comes back");
             }
         }
+    }
+}
+
+#[test]
+fn a_plan_of_other_inputs_is_a_plan_error() {
+    use crate::excitation::ExcitationPlan;
+    let car = QuarterCar::new(QuarterCarParams::PAPER).unwrap();
+    let road = Road::Bump(Bump::paper());
+    let dist = Disturbance::paper();
+    for signals in [vec![&road as &dyn Signal], vec![&road, &dist, &road]] {
+        let plan = ExcitationPlan::new(&signals, TS, 11).expect("owned signals");
+        let err = Simulator::with_plan(car, &plan, &LoopConfig::default()).unwrap_err();
+        match &err {
+            SimError::Plan(m) => {
+                let given = signals.len().to_string();
+                assert!(m.contains("two inputs") && m.contains(&given), "{err}")
+            }
+            other => panic!("expected a plan error, got {other:?}"),
+        }
+        assert!(err.to_string().starts_with("excitation plan: "), "{err}");
     }
 }
