@@ -641,6 +641,14 @@ impl Simulator {
                 })
             });
         // (every lane's `Φ_zz` block diagonal, or the full update for all)
+        // one plant's filter (`!PLANTS`): its coefficients splat once, so that the update
+        // reads them as vectors (a multiplication with a memory operand) rather than
+        // broadcasting each one every sample (a load and a multiplication): the same
+        // operations on the same values
+        let shared_filter: Option<crate::augment::FilterLanes<V, N, 1>> = match filter {
+            Some(f) if !PLANTS => Some(crate::FilterStage::lanes::<V>(&[f; 16][..V::W])),
+            _ => None,
+        };
         let plant_blocks = PLANTS
             && (0..G * V::W).all(|j| lane_stage(j).filter.as_ref().is_some_and(|f| f.blocks));
         let mut z = [[V::splat(0.0); 8]; G];
@@ -813,7 +821,24 @@ impl Simulator {
                                         &[u],
                                     )
                                 }
-                                None => f.advance_with(&filter_forcing[k], &z[g], xs, &[u]),
+                                None => match &shared_filter {
+                                    Some((phi_zz, phi_zx, gamma_z)) => {
+                                        let wz = &filter_forcing[k];
+                                        crate::augment::filter_step(
+                                            (
+                                                |i| V::splat(wz[i]),
+                                                |m, i| gamma_z[m][i],
+                                                |i, j| phi_zz[i][j],
+                                                |i, j| phi_zx[i][j],
+                                            ),
+                                            f.blocks,
+                                            &z[g],
+                                            xs,
+                                            &[u],
+                                        )
+                                    }
+                                    None => f.advance_with(&filter_forcing[k], &z[g], xs, &[u]),
+                                },
                             };
                         }
                     }
