@@ -401,7 +401,7 @@ pub(crate) fn filter_step<V: Real, const N: usize, const M: usize>(
     // additions of one term are independent and issue together. Row by row, each row is
     // a chain of dependent additions, and the processor's scheduler fills with the
     // waiting ones long before it has eight rows in flight.
-    let mut s: [V; 8] = core::array::from_fn(|i| wz(i));
+    let mut s: [V; 8] = core::array::from_fn(wz);
     for j in 0..M {
         for i in 0..8 {
             s[i] = s[i] + gamma(j, i) * u[j];
