@@ -251,7 +251,7 @@ impl WkFilter {
     /// term realised as its section is (module docs: `A_i`, `b_i = [0, 1]`, `c_i = [q_i/ω_i,
     /// p_i]`), so that `A` is block diagonal: the blocks `A_i` and exact zeros elsewhere.
     /// A simulation's update of `z` then takes 2 of each row's 8 terms in `A`'s
-    /// exponential, where the series form's is block lower triangular (20 of 64 zero).
+    /// exponential, where the series form's is block lower triangular (24 of 64 zero).
     ///
     /// The partial fractions exist because `Wk` is strictly proper and its four pole pairs
     /// are distinct and complex (every `Q_i > ½`): with `λ_i` the root of `D_i` of
@@ -626,7 +626,7 @@ mod tests {
         let mut freqs: Vec<f64> = TABLE3.iter().map(|&(f, _)| f).collect();
         freqs.extend([0.01, 0.1, 0.4, 2.37, 3.35, 100.0, 250.0, 1000.0]);
         // Absolute errors, |Wk| being at most 1.06 (its peak, near 6 Hz): where |Wk| is
-        // small (1e-4 at 0.01 Hz) the four terms cancel, and the relative error of the sum
+        // small (3e-4 at 0.01 Hz) the four terms cancel, and the relative error of the sum
         // grows as 1/|Wk| (2.6e-12 there) while the absolute one stays at rounding, which
         // is what a simulated `a_w` sees (docs/model.md §10: accuracy relative to
         // max |a_w|). Observed ≤ 1e-15; asserted 1e-14.

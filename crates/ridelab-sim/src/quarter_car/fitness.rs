@@ -640,7 +640,6 @@ impl Simulator {
                     crate::FilterStage::lanes::<V>(&stages[..V::W])
                 })
             });
-        // (every lane's `Φ_zz` block diagonal, or the full update for all)
         // one plant's filter (`!PLANTS`): its coefficients splat once, so that the update
         // reads them as vectors (a multiplication with a memory operand) rather than
         // broadcasting each one every sample (a load and a multiplication): the same
@@ -649,6 +648,7 @@ impl Simulator {
             Some(f) if !PLANTS => Some(crate::FilterStage::lanes::<V>(&[f; 16][..V::W])),
             _ => None,
         };
+        // (every lane's `Φ_zz` block diagonal, or the full update for all)
         let plant_blocks = PLANTS
             && (0..G * V::W).all(|j| lane_stage(j).filter.as_ref().is_some_and(|f| f.blocks));
         let mut z = [[V::splat(0.0); 8]; G];
